@@ -1,0 +1,1 @@
+"""Numeric modules generated from the sympy derivations; see catchplan.derive.codegen."""

@@ -1,0 +1,386 @@
+r"""The knock of a falling ball by the finger's tip, in numbers (paper sec. III).
+
+Forward model :func:`knock` (eq 6-12): for arrays of root angles ``q1`` [rad] and drop
+offsets ``D`` [m], where the finger meets the ball, the contact angle :math:`\theta`, the
+fingertip velocity, the ball's velocity :math:`{}^U u'` after the knock, the impulses, and
+:math:`{}^U\alpha` in (-pi, pi]. Inverse :func:`q1d` (eq 13): the root angle that sends
+the ball in direction :math:`\alpha_d`.
+
+A contact is *valid* where the ball meets the fingertip (the ball centre at R + r from the
+tip point, above it), the two approach each other along the normal, and the ball is clear
+of both links (so it is the tip, not a link, that it meets). The functions evaluated here
+are generated from the sympy derivation in :mod:`catchplan.derive.ball`.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from .errors import CatchplanError
+from .models import BALL_MODELS, BALL_OUTPUTS, DEFAULT_BALL_MODEL
+from .params import Params
+
+TWO_PI = 2.0 * math.pi
+
+
+class Unreachable(CatchplanError):
+    """A requested D or alpha_d that no root angle in the joint range gives."""
+
+
+def wrap(a):
+    """Angles wrapped into (-pi, pi]."""
+    return math.pi - np.mod(math.pi - np.asarray(a, dtype=float), TWO_PI)
+
+
+def model_args(p: Params, **arrays) -> dict[str, object]:
+    """Numeric arguments of the generated functions (after q1 and D) from ``p``.
+
+    Keyword ``arrays`` replace single entries by arrays (keys as in the generated
+    ``ARGS``: ``l1``, ``l2``, ``base``, ``tip_radius``, ``R``, ``V``, ``speed``, ``e``, ``mu``,
+    ``M``, ``k``, ``inv_m``), for sweeps over a parameter.
+    """
+    f, b = p.finger, p.ball
+    args = {
+        "l1": f.l1, "l2": f.l2, "base": f.base, "tip_radius": f.tip_radius, "R": b.radius,
+        "V": p.drop.speed, "speed": f.speed, "e": p.contact.e, "mu": p.contact.mu,
+        "M": b.mass, "k": b.inertia_ratio,
+        "inv_m": 0.0 if math.isinf(f.effective_mass) else 1.0 / f.effective_mass,
+    }
+    unknown = set(arrays) - set(args)
+    if unknown:
+        raise KeyError(f"unknown model argument(s): {sorted(unknown)}")
+    args.update(arrays)
+    return args
+
+
+@dataclass(frozen=True)
+class KnockState:
+    """Everything about a knock, as arrays broadcast over (q1, D). SI units, radians.
+
+    Positions are in the ball frame of DESIGN.md (X toward the hand centre, Y up, root
+    joint of the knocking finger at X = -base). ``alpha`` is NaN where ``valid`` is False.
+    """
+
+    model: str
+    q1: np.ndarray
+    D: np.ndarray
+    tip_x: np.ndarray
+    tip_y: np.ndarray
+    ball_y: np.ndarray
+    theta: np.ndarray
+    v_x: np.ndarray
+    v_y: np.ndarray
+    u_out_x: np.ndarray
+    u_out_y: np.ndarray
+    impulse_n: np.ndarray
+    impulse_t: np.ndarray
+    spin: np.ndarray
+    stick: np.ndarray
+    alpha: np.ndarray
+    valid: np.ndarray
+    approach_speed: np.ndarray = field(repr=False)
+
+    @property
+    def tip_speed(self) -> np.ndarray:
+        return np.hypot(self.v_x, self.v_y)
+
+    @property
+    def u_out_speed(self) -> np.ndarray:
+        return np.hypot(self.u_out_x, self.u_out_y)
+
+    def contact_point(self, tip_radius: float) -> tuple[np.ndarray, np.ndarray]:
+        """Where the ball touches the tip sphere: the tip point plus r n."""
+        return (self.tip_x + tip_radius * np.sin(self.theta),
+                self.tip_y + tip_radius * np.cos(self.theta))
+
+
+def _segment_distance(px, py, ax, ay, bx, by):
+    dx, dy = bx - ax, by - ay
+    t = ((px - ax) * dx + (py - ay) * dy) / (dx * dx + dy * dy)
+    t = np.clip(t, 0.0, 1.0)
+    return np.hypot(px - ax - t * dx, py - ay - t * dy)
+
+
+def _evaluate(q1, D, p: Params, model: str, args: dict) -> dict[str, np.ndarray]:
+    fn = BALL_MODELS.get(model).function
+    with np.errstate(invalid="ignore", divide="ignore"):
+        out = fn(q1, D, *args.values())
+    shape = np.broadcast_shapes(np.shape(q1), np.shape(D), *(np.shape(v) for v in args.values()))
+    return {k: np.broadcast_to(np.asarray(v, dtype=float), shape) for k, v in zip(BALL_OUTPUTS, out)}
+
+
+def _validity(q1, D, d: dict, args: dict) -> np.ndarray:
+    contact = args["R"] + args["tip_radius"]
+    with np.errstate(invalid="ignore"):
+        geometric = d["radicand"] >= 0.0
+        approaching = (d["v_n"] - d["u_n"]) > 0.0
+        base = np.asarray(args["base"], dtype=float)
+        jx = -base + args["l1"] * np.sin(q1)
+        jy = args["l1"] * np.cos(q1)
+        bx = -np.asarray(D, dtype=float)
+        by = d["ball_y"]
+        tol = contact * (1.0 - 1e-9)
+        clear = ((_segment_distance(bx, by, -base, 0.0, jx, jy) >= tol)
+                 & (_segment_distance(bx, by, jx, jy, d["tip_x"], d["tip_y"]) >= tol))
+    return geometric & approaching & clear
+
+
+def knock(q1, D, p: Params, model: str = DEFAULT_BALL_MODEL, **arrays) -> KnockState:
+    """The knock at root angle ``q1`` [rad] and drop offset ``D`` [m] (arrays broadcast).
+
+    Parameters
+    ----------
+    q1, D : array_like
+        Root-joint angle at contact (eq 11; 0 vertical, negative leaning out) and the
+        horizontal distance of the fall line from the hand centre, toward the finger.
+    p : Params
+        Parameter set.
+    model : str
+        Name of a registered impact model (``coulomb``, ``paper``).
+    **arrays
+        Per-element replacements of model arguments; see :func:`model_args`.
+    """
+    q1 = np.asarray(q1, dtype=float)
+    D = np.asarray(D, dtype=float)
+    args = model_args(p, **arrays)
+    d = _evaluate(q1, D, p, model, args)
+    valid = _validity(q1, D, d, args)
+    alpha = np.where(valid, wrap(d["alpha"]), np.nan)
+    shape = valid.shape
+    return KnockState(
+        model=model, q1=np.broadcast_to(q1, shape), D=np.broadcast_to(D, shape),
+        tip_x=d["tip_x"], tip_y=d["tip_y"], ball_y=d["ball_y"], theta=d["theta"],
+        v_x=d["v_x"], v_y=d["v_y"], u_out_x=d["u_out_x"], u_out_y=d["u_out_y"],
+        impulse_n=d["impulse_n"], impulse_t=d["impulse_t"], spin=d["spin"],
+        stick=d["stick"] > 0.5, alpha=alpha, valid=valid,
+        approach_speed=d["v_n"] - d["u_n"],
+    )
+
+
+def alpha(q1, D, p: Params, model: str = DEFAULT_BALL_MODEL, **arrays) -> np.ndarray:
+    """eq 12: U_alpha = f(q1, D) in (-pi, pi]; NaN where there is no valid contact."""
+    return knock(q1, D, p, model, **arrays).alpha
+
+
+# --- the inverse, eq 13 ------------------------------------------------------------------
+
+#: Grid step [rad] of the bracket search over the joint range.
+GRID_STEP = math.radians(0.1)
+
+
+@dataclass(frozen=True)
+class Branch:
+    """One run of root angles with valid contact at a fixed D, and alpha along it.
+
+    ``alpha`` is unwrapped along the run (continuous), so it may leave (-pi, pi].
+    The run's ends are refined to the edge of validity (to ~1e-12 rad).
+    """
+
+    q1: np.ndarray
+    alpha: np.ndarray
+
+    @property
+    def alpha_range(self) -> tuple[float, float]:
+        return float(np.min(self.alpha)), float(np.max(self.alpha))
+
+
+def _edge(q_in: float, q_out: float, D: float, p: Params, model: str) -> float:
+    """Bisect the validity edge between a valid and an invalid root angle."""
+    for _ in range(45):
+        mid = 0.5 * (q_in + q_out)
+        if knock(mid, D, p, model).valid:
+            q_in = mid
+        else:
+            q_out = mid
+    return q_in
+
+
+def branches(D: float, p: Params, model: str = DEFAULT_BALL_MODEL,
+             step: float = GRID_STEP) -> list[Branch]:
+    """The runs of valid contact over the joint range at one D [m]."""
+    lo, hi = p.finger.q1_min, p.finger.q1_max
+    n = max(int(math.ceil((hi - lo) / step)), 2) + 1
+    q = np.linspace(lo, hi, n)
+    ks = knock(q, D, p, model)
+    valid = ks.valid
+    out = []
+    idx = np.flatnonzero(valid)
+    if idx.size == 0:
+        return out
+    splits = np.flatnonzero(np.diff(idx) > 1)
+    starts = np.concatenate(([idx[0]], idx[splits + 1]))
+    ends = np.concatenate((idx[splits], [idx[-1]]))
+    for s, e_ in zip(starts, ends):
+        qs = list(q[s:e_ + 1])
+        if s > 0:
+            qs.insert(0, _edge(q[s], q[s - 1], D, p, model))
+        if e_ < n - 1:
+            qs.append(_edge(q[e_], q[e_ + 1], D, p, model))
+        qs = np.array(qs)
+        a = knock(qs, D, p, model).alpha
+        keep = np.isfinite(a)
+        if keep.sum() < 2:
+            continue
+        out.append(Branch(qs[keep], np.unwrap(a[keep])))
+    return out
+
+
+def _merge(intervals: list[tuple[float, float]]) -> list[tuple[float, float]]:
+    merged: list[list[float]] = []
+    for lo, hi in sorted(intervals):
+        if merged and lo <= merged[-1][1]:
+            merged[-1][1] = max(merged[-1][1], hi)
+        else:
+            merged.append([lo, hi])
+    return [(a, b) for a, b in merged]
+
+
+def alpha_ranges(D: float, p: Params, model: str = DEFAULT_BALL_MODEL) -> list[tuple[float, float]]:
+    """Reachable U_alpha at D as merged intervals [rad] (unwrapped, may pass pi)."""
+    return _merge([br.alpha_range for br in branches(D, p, model)])
+
+
+def _targets(alpha_d: float, lo: float, hi: float) -> list[float]:
+    """alpha_d + 2 pi k for every k that falls in [lo, hi]."""
+    k0 = math.ceil((lo - alpha_d) / TWO_PI - 1e-12)
+    k1 = math.floor((hi - alpha_d) / TWO_PI + 1e-12)
+    return [alpha_d + TWO_PI * k for k in range(k0, k1 + 1)]
+
+
+def brackets(alpha_d: float, D: float, p: Params, model: str = DEFAULT_BALL_MODEL,
+             brs: list[Branch] | None = None) -> list[tuple[float, float]]:
+    """Every grid interval [q_lo, q_hi] in which f(q1) - alpha_d changes sign, in q1 order."""
+    out = []
+    for br in brs if brs is not None else branches(D, p, model):
+        lo, hi = br.alpha_range
+        for target in _targets(alpha_d, lo, hi):
+            g = br.alpha - target
+            sgn = np.sign(g)
+            for i in np.flatnonzero(sgn == 0):
+                out.append((br.q1[i], br.q1[i]))
+            cross = np.flatnonzero(sgn[:-1] * sgn[1:] < 0)
+            out.extend((br.q1[i], br.q1[i + 1]) for i in cross)
+    return sorted(set(out))
+
+
+def solve(alpha_d, D, q_lo, q_hi, p: Params, model: str = DEFAULT_BALL_MODEL, **arrays):
+    """Vectorized root of f(q1, D) = alpha_d inside brackets [q_lo, q_hi] (Chandrupatla).
+
+    All inputs broadcast. Tolerances: 1e-14 rad on q1 and 1e-13 rad on alpha, so that
+    f(solve(...)) equals alpha_d to well within 1e-9 rad.
+    """
+    from scipy.optimize.elementwise import find_root
+
+    alpha_d, D, q_lo, q_hi = np.broadcast_arrays(*(np.asarray(x, dtype=float)
+                                                   for x in (alpha_d, D, q_lo, q_hi)))
+    args = model_args(p, **arrays)
+    names = list(args)
+    fn = BALL_MODELS.get(model).function
+    i_alpha = BALL_OUTPUTS.index("alpha")
+    shape = alpha_d.shape
+    vals = [np.broadcast_to(np.asarray(v, dtype=float), shape) for v in args.values()]
+
+    def g(q, Dv, ad, *pv):
+        return wrap(fn(q, Dv, *pv)[i_alpha] - ad)
+
+    exact = q_lo == q_hi
+    lo = np.where(exact, q_lo - 1e-9, q_lo)
+    hi = np.where(exact, q_hi + 1e-9, q_hi)
+    res = find_root(g, (lo, hi), args=(D, alpha_d, *vals),
+                    tolerances=dict(xatol=1e-14, xrtol=4e-16, fatol=1e-13, frtol=0.0))
+    del names
+    return np.where(exact, q_lo, res.x)
+
+
+@dataclass(frozen=True)
+class Inverse:
+    """q1d for one (D, alpha_d): the reported root, every root, and what is reachable.
+
+    ``q1d`` is the lowest root (the finger leaning farthest out, the first the closing
+    finger passes); ``roots`` lists all, ascending. ``alpha_ranges`` are the reachable
+    U_alpha intervals at this D [rad].
+    """
+
+    D: float
+    alpha_d: float
+    q1d: float
+    roots: tuple[float, ...]
+    alpha_ranges: tuple[tuple[float, float], ...]
+
+    @property
+    def reachable(self) -> bool:
+        return bool(self.roots)
+
+
+def q1d(alpha_d: float, D: float, p: Params, model: str = DEFAULT_BALL_MODEL) -> Inverse:
+    """eq 13: the root angle(s) q1 with f(q1, D) = alpha_d, within the joint range."""
+    brs = branches(D, p, model)
+    ranges = tuple(_merge([br.alpha_range for br in brs]))
+    bks = brackets(alpha_d, D, p, model, brs)
+    if not bks:
+        return Inverse(D, alpha_d, math.nan, (), ranges)
+    lo = np.array([b[0] for b in bks])
+    hi = np.array([b[1] for b in bks])
+    found = np.sort(solve(alpha_d, D, lo, hi, p, model))
+    roots = [float(found[0])]
+    for r in found[1:]:
+        if r - roots[-1] > 1e-11:  # one root found from two touching brackets
+            roots.append(float(r))
+    return Inverse(D, alpha_d, roots[0], tuple(roots), ranges)
+
+
+def q1d_many(alpha_d, D, p: Params, model: str = DEFAULT_BALL_MODEL) -> np.ndarray:
+    """Reported q1d over broadcast arrays of alpha_d and D (NaN where unreachable).
+
+    Brackets are searched once per distinct D; the roots are then solved together.
+    """
+    alpha_d, D = np.broadcast_arrays(np.asarray(alpha_d, float), np.asarray(D, float))
+    flat_a, flat_d = alpha_d.ravel(), D.ravel()
+    lo = np.full(flat_a.shape, np.nan)
+    hi = np.full(flat_a.shape, np.nan)
+    cache: dict[float, list[Branch]] = {}
+    for i, (a, d) in enumerate(zip(flat_a, flat_d)):
+        brs = cache.get(d)
+        if brs is None:
+            brs = cache[d] = branches(float(d), p, model)
+        bks = brackets(float(a), float(d), p, model, brs)
+        if bks:
+            lo[i], hi[i] = bks[0]
+    ok = np.isfinite(lo)
+    out = np.full(flat_a.shape, np.nan)
+    if ok.any():
+        out[ok] = solve(flat_a[ok], flat_d[ok], lo[ok], hi[ok], p, model)
+    return out.reshape(alpha_d.shape)
+
+
+def reachable_D(p: Params, model: str = DEFAULT_BALL_MODEL,
+                step: float = 0.0005) -> tuple[float, float] | None:
+    """The range of D >= 0 [m] at which some root angle in the joint range gives a valid
+    knock, to ``step``; None if there is none."""
+    reach = p.finger.base + p.finger.l1 + p.finger.l2 + p.ball.radius + p.finger.tip_radius
+    Ds = np.arange(0.0, reach + step, step)
+    q = np.linspace(p.finger.q1_min, p.finger.q1_max, 721)
+    ok = knock(q[:, None], Ds[None, :], p, model).valid.any(axis=0)
+    if not ok.any():
+        return None
+    return float(Ds[ok].min()), float(Ds[ok].max())
+
+
+def require_D(D: float, p: Params, model: str = DEFAULT_BALL_MODEL) -> list[Branch]:
+    """The branches at D, or :class:`Unreachable` naming the reachable range of D."""
+    brs = branches(D, p, model)
+    if not brs:
+        rng = reachable_D(p, model)
+        where = ("nowhere" if rng is None else
+                 f"{rng[0] * 100:.1f} to {rng[1] * 100:.1f} cm")
+        raise Unreachable(f"D={D * 100:g} cm: the finger cannot knock the ball there "
+                          f"(reachable D: {where})")
+    return brs
+
+
+def describe_ranges(ranges) -> str:
+    """Reachable alpha intervals as text in degrees."""
+    return ", ".join(f"[{math.degrees(a):.1f}, {math.degrees(b):.1f}] deg" for a, b in ranges)

@@ -1,0 +1,141 @@
+"""The derived equations, labelled with the paper's numbers, for ``catchplan derive``.
+
+Each :class:`Equation` holds named expressions (left-hand side name -> sympy expression),
+a sentence on how it was obtained, and -- where the paper prints the same equation -- whether
+the derivation equals the printed form. Where the two disagree the entry says so and
+carries the printed form beside the derived one.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+import sympy as sp
+
+from . import ball as B
+
+
+@dataclass(frozen=True)
+class Equation:
+    number: str
+    title: str
+    how: str
+    exprs: dict[str, sp.Basic]
+    printed: dict[str, sp.Basic] | None = None
+    matches_printed: bool | None = None
+    notes: tuple[str, ...] = field(default_factory=tuple)
+
+
+def _equal(a: dict, b: dict) -> bool:
+    return all(sp.simplify(sp.sympify(a[k]) - sp.sympify(b[k])) == 0 for k in a)
+
+
+def ball_equations() -> list[Equation]:
+    sol = B.eq6_solution()
+    e7 = B.eq7()
+    e7p = B.eq7_printed()
+    name = {B.vxp: "v_xp", B.vyp: "v_yp", B.uxp: "u_xp", B.uyp: "u_yp", B.Jn: "J_N"}
+    g = B.knock_geometry()
+    out = [
+        Equation("6", "momentum, friction impulse and restitution at the knock (premise)",
+                 "the paper's eq 6, with a finite fingertip mass m",
+                 {f"eq6_{i + 1}": eq for i, eq in enumerate(B.eq6())}),
+        Equation("7m", "eq 6 solved for the state after the knock, finite m",
+                 "sympy.solve of eq 6 for v', u' and the impulse",
+                 {name[s]: v for s, v in sol.items()}),
+    ]
+    same7 = _equal({name[s]: v for s, v in e7.items()}, {name[s]: v for s, v in e7p.items()})
+    out.append(Equation("7", "rigid finger: the limit m -> oo of eq 6",
+                        "sympy.limit of the finite-m solution", {name[s]: v for s, v in e7.items()},
+                        printed={name[s]: v for s, v in e7p.items()}, matches_printed=same7))
+    out.append(Equation("8", "direction of the ball after the knock in Sigma_C",
+                        "atan2 of the components of u' (the paper writes tan^-1 of their ratio; "
+                        "equal where u'_x > 0)", {"C_alpha": B.eq8()}))
+    e9 = B.eq9(e7[B.uxp], e7[B.uyp])
+    same9 = sp.simplify(sp.tan(e9 + B.theta) - sp.tan(B.eq9_printed() + B.theta)) == 0
+    out.append(Equation("9", "the same direction in Sigma_U: U_alpha = -theta + C_alpha",
+                        "Sigma_C is turned by -theta from Sigma_U (x_C = [cos t, -sin t])",
+                        {"U_alpha": e9}, printed={"U_alpha": B.eq9_printed()},
+                        matches_printed=bool(same9),
+                        notes=("compared as tan(U_alpha + theta): atan2 keeps the quadrant "
+                               "that tan^-1 of the ratio loses",)))
+    out.append(Equation("10", "contact angle from the contact point to the target centre",
+                        "atan2(r_oX - r_pX, r_oY - r_pY)", {"theta": B.eq10()},
+                        printed={"theta": B.eq10_printed()},
+                        matches_printed=bool(sp.simplify(
+                            sp.tan(B.eq10()) - (B.roX - B.rpX) / (B.roY - B.rpY)) == 0)))
+    out.append(Equation("11", "fingertip position relative to the root joint",
+                        "forward kinematics of the two links",
+                        {"r_pX": B.eq11()[0], "r_pY": B.eq11()[1]},
+                        printed={"r_pX": B.eq11_printed()[0], "r_pY": B.eq11_printed()[1]},
+                        matches_printed=_equal({"x": B.eq11()[0], "y": B.eq11()[1]},
+                                               {"x": B.eq11_printed()[0], "y": B.eq11_printed()[1]})))
+    out.append(Equation("11v", "fingertip velocity, q2 = 90 deg, dq1/dt = omega_f",
+                        "eq 11 differentiated; world frame, root joint at X = -b",
+                        {"v_X": g.v[0], "v_Y": g.v[1], "r_oY": g.ball[1]}))
+    out.append(Equation("12", "U_alpha = f(q1, r_oX) under eq 7 (model paper), one expression",
+                        "eq 9 with eq 7, eq 10, eq 11 and the contact |r_o - r_p| = R + r substituted; "
+                        "lam = 1/m (0: rigid)", {"U_alpha": B.eq12("paper")}))
+    br = B.coulomb_branches()
+    stick = {f"stick_{k}": v for k, v in zip(("u_xp", "u_yp", "v_yp", "J_N", "J_T", "omega_bp"),
+                                            (br["stick"][s] for s in (B.uxp, B.uyp, B.vyp, B.Jn,
+                                                                      B.Jt, B.wbp)))}
+    slip = {f"slip_{k}": v for k, v in zip(("u_xp", "u_yp", "v_yp", "J_N", "J_T", "omega_bp"),
+                                          (br["slip"][s] for s in (B.uxp, B.uyp, B.vyp, B.Jn,
+                                                                   B.Jt, B.wbp)))}
+    out.append(Equation("coulomb", "model coulomb: stick and slip branches and the condition",
+                        "Newton restitution on the normal, friction -sigma*mu*J_N opposing the "
+                        "slip u_x - v_cx (slip) or the impulse that ends it (stick), ball spin "
+                        "omega_b with I = k M R^2",
+                        {**stick, **slip, "sticks_if": br["condition"][sp.Symbol("stick")]},
+                        notes=("the paper's eq 6 puts +mu*J_N along x_C whatever the slip: that "
+                               "is Coulomb friction only while v_cx > u_x, and in the knocking "
+                               "geometry u_x = V sin(theta) exceeds v_cx",)))
+    out.append(Equation("12c", "U_alpha = f(q1, r_oX) under model coulomb, one expression",
+                        "as eq 12 with the coulomb branches", {"U_alpha": B.eq12("coulomb")}))
+    return out
+
+
+def all_equations() -> list[Equation]:
+    """Every derived equation, in the paper's order."""
+    return ball_equations()
+
+
+def to_json(eqs: list[Equation]) -> dict:
+    """An object keyed by equation number; each expression as a sympy-parsable string."""
+    out = {}
+    for q in eqs:
+        entry = {"title": q.title, "how": q.how,
+                 "expressions": {k: sp.sstr(v) for k, v in q.exprs.items()}}
+        if q.printed is not None:
+            entry["printed"] = {k: sp.sstr(v) for k, v in q.printed.items()}
+            entry["matches_printed"] = q.matches_printed
+        if q.notes:
+            entry["notes"] = list(q.notes)
+        out[q.number] = entry
+    return out
+
+
+def to_text(eqs: list[Equation], latex: bool = False) -> str:
+    lines = []
+    for q in eqs:
+        lines.append(f"eq {q.number}: {q.title}")
+        lines.append(f"  derived: {q.how}")
+        if q.matches_printed is not None:
+            lines.append("  equals the paper's printed form" if q.matches_printed else
+                         "  DIFFERS from the paper's printed form (both shown)")
+        for k, v in q.exprs.items():
+            lines.append(f"  {k} = {_show(v, latex)}")
+        if q.printed is not None and not q.matches_printed:
+            for k, v in q.printed.items():
+                lines.append(f"  printed {k} = {_show(v, latex)}")
+        for n in q.notes:
+            lines.append(f"  note: {n}")
+        lines.append("")
+    return "\n".join(lines)
+
+
+def _show(v, latex: bool) -> str:
+    if latex:
+        return sp.latex(v, symbol_names=B.LATEX_NAMES)
+    return sp.sstr(v)

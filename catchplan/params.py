@@ -1,0 +1,405 @@
+"""Parameters of a catch: ball, cylinder, finger, hand, contact, drop and vision.
+
+Every parameter has a dotted key (``finger.l1``), an SI unit, a valid range and, once
+loaded, a *source* saying where its value came from (``paper``, ``assumed``, ``fitted``,
+``derived``, ``config``, ``set``). The key table :data:`SPECS` is the one place where
+names, units, ranges and descriptions are defined; the dataclasses, the checks, the
+``catchplan params`` listing and the TOML writer all read it.
+
+Values inside the library are SI (m, kg, s, rad). Presets live in
+``catchplan/presets/NAME.toml``; a config file has the same shape and may give a bare
+number instead of a ``{value, source, note}`` table.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+import tomllib
+from dataclasses import dataclass, field
+from importlib import resources
+from pathlib import Path
+from typing import Any, Mapping
+
+from .errors import CatchplanError
+
+#: Standard gravity [m/s^2].
+GRAVITY = 9.80665
+
+
+class ParamError(CatchplanError):
+    """A parameter value, key or file that cannot be used; the message is one line."""
+
+
+@dataclass(frozen=True)
+class Spec:
+    """What one parameter key means: unit, valid range, and a one-line description."""
+
+    key: str
+    unit: str
+    description: str
+    low: float = -math.inf
+    high: float = math.inf
+    low_open: bool = False
+    high_open: bool = False
+    allow_inf: bool = False
+
+    def range_text(self) -> str:
+        lo = "(" if self.low_open or math.isinf(self.low) else "["
+        hi = ")" if self.high_open or (math.isinf(self.high) and not self.allow_inf) else "]"
+        return f"{lo}{_fmt(self.low)}, {_fmt(self.high)}{hi}"
+
+    def check(self, value: Any) -> float:
+        """Coerce ``value`` to float and check it against the range, or raise ParamError."""
+        try:
+            x = float(value)
+        except (TypeError, ValueError):
+            raise ParamError(
+                f"{self.key}={value!r} is not a number; valid range {self.range_text()} {self.unit}"
+            ) from None
+        if math.isnan(x):
+            raise ParamError(f"{self.key} is NaN; valid range {self.range_text()} {self.unit}")
+        if math.isinf(x) and not (self.allow_inf and x > 0):
+            raise ParamError(
+                f"{self.key}={x} is not finite; valid range {self.range_text()} {self.unit}"
+            )
+        below = x < self.low or (self.low_open and x == self.low)
+        above = x > self.high or (self.high_open and x == self.high)
+        if below or above:
+            raise ParamError(
+                f"{self.key}={_fmt(x)} is out of range; valid range {self.range_text()} {self.unit}"
+            )
+        return x
+
+
+def _fmt(x: float) -> str:
+    if math.isinf(x):
+        return "inf" if x > 0 else "-inf"
+    return f"{x:g}"
+
+
+_POS = dict(low=0.0, low_open=True)
+_NONNEG = dict(low=0.0)
+_UNIT = dict(low=0.0, high=1.0)
+
+#: Every parameter key, in display order.
+SPECS: dict[str, Spec] = {
+    s.key: s
+    for s in [
+        Spec("ball.radius", "m", "ball radius R", **_POS),
+        Spec("ball.mass", "kg", "ball mass M", **_POS),
+        Spec("ball.inertia_ratio", "1", "I / (M R^2): 0.4 solid, 2/3 thin shell", low=0.0,
+             low_open=True, high=2.0 / 3.0),
+        Spec("drop.height", "m", "fall from release to the contact height", **_POS),
+        Spec("drop.scatter", "m", "standard deviation of the horizontal drop position",
+             **_NONNEG),
+        Spec("finger.l1", "m", "root link length L1 (eq 11)", **_POS),
+        Spec("finger.l2", "m", "tip link length L2 (eq 11)", **_POS),
+        Spec("finger.base", "m", "distance of the knocking finger's root joint from the hand centre",
+             **_NONNEG),
+        Spec("finger.speed", "rad/s", "root-joint speed at the knock", **_POS),
+        Spec("finger.tip_radius", "m", "fingertip sphere radius (0: point contact)", **_NONNEG),
+        Spec("finger.effective_mass", "kg", "mass felt at the fingertip (inf: rigid joint)",
+             low=0.0, low_open=True, allow_inf=True),
+        Spec("finger.q1_min", "rad", "lowest root-joint angle", low=-math.pi, high=math.pi),
+        Spec("finger.q1_max", "rad", "highest root-joint angle", low=-math.pi, high=math.pi),
+        Spec("contact.e", "1", "coefficient of restitution, ball on fingertip", **_UNIT),
+        Spec("contact.mu", "1", "friction coefficient, ball on fingertip", **_NONNEG),
+        Spec("cylinder.radius", "m", "cylinder radius", **_POS),
+        Spec("cylinder.length", "m", "cylinder length", **_POS),
+        Spec("cylinder.mass", "kg", "cylinder mass", **_POS),
+        Spec("cylinder.e", "1", "coefficient of restitution, cylinder on fingertip", **_UNIT),
+        Spec("cylinder.mu", "1", "friction coefficient, cylinder on fingertip", **_NONNEG),
+        Spec("hand.finger_interval", "m", "distance between the lines of F1 and F2", **_POS),
+        Spec("vision.noise_px", "px", "standard deviation of centroid noise", **_NONNEG),
+        Spec("vision.latency_ms", "ms", "vision latency", **_NONNEG),
+        Spec("vision.drop_rate", "1", "fraction of frames dropped", low=0.0, high=1.0,
+             high_open=True),
+    ]
+}
+
+SOURCES = ("paper", "assumed", "fitted", "derived", "config", "set", "default")
+
+
+@dataclass(frozen=True)
+class Ball:
+    radius: float
+    mass: float
+    inertia_ratio: float
+
+    @property
+    def inertia(self) -> float:
+        """Moment of inertia about a diameter, k M R^2 [kg m^2]."""
+        return self.inertia_ratio * self.mass * self.radius**2
+
+
+@dataclass(frozen=True)
+class Drop:
+    height: float
+    scatter: float
+
+    @property
+    def speed(self) -> float:
+        """Impact speed sqrt(2 g h) [m/s]."""
+        return math.sqrt(2.0 * GRAVITY * self.height)
+
+
+@dataclass(frozen=True)
+class Finger:
+    l1: float
+    l2: float
+    base: float
+    speed: float
+    tip_radius: float
+    effective_mass: float
+    q1_min: float
+    q1_max: float
+
+
+@dataclass(frozen=True)
+class Contact:
+    e: float
+    mu: float
+
+
+@dataclass(frozen=True)
+class Cylinder:
+    radius: float
+    length: float
+    mass: float
+    e: float
+    mu: float
+
+    @property
+    def inertia(self) -> float:
+        """Moment of inertia about a transverse axis through G, M (3 R^2 + L^2) / 12."""
+        return self.mass * (3.0 * self.radius**2 + self.length**2) / 12.0
+
+
+@dataclass(frozen=True)
+class Hand:
+    finger_interval: float
+
+
+@dataclass(frozen=True)
+class Vision:
+    noise_px: float
+    latency_ms: float
+    drop_rate: float
+
+
+_GROUPS = {
+    "ball": Ball,
+    "drop": Drop,
+    "finger": Finger,
+    "contact": Contact,
+    "cylinder": Cylinder,
+    "hand": Hand,
+    "vision": Vision,
+}
+
+
+@dataclass(frozen=True)
+class Source:
+    """Where a value came from: one of :data:`SOURCES`, with a reason."""
+
+    kind: str
+    note: str = ""
+
+
+@dataclass(frozen=True)
+class Params:
+    """A complete, checked parameter set. Build with :func:`load`; change with :meth:`replace`."""
+
+    ball: Ball
+    drop: Drop
+    finger: Finger
+    contact: Contact
+    cylinder: Cylinder
+    hand: Hand
+    vision: Vision
+    sources: Mapping[str, Source] = field(default_factory=dict, compare=False)
+    preset: str = ""
+
+    def get(self, key: str) -> float:
+        group, name = _split(key)
+        return getattr(getattr(self, group), name)
+
+    def as_dict(self) -> dict[str, float]:
+        """Flat ``{key: value}`` for every key in :data:`SPECS`."""
+        return {k: self.get(k) for k in SPECS}
+
+    def replace(self, values: Mapping[str, Any], source: str = "set", note: str = "") -> Params:
+        """A copy with ``values`` (``{key: value}``) changed and checked."""
+        flat = self.as_dict()
+        sources = dict(self.sources)
+        for key, value in values.items():
+            spec = _spec(key)
+            flat[key] = spec.check(value)
+            sources[key] = Source(source, note)
+        return _build(flat, sources, self.preset)
+
+    def to_json(self) -> dict[str, float | str | None]:
+        """JSON-safe flat mapping (inf becomes the string "inf")."""
+        return {k: (_fmt(v) if math.isinf(v) else v) for k, v in self.as_dict().items()}
+
+
+def _split(key: str) -> tuple[str, str]:
+    group, _, name = key.partition(".")
+    return group, name
+
+
+def _spec(key: str) -> Spec:
+    try:
+        return SPECS[key]
+    except KeyError:
+        raise ParamError(
+            f"unknown parameter key {key!r}; valid keys: {', '.join(SPECS)}"
+        ) from None
+
+
+def _build(flat: Mapping[str, float], sources: Mapping[str, Source], preset: str) -> Params:
+    missing = [k for k in SPECS if k not in flat]
+    if missing:
+        raise ParamError(f"missing parameter(s): {', '.join(missing)}")
+    groups = {}
+    for gname, cls in _GROUPS.items():
+        kw = {f.name: flat[f"{gname}.{f.name}"] for f in dataclasses.fields(cls)}
+        groups[gname] = cls(**kw)
+    p = Params(**groups, sources=dict(sources), preset=preset)
+    if p.finger.q1_min >= p.finger.q1_max:
+        raise ParamError(
+            f"finger.q1_min={p.finger.q1_min:g} must be below finger.q1_max={p.finger.q1_max:g} rad"
+        )
+    return p
+
+
+# --- files -------------------------------------------------------------------------------
+
+
+def shell_inertia_ratio(mass: float, radius: float, density: float) -> float:
+    """I / (M R^2) of a hollow sphere of outer ``radius`` whose wall has ``density``.
+
+    The wall thickness follows from the mass: M = rho 4/3 pi (R^3 - r_i^3). A shell
+    with I = 2/5 M (R^5 - r_i^5) / (R^3 - r_i^3) lies between 0.4 (solid) and 2/3 (thin).
+    """
+    solid = density * 4.0 / 3.0 * math.pi * radius**3
+    if mass > solid:
+        raise ParamError(
+            f"a ball of {mass:g} kg is heavier than a solid sphere of density {density:g} kg/m^3"
+        )
+    x3 = 1.0 - mass / solid  # (r_i / R)^3
+    if x3 <= 0.0:
+        return 0.4
+    x = x3 ** (1.0 / 3.0)
+    return 0.4 * (1.0 - x**5) / (1.0 - x3)
+
+
+def _derived_value(key: str, entry: Mapping[str, Any], flat: Mapping[str, float]) -> float:
+    """Values a file states by how they are derived rather than by number."""
+    if key == "ball.inertia_ratio" and "hollow_shell_density" in entry:
+        return shell_inertia_ratio(flat["ball.mass"], flat["ball.radius"],
+                                   float(entry["hollow_shell_density"]))
+    if key == "cylinder.mass" and "density" in entry:
+        return float(entry["density"]) * math.pi * flat["cylinder.radius"] ** 2 * flat["cylinder.length"]
+    raise ParamError(f"{key}: give a value (no derivation rule for {sorted(entry)})")
+
+
+def _read_table(data: Mapping[str, Any], origin: str, default_source: str
+                ) -> tuple[dict[str, float], dict[str, Source]]:
+    flat: dict[str, float] = {}
+    sources: dict[str, Source] = {}
+    deferred: list[tuple[str, Mapping[str, Any]]] = []
+    for group, body in data.items():
+        if group == "meta":
+            continue
+        if group not in _GROUPS or not isinstance(body, Mapping):
+            raise ParamError(f"{origin}: unknown section [{group}]; valid: {', '.join(_GROUPS)}")
+        for name, entry in body.items():
+            key = f"{group}.{name}"
+            spec = _spec(key)
+            if isinstance(entry, Mapping):
+                kind = str(entry.get("source", default_source))
+                if kind not in SOURCES:
+                    raise ParamError(f"{origin}: {key} has source {kind!r}; valid: {', '.join(SOURCES)}")
+                sources[key] = Source(kind, str(entry.get("note", "")))
+                if "value" in entry:
+                    flat[key] = spec.check(_inf(entry["value"]))
+                else:
+                    deferred.append((key, entry))
+            else:
+                flat[key] = spec.check(_inf(entry))
+                sources[key] = Source(default_source, origin)
+    for key, entry in deferred:
+        flat[key] = SPECS[key].check(_derived_value(key, entry, flat))
+    return flat, sources
+
+
+def _inf(v: Any) -> Any:
+    return math.inf if isinstance(v, str) and v.strip().lower() in ("inf", "+inf", "infinity") else v
+
+
+def preset_names() -> list[str]:
+    return sorted(p.name[:-5] for p in resources.files("catchplan.presets").iterdir()
+                  if p.name.endswith(".toml"))
+
+
+def load(preset: str = "namiki2004", config: str | Path | None = None,
+         overrides: Mapping[str, Any] | None = None) -> Params:
+    """Load a preset, then a config file over it, then ``overrides`` (``{key: value}``).
+
+    Raises :class:`ParamError` with a one-line message for an unknown preset, a missing or
+    malformed file, an unknown key or a value out of range.
+    """
+    names = preset_names()
+    if preset not in names:
+        raise ParamError(f"unknown preset {preset!r}; available: {', '.join(names)}")
+    text = resources.files("catchplan.presets").joinpath(f"{preset}.toml").read_text("utf-8")
+    flat, sources = _read_table(tomllib.loads(text), f"preset {preset}", "assumed")
+    if config is not None:
+        path = Path(config)
+        try:
+            data = tomllib.loads(path.read_text("utf-8"))
+        except FileNotFoundError:
+            raise ParamError(f"config file {str(path)!r} does not exist") from None
+        except (OSError, UnicodeDecodeError) as exc:
+            raise ParamError(f"config file {str(path)!r} cannot be read: {exc}") from None
+        except tomllib.TOMLDecodeError as exc:
+            raise ParamError(f"config file {str(path)!r} is not valid TOML: {exc}") from None
+        cflat, csrc = _read_table(data, f"config {path.name}", "config")
+        flat.update(cflat)
+        sources.update(csrc)
+    p = _build(flat, sources, preset)
+    if overrides:
+        p = p.replace(overrides, source="set")
+    return p
+
+
+def parse_assignment(text: str) -> tuple[str, float]:
+    """Parse ``KEY=VALUE`` (as given to ``--set``) into a checked ``(key, value)``."""
+    key, sep, value = text.partition("=")
+    key = key.strip()
+    if not sep:
+        raise ParamError(f"--set {text!r} is not KEY=VALUE")
+    spec = _spec(key)
+    return key, spec.check(_inf(value.strip()))
+
+
+def to_toml(p: Params) -> str:
+    """A config file for ``p`` that :func:`load` reads back to the same values."""
+    lines = [f"# catchplan parameters (preset {p.preset}); SI units", ""]
+    group = None
+    for key, spec in SPECS.items():
+        g, name = _split(key)
+        if g != group:
+            if group is not None:
+                lines.append("")
+            lines.append(f"[{g}]")
+            group = g
+        v = p.get(key)
+        src = p.sources.get(key, Source("default"))
+        value = '"inf"' if math.isinf(v) else repr(float(v))
+        note = src.note.replace("\\", "\\\\").replace('"', '\\"')
+        lines.append(f'{name} = {{ value = {value}, source = "{src.kind}", note = "{note}" }}'
+                     f"  # {spec.unit}")
+    return "\n".join(lines) + "\n"

@@ -1,0 +1,191 @@
+"""Figures: the paper's Fig. 6 (U_alpha against q1), q1d against D, and Fig. 5 (geometry).
+
+Each ``fig_*`` function returns a :class:`matplotlib.figure.Figure` (no pyplot state);
+:func:`save` writes it atomically in the format its extension names.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Sequence
+from pathlib import Path
+
+import numpy as np
+
+from . import ball
+from .errors import CatchplanError
+from .io import atomic_path
+from .models import BALL_MODELS
+from .params import Params
+
+FORMATS = ("png", "svg", "pdf")
+
+
+def _figure(w: float, h: float):
+    from matplotlib.figure import Figure
+
+    return Figure(figsize=(w, h), layout="constrained")
+
+
+def save(fig, path: str | Path, dpi: int = 150) -> Path:
+    """Save ``fig`` to ``path`` (png, svg or pdf by extension), atomically."""
+    path = Path(path)
+    ext = path.suffix.lower().lstrip(".")
+    if ext not in FORMATS:
+        raise CatchplanError(f"figure file {str(path)!r}: unknown format {ext!r}; "
+                             f"use one of {', '.join('.' + f for f in FORMATS)}")
+    if not path.parent.exists():
+        raise CatchplanError(f"figure file {str(path)!r}: folder {str(path.parent)!r} does not exist")
+    from matplotlib.backends.backend_agg import FigureCanvasAgg
+
+    FigureCanvasAgg(fig)
+    with atomic_path(path) as tmp:
+        fig.savefig(tmp, format=ext, dpi=dpi, metadata=_metadata(ext))
+    return path
+
+
+def _metadata(ext: str) -> dict:
+    # fixed metadata keep committed figures byte-stable across runs
+    if ext == "png":
+        return {"Software": None}
+    if ext == "svg":
+        return {"Date": None}
+    if ext == "pdf":
+        return {"CreationDate": None, "ModDate": None}
+    return {}
+
+
+def _caption(p: Params) -> str:
+    f, c = p.finger, p.contact
+    tip = "point" if f.tip_radius == 0 else f"{f.tip_radius * 1000:g} mm"
+    mass = "rigid" if math.isinf(f.effective_mass) else f"{f.effective_mass * 1000:g} g"
+    return (f"preset {p.preset}: L1 {f.l1 * 1000:g} mm, L2 {f.l2 * 1000:g} mm, base "
+            f"{f.base * 1000:.2f} mm, e {c.e:.3g}, mu {c.mu:.3g}, k {p.ball.inertia_ratio:.3g}, "
+            f"tip {tip}, finger {mass}, drop {p.drop.height:g} m")
+
+
+def fig_alpha_q1(p: Params, Ds: Sequence[float], alpha_d: float = 0.0,
+                 models: Sequence[str] = ("paper", "coulomb")):
+    """Fig. 6: U_alpha [deg] against q1 [deg] for each D, one panel per model, with the
+    q1d that gives ``alpha_d`` marked and labelled."""
+    fig = _figure(5.2 * len(models), 4.4)
+    axes = fig.subplots(1, len(models), sharey=True, squeeze=False)[0]
+    colours = ["C0", "C1", "C2", "C3", "C4", "C5", "C6", "C7"]
+    for ax, model in zip(axes, models):
+        for i, D in enumerate(Ds):
+            col = colours[i % len(colours)]
+            for j, br in enumerate(ball.branches(D, p, model)):
+                a = np.degrees(ball.wrap(br.alpha))
+                a[np.abs(np.diff(a, prepend=a[0])) > 180] = np.nan
+                ax.plot(np.degrees(br.q1), a, color=col,
+                        label=f"D = {D * 100:g} cm" if j == 0 else None)
+            inv = ball.q1d(alpha_d, D, p, model)
+            if inv.reachable:
+                qd = math.degrees(inv.q1d)
+                ax.plot([qd], [math.degrees(alpha_d)], "o", color=col, ms=5)
+                ax.annotate(f"{qd:.1f}°", (qd, math.degrees(alpha_d)), xytext=(4, -12),
+                            textcoords="offset points", color=col, fontsize=8)
+        ax.axhline(math.degrees(alpha_d), color="0.5", lw=0.8, ls="--")
+        ax.set_title(f"model: {model}")
+        ax.set_xlabel("q1 at contact [deg]")
+        ax.grid(True, lw=0.3)
+        ax.set_ylim(-90, 90)
+    axes[0].set_ylabel("U_alpha, direction of the ball after the knock [deg]")
+    axes[0].legend(loc="upper left", fontsize=8)
+    fig.suptitle(f"Relation between U_alpha and q1 (paper Fig. 6); q1d at alpha_d = "
+                 f"{math.degrees(alpha_d):g}° marked\n{_caption(p)}", fontsize=9)
+    return fig
+
+
+def fig_q1d_D(p: Params, alphas: Sequence[float], Ds: np.ndarray,
+              models: Sequence[str] = ("paper", "coulomb")):
+    """q1d [deg] against D [cm] for each alpha_d, one line style per model."""
+    fig = _figure(6.4, 4.4)
+    ax = fig.subplots()
+    styles = ["-", "--", ":", "-."]
+    for mi, model in enumerate(models):
+        for ai, a in enumerate(alphas):
+            q = ball.q1d_many(np.full_like(Ds, a), Ds, p, model)
+            ax.plot(Ds * 100, np.degrees(q), styles[mi % len(styles)], color=f"C{ai}",
+                    label=f"{model}, alpha_d = {math.degrees(a):g}°")
+    ax.set_xlabel("D, drop offset from the hand centre [cm]")
+    ax.set_ylabel("q1d [deg]")
+    ax.grid(True, lw=0.3)
+    ax.legend(fontsize=8)
+    ax.set_title(f"q1d against D\n{_caption(p)}", fontsize=9)
+    return fig
+
+
+def fig_geometry(p: Params, D: float, q1: float, models: Sequence[str] | None = None,
+                 scale: float = 0.01):
+    """Fig. 5 for one case, to scale: finger, ball, contact normal, Sigma_C, u, v and u'.
+
+    Velocities are drawn as arrows of ``scale`` metres per m/s.
+    """
+    models = list(models or BALL_MODELS.names())
+    ks = {m: ball.knock(q1, D, p, m) for m in models}
+    k0 = ks[models[0]]
+    if not bool(k0.valid):
+        raise ball.Unreachable(f"q1={math.degrees(q1):g} deg at D={D * 100:g} cm gives no valid "
+                               f"knock (the finger does not meet the ball with its tip there)")
+    f = p.finger
+    fig = _figure(7.0, 7.0)
+    ax = fig.subplots()
+    mm = 1000.0
+    root = np.array([-f.base, 0.0])
+    joint = root + f.l1 * np.array([math.sin(q1), math.cos(q1)])
+    tip = np.array([float(k0.tip_x), float(k0.tip_y)])
+    ax.plot(*(np.array([root, joint, tip]).T * mm), "-", color="0.25", lw=4, solid_capstyle="round",
+            label="knocking finger (q2 = 90°)")
+    ax.plot(*(root * mm), "s", color="0.25", ms=8)
+    ax.plot(0, 0, "+", color="k", ms=12)
+    ax.annotate("hand centre", (0, 0), xytext=(4, -12), textcoords="offset points", fontsize=8)
+    if f.tip_radius > 0:
+        ax.add_patch(_circle(tip * mm, f.tip_radius * mm, fc="0.5", ec="0.25"))
+    centre = np.array([-D, float(k0.ball_y)])
+    ax.add_patch(_circle(centre * mm, p.ball.radius * mm, fc="#f4a58a", ec="#b2452b", alpha=0.7))
+    ax.axvline(-D * mm, color="#b2452b", lw=0.6, ls=":")
+    th = float(k0.theta)
+    n = np.array([math.sin(th), math.cos(th)])
+    xc = np.array([math.cos(th), -math.sin(th)])
+    cpt = tip + f.tip_radius * n
+    L = 0.02
+    for vec, lab in ((xc, "x_C"), (n, "y_C = n")):
+        ax.annotate("", cpt * mm + vec * L * mm, cpt * mm,
+                    arrowprops=dict(arrowstyle="->", color="0.4", lw=1))
+        ax.annotate(lab, cpt * mm + vec * L * 1.15 * mm, fontsize=8, color="0.3")
+
+    pts = [root, joint, tip, centre - p.ball.radius, centre + p.ball.radius, np.zeros(2)]
+
+    def arrow(start, vec, colour, label):
+        end = start + vec * scale
+        pts.append(end)
+        ax.annotate("", end * mm, start * mm, arrowprops=dict(arrowstyle="-|>", color=colour, lw=1.6))
+        ax.plot([], [], color=colour, lw=1.6, label=label)
+
+    arrow(centre, np.array([0.0, -p.drop.speed]), "#1f5fa8", f"u, ball before ({p.drop.speed:.2f} m/s)")
+    v = np.array([float(k0.v_x), float(k0.v_y)])
+    arrow(tip, v, "0.1", f"v, fingertip ({np.hypot(*v):.2f} m/s)")
+    for i, (m, k) in enumerate(ks.items()):
+        u = np.array([float(k.u_out_x), float(k.u_out_y)])
+        arrow(centre, u, f"C{i + 2}",
+              f"u' ({m}): U_alpha = {math.degrees(float(k.alpha)):.1f}°, {np.hypot(*u):.2f} m/s")
+    allp = np.array(pts) * mm
+    pad = 8.0
+    ax.set_xlim(allp[:, 0].min() - pad, allp[:, 0].max() + pad)
+    ax.set_ylim(allp[:, 1].min() - pad, allp[:, 1].max() + pad)
+    ax.set_aspect("equal")
+    ax.grid(True, lw=0.3)
+    ax.set_xlabel("X [mm] (toward the hand centre)")
+    ax.set_ylabel("Y [mm] (up)")
+    fig.legend(fontsize=7, loc="outside lower center", ncols=2)
+    ax.set_title(f"Knock geometry (paper Fig. 5): D = {D * 100:g} cm, q1 = {math.degrees(q1):g}°, "
+                 f"theta = {math.degrees(th):.1f}°; arrows {scale * 1000:g} mm per m/s\n"
+                 f"{_caption(p)}", fontsize=7)
+    return fig
+
+
+def _circle(c, r, **kw):
+    from matplotlib.patches import Circle
+
+    return Circle(tuple(c), r, **kw)

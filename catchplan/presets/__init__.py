@@ -1,0 +1,1 @@
+"""Named parameter sets (``NAME.toml``); see :func:`catchplan.params.load`."""

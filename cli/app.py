@@ -1,0 +1,77 @@
+"""The ``catchplan`` command group and its error handling.
+
+Bad input of any kind -- a click usage error, a parameter out of range, an unreachable
+request -- ends as one line on stderr and exit status 2; never a traceback.
+"""
+
+from __future__ import annotations
+
+import sys
+
+import click
+
+from catchplan import __version__
+from catchplan.errors import CatchplanError
+
+
+def _one_line(msg: str) -> str:
+    return "; ".join(line.strip() for line in str(msg).splitlines() if line.strip())
+
+
+class CatchplanGroup(click.Group):
+    """A group whose ``main`` turns bad input into one line and exit status 2."""
+
+    def main(self, args=None, prog_name=None, complete_var=None, standalone_mode=True, **extra):
+        try:
+            rv = super().main(args=args, prog_name=prog_name or "catchplan",
+                              complete_var=complete_var, standalone_mode=False, **extra)
+            code = rv if isinstance(rv, int) else 0
+        except click.exceptions.NoArgsIsHelpError as exc:
+            click.echo(exc.ctx.get_help() if exc.ctx else str(exc), err=True)
+            code = 2
+        except click.UsageError as exc:
+            hint = f" (see `catchplan {exc.ctx.info_name} --help`)" if exc.ctx and exc.ctx.parent else ""
+            click.echo(f"catchplan: error: {_one_line(exc.format_message())}{hint}", err=True)
+            code = 2
+        except CatchplanError as exc:
+            click.echo(f"catchplan: error: {_one_line(str(exc))}", err=True)
+            code = 2
+        except click.ClickException as exc:
+            click.echo(f"catchplan: error: {_one_line(exc.format_message())}", err=True)
+            code = exc.exit_code
+        except click.Abort:
+            click.echo("catchplan: aborted", err=True)
+            code = 130
+        except BrokenPipeError:
+            code = 0
+        if standalone_mode:
+            sys.exit(code)
+        return code
+
+
+@click.group(cls=CatchplanGroup,
+             context_settings=dict(help_option_names=["-h", "--help"], max_content_width=100))
+@click.version_option(__version__, "--version", prog_name="catchplan")
+def cli() -> None:
+    """Design and validate dynamic active catching with a high-speed multifingered hand.
+
+    Implements Namiki & Ishikawa's active catch: the finger hits the falling target to
+    steer it into the grasp. Units: --D in cm and angles in degrees; --set and config
+    files in SI (m, kg, s, rad). Data go to stdout, messages to stderr; bad input exits
+    with status 2.
+    """
+
+
+def _register() -> None:
+    from . import derive_cmd, fit_cmd, params_cmd, plot_cmd, table_cmd
+
+    for mod in (table_cmd, plot_cmd, derive_cmd, params_cmd, fit_cmd):
+        cli.add_command(mod.command)
+
+
+_register()
+
+
+def main(argv=None) -> None:
+    """Console-script entry point."""
+    cli.main(args=argv, prog_name="catchplan")

@@ -1,0 +1,35 @@
+"""``catchplan derive``: the paper's equations, derived with sympy from their premises."""
+
+from __future__ import annotations
+
+import click
+
+from .common import FORMATS, dumps_json, out
+
+
+@click.command("derive")
+@click.option("--latex", is_flag=True, help="Print expressions as LaTeX (text format).")
+@click.option("--format", "fmt", type=click.Choice([f for f in FORMATS if f != "csv"]),
+              default="text", show_default=True,
+              help="text, or json: an object keyed by equation number, each expression a "
+                   "sympy-parsable string.")
+def command(latex, fmt):
+    """Derive and print each equation, labelled with the paper's number.
+
+    Shows eq 6 (premise), its finite-m solution (7m) and the rigid limit eq 7, eq 8-11,
+    eq 12 under each impact model and the coulomb model's stick/slip branches; for each
+    result, whether it equals the paper's printed form. Takes a few seconds (sympy).
+
+    \b
+    Examples:
+      catchplan derive
+      catchplan derive --latex
+      catchplan derive --format json
+    """
+    from catchplan.derive import report
+
+    eqs = report.all_equations()
+    if fmt == "json":
+        out(dumps_json(report.to_json(eqs)) + "\n")
+    else:
+        out(report.to_text(eqs, latex=latex))

@@ -1,0 +1,106 @@
+"""``catchplan fit``: calibrate unpublished parameters to reference q1d values."""
+
+from __future__ import annotations
+
+import math
+
+import click
+
+from catchplan.models import BALL_MODELS
+
+from .common import (dumps_json, envelope, format_rows, load_params, note, out, param_options,
+                     parse_numbers, InputError)
+
+
+@click.command("fit")
+@click.option("--free", default="finger.base,contact.e", show_default=True, metavar="KEYS",
+              help="Comma-separated parameter keys to fit.")
+@click.option("--reference", type=click.Path(dir_okay=False), default=None,
+              help="CSV of your own points with columns D_cm, alpha_d_deg, q1d_deg. Default: the "
+                   "paper's D=4 cm -> -37.4 deg and D=6 cm -> -54.7 deg at alpha_d=0.")
+@click.option("--model", type=click.Choice(BALL_MODELS.names()), default="paper",
+              show_default=True, help="Model the reference values were computed with.")
+@click.option("--grid", default=None, metavar="KEY=START:STOP:STEP",
+              help="Sweep an assumed parameter, refitting the free ones at each value, and "
+                   "show how the coulomb q1d moves.")
+@click.option("--write", "write_path", type=click.Path(dir_okay=False), default=None,
+              help="Save the fitted set as a TOML config (without --grid).")
+@click.option("--format", "fmt", type=click.Choice(["text", "json"]), default="text",
+              show_default=True)
+@param_options
+def command(free, reference, model, grid, write_path, fmt, preset, config, sets):
+    """Fit parameters so that q1d reproduces reference points, by least squares.
+
+    Two reference points fix two unknowns; the other unpublished values are assumptions,
+    and --grid shows how far the coulomb prediction moves across equally good fits.
+
+    \b
+    Examples:
+      catchplan fit
+      catchplan fit --grid contact.mu=0.1:1.0:0.1
+      catchplan fit --free finger.l1,contact.e --write my.toml
+    """
+    from catchplan import fit as F
+    from catchplan import io, params as P
+
+    keys = tuple(k.strip() for k in free.split(",") if k.strip())
+    for k in keys:
+        if k not in P.SPECS:
+            raise InputError(f"--free: unknown parameter key {k!r}; see `catchplan params`")
+    p = load_params(preset, config, sets)
+    ref = F.read_reference(reference) if reference else list(F.PAPER_REFERENCE)
+    ref_rows = [{"D_cm": D * 100, "alpha_d_deg": math.degrees(a), "q1d_ref_deg": math.degrees(q)}
+                for D, a, q in ref]
+    if grid:
+        gkey, sep, spec = grid.partition("=")
+        gkey = gkey.strip()
+        if not sep or gkey not in P.SPECS:
+            raise InputError(f"--grid {grid!r}: use KEY=START:STOP:STEP with a key of `catchplan params`")
+        values = parse_numbers(spec, f"--grid {gkey}")
+        for v in values:
+            P.SPECS[gkey].check(v)
+        rows = []
+        for g in F.fit_grid(p, gkey, values, keys, ref, model):
+            row = {gkey: g.value, **{k: g.result.values[k] for k in keys},
+                   "rms_residual_deg": g.result.rms_deg}
+            for (D, a, _), cq in zip(ref, g.coulomb_q1d_deg):
+                row[f"coulomb_q1d_D{D * 100:g}_deg"] = cq
+            rows.append(row)
+        spread = {}
+        for (D, a, _) in ref:
+            col = f"coulomb_q1d_D{D * 100:g}_deg"
+            vals = [r[col] for r in rows if math.isfinite(r[col])]
+            spread[col] = (max(vals) - min(vals)) if vals else math.nan
+        if fmt == "json":
+            out(dumps_json(envelope(model, p, reference=ref_rows, free=list(keys), grid=gkey,
+                                    rows=rows, coulomb_spread_deg=spread)) + "\n")
+        else:
+            cols = list(rows[0])
+            out(format_rows(rows, "text", cols, header=f"refit {', '.join(keys)} under model "
+                            f"{model} for each {gkey}", digits={c: 4 for c in cols}))
+            for col, s in spread.items():
+                out(f"# spread of {col} across the grid: {s:.2f} deg\n")
+        if write_path:
+            note("--write is ignored with --grid")
+        return
+    r = F.fit(p, keys, ref, model)
+    rows = [{**rr, "q1d_fit_deg": rr["q1d_ref_deg"] + res, "residual_deg": res}
+            for rr, res in zip(ref_rows, r.residuals_deg)]
+    problems = r.implausible()
+    if not r.success:
+        note(f"the fit did not converge: {r.message}")
+    for pr in problems:
+        note(f"implausible: {pr}")
+    if fmt == "json":
+        out(dumps_json(envelope(model, r.params, free=list(keys), values=r.values, rows=rows,
+                                rms_residual_deg=r.rms_deg, converged=r.success,
+                                implausible=problems)) + "\n")
+    else:
+        out(f"# fitted under model {model} (preset {p.preset}):\n")
+        for k, v in r.values.items():
+            out(f"{k} = {v:.6g} {P.SPECS[k].unit}\n")
+        out(format_rows(rows, "text", list(rows[0]), digits={c: 3 for c in rows[0]}))
+        out(f"# rms residual {r.rms_deg:.4f} deg\n")
+    if write_path:
+        io.write_text(write_path, P.to_toml(r.params))
+        note(f"wrote {write_path}")

@@ -1,0 +1,118 @@
+"""``catchplan plot``: figures (format from the file extension: png, svg, pdf)."""
+
+from __future__ import annotations
+
+import math
+
+import click
+
+from catchplan.models import BALL_MODELS
+
+from .common import load_params, note, param_options, parse_numbers
+
+_MODEL_CHOICES = ["all", *BALL_MODELS.names()]
+
+
+def _models(name: str) -> list[str]:
+    return BALL_MODELS.names()[::-1] if name == "all" else [name]
+
+
+def _model_option(f):
+    return click.option("--model", type=click.Choice(_MODEL_CHOICES), default="all",
+                        show_default=True, help="Impact model; all: one beside the other.")(f)
+
+
+def _output_option(default: str):
+    return click.option("-o", "--output", default=default, show_default=True,
+                        type=click.Path(dir_okay=False),
+                        help="Figure file; png, svg or pdf by its extension.")
+
+
+@click.group("plot")
+def command():
+    """Draw a figure: alpha-q1 (Fig. 6), q1d-D, geometry (Fig. 5)."""
+
+
+def _save(fig, path: str) -> None:
+    from catchplan import plots
+
+    plots.save(fig, path)
+    note(f"wrote {path}")
+
+
+@command.command("alpha-q1")
+@click.option("--D", "d_text", default="2,4,6,8", show_default=True, metavar="CM",
+              help="Drop offset(s) in cm.")
+@click.option("--alpha", "alpha_deg", default=0.0, show_default=True, type=float,
+              help="alpha_d [deg] whose q1d is marked.")
+@_model_option
+@_output_option("fig6-alpha-q1.png")
+@param_options
+def alpha_q1(d_text, alpha_deg, model, output, preset, config, sets):
+    """The paper's Fig. 6: U_alpha against q1 for each D, q1d at alpha_d marked.
+
+    \b
+    Example:
+      catchplan plot alpha-q1 --D 2,4,6,8 -o figures/fig6-alpha-q1.png
+    """
+    from catchplan import plots
+
+    Ds = [d / 100 for d in parse_numbers(d_text, "--D", low=0.0, unit="cm")]
+    a = parse_numbers(str(alpha_deg), "--alpha", low=-180, high=180, low_open=True, unit="deg")[0]
+    p = load_params(preset, config, sets)
+    _save(plots.fig_alpha_q1(p, Ds, math.radians(a), _models(model)), output)
+
+
+@command.command("q1d-D")
+@click.option("--D", "d_text", default="0:12:0.25", show_default=True, metavar="CM",
+              help="D values [cm] along the axis.")
+@click.option("--alpha", "alpha_text", default="-20,0,20", show_default=True, metavar="DEG",
+              help="alpha_d [deg], one line each.")
+@_model_option
+@_output_option("q1d-D.png")
+@param_options
+def q1d_d(d_text, alpha_text, model, output, preset, config, sets):
+    """q1d against D for chosen alpha_d.
+
+    \b
+    Example:
+      catchplan plot q1d-D --alpha 0 -o q1d-D.svg
+    """
+    import numpy as np
+
+    from catchplan import plots
+
+    Ds = np.array(parse_numbers(d_text, "--D", low=0.0, unit="cm")) / 100
+    alphas = [math.radians(a) for a in parse_numbers(alpha_text, "--alpha", low=-180, high=180,
+                                                     low_open=True, unit="deg")]
+    p = load_params(preset, config, sets)
+    _save(plots.fig_q1d_D(p, alphas, Ds, _models(model)), output)
+
+
+@command.command("geometry")
+@click.option("--D", "d_cm", default=6.0, show_default=True, type=float, help="Drop offset [cm].")
+@click.option("--q1", "q1_deg", default=None, type=float,
+              help="Root angle at contact [deg]; default: q1d for alpha_d = 0 (coulomb).")
+@_model_option
+@_output_option("geometry.png")
+@param_options
+def geometry(d_cm, q1_deg, model, output, preset, config, sets):
+    """The paper's Fig. 5 for one knock, to scale: finger, ball, normal, Sigma_C, u, v, u'.
+
+    \b
+    Example:
+      catchplan plot geometry --D 6 --q1 -55 -o figures/geometry-D6.png
+    """
+    from catchplan import ball, plots
+
+    D = parse_numbers(str(d_cm), "--D", low=0.0, unit="cm")[0] / 100
+    p = load_params(preset, config, sets)
+    if q1_deg is None:
+        ball.require_D(D, p)
+        inv = ball.q1d(0.0, D, p)
+        if not inv.reachable:
+            raise ball.Unreachable(f"alpha_d=0 is unreachable at D={D * 100:g} cm; give --q1")
+        q1 = inv.q1d
+    else:
+        q1 = math.radians(parse_numbers(str(q1_deg), "--q1", low=-180, high=180, unit="deg")[0])
+    _save(plots.fig_geometry(p, D, q1, _models(model)), output)

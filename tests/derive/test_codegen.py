@@ -1,0 +1,30 @@
+"""The committed generated modules are fresh against the derivation."""
+
+import importlib
+
+import numpy as np
+import pytest
+import sympy as sp
+
+from catchplan.derive import codegen
+
+
+@pytest.mark.parametrize("module,unit", [(m, u) for m, us in codegen._units().items() for u in us],
+                         ids=lambda x: getattr(x, "name", x))
+def test_generated_module_is_fresh(module, unit):
+    gen = importlib.import_module(f"catchplan._generated.{module}")
+    exprs = unit.outputs()
+    assert gen.HASHES[unit.name] == codegen.derivation_hash(exprs, unit.args), (
+        f"catchplan/_generated/{module}.py is stale: run python -m catchplan.derive.codegen")
+    assert tuple(gen.OUTPUTS[unit.name]) == tuple(exprs)
+    assert tuple(gen.ARGS[unit.name]) == tuple(unit.arg_names)
+
+
+def test_generated_code_does_not_import_sympy():
+    import subprocess
+    import sys
+
+    code = ("import sys, catchplan.ball, catchplan.tables, catchplan.cli;"
+            "print('sympy' in sys.modules, 'matplotlib' in sys.modules, 'pybullet' in sys.modules)")
+    r = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
+    assert r.stdout.split() == ["False", "False", "False"]

@@ -1,0 +1,152 @@
+"""The numeric ball model and its inverse (eq 12, 13)."""
+
+import math
+
+import numpy as np
+import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
+
+from catchplan import ball
+
+
+@pytest.mark.parametrize("D,expected", [(0.04, -37.4), (0.06, -54.7)])
+def test_preset_reproduces_the_papers_values(p, D, expected):
+    inv = ball.q1d(0.0, D, p, "paper")
+    assert inv.reachable
+    assert math.degrees(inv.q1d) == pytest.approx(expected, abs=0.3)
+
+
+def test_coulomb_sends_the_papers_q1d_upward(p):
+    """The issue's probe: the paper's q1d sent the ball +16 to +20 deg under physics."""
+    for D in (0.02, 0.04, 0.06, 0.08):
+        q = ball.q1d(0.0, D, p, "paper").q1d
+        a = math.degrees(float(ball.alpha(q, D, p, "coulomb")))
+        assert 12.0 < a < 24.0, (D, a)
+
+
+def test_alpha_wraps_into_half_open_interval():
+    a = ball.wrap(np.array([math.pi, -math.pi, 3 * math.pi, 0.1, -0.1 - 2 * math.pi]))
+    assert np.allclose(a, [math.pi, math.pi, math.pi, 0.1, -0.1])
+
+
+def test_contact_geometry(p):
+    k = ball.knock(math.radians(-50), 0.06, p, "coulomb")
+    # the ball centre sits R + r from the tip point, above it, at X = -D
+    dist = math.hypot(-0.06 - float(k.tip_x), float(k.ball_y) - float(k.tip_y))
+    assert dist == pytest.approx(p.ball.radius + p.finger.tip_radius)
+    assert float(k.ball_y) > float(k.tip_y)
+    # theta is the angle of the normal from +Y, clockwise positive (eq 10)
+    assert math.sin(float(k.theta)) * (p.ball.radius) == pytest.approx(-0.06 - float(k.tip_x))
+
+
+def test_no_contact_out_of_reach(p):
+    k = ball.knock(np.radians([-89, 0, 89]), 0.5, p)
+    assert not k.valid.any()
+    assert np.isnan(k.alpha).all()
+
+
+def test_ball_resting_on_a_link_is_not_a_tip_contact(p):
+    """With the ball left of a hooked tip it would sit on the tip link, not the tip."""
+    k = ball.knock(math.radians(-7), 0.04, p)
+    r = p.ball.radius + p.finger.tip_radius
+    assert abs(-0.04 - float(k.tip_x)) < r and float(k.approach_speed) > 0
+    assert not bool(k.valid)
+
+
+def test_unreachable_D_names_the_range(p):
+    with pytest.raises(ball.Unreachable, match=r"reachable D: 0\.0 to 1\d\.\d cm"):
+        ball.require_D(0.5, p)
+
+
+def test_unreachable_alpha_gives_no_roots_and_the_range(p):
+    inv = ball.q1d(math.radians(-80), 0.04, p)
+    assert not inv.reachable and math.isnan(inv.q1d)
+    lo, hi = inv.alpha_ranges[0]
+    assert lo > math.radians(-80)
+
+
+def test_alpha_is_monotone_on_the_papers_branch(p):
+    for D in (0.02, 0.04, 0.06, 0.08):
+        brs = ball.branches(D, p, "coulomb")
+        assert len(brs) == 1
+        assert np.all(np.diff(brs[0].alpha) > 0)
+
+
+def test_several_roots_are_all_returned_lowest_reported(p):
+    # with the joint range opened to +-3.1 rad there are two branches at D = 6.5 cm whose
+    # alpha ranges overlap near 145 deg
+    q = p.replace({"finger.q1_min": -3.1, "finger.q1_max": 3.1})
+    assert len(ball.branches(0.065, q, "paper")) == 2
+    a = math.radians(145.0)
+    inv = ball.q1d(a, 0.065, q, "paper")
+    assert len(inv.roots) == 2
+    assert inv.q1d == min(inv.roots)
+    for r in inv.roots:
+        assert float(ball.wrap(ball.alpha(r, 0.065, q, "paper") - a)) == pytest.approx(0, abs=1e-9)
+
+
+def test_tip_radius_shifts_q1d(p):
+    """The issue's probe: a 5 mm tip moved the point-contact q1d by 3.5 to 6.6 deg."""
+    q = p.replace({"finger.tip_radius": 0.005})
+    shifts = [abs(math.degrees(ball.q1d(0.0, D, q, "paper").q1d - ball.q1d(0.0, D, p, "paper").q1d))
+              for D in (0.02, 0.04, 0.06, 0.08)]
+    assert all(2.0 < s < 8.0 for s in shifts), shifts
+
+
+def test_effective_mass_tends_to_the_rigid_limit(p):
+    q1 = math.radians(-55)
+    rigid = float(ball.alpha(q1, 0.06, p, "coulomb"))
+    heavy = float(ball.alpha(q1, 0.06, p.replace({"finger.effective_mass": 1e6}), "coulomb"))
+    light = float(ball.alpha(q1, 0.06, p.replace({"finger.effective_mass": 0.035}), "coulomb"))
+    assert heavy == pytest.approx(rigid, abs=1e-6)
+    assert abs(light - rigid) > math.radians(5)
+
+
+def test_finite_mass_ball_speed_is_lower(p):
+    q1 = math.radians(-55)
+    rigid = float(ball.knock(q1, 0.06, p, "paper").impulse_n)
+    soft = float(ball.knock(q1, 0.06, p.replace({"finger.effective_mass": 0.35}), "paper").impulse_n)
+    assert soft == pytest.approx(rigid / (1 + 0.035 / 0.35))
+
+
+@settings(max_examples=150, deadline=None)
+@given(D=st.floats(0.0, 0.12), u=st.floats(0.0, 1.0), model=st.sampled_from(["paper", "coulomb"]))
+def test_f_of_f_inverse_is_identity(p, D, u, model):
+    """Every reachable alpha_d, drawn as f(q) over a branch, comes back to 1e-9 rad.
+
+    The branch's first and last 1e-6 rad are left out: at grazing contact alpha has a
+    square-root singularity in q1, and a root exact to the last bit of q1 still misses
+    alpha by ~1e-8 rad there (conditioning, not solver error).
+    """
+    brs = ball.branches(D, p, model)
+    if not brs:
+        return
+    br = brs[0]
+    q = br.q1[0] + 1e-6 + u * (br.q1[-1] - br.q1[0] - 2e-6)
+    a = float(ball.alpha(q, D, p, model))
+    inv = ball.q1d(a, D, p, model)
+    assert inv.reachable
+    assert any(abs(r - q) < 1e-7 for r in inv.roots)
+    for r in inv.roots:
+        assert p.finger.q1_min <= r <= p.finger.q1_max
+        err = float(ball.wrap(ball.alpha(r, D, p, model) - a))
+        assert abs(err) < 1e-9
+
+
+def test_vectorized_inverse_matches_brentq_on_the_scalar_code(p):
+    from scipy.optimize import brentq
+
+    from catchplan import ball_scalar
+
+    rng = np.random.default_rng(3)
+    D = rng.uniform(0.02, 0.09, 50)
+    a = rng.uniform(0.2, 0.5, 50)
+    q = ball.q1d_many(a, D, p, "coulomb")
+    args = tuple(ball.model_args(p).values())
+    for Di, ai, qi in zip(D, a, q):
+        inv = ball.q1d(ai, Di, p, "coulomb")
+        lo, hi = ball.brackets(ai, Di, p, "coulomb")[0]
+        ref = brentq(lambda x: ball_scalar.alpha(x, Di, *args) - ai, lo, hi, xtol=1e-14)
+        assert qi == pytest.approx(ref, abs=1e-10)
+        assert inv.q1d == pytest.approx(ref, abs=1e-10)

@@ -1,0 +1,46 @@
+"""The layout trap (DESIGN.md): the checkout's catchplan/ must not hide catchplan.cli."""
+
+import os
+import subprocess
+import sys
+from pathlib import Path
+
+import catchplan
+
+ROOT = Path(__file__).resolve().parent.parent
+SCRIPT = Path(sys.executable).with_name("catchplan")
+
+
+def run(args, cwd):
+    return subprocess.run(args, cwd=cwd, capture_output=True, text=True, timeout=120,
+                          env={k: v for k, v in os.environ.items() if k != "PYTHONPATH"})
+
+
+def test_subpackages_import_from_the_root():
+    r = run([sys.executable, "-c",
+             "import catchplan, catchplan.cli, catchplan.validation;"
+             "print(catchplan.__file__); print(catchplan.cli.__file__)"], ROOT)
+    assert r.returncode == 0, r.stderr
+    pkg, cli = r.stdout.split()
+    assert Path(pkg).parent == ROOT / "catchplan"
+    assert Path(cli).parent == ROOT / "cli"
+
+
+def test_console_script_runs_from_the_root():
+    r = run([str(SCRIPT), "--version"], ROOT)
+    assert r.returncode == 0, r.stderr
+    assert catchplan.__version__ in r.stdout
+
+
+def test_python_m_pytest_collects_from_the_root():
+    r = run([sys.executable, "-m", "pytest", "--collect-only", "-q", "tests/test_params.py"], ROOT)
+    assert r.returncode == 0, r.stdout + r.stderr
+    assert "test_" in r.stdout
+
+
+def test_no_top_level_cli_or_validation_is_installed(tmp_path):
+    r = run([sys.executable, "-c",
+             "import importlib.util as u; print(u.find_spec('cli'), u.find_spec('validation'));"
+             "import catchplan.cli, catchplan.validation; print('ok')"], tmp_path)
+    assert r.returncode == 0, r.stderr
+    assert r.stdout.splitlines() == ["None None", "ok"]
