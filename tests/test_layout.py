@@ -44,3 +44,10 @@ def test_no_top_level_cli_or_validation_is_installed(tmp_path):
              "import catchplan.cli, catchplan.validation; print('ok')"], tmp_path)
     assert r.returncode == 0, r.stderr
     assert r.stdout.splitlines() == ["None None", "ok"]
+
+
+def test_plain_pytest_collects_from_the_root():
+    exe = Path(sys.executable).with_name("pytest")
+    r = run([str(exe), "--collect-only", "-q", "tests/test_params.py"], ROOT)
+    assert r.returncode == 0, r.stdout + r.stderr
+    assert "test_" in r.stdout
