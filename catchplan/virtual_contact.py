@@ -1,0 +1,142 @@
+r"""The virtual contact model and its update law (paper sec. II-C, eq 1-5), in numbers.
+
+Geometry in the finger frame: root joint at the origin, q1 from +Y (clockwise positive),
+q2 relative to link 1, as eq 11. Callers shift world positions into this frame.
+
+Update law, eq 5: :math:`q_d = q + J^{-1}(\Delta d - G \Delta r_o)`. Near a singular J the
+inverse is replaced by damped least squares,
+
+.. math:: J^{\#} = J^T (J J^T + \lambda^2 I)^{-1}, \qquad
+          \lambda^2 = \lambda_{max}^2 \left(1 - (\sigma_{min} / \epsilon)^2\right)
+          \text{ if } \sigma_{min} < \epsilon \text{ else } 0,
+
+with :math:`\sigma_{min}` the smallest singular value of J, :data:`EPSILON` = 5 mm/rad and
+:data:`LAMBDA_MAX` = 5 mm/rad: exactly eq 5 away from singularities, bounded steps near them.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from ._generated import virtual_contact as _g
+
+#: Smallest singular value of J [m/rad] below which damping starts.
+EPSILON = 0.005
+#: Damping at a singular J [m/rad].
+LAMBDA_MAX = 0.005
+
+
+@dataclass(frozen=True)
+class VirtualContact:
+    """eq 1-4 for both links: feet s [m], distances d [m], J [m/rad] and G [1].
+
+    Shapes: ``s`` and ``d`` (..., 2); ``J`` and ``G`` (..., 2, 2).
+    """
+
+    s: np.ndarray
+    d: np.ndarray
+    J: np.ndarray
+    G: np.ndarray
+
+
+def full(q, r_o, l1: float, l2: float, R: float) -> VirtualContact:
+    """eq 1-4 at joint angles ``q`` (..., 2) [rad] and target position ``r_o`` (..., 2) [m]."""
+    q = np.asarray(q, dtype=float)
+    r_o = np.asarray(r_o, dtype=float)
+    out = _g.vc_full(q[..., 0], q[..., 1], r_o[..., 0], r_o[..., 1], l1, l2, R)
+    o = dict(zip(_g.OUTPUTS["vc_full"], np.broadcast_arrays(*out)))
+    s = np.stack([o["s1"], o["s2"]], -1)
+    d = np.stack([o["d1"], o["d2"]], -1)
+    J = np.stack([np.stack([o["J11"], o["J12"]], -1), np.stack([o["J21"], o["J22"]], -1)], -2)
+    G = np.stack([np.stack([o["G11"], o["G12"]], -1), np.stack([o["G21"], o["G22"]], -1)], -2)
+    return VirtualContact(s, d, J, G)
+
+
+def damped_inverse(J: np.ndarray) -> np.ndarray:
+    """J# = J^T (J J^T + lambda^2 I)^-1 with the damping of the module docstring; (..., 2, 2)."""
+    J = np.asarray(J, dtype=float)
+    sig = np.linalg.svd(J, compute_uv=False)[..., -1]
+    lam2 = np.where(sig < EPSILON, LAMBDA_MAX**2 * (1.0 - (sig / EPSILON) ** 2), 0.0)
+    JJt = J @ np.swapaxes(J, -1, -2)
+    A = JJt + lam2[..., None, None] * np.eye(J.shape[-1])
+    return np.swapaxes(J, -1, -2) @ np.linalg.inv(A)
+
+
+def _limit(q, q_d, max_step):
+    if max_step is None:
+        return q_d
+    return q + np.clip(q_d - q, -max_step, max_step)
+
+
+def update(q, r_o, d_cmd, dr_o, l1: float, l2: float, R: float,
+           max_step: float | None = None) -> np.ndarray:
+    """eq 5: the commanded joint angles q_d [rad] that bring d to ``d_cmd`` [m] (..., 2)
+    while the target moves by ``dr_o`` [m] (..., 2) over the step.
+
+    ``max_step`` [rad] clips each joint's change to what it can travel in one control
+    period (e.g. ``finger.speed * dt``); None leaves eq 5 unclipped.
+    """
+    vc = full(q, r_o, l1, l2, R)
+    delta = np.asarray(d_cmd, dtype=float) - vc.d
+    rhs = delta - np.einsum("...ij,...j->...i", vc.G, np.asarray(dr_o, dtype=float))
+    q = np.asarray(q, dtype=float)
+    return _limit(q, q + np.einsum("...ij,...j->...i", damped_inverse(vc.J), rhs), max_step)
+
+
+# --- root joint only, q2 = 90 deg ----------------------------------------------------------
+
+_CANDIDATES = ("link1", "link2", "root", "joint", "tip")
+
+
+@dataclass(frozen=True)
+class RootContact:
+    """Distance from the target to the nearest point of the finger (q2 = 90 deg), minus R.
+
+    ``which`` names where the virtual contact point sits: on ``link1`` or ``link2`` (the
+    foot inside the link), or clipped to the ``root``, the middle ``joint`` or the ``tip``.
+    ``J`` = dd/dq1 [m/rad], ``G`` = dd/dr_o (..., 2).
+    """
+
+    d: np.ndarray
+    J: np.ndarray
+    G: np.ndarray
+    which: np.ndarray
+
+
+def root(q1, r_o, l1: float, l2: float, R: float) -> RootContact:
+    """The scalar virtual contact distance for the root joint, q2 held at 90 deg."""
+    q1 = np.asarray(q1, dtype=float)
+    r_o = np.asarray(r_o, dtype=float)
+    with np.errstate(invalid="ignore", divide="ignore"):
+        out = _g.vc_root(q1, r_o[..., 0], r_o[..., 1], l1, l2, R)
+    o = dict(zip(_g.OUTPUTS["vc_root"], np.broadcast_arrays(*out)))
+    ok = {"link1": (o["s1"] >= 0) & (o["s1"] <= l1), "link2": (o["s2"] >= 0) & (o["s2"] <= l2)}
+    ds = np.stack([np.where(ok.get(c, True), o[f"d_{c}"], np.inf) for c in _CANDIDATES], -1)
+    k = np.argmin(ds, axis=-1)
+
+    def pick(prefix):
+        arr = np.stack([o[f"{prefix}_{c}"] for c in _CANDIDATES], -1)
+        return np.take_along_axis(arr, k[..., None], -1)[..., 0]
+
+    return RootContact(
+        d=pick("d"), J=pick("dd_dq1"),
+        G=np.stack([pick("dd_drox"), pick("dd_droy")], -1),
+        which=np.asarray(_CANDIDATES, dtype=object)[k],
+    )
+
+
+def root_update(q1, r_o, d_cmd, dr_o, l1: float, l2: float, R: float,
+                max_step: float | None = None) -> np.ndarray:
+    """eq 5 reduced to the root joint: q1d = q1 + J# (delta d - G dr_o), J# = J/(J^2 + lambda^2).
+
+    ``max_step`` as in :func:`update`.
+    """
+    rc = root(q1, r_o, l1, l2, R)
+    rhs = np.asarray(d_cmd, dtype=float) - rc.d - np.einsum("...i,...i->...", rc.G,
+                                                            np.asarray(dr_o, dtype=float))
+    sig = np.abs(rc.J)
+    lam2 = np.where(sig < EPSILON, LAMBDA_MAX**2 * (1.0 - (sig / EPSILON) ** 2), 0.0)
+    q1 = np.asarray(q1, dtype=float)
+    return _limit(q1, q1 + rc.J / (rc.J**2 + lam2) * rhs, max_step)
