@@ -189,3 +189,47 @@ def _circle(c, r, **kw):
     from matplotlib.patches import Circle
 
     return Circle(tuple(c), r, **kw)
+
+
+def fig_omega_theta(p: Params, thetas: np.ndarray, mus: Sequence[float] = (0.2, 0.5, 1.0)):
+    """omega per unit impulse [rad/s per N s] against theta [deg] under every cylinder model;
+    ``coulomb`` once per friction coefficient in ``mus`` (its omega/P depends on mu)."""
+    from . import cylinder
+
+    fig = _figure(6.8, 4.6)
+    ax = fig.subplots()
+    deg = np.degrees(thetas)
+    for i, name in enumerate(("paper", "normal", "push")):
+        m = cylinder.CYLINDER_MODELS.get(name)
+        ax.plot(deg, [m.omega_per_impulse(t, p) for t in thetas], color=f"C{i}", label=name)
+    cm = cylinder.CYLINDER_MODELS.get("coulomb")
+    for j, mu in enumerate(mus):
+        q = p.replace({"cylinder.mu": mu})
+        ax.plot(deg, [_or_nan(cm.omega_per_impulse, t, q) for t in thetas], ls="--",
+                color=f"C{3 + j}", label=f"coulomb, mu = {mu:g}")
+    off = [t for t in thetas if not cylinder.geometry(t, p).on_cylinder]
+    if off:
+        ax.axvspan(math.degrees(min(off)), deg.max(), color="0.85", zorder=0,
+                   label="fingers' lines miss the cylinder's side")
+    ax.set_xlabel("theta, axis angle from the F1-F2 line [deg]")
+    ax.set_ylabel("omega per unit impulse of each finger [rad/s per N s]")
+    ax.grid(True, lw=0.3)
+    ax.legend(fontsize=8)
+    c = p.cylinder
+    ax.set_title(f"Cylinder strike by F1 and F2 (eq 14-15 and the true contacts)\n"
+                 f"R {c.radius * 1000:g} mm, L {c.length * 1000:g} mm, M {c.mass * 1000:.1f} g, "
+                 f"e {c.e:g}, D {p.hand.finger_interval * 1000:g} mm, tip r "
+                 f"{p.finger.tip_radius * 1000:g} mm\ncoulomb: tips at "
+                 f"{cylinder.tip_speed_max(p):.2f} m/s, cylinder falling at {p.drop.speed:.2f} m/s",
+                 fontsize=8)
+    return fig
+
+
+def _or_nan(fn, *args):
+    """fn(*args), or NaN where rigid fingers jam the cylinder (the curve shows a gap)."""
+    from .cylinder import Jammed
+
+    try:
+        return fn(*args)
+    except Jammed:
+        return math.nan

@@ -30,7 +30,7 @@ def _output_option(default: str):
 
 @click.group("plot")
 def command():
-    """Draw a figure: alpha-q1 (Fig. 6), q1d-D, geometry (Fig. 5)."""
+    """Draw a figure: alpha-q1 (Fig. 6), q1d-D, geometry (Fig. 5), omega-theta (cylinder)."""
 
 
 def _save(fig, path: str) -> None:
@@ -87,6 +87,31 @@ def q1d_d(d_text, alpha_text, model, output, preset, config, sets):
                                                      low_open=True, unit="deg")]
     p = load_params(preset, config, sets)
     _save(plots.fig_q1d_D(p, alphas, Ds, _models(model)), output)
+
+
+@command.command("omega-theta")
+@click.option("--theta", "theta_text", default="0:70:5", show_default=True, metavar="DEG",
+              help="Axis angles [deg] along the axis, in (-90, 90).")
+@click.option("--mu", "mu_text", default="0.2,0.5,1.0", show_default=True,
+              help="Friction coefficients for the coulomb curves.")
+@_output_option("omega-theta.png")
+@param_options
+def omega_theta(theta_text, mu_text, output, preset, config, sets):
+    """omega per unit impulse against theta for the cylinder, under every model.
+
+    \b
+    Example:
+      catchplan plot omega-theta -o figures/omega-theta.png
+    """
+    import numpy as np
+
+    from catchplan import plots
+
+    th = np.radians(parse_numbers(theta_text, "--theta", low=-90, high=90, low_open=True,
+                                  high_open=True, unit="deg"))
+    mus = parse_numbers(mu_text, "--mu", low=0.0)
+    p = load_params(preset, config, sets)
+    _save(plots.fig_omega_theta(p, th, mus), output)
 
 
 @command.command("geometry")

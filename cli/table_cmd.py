@@ -1,4 +1,4 @@
-"""``catchplan table``: q1d design tables."""
+"""``catchplan table``: design tables for the ball (q1d) and the cylinder (strikes)."""
 
 from __future__ import annotations
 
@@ -8,48 +8,94 @@ import click
 
 from catchplan.models import BALL_MODELS, DEFAULT_BALL_MODEL
 
-from .common import (envelope, format_option, format_rows, load_params, model_option, note, out,
+from .common import (InputError, envelope, format_option, format_rows, load_params, note, out,
                      param_options, parse_numbers)
+
+CYLINDER_MODEL_NAMES = ("coulomb", "paper", "normal", "push")
 
 
 @click.command("table")
-@click.option("--D", "d_text", default="2,4,6,8", show_default=True, metavar="CM",
-              help="Drop offset(s) D from the hand centre, in cm: 4, 2,4,6 or 2:8:2.")
+@click.option("--target", type=click.Choice(["ball", "cylinder"]), default="ball",
+              show_default=True, help="What is caught.")
+@click.option("--D", "d_text", default=None, metavar="CM",
+              help="Ball: drop offset(s) D from the hand centre, in cm: 4, 2,4,6 or 2:8:2 "
+                   "[default: 2,4,6,8].")
 @click.option("--alpha", "alpha_text", default=None, metavar="DEG",
-              help="Wanted ball direction(s) alpha_d after the knock, in degrees (0: horizontal "
+              help="Ball: wanted direction(s) alpha_d after the knock, in degrees (0: horizontal "
                    "toward the centre, + up): list or start:stop:step. Default -30:30:5, "
                    "clipped to what is reachable.")
-@model_option(BALL_MODELS.names(), DEFAULT_BALL_MODEL, "Impact model that predicts the knock.")
+@click.option("--theta", "theta_text", default=None, metavar="DEG",
+              help="Cylinder: axis angle(s) in the horizontal plane, degrees in (-90, 90): list "
+                   "or start:stop:step [default: 0:50:10, the paper's range].")
+@click.option("--model", default=None,
+              help=f"Impact model. Ball: {', '.join(BALL_MODELS.names())} [default "
+                   f"{DEFAULT_BALL_MODEL}]. Cylinder: {', '.join(CYLINDER_MODEL_NAMES)} "
+                   "[default coulomb]: the one the strategy uses; every model's omega is shown.")
 @format_option
 @param_options
-def command(d_text, alpha_text, model, fmt, preset, config, sets):
-    """Table of the root angle q1d that sends the ball in direction alpha_d (eq 13).
+def command(target, d_text, alpha_text, theta_text, model, fmt, preset, config, sets):
+    """Design tables.
 
-    Per row: D, alpha_d, q1d (the lowest root, where several q1 give alpha_d; all are in
-    q1d_all_deg), the contact angle theta (eq 10), the contact height above the root
-    joint, the fingertip speed, the ball speed |u'| after the knock, the normal impulse,
-    the ball's spin and whether the contact sticks (coulomb).
+    Ball (eq 13): the root angle q1d that sends the ball in direction alpha_d. Per row: D,
+    alpha_d, q1d (the lowest root where several q1 give alpha_d; all are in q1d_all_deg),
+    the contact angle theta (eq 10), the contact height above the root joint, the fingertip
+    speed, the ball speed |u'|, the normal impulse, the ball's spin and whether the contact
+    sticks (coulomb).
+
+    Cylinder (eq 14-15): per axis angle theta, the contacts' distances a and b from G, the
+    omega that turns the cylinder into the grasp (theta = 0) while it is in reach, the
+    impulse and fingertip speed that give it, whether that speed is within the finger's,
+    the time to align, and every model's omega for that strike and its moment arm.
 
     \b
     Examples:
       catchplan table --D 4
       catchplan table --D 4,6 --alpha 0 --model paper
       catchplan table --D 2:8:2 --alpha -10:10:5 --format json
+      catchplan table --target cylinder --theta 50
+      catchplan table --target cylinder --theta 0:70:10 --set cylinder.mu=0.8
     """
     from catchplan import tables
 
-    Ds = [d / 100.0 for d in parse_numbers(d_text, "--D", low=0.0, unit="cm")]
-    alphas = None
-    if alpha_text is not None:
-        alphas = [math.radians(a) for a in parse_numbers(
-            alpha_text, "--alpha", low=-180.0, high=180.0, low_open=True, unit="deg")]
-    p = load_params(preset, config, sets)
-    t = tables.ball_table(Ds, alphas, p, model)
+    if target == "ball":
+        if theta_text is not None:
+            raise InputError("--theta is for --target cylinder; the ball takes --D and --alpha")
+        model = model or DEFAULT_BALL_MODEL
+        if model not in BALL_MODELS:
+            raise InputError(f"--model {model!r} is not a ball model; choose from "
+                             f"{', '.join(BALL_MODELS.names())}")
+        Ds = [d / 100.0 for d in parse_numbers(d_text or "2,4,6,8", "--D", low=0.0, unit="cm")]
+        alphas = None
+        if alpha_text is not None:
+            alphas = [math.radians(a) for a in parse_numbers(
+                alpha_text, "--alpha", low=-180.0, high=180.0, low_open=True, unit="deg")]
+        p = load_params(preset, config, sets)
+        t = tables.ball_table(Ds, alphas, p, model)
+        columns = tables.BALL_COLUMNS
+        header = f"model {model}, preset {p.preset}; q1d for each D and alpha_d"
+        digits = {"D_cm": 2, "alpha_d_deg": 2, "q1d_deg": 3, "contact_angle_deg": 2,
+                  "contact_height_mm": 1, "tip_speed_m_s": 3, "u_out_m_s": 3,
+                  "impulse_N_s": 4, "spin_rad_s": 1}
+    else:
+        if d_text is not None or alpha_text is not None:
+            raise InputError("--D and --alpha are for --target ball; the cylinder takes --theta")
+        model = model or "coulomb"
+        if model not in CYLINDER_MODEL_NAMES:
+            raise InputError(f"--model {model!r} is not a cylinder model; choose from "
+                             f"{', '.join(CYLINDER_MODEL_NAMES)}")
+        thetas = None
+        if theta_text is not None:
+            thetas = [math.radians(x) for x in parse_numbers(
+                theta_text, "--theta", low=-90.0, high=90.0, low_open=True, high_open=True,
+                unit="deg")]
+        p = load_params(preset, config, sets)
+        t = tables.cylinder_table(thetas, p, model)
+        columns = tables.cylinder_columns(CYLINDER_MODEL_NAMES)
+        header = (f"model {model}, preset {p.preset}; cylinder strikes by F1 and F2 "
+                  f"(omega toward theta = 0; arm = I omega / P per finger)")
+        digits = {c: 1 for c in columns}
+        digits.update({"impulse_N_s": 5, "tip_speed_m_s": 3, "tip_speed_max_m_s": 3})
     for n in t.notes:
         note(n)
-    header = f"model {model}, preset {p.preset}; q1d for each D and alpha_d"
-    digits = {"D_cm": 2, "alpha_d_deg": 2, "q1d_deg": 3, "contact_angle_deg": 2,
-              "contact_height_mm": 1, "tip_speed_m_s": 3, "u_out_m_s": 3, "impulse_N_s": 4,
-              "spin_rad_s": 1}
-    out(format_rows(t.rows, fmt, tables.BALL_COLUMNS, header,
-                    doc=envelope(model, p, target="ball"), digits=digits))
+    out(format_rows(t.rows, fmt, columns, header, doc=envelope(model, p, target=target),
+                    digits=digits))

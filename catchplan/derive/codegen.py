@@ -37,12 +37,17 @@ class Unit:
 
 def _units() -> dict[str, list[Unit]]:
     from . import ball
+    from . import cylinder as cyl
     from . import virtual_contact as vc
 
     units = {
         "ball": [
             Unit(f"knock_{name}", ball.ARGS, ball.ARG_NAMES, (lambda n=name: ball.knock(n)))
             for name in ball.IMPACTS
+        ],
+        "cylinder": [
+            Unit(f"strike_{form}", cyl.ARGS, cyl.ARG_NAMES, (lambda f=form: cyl.outputs(f)))
+            for form in cyl.FORMS
         ],
         "virtual_contact": [
             Unit("vc_full", vc.ARGS_FULL, vc.ARG_NAMES_FULL, vc.full_outputs),

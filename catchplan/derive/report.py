@@ -96,9 +96,74 @@ def ball_equations() -> list[Equation]:
     return out
 
 
+def virtual_contact_equations() -> list[Equation]:
+    from . import virtual_contact as V
+
+    d = V.eq2()
+    j = V.eq4()
+    out = [
+        Equation("1", "virtual contact point on each link (premise)",
+                 "e_i^T (r_o - r_pi) = 0 with r_pi = r_(i-1) + s_i e_i",
+                 {"eq1_1": V.eq1(1), "eq1_2": V.eq1(2)}),
+        Equation("1s", "eq 1 solved: the foot s_i of the perpendicular from the target",
+                 "sympy, linear in s_i", {"s_1": V.foot(1), "s_2": V.foot(2)}),
+        Equation("2", "virtual contact distance d_i = ||r_pi - r_o|| - R", "eq 1s substituted",
+                 {"d_1": d[0], "d_2": d[1]}),
+    ]
+    exprs = {f"{n}_{a + 1}{b + 1}": j[n][a, b] for n in ("J", "G") for a in range(2) for b in range(2)}
+    out.append(Equation("4", "Jacobians J = dd/dq and G = dd/dr_o of eq 3, d = d(q, r_o)",
+                        "sympy derivatives of eq 2", exprs))
+    q1d, d_s, g_s = sp.symbols("q_d Delta_d Delta_r_o")
+    out.append(Equation("5", "update law q_d = q + J^-1 (Delta d - G Delta r_o)",
+                        "eq 4 solved for the joint step; damped least squares near a singular J "
+                        "(catchplan.virtual_contact)",
+                        {"q_d": sp.Symbol("q") + sp.Symbol("J")**-1 * (d_s - sp.Symbol("G") * g_s)}))
+    root = V.root_outputs()
+    out.append(Equation("5r", "root joint only, q2 = 90 deg: d and dd/dq1 per candidate",
+                        "the foot clipped to each link: perpendicular to link 1 or 2, or the "
+                        "distance to the root, the middle joint or the tip",
+                        {k: v for k, v in root.items() if k.startswith(("d_", "dd_dq1_"))}))
+    return out
+
+
+def cylinder_equations() -> list[Equation]:
+    from . import cylinder as C
+
+    c = C.contacts()
+    same_ab = sp.simplify(c["a"] + c["b"] - C.a_plus_b_printed()) == 0
+    out = [
+        Equation("14g", "contact geometry: axial distances a (F1) and b (F2) from G",
+                 "tip centre on the finger's line at R + r from the axis",
+                 {"a": c["a"], "b": c["b"], "a_plus_b": sp.simplify(c["a"] + c["b"])},
+                 printed={"a_plus_b": C.a_plus_b_printed()}, matches_printed=bool(same_ab),
+                 notes=("the printed form has r = 0; for theta < 0 the tangent term "
+                        "subtracts",)),
+        Equation("14", "momentum and angular momentum of the strike (premise, as printed)",
+                 "omega positive toward the grasp", {f"eq14_{i + 1}": q for i, q in enumerate(C.eq14())}),
+    ]
+    e15 = C.eq15()
+    p15 = C.eq15_printed()
+    same15 = all(sp.simplify(e15[k] - p15[k]) == 0 for k in p15)
+    out.append(Equation("15", "P1 = P2 = P: v = 0 and omega", "eq 14 solved, eq 14g substituted (r = 0)",
+                        e15, printed=p15, matches_printed=bool(same15)))
+    notes = {
+        "paper": ("eq 14's arm a cos(theta) is the moment of the push impulse taken at the "
+                  "contact's projection on the axis; the true contact is R off the axis, and "
+                  "there the push impulse's arm is D/2 + r sin(theta) (the push form)",),
+        "normal": ("frictionless: the normal passes through the axis, so the arm is a",),
+        "push": ("the finger's push direction at the true contact point",),
+    }
+    for form, f in C.impulse_forms().items():
+        out.append(Equation(f"15-{form}", f"omega from P1, P2 under the {form} form",
+                            "angular impulse about G at the contact points "
+                            "(G at (g_x, g_y); I = M (3 R^2 + L^2) / 12)", dict(f),
+                            notes=notes[form]))
+    return out
+
+
 def all_equations() -> list[Equation]:
     """Every derived equation, in the paper's order."""
-    return ball_equations()
+    return virtual_contact_equations() + ball_equations() + cylinder_equations()
 
 
 def to_json(eqs: list[Equation]) -> dict:

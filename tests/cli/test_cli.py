@@ -107,7 +107,7 @@ def test_mu_does_not_matter_where_the_knock_sticks(runner):
     (["table", "--D", "4", "--set", "ball.mass=0"], "ball.mass=0 is out of range"),
     (["table", "--D", "4", "--set", "nosuch.key=1"], "unknown parameter key 'nosuch.key'"),
     (["table", "--D", "4", "--set", "finger.l1"], "not KEY=VALUE"),
-    (["table", "--D", "4", "--model", "magic"], "'magic' is not one of"),
+    (["table", "--D", "4", "--model", "magic"], "'magic' is not a ball model"),
     (["table", "--D", "4", "--preset", "nosuch"], "unknown preset 'nosuch'"),
     (["table", "--D", "4", "--config", "/nonexistent.toml"], "does not exist"),
     (["table", "--D", "2:8:-2"], "step -2 does not lead"),
@@ -242,3 +242,63 @@ def test_json_on_stdout_parses_from_the_console_script(tmp_path):
     assert r.returncode == 0, r.stderr
     doc = json.loads(r.stdout)
     assert math.isfinite(doc["rows"][0]["q1d_deg"])
+
+
+def test_cylinder_table_json_has_one_field_per_model(runner):
+    r = run(runner, "table", "--target", "cylinder", "--theta", "50", "--format", "json")
+    assert r.exit_code == 0, r.output
+    doc = json.loads(r.stdout)
+    assert doc["model"] == "coulomb" and doc["target"] == "cylinder"
+    (row,) = doc["rows"]
+    assert row["theta_deg"] == 50
+    for m in ("paper", "normal", "push", "coulomb"):
+        assert math.isfinite(row[f"omega_{m}_rad_s"])
+        assert row[f"arm_{m}_mm"] > 0
+    assert row["a_mm"] + row["b_mm"] == pytest.approx(
+        (50 / math.cos(math.radians(50)) + 2 * 25 * math.tan(math.radians(50))), rel=1e-9)
+
+
+def test_cylinder_table_default_is_the_papers_range(runner):
+    r = run(runner, "table", "--target", "cylinder", "--model", "normal", "--format", "csv")
+    rows = list(csv.DictReader(io.StringIO(r.stdout)))
+    assert [float(x["theta_deg"]) for x in rows] == [0, 10, 20, 30, 40, 50]
+
+
+def test_cylinder_table_marks_contacts_off_the_cylinder(runner):
+    r = run(runner, "table", "--target", "cylinder", "--theta", "30,70", "--model", "paper",
+            "--format", "json")
+    assert r.exit_code == 0
+    doc = json.loads(r.stdout)
+    assert [x["reachable"] for x in doc["rows"]] == [True, False]
+    assert "miss the cylinder" in r.stderr
+
+
+@pytest.mark.parametrize("args,fragment", [
+    (["table", "--target", "cylinder", "--theta", "90"], "--theta=90 is out of range; valid range (-90, 90)"),
+    (["table", "--target", "cylinder", "--theta", "x"], "is not a number"),
+    (["table", "--target", "cylinder", "--D", "4"], "--D and --alpha are for --target ball"),
+    (["table", "--theta", "30"], "--theta is for --target cylinder"),
+    (["table", "--target", "cylinder", "--model", "magic"], "not a cylinder model"),
+    (["table", "--model", "normal"], "not a ball model"),
+    (["table", "--target", "cylinder", "--set", "cylinder.radius=0"], "cylinder.radius=0 is out of range"),
+])
+def test_cylinder_bad_input(runner, args, fragment):
+    r = run(runner, *args)
+    assert r.exit_code == 2, r.output
+    err = r.stderr.strip()
+    assert "\n" not in err and fragment in err, err
+
+
+def test_omega_theta_plot(runner, tmp_path):
+    path = tmp_path / "w.png"
+    r = run(runner, "plot", "omega-theta", "--theta", "0:60:20", "--mu", "0.5", "-o", str(path))
+    assert r.exit_code == 0, r.output
+    assert path.read_bytes().startswith(b"\x89PNG")
+
+
+def test_derive_shows_virtual_contact_and_cylinder(runner):
+    doc = json.loads(run(runner, "derive", "--format", "json").stdout)
+    for key in ("1", "2", "4", "5", "14", "15", "15-normal"):
+        assert key in doc
+    assert doc["15"]["matches_printed"] is True
+    assert doc["14g"]["matches_printed"] is True

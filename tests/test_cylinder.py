@@ -1,0 +1,126 @@
+"""The cylinder strategy: eq 14-15 derived, the impulse forms, the coulomb strike, the plan."""
+
+import math
+
+import numpy as np
+import pytest
+import sympy as sp
+
+from catchplan import cylinder as C
+from catchplan.derive import cylinder as DC
+
+
+def test_a_plus_b_matches_the_geometric_condition_any_sign():
+    c = DC.contacts()
+    assert sp.simplify(c["a"] + c["b"] - DC.a_plus_b_printed()) == 0
+    # theta < 0: the tangent term subtracts
+    val = {DC.theta: -0.3, DC.D: 0.05, DC.R: 0.025, DC.r: 0.004, DC.gx: 0, DC.gy: 0}
+    expected = 0.05 / math.cos(0.3) - 2 * 0.029 * math.tan(0.3)
+    assert float((c["a"] + c["b"]).subs(val)) == pytest.approx(expected)
+
+
+def test_eq15_derives_from_eq14():
+    e, p = DC.eq15(), DC.eq15_printed()
+    assert e["v"] == 0
+    assert sp.simplify(e["omega"] - p["omega"]) == 0
+
+
+def test_equal_impulses_give_no_translation_and_omega_free_of_G_offset():
+    for form, f in DC.impulse_forms().items():
+        vy = f["v_y"].subs({DC.P1: DC.P, DC.P2: DC.P})
+        assert sp.simplify(vy) == 0, form
+        w = f["omega"].subs({DC.P1: DC.P, DC.P2: DC.P})
+        assert sp.diff(w, DC.gx) == 0 and sp.diff(w, DC.gy) == 0, form
+
+
+def test_forms_at_theta_zero_agree():
+    """At theta = 0 (r = 0) every form's arm is D/2."""
+    for form, f in DC.impulse_forms().items():
+        w = f["omega"].subs({DC.theta: 0, DC.r: 0, DC.P1: DC.P, DC.P2: DC.P, DC.gx: 0})
+        assert sp.simplify(w - DC.D * DC.P / DC.I_transverse) == 0, form
+
+
+def test_unequal_impulses_translate_the_centre():
+    f = DC.impulse_forms()["paper"]
+    assert sp.simplify(f["v_y"] - (DC.P1 - DC.P2) / DC.M) == 0
+
+
+@pytest.fixture
+def probe(p):
+    """The issue's probe: rigid 4 mm tip, resting 12 g cylinder, D 5 cm, e 0.3, no gravity."""
+    return p.replace({"cylinder.mass": 0.012, "finger.tip_radius": 0.004, "cylinder.e": 0.3,
+                      "hand.finger_interval": 0.05})
+
+
+def _arm(probe, theta_deg, mu):
+    s = C.contact_solve(math.radians(theta_deg), probe, (np.array([0.0, 1.0, 0.0]), None),
+                        (0.0, 0.0, 0.0), mu=mu)
+    return probe.cylinder.inertia * s.omega / s.impulse[0] * 1000
+
+
+@pytest.mark.parametrize("theta,mu,arm", [(50, 0.0, 73), (50, 0.3, 63), (50, 0.6, 50),
+                                          (50, 1.0, 34), (20, 0.0, 37), (20, 1.0, 21)])
+def test_normal_and_coulomb_reproduce_the_probe(probe, theta, mu, arm):
+    assert _arm(probe, theta, mu) == pytest.approx(arm, abs=1.0)
+
+
+def test_normal_form_arm_is_a(probe):
+    w = C.CYLINDER_MODELS.get("normal").omega_per_impulse(math.radians(50), probe)
+    a = C.geometry(math.radians(50), probe).a
+    assert probe.cylinder.inertia * w / 2 == pytest.approx(a)
+    assert a * 1000 == pytest.approx(73.5, abs=0.1)
+
+
+def test_paper_form_is_the_printed_eq15(probe):
+    th = math.radians(50)
+    w = C.CYLINDER_MODELS.get("paper").omega_per_impulse(th, probe)
+    c = probe.cylinder
+    D = probe.hand.finger_interval
+    assert w == pytest.approx((D + 2 * c.radius * math.sin(th)) / c.inertia)
+
+
+def test_coulomb_answer_does_not_depend_on_finger_order(p):
+    th = math.radians(35)
+    v1 = np.array([0.0, 1.8, 0.4])
+    v2 = np.array([0.0, -1.5, 0.2])
+    fall = (0.0, 0.0, -4.4)
+    a = C.contact_solve(th, p, (v1, v2), fall)
+    # the same strike with the fingers' roles exchanged: rotate the world by 180 deg about z
+    rot = np.diag([-1.0, -1.0, 1.0])
+    b = C.contact_solve(th, p, (rot @ v2, rot @ v1), fall)
+    assert a.omega == pytest.approx(b.omega, rel=1e-8)
+    assert a.impulse == pytest.approx(b.impulse[::-1], rel=1e-8)
+    assert a.mode == b.mode[::-1]
+
+
+def test_vertical_friction_slows_the_fall_symmetric_strike_does_not_translate(p):
+    s = C.CYLINDER_MODELS.get("coulomb").strike(math.radians(30), p, 1.5)
+    assert s.v_G[2] > 0.5  # the strikes' friction pushes up against the fall
+    assert abs(s.v_G[0]) < 1e-9 and abs(s.v_G[1]) < 1e-9
+
+
+def test_rigid_fingers_jam_where_the_squeeze_is_inside_the_cone(p):
+    q = p.replace({"cylinder.mu": 2.0})
+    with pytest.raises(C.Jammed, match="wedge"):
+        C.CYLINDER_MODELS.get("coulomb").strike(0.0, q, 1.0)
+    soft = q.replace({"finger.effective_mass": 0.3})
+    s = C.CYLINDER_MODELS.get("coulomb").strike(0.0, soft, 1.0)
+    assert math.isfinite(s.omega)
+
+
+def test_plan_turns_the_cylinder_in_time(p):
+    pl = C.plan(math.radians(30), p)
+    assert pl.feasible
+    s = C.CYLINDER_MODELS.get("coulomb").strike(math.radians(30), p, pl.tip_speed_needed)
+    assert s.omega * pl.time_in_reach == pytest.approx(math.radians(30), rel=1e-6)
+    assert pl.time_to_align == pytest.approx(pl.time_in_reach, rel=1e-6)
+
+
+def test_plan_reports_infeasible_beyond_the_fingers(p):
+    pl = C.plan(math.radians(70), p)
+    assert not pl.geometry.on_cylinder and not pl.feasible
+
+
+def test_theta_at_90_is_rejected(p):
+    with pytest.raises(C.BadAngle, match="valid range"):
+        C.plan(math.radians(90), p)
