@@ -266,33 +266,81 @@ def brackets(alpha_d: float, D: float, p: Params, model: str = DEFAULT_BALL_MODE
     return sorted(set(out))
 
 
+def chandrupatla(g, a, b, xtol: float = 1e-14, ftol: float = 1e-13, maxiter: int = 100):
+    """Vectorized bracketed root of ``g(x, idx)`` (Chandrupatla 1997), one per element.
+
+    ``g(x, idx)`` evaluates the function at ``x`` for the elements ``idx``; only elements
+    not yet converged are evaluated. ``a``, ``b`` bracket each root (signs differ or one
+    is zero). Inverse quadratic steps where safe, bisection otherwise; stops where the
+    bracket is below ``xtol`` + 2 eps |x| or |g| < ``ftol``.
+    """
+    a = np.array(a, dtype=float, copy=True).ravel()
+    b = np.array(b, dtype=float, copy=True).ravel()
+    idx = np.arange(a.size)
+    fa = g(a, idx)
+    fb = g(b, idx)
+    c, fc = a.copy(), fa.copy()
+    x = np.where(np.abs(fa) < np.abs(fb), a, b)
+    t = np.full(a.size, 0.5)
+    act = np.ones(a.size, dtype=bool)
+    eps = np.finfo(float).eps
+    for _ in range(maxiter):
+        i = np.flatnonzero(act)
+        if i.size == 0:
+            break
+        ai, bi, fai, fbi, ti = a[i], b[i], fa[i], fb[i], t[i]
+        xt = ai + ti * (bi - ai)
+        ft = g(xt, i)
+        same = np.sign(ft) == np.sign(fai)
+        ci = np.where(same, ai, bi)
+        fci = np.where(same, fai, fbi)
+        bi = np.where(same, bi, ai)
+        fbi = np.where(same, fbi, fai)
+        ai, fai = xt, ft
+        better = np.abs(fai) < np.abs(fbi)
+        xm = np.where(better, ai, bi)
+        fm = np.where(better, fai, fbi)
+        tol = 2 * eps * np.abs(xm) + xtol
+        with np.errstate(divide="ignore", invalid="ignore"):
+            tlim = tol / np.abs(bi - ci)
+            done = (np.abs(fm) < ftol) | (tlim > 0.5) | ~np.isfinite(tlim)
+            xi = (ai - bi) / (ci - bi)
+            phi = (fai - fbi) / (fci - fbi)
+            iqi = (phi * phi < xi) & ((1 - phi) ** 2 < 1 - xi)
+            tq = (fai / (fbi - fai) * fci / (fbi - fci)
+                  + (ci - ai) / (bi - ai) * fai / (fci - fai) * fbi / (fci - fbi))
+        tn = np.clip(np.where(iqi, tq, 0.5), tlim, 1 - tlim)
+        a[i], b[i], c[i], fa[i], fb[i], fc[i], t[i], x[i] = ai, bi, ci, fai, fbi, fci, tn, xm
+        act[i[done]] = False
+    return x
+
+
 def solve(alpha_d, D, q_lo, q_hi, p: Params, model: str = DEFAULT_BALL_MODEL, **arrays):
     """Vectorized root of f(q1, D) = alpha_d inside brackets [q_lo, q_hi] (Chandrupatla).
 
     All inputs broadcast. Tolerances: 1e-14 rad on q1 and 1e-13 rad on alpha, so that
     f(solve(...)) equals alpha_d to well within 1e-9 rad.
     """
-    from scipy.optimize.elementwise import find_root
-
     alpha_d, D, q_lo, q_hi = np.broadcast_arrays(*(np.asarray(x, dtype=float)
                                                    for x in (alpha_d, D, q_lo, q_hi)))
+    shape = alpha_d.shape
     args = model_args(p, **arrays)
-    names = list(args)
     fn = BALL_MODELS.get(model).function
     i_alpha = BALL_OUTPUTS.index("alpha")
-    shape = alpha_d.shape
-    vals = [np.broadcast_to(np.asarray(v, dtype=float), shape) for v in args.values()]
+    flat_a, flat_d = alpha_d.ravel(), D.ravel()
+    vals = [np.asarray(v, dtype=float) for v in args.values()]
+    per_elem = [np.broadcast_to(v, shape).ravel() if v.ndim else v for v in vals]
 
-    def g(q, Dv, ad, *pv):
-        return wrap(fn(q, Dv, *pv)[i_alpha] - ad)
+    def g(q, idx):
+        pv = [v[idx] if np.ndim(v) else v for v in per_elem]
+        with np.errstate(invalid="ignore", divide="ignore"):
+            return wrap(fn(q, flat_d[idx], *pv)[i_alpha] - flat_a[idx])
 
-    exact = q_lo == q_hi
-    lo = np.where(exact, q_lo - 1e-9, q_lo)
-    hi = np.where(exact, q_hi + 1e-9, q_hi)
-    res = find_root(g, (lo, hi), args=(D, alpha_d, *vals),
-                    tolerances=dict(xatol=1e-14, xrtol=4e-16, fatol=1e-13, frtol=0.0))
-    del names
-    return np.where(exact, q_lo, res.x)
+    exact = (q_lo == q_hi).ravel()
+    lo = np.where(exact, q_lo.ravel() - 1e-9, q_lo.ravel())
+    hi = np.where(exact, q_hi.ravel() + 1e-9, q_hi.ravel())
+    x = chandrupatla(g, lo, hi)
+    return np.where(exact, q_lo.ravel(), x).reshape(shape)
 
 
 @dataclass(frozen=True)
