@@ -12,7 +12,7 @@ from .common import (dumps_json, envelope, format_rows, load_params, note, out, 
                      parse_numbers, InputError)
 
 
-@click.command("fit")
+@click.command("fit", short_help="Fit unpublished parameters to reference q1d values.")
 @click.option("--free", default="finger.base,contact.e", show_default=True, metavar="KEYS",
               help="Comma-separated parameter keys to fit.")
 @click.option("--reference", type=click.Path(dir_okay=False), default=None,

@@ -9,7 +9,7 @@ import click
 from .common import dumps_json, format_rows, load_params, out, param_options
 
 
-@click.command("params")
+@click.command("params", short_help="List every parameter with unit, value, range and source.")
 @click.option("--format", "fmt", type=click.Choice(["text", "csv", "json", "toml"]),
               default="text", show_default=True,
               help="toml writes a config file to edit and pass back with --config.")

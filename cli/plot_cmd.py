@@ -28,7 +28,7 @@ def _output_option(default: str):
                         help="Figure file; png, svg or pdf by its extension.")
 
 
-@click.group("plot")
+@click.group("plot", short_help="Draw a figure: alpha-q1 (Fig. 6), q1d-D, geometry (Fig. 5), omega-theta.")
 def command():
     """Draw a figure: alpha-q1 (Fig. 6), q1d-D, geometry (Fig. 5), omega-theta (cylinder)."""
 
@@ -40,7 +40,7 @@ def _save(fig, path: str) -> None:
     note(f"wrote {path}")
 
 
-@command.command("alpha-q1")
+@command.command("alpha-q1", short_help="The paper's Fig. 6: U_alpha against q1 for each D.")
 @click.option("--D", "d_text", default="2,4,6,8", show_default=True, metavar="CM",
               help="Drop offset(s) in cm.")
 @click.option("--alpha", "alpha_deg", default=0.0, show_default=True, type=float,
@@ -89,7 +89,7 @@ def q1d_d(d_text, alpha_text, model, output, preset, config, sets):
     _save(plots.fig_q1d_D(p, alphas, Ds, _models(model)), output)
 
 
-@command.command("omega-theta")
+@command.command("omega-theta", short_help="Cylinder: omega per unit impulse against theta, every model.")
 @click.option("--theta", "theta_text", default="0:70:5", show_default=True, metavar="DEG",
               help="Axis angles [deg] along the axis, in (-90, 90).")
 @click.option("--mu", "mu_text", default="0.2,0.5,1.0", show_default=True,
@@ -114,7 +114,7 @@ def omega_theta(theta_text, mu_text, output, preset, config, sets):
     _save(plots.fig_omega_theta(p, th, mus), output)
 
 
-@command.command("geometry")
+@command.command("geometry", short_help="The paper's Fig. 5 for one knock, to scale.")
 @click.option("--D", "d_cm", default=6.0, show_default=True, type=float, help="Drop offset [cm].")
 @click.option("--q1", "q1_deg", default=None, type=float,
               help="Root angle at contact [deg]; default: q1d for alpha_d = 0 (coulomb).")

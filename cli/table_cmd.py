@@ -14,7 +14,7 @@ from .common import (InputError, envelope, format_option, format_rows, load_para
 CYLINDER_MODEL_NAMES = ("coulomb", "paper", "normal", "push")
 
 
-@click.command("table")
+@click.command("table", short_help="Design tables: q1d for the ball, the strikes for the cylinder.")
 @click.option("--target", type=click.Choice(["ball", "cylinder"]), default="ball",
               show_default=True, help="What is caught.")
 @click.option("--D", "d_text", default=None, metavar="CM",
