@@ -15,11 +15,14 @@ Impact models, registered by name in :data:`CYLINDER_MODELS`:
   Coulomb friction in each tangent plane (along the axis and vertical) opposing the
   contact point's full 3-D slip, sticking where the cone allows, the cylinder's six
   degrees of freedom (and so its rotation during the strike) coupling the two contacts
-  through its inverse inertia. The stick/slip modes of the two contacts are enumerated
-  (a 6x6 linear system each; a slipping contact keeps the direction of its initial slip)
-  and the consistent one is taken: most contacts sticking, then least kinetic energy
-  after the strike. The rule treats the two contacts alike, so the answer does not depend
-  on their order (a test swaps them).
+  through its inverse inertia. The two contacts are solved together as a small
+  complementarity problem: each contact's exact Coulomb impulse given the other's
+  (:func:`_single_contact`: none, sticking inside the cone, or slipping on the cone
+  against the slip that remains), iterated to the common fixed point (relaxed sweeps, then
+  a quasi-Newton root of J = sweep(J)). Both contacts are updated from the same previous
+  iterate, so the answer does not depend on their order (a test swaps them). Where the
+  squeeze between the contacts lies inside both cones, rigid fingers wedge the cylinder
+  and :class:`Jammed` is raised: the impulses then depend on the fingers' compliance.
 
 Omega is :math:`-\dot\theta` [rad/s], positive toward the grasp for :math:`\theta > 0`.
 """
