@@ -21,7 +21,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .virtual_contact import EPSILON, LAMBDA_MAX
+from .virtual_contact import damping_squared
 
 
 @dataclass(frozen=True)
@@ -94,15 +94,6 @@ def distance_to_ellipse(point, s: Section) -> float:
     return -d if inside else d
 
 
-def finger_points(q1: float, root, l1: float, l2: float, samples: int = 200) -> np.ndarray:
-    """Points along the finger's two links in its plane (q2 = 90 deg), root at ``root``."""
-    root = np.asarray(root, float)
-    j = root + l1 * np.array([math.sin(q1), math.cos(q1)])
-    t = j + l2 * np.array([math.cos(q1), -math.sin(q1)])
-    u = np.linspace(0.0, 1.0, samples)[:, None]
-    return np.vstack([root + u * (j - root), j + u * (t - j)])
-
-
 def approach_distance(q1: float, root, l1: float, l2: float, tip_radius: float, s: Section) -> float:
     """Virtual contact distance [m] in the finger's plane: the nearest point of the finger
     to the section's boundary, refined by golden-section search on the best segment, less
@@ -138,8 +129,7 @@ def approach_update(q1: float, root, l1: float, l2: float, tip_radius: float, s:
         sm = Section(s.centre - dc, s.semi_major, s.semi_minor, s.major_dir, s.on_cylinder)
         G[k] = (approach_distance(q1, root, l1, l2, tip_radius, sp)
                 - approach_distance(q1, root, l1, l2, tip_radius, sm)) / (2 * h)
-    lam2 = LAMBDA_MAX**2 * (1 - (abs(J) / EPSILON) ** 2) if abs(J) < EPSILON else 0.0
-    step = J / (J * J + lam2) * (d_cmd - d - G @ np.asarray(dcentre, float))
+    step = J / (J * J + float(damping_squared(J))) * (d_cmd - d - G @ np.asarray(dcentre, float))
     if max_step is not None:
         step = max(-max_step, min(max_step, step))
     return q1 + step

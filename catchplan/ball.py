@@ -104,7 +104,7 @@ def _segment_distance(px, py, ax, ay, bx, by):
     return np.hypot(px - ax - t * dx, py - ay - t * dy)
 
 
-def _evaluate(q1, D, p: Params, model: str, args: dict) -> dict[str, np.ndarray]:
+def _evaluate(q1, D, model: str, args: dict) -> dict[str, np.ndarray]:
     fn = BALL_MODELS.get(model).function
     with np.errstate(invalid="ignore", divide="ignore"):
         out = fn(q1, D, *args.values())
@@ -146,7 +146,7 @@ def knock(q1, D, p: Params, model: str = DEFAULT_BALL_MODEL, **arrays) -> KnockS
     q1 = np.asarray(q1, dtype=float)
     D = np.asarray(D, dtype=float)
     args = model_args(p, **arrays)
-    d = _evaluate(q1, D, p, model, args)
+    d = _evaluate(q1, D, model, args)
     valid = _validity(q1, D, d, args)
     alpha = np.where(valid, wrap(d["alpha"]), np.nan)
     shape = valid.shape

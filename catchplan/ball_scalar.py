@@ -17,8 +17,7 @@ def alpha(q1: float, D: float, l1: float, l2: float, base: float, tip_radius: fl
     """U_alpha [rad, unwrapped] of the knock; arguments as :func:`catchplan.ball.model_args`."""
     s, c = math.sin(q1), math.cos(q1)
     # eq 11 with q2 = 90 deg, root joint at X = -base
-    px = -base + l1 * s + l2 * c
-    py = l1 * c - l2 * s
+    px = -base + l1 * s + l2 * c  # the tip's height drops out: only dx fixes theta
     vx = speed * (l1 * c - l2 * s)
     vy = -speed * (l1 * s + l2 * c)
     # ball centre at X = -D, R + r above the tip point; eq 10

@@ -41,12 +41,16 @@ class VirtualContact:
     G: np.ndarray
 
 
+def _outputs(name: str, values) -> dict[str, np.ndarray]:
+    """A generated function's outputs by name, broadcast to one shape."""
+    return dict(zip(_g.OUTPUTS[name], np.broadcast_arrays(*values)))
+
+
 def full(q, r_o, l1: float, l2: float, R: float) -> VirtualContact:
     """eq 1-4 at joint angles ``q`` (..., 2) [rad] and target position ``r_o`` (..., 2) [m]."""
     q = np.asarray(q, dtype=float)
     r_o = np.asarray(r_o, dtype=float)
-    out = _g.vc_full(q[..., 0], q[..., 1], r_o[..., 0], r_o[..., 1], l1, l2, R)
-    o = dict(zip(_g.OUTPUTS["vc_full"], np.broadcast_arrays(*out)))
+    o = _outputs("vc_full", _g.vc_full(q[..., 0], q[..., 1], r_o[..., 0], r_o[..., 1], l1, l2, R))
     s = np.stack([o["s1"], o["s2"]], -1)
     d = np.stack([o["d1"], o["d2"]], -1)
     J = np.stack([np.stack([o["J11"], o["J12"]], -1), np.stack([o["J21"], o["J22"]], -1)], -2)
@@ -54,11 +58,16 @@ def full(q, r_o, l1: float, l2: float, R: float) -> VirtualContact:
     return VirtualContact(s, d, J, G)
 
 
+def damping_squared(sigma_min):
+    """lambda^2 of the module docstring for the smallest singular value(s) ``sigma_min``."""
+    sig = np.abs(np.asarray(sigma_min, dtype=float))
+    return np.where(sig < EPSILON, LAMBDA_MAX**2 * (1.0 - (sig / EPSILON) ** 2), 0.0)
+
+
 def damped_inverse(J: np.ndarray) -> np.ndarray:
     """J# = J^T (J J^T + lambda^2 I)^-1 with the damping of the module docstring; (..., 2, 2)."""
     J = np.asarray(J, dtype=float)
-    sig = np.linalg.svd(J, compute_uv=False)[..., -1]
-    lam2 = np.where(sig < EPSILON, LAMBDA_MAX**2 * (1.0 - (sig / EPSILON) ** 2), 0.0)
+    lam2 = damping_squared(np.linalg.svd(J, compute_uv=False)[..., -1])
     JJt = J @ np.swapaxes(J, -1, -2)
     A = JJt + lam2[..., None, None] * np.eye(J.shape[-1])
     return np.swapaxes(J, -1, -2) @ np.linalg.inv(A)
@@ -110,8 +119,7 @@ def root(q1, r_o, l1: float, l2: float, R: float) -> RootContact:
     q1 = np.asarray(q1, dtype=float)
     r_o = np.asarray(r_o, dtype=float)
     with np.errstate(invalid="ignore", divide="ignore"):
-        out = _g.vc_root(q1, r_o[..., 0], r_o[..., 1], l1, l2, R)
-    o = dict(zip(_g.OUTPUTS["vc_root"], np.broadcast_arrays(*out)))
+        o = _outputs("vc_root", _g.vc_root(q1, r_o[..., 0], r_o[..., 1], l1, l2, R))
     ok = {"link1": (o["s1"] >= 0) & (o["s1"] <= l1), "link2": (o["s2"] >= 0) & (o["s2"] <= l2)}
     ds = np.stack([np.where(ok.get(c, True), o[f"d_{c}"], np.inf) for c in _CANDIDATES], -1)
     k = np.argmin(ds, axis=-1)
@@ -136,7 +144,5 @@ def root_update(q1, r_o, d_cmd, dr_o, l1: float, l2: float, R: float,
     rc = root(q1, r_o, l1, l2, R)
     rhs = np.asarray(d_cmd, dtype=float) - rc.d - np.einsum("...i,...i->...", rc.G,
                                                             np.asarray(dr_o, dtype=float))
-    sig = np.abs(rc.J)
-    lam2 = np.where(sig < EPSILON, LAMBDA_MAX**2 * (1.0 - (sig / EPSILON) ** 2), 0.0)
     q1 = np.asarray(q1, dtype=float)
-    return _limit(q1, q1 + rc.J / (rc.J**2 + lam2) * rhs, max_step)
+    return _limit(q1, q1 + rc.J / (rc.J**2 + damping_squared(rc.J)) * rhs, max_step)

@@ -88,11 +88,6 @@ def load_params(preset: str, config: str | None, sets: Sequence[str]):
     return params.load(preset, config, overrides)
 
 
-def model_option(registry_names: Sequence[str], default: str, help_text: str) -> Callable:
-    return click.option("--model", type=click.Choice(list(registry_names)), default=default,
-                        show_default=True, help=help_text)
-
-
 def format_option(f: Callable) -> Callable:
     return click.option("--format", "fmt", type=click.Choice(FORMATS), default="text",
                         show_default=True, help="Output format on stdout.")(f)

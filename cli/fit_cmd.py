@@ -44,9 +44,6 @@ def command(free, reference, model, grid, write_path, fmt, preset, config, sets)
     from catchplan import io, params as P
 
     keys = tuple(k.strip() for k in free.split(",") if k.strip())
-    for k in keys:
-        if k not in P.SPECS:
-            raise InputError(f"--free: unknown parameter key {k!r}; see `catchplan params`")
     p = load_params(preset, config, sets)
     ref = F.read_reference(reference) if reference else list(F.PAPER_REFERENCE)
     ref_rows = [{"D_cm": D * 100, "alpha_d_deg": math.degrees(a), "q1d_ref_deg": math.degrees(q)}

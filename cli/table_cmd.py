@@ -11,7 +11,9 @@ from catchplan.models import BALL_MODELS, DEFAULT_BALL_MODEL
 from .common import (InputError, envelope, format_option, format_rows, load_params, note, out,
                      param_options, parse_numbers)
 
-CYLINDER_MODEL_NAMES = ("coulomb", "paper", "normal", "push")
+from catchplan.cylinder import CYLINDER_MODELS, DEFAULT_CYLINDER_MODEL
+
+CYLINDER_MODEL_NAMES = tuple(CYLINDER_MODELS.names())
 
 
 @click.command("table", short_help="Design tables: q1d for the ball, the strikes for the cylinder.")
@@ -79,7 +81,7 @@ def command(target, d_text, alpha_text, theta_text, model, fmt, preset, config, 
     else:
         if d_text is not None or alpha_text is not None:
             raise InputError("--D and --alpha are for --target ball; the cylinder takes --theta")
-        model = model or "coulomb"
+        model = model or DEFAULT_CYLINDER_MODEL
         if model not in CYLINDER_MODEL_NAMES:
             raise InputError(f"--model {model!r} is not a cylinder model; choose from "
                              f"{', '.join(CYLINDER_MODEL_NAMES)}")

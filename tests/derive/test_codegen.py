@@ -2,9 +2,7 @@
 
 import importlib
 
-import numpy as np
 import pytest
-import sympy as sp
 
 from catchplan.derive import codegen
 
