@@ -1,0 +1,61 @@
+"""``catchplan hand``: the simulator's hand, generated from the parameters."""
+
+from __future__ import annotations
+
+import math
+
+import click
+
+from .common import format_option, format_rows, load_params, note, out, param_options, dumps_json, envelope
+
+
+@click.command("hand", short_help="Describe the simulated 8-joint hand; write it as URDF.")
+@click.option("--urdf", "urdf_path", type=click.Path(dir_okay=False), default=None,
+              metavar="FILE", help="Write the generated hand to FILE (URDF).")
+@format_option
+@param_options
+def command(urdf_path, fmt, preset, config, sets):
+    """The three-fingered, eight-joint hand the simulator uses, built from finger.l1,
+    finger.l2, finger.base and finger.speed: its joints and ranges, link masses, the
+    actuator model (torque limit, reflected rotor inertia) and the full-torque close time.
+
+    \b
+    Examples:
+      catchplan hand
+      catchplan hand --urdf hand.urdf --set finger.l1=0.07
+    """
+    from pathlib import Path
+
+    from catchplan.io import write_text
+    from catchplan.validation import hand as H
+
+    p = load_params(preset, config, sets)
+    spec = H.spec_from(p)
+    if urdf_path is not None:
+        path = Path(urdf_path)
+        if not path.parent.exists():
+            raise click.UsageError(f"--urdf {urdf_path!r}: folder {str(path.parent)!r} does not exist")
+        write_text(path, H.urdf(spec))
+        note(f"wrote {path}")
+    ranges = {"base": H.BASE_RANGE, "root": H.ROOT_RANGE, "tip": H.TIP_RANGE}
+    rows = []
+    for name in H.JOINTS:
+        finger, kind = name.split("_")
+        lo, hi = ranges[kind]
+        rows.append({"joint": name, "finger": finger, "kind": kind,
+                     "min_deg": math.degrees(lo), "max_deg": math.degrees(hi),
+                     "torque_N_m": spec.torque_limit, "rotor_inertia_kg_m2": spec.rotor_inertia})
+    facts = {"mass_kg": spec.mass, "link_radius_m": spec.link_radius,
+             "full_torque_close_180_s": H.full_torque_close_time(spec),
+             "max_speed_rad_s": spec.max_speed}
+    if fmt == "json":
+        out(dumps_json(envelope("hand", p, hand=facts, rows=rows)) + "\n")
+        return
+    text = format_rows(rows, fmt, list(rows[0]), digits={"rotor_inertia_kg_m2": 4},
+                       header="catchplan hand: fingers R (knocks), "
+                       "L (mirrored), M (middle)")
+    out(text)
+    if fmt == "text":
+        out(f"# mass {spec.mass:.3f} kg, fingertip radius {spec.link_radius * 1000:g} mm, "
+            f"180 deg at full torque in {facts['full_torque_close_180_s'] * 1000:.0f} ms "
+            f"(rotor inertia only)\n")

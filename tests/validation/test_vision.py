@@ -1,0 +1,117 @@
+"""Vision on synthetic images: moments of a drawn disc, triangulation of a known point,
+orientation of a drawn bar; and the camera model against pybullet's renderer."""
+
+import math
+
+import numpy as np
+import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
+
+from catchplan.validation import vision as V
+
+
+def disc(cx, cy, r, n=128):
+    u = np.arange(n) + 0.5
+    U, Vv = np.meshgrid(u, u)
+    return (U - cx) ** 2 + (Vv - cy) ** 2 <= r * r
+
+
+@given(cx=st.floats(30, 98), cy=st.floats(30, 98), r=st.floats(8, 20))
+@settings(max_examples=40, deadline=None)
+def test_disc_moments(cx, cy, r):
+    m = V.moments(disc(cx, cy, r))
+    assert m.m00 == pytest.approx(math.pi * r * r, rel=0.05)
+    assert np.allclose(m.centroid, [cx, cy], atol=0.2)  # pixelation; a half-pixel slip fails
+    a, b, c = m.central
+    # a disc's central second moments are r^2 / 4 on both axes and 0 across; with the
+    # radius of the drawn (pixelated) disc, plus the 1/12 px^2 of each pixel's own extent
+    r2 = m.m00 / math.pi
+    assert a == pytest.approx(r2 / 4 + 1 / 12, rel=0.06)
+    assert c == pytest.approx(r2 / 4 + 1 / 12, rel=0.06)
+    assert abs(b) < 0.02 * r * r
+
+
+@given(ang=st.floats(-1.5, 1.5))
+@settings(max_examples=40, deadline=None)
+def test_bar_orientation(ang):
+    u = np.arange(128) + 0.5
+    U, Vv = np.meshgrid(u, u)
+    du, dv = U - 64, Vv - 64
+    along = du * math.cos(ang) + dv * math.sin(ang)
+    across = -du * math.sin(ang) + dv * math.cos(ang)
+    bar = (np.abs(along) <= 40) & (np.abs(across) <= 4)
+    m = V.moments(bar)
+    err = (m.orientation - ang + math.pi / 2) % math.pi - math.pi / 2
+    assert abs(err) < math.radians(1.0)
+    assert m.elongation > 5
+
+
+def test_empty_image_has_no_centroid():
+    m = V.moments(np.zeros((128, 128), bool))
+    assert m.m00 == 0 and np.all(np.isnan(m.centroid))
+
+
+def test_triangulation_of_a_known_point():
+    cams = V.default_cameras()
+    rng = np.random.default_rng(3)
+    errs = []
+    for _ in range(200):
+        X = rng.uniform([-0.1, -0.05, 0.0], [0.1, 0.05, 0.35])
+        uvs = [c.project(X) for c in cams]
+        assert np.allclose(V.triangulate(cams, uvs), X, atol=1e-9)
+        noisy = [uv + rng.normal(0, 0.5, 2) for uv in uvs]
+        errs.append(np.linalg.norm(V.triangulate(cams, noisy) - X))
+    # 0.5 px of centroid noise per view: a pixel is ~4.3 mm at 0.75 m, so the RMS error
+    # of the point is a few millimetres, not centimetres
+    assert 0.5e-3 < np.sqrt(np.mean(np.square(errs))) < 4e-3
+
+
+def test_project_and_ray_are_inverse():
+    cam = V.default_cameras()[0]
+    X = np.array([0.03, 0.01, 0.2])
+    o, d = cam.ray(cam.project(X))
+    t = (X - o) @ d
+    assert np.allclose(o + t * d, X, atol=1e-12)
+
+
+def test_axis_from_two_views():
+    cams = V.default_cameras()
+    for theta in np.radians([0, 20, 50, 80, -40]):
+        axis = np.array([math.cos(theta), math.sin(theta), 0.0])
+        c = np.array([0.0, 0.0, 0.15])
+        cents, angs = [], []
+        for cam in cams:
+            a, b = cam.project(c - 0.05 * axis), cam.project(c + 0.05 * axis)
+            cents.append(cam.project(c))
+            angs.append(math.atan2(b[1] - a[1], b[0] - a[0]))
+        got = V.axis_from_views(cams, cents, angs)
+        want = axis if axis[0] >= 0 else -axis
+        assert np.allclose(got, want, atol=1e-9)
+
+
+def test_colour_rule_picks_the_target_not_the_scene():
+    rule = V.ColourRule()
+    px = np.array([[[255, 89, 13], [150, 52, 8], [255, 255, 255], [153, 153, 166], [80, 80, 90]]],
+                  dtype=np.uint8)
+    assert rule.mask(px).tolist() == [[True, True, False, False, False]]
+
+
+def test_rendered_sphere_centroid_matches_the_camera_model():
+    """The renderer and the pinhole model agree to a tenth of a pixel (a small sphere)."""
+    from catchplan.validation.world import import_pybullet
+
+    pb = import_pybullet()
+    c = pb.connect(pb.DIRECT)
+    try:
+        vis = pb.createVisualShape(pb.GEOM_SPHERE, radius=0.006, rgbaColor=V.TARGET_RGBA,
+                                   physicsClientId=c)
+        body = pb.createMultiBody(0.0, -1, vis, [0, 0, 0.15], physicsClientId=c)
+        for X in ([0.0, 0.0, 0.15], [0.05, 0.02, 0.25], [-0.06, -0.03, 0.05]):
+            pb.resetBasePositionAndOrientation(body, X, [0, 0, 0, 1], physicsClientId=c)
+            for cam in V.default_cameras():
+                m = V.moments(V.ColourRule().mask(V.render(c, cam)))
+                assert m.m00 > 3
+                assert np.allclose(m.centroid, cam.project(X), atol=0.25)
+    finally:
+        pb.disconnect(physicsClientId=c)

@@ -1,0 +1,141 @@
+"""The simulator's hand and contact pairs do what the model assumes (DESIGN.md traps)."""
+
+import math
+
+import numpy as np
+import pytest
+
+from catchplan.params import GRAVITY
+from catchplan.validation import hand as H
+from catchplan.validation.world import TICK, World
+
+
+@pytest.fixture
+def world(p):
+    w = World(p)
+    yield w
+    w.close()
+
+
+def test_hand_has_eight_joints_and_weighs_about_0_8_kg(world, p):
+    assert list(world.joint) == list(H.JOINTS)
+    assert 0.7 < H.spec_from(p).mass < 0.9
+    total = sum(world.pb.getDynamicsInfo(world.hand, j, physicsClientId=world.client)[0]
+                for j in world.joint_indices)
+    assert total == pytest.approx(H.spec_from(p).mass - H.PALM_MASS, rel=1e-6)
+
+
+def test_fingertip_is_eq_11(world, p):
+    f = p.finger
+    for q1 in (-1.2, -0.4, 0.0, 0.5):
+        world.reset_joints({"R_root": q1, "R_tip": math.pi / 2})
+        want = [-f.base + f.l1 * math.sin(q1) + f.l2 * math.cos(q1), 0.0,
+                f.l1 * math.cos(q1) - f.l2 * math.sin(q1)]
+        assert np.allclose(world.tip_point("R"), want, atol=1e-9)
+    # the mirrored finger is the same finger seen from the other side
+    world.reset_joints({"L_root": 0.3, "L_tip": math.pi / 2})
+    r = world.tip_point("L")
+    assert r[0] == pytest.approx(f.base - f.l1 * math.sin(0.3) - f.l2 * math.cos(0.3), abs=1e-9)
+
+
+def test_inertia_from_file_includes_the_rotor(world):
+    """Loaded with URDF_USE_INERTIA_FROM_FILE and a valid tensor (Bullet zeroes an
+    invalid one silently): the root joint feels at least the rotor inertia."""
+    M = np.array(world.pb.calculateMassMatrix(world.hand, [0.0] * 8, physicsClientId=world.client))
+    i = H.JOINTS.index("R_root")
+    assert M[i, i] > H.ROTOR_INERTIA
+    inertia = world.pb.getDynamicsInfo(world.hand, world.joint["R_tip"], physicsClientId=world.client)[2]
+    assert min(inertia) >= H.ROTOR_INERTIA
+
+
+def test_motor_torque_limit_is_the_stated_torque(world):
+    """Full-torque start from rest: the angular acceleration is tau / M_ii (with pybullet's
+    numSubSteps the motor acted ~10x too strong; we step sub-steps ourselves)."""
+    pb, c = world.pb, world.client
+    world.reset_joints({"R_root": -1.0, "R_tip": math.pi / 2})
+    M = np.array(pb.calculateMassMatrix(world.hand, list(world.joint_state()[0]), physicsClientId=c))
+    i = H.JOINTS.index("R_root")
+    I_root = M[i, i]  # with the tip joint held still, the root joint feels M_ii
+    world.drive({"R_tip": math.pi / 2})
+    pb.setJointMotorControl2(world.hand, world.joint["R_root"], pb.VELOCITY_CONTROL,
+                             targetVelocity=100.0, force=H.TORQUE_LIMIT, physicsClientId=c)
+    pb.setJointMotorControl2(world.hand, world.joint["R_tip"], pb.POSITION_CONTROL,
+                             targetPosition=math.pi / 2, force=100.0, physicsClientId=c)
+    world.step()
+    _, v = world.joint_state(["R_root"])
+    # gravity on the leaning finger adds a little; allow 15 %
+    assert v[0] / TICK == pytest.approx(H.TORQUE_LIMIT / I_root, rel=0.15)
+
+
+def test_full_torque_close_is_about_a_tenth_of_a_second(p):
+    assert 0.09 < H.full_torque_close_time(H.spec_from(p)) < 0.12
+
+
+def _bounce(world, body, v_in):
+    pb, c = world.pb, world.client
+    pb.resetBaseVelocity(body, list(v_in), [0, 0, 0], physicsClientId=c)
+    before = None
+    for _ in range(200):
+        pos, _, lin, _ = world.body_state(body)
+        touched = world.step(watch=None) or pb.getContactPoints(bodyA=body, physicsClientId=c)
+        if touched and before is None:
+            before = lin
+        if before is not None and not pb.getContactPoints(bodyA=body, physicsClientId=c):
+            return before, world.body_state(body)[2]
+    raise AssertionError("no bounce")
+
+
+@pytest.mark.parametrize("e", [0.4, 0.6925, 0.9])
+def test_pair_restitution_is_the_models(p, e):
+    """Bullet multiplies the pair's coefficients: hand 1.0 x ball e = e, within 5 %."""
+    q = p.replace({"contact.e": e})
+    with World(q) as w:
+        w.pb.setGravity(0, 0, 0, physicsClientId=w.client)
+        w.add_plate((0, 0.5, 0.0))
+        body = w.add_ball((0, 0.5, 0.01 + q.ball.radius + 0.004))
+        v_before, v_after = _bounce(w, body, (0, 0, -4.0))
+        assert -v_after[2] / v_before[2] == pytest.approx(e, rel=0.05)
+
+
+@pytest.mark.parametrize("mu", [0.2, 0.5])
+def test_pair_friction_is_the_models(p, mu):
+    """A sliding oblique impact: tangential over normal impulse = mu, within 5 %."""
+    q = p.replace({"contact.mu": mu})
+    with World(q) as w:
+        w.pb.setGravity(0, 0, 0, physicsClientId=w.client)
+        w.add_plate((0, 0.5, 0.0), (0.3, 0.3, 0.01))
+        body = w.add_ball((0, 0.5, 0.01 + q.ball.radius + 0.004))
+        v_before, v_after = _bounce(w, body, (6.0, 0, -2.0))
+        dv = v_after - v_before
+        assert -dv[0] / dv[2] == pytest.approx(mu, rel=0.05)
+
+
+def test_ball_falls_freely(p):
+    with World(p) as w:
+        body = w.add_ball((0.3, 0.3, 1.0))
+        for _ in range(100):
+            w.step()
+        pos, _, lin, _ = w.body_state(body)
+        assert lin[2] == pytest.approx(-GRAVITY * 0.1, rel=1e-3)  # no damping on the ball
+
+
+def test_effective_mass_matches_the_mass_matrix_by_impulse(p):
+    """A unit impulse at the tip, along n, gives the tip velocity 1 / m_eff along n."""
+    with World(p) as w:
+        q = {"R_root": -0.9, "R_tip": math.pi / 2}
+        n = np.array([math.sin(0.9), 0.0, math.cos(0.9)])
+        m = w.effective_mass("R", q, n)
+        assert 0.05 < m < 5.0
+        w.reset_joints(q)
+        pb, c = w.pb, w.client
+        w.pb.setGravity(0, 0, 0, physicsClientId=c)
+        tip = w.tip_point("R")
+        F = 1.0 / w.dt  # N for one sub-step: an impulse of 1 N s
+        pb.applyExternalForce(w.hand, w.link["R_link2"], list(-F * 1e-3 * n), list(tip),
+                              pb.WORLD_FRAME, physicsClientId=c)
+        pb.stepSimulation(physicsClientId=c)
+        lin, _ = pb.calculateJacobian(w.hand, w.link["R_link2"], [0, 0, w.spec.l2],
+                                      list(w.joint_state()[0]), [0.0] * 8, [0.0] * 8,
+                                      physicsClientId=c)
+        v = np.array(lin) @ w.joint_state()[1]
+        assert (v @ -n) == pytest.approx(1e-3 / m, rel=0.03)

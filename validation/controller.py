@@ -1,0 +1,219 @@
+r"""The 1 kHz visual-feedback controller of the ball catch (paper sec. II-C and III-C).
+
+The knocking finger ``R`` must pass the root angle :math:`q_{1d}` at the moment it meets
+the ball, moving at ``finger.speed``, with its tip joint held at 90 deg. Its motion is a
+*run-up*: at rest at :math:`q_{ready}`, constant acceleration ``accel`` up to the speed,
+then ``coast`` seconds at speed through :math:`q_{1d}` (:class:`RunUp`). The plan -- which
+:math:`q_{1d}` (from the analytic core for the measured D and the wanted
+:math:`\alpha_d`) and when (the estimator's time at which the ball centre reaches the
+contact height) -- is renewed every tick from vision.
+
+Each tick, the run-up gives the reference virtual contact distance one tick ahead,
+:math:`d_{ref} = d(q^*(t + \Delta t), r_o(t + \Delta t))`, and eq 5 (root-only, with damping)
+turns it into the joint command, :math:`q_d = q_1 + J^{\#}(d_{ref} - d - G \Delta r_o)`,
+so that the measured joint angle and the measured ball position, not the clock alone,
+decide the step. Where :math:`|J|` is below :data:`catchplan.virtual_contact.EPSILON` (the
+tip moving across the line to the ball, so d says little about q1) the command is the
+run-up's own :math:`q^*(t + \Delta t)`; the record counts those ticks.
+
+After the knock (``close_delay`` after the planned contact) both catching fingers close:
+``R`` and ``L`` to the closed posture (root joints vertical, tip joints at 90 deg, the tips
+facing each other). ``L`` waits during the knock in :data:`WAIT_POSTURE`; the middle
+finger ``M`` stays parked out of the catch plane (:data:`PARK_POSTURE`).
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+from catchplan import ball as ball_model
+from catchplan import virtual_contact as vc
+from catchplan.params import Params
+
+#: Left finger while it waits for the knocked ball: leaning in 10 deg, straight.
+WAIT_POSTURE = {"L_base": 0.0, "L_root": math.radians(10.0), "L_tip": 0.0}
+#: Middle finger parked: leaning 60 deg away from the catch plane, straight.
+PARK_POSTURE = {"M_root": math.radians(-60.0), "M_tip": 0.0}
+#: Closed posture of the two catching fingers.
+CLOSED_POSTURE = {"R_root": 0.0, "R_tip": math.pi / 2, "L_root": 0.0, "L_tip": math.pi / 2}
+
+
+@dataclass(frozen=True)
+class RunUp:
+    """Root-joint reference through ``q1d`` at ``t_hit`` [s] at ``speed`` [rad/s].
+
+    Rest at ``q_ready`` until ``t_start``, acceleration ``accel`` [rad/s^2] to ``speed``,
+    then ``coast`` [s] at speed up to the hit, and on at speed after it.
+    """
+
+    q1d: float
+    t_hit: float
+    speed: float
+    accel: float
+    coast: float
+
+    @property
+    def t_acc(self) -> float:
+        return self.speed / self.accel
+
+    @property
+    def angle(self) -> float:
+        """Angle covered from rest to the hit [rad]."""
+        return 0.5 * self.speed * self.t_acc + self.speed * self.coast
+
+    @property
+    def q_ready(self) -> float:
+        return self.q1d - self.angle
+
+    @property
+    def t_start(self) -> float:
+        return self.t_hit - self.t_acc - self.coast
+
+    def at(self, t: float) -> tuple[float, float]:
+        """Reference angle [rad] and speed [rad/s] at time ``t``."""
+        s = t - self.t_start
+        if s <= 0:
+            return self.q_ready, 0.0
+        if s < self.t_acc:
+            return self.q_ready + 0.5 * self.accel * s * s, self.accel * s
+        return self.q1d + self.speed * (t - self.t_hit), self.speed
+
+
+class Plan:
+    """q1d and the ball-centre height at contact, tabulated over D for one alpha_d, so the
+    controller looks them up each tick instead of solving eq 13 at 1 kHz."""
+
+    def __init__(self, p: Params, alpha_d: float, model: str, D_center: float,
+                 half_width: float = 0.02, step: float = 2.5e-4,
+                 q1d_override: float | None = None):
+        self.alpha_d = alpha_d
+        self.model = model
+        D = np.arange(max(D_center - half_width, 1e-4), D_center + half_width + step / 2, step)
+        if q1d_override is None:
+            q = ball_model.q1d_many(alpha_d, D, p, model)
+        else:
+            q = np.full_like(D, q1d_override)
+        ks = ball_model.knock(q, D, p, model)
+        ok = np.isfinite(q) & np.asarray(ks.valid)
+        self.D = D[ok]
+        self.q1d = q[ok]
+        self.z_hit = np.asarray(ks.ball_y)[ok]
+        self.overridden = q1d_override is not None
+
+    def lookup(self, D: float) -> tuple[float, float] | None:
+        """(q1d, contact height of the ball centre) at offset D, or None outside the table."""
+        if self.D.size == 0 or D < self.D[0] or D > self.D[-1]:
+            return None
+        return float(np.interp(D, self.D, self.q1d)), float(np.interp(D, self.D, self.z_hit))
+
+
+@dataclass
+class Command:
+    """Joint targets [rad] and feed-forward speeds [rad/s] for one tick."""
+
+    targets: dict
+    velocities: dict
+
+
+class BallController:
+    """The knock-and-close controller; see the module docstring.
+
+    Parameters
+    ----------
+    p : Params
+        The parameters the prediction uses (the simulator's tip radius and effective mass).
+    plan : Plan
+        q1d over D.
+    accel, coast : float
+        Run-up acceleration [rad/s^2] and time at speed before the hit [s].
+    close_delay : float
+        Time after the planned contact at which the fingers close [s].
+    knock : bool
+        False for a passive catch: no run-up; the fingers close when the ball reaches the
+        contact height.
+    """
+
+    def __init__(self, p: Params, plan: Plan, accel: float = 1000.0, coast: float = 0.010,
+                 close_delay: float = 0.003, knock: bool = True):
+        self.p = p
+        self.plan = plan
+        self.accel = accel
+        self.coast = coast
+        self.close_delay = close_delay
+        self.knock = knock
+        self.runup: RunUp | None = None
+        self.phase = "wait"
+        self.fallback_ticks = 0
+        self.plans = 0
+        self.last_D = math.nan
+
+    @property
+    def ready_posture(self) -> dict:
+        return {"R_base": 0.0, "R_root": self.initial_q1(), "R_tip": math.pi / 2,
+                **WAIT_POSTURE, **PARK_POSTURE}
+
+    def initial_q1(self) -> float:
+        """Where R waits: the run-up start for the plan at the table's centre."""
+        if not self.knock or self.plan.D.size == 0:
+            return math.radians(-60.0)
+        q1d = float(self.plan.q1d[self.plan.q1d.size // 2])
+        return q1d - RunUp(q1d, 0.0, self.p.finger.speed, self.accel, self.coast).angle
+
+    def _replan(self, t: float, est) -> None:
+        pos, _ = est.at(t)
+        self.last_D = -float(pos[0])
+        found = self.plan.lookup(self.last_D)
+        if found is None:
+            return
+        q1d, z_hit = found
+        t_hit = est.time_at_height(z_hit)
+        if math.isnan(t_hit):
+            return
+        self.runup = RunUp(q1d, t_hit, self.p.finger.speed, self.accel, self.coast)
+        self.plans += 1
+
+    def command(self, t: float, q1: float, est, dt: float) -> Command:
+        """The command for the tick starting at ``t`` [s], given the measured root angle
+        ``q1`` [rad] and the latest vision estimate (None before the ball is seen)."""
+        hold = {"R_tip": math.pi / 2, **{k: v for k, v in WAIT_POSTURE.items()}, **PARK_POSTURE}
+        if self.phase == "close":
+            return Command({**CLOSED_POSTURE, **PARK_POSTURE}, {})
+        if not self.knock:
+            if est is not None:
+                pos, _ = est.at(t)
+                found = self.plan.lookup(-pos[0])
+                z_close = found[1] if found else 0.09
+                if pos[2] <= z_close:
+                    self.phase = "close"
+            return Command({"R_root": self.initial_q1(), **hold}, {})
+        if est is not None and (self.runup is None or t < self.runup.t_hit - 0.002):
+            self._replan(t, est)
+        ru = self.runup
+        if ru is None:
+            return Command({"R_root": self.initial_q1(), **hold}, {})
+        if t >= ru.t_hit + self.close_delay:
+            self.phase = "close"
+            return Command({**CLOSED_POSTURE, **PARK_POSTURE}, {})
+        q_next, v_next = ru.at(t + dt)
+        self.phase = "runup" if t >= ru.t_start else "ready"
+        q_cmd = q_next
+        if est is not None and t >= ru.t_start:
+            q_cmd = self._eq5(t, q1, est, q_next, dt)
+        return Command({"R_root": q_cmd, **hold}, {"R_root": v_next})
+
+    def _eq5(self, t: float, q1: float, est, q_next: float, dt: float) -> float:
+        f, R = self.p.finger, self.p.ball.radius + self.p.finger.tip_radius
+        root = np.array([-f.base, 0.0])
+        now, _ = est.at(t)
+        nxt, _ = est.at(t + dt)
+        r_now = np.array([now[0], now[2]]) - root
+        r_next = np.array([nxt[0], nxt[2]]) - root
+        rc = vc.root(q1, r_now, f.l1, f.l2, R)
+        if abs(float(rc.J)) < vc.EPSILON:
+            self.fallback_ticks += 1
+            return q_next
+        d_ref = float(vc.root(q_next, r_next, f.l1, f.l2, R).d)
+        return float(vc.root_update(q1, r_now, d_ref, r_next - r_now, f.l1, f.l2, R))

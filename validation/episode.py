@@ -1,0 +1,281 @@
+"""One seeded ball-catch trial in the simulator, and its record.
+
+Timeline: the ball is released ``drop.height`` above the contact height (DESIGN.md), at
+offset D from the hand centre toward the knocking finger (plus ``drop.scatter`` along X);
+the simulation starts when it is :data:`START_HEIGHT` above the palm, moving at the speed
+the fall has given it (a free fall in vacuum, so nothing is lost by not simulating the
+first metre). Every 1 ms tick both cameras render and are measured; the measurement
+reaches the controller ``vision.latency_ms`` later (rounded to ticks), and a fraction
+``vision.drop_rate`` of frames never arrives. The controller acts; physics runs one tick.
+
+Judgement (:data:`RULE`), over the window of :data:`WINDOW` seconds that ends
+:data:`SETTLE` seconds after the knock (after the moment the fingers start to close, for a
+passive catch): the ball is *caught* when it rests in the hand -- its centre stays inside
+the grasp region between the two side fingers' bases (|x| < ``finger.base``, |y| < R,
+above the palm's top face), it touches the hand in the window, and its mean speed over the
+window (net displacement / WINDOW) is below :data:`REST_SPEED`. It may rest on the two
+closed fingertips or on the palm inside the closed fingers; the record says which fingers
+it touched. A window, not an instant, because a ball resting on fingertips chatters: at a
+given sub-step it may be touching nothing.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import asdict, dataclass, field
+
+import numpy as np
+
+from catchplan import ball as ball_model
+from catchplan.models import DEFAULT_BALL_MODEL
+from catchplan.params import GRAVITY, Params
+
+from . import hand as hand_mod
+from . import vision
+from .controller import BallController, Plan
+from .estimator import FreeFallEstimator
+from .world import TICK, World
+
+#: Height above the palm [m] at which the simulated part of the fall begins.
+START_HEIGHT = 0.50
+#: Time after the knock at which a catch is judged [s].
+SETTLE = 0.5
+#: Largest speed [m/s] of a ball at rest in the hand.
+REST_SPEED = 0.05
+#: Length of the judging window that ends SETTLE after the knock [s].
+WINDOW = 0.1
+RULE = (f"in the {WINDOW:g} s up to {SETTLE:g} s after the knock the ball stays between the "
+        f"side fingers' bases above the palm, touches the hand, and moves less than "
+        f"{REST_SPEED * 100:g} cm/s on average")
+#: Interval [s] of filmstrip frames and their span around the knock.
+FRAME_STEP = 0.010
+FRAME_SPAN = (-0.020, 0.050)
+
+
+@dataclass(frozen=True)
+class BallTrial:
+    """What one trial is asked to do (the CLI's flags)."""
+
+    D: float
+    alpha_d: float = 0.0
+    model: str = DEFAULT_BALL_MODEL
+    q1d_override: float | None = None
+    knock: bool = True
+    vision: str = "render"  # or "ideal"
+    seed: int = 0
+
+
+@dataclass
+class BallRecord:
+    """The outcome of one trial (SI units inside; :meth:`to_json` converts)."""
+
+    seed: int
+    D: float
+    D_meas: float
+    alpha_d: float
+    model: str
+    q1d: float
+    q1_contact: float
+    alpha_pred: float
+    alpha_meas: float
+    caught: bool
+    t_knock: float
+    contact_fingers: list
+    ball_final: list
+    speed_final: float
+    knock_speed: float
+    effective_mass: float
+    vision_frames: int
+    vc_fallback_ticks: int
+    reason: str = ""
+    frames: list = field(default_factory=list, repr=False)
+
+    def to_json(self) -> dict:
+        deg = math.degrees
+        return {
+            "seed": self.seed, "caught": self.caught, "D_cm": self.D * 100,
+            "D_meas_cm": _r(self.D_meas * 100), "alpha_d_deg": deg(self.alpha_d),
+            "q1d_deg": _r(deg(self.q1d)), "q1_contact_deg": _r(deg(self.q1_contact)),
+            "alpha_pred_deg": _r(deg(self.alpha_pred)), "alpha_meas_deg": _r(deg(self.alpha_meas)),
+            "alpha_error_deg": _r(deg(self.alpha_meas - self.alpha_pred)),
+            "t_knock_s": _r(self.t_knock), "knock_speed_m_s": _r(self.knock_speed),
+            "effective_mass_kg": _r(self.effective_mass),
+            "contact_fingers": self.contact_fingers, "ball_final_m": self.ball_final,
+            "speed_final_m_s": _r(self.speed_final), "vision_frames": self.vision_frames,
+            "vc_fallback_ticks": self.vc_fallback_ticks, "reason": self.reason,
+        }
+
+
+def _r(x: float, nd: int = 6):
+    return None if x is None or not math.isfinite(x) else round(float(x), nd)
+
+
+def sim_params(p: Params, world: World | None = None, D: float | None = None,
+               alpha_d: float = 0.0, model: str = DEFAULT_BALL_MODEL) -> Params:
+    """``p`` with the simulator's fingertip: its radius, and the effective mass felt at the
+    tip along the contact normal of the knock at (D, alpha_d), read from the mass matrix
+    (two passes: the normal depends on q1d, which depends on the mass)."""
+    q = p.replace({"finger.tip_radius": hand_mod.LINK_RADIUS}, source="simulator",
+                  note="fingertip sphere of the generated hand")
+    if world is None or D is None:
+        return q
+    m = math.inf
+    for _ in range(2):
+        q = q.replace({"finger.effective_mass": m}, source="simulator",
+                      note="from the simulator's mass matrix along the knock normal")
+        inv = ball_model.q1d(alpha_d, D, q, model)
+        if not inv.reachable:
+            break
+        k = ball_model.knock(inv.q1d, D, q, model)
+        th = float(k.theta)
+        m = world.effective_mass("R", {"R_base": 0.0, "R_root": inv.q1d, "R_tip": math.pi / 2},
+                                 [math.sin(th), 0.0, math.cos(th)])
+    return q.replace({"finger.effective_mass": m}, source="simulator",
+                     note="from the simulator's mass matrix along the knock normal")
+
+
+def _fingers(contacts) -> list[str]:
+    return sorted({name[0] for name, *_ in contacts if name != "palm"})
+
+
+def run_ball(p: Params, trial: BallTrial, substeps: int = 8, gui: bool = False,
+             frames: bool = False, p_sim: Params | None = None) -> BallRecord:
+    """Run one ball trial and return its record. ``p`` is the parameter set of the world
+    (the target, the hand); ``p_sim`` the one the prediction uses (default: ``p`` with the
+    simulator's tip radius and effective mass, :func:`sim_params`)."""
+    rng = np.random.default_rng(trial.seed)
+    D_true = trial.D + (rng.normal(0.0, p.drop.scatter) if p.drop.scatter > 0 else 0.0)
+    with World(p, substeps=substeps, gui=gui) as world:
+        if p_sim is None:
+            p_sim = sim_params(p, world, trial.D, trial.alpha_d, trial.model)
+        world_p = p_sim  # the world carries the same tip; the ball is p's
+        plan = Plan(world_p, trial.alpha_d, trial.model, trial.D,
+                    q1d_override=trial.q1d_override)
+        if trial.knock and trial.q1d_override is None and plan.lookup(trial.D) is None:
+            inv = ball_model.q1d(trial.alpha_d, trial.D, world_p, trial.model)
+            raise ball_model.Unreachable(
+                f"alpha_d={math.degrees(trial.alpha_d):g} deg is unreachable at D={trial.D * 100:g} cm "
+                f"with the simulator's fingertip (model {trial.model}); reachable: "
+                f"{ball_model.describe_ranges(inv.alpha_ranges)}")
+        ctrl = BallController(world_p, plan, knock=trial.knock)
+        world.reset_joints(ctrl.ready_posture)
+        # the release height: drop.height above the nominal contact height
+        nominal = plan.lookup(trial.D)
+        z_contact = nominal[1] if nominal else 0.09
+        release = z_contact + p.drop.height
+        v0 = -math.sqrt(2 * GRAVITY * max(release - START_HEIGHT, 0.0))
+        body = world.add_ball((-D_true, 0.0, START_HEIGHT), (0.0, 0.0, v0))
+        cams = vision.default_cameras()
+        film = vision.film_camera() if frames else None
+        est = FreeFallEstimator()
+        latency = int(round(p.vision.latency_ms * 1e-3 / TICK))
+        pending: list[tuple[int, vision.Observation | None]] = []
+        n_frames = 0
+        t_knock = math.nan
+        q1_contact = math.nan
+        knock_speed = math.nan
+        alpha_meas = math.nan
+        after_knock = None
+        frame_log: list[tuple[float, np.ndarray]] = []
+        t_end = None
+        judge = None
+        max_ticks = int(1.5 / TICK)
+        for tick in range(max_ticks):
+            t = tick * TICK
+            pos, _, lin, _ = world.body_state(body)
+            seeing = ctrl.phase in ("wait", "ready", "runup")
+            if seeing:
+                if trial.vision == "ideal":
+                    obs = vision.Observation(t, pos.copy(), ())
+                else:
+                    imgs = [vision.render(world.client, c) for c in cams]
+                    obs = vision.measure(cams, imgs, t, noise_px=p.vision.noise_px, rng=rng)
+                if obs is not None and p.vision.drop_rate > 0 and rng.random() < p.vision.drop_rate:
+                    obs = None
+                pending.append((tick + latency, obs))
+            while pending and pending[0][0] <= tick:
+                _, obs = pending.pop(0)
+                if obs is not None:
+                    est.add(obs.t, obs.position)
+                    n_frames += 1
+            e = est.estimate()
+            q, _ = world.joint_state(["R_root"])
+            cmd = ctrl.command(t, float(q[0]), e, TICK)
+            world.drive(cmd.targets, cmd.velocities)
+            if film is not None and tick % int(round(FRAME_STEP / TICK)) == 0:
+                frame_log.append((t, vision.render(world.client, film)))
+            q_before, qd_before = world.joint_state(["R_root"])
+            touches = world.step(watch=body)
+            on_r = [tt for tt, name in touches if name.startswith("R_")]
+            if math.isnan(t_knock) and on_r and trial.knock:
+                # the root angle at the first touching sub-step, from the tick's start
+                t_knock = on_r[0]
+                q1_contact = float(q_before[0] + qd_before[0] * (t_knock - t))
+                knock_speed = float(np.linalg.norm(lin))
+            if not math.isnan(t_knock) and after_knock is None and not on_r:
+                _, _, v_after, _ = world.body_state(body)
+                alpha_meas = math.atan2(v_after[2], v_after[0])
+                after_knock = world.t
+            if t_end is None:
+                if trial.knock and not math.isnan(t_knock):
+                    t_end = t_knock + SETTLE
+                elif not trial.knock and ctrl.phase == "close":
+                    t_end = world.t + SETTLE
+            if t_end is not None and world.t >= t_end - WINDOW - 1e-9:
+                if judge is None:
+                    judge = {"start": pos.copy(), "fingers": set(), "touch": False, "inside": True}
+                judge["fingers"].update(name[0] for _, name in touches if name != "palm")
+                judge["touch"] |= bool(touches)
+                now = world.body_state(body)[0]
+                judge["inside"] &= bool(abs(now[0]) < p.finger.base and abs(now[1]) < p.ball.radius
+                                        and now[2] > 0.0)
+            if t_end is not None and world.t >= t_end - 1e-9:
+                break
+            if pos[2] < -0.3:
+                break
+        pos, _, lin, _ = world.body_state(body)
+        finished = t_end is not None and world.t >= t_end - 1e-9 and judge is not None
+        if finished:
+            fingers = sorted(judge["fingers"])
+            speed = float(np.linalg.norm(pos - judge["start"])) / WINDOW
+            inside, touch = judge["inside"], judge["touch"]
+        else:
+            fingers, speed = _fingers(world.contacts(body)), float(np.linalg.norm(lin))
+            inside, touch = False, False
+        caught = finished and inside and touch and speed < REST_SPEED
+        knocked = math.isfinite(t_knock) or not trial.knock
+        reason = "" if caught else _why(finished, knocked, inside, touch, pos, speed)
+        q1d = ctrl.runup.q1d if ctrl.runup is not None else math.nan
+        alpha_pred = math.nan
+        if math.isfinite(q1d):
+            alpha_pred = float(ball_model.knock(q1d, D_true, p_sim, trial.model).alpha)
+        rec = BallRecord(
+            seed=trial.seed, D=trial.D, D_meas=ctrl.last_D,
+            alpha_d=trial.alpha_d, model=trial.model, q1d=q1d, q1_contact=q1_contact,
+            alpha_pred=alpha_pred, alpha_meas=alpha_meas, caught=bool(caught), t_knock=t_knock,
+            contact_fingers=fingers, ball_final=[round(float(v), 5) for v in pos],
+            speed_final=speed, knock_speed=knock_speed,
+            effective_mass=p_sim.finger.effective_mass, vision_frames=n_frames,
+            vc_fallback_ticks=ctrl.fallback_ticks, reason=reason,
+        )
+        if frames and frame_log:
+            ref = t_knock if math.isfinite(t_knock) else (t_end - SETTLE if t_end else 0.0)
+            rec.frames = [(t - ref, img) for t, img in frame_log
+                          if FRAME_SPAN[0] - 1e-9 <= t - ref <= FRAME_SPAN[1] + FRAME_STEP]
+        return rec
+
+
+def _why(finished, knocked, inside, touch, pos, speed) -> str:
+    if not knocked:
+        return "no knock"
+    if pos[2] <= 0.0:
+        return "fell past the hand"
+    if not finished:
+        return "not finished"
+    if not inside:
+        return "left the hand"
+    if not touch:
+        return "not touching the hand"
+    if speed >= REST_SPEED:
+        return f"still moving at {speed:.3f} m/s"
+    return "timed out"

@@ -1,0 +1,203 @@
+r"""The three-fingered, eight-joint hand of the paper, generated as URDF from the parameters.
+
+World frame of the simulator: x is the ball frame's X (from the knocking finger toward
+the hand centre), z is the ball frame's Y (up), y completes a right-handed frame. The
+finger bases sit on the palm's top face z = 0 and the hand centre is x = y = 0. The palm
+(:func:`palm_size`) reaches :data:`PALM_MARGIN` beyond the two side fingers' bases in x and
+covers the middle finger's base in y: a ball that drops beside the hand falls past it.
+
+Fingers (paper sec. II-A: "eight joints and three fingers"):
+
+* ``R`` -- right finger, the knocking finger of the ball catch: base rotation joint
+  ``R_base`` (about z) at x = -``finger.base``, root joint ``R_root`` and tip joint
+  ``R_tip`` (about +y: positive leans toward the centre, as q1 of eq 11).
+* ``L`` -- left finger, mirrored at x = +``finger.base`` (its frame turned 180 deg about z),
+  joints ``L_base``, ``L_root``, ``L_tip``.
+* ``M`` -- middle finger, root ``M_root`` and tip ``M_tip``, at y = -:data:`MIDDLE_OFFSET`,
+  bending about +x (positive toward the y = 0 plane where the ball is caught).
+
+The root link is ``finger.l1`` long, the tip link ``finger.l2``; both are capsules of
+radius :data:`LINK_RADIUS`, so the fingertip is a sphere of that radius centred on the
+tip point of eq 11 -- the simulator's ``finger.tip_radius``.
+
+Actuators (harmonic drive): every joint has the torque limit :data:`TORQUE_LIMIT` and the
+reflected rotor inertia :data:`ROTOR_INERTIA`, added to the link's inertia (pybullet has
+no armature setting; see :func:`_with_rotor`). Together they give a full-torque close of 180 deg
+in about 0.1 s: :func:`full_torque_close_time`.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+from catchplan.params import Params
+
+#: Capsule radius of every finger link = the fingertip sphere radius [m].
+LINK_RADIUS = 0.005
+#: Distance of the middle finger's base from the catch plane y = 0 [m].
+MIDDLE_OFFSET = 0.055
+#: Joint torque limit [N m]: about 28 N at the 0.1 m fingertip of a straight finger.
+TORQUE_LIMIT = 3.0
+#: Reflected rotor inertia of the harmonic drive about each joint axis [kg m^2].
+ROTOR_INERTIA = 1.0e-3
+#: Link masses [kg]: palm, base-rotation housing, root link, tip link (hand ~0.8 kg).
+PALM_MASS = 0.35
+BASE_LINK_MASS = 0.05
+ROOT_LINK_MASS = 0.07
+TIP_LINK_MASS = 0.035
+#: How far the palm reaches beyond the side fingers' bases in x [m], its thickness [m],
+#: its extent in y [m] and the y of its centre [m].
+PALM_MARGIN = 0.02
+PALM_THICKNESS = 0.02
+PALM_DEPTH = 0.10
+PALM_CENTRE_Y = -0.02
+#: Joint ranges [rad]: base rotation, root, tip.
+BASE_RANGE = (-math.pi / 2, math.pi / 2)
+ROOT_RANGE = (math.radians(-150.0), math.radians(100.0))
+TIP_RANGE = (-0.1, math.pi / 2 + 0.35)
+
+FINGERS = ("R", "L", "M")
+JOINTS = ("R_base", "R_root", "R_tip", "L_base", "L_root", "L_tip", "M_root", "M_tip")
+
+
+@dataclass(frozen=True)
+class HandSpec:
+    """Geometry and actuators of the generated hand (SI units)."""
+
+    l1: float
+    l2: float
+    base: float
+    link_radius: float = LINK_RADIUS
+    torque_limit: float = TORQUE_LIMIT
+    rotor_inertia: float = ROTOR_INERTIA
+    max_speed: float = math.pi / 0.1
+
+    @property
+    def mass(self) -> float:
+        """Total mass of the hand [kg]."""
+        return PALM_MASS + 2 * BASE_LINK_MASS + 3 * (ROOT_LINK_MASS + TIP_LINK_MASS)
+
+
+def palm_size(spec: "HandSpec") -> tuple[float, float, float]:
+    """The palm box (x, y, z) [m]."""
+    return (2 * (spec.base + PALM_MARGIN), PALM_DEPTH, PALM_THICKNESS)
+
+
+def spec_from(p: Params) -> HandSpec:
+    """The hand that the parameter set ``p`` describes."""
+    f = p.finger
+    return HandSpec(l1=f.l1, l2=f.l2, base=f.base, max_speed=f.speed)
+
+
+def full_torque_close_time(spec: HandSpec, angle: float = math.pi) -> float:
+    """Time [s] for a root joint to turn ``angle`` from rest at full torque and speed limit,
+    counting only the rotor inertia (the links add a few per cent)."""
+    acc = spec.torque_limit / spec.rotor_inertia
+    t_acc = spec.max_speed / acc
+    a_acc = 0.5 * acc * t_acc**2
+    if a_acc >= angle:
+        return math.sqrt(2 * angle / acc)
+    return t_acc + (angle - a_acc) / spec.max_speed
+
+
+def _capsule_inertia(m: float, r: float, length: float) -> tuple[float, float, float]:
+    """Principal inertias (about the cross axes, about the axis) of a solid cylinder of
+    the capsule's length -- close enough for a link -- [kg m^2]."""
+    cross = m * (3 * r * r + length * length) / 12.0
+    return cross, cross, 0.5 * m * r * r
+
+
+def _fmt(x: float) -> str:
+    return f"{x:.9g}"
+
+
+def _link(name: str, mass: float, com_z: float, inertia: tuple[float, float, float],
+          geometry: str = "", origin_z: float = 0.0, rgba: str = "0.6 0.6 0.65 1",
+          origin_y: float = 0.0) -> str:
+    ixx, iyy, izz = (_fmt(v) for v in inertia)
+    vis = col = ""
+    if geometry:
+        at = f'<origin xyz="0 {_fmt(origin_y)} {_fmt(origin_z)}"/>'
+        vis = (f'    <visual>{at}<geometry>{geometry}</geometry>'
+               f'<material name="{name}_mat"><color rgba="{rgba}"/></material></visual>\n')
+        col = f'    <collision>{at}<geometry>{geometry}</geometry></collision>\n'
+
+    return (f'  <link name="{name}">\n'
+            f'    <inertial><origin xyz="0 0 {_fmt(com_z)}"/><mass value="{_fmt(mass)}"/>'
+            f'<inertia ixx="{ixx}" iyy="{iyy}" izz="{izz}" ixy="0" ixz="0" iyz="0"/></inertial>\n'
+            f'{vis}{col}  </link>\n')
+
+
+def _joint(name: str, parent: str, child: str, xyz, rpy, axis, lo: float, hi: float,
+           spec: HandSpec) -> str:
+    return (f'  <joint name="{name}" type="revolute">\n'
+            f'    <parent link="{parent}"/><child link="{child}"/>\n'
+            f'    <origin xyz="{" ".join(_fmt(v) for v in xyz)}" rpy="{" ".join(_fmt(v) for v in rpy)}"/>\n'
+            f'    <axis xyz="{" ".join(_fmt(v) for v in axis)}"/>\n'
+            f'    <limit lower="{_fmt(lo)}" upper="{_fmt(hi)}" effort="{_fmt(spec.torque_limit)}" '
+            f'velocity="{_fmt(spec.max_speed)}"/>\n'
+            f'  </joint>\n')
+
+
+def _with_rotor(inertia: tuple[float, float, float], spec: HandSpec):
+    """The link inertia plus the rotor's, added on all three principal axes.
+
+    Only the joint axis matters for a joint that turns about it; adding the rotor inertia
+    to one axis alone breaks the triangle inequality (Ixx + Izz >= Iyy), and Bullet then
+    silently sets the whole tensor to zero ("Bad inertia tensor properties").
+    """
+    return tuple(v + spec.rotor_inertia for v in inertia)
+
+
+def _finger_links(prefix: str, parent: str, xyz, rpy, bend_axis, spec: HandSpec,
+                  base_joint: bool) -> str:
+    """Links and joints of one finger; the root link points along the local +z."""
+    r = spec.link_radius
+    out = []
+    root_parent = parent
+    root_xyz, root_rpy = xyz, rpy
+    if base_joint:
+        housing = f"{prefix}_housing"
+        out.append(_link(housing, BASE_LINK_MASS, 0.0,
+                         _with_rotor((2e-6, 2e-6, 2e-6), spec)))
+        out.append(_joint(f"{prefix}_base", parent, housing, xyz, rpy, (0, 0, 1), *BASE_RANGE, spec))
+        root_parent, root_xyz, root_rpy = housing, (0, 0, 0), (0, 0, 0)
+    cap1 = f'<capsule radius="{_fmt(r)}" length="{_fmt(spec.l1)}"/>'
+    cap2 = f'<capsule radius="{_fmt(r)}" length="{_fmt(spec.l2)}"/>'
+    out.append(_link(f"{prefix}_link1", ROOT_LINK_MASS, spec.l1 / 2,
+                     _with_rotor(_capsule_inertia(ROOT_LINK_MASS, r, spec.l1), spec),
+                     cap1, spec.l1 / 2))
+    out.append(_joint(f"{prefix}_root", root_parent, f"{prefix}_link1", root_xyz, root_rpy,
+                      bend_axis, *ROOT_RANGE, spec))
+    out.append(_link(f"{prefix}_link2", TIP_LINK_MASS, spec.l2 / 2,
+                     _with_rotor(_capsule_inertia(TIP_LINK_MASS, r, spec.l2), spec),
+                     cap2, spec.l2 / 2, rgba="0.45 0.45 0.5 1"))
+    out.append(_joint(f"{prefix}_tip", f"{prefix}_link1", f"{prefix}_link2", (0, 0, spec.l1),
+                      (0, 0, 0), bend_axis, *TIP_RANGE, spec))
+    return "".join(out)
+
+
+def urdf(spec: HandSpec) -> str:
+    """The hand as URDF text. Inertias are meant to be loaded with
+    ``URDF_USE_INERTIA_FROM_FILE`` (they include the rotor inertia)."""
+    px, py, pz = palm_size(spec)
+    box = f'<box size="{_fmt(px)} {_fmt(py)} {_fmt(pz)}"/>'
+    palm = _link("palm", PALM_MASS, -pz / 2, (0.01, 0.01, 0.01), box, -pz / 2,
+                 rgba="0.3 0.3 0.35 1", origin_y=PALM_CENTRE_Y)
+    parts = [
+        '<?xml version="1.0"?>\n',
+        f'<!-- catchplan hand: l1={_fmt(spec.l1)} l2={_fmt(spec.l2)} base={_fmt(spec.base)} m, '
+        f'link radius {_fmt(spec.link_radius)} m, torque {_fmt(spec.torque_limit)} N m, '
+        f'rotor inertia {_fmt(spec.rotor_inertia)} kg m^2 per joint -->\n',
+        '<robot name="catchplan_hand">\n',
+        palm,
+        # the knocking finger: at x = -base, its +x faces the centre
+        _finger_links("R", "palm", (-spec.base, 0, 0), (0, 0, 0), (0, 1, 0), spec, True),
+        # the mirrored finger: turned 180 deg about z, so its local +x faces the centre too
+        _finger_links("L", "palm", (spec.base, 0, 0), (0, 0, math.pi), (0, 1, 0), spec, True),
+        # the middle finger: local frame turned so that bending about +x leans toward y = 0
+        _finger_links("M", "palm", (0, -MIDDLE_OFFSET, 0), (0, 0, 0), (-1, 0, 0), spec, False),
+        '</robot>\n',
+    ]
+    return "".join(parts)

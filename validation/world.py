@@ -1,0 +1,385 @@
+"""The pybullet world: engine settings that keep restitution, the hand, the targets.
+
+One :class:`World` per trial: it is built from nothing (``resetSimulation`` and a fresh
+load), so that a seed gives the same record every time (DESIGN.md: determinism holds after
+a rebuild, not after ``restoreState``).
+
+Time: the vision/control tick is :data:`TICK` = 1 ms; physics advances in
+``substeps`` explicit steps of TICK / substeps each (``stepSimulation`` called that many
+times, ``numSubSteps`` left at 0). That keeps a motor's ``force`` the torque it says: with
+pybullet's own ``numSubSteps`` the motor impulse is applied per sub-step and a 3 N m limit
+acted like ~30 N m in a probe (``tests/validation/test_world.py`` measures it).
+
+Materials: Bullet combines a contact pair's restitution and friction by multiplying the
+two bodies' values, so the hand has restitution 1 and friction 1 and each target carries
+the pair's values (``contact.e``/``contact.mu`` for the ball, ``cylinder.e``/``cylinder.mu``
+for the cylinder).
+"""
+
+from __future__ import annotations
+
+import contextlib
+import math
+import os
+import sys
+import tempfile
+from dataclasses import dataclass
+
+import numpy as np
+
+from catchplan.params import GRAVITY, Params
+
+from . import hand as hand_mod
+from .vision import TARGET_RGBA
+
+#: Vision/control tick [s].
+TICK = 1e-3
+#: Default physics steps per tick.
+SUBSTEPS = 8
+
+
+@contextlib.contextmanager
+def quiet_stdout():
+    """Send the process's C-level stdout (file descriptor 1) to ``os.devnull`` for the
+    duration, or to stderr when the environment variable ``CATCHPLAN_PYBULLET_LOG`` is
+    ``stderr``: pybullet prints its build banner and ``b3Warning`` lines there, and stdout
+    carries data."""
+    try:
+        sys.stdout.flush()
+    except (ValueError, OSError):
+        pass
+    try:
+        saved = os.dup(1)
+    except OSError:  # no fd 1 at all
+        yield
+        return
+    sink = None
+    try:
+        if os.environ.get("CATCHPLAN_PYBULLET_LOG") == "stderr":
+            os.dup2(2, 1)
+        else:
+            sink = os.open(os.devnull, os.O_WRONLY)
+            os.dup2(sink, 1)
+        yield
+    finally:
+        try:
+            sys.stdout.flush()
+        except (ValueError, OSError):
+            pass
+        os.dup2(saved, 1)
+        os.close(saved)
+        if sink is not None:
+            os.close(sink)
+
+
+def import_pybullet():
+    """pybullet, imported with its build banner (written to stderr) and anything it prints
+    on stdout kept out of the user's streams."""
+    with quiet_stdout():
+        saved = os.dup(2)
+        sink = os.open(os.devnull, os.O_WRONLY)
+        try:
+            if os.environ.get("CATCHPLAN_PYBULLET_LOG") != "stderr":
+                os.dup2(sink, 2)
+            import pybullet
+        finally:
+            os.dup2(saved, 2)
+            os.close(saved)
+            os.close(sink)
+    return pybullet
+
+
+@dataclass(frozen=True)
+class Materials:
+    """Dynamics of the hand links (pair coefficients come from the target)."""
+
+    restitution: float = 1.0
+    friction: float = 1.0
+
+
+class World:
+    """A pybullet client with the hand loaded, at rest in its initial posture.
+
+    Parameters
+    ----------
+    p : Params
+        Parameter set; the hand is generated from its finger geometry.
+    substeps : int
+        Physics steps per 1 ms tick.
+    gui : bool
+        Open pybullet's GUI instead of DIRECT mode.
+    """
+
+    def __init__(self, p: Params, substeps: int = SUBSTEPS, gui: bool = False):
+        self.pb = pb = import_pybullet()
+        self.p = p
+        self.substeps = int(substeps)
+        self.dt = TICK / self.substeps
+        self.spec = hand_mod.spec_from(p)
+        with quiet_stdout():
+            self.client = pb.connect(pb.GUI if gui else pb.DIRECT)
+        if self.client < 0:
+            raise RuntimeError("pybullet could not connect")
+        self.gui = gui
+        self.t = 0.0
+        self.ticks = 0
+        self._build()
+
+    # --- construction --------------------------------------------------------------------
+
+    def _build(self) -> None:
+        pb, c = self.pb, self.client
+        with quiet_stdout():
+            pb.resetSimulation(physicsClientId=c)
+            pb.setPhysicsEngineParameter(
+                fixedTimeStep=self.dt, numSubSteps=0, deterministicOverlappingPairs=1,
+                restitutionVelocityThreshold=0.0, warmStartingFactor=0.0, useSplitImpulse=1,
+                contactSlop=0.0, numSolverIterations=50, physicsClientId=c)
+            pb.setGravity(0, 0, -GRAVITY, physicsClientId=c)
+            with tempfile.NamedTemporaryFile("w", suffix=".urdf", delete=False) as fh:
+                fh.write(hand_mod.urdf(self.spec))
+                path = fh.name
+            try:
+                self.hand = pb.loadURDF(path, basePosition=(0, 0, 0), useFixedBase=True,
+                                        flags=pb.URDF_USE_INERTIA_FROM_FILE, physicsClientId=c)
+            finally:
+                os.unlink(path)
+        self.joint = {}
+        self.link = {}
+        for j in range(pb.getNumJoints(self.hand, physicsClientId=c)):
+            info = pb.getJointInfo(self.hand, j, physicsClientId=c)
+            self.joint[info[1].decode()] = j
+            self.link[info[12].decode()] = j
+        self._link_names = {v: k for k, v in self.link.items()}
+        self.joint_indices = [self.joint[n] for n in hand_mod.JOINTS]
+        for j in [-1, *self.joint_indices]:
+            self._hand_material(self.hand, j)
+        # release the default velocity motors, so that every joint is driven only by us
+        pb.setJointMotorControlArray(self.hand, self.joint_indices, pb.VELOCITY_CONTROL,
+                                     forces=[0.0] * len(self.joint_indices), physicsClientId=c)
+        self.targets: list[int] = []
+        self._init_servo()
+
+    def _hand_material(self, body: int, link: int) -> None:
+        m = Materials()
+        self.pb.changeDynamics(body, link, restitution=m.restitution, lateralFriction=m.friction,
+                               rollingFriction=0.0, spinningFriction=0.0,
+                               contactProcessingThreshold=0.0, linearDamping=0.0,
+                               angularDamping=0.0, jointDamping=0.0, physicsClientId=self.client)
+
+    def add_plate(self, position, half_extents=(0.1, 0.1, 0.01)) -> int:
+        """A fixed box of the hand's material (for calibrating contact pairs)."""
+        pb, c = self.pb, self.client
+        col = pb.createCollisionShape(pb.GEOM_BOX, halfExtents=list(half_extents), physicsClientId=c)
+        body = pb.createMultiBody(0.0, col, -1, basePosition=list(position), physicsClientId=c)
+        self._hand_material(body, -1)
+        return body
+
+    def close(self) -> None:
+        if self.client is not None and self.client >= 0:
+            with quiet_stdout():
+                self.pb.disconnect(physicsClientId=self.client)
+            self.client = -1
+
+    def __enter__(self):
+        return self
+
+    def __exit__(self, *exc):
+        self.close()
+
+    # --- targets -------------------------------------------------------------------------
+
+    def add_ball(self, position, velocity=(0.0, 0.0, 0.0)) -> int:
+        """The ball of ``p.ball`` with the pair's ``contact.e`` and ``contact.mu``."""
+        pb, c, b = self.pb, self.client, self.p.ball
+        col = pb.createCollisionShape(pb.GEOM_SPHERE, radius=b.radius, physicsClientId=c)
+        vis = pb.createVisualShape(pb.GEOM_SPHERE, radius=b.radius, rgbaColor=TARGET_RGBA,
+                                   physicsClientId=c)
+        body = pb.createMultiBody(b.mass, col, vis, basePosition=list(position), physicsClientId=c)
+        inertia = b.inertia
+        self._target_dynamics(body, self.p.contact.e, self.p.contact.mu, (inertia,) * 3)
+        pb.resetBaseVelocity(body, list(velocity), [0, 0, 0], physicsClientId=c)
+        self.targets.append(body)
+        return body
+
+    def add_cylinder(self, position, orientation, velocity=(0.0, 0.0, 0.0)) -> int:
+        """The cylinder of ``p.cylinder``; ``orientation`` a quaternion (its axis is local z)."""
+        pb, c, cy = self.pb, self.client, self.p.cylinder
+        col = pb.createCollisionShape(pb.GEOM_CYLINDER, radius=cy.radius, height=cy.length,
+                                      physicsClientId=c)
+        vis = pb.createVisualShape(pb.GEOM_CYLINDER, radius=cy.radius, length=cy.length,
+                                   rgbaColor=TARGET_RGBA, physicsClientId=c)
+        body = pb.createMultiBody(cy.mass, col, vis, basePosition=list(position),
+                                  baseOrientation=list(orientation), physicsClientId=c)
+        m, r, L = cy.mass, cy.radius, cy.length
+        cross = m * (3 * r * r + L * L) / 12.0
+        self._target_dynamics(body, cy.e, cy.mu, (cross, cross, 0.5 * m * r * r))
+        pb.resetBaseVelocity(body, list(velocity), [0, 0, 0], physicsClientId=c)
+        self.targets.append(body)
+        return body
+
+    def _target_dynamics(self, body: int, e: float, mu: float, inertia) -> None:
+        pb, c = self.pb, self.client
+        pb.changeDynamics(body, -1, restitution=e, lateralFriction=mu, rollingFriction=0.0,
+                          spinningFriction=0.0, contactProcessingThreshold=0.0,
+                          linearDamping=0.0, angularDamping=0.0,
+                          localInertiaDiagonal=list(inertia), physicsClientId=c)
+        info = pb.getDynamicsInfo(body, -1, physicsClientId=c)
+        got = dict(mass=info[0], friction=info[1], inertia=info[2], restitution=info[5])
+        want = dict(friction=mu, restitution=e)
+        for k, v in want.items():
+            if not math.isclose(got[k], v, rel_tol=1e-6, abs_tol=1e-9):
+                raise RuntimeError(f"pybullet dropped {k}={v} (reads back {got[k]})")
+        if not np.allclose(got["inertia"], inertia, rtol=1e-6):
+            raise RuntimeError(f"pybullet dropped the inertia {inertia} (reads back {got['inertia']})")
+
+    # --- state ---------------------------------------------------------------------------
+
+    def joint_state(self, names=hand_mod.JOINTS) -> tuple[np.ndarray, np.ndarray]:
+        """Positions [rad] and velocities [rad/s] of the named joints."""
+        idx = [self.joint[n] for n in names]
+        st = self.pb.getJointStates(self.hand, idx, physicsClientId=self.client)
+        return np.array([s[0] for s in st]), np.array([s[1] for s in st])
+
+    def reset_joints(self, q: dict[str, float]) -> None:
+        """Put joints at ``q`` at rest (servo references follow)."""
+        for name, v in q.items():
+            self.pb.resetJointState(self.hand, self.joint[name], v, 0.0, physicsClientId=self.client)
+            if name in getattr(self, "_ref", {}):
+                self._ref[name] = ("goto", float(v), float(v), self.t)
+
+    def body_state(self, body: int):
+        """Position, quaternion, linear and angular velocity of a target (world)."""
+        pb, c = self.pb, self.client
+        pos, orn = pb.getBasePositionAndOrientation(body, physicsClientId=c)
+        lin, ang = pb.getBaseVelocity(body, physicsClientId=c)
+        return np.array(pos), np.array(orn), np.array(lin), np.array(ang)
+
+    def drive(self, targets: dict[str, float], velocities: dict[str, float] | None = None) -> None:
+        """Servo the named joints: each follows its reference with the joint servo of
+        :meth:`_servo` (PD on the reference, torque clipped to the actuator's limit).
+
+        With a feed-forward speed in ``velocities`` the reference is the moving point
+        ``targets[name] + v (t - t_now)`` (a trajectory sampled each tick); without one it
+        moves toward ``targets[name]`` at no more than ``spec.max_speed`` (a posture).
+        """
+        velocities = velocities or {}
+        for name, q in targets.items():
+            if name in velocities:
+                self._ref[name] = ("track", float(q), float(velocities[name]), self.t)
+            else:
+                old = self._ref.get(name)
+                start = self._ref_position(name, self.t) if old else self.joint_state([name])[0][0]
+                self._ref[name] = ("goto", float(q), float(start), self.t)
+
+    def _ref_position(self, name: str, t: float) -> float:
+        kind, a, b, t0 = self._ref[name]
+        if kind == "track":
+            return a + b * (t - t0)
+        step = self.spec.max_speed * (t - t0)
+        return b + max(-step, min(step, a - b))
+
+    def _ref_velocity(self, name: str, t: float) -> float:
+        kind, a, b, t0 = self._ref[name]
+        if kind == "track":
+            return b
+        return 0.0 if abs(a - self._ref_position(name, t)) < 1e-12 else math.copysign(self.spec.max_speed, a - b)
+
+    def _servo(self, t: float) -> None:
+        """Joint torques tau = clip(Kp (q_ref - q) + Kd (v_ref - v), +-torque_limit), with
+        Kp = I w^2 and Kd = 2 I w (critically damped at :data:`SERVO_HZ`), I the joint's
+        diagonal mass-matrix entry at the start posture."""
+        if not self._ref:
+            return
+        pb, c = self.pb, self.client
+        names = list(self._ref)
+        idx = [self.joint[n] for n in names]
+        st = pb.getJointStates(self.hand, idx, physicsClientId=c)
+        lim = self.spec.torque_limit
+        tau = []
+        for n, s in zip(names, st):
+            kp, kd = self._gains[n]
+            u = kp * (self._ref_position(n, t) - s[0]) + kd * (self._ref_velocity(n, t) - s[1])
+            tau.append(max(-lim, min(lim, u)))
+        pb.setJointMotorControlArray(self.hand, idx, pb.TORQUE_CONTROL, forces=tau, physicsClientId=c)
+
+    def _init_servo(self) -> None:
+        pb, c = self.pb, self.client
+        q = [pb.getJointState(self.hand, j, physicsClientId=c)[0] for j in self.joint_indices]
+        M = np.array(pb.calculateMassMatrix(self.hand, q, physicsClientId=c))
+        w = 2 * math.pi * SERVO_HZ
+        self._gains = {n: (M[i, i] * w * w, 2 * M[i, i] * w) for i, n in enumerate(hand_mod.JOINTS)}
+        self._ref = {}
+
+    def step(self, watch: int | None = None) -> list[tuple[float, str]]:
+        """Advance one tick (``substeps`` physics steps).
+
+        With ``watch`` a target body, returns the (time, link name) of every sub-step
+        after which that body touches the hand (contactDistance <= 0): a 1 ms knock can
+        begin and end inside one tick.
+        """
+        pb, c = self.pb, self.client
+        touches = []
+        with quiet_stdout():
+            for k in range(self.substeps):
+                self._servo(self.t + k * self.dt)
+                pb.stepSimulation(physicsClientId=c)
+                if watch is not None:
+                    for cp in pb.getContactPoints(bodyA=watch, bodyB=self.hand, physicsClientId=c):
+                        if cp[8] <= 0.0:
+                            touches.append((self.ticks * TICK + (k + 1) * self.dt, self.link_name(cp[4])))
+        self.ticks += 1
+        self.t = self.ticks * TICK
+        return touches
+
+    def link_name(self, index: int) -> str:
+        return "palm" if index == -1 else self._link_names[index]
+
+    def contacts(self, body: int) -> list[tuple[str, np.ndarray, float, float]]:
+        """Touching contacts of ``body`` with the hand: (link name, position on the target,
+        normal force [N], penetration [m]); pairs only near each other (contactDistance
+        > 0) are left out."""
+        pb, c = self.pb, self.client
+        out = []
+        for cp in pb.getContactPoints(bodyA=body, bodyB=self.hand, physicsClientId=c):
+            if cp[8] <= 0.0:
+                out.append((self.link_name(cp[4]), np.array(cp[5]), cp[9], cp[8]))
+        return out
+
+    # --- finger kinematics ---------------------------------------------------------------
+
+    def tip_point(self, finger: str) -> np.ndarray:
+        """World position of the fingertip point (the tip sphere's centre)."""
+        ls = self.pb.getLinkState(self.hand, self.link[f"{finger}_link2"],
+                                  computeForwardKinematics=True, physicsClientId=self.client)
+        pos, orn = np.array(ls[4]), ls[5]
+        R = np.array(self.pb.getMatrixFromQuaternion(orn)).reshape(3, 3)
+        return pos + R @ np.array([0.0, 0.0, self.spec.l2])
+
+    def effective_mass(self, finger: str, q: dict[str, float], direction) -> float:
+        """Mass [kg] felt at the fingertip point along ``direction`` (world), from the
+        simulator's joint-space mass matrix M and the tip Jacobian J:
+        1 / (n^T J M^-1 J^T n), at the joint angles ``q`` (others at their current values)."""
+        pb, c = self.pb, self.client
+        movable = hand_mod.JOINTS
+        cur, _ = self.joint_state()
+        qs = [q.get(n, v) for n, v in zip(movable, cur)]
+        saved = {n: v for n, v in zip(movable, cur)}
+        self.reset_joints(dict(zip(movable, qs)))
+        try:
+            M = np.array(pb.calculateMassMatrix(self.hand, qs, physicsClientId=c))
+            zeros = [0.0] * len(qs)
+            lin, _ = pb.calculateJacobian(self.hand, self.link[f"{finger}_link2"],
+                                          [0.0, 0.0, self.spec.l2], qs, zeros, zeros,
+                                          physicsClientId=c)
+        finally:
+            self.reset_joints(saved)
+        J = np.array(lin)
+        n = np.asarray(direction, float)
+        n = n / np.linalg.norm(n)
+        w = J.T @ n
+        return float(1.0 / (w @ np.linalg.solve(M, w)))
+
+
+#: Natural frequency [Hz] of the joint servos (critically damped PD, explicit at each sub-step).
+SERVO_HZ = 25.0
