@@ -118,7 +118,7 @@ SPECS: dict[str, Spec] = {
     ]
 }
 
-SOURCES = ("paper", "assumed", "fitted", "derived", "config", "set", "default")
+SOURCES = ("paper", "assumed", "fitted", "derived", "config", "set", "default", "simulator")
 
 
 @dataclass(frozen=True)

@@ -170,7 +170,7 @@ def _csv(v: Any) -> Any:
     if isinstance(v, float) and math.isnan(v):
         return ""
     if isinstance(v, (list, tuple)):
-        return " ".join(f"{x:.6g}" for x in v)
+        return " ".join(f"{x:.6g}" if isinstance(x, float) else str(x) for x in v)
     if isinstance(v, float):
         return repr(v)
     return v

@@ -21,9 +21,15 @@ radius :data:`LINK_RADIUS`, so the fingertip is a sphere of that radius centred 
 tip point of eq 11 -- the simulator's ``finger.tip_radius``.
 
 Actuators (harmonic drive): every joint has the torque limit :data:`TORQUE_LIMIT` and the
-reflected rotor inertia :data:`ROTOR_INERTIA`, added to the link's inertia (pybullet has
-no armature setting; see :func:`_with_rotor`). Together they give a full-torque close of 180 deg
-in about 0.1 s: :func:`full_torque_close_time`.
+reflected rotor inertia :data:`ROTOR_INERTIA`, added to its child link's inertia (pybullet
+has no armature setting; see :func:`_with_rotor`). A body-fixed inertia on the tip link
+also turns with the root joint, so the root joint of a finger with its tip joint held
+feels both rotors plus the links: about 2.3e-3 kg m^2 (measured from the mass matrix and
+from a full-torque start, 1300 rad/s^2 at 3 N m). That is the "about 2e-3 kg m^2 per
+joint" the issue asks for at the joint that knocks, and it gives a full-torque close of
+180 deg in 0.11 s (:func:`full_torque_close_time` counts the rotors only: 0.105 s). The
+price: the tip joint's rotor also adds to the root-tip coupling of the mass matrix, which
+a real geared rotor would not; the model is told the resulting effective mass anyway.
 """
 
 from __future__ import annotations
@@ -92,8 +98,8 @@ def spec_from(p: Params) -> HandSpec:
 
 def full_torque_close_time(spec: HandSpec, angle: float = math.pi) -> float:
     """Time [s] for a root joint to turn ``angle`` from rest at full torque and speed limit,
-    counting only the rotor inertia (the links add a few per cent)."""
-    acc = spec.torque_limit / spec.rotor_inertia
+    counting only the two rotors it carries (the links add about 12 %)."""
+    acc = spec.torque_limit / (2 * spec.rotor_inertia)
     t_acc = spec.max_speed / acc
     a_acc = 0.5 * acc * t_acc**2
     if a_acc >= angle:

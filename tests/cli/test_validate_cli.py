@@ -1,0 +1,75 @@
+"""``catchplan validate`` and ``catchplan hand`` on the command line."""
+
+import xml.etree.ElementTree as ET
+
+import pytest
+from click.testing import CliRunner
+
+from catchplan.cli import cli
+
+
+@pytest.fixture(scope="module")
+def runner():
+    return CliRunner()
+
+
+def run(runner, *args):
+    return runner.invoke(cli, list(args), catch_exceptions=False)
+
+
+@pytest.mark.parametrize("args,fragment", [
+    (["validate", "--target", "cylinder"], "not simulated yet"),
+    (["validate", "--D", "0"], "--D=0 is out of range"),
+    (["validate", "--D", "abc"], "is not a number"),
+    (["validate", "--alpha", "200"], "--alpha=200 is out of range"),
+    (["validate", "--q1d", "400"], "--q1d=400 is out of range"),
+    (["validate", "--q1d", "-40", "--passive"], "exclude each other"),
+    (["validate", "--trials", "0"], "--trials"),
+    (["validate", "--vision", "magic"], "'magic' is not one of"),
+    (["validate", "--D", "8", "--alpha", "-60", "--vision", "ideal"], "unreachable at D=8 cm"),
+    (["validate", "--set", "contact.e=2"], "contact.e=2 is out of range"),
+    (["hand", "--urdf", "/nonexistent/dir/hand.urdf"], "does not exist"),
+])
+def test_bad_input_is_one_line_and_status_2(runner, args, fragment):
+    r = run(runner, *args)
+    assert r.exit_code == 2, r.output
+    assert r.stdout == ""
+    err = r.stderr.strip()
+    assert "\n" not in err and "Traceback" not in err
+    assert err.startswith("catchplan: error:")
+    assert fragment in err, err
+
+
+def test_hand_writes_a_urdf_with_eight_joints(runner, tmp_path):
+    path = tmp_path / "hand.urdf"
+    r = run(runner, "hand", "--urdf", str(path), "--set", "finger.l1=0.07")
+    assert r.exit_code == 0, r.output
+    root = ET.parse(path).getroot()
+    joints = [j for j in root.iter("joint") if j.get("type") == "revolute"]
+    assert len(joints) == 8
+    link1 = [lk for lk in root.iter("link") if lk.get("name") == "R_link1"][0]
+    assert float(link1.find("collision/geometry/capsule").get("length")) == pytest.approx(0.07)
+    assert "R_root" in r.stdout
+
+
+def test_hand_json(runner):
+    import json
+
+    r = run(runner, "hand", "--format", "json")
+    doc = json.loads(r.stdout)
+    assert len(doc["rows"]) == 8 and 0.09 < doc["hand"]["full_torque_close_180_s"] < 0.12
+
+
+def test_validate_text_and_frames(runner, tmp_path):
+    r = run(runner, "validate", "--D", "6", "--vision", "ideal", "--frames", str(tmp_path))
+    assert r.exit_code == 0, r.output
+    assert "per D" in r.stdout and "Wilson" in r.stdout
+    pngs = list(tmp_path.glob("*.png"))
+    assert len(pngs) == 1 and pngs[0].read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+
+
+def test_validate_csv_has_a_row_per_trial(runner):
+    r = run(runner, "validate", "--D", "6,8", "--vision", "ideal", "--format", "csv")
+    assert r.exit_code == 0, r.output
+    lines = r.stdout.strip().splitlines()
+    assert lines[0].startswith("D_cm,seed,caught") and len(lines) == 3

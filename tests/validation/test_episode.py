@@ -1,0 +1,110 @@
+"""Seeded ball catches in the simulator: a catch, controls that fail, determinism."""
+
+import json
+import math
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+
+from catchplan import ball as ball_model
+from catchplan.validation.episode import BallTrial, run_ball, sim_params
+from catchplan.validation.estimator import FreeFallEstimator
+from catchplan.validation.controller import RunUp
+
+
+@pytest.fixture(scope="module")
+def catch6(p_module):
+    return run_ball(p_module, BallTrial(D=0.06, seed=0))
+
+
+@pytest.fixture(scope="module")
+def p_module():
+    from catchplan.params import load
+
+    return load()
+
+
+def test_predicted_q1d_catches_at_6_cm_with_rendered_vision(catch6):
+    r = catch6
+    assert r.caught, r.reason
+    assert set(r.contact_fingers) == {"L", "R"}
+    # the knock happened where it was planned, and sent the ball where it was predicted
+    assert abs(math.degrees(r.q1_contact - r.q1d)) < 1.5
+    assert abs(math.degrees(r.alpha_meas - r.alpha_pred)) < 4.0
+    assert abs(r.D_meas - 0.06) < 0.002  # the controller's D came from the images
+    assert r.vision_frames > 40
+
+
+def test_same_seed_same_record(p_module, catch6):
+    again = run_ball(p_module, BallTrial(D=0.06, seed=0)).to_json()
+    assert again == catch6.to_json()
+
+
+def test_other_seed_other_noise(p_module, catch6):
+    other = run_ball(p_module, BallTrial(D=0.06, seed=1)).to_json()
+    assert other["D_meas_cm"] != catch6.to_json()["D_meas_cm"]
+
+
+@pytest.mark.parametrize("offset_deg", [-20.0, 20.0])
+def test_q1d_off_by_20_deg_does_not_catch(p_module, catch6, offset_deg):
+    r = run_ball(p_module, BallTrial(D=0.06, seed=0, vision="ideal",
+                                     q1d_override=catch6.q1d + math.radians(offset_deg)))
+    assert not r.caught
+
+
+def test_passive_catch_fails_where_the_ball_falls_beside_the_hand(p_module):
+    r = run_ball(p_module, BallTrial(D=0.08, seed=0, vision="ideal", knock=False))
+    assert not r.caught
+    assert not math.isfinite(r.t_knock)
+
+
+def test_simulator_params_carry_the_fingertip_and_its_mass(p_module):
+    from catchplan.validation import hand
+    from catchplan.validation.world import World
+
+    with World(p_module) as w:
+        q = sim_params(p_module, w, 0.06)
+    assert q.finger.tip_radius == hand.LINK_RADIUS
+    assert 0.1 < q.finger.effective_mass < 1.0
+    assert q.sources["finger.effective_mass"].kind == "simulator"
+
+
+def test_free_fall_estimator_recovers_a_thrown_point():
+    est = FreeFallEstimator(window=20)
+    p0, v0 = (0.01, -0.02, 0.4), (0.1, 0.0, -4.0)
+    for k in range(20):
+        t = k * 1e-3
+        est.add(t, [p0[0] + v0[0] * t, p0[1], p0[2] + v0[2] * t - 0.5 * 9.80665 * t * t])
+    e = est.estimate()
+    pos, vel = e.at(0.0)
+    assert pos == pytest.approx(p0, abs=1e-9)
+    assert vel == pytest.approx(v0, abs=1e-7)
+    t = e.time_at_height(0.3)
+    assert e.at(t)[0][2] == pytest.approx(0.3, abs=1e-9)
+
+
+def test_runup_reaches_q1d_at_speed_at_the_hit():
+    ru = RunUp(q1d=-1.0, t_hit=0.2, speed=31.4, accel=1000.0, coast=0.01)
+    q, v = ru.at(0.2)
+    assert q == pytest.approx(-1.0) and v == pytest.approx(31.4)
+    assert ru.at(ru.t_start - 0.01) == (pytest.approx(ru.q_ready), 0.0)
+    # continuous where acceleration ends
+    t = ru.t_start + ru.t_acc
+    assert ru.at(t - 1e-9)[0] == pytest.approx(ru.at(t + 1e-9)[0], abs=1e-6)
+
+
+def test_validate_json_is_clean_on_stdout(tmp_path):
+    """pybullet's banner and warnings must not reach stdout."""
+    exe = Path(sys.executable).with_name("catchplan")
+    r = subprocess.run([str(exe), "validate", "--D", "6", "--vision", "ideal", "--format", "json"],
+                       capture_output=True, text=True, cwd=tmp_path, timeout=300)
+    assert r.returncode == 0, r.stderr
+    doc = json.loads(r.stdout)
+    assert doc["model"] == "coulomb" and "params" in doc
+    assert doc["summary"]["trials"] == 1
+    rec = doc["records"][0]
+    for key in ("seed", "caught", "q1d_deg", "q1_contact_deg", "alpha_pred_deg", "alpha_meas_deg"):
+        assert key in rec
+    assert "pybullet" not in r.stderr  # the build banner is silenced too
