@@ -233,3 +233,72 @@ def _or_nan(fn, *args):
         return fn(*args)
     except Jammed:
         return math.nan
+
+
+def _finger_points(root_x: float, q1: float, q2: float, l1: float, l2: float, side: float):
+    """Root, middle joint and tip of a planar finger (eq 11); ``side`` -1 mirrors it."""
+    root = np.array([root_x, 0.0])
+    joint = root + l1 * np.array([side * math.sin(q1), math.cos(q1)])
+    tip = joint + l2 * np.array([side * math.sin(q1 + q2), math.cos(q1 + q2)])
+    return np.array([root, joint, tip])
+
+
+def fig_trajectory(p: Params, D: float, alphas: Sequence[float], model: str,
+                   wait: tuple[float, float] = (0.0, 0.0), closed: tuple[float, float] = (0.0, math.pi / 2),
+                   duration: float = 0.06, dt: float = 0.005):
+    """The predicted flight of the ball after the knock at each alpha_d (free fall from the
+    contact, ``duration`` seconds, dots every ``dt``), against the far finger: where it
+    waits (``wait`` = (q1, q2) [rad]), the disc it can reach, and the closed posture of
+    both fingers (``closed``), so a designer sees which alpha_d can be caught at all."""
+    from .params import GRAVITY
+
+    f, R = p.finger, p.ball.radius
+    fig = _figure(7.0, 6.0)
+    ax = fig.subplots()
+    mm = 1000.0
+    reach = f.l1 + f.l2 + f.tip_radius
+    th = np.linspace(0, math.pi, 100)
+    ax.plot((f.base + reach * np.cos(th)) * mm, reach * np.sin(th) * mm, ":", color="0.5",
+            lw=1, label="far finger's reach")
+    wait_pts = _finger_points(f.base, wait[0], wait[1], f.l1, f.l2, -1.0)
+    ax.plot(*(wait_pts.T * mm), "-", color="0.35", lw=4, solid_capstyle="round",
+            label=f"far finger waiting (q1 {math.degrees(wait[0]):.0f}°, q2 {math.degrees(wait[1]):.0f}°)")
+    for side, x in ((1.0, -f.base), (-1.0, f.base)):
+        pts = _finger_points(x, closed[0], closed[1], f.l1, f.l2, side)
+        ax.plot(*(pts.T * mm), "-", color="0.75", lw=3, solid_capstyle="round",
+                label="closed posture" if side > 0 else None)
+    ax.axhline(0, color="0.3", lw=2)
+    t = np.arange(0.0, duration + dt / 2, dt)
+    drew = False
+    for i, a in enumerate(alphas):
+        inv = ball.q1d(a, D, p, model)
+        if not inv.reachable:
+            continue
+        k = ball.knock(inv.q1d, D, p, model)
+        x0, y0 = -D, float(k.ball_y)
+        ux, uy = float(k.u_out_x), float(k.u_out_y)
+        x = x0 + ux * t
+        y = y0 + uy * t - 0.5 * GRAVITY * t * t
+        c = f"C{i}"
+        ax.plot(x * mm, y * mm, "-", color=c, lw=1.2,
+                label=f"alpha_d {math.degrees(a):.0f}°: q1d {math.degrees(inv.q1d):.1f}°, "
+                      f"{math.hypot(ux, uy):.2f} m/s")
+        ax.plot(x * mm, y * mm, ".", color=c, ms=3)
+        ax.add_patch(_circle((x0 * mm, y0 * mm), R * mm, fc="none", ec=c, lw=0.8, ls="--"))
+        knock_pts = _finger_points(-f.base, inv.q1d, math.pi / 2, f.l1, f.l2, 1.0)
+        ax.plot(*(knock_pts.T * mm), "-", color=c, lw=2, alpha=0.5)
+        drew = True
+    if not drew:
+        raise ball.Unreachable(f"no alpha_d of {[round(math.degrees(a), 1) for a in alphas]} deg "
+                               f"is reachable at D={D * 100:g} cm")
+    ax.set_xlim((-f.base - reach) * mm, (f.base + reach) * mm)
+    ax.set_ylim(-10, (reach + 0.09) * mm)
+    ax.set_aspect("equal")
+    ax.grid(True, lw=0.3)
+    ax.set_xlabel("X [mm] (toward the hand centre)")
+    ax.set_ylabel("Y [mm] (up; palm at 0)")
+    ax.legend(fontsize=7, loc="upper left")
+    ax.set_title(f"Flight after the knock, D = {D * 100:g} cm, model {model} "
+                 f"(ball centre, dots every {dt * 1000:g} ms for {duration * 1000:g} ms)\n"
+                 f"{_caption(p)}", fontsize=7)
+    return fig

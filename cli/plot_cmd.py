@@ -28,9 +28,10 @@ def _output_option(default: str):
                         help="Figure file; png, svg or pdf by its extension.")
 
 
-@click.group("plot", short_help="Draw a figure: alpha-q1 (Fig. 6), q1d-D, geometry (Fig. 5), omega-theta.")
+@click.group("plot", short_help="Draw a figure: alpha-q1 (Fig. 6), q1d-D, geometry (Fig. 5), trajectory, omega-theta.")
 def command():
-    """Draw a figure: alpha-q1 (Fig. 6), q1d-D, geometry (Fig. 5), omega-theta (cylinder)."""
+    """Draw a figure: alpha-q1 (Fig. 6), q1d-D, geometry (Fig. 5), trajectory (flight after
+    the knock), omega-theta (cylinder)."""
 
 
 def _save(fig, path: str) -> None:
@@ -141,3 +142,41 @@ def geometry(d_cm, q1_deg, model, output, preset, config, sets):
     else:
         q1 = math.radians(parse_numbers(str(q1_deg), "--q1", low=-180, high=180, unit="deg")[0])
     _save(plots.fig_geometry(p, D, q1, _models(model)), output)
+
+
+@command.command("trajectory", short_help="Predicted flight after the knock against the far finger.")
+@click.option("--D", "d_cm", default=6.0, show_default=True, type=float, help="Drop offset [cm].")
+@click.option("--alpha", "alpha_text", default="-20,0,20", show_default=True, metavar="DEG",
+              help="alpha_d values [deg] whose flights are drawn.")
+@click.option("--model", type=click.Choice(BALL_MODELS.names()), default="coulomb",
+              show_default=True, help="Impact model.")
+@click.option("--simulator", is_flag=True,
+              help="Use the simulated hand's fingertip radius (as `validate` does).")
+@_output_option("trajectory.png")
+@param_options
+def trajectory(d_cm, alpha_text, model, simulator, output, preset, config, sets):
+    """The predicted flight of the ball after the knock for each alpha_d, against the far
+    finger: where it waits, what it can reach, and the closed posture of the catch (the
+    postures `validate` uses), so a designer sees which alpha_d can be caught at all.
+
+    \b
+    Example:
+      catchplan plot trajectory --D 6 --simulator -o figures/trajectory-D6.png
+    """
+    from catchplan import ball, plots
+    from catchplan.validation import controller
+
+    if not math.isfinite(d_cm) or d_cm <= 0:
+        raise click.BadParameter(f"--D={d_cm:g} is out of range; valid range (0, inf) cm")
+    alphas = [math.radians(a) for a in parse_numbers(alpha_text, "--alpha", low=-180, high=180,
+                                                     low_open=True, unit="deg")]
+    p = load_params(preset, config, sets)
+    if simulator:
+        from catchplan.validation.hand import LINK_RADIUS
+
+        p = p.replace({"finger.tip_radius": LINK_RADIUS}, source="simulator")
+    D = d_cm / 100
+    ball.require_D(D, p, model)
+    w, c = controller.WAIT_POSTURE, controller.CLOSED_POSTURE
+    _save(plots.fig_trajectory(p, D, alphas, model, wait=(w["L_root"], w["L_tip"]),
+                               closed=(c["R_root"], c["R_tip"])), output)

@@ -29,6 +29,8 @@ CELL_COLUMNS = ["D_cm", "trials", "caught", "rate", "wilson95_low", "wilson95_hi
               show_default=True, help="Impact model that predicts q1d.")
 @click.option("--q1d", "q1d_deg", type=float, default=None, metavar="DEG",
               help="Knock at this root angle instead of the prediction (for controls).")
+@click.option("--q1d-offset", "q1d_offset_deg", type=float, default=0.0, show_default=True,
+              metavar="DEG", help="Knock at the predicted q1d plus this many degrees (controls).")
 @click.option("--passive", is_flag=True,
               help="No knock: the fingers just close when the ball arrives (a control).")
 @click.option("--trials", type=click.IntRange(1, 100000), default=1, show_default=True,
@@ -51,7 +53,7 @@ CELL_COLUMNS = ["D_cm", "trials", "caught", "rate", "wilson95_low", "wilson95_hi
                                   "around the knock, from a third camera) into DIR.")
 @format_option
 @param_options
-def command(target, d_text, alpha_deg, model, q1d_deg, passive, trials, seed, vision,
+def command(target, d_text, alpha_deg, model, q1d_deg, q1d_offset_deg, passive, trials, seed, vision,
             noise_px, latency_ms, substeps, gui, frames_dir, fmt, preset, config, sets):
     """Validate predicted catches in the PyBullet simulator.
 
@@ -69,7 +71,7 @@ def command(target, d_text, alpha_deg, model, q1d_deg, passive, trials, seed, vi
     Examples:
       catchplan validate --D 6
       catchplan validate --D 2,4,6,8 --trials 10 --format json
-      catchplan validate --D 6 --q1d -40 --trials 10      # a control that must fail
+      catchplan validate --D 6 --q1d-offset 20 --trials 10   # a control that must fail
       catchplan validate --D 6 --passive --trials 10      # no knock
       catchplan validate --D 6 --frames figures/
     """
@@ -81,8 +83,11 @@ def command(target, d_text, alpha_deg, model, q1d_deg, passive, trials, seed, vi
         raise InputError(f"--alpha={alpha_deg:g} is out of range; valid range (-180, 180] deg")
     if q1d_deg is not None and (not math.isfinite(q1d_deg) or abs(q1d_deg) > 150.0):
         raise InputError(f"--q1d={q1d_deg:g} is out of range; valid range [-150, 150] deg")
-    if q1d_deg is not None and passive:
-        raise InputError("--q1d and --passive exclude each other (a passive catch has no knock)")
+    if not math.isfinite(q1d_offset_deg) or abs(q1d_offset_deg) > 90.0:
+        raise InputError(f"--q1d-offset={q1d_offset_deg:g} is out of range; valid range [-90, 90] deg")
+    if passive and (q1d_deg is not None or q1d_offset_deg != 0.0):
+        raise InputError("--q1d/--q1d-offset and --passive exclude each other (a passive catch "
+                         "has no knock)")
     extra = list(sets)
     if noise_px is not None:
         extra.append(f"vision.noise_px={noise_px}")
@@ -107,6 +112,7 @@ def command(target, d_text, alpha_deg, model, q1d_deg, passive, trials, seed, vi
     def make(D, s):
         return BallTrial(D=D, alpha_d=alpha, model=model,
                          q1d_override=None if q1d_deg is None else math.radians(q1d_deg),
+                         q1d_offset=math.radians(q1d_offset_deg),
                          knock=not passive, vision=vision, seed=s)
 
     def progress(done, total):
@@ -120,10 +126,13 @@ def command(target, d_text, alpha_deg, model, q1d_deg, passive, trials, seed, vi
     records = [r.to_json() for c in cells for r in c.records]
     summaries = [c.summary() for c in cells]
     what = "passive" if passive else (f"q1d={q1d_deg:g} deg" if q1d_deg is not None else model)
+    if q1d_offset_deg:
+        what += f" {q1d_offset_deg:+g} deg"
     total = overall(cells)
     if fmt == "json":
         doc = envelope(model, p, rule=RULE, vision=vision, alpha_d_deg=alpha_deg,
-                       q1d_override_deg=q1d_deg, passive=passive, seed=seed,
+                       q1d_override_deg=q1d_deg, q1d_offset_deg=q1d_offset_deg,
+                       passive=passive, seed=seed,
                        summary=total, cells=summaries, records=records)
         out(dumps_json(doc) + "\n")
         return

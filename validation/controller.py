@@ -84,11 +84,14 @@ class RunUp:
 
 class Plan:
     """q1d and the ball-centre height at contact, tabulated over D for one alpha_d, so the
-    controller looks them up each tick instead of solving eq 13 at 1 kHz."""
+    controller looks them up each tick instead of solving eq 13 at 1 kHz.
+
+    ``q1d_override`` [rad] replaces the prediction by one angle, ``q1d_offset`` [rad] shifts
+    it (both for controls)."""
 
     def __init__(self, p: Params, alpha_d: float, model: str, D_center: float,
                  half_width: float = 0.02, step: float = 2.5e-4,
-                 q1d_override: float | None = None):
+                 q1d_override: float | None = None, q1d_offset: float = 0.0):
         self.alpha_d = alpha_d
         self.model = model
         D = np.arange(max(D_center - half_width, 1e-4), D_center + half_width + step / 2, step)
@@ -96,6 +99,7 @@ class Plan:
             q = ball_model.q1d_many(alpha_d, D, p, model)
         else:
             q = np.full_like(D, q1d_override)
+        q = q + q1d_offset
         ks = ball_model.knock(q, D, p, model)
         ok = np.isfinite(q) & np.asarray(ks.valid)
         self.D = D[ok]
@@ -149,6 +153,7 @@ class BallController:
         self.fallback_ticks = 0
         self.plans = 0
         self.last_D = math.nan
+        self.close_time: float | None = None
 
     @property
     def ready_posture(self) -> dict:
@@ -188,6 +193,7 @@ class BallController:
                 z_close = found[1] if found else 0.09
                 if pos[2] <= z_close:
                     self.phase = "close"
+                    self.close_time = t
             return Command({"R_root": self.initial_q1(), **hold}, {})
         if est is not None and (self.runup is None or t < self.runup.t_hit - 0.002):
             self._replan(t, est)

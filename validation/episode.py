@@ -27,7 +27,7 @@ from dataclasses import asdict, dataclass, field
 import numpy as np
 
 from catchplan import ball as ball_model
-from catchplan.models import DEFAULT_BALL_MODEL
+from catchplan.models import BALL_MODELS, DEFAULT_BALL_MODEL
 from catchplan.params import GRAVITY, Params
 
 from . import hand as hand_mod
@@ -60,6 +60,7 @@ class BallTrial:
     alpha_d: float = 0.0
     model: str = DEFAULT_BALL_MODEL
     q1d_override: float | None = None
+    q1d_offset: float = 0.0
     knock: bool = True
     vision: str = "render"  # or "ideal"
     seed: int = 0
@@ -88,6 +89,10 @@ class BallRecord:
     vision_frames: int
     vc_fallback_ticks: int
     reason: str = ""
+    D_true: float = math.nan
+    alpha_at_contact: dict = field(default_factory=dict)
+    q2_contact: float = math.nan
+    speed_contact: float = math.nan
     frames: list = field(default_factory=list, repr=False)
 
     def to_json(self) -> dict:
@@ -103,6 +108,10 @@ class BallRecord:
             "contact_fingers": self.contact_fingers, "ball_final_m": self.ball_final,
             "speed_final_m_s": _r(self.speed_final), "vision_frames": self.vision_frames,
             "vc_fallback_ticks": self.vc_fallback_ticks, "reason": self.reason,
+            "D_true_cm": _r(self.D_true * 100),
+            "alpha_at_contact_deg": {k: _r(deg(v)) for k, v in self.alpha_at_contact.items()},
+            "q2_contact_deg": _r(deg(self.q2_contact)),
+            "speed_contact_rad_s": _r(self.speed_contact),
         }
 
 
@@ -150,7 +159,7 @@ def run_ball(p: Params, trial: BallTrial, substeps: int = 8, gui: bool = False,
             p_sim = sim_params(p, world, trial.D, trial.alpha_d, trial.model)
         world_p = p_sim  # the world carries the same tip; the ball is p's
         plan = Plan(world_p, trial.alpha_d, trial.model, trial.D,
-                    q1d_override=trial.q1d_override)
+                    q1d_override=trial.q1d_override, q1d_offset=trial.q1d_offset)
         if trial.knock and trial.q1d_override is None and plan.lookup(trial.D) is None:
             inv = ball_model.q1d(trial.alpha_d, trial.D, world_p, trial.model)
             raise ball_model.Unreachable(
@@ -173,6 +182,8 @@ def run_ball(p: Params, trial: BallTrial, substeps: int = 8, gui: bool = False,
         n_frames = 0
         t_knock = math.nan
         q1_contact = math.nan
+        q2_contact = math.nan
+        speed_contact = math.nan
         knock_speed = math.nan
         alpha_meas = math.nan
         after_knock = None
@@ -201,16 +212,19 @@ def run_ball(p: Params, trial: BallTrial, substeps: int = 8, gui: bool = False,
             e = est.estimate()
             q, _ = world.joint_state(["R_root"])
             cmd = ctrl.command(t, float(q[0]), e, TICK)
-            world.drive(cmd.targets, cmd.velocities)
-            if film is not None and tick % int(round(FRAME_STEP / TICK)) == 0:
+            # the controller's targets are for the end of this tick (eq 5 looks one tick ahead)
+            world.drive(cmd.targets, cmd.velocities, at=t + TICK)
+            if film is not None and _frame_due(t, ctrl, frame_log):
                 frame_log.append((t, vision.render(world.client, film)))
-            q_before, qd_before = world.joint_state(["R_root"])
+            q_before, qd_before = world.joint_state(["R_root", "R_tip"])
             touches = world.step(watch=body)
             on_r = [tt for tt, name in touches if name.startswith("R_")]
             if math.isnan(t_knock) and on_r and trial.knock:
                 # the root angle at the first touching sub-step, from the tick's start
                 t_knock = on_r[0]
                 q1_contact = float(q_before[0] + qd_before[0] * (t_knock - t))
+                q2_contact = float(q_before[1] + qd_before[1] * (t_knock - t))
+                speed_contact = float(qd_before[0])
                 knock_speed = float(np.linalg.norm(lin))
             if not math.isnan(t_knock) and after_knock is None and not on_r:
                 _, _, v_after, _ = world.body_state(body)
@@ -249,6 +263,13 @@ def run_ball(p: Params, trial: BallTrial, substeps: int = 8, gui: bool = False,
         alpha_pred = math.nan
         if math.isfinite(q1d):
             alpha_pred = float(ball_model.knock(q1d, D_true, p_sim, trial.model).alpha)
+        # every model's U_alpha at the knock that happened (measured q1, true D): the
+        # impact models compared without the timing error
+        by_model = {}
+        if math.isfinite(q1_contact):
+            for name in BALL_MODELS.names():
+                by_model[name] = float(ball_model.knock(q1_contact, D_true, p_sim, name,
+                                                        speed=speed_contact).alpha)
         rec = BallRecord(
             seed=trial.seed, D=trial.D, D_meas=ctrl.last_D,
             alpha_d=trial.alpha_d, model=trial.model, q1d=q1d, q1_contact=q1_contact,
@@ -256,13 +277,28 @@ def run_ball(p: Params, trial: BallTrial, substeps: int = 8, gui: bool = False,
             contact_fingers=fingers, ball_final=[round(float(v), 5) for v in pos],
             speed_final=speed, knock_speed=knock_speed,
             effective_mass=p_sim.finger.effective_mass, vision_frames=n_frames,
-            vc_fallback_ticks=ctrl.fallback_ticks, reason=reason,
+            vc_fallback_ticks=ctrl.fallback_ticks, reason=reason, D_true=D_true,
+            alpha_at_contact=by_model, q2_contact=q2_contact, speed_contact=speed_contact,
         )
         if frames and frame_log:
             ref = t_knock if math.isfinite(t_knock) else (t_end - SETTLE if t_end else 0.0)
-            rec.frames = [(t - ref, img) for t, img in frame_log
-                          if FRAME_SPAN[0] - 1e-9 <= t - ref <= FRAME_SPAN[1] + FRAME_STEP]
+            rec.frames = [(t - ref, img) for t, img in frame_log]
         return rec
+
+
+def _frame_due(t: float, ctrl, log) -> bool:
+    """Film a frame at the planned contact time plus multiples of FRAME_STEP (within
+    FRAME_SPAN), so the strip's frames sit at round times from the knock."""
+    ref = ctrl.runup.t_hit if ctrl.runup is not None else ctrl.close_time
+    if ref is None:
+        return False
+    k = round((t - ref) / FRAME_STEP)
+    due = ref + k * FRAME_STEP
+    if not (FRAME_SPAN[0] - 1e-9 <= k * FRAME_STEP <= FRAME_SPAN[1] + 1e-9):
+        return False
+    if abs(t - due) > TICK / 2 + 1e-12:
+        return False
+    return not log or log[-1][0] < t - TICK / 2
 
 
 def _why(finished, knocked, inside, touch, pos, speed) -> str:

@@ -20,6 +20,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
+from functools import cached_property
 
 import numpy as np
 
@@ -48,12 +49,12 @@ class Camera:
     near: float = 0.05
     far: float = 3.0
 
-    @property
+    @cached_property
     def focal_px(self) -> float:
         """Focal length [px] (square pixels)."""
         return 0.5 * self.height / math.tan(math.radians(self.fov_deg) / 2)
 
-    @property
+    @cached_property
     def principal_point(self) -> np.ndarray:
         """(cx, cy) [px] in this module's pixel convention. pybullet's TinyRenderer samples
         pixel (row i, column j) at (u, v) = (j + 1, i) of the ideal image, so the image
@@ -68,7 +69,7 @@ class Camera:
         cx, cy = self.principal_point
         return np.array([[f, 0.0, cx], [0.0, f, cy], [0.0, 0.0, 1.0]])
 
-    @property
+    @cached_property
     def rotation(self) -> np.ndarray:
         """Rows: camera x (right), y (down), z (forward) in world coordinates."""
         eye = np.asarray(self.eye, float)
@@ -154,9 +155,12 @@ class ColourRule:
     ratio_blue: float = 0.45
 
     def mask(self, rgb: np.ndarray) -> np.ndarray:
-        r = rgb[..., 0].astype(np.float32)
-        return ((r >= self.min_red) & (rgb[..., 1] < self.ratio_green * r)
-                & (rgb[..., 2] < self.ratio_blue * r))
+        r = rgb[..., 0].astype(np.int32)
+        # integer form of g < ratio r, b < ratio r (ratios in 1/256 steps)
+        kg = int(round(self.ratio_green * 256))
+        kb = int(round(self.ratio_blue * 256))
+        return ((r >= self.min_red) & ((rgb[..., 1].astype(np.int32) << 8) < kg * r)
+                & ((rgb[..., 2].astype(np.int32) << 8) < kb * r))
 
 
 #: Colour of targets in the simulator (RGBA) that :class:`ColourRule` picks out.
@@ -202,26 +206,21 @@ class Moments:
         return math.sqrt(((a + c + s) / 2) / lo)
 
 
-_GRIDS: dict[tuple[int, int], tuple[np.ndarray, np.ndarray]] = {}
-
-
-def _grids(h: int, w: int):
-    key = (h, w)
-    if key not in _GRIDS:
-        _GRIDS[key] = (np.arange(w, dtype=float) + 0.5, np.arange(h, dtype=float) + 0.5)
-    return _GRIDS[key]
-
-
 def moments(mask: np.ndarray) -> Moments:
-    """Moments of a binary image (rows v, columns u), pixel centres at half-integers."""
+    """Moments of a binary image (rows v, columns u), pixel centres at half-integers.
+
+    Sums over the set pixels only (their flat indices), so the cost is one scan of the
+    image plus a few operations per target pixel.
+    """
     h, w = mask.shape
-    u, v = _grids(h, w)
-    m = mask.astype(float)
-    col = m.sum(axis=0)  # over rows: per column u
-    row = m.sum(axis=1)  # per row v
-    m00 = col.sum()
-    return Moments(m00, float(col @ u), float(row @ v), float(col @ (u * u)),
-                   float(v @ m @ u), float(row @ (v * v)))
+    idx = np.flatnonzero(mask)
+    if idx.size == 0:
+        return Moments(0.0, 0.0, 0.0, 0.0, 0.0, 0.0)
+    v, u = np.divmod(idx, w)
+    u = u + 0.5
+    v = v + 0.5
+    return Moments(float(idx.size), float(u.sum()), float(v.sum()), float(u @ u),
+                   float(u @ v), float(v @ v))
 
 
 # --- stereo ------------------------------------------------------------------------------

@@ -255,18 +255,21 @@ class World:
         lin, ang = pb.getBaseVelocity(body, physicsClientId=c)
         return np.array(pos), np.array(orn), np.array(lin), np.array(ang)
 
-    def drive(self, targets: dict[str, float], velocities: dict[str, float] | None = None) -> None:
+    def drive(self, targets: dict[str, float], velocities: dict[str, float] | None = None,
+              at: float | None = None) -> None:
         """Servo the named joints: each follows its reference with the joint servo of
         :meth:`_servo` (PD on the reference, torque clipped to the actuator's limit).
 
         With a feed-forward speed in ``velocities`` the reference is the moving point
-        ``targets[name] + v (t - t_now)`` (a trajectory sampled each tick); without one it
-        moves toward ``targets[name]`` at no more than ``spec.max_speed`` (a posture).
+        ``targets[name] + v (t - at)`` (a trajectory sampled each tick; ``at``, default now,
+        is the time the sample belongs to); without one it moves toward ``targets[name]``
+        at no more than ``spec.max_speed`` (a posture).
         """
         velocities = velocities or {}
+        at = self.t if at is None else float(at)
         for name, q in targets.items():
             if name in velocities:
-                self._ref[name] = ("track", float(q), float(velocities[name]), self.t)
+                self._ref[name] = ("track", float(q), float(velocities[name]), at)
             else:
                 old = self._ref.get(name)
                 start = self._ref_position(name, self.t) if old else self.joint_state([name])[0][0]
@@ -382,4 +385,4 @@ class World:
 
 
 #: Natural frequency [Hz] of the joint servos (critically damped PD, explicit at each sub-step).
-SERVO_HZ = 25.0
+SERVO_HZ = 60.0

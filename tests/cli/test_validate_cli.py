@@ -24,6 +24,8 @@ def run(runner, *args):
     (["validate", "--alpha", "200"], "--alpha=200 is out of range"),
     (["validate", "--q1d", "400"], "--q1d=400 is out of range"),
     (["validate", "--q1d", "-40", "--passive"], "exclude each other"),
+    (["validate", "--q1d-offset", "20", "--passive"], "exclude each other"),
+    (["validate", "--q1d-offset", "120"], "--q1d-offset=120 is out of range"),
     (["validate", "--trials", "0"], "--trials"),
     (["validate", "--vision", "magic"], "'magic' is not one of"),
     (["validate", "--D", "8", "--alpha", "-60", "--vision", "ideal"], "unreachable at D=8 cm"),

@@ -1,0 +1,66 @@
+"""Simulator speed: one seeded ball episode, and the vision pipeline per stereo frame.
+
+* Real-time factor (simulated seconds per wall second) of one episode with both cameras
+  rendering every tick until the knock (`--vision render`, the default), against the same
+  episode reading the true pose (`--vision ideal`, physics and control only) measured in
+  the same run: their ratio is what the two cameras cost. Aim: RTF >= 1.0 on one core.
+* The vision pipeline per stereo frame -- colour threshold, moments and triangulation of two
+  128 x 128 images (no rendering) -- against the real chip's 1 ms budget (aim <= 0.1 ms),
+  and against a same-run baseline: one `numpy.sum` over the two images (touching the
+  pixels once).
+* One TinyRenderer frame, for scale.
+"""
+
+import statistics
+import time
+
+import numpy as np
+
+from catchplan.params import load
+from catchplan.validation import vision
+from catchplan.validation.episode import BallTrial, run_ball
+from catchplan.validation.world import World
+
+
+def episode_rtf(p, vision_mode, n=3):
+    rates = []
+    for s in range(n):
+        t0 = time.perf_counter()
+        rec = run_ball(p, BallTrial(D=0.06, seed=s, vision=vision_mode))
+        wall = time.perf_counter() - t0
+        sim = rec.t_knock + 0.5 if np.isfinite(rec.t_knock) else 1.0
+        rates.append(sim / wall)
+    return statistics.median(rates)
+
+
+def per_call(fn, n):
+    fn()
+    t0 = time.perf_counter()
+    for _ in range(n):
+        fn()
+    return (time.perf_counter() - t0) / n
+
+
+def main():
+    p = load()
+    rtf_render = episode_rtf(p, "render")
+    rtf_ideal = episode_rtf(p, "ideal")
+    print(f"episode, rendered vision: real-time factor {rtf_render:.2f} (aim >= 1.0)")
+    print(f"episode, ideal vision:    real-time factor {rtf_ideal:.2f}")
+    print(f"cost of the two cameras:  {rtf_ideal / rtf_render:.2f}x the wall time of physics + control")
+
+    cams = vision.default_cameras()
+    with World(p) as w:
+        w.add_ball((-0.06, 0.0, 0.2))
+        imgs = [vision.render(w.client, c) for c in cams]
+        t_render = per_call(lambda: vision.render(w.client, cams[0]), 200)
+    t_pipe = per_call(lambda: vision.measure(cams, imgs, 0.0), 2000)
+    t_base = per_call(lambda: [im.sum() for im in imgs], 2000)
+    print(f"vision pipeline per stereo frame: {t_pipe * 1e3:.3f} ms "
+          f"({t_pipe / 1e-3:.2f} of the chip's 1 ms; aim <= 0.1 ms)")
+    print(f"  against numpy.sum over both images ({t_base * 1e3:.3f} ms): {t_pipe / t_base:.1f}x")
+    print(f"one 128x128 TinyRenderer frame: {t_render * 1e3:.3f} ms")
+
+
+if __name__ == "__main__":
+    main()
