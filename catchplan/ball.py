@@ -187,14 +187,16 @@ class Branch:
         return float(np.min(self.alpha)), float(np.max(self.alpha))
 
 
-def _edge(q_in: float, q_out: float, D: float, p: Params, model: str) -> float:
-    """Bisect the validity edge between a valid and an invalid root angle."""
+def _edges(q_in, q_out, D: float, p: Params, model: str) -> np.ndarray:
+    """Bisect validity edges, each between a valid (``q_in``) and an invalid (``q_out``)
+    root angle, all at once (arrays)."""
+    q_in = np.array(q_in, dtype=float)
+    q_out = np.array(q_out, dtype=float)
     for _ in range(45):
         mid = 0.5 * (q_in + q_out)
-        if knock(mid, D, p, model).valid:
-            q_in = mid
-        else:
-            q_out = mid
+        ok = knock(mid, D, p, model).valid
+        q_in = np.where(ok, mid, q_in)
+        q_out = np.where(ok, q_out, mid)
     return q_in
 
 
@@ -213,12 +215,17 @@ def branches(D: float, p: Params, model: str = DEFAULT_BALL_MODEL,
     splits = np.flatnonzero(np.diff(idx) > 1)
     starts = np.concatenate(([idx[0]], idx[splits + 1]))
     ends = np.concatenate((idx[splits], [idx[-1]]))
+    # every run's two edges, bisected together
+    pairs = [(q[s], q[s - 1]) for s in starts if s > 0] + [(q[e_], q[e_ + 1]) for e_ in ends if e_ < n - 1]
+    found = iter(_edges([a for a, _ in pairs], [b for _, b in pairs], D, p, model)) if pairs else iter(())
+    lo_edge = {s: next(found) for s in starts if s > 0}
+    hi_edge = {e_: next(found) for e_ in ends if e_ < n - 1}
     for s, e_ in zip(starts, ends):
         qs = list(q[s:e_ + 1])
         if s > 0:
-            qs.insert(0, _edge(q[s], q[s - 1], D, p, model))
+            qs.insert(0, float(lo_edge[s]))
         if e_ < n - 1:
-            qs.append(_edge(q[e_], q[e_ + 1], D, p, model))
+            qs.append(float(hi_edge[e_]))
         qs = np.array(qs)
         a = knock(qs, D, p, model).alpha
         keep = np.isfinite(a)

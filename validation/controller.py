@@ -35,6 +35,8 @@ from catchplan.params import Params
 
 #: Left finger while it waits for the knocked ball: leaning in 10 deg, straight.
 WAIT_POSTURE = {"L_base": 0.0, "L_root": math.radians(10.0), "L_tip": 0.0}
+#: The knocking finger in a passive catch (no knock): upright like L, mirrored.
+PASSIVE_POSTURE = {"R_base": 0.0, "R_root": math.radians(10.0), "R_tip": 0.0}
 #: Middle finger parked: leaning 60 deg away from the catch plane, straight.
 PARK_POSTURE = {"M_root": math.radians(-60.0), "M_tip": 0.0}
 #: Closed posture of the two catching fingers.
@@ -90,22 +92,31 @@ class Plan:
     it (both for controls)."""
 
     def __init__(self, p: Params, alpha_d: float, model: str, D_center: float,
-                 half_width: float = 0.02, step: float = 2.5e-4,
+                 half_width: float = 0.015, step: float = 1e-3,
                  q1d_override: float | None = None, q1d_offset: float = 0.0):
         self.alpha_d = alpha_d
         self.model = model
         D = np.arange(max(D_center - half_width, 1e-4), D_center + half_width + step / 2, step)
+        pred = ball_model.q1d_many(alpha_d, D, p, model)
+        ks = ball_model.knock(pred, D, p, model)
+        ok = np.isfinite(pred) & np.asarray(ks.valid)
+        z_pred = np.asarray(ks.ball_y)
         if q1d_override is None:
-            q = ball_model.q1d_many(alpha_d, D, p, model)
+            q, z = pred, z_pred
         else:
+            # the override's own contact height where it has one, else the prediction's
             q = np.full_like(D, q1d_override)
+            ko = ball_model.knock(q, D, p, model)
+            own = np.asarray(ko.valid)
+            z = np.where(own, np.asarray(ko.ball_y), z_pred)
+            ok = own | ok
+        # an offset keeps the timing of the knock it shifts: the finger passes q1d + offset
+        # when the ball is where the unshifted knock would have met it
         q = q + q1d_offset
-        ks = ball_model.knock(q, D, p, model)
-        ok = np.isfinite(q) & np.asarray(ks.valid)
         self.D = D[ok]
         self.q1d = q[ok]
-        self.z_hit = np.asarray(ks.ball_y)[ok]
-        self.overridden = q1d_override is not None
+        self.z_hit = z[ok]
+        self.overridden = q1d_override is not None or q1d_offset != 0.0
 
     def lookup(self, D: float) -> tuple[float, float] | None:
         """(q1d, contact height of the ball centre) at offset D, or None outside the table."""
@@ -136,8 +147,9 @@ class BallController:
     close_delay : float
         Time after the planned contact at which the fingers close [s].
     knock : bool
-        False for a passive catch: no run-up; the fingers close when the ball reaches the
-        contact height.
+        False for a passive catch: no knock; both side fingers wait upright
+        (:data:`PASSIVE_POSTURE`, :data:`WAIT_POSTURE`) and close when the ball centre is
+        below the fingertips.
     """
 
     def __init__(self, p: Params, plan: Plan, accel: float = 1000.0, coast: float = 0.010,
@@ -157,6 +169,8 @@ class BallController:
 
     @property
     def ready_posture(self) -> dict:
+        if not self.knock:
+            return {**PASSIVE_POSTURE, **WAIT_POSTURE, **PARK_POSTURE}
         return {"R_base": 0.0, "R_root": self.initial_q1(), "R_tip": math.pi / 2,
                 **WAIT_POSTURE, **PARK_POSTURE}
 
@@ -187,14 +201,14 @@ class BallController:
         if self.phase == "close":
             return Command({**CLOSED_POSTURE, **PARK_POSTURE}, {})
         if not self.knock:
+            # passive: both fingers wait upright, as L does, and close once the ball
+            # centre is below the fingertips' height
             if est is not None:
                 pos, _ = est.at(t)
-                found = self.plan.lookup(-pos[0])
-                z_close = found[1] if found else 0.09
-                if pos[2] <= z_close:
+                if pos[2] <= self.p.finger.l1 + self.p.finger.l2:
                     self.phase = "close"
                     self.close_time = t
-            return Command({"R_root": self.initial_q1(), **hold}, {})
+            return Command({**PASSIVE_POSTURE, **WAIT_POSTURE, **PARK_POSTURE}, {})
         if est is not None and (self.runup is None or t < self.runup.t_hit - 0.002):
             self._replan(t, est)
         ru = self.runup

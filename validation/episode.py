@@ -160,7 +160,7 @@ def run_ball(p: Params, trial: BallTrial, substeps: int = 8, gui: bool = False,
         world_p = p_sim  # the world carries the same tip; the ball is p's
         plan = Plan(world_p, trial.alpha_d, trial.model, trial.D,
                     q1d_override=trial.q1d_override, q1d_offset=trial.q1d_offset)
-        if trial.knock and trial.q1d_override is None and plan.lookup(trial.D) is None:
+        if trial.knock and plan.lookup(trial.D) is None:
             inv = ball_model.q1d(trial.alpha_d, trial.D, world_p, trial.model)
             raise ball_model.Unreachable(
                 f"alpha_d={math.degrees(trial.alpha_d):g} deg is unreachable at D={trial.D * 100:g} cm "
