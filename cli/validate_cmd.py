@@ -60,9 +60,10 @@ def command(target, d_text, alpha_deg, model, q1d_deg, q1d_offset_deg, passive, 
     Each trial drops the ball at offset D, renders both 128x128 cameras every 1 ms tick,
     segments and triangulates the ball, and lets the visual-feedback controller knock it at
     the predicted q1d (the chosen model, given the simulator's fingertip radius and the
-    effective mass read from its mass matrix); after the knock the fingers close. A trial
-    is caught when, 0.5 s after the knock, the ball touches at least two fingers, its
-    centre is above the palm plane and it moves slower than 5 cm/s.
+    effective mass read from its mass matrix); after the knock fingers R and L close (the
+    middle finger stays parked). A trial is caught when, in the 0.1 s up to 0.5 s after
+    the knock, the ball stays between the side fingers' bases above the palm, touches the
+    hand, and moves less than 5 cm/s on average.
 
     Text output: a row per trial, then a row per D with the success rate and its 95 %
     Wilson interval, and the mean error of the measured against the predicted U_alpha.

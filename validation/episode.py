@@ -22,7 +22,7 @@ given sub-step it may be touching nothing.
 from __future__ import annotations
 
 import math
-from dataclasses import asdict, dataclass, field
+from dataclasses import dataclass, field
 
 import numpy as np
 
@@ -157,16 +157,15 @@ def run_ball(p: Params, trial: BallTrial, substeps: int = 8, gui: bool = False,
     with World(p, substeps=substeps, gui=gui) as world:
         if p_sim is None:
             p_sim = sim_params(p, world, trial.D, trial.alpha_d, trial.model)
-        world_p = p_sim  # the world carries the same tip; the ball is p's
-        plan = Plan(world_p, trial.alpha_d, trial.model, trial.D,
+        plan = Plan(p_sim, trial.alpha_d, trial.model, trial.D,
                     q1d_override=trial.q1d_override, q1d_offset=trial.q1d_offset)
         if trial.knock and plan.lookup(trial.D) is None:
-            inv = ball_model.q1d(trial.alpha_d, trial.D, world_p, trial.model)
+            inv = ball_model.q1d(trial.alpha_d, trial.D, p_sim, trial.model)
             raise ball_model.Unreachable(
                 f"alpha_d={math.degrees(trial.alpha_d):g} deg is unreachable at D={trial.D * 100:g} cm "
                 f"with the simulator's fingertip (model {trial.model}); reachable: "
                 f"{ball_model.describe_ranges(inv.alpha_ranges)}")
-        ctrl = BallController(world_p, plan, knock=trial.knock)
+        ctrl = BallController(p_sim, plan, knock=trial.knock)
         world.reset_joints(ctrl.ready_posture)
         # the release height: drop.height above the nominal contact height
         nominal = plan.lookup(trial.D)

@@ -8,7 +8,6 @@ from pathlib import Path
 
 import pytest
 
-from catchplan import ball as ball_model
 from catchplan.validation.episode import BallTrial, run_ball, sim_params
 from catchplan.validation.estimator import FreeFallEstimator
 from catchplan.validation.controller import RunUp
