@@ -187,6 +187,7 @@ def run_ball(p: Params, trial: BallTrial, substeps: int = 8, gui: bool = False,
         alpha_meas = math.nan
         after_knock = None
         frame_log: list[tuple[float, np.ndarray]] = []
+        filmed: set[int] = set()
         t_end = None
         judge = None
         max_ticks = int(1.5 / TICK)
@@ -213,8 +214,11 @@ def run_ball(p: Params, trial: BallTrial, substeps: int = 8, gui: bool = False,
             cmd = ctrl.command(t, float(q[0]), e, TICK)
             # the controller's targets are for the end of this tick (eq 5 looks one tick ahead)
             world.drive(cmd.targets, cmd.velocities, at=t + TICK)
-            if film is not None and _frame_due(t, ctrl, frame_log):
-                frame_log.append((t, vision.render(world.client, film)))
+            if film is not None:
+                k = _frame_due(t, ctrl)
+                if k is not None and k not in filmed:
+                    filmed.add(k)
+                    frame_log.append((t, vision.render(world.client, film)))
             q_before, qd_before = world.joint_state(["R_root", "R_tip"])
             touches = world.step(watch=body)
             on_r = [tt for tt, name in touches if name.startswith("R_")]
@@ -285,19 +289,18 @@ def run_ball(p: Params, trial: BallTrial, substeps: int = 8, gui: bool = False,
         return rec
 
 
-def _frame_due(t: float, ctrl, log) -> bool:
-    """Film a frame at the planned contact time plus multiples of FRAME_STEP (within
-    FRAME_SPAN), so the strip's frames sit at round times from the knock."""
+def _frame_due(t: float, ctrl) -> int | None:
+    """The filmstrip frame index k due at tick time ``t``: frames sit at the planned contact
+    time plus k FRAME_STEP (within FRAME_SPAN); None if no frame is due."""
     ref = ctrl.runup.t_hit if ctrl.runup is not None else ctrl.close_time
     if ref is None:
-        return False
+        return None
     k = round((t - ref) / FRAME_STEP)
-    due = ref + k * FRAME_STEP
     if not (FRAME_SPAN[0] - 1e-9 <= k * FRAME_STEP <= FRAME_SPAN[1] + 1e-9):
-        return False
-    if abs(t - due) > TICK / 2 + 1e-12:
-        return False
-    return not log or log[-1][0] < t - TICK / 2
+        return None
+    if abs(t - (ref + k * FRAME_STEP)) > TICK / 2 + 1e-12:
+        return None
+    return k
 
 
 def _why(finished, knocked, inside, touch, pos, speed) -> str:

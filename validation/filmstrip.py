@@ -22,7 +22,8 @@ def save_filmstrip(frames, path: str | Path, title: str = "") -> Path:
     axes = fig.subplots(1, n, squeeze=False)
     for ax, (t, img) in zip(axes[0], frames):
         ax.imshow(np.asarray(img))
-        ax.set_title(f"{t * 1e3:+.0f} ms", fontsize=9)
+        ms = round(t * 1e3)
+        ax.set_title(f"{ms:+d} ms" if ms else "0 ms", fontsize=9)
         ax.set_xticks([])
         ax.set_yticks([])
     if title:

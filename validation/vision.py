@@ -239,6 +239,25 @@ def triangulate(cams, uvs) -> np.ndarray:
     return np.linalg.solve(A, b)
 
 
+def _view_plane_normal(cam, c, ang) -> np.ndarray:
+    c = np.asarray(c, float)
+    step = np.array([math.cos(ang), math.sin(ang)])
+    _, d0 = cam.ray(c)
+    _, d1 = cam.ray(c + 10.0 * step)
+    n = np.cross(d0, d1)
+    return n / np.linalg.norm(n)
+
+
+def level_axis_from_view(cam, centroid, angle) -> np.ndarray:
+    """A *horizontal* line's unit direction from one view: the line of the view's plane
+    (camera centre and image line) that is level, returned with non-negative x. For a
+    cylinder falling with its axis horizontal (the paper's assumption 1), when the other
+    view sees it end-on."""
+    axis = np.cross(_view_plane_normal(cam, centroid, angle), [0.0, 0.0, 1.0])
+    axis /= np.linalg.norm(axis)
+    return axis if axis[0] >= 0 else -axis
+
+
 def axis_from_views(cams, centroids, angles) -> np.ndarray:
     """A 3-D line's unit direction from its image direction in two views.
 
@@ -246,13 +265,7 @@ def axis_from_views(cams, centroids, angles) -> np.ndarray:
     span a plane; the axis is the intersection of the two planes (their normals' cross
     product), returned with non-negative x (a line has no sign).
     """
-    normals = []
-    for cam, c, ang in zip(cams, centroids, angles):
-        c = np.asarray(c, float)
-        step = np.array([math.cos(ang), math.sin(ang)])
-        _, d0 = cam.ray(c)
-        _, d1 = cam.ray(c + 10.0 * step)
-        normals.append(np.cross(d0, d1))
+    normals = [_view_plane_normal(cam, c, ang) for cam, c, ang in zip(cams, centroids, angles)]
     axis = np.cross(normals[0], normals[1])
     axis /= np.linalg.norm(axis)
     return axis if axis[0] >= 0 else -axis
@@ -271,6 +284,10 @@ def render(client: int, cam: Camera) -> np.ndarray:
     return np.asarray(rgba, dtype=np.uint8).reshape(cam.height, cam.width, 4)[..., :3]
 
 
+#: Major/minor axis ratio above which a blob's orientation is used.
+ELONGATED = 1.5
+
+
 @dataclass(frozen=True)
 class Observation:
     """One stereo measurement: time [s], 3-D centroid [m], per-view moments, and the 3-D
@@ -285,7 +302,14 @@ class Observation:
 def measure(cams, images, t: float, rule: ColourRule = ColourRule(), noise_px: float = 0.0,
             rng: np.random.Generator | None = None, min_area: float = 4.0) -> Observation | None:
     """Segment, take moments, add centroid noise, triangulate; None if a view misses the
-    target (fewer than ``min_area`` pixels)."""
+    target (fewer than ``min_area`` pixels). The axis: from both views where both blobs
+    are elongated (major/minor > :data:`ELONGATED`), the level line of the one elongated
+    view where the other sees the target end-on, else None.
+
+    The centroid of a cylinder's image is the centre of its *visible* surface, not the
+    projection of its axis: triangulated, it sits up to about a centimetre off the centre
+    (measured for a 5 cm x 20 cm cylinder 0.2 m above the palm); a sphere's is within a
+    fraction of a millimetre."""
     ms = tuple(moments(rule.mask(img)) for img in images)
     if any(m.m00 < min_area for m in ms):
         return None
@@ -296,6 +320,11 @@ def measure(cams, images, t: float, rule: ColourRule = ColourRule(), noise_px: f
         cents = [c + rng.normal(0.0, noise_px, 2) for c in cents]
     pos = triangulate(cams, cents)
     axis = None
-    if all(m.elongation > 1.5 for m in ms):
+    long = [m.elongation > ELONGATED for m in ms]
+    if all(long):
         axis = axis_from_views(cams, cents, [m.orientation for m in ms])
+    elif any(long):
+        # one view sees the blob end-on: take the level line of the other view
+        i = long.index(True)
+        axis = level_axis_from_view(cams[i], cents[i], ms[i].orientation)
     return Observation(t, pos, ms, axis)

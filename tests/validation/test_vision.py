@@ -115,3 +115,34 @@ def test_rendered_sphere_centroid_matches_the_camera_model():
                 assert np.allclose(m.centroid, cam.project(X), atol=0.25)
     finally:
         pb.disconnect(physicsClientId=c)
+
+
+@pytest.mark.parametrize("theta_deg", [0.0, 20.0, 50.0, 75.0, -30.0])
+def test_rendered_cylinder_axis_from_both_views(p, theta_deg):
+    """A level cylinder's axis from the second moments of its two rendered images."""
+    from catchplan.validation.world import World
+
+    th = math.radians(theta_deg)
+    # the cylinder's local z is its axis: turn z onto (cos th, sin th, 0)
+    q = _quat_z_to(np.array([math.cos(th), math.sin(th), 0.0]))
+    with World(p) as w:
+        w.pb.setGravity(0, 0, 0, physicsClientId=w.client)
+        w.add_cylinder((0.0, 0.0, 0.2), q)
+        cams = V.default_cameras()
+        obs = V.measure(cams, [V.render(w.client, c) for c in cams], 0.0)
+    assert obs is not None and obs.axis is not None
+    got = math.degrees(math.atan2(obs.axis[1], obs.axis[0]))
+    err = (got - theta_deg + 90.0) % 180.0 - 90.0
+    assert abs(err) < 3.0
+    assert abs(obs.axis[2]) < 0.06  # level
+    # the visible surface's centroid, not the axis: within about a centimetre
+    assert np.linalg.norm(obs.position - [0.0, 0.0, 0.2]) < 0.015
+
+
+def _quat_z_to(d):
+    z = np.array([0.0, 0.0, 1.0])
+    axis = np.cross(z, d)
+    s = np.linalg.norm(axis)
+    ang = math.atan2(s, z @ d)
+    axis = axis / s
+    return [*(axis * math.sin(ang / 2)), math.cos(ang / 2)]
