@@ -8,16 +8,12 @@ import math
 import pytest
 from click.testing import CliRunner
 
-from catchplan.cli import cli
+from ._helpers import assert_bad_input, run
 
 
 @pytest.fixture(scope="module")
 def runner():
     return CliRunner()
-
-
-def run(runner, *args):
-    return runner.invoke(cli, list(args), catch_exceptions=False)
 
 
 def test_version_and_help(runner):
@@ -118,13 +114,7 @@ def test_mu_does_not_matter_where_the_knock_sticks(runner):
     (["nosuchcommand"], "No such command"),
 ])
 def test_bad_input_is_one_line_and_status_2(runner, args, fragment):
-    r = run(runner, *args)
-    assert r.exit_code == 2, r.output
-    assert r.stdout == ""
-    err = r.stderr.strip()
-    assert "\n" not in err and "Traceback" not in err
-    assert err.startswith("catchplan: error:")
-    assert fragment in err, err
+    assert_bad_input(run(runner, *args), fragment)
 
 
 def test_failed_plot_keeps_an_existing_file(runner, tmp_path):

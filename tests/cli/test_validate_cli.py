@@ -5,16 +5,12 @@ import xml.etree.ElementTree as ET
 import pytest
 from click.testing import CliRunner
 
-from catchplan.cli import cli
+from ._helpers import assert_bad_input, run
 
 
 @pytest.fixture(scope="module")
 def runner():
     return CliRunner()
-
-
-def run(runner, *args):
-    return runner.invoke(cli, list(args), catch_exceptions=False)
 
 
 @pytest.mark.parametrize("args,fragment", [
@@ -33,13 +29,7 @@ def run(runner, *args):
     (["hand", "--urdf", "/nonexistent/dir/hand.urdf"], "does not exist"),
 ])
 def test_bad_input_is_one_line_and_status_2(runner, args, fragment):
-    r = run(runner, *args)
-    assert r.exit_code == 2, r.output
-    assert r.stdout == ""
-    err = r.stderr.strip()
-    assert "\n" not in err and "Traceback" not in err
-    assert err.startswith("catchplan: error:")
-    assert fragment in err, err
+    assert_bad_input(run(runner, *args), fragment)
 
 
 def test_hand_writes_a_urdf_with_eight_joints(runner, tmp_path):
@@ -75,3 +65,17 @@ def test_validate_csv_has_a_row_per_trial(runner):
     assert r.exit_code == 0, r.output
     lines = r.stdout.strip().splitlines()
     assert lines[0].startswith("D_cm,seed,caught") and len(lines) == 3
+
+
+def test_plot_trajectory_writes_a_png(runner, tmp_path):
+    out = tmp_path / "traj.png"
+    r = run(runner, "plot", "trajectory", "--D", "6", "--simulator", "-o", str(out))
+    assert r.exit_code == 0, r.output
+    assert out.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+
+
+def test_plot_trajectory_with_nothing_reachable_is_an_error(runner, tmp_path):
+    r = run(runner, "plot", "trajectory", "--D", "8", "--alpha", "-60", "--simulator",
+            "-o", str(tmp_path / "t.png"))
+    assert r.exit_code == 2 and "no alpha_d" in r.stderr
+    assert not (tmp_path / "t.png").exists()

@@ -107,3 +107,15 @@ def test_validate_json_is_clean_on_stdout(tmp_path):
     for key in ("seed", "caught", "q1d_deg", "q1_contact_deg", "alpha_pred_deg", "alpha_meas_deg"):
         assert key in rec
     assert "pybullet" not in r.stderr  # the build banner is silenced too
+
+
+def test_plan_offset_keeps_the_timing_of_the_predicted_knock(p_module):
+    from catchplan.validation.controller import Plan
+
+    q = p_module.replace({"finger.tip_radius": 0.005})
+    base = Plan(q, 0.0, "coulomb", 0.06)
+    off = Plan(q, 0.0, "coulomb", 0.06, q1d_offset=math.radians(-20))
+    (q0, z0), (q1, z1) = base.lookup(0.06), off.lookup(0.06)
+    assert q1 - q0 == pytest.approx(math.radians(-20))
+    assert z1 == z0
+    assert off.overridden and not base.overridden
