@@ -92,7 +92,7 @@ class Plan:
     it (both for controls)."""
 
     def __init__(self, p: Params, alpha_d: float, model: str, D_center: float,
-                 half_width: float = 0.012, step: float = 2e-3,
+                 half_width: float = 0.015, step: float = 1e-3,
                  q1d_override: float | None = None, q1d_offset: float = 0.0):
         self.alpha_d = alpha_d
         self.model = model
