@@ -116,6 +116,8 @@ class Plan:
         self.D = D[ok]
         self.q1d = q[ok]
         self.z_hit = z[ok]
+        for a in (self.D, self.q1d, self.z_hit):
+            a.flags.writeable = False  # plans are shared between trials
         self.overridden = q1d_override is not None or q1d_offset != 0.0
 
     def lookup(self, D: float) -> tuple[float, float] | None:

@@ -147,6 +147,24 @@ def _fingers(contacts) -> list[str]:
     return sorted({name[0] for name, *_ in contacts if name != "palm"})
 
 
+_PLANS: dict[tuple, Plan] = {}
+
+
+def _plan(p_sim: Params, trial: BallTrial) -> Plan:
+    """The q1d table for this trial, shared by trials that ask for the same one (it depends
+    only on the prediction's parameters and the trial's D, alpha_d, model and overrides,
+    not on the seed), so a run of N trials at one D solves eq 13 once."""
+    key = (tuple(sorted(p_sim.as_dict().items())), trial.D, trial.alpha_d, trial.model,
+           trial.q1d_override, trial.q1d_offset)
+    plan = _PLANS.get(key)
+    if plan is None:
+        if len(_PLANS) > 64:
+            _PLANS.clear()
+        plan = _PLANS[key] = Plan(p_sim, trial.alpha_d, trial.model, trial.D,
+                                  q1d_override=trial.q1d_override, q1d_offset=trial.q1d_offset)
+    return plan
+
+
 def run_ball(p: Params, trial: BallTrial, substeps: int = 8, gui: bool = False,
              frames: bool = False, p_sim: Params | None = None) -> BallRecord:
     """Run one ball trial and return its record. ``p`` is the parameter set of the world
@@ -157,8 +175,7 @@ def run_ball(p: Params, trial: BallTrial, substeps: int = 8, gui: bool = False,
     with World(p, substeps=substeps, gui=gui) as world:
         if p_sim is None:
             p_sim = sim_params(p, world, trial.D, trial.alpha_d, trial.model)
-        plan = Plan(p_sim, trial.alpha_d, trial.model, trial.D,
-                    q1d_override=trial.q1d_override, q1d_offset=trial.q1d_offset)
+        plan = _plan(p_sim, trial)
         if trial.knock and plan.lookup(trial.D) is None:
             inv = ball_model.q1d(trial.alpha_d, trial.D, p_sim, trial.model)
             raise ball_model.Unreachable(
