@@ -27,6 +27,13 @@ def runner():
     (["validate", "--D", "8", "--alpha", "-60", "--vision", "ideal"], "unreachable at D=8 cm"),
     (["validate", "--set", "contact.e=2"], "contact.e=2 is out of range"),
     (["hand", "--urdf", "/nonexistent/dir/hand.urdf"], "does not exist"),
+    (["sweep", "--D", "6"], "give --out"),
+    (["sweep", "--out", "x.jsonl", "--vary", "nosuch.key=1:2:1"], "unknown key 'nosuch.key'"),
+    (["sweep", "--out", "x.jsonl", "--vary", "vision.noise_px"], "not KEY=a:b:s"),
+    (["sweep", "--out", "x.jsonl", "--vary", "vision.noise_px=-1"], "vision.noise_px=-1 is out of range"),
+    (["sweep", "--out", "/nonexistent/dir/x.jsonl"], "does not exist"),
+    (["sweep", "--summary", "/nonexistent.jsonl"], "does not exist"),
+    (["sweep", "--target", "cylinder", "--out", "x.jsonl"], "not simulated yet"),
 ])
 def test_bad_input_is_one_line_and_status_2(runner, args, fragment):
     assert_bad_input(run(runner, *args), fragment)

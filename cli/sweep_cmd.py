@@ -1,0 +1,131 @@
+"""``catchplan sweep``: Monte Carlo sweeps of the ball catch into a resumable JSON Lines log."""
+
+from __future__ import annotations
+
+import math
+import time
+from pathlib import Path
+
+import click
+
+from catchplan.models import BALL_MODELS, DEFAULT_BALL_MODEL
+
+from .common import (InputError, dumps_json, format_option, format_rows, load_params, note, out,
+                     param_options, parse_numbers)
+
+
+@click.command("sweep", short_help="Monte Carlo sweeps of the ball catch, resumable, in parallel.")
+@click.option("--target", type=click.Choice(["ball", "cylinder"]), default="ball",
+              show_default=True, help="What is caught (the cylinder is not simulated yet).")
+@click.option("--D", "d_text", default="2:8:2", show_default=True, metavar="CM",
+              help="Drop offsets in cm: list or start:stop:step.")
+@click.option("--vary", "vary_text", multiple=True, metavar="KEY=a:b:s",
+              help="Also vary a parameter key (SI units, e.g. vision.noise_px=0:2:0.5) or "
+                   "q1d_offset (degrees); repeatable: every combination is a cell.")
+@click.option("--trials", type=click.IntRange(1, 100000), default=10, show_default=True,
+              help="Trials per cell.")
+@click.option("--seed", type=click.IntRange(0, 2**31 - 1), default=0, show_default=True,
+              help="Sweep seed; each trial's seed derives from it, its cell and its index.")
+@click.option("--alpha", "alpha_deg", type=float, default=0.0, show_default=True,
+              metavar="DEG", help="Wanted direction alpha_d after the knock, degrees.")
+@click.option("--model", type=click.Choice(BALL_MODELS.names()), default=DEFAULT_BALL_MODEL,
+              show_default=True, help="Impact model that predicts q1d.")
+@click.option("--vision", type=click.Choice(["render", "ideal"]), default="render",
+              show_default=True, help="Rendered cameras, or the true pose (debugging).")
+@click.option("--workers", type=click.IntRange(1, 256), default=1, show_default=True,
+              help="Local worker processes, each with its own pybullet client.")
+@click.option("--out", "out_path", type=click.Path(dir_okay=False), default=None,
+              metavar="FILE.jsonl", help="The log: one finished trial per line; rerunning "
+                                         "the same command resumes it.")
+@click.option("--summary", "summary_path", type=click.Path(dir_okay=False), default=None,
+              metavar="FILE.jsonl", help="Print the cells of an existing log; run nothing.")
+@format_option
+@param_options
+def command(target, d_text, vary_text, trials, seed, alpha_deg, model, vision, workers,
+            out_path, summary_path, fmt, preset, config, sets):
+    """Run a grid of seeded trials -- every D and every value of each --vary -- and stream
+    each finished trial to the --out log (JSON Lines), flushed as it is written. Run the
+    same command again to resume: what the log holds is skipped, a line torn by a kill is
+    dropped, nothing is lost or run twice. A progress line on stderr shows trials done,
+    the rate so far and the time left. Same seeds, same records, with any --workers.
+
+    \b
+    Examples:
+      catchplan sweep --D 1:9:1 --trials 20 --out ball.jsonl --workers 2
+      catchplan sweep --D 6 --vary vision.noise_px=0:2:0.5 --out noise.jsonl
+      catchplan sweep --D 6 --vary q1d_offset=-10:10:2 --out offset.jsonl
+      catchplan sweep --summary ball.jsonl
+    """
+    from catchplan.validation import sweep
+
+    if summary_path is not None:
+        path = Path(summary_path)
+        if not path.exists():
+            raise InputError(f"--summary {summary_path!r} does not exist")
+        lines, _ = sweep.read_log(path)
+        _print_cells(sweep.summarize(lines), fmt)
+        return
+    if target == "cylinder":
+        raise InputError("--target cylinder: the cylinder catch is not simulated yet; "
+                         "only --target ball can be swept")
+    if out_path is None:
+        raise InputError("give --out FILE.jsonl for the log (or --summary FILE.jsonl to read one)")
+    Ds = parse_numbers(d_text, "--D", low=0.0, high=20.0, low_open=True, unit="cm")
+    if not math.isfinite(alpha_deg) or not -180.0 < alpha_deg <= 180.0:
+        raise InputError(f"--alpha={alpha_deg:g} is out of range; valid range (-180, 180] deg")
+    p = load_params(preset, config, sets)
+    vary = _parse_vary(vary_text, p)
+    path = Path(out_path)
+    if not path.parent.exists():
+        raise InputError(f"--out {out_path!r}: folder {str(path.parent)!r} does not exist")
+    log, _ = sweep.read_log(path)
+    jobs = sweep.plan_jobs(p, Ds, vary, trials, seed, math.radians(alpha_deg), model, vision, log)
+    total = len(sweep.cells(Ds, vary)) * trials
+    if log:
+        note(f"resuming {path}: {total - len(jobs)} of {total} trials done")
+    t0 = time.perf_counter()
+
+    def progress(done, n, caught):
+        el = time.perf_counter() - t0
+        left = el / done * (n - done)
+        click.echo(f"\rcatchplan: {done}/{n} trials, rate {caught / done:.2f}, "
+                   f"{left:.0f} s left ", err=True, nl=done == n)
+
+    sweep.run(jobs, path, workers=workers, progress=progress)
+    lines, _ = sweep.read_log(path)
+    _print_cells(sweep.summarize(lines), fmt)
+
+
+def _parse_vary(texts, p) -> dict:
+    from catchplan.params import SPECS
+
+    from catchplan.validation.sweep import SPECIAL
+
+    vary = {}
+    for text in texts:
+        if "=" not in text:
+            raise InputError(f"--vary {text!r}: not KEY=a:b:s")
+        key, rng = (s.strip() for s in text.split("=", 1))
+        if key not in SPECS and key not in SPECIAL:
+            raise InputError(f"--vary: unknown key {key!r}; a parameter key (see `catchplan "
+                             f"params`) or one of {', '.join(SPECIAL)}")
+        if key in vary:
+            raise InputError(f"--vary {key!r} given twice")
+        values = parse_numbers(rng, f"--vary {key}")
+        if key in SPECS:
+            for v in values:
+                SPECS[key].check(v)
+        vary[key] = values
+    return vary
+
+
+def _print_cells(rows, fmt) -> None:
+    if not rows:
+        out(dumps_json({"cells": []}) + "\n" if fmt == "json" else "# no finished trials\n")
+        return
+    cols = list(rows[0])
+    if fmt == "json":
+        out(dumps_json({"cells": rows}) + "\n")
+        return
+    out(format_rows(rows, fmt, cols, header="sweep cells: success rate with its 95 % Wilson "
+                                               "interval, U_alpha error against the prediction"))

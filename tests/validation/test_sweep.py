@@ -1,0 +1,103 @@
+"""Sweeps: derived seeds, resume after a kill, and the same records from a pool."""
+
+import json
+import os
+import signal
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import pytest
+
+from catchplan.validation import sweep
+
+EXE = Path(sys.executable).with_name("catchplan")
+ARGS = ["sweep", "--D", "4,6", "--vary", "q1d_offset=0:10:10", "--trials", "3",
+        "--vision", "ideal", "--seed", "7"]
+
+
+def _records(path):
+    lines, _ = sweep.read_log(Path(path))
+    return {(sweep.cell_key(ln["cell"]), ln["trial"]): ln["record"] for ln in lines}, lines
+
+
+def test_seeds_depend_on_the_cell_and_trial_only():
+    a = sweep.derive_seed(7, {"D_cm": 6.0, "vision.noise_px": 1.0}, 2)
+    assert a == sweep.derive_seed(7, {"vision.noise_px": 1.0, "D_cm": 6.0}, 2)
+    assert a != sweep.derive_seed(7, {"D_cm": 6.0, "vision.noise_px": 1.0}, 3)
+    assert a != sweep.derive_seed(8, {"D_cm": 6.0, "vision.noise_px": 1.0}, 2)
+    assert 0 <= a < 2**31
+
+
+def test_torn_last_line_is_dropped(tmp_path):
+    log = tmp_path / "s.jsonl"
+    log.write_bytes(b'{"cell": {"D_cm": 6.0}, "trial": 0}\n{"cell": {"D_')
+    lines, good = sweep.read_log(log)
+    assert len(lines) == 1 and good == len(b'{"cell": {"D_cm": 6.0}, "trial": 0}\n')
+
+
+@pytest.fixture(scope="module")
+def serial(tmp_path_factory):
+    path = tmp_path_factory.mktemp("serial") / "s.jsonl"
+    r = subprocess.run([str(EXE), *ARGS, "--out", str(path)], capture_output=True, text=True,
+                       timeout=600)
+    assert r.returncode == 0, r.stderr
+    return _records(path)
+
+
+def test_resume_after_a_kill_loses_and_duplicates_nothing(tmp_path, serial):
+    path = tmp_path / "s.jsonl"
+    proc = subprocess.Popen([str(EXE), *ARGS, "--out", str(path)], stdout=subprocess.DEVNULL,
+                            stderr=subprocess.DEVNULL)
+    deadline = time.time() + 300
+    while time.time() < deadline:
+        if path.exists() and path.read_bytes().count(b"\n") >= 3:
+            break
+        time.sleep(0.05)
+    os.kill(proc.pid, signal.SIGKILL)
+    proc.wait()
+    n_before = path.read_bytes().count(b"\n")
+    assert 3 <= n_before < 12, "the kill came too late to test a resume"
+    # a torn line, as a kill in the middle of a write leaves it
+    with open(path, "ab") as fh:
+        fh.write(b'{"cell": {"D_cm": 4.0, "q1d_off')
+    r = subprocess.run([str(EXE), *ARGS, "--out", str(path)], capture_output=True, text=True,
+                       timeout=600)
+    assert r.returncode == 0, r.stderr
+    assert "resuming" in r.stderr
+    recs, lines = _records(path)
+    assert len(lines) == 12 and len(recs) == 12  # every trial once
+    assert recs == serial[0]  # and the same records as an uninterrupted run
+
+
+def test_pool_gives_the_serial_records(tmp_path, serial):
+    path = tmp_path / "s.jsonl"
+    r = subprocess.run([str(EXE), *ARGS, "--workers", "2", "--out", str(path)],
+                       capture_output=True, text=True, timeout=600)
+    assert r.returncode == 0, r.stderr
+    assert _records(path)[0] == serial[0]
+
+
+def test_summary_reads_without_running(tmp_path, serial):
+    path = tmp_path / "s.jsonl"
+    with open(path, "w") as fh:
+        for ln in serial[1]:
+            fh.write(json.dumps(ln) + "\n")
+    r = subprocess.run([str(EXE), "sweep", "--summary", str(path), "--format", "json"],
+                       capture_output=True, text=True, timeout=120)
+    assert r.returncode == 0, r.stderr
+    cells = json.loads(r.stdout)["cells"]
+    assert len(cells) == 4 and all(c["trials"] == 3 for c in cells)
+    # the 10 deg offset is a control: it must not do better than the prediction at 6 cm
+    at6 = {c["q1d_offset"]: c["rate"] for c in cells if c["D_cm"] == 6.0}
+    assert at6[0.0] > at6[10.0]
+
+
+def test_a_log_from_another_setup_is_refused(tmp_path, serial):
+    path = tmp_path / "s.jsonl"
+    with open(path, "w") as fh:
+        fh.write(json.dumps(serial[1][0]) + "\n")
+    r = subprocess.run([str(EXE), *ARGS[:-1], "8", "--out", str(path)], capture_output=True,
+                       text=True, timeout=120)
+    assert r.returncode == 2 and "other parameters" in r.stderr

@@ -1,0 +1,214 @@
+"""Monte Carlo sweeps of the ball catch: cells, derived seeds, an append-only JSON Lines log
+that a rerun resumes, and a local process pool.
+
+A *cell* is one D and one value of every varied quantity (a parameter key such as
+``vision.noise_px``, or ``q1d_offset`` in degrees). Trial ``i`` of a cell gets the seed
+``derive_seed(seed, cell, i)`` -- a function of the sweep's seed, the cell's own values
+and ``i`` only -- so a cell's trials are the same whatever else the sweep holds, and the
+same whether they run in one process or in a pool.
+
+The log holds one finished trial per line and nothing else
+(``{"cell": ..., "trial": i, "seed": s, "record": ...}``), each line flushed and synced to
+disk as it is written, by the parent process alone. A rerun of the same command reads the
+log, drops a torn last line (a kill mid-write), and runs only what is missing.
+"""
+
+from __future__ import annotations
+
+import hashlib
+import itertools
+import json
+import math
+import os
+from collections.abc import Callable, Sequence
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+
+from catchplan.errors import CatchplanError
+from catchplan.params import Params
+from catchplan.stats import wilson
+
+#: Varied quantities that are not parameter keys: name -> unit.
+SPECIAL = {"q1d_offset": "deg"}
+
+
+class SweepError(CatchplanError):
+    """A sweep that cannot run or resume as asked."""
+
+
+def cell_key(cell: dict) -> str:
+    """Canonical text of a cell (sorted keys, values rounded to 12 digits)."""
+    return json.dumps({k: round(float(v), 12) for k, v in sorted(cell.items())},
+                      sort_keys=True, separators=(",", ":"))
+
+
+def derive_seed(seed: int, cell: dict, trial: int) -> int:
+    """The seed of trial ``trial`` of ``cell`` in a sweep seeded ``seed`` (31 bits)."""
+    digest = hashlib.sha256(f"{int(seed)}|{cell_key(cell)}|{int(trial)}".encode()).digest()
+    return int.from_bytes(digest[:4], "little") & 0x7FFFFFFF
+
+
+def cells(Ds_cm: Sequence[float], vary: dict[str, Sequence[float]]) -> list[dict]:
+    """Every combination of D [cm] and the varied values, D first."""
+    names = list(vary)
+    out = []
+    for D in Ds_cm:
+        for combo in itertools.product(*(vary[n] for n in names)):
+            out.append({"D_cm": float(D), **{n: float(v) for n, v in zip(names, combo)}})
+    return out
+
+
+@dataclass(frozen=True)
+class Job:
+    """One trial to run: everything a worker needs (picklable)."""
+
+    cell: dict
+    trial: int
+    seed: int
+    params: dict  # flat SI parameter values
+    preset: str
+    alpha_d: float
+    model: str
+    vision: str
+
+    def setup(self) -> dict:
+        """What must match for a log to be resumed: everything but the cell and trial."""
+        return {"preset": self.preset, "alpha_d_deg": math.degrees(self.alpha_d),
+                "model": self.model, "vision": self.vision,
+                "params": {k: (str(v) if math.isinf(v) else v) for k, v in self.params.items()}}
+
+
+def _run_job(job: Job) -> dict:
+    """Run one trial (in whatever process) and return its log line as a dict."""
+    from catchplan import params as params_mod
+
+    from .episode import BallTrial, run_ball
+
+    p = params_mod.load(job.preset, overrides=job.params)
+    over = {k: v for k, v in job.cell.items() if k not in ("D_cm", *SPECIAL)}
+    if over:
+        p = p.replace(over, source="set", note="sweep cell")
+    trial = BallTrial(D=job.cell["D_cm"] / 100, alpha_d=job.alpha_d, model=job.model,
+                      q1d_offset=math.radians(job.cell.get("q1d_offset", 0.0)),
+                      vision=job.vision, seed=job.seed)
+    try:
+        rec = run_ball(p, trial).to_json()
+    except CatchplanError as exc:  # an unreachable cell is a result, not a crash
+        rec = {"seed": job.seed, "caught": False, "reachable": False, "reason": str(exc)}
+    from catchplan.versions import versions
+
+    return {"cell": job.cell, "trial": job.trial, "seed": job.seed, "record": rec,
+            "setup": job.setup(), "versions": versions()}
+
+
+def read_log(path: Path) -> tuple[list[dict], int]:
+    """The complete lines of a log and the byte length they occupy (a torn last line, from
+    a kill mid-write, is not counted)."""
+    if not path.exists():
+        return [], 0
+    data = path.read_bytes()
+    lines, good = [], 0
+    for raw in data.splitlines(keepends=True):
+        if not raw.endswith(b"\n"):
+            break
+        try:
+            lines.append(json.loads(raw))
+        except json.JSONDecodeError:
+            raise SweepError(f"{path}: line {len(lines) + 1} is not a finished trial; "
+                             f"not a sweep log, or edited") from None
+        good += len(raw)
+    return lines, good
+
+
+def plan_jobs(p: Params, Ds_cm, vary, trials: int, seed: int, alpha_d: float, model: str,
+              vision: str, log: Sequence[dict] = ()) -> list[Job]:
+    """The jobs of a sweep that the ``log`` lines do not already hold. Raises SweepError if
+    the log was made by a different set-up (parameters, model, alpha_d, vision, seed)."""
+    flat = p.as_dict()
+    done = set()
+    for ln in log:
+        done.add((cell_key(ln["cell"]), int(ln["trial"])))
+    jobs = []
+    for cell in cells(Ds_cm, vary):
+        key = cell_key(cell)
+        for i in range(trials):
+            if (key, i) not in done:
+                jobs.append(Job(cell, i, derive_seed(seed, cell, i), flat, p.preset,
+                                alpha_d, model, vision))
+    if log:
+        want = Job({}, 0, 0, flat, p.preset, alpha_d, model, vision).setup()
+        got = log[0].get("setup")
+        first = log[0]
+        if got != json.loads(json.dumps(want)) or first["seed"] != derive_seed(seed, first["cell"], first["trial"]):
+            raise SweepError("the log was written by a sweep with other parameters, model, "
+                             "alpha, vision or seed; give a new --out file to start afresh")
+    return jobs
+
+
+def run(jobs: list[Job], path: Path, workers: int = 1,
+        progress: Callable[[int, int, int], None] | None = None) -> int:
+    """Run ``jobs``, appending each finished trial to the log at ``path``; returns how many
+    were run. ``progress(done, total, caught)`` after each."""
+    _, good = read_log(path)
+    with open(path, "ab") as fh:
+        if fh.tell() != good:  # drop a torn last line before appending
+            fh.truncate(good)
+            fh.seek(good)
+        done = caught = 0
+
+        def write(line: dict) -> None:
+            nonlocal done, caught
+            fh.write((json.dumps(line, allow_nan=False, default=_json_default) + "\n").encode())
+            fh.flush()
+            os.fsync(fh.fileno())
+            done += 1
+            caught += bool(line["record"].get("caught"))
+            if progress is not None:
+                progress(done, len(jobs), caught)
+
+        if workers <= 1:
+            for job in jobs:
+                write(_run_job(job))
+        else:
+            import multiprocessing as mp
+            from concurrent.futures import ProcessPoolExecutor, as_completed
+
+            ctx = mp.get_context("spawn")
+            with ProcessPoolExecutor(max_workers=workers, mp_context=ctx) as pool:
+                futures = [pool.submit(_run_job, j) for j in jobs]
+                for f in as_completed(futures):
+                    write(f.result())
+    return done
+
+
+def _json_default(v):
+    if isinstance(v, (np.floating, np.integer)):
+        return v.item()
+    raise TypeError(f"not JSON: {type(v).__name__}")
+
+
+def summarize(lines: list[dict]) -> list[dict]:
+    """Per cell: trials, caught, rate, Wilson interval, mean and SD of the U_alpha error."""
+    by: dict[str, list[dict]] = {}
+    order: list[str] = []
+    for ln in lines:
+        k = cell_key(ln["cell"])
+        if k not in by:
+            by[k] = []
+            order.append(k)
+        by[k].append(ln)
+    out = []
+    for k in order:
+        lns = by[k]
+        n = len(lns)
+        c = sum(bool(ln["record"].get("caught")) for ln in lns)
+        lo, hi = wilson(c, n)
+        err = [ln["record"]["alpha_error_deg"] for ln in lns
+               if ln["record"].get("alpha_error_deg") is not None]
+        out.append({**lns[0]["cell"], "trials": n, "caught": c, "rate": c / n,
+                    "wilson95_low": lo, "wilson95_high": hi,
+                    "alpha_error_mean_deg": float(np.mean(err)) if err else math.nan,
+                    "alpha_error_sd_deg": float(np.std(err)) if len(err) > 1 else math.nan})
+    return out
