@@ -302,3 +302,44 @@ def fig_trajectory(p: Params, D: float, alphas: Sequence[float], model: str,
                  f"(ball centre, dots every {dt * 1000:g} ms for {duration * 1000:g} ms)\n"
                  f"{_caption(p)}", fontsize=7)
     return fig
+
+
+def fig_success_map(cells: Sequence[dict], y_key: str, y_default: float | None = None,
+                    title: str = ""):
+    """Catch rate as a heat map over D [cm] (x) and ``y_key`` (y), one square per cell with
+    its rate and trial count; the paper's D range (2-8 cm) and ``y_default`` (the preset's
+    value) marked."""
+    Ds = sorted({float(c["D_cm"]) for c in cells})
+    ys = sorted({float(c[y_key]) for c in cells}) if y_key else [0.0]
+    grid = np.full((len(ys), len(Ds)), np.nan)
+    count = np.zeros_like(grid)
+    for c in cells:
+        i = ys.index(float(c[y_key])) if y_key else 0
+        j = Ds.index(float(c["D_cm"]))
+        grid[i, j] = c["rate"]
+        count[i, j] = c["trials"]
+    fig = _figure(7.0, 4.8)
+    ax = fig.subplots()
+    im = ax.imshow(grid, origin="lower", cmap="RdYlGn", vmin=0.0, vmax=1.0, aspect="auto",
+                   extent=(-0.5, len(Ds) - 0.5, -0.5, len(ys) - 0.5))
+    for i in range(len(ys)):
+        for j in range(len(Ds)):
+            if np.isfinite(grid[i, j]):
+                ax.text(j, i, f"{grid[i, j]:.2f}\n/{int(count[i, j])}", ha="center", va="center",
+                        fontsize=7, color="k")
+    ax.set_xticks(range(len(Ds)), [f"{d:g}" for d in Ds])
+    ax.set_yticks(range(len(ys)), [f"{y:g}" for y in ys])
+    ax.set_xlabel("D [cm]")
+    ax.set_ylabel(y_key or "")
+    paper = [j for j, d in enumerate(Ds) if 2.0 <= d <= 8.0]
+    if paper:
+        ax.axvspan(paper[0] - 0.5, paper[-1] + 0.5, ymin=0, ymax=0.02, color="k")
+        ax.annotate("paper's D", (paper[0] - 0.45, -0.45), fontsize=7, va="bottom")
+    if y_default is not None and ys:
+        k = int(np.argmin([abs(y - y_default) for y in ys]))
+        ax.axhline(k, color="k", lw=0.8, ls="--")
+        ax.annotate(f"preset {y_key} = {y_default:g}", (len(Ds) - 0.55, k + 0.08), fontsize=7,
+                    ha="right")
+    fig.colorbar(im, ax=ax, label="catch rate")
+    ax.set_title(title or f"Catch rate over D and {y_key}", fontsize=8)
+    return fig

@@ -180,3 +180,46 @@ def trajectory(d_cm, alpha_text, model, simulator, output, preset, config, sets)
     w, c = controller.WAIT_POSTURE, controller.CLOSED_POSTURE
     _save(plots.fig_trajectory(p, D, alphas, model, wait=(w["L_root"], w["L_tip"]),
                                closed=(c["R_root"], c["R_tip"])), output)
+
+
+@command.command("success-map", short_help="The catch rate of a sweep log as a heat map.")
+@click.argument("log", type=click.Path(dir_okay=False))
+@click.option("--y", "y_key", default=None, help="The varied key on the y axis [default: the "
+                                                 "log's only varied key].")
+@_output_option("success-map.png")
+def success_map(log, y_key, output):
+    """The catch rate of every cell of a `catchplan sweep` log: D across, the varied
+    quantity up, each square with its rate and trial count.
+
+    \\b
+    Example:
+      catchplan plot success-map ball-noise.jsonl -o figures/success-map-noise.png
+    """
+    from pathlib import Path
+
+    from catchplan import plots
+    from catchplan.validation import sweep
+
+    path = Path(log)
+    if not path.exists():
+        raise click.BadParameter(f"{log!r} does not exist", param_hint="LOG")
+    lines, _ = sweep.read_log(path)
+    if not lines:
+        raise click.BadParameter(f"{log!r} holds no finished trials", param_hint="LOG")
+    cells = sweep.summarize(lines)
+    keys = [k for k in lines[0]["cell"] if k != "D_cm"]
+    if y_key is None:
+        if len(keys) > 1:
+            raise click.BadParameter(f"the log varies {', '.join(keys)}; choose one with --y",
+                                     param_hint="--y")
+        y_key = keys[0] if keys else ""
+    elif y_key not in keys:
+        raise click.BadParameter(f"{y_key!r} is not varied in the log (it varies "
+                                 f"{', '.join(keys) or 'only D'})", param_hint="--y")
+    setup = lines[0].get("setup", {})
+    default = setup.get("params", {}).get(y_key) if y_key else None
+    n = sum(c["trials"] for c in cells)
+    title = (f"Ball catch rate, {n} trials, model {setup.get('model', '?')}, alpha_d "
+             f"{setup.get('alpha_d_deg', 0):g} deg, vision {setup.get('vision', '?')}")
+    _save(plots.fig_success_map(cells, y_key, default if isinstance(default, float) else None,
+                                title), output)

@@ -51,9 +51,14 @@ CELL_COLUMNS = ["D_cm", "trials", "caught", "rate", "wilson95_low", "wilson95_hi
 @click.option("--frames", "frames_dir", type=click.Path(file_okay=False), default=None,
               metavar="DIR", help="Write a filmstrip PNG per trial (frames every 10 ms "
                                   "around the knock, from a third camera) into DIR.")
+@click.option("--replay", "replay_path", type=click.Path(dir_okay=False), default=None,
+              metavar="FILE.jsonl", help="Re-run one trial of a `catchplan sweep` log exactly "
+                                         "(with --line; combine with --gui or --frames).")
+@click.option("--line", "line_no", type=click.IntRange(1, None), default=None,
+              help="With --replay: the log line (1 = first) to re-run.")
 @format_option
 @param_options
-def command(target, d_text, alpha_deg, model, q1d_deg, q1d_offset_deg, passive, trials, seed, vision,
+def command(replay_path, line_no, target, d_text, alpha_deg, model, q1d_deg, q1d_offset_deg, passive, trials, seed, vision,
             noise_px, latency_ms, substeps, gui, frames_dir, fmt, preset, config, sets):
     """Validate predicted catches in the PyBullet simulator.
 
@@ -76,6 +81,9 @@ def command(target, d_text, alpha_deg, model, q1d_deg, q1d_offset_deg, passive, 
       catchplan validate --D 6 --passive --trials 10      # no knock
       catchplan validate --D 6 --frames figures/
     """
+    if replay_path is not None or line_no is not None:
+        _replay(replay_path, line_no, substeps, gui, frames_dir, fmt)
+        return
     if target == "cylinder":
         raise InputError("--target cylinder: the cylinder catch is not simulated yet; "
                          "only --target ball can be validated")
@@ -161,3 +169,39 @@ def _write_frames(cells, folder: Path) -> None:
                      f"{'caught' if r.caught else 'not caught'} (seed {r.seed})")
             save_filmstrip(r.frames, path, title)
             note(f"wrote {path}")
+
+
+def _replay(path, line_no, substeps, gui, frames_dir, fmt) -> None:
+    from catchplan.validation import sweep
+    from catchplan.validation.episode import run_ball
+
+    if path is None or line_no is None:
+        raise InputError("--replay FILE and --line N go together")
+    p_ = Path(path)
+    if not p_.exists():
+        raise InputError(f"--replay {path!r} does not exist")
+    lines, _ = sweep.read_log(p_)
+    if line_no > len(lines):
+        raise InputError(f"--line {line_no}: the log has {len(lines)} finished trials")
+    line = lines[line_no - 1]
+    if "setup" not in line:
+        raise InputError(f"--line {line_no} of {path!r} is not a sweep trial")
+    if frames_dir is not None:
+        Path(frames_dir).mkdir(parents=True, exist_ok=True)
+    p, trial = sweep.job_trial(sweep.job_from_line(line))
+    rec = run_ball(p, trial, substeps=substeps, gui=gui, frames=frames_dir is not None)
+    got = rec.to_json()
+    same = got == line["record"]
+    if frames_dir is not None and rec.frames:
+        from catchplan.validation.filmstrip import save_filmstrip
+
+        target = Path(frames_dir) / f"replay-line{line_no}-seed{rec.seed}.png"
+        save_filmstrip(rec.frames, target, f"replay of line {line_no}: D = {rec.D * 100:g} cm, "
+                       f"{'caught' if rec.caught else 'not caught'} (seed {rec.seed})")
+        note(f"wrote {target}")
+    note(f"line {line_no} replayed: {'the same record' if same else 'a DIFFERENT record'}")
+    if fmt == "json":
+        out(dumps_json({"line": line_no, "same_record": same, "cell": line["cell"],
+                        "record": got}) + "\n")
+    else:
+        out(format_rows([got], fmt, TRIAL_COLUMNS))

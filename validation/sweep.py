@@ -80,11 +80,11 @@ class Job:
                 "params": {k: (str(v) if math.isinf(v) else v) for k, v in self.params.items()}}
 
 
-def _run_job(job: Job) -> dict:
-    """Run one trial (in whatever process) and return its log line as a dict."""
+def job_trial(job: Job):
+    """The parameters and the :class:`~catchplan.validation.episode.BallTrial` of a job."""
     from catchplan import params as params_mod
 
-    from .episode import BallTrial, run_ball
+    from .episode import BallTrial
 
     p = params_mod.load(job.preset, overrides=job.params)
     over = {k: v for k, v in job.cell.items() if k not in ("D_cm", *SPECIAL)}
@@ -93,6 +93,22 @@ def _run_job(job: Job) -> dict:
     trial = BallTrial(D=job.cell["D_cm"] / 100, alpha_d=job.alpha_d, model=job.model,
                       q1d_offset=math.radians(job.cell.get("q1d_offset", 0.0)),
                       vision=job.vision, seed=job.seed)
+    return p, trial
+
+
+def job_from_line(line: dict) -> Job:
+    """The job that wrote a log line (to replay it)."""
+    s = line["setup"]
+    params = {k: float(v) for k, v in s["params"].items()}
+    return Job(line["cell"], int(line["trial"]), int(line["seed"]), params, s["preset"],
+               math.radians(s["alpha_d_deg"]), s["model"], s["vision"])
+
+
+def _run_job(job: Job) -> dict:
+    """Run one trial (in whatever process) and return its log line as a dict."""
+    from .episode import run_ball
+
+    p, trial = job_trial(job)
     try:
         rec = run_ball(p, trial).to_json()
     except CatchplanError as exc:  # an unreachable cell is a result, not a crash

@@ -101,3 +101,29 @@ def test_a_log_from_another_setup_is_refused(tmp_path, serial):
     r = subprocess.run([str(EXE), *ARGS[:-1], "8", "--out", str(path)], capture_output=True,
                        text=True, timeout=120)
     assert r.returncode == 2 and "other parameters" in r.stderr
+
+
+def test_replay_reruns_one_line_exactly(tmp_path, serial):
+    path = tmp_path / "s.jsonl"
+    with open(path, "w") as fh:
+        for ln in serial[1]:
+            fh.write(json.dumps(ln) + "\n")
+    r = subprocess.run([str(EXE), "validate", "--replay", str(path), "--line", "5",
+                        "--format", "json", "--frames", str(tmp_path / "f")],
+                       capture_output=True, text=True, timeout=300)
+    assert r.returncode == 0, r.stderr
+    doc = json.loads(r.stdout)
+    assert doc["same_record"] and doc["record"] == serial[1][4]["record"]
+    assert list((tmp_path / "f").glob("replay-line5-*.png"))
+
+
+def test_success_map_draws_a_log(tmp_path, serial):
+    path = tmp_path / "s.jsonl"
+    with open(path, "w") as fh:
+        for ln in serial[1]:
+            fh.write(json.dumps(ln) + "\n")
+    out = tmp_path / "map.png"
+    r = subprocess.run([str(EXE), "plot", "success-map", str(path), "-o", str(out)],
+                       capture_output=True, text=True, timeout=120)
+    assert r.returncode == 0, r.stderr
+    assert out.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
