@@ -331,15 +331,22 @@ def fig_success_map(cells: Sequence[dict], y_key: str, y_default: float | None =
     ax.set_yticks(range(len(ys)), [f"{y:g}" for y in ys])
     ax.set_xlabel("D [cm]")
     ax.set_ylabel(y_key or "")
-    paper = [j for j, d in enumerate(Ds) if 2.0 <= d <= 8.0]
-    if paper:
-        ax.axvspan(paper[0] - 0.5, paper[-1] + 0.5, ymin=0, ymax=0.02, color="k")
-        ax.annotate("paper's D", (paper[0] - 0.45, -0.45), fontsize=7, va="bottom")
+    # the paper's conditions: D from 2 to 8 cm, and the preset's value, in bold
+    for j, lab in enumerate(ax.get_xticklabels()):
+        if 2.0 <= Ds[j] <= 8.0:
+            lab.set_fontweight("bold")
     if y_default is not None and ys:
         k = int(np.argmin([abs(y - y_default) for y in ys]))
-        ax.axhline(k, color="k", lw=0.8, ls="--")
-        ax.annotate(f"preset {y_key} = {y_default:g}", (len(Ds) - 0.55, k + 0.08), fontsize=7,
-                    ha="right")
+        ax.get_yticklabels()[k].set_fontweight("bold")
+        ax.add_patch(_rect((-0.5, k - 0.5), len(Ds), 1.0))
     fig.colorbar(im, ax=ax, label="catch rate")
-    ax.set_title(title or f"Catch rate over D and {y_key}", fontsize=8)
+    ax.set_title((title or f"Catch rate over D and {y_key}") + "\nbold: the paper's D (2-8 cm)"
+                 + (" and the preset's value (framed row)" if y_default is not None else ""),
+                 fontsize=8)
     return fig
+
+
+def _rect(xy, w, h):
+    from matplotlib.patches import Rectangle
+
+    return Rectangle(xy, w, h, fill=False, ec="k", lw=1.2)
