@@ -28,10 +28,10 @@ def _output_option(default: str):
                         help="Figure file; png, svg or pdf by its extension.")
 
 
-@click.group("plot", short_help="Draw a figure: alpha-q1 (Fig. 6), q1d-D, geometry (Fig. 5), trajectory, omega-theta.")
+@click.group("plot", short_help="Draw a figure: alpha-q1 (Fig. 6), q1d-D, geometry (Fig. 5), trajectory, success-map, omega-theta.")
 def command():
     """Draw a figure: alpha-q1 (Fig. 6), q1d-D, geometry (Fig. 5), trajectory (flight after
-    the knock), omega-theta (cylinder)."""
+    the knock), success-map (a sweep log), omega-theta (cylinder)."""
 
 
 def _save(fig, path: str) -> None:
