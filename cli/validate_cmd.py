@@ -3,6 +3,8 @@
 from __future__ import annotations
 
 import math
+import os
+import sys
 from pathlib import Path
 
 import click
@@ -47,7 +49,8 @@ CELL_COLUMNS = ["D_cm", "trials", "caught", "rate", "wilson95_low", "wilson95_hi
               help="Vision latency [ms] (vision.latency_ms).")
 @click.option("--substeps", type=click.IntRange(1, 100), default=8, show_default=True,
               help="Physics steps per 1 ms tick.")
-@click.option("--gui", is_flag=True, help="Watch in pybullet's GUI (needs a display).")
+@click.option("--gui", is_flag=True, help="Watch in pybullet's GUI, 10x slower than real "
+                                         "time (needs a display).")
 @click.option("--frames", "frames_dir", type=click.Path(file_okay=False), default=None,
               metavar="DIR", help="Write a filmstrip PNG per trial (frames every 10 ms "
                                   "around the knock, from a third camera) into DIR.")
@@ -81,6 +84,10 @@ def command(replay_path, line_no, target, d_text, alpha_deg, model, q1d_deg, q1d
       catchplan validate --D 6 --passive --trials 10      # no knock
       catchplan validate --D 6 --frames figures/
     """
+    if gui and sys.platform.startswith("linux") and not (os.environ.get("DISPLAY")
+                                                         or os.environ.get("WAYLAND_DISPLAY")):
+        # pybullet's GUI ends the whole process when it finds no X server
+        raise InputError("--gui needs a display, and DISPLAY is not set")
     if replay_path is not None or line_no is not None:
         _replay(replay_path, line_no, substeps, gui, frames_dir, fmt)
         return

@@ -119,8 +119,12 @@ class World:
         with quiet_stdout():
             self.client = pb.connect(pb.GUI if gui else pb.DIRECT)
         if self.client < 0:
-            raise RuntimeError("pybullet could not connect")
+            from catchplan.errors import CatchplanError
+
+            raise CatchplanError("pybullet could not open its GUI (is there a display?); "
+                                 "run without --gui" if gui else "pybullet could not connect")
         self.gui = gui
+        self._wall0 = None
         self.t = 0.0
         self.ticks = 0
         self._build()
@@ -333,6 +337,14 @@ class World:
                             touches.append((self.ticks * TICK + (k + 1) * self.dt, self.link_name(cp[4])))
         self.ticks += 1
         self.t = self.ticks * TICK
+        if self.gui:  # watchable: GUI_SLOWDOWN wall seconds per simulated second
+            import time
+
+            if self._wall0 is None:
+                self._wall0 = time.perf_counter()
+            ahead = self._wall0 + self.t * GUI_SLOWDOWN - time.perf_counter()
+            if ahead > 0:
+                time.sleep(ahead)
         return touches
 
     def link_name(self, index: int) -> str:
@@ -384,5 +396,7 @@ class World:
         return float(1.0 / (w @ np.linalg.solve(M, w)))
 
 
+#: With --gui, wall seconds per simulated second (a catch lasts about 0.1 s).
+GUI_SLOWDOWN = 10.0
 #: Natural frequency [Hz] of the joint servos (critically damped PD, explicit at each sub-step).
 SERVO_HZ = 60.0

@@ -86,3 +86,9 @@ def test_plot_trajectory_with_nothing_reachable_is_an_error(runner, tmp_path):
             "-o", str(tmp_path / "t.png"))
     assert r.exit_code == 2 and "no alpha_d" in r.stderr
     assert not (tmp_path / "t.png").exists()
+
+
+def test_gui_without_a_display_is_bad_input(runner, monkeypatch):
+    monkeypatch.delenv("DISPLAY", raising=False)
+    monkeypatch.delenv("WAYLAND_DISPLAY", raising=False)
+    assert_bad_input(run(runner, "validate", "--gui"), "--gui needs a display")
