@@ -34,6 +34,9 @@ from .common import (InputError, dumps_json, format_option, format_rows, load_pa
               show_default=True, help="Rendered cameras, or the true pose (debugging).")
 @click.option("--workers", type=click.IntRange(1, 256), default=1, show_default=True,
               help="Local worker processes, each with its own pybullet client.")
+@click.option("--scheduler", default=None, metavar="ADDRESS",
+              help="Run on a Dask distributed cluster (e.g. tcp://host:8786) instead of "
+                   "locally; needs the extra catchplan[dask].")
 @click.option("--out", "out_path", type=click.Path(dir_okay=False), default=None,
               metavar="FILE.jsonl", help="The log: one finished trial per line; rerunning "
                                          "the same command resumes it.")
@@ -42,7 +45,7 @@ from .common import (InputError, dumps_json, format_option, format_rows, load_pa
 @format_option
 @param_options
 def command(target, d_text, vary_text, trials, seed, alpha_deg, model, vision, workers,
-            out_path, summary_path, fmt, preset, config, sets):
+            scheduler, out_path, summary_path, fmt, preset, config, sets):
     """Run a grid of seeded trials -- every D and every value of each --vary -- and stream
     each finished trial to the --out log (JSON Lines), flushed as it is written. Run the
     same command again to resume: what the log holds is skipped, a line torn by a kill is
@@ -54,6 +57,7 @@ def command(target, d_text, vary_text, trials, seed, alpha_deg, model, vision, w
       catchplan sweep --D 1:9:1 --trials 20 --out ball.jsonl --workers 2
       catchplan sweep --D 6 --vary vision.noise_px=0:2:0.5 --out noise.jsonl
       catchplan sweep --D 6 --vary q1d_offset=-10:10:2 --out offset.jsonl
+      catchplan sweep --D 2:8:2 --out ball.jsonl --scheduler tcp://10.0.0.5:8786
       catchplan sweep --summary ball.jsonl
     """
     from catchplan.validation import sweep
@@ -91,7 +95,9 @@ def command(target, d_text, vary_text, trials, seed, alpha_deg, model, vision, w
         click.echo(f"\rcatchplan: {done}/{n} trials, rate {caught / done:.2f}, "
                    f"{left:.0f} s left ", err=True, nl=done == n)
 
-    sweep.run(jobs, path, workers=workers, progress=progress)
+    if scheduler is not None and workers > 1:
+        raise InputError("--workers and --scheduler exclude each other (the cluster has its own)")
+    sweep.run(jobs, path, workers=workers, progress=progress, scheduler=scheduler)
     lines, _ = sweep.read_log(path)
     _print_cells(sweep.summarize(lines), fmt)
 

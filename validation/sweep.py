@@ -164,9 +164,25 @@ def plan_jobs(p: Params, Ds_cm, vary, trials: int, seed: int, alpha_d: float, mo
 
 
 def run(jobs: list[Job], path: Path, workers: int = 1,
-        progress: Callable[[int, int, int], None] | None = None) -> int:
+        progress: Callable[[int, int, int], None] | None = None,
+        scheduler: str | None = None) -> int:
     """Run ``jobs``, appending each finished trial to the log at ``path``; returns how many
-    were run. ``progress(done, total, caught)`` after each."""
+    were run. ``progress(done, total, caught)`` after each.
+
+    ``workers`` > 1 runs them in a local process pool; ``scheduler`` (an address such as
+    ``tcp://10.0.0.5:8786``) on a Dask distributed cluster (the optional extra
+    ``catchplan[dask]``). Either way only this process writes the log."""
+    client = None
+    if scheduler is not None:
+        try:
+            from distributed import Client
+            from distributed import as_completed as dask_completed
+        except ImportError:
+            raise SweepError("--scheduler needs Dask: pip install 'catchplan[dask]'") from None
+        try:
+            client = Client(scheduler, timeout="10s")
+        except (OSError, TimeoutError, ValueError) as exc:
+            raise SweepError(f"--scheduler {scheduler}: cannot connect ({exc})") from None
     _, good = read_log(path)
     with open(path, "ab") as fh:
         if fh.tell() != good:  # drop a torn last line before appending
@@ -184,7 +200,12 @@ def run(jobs: list[Job], path: Path, workers: int = 1,
             if progress is not None:
                 progress(done, len(jobs), caught)
 
-        if workers <= 1:
+        if client is not None:
+            with client:
+                futures = client.map(_run_job, jobs, pure=False)
+                for f in dask_completed(futures):
+                    write(f.result())
+        elif workers <= 1:
             for job in jobs:
                 write(_run_job(job))
         else:

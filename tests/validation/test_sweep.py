@@ -127,3 +127,24 @@ def test_success_map_draws_a_log(tmp_path, serial):
                        capture_output=True, text=True, timeout=120)
     assert r.returncode == 0, r.stderr
     assert out.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+
+
+def test_dask_cluster_gives_the_serial_records(tmp_path, serial):
+    distributed = pytest.importorskip("distributed")
+    with distributed.LocalCluster(n_workers=2, threads_per_worker=1, processes=True,
+                                  host="127.0.0.1", dashboard_address=None) as cluster:
+        path = tmp_path / "s.jsonl"
+        r = subprocess.run([str(EXE), *ARGS, "--scheduler", cluster.scheduler_address,
+                            "--out", str(path)], capture_output=True, text=True, timeout=600)
+        assert r.returncode == 0, r.stderr
+    assert _records(path)[0] == serial[0]
+
+
+def test_unreachable_scheduler_is_one_line(tmp_path):
+    pytest.importorskip("distributed")
+    path = tmp_path / "s.jsonl"
+    r = subprocess.run([str(EXE), *ARGS, "--scheduler", "tcp://127.0.0.1:9", "--out",
+                        str(path)], capture_output=True, text=True, timeout=120)
+    assert r.returncode == 2 and "cannot connect" in r.stderr
+    assert len(r.stderr.strip().splitlines()) == 1, r.stderr
+    assert not path.exists()
