@@ -350,3 +350,47 @@ def _rect(xy, w, h):
     from matplotlib.patches import Rectangle
 
     return Rectangle(xy, w, h, fill=False, ec="k", lw=1.2)
+
+
+def fig_sensitivity(p: Params, Ds: Sequence[float], alpha_d: float, model: str,
+                    rel: float = 0.1):
+    """For each D, the change of q1d [deg] that a ``rel`` (10 %) change of each parameter
+    causes (dq1d/dp * rel * p, linearised; parameters at 0 or inf are shown per 1 mm / per
+    1/kg instead), with the +-1 deg U_alpha window as a band: a bar outside the band is a
+    parameter the catch cannot afford to get 10 % wrong."""
+    from . import sensitivity as sens
+
+    fig = _figure(7.4, 4.6)
+    ax = fig.subplots()
+    keys = [k for k, _, _ in sens.ROWS]
+    width = 0.8 / max(len(Ds), 1)
+    half_windows = []
+    for i, D in enumerate(Ds):
+        s = sens.sensitivity(alpha_d, D, p, model)
+        vals = []
+        for r in s.rows:
+            if math.isinf(r.value):
+                vals.append(0.0)
+            elif r.value == 0.0:
+                vals.append(math.degrees(r.dq1d_dp) * 1e-3)  # per mm
+            else:
+                vals.append(math.degrees(r.dq1d_dp) * rel * r.value)
+        x = np.arange(len(keys)) + (i - (len(Ds) - 1) / 2) * width
+        ax.bar(x, vals, width, label=f"D = {D * 100:g} cm (q1d {math.degrees(s.q1d):.1f}°)",
+               color=f"C{i}")
+        half_windows.append(math.degrees(s.window_width) / 2)
+    hw = min(half_windows)
+    ax.axhspan(-hw, hw, color="0.85", zorder=0,
+               label=f"q1 window for U_alpha ± 1° (narrowest: ±{hw:.2f}°)")
+    labels = []
+    for k in keys:
+        v = p.get(k)
+        labels.append(f"{k}\n(per 1 mm)" if v == 0.0 else (f"{k}\n(rigid: 0)" if math.isinf(v) else k))
+    ax.set_xticks(range(len(keys)), labels, rotation=35, ha="right", fontsize=7)
+    ax.set_ylabel(f"change of q1d for a {rel * 100:g} % change [deg]")
+    ax.axhline(0, color="k", lw=0.6)
+    ax.grid(True, axis="y", lw=0.3)
+    ax.legend(fontsize=7)
+    ax.set_title(f"Sensitivity of q1d (derived, implicit eq 13), alpha_d = "
+                 f"{math.degrees(alpha_d):g}°, model {model}\n{_caption(p)}", fontsize=7)
+    return fig

@@ -28,10 +28,10 @@ def _output_option(default: str):
                         help="Figure file; png, svg or pdf by its extension.")
 
 
-@click.group("plot", short_help="Draw a figure: alpha-q1 (Fig. 6), q1d-D, geometry (Fig. 5), trajectory, success-map, omega-theta.")
+@click.group("plot", short_help="Draw a figure: alpha-q1 (Fig. 6), q1d-D, geometry (Fig. 5), trajectory, success-map, sensitivity, omega-theta.")
 def command():
     """Draw a figure: alpha-q1 (Fig. 6), q1d-D, geometry (Fig. 5), trajectory (flight after
-    the knock), success-map (a sweep log), omega-theta (cylinder)."""
+    the knock), success-map (a sweep log), sensitivity, omega-theta (cylinder)."""
 
 
 def _save(fig, path: str) -> None:
@@ -223,3 +223,27 @@ def success_map(log, y_key, output):
              f"{setup.get('alpha_d_deg', 0):g} deg, vision {setup.get('vision', '?')}")
     _save(plots.fig_success_map(cells, y_key, default if isinstance(default, float) else None,
                                 title), output)
+
+
+@command.command("sensitivity", short_help="How far q1d moves when each parameter is 10 % off.")
+@click.option("--D", "d_text", default="2,4,6,8", show_default=True, metavar="CM",
+              help="Drop offset(s) in cm.")
+@click.option("--alpha", "alpha_deg", default=0.0, show_default=True, type=float,
+              help="alpha_d [deg].")
+@click.option("--model", type=click.Choice(BALL_MODELS.names()), default="coulomb",
+              show_default=True, help="Impact model.")
+@_output_option("sensitivity.png")
+@param_options
+def sensitivity_plot(d_text, alpha_deg, model, output, preset, config, sets):
+    """The change of q1d that a 10 % error in each parameter causes, per D, against the q1
+    window that keeps U_alpha within 1 deg (see `catchplan table --sensitivity`).
+
+    \\b
+    Example:
+      catchplan plot sensitivity --D 2,4,6,8 -o figures/sensitivity.png
+    """
+    from catchplan import plots
+
+    Ds = [d / 100 for d in parse_numbers(d_text, "--D", low=0.0, low_open=True, unit="cm")]
+    p = load_params(preset, config, sets)
+    _save(plots.fig_sensitivity(p, Ds, math.radians(alpha_deg), model), output)

@@ -33,9 +33,15 @@ CYLINDER_MODEL_NAMES = tuple(CYLINDER_MODELS.names())
               help=f"Impact model. Ball: {', '.join(BALL_MODELS.names())} [default "
                    f"{DEFAULT_BALL_MODEL}]. Cylinder: {', '.join(CYLINDER_MODEL_NAMES)} "
                    "[default coulomb]: the one the strategy uses; every model's omega is shown.")
+@click.option("--sensitivity", is_flag=True,
+              help="Ball: instead of the table, dq1d/dp for every parameter (derived), and the "
+                   "q1 window and timing tolerance that keep U_alpha within +-delta.")
+@click.option("--delta", "delta_deg", type=float, default=1.0, show_default=True,
+              metavar="DEG", help="With --sensitivity: the U_alpha tolerance [deg].")
 @format_option
 @param_options
-def command(target, d_text, alpha_text, theta_text, model, fmt, preset, config, sets):
+def command(target, d_text, alpha_text, theta_text, model, sensitivity, delta_deg, fmt,
+            preset, config, sets):
     """Design tables.
 
     Ball (eq 13): the root angle q1d that sends the ball in direction alpha_d. Per row: D,
@@ -54,6 +60,7 @@ def command(target, d_text, alpha_text, theta_text, model, fmt, preset, config, 
       catchplan table --D 4
       catchplan table --D 4,6 --alpha 0 --model paper
       catchplan table --D 2:8:2 --alpha -10:10:5 --format json
+      catchplan table --D 4 --sensitivity --delta 1
       catchplan table --target cylinder --theta 50
       catchplan table --target cylinder --theta 0:70:10 --set cylinder.mu=0.8
     """
@@ -72,6 +79,9 @@ def command(target, d_text, alpha_text, theta_text, model, fmt, preset, config, 
             alphas = [math.radians(a) for a in parse_numbers(
                 alpha_text, "--alpha", low=-180.0, high=180.0, low_open=True, unit="deg")]
         p = load_params(preset, config, sets)
+        if sensitivity:
+            _sensitivity(Ds, alphas, p, model, delta_deg, fmt)
+            return
         t = tables.ball_table(Ds, alphas, p, model)
         columns = tables.BALL_COLUMNS
         header = f"model {model}, preset {p.preset}; q1d for each D and alpha_d"
@@ -79,6 +89,8 @@ def command(target, d_text, alpha_text, theta_text, model, fmt, preset, config, 
                   "contact_height_mm": 1, "tip_speed_m_s": 3, "u_out_m_s": 3,
                   "impulse_N_s": 4, "spin_rad_s": 1}
     else:
+        if sensitivity:
+            raise InputError("--sensitivity is for --target ball")
         if d_text is not None or alpha_text is not None:
             raise InputError("--D and --alpha are for --target ball; the cylinder takes --theta")
         model = model or DEFAULT_CYLINDER_MODEL
@@ -101,3 +113,31 @@ def command(target, d_text, alpha_text, theta_text, model, fmt, preset, config, 
         note(n)
     out(format_rows(t.rows, fmt, columns, header, doc=envelope(model, p, target=target),
                     digits=digits))
+
+
+SENS_COLUMNS = ["D_cm", "alpha_d_deg", "q1d_deg", "key", "unit", "value", "dq1d_dp_deg",
+                "one_sided", "window_deg", "window_ms"]
+
+
+def _sensitivity(Ds, alphas, p, model, delta_deg, fmt) -> None:
+    from catchplan import sensitivity as sens
+
+    if not math.isfinite(delta_deg) or not 0.0 < delta_deg <= 45.0:
+        raise InputError(f"--delta={delta_deg:g} is out of range; valid range (0, 45] deg")
+    rows = []
+    for D in Ds:
+        for a in (alphas or [0.0]):
+            s = sens.sensitivity(a, D, p, model, math.radians(delta_deg))
+            w = math.degrees(s.window_width)
+            for r in s.rows:
+                rows.append({"D_cm": D * 100, "alpha_d_deg": math.degrees(a),
+                             "q1d_deg": math.degrees(s.q1d), "key": r.key, "unit": r.unit,
+                             "value": r.value, "dq1d_dp_deg": math.degrees(r.dq1d_dp),
+                             "one_sided": r.one_sided, "window_deg": w,
+                             "window_ms": s.window_width / p.finger.speed * 1000})
+    header = (f"model {model}, preset {p.preset}; dq1d/dp in deg per unit of p (derived, "
+              f"implicit eq 13); window: the q1 range keeping U_alpha within +-{delta_deg:g} deg, "
+              f"and as time at finger.speed")
+    out(format_rows(rows, fmt, SENS_COLUMNS, header, doc=envelope(model, p, target="ball",
+                                                                   delta_deg=delta_deg),
+                    digits={"dq1d_dp_deg": 4, "value": 4, "window_deg": 3, "window_ms": 3}))

@@ -305,3 +305,34 @@ def knock(model: str) -> dict[str, sp.Expr]:
 def eq12(model: str = "paper") -> sp.Expr:
     """eq 12: U_alpha = f(q1, r_oX) as one expression (r_oX = -D)."""
     return knock(model)["alpha"].subs(D, -roX)
+
+
+# --- sensitivity: dU_alpha/dp for the implicit derivative of eq 13 --------------------------
+
+#: Arguments whose influence on U_alpha is derived; q1 first (the implicit function's
+#: denominator: dq1d/dp = -(df/dp) / (df/dq1)).
+SENS_ARGS = (q1, L1, L2, b, r, V, w, e, mu, lam)
+SENS_NAMES = ("q1", "l1", "l2", "base", "tip_radius", "V", "speed", "e", "mu", "inv_m")
+
+
+def _drop_sign_derivatives(expr: sp.Expr) -> sp.Expr:
+    """d sign(x)/dp is zero wherever it is defined (sign is piecewise constant); sympy leaves
+    it as an unevaluated Derivative, which no numeric printer takes."""
+    out = expr.replace(lambda x: isinstance(x, sp.Derivative) and isinstance(x.expr, sp.sign),
+                       lambda x: sp.Integer(0))
+    left = out.atoms(sp.Derivative)
+    if left:
+        raise RuntimeError(f"unevaluated derivatives remain: {sorted(map(str, left))[:2]}")
+    return out
+
+
+@lru_cache(maxsize=None)
+def sensitivity(model: str) -> dict[str, sp.Expr]:
+    """dU_alpha/dp for p in :data:`SENS_ARGS` under ``model`` (``dalpha_d<name>``), and the
+    ``stick`` flag (for ``coulomb`` the derivative is that of the branch in effect; at the
+    stick/slip boundary it is one-sided)."""
+    a = knock(model)["alpha"]
+    out = {f"dalpha_d{n}": _drop_sign_derivatives(sp.diff(a, s))
+           for s, n in zip(SENS_ARGS, SENS_NAMES)}
+    out["stick"] = knock(model)["stick"]
+    return out

@@ -45,6 +45,10 @@ def _units() -> dict[str, list[Unit]]:
             Unit(f"knock_{name}", ball.ARGS, ball.ARG_NAMES, (lambda n=name: ball.knock(n)))
             for name in ball.IMPACTS
         ],
+        "ball_sensitivity": [
+            Unit(f"sens_{name}", ball.ARGS, ball.ARG_NAMES, (lambda n=name: ball.sensitivity(n)))
+            for name in ball.IMPACTS
+        ],
         "cylinder": [
             Unit(f"strike_{form}", cyl.ARGS, cyl.ARG_NAMES, (lambda f=form: cyl.outputs(f)))
             for form in cyl.FORMS

@@ -92,3 +92,29 @@ def test_gui_without_a_display_is_bad_input(runner, monkeypatch):
     monkeypatch.delenv("DISPLAY", raising=False)
     monkeypatch.delenv("WAYLAND_DISPLAY", raising=False)
     assert_bad_input(run(runner, "validate", "--gui"), "--gui needs a display")
+
+
+def test_table_sensitivity_json(runner):
+    import json
+
+    r = run(runner, "table", "--D", "4", "--alpha", "0", "--sensitivity", "--format", "json")
+    assert r.exit_code == 0, r.output
+    rows = json.loads(r.stdout)["rows"]
+    keys = {row["key"] for row in rows}
+    assert {"finger.l1", "contact.e", "drop.height", "finger.effective_mass"} <= keys
+    assert all(row["window_deg"] > 0 for row in rows)
+
+
+@pytest.mark.parametrize("args,fragment", [
+    (["table", "--D", "4", "--sensitivity", "--delta", "0"], "--delta=0 is out of range"),
+    (["table", "--target", "cylinder", "--sensitivity"], "--sensitivity is for --target ball"),
+])
+def test_sensitivity_bad_input(runner, args, fragment):
+    assert_bad_input(run(runner, *args), fragment)
+
+
+def test_plot_sensitivity(runner, tmp_path):
+    out = tmp_path / "s.png"
+    r = run(runner, "plot", "sensitivity", "--D", "4,6", "-o", str(out))
+    assert r.exit_code == 0, r.output
+    assert out.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
