@@ -10,8 +10,8 @@ import click
 
 from catchplan.models import BALL_MODELS, DEFAULT_BALL_MODEL
 
-from .common import (InputError, dumps_json, format_option, format_rows, load_params, note, out,
-                     param_options, parse_numbers)
+from .common import (InputError, ball_simulation_request, dumps_json, format_option, format_rows,
+                     load_params, note, out, param_options, parse_numbers)
 
 
 @click.command("sweep", short_help="Monte Carlo sweeps of the ball catch, resumable, in parallel.")
@@ -69,14 +69,9 @@ def command(target, d_text, vary_text, trials, seed, alpha_deg, model, vision, w
         lines, _ = sweep.read_log(path)
         _print_cells(sweep.summarize(lines), fmt)
         return
-    if target == "cylinder":
-        raise InputError("--target cylinder: the cylinder catch is not simulated yet; "
-                         "only --target ball can be swept")
+    Ds = ball_simulation_request(target, d_text, alpha_deg, "swept")
     if out_path is None:
         raise InputError("give --out FILE.jsonl for the log (or --summary FILE.jsonl to read one)")
-    Ds = parse_numbers(d_text, "--D", low=0.0, high=20.0, low_open=True, unit="cm")
-    if not math.isfinite(alpha_deg) or not -180.0 < alpha_deg <= 180.0:
-        raise InputError(f"--alpha={alpha_deg:g} is out of range; valid range (-180, 180] deg")
     p = load_params(preset, config, sets)
     vary = _parse_vary(vary_text, p)
     path = Path(out_path)

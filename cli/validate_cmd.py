@@ -11,8 +11,8 @@ import click
 
 from catchplan.models import BALL_MODELS, DEFAULT_BALL_MODEL
 
-from .common import (InputError, dumps_json, envelope, format_option, format_rows, load_params,
-                     note, out, param_options, parse_numbers)
+from .common import (InputError, ball_simulation_request, dumps_json, envelope, format_option,
+                     format_rows, load_params, note, out, param_options)
 
 TRIAL_COLUMNS = ["D_cm", "seed", "caught", "q1d_deg", "q1_contact_deg", "alpha_pred_deg",
                  "alpha_meas_deg", "contact_fingers", "reason"]
@@ -91,12 +91,7 @@ def command(replay_path, line_no, target, d_text, alpha_deg, model, q1d_deg, q1d
     if replay_path is not None or line_no is not None:
         _replay(replay_path, line_no, substeps, gui, frames_dir, fmt)
         return
-    if target == "cylinder":
-        raise InputError("--target cylinder: the cylinder catch is not simulated yet; "
-                         "only --target ball can be validated")
-    Ds = parse_numbers(d_text, "--D", low=0.0, high=20.0, low_open=True, unit="cm")
-    if not math.isfinite(alpha_deg) or not -180.0 < alpha_deg <= 180.0:
-        raise InputError(f"--alpha={alpha_deg:g} is out of range; valid range (-180, 180] deg")
+    Ds = ball_simulation_request(target, d_text, alpha_deg, "validated")
     if q1d_deg is not None and (not math.isfinite(q1d_deg) or abs(q1d_deg) > 150.0):
         raise InputError(f"--q1d={q1d_deg:g} is out of range; valid range [-150, 150] deg")
     if not math.isfinite(q1d_offset_deg) or abs(q1d_offset_deg) > 90.0:

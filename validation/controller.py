@@ -118,7 +118,6 @@ class Plan:
         self.z_hit = z[ok]
         for a in (self.D, self.q1d, self.z_hit):
             a.flags.writeable = False  # plans are shared between trials
-        self.overridden = q1d_override is not None or q1d_offset != 0.0
 
     def lookup(self, D: float) -> tuple[float, float] | None:
         """(q1d, contact height of the ball centre) at offset D, or None outside the table."""
@@ -199,7 +198,7 @@ class BallController:
     def command(self, t: float, q1: float, est, dt: float) -> Command:
         """The command for the tick starting at ``t`` [s], given the measured root angle
         ``q1`` [rad] and the latest vision estimate (None before the ball is seen)."""
-        hold = {"R_tip": math.pi / 2, **{k: v for k, v in WAIT_POSTURE.items()}, **PARK_POSTURE}
+        hold = {"R_tip": math.pi / 2, **WAIT_POSTURE, **PARK_POSTURE}
         if self.phase == "close":
             return Command({**CLOSED_POSTURE, **PARK_POSTURE}, {})
         if not self.knock:

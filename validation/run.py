@@ -24,19 +24,25 @@ class Cell:
         return sum(r.caught for r in self.records)
 
     def summary(self) -> dict:
-        n = len(self.records)
-        lo, hi = wilson(self.caught, n)
-        err = [r.alpha_meas - r.alpha_pred for r in self.records
-               if math.isfinite(r.alpha_meas) and math.isfinite(r.alpha_pred)]
-        dq = [r.q1_contact - r.q1d for r in self.records
-              if math.isfinite(r.q1_contact) and math.isfinite(r.q1d)]
-        return {
-            "D_cm": self.D * 100, "trials": n, "caught": self.caught,
-            "rate": self.caught / n if n else math.nan, "wilson95_low": lo, "wilson95_high": hi,
-            "alpha_error_mean_deg": math.degrees(float(np.mean(err))) if err else math.nan,
-            "alpha_error_sd_deg": math.degrees(float(np.std(err))) if len(err) > 1 else math.nan,
-            "q1_error_mean_deg": math.degrees(float(np.mean(dq))) if dq else math.nan,
-        }
+        return {"D_cm": self.D * 100, **summarize_records([r.to_json() for r in self.records])}
+
+
+def summarize_records(records: list[dict]) -> dict:
+    """Trials, caught, rate and its Wilson interval, and the mean (and SD) of the U_alpha
+    and q1 errors, over JSON trial records (as ``BallRecord.to_json`` writes them)."""
+    n = len(records)
+    caught = sum(bool(r.get("caught")) for r in records)
+    lo, hi = wilson(caught, n)
+    err = [r["alpha_error_deg"] for r in records if r.get("alpha_error_deg") is not None]
+    dq = [r["q1_contact_deg"] - r["q1d_deg"] for r in records
+          if r.get("q1_contact_deg") is not None and r.get("q1d_deg") is not None]
+    return {
+        "trials": n, "caught": caught, "rate": caught / n if n else math.nan,
+        "wilson95_low": lo, "wilson95_high": hi,
+        "alpha_error_mean_deg": float(np.mean(err)) if err else math.nan,
+        "alpha_error_sd_deg": float(np.std(err)) if len(err) > 1 else math.nan,
+        "q1_error_mean_deg": float(np.mean(dq)) if dq else math.nan,
+    }
 
 
 def run_cells(p, Ds, trials: int, seed: int, make_trial, progress=None, **kw) -> list[Cell]:

@@ -28,7 +28,6 @@ import numpy as np
 
 from catchplan.errors import CatchplanError
 from catchplan.params import Params
-from catchplan.stats import wilson
 
 #: Varied quantities that are not parameter keys: name -> unit.
 SPECIAL = {"q1d_offset": "deg"}
@@ -227,25 +226,11 @@ def _json_default(v):
 
 
 def summarize(lines: list[dict]) -> list[dict]:
-    """Per cell: trials, caught, rate, Wilson interval, mean and SD of the U_alpha error."""
+    """Per cell, in the log's order: its values and :func:`~.run.summarize_records`."""
+    from .run import summarize_records
+
     by: dict[str, list[dict]] = {}
-    order: list[str] = []
     for ln in lines:
-        k = cell_key(ln["cell"])
-        if k not in by:
-            by[k] = []
-            order.append(k)
-        by[k].append(ln)
-    out = []
-    for k in order:
-        lns = by[k]
-        n = len(lns)
-        c = sum(bool(ln["record"].get("caught")) for ln in lns)
-        lo, hi = wilson(c, n)
-        err = [ln["record"]["alpha_error_deg"] for ln in lns
-               if ln["record"].get("alpha_error_deg") is not None]
-        out.append({**lns[0]["cell"], "trials": n, "caught": c, "rate": c / n,
-                    "wilson95_low": lo, "wilson95_high": hi,
-                    "alpha_error_mean_deg": float(np.mean(err)) if err else math.nan,
-                    "alpha_error_sd_deg": float(np.std(err)) if len(err) > 1 else math.nan})
-    return out
+        by.setdefault(cell_key(ln["cell"]), []).append(ln)
+    return [{**lns[0]["cell"], **summarize_records([ln["record"] for ln in lns])}
+            for lns in by.values()]

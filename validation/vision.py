@@ -62,13 +62,6 @@ class Camera:
         +0.5, -0.5 px from the ideal projection everywhere in view)."""
         return np.array([self.width / 2 + RENDER_OFFSET[0], self.height / 2 + RENDER_OFFSET[1]])
 
-    @property
-    def K(self) -> np.ndarray:
-        """Intrinsic matrix (u right, v down, pixel centres at half-integers)."""
-        f = self.focal_px
-        cx, cy = self.principal_point
-        return np.array([[f, 0.0, cx], [0.0, f, cy], [0.0, 0.0, 1.0]])
-
     @cached_property
     def rotation(self) -> np.ndarray:
         """Rows: camera x (right), y (down), z (forward) in world coordinates."""

@@ -38,54 +38,58 @@ TICK = 1e-3
 SUBSTEPS = 8
 
 
+def _log_to_stderr() -> bool:
+    return os.environ.get("CATCHPLAN_PYBULLET_LOG") == "stderr"
+
+
 @contextlib.contextmanager
-def quiet_stdout():
-    """Send the process's C-level stdout (file descriptor 1) to ``os.devnull`` for the
-    duration, or to stderr when the environment variable ``CATCHPLAN_PYBULLET_LOG`` is
-    ``stderr``: pybullet prints its build banner and ``b3Warning`` lines there, and stdout
-    carries data."""
+def _silenced(fd: int):
+    """Point file descriptor ``fd`` at ``os.devnull`` for the duration (fd 1 at stderr
+    instead when ``CATCHPLAN_PYBULLET_LOG=stderr``; fd 2 is then left alone)."""
+    stream = sys.stdout if fd == 1 else sys.stderr
     try:
-        sys.stdout.flush()
-    except (ValueError, OSError):
+        stream.flush()
+    except (ValueError, OSError, AttributeError):
         pass
+    if fd == 2 and _log_to_stderr():
+        yield
+        return
     try:
-        saved = os.dup(1)
-    except OSError:  # no fd 1 at all
+        saved = os.dup(fd)
+    except OSError:  # no such descriptor at all
         yield
         return
     sink = None
     try:
-        if os.environ.get("CATCHPLAN_PYBULLET_LOG") == "stderr":
-            os.dup2(2, 1)
+        if _log_to_stderr():
+            os.dup2(2, fd)
         else:
             sink = os.open(os.devnull, os.O_WRONLY)
-            os.dup2(sink, 1)
+            os.dup2(sink, fd)
         yield
     finally:
         try:
-            sys.stdout.flush()
-        except (ValueError, OSError):
+            stream.flush()
+        except (ValueError, OSError, AttributeError):
             pass
-        os.dup2(saved, 1)
+        os.dup2(saved, fd)
         os.close(saved)
         if sink is not None:
             os.close(sink)
 
 
+def quiet_stdout():
+    """Keep the process's C-level stdout (file descriptor 1) away from the user for the
+    duration -- pybullet prints its ``b3Warning`` lines there, and stdout carries data --
+    sending it to ``os.devnull``, or to stderr when ``CATCHPLAN_PYBULLET_LOG=stderr``."""
+    return _silenced(1)
+
+
 def import_pybullet():
     """pybullet, imported with its build banner (written to stderr) and anything it prints
     on stdout kept out of the user's streams."""
-    with quiet_stdout():
-        saved = os.dup(2)
-        sink = os.open(os.devnull, os.O_WRONLY)
-        try:
-            if os.environ.get("CATCHPLAN_PYBULLET_LOG") != "stderr":
-                os.dup2(sink, 2)
-            import pybullet
-        finally:
-            os.dup2(saved, 2)
-            os.close(saved)
-            os.close(sink)
+    with _silenced(1), _silenced(2):
+        import pybullet
     return pybullet
 
 
@@ -332,9 +336,8 @@ class World:
                 self._servo(self.t + k * self.dt)
                 pb.stepSimulation(physicsClientId=c)
                 if watch is not None:
-                    for cp in pb.getContactPoints(bodyA=watch, bodyB=self.hand, physicsClientId=c):
-                        if cp[8] <= 0.0:
-                            touches.append((self.ticks * TICK + (k + 1) * self.dt, self.link_name(cp[4])))
+                    t = self.ticks * TICK + (k + 1) * self.dt
+                    touches += [(t, self.link_name(cp[4])) for cp in self._touching(watch)]
         self.ticks += 1
         self.t = self.ticks * TICK
         if self.gui:  # watchable: GUI_SLOWDOWN wall seconds per simulated second
@@ -354,12 +357,14 @@ class World:
         """Touching contacts of ``body`` with the hand: (link name, position on the target,
         normal force [N], penetration [m]); pairs only near each other (contactDistance
         > 0) are left out."""
-        pb, c = self.pb, self.client
-        out = []
-        for cp in pb.getContactPoints(bodyA=body, bodyB=self.hand, physicsClientId=c):
-            if cp[8] <= 0.0:
-                out.append((self.link_name(cp[4]), np.array(cp[5]), cp[9], cp[8]))
-        return out
+        return [(self.link_name(cp[4]), np.array(cp[5]), cp[9], cp[8]) for cp in self._touching(body)]
+
+    def _touching(self, body: int) -> list:
+        """pybullet's contact points of ``body`` with the hand that touch: it also reports
+        pairs that are only near (contactDistance > 0), which would detect a knock early."""
+        return [cp for cp in self.pb.getContactPoints(bodyA=body, bodyB=self.hand,
+                                                      physicsClientId=self.client)
+                if cp[8] <= 0.0]
 
     # --- finger kinematics ---------------------------------------------------------------
 
@@ -376,19 +381,14 @@ class World:
         simulator's joint-space mass matrix M and the tip Jacobian J:
         1 / (n^T J M^-1 J^T n), at the joint angles ``q`` (others at their current values)."""
         pb, c = self.pb, self.client
-        movable = hand_mod.JOINTS
         cur, _ = self.joint_state()
-        qs = [q.get(n, v) for n, v in zip(movable, cur)]
-        saved = {n: v for n, v in zip(movable, cur)}
-        self.reset_joints(dict(zip(movable, qs)))
-        try:
-            M = np.array(pb.calculateMassMatrix(self.hand, qs, physicsClientId=c))
-            zeros = [0.0] * len(qs)
-            lin, _ = pb.calculateJacobian(self.hand, self.link[f"{finger}_link2"],
-                                          [0.0, 0.0, self.spec.l2], qs, zeros, zeros,
-                                          physicsClientId=c)
-        finally:
-            self.reset_joints(saved)
+        qs = [q.get(n, v) for n, v in zip(hand_mod.JOINTS, cur)]
+        # both take the joint angles as arguments: the world's state is left as it is
+        M = np.array(pb.calculateMassMatrix(self.hand, qs, physicsClientId=c))
+        zeros = [0.0] * len(qs)
+        lin, _ = pb.calculateJacobian(self.hand, self.link[f"{finger}_link2"],
+                                      [0.0, 0.0, self.spec.l2], qs, zeros, zeros,
+                                      physicsClientId=c)
         J = np.array(lin)
         n = np.asarray(direction, float)
         n = n / np.linalg.norm(n)

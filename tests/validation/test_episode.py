@@ -118,4 +118,3 @@ def test_plan_offset_keeps_the_timing_of_the_predicted_knock(p_module):
     (q0, z0), (q1, z1) = base.lookup(0.06), off.lookup(0.06)
     assert q1 - q0 == pytest.approx(math.radians(-20))
     assert z1 == z0
-    assert off.overridden and not base.overridden
