@@ -1,11 +1,9 @@
 """Sweeps: derived seeds, resume after a kill, and the same records from a pool."""
 
 import json
-import os
 import signal
 import subprocess
 import sys
-import time
 from pathlib import Path
 
 import pytest
@@ -46,26 +44,35 @@ def serial(tmp_path_factory):
     return _records(path)
 
 
+#: The sweep of ARGS, run in a child process that SIGKILLs itself once 3 trials are logged.
+KILLED_AFTER_3 = """
+import os, signal, sys
+from pathlib import Path
+from catchplan.params import load
+from catchplan.validation import sweep
+
+def die(done, total, caught):
+    if done == 3:
+        os.kill(os.getpid(), signal.SIGKILL)
+
+jobs = sweep.plan_jobs(load(), [4.0, 6.0], {"q1d_offset": [0.0, 10.0]}, 3, 7, 0.0,
+                       "coulomb", "ideal")
+sweep.run(jobs, Path(sys.argv[1]), progress=die)
+"""
+
+
 def test_resume_after_a_kill_loses_and_duplicates_nothing(tmp_path, serial):
     path = tmp_path / "s.jsonl"
-    proc = subprocess.Popen([str(EXE), *ARGS, "--out", str(path)], stdout=subprocess.DEVNULL,
-                            stderr=subprocess.DEVNULL)
-    deadline = time.time() + 300
-    while time.time() < deadline:
-        if path.exists() and path.read_bytes().count(b"\n") >= 3:
-            break
-        time.sleep(0.05)
-    os.kill(proc.pid, signal.SIGKILL)
-    proc.wait()
-    n_before = path.read_bytes().count(b"\n")
-    assert 3 <= n_before < 12, "the kill came too late to test a resume"
+    r = subprocess.run([sys.executable, "-c", KILLED_AFTER_3, str(path)], timeout=600)
+    assert r.returncode == -signal.SIGKILL
+    assert path.read_bytes().count(b"\n") == 3
     # a torn line, as a kill in the middle of a write leaves it
     with open(path, "ab") as fh:
         fh.write(b'{"cell": {"D_cm": 4.0, "q1d_off')
     r = subprocess.run([str(EXE), *ARGS, "--out", str(path)], capture_output=True, text=True,
                        timeout=600)
     assert r.returncode == 0, r.stderr
-    assert "resuming" in r.stderr
+    assert "resuming" in r.stderr and "3 of 12 trials done" in r.stderr
     recs, lines = _records(path)
     assert len(lines) == 12 and len(recs) == 12  # every trial once
     assert recs == serial[0]  # and the same records as an uninterrupted run
