@@ -129,10 +129,14 @@ def read_log(path: Path) -> tuple[list[dict], int]:
         if not raw.endswith(b"\n"):
             break
         try:
-            lines.append(json.loads(raw))
+            line = json.loads(raw)
         except json.JSONDecodeError:
+            line = None
+        if not (isinstance(line, dict) and isinstance(line.get("cell"), dict)
+                and isinstance(line.get("record"), dict) and "trial" in line and "seed" in line):
             raise SweepError(f"{path}: line {len(lines) + 1} is not a finished trial; "
-                             f"not a sweep log, or edited") from None
+                             f"not a sweep log, or edited")
+        lines.append(line)
         good += len(raw)
     return lines, good
 

@@ -33,9 +33,15 @@ def runner():
     (["sweep", "--out", "x.jsonl", "--vary", "vision.noise_px=-1"], "vision.noise_px=-1 is out of range"),
     (["sweep", "--out", "/nonexistent/dir/x.jsonl"], "does not exist"),
     (["sweep", "--summary", "/nonexistent.jsonl"], "does not exist"),
+    (["sweep", "--summary", "NOT_A_LOG"], "line 1 is not a finished trial"),
+    (["plot", "success-map", "NOT_A_LOG"], "line 1 is not a finished trial"),
+    (["validate", "--replay", "NOT_A_LOG", "--line", "1"], "line 1 is not a finished trial"),
     (["sweep", "--target", "cylinder", "--out", "x.jsonl"], "not simulated yet"),
 ])
-def test_bad_input_is_one_line_and_status_2(runner, args, fragment):
+def test_bad_input_is_one_line_and_status_2(runner, args, fragment, tmp_path):
+    not_a_log = tmp_path / "not-a-log.jsonl"
+    not_a_log.write_text('{"a": 1}\n')
+    args = [str(not_a_log) if a == "NOT_A_LOG" else a for a in args]
     assert_bad_input(run(runner, *args), fragment)
 
 
