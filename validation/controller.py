@@ -164,7 +164,6 @@ class BallController:
         self.runup: RunUp | None = None
         self.phase = "wait"
         self.fallback_ticks = 0
-        self.plans = 0
         self.last_D = math.nan
         self.close_time: float | None = None
 
@@ -193,7 +192,6 @@ class BallController:
         if math.isnan(t_hit):
             return
         self.runup = RunUp(q1d, t_hit, self.p.finger.speed, self.accel, self.coast)
-        self.plans += 1
 
     def command(self, t: float, q1: float, est, dt: float) -> Command:
         """The command for the tick starting at ``t`` [s], given the measured root angle

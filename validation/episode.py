@@ -202,7 +202,6 @@ def run_ball(p: Params, trial: BallTrial, substeps: int = 8, gui: bool = False,
         speed_contact = math.nan
         knock_speed = math.nan
         alpha_meas = math.nan
-        after_knock = None
         frame_log: list[tuple[float, np.ndarray]] = []
         filmed: set[int] = set()
         t_end = None
@@ -246,10 +245,10 @@ def run_ball(p: Params, trial: BallTrial, substeps: int = 8, gui: bool = False,
                 q2_contact = float(q_before[1] + qd_before[1] * (t_knock - t))
                 speed_contact = float(qd_before[0])
                 knock_speed = float(np.linalg.norm(lin))
-            if not math.isnan(t_knock) and after_knock is None and not on_r:
+            if not math.isnan(t_knock) and math.isnan(alpha_meas) and not on_r:
+                # the first tick that ends with the ball off R: its velocity after the knock
                 _, _, v_after, _ = world.body_state(body)
                 alpha_meas = math.atan2(v_after[2], v_after[0])
-                after_knock = world.t
             if t_end is None:
                 if trial.knock and not math.isnan(t_knock):
                     t_end = t_knock + SETTLE
