@@ -42,7 +42,7 @@ from catchplan.params import Params
 #: Capsule radius of every finger link = the fingertip sphere radius [m].
 LINK_RADIUS = 0.005
 #: Distance of the middle finger's base from the catch plane y = 0 [m].
-MIDDLE_OFFSET = 0.055
+MIDDLE_OFFSET = 0.065
 #: Joint torque limit [N m]: about 28 N at the 0.1 m fingertip of a straight finger.
 TORQUE_LIMIT = 3.0
 #: Reflected rotor inertia of the harmonic drive about each joint axis [kg m^2].

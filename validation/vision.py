@@ -293,19 +293,27 @@ class Observation:
 
 
 def measure(cams, images, t: float, rule: ColourRule = ColourRule(), noise_px: float = 0.0,
-            rng: np.random.Generator | None = None, min_area: float = 4.0) -> Observation | None:
+            rng: np.random.Generator | None = None, min_area: float = 4.0,
+            cylinder: tuple[float, float] | None = None,
+            axis_hint: np.ndarray | None = None) -> Observation | None:
     """Segment, take moments, add centroid noise, triangulate; None if a view misses the
     target (fewer than ``min_area`` pixels). The axis: from both views where both blobs
     are elongated (major/minor > :data:`ELONGATED`), the level line of the one elongated
     view where the other sees the target end-on, else None.
 
-    The centroid of a cylinder's image is the centre of its *visible* surface, not the
-    projection of its axis: triangulated, it sits up to about a centimetre off the centre
-    (measured for a 5 cm x 20 cm cylinder 0.2 m above the palm); a sphere's is within a
-    fraction of a millimetre."""
-    ms = tuple(moments(rule.mask(img)) for img in images)
+    Under perspective a long cylinder's silhouette centroid is not the image of its centre:
+    triangulated as it stands it sits up to about 1.2 cm off (measured for the 5 cm x 20 cm
+    target); a sphere's is within a fraction of a millimetre. With ``cylinder`` = (radius,
+    length) [m] the centre is located with the model silhouette instead
+    (:func:`locate_cylinder`), along the measured axis or, where this frame gives none,
+    ``axis_hint``; a view whose blob touches the image border then gives no observation
+    (the cylinder is entering the view)."""
+    masks = [rule.mask(img) for img in images]
+    ms = tuple(moments(m) for m in masks)
     if any(m.m00 < min_area for m in ms):
         return None
+    if cylinder is not None and any(_on_border(m) for m in masks):
+        return None  # a blob cut by the image edge: its centroid and axis say little
     cents = [m.centroid for m in ms]
     if noise_px > 0:
         if rng is None:
@@ -320,4 +328,94 @@ def measure(cams, images, t: float, rule: ColourRule = ColourRule(), noise_px: f
         # one view sees the blob end-on: take the level line of the other view
         i = long.index(True)
         axis = level_axis_from_view(cams[i], cents[i], ms[i].orientation)
+    along = axis if axis is not None else axis_hint
+    if cylinder is not None and along is not None:
+        pos = locate_cylinder(cams, cents, along, *cylinder)
     return Observation(t, pos, ms, axis)
+
+
+def _on_border(mask: np.ndarray) -> bool:
+    return bool(mask[0].any() or mask[-1].any() or mask[:, 0].any() or mask[:, -1].any())
+
+
+# --- a cylinder's silhouette ------------------------------------------------------------------
+
+
+def cylinder_silhouette(cam: Camera, centre, axis, radius: float, length: float) -> np.ndarray:
+    """The mask (height, width) of the pixels whose sample ray hits a solid cylinder
+    (centre, unit axis, radius, length [m]) -- what the renderer fills, without occlusion.
+
+    A ray hits the finite cylinder where its stretch inside the infinite cylinder overlaps
+    its stretch between the two cap planes; only the pixels of the cylinder's projected
+    bounding box are tested.
+    """
+    c = np.asarray(centre, float)
+    a = np.asarray(axis, float)
+    a = a / np.linalg.norm(a)
+    # bounding box of the projected corners of the cylinder's bounding prism
+    e1 = np.cross(a, [0.0, 0.0, 1.0] if abs(a[2]) < 0.9 else [1.0, 0.0, 0.0])
+    e1 /= np.linalg.norm(e1)
+    e2 = np.cross(a, e1)
+    corners = np.array([c + s * length / 2 * a + radius * (i * e1 + j * e2)
+                        for s in (-1, 1) for i in (-1, 1) for j in (-1, 1)])
+    uv = cam.project(corners)
+    u0, v0 = np.maximum(np.floor(uv.min(0)).astype(int) - 1, 0)
+    u1 = min(int(np.ceil(uv[:, 0].max())) + 1, cam.width)
+    v1 = min(int(np.ceil(uv[:, 1].max())) + 1, cam.height)
+    mask = np.zeros((cam.height, cam.width), bool)
+    if u0 >= u1 or v0 >= v1:
+        return mask
+    jj, ii = np.meshgrid(np.arange(u0, u1), np.arange(v0, v1))
+    o, d = cam.ray(np.stack([jj + 0.5, ii + 0.5], -1))
+    w = o - c
+    # infinite cylinder: |(w + t d) - ((w + t d) . a) a|^2 <= r^2
+    dp = d - (d @ a)[..., None] * a
+    wp = w - (w @ a)[..., None] * a
+    A = np.einsum("...k,...k", dp, dp)
+    B = 2 * np.einsum("...k,...k", dp, wp)
+    C = np.einsum("...k,...k", wp, wp) - radius * radius
+    disc = B * B - 4 * A * C
+    ok = disc >= 0
+    sq = np.sqrt(np.where(ok, disc, 0.0))
+    A_ = np.where(A > 1e-18, A, 1e-18)
+    t1, t2 = (-B - sq) / (2 * A_), (-B + sq) / (2 * A_)
+    # slab between the caps: |(w + t d) . a| <= L/2
+    da, wa = d @ a, w @ a
+    with np.errstate(divide="ignore", invalid="ignore"):
+        s1 = (-length / 2 - wa) / da
+        s2 = (length / 2 - wa) / da
+    lo_s, hi_s = np.minimum(s1, s2), np.maximum(s1, s2)
+    par = np.abs(da) < 1e-12  # ray parallel to the caps: inside the slab or never
+    lo_s = np.where(par, np.where(np.abs(wa) <= length / 2, -np.inf, np.inf), lo_s)
+    hi_s = np.where(par, np.where(np.abs(wa) <= length / 2, np.inf, -np.inf), hi_s)
+    # a ray along the axis direction (A ~ 0) is inside the infinite cylinder throughout or never
+    along = A <= 1e-18
+    t1 = np.where(along, np.where(C <= 0, -np.inf, np.inf), t1)
+    t2 = np.where(along, np.where(C <= 0, np.inf, -np.inf), t2)
+    hit = (ok | along) & (np.maximum(t1, lo_s) <= np.minimum(t2, hi_s)) & (np.minimum(t2, hi_s) > 0)
+    mask[v0:v1, u0:u1] = hit
+    return mask
+
+
+def locate_cylinder(cams, centroids, axis, radius: float, length: float,
+                    iterations: int = 2) -> np.ndarray:
+    """The centre [m] of a cylinder of known size from its measured image centroids.
+
+    Under perspective a long cylinder's silhouette centroid is not the image of its centre
+    (the nearer end looks bigger): triangulated as it stands it misses by up to about a
+    centimetre (measured for the 5 cm x 20 cm target 0.75 m from the cameras). Each
+    iteration renders the model silhouette (:func:`cylinder_silhouette`) at the current
+    estimate, takes its centroid's offset from the projected centre in each view, removes
+    that offset from the measured centroid and triangulates again.
+    """
+    cents = [np.asarray(c, float) for c in centroids]
+    pos = triangulate(cams, cents)
+    for _ in range(iterations):
+        fixed = []
+        for cam, c in zip(cams, cents):
+            m = moments(cylinder_silhouette(cam, pos, axis, radius, length))
+            if m.m00 < 1:
+                return pos
+            fixed.append(c - (m.centroid - cam.project(pos)))
+        pos = triangulate(cams, fixed)
+    return pos

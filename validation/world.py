@@ -322,12 +322,14 @@ class World:
         self._gains = {n: (M[i, i] * w * w, 2 * M[i, i] * w) for i, n in enumerate(hand_mod.JOINTS)}
         self._ref = {}
 
-    def step(self, watch: int | None = None) -> list[tuple[float, str]]:
+    def step(self, watch: int | None = None,
+             impulses: dict[str, float] | None = None) -> list[tuple[float, str]]:
         """Advance one tick (``substeps`` physics steps).
 
         With ``watch`` a target body, returns the (time, link name) of every sub-step
         after which that body touches the hand (contactDistance <= 0): a 1 ms knock can
-        begin and end inside one tick.
+        begin and end inside one tick. With ``impulses`` too, adds each touching link's
+        normal impulse on the target (normal force x sub-step) [N s] to ``impulses[name]``.
         """
         pb, c = self.pb, self.client
         touches = []
@@ -337,7 +339,11 @@ class World:
                 pb.stepSimulation(physicsClientId=c)
                 if watch is not None:
                     t = self.ticks * TICK + (k + 1) * self.dt
-                    touches += [(t, self.link_name(cp[4])) for cp in self._touching(watch)]
+                    for cp in self._touching(watch):
+                        name = self.link_name(cp[4])
+                        touches.append((t, name))
+                        if impulses is not None:
+                            impulses[name] = impulses.get(name, 0.0) + cp[9] * self.dt
         self.ticks += 1
         self.t = self.ticks * TICK
         if self.gui:  # watchable: GUI_SLOWDOWN wall seconds per simulated second
@@ -375,6 +381,16 @@ class World:
         pos, orn = np.array(ls[4]), ls[5]
         R = np.array(self.pb.getMatrixFromQuaternion(orn)).reshape(3, 3)
         return pos + R @ np.array([0.0, 0.0, self.spec.l2])
+
+    def tip_velocity(self, finger: str) -> np.ndarray:
+        """World velocity [m/s] of the fingertip point: the tip Jacobian times the joint
+        speeds (getLinkState's link velocity is not the link frame's)."""
+        q, qd = self.joint_state()
+        zeros = [0.0] * len(q)
+        lin, _ = self.pb.calculateJacobian(self.hand, self.link[f"{finger}_link2"],
+                                           [0.0, 0.0, self.spec.l2], list(map(float, q)),
+                                           zeros, zeros, physicsClientId=self.client)
+        return np.array(lin) @ qd
 
     def effective_mass(self, finger: str, q: dict[str, float], direction) -> float:
         """Mass [kg] felt at the fingertip point along ``direction`` (world), from the
