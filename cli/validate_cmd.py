@@ -9,32 +9,50 @@ from pathlib import Path
 
 import click
 
+from catchplan.cylinder import CYLINDER_MODELS, DEFAULT_CYLINDER_MODEL
 from catchplan.models import BALL_MODELS, DEFAULT_BALL_MODEL
 
 from .common import (InputError, ball_simulation_request, dumps_json, envelope, format_option,
-                     format_rows, load_params, note, out, param_options)
+                     format_rows, load_params, note, out, param_options, parse_numbers)
 
 TRIAL_COLUMNS = ["D_cm", "seed", "caught", "q1d_deg", "q1_contact_deg", "alpha_pred_deg",
                  "alpha_meas_deg", "contact_fingers", "reason"]
 CELL_COLUMNS = ["D_cm", "trials", "caught", "rate", "wilson95_low", "wilson95_high",
                 "alpha_error_mean_deg", "q1_error_mean_deg"]
+CYL_TRIAL_COLUMNS = ["theta_deg", "seed", "caught", "theta_meas_deg", "root_speed_rad_s",
+                     "strike_dt_ms", "omega_meas_rad_s", "omega_coulomb_rad_s",
+                     "theta_final_deg", "t_aligned_s", "contact_fingers", "reason"]
+CYL_CELL_COLUMNS = ["theta_deg", "trials", "caught", "rate", "wilson95_low", "wilson95_high",
+                    "omega_meas_mean_rad_s", "omega_error_contact_coulomb_rad_s",
+                    "omega_error_contact_paper_rad_s", "strike_dt_mean_ms", "t_aligned_mean_s"]
+MODEL_NAMES = sorted(set(BALL_MODELS.names()) | set(CYLINDER_MODELS.names()))
 
 
 @click.command("validate", short_help="Run seeded catches in the simulator and judge them.")
 @click.option("--target", type=click.Choice(["ball", "cylinder"]), default="ball",
-              show_default=True, help="What is caught (the cylinder is not simulated yet).")
+              show_default=True, help="What is caught.")
 @click.option("--D", "d_text", default="6", show_default=True, metavar="CM",
               help="Drop offset(s) D from the hand centre, in cm: 6, 2,4,6,8 or 2:8:2.")
 @click.option("--alpha", "alpha_deg", type=float, default=0.0, show_default=True,
               metavar="DEG", help="Wanted direction alpha_d after the knock, degrees.")
-@click.option("--model", type=click.Choice(BALL_MODELS.names()), default=DEFAULT_BALL_MODEL,
-              show_default=True, help="Impact model that predicts q1d.")
+@click.option("--theta", "theta_text", default=None, metavar="DEG",
+              help="Cylinder: axis angle(s) in the horizontal plane, degrees: 50, 0,30,50 "
+                   "or 0:50:10.  [default: 50]")
+@click.option("--model", type=click.Choice(MODEL_NAMES), default=None,
+              help=f"Impact model that plans the knock (ball: {', '.join(BALL_MODELS.names())}; "
+                   f"default {DEFAULT_BALL_MODEL}) or the strike (cylinder: "
+                   f"{', '.join(CYLINDER_MODELS.names())}; default {DEFAULT_CYLINDER_MODEL}).")
 @click.option("--q1d", "q1d_deg", type=float, default=None, metavar="DEG",
               help="Knock at this root angle instead of the prediction (for controls).")
 @click.option("--q1d-offset", "q1d_offset_deg", type=float, default=0.0, show_default=True,
               metavar="DEG", help="Knock at the predicted q1d plus this many degrees (controls).")
 @click.option("--passive", is_flag=True,
               help="No knock: the fingers just close when the ball arrives (a control).")
+@click.option("--plain", is_flag=True,
+              help="Cylinder: no strikes; the open fingers close to the grasp when the "
+                   "cylinder arrives (a control).")
+@click.option("--strike-offset-ms", "offset_ms", type=float, default=0.0, show_default=True,
+              metavar="MS", help="Cylinder: F2 strikes this long after F1 (a control).")
 @click.option("--trials", type=click.IntRange(1, 100000), default=1, show_default=True,
               help="Trials per D.")
 @click.option("--seed", type=click.IntRange(0, 2**31 - 1), default=0, show_default=True,
@@ -61,11 +79,12 @@ CELL_COLUMNS = ["D_cm", "trials", "caught", "rate", "wilson95_low", "wilson95_hi
               help="With --replay: the log line (1 = first) to re-run.")
 @format_option
 @param_options
-def command(replay_path, line_no, target, d_text, alpha_deg, model, q1d_deg, q1d_offset_deg, passive, trials, seed, vision,
-            noise_px, latency_ms, substeps, gui, frames_dir, fmt, preset, config, sets):
+def command(replay_path, line_no, target, d_text, theta_text, alpha_deg, model, q1d_deg,
+            q1d_offset_deg, passive, plain, offset_ms, trials, seed, vision, noise_px, latency_ms,
+            substeps, gui, frames_dir, fmt, preset, config, sets):
     """Validate predicted catches in the PyBullet simulator.
 
-    Each trial drops the ball at offset D, renders both 128x128 cameras every 1 ms tick,
+    Ball: each trial drops the ball at offset D, renders both 128x128 cameras every 1 ms tick,
     segments and triangulates the ball, and lets the visual-feedback controller knock it at
     the predicted q1d (the chosen model, given the simulator's fingertip radius and the
     effective mass read from its mass matrix); after the knock fingers R and L close (the
@@ -73,8 +92,17 @@ def command(replay_path, line_no, target, d_text, alpha_deg, model, q1d_deg, q1d
     the knock, the ball stays between the side fingers' bases above the palm, touches the
     hand, and moves less than 5 cm/s on average.
 
-    Text output: a row per trial, then a row per D with the success rate and its 95 %
-    Wilson interval, and the mean error of the measured against the predicted U_alpha.
+    Cylinder (--target cylinder --theta DEG): the 5 cm x 20 cm cylinder falls with its axis
+    level at theta; vision measures its centre and axis from both images; the middle
+    finger (F1) and a side finger (F2) strike it together at the speed the analytic plan
+    asks for, the other side finger (F3) stands ready, and all three grasp. Caught when,
+    in the 0.1 s up to 0.5 s after the strikes, it touches the middle finger and a side
+    finger, stays above the palm, moves less than 5 cm/s and lies within 10 deg of the
+    grasp orientation.
+
+    Text output: a row per trial, then a row per D (theta) with the success rate and its
+    95 % Wilson interval, and the mean error of the measured against the predicted U_alpha
+    (omega).
 
     \b
     Examples:
@@ -83,6 +111,9 @@ def command(replay_path, line_no, target, d_text, alpha_deg, model, q1d_deg, q1d
       catchplan validate --D 6 --q1d-offset 20 --trials 10   # a control that must fail
       catchplan validate --D 6 --passive --trials 10      # no knock
       catchplan validate --D 6 --frames figures/
+      catchplan validate --target cylinder --theta 50
+      catchplan validate --target cylinder --theta 0:50:10 --trials 10
+      catchplan validate --target cylinder --theta 50 --plain --trials 10   # control
     """
     if gui and sys.platform.startswith("linux") and not (os.environ.get("DISPLAY")
                                                          or os.environ.get("WAYLAND_DISPLAY")):
@@ -91,6 +122,18 @@ def command(replay_path, line_no, target, d_text, alpha_deg, model, q1d_deg, q1d
     if replay_path is not None or line_no is not None:
         _replay(replay_path, line_no, substeps, gui, frames_dir, fmt)
         return
+    if target == "cylinder":
+        _validate_cylinder(theta_text, model, trials, seed, vision, noise_px, latency_ms,
+                           substeps, gui, frames_dir, fmt, preset, config, sets, plain,
+                           offset_ms, dict(q1d=q1d_deg, q1d_offset=q1d_offset_deg,
+                                           passive=passive, alpha=alpha_deg))
+        return
+    if theta_text is not None or plain or offset_ms:
+        raise InputError("--theta, --plain and --strike-offset-ms are for --target cylinder")
+    model = model or DEFAULT_BALL_MODEL
+    if model not in BALL_MODELS.names():
+        raise InputError(f"--model {model!r} is a cylinder model; for the ball use one of "
+                         f"{', '.join(BALL_MODELS.names())}")
     Ds = ball_simulation_request(target, d_text, alpha_deg, "validated")
     if q1d_deg is not None and (not math.isfinite(q1d_deg) or abs(q1d_deg) > 150.0):
         raise InputError(f"--q1d={q1d_deg:g} is out of range; valid range [-150, 150] deg")
@@ -207,3 +250,87 @@ def _replay(path, line_no, substeps, gui, frames_dir, fmt) -> None:
                         "record": got}) + "\n")
     else:
         out(format_rows([got], fmt, TRIAL_COLUMNS))
+
+
+def _validate_cylinder(theta_text, model, trials, seed, vision, noise_px, latency_ms, substeps,
+                       gui, frames_dir, fmt, preset, config, sets, plain, offset_ms, ball_flags):
+    ctx = click.get_current_context()
+    if ctx.get_parameter_source("d_text") != click.core.ParameterSource.DEFAULT:
+        raise InputError("--D is the ball's drop offset; the cylinder falls over the catch "
+                         "centre (use --set drop.scatter=... for offsets)")
+    if (ball_flags["q1d"] is not None or ball_flags["q1d_offset"] or ball_flags["passive"]
+            or ball_flags["alpha"]):
+        raise InputError("--alpha, --q1d, --q1d-offset and --passive are for --target ball "
+                         "(the cylinder's controls are --plain and --strike-offset-ms)")
+    model = model or DEFAULT_CYLINDER_MODEL
+    if model not in CYLINDER_MODELS.names():
+        raise InputError(f"--model {model!r} is a ball model; for the cylinder use one of "
+                         f"{', '.join(CYLINDER_MODELS.names())}")
+    thetas = parse_numbers(theta_text if theta_text is not None else "50", "--theta",
+                           low=-90.0, high=90.0, low_open=True, high_open=True, unit="deg")
+    if not math.isfinite(offset_ms) or abs(offset_ms) > 50.0:
+        raise InputError(f"--strike-offset-ms={offset_ms:g} is out of range; valid range "
+                         f"[-50, 50] ms")
+    if plain and offset_ms:
+        raise InputError("--plain and --strike-offset-ms exclude each other (a plain close "
+                         "has no strikes)")
+    extra = list(sets)
+    if noise_px is not None:
+        extra.append(f"vision.noise_px={noise_px}")
+    if latency_ms is not None:
+        extra.append(f"vision.latency_ms={latency_ms}")
+    p = load_params(preset, config, extra)
+    if frames_dir is not None:
+        fd = Path(frames_dir)
+        if fd.exists() and not fd.is_dir():
+            raise InputError(f"--frames {frames_dir!r} is not a folder")
+        fd.mkdir(parents=True, exist_ok=True)
+
+    from catchplan.validation.cylinder_episode import RULE, CylinderTrial
+    from catchplan.validation.run import overall, run_cylinder_cells
+
+    def make(th, s):
+        return CylinderTrial(theta=th, model=model, strike=not plain, offset=offset_ms * 1e-3,
+                             vision=vision, seed=s)
+
+    def progress(done, total):
+        if total > 1:
+            click.echo(f"\rcatchplan: trial {done}/{total}", err=True, nl=done == total)
+
+    cells = run_cylinder_cells(p, [math.radians(t) for t in thetas], trials, seed, make,
+                               progress=progress, substeps=substeps, gui=gui,
+                               frames=frames_dir is not None)
+    if frames_dir is not None:
+        from catchplan.validation.filmstrip import save_filmstrip
+
+        for c in cells:
+            for r in c.records:
+                if r.frames:
+                    path = Path(frames_dir) / f"cylinder-theta{math.degrees(c.theta):g}-seed{r.seed}.png"
+                    title = (f"theta = {math.degrees(c.theta):g} deg, "
+                             f"{'plain close' if plain else 'F1 + F2 strike'}, "
+                             f"{'caught' if r.caught else 'not caught'} (seed {r.seed})")
+                    save_filmstrip(r.frames, path, title)
+                    note(f"wrote {path}")
+    records = [r.to_json() for c in cells for r in c.records]
+    summaries = [c.summary() for c in cells]
+    total = overall(cells)
+    what = "plain close" if plain else f"strike ({model})"
+    if offset_ms:
+        what += f", F2 {offset_ms:+g} ms"
+    if fmt == "json":
+        doc = envelope(model, p, rule=RULE, target="cylinder", vision=vision, plain=plain,
+                       strike_offset_ms=offset_ms, seed=seed, summary=total, cells=summaries,
+                       records=records)
+        out(dumps_json(doc) + "\n")
+        return
+    rows = [{**r, "omega_coulomb_rad_s": (r["omega_pred_rad_s"] or {}).get("coulomb")}
+            for r in records]
+    if fmt == "csv":
+        out(format_rows(rows, "csv", CYL_TRIAL_COLUMNS + ["t_strike_s", "effective_mass_kg"]))
+        return
+    out(format_rows(rows, "text", CYL_TRIAL_COLUMNS,
+                    header=f"cylinder catch, {what}, vision {vision}; rule: {RULE}"))
+    out("\n" + format_rows(summaries, "text", CYL_CELL_COLUMNS, header="per theta"))
+    out(f"# all: {total['caught']}/{total['trials']} caught, rate {total['rate']:.2f} "
+        f"(95 % Wilson {total['wilson95_low']:.2f}-{total['wilson95_high']:.2f})\n")

@@ -14,7 +14,16 @@ def runner():
 
 
 @pytest.mark.parametrize("args,fragment", [
-    (["validate", "--target", "cylinder"], "not simulated yet"),
+    (["validate", "--target", "cylinder", "--theta", "90"], "--theta=90 is out of range"),
+    (["validate", "--target", "cylinder", "--theta", "x"], "is not a number"),
+    (["validate", "--target", "cylinder", "--D", "4"], "--D is the ball's drop offset"),
+    (["validate", "--target", "cylinder", "--alpha", "10"], "are for --target ball"),
+    (["validate", "--target", "cylinder", "--model", "paper-ball"], "Invalid value"),
+    (["validate", "--target", "cylinder", "--plain", "--strike-offset-ms", "3"],
+     "exclude each other"),
+    (["validate", "--target", "cylinder", "--strike-offset-ms", "nan"], "out of range"),
+    (["validate", "--theta", "50"], "are for --target cylinder"),
+    (["validate", "--model", "push"], "is a cylinder model"),
     (["validate", "--D", "0"], "--D=0 is out of range"),
     (["validate", "--D", "abc"], "is not a number"),
     (["validate", "--alpha", "200"], "--alpha=200 is out of range"),
@@ -78,6 +87,22 @@ def test_validate_csv_has_a_row_per_trial(runner):
     assert r.exit_code == 0, r.output
     lines = r.stdout.strip().splitlines()
     assert lines[0].startswith("D_cm,seed,caught") and len(lines) == 3
+
+
+def test_validate_cylinder_json_and_frames(runner, tmp_path):
+    import json
+
+    r = run(runner, "validate", "--target", "cylinder", "--theta", "50", "--format", "json",
+            "--frames", str(tmp_path))
+    assert r.exit_code == 0, r.output
+    doc = json.loads(r.stdout)
+    rec = doc["records"][0]
+    assert rec["theta_deg"] == pytest.approx(50.0)
+    assert set(rec["omega_pred_rad_s"]) == {"coulomb", "paper", "normal", "push"}
+    assert rec["omega_meas_rad_s"] is not None and isinstance(rec["caught"], bool)
+    assert doc["cells"][0]["trials"] == 1 and "grasp orientation" in doc["rule"]
+    pngs = list(tmp_path.glob("cylinder-theta50-seed0.png"))
+    assert len(pngs) == 1 and pngs[0].read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
 
 
 def test_plot_trajectory_writes_a_png(runner, tmp_path):

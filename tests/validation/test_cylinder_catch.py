@@ -1,0 +1,172 @@
+"""The falling-cylinder catch in the simulator: vision of a cylinder, the strike geometry,
+the strike profile, a seeded catch and controls that fail."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+
+pytest.importorskip("pybullet")
+
+from catchplan.params import load  # noqa: E402
+from catchplan.validation import cylinder_control as cc  # noqa: E402
+from catchplan.validation import hand as hand_mod  # noqa: E402
+from catchplan.validation import vision  # noqa: E402
+from catchplan.validation.cylinder_episode import (CylinderTrial, level_quaternion,  # noqa: E402
+                                                   reachable, run_cylinder)
+from catchplan.validation.world import World  # noqa: E402
+
+
+@pytest.fixture(scope="module")
+def p():
+    return load()
+
+
+def _axis(theta_deg):
+    th = math.radians(theta_deg)
+    return np.array([math.cos(th), math.sin(th), 0.0])
+
+
+def _scene(p, theta_deg, centre, hand=True):
+    w = World(p)
+    if not hand:
+        w.pb.resetBasePositionAndOrientation(w.hand, (0, 0, -5), (0, 0, 0, 1),
+                                             physicsClientId=w.client)
+    w.add_cylinder(centre, level_quaternion(w, math.radians(theta_deg)))
+    return w
+
+
+@pytest.mark.parametrize("theta_deg", [0.0, 30.0, 50.0, -40.0])
+def test_model_silhouette_is_what_the_renderer_fills(p, theta_deg):
+    """The ray-cast silhouette of the known cylinder has the rendered blob's centroid
+    (within 0.3 px) and area (within 6 %) in both views."""
+    c = p.cylinder
+    centre = np.array([0.0245, -0.0325, 0.3])
+    with _scene(p, theta_deg, centre, hand=False) as w:
+        for cam in vision.default_cameras():
+            got = vision.moments(vision.ColourRule().mask(vision.render(w.client, cam)))
+            model = vision.moments(vision.cylinder_silhouette(cam, centre, _axis(theta_deg),
+                                                              c.radius, c.length))
+            assert np.linalg.norm(got.centroid - model.centroid) < 0.3
+            assert abs(got.m00 - model.m00) / got.m00 < 0.06
+
+
+@pytest.mark.parametrize("theta_deg", [0.0, 30.0, 50.0, 70.0])
+@pytest.mark.parametrize("z", [0.3, 0.15])
+def test_cylinder_centre_from_rendered_images(p, theta_deg, z):
+    """The centre located with the model silhouette is within 2 mm of the truth (the hand in
+    view); the plain triangulated centroid is not, at theta = 0 (perspective)."""
+    c = p.cylinder
+    centre = np.array([0.0245, -0.0325, z])
+    cams = vision.default_cameras()
+    with _scene(p, theta_deg, centre) as w:
+        imgs = [vision.render(w.client, cam) for cam in cams]
+    plain = vision.measure(cams, imgs, 0.0)
+    located = vision.measure(cams, imgs, 0.0, cylinder=(c.radius, c.length))
+    assert np.linalg.norm(located.position - centre) < 2e-3
+    if theta_deg == 0.0:
+        assert np.linalg.norm(plain.position - centre) > 5e-3
+    axis = located.axis
+    th = math.degrees(math.atan2(axis[1], axis[0]))
+    assert abs(th - theta_deg) < 2.0
+
+
+def test_a_cylinder_cut_by_the_image_edge_gives_no_observation(p):
+    c = p.cylinder
+    cams = vision.default_cameras()
+    with _scene(p, 50.0, (0.0245, -0.0325, 0.40)) as w:
+        imgs = [vision.render(w.client, cam) for cam in cams]
+    assert vision.measure(cams, imgs, 0.0) is not None  # the plain measurement takes it
+    assert vision.measure(cams, imgs, 0.0, cylinder=(c.radius, c.length)) is None
+
+
+@pytest.mark.parametrize("theta_deg", [0.0, 20.0, 50.0, -35.0])
+def test_strike_geometry_puts_each_tip_on_the_cylinder_side(p, theta_deg):
+    """At q1_hit each striker's tip sphere touches the side of a cylinder centred on the
+    catch centre at z_hit, at the height of its axis (R + r from the axis)."""
+    ps = cc.sim_params(p)
+    th = math.radians(theta_deg)
+    g = cc.strike_geometry(th, ps)
+    assert g.reachable
+    rl = cc.roles(th)
+    centre = np.append(cc.catch_centre(ps, th), g.z_hit)
+    with World(p) as w:
+        w.reset_joints({**cc.FACE_MIDDLE, f"{rl.f1}_root": g.q1_hit, f"{rl.f1}_tip": math.pi / 2,
+                        f"{rl.f2}_root": g.q1_hit, f"{rl.f2}_tip": math.pi / 2})
+        for f in (rl.f1, rl.f2):
+            tip = w.tip_point(f)
+            rel = tip - centre
+            off_axis = rel - (rel @ _axis(theta_deg)) * _axis(theta_deg)
+            assert abs(rel[2]) < 1e-6
+            assert np.linalg.norm(off_axis) == pytest.approx(p.cylinder.radius + hand_mod.LINK_RADIUS,
+                                                             abs=1e-6)
+            # and the tip moves as StrikeGeometry says
+            w.pb.resetJointState(w.hand, w.joint[f"{f}_root"], g.q1_hit, 10.0,
+                                 physicsClientId=w.client)
+            assert np.allclose(w.tip_velocity(f), g.tip_velocity(f, 10.0, ps), atol=1e-6)
+
+
+def test_strike_reach_ends_before_sixty_degrees(p):
+    assert reachable(p, math.radians(55.0))
+    assert not reachable(p, math.radians(60.0))
+    assert not reachable(p, math.radians(-70.0))
+
+
+def test_profile_meets_its_ends_smoothly():
+    pr = cc.Profile(0.0, -1.0, 0.0, 0.05, -0.5, 30.0)
+    assert pr.at(0.0) == pytest.approx((-1.0, 0.0))
+    assert pr.at(0.05) == pytest.approx((-0.5, 30.0))
+    q, v = pr.at(0.06)
+    assert (q, v) == pytest.approx((-0.5 + 0.3, 30.0))
+    # the speed is the derivative of the angle
+    h = 1e-6
+    for t in (0.01, 0.03, 0.049):
+        assert pr.at(t)[1] == pytest.approx((pr.at(t + h)[0] - pr.at(t - h)[0]) / (2 * h), rel=1e-5)
+    assert pr.peak_acceleration() == pytest.approx(
+        max(abs((pr.at(h)[1] - pr.at(0)[1]) / h), abs((pr.at(0.05)[1] - pr.at(0.05 - h)[1]) / h)),
+        rel=1e-3)
+
+
+@pytest.fixture(scope="module")
+def catch50(p):
+    return run_cylinder(p, CylinderTrial(math.radians(50.0), seed=0))
+
+
+def test_seeded_catch_at_fifty_degrees(catch50):
+    """The paper's hardest case: the strikes come within a millisecond of each other, turn
+    the cylinder toward the grasp, and it ends held in the grasp orientation."""
+    r = catch50
+    assert r.caught, r.reason
+    assert abs(math.degrees(r.theta_meas) - 50.0) < 1.0
+    assert abs(r.strike_dt) <= 1e-3
+    assert r.omega_meas > 0
+    assert abs(math.degrees(r.theta_final)) <= 10.0
+    assert {"M", "L", "R"} >= set(r.fingers) >= {"M", "L"}
+    assert set(r.omega_pred) == {"coulomb", "paper", "normal", "push"}
+    j = r.to_json()
+    for key in ("theta_deg", "omega_pred_rad_s", "omega_meas_rad_s", "caught"):
+        assert key in j
+
+
+def test_mirrored_catch_strikes_with_the_other_side_finger(p):
+    r = run_cylinder(p, CylinderTrial(math.radians(-40.0), seed=1))
+    assert r.caught, r.reason
+    assert abs(r.strike_dt) <= 1e-3
+    assert r.omega_meas > 0  # toward the grasp, for the mirrored strategy too
+
+
+def test_an_open_hand_does_not_catch(p):
+    """Control for the judgement: no strikes and no close -- the cylinder drops into the
+    open hand -- is not a catch."""
+    r = run_cylinder(p, CylinderTrial(math.radians(50.0), strike=False, close=False, seed=0))
+    assert not r.caught
+    assert r.reason
+
+
+def test_beyond_reach_the_hand_says_so_and_closes_plainly(p):
+    r = run_cylinder(p, CylinderTrial(math.radians(65.0), seed=0))
+    assert r.out_of_reach
+    assert math.isnan(r.root_speed)  # no strike was planned
+    assert r.caught or r.reason.startswith("strike out of reach, plain close")

@@ -1,0 +1,468 @@
+r"""The cylinder catch in the simulated hand (paper sec. IV): who strikes, where, how fast.
+
+Fingers. The two side fingers turn on their base joints to face the middle finger
+(``R_base`` = -90 deg, ``L_base`` = +90 deg), so all three bend in planes x = const:
+``M`` at x = 0 pushes +y, ``R`` (x = -``finger.base``) and ``L`` (x = +``finger.base``)
+push -y. For :math:`\theta \ge 0` F1 is ``M``, F2 is ``L`` and F3 is ``R``; for
+:math:`\theta < 0` the strategy is mirrored in x: F2 is ``R`` and F3 is ``L``. So the
+F1-F2 interval of the analytic model is ``finger.base`` (:func:`sim_params` sets
+``hand.finger_interval`` to it), and the cylinder frame of DESIGN.md is the world frame
+shifted to the catch centre :func:`catch_centre` -- midway between F1's and F2's planes
+in x and between the fingers' bases in y (assumption 4 of the paper: the cylinder's
+centre over the hand centre, which for the cylinder catch is this point).
+
+Strike. With the tip joint at 90 deg a fingertip runs on a circle of radius
+:math:`A = \sqrt{l_1^2 + l_2^2}` about its root; each striker meets the cylinder's side
+at the height of its axis, where the contact normal is horizontal (the analytic model's
+contact): the tip centre sits :math:`h = ((R + r) + (D/2)\sin\theta)/\cos\theta` from the
+centre across the F1-F2 line, i.e. :math:`u = y_{gap}/2 - h` ahead of its base, so
+:math:`q_{1,hit} = \arcsin(u/A) - \arctan(l_2/l_1)` and the centre's height at the strike
+is :math:`z_{hit} = \sqrt{A^2 - u^2}`. Behind the base (u < 0) the tip also moves up, so
+the 3-D tip velocity goes to the ``coulomb`` prediction.
+
+Speed. The analytic strategy (:func:`catchplan.cylinder.plan` with the simulator's
+parameters) gives the horizontal tip speed the turn needs; the root speed delivers it at
+:math:`q_{1,hit}`, capped at ``finger.speed`` (then the plan is marked infeasible and the
+strike is the fastest the finger has).
+
+Loop. Each striker's root joint follows a C1 cubic profile from its reference state to
+:math:`q_{1,hit}` at the planned time and speed (:class:`Profile`, renewed every tick
+from vision), and eq 5 (root only) drives it on the virtual contact distance to the
+cylinder's cross-section in its own plane (an ellipse, :mod:`catchplan.approach`)
+over the last :data:`EQ5_LEAD`. F3 stands upright and straight beside the grasp orientation.
+``close_delay`` after the strikes all three fingers go to :data:`GRASP` and hold the
+cylinder between M and the two side fingers.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+from catchplan import approach
+from catchplan import cylinder as cyl_model
+from catchplan import virtual_contact as vc
+from catchplan.params import Params
+
+from . import hand as hand_mod
+
+#: Base-joint angles that turn the side fingers to face the middle finger.
+FACE_MIDDLE = {"R_base": -math.pi / 2, "L_base": math.pi / 2}
+#: Lean [rad] of the grasp: each root link leans this far toward the cylinder.
+GRASP_LEAN = math.radians(6.0)
+#: The grasp: root links leaning in, tip links at 90 deg over the cylinder.
+GRASP = {**FACE_MIDDLE, "R_root": GRASP_LEAN, "L_root": GRASP_LEAN, "M_root": GRASP_LEAN,
+         "R_tip": math.pi / 2, "L_tip": math.pi / 2, "M_tip": math.pi / 2}
+#: F3 ready: upright and straight, a post beside the grasp orientation.
+STAND = {"root": 0.0, "tip": 0.0}
+#: Fingers open for a plain close (the control without strikes): leaning out, straight.
+OPEN = {"root": math.radians(-30.0), "tip": 0.0}
+#: Axis angle [rad] the strikers wait for before the cylinder is seen (mid-range), and
+#: the number of axis measurements after which they wait for the measured one instead.
+READY_GUESS = math.radians(30.0)
+READY_FRAMES = 3
+#: Axis measurements after which the strike is planned (its speed fixed; the geometry and
+#: timing follow vision).
+PLAN_FRAMES = 10
+#: How far [rad] behind q1_hit the strikers wait.
+READY_BACK = math.radians(40.0)
+#: The strike's profile is renewed until this long [s] before the strike ...
+FREEZE = 0.003
+#: ... and eq 5 tracks it over this last stretch [s].
+EQ5_LEAD = 0.015
+#: Slowest root speed [rad/s] of a run-up (a strike that needs no turn still meets it).
+MIN_ROOT_SPEED = 0.5
+
+
+@dataclass(frozen=True)
+class Roles:
+    """F1, F2, F3 for the sign of theta."""
+
+    sign: int  # +1 for theta >= 0, -1 mirrored
+
+    @property
+    def f1(self) -> str:
+        return "M"
+
+    @property
+    def f2(self) -> str:
+        return "L" if self.sign > 0 else "R"
+
+    @property
+    def f3(self) -> str:
+        return "R" if self.sign > 0 else "L"
+
+
+def roles(theta: float) -> Roles:
+    return Roles(1 if theta >= 0 else -1)
+
+
+def gap_y() -> float:
+    """Distance [m] in y between the middle finger's base and the side fingers'."""
+    return hand_mod.MIDDLE_OFFSET
+
+
+def catch_centre(p: Params, theta: float) -> np.ndarray:
+    """The catch centre (x, y) [m]: midway between F1's and F2's planes and the bases."""
+    return np.array([roles(theta).sign * p.finger.base / 2, -gap_y() / 2])
+
+
+def base_point(p: Params, finger: str) -> np.ndarray:
+    """A finger's root-joint position (x, y, z) [m] in the world."""
+    f = p.finger
+    return {"R": np.array([-f.base, 0.0, 0.0]), "L": np.array([f.base, 0.0, 0.0]),
+            "M": np.array([0.0, -gap_y(), 0.0])}[finger]
+
+
+def push_direction(finger: str) -> np.ndarray:
+    """Horizontal unit vector along which the finger's tip moves as q1 grows."""
+    return np.array([0.0, 1.0, 0.0]) if finger == "M" else np.array([0.0, -1.0, 0.0])
+
+
+def tip_in_plane(q1: float, p: Params) -> np.ndarray:
+    """(u, z) of the tip point with the tip joint at 90 deg [m]."""
+    f = p.finger
+    return np.array([f.l1 * math.sin(q1) + f.l2 * math.cos(q1),
+                     f.l1 * math.cos(q1) - f.l2 * math.sin(q1)])
+
+
+@dataclass(frozen=True)
+class StrikeGeometry:
+    theta: float  # signed axis angle [rad]
+    u: float  # tip ahead of its base at contact [m]
+    q1_hit: float  # root angle at contact [rad]
+    z_hit: float  # centre height at the strike [m]
+    reachable: bool
+
+    def tip_velocity(self, finger: str, root_speed: float, p: Params) -> np.ndarray:
+        """World velocity [m/s] of the finger's tip at contact for root speed [rad/s]."""
+        f = p.finger
+        q = self.q1_hit
+        du = f.l1 * math.cos(q) - f.l2 * math.sin(q)
+        dz = -f.l1 * math.sin(q) - f.l2 * math.cos(q)
+        return root_speed * (du * push_direction(finger) + np.array([0.0, 0.0, dz]))
+
+
+def strike_geometry(theta: float, p: Params) -> StrikeGeometry:
+    """Where F1 and F2 meet the cylinder at axis angle ``theta`` [rad] (both alike)."""
+    f, c = p.finger, p.cylinder
+    th = abs(theta)
+    r = f.tip_radius
+    D = p.hand.finger_interval
+    h = ((c.radius + r) + (D / 2) * math.sin(th)) / math.cos(th)
+    u = gap_y() / 2 - h
+    A = math.hypot(f.l1, f.l2)
+    if abs(u) >= A:
+        return StrikeGeometry(theta, u, math.nan, math.nan, False)
+    q1 = math.asin(u / A) - math.atan2(f.l2, f.l1)
+    z = math.sqrt(A * A - u * u)
+    # reachable: within the root's range, and struck before the cylinder lies on the palm
+    return StrikeGeometry(theta, u, q1, z, hand_mod.ROOT_RANGE[0] < q1 < hand_mod.ROOT_RANGE[1]
+                          and z > c.radius)
+
+
+def sim_params(p: Params, world=None, theta: float = 0.0) -> Params:
+    """``p`` with the simulated hand's strike: tip radius, F1-F2 interval (the M-L or M-R
+    spacing in x, ``finger.base``) and the effective mass at F1's tip along its contact
+    normal, from the simulator's mass matrix."""
+    q = p.replace({"finger.tip_radius": hand_mod.LINK_RADIUS, "hand.finger_interval": p.finger.base},
+                  source="simulator", note="the generated hand's fingertip and M-L spacing")
+    if world is None:
+        return q
+    g = strike_geometry(theta, q)
+    if not g.reachable:
+        return q
+    n = np.array([-math.sin(abs(theta)), math.cos(abs(theta)), 0.0])  # F1's normal, into the cylinder
+    n[0] *= roles(theta).sign
+    m = world.effective_mass("M", {"M_root": g.q1_hit, "M_tip": math.pi / 2}, n)
+    return q.replace({"finger.effective_mass": m}, source="simulator",
+                     note="from the simulator's mass matrix along F1's contact normal")
+
+
+@dataclass(frozen=True)
+class StrikePlan:
+    """The strike for one measured theta: geometry, root speed and every model's answer."""
+
+    geometry: StrikeGeometry
+    root_speed: float  # [rad/s]
+    feasible: bool  # the analytic plan's tip speed is within the finger's
+    tip_speed_needed: float  # horizontal [m/s], from the analytic plan
+    omega_pred: dict  # rad/s toward the grasp, per model, for this strike
+    impulse_pred: dict  # mean |J| per finger [N s], per model
+    omega_per_impulse: dict  # rad/s per N s, per model
+
+
+_PLANS: dict[tuple, StrikePlan] = {}
+
+
+def plan_strike(theta: float, p_sim: Params, fall_speed: float, model: str) -> StrikePlan:
+    """The strike at axis angle ``theta`` [rad] with the cylinder falling at ``fall_speed``
+    [m/s] (rounded to 0.5 deg and 0.1 m/s for the cache: one analytic plan takes ~1 s)."""
+    th = round(math.degrees(theta) * 2) / 2
+    vf = round(fall_speed, 1)
+    key = (tuple(sorted(p_sim.as_dict().items())), th, vf, model)
+    got = _PLANS.get(key)
+    if got is not None:
+        return got
+    theta = math.radians(th)
+    g = strike_geometry(theta, p_sim)
+    pl = cyl_model.plan(theta, p_sim, model)
+    f = p_sim.finger
+    du = f.l1 * math.cos(g.q1_hit) - f.l2 * math.sin(g.q1_hit)
+    need = pl.tip_speed_needed
+    w = need / du if math.isfinite(need) and du > 0 else math.inf
+    w = min(max(w, MIN_ROOT_SPEED), f.speed)
+    rl = roles(theta)
+    v1 = g.tip_velocity(rl.f1, w, p_sim)
+    v2 = g.tip_velocity(rl.f2, w, p_sim)
+    omega, impulse, per = predict(abs(theta), p_sim, v1, v2, fall_speed)
+    sp = StrikePlan(g, w, pl.feasible, need, omega, impulse, per)
+    if len(_PLANS) > 256:
+        _PLANS.clear()
+    _PLANS[key] = sp
+    return sp
+
+
+def predict(theta_abs: float, p_sim: Params, v1, v2, fall_speed: float):
+    """Every model's omega [rad/s] and mean impulse [N s] for a strike with tip
+    velocities v1 (F1) and v2 (F2) [m/s, world, either sign of theta: only the push and
+    vertical parts enter] on a cylinder falling at ``fall_speed``.
+
+    ``coulomb`` solves both contacts with the 3-D tip velocities; ``paper``, ``normal`` and
+    ``push`` give omega from the frictionless impulse of the horizontal push speed."""
+    # cylinder frame: F1 pushes +y, F2 -y; the push part is along each finger's push axis
+    push1 = float(abs(v1[1]))
+    push2 = float(abs(v2[1]))
+    c1 = np.array([0.0, push1, float(v1[2])])
+    c2 = np.array([0.0, -push2, float(v2[2])])
+    omega, impulse, per = {}, {}, {}
+    for name in cyl_model.CYLINDER_MODELS.names():
+        m = cyl_model.CYLINDER_MODELS.get(name)
+        if name == "coulomb":
+            s = cyl_model.contact_solve(theta_abs, p_sim, (c1, c2), (0.0, 0.0, -fall_speed),
+                                        inv_m_finger=cyl_model._inv_mass(p_sim))
+        else:
+            s = m.strike(theta_abs, p_sim, 0.5 * (push1 + push2))
+        omega[name] = float(s.omega)
+        impulse[name] = float(0.5 * (s.impulse[0] + s.impulse[1]))
+        per[name] = float(s.omega_per_impulse)
+    return omega, impulse, per
+
+
+@dataclass(frozen=True)
+class Profile:
+    """A root-joint reference from (q0, v0) at t0 to (q1, v1) at t1, cubic in time (C1),
+    then on at v1. Replanned every tick from the reference's own state, so that a new
+    estimate of where and when to strike bends it without a jump."""
+
+    t0: float
+    q0: float
+    v0: float
+    t1: float
+    q1: float
+    v1: float
+
+    def at(self, t: float) -> tuple[float, float]:
+        if t >= self.t1:
+            return self.q1 + self.v1 * (t - self.t1), self.v1
+        T = self.t1 - self.t0
+        s = max(t - self.t0, 0.0)
+        d = self.q1 - self.q0
+        c2 = 3 * d / T**2 - (2 * self.v0 + self.v1) / T
+        c3 = -2 * d / T**3 + (self.v0 + self.v1) / T**2
+        return (self.q0 + self.v0 * s + c2 * s * s + c3 * s**3,
+                self.v0 + 2 * c2 * s + 3 * c3 * s * s)
+
+    def peak_acceleration(self) -> float:
+        """Largest |q''| [rad/s^2] on the cubic (at one of its ends)."""
+        T = self.t1 - self.t0
+        d = self.q1 - self.q0
+        c2 = 3 * d / T**2 - (2 * self.v0 + self.v1) / T
+        c3 = -2 * d / T**3 + (self.v0 + self.v1) / T**2
+        return max(abs(2 * c2), abs(2 * c2 + 6 * c3 * T))
+
+
+class CylinderController:
+    """Strike with F1 and F2, stand ready with F3, then grasp (see the module docstring).
+
+    The strikers wait at the run-up start for :data:`READY_GUESS` (then for the measured
+    axis); once the analytic plan is made, each root follows a :class:`Profile` from its
+    reference state to q1_hit at the strike time at the planned speed, renewed every tick
+    from vision until :data:`FREEZE` before the strike, and eq 5 on the virtual contact
+    distance tracks it from :data:`EQ5_LEAD` before the strike.
+
+    ``strike=False`` is the plain close (a control): all fingers wait open and close to
+    the grasp when the centre reaches the strike height; with ``close=False`` too they
+    stay open (the hand does nothing: a control for the judgement). ``offset`` [s] delays
+    F2's strike against F1's (a control). Where the measured axis is out of the strikers'
+    reach (:func:`strike_geometry`) the controller says so (``out_of_reach``) and makes a
+    plain close instead.
+    """
+
+    def __init__(self, p_sim: Params, model: str, close_delay: float = 0.003,
+                 strike: bool = True, offset: float = 0.0, close: bool = True):
+        self.p = p_sim
+        self.close = close
+        self.model = model
+        self.close_delay = close_delay
+        self.strike = strike
+        self.offset = offset
+        self.phase = "wait"
+        self.theta_samples: list[float] = []
+        self.plan: StrikePlan | None = None
+        self.profiles: dict[str, Profile] = {}
+        self.t_hit = math.nan
+        self.close_time: float | None = None
+        self.fallback_ticks = 0
+        self.peak_acceleration = 0.0
+        self.out_of_reach = False
+        self._roles: Roles | None = None
+
+    # --- what vision says ------------------------------------------------------------------
+
+    def add_axis(self, axis) -> None:
+        if axis is None:
+            return
+        a = np.asarray(axis, float)
+        th = math.atan2(a[1], a[0])
+        if th > math.pi / 2:
+            th -= math.pi
+        elif th <= -math.pi / 2:
+            th += math.pi
+        self.theta_samples.append(th)
+
+    @property
+    def theta(self) -> float:
+        """The measured axis angle [rad]: median of the frames so far (NaN before any)."""
+        return float(np.median(self.theta_samples)) if self.theta_samples else math.nan
+
+    @property
+    def axis(self) -> np.ndarray | None:
+        th = self.theta
+        return None if math.isnan(th) else np.array([math.cos(th), math.sin(th), 0.0])
+
+    # --- postures --------------------------------------------------------------------------
+
+    def ready_posture(self, theta_guess: float = READY_GUESS, known: bool = False) -> dict:
+        """Where the fingers wait: :data:`READY_BACK` behind q1_hit for ``theta_guess`` --
+        all three until the sign of theta is ``known``, then F3 stands (all open for a
+        plain close)."""
+        if not self.strike:
+            return {**FACE_MIDDLE, **{f"{k}_{j}": v for k in "RLM" for j, v in OPEN.items()}}
+        g = strike_geometry(theta_guess, self.p)
+        q0 = (g.q1_hit if g.reachable else strike_geometry(READY_GUESS, self.p).q1_hit) - READY_BACK
+        out = {**FACE_MIDDLE, **{f"{k}_root": q0 for k in "RLM"},
+               **{f"{k}_tip": math.pi / 2 for k in "RLM"}}
+        if known:
+            # the sign of theta is known: F3 stands
+            rl = roles(theta_guess)
+            out.update({f"{rl.f3}_root": STAND["root"], f"{rl.f3}_tip": STAND["tip"]})
+        return out
+
+    # --- the loop --------------------------------------------------------------------------
+
+    def _replan(self, t: float, est, q: dict) -> None:
+        th = self.theta
+        if math.isnan(th) or len(self.theta_samples) < PLAN_FRAMES:
+            return
+        if not self.profiles:
+            self._roles = roles(th)
+        g = strike_geometry(th, self.p)
+        if not g.reachable:
+            if self.plan is None:
+                # out of the strikers' reach: the best the hand can do is a plain close
+                self.out_of_reach = True
+                self.strike = False
+            return
+        t_hit = est.time_at_height(g.z_hit)
+        if math.isnan(t_hit) or t_hit <= t + 2 * FREEZE:
+            return
+        if self.plan is None:
+            # the analytic plan (about 1 s) once, when theta has settled; the geometry and
+            # the timing follow vision every tick
+            _, v_hit = est.at(t_hit)
+            self.plan = plan_strike(th, self.p, float(-v_hit[2]), self.model)
+        w = self.plan.root_speed
+        self.t_hit = t_hit
+        rl = self._roles
+        for finger, when in ((rl.f1, t_hit), (rl.f2, t_hit + self.offset)):
+            old = self.profiles.get(finger)
+            q0, v0 = old.at(t) if old is not None else (q[f"{finger}_root"], 0.0)
+            pr = Profile(t, q0, v0, when, g.q1_hit, w)
+            self.profiles[finger] = pr
+            self.peak_acceleration = max(self.peak_acceleration, pr.peak_acceleration())
+
+    def command(self, t: float, q: dict, est, dt: float):
+        """Joint targets and feed-forward speeds for the tick starting at ``t`` [s], given
+        the measured root angles ``q`` and the latest vision estimate (None before)."""
+        from .controller import Command
+
+        if self.phase == "grasp":
+            return Command(dict(GRASP), {})
+        if not self.strike:
+            if self.phase == "wait" and est is not None and not math.isnan(self.theta):
+                g = strike_geometry(self.theta, self.p)
+                z = g.z_hit if g.reachable else self.p.finger.l1
+                pos, _ = est.at(t)
+                if pos[2] <= z:
+                    self.phase = "grasp" if self.close else "open"
+                    self.close_time = t
+                    self.t_hit = t
+            return Command(dict(GRASP) if self.phase == "grasp" else self.ready_posture(), {})
+        if est is not None and (not self.profiles or t < self.t_hit - FREEZE):
+            self._replan(t, est, q)
+            if not self.strike:
+                return self.command(t, q, est, dt)
+        if not self.profiles:
+            # wait behind the strike for the axis seen so far (a guess before that)
+            seen = len(self.theta_samples) >= READY_FRAMES
+            return Command(self.ready_posture(self.theta if seen else READY_GUESS, seen), {})
+        last = max(pr.t1 for pr in self.profiles.values())
+        if t >= last + self.close_delay:
+            self.phase = "grasp"
+            self.close_time = t
+            return Command(dict(GRASP), {})
+        rl = self._roles
+        targets = {**FACE_MIDDLE, f"{rl.f3}_root": STAND["root"], f"{rl.f3}_tip": STAND["tip"]}
+        speeds = {}
+        for finger, pr in self.profiles.items():
+            q_next, v_next = pr.at(t + dt)
+            q_cmd = q_next
+            if est is not None and pr.t1 - EQ5_LEAD <= t < pr.t1:
+                q_cmd = self._eq5(finger, t, q[f"{finger}_root"], est, q_next, dt)
+            targets[f"{finger}_root"] = q_cmd
+            targets[f"{finger}_tip"] = math.pi / 2
+            speeds[f"{finger}_root"] = v_next
+        self.phase = "runup"
+        return Command(targets, speeds)
+
+    def _section(self, finger: str, centre) -> approach.Section:
+        c = self.p.cylinder
+        base = base_point(self.p, finger)
+        return approach.cross_section(centre, self.axis, c.radius, c.length, base,
+                                      np.array([1.0, 0.0, 0.0]), push_direction(finger))
+
+    def _d(self, q1: float, s: approach.Section) -> float:
+        return approach.distance_to_ellipse(tip_in_plane(q1, self.p), s) - self.p.finger.tip_radius
+
+    def _eq5(self, finger: str, t: float, q1: float, est, q_next: float, dt: float) -> float:
+        """Root-only eq 5 on the virtual contact distance to the cross-section ellipse:
+        q_d = q1 + J# (d_ref - d(q1, section at t + dt)), d_ref the run-up's distance one
+        tick ahead; J = dd/dq1 by central differences."""
+        now, _ = est.at(t)
+        nxt, _ = est.at(t + dt)
+        try:
+            s_now = self._section(finger, now)
+            s_next = self._section(finger, nxt)
+        except ValueError:
+            self.fallback_ticks += 1
+            return q_next
+        h = 1e-5
+        J = (self._d(q1 + h, s_now) - self._d(q1 - h, s_now)) / (2 * h)
+        if abs(J) < vc.EPSILON:
+            self.fallback_ticks += 1
+            return q_next
+        d_ref = self._d(q_next, s_next)
+        return q1 + (d_ref - self._d(q1, s_next)) / J
