@@ -306,16 +306,19 @@ def fig_trajectory(p: Params, D: float, alphas: Sequence[float], model: str,
 
 def fig_success_map(cells: Sequence[dict], y_key: str, y_default: float | None = None,
                     title: str = ""):
-    """Catch rate as a heat map over D [cm] (x) and ``y_key`` (y), one square per cell with
-    its rate and trial count; the paper's D range (2-8 cm) and ``y_default`` (the preset's
-    value) marked."""
-    Ds = sorted({float(c["D_cm"]) for c in cells})
+    """Catch rate as a heat map over D [cm] (ball) or theta [deg] (cylinder) (x) and
+    ``y_key`` (y), one square per cell with its rate and trial count; the paper's range
+    (D 2-8 cm, theta 0-50 deg) and ``y_default`` (the preset's value) marked."""
+    x_key = "theta_deg" if "theta_deg" in cells[0] else "D_cm"
+    x_label, paper, unit = (("theta [deg]", (0.0, 50.0), "deg") if x_key == "theta_deg"
+                            else ("D [cm]", (2.0, 8.0), "cm"))
+    Ds = sorted({float(c[x_key]) for c in cells})
     ys = sorted({float(c[y_key]) for c in cells}) if y_key else [0.0]
     grid = np.full((len(ys), len(Ds)), np.nan)
     count = np.zeros_like(grid)
     for c in cells:
         i = ys.index(float(c[y_key])) if y_key else 0
-        j = Ds.index(float(c["D_cm"]))
+        j = Ds.index(float(c[x_key]))
         grid[i, j] = c["rate"]
         count[i, j] = c["trials"]
     fig = _figure(7.0, 4.8)
@@ -329,18 +332,20 @@ def fig_success_map(cells: Sequence[dict], y_key: str, y_default: float | None =
                         fontsize=7, color="k")
     ax.set_xticks(range(len(Ds)), [f"{d:g}" for d in Ds])
     ax.set_yticks(range(len(ys)), [f"{y:g}" for y in ys])
-    ax.set_xlabel("D [cm]")
+    ax.set_xlabel(x_label)
     ax.set_ylabel(y_key or "")
-    # the paper's conditions: D from 2 to 8 cm, and the preset's value, in bold
+    # the paper's conditions, and the preset's value, in bold
     for j, lab in enumerate(ax.get_xticklabels()):
-        if 2.0 <= Ds[j] <= 8.0:
+        if paper[0] <= abs(Ds[j]) <= paper[1]:
             lab.set_fontweight("bold")
     if y_default is not None and ys:
         k = int(np.argmin([abs(y - y_default) for y in ys]))
         ax.get_yticklabels()[k].set_fontweight("bold")
         ax.add_patch(_rect((-0.5, k - 0.5), len(Ds), 1.0))
     fig.colorbar(im, ax=ax, label="catch rate")
-    ax.set_title((title or f"Catch rate over D and {y_key}") + "\nbold: the paper's D (2-8 cm)"
+    what = x_label.split(" ")[0]
+    ax.set_title((title or f"Catch rate over {what} and {y_key}")
+                 + f"\nbold: the paper's {what} ({paper[0]:g}-{paper[1]:g} {unit})"
                  + (" and the preset's value (framed row)" if y_default is not None else ""),
                  fontsize=8)
     return fig

@@ -67,12 +67,9 @@ def _g(x: float) -> str:
     return ("inf" if x > 0 else "-inf") if math.isinf(x) else f"{x:g}"
 
 
-def ball_simulation_request(target: str, d_text: str, alpha_deg: float, verb: str) -> list[float]:
-    """The checked D list [cm] of a simulator command (validate, sweep), after checking that
-    the target is simulated and ``--alpha`` [deg] is in range."""
-    if target == "cylinder":
-        raise InputError(f"--target cylinder: the cylinder catch is not simulated yet; "
-                         f"only --target ball can be {verb}")
+def ball_simulation_request(d_text: str, alpha_deg: float) -> list[float]:
+    """The checked D list [cm] of a ball simulation (validate, sweep), after checking that
+    ``--alpha`` [deg] is in range."""
     Ds = parse_numbers(d_text, "--D", low=0.0, high=20.0, low_open=True, unit="cm")
     if not math.isfinite(alpha_deg) or not -180.0 < alpha_deg <= 180.0:
         raise InputError(f"--alpha={alpha_deg:g} is out of range; valid range (-180, 180] deg")

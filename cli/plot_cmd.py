@@ -188,8 +188,8 @@ def trajectory(d_cm, alpha_text, model, simulator, output, preset, config, sets)
                                                  "log's only varied key].")
 @_output_option("success-map.png")
 def success_map(log, y_key, output):
-    """The catch rate of every cell of a `catchplan sweep` log: D across, the varied
-    quantity up, each square with its rate and trial count.
+    """The catch rate of every cell of a `catchplan sweep` log: D (ball) or theta
+    (cylinder) across, the varied quantity up, each square with its rate and trial count.
 
     \\b
     Example:
@@ -207,7 +207,7 @@ def success_map(log, y_key, output):
     if not lines:
         raise click.BadParameter(f"{log!r} holds no finished trials", param_hint="LOG")
     cells = sweep.summarize(lines)
-    keys = [k for k in lines[0]["cell"] if k != "D_cm"]
+    keys = [k for k in lines[0]["cell"] if k not in ("D_cm", "theta_deg")]
     if y_key is None:
         if len(keys) > 1:
             raise click.BadParameter(f"the log varies {', '.join(keys)}; choose one with --y",
@@ -215,12 +215,16 @@ def success_map(log, y_key, output):
         y_key = keys[0] if keys else ""
     elif y_key not in keys:
         raise click.BadParameter(f"{y_key!r} is not varied in the log (it varies "
-                                 f"{', '.join(keys) or 'only D'})", param_hint="--y")
+                                 f"{', '.join(keys) or 'only D or theta'})", param_hint="--y")
     setup = lines[0].get("setup", {})
     default = setup.get("params", {}).get(y_key) if y_key else None
     n = sum(c["trials"] for c in cells)
-    title = (f"Ball catch rate, {n} trials, model {setup.get('model', '?')}, alpha_d "
-             f"{setup.get('alpha_d_deg', 0):g} deg, vision {setup.get('vision', '?')}")
+    if setup.get("target") == "cylinder":
+        title = (f"Cylinder catch rate, {n} trials, strike planned by {setup.get('model', '?')}, "
+                 f"vision {setup.get('vision', '?')}")
+    else:
+        title = (f"Ball catch rate, {n} trials, model {setup.get('model', '?')}, alpha_d "
+                 f"{setup.get('alpha_d_deg', 0):g} deg, vision {setup.get('vision', '?')}")
     _save(plots.fig_success_map(cells, y_key, default if isinstance(default, float) else None,
                                 title), output)
 

@@ -1,4 +1,5 @@
-"""``catchplan sweep``: Monte Carlo sweeps of the ball catch into a resumable JSON Lines log."""
+"""``catchplan sweep``: Monte Carlo sweeps of the ball or cylinder catch into a resumable
+JSON Lines log."""
 
 from __future__ import annotations
 
@@ -8,28 +9,35 @@ from pathlib import Path
 
 import click
 
+from catchplan.cylinder import CYLINDER_MODELS, DEFAULT_CYLINDER_MODEL
 from catchplan.models import BALL_MODELS, DEFAULT_BALL_MODEL
 
 from .common import (InputError, ball_simulation_request, dumps_json, format_option, format_rows,
                      load_params, note, out, param_options, parse_numbers)
 
 
-@click.command("sweep", short_help="Monte Carlo sweeps of the ball catch, resumable, in parallel.")
+@click.command("sweep", short_help="Monte Carlo sweeps of the ball or cylinder catch, resumable, in parallel.")
 @click.option("--target", type=click.Choice(["ball", "cylinder"]), default="ball",
-              show_default=True, help="What is caught (the cylinder is not simulated yet).")
+              show_default=True, help="What is caught.")
 @click.option("--D", "d_text", default="2:8:2", show_default=True, metavar="CM",
-              help="Drop offsets in cm: list or start:stop:step.")
+              help="Ball: drop offsets in cm: list or start:stop:step.")
+@click.option("--theta", "theta_text", default=None, metavar="DEG",
+              help="Cylinder: axis angles in degrees: list or start:stop:step.  "
+                   "[default: 0:70:10]")
 @click.option("--vary", "vary_text", multiple=True, metavar="KEY=a:b:s",
-              help="Also vary a parameter key (SI units, e.g. vision.noise_px=0:2:0.5) or "
-                   "q1d_offset (degrees); repeatable: every combination is a cell.")
+              help="Also vary a parameter key (SI units, e.g. vision.noise_px=0:2:0.5), "
+                   "q1d_offset (ball, degrees) or strike_offset_ms (cylinder); repeatable: "
+                   "every combination is a cell.")
 @click.option("--trials", type=click.IntRange(1, 100000), default=10, show_default=True,
               help="Trials per cell.")
 @click.option("--seed", type=click.IntRange(0, 2**31 - 1), default=0, show_default=True,
               help="Sweep seed; each trial's seed derives from it, its cell and its index.")
 @click.option("--alpha", "alpha_deg", type=float, default=0.0, show_default=True,
               metavar="DEG", help="Wanted direction alpha_d after the knock, degrees.")
-@click.option("--model", type=click.Choice(BALL_MODELS.names()), default=DEFAULT_BALL_MODEL,
-              show_default=True, help="Impact model that predicts q1d.")
+@click.option("--model", type=click.Choice(sorted(set(BALL_MODELS.names()) | set(CYLINDER_MODELS.names()))),
+              default=None, help=f"Impact model that plans the knock (ball, default "
+                                 f"{DEFAULT_BALL_MODEL}) or the strike (cylinder, default "
+                                 f"{DEFAULT_CYLINDER_MODEL}).")
 @click.option("--vision", type=click.Choice(["render", "ideal"]), default="render",
               show_default=True, help="Rendered cameras, or the true pose (debugging).")
 @click.option("--workers", type=click.IntRange(1, 256), default=1, show_default=True,
@@ -44,7 +52,7 @@ from .common import (InputError, ball_simulation_request, dumps_json, format_opt
               metavar="FILE.jsonl", help="Print the cells of an existing log; run nothing.")
 @format_option
 @param_options
-def command(target, d_text, vary_text, trials, seed, alpha_deg, model, vision, workers,
+def command(target, d_text, theta_text, vary_text, trials, seed, alpha_deg, model, vision, workers,
             scheduler, out_path, summary_path, fmt, preset, config, sets):
     """Run a grid of seeded trials -- every D and every value of each --vary -- and stream
     each finished trial to the --out log (JSON Lines), flushed as it is written. Run the
@@ -58,6 +66,7 @@ def command(target, d_text, vary_text, trials, seed, alpha_deg, model, vision, w
       catchplan sweep --D 6 --vary vision.noise_px=0:2:0.5 --out noise.jsonl
       catchplan sweep --D 6 --vary q1d_offset=-10:10:2 --out offset.jsonl
       catchplan sweep --D 2:8:2 --out ball.jsonl --scheduler tcp://10.0.0.5:8786
+      catchplan sweep --target cylinder --theta 0:70:10 --vary drop.scatter=0:0.01:0.005 --out cyl.jsonl
       catchplan sweep --summary ball.jsonl
     """
     from catchplan.validation import sweep
@@ -69,16 +78,34 @@ def command(target, d_text, vary_text, trials, seed, alpha_deg, model, vision, w
         lines, _ = sweep.read_log(path)
         _print_cells(sweep.summarize(lines), fmt)
         return
-    Ds = ball_simulation_request(target, d_text, alpha_deg, "swept")
+    if target == "cylinder":
+        ctx = click.get_current_context()
+        if ctx.get_parameter_source("d_text") != click.core.ParameterSource.DEFAULT or alpha_deg:
+            raise InputError("--D and --alpha are for --target ball; the cylinder sweeps --theta")
+        model = model or DEFAULT_CYLINDER_MODEL
+        if model not in CYLINDER_MODELS.names():
+            raise InputError(f"--model {model!r} is a ball model; for the cylinder use one of "
+                             f"{', '.join(CYLINDER_MODELS.names())}")
+        Ds = parse_numbers(theta_text if theta_text is not None else "0:70:10", "--theta",
+                           low=-90.0, high=90.0, low_open=True, high_open=True, unit="deg")
+    else:
+        if theta_text is not None:
+            raise InputError("--theta is for --target cylinder")
+        model = model or DEFAULT_BALL_MODEL
+        if model not in BALL_MODELS.names():
+            raise InputError(f"--model {model!r} is a cylinder model; for the ball use one of "
+                             f"{', '.join(BALL_MODELS.names())}")
+        Ds = ball_simulation_request(d_text, alpha_deg)
     if out_path is None:
         raise InputError("give --out FILE.jsonl for the log (or --summary FILE.jsonl to read one)")
     p = load_params(preset, config, sets)
-    vary = _parse_vary(vary_text, p)
+    vary = _parse_vary(vary_text, p, target)
     path = Path(out_path)
     if not path.parent.exists():
         raise InputError(f"--out {out_path!r}: folder {str(path.parent)!r} does not exist")
     log, _ = sweep.read_log(path)
-    jobs = sweep.plan_jobs(p, Ds, vary, trials, seed, math.radians(alpha_deg), model, vision, log)
+    jobs = sweep.plan_jobs(p, Ds, vary, trials, seed, math.radians(alpha_deg), model, vision, log,
+                           target=target)
     total = len(sweep.cells(Ds, vary)) * trials
     if log:
         note(f"resuming {path}: {total - len(jobs)} of {total} trials done")
@@ -97,7 +124,7 @@ def command(target, d_text, vary_text, trials, seed, alpha_deg, model, vision, w
     _print_cells(sweep.summarize(lines), fmt)
 
 
-def _parse_vary(texts, p) -> dict:
+def _parse_vary(texts, p, target: str = "ball") -> dict:
     from catchplan.params import SPECS
 
     from catchplan.validation.sweep import SPECIAL
@@ -112,6 +139,8 @@ def _parse_vary(texts, p) -> dict:
                              f"params`) or one of {', '.join(SPECIAL)}")
         if key in vary:
             raise InputError(f"--vary {key!r} given twice")
+        if (key == "q1d_offset") != (target == "ball") and key in SPECIAL:
+            raise InputError(f"--vary {key}: not a quantity of the {target} catch")
         values = parse_numbers(rng, f"--vary {key}")
         if key in SPECS:
             for v in values:
@@ -129,4 +158,5 @@ def _print_cells(rows, fmt) -> None:
         out(dumps_json({"cells": rows}) + "\n")
         return
     out(format_rows(rows, fmt, cols, header="sweep cells: success rate with its 95 % Wilson "
-                                               "interval, U_alpha error against the prediction"))
+                                               "interval, U_alpha (omega) error against the "
+                                               "prediction"))

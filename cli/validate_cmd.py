@@ -51,6 +51,9 @@ MODEL_NAMES = sorted(set(BALL_MODELS.names()) | set(CYLINDER_MODELS.names()))
 @click.option("--plain", is_flag=True,
               help="Cylinder: no strikes; the open fingers close to the grasp when the "
                    "cylinder arrives (a control).")
+@click.option("--open-hand", is_flag=True,
+              help="Cylinder: no strikes and no close; the hand stays open (a control for "
+                   "the judgement).")
 @click.option("--strike-offset-ms", "offset_ms", type=float, default=0.0, show_default=True,
               metavar="MS", help="Cylinder: F2 strikes this long after F1 (a control).")
 @click.option("--trials", type=click.IntRange(1, 100000), default=1, show_default=True,
@@ -80,7 +83,7 @@ MODEL_NAMES = sorted(set(BALL_MODELS.names()) | set(CYLINDER_MODELS.names()))
 @format_option
 @param_options
 def command(replay_path, line_no, target, d_text, theta_text, alpha_deg, model, q1d_deg,
-            q1d_offset_deg, passive, plain, offset_ms, trials, seed, vision, noise_px, latency_ms,
+            q1d_offset_deg, passive, plain, open_hand, offset_ms, trials, seed, vision, noise_px, latency_ms,
             substeps, gui, frames_dir, fmt, preset, config, sets):
     """Validate predicted catches in the PyBullet simulator.
 
@@ -125,16 +128,17 @@ def command(replay_path, line_no, target, d_text, theta_text, alpha_deg, model, 
     if target == "cylinder":
         _validate_cylinder(theta_text, model, trials, seed, vision, noise_px, latency_ms,
                            substeps, gui, frames_dir, fmt, preset, config, sets, plain,
-                           offset_ms, dict(q1d=q1d_deg, q1d_offset=q1d_offset_deg,
+                           open_hand, offset_ms, dict(q1d=q1d_deg, q1d_offset=q1d_offset_deg,
                                            passive=passive, alpha=alpha_deg))
         return
-    if theta_text is not None or plain or offset_ms:
-        raise InputError("--theta, --plain and --strike-offset-ms are for --target cylinder")
+    if theta_text is not None or plain or open_hand or offset_ms:
+        raise InputError("--theta, --plain, --open-hand and --strike-offset-ms are for "
+                         "--target cylinder")
     model = model or DEFAULT_BALL_MODEL
     if model not in BALL_MODELS.names():
         raise InputError(f"--model {model!r} is a cylinder model; for the ball use one of "
                          f"{', '.join(BALL_MODELS.names())}")
-    Ds = ball_simulation_request(target, d_text, alpha_deg, "validated")
+    Ds = ball_simulation_request(d_text, alpha_deg)
     if q1d_deg is not None and (not math.isfinite(q1d_deg) or abs(q1d_deg) > 150.0):
         raise InputError(f"--q1d={q1d_deg:g} is out of range; valid range [-150, 150] deg")
     if not math.isfinite(q1d_offset_deg) or abs(q1d_offset_deg) > 90.0:
@@ -233,27 +237,38 @@ def _replay(path, line_no, substeps, gui, frames_dir, fmt) -> None:
         raise InputError(f"--line {line_no} of {path!r} is not a sweep trial")
     if frames_dir is not None:
         Path(frames_dir).mkdir(parents=True, exist_ok=True)
-    p, trial = sweep.job_trial(sweep.job_from_line(line))
-    rec = run_ball(p, trial, substeps=substeps, gui=gui, frames=frames_dir is not None)
+    job = sweep.job_from_line(line)
+    p, trial = sweep.job_trial(job)
+    cyl = job.target == "cylinder"
+    if cyl:
+        from catchplan.validation.cylinder_episode import run_cylinder as run_one
+    else:
+        run_one = run_ball
+    rec = run_one(p, trial, substeps=substeps, gui=gui, frames=frames_dir is not None)
     got = rec.to_json()
     same = got == line["record"]
     if frames_dir is not None and rec.frames:
         from catchplan.validation.filmstrip import save_filmstrip
 
         target = Path(frames_dir) / f"replay-line{line_no}-seed{rec.seed}.png"
-        save_filmstrip(rec.frames, target, f"replay of line {line_no}: D = {rec.D * 100:g} cm, "
+        where = f"theta = {math.degrees(rec.theta):g} deg" if cyl else f"D = {rec.D * 100:g} cm"
+        save_filmstrip(rec.frames, target, f"replay of line {line_no}: {where}, "
                        f"{'caught' if rec.caught else 'not caught'} (seed {rec.seed})")
         note(f"wrote {target}")
     note(f"line {line_no} replayed: {'the same record' if same else 'a DIFFERENT record'}")
     if fmt == "json":
         out(dumps_json({"line": line_no, "same_record": same, "cell": line["cell"],
                         "record": got}) + "\n")
+    elif cyl:
+        got = {**got, "omega_coulomb_rad_s": (got["omega_pred_rad_s"] or {}).get("coulomb")}
+        out(format_rows([got], fmt, CYL_TRIAL_COLUMNS))
     else:
         out(format_rows([got], fmt, TRIAL_COLUMNS))
 
 
 def _validate_cylinder(theta_text, model, trials, seed, vision, noise_px, latency_ms, substeps,
-                       gui, frames_dir, fmt, preset, config, sets, plain, offset_ms, ball_flags):
+                       gui, frames_dir, fmt, preset, config, sets, plain, open_hand, offset_ms,
+                       ball_flags):
     ctx = click.get_current_context()
     if ctx.get_parameter_source("d_text") != click.core.ParameterSource.DEFAULT:
         raise InputError("--D is the ball's drop offset; the cylinder falls over the catch "
@@ -271,9 +286,11 @@ def _validate_cylinder(theta_text, model, trials, seed, vision, noise_px, latenc
     if not math.isfinite(offset_ms) or abs(offset_ms) > 50.0:
         raise InputError(f"--strike-offset-ms={offset_ms:g} is out of range; valid range "
                          f"[-50, 50] ms")
-    if plain and offset_ms:
-        raise InputError("--plain and --strike-offset-ms exclude each other (a plain close "
-                         "has no strikes)")
+    if (plain or open_hand) and offset_ms:
+        raise InputError("--plain/--open-hand and --strike-offset-ms exclude each other (they "
+                         "have no strikes)")
+    if plain and open_hand:
+        raise InputError("--plain and --open-hand exclude each other (close, or stay open)")
     extra = list(sets)
     if noise_px is not None:
         extra.append(f"vision.noise_px={noise_px}")
@@ -290,13 +307,16 @@ def _validate_cylinder(theta_text, model, trials, seed, vision, noise_px, latenc
     from catchplan.validation.run import overall, run_cylinder_cells
 
     def make(th, s):
-        return CylinderTrial(theta=th, model=model, strike=not plain, offset=offset_ms * 1e-3,
-                             vision=vision, seed=s)
+        return CylinderTrial(theta=th, model=model, strike=not (plain or open_hand),
+                             close=not open_hand, offset=offset_ms * 1e-3, vision=vision, seed=s)
 
     def progress(done, total):
         if total > 1:
             click.echo(f"\rcatchplan: trial {done}/{total}", err=True, nl=done == total)
 
+    what = "plain close" if plain else ("open hand" if open_hand else f"strike ({model})")
+    if offset_ms:
+        what += f", F2 {offset_ms:+g} ms"
     cells = run_cylinder_cells(p, [math.radians(t) for t in thetas], trials, seed, make,
                                progress=progress, substeps=substeps, gui=gui,
                                frames=frames_dir is not None)
@@ -308,19 +328,16 @@ def _validate_cylinder(theta_text, model, trials, seed, vision, noise_px, latenc
                 if r.frames:
                     path = Path(frames_dir) / f"cylinder-theta{math.degrees(c.theta):g}-seed{r.seed}.png"
                     title = (f"theta = {math.degrees(c.theta):g} deg, "
-                             f"{'plain close' if plain else 'F1 + F2 strike'}, "
+                             f"{what}, "
                              f"{'caught' if r.caught else 'not caught'} (seed {r.seed})")
                     save_filmstrip(r.frames, path, title)
                     note(f"wrote {path}")
     records = [r.to_json() for c in cells for r in c.records]
     summaries = [c.summary() for c in cells]
     total = overall(cells)
-    what = "plain close" if plain else f"strike ({model})"
-    if offset_ms:
-        what += f", F2 {offset_ms:+g} ms"
     if fmt == "json":
         doc = envelope(model, p, rule=RULE, target="cylinder", vision=vision, plain=plain,
-                       strike_offset_ms=offset_ms, seed=seed, summary=total, cells=summaries,
+                       open_hand=open_hand, strike_offset_ms=offset_ms, seed=seed, summary=total, cells=summaries,
                        records=records)
         out(dumps_json(doc) + "\n")
         return

@@ -26,10 +26,14 @@ parameters) gives the horizontal tip speed the turn needs; the root speed delive
 strike is the fastest the finger has).
 
 Loop. Each striker's root joint follows a C1 cubic profile from its reference state to
-:math:`q_{1,hit}` at the planned time and speed (:class:`Profile`, renewed every tick
-from vision), and eq 5 (root only) drives it on the virtual contact distance to the
+its own contact angle for the measured centre (:func:`strike_angles`) at the planned time
+and speed (:class:`Profile`, renewed every tick from vision), and eq 5 (root only) drives it on the virtual contact distance to the
 cylinder's cross-section in its own plane (an ellipse, :mod:`catchplan.approach`)
-over the last :data:`EQ5_LEAD`. F3 stands upright and straight beside the grasp orientation.
+over the last :data:`EQ5_LEAD`. F3 waits open, behind, and catches the rotation as the
+grasp closes: standing it upright beside the grasp orientation once the sign of theta is
+known (the paper's "F3 stands ready") made it sweep up through the falling cylinder's end
+at small theta (0 of 4 caught at 12 deg), and waiting upright with both side fingers
+left F2 too little time to wind up at 50 deg (it struck 30 ms after F1).
 ``close_delay`` after the strikes all three fingers go to :data:`GRASP` and hold the
 cylinder between M and the two side fingers.
 """
@@ -55,10 +59,11 @@ GRASP_LEAN = math.radians(6.0)
 #: The grasp: root links leaning in, tip links at 90 deg over the cylinder.
 GRASP = {**FACE_MIDDLE, "R_root": GRASP_LEAN, "L_root": GRASP_LEAN, "M_root": GRASP_LEAN,
          "R_tip": math.pi / 2, "L_tip": math.pi / 2, "M_tip": math.pi / 2}
-#: F3 ready: upright and straight, a post beside the grasp orientation.
-STAND = {"root": 0.0, "tip": 0.0}
 #: Fingers open for a plain close (the control without strikes): leaning out, straight.
 OPEN = {"root": math.radians(-30.0), "tip": 0.0}
+#: Largest |theta| [deg] of a cylinder in the grasp orientation: it needs no turn (the
+#: controller closes plainly) and, at the end of a trial, it is held as it should be.
+GRASP_TOLERANCE = 10.0
 #: Axis angle [rad] the strikers wait for before the cylinder is seen (mid-range), and
 #: the number of axis measurements after which they wait for the measured one instead.
 READY_GUESS = math.radians(30.0)
@@ -161,6 +166,63 @@ def strike_geometry(theta: float, p: Params) -> StrikeGeometry:
     # reachable: within the root's range, and struck before the cylinder lies on the palm
     return StrikeGeometry(theta, u, q1, z, hand_mod.ROOT_RANGE[0] < q1 < hand_mod.ROOT_RANGE[1]
                           and z > c.radius)
+
+
+def strike_angles(theta: float, centre_xy, p: Params, fingers) -> tuple[float, dict]:
+    """For a cylinder at axis angle ``theta`` [rad] whose centre is at ``centre_xy`` [m]
+    (the catch centre, or wherever vision puts it): the centre height at which both
+    strikers meet it together, and each one's root angle then.
+
+    Each striker's tip meets the side at the axis's height where its plane cuts the axis
+    (u_i ahead of its base, height sqrt(A^2 - u_i^2)); off centre those heights differ, so
+    the strike is at their mean and each root angle is where its tip sphere touches the
+    cylinder there (3-D distance to the axis R + r, the tip on its rising arc). At the
+    catch centre this is :func:`strike_geometry`.
+    """
+    f, c = p.finger, p.cylinder
+    A = math.hypot(f.l1, f.l2)
+    R = c.radius + f.tip_radius
+    ax = np.array([math.cos(theta), math.sin(theta), 0.0])
+    xc, yc = float(centre_xy[0]), float(centre_xy[1])
+    us = {}
+    for fg in fingers:
+        base = base_point(p, fg)
+        y_axis = yc + (base[0] - xc) * math.tan(theta)
+        side = -1.0 if fg == "M" else 1.0  # M meets the -y side, R and L the +y side
+        y_contact = y_axis + side * R / math.cos(theta)
+        us[fg] = float((y_contact - base[1]) * push_direction(fg)[1])
+    if any(abs(u) >= A for u in us.values()):
+        return math.nan, {}
+    z_hit = float(np.mean([math.sqrt(A * A - u * u) for u in us.values()]))
+    centre = np.array([xc, yc, z_hit])
+    phi = math.atan2(f.l2, f.l1)
+    q1s = {}
+    for fg in fingers:
+        base = base_point(p, fg)
+        h = push_direction(fg)
+
+        def gap(q1):
+            uz = tip_in_plane(q1, p)
+            tip = base + uz[0] * h + np.array([0.0, 0.0, uz[1]])
+            rel = tip - centre
+            return float(np.linalg.norm(rel - (rel @ ax) * ax)) - R
+
+        q_mid = math.asin(us[fg] / A) - phi
+        lo, hi = q_mid - math.radians(25.0), q_mid + math.radians(25.0)
+        qs = np.linspace(lo, hi, 51)
+        gs = [gap(q) for q in qs]
+        k = next((i for i in range(50) if gs[i] > 0 >= gs[i + 1]), None)
+        if k is None:
+            return math.nan, {}
+        a, b = qs[k], qs[k + 1]
+        for _ in range(50):
+            m = 0.5 * (a + b)
+            if gap(m) > 0:
+                a = m
+            else:
+                b = m
+        q1s[fg] = 0.5 * (a + b)
+    return z_hit, q1s
 
 
 def sim_params(p: Params, world=None, theta: float = 0.0) -> Params:
@@ -285,7 +347,7 @@ class Profile:
 
 
 class CylinderController:
-    """Strike with F1 and F2, stand ready with F3, then grasp (see the module docstring).
+    """Strike with F1 and F2, F3 ready, then grasp (see the module docstring).
 
     The strikers wait at the run-up start for :data:`READY_GUESS` (then for the measured
     axis); once the analytic plan is made, each root follows a :class:`Profile` from its
@@ -296,9 +358,10 @@ class CylinderController:
     ``strike=False`` is the plain close (a control): all fingers wait open and close to
     the grasp when the centre reaches the strike height; with ``close=False`` too they
     stay open (the hand does nothing: a control for the judgement). ``offset`` [s] delays
-    F2's strike against F1's (a control). Where the measured axis is out of the strikers'
-    reach (:func:`strike_geometry`) the controller says so (``out_of_reach``) and makes a
-    plain close instead.
+    F2's strike against F1's (a control). Where the measured axis needs no turn (within
+    :data:`GRASP_TOLERANCE` of the grasp orientation) or is out of the strikers' reach
+    (:func:`strike_geometry`), the controller says so (``fallback``) and makes a plain
+    close instead.
     """
 
     def __init__(self, p_sim: Params, model: str, close_delay: float = 0.003,
@@ -317,7 +380,7 @@ class CylinderController:
         self.close_time: float | None = None
         self.fallback_ticks = 0
         self.peak_acceleration = 0.0
-        self.out_of_reach = False
+        self.fallback = ""
         self._roles: Roles | None = None
 
     # --- what vision says ------------------------------------------------------------------
@@ -345,38 +408,39 @@ class CylinderController:
 
     # --- postures --------------------------------------------------------------------------
 
-    def ready_posture(self, theta_guess: float = READY_GUESS, known: bool = False) -> dict:
-        """Where the fingers wait: :data:`READY_BACK` behind q1_hit for ``theta_guess`` --
-        all three until the sign of theta is ``known``, then F3 stands (all open for a
-        plain close)."""
+    def ready_posture(self, theta_guess: float = READY_GUESS) -> dict:
+        """Where the fingers wait: all three :data:`READY_BACK` behind q1_hit for
+        ``theta_guess`` (either side finger may be F2 until the sign of theta is known;
+        F3 then waits there for the grasp). All open for a plain close."""
         if not self.strike:
             return {**FACE_MIDDLE, **{f"{k}_{j}": v for k in "RLM" for j, v in OPEN.items()}}
         g = strike_geometry(theta_guess, self.p)
         q0 = (g.q1_hit if g.reachable else strike_geometry(READY_GUESS, self.p).q1_hit) - READY_BACK
-        out = {**FACE_MIDDLE, **{f"{k}_root": q0 for k in "RLM"},
-               **{f"{k}_tip": math.pi / 2 for k in "RLM"}}
-        if known:
-            # the sign of theta is known: F3 stands
-            rl = roles(theta_guess)
-            out.update({f"{rl.f3}_root": STAND["root"], f"{rl.f3}_tip": STAND["tip"]})
-        return out
+        return {**FACE_MIDDLE, **{f"{k}_root": q0 for k in "RLM"},
+                **{f"{k}_tip": math.pi / 2 for k in "RLM"}}
 
     # --- the loop --------------------------------------------------------------------------
 
-    def _replan(self, t: float, est, q: dict) -> None:
+    def _replan(self, t: float, est, q: dict, qd: dict) -> None:
         th = self.theta
         if math.isnan(th) or len(self.theta_samples) < PLAN_FRAMES:
             return
         if not self.profiles:
             self._roles = roles(th)
         g = strike_geometry(th, self.p)
-        if not g.reachable:
-            if self.plan is None:
-                # out of the strikers' reach: the best the hand can do is a plain close
-                self.out_of_reach = True
-                self.strike = False
+        if self.plan is None and (abs(math.degrees(th)) <= GRASP_TOLERANCE or not g.reachable):
+            # already in the grasp orientation, or out of the strikers' reach: the hand
+            # closes plainly (measured: a strike at |theta| <= 5 deg turns the cylinder
+            # past the grasp and is caught in 2 of 12 trials; the plain close, 20 of 20)
+            self.fallback = "out of reach" if not g.reachable else "no turn needed"
+            self.strike = False
             return
-        t_hit = est.time_at_height(g.z_hit)
+        rl = self._roles
+        # the cylinder falls without horizontal motion: its centre is the window's mean
+        z_hit, q1s = strike_angles(th, est.xy_mean, self.p, (rl.f1, rl.f2))
+        if not q1s:
+            return
+        t_hit = est.time_at_height(z_hit)
         if math.isnan(t_hit) or t_hit <= t + 2 * FREEZE:
             return
         if self.plan is None:
@@ -386,17 +450,18 @@ class CylinderController:
             self.plan = plan_strike(th, self.p, float(-v_hit[2]), self.model)
         w = self.plan.root_speed
         self.t_hit = t_hit
-        rl = self._roles
         for finger, when in ((rl.f1, t_hit), (rl.f2, t_hit + self.offset)):
             old = self.profiles.get(finger)
-            q0, v0 = old.at(t) if old is not None else (q[f"{finger}_root"], 0.0)
-            pr = Profile(t, q0, v0, when, g.q1_hit, w)
+            q0, v0 = old.at(t) if old is not None else (q[f"{finger}_root"], qd[f"{finger}_root"])
+            pr = Profile(t, q0, v0, when, q1s[finger], w)
             self.profiles[finger] = pr
             self.peak_acceleration = max(self.peak_acceleration, pr.peak_acceleration())
 
-    def command(self, t: float, q: dict, est, dt: float):
+    def command(self, t: float, q: dict, est, dt: float, qd: dict | None = None):
         """Joint targets and feed-forward speeds for the tick starting at ``t`` [s], given
-        the measured root angles ``q`` and the latest vision estimate (None before)."""
+        the measured root angles ``q`` and speeds ``qd`` and the latest vision estimate
+        (None before)."""
+        qd = qd if qd is not None else {k: 0.0 for k in q}
         from .controller import Command
 
         if self.phase == "grasp":
@@ -412,20 +477,20 @@ class CylinderController:
                     self.t_hit = t
             return Command(dict(GRASP) if self.phase == "grasp" else self.ready_posture(), {})
         if est is not None and (not self.profiles or t < self.t_hit - FREEZE):
-            self._replan(t, est, q)
+            self._replan(t, est, q, qd)
             if not self.strike:
-                return self.command(t, q, est, dt)
+                return self.command(t, q, est, dt, qd)
         if not self.profiles:
             # wait behind the strike for the axis seen so far (a guess before that)
             seen = len(self.theta_samples) >= READY_FRAMES
-            return Command(self.ready_posture(self.theta if seen else READY_GUESS, seen), {})
+            return Command(self.ready_posture(self.theta if seen else READY_GUESS), {})
         last = max(pr.t1 for pr in self.profiles.values())
         if t >= last + self.close_delay:
             self.phase = "grasp"
             self.close_time = t
             return Command(dict(GRASP), {})
         rl = self._roles
-        targets = {**FACE_MIDDLE, f"{rl.f3}_root": STAND["root"], f"{rl.f3}_tip": STAND["tip"]}
+        targets = {**FACE_MIDDLE}
         speeds = {}
         for finger, pr in self.profiles.items():
             q_next, v_next = pr.at(t + dt)

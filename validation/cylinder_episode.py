@@ -28,14 +28,12 @@ from catchplan.params import GRAVITY, Params
 
 from . import hand as hand_mod
 from . import vision
-from .cylinder_control import (READY_GUESS, CylinderController, catch_centre, predict, roles,
+from .cylinder_control import (GRASP_TOLERANCE, READY_GUESS, CylinderController, catch_centre, predict, roles,
                                sim_params, strike_geometry)
 from .episode import FRAME_SPAN, FRAME_STEP, REST_SPEED, SETTLE, START_HEIGHT, WINDOW
 from .estimator import FreeFallEstimator
 from .world import TICK, World
 
-#: Largest |theta| [deg] of a cylinder held in the grasp orientation.
-GRASP_TOLERANCE = 10.0
 RULE = (f"in the {WINDOW:g} s up to {SETTLE:g} s after the strikes the cylinder touches the "
         f"middle finger and a side finger, stays above the palm, moves less than "
         f"{REST_SPEED * 100:g} cm/s on average, and lies within {GRASP_TOLERANCE:g} deg of the "
@@ -84,7 +82,7 @@ class CylinderRecord:
     tip_velocity: list = field(default_factory=list)
     fall_speed: float = math.nan
     t_aligned: float = math.nan
-    out_of_reach: bool = False
+    fallback: str = ""  # why the controller closed plainly instead of striking
     frames: list = field(default_factory=list, repr=False)
 
     def to_json(self) -> dict:
@@ -108,7 +106,7 @@ class CylinderRecord:
             "position_error_mm": _r(self.position_error * 1e3),
             "tip_velocity_m_s": [[_r(x, 4) for x in v] for v in self.tip_velocity],
             "fall_speed_m_s": _r(self.fall_speed),
-            "t_aligned_s": _r(self.t_aligned), "out_of_reach": self.out_of_reach,
+            "t_aligned_s": _r(self.t_aligned), "fallback": self.fallback,
         }
 
 
@@ -198,8 +196,9 @@ def run_cylinder(p: Params, trial: CylinderTrial, substeps: int = 8, gui: bool =
                     est.add(obs.t, obs.position)
                     ctrl.add_axis(obs.axis)
                     n_frames += 1
-            qs, _ = world.joint_state(joints)
-            cmd = ctrl.command(t, dict(zip(joints, map(float, qs))), est.estimate(), TICK)
+            qs, qds = world.joint_state(joints)
+            cmd = ctrl.command(t, dict(zip(joints, map(float, qs))), est.estimate(), TICK,
+                               dict(zip(joints, map(float, qds))))
             world.drive(cmd.targets, cmd.velocities, at=t + TICK)
             if film is not None:
                 k = _frame_due(t, ctrl)
@@ -261,9 +260,12 @@ def run_cylinder(p: Params, trial: CylinderTrial, substeps: int = 8, gui: bool =
         caught = finished and inside and both_sides and speed < REST_SPEED and aligned
         reason = "" if caught else _why(ctrl.strike, first, finished, pos, inside, both_sides,
                                         speed, aligned, theta_final)
-        if ctrl.out_of_reach and not caught:
-            reason = f"strike out of reach, plain close: {reason}"
+        if ctrl.fallback and not caught:
+            reason = f"plain close ({ctrl.fallback}): {reason}"
         plan = ctrl.plan
+        if not ctrl.strike:
+            # no strikes: the fingers' first touches are the cylinder landing on them
+            first, omega_meas, imp_meas, tip_v = [math.nan, math.nan], math.nan, [math.nan] * 2, [None, None]
         at_contact, from_impulse = {}, {}
         if tip_v[0] is not None and tip_v[1] is not None and math.isfinite(theta_at) \
                 and abs(theta_at) < math.pi / 2 - 1e-6:
@@ -294,7 +296,7 @@ def run_cylinder(p: Params, trial: CylinderTrial, substeps: int = 8, gui: bool =
             position_error=float(np.mean(pos_err)) if pos_err else math.nan,
             tip_velocity=[list(map(float, v)) for v in tip_v if v is not None],
             fall_speed=float(np.nanmean(fall_at)) if not all(map(math.isnan, fall_at)) else math.nan,
-            t_aligned=t_aligned, out_of_reach=ctrl.out_of_reach)
+            t_aligned=t_aligned, fallback=ctrl.fallback)
         if frames and frame_log:
             ref = rec.t_strike if math.isfinite(rec.t_strike) else ctrl.t_hit
             rec.frames = [(t - ref, img) for t, img in frame_log]

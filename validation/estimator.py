@@ -22,13 +22,15 @@ from catchplan.params import GRAVITY
 @dataclass(frozen=True)
 class Estimate:
     """Position [m] and velocity [m/s] at time ``t0`` [s], from ``n`` samples with RMS
-    residual ``rms`` [m]."""
+    residual ``rms`` [m]; ``xy_mean`` the samples' mean horizontal position (the centre
+    of a target dropped without horizontal motion, less noisy than the fit's)."""
 
     t0: float
     position: np.ndarray
     velocity: np.ndarray
     n: int
     rms: float
+    xy_mean: np.ndarray | None = None
 
     def at(self, t: float) -> tuple[np.ndarray, np.ndarray]:
         """Predicted position and velocity at time ``t`` (free fall)."""
@@ -70,4 +72,5 @@ class FreeFallEstimator:
         A = np.stack([np.ones_like(s), s], 1)
         coef, *_ = np.linalg.lstsq(A, Y, rcond=None)
         resid = Y - A @ coef
-        return Estimate(t0, coef[0], coef[1], len(t), float(np.sqrt(np.mean(resid**2))))
+        return Estimate(t0, coef[0], coef[1], len(t), float(np.sqrt(np.mean(resid**2))),
+                        P[:, :2].mean(0))

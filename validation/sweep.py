@@ -1,8 +1,9 @@
-"""Monte Carlo sweeps of the ball catch: cells, derived seeds, an append-only JSON Lines log
-that a rerun resumes, and a local process pool.
+"""Monte Carlo sweeps of the ball and cylinder catches: cells, derived seeds, an
+append-only JSON Lines log that a rerun resumes, and a local process pool.
 
-A *cell* is one D and one value of every varied quantity (a parameter key such as
-``vision.noise_px``, or ``q1d_offset`` in degrees). Trial ``i`` of a cell gets the seed
+A *cell* is one D (ball, ``D_cm``) or one axis angle (cylinder, ``theta_deg``) and one value
+of every varied quantity (a parameter key such as ``vision.noise_px``, or ``q1d_offset`` in
+degrees for the ball, ``strike_offset_ms`` for the cylinder). Trial ``i`` of a cell gets the seed
 ``derive_seed(seed, cell, i)`` -- a function of the sweep's seed, the cell's own values
 and ``i`` only -- so a cell's trials are the same whatever else the sweep holds, and the
 same whether they run in one process or in a pool.
@@ -30,7 +31,9 @@ from catchplan.errors import CatchplanError
 from catchplan.params import Params
 
 #: Varied quantities that are not parameter keys: name -> unit.
-SPECIAL = {"q1d_offset": "deg"}
+SPECIAL = {"q1d_offset": "deg", "strike_offset_ms": "ms"}
+#: The first key of a cell, per target.
+FIRST = {"ball": "D_cm", "cylinder": "theta_deg"}
 
 
 class SweepError(CatchplanError):
@@ -49,13 +52,15 @@ def derive_seed(seed: int, cell: dict, trial: int) -> int:
     return int.from_bytes(digest[:4], "little") & 0x7FFFFFFF
 
 
-def cells(Ds_cm: Sequence[float], vary: dict[str, Sequence[float]]) -> list[dict]:
-    """Every combination of D [cm] and the varied values, D first."""
+def cells(Ds_cm: Sequence[float], vary: dict[str, Sequence[float]],
+          first: str = "D_cm") -> list[dict]:
+    """Every combination of D [cm] (or, with ``first="theta_deg"``, the cylinder's axis
+    angle [deg]) and the varied values, that first."""
     names = list(vary)
     out = []
     for D in Ds_cm:
         for combo in itertools.product(*(vary[n] for n in names)):
-            out.append({"D_cm": float(D), **{n: float(v) for n, v in zip(names, combo)}})
+            out.append({first: float(D), **{n: float(v) for n, v in zip(names, combo)}})
     return out
 
 
@@ -71,24 +76,35 @@ class Job:
     alpha_d: float
     model: str
     vision: str
+    target: str = "ball"
 
     def setup(self) -> dict:
         """What must match for a log to be resumed: everything but the cell and trial."""
-        return {"preset": self.preset, "alpha_d_deg": math.degrees(self.alpha_d),
-                "model": self.model, "vision": self.vision,
-                "params": {k: (str(v) if math.isinf(v) else v) for k, v in self.params.items()}}
+        out = {"preset": self.preset, "alpha_d_deg": math.degrees(self.alpha_d),
+               "model": self.model, "vision": self.vision,
+               "params": {k: (str(v) if math.isinf(v) else v) for k, v in self.params.items()}}
+        if self.target != "ball":  # ball logs keep the set-up they were written with
+            out["target"] = self.target
+        return out
 
 
 def job_trial(job: Job):
-    """The parameters and the :class:`~catchplan.validation.episode.BallTrial` of a job."""
+    """The parameters and the trial (:class:`~catchplan.validation.episode.BallTrial` or
+    :class:`~catchplan.validation.cylinder_episode.CylinderTrial`) of a job."""
     from catchplan import params as params_mod
 
     from .episode import BallTrial
 
     p = params_mod.load(job.preset, overrides=job.params)
-    over = {k: v for k, v in job.cell.items() if k not in ("D_cm", *SPECIAL)}
+    over = {k: v for k, v in job.cell.items() if k not in (*FIRST.values(), *SPECIAL)}
     if over:
         p = p.replace(over, source="set", note="sweep cell")
+    if job.target == "cylinder":
+        from .cylinder_episode import CylinderTrial
+
+        return p, CylinderTrial(theta=math.radians(job.cell["theta_deg"]), model=job.model,
+                                offset=job.cell.get("strike_offset_ms", 0.0) * 1e-3,
+                                vision=job.vision, seed=job.seed)
     trial = BallTrial(D=job.cell["D_cm"] / 100, alpha_d=job.alpha_d, model=job.model,
                       q1d_offset=math.radians(job.cell.get("q1d_offset", 0.0)),
                       vision=job.vision, seed=job.seed)
@@ -100,16 +116,17 @@ def job_from_line(line: dict) -> Job:
     s = line["setup"]
     params = {k: float(v) for k, v in s["params"].items()}
     return Job(line["cell"], int(line["trial"]), int(line["seed"]), params, s["preset"],
-               math.radians(s["alpha_d_deg"]), s["model"], s["vision"])
+               math.radians(s["alpha_d_deg"]), s["model"], s["vision"], s.get("target", "ball"))
 
 
 def _run_job(job: Job) -> dict:
     """Run one trial (in whatever process) and return its log line as a dict."""
+    from .cylinder_episode import run_cylinder
     from .episode import run_ball
 
     p, trial = job_trial(job)
     try:
-        rec = run_ball(p, trial).to_json()
+        rec = (run_cylinder if job.target == "cylinder" else run_ball)(p, trial).to_json()
     except CatchplanError as exc:  # an unreachable cell is a result, not a crash
         rec = {"seed": job.seed, "caught": False, "reachable": False, "reason": str(exc)}
     from catchplan.versions import versions
@@ -142,27 +159,28 @@ def read_log(path: Path) -> tuple[list[dict], int]:
 
 
 def plan_jobs(p: Params, Ds_cm, vary, trials: int, seed: int, alpha_d: float, model: str,
-              vision: str, log: Sequence[dict] = ()) -> list[Job]:
-    """The jobs of a sweep that the ``log`` lines do not already hold. Raises SweepError if
-    the log was made by a different set-up (parameters, model, alpha_d, vision, seed)."""
+              vision: str, log: Sequence[dict] = (), target: str = "ball") -> list[Job]:
+    """The jobs of a sweep that the ``log`` lines do not already hold (``Ds_cm``: the
+    cylinder's axis angles [deg] for ``target="cylinder"``). Raises SweepError if the log
+    was made by a different set-up (target, parameters, model, alpha_d, vision, seed)."""
     flat = p.as_dict()
     done = set()
     for ln in log:
         done.add((cell_key(ln["cell"]), int(ln["trial"])))
     jobs = []
-    for cell in cells(Ds_cm, vary):
+    for cell in cells(Ds_cm, vary, FIRST[target]):
         key = cell_key(cell)
         for i in range(trials):
             if (key, i) not in done:
                 jobs.append(Job(cell, i, derive_seed(seed, cell, i), flat, p.preset,
-                                alpha_d, model, vision))
+                                alpha_d, model, vision, target))
     if log:
-        want = Job({}, 0, 0, flat, p.preset, alpha_d, model, vision).setup()
+        want = Job({}, 0, 0, flat, p.preset, alpha_d, model, vision, target).setup()
         got = log[0].get("setup")
         first = log[0]
         if got != json.loads(json.dumps(want)) or first["seed"] != derive_seed(seed, first["cell"], first["trial"]):
-            raise SweepError("the log was written by a sweep with other parameters, model, "
-                             "alpha, vision or seed; give a new --out file to start afresh")
+            raise SweepError("the log was written by a sweep with other parameters, target, "
+                             "model, alpha, vision or seed; give a new --out file to start afresh")
     return jobs
 
 
@@ -230,11 +248,13 @@ def _json_default(v):
 
 
 def summarize(lines: list[dict]) -> list[dict]:
-    """Per cell, in the log's order: its values and :func:`~.run.summarize_records`."""
-    from .run import summarize_records
+    """Per cell, in the log's order: its values and :func:`~.run.summarize_records` (the
+    ball) or :func:`~.run.summarize_cylinder_records` (the cylinder)."""
+    from .run import summarize_cylinder_records, summarize_records
 
     by: dict[str, list[dict]] = {}
     for ln in lines:
         by.setdefault(cell_key(ln["cell"]), []).append(ln)
-    return [{**lns[0]["cell"], **summarize_records([ln["record"] for ln in lns])}
+    return [{**lns[0]["cell"], **(summarize_cylinder_records if "theta_deg" in lns[0]["cell"]
+                                  else summarize_records)([ln["record"] for ln in lns])}
             for lns in by.values()]

@@ -167,6 +167,43 @@ def test_an_open_hand_does_not_catch(p):
 
 def test_beyond_reach_the_hand_says_so_and_closes_plainly(p):
     r = run_cylinder(p, CylinderTrial(math.radians(65.0), seed=0))
-    assert r.out_of_reach
+    assert r.fallback == "out of reach"
     assert math.isnan(r.root_speed)  # no strike was planned
-    assert r.caught or r.reason.startswith("strike out of reach, plain close")
+    assert r.caught or r.reason.startswith("plain close (out of reach)")
+
+
+def test_an_axis_in_the_grasp_orientation_is_not_turned(p):
+    r = run_cylinder(p, CylinderTrial(math.radians(4.0), seed=0))
+    assert r.fallback == "no turn needed" and math.isnan(r.root_speed)
+
+
+@pytest.mark.parametrize("theta_deg", [0.0, 30.0, 50.0, -45.0])
+def test_strike_angles_at_the_catch_centre_are_the_strike_geometry(p, theta_deg):
+    ps = cc.sim_params(p)
+    th = math.radians(theta_deg)
+    g = cc.strike_geometry(th, ps)
+    rl = cc.roles(th)
+    z, q1s = cc.strike_angles(th, cc.catch_centre(ps, th), ps, (rl.f1, rl.f2))
+    assert z == pytest.approx(g.z_hit, abs=1e-9)
+    for f in (rl.f1, rl.f2):
+        assert q1s[f] == pytest.approx(g.q1_hit, abs=1e-9)
+
+
+def test_strike_angles_off_centre_touch_the_cylinder_together(p):
+    """5 mm off in x and y: both tips touch the side at the common strike height."""
+    ps = cc.sim_params(p)
+    th = math.radians(40.0)
+    rl = cc.roles(th)
+    centre = cc.catch_centre(ps, th) + np.array([0.005, -0.005])
+    z, q1s = cc.strike_angles(th, centre, ps, (rl.f1, rl.f2))
+    g = cc.strike_geometry(th, ps)
+    assert q1s[rl.f1] != pytest.approx(q1s[rl.f2], abs=1e-3)  # off centre they differ
+    ax = _axis(40.0)
+    with World(p) as w:
+        w.reset_joints({**cc.FACE_MIDDLE, **{f"{f}_root": q1s[f] for f in q1s},
+                        **{f"{f}_tip": math.pi / 2 for f in q1s}})
+        for f in q1s:
+            rel = w.tip_point(f) - np.append(centre, z)
+            d = np.linalg.norm(rel - (rel @ ax) * ax)
+            assert d == pytest.approx(p.cylinder.radius + hand_mod.LINK_RADIUS, abs=1e-6)
+    assert abs(z - g.z_hit) < 0.01

@@ -156,3 +156,35 @@ def test_unreachable_scheduler_is_one_line(tmp_path):
     assert r.returncode == 2 and "cannot connect" in r.stderr
     assert len(r.stderr.strip().splitlines()) == 1, r.stderr
     assert not path.exists()
+
+
+CYL_ARGS = ["sweep", "--target", "cylinder", "--theta", "50", "--vary", "strike_offset_ms=0:3:3",
+            "--trials", "1", "--seed", "3"]
+
+
+def test_cylinder_sweep_pool_serial_summary_replay_and_map(tmp_path):
+    """A cylinder sweep: the same records in a pool and serially; the summary, a replay of
+    one line and the success map read its log."""
+    logs = {}
+    for name, extra in (("serial", []), ("pool", ["--workers", "2"])):
+        logs[name] = tmp_path / f"{name}.jsonl"
+        r = subprocess.run([str(EXE), *CYL_ARGS, *extra, "--out", str(logs[name])],
+                           capture_output=True, text=True, timeout=600)
+        assert r.returncode == 0, r.stderr
+    serial_recs, lines = _records(logs["serial"])
+    assert _records(logs["pool"])[0] == serial_recs
+    assert all(ln["setup"]["target"] == "cylinder" and "theta_deg" in ln["cell"] for ln in lines)
+    r = subprocess.run([str(EXE), "sweep", "--summary", str(logs["serial"]), "--format", "json"],
+                       capture_output=True, text=True, timeout=120)
+    cells = json.loads(r.stdout)["cells"]
+    assert [c["strike_offset_ms"] for c in cells] == [0.0, 3.0]
+    assert all(c["theta_deg"] == 50.0 and "omega_meas_mean_rad_s" in c for c in cells)
+    r = subprocess.run([str(EXE), "validate", "--replay", str(logs["serial"]), "--line", "2",
+                        "--format", "json"], capture_output=True, text=True, timeout=300)
+    assert r.returncode == 0, r.stderr
+    assert json.loads(r.stdout)["same_record"]
+    out = tmp_path / "map.png"
+    r = subprocess.run([str(EXE), "plot", "success-map", str(logs["serial"]), "-o", str(out)],
+                       capture_output=True, text=True, timeout=120)
+    assert r.returncode == 0, r.stderr
+    assert out.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
