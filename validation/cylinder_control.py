@@ -489,7 +489,6 @@ class CylinderController:
             self.phase = "grasp"
             self.close_time = t
             return Command(dict(GRASP), {})
-        rl = self._roles
         targets = {**FACE_MIDDLE}
         speeds = {}
         for finger, pr in self.profiles.items():
