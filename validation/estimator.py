@@ -22,8 +22,9 @@ from catchplan.params import GRAVITY
 @dataclass(frozen=True)
 class Estimate:
     """Position [m] and velocity [m/s] at time ``t0`` [s], from ``n`` samples with RMS
-    residual ``rms`` [m]; ``xy_mean`` the samples' mean horizontal position (the centre
-    of a target dropped without horizontal motion, less noisy than the fit's)."""
+    residual ``rms`` [m]; ``xy_mean`` the mean horizontal position of every sample so far
+    (the centre of a target dropped without horizontal motion: less noisy than the fit's,
+    and mostly from frames high above the hand, where nothing hides the target)."""
 
     t0: float
     position: np.ndarray
@@ -56,9 +57,14 @@ class FreeFallEstimator:
     def __init__(self, window: int = 30, min_samples: int = 6):
         self.samples: deque[tuple[float, np.ndarray]] = deque(maxlen=window)
         self.min_samples = min_samples
+        self._xy_sum = np.zeros(2)
+        self._count = 0
 
     def add(self, t: float, position) -> None:
-        self.samples.append((float(t), np.asarray(position, dtype=float)))
+        pos = np.asarray(position, dtype=float)
+        self.samples.append((float(t), pos))
+        self._xy_sum += pos[:2]
+        self._count += 1
 
     def estimate(self) -> Estimate | None:
         if len(self.samples) < self.min_samples:
@@ -73,4 +79,4 @@ class FreeFallEstimator:
         coef, *_ = np.linalg.lstsq(A, Y, rcond=None)
         resid = Y - A @ coef
         return Estimate(t0, coef[0], coef[1], len(t), float(np.sqrt(np.mean(resid**2))),
-                        P[:, :2].mean(0))
+                        self._xy_sum / self._count)
