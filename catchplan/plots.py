@@ -191,6 +191,43 @@ def _circle(c, r, **kw):
     return Circle(tuple(c), r, **kw)
 
 
+def fig_omega_sim(records: Sequence[dict], title: str = "", in_step_ms: float = 1.0):
+    """The cylinder's omega right after the strikes, measured in the simulator, against
+    |theta| [deg]: one marker per trial -- a dot where F1 and F2 struck within
+    ``in_step_ms`` of each other, a cross where they did not -- and per model the mean of
+    its prediction for the in-step strikes that happened (the measured tip velocities,
+    theta and fall speed), from JSON trial records (``omega_meas_rad_s``,
+    ``omega_at_contact_rad_s``, ``strike_dt_ms``). Trials without a strike are left out."""
+    fig = _figure(6.8, 4.6)
+    ax = fig.subplots()
+    rows = [r for r in records if r.get("omega_meas_rad_s") is not None and r.get("omega_at_contact_rad_s")]
+    if not rows:
+        raise CatchplanError("no trial with a strike in the records")
+    th = np.array([abs(r["theta_deg"]) for r in rows])
+    meas = np.array([r["omega_meas_rad_s"] for r in rows])
+    step = np.array([r.get("strike_dt_ms") is not None and abs(r["strike_dt_ms"]) <= in_step_ms
+                     for r in rows])
+    ax.scatter(th[step], meas[step], s=14, color="k", zorder=3,
+               label=f"measured, strikes within {in_step_ms:g} ms")
+    ax.scatter(th[~step], meas[~step], s=22, marker="x", color="0.55", zorder=3,
+               label="measured, strikes out of step")
+    levels = sorted(set(th[step].tolist()))
+    names = sorted({k for r in rows for k in r["omega_at_contact_rad_s"]})
+    styles = {"coulomb": "--"}
+    for i, name in enumerate(names):
+        mean = [np.mean([r["omega_at_contact_rad_s"][name] for r, t, ok in zip(rows, th, step)
+                         if ok and t == lv]) for lv in levels]
+        ax.plot(levels, mean, styles.get(name, "-"), marker="o", ms=3, color=f"C{i}",
+                label=f"{name} (predicted)")
+    ax.set_xlabel("|theta| [deg]")
+    ax.set_ylabel("omega after the strikes [rad/s], toward the grasp")
+    ax.axhline(0.0, color="0.6", lw=0.8)
+    ax.legend(fontsize=7)
+    ax.set_title(title or "Cylinder: measured omega against each model's, for the same strike",
+                 fontsize=9)
+    return fig
+
+
 def fig_omega_theta(p: Params, thetas: np.ndarray, mus: Sequence[float] = (0.2, 0.5, 1.0)):
     """omega per unit impulse [rad/s per N s] against theta [deg] under every cylinder model;
     ``coulomb`` once per friction coefficient in ``mus`` (its omega/P depends on mu)."""

@@ -28,10 +28,11 @@ def _output_option(default: str):
                         help="Figure file; png, svg or pdf by its extension.")
 
 
-@click.group("plot", short_help="Draw a figure: alpha-q1 (Fig. 6), q1d-D, geometry (Fig. 5), trajectory, success-map, sensitivity, omega-theta.")
+@click.group("plot", short_help="Draw a figure: alpha-q1 (Fig. 6), q1d-D, geometry (Fig. 5), trajectory, success-map, sensitivity, omega-theta, omega-sim.")
 def command():
     """Draw a figure: alpha-q1 (Fig. 6), q1d-D, geometry (Fig. 5), trajectory (flight after
-    the knock), success-map (a sweep log), sensitivity, omega-theta (cylinder)."""
+    the knock), success-map (a sweep log), sensitivity, omega-theta (cylinder), omega-sim
+    (the cylinder's measured omega against every model's)."""
 
 
 def _save(fig, path: str) -> None:
@@ -227,6 +228,51 @@ def success_map(log, y_key, output):
                  f"{setup.get('alpha_d_deg', 0):g} deg, vision {setup.get('vision', '?')}")
     _save(plots.fig_success_map(cells, y_key, default if isinstance(default, float) else None,
                                 title), output)
+
+
+@command.command("omega-sim", short_help="Cylinder: simulated omega after the strikes against every model's.")
+@click.argument("records", nargs=-1, required=True, type=click.Path(dir_okay=False))
+@_output_option("omega-sim.png")
+def omega_sim(records, output):
+    """The cylinder's omega right after the strikes in the simulator against |theta|, and
+    every model's prediction for the same strikes, from `catchplan validate --target
+    cylinder --format json` outputs or cylinder sweep logs (one or more files).
+
+    \b
+    Example:
+      catchplan validate --target cylinder --theta 10:50:10 --trials 10 --format json > cyl.json
+      catchplan plot omega-sim cyl.json -o figures/omega-sim.png
+    """
+    from catchplan import plots
+
+    recs = []
+    for name in records:
+        recs += _trial_records(name)
+    _save(plots.fig_omega_sim(recs), output)
+
+
+def _trial_records(name: str) -> list[dict]:
+    """The trial records of a `validate --format json` document or a sweep log."""
+    import json
+    from pathlib import Path
+
+    path = Path(name)
+    if not path.exists():
+        raise click.BadParameter(f"{name!r} does not exist", param_hint="RECORDS")
+    try:
+        doc = json.loads(path.read_text())
+        recs = None
+        if isinstance(doc, dict):
+            recs = [doc["record"]] if "record" in doc else doc.get("records")
+    except (json.JSONDecodeError, UnicodeDecodeError):
+        from catchplan.validation import sweep
+
+        lines, _ = sweep.read_log(path)
+        recs = [ln["record"] for ln in lines]
+    if not isinstance(recs, list) or not all(isinstance(r, dict) for r in recs):
+        raise click.BadParameter(f"{name!r} holds no trial records (validate --format json "
+                                 f"output or a sweep log)", param_hint="RECORDS")
+    return recs
 
 
 @command.command("sensitivity", short_help="How far q1d moves when each parameter is 10 % off.")

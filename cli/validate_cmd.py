@@ -98,10 +98,12 @@ def command(replay_path, line_no, target, d_text, theta_text, alpha_deg, model, 
     Cylinder (--target cylinder --theta DEG): the 5 cm x 20 cm cylinder falls with its axis
     level at theta; vision measures its centre and axis from both images; the middle
     finger (F1) and a side finger (F2) strike it together at the speed the analytic plan
-    asks for, the other side finger (F3) stands ready, and all three grasp. Caught when,
-    in the 0.1 s up to 0.5 s after the strikes, it touches the middle finger and a side
-    finger, stays above the palm, moves less than 5 cm/s and lies within 10 deg of the
-    grasp orientation.
+    asks for, and all three grasp (the other side finger, F3, waits open and catches the
+    rotation as they close). Within 10 deg of the grasp orientation, and beyond the
+    strikers' reach (60 deg), the hand closes plainly instead. Caught when, in the 0.1 s
+    up to 0.5 s after the strikes, it touches the middle finger and a side finger, stays
+    above the palm, moves less than 5 cm/s and lies within 10 deg of the grasp
+    orientation.
 
     Text output: a row per trial, then a row per D (theta) with the success rate and its
     95 % Wilson interval, and the mean error of the measured against the predicted U_alpha

@@ -51,6 +51,7 @@ from catchplan import virtual_contact as vc
 from catchplan.params import Params
 
 from . import hand as hand_mod
+from .world import TICK
 
 #: Base-joint angles that turn the side fingers to face the middle finger.
 FACE_MIDDLE = {"R_base": -math.pi / 2, "L_base": math.pi / 2}
@@ -59,8 +60,11 @@ GRASP_LEAN = math.radians(6.0)
 #: The grasp: root links leaning in, tip links at 90 deg over the cylinder.
 GRASP = {**FACE_MIDDLE, "R_root": GRASP_LEAN, "L_root": GRASP_LEAN, "M_root": GRASP_LEAN,
          "R_tip": math.pi / 2, "L_tip": math.pi / 2, "M_tip": math.pi / 2}
-#: Fingers open for a plain close (the control without strikes): leaning out, straight.
+#: Fingers open for a plain close (the control without strikes, and the fallback where no
+#: strike is made): leaning out, straight.
 OPEN = {"root": math.radians(-30.0), "tip": 0.0}
+#: Time [s] of the move to OPEN when a strike is called off in flight.
+OPEN_MOVE = 0.045
 #: Largest |theta| [deg] of a cylinder in the grasp orientation: it needs no turn (the
 #: controller closes plainly) and, at the end of a trial, it is held as it should be.
 GRASP_TOLERANCE = 10.0
@@ -355,9 +359,9 @@ class CylinderController:
     from vision until :data:`FREEZE` before the strike, and eq 5 on the virtual contact
     distance tracks it from :data:`EQ5_LEAD` before the strike.
 
-    ``strike=False`` is the plain close (a control): all fingers wait open and close to
-    the grasp when the centre reaches the strike height; with ``close=False`` too they
-    stay open (the hand does nothing: a control for the judgement). ``offset`` [s] delays
+    ``strike=False`` is the plain close (a control): all fingers wait open (:data:`OPEN`)
+    and close to the grasp when the centre reaches the strike height; with ``close=False``
+    too they stay open (the hand does nothing: a control for the judgement). ``offset`` [s] delays
     F2's strike against F1's (a control). Where the measured axis needs no turn (within
     :data:`GRASP_TOLERANCE` of the grasp orientation) or is out of the strikers' reach
     (:func:`strike_geometry`), the controller says so (``fallback``) and makes a plain
@@ -381,6 +385,10 @@ class CylinderController:
         self.fallback_ticks = 0
         self.peak_acceleration = 0.0
         self.fallback = ""
+        self._decided = False  # strike or plain close, decided once
+        self._open_at = None
+        # the posture a plain close waits in until it closes
+        self._wait = self.open_posture()
         self._roles: Roles | None = None
 
     # --- what vision says ------------------------------------------------------------------
@@ -408,12 +416,45 @@ class CylinderController:
 
     # --- postures --------------------------------------------------------------------------
 
+    def open_posture(self) -> dict:
+        """Where a plain close waits (:data:`OPEN`)."""
+        return {**FACE_MIDDLE, **{f"{k}_{j}": v for k in "RLM" for j, v in OPEN.items()}}
+
+    def _call_off(self, theta: float) -> bool:
+        """Call the strike off, as soon as theta is first measured, where the axis is
+        already in the grasp orientation or out of the strikers' reach: the hand then
+        closes plainly from :data:`OPEN` (measured: a strike at |theta| <= 5 deg turns the
+        cylinder past the grasp and is caught in 2 of 12 trials). The move to OPEN is a
+        cubic of :data:`OPEN_MOVE` (:meth:`_move_open`): the servo's own top-speed posture
+        move overshot by 40 deg, into the falling cylinder (0 of 20 caught at 0 deg with
+        1 mm of drop scatter)."""
+        g = strike_geometry(theta, self.p)
+        if abs(math.degrees(theta)) > GRASP_TOLERANCE and g.reachable:
+            return False
+        self.fallback = "out of reach" if not g.reachable else "no turn needed"
+        self.strike = False
+        self._wait = self.open_posture()
+        self._open_at = None  # the move there is planned on the next tick, from its state
+        return True
+
+    def _move_open(self, t: float, q: dict, qd: dict):
+        """Joint references that take the fingers from where they are to :data:`OPEN`
+        in :data:`OPEN_MOVE` seconds on C1 cubics (the servo's own posture move, at top
+        speed, overshoots by ~40 deg here)."""
+        from .controller import Command
+
+        if self._open_at is None:
+            self._open_at = {k: Profile(t, q[k], qd.get(k, 0.0), t + OPEN_MOVE, v, 0.0)
+                             for k, v in self._wait.items() if k in q}
+        targets, speeds = dict(self._wait), {}
+        for k, pr in self._open_at.items():
+            targets[k], speeds[k] = pr.at(t + TICK)
+        return Command(targets, speeds)
+
     def ready_posture(self, theta_guess: float = READY_GUESS) -> dict:
         """Where the fingers wait: all three :data:`READY_BACK` behind q1_hit for
-        ``theta_guess`` (either side finger may be F2 until the sign of theta is known;
-        F3 then waits there for the grasp). All open for a plain close."""
-        if not self.strike:
-            return {**FACE_MIDDLE, **{f"{k}_{j}": v for k in "RLM" for j, v in OPEN.items()}}
+        ``theta_guess``, tip joints at 90 deg (either side finger may be F2 until the sign
+        of theta is known; F3 then waits there for the grasp)."""
         g = strike_geometry(theta_guess, self.p)
         q0 = (g.q1_hit if g.reachable else strike_geometry(READY_GUESS, self.p).q1_hit) - READY_BACK
         return {**FACE_MIDDLE, **{f"{k}_root": q0 for k in "RLM"},
@@ -428,12 +469,7 @@ class CylinderController:
         if not self.profiles:
             self._roles = roles(th)
         g = strike_geometry(th, self.p)
-        if self.plan is None and (abs(math.degrees(th)) <= GRASP_TOLERANCE or not g.reachable):
-            # already in the grasp orientation, or out of the strikers' reach: the hand
-            # closes plainly (measured: a strike at |theta| <= 5 deg turns the cylinder
-            # past the grasp and is caught in 2 of 12 trials; the plain close, 20 of 20)
-            self.fallback = "out of reach" if not g.reachable else "no turn needed"
-            self.strike = False
+        if not g.reachable:
             return
         rl = self._roles
         z_hit, q1s = strike_angles(th, self.centre_estimate(est), self.p, (rl.f1, rl.f2))
@@ -482,7 +518,11 @@ class CylinderController:
                     self.phase = "grasp" if self.close else "open"
                     self.close_time = t
                     self.t_hit = t
-            return Command(dict(GRASP) if self.phase == "grasp" else self.ready_posture(), {})
+            if self.phase == "grasp":
+                return Command(dict(GRASP), {})
+            if self.fallback:
+                return self._move_open(t, q, qd)
+            return Command(dict(self._wait), {})
         if est is not None and (not self.profiles or t < self.t_hit - FREEZE):
             self._replan(t, est, q, qd)
             if not self.strike:
@@ -490,7 +530,12 @@ class CylinderController:
         if not self.profiles:
             # wait behind the strike for the axis seen so far (a guess before that)
             seen = len(self.theta_samples) >= READY_FRAMES
-            return Command(self.ready_posture(self.theta if seen else READY_GUESS), {})
+            if seen and not self._decided:
+                self._decided = True
+                if self._call_off(self.theta):
+                    return self.command(t, q, est, dt, qd)
+            self._wait = self.ready_posture(self.theta if seen else READY_GUESS)
+            return Command(dict(self._wait), {})
         last = max(pr.t1 for pr in self.profiles.values())
         if t >= last + self.close_delay:
             self.phase = "grasp"

@@ -145,8 +145,9 @@ def run_cylinder(p: Params, trial: CylinderTrial, substeps: int = 8, gui: bool =
             g = strike_geometry(0.0, p_sim)
         ctrl = CylinderController(p_sim, trial.model, strike=trial.strike, offset=trial.offset,
                                   close=trial.close)
-        world.reset_joints(ctrl.ready_posture(READY_GUESS))
-        world.drive(ctrl.ready_posture(READY_GUESS))
+        start = ctrl.ready_posture(READY_GUESS) if trial.strike else ctrl.open_posture()
+        world.reset_joints(start)
+        world.drive(start)
         centre = catch_centre(p_sim, trial.theta) + scatter
         release = g.z_hit + p.drop.height
         v0 = -math.sqrt(2 * GRAVITY * max(release - START_HEIGHT, 0.0))
@@ -173,7 +174,7 @@ def run_cylinder(p: Params, trial: CylinderTrial, substeps: int = 8, gui: bool =
         filmed: set[int] = set()
         t_end = None
         judge = None
-        joints = ["R_root", "L_root", "M_root"]
+        joints = ["R_root", "L_root", "M_root", "R_tip", "L_tip", "M_tip"]
         for tick in range(int(1.5 / TICK)):
             t = tick * TICK
             pos, orn, lin, ang = world.body_state(body)

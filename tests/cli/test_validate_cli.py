@@ -149,3 +149,31 @@ def test_plot_sensitivity(runner, tmp_path):
     r = run(runner, "plot", "sensitivity", "--D", "4,6", "-o", str(out))
     assert r.exit_code == 0, r.output
     assert out.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+
+
+def _cyl_records(path, strikes=True):
+    import json
+
+    recs = []
+    for th, w, dt in ((20.0, 14.0, 0.0), (40.0, 19.0, 0.5), (50.0, -9.0, 40.0)):
+        recs.append({"theta_deg": th, "caught": True, "strike_dt_ms": dt if strikes else None,
+                     "omega_meas_rad_s": w if strikes else None,
+                     "omega_at_contact_rad_s": ({"coulomb": w + 1, "paper": w - 1}
+                                                if strikes else {})})
+    path.write_text(json.dumps({"records": recs}))
+    return path
+
+
+def test_plot_omega_sim_draws_records(runner, tmp_path):
+    out = tmp_path / "w.png"
+    r = run(runner, "plot", "omega-sim", str(_cyl_records(tmp_path / "c.json")), "-o", str(out))
+    assert r.exit_code == 0, r.output
+    assert out.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+
+
+def test_plot_omega_sim_without_strikes_is_bad_input(runner, tmp_path):
+    r = run(runner, "plot", "omega-sim", str(_cyl_records(tmp_path / "c.json", strikes=False)),
+            "-o", str(tmp_path / "w.png"))
+    assert_bad_input(r, "no trial with a strike")
+    (tmp_path / "x.json").write_text('{"cells": []}')
+    assert_bad_input(run(runner, "plot", "omega-sim", str(tmp_path / "x.json")), "holds no trial records")
