@@ -45,7 +45,12 @@ def runner():
     (["sweep", "--summary", "NOT_A_LOG"], "line 1 is not a finished trial"),
     (["plot", "success-map", "NOT_A_LOG"], "line 1 is not a finished trial"),
     (["validate", "--replay", "NOT_A_LOG", "--line", "1"], "line 1 is not a finished trial"),
-    (["sweep", "--target", "cylinder", "--out", "x.jsonl"], "not simulated yet"),
+    (["sweep", "--target", "cylinder", "--D", "4", "--out", "x.jsonl"], "are for --target ball"),
+    (["sweep", "--theta", "50", "--out", "x.jsonl"], "--theta is for --target cylinder"),
+    (["sweep", "--target", "cylinder", "--vary", "q1d_offset=0:1:1", "--out", "x.jsonl"],
+     "not a quantity of the cylinder catch"),
+    (["sweep", "--target", "cylinder", "--theta", "95", "--out", "x.jsonl"], "--theta=95 is out of range"),
+    (["sweep", "--model", "push", "--out", "x.jsonl"], "is a cylinder model"),
 ])
 def test_bad_input_is_one_line_and_status_2(runner, args, fragment, tmp_path):
     not_a_log = tmp_path / "not-a-log.jsonl"
