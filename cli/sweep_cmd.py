@@ -50,10 +50,15 @@ from .common import (InputError, ball_simulation_request, dumps_json, format_opt
                                          "the same command resumes it.")
 @click.option("--summary", "summary_path", type=click.Path(dir_okay=False), default=None,
               metavar="FILE.jsonl", help="Print the cells of an existing log; run nothing.")
+@click.option("--choose-alpha", is_flag=True,
+              help="With --summary of a ball log that varies alpha_d: per D, the alpha_d "
+                   "that catches surest with both grid neighbours (the lowest Wilson lower "
+                   "bound of the three), ties broken by the widest q1 window for "
+                   "U_alpha +-1 deg.")
 @format_option
 @param_options
 def command(target, d_text, theta_text, vary_text, trials, seed, alpha_deg, model, vision, workers,
-            scheduler, out_path, summary_path, fmt, preset, config, sets):
+            scheduler, out_path, summary_path, choose_alpha, fmt, preset, config, sets):
     """Run a grid of seeded trials -- every D and every value of each --vary -- and stream
     each finished trial to the --out log (JSON Lines), flushed as it is written. Run the
     same command again to resume: what the log holds is skipped, a line torn by a kill is
@@ -68,6 +73,8 @@ def command(target, d_text, theta_text, vary_text, trials, seed, alpha_deg, mode
       catchplan sweep --D 2:8:2 --out ball.jsonl --scheduler tcp://10.0.0.5:8786
       catchplan sweep --target cylinder --theta 0:70:10 --vary drop.scatter=0:0.01:0.005 --out cyl.jsonl
       catchplan sweep --summary ball.jsonl
+      catchplan sweep --D 2:8:2 --vary alpha_d=-30:20:5 --out alpha.jsonl --workers 2
+      catchplan sweep --summary alpha.jsonl --choose-alpha
     """
     from catchplan.validation import sweep
 
@@ -76,8 +83,13 @@ def command(target, d_text, theta_text, vary_text, trials, seed, alpha_deg, mode
         if not path.exists():
             raise InputError(f"--summary {summary_path!r} does not exist")
         lines, _ = sweep.read_log(path)
+        if choose_alpha:
+            _choose_alpha(lines, fmt)
+            return
         _print_cells(sweep.summarize(lines), fmt)
         return
+    if choose_alpha:
+        raise InputError("--choose-alpha reads a log: give it with --summary FILE.jsonl")
     if target == "cylinder":
         ctx = click.get_current_context()
         if ctx.get_parameter_source("d_text") != click.core.ParameterSource.DEFAULT or alpha_deg:
@@ -127,7 +139,7 @@ def command(target, d_text, theta_text, vary_text, trials, seed, alpha_deg, mode
 def _parse_vary(texts, p, target: str = "ball") -> dict:
     from catchplan.params import SPECS
 
-    from catchplan.validation.sweep import SPECIAL
+    from catchplan.validation.sweep import SPECIAL, SPECIAL_TARGET
 
     vary = {}
     for text in texts:
@@ -139,9 +151,11 @@ def _parse_vary(texts, p, target: str = "ball") -> dict:
                              f"params`) or one of {', '.join(SPECIAL)}")
         if key in vary:
             raise InputError(f"--vary {key!r} given twice")
-        if (key == "q1d_offset") != (target == "ball") and key in SPECIAL:
+        if key in SPECIAL and SPECIAL_TARGET[key] != target:
             raise InputError(f"--vary {key}: not a quantity of the {target} catch")
-        values = parse_numbers(rng, f"--vary {key}")
+        values = parse_numbers(rng, f"--vary {key}", **({"low": -180.0, "high": 180.0,
+                                                          "low_open": True, "unit": "deg"}
+                                                         if key == "alpha_d" else {}))
         if key in SPECS:
             for v in values:
                 SPECS[key].check(v)
@@ -160,3 +174,22 @@ def _print_cells(rows, fmt) -> None:
     out(format_rows(rows, fmt, cols, header="sweep cells: success rate with its 95 % Wilson "
                                                "interval, U_alpha (omega) error against the "
                                                "prediction"))
+
+
+def _choose_alpha(lines, fmt) -> None:
+    from catchplan import params as params_mod
+    from catchplan.validation import sweep
+
+    if not lines or "alpha_d" not in lines[0]["cell"] or "D_cm" not in lines[0]["cell"]:
+        raise InputError("--choose-alpha needs a ball log that varies alpha_d "
+                         "(catchplan sweep --vary alpha_d=...)")
+    setup = lines[0]["setup"]
+    p = params_mod.load(setup["preset"], overrides={k: float(v) for k, v in setup["params"].items()})
+    rows = sweep.choose_alpha(sweep.summarize(lines), p, setup["model"])
+    if fmt == "json":
+        out(dumps_json({"model": setup["model"], "choice": rows}) + "\n")
+        return
+    out(format_rows(rows, fmt, list(rows[0]), header="alpha_d for robustness per D: the highest "
+                                                     "score (lowest Wilson lower bound over "
+                                                     "it and its grid neighbours), ties by "
+                                                     "the widest q1 window (U_alpha +-1 deg)"))

@@ -2,8 +2,8 @@
 append-only JSON Lines log that a rerun resumes, and a local process pool.
 
 A *cell* is one D (ball, ``D_cm``) or one axis angle (cylinder, ``theta_deg``) and one value
-of every varied quantity (a parameter key such as ``vision.noise_px``, or ``q1d_offset`` in
-degrees for the ball, ``strike_offset_ms`` for the cylinder). Trial ``i`` of a cell gets the seed
+of every varied quantity (a parameter key such as ``vision.noise_px``, or ``q1d_offset`` and
+``alpha_d`` in degrees for the ball, ``strike_offset_ms`` for the cylinder). Trial ``i`` of a cell gets the seed
 ``derive_seed(seed, cell, i)`` -- a function of the sweep's seed, the cell's own values
 and ``i`` only -- so a cell's trials are the same whatever else the sweep holds, and the
 same whether they run in one process or in a pool.
@@ -31,7 +31,9 @@ from catchplan.errors import CatchplanError
 from catchplan.params import Params
 
 #: Varied quantities that are not parameter keys: name -> unit.
-SPECIAL = {"q1d_offset": "deg", "strike_offset_ms": "ms"}
+SPECIAL = {"q1d_offset": "deg", "alpha_d": "deg", "strike_offset_ms": "ms"}
+#: Which target each special quantity belongs to.
+SPECIAL_TARGET = {"q1d_offset": "ball", "alpha_d": "ball", "strike_offset_ms": "cylinder"}
 #: The first key of a cell, per target.
 FIRST = {"ball": "D_cm", "cylinder": "theta_deg"}
 
@@ -105,7 +107,8 @@ def job_trial(job: Job):
         return p, CylinderTrial(theta=math.radians(job.cell["theta_deg"]), model=job.model,
                                 offset=job.cell.get("strike_offset_ms", 0.0) * 1e-3,
                                 vision=job.vision, seed=job.seed)
-    trial = BallTrial(D=job.cell["D_cm"] / 100, alpha_d=job.alpha_d, model=job.model,
+    alpha_d = math.radians(job.cell["alpha_d"]) if "alpha_d" in job.cell else job.alpha_d
+    trial = BallTrial(D=job.cell["D_cm"] / 100, alpha_d=alpha_d, model=job.model,
                       q1d_offset=math.radians(job.cell.get("q1d_offset", 0.0)),
                       vision=job.vision, seed=job.seed)
     return p, trial
@@ -258,3 +261,46 @@ def summarize(lines: list[dict]) -> list[dict]:
     return [{**lns[0]["cell"], **(summarize_cylinder_records if "theta_deg" in lns[0]["cell"]
                                   else summarize_records)([ln["record"] for ln in lns])}
             for lns in by.values()]
+
+
+def choose_alpha(cells: list[dict], p: Params, model: str) -> list[dict]:
+    """Per D, the alpha_d to use for robustness, from a sweep's cells over D and alpha_d.
+
+    Score of an alpha_d: the lowest lower bound of the 95 % Wilson interval of the catch
+    rate over its own cell and its two neighbours on the alpha_d grid (what the simulator
+    says catches, with its uncertainty, and still catches if alpha_d comes out one grid
+    step off -- the edge of a catching band scores low); the highest score wins, ties
+    broken by the widest q1 window that keeps U_alpha within +-1 deg
+    (:func:`catchplan.sensitivity.sensitivity`, the analytic tolerance)."""
+    from catchplan import ball as ball_model
+    from catchplan import sensitivity as sens
+
+    from .episode import sim_params
+    from .world import World
+
+    out = []
+    by: dict[float, list[dict]] = {}
+    for c in cells:
+        by.setdefault(float(c["D_cm"]), []).append(c)
+    with World(p) as world:
+        for D_cm, cs in sorted(by.items()):
+            rows = []
+            grid = sorted(cs, key=lambda c: c["alpha_d"])
+            for i, c in enumerate(grid):
+                a = math.radians(c["alpha_d"])
+                near = grid[max(i - 1, 0):i + 2]
+                try:
+                    # the simulator's tip and its effective mass along this knock's normal
+                    ps = sim_params(p, world, D_cm / 100, a, model)
+                    w = sens.sensitivity(a, D_cm / 100, ps, model).window_width
+                except ball_model.Unreachable:
+                    w = math.nan
+                score = min(n["wilson95_low"] for n in near)
+                rows.append((score, w if math.isfinite(w) else -1.0, c, w))
+            best = max(rows, key=lambda r: (r[0], r[1]))
+            out.append({"D_cm": D_cm, "alpha_d": best[2]["alpha_d"], "rate": best[2]["rate"],
+                        "trials": best[2]["trials"], "wilson95_low": best[2]["wilson95_low"],
+                        "score": best[0],
+                        "window_deg": math.degrees(best[3]) if math.isfinite(best[3]) else math.nan,
+                        "candidates": len(rows)})
+    return out

@@ -188,3 +188,45 @@ def test_cylinder_sweep_pool_serial_summary_replay_and_map(tmp_path):
                        capture_output=True, text=True, timeout=120)
     assert r.returncode == 0, r.stderr
     assert out.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+
+
+def _cell(D, a, k, n):
+    from catchplan.stats import wilson
+
+    lo, hi = wilson(k, n)
+    return {"D_cm": D, "alpha_d": a, "trials": n, "caught": k, "rate": k / n,
+            "wilson95_low": lo, "wilson95_high": hi}
+
+
+def test_choose_alpha_takes_the_surest_neighbourhood_then_the_widest_window():
+    import math
+
+    from catchplan import sensitivity as sens
+    from catchplan.params import load
+    from catchplan.validation.episode import sim_params
+    from catchplan.validation.world import World
+
+    p = load()
+    cells = [_cell(6.0, 0.0, 9, 10), _cell(6.0, -20.0, 10, 10), _cell(6.0, 10.0, 3, 10),
+             _cell(4.0, -30.0, 10, 10), _cell(4.0, -20.0, 10, 10), _cell(4.0, -10.0, 10, 10),
+             _cell(4.0, 0.0, 10, 10), _cell(4.0, 10.0, 3, 10)]
+    got = {r["D_cm"]: r for r in sweep.choose_alpha(cells, p, "coulomb")}
+    # at 6 cm: -20 deg and its neighbour catch surest; 0 deg sits next to a failing cell
+    assert got[6.0]["alpha_d"] == -20.0
+    # at 4 cm -30, -20 and -10 deg have catching neighbours on both sides (0 deg does not):
+    # the widest analytic window among them wins
+    with World(p) as w:
+        width = {a: sens.sensitivity(math.radians(a), 0.04, sim_params(p, w, 0.04, math.radians(a)),
+                                     "coulomb").window_width for a in (-30.0, -20.0, -10.0)}
+    assert got[4.0]["alpha_d"] == max(width, key=width.get)
+    assert got[4.0]["window_deg"] == pytest.approx(math.degrees(max(width.values())))
+
+
+def test_choose_alpha_needs_a_log_that_varies_alpha(tmp_path, serial):
+    path = tmp_path / "s.jsonl"
+    with open(path, "w") as fh:
+        for ln in serial[1]:
+            fh.write(json.dumps(ln) + "\n")
+    r = subprocess.run([str(EXE), "sweep", "--summary", str(path), "--choose-alpha"],
+                       capture_output=True, text=True, timeout=120)
+    assert r.returncode == 2 and "varies alpha_d" in r.stderr
