@@ -224,8 +224,9 @@ def success_map(log, y_key, output):
         title = (f"Cylinder catch rate, {n} trials, strike planned by {setup.get('model', '?')}, "
                  f"vision {setup.get('vision', '?')}")
     else:
-        title = (f"Ball catch rate, {n} trials, model {setup.get('model', '?')}, alpha_d "
-                 f"{setup.get('alpha_d_deg', 0):g} deg, vision {setup.get('vision', '?')}")
+        alpha = "" if "alpha_d" in keys else f", alpha_d {setup.get('alpha_d_deg', 0):g} deg"
+        title = (f"Ball catch rate, {n} trials, model {setup.get('model', '?')}{alpha}, "
+                 f"vision {setup.get('vision', '?')}")
     _save(plots.fig_success_map(cells, y_key, default if isinstance(default, float) else None,
                                 title), output)
 
