@@ -76,6 +76,42 @@ def ball_simulation_request(d_text: str, alpha_deg: float) -> list[float]:
     return Ds
 
 
+def simulation_models() -> list[str]:
+    """Every impact model a simulator command takes: the ball's and the cylinder's."""
+    from catchplan.cylinder import CYLINDER_MODELS
+    from catchplan.models import BALL_MODELS
+
+    return sorted(set(BALL_MODELS.names()) | set(CYLINDER_MODELS.names()))
+
+
+def target_model(target: str, model: str | None) -> str:
+    """``--model`` checked against the target's models (its default where not given)."""
+    from catchplan.cylinder import CYLINDER_MODELS, DEFAULT_CYLINDER_MODEL
+    from catchplan.models import BALL_MODELS, DEFAULT_BALL_MODEL
+
+    if target == "cylinder":
+        models, default, other = CYLINDER_MODELS, DEFAULT_CYLINDER_MODEL, "ball"
+    else:
+        models, default, other = BALL_MODELS, DEFAULT_BALL_MODEL, "cylinder"
+    model = model or default
+    if model not in models.names():
+        raise InputError(f"--model {model!r} is a {other} model; for the {target} use one of "
+                         f"{', '.join(models.names())}")
+    return model
+
+
+def parse_thetas(text: str | None, default: str) -> list[float]:
+    """The checked ``--theta`` list [deg] of a cylinder simulation."""
+    return parse_numbers(text if text is not None else default, "--theta", low=-90.0,
+                         high=90.0, low_open=True, high_open=True, unit="deg")
+
+
+def trial_progress(done: int, total: int) -> None:
+    """``catchplan: trial k/n`` on stderr, rewritten in place (nothing for a lone trial)."""
+    if total > 1:
+        click.echo(f"\rcatchplan: trial {done}/{total}", err=True, nl=done == total)
+
+
 # --- parameters ----------------------------------------------------------------------------
 
 
@@ -95,6 +131,30 @@ def load_params(preset: str, config: str | None, sets: Sequence[str]):
 
     overrides = dict(params.parse_assignment(s) for s in sets)
     return params.load(preset, config, overrides)
+
+
+def simulation_params(preset: str, config: str | None, sets: Sequence[str],
+                      noise_px: float | None = None, latency_ms: float | None = None):
+    """:func:`load_params` with ``--noise-px`` and ``--latency-ms`` as their parameters."""
+    extra = list(sets)
+    if noise_px is not None:
+        extra.append(f"vision.noise_px={noise_px}")
+    if latency_ms is not None:
+        extra.append(f"vision.latency_ms={latency_ms}")
+    return load_params(preset, config, extra)
+
+
+def frames_folder(frames_dir: str | None):
+    """The ``--frames`` folder, made if missing; None without the option."""
+    from pathlib import Path
+
+    if frames_dir is None:
+        return None
+    fd = Path(frames_dir)
+    if fd.exists() and not fd.is_dir():
+        raise InputError(f"--frames {frames_dir!r} is not a folder")
+    fd.mkdir(parents=True, exist_ok=True)
+    return fd
 
 
 def format_option(f: Callable) -> Callable:

@@ -9,11 +9,12 @@ from pathlib import Path
 
 import click
 
-from catchplan.cylinder import CYLINDER_MODELS, DEFAULT_CYLINDER_MODEL
-from catchplan.models import BALL_MODELS, DEFAULT_BALL_MODEL
+from catchplan.cylinder import DEFAULT_CYLINDER_MODEL
+from catchplan.models import DEFAULT_BALL_MODEL
 
 from .common import (InputError, ball_simulation_request, dumps_json, format_option, format_rows,
-                     load_params, note, out, param_options, parse_numbers)
+                     load_params, note, out, param_options, parse_numbers, parse_thetas,
+                     simulation_models, target_model)
 
 
 @click.command("sweep", short_help="Monte Carlo sweeps of the ball or cylinder catch, resumable, in parallel.")
@@ -34,7 +35,7 @@ from .common import (InputError, ball_simulation_request, dumps_json, format_opt
               help="Sweep seed; each trial's seed derives from it, its cell and its index.")
 @click.option("--alpha", "alpha_deg", type=float, default=0.0, show_default=True,
               metavar="DEG", help="Wanted direction alpha_d after the knock, degrees.")
-@click.option("--model", type=click.Choice(sorted(set(BALL_MODELS.names()) | set(CYLINDER_MODELS.names()))),
+@click.option("--model", type=click.Choice(simulation_models()),
               default=None, help=f"Impact model that plans the knock (ball, default "
                                  f"{DEFAULT_BALL_MODEL}) or the strike (cylinder, default "
                                  f"{DEFAULT_CYLINDER_MODEL}).")
@@ -94,19 +95,12 @@ def command(target, d_text, theta_text, vary_text, trials, seed, alpha_deg, mode
         ctx = click.get_current_context()
         if ctx.get_parameter_source("d_text") != click.core.ParameterSource.DEFAULT or alpha_deg:
             raise InputError("--D and --alpha are for --target ball; the cylinder sweeps --theta")
-        model = model or DEFAULT_CYLINDER_MODEL
-        if model not in CYLINDER_MODELS.names():
-            raise InputError(f"--model {model!r} is a ball model; for the cylinder use one of "
-                             f"{', '.join(CYLINDER_MODELS.names())}")
-        Ds = parse_numbers(theta_text if theta_text is not None else "0:70:10", "--theta",
-                           low=-90.0, high=90.0, low_open=True, high_open=True, unit="deg")
+        model = target_model("cylinder", model)
+        Ds = parse_thetas(theta_text, "0:70:10")
     else:
         if theta_text is not None:
             raise InputError("--theta is for --target cylinder")
-        model = model or DEFAULT_BALL_MODEL
-        if model not in BALL_MODELS.names():
-            raise InputError(f"--model {model!r} is a cylinder model; for the ball use one of "
-                             f"{', '.join(BALL_MODELS.names())}")
+        model = target_model("ball", model)
         Ds = ball_simulation_request(d_text, alpha_deg)
     if out_path is None:
         raise InputError("give --out FILE.jsonl for the log (or --summary FILE.jsonl to read one)")

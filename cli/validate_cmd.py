@@ -13,7 +13,8 @@ from catchplan.cylinder import CYLINDER_MODELS, DEFAULT_CYLINDER_MODEL
 from catchplan.models import BALL_MODELS, DEFAULT_BALL_MODEL
 
 from .common import (InputError, ball_simulation_request, dumps_json, envelope, format_option,
-                     format_rows, load_params, note, out, param_options, parse_numbers)
+                     format_rows, frames_folder, note, out, param_options, parse_thetas,
+                     simulation_models, simulation_params, target_model, trial_progress)
 
 TRIAL_COLUMNS = ["D_cm", "seed", "caught", "q1d_deg", "q1_contact_deg", "alpha_pred_deg",
                  "alpha_meas_deg", "contact_fingers", "reason"]
@@ -25,7 +26,6 @@ CYL_TRIAL_COLUMNS = ["theta_deg", "seed", "caught", "theta_meas_deg", "root_spee
 CYL_CELL_COLUMNS = ["theta_deg", "trials", "caught", "rate", "wilson95_low", "wilson95_high",
                     "omega_meas_mean_rad_s", "omega_error_contact_coulomb_rad_s",
                     "omega_error_contact_paper_rad_s", "strike_dt_mean_ms", "t_aligned_mean_s"]
-MODEL_NAMES = sorted(set(BALL_MODELS.names()) | set(CYLINDER_MODELS.names()))
 
 
 @click.command("validate", short_help="Run seeded catches in the simulator and judge them.")
@@ -38,7 +38,7 @@ MODEL_NAMES = sorted(set(BALL_MODELS.names()) | set(CYLINDER_MODELS.names()))
 @click.option("--theta", "theta_text", default=None, metavar="DEG",
               help="Cylinder: axis angle(s) in the horizontal plane, degrees: 50, 0,30,50 "
                    "or 0:50:10.  [default: 50]")
-@click.option("--model", type=click.Choice(MODEL_NAMES), default=None,
+@click.option("--model", type=click.Choice(simulation_models()), default=None,
               help=f"Impact model that plans the knock (ball: {', '.join(BALL_MODELS.names())}; "
                    f"default {DEFAULT_BALL_MODEL}) or the strike (cylinder: "
                    f"{', '.join(CYLINDER_MODELS.names())}; default {DEFAULT_CYLINDER_MODEL}).")
@@ -136,10 +136,7 @@ def command(replay_path, line_no, target, d_text, theta_text, alpha_deg, model, 
     if theta_text is not None or plain or open_hand or offset_ms:
         raise InputError("--theta, --plain, --open-hand and --strike-offset-ms are for "
                          "--target cylinder")
-    model = model or DEFAULT_BALL_MODEL
-    if model not in BALL_MODELS.names():
-        raise InputError(f"--model {model!r} is a cylinder model; for the ball use one of "
-                         f"{', '.join(BALL_MODELS.names())}")
+    model = target_model("ball", model)
     Ds = ball_simulation_request(d_text, alpha_deg)
     if q1d_deg is not None and (not math.isfinite(q1d_deg) or abs(q1d_deg) > 150.0):
         raise InputError(f"--q1d={q1d_deg:g} is out of range; valid range [-150, 150] deg")
@@ -148,17 +145,8 @@ def command(replay_path, line_no, target, d_text, theta_text, alpha_deg, model, 
     if passive and (q1d_deg is not None or q1d_offset_deg != 0.0):
         raise InputError("--q1d/--q1d-offset and --passive exclude each other (a passive catch "
                          "has no knock)")
-    extra = list(sets)
-    if noise_px is not None:
-        extra.append(f"vision.noise_px={noise_px}")
-    if latency_ms is not None:
-        extra.append(f"vision.latency_ms={latency_ms}")
-    p = load_params(preset, config, extra)
-    if frames_dir is not None:
-        fd = Path(frames_dir)
-        if fd.exists() and not fd.is_dir():
-            raise InputError(f"--frames {frames_dir!r} is not a folder")
-        fd.mkdir(parents=True, exist_ok=True)
+    p = simulation_params(preset, config, sets, noise_px, latency_ms)
+    frames_folder(frames_dir)
 
     from catchplan import ball as ball_model
     from catchplan.validation.episode import RULE, BallTrial
@@ -175,11 +163,7 @@ def command(replay_path, line_no, target, d_text, theta_text, alpha_deg, model, 
                          q1d_offset=math.radians(q1d_offset_deg),
                          knock=not passive, vision=vision, seed=s)
 
-    def progress(done, total):
-        if total > 1:
-            click.echo(f"\rcatchplan: trial {done}/{total}", err=True, nl=done == total)
-
-    cells = run_cells(p, [D / 100 for D in Ds], trials, seed, make, progress=progress,
+    cells = run_cells(p, [D / 100 for D in Ds], trials, seed, make, progress=trial_progress,
                       substeps=substeps, gui=gui, frames=frames_dir is not None)
     if frames_dir is not None:
         _write_frames(cells, Path(frames_dir))
@@ -237,8 +221,7 @@ def _replay(path, line_no, substeps, gui, frames_dir, fmt) -> None:
     line = lines[line_no - 1]
     if "setup" not in line:
         raise InputError(f"--line {line_no} of {path!r} is not a sweep trial")
-    if frames_dir is not None:
-        Path(frames_dir).mkdir(parents=True, exist_ok=True)
+    frames_folder(frames_dir)
     job = sweep.job_from_line(line)
     p, trial = sweep.job_trial(job)
     cyl = job.target == "cylinder"
@@ -279,12 +262,8 @@ def _validate_cylinder(theta_text, model, trials, seed, vision, noise_px, latenc
             or ball_flags["alpha"]):
         raise InputError("--alpha, --q1d, --q1d-offset and --passive are for --target ball "
                          "(the cylinder's controls are --plain and --strike-offset-ms)")
-    model = model or DEFAULT_CYLINDER_MODEL
-    if model not in CYLINDER_MODELS.names():
-        raise InputError(f"--model {model!r} is a ball model; for the cylinder use one of "
-                         f"{', '.join(CYLINDER_MODELS.names())}")
-    thetas = parse_numbers(theta_text if theta_text is not None else "50", "--theta",
-                           low=-90.0, high=90.0, low_open=True, high_open=True, unit="deg")
+    model = target_model("cylinder", model)
+    thetas = parse_thetas(theta_text, "50")
     if not math.isfinite(offset_ms) or abs(offset_ms) > 50.0:
         raise InputError(f"--strike-offset-ms={offset_ms:g} is out of range; valid range "
                          f"[-50, 50] ms")
@@ -293,17 +272,8 @@ def _validate_cylinder(theta_text, model, trials, seed, vision, noise_px, latenc
                          "have no strikes)")
     if plain and open_hand:
         raise InputError("--plain and --open-hand exclude each other (close, or stay open)")
-    extra = list(sets)
-    if noise_px is not None:
-        extra.append(f"vision.noise_px={noise_px}")
-    if latency_ms is not None:
-        extra.append(f"vision.latency_ms={latency_ms}")
-    p = load_params(preset, config, extra)
-    if frames_dir is not None:
-        fd = Path(frames_dir)
-        if fd.exists() and not fd.is_dir():
-            raise InputError(f"--frames {frames_dir!r} is not a folder")
-        fd.mkdir(parents=True, exist_ok=True)
+    p = simulation_params(preset, config, sets, noise_px, latency_ms)
+    frames_folder(frames_dir)
 
     from catchplan.validation.cylinder_episode import RULE, CylinderTrial
     from catchplan.validation.run import overall, run_cylinder_cells
@@ -312,15 +282,11 @@ def _validate_cylinder(theta_text, model, trials, seed, vision, noise_px, latenc
         return CylinderTrial(theta=th, model=model, strike=not (plain or open_hand),
                              close=not open_hand, offset=offset_ms * 1e-3, vision=vision, seed=s)
 
-    def progress(done, total):
-        if total > 1:
-            click.echo(f"\rcatchplan: trial {done}/{total}", err=True, nl=done == total)
-
     what = "plain close" if plain else ("open hand" if open_hand else f"strike ({model})")
     if offset_ms:
         what += f", F2 {offset_ms:+g} ms"
     cells = run_cylinder_cells(p, [math.radians(t) for t in thetas], trials, seed, make,
-                               progress=progress, substeps=substeps, gui=gui,
+                               progress=trial_progress, substeps=substeps, gui=gui,
                                frames=frames_dir is not None)
     if frames_dir is not None:
         from catchplan.validation.filmstrip import save_filmstrip

@@ -257,7 +257,6 @@ class StrikePlan:
     tip_speed_needed: float  # horizontal [m/s], from the analytic plan
     omega_pred: dict  # rad/s toward the grasp, per model, for this strike
     impulse_pred: dict  # mean |J| per finger [N s], per model
-    omega_per_impulse: dict  # rad/s per N s, per model
 
 
 _PLANS: dict[tuple, StrikePlan] = {}
@@ -283,8 +282,8 @@ def plan_strike(theta: float, p_sim: Params, fall_speed: float, model: str) -> S
     rl = roles(theta)
     v1 = g.tip_velocity(rl.f1, w, p_sim)
     v2 = g.tip_velocity(rl.f2, w, p_sim)
-    omega, impulse, per = predict(abs(theta), p_sim, v1, v2, fall_speed)
-    sp = StrikePlan(g, w, pl.feasible, need, omega, impulse, per)
+    omega, impulse = predict(abs(theta), p_sim, v1, v2, fall_speed)
+    sp = StrikePlan(g, w, pl.feasible, need, omega, impulse)
     if len(_PLANS) > 256:
         _PLANS.clear()
     _PLANS[key] = sp
@@ -303,7 +302,7 @@ def predict(theta_abs: float, p_sim: Params, v1, v2, fall_speed: float):
     push2 = float(abs(v2[1]))
     c1 = np.array([0.0, push1, float(v1[2])])
     c2 = np.array([0.0, -push2, float(v2[2])])
-    omega, impulse, per = {}, {}, {}
+    omega, impulse = {}, {}
     for name in cyl_model.CYLINDER_MODELS.names():
         m = cyl_model.CYLINDER_MODELS.get(name)
         if name == "coulomb":
@@ -313,8 +312,7 @@ def predict(theta_abs: float, p_sim: Params, v1, v2, fall_speed: float):
             s = m.strike(theta_abs, p_sim, 0.5 * (push1 + push2))
         omega[name] = float(s.omega)
         impulse[name] = float(0.5 * (s.impulse[0] + s.impulse[1]))
-        per[name] = float(s.omega_per_impulse)
-    return omega, impulse, per
+    return omega, impulse
 
 
 @dataclass(frozen=True)
@@ -381,9 +379,7 @@ class CylinderController:
         self.plan: StrikePlan | None = None
         self.profiles: dict[str, Profile] = {}
         self.t_hit = math.nan
-        self.close_time: float | None = None
         self.fallback_ticks = 0
-        self.peak_acceleration = 0.0
         self.fallback = ""
         self._decided = False  # strike or plain close, decided once
         self._open_at = None
@@ -490,7 +486,6 @@ class CylinderController:
             q0, v0 = old.at(t) if old is not None else (q[f"{finger}_root"], qd[f"{finger}_root"])
             pr = Profile(t, q0, v0, when, q1s[finger], w)
             self.profiles[finger] = pr
-            self.peak_acceleration = max(self.peak_acceleration, pr.peak_acceleration())
 
     def centre_estimate(self, est) -> np.ndarray:
         """Where the strike is aimed (x, y) [m]: the centre vision sees, the mean of every
@@ -516,7 +511,6 @@ class CylinderController:
                 pos, _ = est.at(t)
                 if pos[2] <= z:
                     self.phase = "grasp" if self.close else "open"
-                    self.close_time = t
                     self.t_hit = t
             if self.phase == "grasp":
                 return Command(dict(GRASP), {})
@@ -525,8 +519,6 @@ class CylinderController:
             return Command(dict(self._wait), {})
         if est is not None and (not self.profiles or t < self.t_hit - FREEZE):
             self._replan(t, est, q, qd)
-            if not self.strike:
-                return self.command(t, q, est, dt, qd)
         if not self.profiles:
             # wait behind the strike for the axis seen so far (a guess before that)
             seen = len(self.theta_samples) >= READY_FRAMES
@@ -539,7 +531,6 @@ class CylinderController:
         last = max(pr.t1 for pr in self.profiles.values())
         if t >= last + self.close_delay:
             self.phase = "grasp"
-            self.close_time = t
             return Command(dict(GRASP), {})
         targets = {**FACE_MIDDLE}
         speeds = {}

@@ -24,13 +24,14 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from catchplan.cylinder import DEFAULT_CYLINDER_MODEL
 from catchplan.params import GRAVITY, Params
 
 from . import hand as hand_mod
 from . import vision
 from .cylinder_control import (GRASP_TOLERANCE, READY_GUESS, CylinderController, catch_centre, predict, roles,
                                sim_params, strike_geometry)
-from .episode import FRAME_SPAN, FRAME_STEP, REST_SPEED, SETTLE, START_HEIGHT, WINDOW
+from .episode import REST_SPEED, SETTLE, START_HEIGHT, WINDOW, Feed, frame_due, rounded
 from .estimator import FreeFallEstimator
 from .world import TICK, World
 
@@ -45,7 +46,7 @@ class CylinderTrial:
     """What one trial is asked to do (the CLI's flags)."""
 
     theta: float  # [rad]
-    model: str = "coulomb"
+    model: str = DEFAULT_CYLINDER_MODEL
     strike: bool = True
     offset: float = 0.0  # F2's strike after F1's [s]
     close: bool = True  # with strike=False: close to the grasp (plain close) or stay open
@@ -89,29 +90,25 @@ class CylinderRecord:
         deg = math.degrees
         return {
             "seed": self.seed, "caught": self.caught, "theta_deg": deg(self.theta),
-            "theta_meas_deg": _r(deg(self.theta_meas)), "model": self.model,
-            "reason": self.reason, "t_strike_s": _r(self.t_strike),
-            "strike_dt_ms": _r(self.strike_dt * 1e3), "root_speed_rad_s": _r(self.root_speed),
+            "theta_meas_deg": rounded(deg(self.theta_meas)), "model": self.model,
+            "reason": self.reason, "t_strike_s": rounded(self.t_strike),
+            "strike_dt_ms": rounded(self.strike_dt * 1e3), "root_speed_rad_s": rounded(self.root_speed),
             "feasible": self.feasible,
-            "omega_pred_rad_s": {k: _r(v) for k, v in self.omega_pred.items()},
-            "impulse_pred_N_s": {k: _r(v) for k, v in self.impulse_pred.items()},
-            "omega_at_contact_rad_s": {k: _r(v) for k, v in self.omega_at_contact.items()},
-            "omega_from_impulse_rad_s": {k: _r(v) for k, v in self.omega_from_impulse.items()},
-            "omega_meas_rad_s": _r(self.omega_meas),
-            "impulse_meas_N_s": [_r(v) for v in self.impulse_meas],
-            "theta_final_deg": _r(deg(self.theta_final)), "contact_fingers": self.fingers,
-            "cylinder_final_m": self.final_position, "speed_final_m_s": _r(self.speed_final),
-            "effective_mass_kg": _r(self.effective_mass), "vision_frames": self.vision_frames,
+            "omega_pred_rad_s": {k: rounded(v) for k, v in self.omega_pred.items()},
+            "impulse_pred_N_s": {k: rounded(v) for k, v in self.impulse_pred.items()},
+            "omega_at_contact_rad_s": {k: rounded(v) for k, v in self.omega_at_contact.items()},
+            "omega_from_impulse_rad_s": {k: rounded(v) for k, v in self.omega_from_impulse.items()},
+            "omega_meas_rad_s": rounded(self.omega_meas),
+            "impulse_meas_N_s": [rounded(v) for v in self.impulse_meas],
+            "theta_final_deg": rounded(deg(self.theta_final)), "contact_fingers": self.fingers,
+            "cylinder_final_m": self.final_position, "speed_final_m_s": rounded(self.speed_final),
+            "effective_mass_kg": rounded(self.effective_mass), "vision_frames": self.vision_frames,
             "vc_fallback_ticks": self.vc_fallback_ticks,
-            "position_error_mm": _r(self.position_error * 1e3),
-            "tip_velocity_m_s": [[_r(x, 4) for x in v] for v in self.tip_velocity],
-            "fall_speed_m_s": _r(self.fall_speed),
-            "t_aligned_s": _r(self.t_aligned), "fallback": self.fallback,
+            "position_error_mm": rounded(self.position_error * 1e3),
+            "tip_velocity_m_s": [[rounded(x, 4) for x in v] for v in self.tip_velocity],
+            "fall_speed_m_s": rounded(self.fall_speed),
+            "t_aligned_s": rounded(self.t_aligned), "fallback": self.fallback,
         }
-
-
-def _r(x, nd: int = 6):
-    return None if x is None or not math.isfinite(x) else round(float(x), nd)
 
 
 def axis_angle(world: World, orn) -> float:
@@ -153,12 +150,9 @@ def run_cylinder(p: Params, trial: CylinderTrial, substeps: int = 8, gui: bool =
         v0 = -math.sqrt(2 * GRAVITY * max(release - START_HEIGHT, 0.0))
         body = world.add_cylinder((centre[0], centre[1], START_HEIGHT),
                                   level_quaternion(world, trial.theta), (0.0, 0.0, v0))
-        cams = vision.default_cameras()
+        feed = Feed(p, rng, trial.vision)
         film = vision.film_camera() if frames else None
         est = FreeFallEstimator()
-        latency = int(round(p.vision.latency_ms * 1e-3 / TICK))
-        pending: list = []
-        n_frames = 0
         rl = roles(trial.theta)
         strikers = {f"{rl.f1}_link2": 0, f"{rl.f2}_link2": 1}
         first = [math.nan, math.nan]
@@ -178,31 +172,23 @@ def run_cylinder(p: Params, trial: CylinderTrial, substeps: int = 8, gui: bool =
         for tick in range(int(1.5 / TICK)):
             t = tick * TICK
             pos, orn, lin, ang = world.body_state(body)
-            if ctrl.phase in ("wait", "ready", "runup"):
-                if trial.vision == "ideal":
-                    ax = np.array([math.cos(axis_angle(world, orn)), math.sin(axis_angle(world, orn)), 0.0])
-                    obs = vision.Observation(t, pos.copy(), (), ax)
-                else:
-                    imgs = [vision.render(world.client, cam) for cam in cams]
-                    obs = vision.measure(cams, imgs, t, noise_px=p.vision.noise_px, rng=rng,
-                                         cylinder=(c.radius, c.length), axis_hint=ctrl.axis)
-                if obs is not None and p.vision.drop_rate > 0 and rng.random() < p.vision.drop_rate:
-                    obs = None
+            if ctrl.phase in ("wait", "runup"):
+                th_true = axis_angle(world, orn)
+                ideal = vision.Observation(t, pos.copy(), (),
+                                           np.array([math.cos(th_true), math.sin(th_true), 0.0]))
+                obs = feed.capture(world, tick, ideal, cylinder=(c.radius, c.length),
+                                   axis_hint=ctrl.axis)
                 if obs is not None:
                     pos_err.append(float(np.linalg.norm(obs.position - pos)))
-                pending.append((tick + latency, obs))
-            while pending and pending[0][0] <= tick:
-                _, obs = pending.pop(0)
-                if obs is not None:
-                    est.add(obs.t, obs.position)
-                    ctrl.add_axis(obs.axis)
-                    n_frames += 1
+            for obs in feed.arrived(tick):
+                est.add(obs.t, obs.position)
+                ctrl.add_axis(obs.axis)
             qs, qds = world.joint_state(joints)
             cmd = ctrl.command(t, dict(zip(joints, map(float, qs))), est.estimate(), TICK,
                                dict(zip(joints, map(float, qds))))
             world.drive(cmd.targets, cmd.velocities, at=t + TICK)
             if film is not None:
-                k = _frame_due(t, ctrl)
+                k = frame_due(t, ctrl.t_hit)
                 if k is not None and k not in filmed:
                     filmed.add(k)
                     frame_log.append((t, vision.render(world.client, film)))
@@ -270,7 +256,7 @@ def run_cylinder(p: Params, trial: CylinderTrial, substeps: int = 8, gui: bool =
         at_contact, from_impulse = {}, {}
         if tip_v[0] is not None and tip_v[1] is not None and math.isfinite(theta_at) \
                 and abs(theta_at) < math.pi / 2 - 1e-6:
-            at_contact, _, per = predict(abs(theta_at), p_sim, tip_v[0], tip_v[1],
+            at_contact, _ = predict(abs(theta_at), p_sim, tip_v[0], tip_v[1],
                                          float(np.nanmean(fall_at)))
             if all(map(math.isfinite, imp_meas)):
                 P = 0.5 * (imp_meas[0] + imp_meas[1])
@@ -293,7 +279,7 @@ def run_cylinder(p: Params, trial: CylinderTrial, substeps: int = 8, gui: bool =
             omega_meas=omega_meas, impulse_meas=imp_meas, theta_final=theta_final,
             fingers=fingers, final_position=[round(float(v), 5) for v in pos],
             speed_final=speed, effective_mass=p_sim.finger.effective_mass,
-            vision_frames=n_frames, vc_fallback_ticks=ctrl.fallback_ticks,
+            vision_frames=feed.frames, vc_fallback_ticks=ctrl.fallback_ticks,
             position_error=float(np.mean(pos_err)) if pos_err else math.nan,
             tip_velocity=[list(map(float, v)) for v in tip_v if v is not None],
             fall_speed=float(np.nanmean(fall_at)) if not all(map(math.isnan, fall_at)) else math.nan,
@@ -302,18 +288,6 @@ def run_cylinder(p: Params, trial: CylinderTrial, substeps: int = 8, gui: bool =
             ref = rec.t_strike if math.isfinite(rec.t_strike) else ctrl.t_hit
             rec.frames = [(t - ref, img) for t, img in frame_log]
         return rec
-
-
-def _frame_due(t: float, ctrl) -> int | None:
-    ref = ctrl.t_hit
-    if not math.isfinite(ref):
-        return None
-    k = round((t - ref) / FRAME_STEP)
-    if not (FRAME_SPAN[0] - 1e-9 <= k * FRAME_STEP <= FRAME_SPAN[1] + 1e-9):
-        return None
-    if abs(t - (ref + k * FRAME_STEP)) > TICK / 2 + 1e-12:
-        return None
-    return k
 
 
 def reachable(p: Params, theta: float) -> bool:

@@ -99,24 +99,66 @@ class BallRecord:
         deg = math.degrees
         return {
             "seed": self.seed, "caught": self.caught, "D_cm": self.D * 100,
-            "D_meas_cm": _r(self.D_meas * 100), "alpha_d_deg": deg(self.alpha_d),
-            "q1d_deg": _r(deg(self.q1d)), "q1_contact_deg": _r(deg(self.q1_contact)),
-            "alpha_pred_deg": _r(deg(self.alpha_pred)), "alpha_meas_deg": _r(deg(self.alpha_meas)),
-            "alpha_error_deg": _r(deg(self.alpha_meas - self.alpha_pred)),
-            "t_knock_s": _r(self.t_knock), "knock_speed_m_s": _r(self.knock_speed),
-            "effective_mass_kg": _r(self.effective_mass),
+            "D_meas_cm": rounded(self.D_meas * 100), "alpha_d_deg": deg(self.alpha_d),
+            "q1d_deg": rounded(deg(self.q1d)), "q1_contact_deg": rounded(deg(self.q1_contact)),
+            "alpha_pred_deg": rounded(deg(self.alpha_pred)), "alpha_meas_deg": rounded(deg(self.alpha_meas)),
+            "alpha_error_deg": rounded(deg(self.alpha_meas - self.alpha_pred)),
+            "t_knock_s": rounded(self.t_knock), "knock_speed_m_s": rounded(self.knock_speed),
+            "effective_mass_kg": rounded(self.effective_mass),
             "contact_fingers": self.contact_fingers, "ball_final_m": self.ball_final,
-            "speed_final_m_s": _r(self.speed_final), "vision_frames": self.vision_frames,
+            "speed_final_m_s": rounded(self.speed_final), "vision_frames": self.vision_frames,
             "vc_fallback_ticks": self.vc_fallback_ticks, "reason": self.reason,
-            "D_true_cm": _r(self.D_true * 100),
-            "alpha_at_contact_deg": {k: _r(deg(v)) for k, v in self.alpha_at_contact.items()},
-            "q2_contact_deg": _r(deg(self.q2_contact)),
-            "speed_contact_rad_s": _r(self.speed_contact),
+            "D_true_cm": rounded(self.D_true * 100),
+            "alpha_at_contact_deg": {k: rounded(deg(v)) for k, v in self.alpha_at_contact.items()},
+            "q2_contact_deg": rounded(deg(self.q2_contact)),
+            "speed_contact_rad_s": rounded(self.speed_contact),
         }
 
 
-def _r(x: float, nd: int = 6):
+def rounded(x: float, nd: int = 6):
     return None if x is None or not math.isfinite(x) else round(float(x), nd)
+
+
+class Feed:
+    """The stereo frames as the controller gets them: measured from both cameras' renders
+    on the ticks it asks (or the true pose given, ``mode="ideal"``), a fraction
+    ``vision.drop_rate`` lost, each delivered ``vision.latency_ms`` later (rounded to
+    ticks). ``frames`` counts the delivered ones."""
+
+    def __init__(self, p: Params, rng: np.random.Generator, mode: str):
+        self.p = p
+        self.rng = rng
+        self.mode = mode
+        self.cams = vision.default_cameras()
+        self.latency = int(round(p.vision.latency_ms * 1e-3 / TICK))
+        self.pending: list[tuple[int, vision.Observation | None]] = []
+        self.frames = 0
+
+    def capture(self, world: World, tick: int, ideal: vision.Observation,
+                **measure) -> vision.Observation | None:
+        """Measure this tick's frame (``ideal`` in ideal mode; ``measure`` goes to
+        :func:`.vision.measure`), and queue it; returns what was measured."""
+        if self.mode == "ideal":
+            obs = ideal
+        else:
+            imgs = [vision.render(world.client, c) for c in self.cams]
+            obs = vision.measure(self.cams, imgs, ideal.t, noise_px=self.p.vision.noise_px,
+                                 rng=self.rng, **measure)
+        rate = self.p.vision.drop_rate
+        if obs is not None and rate > 0 and self.rng.random() < rate:
+            obs = None
+        self.pending.append((tick + self.latency, obs))
+        return obs
+
+    def arrived(self, tick: int) -> list[vision.Observation]:
+        """The frames that reach the controller at ``tick``."""
+        out = []
+        while self.pending and self.pending[0][0] <= tick:
+            _, obs = self.pending.pop(0)
+            if obs is not None:
+                out.append(obs)
+                self.frames += 1
+        return out
 
 
 def sim_params(p: Params, world: World | None = None, D: float | None = None,
@@ -190,12 +232,9 @@ def run_ball(p: Params, trial: BallTrial, substeps: int = 8, gui: bool = False,
         release = z_contact + p.drop.height
         v0 = -math.sqrt(2 * GRAVITY * max(release - START_HEIGHT, 0.0))
         body = world.add_ball((-D_true, 0.0, START_HEIGHT), (0.0, 0.0, v0))
-        cams = vision.default_cameras()
+        feed = Feed(p, rng, trial.vision)
         film = vision.film_camera() if frames else None
         est = FreeFallEstimator()
-        latency = int(round(p.vision.latency_ms * 1e-3 / TICK))
-        pending: list[tuple[int, vision.Observation | None]] = []
-        n_frames = 0
         t_knock = math.nan
         q1_contact = math.nan
         q2_contact = math.nan
@@ -210,28 +249,17 @@ def run_ball(p: Params, trial: BallTrial, substeps: int = 8, gui: bool = False,
         for tick in range(max_ticks):
             t = tick * TICK
             pos, _, lin, _ = world.body_state(body)
-            seeing = ctrl.phase in ("wait", "ready", "runup")
-            if seeing:
-                if trial.vision == "ideal":
-                    obs = vision.Observation(t, pos.copy(), ())
-                else:
-                    imgs = [vision.render(world.client, c) for c in cams]
-                    obs = vision.measure(cams, imgs, t, noise_px=p.vision.noise_px, rng=rng)
-                if obs is not None and p.vision.drop_rate > 0 and rng.random() < p.vision.drop_rate:
-                    obs = None
-                pending.append((tick + latency, obs))
-            while pending and pending[0][0] <= tick:
-                _, obs = pending.pop(0)
-                if obs is not None:
-                    est.add(obs.t, obs.position)
-                    n_frames += 1
+            if ctrl.phase in ("wait", "ready", "runup"):
+                feed.capture(world, tick, vision.Observation(t, pos.copy(), ()))
+            for obs in feed.arrived(tick):
+                est.add(obs.t, obs.position)
             e = est.estimate()
             q, _ = world.joint_state(["R_root"])
             cmd = ctrl.command(t, float(q[0]), e, TICK)
             # the controller's targets are for the end of this tick (eq 5 looks one tick ahead)
             world.drive(cmd.targets, cmd.velocities, at=t + TICK)
             if film is not None:
-                k = _frame_due(t, ctrl)
+                k = frame_due(t, ctrl.runup.t_hit if ctrl.runup is not None else ctrl.close_time)
                 if k is not None and k not in filmed:
                     filmed.add(k)
                     frame_log.append((t, vision.render(world.client, film)))
@@ -295,7 +323,7 @@ def run_ball(p: Params, trial: BallTrial, substeps: int = 8, gui: bool = False,
             alpha_pred=alpha_pred, alpha_meas=alpha_meas, caught=bool(caught), t_knock=t_knock,
             contact_fingers=fingers, ball_final=[round(float(v), 5) for v in pos],
             speed_final=speed, knock_speed=knock_speed,
-            effective_mass=p_sim.finger.effective_mass, vision_frames=n_frames,
+            effective_mass=p_sim.finger.effective_mass, vision_frames=feed.frames,
             vc_fallback_ticks=ctrl.fallback_ticks, reason=reason, D_true=D_true,
             alpha_at_contact=by_model, q2_contact=q2_contact, speed_contact=speed_contact,
         )
@@ -305,11 +333,11 @@ def run_ball(p: Params, trial: BallTrial, substeps: int = 8, gui: bool = False,
         return rec
 
 
-def _frame_due(t: float, ctrl) -> int | None:
-    """The filmstrip frame index k due at tick time ``t``: frames sit at the planned contact
-    time plus k FRAME_STEP (within FRAME_SPAN); None if no frame is due."""
-    ref = ctrl.runup.t_hit if ctrl.runup is not None else ctrl.close_time
-    if ref is None:
+def frame_due(t: float, ref: float | None) -> int | None:
+    """The filmstrip frame index k due at tick time ``t``: frames sit at the reference time
+    ``ref`` (the planned contact) plus k FRAME_STEP, within FRAME_SPAN; None if no frame is
+    due or there is no reference yet."""
+    if ref is None or not math.isfinite(ref):
         return None
     k = round((t - ref) / FRAME_STEP)
     if not (FRAME_SPAN[0] - 1e-9 <= k * FRAME_STEP <= FRAME_SPAN[1] + 1e-9):

@@ -9,7 +9,7 @@ import numpy as np
 
 from catchplan.stats import wilson
 
-from .episode import BallRecord, BallTrial, run_ball
+from .episode import BallRecord, run_ball
 
 
 @dataclass
@@ -51,14 +51,19 @@ def run_cells(p, Ds, trials: int, seed: int, make_trial, progress=None, **kw) ->
     ``make_trial(D, seed)`` builds the :class:`BallTrial`; ``kw`` go to :func:`run_ball`;
     ``progress(done, total)`` is called after each trial.
     """
+    return _run(Cell, run_ball, p, Ds, trials, seed, make_trial, progress, kw)
+
+
+def _run(cell_type, run_one, p, values, trials, seed, make_trial, progress, kw) -> list:
+    """The cells of ``cell_type``, one per value, each with ``trials`` seeded runs of
+    ``run_one(p, make_trial(value, seed + i), **kw)``."""
     cells = []
-    total = len(Ds) * trials
+    total = len(values) * trials
     done = 0
-    for D in Ds:
-        cell = Cell(D)
+    for v in values:
+        cell = cell_type(v)
         for i in range(trials):
-            trial: BallTrial = make_trial(D, seed + i)
-            cell.records.append(run_ball(p, trial, **kw))
+            cell.records.append(run_one(p, make_trial(v, seed + i), **kw))
             done += 1
             if progress is not None:
                 progress(done, total)
@@ -128,15 +133,4 @@ def run_cylinder_cells(p, thetas, trials: int, seed: int, make_trial, progress=N
     (``make_trial(theta, seed)``; ``kw`` go to :func:`run_cylinder`)."""
     from .cylinder_episode import run_cylinder
 
-    cells = []
-    total = len(thetas) * trials
-    done = 0
-    for th in thetas:
-        cell = CylinderCell(th)
-        for i in range(trials):
-            cell.records.append(run_cylinder(p, make_trial(th, seed + i), **kw))
-            done += 1
-            if progress is not None:
-                progress(done, total)
-        cells.append(cell)
-    return cells
+    return _run(CylinderCell, run_cylinder, p, thetas, trials, seed, make_trial, progress, kw)

@@ -52,7 +52,9 @@ def runner():
     (["sweep", "--target", "cylinder", "--theta", "95", "--out", "x.jsonl"], "--theta=95 is out of range"),
     (["sweep", "--model", "push", "--out", "x.jsonl"], "is a cylinder model"),
 ])
-def test_bad_input_is_one_line_and_status_2(runner, args, fragment, tmp_path):
+def test_bad_input_is_one_line_and_status_2(runner, args, fragment, tmp_path, monkeypatch):
+    # in a scratch folder: a case that is wrongly accepted must not write into the checkout
+    monkeypatch.chdir(tmp_path)
     not_a_log = tmp_path / "not-a-log.jsonl"
     not_a_log.write_text('{"a": 1}\n')
     args = [str(not_a_log) if a == "NOT_A_LOG" else a for a in args]
