@@ -1,4 +1,5 @@
-"""The layout trap (DESIGN.md): the checkout's catchplan/ must not hide catchplan.cli."""
+"""The layout trap (docs/design.md): importing from the checkout's root and from the
+installed package gives the same modules, and nothing but catchplan is installed."""
 
 import os
 import subprocess
@@ -23,7 +24,7 @@ def test_subpackages_import_from_the_root():
     assert r.returncode == 0, r.stderr
     pkg, cli = r.stdout.split()
     assert Path(pkg).parent == ROOT / "catchplan"
-    assert Path(cli).parent == ROOT / "cli"
+    assert Path(cli).parent == ROOT / "catchplan" / "cli"
 
 
 def test_console_script_runs_from_the_root():
