@@ -17,8 +17,8 @@ from bench_episode import per_call  # run from the repository root: benchmarks/ 
 
 from catchplan.params import load
 from catchplan.validation import vision
-from catchplan.validation.cylinder_episode import CylinderTrial, level_quaternion, run_cylinder
-from catchplan.validation.episode import BallTrial, run_ball
+from catchplan.validation.cylinder import CylinderTrial, level_quaternion, run_cylinder
+from catchplan.validation.ball import BallTrial, run_ball
 from catchplan.validation.world import World
 
 

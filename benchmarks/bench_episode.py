@@ -18,7 +18,7 @@ import numpy as np
 
 from catchplan.params import load
 from catchplan.validation import vision
-from catchplan.validation.episode import BallTrial, run_ball
+from catchplan.validation.ball import BallTrial, run_ball
 from catchplan.validation.world import World
 
 

@@ -2,7 +2,7 @@
 
 Both solve the same 1e5 (D, alpha_d) points inside the same brackets (the bracket search is
 done once, beforehand, and timed by neither). The baseline calls scipy.optimize.brentq on
-the hand-written scalar ``math`` implementation of f (catchplan.ball_scalar); the
+the hand-written scalar ``math`` implementation of f (catchplan.ball.scalar); the
 contender is catchplan.ball.solve on the generated numpy code. Aim: >= 200x.
 Usage: python benchmarks/bench_inverse.py [N] [MODEL]
 """
@@ -14,7 +14,8 @@ import time
 import numpy as np
 from scipy.optimize import brentq
 
-from catchplan import ball, ball_scalar, params
+from catchplan import ball, params
+from catchplan.ball import scalar as ball_scalar
 
 
 def main(n: int = 100_000, model: str = "coulomb") -> float:

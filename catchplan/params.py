@@ -111,6 +111,39 @@ SPECS: dict[str, Spec] = {
         Spec("cylinder.e", "1", "coefficient of restitution, cylinder on fingertip", **_UNIT),
         Spec("cylinder.mu", "1", "friction coefficient, cylinder on fingertip", **_NONNEG),
         Spec("hand.finger_interval", "m", "distance between the lines of F1 and F2", **_POS),
+        Spec("hand.link_radius", "m", "simulated hand: capsule radius of every link = its "
+             "fingertip sphere's radius", **_POS),
+        Spec("hand.middle_offset", "m", "simulated hand: the middle finger's base from the "
+             "side fingers' line", **_POS),
+        Spec("hand.torque_limit", "N m", "simulated hand: every joint's torque limit", **_POS),
+        Spec("hand.rotor_inertia", "kg m^2", "simulated hand: reflected rotor inertia per "
+             "joint, added to its child link", **_NONNEG),
+        Spec("hand.servo_hz", "Hz", "simulated hand: natural frequency of the critically "
+             "damped joint servos", **_POS),
+        Spec("hand.palm_mass", "kg", "simulated hand: palm mass", **_POS),
+        Spec("hand.housing_mass", "kg", "simulated hand: a side finger's base-rotation "
+             "housing", **_POS),
+        Spec("hand.housing_inertia", "kg m^2", "simulated hand: the housing's own inertia "
+             "(each axis, before the rotor)", **_POS),
+        Spec("hand.root_link_mass", "kg", "simulated hand: root link mass", **_POS),
+        Spec("hand.tip_link_mass", "kg", "simulated hand: tip link mass", **_POS),
+        Spec("hand.palm_margin", "m", "simulated hand: the palm's reach beyond the side "
+             "fingers' bases in x", **_NONNEG),
+        Spec("hand.palm_depth", "m", "simulated hand: the palm's extent in y", **_POS),
+        Spec("hand.palm_thickness", "m", "simulated hand: the palm's thickness", **_POS),
+        Spec("hand.palm_centre_y", "m", "simulated hand: y of the palm's centre"),
+        Spec("hand.base_min", "rad", "simulated hand: lowest base-rotation angle",
+             low=-math.pi, high=math.pi),
+        Spec("hand.base_max", "rad", "simulated hand: highest base-rotation angle",
+             low=-math.pi, high=math.pi),
+        Spec("hand.root_min", "rad", "simulated hand: lowest root-joint angle",
+             low=-math.pi, high=math.pi),
+        Spec("hand.root_max", "rad", "simulated hand: highest root-joint angle",
+             low=-math.pi, high=math.pi),
+        Spec("hand.tip_min", "rad", "simulated hand: lowest tip-joint angle",
+             low=-math.pi, high=math.pi),
+        Spec("hand.tip_max", "rad", "simulated hand: highest tip-joint angle",
+             low=-math.pi, high=math.pi),
         Spec("vision.noise_px", "px", "standard deviation of centroid noise", **_NONNEG),
         Spec("vision.latency_ms", "ms", "vision latency", **_NONNEG),
         Spec("vision.drop_rate", "1", "fraction of frames dropped", low=0.0, high=1.0,
@@ -175,10 +208,38 @@ class Cylinder:
         """Moment of inertia about a transverse axis through G, M (3 R^2 + L^2) / 12."""
         return self.mass * (3.0 * self.radius**2 + self.length**2) / 12.0
 
+    @property
+    def axial_inertia(self) -> float:
+        """Moment of inertia about its own axis, M R^2 / 2."""
+        return 0.5 * self.mass * self.radius**2
+
 
 @dataclass(frozen=True)
 class Hand:
+    """The hand: the analytic strike's F1-F2 interval, and what the simulated hand is
+    built from (``catchplan.validation.hand`` writes it as URDF)."""
+
     finger_interval: float
+    link_radius: float
+    middle_offset: float
+    torque_limit: float
+    rotor_inertia: float
+    servo_hz: float
+    palm_mass: float
+    housing_mass: float
+    housing_inertia: float
+    root_link_mass: float
+    tip_link_mass: float
+    palm_margin: float
+    palm_depth: float
+    palm_thickness: float
+    palm_centre_y: float
+    base_min: float
+    base_max: float
+    root_min: float
+    root_max: float
+    tip_min: float
+    tip_max: float
 
 
 @dataclass(frozen=True)
@@ -267,10 +328,11 @@ def _build(flat: Mapping[str, float], sources: Mapping[str, Source], preset: str
         kw = {f.name: flat[f"{gname}.{f.name}"] for f in dataclasses.fields(cls)}
         groups[gname] = cls(**kw)
     p = Params(**groups, sources=dict(sources), preset=preset)
-    if p.finger.q1_min >= p.finger.q1_max:
-        raise ParamError(
-            f"finger.q1_min={p.finger.q1_min:g} must be below finger.q1_max={p.finger.q1_max:g} rad"
-        )
+    for group, lo, hi in (("finger", "q1_min", "q1_max"), ("hand", "base_min", "base_max"),
+                          ("hand", "root_min", "root_max"), ("hand", "tip_min", "tip_max")):
+        a, b = getattr(getattr(p, group), lo), getattr(getattr(p, group), hi)
+        if a >= b:
+            raise ParamError(f"{group}.{lo}={a:g} must be below {group}.{hi}={b:g} rad")
     return p
 
 

@@ -1,7 +1,17 @@
-"""Figures: the paper's Fig. 6 (U_alpha against q1), q1d against D, and Fig. 5 (geometry).
+"""Figures, each a ``fig_*`` function that returns a :class:`matplotlib.figure.Figure`
+(no pyplot state); :func:`save` writes one atomically in the format its extension names.
 
-Each ``fig_*`` function returns a :class:`matplotlib.figure.Figure` (no pyplot state);
-:func:`save` writes it atomically in the format its extension names.
+* :func:`fig_alpha_q1` -- the paper's Fig. 6, U_alpha against q1 for each D, per model;
+* :func:`fig_q1d_D` -- q1d against D for chosen alpha_d;
+* :func:`fig_geometry` -- the paper's Fig. 5 for one knock, to scale;
+* :func:`fig_trajectory` -- the predicted flight after the knock against the far finger;
+* :func:`fig_sensitivity` -- how far q1d moves when each parameter is 10 % off;
+* :func:`fig_omega_theta` -- the cylinder's omega per unit impulse against theta, per model;
+* :func:`fig_omega_sim` -- the cylinder's measured omega against every model's;
+* :func:`fig_success_map` -- a sweep's catch rate over its two varied quantities.
+
+The model lists come from the registries (:data:`catchplan.ball.BALL_MODELS`,
+:data:`catchplan.cylinder.CYLINDER_MODELS`).
 """
 
 from __future__ import annotations
@@ -13,9 +23,10 @@ from pathlib import Path
 import numpy as np
 
 from . import ball
+from .ball import BALL_MODELS
 from .errors import CatchplanError
 from .io import atomic_path
-from .models import BALL_MODELS
+from .kinematics import finger_points, joint_point
 from .params import Params
 
 FORMATS = ("png", "svg", "pdf")
@@ -65,9 +76,10 @@ def _caption(p: Params) -> str:
 
 
 def fig_alpha_q1(p: Params, Ds: Sequence[float], alpha_d: float = 0.0,
-                 models: Sequence[str] = ("paper", "coulomb")):
-    """Fig. 6: U_alpha [deg] against q1 [deg] for each D, one panel per model, with the
-    q1d that gives ``alpha_d`` marked and labelled."""
+                 models: Sequence[str] | None = None):
+    """Fig. 6: U_alpha [deg] against q1 [deg] for each D, one panel per model (default:
+    every registered ball model), with the q1d that gives ``alpha_d`` marked and labelled."""
+    models = list(models or BALL_MODELS.names())
     fig = _figure(5.2 * len(models), 4.4)
     axes = fig.subplots(1, len(models), sharey=True, squeeze=False)[0]
     colours = ["C0", "C1", "C2", "C3", "C4", "C5", "C6", "C7"]
@@ -98,8 +110,10 @@ def fig_alpha_q1(p: Params, Ds: Sequence[float], alpha_d: float = 0.0,
 
 
 def fig_q1d_D(p: Params, alphas: Sequence[float], Ds: np.ndarray,
-              models: Sequence[str] = ("paper", "coulomb")):
-    """q1d [deg] against D [cm] for each alpha_d, one line style per model."""
+              models: Sequence[str] | None = None):
+    """q1d [deg] against D [cm] for each alpha_d, one line style per model (default: every
+    registered ball model)."""
+    models = list(models or BALL_MODELS.names())
     fig = _figure(6.4, 4.4)
     ax = fig.subplots()
     styles = ["-", "--", ":", "-."]
@@ -133,7 +147,7 @@ def fig_geometry(p: Params, D: float, q1: float, models: Sequence[str] | None = 
     ax = fig.subplots()
     mm = 1000.0
     root = np.array([-f.base, 0.0])
-    joint = root + f.l1 * np.array([math.sin(q1), math.cos(q1)])
+    joint = root + np.array(joint_point(q1, f.l1))
     tip = np.array([float(k0.tip_x), float(k0.tip_y)])
     ax.plot(*(np.array([root, joint, tip]).T * mm), "-", color="0.25", lw=4, solid_capstyle="round",
             label="knocking finger (q2 = 90°)")
@@ -213,11 +227,13 @@ def fig_omega_sim(records: Sequence[dict], title: str = "", in_step_ms: float = 
                label="measured, strikes out of step")
     levels = sorted(set(th[step].tolist()))
     names = sorted({k for r in rows for k in r["omega_at_contact_rad_s"]})
-    styles = {"coulomb": "--"}
+    from .cylinder import CYLINDER_MODELS
+
     for i, name in enumerate(names):
         mean = [np.mean([r["omega_at_contact_rad_s"][name] for r, t, ok in zip(rows, th, step)
                          if ok and t == lv]) for lv in levels]
-        ax.plot(levels, mean, styles.get(name, "-"), marker="o", ms=3, color=f"C{i}",
+        friction = name in CYLINDER_MODELS and CYLINDER_MODELS.get(name).uses_friction
+        ax.plot(levels, mean, "--" if friction else "-", marker="o", ms=3, color=f"C{i}",
                 label=f"{name} (predicted)")
     ax.set_xlabel("|theta| [deg]")
     ax.set_ylabel("omega after the strikes [rad/s], toward the grasp")
@@ -230,20 +246,23 @@ def fig_omega_sim(records: Sequence[dict], title: str = "", in_step_ms: float = 
 
 def fig_omega_theta(p: Params, thetas: np.ndarray, mus: Sequence[float] = (0.2, 0.5, 1.0)):
     """omega per unit impulse [rad/s per N s] against theta [deg] under every cylinder model;
-    ``coulomb`` once per friction coefficient in ``mus`` (its omega/P depends on mu)."""
+    a model whose omega/P depends on mu (``coulomb``) once per friction coefficient in ``mus``."""
     from . import cylinder
 
     fig = _figure(6.8, 4.6)
     ax = fig.subplots()
     deg = np.degrees(thetas)
-    for i, name in enumerate(("paper", "normal", "push")):
-        m = cylinder.CYLINDER_MODELS.get(name)
+    models = cylinder.CYLINDER_MODELS.items()
+    plain = [(n, m) for n, m in models if not m.uses_friction]
+    for i, (name, m) in enumerate(plain):
         ax.plot(deg, [m.omega_per_impulse(t, p) for t in thetas], color=f"C{i}", label=name)
-    cm = cylinder.CYLINDER_MODELS.get("coulomb")
-    for j, mu in enumerate(mus):
-        q = p.replace({"cylinder.mu": mu})
-        ax.plot(deg, [_or_nan(cm.omega_per_impulse, t, q) for t in thetas], ls="--",
-                color=f"C{3 + j}", label=f"coulomb, mu = {mu:g}")
+    k = len(plain)
+    for name, m in ((n, m) for n, m in models if m.uses_friction):
+        for mu in mus:
+            q = p.replace({"cylinder.mu": mu})
+            ax.plot(deg, [_or_nan(m.omega_per_impulse, t, q) for t in thetas], ls="--",
+                    color=f"C{k}", label=f"{name}, mu = {mu:g}")
+            k += 1
     off = [t for t in thetas if not cylinder.geometry(t, p).on_cylinder]
     if off:
         ax.axvspan(math.degrees(min(off)), deg.max(), color="0.85", zorder=0,
@@ -274,10 +293,8 @@ def _or_nan(fn, *args):
 
 def _finger_points(root_x: float, q1: float, q2: float, l1: float, l2: float, side: float):
     """Root, middle joint and tip of a planar finger (eq 11); ``side`` -1 mirrors it."""
-    root = np.array([root_x, 0.0])
-    joint = root + l1 * np.array([side * math.sin(q1), math.cos(q1)])
-    tip = joint + l2 * np.array([side * math.sin(q1 + q2), math.cos(q1 + q2)])
-    return np.array([root, joint, tip])
+    pts = finger_points(q1, q2, l1, l2)
+    return np.array([root_x, 0.0]) + pts * np.array([side, 1.0])
 
 
 def fig_trajectory(p: Params, D: float, alphas: Sequence[float], model: str,
@@ -346,9 +363,10 @@ def fig_success_map(cells: Sequence[dict], y_key: str, y_default: float | None =
     """Catch rate as a heat map over D [cm] (ball) or theta [deg] (cylinder) (x) and
     ``y_key`` (y), one square per cell with its rate and trial count; the paper's range
     (D 2-8 cm, theta 0-50 deg) and ``y_default`` (the preset's value) marked."""
-    x_key = "theta_deg" if "theta_deg" in cells[0] else "D_cm"
-    x_label, paper, unit = (("theta [deg]", (0.0, 50.0), "deg") if x_key == "theta_deg"
-                            else ("D [cm]", (2.0, 8.0), "cm"))
+    from .targets import TARGETS
+
+    axis = next(t.axis for t in TARGETS if t.axis.key in cells[0])
+    x_key, x_label, paper, unit = axis.key, axis.label, axis.paper, axis.unit
     Ds = sorted({float(c[x_key]) for c in cells})
     ys = sorted({float(c[y_key]) for c in cells}) if y_key else [0.0]
     grid = np.full((len(ys), len(Ds)), np.nan)
@@ -400,7 +418,7 @@ def fig_sensitivity(p: Params, Ds: Sequence[float], alpha_d: float, model: str,
     causes (dq1d/dp * rel * p, linearised; parameters at 0 or inf are shown per 1 mm / per
     1/kg instead), with the +-1 deg U_alpha window as a band: a bar outside the band is a
     parameter the catch cannot afford to get 10 % wrong."""
-    from . import sensitivity as sens
+    from .ball import sensitivity as sens
 
     fig = _figure(7.4, 4.6)
     ax = fig.subplots()

@@ -11,7 +11,10 @@ from catchplan import ball
 
 
 @pytest.mark.parametrize("D,expected", [(0.04, -37.4), (0.06, -54.7)])
-def test_preset_reproduces_the_papers_values(p, D, expected):
+def test_regression_guard_the_fitted_preset_gives_the_papers_two_q1d(p, D, expected):
+    """A regression guard, not a validation: ``finger.base`` and ``contact.e`` were fitted
+    to these two values (``catchplan fit``), so this fails only if the model or the preset
+    changes."""
     inv = ball.q1d(0.0, D, p, "paper")
     assert inv.reachable
     assert math.degrees(inv.q1d) == pytest.approx(expected, abs=0.3)
@@ -137,7 +140,7 @@ def test_f_of_f_inverse_is_identity(p, D, u, model):
 def test_vectorized_inverse_matches_brentq_on_the_scalar_code(p):
     from scipy.optimize import brentq
 
-    from catchplan import ball_scalar
+    from catchplan.ball import scalar as ball_scalar
 
     rng = np.random.default_rng(3)
     D = rng.uniform(0.02, 0.09, 50)
@@ -150,3 +153,37 @@ def test_vectorized_inverse_matches_brentq_on_the_scalar_code(p):
         ref = brentq(lambda x: ball_scalar.alpha(x, Di, *args) - ai, lo, hi, xtol=1e-14)
         assert qi == pytest.approx(ref, abs=1e-10)
         assert inv.q1d == pytest.approx(ref, abs=1e-10)
+
+
+def test_the_inverse_solver_finds_scipys_roots_to_the_bit(p):
+    """scipy's elementwise Chandrupatla (``find_root``), given the same brackets and
+    tolerances, returns the same roots as ours on every bracket of a wide table
+    (docs/design.md, "Numerics": ours stays because it is faster at these sizes)."""
+    elementwise = pytest.importorskip("scipy.optimize.elementwise")
+    from catchplan.ball import BALL_MODELS, OUTPUTS, inverse, model_args, wrap
+
+    q = p.replace({"finger.tip_radius": 0.005})
+    for model in ("coulomb", "paper"):
+        A, D, lo, hi = [], [], [], []
+        for d in np.linspace(0.01, 0.09, 17):
+            brs = inverse.branches(float(d), q, model)
+            for a in np.radians(np.linspace(-30, 30, 13)):
+                for b in inverse.brackets(float(a), float(d), q, model, brs)[:1]:
+                    if b[0] < b[1]:
+                        A.append(a), D.append(d), lo.append(b[0]), hi.append(b[1])
+        A, D, lo, hi = map(np.array, (A, D, lo, hi))
+        assert A.size > 100
+        ours = inverse.solve(A, D, lo, hi, q, model)
+        fn = BALL_MODELS.get(model).knock
+        args = [np.asarray(v, float) for v in model_args(q).values()]
+        i = OUTPUTS.index("alpha")
+
+        def f(x, a, d):
+            with np.errstate(invalid="ignore", divide="ignore"):
+                return wrap(fn(x, d, *args)[i] - a)
+
+        theirs = elementwise.find_root(
+            f, (lo, hi), args=(A, D), maxiter=100,
+            tolerances=dict(xatol=1e-14, xrtol=4 * np.finfo(float).eps, fatol=1e-13, frtol=0.0))
+        assert np.all(theirs.success)
+        assert np.array_equal(ours, theirs.x)

@@ -5,7 +5,7 @@ import math
 import pytest
 
 from catchplan import ball
-from catchplan import sensitivity as S
+from catchplan.ball import sensitivity as S
 
 
 @pytest.mark.parametrize("model", ["coulomb", "paper"])

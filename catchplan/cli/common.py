@@ -67,43 +67,95 @@ def _g(x: float) -> str:
     return ("inf" if x > 0 else "-inf") if math.isinf(x) else f"{x:g}"
 
 
-def ball_simulation_request(d_text: str, alpha_deg: float) -> list[float]:
-    """The checked D list [cm] of a ball simulation (validate, sweep), after checking that
-    ``--alpha`` [deg] is in range."""
-    Ds = parse_numbers(d_text, "--D", low=0.0, high=20.0, low_open=True, unit="cm")
-    if not math.isfinite(alpha_deg) or not -180.0 < alpha_deg <= 180.0:
-        raise InputError(f"--alpha={alpha_deg:g} is out of range; valid range (-180, 180] deg")
-    return Ds
+class LiveChoice(click.Choice):
+    """A choice whose values are read from a function when they are needed (a registry's
+    names), so an entry registered after import is offered too."""
+
+    def __init__(self, names: Callable[[], Sequence[str]], case_sensitive: bool = True):
+        self._names = names
+        self.case_sensitive = case_sensitive
+
+    @property  # type: ignore[override]
+    def choices(self) -> tuple[str, ...]:
+        return tuple(self._names())
+
+    @choices.setter
+    def choices(self, value) -> None:  # click's __init__ and copies set it; the names rule
+        pass
 
 
-def simulation_models() -> list[str]:
-    """Every impact model a simulator command takes: the ball's and the cylinder's."""
-    from catchplan.cylinder import CYLINDER_MODELS
-    from catchplan.models import BALL_MODELS
+def target_names() -> list[str]:
+    from catchplan.targets import TARGETS
 
-    return sorted(set(BALL_MODELS.names()) | set(CYLINDER_MODELS.names()))
+    return TARGETS.names()
 
 
-def target_model(target: str, model: str | None) -> str:
-    """``--model`` checked against the target's models (its default where not given)."""
-    from catchplan.cylinder import CYLINDER_MODELS, DEFAULT_CYLINDER_MODEL
-    from catchplan.models import BALL_MODELS, DEFAULT_BALL_MODEL
-
-    if target == "cylinder":
-        models, default, other = CYLINDER_MODELS, DEFAULT_CYLINDER_MODEL, "ball"
-    else:
-        models, default, other = BALL_MODELS, DEFAULT_BALL_MODEL, "cylinder"
-    model = model or default
-    if model not in models.names():
-        raise InputError(f"--model {model!r} is a {other} model; for the {target} use one of "
-                         f"{', '.join(models.names())}")
-    return model
+def target_option(f: Callable) -> Callable:
+    """``--target`` with the registered targets as its choices."""
+    return click.option("--target", type=LiveChoice(target_names), default="ball",
+                        show_default=True, help="What is caught.")(f)
 
 
-def parse_thetas(text: str | None, default: str) -> list[float]:
-    """The checked ``--theta`` list [deg] of a cylinder simulation."""
-    return parse_numbers(text if text is not None else default, "--theta", low=-90.0,
-                         high=90.0, low_open=True, high_open=True, unit="deg")
+def every_model() -> list[str]:
+    """Every impact model of every target."""
+    from catchplan.targets import TARGETS
+
+    return sorted({n for t in TARGETS for n in t.models.names()})
+
+
+def model_option(f: Callable) -> Callable:
+    """``--model``: any registered model; the target's own are checked when it runs."""
+    return click.option("--model", type=LiveChoice(every_model), default=None,
+                        help="Impact model that plans the knock (ball) or the strike (cylinder); "
+                             "default: the target's (`catchplan models` lists them).")(f)
+
+
+def get_target(name: str):
+    from catchplan.targets import TARGETS
+
+    return TARGETS.get(name)
+
+
+def axis_values(target, text: str | None, default: str, simulated: bool = True) -> list[float]:
+    """The checked values [its unit] of ``target``'s axis from ``text`` (``default`` where
+    None), within the range a simulator command (``simulated``) or a table takes."""
+    ax = target.axis
+    r = ax.simulated if simulated else ax.table
+    return parse_numbers(text if text is not None else default, ax.flag, low=r.low, high=r.high,
+                         low_open=r.low_open, high_open=r.high_open, unit=ax.unit)
+
+
+def axis_options(command: str) -> Callable[[Callable], Callable]:
+    """One option per target axis (``--D`` for the ball, ``--theta`` for the cylinder),
+    read from the registry of targets; the command gets them as one ``axes`` mapping
+    {flag: text or None}. ``command`` ("table", "validate" or "sweep") picks the default
+    shown in the help."""
+    from catchplan.targets import TARGETS
+
+    def decorate(f: Callable) -> Callable:
+        seen: dict[str, list] = {}
+        for t in TARGETS:
+            seen.setdefault(t.axis.flag, []).append(t)
+        for flag, ts in reversed(list(seen.items())):
+            ax = ts[0].axis
+            default = getattr(ax, f"{command}_default")
+            names = "/".join(x.name.capitalize() for x in ts)
+            f = click.option(flag, f"axis_{ax.key}", default=None, metavar=ax.unit.upper(),
+                             help=f"{names}: {ax.description} [{ax.unit}]: a list or "
+                                  f"start:stop:step.  [default: {default}]")(f)
+        return f
+    return decorate
+
+
+def axis_text(target, opts: dict) -> str | None:
+    """The text given to ``target``'s axis option, after refusing another target's."""
+    from catchplan.targets import TARGETS
+
+    for other in TARGETS:
+        if other.axis.flag != target.axis.flag and opts.get(f"axis_{other.axis.key}") is not None:
+            raise InputError(f"{other.axis.flag} is for --target {other.name}; the "
+                             f"{target.name} takes {target.axis.flag}")
+    return opts.get(f"axis_{target.axis.key}")
 
 
 def trial_progress(done: int, total: int) -> None:

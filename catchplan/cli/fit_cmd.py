@@ -6,10 +6,10 @@ import math
 
 import click
 
-from catchplan.models import BALL_MODELS
+from catchplan.ball import BALL_MODELS
 
-from .common import (dumps_json, envelope, format_rows, load_params, note, out, param_options,
-                     parse_numbers, InputError)
+from .common import (InputError, LiveChoice, dumps_json, envelope, format_rows, load_params, note,
+                     out, param_options, parse_numbers)
 
 
 @click.command("fit", short_help="Fit unpublished parameters to reference q1d values.")
@@ -18,7 +18,7 @@ from .common import (dumps_json, envelope, format_rows, load_params, note, out, 
 @click.option("--reference", type=click.Path(dir_okay=False), default=None,
               help="CSV of your own points with columns D_cm, alpha_d_deg, q1d_deg. Default: the "
                    "paper's D=4 cm -> -37.4 deg and D=6 cm -> -54.7 deg at alpha_d=0.")
-@click.option("--model", type=click.Choice(BALL_MODELS.names()), default="paper",
+@click.option("--model", type=LiveChoice(BALL_MODELS.names), default="paper",
               show_default=True, help="Model the reference values were computed with.")
 @click.option("--grid", default=None, metavar="KEY=START:STOP:STEP",
               help="Sweep an assumed parameter, refitting the free ones at each value, and "
@@ -49,34 +49,7 @@ def command(free, reference, model, grid, write_path, fmt, preset, config, sets)
     ref_rows = [{"D_cm": D * 100, "alpha_d_deg": math.degrees(a), "q1d_ref_deg": math.degrees(q)}
                 for D, a, q in ref]
     if grid:
-        gkey, sep, spec = grid.partition("=")
-        gkey = gkey.strip()
-        if not sep or gkey not in P.SPECS:
-            raise InputError(f"--grid {grid!r}: use KEY=START:STOP:STEP with a key of `catchplan params`")
-        values = parse_numbers(spec, f"--grid {gkey}")
-        for v in values:
-            P.SPECS[gkey].check(v)
-        rows = []
-        for g in F.fit_grid(p, gkey, values, keys, ref, model):
-            row = {gkey: g.value, **{k: g.result.values[k] for k in keys},
-                   "rms_residual_deg": g.result.rms_deg}
-            for (D, a, _), cq in zip(ref, g.coulomb_q1d_deg):
-                row[f"coulomb_q1d_D{D * 100:g}_deg"] = cq
-            rows.append(row)
-        spread = {}
-        for (D, a, _) in ref:
-            col = f"coulomb_q1d_D{D * 100:g}_deg"
-            vals = [r[col] for r in rows if math.isfinite(r[col])]
-            spread[col] = (max(vals) - min(vals)) if vals else math.nan
-        if fmt == "json":
-            out(dumps_json(envelope(model, p, reference=ref_rows, free=list(keys), grid=gkey,
-                                    rows=rows, coulomb_spread_deg=spread)) + "\n")
-        else:
-            cols = list(rows[0])
-            out(format_rows(rows, "text", cols, header=f"refit {', '.join(keys)} under model "
-                            f"{model} for each {gkey}", digits={c: 4 for c in cols}))
-            for col, s in spread.items():
-                out(f"# spread of {col} across the grid: {s:.2f} deg\n")
+        _grid(grid, p, keys, ref, ref_rows, model, fmt)
         if write_path:
             note("--write is ignored with --grid")
         return
@@ -101,3 +74,38 @@ def command(free, reference, model, grid, write_path, fmt, preset, config, sets)
     if write_path:
         io.write_text(write_path, P.to_toml(r.params))
         note(f"wrote {write_path}")
+
+
+def _grid(grid, p, keys, ref, ref_rows, model, fmt) -> None:
+    """Refit ``keys`` at each value of the grid's key; the coulomb q1d's spread."""
+    from catchplan import fit as F
+    from catchplan import params as P
+
+    gkey, sep, spec = grid.partition("=")
+    gkey = gkey.strip()
+    if not sep or gkey not in P.SPECS:
+        raise InputError(f"--grid {grid!r}: use KEY=START:STOP:STEP with a key of `catchplan params`")
+    values = parse_numbers(spec, f"--grid {gkey}")
+    for v in values:
+        P.SPECS[gkey].check(v)
+    rows = []
+    for g in F.fit_grid(p, gkey, values, keys, ref, model):
+        row = {gkey: g.value, **{k: g.result.values[k] for k in keys},
+               "rms_residual_deg": g.result.rms_deg}
+        for (D, a, _), cq in zip(ref, g.coulomb_q1d_deg):
+            row[f"coulomb_q1d_D{D * 100:g}_deg"] = cq
+        rows.append(row)
+    spread = {}
+    for (D, a, _) in ref:
+        col = f"coulomb_q1d_D{D * 100:g}_deg"
+        vals = [r[col] for r in rows if math.isfinite(r[col])]
+        spread[col] = (max(vals) - min(vals)) if vals else math.nan
+    if fmt == "json":
+        out(dumps_json(envelope(model, p, reference=ref_rows, free=list(keys), grid=gkey,
+                                rows=rows, coulomb_spread_deg=spread)) + "\n")
+    else:
+        cols = list(rows[0])
+        out(format_rows(rows, "text", cols, header=f"refit {', '.join(keys)} under model "
+                        f"{model} for each {gkey}", digits={c: 4 for c in cols}))
+        for col, s in spread.items():
+            out(f"# spread of {col} across the grid: {s:.2f} deg\n")

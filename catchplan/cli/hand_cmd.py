@@ -16,13 +16,14 @@ from .common import format_option, format_rows, load_params, note, out, param_op
 @param_options
 def command(urdf_path, fmt, preset, config, sets):
     """The three-fingered, eight-joint hand the simulator uses, built from finger.l1,
-    finger.l2, finger.base and finger.speed: its joints and ranges, link masses, the
-    actuator model (torque limit, reflected rotor inertia) and the full-torque close time.
+    finger.l2, finger.base, finger.speed and the hand.* parameters (link radius and masses,
+    palm, middle-finger offset, joint ranges, torque limit, rotor inertia, servo): its
+    joints and ranges, the actuator model and the full-torque close time.
 
     \b
     Examples:
       catchplan hand
-      catchplan hand --urdf hand.urdf --set finger.l1=0.07
+      catchplan hand --urdf hand.urdf --set finger.l1=0.07 --set hand.torque_limit=4
     """
     from pathlib import Path
 
@@ -37,7 +38,7 @@ def command(urdf_path, fmt, preset, config, sets):
             raise click.UsageError(f"--urdf {urdf_path!r}: folder {str(path.parent)!r} does not exist")
         write_text(path, H.urdf(spec))
         note(f"wrote {path}")
-    ranges = {"base": H.BASE_RANGE, "root": H.ROOT_RANGE, "tip": H.TIP_RANGE}
+    ranges = {"base": spec.base_range, "root": spec.root_range, "tip": spec.tip_range}
     rows = []
     for name in H.JOINTS:
         finger, kind = name.split("_")

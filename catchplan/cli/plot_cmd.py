@@ -6,20 +6,28 @@ import math
 
 import click
 
-from catchplan.models import BALL_MODELS
+from catchplan.ball import BALL_MODELS, DEFAULT_BALL_MODEL
 
-from .common import load_params, note, param_options, parse_numbers
-
-_MODEL_CHOICES = ["all", *BALL_MODELS.names()]
+from .common import LiveChoice, load_params, note, param_options, parse_numbers
 
 
 def _models(name: str) -> list[str]:
-    return BALL_MODELS.names()[::-1] if name == "all" else [name]
+    """The ball models a figure shows: one, or every registered one (the default last)."""
+    if name != "all":
+        return [name]
+    names = BALL_MODELS.names()
+    return [n for n in names if n != DEFAULT_BALL_MODEL] + [DEFAULT_BALL_MODEL]
 
 
 def _model_option(f):
-    return click.option("--model", type=click.Choice(_MODEL_CHOICES), default="all",
-                        show_default=True, help="Impact model; all: one beside the other.")(f)
+    return click.option("--model", type=LiveChoice(lambda: ["all", *BALL_MODELS.names()]),
+                        default="all", show_default=True,
+                        help="Ball impact model; all: one beside the other.")(f)
+
+
+def _one_model_option(f):
+    return click.option("--model", type=LiveChoice(BALL_MODELS.names), default=DEFAULT_BALL_MODEL,
+                        show_default=True, help="Ball impact model.")(f)
 
 
 def _output_option(default: str):
@@ -149,8 +157,7 @@ def geometry(d_cm, q1_deg, model, output, preset, config, sets):
 @click.option("--D", "d_cm", default=6.0, show_default=True, type=float, help="Drop offset [cm].")
 @click.option("--alpha", "alpha_text", default="-20,0,20", show_default=True, metavar="DEG",
               help="alpha_d values [deg] whose flights are drawn.")
-@click.option("--model", type=click.Choice(BALL_MODELS.names()), default="coulomb",
-              show_default=True, help="Impact model.")
+@_one_model_option
 @click.option("--simulator", is_flag=True,
               help="Use the simulated hand's fingertip radius (as `validate` does).")
 @_output_option("trajectory.png")
@@ -165,7 +172,7 @@ def trajectory(d_cm, alpha_text, model, simulator, output, preset, config, sets)
       catchplan plot trajectory --D 6 --simulator -o figures/trajectory-D6.png
     """
     from catchplan import ball, plots
-    from catchplan.validation import controller
+    from catchplan.validation import ball_control as controller
 
     if not math.isfinite(d_cm) or d_cm <= 0:
         raise click.BadParameter(f"--D={d_cm:g} is out of range; valid range (0, inf) cm")
@@ -173,9 +180,7 @@ def trajectory(d_cm, alpha_text, model, simulator, output, preset, config, sets)
                                                      low_open=True, unit="deg")]
     p = load_params(preset, config, sets)
     if simulator:
-        from catchplan.validation.hand import LINK_RADIUS
-
-        p = p.replace({"finger.tip_radius": LINK_RADIUS}, source="simulator")
+        p = p.replace({"finger.tip_radius": p.hand.link_radius}, source="simulator")
     D = d_cm / 100
     ball.require_D(D, p, model)
     w, c = controller.WAIT_POSTURE, controller.CLOSED_POSTURE
@@ -192,7 +197,7 @@ def success_map(log, y_key, output):
     """The catch rate of every cell of a `catchplan sweep` log: D (ball) or theta
     (cylinder) across, the varied quantity up, each square with its rate and trial count.
 
-    \\b
+    \b
     Example:
       catchplan plot success-map ball-noise.jsonl -o figures/success-map-noise.png
     """
@@ -281,15 +286,14 @@ def _trial_records(name: str) -> list[dict]:
               help="Drop offset(s) in cm.")
 @click.option("--alpha", "alpha_deg", default=0.0, show_default=True, type=float,
               help="alpha_d [deg].")
-@click.option("--model", type=click.Choice(BALL_MODELS.names()), default="coulomb",
-              show_default=True, help="Impact model.")
+@_one_model_option
 @_output_option("sensitivity.png")
 @param_options
 def sensitivity_plot(d_text, alpha_deg, model, output, preset, config, sets):
     """The change of q1d that a 10 % error in each parameter causes, per D, against the q1
     window that keeps U_alpha within 1 deg (see `catchplan table --sensitivity`).
 
-    \\b
+    \b
     Example:
       catchplan plot sensitivity --D 2,4,6,8 -o figures/sensitivity.png
     """

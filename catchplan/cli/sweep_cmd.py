@@ -9,22 +9,14 @@ from pathlib import Path
 
 import click
 
-from catchplan.cylinder import DEFAULT_CYLINDER_MODEL
-from catchplan.models import DEFAULT_BALL_MODEL
-
-from .common import (InputError, ball_simulation_request, dumps_json, format_option, format_rows,
-                     load_params, note, out, param_options, parse_numbers, parse_thetas,
-                     simulation_models, target_model)
+from .common import (InputError, axis_options, axis_text, axis_values, dumps_json, format_option,
+                     format_rows, get_target, load_params, model_option, note, out,
+                     param_options, parse_numbers, target_option)
 
 
 @click.command("sweep", short_help="Monte Carlo sweeps of the ball or cylinder catch, resumable, in parallel.")
-@click.option("--target", type=click.Choice(["ball", "cylinder"]), default="ball",
-              show_default=True, help="What is caught.")
-@click.option("--D", "d_text", default="2:8:2", show_default=True, metavar="CM",
-              help="Ball: drop offsets in cm: list or start:stop:step.")
-@click.option("--theta", "theta_text", default=None, metavar="DEG",
-              help="Cylinder: axis angles in degrees: list or start:stop:step.  "
-                   "[default: 0:70:10]")
+@target_option
+@axis_options("sweep")
 @click.option("--vary", "vary_text", multiple=True, metavar="KEY=a:b:s",
               help="Also vary a parameter key (SI units, e.g. vision.noise_px=0:2:0.5), "
                    "q1d_offset (ball, degrees) or strike_offset_ms (cylinder); repeatable: "
@@ -35,10 +27,7 @@ from .common import (InputError, ball_simulation_request, dumps_json, format_opt
               help="Sweep seed; each trial's seed derives from it, its cell and its index.")
 @click.option("--alpha", "alpha_deg", type=float, default=0.0, show_default=True,
               metavar="DEG", help="Wanted direction alpha_d after the knock, degrees.")
-@click.option("--model", type=click.Choice(simulation_models()),
-              default=None, help=f"Impact model that plans the knock (ball, default "
-                                 f"{DEFAULT_BALL_MODEL}) or the strike (cylinder, default "
-                                 f"{DEFAULT_CYLINDER_MODEL}).")
+@model_option
 @click.option("--vision", type=click.Choice(["render", "ideal"]), default="render",
               show_default=True, help="Rendered cameras, or the true pose (debugging).")
 @click.option("--workers", type=click.IntRange(1, 256), default=1, show_default=True,
@@ -58,8 +47,8 @@ from .common import (InputError, ball_simulation_request, dumps_json, format_opt
                    "U_alpha +-1 deg.")
 @format_option
 @param_options
-def command(target, d_text, theta_text, vary_text, trials, seed, alpha_deg, model, vision, workers,
-            scheduler, out_path, summary_path, choose_alpha, fmt, preset, config, sets):
+def command(target, vary_text, trials, seed, alpha_deg, model, vision, workers, scheduler,
+            out_path, summary_path, choose_alpha, fmt, preset, config, sets, **axes):
     """Run a grid of seeded trials -- every D and every value of each --vary -- and stream
     each finished trial to the --out log (JSON Lines), flushed as it is written. Run the
     same command again to resume: what the log holds is skipped, a line torn by a kill is
@@ -77,31 +66,20 @@ def command(target, d_text, theta_text, vary_text, trials, seed, alpha_deg, mode
       catchplan sweep --D 2:8:2 --vary alpha_d=-30:20:5 --out alpha.jsonl --workers 2
       catchplan sweep --summary alpha.jsonl --choose-alpha
     """
-    from catchplan.validation import sweep
-
     if summary_path is not None:
-        path = Path(summary_path)
-        if not path.exists():
-            raise InputError(f"--summary {summary_path!r} does not exist")
-        lines, _ = sweep.read_log(path)
-        if choose_alpha:
-            _choose_alpha(lines, fmt)
-            return
-        _print_cells(sweep.summarize(lines), fmt)
+        _summary(summary_path, choose_alpha, fmt)
         return
     if choose_alpha:
         raise InputError("--choose-alpha reads a log: give it with --summary FILE.jsonl")
-    if target == "cylinder":
-        ctx = click.get_current_context()
-        if ctx.get_parameter_source("d_text") != click.core.ParameterSource.DEFAULT or alpha_deg:
-            raise InputError("--D and --alpha are for --target ball; the cylinder sweeps --theta")
-        model = target_model("cylinder", model)
-        Ds = parse_thetas(theta_text, "0:70:10")
-    else:
-        if theta_text is not None:
-            raise InputError("--theta is for --target cylinder")
-        model = target_model("ball", model)
-        Ds = ball_simulation_request(d_text, alpha_deg)
+    if scheduler is not None and workers > 1:
+        raise InputError("--workers and --scheduler exclude each other (the cluster has its own)")
+    from catchplan.validation.targets import SIM_TARGETS
+
+    tg = get_target(target)
+    text = axis_text(tg, axes)
+    model = tg.model(model)
+    values = axis_values(tg, text, tg.axis.sweep_default)
+    SIM_TARGETS.get(target).refuse_foreign({"alpha": alpha_deg}, SIM_TARGETS)
     if out_path is None:
         raise InputError("give --out FILE.jsonl for the log (or --summary FILE.jsonl to read one)")
     p = load_params(preset, config, sets)
@@ -109,10 +87,31 @@ def command(target, d_text, theta_text, vary_text, trials, seed, alpha_deg, mode
     path = Path(out_path)
     if not path.parent.exists():
         raise InputError(f"--out {out_path!r}: folder {str(path.parent)!r} does not exist")
+    _run(path, p, values, vary, trials, seed, math.radians(alpha_deg), model, vision, target,
+         workers, scheduler, fmt)
+
+
+def _summary(summary_path: str, choose_alpha: bool, fmt: str) -> None:
+    from catchplan.validation import sweep
+
+    path = Path(summary_path)
+    if not path.exists():
+        raise InputError(f"--summary {summary_path!r} does not exist")
+    lines, _ = sweep.read_log(path)
+    if choose_alpha:
+        _choose_alpha(lines, fmt)
+        return
+    _print_cells(sweep.summarize(lines), fmt)
+
+
+def _run(path, p, values, vary, trials, seed, alpha_d, model, vision, target, workers,
+         scheduler, fmt) -> None:
+    from catchplan.validation import sweep
+
     log, _ = sweep.read_log(path)
-    jobs = sweep.plan_jobs(p, Ds, vary, trials, seed, math.radians(alpha_deg), model, vision, log,
+    jobs = sweep.plan_jobs(p, values, vary, trials, seed, alpha_d, model, vision, log,
                            target=target)
-    total = len(sweep.cells(Ds, vary)) * trials
+    total = len(sweep.cells(values, vary)) * trials
     if log:
         note(f"resuming {path}: {total - len(jobs)} of {total} trials done")
     t0 = time.perf_counter()
@@ -123,8 +122,6 @@ def command(target, d_text, theta_text, vary_text, trials, seed, alpha_deg, mode
         click.echo(f"\rcatchplan: {done}/{n} trials, rate {caught / done:.2f}, "
                    f"{left:.0f} s left ", err=True, nl=done == n)
 
-    if scheduler is not None and workers > 1:
-        raise InputError("--workers and --scheduler exclude each other (the cluster has its own)")
     sweep.run(jobs, path, workers=workers, progress=progress, scheduler=scheduler)
     lines, _ = sweep.read_log(path)
     _print_cells(sweep.summarize(lines), fmt)
@@ -132,20 +129,20 @@ def command(target, d_text, theta_text, vary_text, trials, seed, alpha_deg, mode
 
 def _parse_vary(texts, p, target: str = "ball") -> dict:
     from catchplan.params import SPECS
+    from catchplan.validation.targets import SIM_TARGETS
 
-    from catchplan.validation.sweep import SPECIAL, SPECIAL_TARGET
-
+    special = {k: t.name for t in SIM_TARGETS for k in t.specials}
     vary = {}
     for text in texts:
         if "=" not in text:
             raise InputError(f"--vary {text!r}: not KEY=a:b:s")
         key, rng = (s.strip() for s in text.split("=", 1))
-        if key not in SPECS and key not in SPECIAL:
+        if key not in SPECS and key not in special:
             raise InputError(f"--vary: unknown key {key!r}; a parameter key (see `catchplan "
-                             f"params`) or one of {', '.join(SPECIAL)}")
+                             f"params`) or one of {', '.join(special)}")
         if key in vary:
             raise InputError(f"--vary {key!r} given twice")
-        if key in SPECIAL and SPECIAL_TARGET[key] != target:
+        if key in special and special[key] != target:
             raise InputError(f"--vary {key}: not a quantity of the {target} catch")
         values = parse_numbers(rng, f"--vary {key}", **({"low": -180.0, "high": 180.0,
                                                           "low_open": True, "unit": "deg"}
@@ -172,14 +169,14 @@ def _print_cells(rows, fmt) -> None:
 
 def _choose_alpha(lines, fmt) -> None:
     from catchplan import params as params_mod
-    from catchplan.validation import sweep
+    from catchplan.validation import ball, sweep
 
     if not lines or "alpha_d" not in lines[0]["cell"] or "D_cm" not in lines[0]["cell"]:
         raise InputError("--choose-alpha needs a ball log that varies alpha_d "
                          "(catchplan sweep --vary alpha_d=...)")
     setup = lines[0]["setup"]
     p = params_mod.load(setup["preset"], overrides={k: float(v) for k, v in setup["params"].items()})
-    rows = sweep.choose_alpha(sweep.summarize(lines), p, setup["model"])
+    rows = ball.choose_alpha(sweep.summarize(lines), p, setup["model"])
     if fmt == "json":
         out(dumps_json({"model": setup["model"], "choice": rows}) + "\n")
         return

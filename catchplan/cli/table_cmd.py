@@ -6,33 +6,21 @@ import math
 
 import click
 
-from catchplan.models import BALL_MODELS, DEFAULT_BALL_MODEL
-
-from .common import (InputError, envelope, format_option, format_rows, load_params, note, out,
-                     param_options, parse_numbers)
-
-from catchplan.cylinder import CYLINDER_MODELS, DEFAULT_CYLINDER_MODEL
-
-CYLINDER_MODEL_NAMES = tuple(CYLINDER_MODELS.names())
+from .common import (InputError, axis_options, axis_text, axis_values, envelope, format_option,
+                     format_rows, get_target, load_params, note, out, param_options,
+                     parse_numbers, target_option)
 
 
 @click.command("table", short_help="Design tables: q1d for the ball, the strikes for the cylinder.")
-@click.option("--target", type=click.Choice(["ball", "cylinder"]), default="ball",
-              show_default=True, help="What is caught.")
-@click.option("--D", "d_text", default=None, metavar="CM",
-              help="Ball: drop offset(s) D from the hand centre, in cm: 4, 2,4,6 or 2:8:2 "
-                   "[default: 2,4,6,8].")
+@target_option
+@axis_options("table")
 @click.option("--alpha", "alpha_text", default=None, metavar="DEG",
               help="Ball: wanted direction(s) alpha_d after the knock, in degrees (0: horizontal "
                    "toward the centre, + up): list or start:stop:step. Default -30:30:5, "
                    "clipped to what is reachable.")
-@click.option("--theta", "theta_text", default=None, metavar="DEG",
-              help="Cylinder: axis angle(s) in the horizontal plane, degrees in (-90, 90): list "
-                   "or start:stop:step [default: 0:50:10, the paper's range].")
 @click.option("--model", default=None,
-              help=f"Impact model. Ball: {', '.join(BALL_MODELS.names())} [default "
-                   f"{DEFAULT_BALL_MODEL}]. Cylinder: {', '.join(CYLINDER_MODEL_NAMES)} "
-                   "[default coulomb]: the one the strategy uses; every model's omega is shown.")
+              help="Impact model of the target (`catchplan models` lists them) [default: the "
+                   "target's]. Cylinder: the one the strategy uses; every model's omega is shown.")
 @click.option("--sensitivity", is_flag=True,
               help="Ball: instead of the table, dq1d/dp for every parameter (derived), and the "
                    "q1 window and timing tolerance that keep U_alpha within +-delta.")
@@ -40,8 +28,8 @@ CYLINDER_MODEL_NAMES = tuple(CYLINDER_MODELS.names())
               metavar="DEG", help="With --sensitivity: the U_alpha tolerance [deg].")
 @format_option
 @param_options
-def command(target, d_text, alpha_text, theta_text, model, sensitivity, delta_deg, fmt,
-            preset, config, sets):
+def command(target, alpha_text, model, sensitivity, delta_deg, fmt, preset, config, sets,
+            **axes):
     """Design tables.
 
     Ball (eq 13): the root angle q1d that sends the ball in direction alpha_d. Per row: D,
@@ -64,55 +52,33 @@ def command(target, d_text, alpha_text, theta_text, model, sensitivity, delta_de
       catchplan table --target cylinder --theta 50
       catchplan table --target cylinder --theta 0:70:10 --set cylinder.mu=0.8
     """
-    from catchplan import tables
+    tg = get_target(target)
+    text = axis_text(tg, axes)
+    if alpha_text is not None and "alphas" not in tg.table_options:
+        raise InputError(f"--alpha is for --target ball; the {tg.name} takes {tg.axis.flag}")
+    if sensitivity and not tg.sensitivity:
+        from catchplan.targets import TARGETS
 
-    if target == "ball":
-        if theta_text is not None:
-            raise InputError("--theta is for --target cylinder; the ball takes --D and --alpha")
-        model = model or DEFAULT_BALL_MODEL
-        if model not in BALL_MODELS:
-            raise InputError(f"--model {model!r} is not a ball model; choose from "
-                             f"{', '.join(BALL_MODELS.names())}")
-        Ds = [d / 100.0 for d in parse_numbers(d_text or "2,4,6,8", "--D", low=0.0, unit="cm")]
-        alphas = None
-        if alpha_text is not None:
-            alphas = [math.radians(a) for a in parse_numbers(
-                alpha_text, "--alpha", low=-180.0, high=180.0, low_open=True, unit="deg")]
-        p = load_params(preset, config, sets)
-        if sensitivity:
-            _sensitivity(Ds, alphas, p, model, delta_deg, fmt)
-            return
-        t = tables.ball_table(Ds, alphas, p, model)
-        columns = tables.BALL_COLUMNS
-        header = f"model {model}, preset {p.preset}; q1d for each D and alpha_d"
-        digits = {"D_cm": 2, "alpha_d_deg": 2, "q1d_deg": 3, "contact_angle_deg": 2,
-                  "contact_height_mm": 1, "tip_speed_m_s": 3, "u_out_m_s": 3,
-                  "impulse_N_s": 4, "spin_rad_s": 1}
-    else:
-        if sensitivity:
-            raise InputError("--sensitivity is for --target ball")
-        if d_text is not None or alpha_text is not None:
-            raise InputError("--D and --alpha are for --target ball; the cylinder takes --theta")
-        model = model or DEFAULT_CYLINDER_MODEL
-        if model not in CYLINDER_MODEL_NAMES:
-            raise InputError(f"--model {model!r} is not a cylinder model; choose from "
-                             f"{', '.join(CYLINDER_MODEL_NAMES)}")
-        thetas = None
-        if theta_text is not None:
-            thetas = [math.radians(x) for x in parse_numbers(
-                theta_text, "--theta", low=-90.0, high=90.0, low_open=True, high_open=True,
-                unit="deg")]
-        p = load_params(preset, config, sets)
-        t = tables.cylinder_table(thetas, p, model)
-        columns = tables.cylinder_columns(CYLINDER_MODEL_NAMES)
-        header = (f"model {model}, preset {p.preset}; cylinder strikes by F1 and F2 "
-                  f"(omega toward theta = 0; arm = I omega / P per finger)")
-        digits = {c: 1 for c in columns}
-        digits.update({"impulse_N_s": 5, "tip_speed_m_s": 3, "tip_speed_max_m_s": 3})
+        raise InputError(f"--sensitivity is for --target "
+                         f"{' or '.join(t.name for t in TARGETS if t.sensitivity)}")
+    model = tg.model(model)
+    values = [tg.axis.to_si(v)
+              for v in axis_values(tg, text, tg.axis.table_default, simulated=False)]
+    options = {}
+    if "alphas" in tg.table_options:
+        options["alphas"] = None if alpha_text is None else [math.radians(a) for a in parse_numbers(
+            alpha_text, "--alpha", low=-180.0, high=180.0, low_open=True, unit="deg")]
+    p = load_params(preset, config, sets)
+    if sensitivity:
+        _sensitivity(values, options["alphas"], p, model, delta_deg, fmt)
+        return
+    t = tg.table(values, p, model, **options)
     for n in t.notes:
         note(n)
-    out(format_rows(t.rows, fmt, columns, header, doc=envelope(model, p, target=target),
-                    digits=digits))
+    columns = tg.table_columns(tg.models.names())
+    digits = {c: tg.table_digits.get(c, tg.table_default_digits) for c in columns}
+    out(format_rows(t.rows, fmt, columns, f"model {model}, preset {p.preset}; {tg.table_header}",
+                    doc=envelope(model, p, target=tg.name), digits=digits))
 
 
 SENS_COLUMNS = ["D_cm", "alpha_d_deg", "q1d_deg", "key", "unit", "value", "dq1d_dp_deg",
@@ -120,7 +86,7 @@ SENS_COLUMNS = ["D_cm", "alpha_d_deg", "q1d_deg", "key", "unit", "value", "dq1d_
 
 
 def _sensitivity(Ds, alphas, p, model, delta_deg, fmt) -> None:
-    from catchplan import sensitivity as sens
+    from catchplan.ball import sensitivity as sens
 
     if not math.isfinite(delta_deg) or not 0.0 < delta_deg <= 45.0:
         raise InputError(f"--delta={delta_deg:g} is out of range; valid range (0, 45] deg")

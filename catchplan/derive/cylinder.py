@@ -1,6 +1,6 @@
 r"""The cylinder's grasping phase (paper sec. IV-A, eq 14-15), derived with sympy.
 
-Cylinder frame (DESIGN.md): the horizontal plane, x along the line from F1 to F2, the
+Cylinder frame (docs/design.md): the horizontal plane, x along the line from F1 to F2, the
 fingers' lines :math:`D` apart (F1 on x = -D/2 pushing +y, F2 on x = +D/2 pushing -y),
 :math:`\theta` the axis angle from x, counter-clockwise positive. The cylinder (radius R,
 length L, mass M, :math:`I = M(3R^2 + L^2)/12` about a transverse axis) lies with its

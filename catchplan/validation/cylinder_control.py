@@ -1,56 +1,45 @@
-r"""The cylinder catch in the simulated hand (paper sec. IV): who strikes, where, how fast.
+r"""The cylinder catch's controller in the simulated hand (paper sec. IV): when and how fast.
 
-Fingers. The two side fingers turn on their base joints to face the middle finger
-(``R_base`` = -90 deg, ``L_base`` = +90 deg), so all three bend in planes x = const:
-``M`` at x = 0 pushes +y, ``R`` (x = -``finger.base``) and ``L`` (x = +``finger.base``)
-push -y. For :math:`\theta \ge 0` F1 is ``M``, F2 is ``L`` and F3 is ``R``; for
-:math:`\theta < 0` the strategy is mirrored in x: F2 is ``R`` and F3 is ``L``. So the
-F1-F2 interval of the analytic model is ``finger.base`` (:func:`sim_params` sets
-``hand.finger_interval`` to it), and the cylinder frame of DESIGN.md is the world frame
-shifted to the catch centre :func:`catch_centre` -- midway between F1's and F2's planes
-in x and between the fingers' bases in y (assumption 4 of the paper: the cylinder's
-centre over the hand centre, which for the cylinder catch is this point).
-
-Strike. With the tip joint at 90 deg a fingertip runs on a circle of radius
-:math:`A = \sqrt{l_1^2 + l_2^2}` about its root; each striker meets the cylinder's side
-at the height of its axis, where the contact normal is horizontal (the analytic model's
-contact): the tip centre sits :math:`h = ((R + r) + (D/2)\sin\theta)/\cos\theta` from the
-centre across the F1-F2 line, i.e. :math:`u = y_{gap}/2 - h` ahead of its base, so
-:math:`q_{1,hit} = \arcsin(u/A) - \arctan(l_2/l_1)` and the centre's height at the strike
-is :math:`z_{hit} = \sqrt{A^2 - u^2}`. Behind the base (u < 0) the tip also moves up, so
-the 3-D tip velocity goes to the ``coulomb`` prediction.
+Who strikes and where each tip meets the cylinder is the core's
+(:mod:`catchplan.cylinder.strike`: F1 = M, F2 = L, F3 = R for theta >= 0, mirrored
+below; each striker's contact angle for the measured centre).
 
 Speed. The analytic strategy (:func:`catchplan.cylinder.plan` with the simulator's
-parameters) gives the horizontal tip speed the turn needs; the root speed delivers it at
-:math:`q_{1,hit}`, capped at ``finger.speed`` (then the plan is marked infeasible and the
-strike is the fastest the finger has).
+parameters, :func:`sim_params`) gives the horizontal tip speed the turn needs; the root
+speed delivers it at :math:`q_{1,hit}`, capped at ``finger.speed`` (then the plan is
+marked infeasible and the strike is the fastest the finger has).
 
 Loop. Each striker's root joint follows a C1 cubic profile from its reference state to
-its own contact angle for the measured centre (:func:`strike_angles`) at the planned time
-and speed (:class:`Profile`, renewed every tick from vision), and eq 5 (root only) drives it on the virtual contact distance to the
-cylinder's cross-section in its own plane (an ellipse, :mod:`catchplan.approach`)
-over the last :data:`EQ5_LEAD`. F3 waits open, behind, and catches the rotation as the
-grasp closes: standing it upright beside the grasp orientation once the sign of theta is
-known (the paper's "F3 stands ready") made it sweep up through the falling cylinder's end
-at small theta (0 of 4 caught at 12 deg), and waiting upright with both side fingers
-left F2 too little time to wind up at 50 deg (it struck 30 ms after F1).
-``close_delay`` after the strikes all three fingers go to :data:`GRASP` and hold the
-cylinder between M and the two side fingers.
+its own contact angle for the measured centre (:func:`~catchplan.cylinder.strike.strike_angles`)
+at the planned time and speed (:class:`Profile`, renewed every tick from vision), and
+eq 5 (root only) drives it on the virtual contact distance to the cylinder's
+cross-section in its own plane (an ellipse, :mod:`catchplan.approach`) over the last
+:data:`EQ5_LEAD`. F3 waits open, behind, and catches the rotation as the grasp closes:
+standing it upright beside the grasp orientation once the sign of theta is known (the
+paper's "F3 stands ready") made it sweep up through the falling cylinder's end at small
+theta (0 of 4 caught at 12 deg), and waiting upright with both side fingers left F2 too
+little time to wind up at 50 deg (it struck 30 ms after F1). ``close_delay`` after the
+strikes all three fingers go to :data:`GRASP` and hold the cylinder between M and the two
+side fingers.
 """
 
 from __future__ import annotations
 
 import math
 from dataclasses import dataclass
+from functools import lru_cache
 
 import numpy as np
 
 from catchplan import approach
 from catchplan import cylinder as cyl_model
 from catchplan import virtual_contact as vc
+from catchplan.kinematics import bent_tip_jacobian
+from catchplan.cylinder.strike import (Roles, StrikeGeometry, base_point, push_direction, roles,
+                                       strike_angles, strike_geometry, tip_in_plane)
 from catchplan.params import Params
 
-from . import hand as hand_mod
+from .ball_control import Command
 from .world import TICK
 
 #: Base-joint angles that turn the side fingers to face the middle finger.
@@ -85,155 +74,11 @@ EQ5_LEAD = 0.015
 MIN_ROOT_SPEED = 0.5
 
 
-@dataclass(frozen=True)
-class Roles:
-    """F1, F2, F3 for the sign of theta."""
-
-    sign: int  # +1 for theta >= 0, -1 mirrored
-
-    @property
-    def f1(self) -> str:
-        return "M"
-
-    @property
-    def f2(self) -> str:
-        return "L" if self.sign > 0 else "R"
-
-    @property
-    def f3(self) -> str:
-        return "R" if self.sign > 0 else "L"
-
-
-def roles(theta: float) -> Roles:
-    return Roles(1 if theta >= 0 else -1)
-
-
-def gap_y() -> float:
-    """Distance [m] in y between the middle finger's base and the side fingers'."""
-    return hand_mod.MIDDLE_OFFSET
-
-
-def catch_centre(p: Params, theta: float) -> np.ndarray:
-    """The catch centre (x, y) [m]: midway between F1's and F2's planes and the bases."""
-    return np.array([roles(theta).sign * p.finger.base / 2, -gap_y() / 2])
-
-
-def base_point(p: Params, finger: str) -> np.ndarray:
-    """A finger's root-joint position (x, y, z) [m] in the world."""
-    f = p.finger
-    return {"R": np.array([-f.base, 0.0, 0.0]), "L": np.array([f.base, 0.0, 0.0]),
-            "M": np.array([0.0, -gap_y(), 0.0])}[finger]
-
-
-def push_direction(finger: str) -> np.ndarray:
-    """Horizontal unit vector along which the finger's tip moves as q1 grows."""
-    return np.array([0.0, 1.0, 0.0]) if finger == "M" else np.array([0.0, -1.0, 0.0])
-
-
-def tip_in_plane(q1: float, p: Params) -> np.ndarray:
-    """(u, z) of the tip point with the tip joint at 90 deg [m]."""
-    f = p.finger
-    return np.array([f.l1 * math.sin(q1) + f.l2 * math.cos(q1),
-                     f.l1 * math.cos(q1) - f.l2 * math.sin(q1)])
-
-
-@dataclass(frozen=True)
-class StrikeGeometry:
-    theta: float  # signed axis angle [rad]
-    u: float  # tip ahead of its base at contact [m]
-    q1_hit: float  # root angle at contact [rad]
-    z_hit: float  # centre height at the strike [m]
-    reachable: bool
-
-    def tip_velocity(self, finger: str, root_speed: float, p: Params) -> np.ndarray:
-        """World velocity [m/s] of the finger's tip at contact for root speed [rad/s]."""
-        f = p.finger
-        q = self.q1_hit
-        du = f.l1 * math.cos(q) - f.l2 * math.sin(q)
-        dz = -f.l1 * math.sin(q) - f.l2 * math.cos(q)
-        return root_speed * (du * push_direction(finger) + np.array([0.0, 0.0, dz]))
-
-
-def strike_geometry(theta: float, p: Params) -> StrikeGeometry:
-    """Where F1 and F2 meet the cylinder at axis angle ``theta`` [rad] (both alike)."""
-    f, c = p.finger, p.cylinder
-    th = abs(theta)
-    r = f.tip_radius
-    D = p.hand.finger_interval
-    h = ((c.radius + r) + (D / 2) * math.sin(th)) / math.cos(th)
-    u = gap_y() / 2 - h
-    A = math.hypot(f.l1, f.l2)
-    if abs(u) >= A:
-        return StrikeGeometry(theta, u, math.nan, math.nan, False)
-    q1 = math.asin(u / A) - math.atan2(f.l2, f.l1)
-    z = math.sqrt(A * A - u * u)
-    # reachable: within the root's range, and struck before the cylinder lies on the palm
-    return StrikeGeometry(theta, u, q1, z, hand_mod.ROOT_RANGE[0] < q1 < hand_mod.ROOT_RANGE[1]
-                          and z > c.radius)
-
-
-def strike_angles(theta: float, centre_xy, p: Params, fingers) -> tuple[float, dict]:
-    """For a cylinder at axis angle ``theta`` [rad] whose centre is at ``centre_xy`` [m]
-    (the catch centre, or wherever vision puts it): the centre height at which both
-    strikers meet it together, and each one's root angle then.
-
-    Each striker's tip meets the side at the axis's height where its plane cuts the axis
-    (u_i ahead of its base, height sqrt(A^2 - u_i^2)); off centre those heights differ, so
-    the strike is at their mean and each root angle is where its tip sphere touches the
-    cylinder there (3-D distance to the axis R + r, the tip on its rising arc). At the
-    catch centre this is :func:`strike_geometry`.
-    """
-    f, c = p.finger, p.cylinder
-    A = math.hypot(f.l1, f.l2)
-    R = c.radius + f.tip_radius
-    ax = np.array([math.cos(theta), math.sin(theta), 0.0])
-    xc, yc = float(centre_xy[0]), float(centre_xy[1])
-    us = {}
-    for fg in fingers:
-        base = base_point(p, fg)
-        y_axis = yc + (base[0] - xc) * math.tan(theta)
-        side = -1.0 if fg == "M" else 1.0  # M meets the -y side, R and L the +y side
-        y_contact = y_axis + side * R / math.cos(theta)
-        us[fg] = float((y_contact - base[1]) * push_direction(fg)[1])
-    if any(abs(u) >= A for u in us.values()):
-        return math.nan, {}
-    z_hit = float(np.mean([math.sqrt(A * A - u * u) for u in us.values()]))
-    centre = np.array([xc, yc, z_hit])
-    phi = math.atan2(f.l2, f.l1)
-    q1s = {}
-    for fg in fingers:
-        base = base_point(p, fg)
-        h = push_direction(fg)
-
-        def gap(q1):
-            uz = tip_in_plane(q1, p)
-            tip = base + uz[0] * h + np.array([0.0, 0.0, uz[1]])
-            rel = tip - centre
-            return float(np.linalg.norm(rel - (rel @ ax) * ax)) - R
-
-        q_mid = math.asin(us[fg] / A) - phi
-        lo, hi = q_mid - math.radians(25.0), q_mid + math.radians(25.0)
-        qs = np.linspace(lo, hi, 51)
-        gs = [gap(q) for q in qs]
-        k = next((i for i in range(50) if gs[i] > 0 >= gs[i + 1]), None)
-        if k is None:
-            return math.nan, {}
-        a, b = qs[k], qs[k + 1]
-        for _ in range(50):
-            m = 0.5 * (a + b)
-            if gap(m) > 0:
-                a = m
-            else:
-                b = m
-        q1s[fg] = 0.5 * (a + b)
-    return z_hit, q1s
-
-
 def sim_params(p: Params, world=None, theta: float = 0.0) -> Params:
     """``p`` with the simulated hand's strike: tip radius, F1-F2 interval (the M-L or M-R
     spacing in x, ``finger.base``) and the effective mass at F1's tip along its contact
     normal, from the simulator's mass matrix."""
-    q = p.replace({"finger.tip_radius": hand_mod.LINK_RADIUS, "hand.finger_interval": p.finger.base},
+    q = p.replace({"finger.tip_radius": p.hand.link_radius, "hand.finger_interval": p.finger.base},
                   source="simulator", note="the generated hand's fingertip and M-L spacing")
     if world is None:
         return q
@@ -259,23 +104,21 @@ class StrikePlan:
     impulse_pred: dict  # mean |J| per finger [N s], per model
 
 
-_PLANS: dict[tuple, StrikePlan] = {}
-
-
 def plan_strike(theta: float, p_sim: Params, fall_speed: float, model: str) -> StrikePlan:
     """The strike at axis angle ``theta`` [rad] with the cylinder falling at ``fall_speed``
-    [m/s] (rounded to 0.5 deg and 0.1 m/s for the cache: one analytic plan takes ~1 s)."""
-    th = round(math.degrees(theta) * 2) / 2
-    vf = round(fall_speed, 1)
-    key = (tuple(sorted(p_sim.as_dict().items())), th, vf, model)
-    got = _PLANS.get(key)
-    if got is not None:
-        return got
-    theta = math.radians(th)
+    [m/s], rounded to 0.5 deg and 0.1 m/s: one analytic plan takes ~1 s, so the trials that
+    share the rounded values share it (and its predictions are those of the rounded values,
+    so a record does not depend on which trial came first)."""
+    return _plan_strike(p_sim, round(math.degrees(theta) * 2) / 2, round(fall_speed, 1), model)
+
+
+@lru_cache(maxsize=256)
+def _plan_strike(p_sim: Params, theta_deg: float, fall_speed: float, model: str) -> StrikePlan:
+    theta = math.radians(theta_deg)
     g = strike_geometry(theta, p_sim)
     pl = cyl_model.plan(theta, p_sim, model)
     f = p_sim.finger
-    du = f.l1 * math.cos(g.q1_hit) - f.l2 * math.sin(g.q1_hit)
+    du, _ = bent_tip_jacobian(g.q1_hit, f.l1, f.l2)
     need = pl.tip_speed_needed
     w = need / du if math.isfinite(need) and du > 0 else math.inf
     w = min(max(w, MIN_ROOT_SPEED), f.speed)
@@ -283,33 +126,20 @@ def plan_strike(theta: float, p_sim: Params, fall_speed: float, model: str) -> S
     v1 = g.tip_velocity(rl.f1, w, p_sim)
     v2 = g.tip_velocity(rl.f2, w, p_sim)
     omega, impulse = predict(abs(theta), p_sim, v1, v2, fall_speed)
-    sp = StrikePlan(g, w, pl.feasible, need, omega, impulse)
-    if len(_PLANS) > 256:
-        _PLANS.clear()
-    _PLANS[key] = sp
-    return sp
+    return StrikePlan(g, w, pl.feasible, need, omega, impulse)
 
 
 def predict(theta_abs: float, p_sim: Params, v1, v2, fall_speed: float):
     """Every model's omega [rad/s] and mean impulse [N s] for a strike with tip
     velocities v1 (F1) and v2 (F2) [m/s, world, either sign of theta: only the push and
-    vertical parts enter] on a cylinder falling at ``fall_speed``.
-
-    ``coulomb`` solves both contacts with the 3-D tip velocities; ``paper``, ``normal`` and
-    ``push`` give omega from the frictionless impulse of the horizontal push speed."""
+    vertical parts enter] on a cylinder falling at ``fall_speed``
+    (:meth:`~catchplan.cylinder.CylinderImpactModel.strike_with`)."""
     # cylinder frame: F1 pushes +y, F2 -y; the push part is along each finger's push axis
-    push1 = float(abs(v1[1]))
-    push2 = float(abs(v2[1]))
-    c1 = np.array([0.0, push1, float(v1[2])])
-    c2 = np.array([0.0, -push2, float(v2[2])])
+    c1 = np.array([0.0, float(abs(v1[1])), float(v1[2])])
+    c2 = np.array([0.0, -float(abs(v2[1])), float(v2[2])])
     omega, impulse = {}, {}
-    for name in cyl_model.CYLINDER_MODELS.names():
-        m = cyl_model.CYLINDER_MODELS.get(name)
-        if name == "coulomb":
-            s = cyl_model.contact_solve(theta_abs, p_sim, (c1, c2), (0.0, 0.0, -fall_speed),
-                                        inv_m_finger=cyl_model._inv_mass(p_sim))
-        else:
-            s = m.strike(theta_abs, p_sim, 0.5 * (push1 + push2))
+    for name, m in cyl_model.CYLINDER_MODELS.items():
+        s = m.strike_with(theta_abs, p_sim, c1, c2, fall_speed)
         omega[name] = float(s.omega)
         impulse[name] = float(0.5 * (s.impulse[0] + s.impulse[1]))
     return omega, impulse
@@ -437,8 +267,6 @@ class CylinderController:
         """Joint references that take the fingers from where they are to :data:`OPEN`
         in :data:`OPEN_MOVE` seconds on C1 cubics (the servo's own posture move, at top
         speed, overshoots by ~40 deg here)."""
-        from .controller import Command
-
         if self._open_at is None:
             self._open_at = {k: Profile(t, q[k], qd.get(k, 0.0), t + OPEN_MOVE, v, 0.0)
                              for k, v in self._wait.items() if k in q}
@@ -500,8 +328,6 @@ class CylinderController:
         the measured root angles ``q`` and speeds ``qd`` and the latest vision estimate
         (None before)."""
         qd = qd if qd is not None else {k: 0.0 for k in q}
-        from .controller import Command
-
         if self.phase == "grasp":
             return Command(dict(GRASP), {})
         if not self.strike:

@@ -1,121 +1,49 @@
-"""One seeded ball-catch trial in the simulator, and its record.
+"""One seeded trial in the simulator: the episode loop every target shares.
 
-Timeline: the ball is released ``drop.height`` above the contact height (DESIGN.md), at
-offset D from the hand centre toward the knocking finger (plus ``drop.scatter`` along X);
-the simulation starts when it is :data:`START_HEIGHT` above the palm, moving at the speed
-the fall has given it (a free fall in vacuum, so nothing is lost by not simulating the
-first metre). Every 1 ms tick both cameras render and are measured; the measurement
-reaches the controller ``vision.latency_ms`` later (rounded to ticks), and a fraction
-``vision.drop_rate`` of frames never arrives. The controller acts; physics runs one tick.
+Timeline: the target is released ``drop.height`` above its contact height; the simulation
+starts when it is :data:`START_HEIGHT` above the palm, moving at the speed the fall has
+given it (a free fall in vacuum, so nothing is lost by not simulating the first metre).
+Every 1 ms tick:
 
-Judgement (:data:`RULE`), over the window of :data:`WINDOW` seconds that ends
-:data:`SETTLE` seconds after the knock (after the moment the fingers start to close, for a
-passive catch): the ball is *caught* when it rests in the hand -- its centre stays inside
-the grasp region between the two side fingers' bases (|x| < ``finger.base``, |y| < R,
-above the palm's top face), it touches the hand in the window, and its mean speed over the
-window (net displacement / WINDOW) is below :data:`REST_SPEED`. It may rest on the two
-closed fingertips or on the palm inside the closed fingers; the record says which fingers
-it touched. A window, not an instant, because a ball resting on fingertips chatters: at a
-given sub-step it may be touching nothing.
+1. while the controller still needs it, both cameras render and the frame is measured
+   (:class:`Feed`: ``vision.noise_px``, a fraction ``vision.drop_rate`` lost, delivered
+   ``vision.latency_ms`` later, rounded to ticks);
+2. the frames that arrive go to the target's estimator;
+3. the controller commands the joints, for the end of the tick;
+4. physics runs one tick (``substeps`` sub-steps), reporting every touching contact;
+5. the target keeps its books of the contacts (knock, strikes), and
+6. once the clock of the judgement has started, the tick is a :class:`~.judge.Sample` of
+   the judging window.
+
+The target supplies every piece through the :class:`Episode` protocol
+(:class:`catchplan.validation.ball.BallEpisode`,
+:class:`catchplan.validation.cylinder.CylinderEpisode`); :func:`run` drives them.
 """
 
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass, field
+from typing import Any, Protocol
 
 import numpy as np
 
-from catchplan import ball as ball_model
-from catchplan.models import BALL_MODELS, DEFAULT_BALL_MODEL
-from catchplan.params import GRAVITY, Params
+from catchplan.params import Params
 
-from . import hand as hand_mod
 from . import vision
-from .controller import BallController, Plan
-from .estimator import FreeFallEstimator
+from .judge import Window
 from .world import TICK, World
 
 #: Height above the palm [m] at which the simulated part of the fall begins.
 START_HEIGHT = 0.50
-#: Time after the knock at which a catch is judged [s].
-SETTLE = 0.5
-#: Largest speed [m/s] of a ball at rest in the hand.
-REST_SPEED = 0.05
-#: Length of the judging window that ends SETTLE after the knock [s].
-WINDOW = 0.1
-RULE = (f"in the {WINDOW:g} s up to {SETTLE:g} s after the knock the ball stays between the "
-        f"side fingers' bases above the palm, touches the hand, and moves less than "
-        f"{REST_SPEED * 100:g} cm/s on average")
-#: Interval [s] of filmstrip frames and their span around the knock.
+#: Simulated time [s] after which a trial ends whatever happened.
+MAX_TIME = 1.5
+#: Interval [s] of filmstrip frames and their span around the action.
 FRAME_STEP = 0.010
 FRAME_SPAN = (-0.020, 0.050)
 
 
-@dataclass(frozen=True)
-class BallTrial:
-    """What one trial is asked to do (the CLI's flags)."""
-
-    D: float
-    alpha_d: float = 0.0
-    model: str = DEFAULT_BALL_MODEL
-    q1d_override: float | None = None
-    q1d_offset: float = 0.0
-    knock: bool = True
-    vision: str = "render"  # or "ideal"
-    seed: int = 0
-
-
-@dataclass
-class BallRecord:
-    """The outcome of one trial (SI units inside; :meth:`to_json` converts)."""
-
-    seed: int
-    D: float
-    D_meas: float
-    alpha_d: float
-    model: str
-    q1d: float
-    q1_contact: float
-    alpha_pred: float
-    alpha_meas: float
-    caught: bool
-    t_knock: float
-    contact_fingers: list
-    ball_final: list
-    speed_final: float
-    knock_speed: float
-    effective_mass: float
-    vision_frames: int
-    vc_fallback_ticks: int
-    reason: str = ""
-    D_true: float = math.nan
-    alpha_at_contact: dict = field(default_factory=dict)
-    q2_contact: float = math.nan
-    speed_contact: float = math.nan
-    frames: list = field(default_factory=list, repr=False)
-
-    def to_json(self) -> dict:
-        deg = math.degrees
-        return {
-            "seed": self.seed, "caught": self.caught, "D_cm": self.D * 100,
-            "D_meas_cm": rounded(self.D_meas * 100), "alpha_d_deg": deg(self.alpha_d),
-            "q1d_deg": rounded(deg(self.q1d)), "q1_contact_deg": rounded(deg(self.q1_contact)),
-            "alpha_pred_deg": rounded(deg(self.alpha_pred)), "alpha_meas_deg": rounded(deg(self.alpha_meas)),
-            "alpha_error_deg": rounded(deg(self.alpha_meas - self.alpha_pred)),
-            "t_knock_s": rounded(self.t_knock), "knock_speed_m_s": rounded(self.knock_speed),
-            "effective_mass_kg": rounded(self.effective_mass),
-            "contact_fingers": self.contact_fingers, "ball_final_m": self.ball_final,
-            "speed_final_m_s": rounded(self.speed_final), "vision_frames": self.vision_frames,
-            "vc_fallback_ticks": self.vc_fallback_ticks, "reason": self.reason,
-            "D_true_cm": rounded(self.D_true * 100),
-            "alpha_at_contact_deg": {k: rounded(deg(v)) for k, v in self.alpha_at_contact.items()},
-            "q2_contact_deg": rounded(deg(self.q2_contact)),
-            "speed_contact_rad_s": rounded(self.speed_contact),
-        }
-
-
-def rounded(x: float, nd: int = 6):
+def rounded(x: float | None, nd: int = 6):
+    """``x`` rounded to ``nd`` digits for a record, None where it is missing or not finite."""
     return None if x is None or not math.isfinite(x) else round(float(x), nd)
 
 
@@ -161,178 +89,6 @@ class Feed:
         return out
 
 
-def sim_params(p: Params, world: World | None = None, D: float | None = None,
-               alpha_d: float = 0.0, model: str = DEFAULT_BALL_MODEL) -> Params:
-    """``p`` with the simulator's fingertip: its radius, and the effective mass felt at the
-    tip along the contact normal of the knock at (D, alpha_d), read from the mass matrix
-    (two passes: the normal depends on q1d, which depends on the mass)."""
-    q = p.replace({"finger.tip_radius": hand_mod.LINK_RADIUS}, source="simulator",
-                  note="fingertip sphere of the generated hand")
-    if world is None or D is None:
-        return q
-    m = math.inf
-    for _ in range(2):
-        q = q.replace({"finger.effective_mass": m}, source="simulator",
-                      note="from the simulator's mass matrix along the knock normal")
-        inv = ball_model.q1d(alpha_d, D, q, model)
-        if not inv.reachable:
-            break
-        k = ball_model.knock(inv.q1d, D, q, model)
-        th = float(k.theta)
-        m = world.effective_mass("R", {"R_base": 0.0, "R_root": inv.q1d, "R_tip": math.pi / 2},
-                                 [math.sin(th), 0.0, math.cos(th)])
-    return q.replace({"finger.effective_mass": m}, source="simulator",
-                     note="from the simulator's mass matrix along the knock normal")
-
-
-def _fingers(contacts) -> list[str]:
-    return sorted({name[0] for name, *_ in contacts if name != "palm"})
-
-
-_PLANS: dict[tuple, Plan] = {}
-
-
-def _plan(p_sim: Params, trial: BallTrial) -> Plan:
-    """The q1d table for this trial, shared by trials that ask for the same one (it depends
-    only on the prediction's parameters and the trial's D, alpha_d, model and overrides,
-    not on the seed), so a run of N trials at one D solves eq 13 once."""
-    key = (tuple(sorted(p_sim.as_dict().items())), trial.D, trial.alpha_d, trial.model,
-           trial.q1d_override, trial.q1d_offset)
-    plan = _PLANS.get(key)
-    if plan is None:
-        if len(_PLANS) > 64:
-            _PLANS.clear()
-        plan = _PLANS[key] = Plan(p_sim, trial.alpha_d, trial.model, trial.D,
-                                  q1d_override=trial.q1d_override, q1d_offset=trial.q1d_offset)
-    return plan
-
-
-def run_ball(p: Params, trial: BallTrial, substeps: int = 8, gui: bool = False,
-             frames: bool = False, p_sim: Params | None = None) -> BallRecord:
-    """Run one ball trial and return its record. ``p`` is the parameter set of the world
-    (the target, the hand); ``p_sim`` the one the prediction uses (default: ``p`` with the
-    simulator's tip radius and effective mass, :func:`sim_params`)."""
-    rng = np.random.default_rng(trial.seed)
-    D_true = trial.D + (rng.normal(0.0, p.drop.scatter) if p.drop.scatter > 0 else 0.0)
-    with World(p, substeps=substeps, gui=gui) as world:
-        if p_sim is None:
-            p_sim = sim_params(p, world, trial.D, trial.alpha_d, trial.model)
-        plan = _plan(p_sim, trial)
-        if trial.knock and plan.lookup(trial.D) is None:
-            inv = ball_model.q1d(trial.alpha_d, trial.D, p_sim, trial.model)
-            raise ball_model.Unreachable(
-                f"alpha_d={math.degrees(trial.alpha_d):g} deg is unreachable at D={trial.D * 100:g} cm "
-                f"with the simulator's fingertip (model {trial.model}); reachable: "
-                f"{ball_model.describe_ranges(inv.alpha_ranges)}")
-        ctrl = BallController(p_sim, plan, knock=trial.knock)
-        world.reset_joints(ctrl.ready_posture)
-        # the release height: drop.height above the nominal contact height
-        nominal = plan.lookup(trial.D)
-        z_contact = nominal[1] if nominal else 0.09
-        release = z_contact + p.drop.height
-        v0 = -math.sqrt(2 * GRAVITY * max(release - START_HEIGHT, 0.0))
-        body = world.add_ball((-D_true, 0.0, START_HEIGHT), (0.0, 0.0, v0))
-        feed = Feed(p, rng, trial.vision)
-        film = vision.film_camera() if frames else None
-        est = FreeFallEstimator()
-        t_knock = math.nan
-        q1_contact = math.nan
-        q2_contact = math.nan
-        speed_contact = math.nan
-        knock_speed = math.nan
-        alpha_meas = math.nan
-        frame_log: list[tuple[float, np.ndarray]] = []
-        filmed: set[int] = set()
-        t_end = None
-        judge = None
-        max_ticks = int(1.5 / TICK)
-        for tick in range(max_ticks):
-            t = tick * TICK
-            pos, _, lin, _ = world.body_state(body)
-            if ctrl.phase in ("wait", "ready", "runup"):
-                feed.capture(world, tick, vision.Observation(t, pos.copy(), ()))
-            for obs in feed.arrived(tick):
-                est.add(obs.t, obs.position)
-            e = est.estimate()
-            q, _ = world.joint_state(["R_root"])
-            cmd = ctrl.command(t, float(q[0]), e, TICK)
-            # the controller's targets are for the end of this tick (eq 5 looks one tick ahead)
-            world.drive(cmd.targets, cmd.velocities, at=t + TICK)
-            if film is not None:
-                k = frame_due(t, ctrl.runup.t_hit if ctrl.runup is not None else ctrl.close_time)
-                if k is not None and k not in filmed:
-                    filmed.add(k)
-                    frame_log.append((t, vision.render(world.client, film)))
-            q_before, qd_before = world.joint_state(["R_root", "R_tip"])
-            touches = world.step(watch=body)
-            on_r = [tt for tt, name in touches if name.startswith("R_")]
-            if math.isnan(t_knock) and on_r and trial.knock:
-                # the root angle at the first touching sub-step, from the tick's start
-                t_knock = on_r[0]
-                q1_contact = float(q_before[0] + qd_before[0] * (t_knock - t))
-                q2_contact = float(q_before[1] + qd_before[1] * (t_knock - t))
-                speed_contact = float(qd_before[0])
-                knock_speed = float(np.linalg.norm(lin))
-            if not math.isnan(t_knock) and math.isnan(alpha_meas) and not on_r:
-                # the first tick that ends with the ball off R: its velocity after the knock
-                _, _, v_after, _ = world.body_state(body)
-                alpha_meas = math.atan2(v_after[2], v_after[0])
-            if t_end is None:
-                if trial.knock and not math.isnan(t_knock):
-                    t_end = t_knock + SETTLE
-                elif not trial.knock and ctrl.phase == "close":
-                    t_end = world.t + SETTLE
-            if t_end is not None and world.t >= t_end - WINDOW - 1e-9:
-                if judge is None:
-                    judge = {"start": pos.copy(), "fingers": set(), "touch": False, "inside": True}
-                judge["fingers"].update(name[0] for _, name in touches if name != "palm")
-                judge["touch"] |= bool(touches)
-                now = world.body_state(body)[0]
-                judge["inside"] &= bool(abs(now[0]) < p.finger.base and abs(now[1]) < p.ball.radius
-                                        and now[2] > 0.0)
-            if t_end is not None and world.t >= t_end - 1e-9:
-                break
-            if pos[2] < -0.3:
-                break
-        pos, _, lin, _ = world.body_state(body)
-        finished = t_end is not None and world.t >= t_end - 1e-9 and judge is not None
-        if finished:
-            fingers = sorted(judge["fingers"])
-            speed = float(np.linalg.norm(pos - judge["start"])) / WINDOW
-            inside, touch = judge["inside"], judge["touch"]
-        else:
-            fingers, speed = _fingers(world.contacts(body)), float(np.linalg.norm(lin))
-            inside, touch = False, False
-        caught = finished and inside and touch and speed < REST_SPEED
-        knocked = math.isfinite(t_knock) or not trial.knock
-        reason = "" if caught else _why(finished, knocked, inside, touch, pos, speed)
-        q1d = ctrl.runup.q1d if ctrl.runup is not None else math.nan
-        alpha_pred = math.nan
-        if math.isfinite(q1d):
-            alpha_pred = float(ball_model.knock(q1d, D_true, p_sim, trial.model).alpha)
-        # every model's U_alpha at the knock that happened (measured q1, true D): the
-        # impact models compared without the timing error
-        by_model = {}
-        if math.isfinite(q1_contact):
-            for name in BALL_MODELS.names():
-                by_model[name] = float(ball_model.knock(q1_contact, D_true, p_sim, name,
-                                                        speed=speed_contact).alpha)
-        rec = BallRecord(
-            seed=trial.seed, D=trial.D, D_meas=ctrl.last_D,
-            alpha_d=trial.alpha_d, model=trial.model, q1d=q1d, q1_contact=q1_contact,
-            alpha_pred=alpha_pred, alpha_meas=alpha_meas, caught=bool(caught), t_knock=t_knock,
-            contact_fingers=fingers, ball_final=[round(float(v), 5) for v in pos],
-            speed_final=speed, knock_speed=knock_speed,
-            effective_mass=p_sim.finger.effective_mass, vision_frames=feed.frames,
-            vc_fallback_ticks=ctrl.fallback_ticks, reason=reason, D_true=D_true,
-            alpha_at_contact=by_model, q2_contact=q2_contact, speed_contact=speed_contact,
-        )
-        if frames and frame_log:
-            ref = t_knock if math.isfinite(t_knock) else (t_end - SETTLE if t_end else 0.0)
-            rec.frames = [(t - ref, img) for t, img in frame_log]
-        return rec
-
-
 def frame_due(t: float, ref: float | None) -> int | None:
     """The filmstrip frame index k due at tick time ``t``: frames sit at the reference time
     ``ref`` (the planned contact) plus k FRAME_STEP, within FRAME_SPAN; None if no frame is
@@ -347,17 +103,96 @@ def frame_due(t: float, ref: float | None) -> int | None:
     return k
 
 
-def _why(finished, knocked, inside, touch, pos, speed) -> str:
-    if not knocked:
-        return "no knock"
-    if pos[2] <= 0.0:
-        return "fell past the hand"
-    if not finished:
-        return "not finished"
-    if not inside:
-        return "left the hand"
-    if not touch:
-        return "not touching the hand"
-    if speed >= REST_SPEED:
-        return f"still moving at {speed:.3f} m/s"
-    return "timed out"
+class Episode(Protocol):
+    """A target's pieces of one trial (see the module docstring). ``state`` is the
+    target's (position, quaternion, linear, angular velocity) at the tick's start."""
+
+    window: Window
+
+    def setup(self, world: World) -> int:
+        """Build the trial in ``world`` (controller, posture, the target); the body id."""
+        ...
+
+    def watching(self) -> bool:
+        """Whether the cameras are needed this tick."""
+        ...
+
+    def capture(self, feed: Feed, world: World, tick: int, t: float, state) -> None:
+        """Take this tick's frame through ``feed`` (the target knows what to measure)."""
+        ...
+
+    def observe(self, obs: vision.Observation) -> None:
+        """A frame that reached the controller."""
+        ...
+
+    def command(self, world: World, t: float):
+        """The controller's :class:`~.ball_control.Command` for the tick starting at ``t``."""
+        ...
+
+    def film_reference(self) -> float | None:
+        """The time the filmstrip's frames are placed around (the planned contact)."""
+        ...
+
+    def before_step(self, world: World) -> dict | None:
+        """Note what the books need from before the step; the impulse tally to fill, if any."""
+        ...
+
+    def after_step(self, world: World, t: float, touches, state) -> None:
+        """Keep the books of this tick's contacts."""
+        ...
+
+    def window_end(self, world: World) -> float | None:
+        """When the judging window ends, once the action that starts its clock happened."""
+        ...
+
+    def record(self, world: World, body: int, feed: Feed,
+               shots: list[tuple[float, np.ndarray]]) -> Any:
+        """Judge the trial and return its record (with the filmstrip's ``shots``: (tick
+        time, image) pairs, placed around the action)."""
+        ...
+
+
+def run(p: Params, ep: Episode, rng: np.random.Generator, vision_mode: str = "render",
+        substeps: int = 8, gui: bool = False, frames: bool = False):
+    """Run one trial of ``ep`` in a new world and return its record. ``rng`` is the trial's
+    seeded generator (vision noise and drops draw from it); with ``frames`` a third camera
+    films the action every :data:`FRAME_STEP`."""
+    with World(p, substeps=substeps, gui=gui) as world:
+        body = ep.setup(world)
+        feed = Feed(p, rng, vision_mode)
+        film = vision.film_camera() if frames else None
+        shots: list[tuple[float, np.ndarray]] = []
+        filmed: set[int] = set()
+        for tick in range(int(MAX_TIME / TICK)):
+            t = tick * TICK
+            state = world.body_state(body)
+            if ep.watching():
+                ep.capture(feed, world, tick, t, state)
+            for obs in feed.arrived(tick):
+                ep.observe(obs)
+            cmd = ep.command(world, t)
+            # the controller's targets are for the end of this tick (eq 5 looks one tick ahead)
+            world.drive(cmd.targets, cmd.velocities, at=t + TICK)
+            if film is not None:
+                k = frame_due(t, ep.film_reference())
+                if k is not None and k not in filmed:
+                    filmed.add(k)
+                    shots.append((t, vision.render(world.client, film)))
+            tally = ep.before_step(world)
+            touches = world.step(watch=body, impulses=tally)
+            ep.after_step(world, t, touches, state)
+            if not _judge_tick(ep, world, body, touches, state):
+                break
+        return ep.record(world, body, feed, shots)
+
+
+def _judge_tick(ep: Episode, world: World, body: int, touches, state) -> bool:
+    """Start the judgement's clock, sample the window; False when the trial is over."""
+    w = ep.window
+    if w.end is None:
+        w.end = ep.window_end(world)
+    if w.is_open(world.t):
+        w.add(state[0], world.body_state(body)[0], touches)
+    if w.is_over(world.t):
+        return False
+    return state[0][2] >= -0.3

@@ -3,7 +3,7 @@ r"""The three-fingered, eight-joint hand of the paper, generated as URDF from th
 World frame of the simulator: x is the ball frame's X (from the knocking finger toward
 the hand centre), z is the ball frame's Y (up), y completes a right-handed frame. The
 finger bases sit on the palm's top face z = 0 and the hand centre is x = y = 0. The palm
-(:func:`palm_size`) reaches :data:`PALM_MARGIN` beyond the two side fingers' bases in x and
+(:func:`palm_size`) reaches ``hand.palm_margin`` beyond the two side fingers' bases in x and
 covers the middle finger's base in y: a ball that drops beside the hand falls past it.
 
 Fingers (paper sec. II-A: "eight joints and three fingers"):
@@ -13,23 +13,23 @@ Fingers (paper sec. II-A: "eight joints and three fingers"):
   ``R_tip`` (about +y: positive leans toward the centre, as q1 of eq 11).
 * ``L`` -- left finger, mirrored at x = +``finger.base`` (its frame turned 180 deg about z),
   joints ``L_base``, ``L_root``, ``L_tip``.
-* ``M`` -- middle finger, root ``M_root`` and tip ``M_tip``, at y = -:data:`MIDDLE_OFFSET`,
+* ``M`` -- middle finger, root ``M_root`` and tip ``M_tip``, at y = -``hand.middle_offset``,
   bending about +x (positive toward the y = 0 plane where the ball is caught).
 
 The root link is ``finger.l1`` long, the tip link ``finger.l2``; both are capsules of
-radius :data:`LINK_RADIUS`, so the fingertip is a sphere of that radius centred on the
+radius ``hand.link_radius``, so the fingertip is a sphere of that radius centred on the
 tip point of eq 11 -- the simulator's ``finger.tip_radius``.
 
-Actuators (harmonic drive): every joint has the torque limit :data:`TORQUE_LIMIT` and the
-reflected rotor inertia :data:`ROTOR_INERTIA`, added to its child link's inertia (pybullet
+Actuators (harmonic drive): every joint has the torque limit ``hand.torque_limit`` and the
+reflected rotor inertia ``hand.rotor_inertia``, added to its child link's inertia (pybullet
 has no armature setting; see :func:`_with_rotor`). A body-fixed inertia on the tip link
 also turns with the root joint, so the root joint of a finger with its tip joint held
 feels both rotors plus the links: about 2.3e-3 kg m^2 (measured from the mass matrix and
-from a full-torque start, 1300 rad/s^2 at 3 N m). That is the "about 2e-3 kg m^2 per
-joint" the issue asks for at the joint that knocks, and it gives a full-torque close of
-180 deg in 0.11 s (:func:`full_torque_close_time` counts the rotors only: 0.105 s). The
-price: the tip joint's rotor also adds to the root-tip coupling of the mass matrix, which
-a real geared rotor would not; the model is told the resulting effective mass anyway.
+from a full-torque start, 1300 rad/s^2 at 3 N m), and a full-torque close of 180 deg in
+0.11 s (:func:`full_torque_close_time` counts the rotors only: 0.105 s), the paper's
+0.1 s. The price: the tip joint's rotor also adds to the root-tip coupling of the mass
+matrix, which a real geared rotor would not; the model is told the resulting effective
+mass anyway.
 """
 
 from __future__ import annotations
@@ -39,29 +39,8 @@ from dataclasses import dataclass
 
 from catchplan.params import Params
 
-#: Capsule radius of every finger link = the fingertip sphere radius [m].
-LINK_RADIUS = 0.005
-#: Distance of the middle finger's base from the catch plane y = 0 [m].
-MIDDLE_OFFSET = 0.065
-#: Joint torque limit [N m]: about 28 N at the 0.1 m fingertip of a straight finger.
-TORQUE_LIMIT = 3.0
-#: Reflected rotor inertia of the harmonic drive about each joint axis [kg m^2].
-ROTOR_INERTIA = 1.0e-3
-#: Link masses [kg]: palm, base-rotation housing, root link, tip link (hand ~0.8 kg).
-PALM_MASS = 0.35
-BASE_LINK_MASS = 0.05
-ROOT_LINK_MASS = 0.07
-TIP_LINK_MASS = 0.035
-#: How far the palm reaches beyond the side fingers' bases in x [m], its thickness [m],
-#: its extent in y [m] and the y of its centre [m].
-PALM_MARGIN = 0.02
-PALM_THICKNESS = 0.02
-PALM_DEPTH = 0.10
-PALM_CENTRE_Y = -0.02
-#: Joint ranges [rad]: base rotation, root, tip.
-BASE_RANGE = (-math.pi / 2, math.pi / 2)
-ROOT_RANGE = (math.radians(-150.0), math.radians(100.0))
-TIP_RANGE = (-0.1, math.pi / 2 + 0.35)
+#: The palm is the fixed base: its inertia never enters the dynamics.
+PALM_INERTIA = (0.01, 0.01, 0.01)
 
 FINGERS = ("R", "L", "M")
 JOINTS = ("R_base", "R_root", "R_tip", "L_base", "L_root", "L_tip", "M_root", "M_tip")
@@ -69,31 +48,54 @@ JOINTS = ("R_base", "R_root", "R_tip", "L_base", "L_root", "L_tip", "M_root", "M
 
 @dataclass(frozen=True)
 class HandSpec:
-    """Geometry and actuators of the generated hand (SI units)."""
+    """Geometry, masses and actuators of the generated hand (SI units), from ``finger.*``
+    and ``hand.*`` (:func:`spec_from`)."""
 
     l1: float
     l2: float
     base: float
-    link_radius: float = LINK_RADIUS
-    torque_limit: float = TORQUE_LIMIT
-    rotor_inertia: float = ROTOR_INERTIA
-    max_speed: float = math.pi / 0.1
+    link_radius: float
+    middle_offset: float
+    torque_limit: float
+    rotor_inertia: float
+    max_speed: float
+    servo_hz: float
+    palm_mass: float
+    housing_mass: float
+    housing_inertia: float
+    root_link_mass: float
+    tip_link_mass: float
+    palm_margin: float
+    palm_depth: float
+    palm_thickness: float
+    palm_centre_y: float
+    base_range: tuple[float, float]
+    root_range: tuple[float, float]
+    tip_range: tuple[float, float]
 
     @property
     def mass(self) -> float:
         """Total mass of the hand [kg]."""
-        return PALM_MASS + 2 * BASE_LINK_MASS + 3 * (ROOT_LINK_MASS + TIP_LINK_MASS)
+        return self.palm_mass + 2 * self.housing_mass + 3 * (self.root_link_mass + self.tip_link_mass)
 
 
 def palm_size(spec: "HandSpec") -> tuple[float, float, float]:
     """The palm box (x, y, z) [m]."""
-    return (2 * (spec.base + PALM_MARGIN), PALM_DEPTH, PALM_THICKNESS)
+    return (2 * (spec.base + spec.palm_margin), spec.palm_depth, spec.palm_thickness)
 
 
 def spec_from(p: Params) -> HandSpec:
     """The hand that the parameter set ``p`` describes."""
-    f = p.finger
-    return HandSpec(l1=f.l1, l2=f.l2, base=f.base, max_speed=f.speed)
+    f, h = p.finger, p.hand
+    return HandSpec(l1=f.l1, l2=f.l2, base=f.base, link_radius=h.link_radius,
+                    middle_offset=h.middle_offset, torque_limit=h.torque_limit,
+                    rotor_inertia=h.rotor_inertia, max_speed=f.speed, servo_hz=h.servo_hz,
+                    palm_mass=h.palm_mass, housing_mass=h.housing_mass,
+                    housing_inertia=h.housing_inertia, root_link_mass=h.root_link_mass,
+                    tip_link_mass=h.tip_link_mass, palm_margin=h.palm_margin,
+                    palm_depth=h.palm_depth, palm_thickness=h.palm_thickness,
+                    palm_centre_y=h.palm_centre_y, base_range=(h.base_min, h.base_max),
+                    root_range=(h.root_min, h.root_max), tip_range=(h.tip_min, h.tip_max))
 
 
 def full_torque_close_time(spec: HandSpec, angle: float = math.pi) -> float:
@@ -165,22 +167,23 @@ def _finger_links(prefix: str, parent: str, xyz, rpy, bend_axis, spec: HandSpec,
     root_xyz, root_rpy = xyz, rpy
     if base_joint:
         housing = f"{prefix}_housing"
-        out.append(_link(housing, BASE_LINK_MASS, 0.0,
-                         _with_rotor((2e-6, 2e-6, 2e-6), spec)))
-        out.append(_joint(f"{prefix}_base", parent, housing, xyz, rpy, (0, 0, 1), *BASE_RANGE, spec))
+        h = spec.housing_inertia
+        out.append(_link(housing, spec.housing_mass, 0.0, _with_rotor((h, h, h), spec)))
+        out.append(_joint(f"{prefix}_base", parent, housing, xyz, rpy, (0, 0, 1),
+                          *spec.base_range, spec))
         root_parent, root_xyz, root_rpy = housing, (0, 0, 0), (0, 0, 0)
     cap1 = f'<capsule radius="{_fmt(r)}" length="{_fmt(spec.l1)}"/>'
     cap2 = f'<capsule radius="{_fmt(r)}" length="{_fmt(spec.l2)}"/>'
-    out.append(_link(f"{prefix}_link1", ROOT_LINK_MASS, spec.l1 / 2,
-                     _with_rotor(_capsule_inertia(ROOT_LINK_MASS, r, spec.l1), spec),
-                     cap1, spec.l1 / 2))
+    m1, m2 = spec.root_link_mass, spec.tip_link_mass
+    out.append(_link(f"{prefix}_link1", m1, spec.l1 / 2,
+                     _with_rotor(_capsule_inertia(m1, r, spec.l1), spec), cap1, spec.l1 / 2))
     out.append(_joint(f"{prefix}_root", root_parent, f"{prefix}_link1", root_xyz, root_rpy,
-                      bend_axis, *ROOT_RANGE, spec))
-    out.append(_link(f"{prefix}_link2", TIP_LINK_MASS, spec.l2 / 2,
-                     _with_rotor(_capsule_inertia(TIP_LINK_MASS, r, spec.l2), spec),
+                      bend_axis, *spec.root_range, spec))
+    out.append(_link(f"{prefix}_link2", m2, spec.l2 / 2,
+                     _with_rotor(_capsule_inertia(m2, r, spec.l2), spec),
                      cap2, spec.l2 / 2, rgba="0.45 0.45 0.5 1"))
     out.append(_joint(f"{prefix}_tip", f"{prefix}_link1", f"{prefix}_link2", (0, 0, spec.l1),
-                      (0, 0, 0), bend_axis, *TIP_RANGE, spec))
+                      (0, 0, 0), bend_axis, *spec.tip_range, spec))
     return "".join(out)
 
 
@@ -189,8 +192,8 @@ def urdf(spec: HandSpec) -> str:
     ``URDF_USE_INERTIA_FROM_FILE`` (they include the rotor inertia)."""
     px, py, pz = palm_size(spec)
     box = f'<box size="{_fmt(px)} {_fmt(py)} {_fmt(pz)}"/>'
-    palm = _link("palm", PALM_MASS, -pz / 2, (0.01, 0.01, 0.01), box, -pz / 2,
-                 rgba="0.3 0.3 0.35 1", origin_y=PALM_CENTRE_Y)
+    palm = _link("palm", spec.palm_mass, -pz / 2, PALM_INERTIA, box, -pz / 2,
+                 rgba="0.3 0.3 0.35 1", origin_y=spec.palm_centre_y)
     parts = [
         '<?xml version="1.0"?>\n',
         f'<!-- catchplan hand: l1={_fmt(spec.l1)} l2={_fmt(spec.l2)} base={_fmt(spec.base)} m, '
@@ -203,7 +206,7 @@ def urdf(spec: HandSpec) -> str:
         # the mirrored finger: turned 180 deg about z, so its local +x faces the centre too
         _finger_links("L", "palm", (spec.base, 0, 0), (0, 0, math.pi), (0, 1, 0), spec, True),
         # the middle finger: local frame turned so that bending about +x leans toward y = 0
-        _finger_links("M", "palm", (0, -MIDDLE_OFFSET, 0), (0, 0, 0), (-1, 0, 0), spec, False),
+        _finger_links("M", "palm", (0, -spec.middle_offset, 0), (0, 0, 0), (-1, 0, 0), spec, False),
         '</robot>\n',
     ]
     return "".join(parts)

@@ -1,9 +1,11 @@
 """Monte Carlo sweeps of the ball and cylinder catches: cells, derived seeds, an
 append-only JSON Lines log that a rerun resumes, and a local process pool.
 
-A *cell* is one D (ball, ``D_cm``) or one axis angle (cylinder, ``theta_deg``) and one value
-of every varied quantity (a parameter key such as ``vision.noise_px``, or ``q1d_offset`` and
-``alpha_d`` in degrees for the ball, ``strike_offset_ms`` for the cylinder). Trial ``i`` of a cell gets the seed
+A *cell* is one value of the target's axis (the ball's ``D_cm``, the cylinder's
+``theta_deg``: :attr:`catchplan.targets.Target.axis`) and one value of every varied
+quantity (a parameter key such as ``vision.noise_px``, or one of the target's own
+quantities, :attr:`.simtarget.SimTarget.specials`: ``q1d_offset`` and ``alpha_d`` in
+degrees for the ball, ``strike_offset_ms`` for the cylinder). Trial ``i`` of a cell gets the seed
 ``derive_seed(seed, cell, i)`` -- a function of the sweep's seed, the cell's own values
 and ``i`` only -- so a cell's trials are the same whatever else the sweep holds, and the
 same whether they run in one process or in a pool.
@@ -27,15 +29,14 @@ from pathlib import Path
 
 import numpy as np
 
+from catchplan import params as params_mod
 from catchplan.errors import CatchplanError
 from catchplan.params import Params
+from catchplan.targets import TARGETS
 
-#: Varied quantities that are not parameter keys: name -> unit.
-SPECIAL = {"q1d_offset": "deg", "alpha_d": "deg", "strike_offset_ms": "ms"}
-#: Which target each special quantity belongs to.
-SPECIAL_TARGET = {"q1d_offset": "ball", "alpha_d": "ball", "strike_offset_ms": "cylinder"}
-#: The first key of a cell, per target.
-FIRST = {"ball": "D_cm", "cylinder": "theta_deg"}
+
+#: The target of the logs written before a line's set-up named its target.
+LEGACY_TARGET = "ball"
 
 
 class SweepError(CatchplanError):
@@ -56,8 +57,8 @@ def derive_seed(seed: int, cell: dict, trial: int) -> int:
 
 def cells(Ds_cm: Sequence[float], vary: dict[str, Sequence[float]],
           first: str = "D_cm") -> list[dict]:
-    """Every combination of D [cm] (or, with ``first="theta_deg"``, the cylinder's axis
-    angle [deg]) and the varied values, that first."""
+    """Every combination of the axis values (named ``first``: the target's axis key, in its
+    unit) and the varied values, that first."""
     names = list(vary)
     out = []
     for D in Ds_cm:
@@ -78,40 +79,35 @@ class Job:
     alpha_d: float
     model: str
     vision: str
-    target: str = "ball"
+    target: str = LEGACY_TARGET
 
     def setup(self) -> dict:
         """What must match for a log to be resumed: everything but the cell and trial."""
         out = {"preset": self.preset, "alpha_d_deg": math.degrees(self.alpha_d),
                "model": self.model, "vision": self.vision,
                "params": {k: (str(v) if math.isinf(v) else v) for k, v in self.params.items()}}
-        if self.target != "ball":  # ball logs keep the set-up they were written with
+        if self.target != LEGACY_TARGET:  # such logs keep the set-up they were written with
             out["target"] = self.target
         return out
 
 
+def sim_target(name: str):
+    """The simulator's side of target ``name`` (:data:`.targets.SIM_TARGETS`)."""
+    from .targets import SIM_TARGETS
+
+    return SIM_TARGETS.get(name)
+
+
 def job_trial(job: Job):
-    """The parameters and the trial (:class:`~catchplan.validation.episode.BallTrial` or
-    :class:`~catchplan.validation.cylinder_episode.CylinderTrial`) of a job."""
-    from catchplan import params as params_mod
-
-    from .episode import BallTrial
-
+    """The parameters and the trial of a job: the set-up's parameters, the cell's varied
+    parameter keys over them, the target's own varied quantities in the trial."""
+    target = sim_target(job.target)
     p = params_mod.load(job.preset, overrides=job.params)
-    over = {k: v for k, v in job.cell.items() if k not in (*FIRST.values(), *SPECIAL)}
+    own = (TARGETS.get(job.target).axis.key, *target.specials)
+    over = {k: v for k, v in job.cell.items() if k not in own}
     if over:
         p = p.replace(over, source="set", note="sweep cell")
-    if job.target == "cylinder":
-        from .cylinder_episode import CylinderTrial
-
-        return p, CylinderTrial(theta=math.radians(job.cell["theta_deg"]), model=job.model,
-                                offset=job.cell.get("strike_offset_ms", 0.0) * 1e-3,
-                                vision=job.vision, seed=job.seed)
-    alpha_d = math.radians(job.cell["alpha_d"]) if "alpha_d" in job.cell else job.alpha_d
-    trial = BallTrial(D=job.cell["D_cm"] / 100, alpha_d=alpha_d, model=job.model,
-                      q1d_offset=math.radians(job.cell.get("q1d_offset", 0.0)),
-                      vision=job.vision, seed=job.seed)
-    return p, trial
+    return p, target.from_cell(job.cell, job)
 
 
 def job_from_line(line: dict) -> Job:
@@ -119,17 +115,14 @@ def job_from_line(line: dict) -> Job:
     s = line["setup"]
     params = {k: float(v) for k, v in s["params"].items()}
     return Job(line["cell"], int(line["trial"]), int(line["seed"]), params, s["preset"],
-               math.radians(s["alpha_d_deg"]), s["model"], s["vision"], s.get("target", "ball"))
+               math.radians(s["alpha_d_deg"]), s["model"], s["vision"], s.get("target", LEGACY_TARGET))
 
 
 def _run_job(job: Job) -> dict:
     """Run one trial (in whatever process) and return its log line as a dict."""
-    from .cylinder_episode import run_cylinder
-    from .episode import run_ball
-
     p, trial = job_trial(job)
     try:
-        rec = (run_cylinder if job.target == "cylinder" else run_ball)(p, trial).to_json()
+        rec = sim_target(job.target).run(p, trial).to_json()
     except CatchplanError as exc:  # an unreachable cell is a result, not a crash
         rec = {"seed": job.seed, "caught": False, "reachable": False, "reason": str(exc)}
     from catchplan.versions import versions
@@ -162,7 +155,7 @@ def read_log(path: Path) -> tuple[list[dict], int]:
 
 
 def plan_jobs(p: Params, Ds_cm, vary, trials: int, seed: int, alpha_d: float, model: str,
-              vision: str, log: Sequence[dict] = (), target: str = "ball") -> list[Job]:
+              vision: str, log: Sequence[dict] = (), target: str = LEGACY_TARGET) -> list[Job]:
     """The jobs of a sweep that the ``log`` lines do not already hold (``Ds_cm``: the
     cylinder's axis angles [deg] for ``target="cylinder"``). Raises SweepError if the log
     was made by a different set-up (target, parameters, model, alpha_d, vision, seed)."""
@@ -171,20 +164,38 @@ def plan_jobs(p: Params, Ds_cm, vary, trials: int, seed: int, alpha_d: float, mo
     for ln in log:
         done.add((cell_key(ln["cell"]), int(ln["trial"])))
     jobs = []
-    for cell in cells(Ds_cm, vary, FIRST[target]):
+    for cell in cells(Ds_cm, vary, TARGETS.get(target).axis.key):
         key = cell_key(cell)
         for i in range(trials):
             if (key, i) not in done:
                 jobs.append(Job(cell, i, derive_seed(seed, cell, i), flat, p.preset,
                                 alpha_d, model, vision, target))
     if log:
-        want = Job({}, 0, 0, flat, p.preset, alpha_d, model, vision, target).setup()
-        got = log[0].get("setup")
+        want = json.loads(json.dumps(Job({}, 0, 0, flat, p.preset, alpha_d, model, vision,
+                                         target).setup()))
         first = log[0]
-        if got != json.loads(json.dumps(want)) or first["seed"] != derive_seed(seed, first["cell"], first["trial"]):
+        if not same_setup(first.get("setup"), want) \
+                or first["seed"] != derive_seed(seed, first["cell"], first["trial"]):
             raise SweepError("the log was written by a sweep with other parameters, target, "
                              "model, alpha, vision or seed; give a new --out file to start afresh")
     return jobs
+
+
+def same_setup(got: dict | None, want: dict) -> bool:
+    """Whether a log's set-up ``got`` is the set-up ``want``. A parameter key that did not
+    exist when the log was written counts as equal where ``want`` has it at its preset's
+    value (the log's trials were made with that value)."""
+    if not isinstance(got, dict) or not isinstance(got.get("params"), dict):
+        return False
+    preset = want.get("preset", "")
+    defaults = json.loads(json.dumps(Job({}, 0, 0, params_mod.load(preset).as_dict(), preset,
+                                         0.0, "", "").setup()))["params"] \
+        if preset in params_mod.preset_names() else {}
+    params = dict(got["params"])
+    for k, v in want["params"].items():
+        if k not in params and defaults.get(k) == v:
+            params[k] = v
+    return {**got, "params": params} == want
 
 
 def run(jobs: list[Job], path: Path, workers: int = 1,
@@ -250,57 +261,17 @@ def _json_default(v):
     raise TypeError(f"not JSON: {type(v).__name__}")
 
 
-def summarize(lines: list[dict]) -> list[dict]:
-    """Per cell, in the log's order: its values and :func:`~.run.summarize_records` (the
-    ball) or :func:`~.run.summarize_cylinder_records` (the cylinder)."""
-    from .run import summarize_cylinder_records, summarize_records
+def line_target(line: dict) -> str:
+    """The target a log line belongs to (logs of the ball predate the field)."""
+    return (line.get("setup") or {}).get("target", LEGACY_TARGET)
 
+
+def summarize(lines: list[dict]) -> list[dict]:
+    """Per cell, in the log's order: its values and its target's summary of its records
+    (:attr:`.simtarget.SimTarget.summarize`)."""
     by: dict[str, list[dict]] = {}
     for ln in lines:
         by.setdefault(cell_key(ln["cell"]), []).append(ln)
-    return [{**lns[0]["cell"], **(summarize_cylinder_records if "theta_deg" in lns[0]["cell"]
-                                  else summarize_records)([ln["record"] for ln in lns])}
+    return [{**lns[0]["cell"],
+             **sim_target(line_target(lns[0])).summarize([ln["record"] for ln in lns])}
             for lns in by.values()]
-
-
-def choose_alpha(cells: list[dict], p: Params, model: str) -> list[dict]:
-    """Per D, the alpha_d to use for robustness, from a sweep's cells over D and alpha_d.
-
-    Score of an alpha_d: the lowest lower bound of the 95 % Wilson interval of the catch
-    rate over its own cell and its two neighbours on the alpha_d grid (what the simulator
-    says catches, with its uncertainty, and still catches if alpha_d comes out one grid
-    step off -- the edge of a catching band scores low); the highest score wins, ties
-    broken by the widest q1 window that keeps U_alpha within +-1 deg
-    (:func:`catchplan.sensitivity.sensitivity`, the analytic tolerance)."""
-    from catchplan import ball as ball_model
-    from catchplan import sensitivity as sens
-
-    from .episode import sim_params
-    from .world import World
-
-    out = []
-    by: dict[float, list[dict]] = {}
-    for c in cells:
-        by.setdefault(float(c["D_cm"]), []).append(c)
-    with World(p) as world:
-        for D_cm, cs in sorted(by.items()):
-            rows = []
-            grid = sorted(cs, key=lambda c: c["alpha_d"])
-            for i, c in enumerate(grid):
-                a = math.radians(c["alpha_d"])
-                near = grid[max(i - 1, 0):i + 2]
-                try:
-                    # the simulator's tip and its effective mass along this knock's normal
-                    ps = sim_params(p, world, D_cm / 100, a, model)
-                    w = sens.sensitivity(a, D_cm / 100, ps, model).window_width
-                except ball_model.Unreachable:
-                    w = math.nan
-                score = min(n["wilson95_low"] for n in near)
-                rows.append((score, w if math.isfinite(w) else -1.0, c, w))
-            best = max(rows, key=lambda r: (r[0], r[1]))
-            out.append({"D_cm": D_cm, "alpha_d": best[2]["alpha_d"], "rate": best[2]["rate"],
-                        "trials": best[2]["trials"], "wilson95_low": best[2]["wilson95_low"],
-                        "score": best[0],
-                        "window_deg": math.degrees(best[3]) if math.isfinite(best[3]) else math.nan,
-                        "candidates": len(rows)})
-    return out

@@ -1,8 +1,8 @@
 """The pybullet world: engine settings that keep restitution, the hand, the targets.
 
 One :class:`World` per trial: it is built from nothing (``resetSimulation`` and a fresh
-load), so that a seed gives the same record every time (DESIGN.md: determinism holds after
-a rebuild, not after ``restoreState``).
+load), so that a seed gives the same record every time (docs/design.md: determinism holds
+after a rebuild, not after ``restoreState``).
 
 Time: the vision/control tick is :data:`TICK` = 1 ms; physics advances in
 ``substeps`` explicit steps of TICK / substeps each (``stepSimulation`` called that many
@@ -219,9 +219,7 @@ class World:
                                    rgbaColor=TARGET_RGBA, physicsClientId=c)
         body = pb.createMultiBody(cy.mass, col, vis, basePosition=list(position),
                                   baseOrientation=list(orientation), physicsClientId=c)
-        m, r, L = cy.mass, cy.radius, cy.length
-        cross = m * (3 * r * r + L * L) / 12.0
-        self._target_dynamics(body, cy.e, cy.mu, (cross, cross, 0.5 * m * r * r))
+        self._target_dynamics(body, cy.e, cy.mu, (cy.inertia, cy.inertia, cy.axial_inertia))
         pb.resetBaseVelocity(body, list(velocity), [0, 0, 0], physicsClientId=c)
         self.targets.append(body)
         return body
@@ -298,7 +296,7 @@ class World:
 
     def _servo(self, t: float) -> None:
         """Joint torques tau = clip(Kp (q_ref - q) + Kd (v_ref - v), +-torque_limit), with
-        Kp = I w^2 and Kd = 2 I w (critically damped at :data:`SERVO_HZ`), I the joint's
+        Kp = I w^2 and Kd = 2 I w (critically damped at ``hand.servo_hz``), I the joint's
         diagonal mass-matrix entry at the start posture."""
         if not self._ref:
             return
@@ -318,7 +316,7 @@ class World:
         pb, c = self.pb, self.client
         q = [pb.getJointState(self.hand, j, physicsClientId=c)[0] for j in self.joint_indices]
         M = np.array(pb.calculateMassMatrix(self.hand, q, physicsClientId=c))
-        w = 2 * math.pi * SERVO_HZ
+        w = 2 * math.pi * self.spec.servo_hz
         self._gains = {n: (M[i, i] * w * w, 2 * M[i, i] * w) for i, n in enumerate(hand_mod.JOINTS)}
         self._ref = {}
 
@@ -414,5 +412,3 @@ class World:
 
 #: With --gui, wall seconds per simulated second (a catch lasts about 0.1 s).
 GUI_SLOWDOWN = 10.0
-#: Natural frequency [Hz] of the joint servos (critically damped PD, explicit at each sub-step).
-SERVO_HZ = 60.0

@@ -164,7 +164,8 @@ def test_derive_text_and_latex(runner):
     r = run(runner, "derive")
     assert "eq 7:" in r.stdout and "equals the paper's printed form" in r.stdout
     r = run(runner, "derive", "--latex")
-    assert "\\operatorname{atan_{2}}" in r.stdout or "atan" in r.stdout
+    assert ("theta = \\operatorname{atan}_{2}{\\left(r_{oX} - r_{pX},r_{oY} - r_{pY} \\right)}"
+            in r.stdout)
     assert "\\mu" in r.stdout
 
 
@@ -266,7 +267,7 @@ def test_cylinder_table_marks_contacts_off_the_cylinder(runner):
 @pytest.mark.parametrize("args,fragment", [
     (["table", "--target", "cylinder", "--theta", "90"], "--theta=90 is out of range; valid range (-90, 90)"),
     (["table", "--target", "cylinder", "--theta", "x"], "is not a number"),
-    (["table", "--target", "cylinder", "--D", "4"], "--D and --alpha are for --target ball"),
+    (["table", "--target", "cylinder", "--D", "4"], "--D is for --target ball"),
     (["table", "--theta", "30"], "--theta is for --target cylinder"),
     (["table", "--target", "cylinder", "--model", "magic"], "not a cylinder model"),
     (["table", "--model", "normal"], "not a ball model"),

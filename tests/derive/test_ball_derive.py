@@ -42,11 +42,25 @@ def test_finite_m_conserves_momentum(finite):
         assert sp.simplify(B.M * (finite[a] - b) + B.m * (finite[c] - d)) == 0
 
 
-def test_eq11_and_eq10_equal_printed():
-    assert sp.simplify(B.eq11() - B.eq11_printed()) == sp.zeros(2, 1)
-    # atan2 and the printed atan agree while the ball is above the contact point
-    vals = {B.roX: 0.3, B.roY: 1.0, B.rpX: 0.1, B.rpY: 0.2}
-    assert float(B.eq10().subs(vals)) == pytest.approx(float(B.eq10_printed().subs(vals)))
+def test_eq11_at_known_postures():
+    """eq 11 against postures whose tip is known without it: straight up, bent level
+    toward the centre, lying flat outward."""
+    vals = {B.L1: 0.067, B.L2: 0.03}
+    for q1v, q2v, want in ((0, 0, (0, 0.097)), (0, sp.pi / 2, (0.03, 0.067)),
+                           (-sp.pi / 2, 0, (-0.097, 0)), (sp.pi / 2, -sp.pi / 2, (0.067, 0.03))):
+        got = B.eq11().subs({**vals, B.q1: q1v, B.q2: q2v})
+        assert [float(x) for x in got] == pytest.approx(want, abs=1e-15)
+
+
+def test_eq10_is_the_direction_from_the_contact_to_the_centre_in_every_quadrant():
+    """Derived eq 10 uses atan2: the normal points at the centre wherever it is; the
+    printed atan of the ratio agrees above the contact point and is off by 180 deg below."""
+    for (dx, dy), want in (((0, 1), 0), ((1, 0), 90), ((0, -1), 180), ((-1, 1), -45),
+                           ((1, -1), 135)):
+        vals = {B.roX: dx, B.roY: dy, B.rpX: 0, B.rpY: 0}
+        assert math.degrees(float(B.eq10().subs(vals))) == pytest.approx(want)
+    below = {B.roX: 1, B.roY: -1, B.rpX: 0, B.rpY: 0}
+    assert math.degrees(float(B.eq10_printed().subs(below))) == pytest.approx(-45)
 
 
 def test_eq9_equals_printed_where_the_denominator_is_positive():
@@ -115,7 +129,8 @@ def test_eq12_is_one_expression_in_q1_and_roX():
 def test_generated_equals_fresh_lambdify_and_the_hand_written_scalar(p):
     """Three routes to one number: the committed module, a fresh lambdify of the
     derivation, and the hand-written math implementation."""
-    from catchplan import ball, ball_scalar
+    from catchplan import ball
+    from catchplan.ball import scalar as ball_scalar
     from catchplan._generated import ball as G
 
     rng = np.random.default_rng(7)

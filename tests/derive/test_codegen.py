@@ -22,7 +22,7 @@ def test_generated_code_does_not_import_sympy():
     import subprocess
     import sys
 
-    code = ("import sys, catchplan.ball, catchplan.tables, catchplan.cli;"
+    code = ("import sys, catchplan.ball, catchplan.targets, catchplan.cli;"
             "print('sympy' in sys.modules, 'matplotlib' in sys.modules, 'pybullet' in sys.modules)")
     r = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
     assert r.stdout.split() == ["False", "False", "False"]

@@ -11,10 +11,11 @@ import pytest
 pytest.importorskip("pybullet")
 
 from catchplan.params import load  # noqa: E402
+from catchplan.cylinder import strike as st  # noqa: E402
 from catchplan.validation import cylinder_control as cc  # noqa: E402
 from catchplan.validation import hand as hand_mod  # noqa: E402
 from catchplan.validation import vision  # noqa: E402
-from catchplan.validation.cylinder_episode import (CylinderTrial, level_quaternion,  # noqa: E402
+from catchplan.validation.cylinder import (CylinderTrial, level_quaternion,  # noqa: E402
                                                    reachable, run_cylinder)
 from catchplan.validation.world import World  # noqa: E402
 
@@ -88,10 +89,10 @@ def test_strike_geometry_puts_each_tip_on_the_cylinder_side(p, theta_deg):
     catch centre at z_hit, at the height of its axis (R + r from the axis)."""
     ps = cc.sim_params(p)
     th = math.radians(theta_deg)
-    g = cc.strike_geometry(th, ps)
+    g = st.strike_geometry(th, ps)
     assert g.reachable
-    rl = cc.roles(th)
-    centre = np.append(cc.catch_centre(ps, th), g.z_hit)
+    rl = st.roles(th)
+    centre = np.append(st.catch_centre(ps, th), g.z_hit)
     with World(p) as w:
         w.reset_joints({**cc.FACE_MIDDLE, f"{rl.f1}_root": g.q1_hit, f"{rl.f1}_tip": math.pi / 2,
                         f"{rl.f2}_root": g.q1_hit, f"{rl.f2}_tip": math.pi / 2})
@@ -100,7 +101,7 @@ def test_strike_geometry_puts_each_tip_on_the_cylinder_side(p, theta_deg):
             rel = tip - centre
             off_axis = rel - (rel @ _axis(theta_deg)) * _axis(theta_deg)
             assert abs(rel[2]) < 1e-6
-            assert np.linalg.norm(off_axis) == pytest.approx(p.cylinder.radius + hand_mod.LINK_RADIUS,
+            assert np.linalg.norm(off_axis) == pytest.approx(p.cylinder.radius + p.hand.link_radius,
                                                              abs=1e-6)
             # and the tip moves as StrikeGeometry says
             w.pb.resetJointState(w.hand, w.joint[f"{f}_root"], g.q1_hit, 10.0,
@@ -181,9 +182,9 @@ def test_an_axis_in_the_grasp_orientation_is_not_turned(p):
 def test_strike_angles_at_the_catch_centre_are_the_strike_geometry(p, theta_deg):
     ps = cc.sim_params(p)
     th = math.radians(theta_deg)
-    g = cc.strike_geometry(th, ps)
-    rl = cc.roles(th)
-    z, q1s = cc.strike_angles(th, cc.catch_centre(ps, th), ps, (rl.f1, rl.f2))
+    g = st.strike_geometry(th, ps)
+    rl = st.roles(th)
+    z, q1s = st.strike_angles(th, st.catch_centre(ps, th), ps, (rl.f1, rl.f2))
     assert z == pytest.approx(g.z_hit, abs=1e-9)
     for f in (rl.f1, rl.f2):
         assert q1s[f] == pytest.approx(g.q1_hit, abs=1e-9)
@@ -193,10 +194,10 @@ def test_strike_angles_off_centre_touch_the_cylinder_together(p):
     """5 mm off in x and y: both tips touch the side at the common strike height."""
     ps = cc.sim_params(p)
     th = math.radians(40.0)
-    rl = cc.roles(th)
-    centre = cc.catch_centre(ps, th) + np.array([0.005, -0.005])
-    z, q1s = cc.strike_angles(th, centre, ps, (rl.f1, rl.f2))
-    g = cc.strike_geometry(th, ps)
+    rl = st.roles(th)
+    centre = st.catch_centre(ps, th) + np.array([0.005, -0.005])
+    z, q1s = st.strike_angles(th, centre, ps, (rl.f1, rl.f2))
+    g = st.strike_geometry(th, ps)
     assert q1s[rl.f1] != pytest.approx(q1s[rl.f2], abs=1e-3)  # off centre they differ
     ax = _axis(40.0)
     with World(p) as w:
@@ -205,5 +206,5 @@ def test_strike_angles_off_centre_touch_the_cylinder_together(p):
         for f in q1s:
             rel = w.tip_point(f) - np.append(centre, z)
             d = np.linalg.norm(rel - (rel @ ax) * ax)
-            assert d == pytest.approx(p.cylinder.radius + hand_mod.LINK_RADIUS, abs=1e-6)
+            assert d == pytest.approx(p.cylinder.radius + p.hand.link_radius, abs=1e-6)
     assert abs(z - g.z_hit) < 0.01

@@ -8,9 +8,9 @@ from pathlib import Path
 
 import pytest
 
-from catchplan.validation.episode import BallTrial, run_ball, sim_params
+from catchplan.validation.ball import BallTrial, run_ball, sim_params
 from catchplan.validation.estimator import FreeFallEstimator
-from catchplan.validation.controller import RunUp
+from catchplan.validation.ball_control import RunUp
 
 
 @pytest.fixture(scope="module")
@@ -65,7 +65,7 @@ def test_simulator_params_carry_the_fingertip_and_its_mass(p_module):
 
     with World(p_module) as w:
         q = sim_params(p_module, w, 0.06)
-    assert q.finger.tip_radius == hand.LINK_RADIUS
+    assert q.finger.tip_radius == p_module.hand.link_radius
     assert 0.1 < q.finger.effective_mass < 1.0
     assert q.sources["finger.effective_mass"].kind == "simulator"
 
@@ -110,7 +110,7 @@ def test_validate_json_is_clean_on_stdout(tmp_path):
 
 
 def test_plan_offset_keeps_the_timing_of_the_predicted_knock(p_module):
-    from catchplan.validation.controller import Plan
+    from catchplan.validation.ball_control import Plan
 
     q = p_module.replace({"finger.tip_radius": 0.005})
     base = Plan(q, 0.0, "coulomb", 0.06)

@@ -201,16 +201,16 @@ def _cell(D, a, k, n):
 def test_choose_alpha_takes_the_surest_neighbourhood_then_the_widest_window():
     import math
 
-    from catchplan import sensitivity as sens
+    from catchplan.ball import sensitivity as sens
     from catchplan.params import load
-    from catchplan.validation.episode import sim_params
+    from catchplan.validation.ball import choose_alpha, sim_params
     from catchplan.validation.world import World
 
     p = load()
     cells = [_cell(6.0, 0.0, 9, 10), _cell(6.0, -20.0, 10, 10), _cell(6.0, 10.0, 3, 10),
              _cell(4.0, -30.0, 10, 10), _cell(4.0, -20.0, 10, 10), _cell(4.0, -10.0, 10, 10),
              _cell(4.0, 0.0, 10, 10), _cell(4.0, 10.0, 3, 10)]
-    got = {r["D_cm"]: r for r in sweep.choose_alpha(cells, p, "coulomb")}
+    got = {r["D_cm"]: r for r in choose_alpha(cells, p, "coulomb")}
     # at 6 cm: -20 deg and its neighbour catch surest; 0 deg sits next to a failing cell
     assert got[6.0]["alpha_d"] == -20.0
     # at 4 cm -30, -20 and -10 deg have catching neighbours on both sides (0 deg does not):

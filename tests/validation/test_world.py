@@ -1,8 +1,10 @@
-"""The simulator's hand and contact pairs do what the model assumes (DESIGN.md traps)."""
+"""The simulator's hand and contact pairs do what the model assumes
+(docs/design.md, "Simulator facts")."""
 
 import math
 
 import numpy as np
+import sympy as sp
 import pytest
 
 from catchplan.params import GRAVITY
@@ -22,33 +24,46 @@ def test_hand_has_eight_joints_and_weighs_about_0_8_kg(world, p):
     assert 0.7 < H.spec_from(p).mass < 0.9
     total = sum(world.pb.getDynamicsInfo(world.hand, j, physicsClientId=world.client)[0]
                 for j in world.joint_indices)
-    assert total == pytest.approx(H.spec_from(p).mass - H.PALM_MASS, rel=1e-6)
+    assert total == pytest.approx(H.spec_from(p).mass - p.hand.palm_mass, rel=1e-6)
 
 
 def test_fingertip_is_eq_11(world, p):
+    """eq 11 -- the derived expression and the numbers' (catchplan.kinematics) -- against
+    the simulator's own forward kinematics of the generated hand, at random postures
+    (pybullet's link states agree to ~6e-9 m here, hence 1e-7)."""
+    from catchplan import kinematics
+    from catchplan.derive import ball as B
+
     f = p.finger
-    for q1 in (-1.2, -0.4, 0.0, 0.5):
+    eq11 = sp.lambdify((B.q1, B.q2, B.L1, B.L2), list(B.eq11()))
+    rng = np.random.default_rng(3)
+    for q1, q2 in rng.uniform(-1.3, 1.3, size=(8, 2)):
+        world.reset_joints({"R_root": q1, "R_tip": q2})
+        tip = world.tip_point("R")
+        assert tip[1] == pytest.approx(0.0, abs=1e-7)
+        for x, z in (eq11(q1, q2, f.l1, f.l2), kinematics.finger_points(q1, q2, f.l1, f.l2)[2]):
+            assert (-f.base + x, z) == pytest.approx((tip[0], tip[2]), abs=1e-7)
+    for q1 in (-1.2, 0.0, 0.5):
         world.reset_joints({"R_root": q1, "R_tip": math.pi / 2})
-        want = [-f.base + f.l1 * math.sin(q1) + f.l2 * math.cos(q1), 0.0,
-                f.l1 * math.cos(q1) - f.l2 * math.sin(q1)]
-        assert np.allclose(world.tip_point("R"), want, atol=1e-9)
+        x, z = kinematics.bent_tip(q1, f.l1, f.l2)
+        assert world.tip_point("R") == pytest.approx([-f.base + x, 0.0, z], abs=1e-7)
     # the mirrored finger is the same finger seen from the other side
     world.reset_joints({"L_root": 0.3, "L_tip": math.pi / 2})
-    r = world.tip_point("L")
-    assert r[0] == pytest.approx(f.base - f.l1 * math.sin(0.3) - f.l2 * math.cos(0.3), abs=1e-9)
+    assert world.tip_point("L")[0] == pytest.approx(f.base - kinematics.bent_tip(0.3, f.l1, f.l2)[0],
+                                                    abs=1e-7)
 
 
-def test_inertia_from_file_includes_the_rotor(world):
+def test_inertia_from_file_includes_the_rotor(world, p):
     """Loaded with URDF_USE_INERTIA_FROM_FILE and a valid tensor (Bullet zeroes an
     invalid one silently): the root joint feels at least the rotor inertia."""
     M = np.array(world.pb.calculateMassMatrix(world.hand, [0.0] * 8, physicsClientId=world.client))
     i = H.JOINTS.index("R_root")
-    assert M[i, i] > H.ROTOR_INERTIA
+    assert M[i, i] > p.hand.rotor_inertia
     inertia = world.pb.getDynamicsInfo(world.hand, world.joint["R_tip"], physicsClientId=world.client)[2]
-    assert min(inertia) >= H.ROTOR_INERTIA
+    assert min(inertia) >= p.hand.rotor_inertia
 
 
-def test_motor_torque_limit_is_the_stated_torque(world):
+def test_motor_torque_limit_is_the_stated_torque(world, p):
     """Full-torque start from rest: the angular acceleration is tau / M_ii (with pybullet's
     numSubSteps the motor acted ~10x too strong; we step sub-steps ourselves)."""
     pb, c = world.pb, world.client
@@ -58,13 +73,13 @@ def test_motor_torque_limit_is_the_stated_torque(world):
     I_root = M[i, i]  # with the tip joint held still, the root joint feels M_ii
     world.drive({"R_tip": math.pi / 2})
     pb.setJointMotorControl2(world.hand, world.joint["R_root"], pb.VELOCITY_CONTROL,
-                             targetVelocity=100.0, force=H.TORQUE_LIMIT, physicsClientId=c)
+                             targetVelocity=100.0, force=p.hand.torque_limit, physicsClientId=c)
     pb.setJointMotorControl2(world.hand, world.joint["R_tip"], pb.POSITION_CONTROL,
                              targetPosition=math.pi / 2, force=100.0, physicsClientId=c)
     world.step()
     _, v = world.joint_state(["R_root"])
     # gravity on the leaning finger adds a little; allow 15 %
-    assert v[0] / TICK == pytest.approx(H.TORQUE_LIMIT / I_root, rel=0.15)
+    assert v[0] / TICK == pytest.approx(p.hand.torque_limit / I_root, rel=0.15)
 
 
 def test_full_torque_close_is_about_a_tenth_of_a_second(p):

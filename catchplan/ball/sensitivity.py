@@ -22,10 +22,11 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from . import ball
-from ._generated import ball_sensitivity as _g
-from .models import DEFAULT_BALL_MODEL
-from .params import GRAVITY, Params
+from ..errors import CatchplanError
+from ..params import GRAVITY, Params
+from . import inverse
+from .forward import knock, model_args
+from .models import BALL_MODELS, DEFAULT_BALL_MODEL, SENSITIVITY_OUTPUTS
 
 #: (parameter key, unit, generated output) for every row.
 ROWS = (
@@ -76,26 +77,28 @@ class Sensitivity:
 
 
 def _outputs(model: str, q1d: float, D: float, p: Params) -> dict[str, float]:
-    fn = getattr(_g, f"sens_{model}")
-    args = ball.model_args(p)
+    m = BALL_MODELS.get(model)
+    args = model_args(p)
     with np.errstate(invalid="ignore", divide="ignore"):
-        vals = fn(q1d, D, *args.values())
-    return {k: float(v) for k, v in zip(_g.OUTPUTS[f"sens_{model}"], vals)}
+        vals = m.sensitivity(q1d, D, *args.values())
+    if vals is None:
+        raise CatchplanError(f"model {model!r} has no derived sensitivity (dU_alpha/dp)")
+    return {k: float(v) for k, v in zip(SENSITIVITY_OUTPUTS, vals)}
 
 
 def _stick(q1: float, D: float, p: Params, model: str) -> bool:
-    return bool(ball.knock(q1, D, p, model).stick)
+    return bool(knock(q1, D, p, model).stick)
 
 
 def sensitivity(alpha_d: float, D: float, p: Params, model: str = DEFAULT_BALL_MODEL,
                 delta: float = math.radians(1.0)) -> Sensitivity:
     """Sensitivities of q1d at (``alpha_d`` [rad], ``D`` [m]) and the +-``delta`` [rad]
     window. Raises :class:`catchplan.ball.Unreachable` where alpha_d cannot be had."""
-    inv = ball.q1d(alpha_d, D, p, model)
+    inv = inverse.q1d(alpha_d, D, p, model)
     if not inv.reachable:
-        raise ball.Unreachable(f"alpha_d={math.degrees(alpha_d):g} deg is unreachable at "
-                               f"D={D * 100:g} cm (reachable: "
-                               f"{ball.describe_ranges(inv.alpha_ranges)})")
+        raise inverse.Unreachable(f"alpha_d={math.degrees(alpha_d):g} deg is unreachable at "
+                                  f"D={D * 100:g} cm (reachable: "
+                                  f"{inverse.describe_ranges(inv.alpha_ranges)})")
     q = inv.q1d
     out = _outputs(model, q, D, p)
     fq = out["dalpha_dq1"]
@@ -109,14 +112,14 @@ def sensitivity(alpha_d: float, D: float, p: Params, model: str = DEFAULT_BALL_M
         if key == "finger.effective_mass":  # inv_m = 1 / m
             dfdp = 0.0 if math.isinf(v) else -dfdp / (v * v)
         one_sided = False
-        if model == "coulomb" and math.isfinite(v) and v != 0.0:
+        if BALL_MODELS.get(model).has_stick and math.isfinite(v) and v != 0.0:
             lo = p.replace({key: v * (1 - BRANCH_STEP)})
             hi = p.replace({key: v * (1 + BRANCH_STEP)})
-            one_sided = (_stick(ball.q1d(alpha_d, D, lo, model).q1d, D, lo, model)
-                         != _stick(ball.q1d(alpha_d, D, hi, model).q1d, D, hi, model))
+            one_sided = (_stick(inverse.q1d(alpha_d, D, lo, model).q1d, D, lo, model)
+                         != _stick(inverse.q1d(alpha_d, D, hi, model).q1d, D, hi, model))
         rows.append(Row(key, unit, v, -dfdp / fq, one_sided))
-    a = ball.q1d(alpha_d - delta, D, p, model)
-    b = ball.q1d(alpha_d + delta, D, p, model)
+    a = inverse.q1d(alpha_d - delta, D, p, model)
+    b = inverse.q1d(alpha_d + delta, D, p, model)
     ends = sorted(x for x in (a.q1d, b.q1d) if math.isfinite(x))
     window = (ends[0], ends[-1]) if len(ends) == 2 else (math.nan, math.nan)
     return Sensitivity(D, alpha_d, model, q, fq, stick, tuple(rows), delta, window)

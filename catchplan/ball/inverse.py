@@ -1,171 +1,27 @@
-r"""The knock of a falling ball by the finger's tip, in numbers (paper sec. III).
+r"""The inverse of the knock, eq 13: the root angle q1d that sends the ball along alpha_d.
 
-Forward model :func:`knock` (eq 6-12): for arrays of root angles ``q1`` [rad] and drop
-offsets ``D`` [m], where the finger meets the ball, the contact angle :math:`\theta`, the
-fingertip velocity, the ball's velocity :math:`{}^U u'` after the knock, the impulses, and
-:math:`{}^U\alpha` in (-pi, pi]. Inverse :func:`q1d` (eq 13): the root angle that sends
-the ball in direction :math:`\alpha_d`.
-
-A contact is *valid* where the ball meets the fingertip (the ball centre at R + r from the
-tip point, above it), the two approach each other along the normal, and the ball is clear
-of both links (so it is the tip, not a link, that it meets). The functions evaluated here
-are generated from the sympy derivation in :mod:`catchplan.derive.ball`.
+At one D, the root angles with a valid knock form runs (:class:`Branch`) over the joint
+range; along each, U_alpha = f(q1, D) (eq 12) is continuous, and every crossing of
+alpha_d (+ 2 pi k) is bracketed on a 0.1 deg grid and solved to 1e-14 rad with
+``scipy.optimize.elementwise.find_root`` (vectorized: all brackets at once).
 """
 
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 
 import numpy as np
 
-from .errors import CatchplanError
-from .models import BALL_MODELS, BALL_OUTPUTS, DEFAULT_BALL_MODEL
-from .params import Params
-
-TWO_PI = 2.0 * math.pi
+from ..errors import CatchplanError
+from ..params import Params
+from .forward import TWO_PI, knock, model_args, wrap
+from .models import BALL_MODELS, DEFAULT_BALL_MODEL, OUTPUTS
 
 
 class Unreachable(CatchplanError):
     """A requested D or alpha_d that no root angle in the joint range gives."""
 
-
-def wrap(a):
-    """Angles wrapped into (-pi, pi]."""
-    return math.pi - np.mod(math.pi - np.asarray(a, dtype=float), TWO_PI)
-
-
-def model_args(p: Params, **arrays) -> dict[str, object]:
-    """Numeric arguments of the generated functions (after q1 and D) from ``p``.
-
-    Keyword ``arrays`` replace single entries by arrays (keys as in the generated
-    ``ARGS``: ``l1``, ``l2``, ``base``, ``tip_radius``, ``R``, ``V``, ``speed``, ``e``, ``mu``,
-    ``M``, ``k``, ``inv_m``), for sweeps over a parameter.
-    """
-    f, b = p.finger, p.ball
-    args = {
-        "l1": f.l1, "l2": f.l2, "base": f.base, "tip_radius": f.tip_radius, "R": b.radius,
-        "V": p.drop.speed, "speed": f.speed, "e": p.contact.e, "mu": p.contact.mu,
-        "M": b.mass, "k": b.inertia_ratio,
-        "inv_m": 0.0 if math.isinf(f.effective_mass) else 1.0 / f.effective_mass,
-    }
-    unknown = set(arrays) - set(args)
-    if unknown:
-        raise KeyError(f"unknown model argument(s): {sorted(unknown)}")
-    args.update(arrays)
-    return args
-
-
-@dataclass(frozen=True)
-class KnockState:
-    """Everything about a knock, as arrays broadcast over (q1, D). SI units, radians.
-
-    Positions are in the ball frame of DESIGN.md (X toward the hand centre, Y up, root
-    joint of the knocking finger at X = -base). ``alpha`` is NaN where ``valid`` is False.
-    """
-
-    model: str
-    q1: np.ndarray
-    D: np.ndarray
-    tip_x: np.ndarray
-    tip_y: np.ndarray
-    ball_y: np.ndarray
-    theta: np.ndarray
-    v_x: np.ndarray
-    v_y: np.ndarray
-    u_out_x: np.ndarray
-    u_out_y: np.ndarray
-    impulse_n: np.ndarray
-    impulse_t: np.ndarray
-    spin: np.ndarray
-    stick: np.ndarray
-    alpha: np.ndarray
-    valid: np.ndarray
-    approach_speed: np.ndarray = field(repr=False)
-
-    @property
-    def tip_speed(self) -> np.ndarray:
-        return np.hypot(self.v_x, self.v_y)
-
-    @property
-    def u_out_speed(self) -> np.ndarray:
-        return np.hypot(self.u_out_x, self.u_out_y)
-
-    def contact_point(self, tip_radius: float) -> tuple[np.ndarray, np.ndarray]:
-        """Where the ball touches the tip sphere: the tip point plus r n."""
-        return (self.tip_x + tip_radius * np.sin(self.theta),
-                self.tip_y + tip_radius * np.cos(self.theta))
-
-
-def _segment_distance(px, py, ax, ay, bx, by):
-    dx, dy = bx - ax, by - ay
-    t = ((px - ax) * dx + (py - ay) * dy) / (dx * dx + dy * dy)
-    t = np.clip(t, 0.0, 1.0)
-    return np.hypot(px - ax - t * dx, py - ay - t * dy)
-
-
-def _evaluate(q1, D, model: str, args: dict) -> dict[str, np.ndarray]:
-    fn = BALL_MODELS.get(model).function
-    with np.errstate(invalid="ignore", divide="ignore"):
-        out = fn(q1, D, *args.values())
-    shape = np.broadcast_shapes(np.shape(q1), np.shape(D), *(np.shape(v) for v in args.values()))
-    return {k: np.broadcast_to(np.asarray(v, dtype=float), shape) for k, v in zip(BALL_OUTPUTS, out)}
-
-
-def _validity(q1, D, d: dict, args: dict) -> np.ndarray:
-    contact = args["R"] + args["tip_radius"]
-    with np.errstate(invalid="ignore"):
-        geometric = d["radicand"] >= 0.0
-        approaching = (d["v_n"] - d["u_n"]) > 0.0
-        base = np.asarray(args["base"], dtype=float)
-        jx = -base + args["l1"] * np.sin(q1)
-        jy = args["l1"] * np.cos(q1)
-        bx = -np.asarray(D, dtype=float)
-        by = d["ball_y"]
-        tol = contact * (1.0 - 1e-9)
-        clear = ((_segment_distance(bx, by, -base, 0.0, jx, jy) >= tol)
-                 & (_segment_distance(bx, by, jx, jy, d["tip_x"], d["tip_y"]) >= tol))
-    return geometric & approaching & clear
-
-
-def knock(q1, D, p: Params, model: str = DEFAULT_BALL_MODEL, **arrays) -> KnockState:
-    """The knock at root angle ``q1`` [rad] and drop offset ``D`` [m] (arrays broadcast).
-
-    Parameters
-    ----------
-    q1, D : array_like
-        Root-joint angle at contact (eq 11; 0 vertical, negative leaning out) and the
-        horizontal distance of the fall line from the hand centre, toward the finger.
-    p : Params
-        Parameter set.
-    model : str
-        Name of a registered impact model (``coulomb``, ``paper``).
-    **arrays
-        Per-element replacements of model arguments; see :func:`model_args`.
-    """
-    q1 = np.asarray(q1, dtype=float)
-    D = np.asarray(D, dtype=float)
-    args = model_args(p, **arrays)
-    d = _evaluate(q1, D, model, args)
-    valid = _validity(q1, D, d, args)
-    alpha = np.where(valid, wrap(d["alpha"]), np.nan)
-    shape = valid.shape
-    return KnockState(
-        model=model, q1=np.broadcast_to(q1, shape), D=np.broadcast_to(D, shape),
-        tip_x=d["tip_x"], tip_y=d["tip_y"], ball_y=d["ball_y"], theta=d["theta"],
-        v_x=d["v_x"], v_y=d["v_y"], u_out_x=d["u_out_x"], u_out_y=d["u_out_y"],
-        impulse_n=d["impulse_n"], impulse_t=d["impulse_t"], spin=d["spin"],
-        stick=d["stick"] > 0.5, alpha=alpha, valid=valid,
-        approach_speed=d["v_n"] - d["u_n"],
-    )
-
-
-def alpha(q1, D, p: Params, model: str = DEFAULT_BALL_MODEL, **arrays) -> np.ndarray:
-    """eq 12: U_alpha = f(q1, D) in (-pi, pi]; NaN where there is no valid contact."""
-    return knock(q1, D, p, model, **arrays).alpha
-
-
-# --- the inverse, eq 13 ------------------------------------------------------------------
 
 #: Grid step [rad] of the bracket search over the joint range.
 GRID_STEP = math.radians(0.1)
@@ -332,8 +188,8 @@ def solve(alpha_d, D, q_lo, q_hi, p: Params, model: str = DEFAULT_BALL_MODEL, **
                                                    for x in (alpha_d, D, q_lo, q_hi)))
     shape = alpha_d.shape
     args = model_args(p, **arrays)
-    fn = BALL_MODELS.get(model).function
-    i_alpha = BALL_OUTPUTS.index("alpha")
+    fn = BALL_MODELS.get(model).knock
+    i_alpha = OUTPUTS.index("alpha")
     flat_a, flat_d = alpha_d.ravel(), D.ravel()
     vals = [np.asarray(v, dtype=float) for v in args.values()]
     per_elem = [np.broadcast_to(v, shape).ravel() if v.ndim else v for v in vals]

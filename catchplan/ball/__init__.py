@@ -1,0 +1,25 @@
+"""The ball target's analytic home (paper sec. III): impact models, the knock, eq 13.
+
+* :mod:`.models` -- the :class:`~.models.BallImpactModel` contract and :data:`BALL_MODELS`
+  (``coulomb``, ``paper``);
+* :mod:`.forward` -- the forward model, eq 6-12 (:func:`knock`, :func:`alpha`);
+* :mod:`.inverse` -- eq 13 (:func:`q1d`, :func:`q1d_many`, the reachable ranges);
+* :mod:`.sensitivity` -- dq1d/dp by the implicit function rule, the q1 window;
+* :mod:`.table` -- the design table's rows;
+* :mod:`.scalar` -- a hand-written scalar U_alpha, an independent check of the derivation.
+
+The names below are re-exported, so ``from catchplan import ball; ball.q1d(...)`` works.
+"""
+
+from .inverse import (GRID_STEP, Branch, Inverse, Unreachable, alpha_ranges, branches, brackets,
+                      describe_ranges, q1d, q1d_many, reachable_D, require_D, solve)
+from .forward import TWO_PI, KnockState, alpha, knock, model_args, wrap
+from .models import (ARGS, BALL_MODELS, DEFAULT_BALL_MODEL, OUTPUTS, BallImpactModel,
+                     GeneratedBallModel)
+
+__all__ = [
+    "ARGS", "BALL_MODELS", "DEFAULT_BALL_MODEL", "GRID_STEP", "OUTPUTS", "TWO_PI",
+    "BallImpactModel", "Branch", "GeneratedBallModel", "Inverse", "KnockState", "Unreachable",
+    "alpha", "alpha_ranges", "branches", "brackets", "describe_ranges", "knock", "model_args",
+    "q1d", "q1d_many", "reachable_D", "require_D", "solve", "wrap",
+]

@@ -1,0 +1,66 @@
+r"""Where F1 and F2 meet the cylinder (paper sec. IV-A, eq 14's geometry), in numbers.
+
+Cylinder frame (docs/design.md): the horizontal plane, x along the line from F1 to F2 (the
+fingers ``hand.finger_interval`` = D apart, F1 on x = -D/2 pushing +y, F2 on x = +D/2
+pushing -y), :math:`\theta` the axis angle from x, counter-clockwise positive. For
+:math:`\theta < 0` the strategy is mirrored (F1 and F2 swap sides) and every number is that
+of :math:`|\theta|`. The contacts sit a (F1) and b (F2) from the centre G along the axis,
+:math:`a + b = D/\cos\theta + 2(R + r)\tan\theta` (derived in
+:mod:`catchplan.derive.cylinder`, evaluated here from the generated code).
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+from .._generated import cylinder as _g
+from ..errors import CatchplanError
+from ..params import Params
+
+
+class BadAngle(CatchplanError):
+    """An axis angle at or beyond +-90 deg."""
+
+
+def check_theta(theta: float) -> float:
+    """``theta`` [rad] if it lies in (-90, 90) deg, else :class:`BadAngle`."""
+    if not math.isfinite(theta) or abs(theta) >= math.pi / 2:
+        raise BadAngle(f"theta={math.degrees(theta):g} deg is out of range; valid range (-90, 90) deg")
+    return theta
+
+
+@dataclass(frozen=True)
+class Geometry:
+    """Contact geometry at axis angle theta (>= 0 after mirroring) [m]."""
+
+    theta: float
+    a: float  # F1's contact from G along the axis
+    b: float  # F2's contact from G along the axis
+    p1: np.ndarray  # contact points (x, y) in the cylinder frame
+    p2: np.ndarray
+    on_cylinder: bool  # both contacts on the side surface (|s| <= L/2)
+
+
+def geometry(theta: float, p: Params, D: float | None = None, g=(0.0, 0.0)) -> Geometry:
+    """The contacts at axis angle ``theta`` [rad] with the centre G at ``g`` (x, y) [m]."""
+    th = abs(check_theta(theta))
+    c = p.cylinder
+    D = p.hand.finger_interval if D is None else D
+    out = dict(zip(_g.OUTPUTS["strike_normal"],
+                   _g.strike_normal(th, D, c.radius, p.finger.tip_radius, c.length, c.mass,
+                                    g[0], g[1], 0.0, 0.0)))
+    a, b = float(out["a"]), float(out["b"])
+    return Geometry(th, a, b, np.array([out["p1_x"], out["p1_y"]], float),
+                    np.array([out["p2_x"], out["p2_y"]], float),
+                    bool(max(a, b) <= c.length / 2 and min(a, b) >= -c.length / 2))
+
+
+def squeeze_angle(theta: float, p: Params, D: float | None = None, g=(0.0, 0.0)) -> float:
+    """Angle [rad] between the line joining the two contact points and their normals."""
+    geo = geometry(theta, p, D, g)
+    d = geo.p2 - geo.p1
+    nn = np.array([-math.sin(geo.theta), math.cos(geo.theta)])
+    return math.acos(min(1.0, abs(d @ nn) / np.linalg.norm(d)))

@@ -1,0 +1,189 @@
+r"""Cylinder impact models (paper sec. IV-A, eq 14-15): the contract, the registry, four models.
+
+F1 and F2 strike the cylinder from opposite sides; the couple turns its axis toward the
+grasp orientation :math:`\theta = 0` (:mod:`.geometry` has the frame). A model is a
+:class:`CylinderImpactModel`; register another with ``CYLINDER_MODELS.register(...)`` and
+the table's columns, ``validate``'s records ("every model's omega") and the plots take it.
+
+* ``paper``, ``push``, ``normal`` -- omega from given impulses P1, P2 under the three forms
+  derived in :mod:`catchplan.derive.cylinder` (:class:`ImpulseModel`, generated code): eq
+  14-15 as printed (arm a cos theta), the push at the true contact point (arm
+  D/2 + r sin theta), frictionless along the normal (arm a). The impulse of a tip speed is
+  that of a frictionless strike, P = (1 + e) m_eff v cos theta;
+* ``coulomb`` -- both contacts solved together with friction (:mod:`.contact`).
+
+Omega is :math:`-\dot\theta` [rad/s], positive toward the grasp for :math:`\theta > 0`.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Callable
+from dataclasses import dataclass
+from typing import Any, Protocol, runtime_checkable
+
+import numpy as np
+
+from .._generated import cylinder as _g
+from ..params import Params
+from ..registry import Registry
+from .contact import Strike, contact_solve, effective_mass, finger_inverse_mass, push_strike
+from .geometry import check_theta
+from .reach import time_in_reach, tip_speed_max
+
+
+@dataclass(frozen=True)
+class Turn:
+    """The strike that turns the cylinder from theta to 0 while it is in reach."""
+
+    speed: float  # horizontal tip speed [m/s]; inf where no speed does it
+    impulse: float  # mean |J| per finger [N s]
+    time_in_reach: float  # [s]
+
+
+@runtime_checkable
+class CylinderImpactModel(Protocol):
+    """What a cylinder impact model provides. Angles [rad] (either sign: the strategy is
+    mirrored for theta < 0), speeds [m/s], the cylinder frame of docs/design.md."""
+
+    name: str
+    description: str
+    #: whether omega per impulse depends on ``cylinder.mu`` (the plots draw one curve per mu)
+    uses_friction: bool
+
+    def strike(self, theta: float, p: Params, speed: float, fall: float | None = None,
+               D: float | None = None) -> Strike:
+        """Both tips pushing horizontally at ``speed``, the cylinder falling at ``fall``
+        (default: ``drop.speed``)."""
+        ...
+
+    def strike_with(self, theta: float, p: Params, v1: np.ndarray, v2: np.ndarray,
+                    fall: float) -> Strike:
+        """The strike that happened: F1's and F2's tip velocities (x, y, z), F1 pushing
+        +y and F2 -y, on a cylinder falling at ``fall``."""
+        ...
+
+    def omega_per_impulse(self, theta: float, p: Params, D: float | None = None) -> float:
+        """omega [rad/s] per N s of impulse from each finger."""
+        ...
+
+    def omega_from_impulse(self, theta: float, p: Params, impulse: float) -> float | None:
+        """omega for a measured impulse ``impulse`` [N s] per finger; None where the
+        model's omega does not follow from the impulse alone."""
+        ...
+
+    def turn(self, theta: float, p: Params) -> Turn:
+        """The tip speed, impulse and time in reach of the strike that turns the
+        cylinder to the grasp orientation while it is in reach."""
+        ...
+
+
+@dataclass(frozen=True)
+class ImpulseModel:
+    """omega from the impulses alone (generated from the derivation)."""
+
+    name: str
+    description: str
+    function: Callable[..., Any]
+    uses_friction: bool = False
+
+    def omega_per_impulse(self, theta: float, p: Params, D: float | None = None) -> float:
+        """omega [rad/s] for P1 = P2 = 1 N s."""
+        th = abs(check_theta(theta))
+        c = p.cylinder
+        D = p.hand.finger_interval if D is None else D
+        out = dict(zip(_g.OUTPUTS[f"strike_{self.name}"],
+                       self.function(th, D, c.radius, p.finger.tip_radius, c.length, c.mass,
+                                     0.0, 0.0, 1.0, 1.0)))
+        return float(out["omega"])
+
+    def strike(self, theta: float, p: Params, speed: float, fall: float | None = None,
+               D: float | None = None) -> Strike:
+        """Both tips pushing at ``speed`` [m/s]; the impulse is that of a frictionless strike,
+        P = (1 + e) m_eff v cos(theta) (``fall`` does not enter these forms)."""
+        th = abs(check_theta(theta))
+        P = (1 + p.cylinder.e) * effective_mass(th, p, D) * speed * math.cos(th)
+        w = self.omega_per_impulse(th, p, D) * P
+        return Strike(self.name, w, (P, P), (P, P), np.zeros(3))
+
+    def strike_with(self, theta, p, v1, v2, fall) -> Strike:
+        """The mean of the two push speeds (the vertical parts do not enter)."""
+        return self.strike(theta, p, 0.5 * (float(v1[1]) + float(-v2[1])))
+
+    def omega_from_impulse(self, theta, p, impulse) -> float:
+        return self.omega_per_impulse(abs(theta), p) * impulse
+
+    def turn(self, theta, p) -> Turn:
+        th = abs(check_theta(theta))
+        t_reach = time_in_reach(p)
+        k = self.omega_per_impulse(th, p)
+        P = (th / t_reach) / k if k > 0 else math.inf
+        v = P / ((1 + p.cylinder.e) * effective_mass(th, p) * math.cos(th))
+        return Turn(v, P, t_reach)
+
+
+@dataclass(frozen=True)
+class CoulombModel:
+    """Both contacts with friction, solved together (:func:`.contact.contact_solve`)."""
+
+    name: str
+    description: str
+    uses_friction: bool = True
+
+    def strike(self, theta: float, p: Params, speed: float, fall: float | None = None,
+               D: float | None = None) -> Strike:
+        fall = p.drop.speed if fall is None else fall
+        return push_strike(theta, p, (speed, speed), fall, p.cylinder.mu, p.cylinder.e, D,
+                           inv_m_finger=finger_inverse_mass(p))
+
+    def strike_with(self, theta, p, v1, v2, fall) -> Strike:
+        return contact_solve(abs(theta), p, (v1, v2), (0.0, 0.0, -fall),
+                             inv_m_finger=finger_inverse_mass(p))
+
+    def omega_per_impulse(self, theta: float, p: Params, D: float | None = None,
+                          speed: float | None = None, fall: float | None = None) -> float:
+        """omega / |J| for a strike at ``speed`` (default: the finger's top tip speed)."""
+        speed = tip_speed_max(p) if speed is None else speed
+        return self.strike(theta, p, speed, fall, D).omega_per_impulse
+
+    def omega_from_impulse(self, theta, p, impulse) -> None:
+        return None  # the friction impulses depend on the slip, not on |J| alone
+
+    def turn(self, theta, p) -> Turn:
+        """Under friction the strikes slow the fall and lengthen the time in reach, so the
+        tip speed solves omega(v) * time_in_reach(v) = |theta| (Brent on [0, 3 vmax])."""
+        th = abs(check_theta(theta))
+        vmax = tip_speed_max(p)
+        v = self._speed_for_turn(th, p, vmax)
+        s = self.strike(th, p, v if math.isfinite(v) else vmax)
+        t_reach = time_in_reach(p, float(s.v_G[2]))
+        P = 0.5 * sum(s.impulse) if math.isfinite(v) else math.nan
+        return Turn(v, P, t_reach)
+
+    def _speed_for_turn(self, th: float, p: Params, vmax: float) -> float:
+        from scipy.optimize import brentq
+
+        if th <= 0:
+            return 0.0
+
+        def turn(speed):
+            s = self.strike(th, p, speed)
+            return min(s.omega * time_in_reach(p, float(s.v_G[2])), 10.0) - th
+
+        hi = 3.0 * vmax
+        if turn(hi) < 0:
+            return math.inf
+        return brentq(turn, 1e-9, hi, xtol=1e-9, rtol=1e-12)
+
+
+CYLINDER_MODELS: Registry[CylinderImpactModel] = Registry("cylinder impact model")
+CYLINDER_MODELS.register(CoulombModel(
+    "coulomb", "restitution on each normal, Coulomb friction against the 3-D slip, both "
+               "contacts solved together with the cylinder's rotation"))
+CYLINDER_MODELS.register(ImpulseModel(
+    "paper", "eq 14-15 as printed: push impulse with arm a cos(theta)", _g.strike_paper))
+CYLINDER_MODELS.register(ImpulseModel(
+    "normal", "frictionless: impulse along the contact normal, arm a", _g.strike_normal))
+CYLINDER_MODELS.register(ImpulseModel(
+    "push", "push impulse at the true contact point, arm D/2 + r sin(theta)", _g.strike_push))
+DEFAULT_CYLINDER_MODEL = "coulomb"

@@ -1,0 +1,145 @@
+"""What can be caught: the registry of targets, the only place that knows their names.
+
+A :class:`Target` is one kind of catch with its analytic home (``catchplan.ball``,
+``catchplan.cylinder``): the quantity its tables, validations and sweeps run over
+(:class:`Axis`: the ball's drop offset D in cm, the cylinder's axis angle theta in
+degrees), its registry of impact models and default, and its design table. The command
+line's ``--target`` choices, the table columns, the sweep cells and summaries, the plots
+and the replay of logs read :data:`TARGETS`; the simulator's side of each target
+registers in :mod:`catchplan.validation.targets`. Adding a third target is its own
+modules and one registration in each of the two registries.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Callable, Sequence
+from dataclasses import dataclass, field
+
+from .errors import CatchplanError
+from .registry import Registry
+from .tables import Table
+
+
+@dataclass(frozen=True)
+class Range:
+    """An interval of valid values, open or closed at each end."""
+
+    low: float = -math.inf
+    high: float = math.inf
+    low_open: bool = False
+    high_open: bool = False
+
+
+@dataclass(frozen=True)
+class Axis:
+    """The quantity a target's tables, validations and sweeps run over.
+
+    ``key`` names it in JSON and sweep cells (with its unit, ``D_cm``), ``flag`` on the
+    command line (``--D``); values on the command line are in ``unit`` (cm or deg) and
+    :meth:`to_si` makes them SI. ``table`` is the range a design table takes, ``simulated``
+    the range a simulator command takes; ``paper`` is the paper's range (marked in maps);
+    the defaults are those of ``table``, ``validate`` and ``sweep``.
+    """
+
+    key: str
+    flag: str
+    unit: str
+    description: str
+    table: Range
+    simulated: Range
+    paper: tuple[float, float] = (-math.inf, math.inf)
+    table_default: str = ""
+    validate_default: str = ""
+    sweep_default: str = ""
+
+    @property
+    def name(self) -> str:
+        return self.key.rsplit("_", 1)[0]
+
+    @property
+    def label(self) -> str:
+        return f"{self.name} [{self.unit}]"
+
+    def to_si(self, value: float) -> float:
+        """A command-line value in SI (cm / 100, degrees as math.radians does)."""
+        return math.radians(value) if self.unit == "deg" else value / 100.0
+
+    def from_si(self, value: float) -> float:
+        return math.degrees(value) if self.unit == "deg" else value * 100.0
+
+
+@dataclass(frozen=True)
+class Target:
+    """One kind of catch, as the analytic core knows it.
+
+    ``table(values, p, model, **options)`` gives the design table for axis values in SI
+    (None: the target's default), with the options named in ``table_options`` (the ball's
+    ``alphas``); ``table_columns(models)`` its text columns and ``table_digits`` their
+    precision.
+    """
+
+    name: str
+    description: str
+    axis: Axis
+    models: Registry
+    default_model: str
+    table: Callable[..., Table]
+    table_columns: Callable[[Sequence[str]], tuple[str, ...]]
+    table_digits: dict[str, int] = field(default_factory=dict)
+    table_default_digits: int = 2  # digits of the text table's other columns
+    table_options: tuple[str, ...] = ()
+    table_header: str = ""
+    sensitivity: bool = False  # whether dq1d/dp is derived (``table --sensitivity``)
+
+    def model(self, name: str | None) -> str:
+        """``name`` if it is one of this target's models (its default for None)."""
+        name = name or self.default_model
+        if name not in self.models:
+            others = [t.name for t in TARGETS if t is not self and name in t.models]
+            what = f"is a {others[0]} model, not a {self.name} model" if others else \
+                f"is not a {self.name} model"
+            raise CatchplanError(f"--model {name!r} {what}; choose from "
+                                 f"{', '.join(self.models.names())}")
+        return name
+
+
+TARGETS: Registry[Target] = Registry("target")
+
+
+def _ball() -> Target:
+    from . import ball
+    from .ball import table
+
+    return Target(
+        "ball", "a falling ball, knocked by one finger toward the grasp (paper sec. III)",
+        Axis("D_cm", "--D", "cm", "drop offset D from the hand centre", Range(0.0),
+             Range(0.0, 20.0, low_open=True), paper=(2.0, 8.0), table_default="2,4,6,8",
+             validate_default="6", sweep_default="2:8:2"),
+        ball.BALL_MODELS, ball.DEFAULT_BALL_MODEL,
+        lambda values, p, model, alphas=None: table.ball_table(values, alphas, p, model),
+        lambda models: table.BALL_COLUMNS,
+        {"D_cm": 2, "alpha_d_deg": 2, "q1d_deg": 3, "contact_angle_deg": 2,
+         "contact_height_mm": 1, "tip_speed_m_s": 3, "u_out_m_s": 3, "impulse_N_s": 4,
+         "spin_rad_s": 1},
+        table_options=("alphas",), table_header="q1d for each D and alpha_d", sensitivity=True)
+
+
+def _cylinder() -> Target:
+    from . import cylinder
+    from .cylinder import table
+
+    return Target(
+        "cylinder", "a falling cylinder, struck by two fingers into the grasp (paper sec. IV)",
+        Axis("theta_deg", "--theta", "deg", "axis angle theta in the horizontal plane",
+             Range(-90.0, 90.0, True, True), Range(-90.0, 90.0, True, True), paper=(0.0, 50.0),
+             table_default="0:50:10", validate_default="50", sweep_default="0:70:10"),
+        cylinder.CYLINDER_MODELS, cylinder.DEFAULT_CYLINDER_MODEL,
+        table.cylinder_table,
+        table.cylinder_columns, {"impulse_N_s": 5, "tip_speed_m_s": 3, "tip_speed_max_m_s": 3},
+        table_default_digits=1, table_header="cylinder strikes by F1 and F2 (omega toward theta = 0; arm = I omega / P "
+                     "per finger)")
+
+
+TARGETS.register(_ball())
+TARGETS.register(_cylinder())

@@ -1,0 +1,417 @@
+"""The ball in the simulator: its trial, its pieces of the episode loop, its judgement, its record.
+
+The ball is released ``drop.height`` above the nominal contact height (docs/design.md), at
+offset D from the hand centre toward the knocking finger (plus ``drop.scatter`` along X),
+and the knocking finger R runs up to pass the predicted q1d as it reaches the contact
+height (:mod:`.ball_control`); then R and L close. The loop is :func:`.episode.run`.
+
+Judgement (:data:`JUDGEMENT`), over the window of :data:`~.judge.WINDOW` seconds that ends
+:data:`~.judge.SETTLE` seconds after the knock (after the moment the fingers start to
+close, for a passive catch): the ball is *caught* when it rests in the hand -- its centre
+stays inside the grasp region between the two side fingers' bases (|x| < ``finger.base``,
+|y| < R, above the palm's top face), it touches the hand in the window, and its mean speed
+over the window (net displacement / WINDOW, from the start of the window's first tick) is
+below :data:`~.judge.REST_SPEED`. It may rest on the two closed fingertips or on the palm
+inside the closed fingers; the record says which fingers it touched.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Mapping
+from dataclasses import dataclass, field
+from functools import lru_cache
+from typing import Any
+
+import numpy as np
+
+from catchplan import ball as ball_model
+from catchplan.ball import BALL_MODELS, DEFAULT_BALL_MODEL
+from catchplan.errors import CatchplanError
+from catchplan.params import GRAVITY, Params
+
+from . import judge, vision
+from .ball_control import BallController, Plan
+from .episode import START_HEIGHT, Feed, rounded, run
+from .estimator import FreeFallEstimator
+from .run import summarize_ball
+from .simtarget import Control, SimTarget
+from .world import TICK, World
+
+SETTLE, WINDOW, REST_SPEED = judge.SETTLE, judge.WINDOW, judge.REST_SPEED
+
+
+def _in_grasp(p: Params):
+    """The ball's grasp region: between the side fingers' bases, within R of the catch
+    plane, above the palm."""
+    def region(now) -> bool:
+        return bool(abs(now[0]) < p.finger.base and abs(now[1]) < p.ball.radius and now[2] > 0.0)
+    return region
+
+
+def judgement(p: Params) -> judge.Judgement:
+    """The ball's rules, in the order their reasons are given."""
+    return judge.Judgement(
+        (judge.acted("knock"), judge.ABOVE, judge.FINISHED, judge.inside(_in_grasp(p)),
+         judge.TOUCHING, judge.AT_REST), RULE)
+
+
+RULE = (f"in the {WINDOW:g} s up to {SETTLE:g} s after the knock the ball stays between the "
+        f"side fingers' bases above the palm, touches the hand, and moves less than "
+        f"{REST_SPEED * 100:g} cm/s on average")
+
+
+@dataclass(frozen=True)
+class BallTrial:
+    """What one trial is asked to do (the CLI's flags)."""
+
+    D: float
+    alpha_d: float = 0.0
+    model: str = DEFAULT_BALL_MODEL
+    q1d_override: float | None = None
+    q1d_offset: float = 0.0
+    knock: bool = True
+    vision: str = "render"  # or "ideal"
+    seed: int = 0
+
+
+@dataclass
+class BallRecord:
+    """The outcome of one trial (SI units inside; :meth:`to_json` converts)."""
+
+    seed: int
+    D: float
+    D_meas: float
+    alpha_d: float
+    model: str
+    q1d: float
+    q1_contact: float
+    alpha_pred: float
+    alpha_meas: float
+    caught: bool
+    t_knock: float
+    contact_fingers: list
+    ball_final: list
+    speed_final: float
+    knock_speed: float
+    effective_mass: float
+    vision_frames: int
+    vc_fallback_ticks: int
+    reason: str = ""
+    D_true: float = math.nan
+    alpha_at_contact: dict = field(default_factory=dict)
+    q2_contact: float = math.nan
+    speed_contact: float = math.nan
+    frames: list = field(default_factory=list, repr=False)
+
+    @property
+    def axis_value(self) -> float:
+        """D [m], the value of the target's axis."""
+        return self.D
+
+    def to_json(self) -> dict:
+        deg = math.degrees
+        return {
+            "seed": self.seed, "caught": self.caught, "D_cm": self.D * 100,
+            "D_meas_cm": rounded(self.D_meas * 100), "alpha_d_deg": deg(self.alpha_d),
+            "q1d_deg": rounded(deg(self.q1d)), "q1_contact_deg": rounded(deg(self.q1_contact)),
+            "alpha_pred_deg": rounded(deg(self.alpha_pred)), "alpha_meas_deg": rounded(deg(self.alpha_meas)),
+            "alpha_error_deg": rounded(deg(self.alpha_meas - self.alpha_pred)),
+            "t_knock_s": rounded(self.t_knock), "knock_speed_m_s": rounded(self.knock_speed),
+            "effective_mass_kg": rounded(self.effective_mass),
+            "contact_fingers": self.contact_fingers, "ball_final_m": self.ball_final,
+            "speed_final_m_s": rounded(self.speed_final), "vision_frames": self.vision_frames,
+            "vc_fallback_ticks": self.vc_fallback_ticks, "reason": self.reason,
+            "D_true_cm": rounded(self.D_true * 100),
+            "alpha_at_contact_deg": {k: rounded(deg(v)) for k, v in self.alpha_at_contact.items()},
+            "q2_contact_deg": rounded(deg(self.q2_contact)),
+            "speed_contact_rad_s": rounded(self.speed_contact),
+        }
+
+
+def sim_params(p: Params, world: World | None = None, D: float | None = None,
+               alpha_d: float = 0.0, model: str = DEFAULT_BALL_MODEL) -> Params:
+    """``p`` with the simulator's fingertip: its radius, and the effective mass felt at the
+    tip along the contact normal of the knock at (D, alpha_d), read from the mass matrix
+    (two passes: the normal depends on q1d, which depends on the mass)."""
+    q = p.replace({"finger.tip_radius": p.hand.link_radius}, source="simulator",
+                  note="fingertip sphere of the generated hand")
+    if world is None or D is None:
+        return q
+    m = math.inf
+    for _ in range(2):
+        q = q.replace({"finger.effective_mass": m}, source="simulator",
+                      note="from the simulator's mass matrix along the knock normal")
+        inv = ball_model.q1d(alpha_d, D, q, model)
+        if not inv.reachable:
+            break
+        k = ball_model.knock(inv.q1d, D, q, model)
+        th = float(k.theta)
+        m = world.effective_mass("R", {"R_base": 0.0, "R_root": inv.q1d, "R_tip": math.pi / 2},
+                                 [math.sin(th), 0.0, math.cos(th)])
+    return q.replace({"finger.effective_mass": m}, source="simulator",
+                     note="from the simulator's mass matrix along the knock normal")
+
+
+@lru_cache(maxsize=64)
+def plan_for(p_sim: Params, D: float, alpha_d: float, model: str, q1d_override: float | None,
+             q1d_offset: float) -> Plan:
+    """The q1d table of a trial, shared by the trials that ask for the same one (it depends
+    only on the prediction's parameters and the trial's D, alpha_d, model and overrides,
+    not on the seed), so a run of N trials at one D solves eq 13 once."""
+    return Plan(p_sim, alpha_d, model, D, q1d_override=q1d_override, q1d_offset=q1d_offset)
+
+
+@dataclass
+class KnockLog:
+    """The knock as it happened: the first touching sub-step of R, the root angle, tip
+    angle and root speed then, the ball's speed before and its direction after."""
+
+    t: float = math.nan
+    q1: float = math.nan
+    q2: float = math.nan
+    speed: float = math.nan
+    ball_speed: float = math.nan
+    alpha_meas: float = math.nan
+
+
+class BallEpisode:
+    """The ball's pieces of :func:`.episode.run` (the protocol :class:`.episode.Episode`)."""
+
+    def __init__(self, p: Params, trial: BallTrial, rng: np.random.Generator,
+                 p_sim: Params | None = None):
+        self.p, self.trial, self.p_sim = p, trial, p_sim
+        self.D_true = trial.D + (rng.normal(0.0, p.drop.scatter) if p.drop.scatter > 0 else 0.0)
+        self.window = judge.Window()
+        self.knock = KnockLog()
+        self.est = FreeFallEstimator()
+
+    def setup(self, world: World) -> int:
+        p, trial = self.p, self.trial
+        if self.p_sim is None:
+            self.p_sim = sim_params(p, world, trial.D, trial.alpha_d, trial.model)
+        plan = plan_for(self.p_sim, trial.D, trial.alpha_d, trial.model, trial.q1d_override,
+                        trial.q1d_offset)
+        if trial.knock and plan.lookup(trial.D) is None:
+            raise self._unreachable()
+        self.ctrl = BallController(self.p_sim, plan, knock=trial.knock)
+        world.reset_joints(self.ctrl.ready_posture)
+        # the release height: drop.height above the nominal contact height
+        nominal = plan.lookup(trial.D)
+        release = (nominal[1] if nominal else 0.09) + p.drop.height
+        v0 = -math.sqrt(2 * GRAVITY * max(release - START_HEIGHT, 0.0))
+        self.body = world.add_ball((-self.D_true, 0.0, START_HEIGHT), (0.0, 0.0, v0))
+        return self.body
+
+    def _unreachable(self) -> ball_model.Unreachable:
+        t = self.trial
+        inv = ball_model.q1d(t.alpha_d, t.D, self.p_sim, t.model)
+        return ball_model.Unreachable(
+            f"alpha_d={math.degrees(t.alpha_d):g} deg is unreachable at D={t.D * 100:g} cm "
+            f"with the simulator's fingertip (model {t.model}); reachable: "
+            f"{ball_model.describe_ranges(inv.alpha_ranges)}")
+
+    def watching(self) -> bool:
+        return self.ctrl.phase in ("wait", "ready", "runup")
+
+    def capture(self, feed: Feed, world: World, tick: int, t: float, state) -> None:
+        feed.capture(world, tick, vision.Observation(t, state[0].copy(), ()))
+
+    def observe(self, obs: vision.Observation) -> None:
+        self.est.add(obs.t, obs.position)
+
+    def command(self, world: World, t: float):
+        e = self.est.estimate()
+        q, _ = world.joint_state(["R_root"])
+        return self.ctrl.command(t, float(q[0]), e, TICK)
+
+    def film_reference(self) -> float | None:
+        ru = self.ctrl.runup
+        return ru.t_hit if ru is not None else self.ctrl.close_time
+
+    def before_step(self, world: World) -> None:
+        self._before = world.joint_state(["R_root", "R_tip"])
+        return None
+
+    def after_step(self, world: World, t: float, touches, state) -> None:
+        k = self.knock
+        on_r = [tt for tt, name in touches if name.startswith("R_")]
+        if math.isnan(k.t) and on_r and self.trial.knock:
+            # the root angle at the first touching sub-step, from the tick's start
+            q_before, qd_before = self._before
+            k.t = on_r[0]
+            k.q1 = float(q_before[0] + qd_before[0] * (k.t - t))
+            k.q2 = float(q_before[1] + qd_before[1] * (k.t - t))
+            k.speed = float(qd_before[0])
+            k.ball_speed = float(np.linalg.norm(state[2]))
+        if not math.isnan(k.t) and math.isnan(k.alpha_meas) and not on_r:
+            # the first tick that ends with the ball off R: its velocity after the knock
+            _, _, v_after, _ = world.body_state(self.body)
+            k.alpha_meas = math.atan2(v_after[2], v_after[0])
+
+    def window_end(self, world: World) -> float | None:
+        if self.trial.knock and not math.isnan(self.knock.t):
+            return self.knock.t + SETTLE
+        if not self.trial.knock and self.ctrl.phase == "close":
+            return world.t + SETTLE
+        return None
+
+    def record(self, world: World, body: int, feed: Feed, shots) -> BallRecord:
+        pos, _, lin, _ = world.body_state(body)
+        w = self.window
+        finished = w.is_over(world.t) and bool(w.samples)
+        ev = judge.Evidence(w, finished, pos, w.speed if finished else float(np.linalg.norm(lin)),
+                            acted=math.isfinite(self.knock.t) or not self.trial.knock)
+        verdict = judgement(self.p)(ev)
+        fingers = w.fingers if finished else _fingers(world.contacts(body))
+        rec = self._record(verdict, fingers, pos, ev.speed, feed.frames)
+        if shots:
+            k = self.knock
+            ref = k.t if math.isfinite(k.t) else (w.end - SETTLE if w.end else 0.0)
+            rec.frames = [(t - ref, img) for t, img in shots]
+        return rec
+
+    def _record(self, verdict, fingers, pos, speed, frames) -> BallRecord:
+        trial, ctrl, k, p_sim = self.trial, self.ctrl, self.knock, self.p_sim
+        q1d = ctrl.runup.q1d if ctrl.runup is not None else math.nan
+        alpha_pred = math.nan
+        if math.isfinite(q1d):
+            alpha_pred = float(ball_model.knock(q1d, self.D_true, p_sim, trial.model).alpha)
+        return BallRecord(
+            seed=trial.seed, D=trial.D, D_meas=ctrl.last_D, alpha_d=trial.alpha_d,
+            model=trial.model, q1d=q1d, q1_contact=k.q1, alpha_pred=alpha_pred,
+            alpha_meas=k.alpha_meas, caught=verdict.caught, t_knock=k.t,
+            contact_fingers=fingers, ball_final=[round(float(v), 5) for v in pos],
+            speed_final=speed, knock_speed=k.ball_speed,
+            effective_mass=p_sim.finger.effective_mass, vision_frames=frames,
+            vc_fallback_ticks=ctrl.fallback_ticks, reason=verdict.reason, D_true=self.D_true,
+            alpha_at_contact=self._every_model(), q2_contact=k.q2, speed_contact=k.speed)
+
+    def _every_model(self) -> dict[str, float]:
+        """Every model's U_alpha at the knock that happened (measured q1 and root speed,
+        true D): the impact models compared without the timing error."""
+        k = self.knock
+        if not math.isfinite(k.q1):
+            return {}
+        return {name: float(ball_model.knock(k.q1, self.D_true, self.p_sim, name,
+                                             speed=k.speed).alpha)
+                for name in BALL_MODELS.names()}
+
+
+def _fingers(contacts) -> list[str]:
+    return sorted({name[0] for name, *_ in contacts if name != "palm"})
+
+
+def run_ball(p: Params, trial: BallTrial, substeps: int = 8, gui: bool = False,
+             frames: bool = False, p_sim: Params | None = None) -> BallRecord:
+    """Run one ball trial and return its record. ``p`` is the parameter set of the world
+    (the target, the hand); ``p_sim`` the one the prediction uses (default: ``p`` with the
+    simulator's tip radius and effective mass, :func:`sim_params`)."""
+    rng = np.random.default_rng(trial.seed)
+    ep = BallEpisode(p, trial, rng, p_sim)
+    return run(p, ep, rng, trial.vision, substeps=substeps, gui=gui, frames=frames)
+
+
+# --- choosing alpha_d from a sweep ---------------------------------------------------------
+
+
+def choose_alpha(cells: list[dict], p: Params, model: str) -> list[dict]:
+    """Per D, the alpha_d to use for robustness, from a sweep's cells over D and alpha_d.
+
+    Score of an alpha_d: the lowest lower bound of the 95 % Wilson interval of the catch
+    rate over its own cell and its two neighbours on the alpha_d grid (what the simulator
+    says catches, with its uncertainty, and still catches if alpha_d comes out one grid
+    step off -- the edge of a catching band scores low); the highest score wins, ties
+    broken by the widest q1 window that keeps U_alpha within +-1 deg
+    (:func:`catchplan.ball.sensitivity.sensitivity`, the analytic tolerance)."""
+    from catchplan.ball import sensitivity as sens
+
+    out = []
+    by: dict[float, list[dict]] = {}
+    for c in cells:
+        by.setdefault(float(c["D_cm"]), []).append(c)
+    with World(p) as world:
+        for D_cm, cs in sorted(by.items()):
+            rows = []
+            grid = sorted(cs, key=lambda c: c["alpha_d"])
+            for i, c in enumerate(grid):
+                a = math.radians(c["alpha_d"])
+                near = grid[max(i - 1, 0):i + 2]
+                try:
+                    # the simulator's tip and its effective mass along this knock's normal
+                    ps = sim_params(p, world, D_cm / 100, a, model)
+                    w = sens.sensitivity(a, D_cm / 100, ps, model).window_width
+                except ball_model.Unreachable:
+                    w = math.nan
+                score = min(n["wilson95_low"] for n in near)
+                rows.append((score, w if math.isfinite(w) else -1.0, c, w))
+            best = max(rows, key=lambda r: (r[0], r[1]))
+            out.append({"D_cm": D_cm, "alpha_d": best[2]["alpha_d"], "rate": best[2]["rate"],
+                        "trials": best[2]["trials"], "wilson95_low": best[2]["wilson95_low"],
+                        "score": best[0],
+                        "window_deg": math.degrees(best[3]) if math.isfinite(best[3]) else math.nan,
+                        "candidates": len(rows)})
+    return out
+
+
+# --- the ball in the simulator's registry ------------------------------------------------------
+
+
+def _trial(D: float, seed: int, model: str, vision: str, controls: Mapping[str, Any]) -> BallTrial:
+    q1d = controls.get("q1d")
+    return BallTrial(D=D, alpha_d=math.radians(controls.get("alpha", 0.0)), model=model,
+                     q1d_override=None if q1d is None else math.radians(q1d),
+                     q1d_offset=math.radians(controls.get("q1d_offset", 0.0)),
+                     knock=not controls.get("passive", False), vision=vision, seed=seed)
+
+
+def _from_cell(cell: Mapping[str, float], job) -> BallTrial:
+    alpha_d = math.radians(cell["alpha_d"]) if "alpha_d" in cell else job.alpha_d
+    return BallTrial(D=cell["D_cm"] / 100, alpha_d=alpha_d, model=job.model,
+                     q1d_offset=math.radians(cell.get("q1d_offset", 0.0)),
+                     vision=job.vision, seed=job.seed)
+
+
+def _check(controls: Mapping[str, Any], values, p: Params, model: str) -> None:
+    if controls.get("passive") and (controls.get("q1d") is not None
+                                    or controls.get("q1d_offset", 0.0) != 0.0):
+        raise CatchplanError("--q1d/--q1d-offset and --passive exclude each other (a passive "
+                             "catch has no knock)")
+    if controls.get("q1d") is None and not controls.get("passive"):
+        for D in values:
+            ball_model.require_D(D, p, model)
+
+
+def _variant(controls: Mapping[str, Any], model: str) -> str:
+    q1d = controls.get("q1d")
+    what = ("passive" if controls.get("passive") else
+            (f"q1d={q1d:g} deg" if q1d is not None else model))
+    if controls.get("q1d_offset"):
+        what += f" {controls['q1d_offset']:+g} deg"
+    return what
+
+
+SIM_TARGET = SimTarget(
+    name="ball", rule=RULE,
+    controls=(Control("alpha", "--alpha", 0.0, -180.0, 180.0, "deg", low_open=True),
+              Control("q1d", "--q1d", None, -150.0, 150.0, "deg"),
+              Control("q1d_offset", "--q1d-offset", 0.0, -90.0, 90.0, "deg"),
+              Control("passive", "--passive", False)),
+    trial=_trial, run=run_ball, from_cell=_from_cell, summarize=summarize_ball,
+    variant=_variant, check=_check,
+    header=lambda c, model: (f"ball catch, {_variant(c, model)}, alpha_d "
+                             f"{c.get('alpha', 0.0):g} deg"),
+    trial_columns=("D_cm", "seed", "caught", "q1d_deg", "q1_contact_deg", "alpha_pred_deg",
+                   "alpha_meas_deg", "contact_fingers", "reason"),
+    cell_columns=lambda model: ("D_cm", "trials", "caught", "rate", "wilson95_low",
+                                "wilson95_high", "alpha_error_mean_deg", "q1_error_mean_deg"),
+    csv_columns=("alpha_error_deg", "t_knock_s", "effective_mass_kg"),
+    specials={"q1d_offset": "deg", "alpha_d": "deg"},
+    cell_value=lambda D: D * 100,
+    doc_extras=lambda c: {"alpha_d_deg": c.get("alpha", 0.0), "q1d_override_deg": c.get("q1d"),
+                          "q1d_offset_deg": c.get("q1d_offset", 0.0),
+                          "passive": bool(c.get("passive", False))},
+    frame_name=lambda r: f"ball-D{r.D * 100:g}-seed{r.seed}.png",
+    frame_title=lambda r, what: (f"D = {r.D * 100:g} cm, q1d = {math.degrees(r.q1d):.1f} deg, "
+                                 f"{'caught' if r.caught else 'not caught'} (seed {r.seed})"),
+)

@@ -1,0 +1,440 @@
+"""The cylinder in the simulator: its trial, its pieces of the episode loop, its judgement (paper sec. IV).
+
+The cylinder -- ``p.cylinder``'s size, mass, ``cylinder.e`` and ``cylinder.mu``, inertia
+from its mass and size -- is released ``drop.height`` above the strike height with its
+axis level at angle theta, its centre over the catch centre
+(:func:`catchplan.cylinder.strike.catch_centre`, plus ``drop.scatter`` in x and y), not
+turning. Every tick both cameras render; vision segments the cylinder by colour,
+triangulates its centre with the model silhouette of a cylinder of known size and measures
+its axis from the two blobs' second moments (``--vision render``: no true pose reaches the
+controller, :mod:`.cylinder_control`). The loop is :func:`.episode.run`.
+
+Judgement (:data:`RULE`): in the :data:`~.judge.WINDOW` seconds up to
+:data:`~.judge.SETTLE` seconds after the strikes (after the close, for a plain close), the
+cylinder is held by the fingers -- it touches the middle finger and a side finger (both
+sides of the grasp), its centre stays above the palm's top face within the palm's outline,
+it moves less than :data:`~.judge.REST_SPEED` on average (from the end of the window's
+first tick), and its axis ends within :data:`GRASP_TOLERANCE` of the grasp orientation
+(theta = 0).
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Mapping
+from dataclasses import dataclass, field
+from typing import Any
+
+import numpy as np
+
+from catchplan import cylinder as cyl_model
+from catchplan.cylinder import DEFAULT_CYLINDER_MODEL
+from catchplan.cylinder.strike import catch_centre, roles, strike_geometry
+from catchplan.errors import CatchplanError
+from catchplan.params import GRAVITY, Params
+
+from . import hand as hand_mod
+from . import judge, vision
+from .cylinder_control import (GRASP_TOLERANCE, READY_GUESS, CylinderController, predict,
+                               sim_params)
+from .episode import START_HEIGHT, Feed, rounded, run
+from .estimator import FreeFallEstimator
+from .run import summarize_cylinder
+from .simtarget import Control, SimTarget
+from .world import TICK, World
+
+SETTLE, WINDOW, REST_SPEED = judge.SETTLE, judge.WINDOW, judge.REST_SPEED
+
+RULE = (f"in the {WINDOW:g} s up to {SETTLE:g} s after the strikes the cylinder touches the "
+        f"middle finger and a side finger, stays above the palm, moves less than "
+        f"{REST_SPEED * 100:g} cm/s on average, and lies within {GRASP_TOLERANCE:g} deg of the "
+        f"grasp orientation")
+#: The joints whose angles and speeds the controller reads each tick.
+JOINTS = ("R_root", "L_root", "M_root", "R_tip", "L_tip", "M_tip")
+
+
+def _over_palm(world: World):
+    """The cylinder's grasp region: above the palm's top face, within its outline."""
+    px, py, _ = hand_mod.palm_size(world.spec)
+    cy = world.spec.palm_centre_y
+
+    def region(now) -> bool:
+        return bool(abs(now[0]) < px / 2 and now[2] > 0.0 and abs(now[1] - cy) < py / 2)
+    return region
+
+
+def judgement(world: World) -> judge.Judgement:
+    """The cylinder's rules, in the order their reasons are given."""
+    return judge.Judgement(
+        (judge.acted("strike"), judge.ABOVE, judge.FINISHED, judge.inside(_over_palm(world)),
+         judge.held_by((("M",), ("R", "L"))), judge.AT_REST, judge.aligned(GRASP_TOLERANCE)),
+        RULE)
+
+
+@dataclass(frozen=True)
+class CylinderTrial:
+    """What one trial is asked to do (the CLI's flags)."""
+
+    theta: float  # [rad]
+    model: str = DEFAULT_CYLINDER_MODEL
+    strike: bool = True
+    offset: float = 0.0  # F2's strike after F1's [s]
+    close: bool = True  # with strike=False: close to the grasp (plain close) or stay open
+    vision: str = "render"
+    seed: int = 0
+
+
+@dataclass
+class CylinderRecord:
+    seed: int
+    theta: float
+    theta_meas: float
+    model: str
+    caught: bool
+    reason: str
+    t_strike: float
+    strike_dt: float  # F2's first contact minus F1's [s]
+    root_speed: float
+    feasible: bool
+    omega_pred: dict
+    impulse_pred: dict
+    omega_at_contact: dict
+    omega_from_impulse: dict
+    omega_meas: float
+    impulse_meas: list
+    theta_final: float
+    fingers: list
+    final_position: list
+    speed_final: float
+    effective_mass: float
+    vision_frames: int
+    vc_fallback_ticks: int
+    position_error: float = math.nan
+    tip_velocity: list = field(default_factory=list)
+    fall_speed: float = math.nan
+    t_aligned: float = math.nan
+    fallback: str = ""  # why the controller closed plainly instead of striking
+    frames: list = field(default_factory=list, repr=False)
+
+    @property
+    def axis_value(self) -> float:
+        """theta [rad], the value of the target's axis."""
+        return self.theta
+
+    def to_json(self) -> dict:
+        deg = math.degrees
+        return {
+            "seed": self.seed, "caught": self.caught, "theta_deg": deg(self.theta),
+            "theta_meas_deg": rounded(deg(self.theta_meas)), "model": self.model,
+            "reason": self.reason, "t_strike_s": rounded(self.t_strike),
+            "strike_dt_ms": rounded(self.strike_dt * 1e3), "root_speed_rad_s": rounded(self.root_speed),
+            "feasible": self.feasible,
+            "omega_pred_rad_s": {k: rounded(v) for k, v in self.omega_pred.items()},
+            "impulse_pred_N_s": {k: rounded(v) for k, v in self.impulse_pred.items()},
+            "omega_at_contact_rad_s": {k: rounded(v) for k, v in self.omega_at_contact.items()},
+            "omega_from_impulse_rad_s": {k: rounded(v) for k, v in self.omega_from_impulse.items()},
+            "omega_meas_rad_s": rounded(self.omega_meas),
+            "impulse_meas_N_s": [rounded(v) for v in self.impulse_meas],
+            "theta_final_deg": rounded(deg(self.theta_final)), "contact_fingers": self.fingers,
+            "cylinder_final_m": self.final_position, "speed_final_m_s": rounded(self.speed_final),
+            "effective_mass_kg": rounded(self.effective_mass), "vision_frames": self.vision_frames,
+            "vc_fallback_ticks": self.vc_fallback_ticks,
+            "position_error_mm": rounded(self.position_error * 1e3),
+            "tip_velocity_m_s": [[rounded(x, 4) for x in v] for v in self.tip_velocity],
+            "fall_speed_m_s": rounded(self.fall_speed),
+            "t_aligned_s": rounded(self.t_aligned), "fallback": self.fallback,
+        }
+
+
+def axis_angle(world: World, orn) -> float:
+    """The cylinder's axis angle [rad] in the horizontal plane, in (-90, 90] deg."""
+    R = np.array(world.pb.getMatrixFromQuaternion(orn)).reshape(3, 3)
+    a = R[:, 2]
+    th = math.atan2(a[1], a[0])
+    if th > math.pi / 2:
+        th -= math.pi
+    elif th <= -math.pi / 2:
+        th += math.pi
+    return th
+
+
+def level_quaternion(world: World, theta: float):
+    """Orientation that lays the cylinder's local z axis level at angle theta."""
+    return world.pb.getQuaternionFromEuler([0.0, math.pi / 2, theta])
+
+
+@dataclass
+class StrikeLog:
+    """The strikes as they happened: each striker's first touching sub-step, its tip
+    velocity (at the start of that tick), the fall speed then, theta at the first; the
+    normal impulses while they strike; omega right after (the first tick that ends with
+    both strikers off)."""
+
+    first: list = field(default_factory=lambda: [math.nan, math.nan])
+    tip_v: list = field(default_factory=lambda: [None, None])
+    fall_at: list = field(default_factory=lambda: [math.nan, math.nan])
+    theta_at: float = math.nan
+    impulses: dict = field(default_factory=dict)
+    omega_meas: float = math.nan
+    impulse_meas: list = field(default_factory=lambda: [math.nan, math.nan])
+
+    @property
+    def started(self) -> bool:
+        return not all(map(math.isnan, self.first))
+
+    @property
+    def both(self) -> bool:
+        return not any(map(math.isnan, self.first))
+
+    @property
+    def t_strike(self) -> float:
+        return float(np.nanmin(self.first)) if self.started else math.nan
+
+
+class CylinderEpisode:
+    """The cylinder's pieces of :func:`.episode.run` (the protocol :class:`.episode.Episode`)."""
+
+    def __init__(self, p: Params, trial: CylinderTrial, rng: np.random.Generator):
+        self.p, self.trial = p, trial
+        self.scatter = rng.normal(0.0, p.drop.scatter, 2) if p.drop.scatter > 0 else np.zeros(2)
+        self.window = judge.Window(from_tick_end=True)
+        self.log = StrikeLog()
+        self.est = FreeFallEstimator()
+        self.roles = roles(trial.theta)
+        self.strikers = {f"{self.roles.f1}_link2": 0, f"{self.roles.f2}_link2": 1}
+        self.pos_err: list[float] = []
+        self.t_aligned = math.nan
+
+    def setup(self, world: World) -> int:
+        p, trial = self.p, self.trial
+        self.p_sim = sim_params(p, world, trial.theta)
+        g = strike_geometry(trial.theta, self.p_sim)
+        if not g.reachable:
+            # released as for a strike at the fingertips' top height
+            g = strike_geometry(0.0, self.p_sim)
+        self.ctrl = CylinderController(self.p_sim, trial.model, strike=trial.strike,
+                                       offset=trial.offset, close=trial.close)
+        start = self.ctrl.ready_posture(READY_GUESS) if trial.strike else self.ctrl.open_posture()
+        world.reset_joints(start)
+        world.drive(start)
+        centre = catch_centre(self.p_sim, trial.theta) + self.scatter
+        release = g.z_hit + p.drop.height
+        v0 = -math.sqrt(2 * GRAVITY * max(release - START_HEIGHT, 0.0))
+        self.body = world.add_cylinder((centre[0], centre[1], START_HEIGHT),
+                                       level_quaternion(world, trial.theta), (0.0, 0.0, v0))
+        return self.body
+
+    def watching(self) -> bool:
+        return self.ctrl.phase in ("wait", "runup")
+
+    def capture(self, feed: Feed, world: World, tick: int, t: float, state) -> None:
+        pos, orn = state[0], state[1]
+        th_true = axis_angle(world, orn)
+        ideal = vision.Observation(t, pos.copy(), (),
+                                   np.array([math.cos(th_true), math.sin(th_true), 0.0]))
+        c = self.p.cylinder
+        obs = feed.capture(world, tick, ideal, cylinder=(c.radius, c.length),
+                           axis_hint=self.ctrl.axis)
+        if obs is not None:
+            self.pos_err.append(float(np.linalg.norm(obs.position - pos)))
+
+    def observe(self, obs: vision.Observation) -> None:
+        self.est.add(obs.t, obs.position)
+        self.ctrl.add_axis(obs.axis)
+
+    def command(self, world: World, t: float):
+        qs, qds = world.joint_state(list(JOINTS))
+        return self.ctrl.command(t, dict(zip(JOINTS, map(float, qs))), self.est.estimate(), TICK,
+                                 dict(zip(JOINTS, map(float, qds))))
+
+    def film_reference(self) -> float | None:
+        return self.ctrl.t_hit
+
+    def before_step(self, world: World) -> dict | None:
+        lg, rl = self.log, self.roles
+        self._tips = {f: world.tip_velocity(f) for f in (rl.f1, rl.f2)} if not lg.both else None
+        striking = lg.started and math.isnan(lg.omega_meas)
+        return lg.impulses if striking or not lg.both else None
+
+    def after_step(self, world: World, t: float, touches, state) -> None:
+        self._first_touches(world, touches, state)
+        lg = self.log
+        if lg.both and math.isnan(lg.omega_meas):
+            if not any(name in self.strikers for _, name in touches):
+                # the first tick that ends with both strikers off: omega after the strikes
+                _, _, _, w = world.body_state(self.body)
+                lg.omega_meas = -float(w[2]) * self.roles.sign
+                lg.impulse_meas = [lg.impulses.get(f"{self.roles.f1}_link2", 0.0),
+                                   lg.impulses.get(f"{self.roles.f2}_link2", 0.0)]
+        end = self.window.end
+        if end is not None and math.isnan(self.t_aligned):
+            # when the axis first comes within the grasp tolerance, from the strikes
+            th_now = axis_angle(world, world.body_state(self.body)[1])
+            if abs(math.degrees(th_now)) <= GRASP_TOLERANCE:
+                self.t_aligned = world.t - (end - SETTLE)
+
+    def _first_touches(self, world: World, touches, state) -> None:
+        lg, rl = self.log, self.roles
+        for tt, name in touches:
+            i = self.strikers.get(name)
+            if i is not None and math.isnan(lg.first[i]):
+                lg.first[i] = tt
+                lg.tip_v[i] = self._tips[(rl.f1, rl.f2)[i]]  # at the start of the tick
+                lg.fall_at[i] = float(-state[2][2])
+                if math.isnan(lg.theta_at):
+                    lg.theta_at = axis_angle(world, state[1])
+
+    def window_end(self, world: World) -> float | None:
+        if self.ctrl.strike and self.log.started:
+            return self.log.t_strike + SETTLE
+        if not self.ctrl.strike and self.ctrl.phase in ("grasp", "open"):
+            return world.t + SETTLE
+        return None
+
+    def record(self, world: World, body: int, feed: Feed, shots) -> CylinderRecord:
+        pos, orn, lin, _ = world.body_state(body)
+        w = self.window
+        finished = w.is_over(world.t) and bool(w.samples)
+        ev = judge.Evidence(w, finished, pos, w.speed if finished else float(np.linalg.norm(lin)),
+                            acted=not (self.ctrl.strike and not self.log.started),
+                            theta_final=axis_angle(world, orn))
+        verdict = judgement(world)(ev)
+        reason = verdict.reason
+        if self.ctrl.fallback and not verdict.caught:
+            reason = f"plain close ({self.ctrl.fallback}): {reason}"
+        rec = self._record(verdict.caught, reason, w.fingers if finished else [], pos, ev, feed)
+        if shots:
+            ref = rec.t_strike if math.isfinite(rec.t_strike) else self.ctrl.t_hit
+            rec.frames = [(t - ref, img) for t, img in shots]
+        return rec
+
+    def _strikes(self) -> StrikeLog:
+        """The strike log, or an empty one where no strike was made (the fingers' first
+        touches are then the cylinder landing on them)."""
+        return self.log if self.ctrl.strike else StrikeLog()
+
+    def _record(self, caught, reason, fingers, pos, ev, feed) -> CylinderRecord:
+        trial, ctrl, lg = self.trial, self.ctrl, self._strikes()
+        plan = ctrl.plan
+        at_contact, from_impulse = self._every_model(lg)
+        return CylinderRecord(
+            seed=trial.seed, theta=trial.theta, theta_meas=ctrl.theta, model=trial.model,
+            caught=caught, reason=reason, t_strike=lg.t_strike, strike_dt=lg.first[1] - lg.first[0],
+            root_speed=plan.root_speed if plan else math.nan,
+            feasible=bool(plan.feasible) if plan else False,
+            omega_pred=dict(plan.omega_pred) if plan and trial.strike else {},
+            impulse_pred=dict(plan.impulse_pred) if plan and trial.strike else {},
+            omega_at_contact=at_contact, omega_from_impulse=from_impulse,
+            omega_meas=lg.omega_meas, impulse_meas=lg.impulse_meas, theta_final=ev.theta_final,
+            fingers=fingers, final_position=[round(float(v), 5) for v in pos],
+            speed_final=ev.speed, effective_mass=self.p_sim.finger.effective_mass,
+            vision_frames=feed.frames, vc_fallback_ticks=ctrl.fallback_ticks,
+            position_error=float(np.mean(self.pos_err)) if self.pos_err else math.nan,
+            tip_velocity=[list(map(float, v)) for v in lg.tip_v if v is not None],
+            fall_speed=self._fall_speed(),
+            t_aligned=self.t_aligned, fallback=ctrl.fallback)
+
+    def _fall_speed(self) -> float:
+        """The fall speed at the fingers' first touches (the strikers', or where no strike
+        was made, the fingers the cylinder landed on)."""
+        fall = self.log.fall_at
+        return float(np.nanmean(fall)) if not all(map(math.isnan, fall)) else math.nan
+
+    def _every_model(self, lg: StrikeLog) -> tuple[dict, dict]:
+        """Every model's omega for the strike that happened (the measured tip velocities,
+        theta and fall speed), and for the measured normal impulses where the model's omega
+        follows from the impulse alone."""
+        th = lg.theta_at
+        if lg.tip_v[0] is None or lg.tip_v[1] is None or not math.isfinite(th) \
+                or abs(th) >= math.pi / 2 - 1e-6:
+            return {}, {}
+        at_contact, _ = predict(abs(th), self.p_sim, lg.tip_v[0], lg.tip_v[1],
+                                float(np.nanmean(lg.fall_at)))
+        from_impulse = {}
+        if all(map(math.isfinite, lg.impulse_meas)):
+            P = 0.5 * (lg.impulse_meas[0] + lg.impulse_meas[1])
+            for name, m in cyl_model.CYLINDER_MODELS.items():
+                w = m.omega_from_impulse(abs(th), self.p_sim, P)
+                if w is not None:
+                    from_impulse[name] = w
+        return at_contact, from_impulse
+
+
+def run_cylinder(p: Params, trial: CylinderTrial, substeps: int = 8, gui: bool = False,
+                 frames: bool = False) -> CylinderRecord:
+    """Run one cylinder trial and return its record."""
+    rng = np.random.default_rng(trial.seed)
+    return run(p, CylinderEpisode(p, trial, rng), rng, trial.vision, substeps=substeps,
+               gui=gui, frames=frames)
+
+
+def reachable(p: Params, theta: float) -> bool:
+    """Whether F1 and F2 can strike a cylinder at axis angle ``theta`` [rad] in the
+    simulated hand (within their root range, with its centre above the palm)."""
+    return strike_geometry(theta, sim_params(p)).reachable
+
+
+# --- the cylinder in the simulator's registry -----------------------------------------------
+
+
+def _trial(theta: float, seed: int, model: str, vision: str,
+           controls: Mapping[str, Any]) -> CylinderTrial:
+    plain, open_hand = controls.get("plain", False), controls.get("open_hand", False)
+    return CylinderTrial(theta=theta, model=model, strike=not (plain or open_hand),
+                         close=not open_hand, offset=controls.get("strike_offset_ms", 0.0) * 1e-3,
+                         vision=vision, seed=seed)
+
+
+def _from_cell(cell: Mapping[str, float], job) -> CylinderTrial:
+    return CylinderTrial(theta=math.radians(cell["theta_deg"]), model=job.model,
+                         offset=cell.get("strike_offset_ms", 0.0) * 1e-3, vision=job.vision,
+                         seed=job.seed)
+
+
+def _check(controls: Mapping[str, Any], values, p: Params, model: str) -> None:
+    plain, open_hand = controls.get("plain", False), controls.get("open_hand", False)
+    if (plain or open_hand) and controls.get("strike_offset_ms", 0.0):
+        raise CatchplanError("--plain/--open-hand and --strike-offset-ms exclude each other "
+                             "(they have no strikes)")
+    if plain and open_hand:
+        raise CatchplanError("--plain and --open-hand exclude each other (close, or stay open)")
+
+
+def _variant(controls: Mapping[str, Any], model: str) -> str:
+    what = ("plain close" if controls.get("plain") else
+            ("open hand" if controls.get("open_hand") else f"strike ({model})"))
+    if controls.get("strike_offset_ms"):
+        what += f", F2 {controls['strike_offset_ms']:+g} ms"
+    return what
+
+
+def _text_row(r: dict) -> dict:
+    """A record with the planning model's predicted omega as a column."""
+    return {**r, "omega_plan_rad_s": (r["omega_pred_rad_s"] or {}).get(r["model"])}
+
+
+SIM_TARGET = SimTarget(
+    name="cylinder", rule=RULE,
+    controls=(Control("plain", "--plain", False), Control("open_hand", "--open-hand", False),
+              Control("strike_offset_ms", "--strike-offset-ms", 0.0, -50.0, 50.0, "ms")),
+    trial=_trial, run=run_cylinder, from_cell=_from_cell, summarize=summarize_cylinder,
+    variant=_variant, header=lambda c, model: f"cylinder catch, {_variant(c, model)}",
+    check=_check,
+    trial_columns=("theta_deg", "seed", "caught", "theta_meas_deg", "root_speed_rad_s",
+                   "strike_dt_ms", "omega_meas_rad_s", "omega_plan_rad_s", "theta_final_deg",
+                   "t_aligned_s", "contact_fingers", "reason"),
+    cell_columns=lambda model: ("theta_deg", "trials", "caught", "rate", "wilson95_low",
+                                "wilson95_high", "omega_meas_mean_rad_s",
+                                f"omega_error_contact_{model}_rad_s", "strike_dt_mean_ms",
+                                "t_aligned_mean_s"),
+    csv_columns=("t_strike_s", "effective_mass_kg"),
+    specials={"strike_offset_ms": "ms"},
+    cell_value=lambda theta: round(math.degrees(theta), 9),
+    text_row=_text_row,
+    doc_extras=lambda c: {"plain": bool(c.get("plain", False)),
+                          "open_hand": bool(c.get("open_hand", False)),
+                          "strike_offset_ms": c.get("strike_offset_ms", 0.0)},
+    frame_name=lambda r: f"cylinder-theta{math.degrees(r.theta):g}-seed{r.seed}.png",
+    frame_title=lambda r, what: (f"theta = {math.degrees(r.theta):g} deg, {what}, "
+                                 f"{'caught' if r.caught else 'not caught'} (seed {r.seed})"),
+)

@@ -1,0 +1,99 @@
+"""What the simulator needs of a target: :class:`SimTarget` (registered in :mod:`.targets`).
+
+A :class:`SimTarget` says how to run one seeded trial of the target (:attr:`trial`,
+:attr:`run`), which controls it takes and what they mean, how a sweep cell becomes a trial
+(its extra varied quantities, :attr:`specials`), how its records are summarised and
+tabulated, and the rule that judges it.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Callable, Mapping
+from dataclasses import dataclass, field
+from typing import Any
+
+from catchplan.errors import CatchplanError
+from catchplan.targets import TARGETS, Target
+
+from . import run as run_mod
+
+
+@dataclass(frozen=True)
+class Control:
+    """A control option of ``catchplan validate`` (``--passive``, ``--strike-offset-ms``):
+    its flag, default, and the range a number must lie in."""
+
+    name: str
+    flag: str
+    default: Any
+    low: float = -math.inf
+    high: float = math.inf
+    unit: str = ""
+    low_open: bool = False
+
+    def given(self, controls: Mapping[str, Any]) -> bool:
+        v = controls.get(self.name, self.default)
+        return v is not None and v != self.default
+
+    def check(self, value: Any) -> None:
+        if isinstance(value, bool) or value is None:
+            return
+        below = value <= self.low if self.low_open else value < self.low
+        if not math.isfinite(value) or below or value > self.high:
+            lo = "(" if self.low_open else "["
+            raise CatchplanError(f"{self.flag}={value:g} is out of range; valid range "
+                                 f"{lo}{self.low:g}, {self.high:g}] {self.unit}".rstrip())
+
+
+@dataclass(frozen=True)
+class SimTarget:
+    """One target in the simulator (see the module docstring).
+
+    ``trial(value, seed, model, vision, controls)`` builds the trial at an axis value (SI);
+    ``run(p, trial, substeps=, gui=, frames=)`` returns its record; ``from_cell(cell, job)``
+    the trial of a sweep cell; ``check(controls, values, p, model)`` refuses contradictory
+    controls and what cannot be simulated; ``variant(controls, model)`` names the variant
+    (for titles), ``header(controls, model)`` the run (for tables); ``cell_columns(model)``
+    the text table's summary columns.
+    """
+
+    name: str
+    rule: str
+    controls: tuple[Control, ...]
+    trial: Callable[..., Any]
+    run: Callable[..., Any]
+    from_cell: Callable[[Mapping[str, float], Any], Any]
+    summarize: Callable[[list[dict]], dict]
+    variant: Callable[[Mapping[str, Any], str], str]
+    header: Callable[[Mapping[str, Any], str], str]
+    check: Callable[..., None]
+    trial_columns: tuple[str, ...]
+    cell_columns: Callable[[str], tuple[str, ...]]
+    csv_columns: tuple[str, ...]
+    specials: Mapping[str, str] = field(default_factory=dict)  # sweep quantity -> unit
+    cell_value: Callable[[float], float] = float  # axis value (SI) -> the cell's number
+    text_row: Callable[[dict], dict] = dict  # a record as the text table shows it
+    doc_extras: Callable[[Mapping[str, Any]], dict] = lambda c: {}
+    frame_name: Callable[[Any], str] = str  # a record's filmstrip file name
+    frame_title: Callable[[Any, str], str] = lambda r, what: ""  # its title
+
+    @property
+    def core(self) -> Target:
+        return TARGETS.get(self.name)
+
+    def cell_summary(self, cell: run_mod.Cell) -> dict:
+        """A cell's axis value and the summary of its records."""
+        return {self.core.axis.key: self.cell_value(cell.value),
+                **self.summarize([r.to_json() for r in cell.records])}
+
+    def refuse_foreign(self, controls: Mapping[str, Any], others) -> None:
+        """Refuse the controls of the ``others`` targets that were given; check the ranges
+        of this target's."""
+        mine = {c.name for c in self.controls}
+        for other in others:
+            for c in other.controls:
+                if c.name not in mine and c.given(controls):
+                    raise CatchplanError(f"{c.flag} is for --target {other.name}")
+        for c in self.controls:
+            c.check(controls.get(c.name, c.default))

@@ -1,0 +1,139 @@
+"""A model registered from outside the package appears wherever models are listed.
+
+The models here are the test file's own; nothing else in the package is touched. Each is
+checked against an independent value: the ball model is ``coulomb`` with the friction
+argument zeroed, so its table must equal ``coulomb``'s with ``contact.mu = 0``; the
+cylinder model is ``normal`` at twice the impulse, so its omega must be twice ``normal``'s.
+"""
+
+from __future__ import annotations
+
+import json
+import math
+from dataclasses import dataclass
+
+import numpy as np
+import pytest
+from click.testing import CliRunner
+
+from catchplan import plots
+from catchplan._generated import ball as gball
+from catchplan.ball import ARGS, BALL_MODELS, GeneratedBallModel
+from catchplan.cli import cli
+from catchplan.cylinder import CYLINDER_MODELS, Strike
+from catchplan.registry import Registry, UnknownName
+from catchplan.targets import TARGETS
+
+MU = ARGS.index("mu")
+
+
+def _frictionless(*args):
+    args = list(args)
+    args[MU] = 0.0 * np.asarray(args[MU])
+    return gball.knock_coulomb(*args)
+
+
+FRICTIONLESS = GeneratedBallModel("frictionless", "coulomb with mu = 0 (a test's model)",
+                                  _frictionless, has_stick=True)
+
+
+@dataclass(frozen=True)
+class Doubled:
+    """``normal`` at twice the impulse: a cylinder model written from the protocol."""
+
+    name: str = "doubled"
+    description: str = "twice normal's impulse (a test's model)"
+    uses_friction: bool = False
+
+    def _scale(self, s: Strike) -> Strike:
+        return Strike(self.name, 2 * s.omega, tuple(2 * x for x in s.impulse),
+                      tuple(2 * x for x in s.impulse_n), 2 * s.v_G)
+
+    def strike(self, theta, p, speed, fall=None, D=None):
+        return self._scale(CYLINDER_MODELS.get("normal").strike(theta, p, speed, fall, D))
+
+    def strike_with(self, theta, p, v1, v2, fall):
+        return self._scale(CYLINDER_MODELS.get("normal").strike_with(theta, p, v1, v2, fall))
+
+    def omega_per_impulse(self, theta, p, D=None):
+        return CYLINDER_MODELS.get("normal").omega_per_impulse(theta, p, D)
+
+    def omega_from_impulse(self, theta, p, impulse):
+        return self.omega_per_impulse(theta, p) * impulse
+
+    def turn(self, theta, p):
+        return CYLINDER_MODELS.get("normal").turn(theta, p)
+
+
+def run(*args):
+    return CliRunner().invoke(cli, list(args), catch_exceptions=False)
+
+
+def test_a_ball_model_registered_here_is_in_table_fit_plots_and_gone_after():
+    with BALL_MODELS.registered(FRICTIONLESS):
+        got = run("table", "--D", "4,6", "--alpha", "0", "--model", "frictionless",
+                  "--format", "json")
+        assert got.exit_code == 0, got.output
+        ref = run("table", "--D", "4,6", "--alpha", "0", "--model", "coulomb", "--set",
+                  "contact.mu=0", "--format", "json")
+        q_got = [r["q1d_deg"] for r in json.loads(got.stdout)["rows"]]
+        q_ref = [r["q1d_deg"] for r in json.loads(ref.stdout)["rows"]]
+        assert q_got == pytest.approx(q_ref, abs=1e-9)
+        assert "frictionless" in run("models").stdout
+        assert "frictionless" in run("plot", "alpha-q1", "--help").stdout
+        from catchplan import params
+
+        fig = plots.fig_alpha_q1(params.load(), [0.04])
+        assert "model: frictionless" in [ax.get_title() for ax in fig.axes]
+    after = run("table", "--D", "4", "--model", "frictionless")
+    assert after.exit_code == 2 and "frictionless" in after.stderr
+
+
+def test_a_cylinder_model_registered_here_is_in_the_table_and_every_prediction():
+    from catchplan import params
+    from catchplan.validation.cylinder_control import predict
+
+    with CYLINDER_MODELS.registered(Doubled()):
+        doc = json.loads(run("table", "--target", "cylinder", "--theta", "30", "--format",
+                             "json").stdout)
+        row = doc["rows"][0]
+        assert row["omega_doubled_rad_s"] == pytest.approx(2 * row["omega_normal_rad_s"])
+        p = params.load()
+        omega, _ = predict(math.radians(30), p, np.array([0.0, 2.0, -0.5]),
+                           np.array([0.0, -2.1, -0.4]), 4.4)
+        assert omega["doubled"] == pytest.approx(2 * omega["normal"])
+        fig = plots.fig_omega_theta(p, np.radians([10.0, 30.0]), mus=(0.5,))
+        labels = [ln.get_label() for ln in fig.axes[0].get_lines()]
+        assert "doubled" in labels
+    assert "doubled" not in CYLINDER_MODELS
+
+
+def test_validate_plans_with_a_registered_model_and_records_its_prediction():
+    pytest.importorskip("pybullet")
+    with BALL_MODELS.registered(FRICTIONLESS):
+        assert "frictionless" in run("validate", "--help").stdout
+        r = run("validate", "--D", "6", "--model", "frictionless", "--vision", "ideal",
+                "--format", "json")
+        assert r.exit_code == 0, r.output
+        rec = json.loads(r.stdout)["records"][0]
+        assert set(rec["alpha_at_contact_deg"]) == {"coulomb", "paper", "frictionless"}
+        assert json.loads(r.stdout)["model"] == "frictionless"
+    # a name no target has is refused by click before anything runs
+    r = run("validate", "--model", "frictionless", "--vision", "ideal")
+    assert r.exit_code == 2 and "frictionless" in r.stderr
+
+
+def test_every_target_has_its_models_and_a_table():
+    assert TARGETS.names() == ["ball", "cylinder"]
+    for t in TARGETS:
+        assert t.default_model in t.models
+        assert t.axis.key.endswith("_" + t.axis.unit)
+
+
+def test_registry_refuses_a_second_entry_and_names_what_it_has():
+    r: Registry = Registry("thing")
+    r.register(FRICTIONLESS)
+    with pytest.raises(ValueError):
+        r.register(FRICTIONLESS)
+    with pytest.raises(UnknownName, match="available: frictionless"):
+        r.get("other")
