@@ -142,9 +142,29 @@ def fig_geometry(p: Params, D: float, q1: float, models: Sequence[str] | None = 
     if not bool(k0.valid):
         raise ball.Unreachable(f"q1={math.degrees(q1):g} deg at D={D * 100:g} cm gives no valid "
                                f"knock (the finger does not meet the ball with its tip there)")
-    f = p.finger
     fig = _figure(7.0, 7.0)
     ax = fig.subplots()
+    pts = _draw_knock_scene(ax, p, D, q1, k0)
+    _draw_knock_velocities(ax, p, k0, ks, scale, pts)
+    mm = 1000.0
+    allp = np.array(pts) * mm
+    pad = 8.0
+    ax.set_xlim(allp[:, 0].min() - pad, allp[:, 0].max() + pad)
+    ax.set_ylim(allp[:, 1].min() - pad, allp[:, 1].max() + pad)
+    ax.set_aspect("equal")
+    ax.grid(True, lw=0.3)
+    ax.set_xlabel("X [mm] (toward the hand centre)")
+    ax.set_ylabel("Y [mm] (up)")
+    fig.legend(fontsize=7, loc="outside lower center", ncols=2)
+    ax.set_title(f"Knock geometry (paper Fig. 5): D = {D * 100:g} cm, q1 = {math.degrees(q1):g}°, "
+                 f"theta = {math.degrees(float(k0.theta)):.1f}°; arrows {scale * 1000:g} mm per m/s\n"
+                 f"{_caption(p)}", fontsize=7)
+    return fig
+
+
+def _draw_knock_scene(ax, p: Params, D: float, q1: float, k0) -> list:
+    """The finger, the hand centre, the ball and Sigma_C at the contact; the points drawn."""
+    f = p.finger
     mm = 1000.0
     root = np.array([-f.base, 0.0])
     joint = root + np.array(joint_point(q1, f.l1))
@@ -168,8 +188,14 @@ def fig_geometry(p: Params, D: float, q1: float, models: Sequence[str] | None = 
         ax.annotate("", cpt * mm + vec * L * mm, cpt * mm,
                     arrowprops=dict(arrowstyle="->", color="0.4", lw=1))
         ax.annotate(lab, cpt * mm + vec * L * 1.15 * mm, fontsize=8, color="0.3")
+    return [root, joint, tip, centre - p.ball.radius, centre + p.ball.radius, np.zeros(2)]
 
-    pts = [root, joint, tip, centre - p.ball.radius, centre + p.ball.radius, np.zeros(2)]
+
+def _draw_knock_velocities(ax, p: Params, k0, ks: dict, scale: float, pts: list) -> None:
+    """u, v and every model's u' as arrows of ``scale`` m per m/s; their ends join ``pts``."""
+    mm = 1000.0
+    tip = np.array([float(k0.tip_x), float(k0.tip_y)])
+    centre = np.array([-float(k0.D), float(k0.ball_y)])
 
     def arrow(start, vec, colour, label):
         end = start + vec * scale
@@ -184,19 +210,6 @@ def fig_geometry(p: Params, D: float, q1: float, models: Sequence[str] | None = 
         u = np.array([float(k.u_out_x), float(k.u_out_y)])
         arrow(centre, u, f"C{i + 2}",
               f"u' ({m}): U_alpha = {math.degrees(float(k.alpha)):.1f}°, {np.hypot(*u):.2f} m/s")
-    allp = np.array(pts) * mm
-    pad = 8.0
-    ax.set_xlim(allp[:, 0].min() - pad, allp[:, 0].max() + pad)
-    ax.set_ylim(allp[:, 1].min() - pad, allp[:, 1].max() + pad)
-    ax.set_aspect("equal")
-    ax.grid(True, lw=0.3)
-    ax.set_xlabel("X [mm] (toward the hand centre)")
-    ax.set_ylabel("Y [mm] (up)")
-    fig.legend(fontsize=7, loc="outside lower center", ncols=2)
-    ax.set_title(f"Knock geometry (paper Fig. 5): D = {D * 100:g} cm, q1 = {math.degrees(q1):g}°, "
-                 f"theta = {math.degrees(th):.1f}°; arrows {scale * 1000:g} mm per m/s\n"
-                 f"{_caption(p)}", fontsize=7)
-    return fig
 
 
 def _circle(c, r, **kw):
@@ -304,44 +317,16 @@ def fig_trajectory(p: Params, D: float, alphas: Sequence[float], model: str,
     contact, ``duration`` seconds, dots every ``dt``), against the far finger: where it
     waits (``wait`` = (q1, q2) [rad]), the disc it can reach, and the closed posture of
     both fingers (``closed``), so a designer sees which alpha_d can be caught at all."""
-    from .params import GRAVITY
-
-    f, R = p.finger, p.ball.radius
+    f = p.finger
     fig = _figure(7.0, 6.0)
     ax = fig.subplots()
     mm = 1000.0
     reach = f.l1 + f.l2 + f.tip_radius
-    th = np.linspace(0, math.pi, 100)
-    ax.plot((f.base + reach * np.cos(th)) * mm, reach * np.sin(th) * mm, ":", color="0.5",
-            lw=1, label="far finger's reach")
-    wait_pts = _finger_points(f.base, wait[0], wait[1], f.l1, f.l2, -1.0)
-    ax.plot(*(wait_pts.T * mm), "-", color="0.35", lw=4, solid_capstyle="round",
-            label=f"far finger waiting (q1 {math.degrees(wait[0]):.0f}°, q2 {math.degrees(wait[1]):.0f}°)")
-    for side, x in ((1.0, -f.base), (-1.0, f.base)):
-        pts = _finger_points(x, closed[0], closed[1], f.l1, f.l2, side)
-        ax.plot(*(pts.T * mm), "-", color="0.75", lw=3, solid_capstyle="round",
-                label="closed posture" if side > 0 else None)
-    ax.axhline(0, color="0.3", lw=2)
+    _draw_far_finger(ax, p, reach, wait, closed)
     t = np.arange(0.0, duration + dt / 2, dt)
     drew = False
     for i, a in enumerate(alphas):
-        inv = ball.q1d(a, D, p, model)
-        if not inv.reachable:
-            continue
-        k = ball.knock(inv.q1d, D, p, model)
-        x0, y0 = -D, float(k.ball_y)
-        ux, uy = float(k.u_out_x), float(k.u_out_y)
-        x = x0 + ux * t
-        y = y0 + uy * t - 0.5 * GRAVITY * t * t
-        c = f"C{i}"
-        ax.plot(x * mm, y * mm, "-", color=c, lw=1.2,
-                label=f"alpha_d {math.degrees(a):.0f}°: q1d {math.degrees(inv.q1d):.1f}°, "
-                      f"{math.hypot(ux, uy):.2f} m/s")
-        ax.plot(x * mm, y * mm, ".", color=c, ms=3)
-        ax.add_patch(_circle((x0 * mm, y0 * mm), R * mm, fc="none", ec=c, lw=0.8, ls="--"))
-        knock_pts = _finger_points(-f.base, inv.q1d, math.pi / 2, f.l1, f.l2, 1.0)
-        ax.plot(*(knock_pts.T * mm), "-", color=c, lw=2, alpha=0.5)
-        drew = True
+        drew |= _draw_flight(ax, p, D, a, model, t, f"C{i}")
     if not drew:
         raise ball.Unreachable(f"no alpha_d of {[round(math.degrees(a), 1) for a in alphas]} deg "
                                f"is reachable at D={D * 100:g} cm")
@@ -358,14 +343,53 @@ def fig_trajectory(p: Params, D: float, alphas: Sequence[float], model: str,
     return fig
 
 
-def fig_success_map(cells: Sequence[dict], y_key: str, y_default: float | None = None,
-                    title: str = ""):
-    """Catch rate as a heat map over D [cm] (ball) or theta [deg] (cylinder) (x) and
-    ``y_key`` (y), one square per cell with its rate and trial count; the paper's range
-    (D 2-8 cm, theta 0-50 deg) and ``y_default`` (the preset's value) marked."""
-    from .targets import TARGETS
+def _draw_far_finger(ax, p: Params, reach: float, wait, closed) -> None:
+    """The far finger's reach, where it waits, and both fingers' closed posture."""
+    f = p.finger
+    mm = 1000.0
+    th = np.linspace(0, math.pi, 100)
+    ax.plot((f.base + reach * np.cos(th)) * mm, reach * np.sin(th) * mm, ":", color="0.5",
+            lw=1, label="far finger's reach")
+    wait_pts = _finger_points(f.base, wait[0], wait[1], f.l1, f.l2, -1.0)
+    ax.plot(*(wait_pts.T * mm), "-", color="0.35", lw=4, solid_capstyle="round",
+            label=f"far finger waiting (q1 {math.degrees(wait[0]):.0f}°, q2 {math.degrees(wait[1]):.0f}°)")
+    for side, x in ((1.0, -f.base), (-1.0, f.base)):
+        pts = _finger_points(x, closed[0], closed[1], f.l1, f.l2, side)
+        ax.plot(*(pts.T * mm), "-", color="0.75", lw=3, solid_capstyle="round",
+                label="closed posture" if side > 0 else None)
+    ax.axhline(0, color="0.3", lw=2)
 
-    axis = next(t.axis for t in TARGETS if t.axis.key in cells[0])
+
+def _draw_flight(ax, p: Params, D: float, a: float, model: str, t: np.ndarray, c: str) -> bool:
+    """The knock for alpha_d ``a`` and the ball's free flight after it at times ``t``;
+    False where alpha_d is unreachable (nothing drawn)."""
+    from .params import GRAVITY
+
+    f, R, mm = p.finger, p.ball.radius, 1000.0
+    inv = ball.q1d(a, D, p, model)
+    if not inv.reachable:
+        return False
+    k = ball.knock(inv.q1d, D, p, model)
+    x0, y0 = -D, float(k.ball_y)
+    ux, uy = float(k.u_out_x), float(k.u_out_y)
+    x = x0 + ux * t
+    y = y0 + uy * t - 0.5 * GRAVITY * t * t
+    ax.plot(x * mm, y * mm, "-", color=c, lw=1.2,
+            label=f"alpha_d {math.degrees(a):.0f}°: q1d {math.degrees(inv.q1d):.1f}°, "
+                  f"{math.hypot(ux, uy):.2f} m/s")
+    ax.plot(x * mm, y * mm, ".", color=c, ms=3)
+    ax.add_patch(_circle((x0 * mm, y0 * mm), R * mm, fc="none", ec=c, lw=0.8, ls="--"))
+    knock_pts = _finger_points(-f.base, inv.q1d, math.pi / 2, f.l1, f.l2, 1.0)
+    ax.plot(*(knock_pts.T * mm), "-", color=c, lw=2, alpha=0.5)
+    return True
+
+
+def fig_success_map(cells: Sequence[dict], axis, y_key: str, y_default: float | None = None,
+                    title: str = ""):
+    """Catch rate as a heat map over the target's ``axis`` (a
+    :class:`catchplan.targets.Axis`: D [cm] for the ball, theta [deg] for the cylinder) (x)
+    and ``y_key`` (y), one square per cell with its rate and trial count; the paper's range
+    (``axis.paper``) and ``y_default`` (the preset's value) marked."""
     x_key, x_label, paper, unit = axis.key, axis.label, axis.paper, axis.unit
     Ds = sorted({float(c[x_key]) for c in cells})
     ys = sorted({float(c[y_key]) for c in cells}) if y_key else [0.0]

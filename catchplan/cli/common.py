@@ -92,8 +92,9 @@ def target_names() -> list[str]:
 
 def target_option(f: Callable) -> Callable:
     """``--target`` with the registered targets as its choices."""
-    return click.option("--target", type=LiveChoice(target_names), default="ball",
-                        show_default=True, help="What is caught.")(f)
+    return click.option("--target", type=LiveChoice(target_names),
+                        default=lambda: target_names()[0], show_default=target_names()[0],
+                        help="What is caught (`catchplan models` lists the targets).")(f)
 
 
 def every_model() -> list[str]:

@@ -194,8 +194,9 @@ def trajectory(d_cm, alpha_text, model, simulator, output, preset, config, sets)
                                                  "log's only varied key].")
 @_output_option("success-map.png")
 def success_map(log, y_key, output):
-    """The catch rate of every cell of a `catchplan sweep` log: D (ball) or theta
-    (cylinder) across, the varied quantity up, each square with its rate and trial count.
+    """The catch rate of every cell of a `catchplan sweep` log: the target's axis (D for
+    the ball, theta for the cylinder) across, the varied quantity up, each square with its
+    rate and trial count.
 
     \b
     Example:
@@ -213,7 +214,9 @@ def success_map(log, y_key, output):
     if not lines:
         raise click.BadParameter(f"{log!r} holds no finished trials", param_hint="LOG")
     cells = sweep.summarize(lines)
-    keys = [k for k in lines[0]["cell"] if k not in ("D_cm", "theta_deg")]
+    sim = sweep.sim_target(sweep.line_target(lines[0]))
+    axis = sim.core.axis
+    keys = [k for k in lines[0]["cell"] if k != axis.key]
     if y_key is None:
         if len(keys) > 1:
             raise click.BadParameter(f"the log varies {', '.join(keys)}; choose one with --y",
@@ -221,19 +224,12 @@ def success_map(log, y_key, output):
         y_key = keys[0] if keys else ""
     elif y_key not in keys:
         raise click.BadParameter(f"{y_key!r} is not varied in the log (it varies "
-                                 f"{', '.join(keys) or 'only D or theta'})", param_hint="--y")
+                                 f"{', '.join(keys) or 'only ' + axis.name})", param_hint="--y")
     setup = lines[0].get("setup", {})
     default = setup.get("params", {}).get(y_key) if y_key else None
-    n = sum(c["trials"] for c in cells)
-    if setup.get("target") == "cylinder":
-        title = (f"Cylinder catch rate, {n} trials, strike planned by {setup.get('model', '?')}, "
-                 f"vision {setup.get('vision', '?')}")
-    else:
-        alpha = "" if "alpha_d" in keys else f", alpha_d {setup.get('alpha_d_deg', 0):g} deg"
-        title = (f"Ball catch rate, {n} trials, model {setup.get('model', '?')}{alpha}, "
-                 f"vision {setup.get('vision', '?')}")
-    _save(plots.fig_success_map(cells, y_key, default if isinstance(default, float) else None,
-                                title), output)
+    title = sim.map_title(setup, sum(c["trials"] for c in cells), keys)
+    _save(plots.fig_success_map(cells, axis, y_key,
+                                default if isinstance(default, float) else None, title), output)
 
 
 @command.command("omega-sim", short_help="Cylinder: simulated omega after the strikes against every model's.")

@@ -127,7 +127,7 @@ def _run(path, p, values, vary, trials, seed, alpha_d, model, vision, target, wo
     _print_cells(sweep.summarize(lines), fmt)
 
 
-def _parse_vary(texts, p, target: str = "ball") -> dict:
+def _parse_vary(texts, p, target: str) -> dict:
     from catchplan.params import SPECS
     from catchplan.validation.targets import SIM_TARGETS
 

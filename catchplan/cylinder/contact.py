@@ -62,19 +62,23 @@ def _skew(v: np.ndarray) -> np.ndarray:
     return np.array([[0.0, -v[2], v[1]], [v[2], 0.0, -v[0]], [-v[1], v[0], 0.0]])
 
 
-def contact_solve(theta: float, p: Params, tip_velocities: Sequence[np.ndarray | None],
-                  v_cyl=(0.0, 0.0, 0.0), mu: float | None = None, e: float | None = None,
-                  D: float | None = None, g=(0.0, 0.0), inv_m_finger: float = 0.0) -> Strike:
-    """The ``coulomb`` strike for arbitrary 3-D tip velocities (None: that finger absent).
+@dataclass(frozen=True)
+class _Bodies:
+    """The strike's mechanics: the cylinder's inverse inertia W (world), each contact's
+    arm rho from G and inward normal, the tangent axes, and the approaching contacts with
+    their relative velocity before."""
 
-    ``tip_velocities[i]`` is finger i's velocity (x, y, z) at its contact [m/s];
-    ``v_cyl`` the cylinder's velocity before (it is not spinning). The cylinder frame of
-    docs/design.md with z up. Returns omega toward the grasp, the impulses and the mode.
-    """
-    th = abs(check_theta(theta))
+    W: np.ndarray
+    rho: list
+    normals: list
+    ax: np.ndarray
+    zz: np.ndarray
+    active: list
+    u0: dict
+
+
+def _bodies(th, p, tip_velocities, v_cyl, D, g) -> _Bodies:
     c = p.cylinder
-    mu = c.mu if mu is None else mu
-    e = c.e if e is None else e
     geo = geometry(th, p, D, g)
     ax = np.array([math.cos(th), math.sin(th), 0.0])
     nn = np.array([-math.sin(th), math.cos(th), 0.0])
@@ -90,37 +94,47 @@ def contact_solve(theta: float, p: Params, tip_velocities: Sequence[np.ndarray |
     for i in active:
         u0[i] = np.asarray(v_cyl, float) - np.asarray(tip_velocities[i], float)
     active = [i for i in active if normals[i] @ u0[i] < 0]  # approaching only
-    if len(active) == 2 and inv_m_finger == 0 and mu > 0:
-        ang = squeeze_angle(th, p, D, g)
-        if math.tan(ang) <= mu * (1 + 1e-6):
-            raise Jammed(f"theta={math.degrees(th):g} deg, mu={mu:g}: rigid fingers wedge the "
-                         f"cylinder (the squeeze between the contacts is {math.degrees(ang):.1f} "
-                         f"deg off their normals, inside the {math.degrees(math.atan(mu)):.1f} "
-                         f"deg friction cone); give finger.effective_mass a finite value")
-    if not active:
-        return Strike("coulomb", 0.0, (0.0, 0.0), (0.0, 0.0), np.zeros(3), ())
-    n = len(active)
+    return _Bodies(W, rho, normals, ax, zz, active, u0)
+
+
+def _refuse_jam(th, p, D, g, mu) -> None:
+    ang = squeeze_angle(th, p, D, g)
+    if math.tan(ang) <= mu * (1 + 1e-6):
+        raise Jammed(f"theta={math.degrees(th):g} deg, mu={mu:g}: rigid fingers wedge the "
+                     f"cylinder (the squeeze between the contacts is {math.degrees(ang):.1f} "
+                     f"deg off their normals, inside the {math.degrees(math.atan(mu)):.1f} "
+                     f"deg friction cone); give finger.effective_mass a finite value")
+
+
+def _delassus(b: _Bodies, mass: float, inv_m_finger: float) -> np.ndarray:
+    """The contacts' inverse inertia K (3n x 3n, world axes), softened by a compliance.
+
+    Two rigid contacts can squeeze the cylinder between them without moving it: where that
+    squeeze lies inside both friction cones the impulses are indeterminate. A compliance of
+    1e-6 of the stiffest contact's (as if the fingers were 1e6 times as heavy as the
+    cylinder feels) picks the least-squeezing answer and changes nothing else measurably.
+    """
+    n = len(b.active)
     K = np.zeros((3 * n, 3 * n))
-    for a_, i in enumerate(active):
-        for b_, j in enumerate(active):
-            blk = np.eye(3) / c.mass - _skew(rho[i]) @ W @ _skew(rho[j])
+    for a_, i in enumerate(b.active):
+        for b_, j in enumerate(b.active):
+            blk = np.eye(3) / mass - _skew(b.rho[i]) @ b.W @ _skew(b.rho[j])
             if i == j:
                 blk = blk + inv_m_finger * np.eye(3)
             K[3 * a_:3 * a_ + 3, 3 * b_:3 * b_ + 3] = blk
-    basis = {i: np.array([normals[i], ax, zz]) for i in active}  # rows: n, t_axis, t_z
-    u = np.concatenate([u0[i] for i in active])
-    # Two rigid contacts can squeeze the cylinder between them without moving it: where
-    # that squeeze lies inside both friction cones the impulses are indeterminate. A
-    # compliance of 1e-6 of the stiffest contact's (as if the fingers were 1e6 times as
-    # heavy as the cylinder feels) picks the least-squeezing answer and changes nothing else
-    # measurably.
     cfm = 1e-6 * max(K[k, k] for k in range(3 * n))
-    K = K + cfm * np.eye(3 * n)
-    # block Jacobi over the contacts: each contact's exact Coulomb impulse given the
-    # others' from the previous sweep, half a step at a time (symmetric in the contacts)
-    Kl = {(a_, b_): basis[i] @ K[3 * a_:3 * a_ + 3, 3 * b_:3 * b_ + 3] @ basis[j].T
-          for a_, i in enumerate(active) for b_, j in enumerate(active)}
-    ul = [basis[i] @ u[3 * a_:3 * a_ + 3] for a_, i in enumerate(active)]
+    return K + cfm * np.eye(3 * n)
+
+
+def _fixed_point(Kl: dict, ul: list, e: float, mu: float) -> np.ndarray:
+    """Every contact's impulse (its basis) at the common fixed point J = sweep(J).
+
+    Block Jacobi over the contacts: each contact's exact Coulomb impulse given the others'
+    from the previous sweep, half a step at a time (symmetric in the contacts); a few such
+    relaxed sweeps, then the fixed point by a quasi-Newton root (the residual is piecewise
+    smooth); the relaxed sweeps again if that fails.
+    """
+    n = len(ul)
     scale = max(1e-12, max(abs(x[0]) for x in ul) / max(Kl[(k, k)][0, 0] for k in range(n)))
 
     def sweep(flat):
@@ -131,45 +145,72 @@ def contact_solve(theta: float, p: Params, tip_velocities: Sequence[np.ndarray |
             out.append(_single_contact(Kl[(a_, a_)], w, -e * ul[a_][0], mu))
         return np.concatenate(out)
 
-    # a few relaxed sweeps, then the fixed point J = sweep(J) by a quasi-Newton root
-    # (the residual is piecewise smooth); the relaxed sweeps again if that fails
     flat = np.zeros(3 * n)
     for _ in range(10):
         flat = flat + 0.5 * (sweep(flat) - flat)
-    if n > 1:
-        from scipy.optimize import root
+    if n == 1:
+        return sweep(flat)
+    from scipy.optimize import root
 
-        sol = root(lambda x: (sweep(x) - x) / scale, flat, method="hybr", options={"xtol": 1e-14})
-        if np.linalg.norm(sweep(sol.x) - sol.x) < 1e-11 * scale:
-            flat = sol.x
-        else:
-            for _ in range(20000):
-                nxt = sweep(flat)
-                change = np.linalg.norm(nxt - flat)
-                flat = flat + 0.2 * (nxt - flat)
-                if change < 1e-12 * scale:
-                    break
-            else:
-                raise RuntimeError("the cylinder strike's contact impulses did not converge")
-    else:
-        flat = sweep(flat)
+    sol = root(lambda x: (sweep(x) - x) / scale, flat, method="hybr", options={"xtol": 1e-14})
+    if np.linalg.norm(sweep(sol.x) - sol.x) < 1e-11 * scale:
+        return sol.x
+    for _ in range(20000):
+        nxt = sweep(flat)
+        change = np.linalg.norm(nxt - flat)
+        flat = flat + 0.2 * (nxt - flat)
+        if change < 1e-12 * scale:
+            return flat
+    raise RuntimeError("the cylinder strike's contact impulses did not converge")
+
+
+def _strike(b: _Bodies, basis: dict, flat: np.ndarray, mass: float, mu: float) -> Strike:
+    """The strike's outcome from the contacts' impulses (their bases)."""
+    n = len(b.active)
     Jl = list(flat.reshape(n, 3))
-    J = np.concatenate([basis[i].T @ Jl[a_] for a_, i in enumerate(active)])
+    J = np.concatenate([basis[i].T @ Jl[a_] for a_, i in enumerate(b.active)])
     mode = []
     for a_ in range(n):
         jn, jt = Jl[a_][0], Jl[a_][1:]
         mode.append("stick" if jn > 0 and np.linalg.norm(jt) < mu * jn * (1 - 1e-7) else "slip")
-    dv = sum(J[3 * a_:3 * a_ + 3] for a_ in range(n)) / c.mass
-    dw = W @ sum(np.cross(rho[i], J[3 * a_:3 * a_ + 3]) for a_, i in enumerate(active))
+    dv = sum(J[3 * a_:3 * a_ + 3] for a_ in range(n)) / mass
+    dw = b.W @ sum(np.cross(b.rho[i], J[3 * a_:3 * a_ + 3]) for a_, i in enumerate(b.active))
     mags = [0.0, 0.0]
     norms = [0.0, 0.0]
     modes = ["none", "none"]
-    for a_, i in enumerate(active):
-        Jl = basis[i] @ J[3 * a_:3 * a_ + 3]
-        mags[i] = float(np.linalg.norm(Jl))
-        norms[i] = float(Jl[0])
+    for a_, i in enumerate(b.active):
+        Jc = basis[i] @ J[3 * a_:3 * a_ + 3]
+        mags[i] = float(np.linalg.norm(Jc))
+        norms[i] = float(Jc[0])
         modes[i] = mode[a_]
     return Strike("coulomb", float(-dw[2]), tuple(mags), tuple(norms), dv, tuple(modes))
+
+
+def contact_solve(theta: float, p: Params, tip_velocities: Sequence[np.ndarray | None],
+                  v_cyl=(0.0, 0.0, 0.0), mu: float | None = None, e: float | None = None,
+                  D: float | None = None, g=(0.0, 0.0), inv_m_finger: float = 0.0) -> Strike:
+    """The ``coulomb`` strike for arbitrary 3-D tip velocities (None: that finger absent).
+
+    ``tip_velocities[i]`` is finger i's velocity (x, y, z) at its contact [m/s];
+    ``v_cyl`` the cylinder's velocity before (it is not spinning). The cylinder frame of
+    docs/design.md with z up. Returns omega toward the grasp, the impulses and the mode.
+    """
+    th = abs(check_theta(theta))
+    c = p.cylinder
+    mu = c.mu if mu is None else mu
+    e = c.e if e is None else e
+    b = _bodies(th, p, tip_velocities, v_cyl, D, g)
+    if len(b.active) == 2 and inv_m_finger == 0 and mu > 0:
+        _refuse_jam(th, p, D, g, mu)
+    if not b.active:
+        return Strike("coulomb", 0.0, (0.0, 0.0), (0.0, 0.0), np.zeros(3), ())
+    K = _delassus(b, c.mass, inv_m_finger)
+    basis = {i: np.array([b.normals[i], b.ax, b.zz]) for i in b.active}  # rows: n, t_axis, t_z
+    u = np.concatenate([b.u0[i] for i in b.active])
+    Kl = {(a_, b_): basis[i] @ K[3 * a_:3 * a_ + 3, 3 * b_:3 * b_ + 3] @ basis[j].T
+          for a_, i in enumerate(b.active) for b_, j in enumerate(b.active)}
+    ul = [basis[i] @ u[3 * a_:3 * a_ + 3] for a_, i in enumerate(b.active)]
+    return _strike(b, basis, _fixed_point(Kl, ul, e, mu), c.mass, mu)
 
 
 def _single_contact(K: np.ndarray, w: np.ndarray, b_n: float, mu: float) -> np.ndarray:

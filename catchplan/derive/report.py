@@ -31,11 +31,16 @@ def _equal(a: dict, b: dict) -> bool:
 
 
 def ball_equations() -> list[Equation]:
+    """eq 6-12 and the coulomb model, in the paper's order."""
+    return _impact_equations() + _geometry_equations() + _coulomb_equations()
+
+
+def _impact_equations() -> list[Equation]:
+    """eq 6 (premise), its finite-m solution, eq 7, 8, 9."""
     sol = B.eq6_solution()
     e7 = B.eq7()
     e7p = B.eq7_printed()
     name = {B.vxp: "v_xp", B.vyp: "v_yp", B.uxp: "u_xp", B.uyp: "u_yp", B.Jn: "J_N"}
-    g = B.knock_geometry()
     out = [
         Equation("6", "momentum, friction impulse and restitution at the knock (premise)",
                  "the paper's eq 6, with a finite fingertip mass m",
@@ -59,6 +64,13 @@ def ball_equations() -> list[Equation]:
                         matches_printed=bool(same9),
                         notes=("compared as tan(U_alpha + theta): atan2 keeps the quadrant "
                                "that tan^-1 of the ratio loses",)))
+    return out
+
+
+def _geometry_equations() -> list[Equation]:
+    """eq 10, 11, the fingertip velocity and eq 12 under the paper's model."""
+    g = B.knock_geometry()
+    out = []
     out.append(Equation("10", "contact angle from the contact point to the target centre",
                         "atan2(r_oX - r_pX, r_oY - r_pY)", {"theta": B.eq10()},
                         printed={"theta": B.eq10_printed()},
@@ -76,6 +88,12 @@ def ball_equations() -> list[Equation]:
     out.append(Equation("12", "U_alpha = f(q1, r_oX) under eq 7 (model paper), one expression",
                         "eq 9 with eq 7, eq 10, eq 11 and the contact |r_o - r_p| = R + r substituted; "
                         "lam = 1/m (0: rigid)", {"U_alpha": B.eq12("paper")}))
+    return out
+
+
+def _coulomb_equations() -> list[Equation]:
+    """The coulomb model's branches and its eq 12."""
+    out = []
     br = B.coulomb_branches()
     stick = {f"stick_{k}": v for k, v in zip(("u_xp", "u_yp", "v_yp", "J_N", "J_T", "omega_bp"),
                                             (br["stick"][s] for s in (B.uxp, B.uyp, B.vyp, B.Jn,

@@ -164,15 +164,21 @@ def plan_for(p_sim: Params, D: float, alpha_d: float, model: str, q1d_override: 
 
 @dataclass
 class KnockLog:
-    """The knock as it happened: the first touching sub-step of R, the root angle, tip
-    angle and root speed then, the ball's speed before and its direction after."""
+    """The knock as it happened (None until it does): the first touching sub-step of R,
+    the root angle, tip angle and root speed then, the ball's speed before and its
+    direction after (the first tick that ends with the ball off R)."""
 
-    t: float = math.nan
-    q1: float = math.nan
-    q2: float = math.nan
-    speed: float = math.nan
-    ball_speed: float = math.nan
-    alpha_meas: float = math.nan
+    t: float | None = None
+    q1: float | None = None
+    q2: float | None = None
+    speed: float | None = None
+    ball_speed: float | None = None
+    alpha_meas: float | None = None
+
+
+def _nan(x: float | None) -> float:
+    """A record's number: NaN for what was not measured."""
+    return math.nan if x is None else x
 
 
 class BallEpisode:
@@ -236,7 +242,7 @@ class BallEpisode:
     def after_step(self, world: World, t: float, touches, state) -> None:
         k = self.knock
         on_r = [tt for tt, name in touches if name.startswith("R_")]
-        if math.isnan(k.t) and on_r and self.trial.knock:
+        if k.t is None and on_r and self.trial.knock:
             # the root angle at the first touching sub-step, from the tick's start
             q_before, qd_before = self._before
             k.t = on_r[0]
@@ -244,13 +250,13 @@ class BallEpisode:
             k.q2 = float(q_before[1] + qd_before[1] * (k.t - t))
             k.speed = float(qd_before[0])
             k.ball_speed = float(np.linalg.norm(state[2]))
-        if not math.isnan(k.t) and math.isnan(k.alpha_meas) and not on_r:
+        if k.t is not None and k.alpha_meas is None and not on_r:
             # the first tick that ends with the ball off R: its velocity after the knock
             _, _, v_after, _ = world.body_state(self.body)
             k.alpha_meas = math.atan2(v_after[2], v_after[0])
 
     def window_end(self, world: World) -> float | None:
-        if self.trial.knock and not math.isnan(self.knock.t):
+        if self.trial.knock and self.knock.t is not None:
             return self.knock.t + SETTLE
         if not self.trial.knock and self.ctrl.phase == "close":
             return world.t + SETTLE
@@ -261,13 +267,13 @@ class BallEpisode:
         w = self.window
         finished = w.is_over(world.t) and bool(w.samples)
         ev = judge.Evidence(w, finished, pos, w.speed if finished else float(np.linalg.norm(lin)),
-                            acted=math.isfinite(self.knock.t) or not self.trial.knock)
+                            acted=self.knock.t is not None or not self.trial.knock)
         verdict = judgement(self.p)(ev)
         fingers = w.fingers if finished else _fingers(world.contacts(body))
         rec = self._record(verdict, fingers, pos, ev.speed, feed.frames)
         if shots:
             k = self.knock
-            ref = k.t if math.isfinite(k.t) else (w.end - SETTLE if w.end else 0.0)
+            ref = k.t if k.t is not None else (w.end - SETTLE if w.end else 0.0)
             rec.frames = [(t - ref, img) for t, img in shots]
         return rec
 
@@ -279,19 +285,20 @@ class BallEpisode:
             alpha_pred = float(ball_model.knock(q1d, self.D_true, p_sim, trial.model).alpha)
         return BallRecord(
             seed=trial.seed, D=trial.D, D_meas=ctrl.last_D, alpha_d=trial.alpha_d,
-            model=trial.model, q1d=q1d, q1_contact=k.q1, alpha_pred=alpha_pred,
-            alpha_meas=k.alpha_meas, caught=verdict.caught, t_knock=k.t,
+            model=trial.model, q1d=q1d, q1_contact=_nan(k.q1), alpha_pred=alpha_pred,
+            alpha_meas=_nan(k.alpha_meas), caught=verdict.caught, t_knock=_nan(k.t),
             contact_fingers=fingers, ball_final=[round(float(v), 5) for v in pos],
-            speed_final=speed, knock_speed=k.ball_speed,
+            speed_final=speed, knock_speed=_nan(k.ball_speed),
             effective_mass=p_sim.finger.effective_mass, vision_frames=frames,
             vc_fallback_ticks=ctrl.fallback_ticks, reason=verdict.reason, D_true=self.D_true,
-            alpha_at_contact=self._every_model(), q2_contact=k.q2, speed_contact=k.speed)
+            alpha_at_contact=self._every_model(), q2_contact=_nan(k.q2),
+            speed_contact=_nan(k.speed))
 
     def _every_model(self) -> dict[str, float]:
         """Every model's U_alpha at the knock that happened (measured q1 and root speed,
         true D): the impact models compared without the timing error."""
         k = self.knock
-        if not math.isfinite(k.q1):
+        if k.q1 is None:
             return {}
         return {name: float(ball_model.knock(k.q1, self.D_true, self.p_sim, name,
                                              speed=k.speed).alpha)
@@ -391,6 +398,12 @@ def _variant(controls: Mapping[str, Any], model: str) -> str:
     return what
 
 
+def _map_title(setup: dict, n: int, varied) -> str:
+    alpha = "" if "alpha_d" in varied else f", alpha_d {setup.get('alpha_d_deg', 0):g} deg"
+    return (f"Ball catch rate, {n} trials, model {setup.get('model', '?')}{alpha}, "
+            f"vision {setup.get('vision', '?')}")
+
+
 SIM_TARGET = SimTarget(
     name="ball", rule=RULE,
     controls=(Control("alpha", "--alpha", 0.0, -180.0, 180.0, "deg", low_open=True),
@@ -411,6 +424,7 @@ SIM_TARGET = SimTarget(
     doc_extras=lambda c: {"alpha_d_deg": c.get("alpha", 0.0), "q1d_override_deg": c.get("q1d"),
                           "q1d_offset_deg": c.get("q1d_offset", 0.0),
                           "passive": bool(c.get("passive", False))},
+    map_title=_map_title,
     frame_name=lambda r: f"ball-D{r.D * 100:g}-seed{r.seed}.png",
     frame_title=lambda r, what: (f"D = {r.D * 100:g} cm, q1d = {math.degrees(r.q1d):.1f} deg, "
                                  f"{'caught' if r.caught else 'not caught'} (seed {r.seed})"),

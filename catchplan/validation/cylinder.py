@@ -165,30 +165,44 @@ def level_quaternion(world: World, theta: float):
 
 @dataclass
 class StrikeLog:
-    """The strikes as they happened: each striker's first touching sub-step, its tip
-    velocity (at the start of that tick), the fall speed then, theta at the first; the
-    normal impulses while they strike; omega right after (the first tick that ends with
-    both strikers off)."""
+    """The strikes as they happened (None until they do): each striker's first touching
+    sub-step, its tip velocity (at the start of that tick) and the fall speed then, theta
+    at the first; the normal impulses while they strike; omega and the impulses right
+    after (the first tick that ends with both strikers off)."""
 
-    first: list = field(default_factory=lambda: [math.nan, math.nan])
+    first: list = field(default_factory=lambda: [None, None])
     tip_v: list = field(default_factory=lambda: [None, None])
-    fall_at: list = field(default_factory=lambda: [math.nan, math.nan])
-    theta_at: float = math.nan
+    fall_at: list = field(default_factory=lambda: [None, None])
+    theta_at: float | None = None
     impulses: dict = field(default_factory=dict)
-    omega_meas: float = math.nan
-    impulse_meas: list = field(default_factory=lambda: [math.nan, math.nan])
+    omega_meas: float | None = None
+    impulse_meas: list | None = None
 
     @property
     def started(self) -> bool:
-        return not all(map(math.isnan, self.first))
+        return any(x is not None for x in self.first)
 
     @property
     def both(self) -> bool:
-        return not any(map(math.isnan, self.first))
+        return all(x is not None for x in self.first)
 
     @property
-    def t_strike(self) -> float:
-        return float(np.nanmin(self.first)) if self.started else math.nan
+    def t_strike(self) -> float | None:
+        return min(x for x in self.first if x is not None) if self.started else None
+
+    @property
+    def dt(self) -> float:
+        """F2's first contact minus F1's [s] (NaN unless both struck)."""
+        return self.first[1] - self.first[0] if self.both else math.nan
+
+
+def _mean(values) -> float:
+    got = [x for x in values if x is not None]
+    return float(np.mean(got)) if got else math.nan
+
+
+def _nan(x: float | None) -> float:
+    return math.nan if x is None else x
 
 
 class CylinderEpisode:
@@ -203,7 +217,7 @@ class CylinderEpisode:
         self.roles = roles(trial.theta)
         self.strikers = {f"{self.roles.f1}_link2": 0, f"{self.roles.f2}_link2": 1}
         self.pos_err: list[float] = []
-        self.t_aligned = math.nan
+        self.t_aligned: float | None = None
 
     def setup(self, world: World) -> int:
         p, trial = self.p, self.trial
@@ -253,13 +267,13 @@ class CylinderEpisode:
     def before_step(self, world: World) -> dict | None:
         lg, rl = self.log, self.roles
         self._tips = {f: world.tip_velocity(f) for f in (rl.f1, rl.f2)} if not lg.both else None
-        striking = lg.started and math.isnan(lg.omega_meas)
+        striking = lg.started and lg.omega_meas is None
         return lg.impulses if striking or not lg.both else None
 
     def after_step(self, world: World, t: float, touches, state) -> None:
         self._first_touches(world, touches, state)
         lg = self.log
-        if lg.both and math.isnan(lg.omega_meas):
+        if lg.both and lg.omega_meas is None:
             if not any(name in self.strikers for _, name in touches):
                 # the first tick that ends with both strikers off: omega after the strikes
                 _, _, _, w = world.body_state(self.body)
@@ -267,7 +281,7 @@ class CylinderEpisode:
                 lg.impulse_meas = [lg.impulses.get(f"{self.roles.f1}_link2", 0.0),
                                    lg.impulses.get(f"{self.roles.f2}_link2", 0.0)]
         end = self.window.end
-        if end is not None and math.isnan(self.t_aligned):
+        if end is not None and self.t_aligned is None:
             # when the axis first comes within the grasp tolerance, from the strikes
             th_now = axis_angle(world, world.body_state(self.body)[1])
             if abs(math.degrees(th_now)) <= GRASP_TOLERANCE:
@@ -277,11 +291,11 @@ class CylinderEpisode:
         lg, rl = self.log, self.roles
         for tt, name in touches:
             i = self.strikers.get(name)
-            if i is not None and math.isnan(lg.first[i]):
+            if i is not None and lg.first[i] is None:
                 lg.first[i] = tt
                 lg.tip_v[i] = self._tips[(rl.f1, rl.f2)[i]]  # at the start of the tick
                 lg.fall_at[i] = float(-state[2][2])
-                if math.isnan(lg.theta_at):
+                if lg.theta_at is None:
                     lg.theta_at = axis_angle(world, state[1])
 
     def window_end(self, world: World) -> float | None:
@@ -319,39 +333,38 @@ class CylinderEpisode:
         at_contact, from_impulse = self._every_model(lg)
         return CylinderRecord(
             seed=trial.seed, theta=trial.theta, theta_meas=ctrl.theta, model=trial.model,
-            caught=caught, reason=reason, t_strike=lg.t_strike, strike_dt=lg.first[1] - lg.first[0],
+            caught=caught, reason=reason, t_strike=_nan(lg.t_strike), strike_dt=lg.dt,
             root_speed=plan.root_speed if plan else math.nan,
             feasible=bool(plan.feasible) if plan else False,
             omega_pred=dict(plan.omega_pred) if plan and trial.strike else {},
             impulse_pred=dict(plan.impulse_pred) if plan and trial.strike else {},
             omega_at_contact=at_contact, omega_from_impulse=from_impulse,
-            omega_meas=lg.omega_meas, impulse_meas=lg.impulse_meas, theta_final=ev.theta_final,
+            omega_meas=_nan(lg.omega_meas), impulse_meas=lg.impulse_meas or [math.nan] * 2,
+            theta_final=ev.theta_final,
             fingers=fingers, final_position=[round(float(v), 5) for v in pos],
             speed_final=ev.speed, effective_mass=self.p_sim.finger.effective_mass,
             vision_frames=feed.frames, vc_fallback_ticks=ctrl.fallback_ticks,
             position_error=float(np.mean(self.pos_err)) if self.pos_err else math.nan,
             tip_velocity=[list(map(float, v)) for v in lg.tip_v if v is not None],
             fall_speed=self._fall_speed(),
-            t_aligned=self.t_aligned, fallback=ctrl.fallback)
+            t_aligned=_nan(self.t_aligned), fallback=ctrl.fallback)
 
     def _fall_speed(self) -> float:
         """The fall speed at the fingers' first touches (the strikers', or where no strike
         was made, the fingers the cylinder landed on)."""
-        fall = self.log.fall_at
-        return float(np.nanmean(fall)) if not all(map(math.isnan, fall)) else math.nan
+        return _mean(self.log.fall_at)
 
     def _every_model(self, lg: StrikeLog) -> tuple[dict, dict]:
         """Every model's omega for the strike that happened (the measured tip velocities,
         theta and fall speed), and for the measured normal impulses where the model's omega
         follows from the impulse alone."""
         th = lg.theta_at
-        if lg.tip_v[0] is None or lg.tip_v[1] is None or not math.isfinite(th) \
+        if lg.tip_v[0] is None or lg.tip_v[1] is None or th is None \
                 or abs(th) >= math.pi / 2 - 1e-6:
             return {}, {}
-        at_contact, _ = predict(abs(th), self.p_sim, lg.tip_v[0], lg.tip_v[1],
-                                float(np.nanmean(lg.fall_at)))
+        at_contact, _ = predict(abs(th), self.p_sim, lg.tip_v[0], lg.tip_v[1], _mean(lg.fall_at))
         from_impulse = {}
-        if all(map(math.isfinite, lg.impulse_meas)):
+        if lg.impulse_meas is not None:
             P = 0.5 * (lg.impulse_meas[0] + lg.impulse_meas[1])
             for name, m in cyl_model.CYLINDER_MODELS.items():
                 w = m.omega_from_impulse(abs(th), self.p_sim, P)
@@ -434,6 +447,8 @@ SIM_TARGET = SimTarget(
     doc_extras=lambda c: {"plain": bool(c.get("plain", False)),
                           "open_hand": bool(c.get("open_hand", False)),
                           "strike_offset_ms": c.get("strike_offset_ms", 0.0)},
+    map_title=lambda s, n, varied: (f"Cylinder catch rate, {n} trials, strike planned by "
+                                    f"{s.get('model', '?')}, vision {s.get('vision', '?')}"),
     frame_name=lambda r: f"cylinder-theta{math.degrees(r.theta):g}-seed{r.seed}.png",
     frame_title=lambda r, what: (f"theta = {math.degrees(r.theta):g} deg, {what}, "
                                  f"{'caught' if r.caught else 'not caught'} (seed {r.seed})"),

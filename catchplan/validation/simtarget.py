@@ -75,6 +75,7 @@ class SimTarget:
     cell_value: Callable[[float], float] = float  # axis value (SI) -> the cell's number
     text_row: Callable[[dict], dict] = dict  # a record as the text table shows it
     doc_extras: Callable[[Mapping[str, Any]], dict] = lambda c: {}
+    map_title: Callable[[dict, int, list], str] = lambda setup, n, varied: ""  # success map
     frame_name: Callable[[Any], str] = str  # a record's filmstrip file name
     frame_title: Callable[[Any, str], str] = lambda r, what: ""  # its title
 
