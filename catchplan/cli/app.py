@@ -18,10 +18,24 @@ def _one_line(msg: str) -> str:
     return "; ".join(line.strip() for line in str(msg).splitlines() if line.strip())
 
 
+def _sigterm_as_interrupt() -> None:
+    """SIGTERM (what ``timeout`` and batch schedulers send) ends a command as Ctrl-C does:
+    files being written are left as they were, pool workers are ended, exit status 130."""
+    import signal
+    import threading
+
+    def interrupt(signum, frame):
+        raise KeyboardInterrupt
+
+    if threading.current_thread() is threading.main_thread():
+        signal.signal(signal.SIGTERM, interrupt)
+
+
 class CatchplanGroup(click.Group):
     """A group whose ``main`` turns bad input into one line and exit status 2."""
 
     def main(self, args=None, prog_name=None, complete_var=None, standalone_mode=True, **extra):
+        _sigterm_as_interrupt()
         try:
             rv = super().main(args=args, prog_name=prog_name or "catchplan",
                               complete_var=complete_var, standalone_mode=False, **extra)

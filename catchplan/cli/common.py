@@ -60,6 +60,12 @@ def parse_numbers(text: str, name: str, low: float = -math.inf, high: float = ma
             if below or above:
                 raise InputError(f"{name}={v:g} is out of range; valid range {rng} {unit}".rstrip())
         out.extend(round(v, 12) for v in vals)
+    seen: set[float] = set()
+    for v in out:
+        if v in seen:
+            raise InputError(f"{name} {text!r}: {v:g} is given twice (each value once, so no "
+                             f"trial or row is counted twice)")
+        seen.add(v)
     return out
 
 

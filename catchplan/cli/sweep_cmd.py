@@ -108,22 +108,23 @@ def _run(path, p, values, vary, trials, seed, alpha_d, model, vision, target, wo
          scheduler, fmt) -> None:
     from catchplan.validation import sweep
 
-    log, _ = sweep.read_log(path)
-    jobs = sweep.plan_jobs(p, values, vary, trials, seed, alpha_d, model, vision, log,
-                           target=target)
-    total = len(sweep.cells(values, vary)) * trials
-    if log:
-        note(f"resuming {path}: {total - len(jobs)} of {total} trials done")
-    t0 = time.perf_counter()
+    with sweep.locked(path):
+        log, _ = sweep.read_log(path)
+        jobs = sweep.plan_jobs(p, values, vary, trials, seed, alpha_d, model, vision, log,
+                               target=target)
+        total = len(sweep.cells(values, vary)) * trials
+        if log:
+            note(f"resuming {path}: {total - len(jobs)} of {total} trials done")
+        t0 = time.perf_counter()
 
-    def progress(done, n, caught):
-        el = time.perf_counter() - t0
-        left = el / done * (n - done)
-        click.echo(f"\rcatchplan: {done}/{n} trials, rate {caught / done:.2f}, "
-                   f"{left:.0f} s left ", err=True, nl=done == n)
+        def progress(done, n, caught):
+            el = time.perf_counter() - t0
+            left = el / done * (n - done)
+            click.echo(f"\rcatchplan: {done}/{n} trials, rate {caught / done:.2f}, "
+                       f"{left:.0f} s left ", err=True, nl=done == n)
 
-    sweep.run(jobs, path, workers=workers, progress=progress, scheduler=scheduler)
-    lines, _ = sweep.read_log(path)
+        sweep.run(jobs, path, workers=workers, progress=progress, scheduler=scheduler)
+        lines, _ = sweep.read_log(path)
     _print_cells(sweep.summarize(lines), fmt)
 
 

@@ -18,12 +18,13 @@ log, drops a torn last line (a kill mid-write), and runs only what is missing.
 
 from __future__ import annotations
 
+import contextlib
 import hashlib
 import itertools
 import json
 import math
 import os
-from collections.abc import Callable, Sequence
+from collections.abc import Callable, Iterator, Sequence
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -131,27 +132,105 @@ def _run_job(job: Job) -> dict:
             "setup": job.setup(), "versions": versions()}
 
 
+def replay(line: dict) -> dict:
+    """The record the job of a log line gives when it is run again now (compare it with
+    ``line["record"]``: same seed, same set-up, same record)."""
+    return _run_job(job_from_line(line))["record"]
+
+
+#: How every log line starts (``json.dumps`` of a line dict): a last line without its
+#: newline is a torn trial only if it begins so.
+LINE_START = b'{"cell": '
+
+
 def read_log(path: Path) -> tuple[list[dict], int]:
-    """The complete lines of a log and the byte length they occupy (a torn last line, from
-    a kill mid-write, is not counted)."""
+    """The complete lines of a log and the byte length they occupy.
+
+    A last line without its newline that begins like a trial line is a write torn by a
+    kill: it is not counted (and a resumed sweep drops it). Anything else that is not a
+    finished trial -- a foreign file, a hand-edited line, a field of the wrong type -- is
+    refused with :class:`SweepError`; nothing then writes to the file.
+    """
     if not path.exists():
         return [], 0
+    if not path.is_file():
+        raise SweepError(f"{path}: not a regular file, so not a sweep log")
     data = path.read_bytes()
     lines, good = [], 0
     for raw in data.splitlines(keepends=True):
         if not raw.endswith(b"\n"):
-            break
+            if raw.startswith(LINE_START) or LINE_START.startswith(raw):
+                break
+            raise SweepError(f"{path}: line {len(lines) + 1} is not a trial; not a sweep log "
+                             f"(left untouched)")
         try:
             line = json.loads(raw)
-        except json.JSONDecodeError:
+        except (json.JSONDecodeError, UnicodeDecodeError):
             line = None
-        if not (isinstance(line, dict) and isinstance(line.get("cell"), dict)
-                and isinstance(line.get("record"), dict) and "trial" in line and "seed" in line):
-            raise SweepError(f"{path}: line {len(lines) + 1} is not a finished trial; "
-                             f"not a sweep log, or edited")
+        why = _not_a_trial(line)
+        if why:
+            raise SweepError(f"{path}: line {len(lines) + 1} is not a finished trial ({why}); "
+                             f"not a sweep log, or edited (left untouched)")
         lines.append(line)
         good += len(raw)
     return lines, good
+
+
+def _number(v) -> bool:
+    return isinstance(v, (int, float)) and not isinstance(v, bool) and math.isfinite(v)
+
+
+def _not_a_trial(line) -> str:
+    """Why a parsed log line is not a finished trial ("" if it is one)."""
+    if not isinstance(line, dict):
+        return "not a JSON object"
+    cell = line.get("cell")
+    if not isinstance(cell, dict) or not cell or not all(_number(v) for v in cell.values()):
+        return "its cell is not a set of numbers"
+    for key in ("trial", "seed"):
+        v = line.get(key)
+        if not isinstance(v, int) or isinstance(v, bool) or v < 0:
+            return f"its {key} is not a whole number"
+    rec = line.get("record")
+    if not isinstance(rec, dict) or not isinstance(rec.get("caught"), bool):
+        return "its record has no caught: true/false"
+    setup = line.get("setup")
+    if not isinstance(setup, dict) or not isinstance(setup.get("params"), dict):
+        return "it has no set-up"
+    return ""
+
+
+def unique(lines: Sequence[dict]) -> list[dict]:
+    """The lines with each (cell, trial) once, the first kept (two writers on one log, or a
+    file joined from two, would otherwise count a trial twice)."""
+    seen, out = set(), []
+    for ln in lines:
+        key = (cell_key(ln["cell"]), int(ln["trial"]))
+        if key not in seen:
+            seen.add(key)
+            out.append(ln)
+    return out
+
+
+@contextlib.contextmanager
+def locked(path: Path) -> Iterator[None]:
+    """Hold the log's writer lock (``filelock``, beside the log as ``LOG.lock``) for the
+    duration: a second sweep on the same log is refused in one line instead of writing
+    every trial twice."""
+    from filelock import FileLock, Timeout
+
+    lock = FileLock(f"{path}.lock")
+    try:
+        lock.acquire(timeout=0)
+    except Timeout:
+        raise SweepError(f"{path}: another sweep is writing this log; wait for it to finish "
+                         f"or give another --out") from None
+    except OSError as exc:
+        raise SweepError(f"{path}: cannot lock the log ({exc.strerror or exc})") from None
+    try:
+        yield
+    finally:
+        lock.release()
 
 
 def plan_jobs(p: Params, Ds_cm, vary, trials: int, seed: int, alpha_d: float, model: str,
@@ -173,24 +252,32 @@ def plan_jobs(p: Params, Ds_cm, vary, trials: int, seed: int, alpha_d: float, mo
     if log:
         want = json.loads(json.dumps(Job({}, 0, 0, flat, p.preset, alpha_d, model, vision,
                                          target).setup()))
-        first = log[0]
-        if not same_setup(first.get("setup"), want) \
-                or first["seed"] != derive_seed(seed, first["cell"], first["trial"]):
-            raise SweepError("the log was written by a sweep with other parameters, target, "
-                             "model, alpha, vision or seed; give a new --out file to start afresh")
+        defaults = _preset_params(p.preset)
+        for n, ln in enumerate(log, 1):
+            if not same_setup(ln.get("setup"), want, defaults) \
+                    or ln["seed"] != derive_seed(seed, ln["cell"], ln["trial"]):
+                raise SweepError(f"line {n} of the log was written by a sweep with other "
+                                 f"parameters, target, model, alpha, vision or seed; give a "
+                                 f"new --out file to start afresh")
     return jobs
 
 
-def same_setup(got: dict | None, want: dict) -> bool:
+def _preset_params(preset: str) -> dict:
+    """A preset's parameters as a log's set-up holds them."""
+    if preset not in params_mod.preset_names():
+        return {}
+    flat = params_mod.load(preset).as_dict()
+    return json.loads(json.dumps(Job({}, 0, 0, flat, preset, 0.0, "", "").setup()))["params"]
+
+
+def same_setup(got: dict | None, want: dict, defaults: dict | None = None) -> bool:
     """Whether a log's set-up ``got`` is the set-up ``want``. A parameter key that did not
     exist when the log was written counts as equal where ``want`` has it at its preset's
-    value (the log's trials were made with that value)."""
+    value (``defaults``; the log's trials were made with that value)."""
     if not isinstance(got, dict) or not isinstance(got.get("params"), dict):
         return False
-    preset = want.get("preset", "")
-    defaults = json.loads(json.dumps(Job({}, 0, 0, params_mod.load(preset).as_dict(), preset,
-                                         0.0, "", "").setup()))["params"] \
-        if preset in params_mod.preset_names() else {}
+    if defaults is None:
+        defaults = _preset_params(want.get("preset", ""))
     params = dict(got["params"])
     for k, v in want["params"].items():
         if k not in params and defaults.get(k) == v:
@@ -244,15 +331,52 @@ def run(jobs: list[Job], path: Path, workers: int = 1,
             for job in jobs:
                 write(_run_job(job))
         else:
-            import multiprocessing as mp
-            from concurrent.futures import ProcessPoolExecutor, as_completed
-
-            ctx = mp.get_context("spawn")
-            with ProcessPoolExecutor(max_workers=workers, mp_context=ctx) as pool:
-                futures = [pool.submit(_run_job, j) for j in jobs]
-                for f in as_completed(futures):
-                    write(f.result())
+            _run_pool(jobs, workers, write)
     return done
+
+
+def _run_pool(jobs: list[Job], workers: int, write: Callable[[dict], None]) -> None:
+    """The jobs in a local pool of ``workers`` spawned processes. If this process is
+    interrupted (Ctrl-C, or SIGTERM, which the command line turns into the same), the
+    queued jobs are cancelled and the workers ended at once; if it is killed outright,
+    each worker ends with it (``_die_with_parent``)."""
+    import multiprocessing as mp
+    from concurrent.futures import ProcessPoolExecutor, as_completed
+
+    pool = ProcessPoolExecutor(max_workers=workers, mp_context=mp.get_context("spawn"),
+                               initializer=_die_with_parent)
+    try:
+        futures = [pool.submit(_run_job, j) for j in jobs]
+        for f in as_completed(futures):
+            write(f.result())
+    except BaseException:
+        procs = list((getattr(pool, "_processes", None) or {}).values())
+        pool.shutdown(wait=False, cancel_futures=True)
+        for proc in procs:
+            proc.terminate()
+        for proc in procs:
+            proc.join(5)
+        raise
+    pool.shutdown(wait=True)
+
+
+def _die_with_parent() -> None:
+    """In a pool worker: ask the kernel to end this process when its parent dies (Linux's
+    PR_SET_PDEATHSIG), so a SIGKILLed sweep leaves no worker running; elsewhere nothing."""
+    import ctypes
+    import multiprocessing as mp
+    import signal
+    import sys
+
+    if not sys.platform.startswith("linux"):
+        return
+    try:
+        ctypes.CDLL("libc.so.6", use_errno=True).prctl(1, int(signal.SIGTERM))  # PR_SET_PDEATHSIG
+    except OSError:
+        return
+    parent = mp.parent_process()
+    if parent is not None and os.getppid() != parent.pid:  # it died before the prctl
+        os._exit(1)
 
 
 def _json_default(v):
@@ -270,7 +394,7 @@ def summarize(lines: list[dict]) -> list[dict]:
     """Per cell, in the log's order: its values and its target's summary of its records
     (:attr:`.simtarget.SimTarget.summarize`)."""
     by: dict[str, list[dict]] = {}
-    for ln in lines:
+    for ln in unique(lines):
         by.setdefault(cell_key(ln["cell"]), []).append(ln)
     return [{**lns[0]["cell"],
              **sim_target(line_target(lns[0])).summarize([ln["record"] for ln in lns])}

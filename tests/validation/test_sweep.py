@@ -30,7 +30,8 @@ def test_seeds_depend_on_the_cell_and_trial_only():
 
 def test_torn_last_line_is_dropped(tmp_path):
     log = tmp_path / "s.jsonl"
-    whole = b'{"cell": {"D_cm": 6.0}, "trial": 0, "seed": 1, "record": {"caught": true}}\n'
+    whole = (b'{"cell": {"D_cm": 6.0}, "trial": 0, "seed": 1, "record": {"caught": true}, '
+             b'"setup": {"params": {}}}\n')
     log.write_bytes(whole + b'{"cell": {"D_')
     lines, good = sweep.read_log(log)
     assert len(lines) == 1 and good == len(whole)

@@ -1,0 +1,58 @@
+"""Committed records replay bit for bit: a few lines of every committed sweep log and a
+record of a committed ``validate`` document, run again with today's code.
+
+A change meant to keep behaviour keeps these; a change of results regenerates the
+committed records (figures/README.md has the commands) and these with them.
+"""
+
+from __future__ import annotations
+
+import json
+import math
+from pathlib import Path
+
+import pytest
+
+pytest.importorskip("pybullet")
+
+from catchplan import params  # noqa: E402
+from catchplan.validation import sweep  # noqa: E402
+from catchplan.validation.targets import SIM_TARGETS  # noqa: E402
+
+FIGURES = Path(__file__).resolve().parents[2] / "figures"
+
+
+def _pick(name: str, want) -> list[int]:
+    """Line numbers (1-based) of the first lines whose record satisfies each of ``want``."""
+    lines, _ = sweep.read_log(FIGURES / name)
+    out = []
+    for test in want:
+        out.append(next(i + 1 for i, ln in enumerate(lines) if test(ln["record"])))
+    return out
+
+
+CASES = [
+    ("ball-alpha.jsonl", [lambda r: r["caught"], lambda r: not r["caught"] and "q1d_deg" in r]),
+    ("ball-noise.jsonl", [lambda r: r["caught"]]),
+    ("ball-latency.jsonl", [lambda r: not r["caught"] and "q1d_deg" in r]),
+    ("cylinder-scatter.jsonl", [lambda r: r["strike_dt_ms"] is not None,
+                                lambda r: r["fallback"] != ""]),
+]
+
+
+@pytest.mark.parametrize("name,line_no", [(n, k) for n, want in CASES for k in _pick(n, want)])
+def test_a_committed_sweep_line_replays_bit_for_bit(name, line_no):
+    lines, _ = sweep.read_log(FIGURES / name)
+    line = lines[line_no - 1]
+    assert sweep.replay(line) == line["record"]
+
+
+def test_a_committed_validate_record_replays_bit_for_bit():
+    doc = json.loads((FIGURES / "cylinder-theta.json").read_text())
+    rec = next(r for r in doc["records"] if r["theta_deg"] == 30.0)
+    sim = SIM_TARGETS.get("cylinder")
+    trial = sim.trial(math.radians(30.0), rec["seed"], doc["model"], doc["vision"],
+                      {"plain": doc["plain"], "open_hand": doc["open_hand"],
+                       "strike_offset_ms": doc["strike_offset_ms"]})
+    got = json.loads(json.dumps(sim.run(params.load(doc["preset"]), trial).to_json()))
+    assert got == rec
