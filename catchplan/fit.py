@@ -33,13 +33,26 @@ UNREACHABLE_PENALTY_DEG = 90.0
 PLAUSIBLE = {"contact.e": (0.5, 0.9), "contact.mu": (0.1, 1.0)}
 
 
+#: The largest reference file read [bytes].
+REFERENCE_MAX_BYTES = 1 << 20
+
+
 def read_reference(path: str | Path) -> list[tuple[float, float, float]]:
     """Reference points from a CSV with columns ``D_cm, alpha_d_deg, q1d_deg``."""
     path = Path(path)
+    name = repr(str(path))
+    if not path.is_file():
+        raise ParamError(f"reference file {name} does not exist or is not a regular file")
     try:
-        text = path.read_text("utf-8")
-    except FileNotFoundError:
-        raise ParamError(f"reference file {str(path)!r} does not exist") from None
+        with open(path, "rb") as fh:
+            raw = fh.read(REFERENCE_MAX_BYTES + 1)
+        text = raw.decode("utf-8")
+    except OSError as exc:
+        raise ParamError(f"reference file {name} cannot be read: {exc.strerror or exc}") from None
+    except UnicodeDecodeError:
+        raise ParamError(f"reference file {name} is not UTF-8 text (a CSV)") from None
+    if len(raw) > REFERENCE_MAX_BYTES or "\x00" in text:
+        raise ParamError(f"reference file {name} is not a CSV of reference points")
     rows = list(csv.DictReader(text.splitlines()))
     need = ("D_cm", "alpha_d_deg", "q1d_deg")
     if not rows or any(c not in rows[0] for c in need):
@@ -52,6 +65,9 @@ def read_reference(path: str | Path) -> list[tuple[float, float, float]]:
             raise ParamError(f"reference file {path.name} line {i}: not a number in {row}") from None
         if not all(math.isfinite(v) for v in vals):
             raise ParamError(f"reference file {path.name} line {i}: non-finite value in {row}")
+        if not 0.0 < vals[0] <= 20.0 or not -180.0 < vals[1] <= 180.0 or abs(vals[2]) > 180.0:
+            raise ParamError(f"reference file {path.name} line {i}: D_cm must be in (0, 20], "
+                             f"alpha_d_deg in (-180, 180], q1d_deg in [-180, 180]")
         out.append((vals[0] / 100.0, math.radians(vals[1]), math.radians(vals[2])))
     return out
 

@@ -15,6 +15,8 @@ import tempfile
 from collections.abc import Iterator
 from pathlib import Path
 
+from .errors import CatchplanError
+
 
 def _umask() -> int:
     mask = os.umask(0)
@@ -34,9 +36,12 @@ def new_file_mode(path: str | os.PathLike) -> int:
 def atomic_path(path: str | os.PathLike) -> Iterator[Path]:
     """Yield a temporary path beside ``path``; on success rename it onto ``path``."""
     target = Path(path)
-    mode = new_file_mode(target)
-    fd, tmp = tempfile.mkstemp(prefix=f".{target.name}.", suffix=".part",
-                               dir=target.parent if str(target.parent) else ".")
+    try:
+        mode = new_file_mode(target)
+        fd, tmp = tempfile.mkstemp(prefix=f".{target.name}.", suffix=".part",
+                                   dir=target.parent if str(target.parent) else ".")
+    except OSError as exc:
+        raise CatchplanError(f"cannot write {str(target)!r}: {exc.strerror or exc}") from None
     os.close(fd)
     try:
         yield Path(tmp)

@@ -51,6 +51,9 @@ class Spec:
 
     def check(self, value: Any) -> float:
         """Coerce ``value`` to float and check it against the range, or raise ParamError."""
+        if isinstance(value, bool):
+            raise ParamError(f"{self.key}={str(value).lower()} is not a number; valid range "
+                             f"{self.range_text()} {self.unit}")
         try:
             x = float(value)
         except (TypeError, ValueError):
@@ -86,52 +89,54 @@ _UNIT = dict(low=0.0, high=1.0)
 SPECS: dict[str, Spec] = {
     s.key: s
     for s in [
-        Spec("ball.radius", "m", "ball radius R", **_POS),
-        Spec("ball.mass", "kg", "ball mass M", **_POS),
+        Spec("ball.radius", "m", "ball radius R", high=0.5, **_POS),
+        Spec("ball.mass", "kg", "ball mass M", high=10.0, **_POS),
         Spec("ball.inertia_ratio", "1", "I / (M R^2): 0.4 solid, 2/3 thin shell", low=0.0,
              low_open=True, high=2.0 / 3.0),
-        Spec("drop.height", "m", "fall from release to the contact height", **_POS),
+        Spec("drop.height", "m", "fall from release to the contact height", high=100.0, **_POS),
         Spec("drop.scatter", "m", "standard deviation of the horizontal drop position",
-             **_NONNEG),
-        Spec("finger.l1", "m", "root link length L1 (eq 11)", **_POS),
-        Spec("finger.l2", "m", "tip link length L2 (eq 11)", **_POS),
+             high=1.0, **_NONNEG),
+        Spec("finger.l1", "m", "root link length L1 (eq 11)", high=1.0, **_POS),
+        Spec("finger.l2", "m", "tip link length L2 (eq 11)", high=1.0, **_POS),
         Spec("finger.base", "m", "distance of the knocking finger's root joint from the hand centre",
-             **_NONNEG),
-        Spec("finger.speed", "rad/s", "root-joint speed at the knock", **_POS),
-        Spec("finger.tip_radius", "m", "fingertip sphere radius (0: point contact)", **_NONNEG),
+             high=1.0, **_NONNEG),
+        Spec("finger.speed", "rad/s", "root-joint speed at the knock", high=1000.0, **_POS),
+        Spec("finger.tip_radius", "m", "fingertip sphere radius (0: point contact)", high=0.1, **_NONNEG),
         Spec("finger.effective_mass", "kg", "mass felt at the fingertip (inf: rigid joint)",
              low=0.0, low_open=True, allow_inf=True),
         Spec("finger.q1_min", "rad", "lowest root-joint angle", low=-math.pi, high=math.pi),
         Spec("finger.q1_max", "rad", "highest root-joint angle", low=-math.pi, high=math.pi),
         Spec("contact.e", "1", "coefficient of restitution, ball on fingertip", **_UNIT),
-        Spec("contact.mu", "1", "friction coefficient, ball on fingertip", **_NONNEG),
-        Spec("cylinder.radius", "m", "cylinder radius", **_POS),
-        Spec("cylinder.length", "m", "cylinder length", **_POS),
-        Spec("cylinder.mass", "kg", "cylinder mass", **_POS),
+        Spec("contact.mu", "1", "friction coefficient, ball on fingertip", high=10.0, **_NONNEG),
+        Spec("cylinder.radius", "m", "cylinder radius", high=0.5, **_POS),
+        Spec("cylinder.length", "m", "cylinder length", high=5.0, **_POS),
+        Spec("cylinder.mass", "kg", "cylinder mass", high=100.0, **_POS),
         Spec("cylinder.e", "1", "coefficient of restitution, cylinder on fingertip", **_UNIT),
-        Spec("cylinder.mu", "1", "friction coefficient, cylinder on fingertip", **_NONNEG),
-        Spec("hand.finger_interval", "m", "distance between the lines of F1 and F2", **_POS),
+        Spec("cylinder.mu", "1", "friction coefficient, cylinder on fingertip", high=10.0, **_NONNEG),
+        Spec("hand.finger_interval", "m", "distance between the lines of F1 and F2", high=1.0, **_POS),
         Spec("hand.link_radius", "m", "simulated hand: capsule radius of every link = its "
-             "fingertip sphere's radius", **_POS),
+             "fingertip sphere's radius", high=0.1, **_POS),
         Spec("hand.middle_offset", "m", "simulated hand: the middle finger's base from the "
-             "side fingers' line", **_POS),
-        Spec("hand.torque_limit", "N m", "simulated hand: every joint's torque limit", **_POS),
+             "side fingers' line", high=1.0, **_POS),
+        Spec("hand.torque_limit", "N m", "simulated hand: every joint's torque limit", high=1000.0,
+             **_POS),
         Spec("hand.rotor_inertia", "kg m^2", "simulated hand: reflected rotor inertia per "
-             "joint, added to its child link", **_NONNEG),
+             "joint, added to its child link", high=1.0, **_NONNEG),
         Spec("hand.servo_hz", "Hz", "simulated hand: natural frequency of the critically "
-             "damped joint servos", **_POS),
-        Spec("hand.palm_mass", "kg", "simulated hand: palm mass", **_POS),
+             "damped joint servos", high=10000.0, **_POS),
+        Spec("hand.palm_mass", "kg", "simulated hand: palm mass", high=100.0, **_POS),
         Spec("hand.housing_mass", "kg", "simulated hand: a side finger's base-rotation "
-             "housing", **_POS),
+             "housing", high=100.0, **_POS),
         Spec("hand.housing_inertia", "kg m^2", "simulated hand: the housing's own inertia "
-             "(each axis, before the rotor)", **_POS),
-        Spec("hand.root_link_mass", "kg", "simulated hand: root link mass", **_POS),
-        Spec("hand.tip_link_mass", "kg", "simulated hand: tip link mass", **_POS),
+             "(each axis, before the rotor)", high=1.0, **_POS),
+        Spec("hand.root_link_mass", "kg", "simulated hand: root link mass", high=100.0, **_POS),
+        Spec("hand.tip_link_mass", "kg", "simulated hand: tip link mass", high=100.0, **_POS),
         Spec("hand.palm_margin", "m", "simulated hand: the palm's reach beyond the side "
-             "fingers' bases in x", **_NONNEG),
-        Spec("hand.palm_depth", "m", "simulated hand: the palm's extent in y", **_POS),
-        Spec("hand.palm_thickness", "m", "simulated hand: the palm's thickness", **_POS),
-        Spec("hand.palm_centre_y", "m", "simulated hand: y of the palm's centre"),
+             "fingers' bases in x", high=1.0, **_NONNEG),
+        Spec("hand.palm_depth", "m", "simulated hand: the palm's extent in y", high=1.0, **_POS),
+        Spec("hand.palm_thickness", "m", "simulated hand: the palm's thickness", high=1.0, **_POS),
+        Spec("hand.palm_centre_y", "m", "simulated hand: y of the palm's centre", low=-1.0,
+             high=1.0),
         Spec("hand.base_min", "rad", "simulated hand: lowest base-rotation angle",
              low=-math.pi, high=math.pi),
         Spec("hand.base_max", "rad", "simulated hand: highest base-rotation angle",
@@ -144,8 +149,8 @@ SPECS: dict[str, Spec] = {
              low=-math.pi, high=math.pi),
         Spec("hand.tip_max", "rad", "simulated hand: highest tip-joint angle",
              low=-math.pi, high=math.pi),
-        Spec("vision.noise_px", "px", "standard deviation of centroid noise", **_NONNEG),
-        Spec("vision.latency_ms", "ms", "vision latency", **_NONNEG),
+        Spec("vision.noise_px", "px", "standard deviation of centroid noise", high=128.0, **_NONNEG),
+        Spec("vision.latency_ms", "ms", "vision latency", high=1000.0, **_NONNEG),
         Spec("vision.drop_rate", "1", "fraction of frames dropped", low=0.0, high=1.0,
              high_open=True),
     ]
@@ -358,17 +363,27 @@ def shell_inertia_ratio(mass: float, radius: float, density: float) -> float:
 
 
 def _derived_value(key: str, entry: Mapping[str, Any], flat: Mapping[str, float]) -> float:
-    """Values a file states by how they are derived rather than by number."""
-    if key == "ball.inertia_ratio" and "hollow_shell_density" in entry:
-        return shell_inertia_ratio(flat["ball.mass"], flat["ball.radius"],
-                                   float(entry["hollow_shell_density"]))
-    if key == "cylinder.mass" and "density" in entry:
-        return float(entry["density"]) * math.pi * flat["cylinder.radius"] ** 2 * flat["cylinder.length"]
+    """Values a file states by how they are derived rather than by number (from the other
+    values ``flat`` holds: the file's, over the preset's)."""
+    rules = {("ball.inertia_ratio", "hollow_shell_density"):
+             lambda d: shell_inertia_ratio(flat["ball.mass"], flat["ball.radius"], d),
+             ("cylinder.mass", "density"):
+             lambda d: d * math.pi * flat["cylinder.radius"] ** 2 * flat["cylinder.length"]}
+    for (k, field), rule in rules.items():
+        if key == k and field in entry:
+            d = entry[field]
+            if isinstance(d, bool) or not isinstance(d, (int, float)) or not math.isfinite(d) \
+                    or d <= 0:
+                raise ParamError(f"{key}: {field} = {d!r} is not a positive number")
+            return rule(float(d))
     raise ParamError(f"{key}: give a value (no derivation rule for {sorted(entry)})")
 
 
-def _read_table(data: Mapping[str, Any], origin: str, default_source: str
+def _read_table(data: Mapping[str, Any], origin: str, default_source: str,
+                base: Mapping[str, float] | None = None
                 ) -> tuple[dict[str, float], dict[str, Source]]:
+    """The values and sources of a preset or config file's table; derived entries are
+    computed from the file's values over ``base`` (the preset's, for a config)."""
     flat: dict[str, float] = {}
     sources: dict[str, Source] = {}
     deferred: list[tuple[str, Mapping[str, Any]]] = []
@@ -393,7 +408,7 @@ def _read_table(data: Mapping[str, Any], origin: str, default_source: str
                 flat[key] = spec.check(_inf(entry))
                 sources[key] = Source(default_source, origin)
     for key, entry in deferred:
-        flat[key] = SPECS[key].check(_derived_value(key, entry, flat))
+        flat[key] = SPECS[key].check(_derived_value(key, entry, {**(base or {}), **flat}))
     return flat, sources
 
 
@@ -404,6 +419,36 @@ def _inf(v: Any) -> Any:
 def preset_names() -> list[str]:
     return sorted(p.name[:-5] for p in resources.files("catchplan.presets").iterdir()
                   if p.name.endswith(".toml"))
+
+
+#: The largest config file read [bytes]: a parameter file is a few kB.
+CONFIG_MAX_BYTES = 1 << 20
+
+
+def read_config_text(path: Path) -> str:
+    """A config file's text: a regular file of at most :data:`CONFIG_MAX_BYTES`, UTF-8,
+    valid TOML (checked by the caller's parse), or :class:`ParamError` in one line."""
+    name = repr(str(path))
+    try:
+        if not path.exists():
+            raise ParamError(f"config file {name} does not exist")
+        if not path.is_file():
+            raise ParamError(f"config file {name} is not a regular file")
+        with open(path, "rb") as fh:
+            raw = fh.read(CONFIG_MAX_BYTES + 1)
+    except OSError as exc:
+        raise ParamError(f"config file {name} cannot be read: {exc.strerror or exc}") from None
+    if len(raw) > CONFIG_MAX_BYTES:
+        raise ParamError(f"config file {name} is over {CONFIG_MAX_BYTES >> 10} KiB; not a "
+                         f"parameter file")
+    try:
+        text = raw.decode("utf-8")
+        tomllib.loads(text)
+    except UnicodeDecodeError:
+        raise ParamError(f"config file {name} is not UTF-8 text") from None
+    except tomllib.TOMLDecodeError as exc:
+        raise ParamError(f"config file {name} is not valid TOML: {exc}") from None
+    return text
 
 
 def load(preset: str = "namiki2004", config: str | Path | None = None,
@@ -420,15 +465,8 @@ def load(preset: str = "namiki2004", config: str | Path | None = None,
     flat, sources = _read_table(tomllib.loads(text), f"preset {preset}", "assumed")
     if config is not None:
         path = Path(config)
-        try:
-            data = tomllib.loads(path.read_text("utf-8"))
-        except FileNotFoundError:
-            raise ParamError(f"config file {str(path)!r} does not exist") from None
-        except (OSError, UnicodeDecodeError) as exc:
-            raise ParamError(f"config file {str(path)!r} cannot be read: {exc}") from None
-        except tomllib.TOMLDecodeError as exc:
-            raise ParamError(f"config file {str(path)!r} is not valid TOML: {exc}") from None
-        cflat, csrc = _read_table(data, f"config {path.name}", "config")
+        data = tomllib.loads(read_config_text(path))
+        cflat, csrc = _read_table(data, f"config {path.name}", "config", base=flat)
         flat.update(cflat)
         sources.update(csrc)
     p = _build(flat, sources, preset)

@@ -94,7 +94,7 @@ class Target:
 
     def model(self, name: str | None) -> str:
         """``name`` if it is one of this target's models (its default for None)."""
-        name = name or self.default_model
+        name = self.default_model if name is None else name
         if name not in self.models:
             others = [t.name for t in TARGETS if t is not self and name in t.models]
             what = f"is a {others[0]} model, not a {self.name} model" if others else \

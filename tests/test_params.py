@@ -44,8 +44,8 @@ def test_overrides_are_checked_and_sourced(p):
 @pytest.mark.parametrize("key,value,fragment", [
     ("contact.e", 1.5, "valid range [0, 1]"),
     ("contact.e", -0.1, "valid range [0, 1]"),
-    ("ball.radius", -0.01, "valid range (0, inf)"),
-    ("ball.mass", 0.0, "valid range (0, inf)"),
+    ("ball.radius", -0.01, "valid range (0, 0.5]"),
+    ("ball.mass", 0.0, "valid range (0, 10]"),
     ("ball.mass", "abc", "is not a number"),
     ("finger.l1", float("nan"), "NaN"),
     ("finger.l1", float("inf"), "not finite"),

@@ -7,6 +7,7 @@ request -- ends as one line on stderr and exit status 2; never a traceback.
 from __future__ import annotations
 
 import sys
+import warnings
 
 import click
 
@@ -37,8 +38,12 @@ class CatchplanGroup(click.Group):
     def main(self, args=None, prog_name=None, complete_var=None, standalone_mode=True, **extra):
         _sigterm_as_interrupt()
         try:
-            rv = super().main(args=args, prog_name=prog_name or "catchplan",
-                              complete_var=complete_var, standalone_mode=False, **extra)
+            with warnings.catch_warnings():
+                # numpy's overflow and invalid-value warnings are not for the user's screen:
+                # every result is checked, and bad input gets its own one-line message
+                warnings.simplefilter("ignore", RuntimeWarning)
+                rv = super().main(args=args, prog_name=prog_name or "catchplan",
+                                  complete_var=complete_var, standalone_mode=False, **extra)
             code = rv if isinstance(rv, int) else 0
         except click.exceptions.NoArgsIsHelpError as exc:
             click.echo(exc.ctx.get_help() if exc.ctx else str(exc), err=True)

@@ -188,7 +188,12 @@ def param_options(f: Callable) -> Callable:
 def load_params(preset: str, config: str | None, sets: Sequence[str]):
     from catchplan import params
 
-    overrides = dict(params.parse_assignment(s) for s in sets)
+    overrides: dict[str, float] = {}
+    for s in sets:
+        key, value = params.parse_assignment(s)
+        if key in overrides:
+            raise InputError(f"--set {key} is given twice; give each key once")
+        overrides[key] = value
     return params.load(preset, config, overrides)
 
 
@@ -310,6 +315,15 @@ def note(msg: str) -> None:
 
 
 def out(text: str) -> None:
-    """Data, on stdout."""
-    sys.stdout.write(text)
-    sys.stdout.flush()
+    """Data, on stdout; a stdout that cannot take it (a full disk, a closed file) is one
+    line on stderr and exit status 2."""
+    try:
+        sys.stdout.write(text)
+        sys.stdout.flush()
+    except BrokenPipeError:
+        raise
+    except OSError as exc:
+        import os
+
+        sys.stdout = open(os.devnull, "w")  # nothing more to flush at exit
+        raise InputError(f"cannot write the output: {exc.strerror or exc}") from None

@@ -44,6 +44,9 @@ def command(free, reference, model, grid, write_path, fmt, preset, config, sets)
     from catchplan import io, params as P
 
     keys = tuple(k.strip() for k in free.split(",") if k.strip())
+    if not keys:
+        raise InputError(f"--free {free!r} names no parameter; give keys like "
+                         f"finger.base,contact.e")
     p = load_params(preset, config, sets)
     ref = F.read_reference(reference) if reference else list(F.PAPER_REFERENCE)
     ref_rows = [{"D_cm": D * 100, "alpha_d_deg": math.degrees(a), "q1d_ref_deg": math.degrees(q)}

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import math
+from pathlib import Path
 
 import click
 
@@ -41,6 +42,17 @@ def command():
     """Draw a figure: alpha-q1 (Fig. 6), q1d-D, geometry (Fig. 5), trajectory (flight after
     the knock), success-map (a sweep log), sensitivity, omega-theta (cylinder), omega-sim
     (the cylinder's measured omega against every model's)."""
+
+
+def _refuse_overwriting(inputs, output: str) -> None:
+    """A figure must not be written over a file it is drawn from."""
+    from pathlib import Path
+
+    out = Path(output)
+    for src in inputs:
+        if out.exists() and src.exists() and out.resolve() == src.resolve():
+            raise click.BadParameter(f"{output!r} is the file the figure is drawn from; give "
+                                     f"another -o", param_hint="-o")
 
 
 def _save(fig, path: str) -> None:
@@ -210,6 +222,7 @@ def success_map(log, y_key, output):
     path = Path(log)
     if not path.exists():
         raise click.BadParameter(f"{log!r} does not exist", param_hint="LOG")
+    _refuse_overwriting([path], output)
     lines, _ = sweep.read_log(path)
     if not lines:
         raise click.BadParameter(f"{log!r} holds no finished trials", param_hint="LOG")
@@ -247,6 +260,7 @@ def omega_sim(records, output):
     """
     from catchplan import plots
 
+    _refuse_overwriting([Path(r) for r in records], output)
     recs = []
     for name in records:
         recs += _trial_records(name)
@@ -296,5 +310,6 @@ def sensitivity_plot(d_text, alpha_deg, model, output, preset, config, sets):
     from catchplan import plots
 
     Ds = [d / 100 for d in parse_numbers(d_text, "--D", low=0.0, low_open=True, unit="cm")]
+    a = parse_numbers(str(alpha_deg), "--alpha", low=-180, high=180, low_open=True, unit="deg")[0]
     p = load_params(preset, config, sets)
-    _save(plots.fig_sensitivity(p, Ds, math.radians(alpha_deg), model), output)
+    _save(plots.fig_sensitivity(p, Ds, math.radians(a), model), output)

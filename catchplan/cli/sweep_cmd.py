@@ -108,6 +108,10 @@ def _run(path, p, values, vary, trials, seed, alpha_d, model, vision, target, wo
          scheduler, fmt) -> None:
     from catchplan.validation import sweep
 
+    total = len(values) * math.prod(len(v) for v in vary.values()) * trials
+    if total > sweep.MAX_TRIALS:
+        raise InputError(f"the grid has {total} trials; at most {sweep.MAX_TRIALS} in one "
+                         f"sweep (split it into several logs)")
     with sweep.locked(path):
         log, _ = sweep.read_log(path)
         jobs = sweep.plan_jobs(p, values, vary, trials, seed, alpha_d, model, vision, log,
@@ -145,12 +149,12 @@ def _parse_vary(texts, p, target: str) -> dict:
             raise InputError(f"--vary {key!r} given twice")
         if key in special and special[key] != target:
             raise InputError(f"--vary {key}: not a quantity of the {target} catch")
-        values = parse_numbers(rng, f"--vary {key}", **({"low": -180.0, "high": 180.0,
-                                                          "low_open": True, "unit": "deg"}
-                                                         if key == "alpha_d" else {}))
-        if key in SPECS:
-            for v in values:
+        values = parse_numbers(rng, f"--vary {key}")
+        for v in values:
+            if key in SPECS:
                 SPECS[key].check(v)
+            else:
+                SIM_TARGETS.get(target).specials[key].check(v, f"--vary {key}")
         vary[key] = values
     return vary
 

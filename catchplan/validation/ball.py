@@ -398,6 +398,10 @@ def _variant(controls: Mapping[str, Any], model: str) -> str:
     return what
 
 
+_ALPHA = Control("alpha", "--alpha", 0.0, -180.0, 180.0, "deg", low_open=True)
+_Q1D_OFFSET = Control("q1d_offset", "--q1d-offset", 0.0, -90.0, 90.0, "deg")
+
+
 def _map_title(setup: dict, n: int, varied) -> str:
     alpha = "" if "alpha_d" in varied else f", alpha_d {setup.get('alpha_d_deg', 0):g} deg"
     return (f"Ball catch rate, {n} trials, model {setup.get('model', '?')}{alpha}, "
@@ -406,9 +410,7 @@ def _map_title(setup: dict, n: int, varied) -> str:
 
 SIM_TARGET = SimTarget(
     name="ball", rule=RULE,
-    controls=(Control("alpha", "--alpha", 0.0, -180.0, 180.0, "deg", low_open=True),
-              Control("q1d", "--q1d", None, -150.0, 150.0, "deg"),
-              Control("q1d_offset", "--q1d-offset", 0.0, -90.0, 90.0, "deg"),
+    controls=(_ALPHA, Control("q1d", "--q1d", None, -150.0, 150.0, "deg"), _Q1D_OFFSET,
               Control("passive", "--passive", False)),
     trial=_trial, run=run_ball, from_cell=_from_cell, summarize=summarize_ball,
     variant=_variant, check=_check,
@@ -419,7 +421,7 @@ SIM_TARGET = SimTarget(
     cell_columns=lambda model: ("D_cm", "trials", "caught", "rate", "wilson95_low",
                                 "wilson95_high", "alpha_error_mean_deg", "q1_error_mean_deg"),
     csv_columns=("alpha_error_deg", "t_knock_s", "effective_mass_kg"),
-    specials={"q1d_offset": "deg", "alpha_d": "deg"},
+    specials={"q1d_offset": _Q1D_OFFSET, "alpha_d": _ALPHA},
     cell_value=lambda D: D * 100,
     doc_extras=lambda c: {"alpha_d_deg": c.get("alpha", 0.0), "q1d_override_deg": c.get("q1d"),
                           "q1d_offset_deg": c.get("q1d_offset", 0.0),

@@ -421,6 +421,9 @@ def _variant(controls: Mapping[str, Any], model: str) -> str:
     return what
 
 
+_OFFSET = Control("strike_offset_ms", "--strike-offset-ms", 0.0, -50.0, 50.0, "ms")
+
+
 def _text_row(r: dict) -> dict:
     """A record with the planning model's predicted omega as a column."""
     return {**r, "omega_plan_rad_s": (r["omega_pred_rad_s"] or {}).get(r["model"])}
@@ -429,7 +432,7 @@ def _text_row(r: dict) -> dict:
 SIM_TARGET = SimTarget(
     name="cylinder", rule=RULE,
     controls=(Control("plain", "--plain", False), Control("open_hand", "--open-hand", False),
-              Control("strike_offset_ms", "--strike-offset-ms", 0.0, -50.0, 50.0, "ms")),
+              _OFFSET),
     trial=_trial, run=run_cylinder, from_cell=_from_cell, summarize=summarize_cylinder,
     variant=_variant, header=lambda c, model: f"cylinder catch, {_variant(c, model)}",
     check=_check,
@@ -441,7 +444,7 @@ SIM_TARGET = SimTarget(
                                 f"omega_error_contact_{model}_rad_s", "strike_dt_mean_ms",
                                 "t_aligned_mean_s"),
     csv_columns=("t_strike_s", "effective_mass_kg"),
-    specials={"strike_offset_ms": "ms"},
+    specials={"strike_offset_ms": _OFFSET},
     cell_value=lambda theta: round(math.degrees(theta), 9),
     text_row=_text_row,
     doc_extras=lambda c: {"plain": bool(c.get("plain", False)),

@@ -36,13 +36,14 @@ class Control:
         v = controls.get(self.name, self.default)
         return v is not None and v != self.default
 
-    def check(self, value: Any) -> None:
+    def check(self, value: Any, flag: str | None = None) -> None:
+        """Refuse a number outside the range (``flag`` names it in the message)."""
         if isinstance(value, bool) or value is None:
             return
         below = value <= self.low if self.low_open else value < self.low
         if not math.isfinite(value) or below or value > self.high:
             lo = "(" if self.low_open else "["
-            raise CatchplanError(f"{self.flag}={value:g} is out of range; valid range "
+            raise CatchplanError(f"{flag or self.flag}={value:g} is out of range; valid range "
                                  f"{lo}{self.low:g}, {self.high:g}] {self.unit}".rstrip())
 
 
@@ -71,7 +72,8 @@ class SimTarget:
     trial_columns: tuple[str, ...]
     cell_columns: Callable[[str], tuple[str, ...]]
     csv_columns: tuple[str, ...]
-    specials: Mapping[str, str] = field(default_factory=dict)  # sweep quantity -> unit
+    #: the sweep's own quantities of this target (not parameter keys), each with its range
+    specials: Mapping[str, Control] = field(default_factory=dict)
     cell_value: Callable[[float], float] = float  # axis value (SI) -> the cell's number
     text_row: Callable[[dict], dict] = dict  # a record as the text table shows it
     doc_extras: Callable[[Mapping[str, Any]], dict] = lambda c: {}

@@ -36,6 +36,8 @@ from catchplan.params import Params
 from catchplan.targets import TARGETS
 
 
+#: The most trials one sweep plans (checked before any is allocated).
+MAX_TRIALS = 1_000_000
 #: The target of the logs written before a line's set-up named its target.
 LEGACY_TARGET = "ball"
 
@@ -216,7 +218,8 @@ def unique(lines: Sequence[dict]) -> list[dict]:
 def locked(path: Path) -> Iterator[None]:
     """Hold the log's writer lock (``filelock``, beside the log as ``LOG.lock``) for the
     duration: a second sweep on the same log is refused in one line instead of writing
-    every trial twice."""
+    every trial twice. The empty lock file stays (deleting it while another process may
+    be opening it would let two writers in)."""
     from filelock import FileLock, Timeout
 
     lock = FileLock(f"{path}.lock")
@@ -238,6 +241,10 @@ def plan_jobs(p: Params, Ds_cm, vary, trials: int, seed: int, alpha_d: float, mo
     """The jobs of a sweep that the ``log`` lines do not already hold (``Ds_cm``: the
     cylinder's axis angles [deg] for ``target="cylinder"``). Raises SweepError if the log
     was made by a different set-up (target, parameters, model, alpha_d, vision, seed)."""
+    n = len(Ds_cm) * math.prod(len(v) for v in vary.values()) * trials
+    if n > MAX_TRIALS:
+        raise SweepError(f"the grid has {n} trials; at most {MAX_TRIALS} in one sweep (split it "
+                         f"into several logs)")
     flat = p.as_dict()
     done = set()
     for ln in log:

@@ -1,0 +1,101 @@
+"""A hostile-input corpus: every invocation here gets one line on stderr and exit status 2
+(no traceback, nothing on stdout, no numpy warning), and leaves the files it names as
+they were. Each case is a defect class found by trying the tool as a hostile user would."""
+
+from __future__ import annotations
+
+import os
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+from click.testing import CliRunner
+
+from ._helpers import assert_bad_input, run
+
+EXE = Path(sys.executable).with_name("catchplan")
+
+
+@pytest.fixture
+def runner(tmp_path, monkeypatch):
+    monkeypatch.chdir(tmp_path)
+    return CliRunner()
+
+
+@pytest.fixture
+def files(tmp_path):
+    (tmp_path / "notes.txt").write_text("my notes")
+    (tmp_path / "binary.csv").write_bytes(b"\x00\x01\x02\xff" * 64)
+    (tmp_path / "negD.csv").write_text("D_cm,alpha_d_deg,q1d_deg\n-4,0,-37.4\n")
+    (tmp_path / "true.toml").write_text("[contact]\ne = true\n")
+    (tmp_path / "bad_density.toml").write_text('[cylinder]\nmass = {density = "x"}\n')
+    (tmp_path / "neg_density.toml").write_text("[ball]\ninertia_ratio = {hollow_shell_density = -1}\n")
+    os.mkfifo(tmp_path / "fifo.toml")
+    return tmp_path
+
+
+CASES = [
+    # files that are not what they are said to be
+    (["sweep", "--D", "6", "--trials", "1", "--out", "notes.txt"], "not a sweep log"),
+    (["sweep", "--summary", "notes.txt"], "not a sweep log"),
+    (["table", "--D", "4", "--config", "/dev/zero"], "not a regular file"),
+    (["table", "--D", "4", "--config", "fifo.toml"], "not a regular file"),
+    (["fit", "--reference", "binary.csv"], "not UTF-8"),
+    (["fit", "--reference", "negD.csv"], "D_cm must be in (0, 20]"),
+    (["table", "--D", "4", "--config", "true.toml"], "contact.e=true is not a number"),
+    (["table", "--D", "4", "--config", "bad_density.toml"], "is not a positive number"),
+    (["table", "--D", "4", "--config", "neg_density.toml"], "is not a positive number"),
+    # extreme values inside what used to be the ranges
+    (["table", "--D", "4", "--set", "ball.radius=1e308"], "ball.radius=1e+308 is out of range"),
+    (["table", "--D", "4", "--set", "finger.speed=1e308"], "finger.speed=1e+308 is out of range"),
+    (["table", "--target", "cylinder", "--set", "cylinder.mass=1e308"], "out of range"),
+    (["table", "--D", "4", "--set", "drop.height=1e308"], "drop.height=1e+308 is out of range"),
+    (["table", "--D", "1e308"], "cannot knock the ball there"),
+    # unchecked or empty options
+    (["plot", "sensitivity", "--alpha", "nan", "-o", "s.png"], "not finite"),
+    (["plot", "sensitivity", "--alpha", "1e308", "-o", "s.png"], "out of range"),
+    (["sweep", "--D", "6", "--vary", "q1d_offset=200", "--out", "x.jsonl"], "out of range"),
+    (["sweep", "--target", "cylinder", "--vary", "strike_offset_ms=90", "--out", "x.jsonl"],
+     "out of range"),
+    (["table", "--D", ""], "empty entry"),
+    (["table", "--D", "4", "--model", ""], "is not a ball model"),
+    (["table", "--D", "4", "--set", "contact.mu=0.3", "--set", "contact.mu=0.4"], "given twice"),
+    (["fit", "--free", ""], "names no parameter"),
+    (["sweep", "--D", "6,6", "--trials", "1", "--out", "x.jsonl"], "given twice"),
+    (["sweep", "--D", "1:20:0.001", "--vary", "vision.noise_px=0:9:0.0001", "--out", "x.jsonl"],
+     "at most"),
+    # writing where it must not, or cannot
+    (["plot", "q1d-D", "-o", "missing/q.png"], "does not exist"),
+    (["plot", "q1d-D", "-o", "notes.txt/q.png"], "cannot write"),  # a file, not a folder
+    (["hand", "--urdf", "notes.txt/h.urdf"], "cannot write"),
+]
+
+
+@pytest.mark.parametrize("args,fragment", CASES, ids=[" ".join(a)[:60] for a, _ in CASES])
+def test_hostile_input_is_one_line_and_status_2(runner, files, args, fragment):
+    def contents():  # a sweep's empty writer-lock file (LOG.lock) may stay behind
+        return {p.name: p.read_bytes() for p in files.iterdir()
+                if p.is_file() and not p.name.endswith(".lock")}
+
+    before = contents()
+    assert_bad_input(run(runner, *args), fragment)
+    assert contents() == before  # nothing written, nothing lost
+
+
+def test_a_figure_is_not_drawn_over_its_own_log(runner, tmp_path):
+    log = Path(__file__).resolve().parents[2] / "figures" / "ball-noise.jsonl"
+    copy = tmp_path / "log.jsonl"
+    copy.write_bytes(log.read_bytes())
+    assert_bad_input(run(runner, "plot", "success-map", str(copy), "-o", str(copy)),
+                     "drawn from")
+    assert copy.read_bytes() == log.read_bytes()
+
+
+@pytest.mark.skipif(not Path("/dev/full").exists(), reason="needs /dev/full")
+def test_a_full_disk_on_stdout_is_one_line():
+    with open("/dev/full", "w") as full:
+        r = subprocess.run([str(EXE), "table", "--D", "4"], stdout=full, stderr=subprocess.PIPE,
+                           text=True, timeout=120)
+    assert r.returncode == 2
+    assert r.stderr.strip() == "catchplan: error: cannot write the output: No space left on device"
