@@ -137,3 +137,20 @@ def test_registry_refuses_a_second_entry_and_names_what_it_has():
         r.register(FRICTIONLESS)
     with pytest.raises(UnknownName, match="available: frictionless"):
         r.get("other")
+
+
+def test_a_target_registered_here_is_offered_and_tabulated():
+    """A third target (here the ball's physics under another name) needs its own modules
+    and one registration: ``--target`` offers it, ``table`` tabulates it, ``models`` lists it."""
+    import dataclasses
+
+    ball = TARGETS.get("ball")
+    twin = dataclasses.replace(ball, name="ball-twin", description="the ball, registered twice")
+    with TARGETS.registered(twin):
+        r = run("table", "--target", "ball-twin", "--D", "4", "--alpha", "0", "--format", "json")
+        assert r.exit_code == 0, r.output
+        ref = run("table", "--D", "4", "--alpha", "0", "--format", "json")
+        assert json.loads(r.stdout)["rows"] == json.loads(ref.stdout)["rows"]
+        assert json.loads(r.stdout)["target"] == "ball-twin"
+        assert "ball-twin" in run("models").stdout
+    assert run("table", "--target", "ball-twin").exit_code == 2
