@@ -19,7 +19,8 @@ import tomllib
 from dataclasses import dataclass, field
 from importlib import resources
 from pathlib import Path
-from typing import Any, Mapping
+from typing import Any
+from collections.abc import Mapping
 
 from .errors import CatchplanError
 
@@ -81,9 +82,9 @@ def _fmt(x: float) -> str:
     return f"{x:g}"
 
 
-_POS = dict(low=0.0, low_open=True)
-_NONNEG = dict(low=0.0)
-_UNIT = dict(low=0.0, high=1.0)
+_POS: dict[str, Any] = dict(low=0.0, low_open=True)
+_NONNEG: dict[str, Any] = dict(low=0.0)
+_UNIT: dict[str, Any] = dict(low=0.0, high=1.0)
 
 #: Every parameter key, in display order.
 SPECS: dict[str, Spec] = {
@@ -369,12 +370,12 @@ def _derived_value(key: str, entry: Mapping[str, Any], flat: Mapping[str, float]
              lambda d: shell_inertia_ratio(flat["ball.mass"], flat["ball.radius"], d),
              ("cylinder.mass", "density"):
              lambda d: d * math.pi * flat["cylinder.radius"] ** 2 * flat["cylinder.length"]}
-    for (k, field), rule in rules.items():
-        if key == k and field in entry:
-            d = entry[field]
+    for (k, name), rule in rules.items():
+        if key == k and name in entry:
+            d = entry[name]
             if isinstance(d, bool) or not isinstance(d, (int, float)) or not math.isfinite(d) \
                     or d <= 0:
-                raise ParamError(f"{key}: {field} = {d!r} is not a positive number")
+                raise ParamError(f"{key}: {name} = {d!r} is not a positive number")
             return rule(float(d))
     raise ParamError(f"{key}: give a value (no derivation rule for {sorted(entry)})")
 

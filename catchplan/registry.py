@@ -41,7 +41,7 @@ class Registry(Generic[T]):
 
     def register(self, item: T, name: str | None = None) -> T:
         """Add ``item`` under ``name`` (default: ``item.name``); returns it."""
-        key = name or getattr(item, "name")
+        key = name or getattr(item, "name")  # noqa: B009 (T is any named thing)
         if key in self._items:
             raise ValueError(f"{self.kind} {key!r} is already registered")
         self._items[key] = item
@@ -54,7 +54,7 @@ class Registry(Generic[T]):
     @contextmanager
     def registered(self, item: T, name: str | None = None) -> Iterator[T]:
         """``item`` registered for the duration of a ``with`` block (tests, plug-ins)."""
-        key = name or getattr(item, "name")
+        key = name or getattr(item, "name")  # noqa: B009 (T is any named thing)
         self.register(item, key)
         try:
             yield item

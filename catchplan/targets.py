@@ -137,7 +137,8 @@ def _cylinder() -> Target:
         cylinder.CYLINDER_MODELS, cylinder.DEFAULT_CYLINDER_MODEL,
         table.cylinder_table,
         table.cylinder_columns, {"impulse_N_s": 5, "tip_speed_m_s": 3, "tip_speed_max_m_s": 3},
-        table_default_digits=1, table_header="cylinder strikes by F1 and F2 (omega toward theta = 0; arm = I omega / P "
+        table_default_digits=1,
+        table_header="cylinder strikes by F1 and F2 (omega toward theta = 0; arm = I omega / P "
                      "per finger)")
 
 

@@ -159,7 +159,7 @@ def test_the_inverse_solver_finds_scipys_roots_to_the_bit(p):
     """scipy's elementwise Chandrupatla (``find_root``), given the same brackets and
     tolerances, returns the same roots as ours on every bracket of a wide table
     (docs/design.md, "Numerics": ours stays because it is faster at these sizes)."""
-    elementwise = pytest.importorskip("scipy.optimize.elementwise")
+    from scipy.optimize import elementwise
     from catchplan.ball import BALL_MODELS, OUTPUTS, inverse, model_args, wrap
 
     q = p.replace({"finger.tip_radius": 0.005})

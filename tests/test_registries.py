@@ -109,7 +109,6 @@ def test_a_cylinder_model_registered_here_is_in_the_table_and_every_prediction()
 
 
 def test_validate_plans_with_a_registered_model_and_records_its_prediction():
-    pytest.importorskip("pybullet")
     with BALL_MODELS.registered(FRICTIONLESS):
         assert "frictionless" in run("validate", "--help").stdout
         r = run("validate", "--D", "6", "--model", "frictionless", "--vision", "ideal",

@@ -16,6 +16,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass, field
+from typing import Any
 
 import numpy as np
 
@@ -31,7 +32,7 @@ def wrap(a):
     return math.pi - np.mod(math.pi - np.asarray(a, dtype=float), TWO_PI)
 
 
-def model_args(p: Params, **arrays) -> dict[str, object]:
+def model_args(p: Params, **arrays) -> dict[str, Any]:
     """Numeric arguments of the generated functions (after q1 and D) from ``p``.
 
     Keyword ``arrays`` replace single entries by arrays (keys as in the generated

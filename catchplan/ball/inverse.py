@@ -64,7 +64,7 @@ def branches(D: float, p: Params, model: str = DEFAULT_BALL_MODEL,
     q = np.linspace(lo, hi, n)
     ks = knock(q, D, p, model)
     valid = ks.valid
-    out = []
+    out: list[Branch] = []
     idx = np.flatnonzero(valid)
     if idx.size == 0:
         return out
@@ -77,12 +77,12 @@ def branches(D: float, p: Params, model: str = DEFAULT_BALL_MODEL,
     lo_edge = {s: next(found) for s in starts if s > 0}
     hi_edge = {e_: next(found) for e_ in ends if e_ < n - 1}
     for s, e_ in zip(starts, ends):
-        qs = list(q[s:e_ + 1])
+        run = list(q[s:e_ + 1])
         if s > 0:
-            qs.insert(0, float(lo_edge[s]))
+            run.insert(0, float(lo_edge[s]))
         if e_ < n - 1:
-            qs.append(float(hi_edge[e_]))
-        qs = np.array(qs)
+            run.append(float(hi_edge[e_]))
+        qs = np.array(run)
         a = knock(qs, D, p, model).alpha
         keep = np.isfinite(a)
         if keep.sum() < 2:

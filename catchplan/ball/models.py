@@ -44,9 +44,16 @@ SENSITIVITY_OUTPUTS: tuple[str, ...] = _gsens.OUTPUTS["sens_paper"]
 class BallImpactModel(Protocol):
     """What a ball impact model provides (see the module docstring)."""
 
-    name: str
-    description: str
-    has_stick: bool
+    @property
+    def name(self) -> str: ...
+
+    @property
+    def description(self) -> str: ...
+
+    @property
+    def has_stick(self) -> bool:
+        """Whether the model tells sticking from slipping (the table's ``stick`` column)."""
+        ...
 
     def knock(self, *args: Any) -> Sequence[Any]:
         """The knock's outputs :data:`OUTPUTS` for arguments :data:`ARGS`."""

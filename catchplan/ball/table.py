@@ -9,6 +9,7 @@ from __future__ import annotations
 
 import math
 from collections.abc import Sequence
+from typing import Any
 
 from ..params import Params
 from ..tables import Table
@@ -26,7 +27,8 @@ DEFAULT_ALPHAS_DEG = tuple(range(-30, 31, 5))
 
 def ball_row(inv: inverse.Inverse, p: Params, model: str) -> dict:
     """One table row for an inverse solution."""
-    row = {"D_cm": round(inv.D * 100.0, 10), "alpha_d_deg": round(math.degrees(inv.alpha_d), 10)}
+    row: dict[str, Any] = {"D_cm": round(inv.D * 100.0, 10),
+                           "alpha_d_deg": round(math.degrees(inv.alpha_d), 10)}
     if not inv.reachable:
         row.update({c: math.nan for c in BALL_COLUMNS if c not in row})
         row.update(n_roots=0, q1d_all_deg=[], reachable=False, stick=None)
@@ -59,7 +61,7 @@ def ball_table(Ds: Sequence[float], alphas: Sequence[float] | None, p: Params,
     :class:`catchplan.ball.Unreachable` says what is reachable.
     """
     explicit = alphas is not None
-    alist = list(alphas) if explicit else [math.radians(a) for a in DEFAULT_ALPHAS_DEG]
+    alist = list(alphas) if alphas is not None else [math.radians(a) for a in DEFAULT_ALPHAS_DEG]
     t = Table()
     first_error: str | None = None
     for D in Ds:

@@ -81,7 +81,7 @@ class LiveChoice(click.Choice):
         self._names = names
         self.case_sensitive = case_sensitive
 
-    @property  # type: ignore[override]
+    @property
     def choices(self) -> tuple[str, ...]:
         return tuple(self._names())
 

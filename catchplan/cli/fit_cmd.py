@@ -95,11 +95,11 @@ def _grid(grid, p, keys, ref, ref_rows, model, fmt) -> None:
     for g in F.fit_grid(p, gkey, values, keys, ref, model):
         row = {gkey: g.value, **{k: g.result.values[k] for k in keys},
                "rms_residual_deg": g.result.rms_deg}
-        for (D, a, _), cq in zip(ref, g.coulomb_q1d_deg):
+        for (D, _a, _), cq in zip(ref, g.coulomb_q1d_deg):
             row[f"coulomb_q1d_D{D * 100:g}_deg"] = cq
         rows.append(row)
     spread = {}
-    for (D, a, _) in ref:
+    for (D, _a, _) in ref:
         col = f"coulomb_q1d_D{D * 100:g}_deg"
         vals = [r[col] for r in rows if math.isfinite(r[col])]
         spread[col] = (max(vals) - min(vals)) if vals else math.nan

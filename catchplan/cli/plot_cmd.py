@@ -37,7 +37,8 @@ def _output_option(default: str):
                         help="Figure file; png, svg or pdf by its extension.")
 
 
-@click.group("plot", short_help="Draw a figure: alpha-q1 (Fig. 6), q1d-D, geometry (Fig. 5), trajectory, success-map, sensitivity, omega-theta, omega-sim.")
+@click.group("plot", short_help="Draw a figure: alpha-q1 (Fig. 6), q1d-D, geometry (Fig. 5), "
+                                "trajectory, success-map, sensitivity, omega-theta, omega-sim.")
 def command():
     """Draw a figure: alpha-q1 (Fig. 6), q1d-D, geometry (Fig. 5), trajectory (flight after
     the knock), success-map (a sweep log), sensitivity, omega-theta (cylinder), omega-sim

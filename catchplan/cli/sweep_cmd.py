@@ -14,7 +14,8 @@ from .common import (InputError, axis_options, axis_text, axis_values, dumps_jso
                      param_options, parse_numbers, target_option)
 
 
-@click.command("sweep", short_help="Monte Carlo sweeps of the ball or cylinder catch, resumable, in parallel.")
+@click.command("sweep", short_help="Monte Carlo sweeps of the ball or cylinder catch, resumable, "
+                                   "in parallel.")
 @target_option
 @axis_options("sweep")
 @click.option("--vary", "vary_text", multiple=True, metavar="KEY=a:b:s",

@@ -183,7 +183,8 @@ def _strike(b: _Bodies, basis: dict, flat: np.ndarray, mass: float, mu: float) -
         mags[i] = float(np.linalg.norm(Jc))
         norms[i] = float(Jc[0])
         modes[i] = mode[a_]
-    return Strike("coulomb", float(-dw[2]), tuple(mags), tuple(norms), dv, tuple(modes))
+    return Strike("coulomb", float(-dw[2]), (mags[0], mags[1]), (norms[0], norms[1]),
+                  np.asarray(dv), tuple(modes))
 
 
 def contact_solve(theta: float, p: Params, tip_velocities: Sequence[np.ndarray | None],

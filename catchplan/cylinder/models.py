@@ -46,10 +46,16 @@ class CylinderImpactModel(Protocol):
     """What a cylinder impact model provides. Angles [rad] (either sign: the strategy is
     mirrored for theta < 0), speeds [m/s], the cylinder frame of docs/design.md."""
 
-    name: str
-    description: str
-    #: whether omega per impulse depends on ``cylinder.mu`` (the plots draw one curve per mu)
-    uses_friction: bool
+    @property
+    def name(self) -> str: ...
+
+    @property
+    def description(self) -> str: ...
+
+    @property
+    def uses_friction(self) -> bool:
+        """Whether omega per impulse depends on ``cylinder.mu`` (plots draw a curve per mu)."""
+        ...
 
     def strike(self, theta: float, p: Params, speed: float, fall: float | None = None,
                D: float | None = None) -> Strike:

@@ -27,7 +27,7 @@ functions are generated from these expressions by :mod:`catchplan.derive.codegen
 from __future__ import annotations
 
 from dataclasses import dataclass
-from functools import lru_cache
+from functools import cache
 
 import sympy as sp
 
@@ -75,14 +75,14 @@ def eq6() -> list[sp.Eq]:
     ]
 
 
-@lru_cache(maxsize=None)
+@cache
 def eq6_solution() -> dict[sp.Symbol, sp.Expr]:
     """eq 6 solved for the velocities after the knock and the impulse, finite m."""
     (sol,) = sp.solve(eq6(), [vxp, vyp, uxp, uyp, Jn], dict=True)
     return {s: sp.simplify(v) for s, v in sol.items()}
 
 
-@lru_cache(maxsize=None)
+@cache
 def eq7() -> dict[sp.Symbol, sp.Expr]:
     """eq 7: the limit m -> infinity of eq 6 (the finger is not moved by the knock)."""
     return {s: sp.simplify(sp.limit(v, m, sp.oo)) for s, v in eq6_solution().items()}
@@ -127,7 +127,7 @@ def slip(before: bool = True) -> sp.Expr:
     return (uxp + R * wbp) - (vcx - lam * Jt)
 
 
-@lru_cache(maxsize=None)
+@cache
 def coulomb_branches() -> dict[str, dict[sp.Symbol, sp.Expr]]:
     """The ``coulomb`` model's two branches, solved.
 
@@ -186,7 +186,7 @@ class Knock:
     u_c: sp.Matrix  # ball velocity before, Sigma_C
 
 
-@lru_cache(maxsize=None)
+@cache
 def knock_geometry() -> Knock:
     """Geometry and kinematics of the knock at root angle q1 and drop offset D.
 
@@ -265,7 +265,7 @@ OUTPUTS = ("tip_x", "tip_y", "ball_y", "radicand", "theta", "v_x", "v_y", "v_n",
            "u_out_x", "u_out_y", "impulse_n", "impulse_t", "spin", "stick", "alpha")
 
 
-@lru_cache(maxsize=None)
+@cache
 def knock(model: str) -> dict[str, sp.Expr]:
     """Every output of the knock under impact ``model`` as expressions in :data:`ARGS`.
 
@@ -326,7 +326,7 @@ def _drop_sign_derivatives(expr: sp.Expr) -> sp.Expr:
     return out
 
 
-@lru_cache(maxsize=None)
+@cache
 def sensitivity(model: str) -> dict[str, sp.Expr]:
     """dU_alpha/dp for p in :data:`SENS_ARGS` under ``model`` (``dalpha_d<name>``), and the
     ``stick`` flag (for ``coulomb`` the derivative is that of the branch in effect; at the

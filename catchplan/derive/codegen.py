@@ -17,6 +17,7 @@ import re
 import sys
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass
+from functools import partial
 from pathlib import Path
 
 import numpy
@@ -42,15 +43,15 @@ def _units() -> dict[str, list[Unit]]:
 
     units = {
         "ball": [
-            Unit(f"knock_{name}", ball.ARGS, ball.ARG_NAMES, (lambda n=name: ball.knock(n)))
+            Unit(f"knock_{name}", ball.ARGS, ball.ARG_NAMES, partial(ball.knock, name))
             for name in ball.IMPACTS
         ],
         "ball_sensitivity": [
-            Unit(f"sens_{name}", ball.ARGS, ball.ARG_NAMES, (lambda n=name: ball.sensitivity(n)))
+            Unit(f"sens_{name}", ball.ARGS, ball.ARG_NAMES, partial(ball.sensitivity, name))
             for name in ball.IMPACTS
         ],
         "cylinder": [
-            Unit(f"strike_{form}", cyl.ARGS, cyl.ARG_NAMES, (lambda f=form: cyl.outputs(f)))
+            Unit(f"strike_{form}", cyl.ARGS, cyl.ARG_NAMES, partial(cyl.outputs, form))
             for form in cyl.FORMS
         ],
         "virtual_contact": [

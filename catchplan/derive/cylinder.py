@@ -28,7 +28,7 @@ clockwise, toward the grasp orientation :math:`\theta = 0` when :math:`\theta > 
 
 from __future__ import annotations
 
-from functools import lru_cache
+from functools import cache
 
 import sympy as sp
 
@@ -55,7 +55,7 @@ def _cross(u, w):
     return u[0] * w[1] - u[1] * w[0]
 
 
-@lru_cache(maxsize=None)
+@cache
 def contacts() -> dict[str, sp.Expr]:
     """Tip centres, contact points and the axial distances a, b (G at (g_x, g_y))."""
     G = sp.Matrix([gx, gy])
@@ -85,7 +85,7 @@ def eq14() -> list[sp.Eq]:
     return [sp.Eq(M * v, P1 - P2), sp.Eq(I * omega, a_s * sp.cos(theta) * P1 + b_s * sp.cos(theta) * P2)]
 
 
-@lru_cache(maxsize=None)
+@cache
 def eq15() -> dict[str, sp.Expr]:
     """eq 15 from eq 14 with P1 = P2 = P and the contact geometry (r = 0, G at the centre)."""
     I = sp.Symbol("I", positive=True)
@@ -102,7 +102,7 @@ def eq15_printed() -> dict[str, sp.Expr]:
     return {"v": sp.Integer(0), "omega": (D + 2 * R * sp.sin(theta)) * P / I}
 
 
-@lru_cache(maxsize=None)
+@cache
 def impulse_forms() -> dict[str, dict[str, sp.Expr]]:
     """v (of G, along y) and omega from P1, P2 under the ``paper``, ``push`` and ``normal`` forms."""
     c = contacts()

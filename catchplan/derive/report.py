@@ -8,6 +8,7 @@ carries the printed form beside the derived one.
 
 from __future__ import annotations
 
+from typing import Any
 from dataclasses import dataclass, field
 
 import sympy as sp
@@ -188,7 +189,7 @@ def to_json(eqs: list[Equation]) -> dict:
     """An object keyed by equation number; each expression as a sympy-parsable string."""
     out = {}
     for q in eqs:
-        entry = {"title": q.title, "how": q.how,
+        entry: dict[str, Any] = {"title": q.title, "how": q.how,
                  "expressions": {k: sp.sstr(v) for k, v in q.exprs.items()}}
         if q.printed is not None:
             entry["printed"] = {k: sp.sstr(v) for k, v in q.printed.items()}

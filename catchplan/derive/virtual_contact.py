@@ -17,7 +17,7 @@ joint, the middle joint or the fingertip. Each is derived with its gradient in
 
 from __future__ import annotations
 
-from functools import lru_cache
+from functools import cache
 
 import sympy as sp
 
@@ -53,7 +53,7 @@ def eq1(i: int, q2_value=None) -> sp.Eq:
     return sp.Eq((e.T * (ro - rp))[0], 0)
 
 
-@lru_cache(maxsize=None)
+@cache
 def foot(i: int, q2_value=None) -> sp.Expr:
     """s_i solved from eq 1: the distance of the virtual contact point along link i."""
     lhs = eq1(i, q2_value).lhs  # linear in s: lhs = c0 + c1 s
@@ -71,14 +71,14 @@ def _norm(v: sp.Matrix) -> sp.Expr:
     return sp.sqrt(v[0] ** 2 + v[1] ** 2)
 
 
-@lru_cache(maxsize=None)
+@cache
 def eq2(q2_value=None) -> sp.Matrix:
     """eq 2: d_i = ||r_pi - r_o|| - R for both links (eq 3: d = d(q, r_o))."""
     ro = sp.Matrix([rox, roy])
     return sp.Matrix([_norm(contact_point(i, q2_value) - ro) - R for i in (1, 2)])
 
 
-@lru_cache(maxsize=None)
+@cache
 def eq4() -> dict[str, sp.Matrix]:
     """eq 4: J = dd/dq and G = dd/dr_o."""
     d = eq2()
@@ -100,7 +100,7 @@ def full_outputs() -> dict[str, sp.Expr]:
 ROOT_CANDIDATES = ("link1", "link2", "root", "joint", "tip")
 
 
-@lru_cache(maxsize=None)
+@cache
 def root_outputs() -> dict[str, sp.Expr]:
     """q2 = 90 deg: the feet s1, s2 and, per candidate, d and its gradient (q1, r_oX, r_oY)."""
     half = sp.pi / 2

@@ -186,7 +186,7 @@ class BallEpisode:
 
     def __init__(self, p: Params, trial: BallTrial, rng: np.random.Generator,
                  p_sim: Params | None = None):
-        self.p, self.trial, self.p_sim = p, trial, p_sim
+        self.p, self.trial, self._p_sim_given = p, trial, p_sim
         self.D_true = trial.D + (rng.normal(0.0, p.drop.scatter) if p.drop.scatter > 0 else 0.0)
         self.window = judge.Window()
         self.knock = KnockLog()
@@ -194,8 +194,8 @@ class BallEpisode:
 
     def setup(self, world: World) -> int:
         p, trial = self.p, self.trial
-        if self.p_sim is None:
-            self.p_sim = sim_params(p, world, trial.D, trial.alpha_d, trial.model)
+        self.p_sim: Params = (self._p_sim_given if self._p_sim_given is not None else
+                              sim_params(p, world, trial.D, trial.alpha_d, trial.model))
         plan = plan_for(self.p_sim, trial.D, trial.alpha_d, trial.model, trial.q1d_override,
                         trial.q1d_offset)
         if trial.knock and plan.lookup(trial.D) is None:

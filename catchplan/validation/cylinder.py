@@ -292,6 +292,7 @@ class CylinderEpisode:
         for tt, name in touches:
             i = self.strikers.get(name)
             if i is not None and lg.first[i] is None:
+                assert self._tips is not None  # noted before every step until both struck
                 lg.first[i] = tt
                 lg.tip_v[i] = self._tips[(rl.f1, rl.f2)[i]]  # at the start of the tick
                 lg.fall_at[i] = float(-state[2][2])
@@ -299,8 +300,9 @@ class CylinderEpisode:
                     lg.theta_at = axis_angle(world, state[1])
 
     def window_end(self, world: World) -> float | None:
-        if self.ctrl.strike and self.log.started:
-            return self.log.t_strike + SETTLE
+        t_strike = self.log.t_strike
+        if self.ctrl.strike and t_strike is not None:
+            return t_strike + SETTLE
         if not self.ctrl.strike and self.ctrl.phase in ("grasp", "open"):
             return world.t + SETTLE
         return None

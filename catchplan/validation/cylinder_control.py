@@ -212,7 +212,7 @@ class CylinderController:
         self.fallback_ticks = 0
         self.fallback = ""
         self._decided = False  # strike or plain close, decided once
-        self._open_at = None
+        self._open_at: dict[str, Profile] | None = None
         # the posture a plain close waits in until it closes
         self._wait = self.open_posture()
         self._roles: Roles | None = None
@@ -296,6 +296,7 @@ class CylinderController:
         if not g.reachable:
             return
         rl = self._roles
+        assert rl is not None  # set with the first profiles
         z_hit, q1s = strike_angles(th, self.centre_estimate(est), self.p, (rl.f1, rl.f2))
         if not q1s:
             return

@@ -66,6 +66,7 @@ class Feed:
                 **measure) -> vision.Observation | None:
         """Measure this tick's frame (``ideal`` in ideal mode; ``measure`` goes to
         :func:`.vision.measure`), and queue it; returns what was measured."""
+        obs: vision.Observation | None
         if self.mode == "ideal":
             obs = ideal
         else:

@@ -79,7 +79,7 @@ class HandSpec:
         return self.palm_mass + 2 * self.housing_mass + 3 * (self.root_link_mass + self.tip_link_mass)
 
 
-def palm_size(spec: "HandSpec") -> tuple[float, float, float]:
+def palm_size(spec: HandSpec) -> tuple[float, float, float]:
     """The palm box (x, y, z) [m]."""
     return (2 * (spec.base + spec.palm_margin), spec.palm_depth, spec.palm_thickness)
 

@@ -158,7 +158,8 @@ def read_log(path: Path) -> tuple[list[dict], int]:
     if not path.is_file():
         raise SweepError(f"{path}: not a regular file, so not a sweep log")
     data = path.read_bytes()
-    lines, good = [], 0
+    lines: list[dict] = []
+    good = 0
     for raw in data.splitlines(keepends=True):
         if not raw.endswith(b"\n"):
             if raw.startswith(LINE_START) or LINE_START.startswith(raw):

@@ -85,7 +85,8 @@ class Camera:
         xy = (uv - self.principal_point) / self.focal_px
         d_cam = np.concatenate([xy, np.ones(xy.shape[:-1] + (1,))], -1)
         d = d_cam @ self.rotation
-        return np.broadcast_to(np.asarray(self.eye, float), d.shape), d / np.linalg.norm(d, axis=-1, keepdims=True)
+        unit = d / np.linalg.norm(d, axis=-1, keepdims=True)
+        return np.broadcast_to(np.asarray(self.eye, float), d.shape), unit
 
     def view_matrix(self) -> list[float]:
         """pybullet's column-major view matrix."""
@@ -288,7 +289,7 @@ class Observation:
 
     t: float
     position: np.ndarray
-    moments: tuple[Moments, Moments]
+    moments: tuple[Moments, ...]  # one per view (empty for an ideal observation)
     axis: np.ndarray | None = None
 
 

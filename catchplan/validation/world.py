@@ -88,8 +88,14 @@ def quiet_stdout():
 def import_pybullet():
     """pybullet, imported with its build banner (written to stderr) and anything it prints
     on stdout kept out of the user's streams."""
-    with _silenced(1), _silenced(2):
-        import pybullet
+    try:
+        with _silenced(1), _silenced(2):
+            import pybullet
+    except ImportError:
+        from catchplan.errors import CatchplanError
+
+        raise CatchplanError("the simulator needs pybullet, which is not installed: "
+                             "pip install 'catchplan[sim]'") from None
     return pybullet
 
 
@@ -128,7 +134,7 @@ class World:
             raise CatchplanError("pybullet could not open its GUI (is there a display?); "
                                  "run without --gui" if gui else "pybullet could not connect")
         self.gui = gui
-        self._wall0 = None
+        self._wall0: float | None = None
         self.t = 0.0
         self.ticks = 0
         self._build()
@@ -292,7 +298,9 @@ class World:
         kind, a, b, t0 = self._ref[name]
         if kind == "track":
             return b
-        return 0.0 if abs(a - self._ref_position(name, t)) < 1e-12 else math.copysign(self.spec.max_speed, a - b)
+        if abs(a - self._ref_position(name, t)) < 1e-12:
+            return 0.0
+        return math.copysign(self.spec.max_speed, a - b)
 
     def _servo(self, t: float) -> None:
         """Joint torques tau = clip(Kp (q_ref - q) + Kd (v_ref - v), +-torque_limit), with
@@ -318,7 +326,7 @@ class World:
         M = np.array(pb.calculateMassMatrix(self.hand, q, physicsClientId=c))
         w = 2 * math.pi * self.spec.servo_hz
         self._gains = {n: (M[i, i] * w * w, 2 * M[i, i] * w) for i, n in enumerate(hand_mod.JOINTS)}
-        self._ref = {}
+        self._ref: dict[str, tuple[str, float, float, float]] = {}
 
     def step(self, watch: int | None = None,
              impulses: dict[str, float] | None = None) -> list[tuple[float, str]]:

@@ -99,3 +99,13 @@ def test_a_full_disk_on_stdout_is_one_line():
                            text=True, timeout=120)
     assert r.returncode == 2
     assert r.stderr.strip() == "catchplan: error: cannot write the output: No space left on device"
+
+
+def test_the_simulator_without_pybullet_says_what_to_install(tmp_path):
+    code = ("import sys; sys.modules['pybullet'] = None\n"
+            "from catchplan.cli import main\nmain(['validate', '--D', '6', '--vision', 'ideal'])")
+    r = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=300,
+                       cwd=tmp_path)
+    assert r.returncode == 2 and r.stdout == ""
+    assert r.stderr.strip() == ("catchplan: error: the simulator needs pybullet, which is not "
+                                "installed: pip install 'catchplan[sim]'")

@@ -8,12 +8,10 @@ import math
 import numpy as np
 import pytest
 
-pytest.importorskip("pybullet")
 
 from catchplan.params import load  # noqa: E402
 from catchplan.cylinder import strike as st  # noqa: E402
 from catchplan.validation import cylinder_control as cc  # noqa: E402
-from catchplan.validation import hand as hand_mod  # noqa: E402
 from catchplan.validation import vision  # noqa: E402
 from catchplan.validation.cylinder import (CylinderTrial, level_quaternion,  # noqa: E402
                                                    reachable, run_cylinder)

@@ -60,7 +60,6 @@ def test_passive_catch_fails_where_the_ball_falls_beside_the_hand(p_module):
 
 
 def test_simulator_params_carry_the_fingertip_and_its_mass(p_module):
-    from catchplan.validation import hand
     from catchplan.validation.world import World
 
     with World(p_module) as w:

@@ -13,8 +13,6 @@ from pathlib import Path
 
 import pytest
 
-pytest.importorskip("pybullet")
-
 from catchplan import params  # noqa: E402
 from catchplan.validation import sweep  # noqa: E402
 from catchplan.validation.targets import SIM_TARGETS  # noqa: E402
