@@ -220,7 +220,7 @@ def _circle(c, r, **kw):
 
 def fig_omega_sim(records: Sequence[dict], title: str = "", in_step_ms: float = 1.0):
     """The cylinder's omega right after the strikes, measured in the simulator, against
-    |theta| [deg]: one marker per trial -- a dot where F1 and F2 struck within
+    abs(theta) [deg]: one marker per trial -- a dot where F1 and F2 struck within
     ``in_step_ms`` of each other, a cross where they did not -- and per model the mean of
     its prediction for the in-step strikes that happened (the measured tip velocities,
     theta and fall speed), from JSON trial records (``omega_meas_rad_s``,

@@ -135,7 +135,7 @@ def chandrupatla(g, a, b, xtol: float = 1e-14, ftol: float = 1e-13, maxiter: int
     ``g(x, idx)`` evaluates the function at ``x`` for the elements ``idx``; only elements
     not yet converged are evaluated. ``a``, ``b`` bracket each root (signs differ or one
     is zero). Inverse quadratic steps where safe, bisection otherwise; stops where the
-    bracket is below ``xtol`` + 2 eps |x| or |g| < ``ftol``.
+    bracket is below ``xtol + 2 eps |x|`` or ``|g| < ftol``.
     """
     a = np.array(a, dtype=float, copy=True).ravel()
     b = np.array(b, dtype=float, copy=True).ravel()

@@ -250,7 +250,7 @@ def success_map(log, y_key, output):
 @click.argument("records", nargs=-1, required=True, type=click.Path(dir_okay=False))
 @_output_option("omega-sim.png")
 def omega_sim(records, output):
-    """The cylinder's omega right after the strikes in the simulator against |theta|, and
+    """The cylinder's omega right after the strikes in the simulator against abs(theta), and
     every model's prediction for the same strikes, from `catchplan validate --target
     cylinder --format json` outputs or cylinder sweep logs (one or more files).
 

@@ -35,7 +35,7 @@ def command(target, alpha_text, model, sensitivity, delta_deg, fmt, preset, conf
     Ball (eq 13): the root angle q1d that sends the ball in direction alpha_d. Per row: D,
     alpha_d, q1d (the lowest root where several q1 give alpha_d; all are in q1d_all_deg),
     the contact angle theta (eq 10), the contact height above the root joint, the fingertip
-    speed, the ball speed |u'|, the normal impulse, the ball's spin and whether the contact
+    speed, the ball speed after the knock, the normal impulse, the ball's spin and whether the contact
     sticks (coulomb).
 
     Cylinder (eq 14-15): per axis angle theta, the contacts' distances a and b from G, the

@@ -47,7 +47,7 @@ class Strike:
 
     @property
     def omega_per_impulse(self) -> float:
-        """omega / mean |J| [rad/s per N s]."""
+        """omega / mean ``|J|`` [rad/s per N s]."""
         m = 0.5 * (self.impulse[0] + self.impulse[1])
         return self.omega / m if m > 0 else math.nan
 

@@ -148,7 +148,7 @@ class CoulombModel:
 
     def omega_per_impulse(self, theta: float, p: Params, D: float | None = None,
                           speed: float | None = None, fall: float | None = None) -> float:
-        """omega / |J| for a strike at ``speed`` (default: the finger's top tip speed)."""
+        """omega / ``|J|`` for a strike at ``speed`` (default: the finger's top tip speed)."""
         speed = tip_speed_max(p) if speed is None else speed
         return self.strike(theta, p, speed, fall, D).omega_per_impulse
 
@@ -157,7 +157,7 @@ class CoulombModel:
 
     def turn(self, theta, p) -> Turn:
         """Under friction the strikes slow the fall and lengthen the time in reach, so the
-        tip speed solves omega(v) * time_in_reach(v) = |theta| (Brent on [0, 3 vmax])."""
+        tip speed solves omega(v) * time_in_reach(v) = ``|theta|`` (Brent on [0, 3 vmax])."""
         th = abs(check_theta(theta))
         vmax = tip_speed_max(p)
         v = self._speed_for_turn(th, p, vmax)

@@ -19,7 +19,7 @@ from .reach import tip_speed_max
 
 @dataclass(frozen=True)
 class Plan:
-    """The planned strike at one |theta| and what every model says of it."""
+    """The planned strike at one ``|theta|`` and what every model says of it."""
 
     theta: float
     geometry: Geometry

@@ -51,7 +51,7 @@ def cylinder_table(thetas: Sequence[float] | None, p: Params,
                    model: str = DEFAULT_CYLINDER_MODEL) -> Table:
     """The cylinder strategy for each theta [rad] (default: the paper's 0 to 50 deg).
 
-    Rows whose contacts fall off the cylinder's side (|a| or |b| > L/2) are kept and
+    Rows whose contacts fall off the cylinder's side (``|a|`` or ``|b| > L/2``) are kept and
     marked (``on_cylinder`` False, ``feasible`` False), with a note.
     """
     t = Table()

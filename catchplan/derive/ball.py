@@ -191,7 +191,7 @@ def knock_geometry() -> Knock:
     """Geometry and kinematics of the knock at root angle q1 and drop offset D.
 
     The root joint is at X = -b, the ball falls at X = -D at speed V; the ball centre sits
-    at R + r from the fingertip point, above it (eq 10 with |r_o - r_p| = R + r, solved for
+    at R + r from the fingertip point, above it (eq 10 with ``|r_o - r_p| = R + r``, solved for
     r_oY on the upper root); the fingertip velocity is eq 11 differentiated at
     dq1/dt = omega_f.
     """

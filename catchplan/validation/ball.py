@@ -8,8 +8,8 @@ height (:mod:`.ball_control`); then R and L close. The loop is :func:`.episode.r
 Judgement (:data:`JUDGEMENT`), over the window of :data:`~.judge.WINDOW` seconds that ends
 :data:`~.judge.SETTLE` seconds after the knock (after the moment the fingers start to
 close, for a passive catch): the ball is *caught* when it rests in the hand -- its centre
-stays inside the grasp region between the two side fingers' bases (|x| < ``finger.base``,
-|y| < R, above the palm's top face), it touches the hand in the window, and its mean speed
+stays inside the grasp region between the two side fingers' bases (``|x| < finger.base``,
+``|y| < R``, above the palm's top face), it touches the hand in the window, and its mean speed
 over the window (net displacement / WINDOW, from the start of the window's first tick) is
 below :data:`~.judge.REST_SPEED`. It may rest on the two closed fingertips or on the palm
 inside the closed fingers; the record says which fingers it touched.
