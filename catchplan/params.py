@@ -499,7 +499,7 @@ def to_toml(p: Params) -> str:
             group = g
         v = p.get(key)
         src = p.sources.get(key, Source("default"))
-        value = '"inf"' if math.isinf(v) else repr(float(v))
+        value = "inf" if math.isinf(v) else repr(float(v))  # TOML's own infinity
         note = src.note.replace("\\", "\\\\").replace('"', '\\"')
         lines.append(f'{name} = {{ value = {value}, source = "{src.kind}", note = "{note}" }}'
                      f"  # {spec.unit}")

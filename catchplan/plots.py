@@ -126,7 +126,7 @@ def fig_q1d_D(p: Params, alphas: Sequence[float], Ds: np.ndarray,
     ax.set_ylabel("q1d [deg]")
     ax.grid(True, lw=0.3)
     ax.legend(fontsize=8)
-    ax.set_title(f"q1d against D\n{_caption(p)}", fontsize=9)
+    ax.set_title(_wrap(f"q1d against D\n{_caption(p)}", 90), fontsize=8)
     return fig
 
 
@@ -224,37 +224,80 @@ def fig_omega_sim(records: Sequence[dict], title: str = "", in_step_ms: float = 
     ``in_step_ms`` of each other, a cross where they did not -- and per model the mean of
     its prediction for the in-step strikes that happened (the measured tip velocities,
     theta and fall speed), from JSON trial records (``omega_meas_rad_s``,
-    ``omega_at_contact_rad_s``, ``strike_dt_ms``). Trials without a strike are left out."""
+    ``omega_at_contact_rad_s``, ``strike_dt_ms``). Trials without a strike are left out.
+    The axis spans the in-step trials, the predictions and every trial within that span of
+    them; a farther one is drawn at the edge as a triangle, its value written beside it.
+    Models whose means coincide are named together in the legend."""
     fig = _figure(6.8, 4.6)
     ax = fig.subplots()
-    rows = [r for r in records if r.get("omega_meas_rad_s") is not None and r.get("omega_at_contact_rad_s")]
+    rows = [r for r in records
+            if r.get("omega_meas_rad_s") is not None and r.get("omega_at_contact_rad_s")]
     if not rows:
         raise CatchplanError("no trial with a strike in the records")
     th = np.array([abs(r["theta_deg"]) for r in rows])
     meas = np.array([r["omega_meas_rad_s"] for r in rows])
     step = np.array([r.get("strike_dt_ms") is not None and abs(r["strike_dt_ms"]) <= in_step_ms
                      for r in rows])
-    ax.scatter(th[step], meas[step], s=14, color="k", zorder=3,
+    means = _model_means(rows, th, step)
+    core = np.concatenate([meas[step], *[np.asarray(m) for m in means.values()], [0.0]])
+    lo, hi = float(core.min()), float(core.max())
+    span = hi - lo
+    near = meas[(meas >= lo - span) & (meas <= hi + span)]  # far outliers alone are clipped
+    lo, hi = min(lo, float(near.min())), max(hi, float(near.max()))
+    pad = 0.08 * (hi - lo)
+    lim = (lo - pad, hi + pad)
+    inside = (meas >= lim[0]) & (meas <= lim[1])
+    ax.scatter(th[step & inside], meas[step & inside], s=14, color="k", zorder=3,
                label=f"measured, strikes within {in_step_ms:g} ms")
-    ax.scatter(th[~step], meas[~step], s=22, marker="x", color="0.55", zorder=3,
+    ax.scatter(th[~step & inside], meas[~step & inside], s=22, marker="x", color="0.55", zorder=3,
                label="measured, strikes out of step")
-    levels = sorted(set(th[step].tolist()))
-    names = sorted({k for r in rows for k in r["omega_at_contact_rad_s"]})
-    from .cylinder import CYLINDER_MODELS
-
-    for i, name in enumerate(names):
-        mean = [np.mean([r["omega_at_contact_rad_s"][name] for r, t, ok in zip(rows, th, step)
-                         if ok and t == lv]) for lv in levels]
-        friction = name in CYLINDER_MODELS and CYLINDER_MODELS.get(name).uses_friction
-        ax.plot(levels, mean, "--" if friction else "-", marker="o", ms=3, color=f"C{i}",
-                label=f"{name} (predicted)")
-    ax.set_xlabel("|theta| [deg]")
+    _draw_clipped(ax, th[~inside], meas[~inside], lim)
+    _draw_model_means(ax, sorted(set(th[step].tolist())), means)
+    ax.set_ylim(*lim)
+    ax.set_xlabel("abs(theta) [deg]")
     ax.set_ylabel("omega after the strikes [rad/s], toward the grasp")
     ax.axhline(0.0, color="0.6", lw=0.8)
     ax.legend(fontsize=7)
     ax.set_title(title or "Cylinder: measured omega against each model's, for the same strike",
                  fontsize=9)
     return fig
+
+
+def _model_means(rows, th, step) -> dict[str, list[float]]:
+    """Per model, the mean prediction for the in-step strikes at each abs(theta)."""
+    levels = sorted(set(th[step].tolist()))
+    names = sorted({k for r in rows for k in r["omega_at_contact_rad_s"]})
+    return {name: [float(np.mean([r["omega_at_contact_rad_s"][name]
+                                  for r, t, ok in zip(rows, th, step) if ok and t == lv]))
+                   for lv in levels] for name in names}
+
+
+def _draw_model_means(ax, levels, means: dict[str, list[float]]) -> None:
+    """One line per model; models whose means coincide (within 1 %) share one line."""
+    from .cylinder import CYLINDER_MODELS
+
+    drawn: list[tuple[list[float], list[str]]] = []
+    for name, m in means.items():
+        for ref, names in drawn:
+            if np.allclose(m, ref, rtol=0.01, atol=0.05):
+                names.append(name)
+                break
+        else:
+            drawn.append((m, [name]))
+    for i, (m, names) in enumerate(drawn):
+        friction = any(n in CYLINDER_MODELS and CYLINDER_MODELS.get(n).uses_friction for n in names)
+        ax.plot(levels, m, "--" if friction else "-", marker="o", ms=3, color=f"C{i}",
+                label=f"{' = '.join(names)} (predicted)")
+
+
+def _draw_clipped(ax, x, y, lim) -> None:
+    """Points beyond the axis: a triangle at the edge, the value beside it."""
+    for xi, yi in zip(x, y):
+        edge = lim[1] if yi > lim[1] else lim[0]
+        ax.plot([xi], [edge], "^" if yi > lim[1] else "v", color="0.4", ms=6, zorder=4,
+                clip_on=False)
+        ax.annotate(f"{yi:.0f}", (xi, edge), xytext=(5, -10 if yi > lim[1] else 4),
+                    textcoords="offset points", fontsize=6, color="0.3")
 
 
 def fig_omega_theta(p: Params, thetas: np.ndarray, mus: Sequence[float] = (0.2, 0.5, 1.0)):
@@ -437,44 +480,54 @@ def _rect(xy, w, h):
 
 
 def fig_sensitivity(p: Params, Ds: Sequence[float], alpha_d: float, model: str,
-                    rel: float = 0.1):
-    """For each D, the change of q1d [deg] that a ``rel`` (10 %) change of each parameter
-    causes (dq1d/dp * rel * p, linearised; parameters at 0 or inf are shown per 1 mm / per
-    1/kg instead), with the +-1 deg U_alpha window as a band: a bar outside the band is a
-    parameter the catch cannot afford to get 10 % wrong."""
+                    rel: float = 0.1, length_step: float = 1e-3):
+    """How far q1d moves, per D, when each parameter is off (linearised: dq1d/dp times the
+    error), against the q1 window that keeps U_alpha within +-1 deg (a band: a bar outside
+    it is an error the catch cannot afford). Two panels with one meaning each: the
+    lengths per ``length_step`` (1 mm) of error, every other parameter per ``rel`` (10 %)
+    of its value; a parameter at infinity (a rigid finger) has no first-order effect and
+    is named in the caption instead."""
     from .ball import sensitivity as sens
 
-    fig = _figure(7.4, 4.6)
-    ax = fig.subplots()
-    keys = [k for k, _, _ in sens.ROWS]
-    width = 0.8 / max(len(Ds), 1)
-    half_windows = []
-    for i, D in enumerate(Ds):
-        s = sens.sensitivity(alpha_d, D, p, model)
-        vals = []
-        for r in s.rows:
-            if math.isinf(r.value):
-                vals.append(0.0)
-            elif r.value == 0.0:
-                vals.append(math.degrees(r.dq1d_dp) * 1e-3)  # per mm
-            else:
-                vals.append(math.degrees(r.dq1d_dp) * rel * r.value)
-        x = np.arange(len(keys)) + (i - (len(Ds) - 1) / 2) * width
-        ax.bar(x, vals, width, label=f"D = {D * 100:g} cm (q1d {math.degrees(s.q1d):.1f}°)",
-               color=f"C{i}")
-        half_windows.append(math.degrees(s.window_width) / 2)
-    hw = min(half_windows)
-    ax.axhspan(-hw, hw, color="0.85", zorder=0,
-               label=f"q1 window for U_alpha ± 1° (narrowest: ±{hw:.2f}°)")
-    labels = []
-    for k in keys:
-        v = p.get(k)
-        labels.append(f"{k}\n(per 1 mm)" if v == 0.0 else (f"{k}\n(rigid: 0)" if math.isinf(v) else k))
-    ax.set_xticks(range(len(keys)), labels, rotation=35, ha="right", fontsize=7)
-    ax.set_ylabel(f"change of q1d for a {rel * 100:g} % change [deg]")
+    rows = {D: sens.sensitivity(alpha_d, D, p, model) for D in Ds}
+    first = next(iter(rows.values()))
+    lengths = [r.key for r in first.rows if r.unit == "m" and r.key.startswith("finger.")]
+    others = [r.key for r in first.rows if r.key not in lengths and math.isfinite(r.value)
+              and r.value != 0.0]
+    skipped = [r.key for r in first.rows if r.key not in lengths and r.key not in others]
+    fig = _figure(8.4, 4.4)
+    axes = fig.subplots(1, 2, gridspec_kw={"width_ratios": [len(lengths), len(others)]})
+    hw = min(math.degrees(s.window_width) / 2 for s in rows.values())
+    _sensitivity_panel(axes[0], rows, lengths, lambda r: math.degrees(r.dq1d_dp) * length_step,
+                       f"change of q1d per {length_step * 1000:g} mm of error [deg]", hw)
+    _sensitivity_panel(axes[1], rows, others, lambda r: math.degrees(r.dq1d_dp) * rel * r.value,
+                       f"change of q1d per {rel * 100:g} % of the value [deg]", hw)
+    axes[1].legend(fontsize=7)
+    note = f"; no first-order effect: {', '.join(skipped)} (at its limit)" if skipped else ""
+    fig.suptitle(_wrap(f"Sensitivity of q1d (derived, implicit eq 13), alpha_d = "
+                       f"{math.degrees(alpha_d):g}°, model {model}; grey: the q1 window for "
+                       f"U_alpha ± 1° (narrowest ±{hw:.2f}°){note}. {_caption(p)}", 150),
+                 fontsize=7)
+    return fig
+
+
+def _sensitivity_panel(ax, rows: dict, keys: list[str], value, ylabel: str, hw: float) -> None:
+    """Bars of ``value(row)`` for each key, one colour per D; the window band ``+-hw``."""
+    width = 0.8 / max(len(rows), 1)
+    for i, (D, s) in enumerate(rows.items()):
+        by = {r.key: r for r in s.rows}
+        x = np.arange(len(keys)) + (i - (len(rows) - 1) / 2) * width
+        ax.bar(x, [value(by[k]) for k in keys], width, color=f"C{i}",
+               label=f"D = {D * 100:g} cm (q1d {math.degrees(s.q1d):.1f}°)")
+    ax.axhspan(-hw, hw, color="0.85", zorder=0)
+    ax.set_xticks(range(len(keys)), keys, rotation=35, ha="right", fontsize=7)
+    ax.set_ylabel(ylabel, fontsize=8)
     ax.axhline(0, color="k", lw=0.6)
     ax.grid(True, axis="y", lw=0.3)
-    ax.legend(fontsize=7)
-    ax.set_title(f"Sensitivity of q1d (derived, implicit eq 13), alpha_d = "
-                 f"{math.degrees(alpha_d):g}°, model {model}\n{_caption(p)}", fontsize=7)
-    return fig
+
+
+def _wrap(text: str, width: int) -> str:
+    """``text`` broken into lines of at most ``width`` characters (titles that fit)."""
+    import textwrap
+
+    return "\n".join(textwrap.fill(part, width) for part in text.split("\n"))

@@ -221,6 +221,21 @@ def frames_folder(frames_dir: str | None):
     return fd
 
 
+def pick_columns(text: str | None, default: Sequence[str], rows: Sequence[dict]) -> list[str]:
+    """The columns named in ``text`` (comma-separated), each a field of ``rows``; the
+    ``default`` ones without it."""
+    if text is None:
+        return list(default)
+    have = list(dict.fromkeys([*default, *(k for r in rows for k in r)]))
+    names = [c.strip() for c in text.split(",")]
+    if not all(names):
+        raise InputError(f"--columns {text!r}: an empty name; give names like D_cm,q1d_deg")
+    unknown = [c for c in names if c not in have]
+    if unknown:
+        raise InputError(f"--columns: no column {unknown[0]!r}; the table has {', '.join(have)}")
+    return names
+
+
 def format_option(f: Callable) -> Callable:
     return click.option("--format", "fmt", type=click.Choice(FORMATS), default="text",
                         show_default=True, help="Output format on stdout.")(f)

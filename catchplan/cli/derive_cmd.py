@@ -11,8 +11,8 @@ from .common import FORMATS, dumps_json, out
 @click.option("--latex", is_flag=True, help="Print expressions as LaTeX (text format).")
 @click.option("--format", "fmt", type=click.Choice([f for f in FORMATS if f != "csv"]),
               default="text", show_default=True,
-              help="text, or json: an object keyed by equation number, each expression a "
-                   "sympy-parsable string.")
+              help="text, or json: the equations keyed by number (under \"equations\"), "
+                   "each expression a sympy-parsable string.")
 def command(latex, fmt):
     """Derive and print each equation, labelled with the paper's number.
 
@@ -30,6 +30,10 @@ def command(latex, fmt):
 
     eqs = report.all_equations()
     if fmt == "json":
-        out(dumps_json(report.to_json(eqs)) + "\n")
+        from catchplan.versions import versions
+
+        # the derivation holds for every parameter set: no preset, no params
+        out(dumps_json({"model": "all", "preset": None, "params": None, "versions": versions(),
+                        "equations": report.to_json(eqs)}) + "\n")
     else:
         out(report.to_text(eqs, latex=latex))

@@ -24,7 +24,10 @@ def command(fmt):
              "description": getattr(m, "description", "")}
             for t in TARGETS for name, m in t.models.items()]
     if fmt == "json":
-        out(dumps_json({"targets": [{"name": t.name, "description": t.description,
+        from catchplan.versions import versions
+
+        out(dumps_json({"model": None, "preset": None, "params": None, "versions": versions(),
+                        "targets": [{"name": t.name, "description": t.description,
                                      "axis": t.axis.key, "default_model": t.default_model}
                                     for t in TARGETS], "models": rows}) + "\n")
         return

@@ -36,7 +36,10 @@ def command(fmt, preset, config, sets):
         rows.append({"key": key, "value": v if not math.isinf(v) else "inf", "unit": spec.unit,
                      "range": spec.range_text(), "source": src.kind, "note": src.note})
     if fmt == "json":
-        out(dumps_json({"preset": p.preset, "params": rows}) + "\n")
+        from catchplan.versions import versions
+
+        out(dumps_json({"model": None, "preset": p.preset, "params": rows,
+                        "versions": versions()}) + "\n")
         return
     out(format_rows(rows, fmt, ["key", "value", "unit", "range", "source", "note"],
                     header=f"preset {p.preset}; SI units", digits={"value": 6}))

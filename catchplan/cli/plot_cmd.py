@@ -292,7 +292,7 @@ def _trial_records(name: str) -> list[dict]:
     return recs
 
 
-@command.command("sensitivity", short_help="How far q1d moves when each parameter is 10 % off.")
+@command.command("sensitivity", short_help="How far q1d moves when a parameter is off.")
 @click.option("--D", "d_text", default="2,4,6,8", show_default=True, metavar="CM",
               help="Drop offset(s) in cm.")
 @click.option("--alpha", "alpha_deg", default=0.0, show_default=True, type=float,
@@ -301,8 +301,9 @@ def _trial_records(name: str) -> list[dict]:
 @_output_option("sensitivity.png")
 @param_options
 def sensitivity_plot(d_text, alpha_deg, model, output, preset, config, sets):
-    """The change of q1d that a 10 % error in each parameter causes, per D, against the q1
-    window that keeps U_alpha within 1 deg (see `catchplan table --sensitivity`).
+    """The change of q1d, per D, that 1 mm of error in each length and 10 % of error in
+    every other parameter cause (two panels), against the q1 window that keeps U_alpha
+    within 1 deg (see `catchplan table --sensitivity`).
 
     \b
     Example:

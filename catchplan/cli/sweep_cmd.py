@@ -102,7 +102,7 @@ def _summary(summary_path: str, choose_alpha: bool, fmt: str) -> None:
     if choose_alpha:
         _choose_alpha(lines, fmt)
         return
-    _print_cells(sweep.summarize(lines), fmt)
+    _print_cells(sweep.summarize(lines), fmt, lines)
 
 
 def _run(path, p, values, vary, trials, seed, alpha_d, model, vision, target, workers,
@@ -130,7 +130,7 @@ def _run(path, p, values, vary, trials, seed, alpha_d, model, vision, target, wo
 
         sweep.run(jobs, path, workers=workers, progress=progress, scheduler=scheduler)
         lines, _ = sweep.read_log(path)
-    _print_cells(sweep.summarize(lines), fmt)
+    _print_cells(sweep.summarize(lines), fmt, lines)
 
 
 def _parse_vary(texts, p, target: str) -> dict:
@@ -160,14 +160,26 @@ def _parse_vary(texts, p, target: str) -> dict:
     return vary
 
 
-def _print_cells(rows, fmt) -> None:
+def _log_envelope(lines) -> dict:
+    """The JSON envelope of a log's summary: the model, preset, parameters and target of
+    its set-up, and the versions that summarise it."""
+    from catchplan.validation import sweep
+    from catchplan.versions import versions
+
+    setup = (lines[0].get("setup") or {}) if lines else {}
+    return {"model": setup.get("model"), "preset": setup.get("preset"),
+            "params": setup.get("params"), "versions": versions(),
+            "target": sweep.line_target(lines[0]) if lines else None}
+
+
+def _print_cells(rows, fmt, lines=()) -> None:
+    if fmt == "json":
+        out(dumps_json({**_log_envelope(lines), "cells": rows}) + "\n")
+        return
     if not rows:
-        out(dumps_json({"cells": []}) + "\n" if fmt == "json" else "# no finished trials\n")
+        out("# no finished trials\n")
         return
     cols = list(rows[0])
-    if fmt == "json":
-        out(dumps_json({"cells": rows}) + "\n")
-        return
     out(format_rows(rows, fmt, cols, header="sweep cells: success rate with its 95 % Wilson "
                                                "interval, U_alpha (omega) error against the "
                                                "prediction"))
@@ -184,7 +196,7 @@ def _choose_alpha(lines, fmt) -> None:
     p = params_mod.load(setup["preset"], overrides={k: float(v) for k, v in setup["params"].items()})
     rows = ball.choose_alpha(sweep.summarize(lines), p, setup["model"])
     if fmt == "json":
-        out(dumps_json({"model": setup["model"], "choice": rows}) + "\n")
+        out(dumps_json({**_log_envelope(lines), "choice": rows}) + "\n")
         return
     out(format_rows(rows, fmt, list(rows[0]), header="alpha_d for robustness per D: the highest "
                                                      "score (lowest Wilson lower bound over "

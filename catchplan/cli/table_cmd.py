@@ -8,7 +8,7 @@ import click
 
 from .common import (InputError, axis_options, axis_text, axis_values, envelope, format_option,
                      format_rows, get_target, load_params, note, out, param_options,
-                     parse_numbers, target_option)
+                     parse_numbers, pick_columns, target_option)
 
 
 @click.command("table", short_help="Design tables: q1d for the ball, the strikes for the cylinder.")
@@ -26,10 +26,13 @@ from .common import (InputError, axis_options, axis_text, axis_values, envelope,
                    "q1 window and timing tolerance that keep U_alpha within +-delta.")
 @click.option("--delta", "delta_deg", type=float, default=1.0, show_default=True,
               metavar="DEG", help="With --sensitivity: the U_alpha tolerance [deg].")
+@click.option("--columns", "columns_text", default=None, metavar="NAMES",
+              help="Text and CSV: these columns, in this order (comma-separated; any field of "
+                   "the JSON rows) instead of the default ones.")
 @format_option
 @param_options
-def command(target, alpha_text, model, sensitivity, delta_deg, fmt, preset, config, sets,
-            **axes):
+def command(target, alpha_text, model, sensitivity, delta_deg, columns_text, fmt, preset, config,
+            sets, **axes):
     """Design tables.
 
     Ball (eq 13): the root angle q1d that sends the ball in direction alpha_d. Per row: D,
@@ -75,10 +78,12 @@ def command(target, alpha_text, model, sensitivity, delta_deg, fmt, preset, conf
     t = tg.table(values, p, model, **options)
     for n in t.notes:
         note(n)
-    columns = tg.table_columns(tg.models.names())
+    columns = pick_columns(columns_text, tg.table_columns(tg.models.names()), t.rows)
     digits = {c: tg.table_digits.get(c, tg.table_default_digits) for c in columns}
-    out(format_rows(t.rows, fmt, columns, f"model {model}, preset {p.preset}; {tg.table_header}",
-                    doc=envelope(model, p, target=tg.name), digits=digits))
+    source = f", config {config}" if config else ""
+    out(format_rows(t.rows, fmt, columns,
+                    f"model {model}, preset {p.preset}{source}; {tg.table_header}",
+                    doc=envelope(model, p, target=tg.name, config=config), digits=digits))
 
 
 SENS_COLUMNS = ["D_cm", "alpha_d_deg", "q1d_deg", "key", "unit", "value", "dq1d_dp_deg",

@@ -148,7 +148,9 @@ def test_derive_json_is_keyed_by_equation_and_parsable(runner):
     import sympy as sp
 
     r = run(runner, "derive", "--format", "json")
-    doc = json.loads(r.stdout)
+    whole = json.loads(r.stdout)
+    assert whole["model"] == "all" and "sympy" in whole["versions"]
+    doc = whole["equations"]
     for key in ("6", "7", "8", "9", "10", "11", "12", "coulomb"):
         assert key in doc
     assert doc["7"]["matches_printed"] is True
@@ -288,7 +290,7 @@ def test_omega_theta_plot(runner, tmp_path):
 
 
 def test_derive_shows_virtual_contact_and_cylinder(runner):
-    doc = json.loads(run(runner, "derive", "--format", "json").stdout)
+    doc = json.loads(run(runner, "derive", "--format", "json").stdout)["equations"]
     for key in ("1", "2", "4", "5", "14", "15", "15-normal"):
         assert key in doc
     assert doc["15"]["matches_printed"] is True
