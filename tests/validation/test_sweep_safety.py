@@ -128,7 +128,10 @@ def _descendants(pgid: int) -> list[int]:
 
 
 @pytest.mark.skipif(not sys.platform.startswith("linux"), reason="reads /proc")
-def test_sigterm_ends_a_pool_sweep_and_its_workers(tmp_path):
+@pytest.mark.parametrize("sig", [signal.SIGTERM, signal.SIGKILL])
+def test_a_signal_ends_a_pool_sweep_and_its_workers(tmp_path, sig):
+    """SIGTERM: exit 130 like Ctrl-C, the queued trials cancelled, the workers ended.
+    SIGKILL: nothing can be done in the sweep itself; its workers end with it."""
     log = tmp_path / "s.jsonl"
     proc = subprocess.Popen([str(EXE), "sweep", "--D", "2:8:1", "--trials", "4", "--vision",
                              "ideal", "--workers", "2", "--out", str(log)],
@@ -138,11 +141,18 @@ def test_sigterm_ends_a_pool_sweep_and_its_workers(tmp_path):
     while time.monotonic() < deadline and (not log.exists() or log.stat().st_size == 0):
         time.sleep(0.2)
     assert log.exists() and log.stat().st_size > 0, "no trial was logged"
-    proc.send_signal(signal.SIGTERM)
+    assert len(_descendants(proc.pid)) >= 3  # the sweep, its two workers (and a tracker)
+    proc.send_signal(sig)
     _, err = proc.communicate(timeout=30)
-    assert proc.returncode == 130, err
-    assert "catchplan: aborted" in err and "Traceback" not in err
-    time.sleep(1.0)
+    if sig == signal.SIGTERM:
+        assert proc.returncode == 130, err
+        assert "catchplan: aborted" in err and "Traceback" not in err
+    else:
+        assert proc.returncode == -signal.SIGKILL
+    for _ in range(50):  # the workers notice within a moment
+        if not _descendants(proc.pid):
+            break
+        time.sleep(0.1)
     assert _descendants(proc.pid) == []
     lines, _ = sweep.read_log(log)  # what was logged is intact, and resumable
     assert 0 < len(lines) < 28
