@@ -34,8 +34,15 @@ def new_file_mode(path: str | os.PathLike) -> int:
 
 @contextlib.contextmanager
 def atomic_path(path: str | os.PathLike) -> Iterator[Path]:
-    """Yield a temporary path beside ``path``; on success rename it onto ``path``."""
+    """Yield a temporary path beside ``path``; on success rename it onto ``path``.
+
+    Only a regular file (or a new path) is written: a device, FIFO or folder at ``path`` is
+    refused (renaming over ``/dev/null`` would replace the device itself).
+    """
     target = Path(path)
+    if target.exists() and not target.is_file():
+        raise CatchplanError(f"{str(target)!r} is not a regular file (a device, FIFO or "
+                             f"folder); give the path of a file to write")
     try:
         mode = new_file_mode(target)
         fd, tmp = tempfile.mkstemp(prefix=f".{target.name}.", suffix=".part",

@@ -219,8 +219,13 @@ def _replay(path, line_no, substeps, gui, frames_dir, fmt) -> None:
         _replay_frames(sim, rec, Path(frames_dir), line_no)
     note(f"line {line_no} replayed: {'the same record' if same else 'a DIFFERENT record'}")
     if fmt == "json":
-        out(dumps_json({"line": line_no, "same_record": same, "cell": line["cell"],
-                        "record": got}) + "\n")
+        from catchplan.versions import versions
+
+        setup = line.get("setup", {})
+        out(dumps_json({"model": setup.get("model"), "preset": setup.get("preset"),
+                        "params": setup.get("params"), "versions": versions(),
+                        "target": job.target, "line": line_no, "same_record": same,
+                        "cell": line["cell"], "record": got}) + "\n")
     else:
         out(format_rows([sim.text_row(got)], fmt, sim.trial_columns))
 

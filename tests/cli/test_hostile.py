@@ -32,6 +32,8 @@ def files(tmp_path):
     (tmp_path / "bad_density.toml").write_text('[cylinder]\nmass = {density = "x"}\n')
     (tmp_path / "neg_density.toml").write_text("[ball]\ninertia_ratio = {hollow_shell_density = -1}\n")
     os.mkfifo(tmp_path / "fifo.toml")
+    os.mkfifo(tmp_path / "fifo.png")
+    os.mkfifo(tmp_path / "fifo.urdf")
     return tmp_path
 
 
@@ -69,6 +71,9 @@ CASES = [
     (["plot", "q1d-D", "-o", "missing/q.png"], "does not exist"),
     (["plot", "q1d-D", "-o", "notes.txt/q.png"], "cannot write"),  # a file, not a folder
     (["hand", "--urdf", "notes.txt/h.urdf"], "cannot write"),
+    # a FIFO (like a device) is not replaced by the file, nor written to
+    (["plot", "q1d-D", "-o", "fifo.png"], "not a regular file"),
+    (["hand", "--urdf", "fifo.urdf"], "not a regular file"),
 ]
 
 

@@ -47,9 +47,9 @@ def test_a_committed_sweep_line_replays_bit_for_bit(name, line_no):
 
 def test_a_committed_validate_record_replays_bit_for_bit():
     doc = json.loads((FIGURES / "cylinder-theta.json").read_text())
-    rec = next(r for r in doc["records"] if r["theta_deg"] == 30.0)
+    rec = next(r for r in doc["records"] if r["theta_deg"] == 40.0)
     sim = SIM_TARGETS.get("cylinder")
-    trial = sim.trial(math.radians(30.0), rec["seed"], doc["model"], doc["vision"],
+    trial = sim.trial(math.radians(40.0), rec["seed"], doc["model"], doc["vision"],
                       {"plain": doc["plain"], "open_hand": doc["open_hand"],
                        "strike_offset_ms": doc["strike_offset_ms"]})
     got = json.loads(json.dumps(sim.run(params.load(doc["preset"]), trial).to_json()))
