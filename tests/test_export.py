@@ -1,0 +1,123 @@
+"""The exported C header gives Python's answers: compiled with the system's C compiler
+against a small program, over a grid of (alpha_d, D) that holds unreachable cells, and,
+with a joint range wide enough for two roots, the lowest one, as `catchplan table` reports."""
+
+from __future__ import annotations
+
+import math
+import shutil
+import subprocess
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from catchplan import ball, export, params
+
+HARNESS = r"""
+#include <stdio.h>
+#include "catchplan.h"
+int main(void) {
+    char kind; double a, b;
+    while (scanf(" %c %lf %lf", &kind, &a, &b) == 3) {
+        if (kind == 'q') {
+            double q = 0.0;
+            int rc = catchplan_q1d(a, b, &q);
+            printf("%d %.17g\n", rc, rc == CATCHPLAN_OK ? q : 0.0);
+        } else {
+            printf("%.17g\n", catchplan_alpha(a, b));
+        }
+    }
+    return 0;
+}
+"""
+
+
+def _compile(tmp_path: Path, p, model: str) -> Path:
+    cc = shutil.which("cc")
+    if cc is None:
+        pytest.fail("no C compiler (cc) on this machine")
+    (tmp_path / "catchplan.h").write_text(export.c_header(p, model, "test"))
+    (tmp_path / "harness.c").write_text(HARNESS)
+    exe = tmp_path / "harness"
+    r = subprocess.run([cc, "-std=c99", "-O2", "-Wall", "-Wextra", "-Werror", "-pedantic",
+                        "-o", str(exe), str(tmp_path / "harness.c"), "-lm"],
+                       capture_output=True, text=True, timeout=300)
+    assert r.returncode == 0, r.stderr
+    return exe
+
+
+def _ask(exe: Path, lines: list[str]) -> list[str]:
+    r = subprocess.run([str(exe)], input="\n".join(lines) + "\n", capture_output=True,
+                       text=True, timeout=300)
+    assert r.returncode == 0, r.stderr
+    return r.stdout.split("\n")[:len(lines)]
+
+
+CASES = [
+    ("coulomb", {}),
+    ("paper", {}),
+    # a joint range wide enough that several q1 give one alpha_d: the lowest is reported
+    ("coulomb", {"finger.q1_min": -3.0, "finger.q1_max": 3.0, "finger.tip_radius": 0.005}),
+]
+
+
+@pytest.mark.parametrize("model,over", CASES, ids=["coulomb", "paper", "wide-range"])
+def test_the_header_gives_pythons_q1d_and_alpha(tmp_path, model, over):
+    p = params.load(overrides=over)
+    exe = _compile(tmp_path, p, model)
+    Ds = np.round(np.arange(0.0, 0.17, 0.005), 6)  # past the reach: unreachable cells
+    alphas = np.radians(np.arange(-80.0, 81.0, 10.0))
+    asked, want, several = [], [], 0
+    for D in Ds:
+        for a in alphas:
+            inv = ball.q1d(float(a), float(D), p, model)
+            asked.append(f"q {float(a)!r} {float(D)!r}")
+            want.append(inv.q1d if inv.reachable else None)
+            several += len(inv.roots) > 1
+    got = _ask(exe, asked)
+    unreachable = sum(w is None for w in want)
+    assert 0 < unreachable < len(want)
+    for line, w, q in zip(got, want, asked):
+        rc, value = line.split()
+        if w is None:
+            assert rc == "1", q
+        else:
+            assert rc == "0", q
+            assert float(value) == pytest.approx(w, abs=1e-9), q
+    if over:
+        assert several > 0  # the wide range really has cells with two roots
+    q1s = np.radians(np.arange(-150.0, 151.0, 7.5))
+    fw = [f"a {float(q)!r} {float(D)!r}" for q in q1s for D in Ds[::3]]
+    ref = [float(ball.knock(q, D, p, model).alpha) for q in q1s for D in Ds[::3]]
+    valid = 0
+    for line, r in zip(_ask(exe, fw), ref):
+        g = float(line)
+        if math.isnan(r):
+            assert math.isnan(g)
+        else:
+            valid += 1
+            assert g == pytest.approx(r, abs=1e-9)
+    assert valid > 20
+
+
+def test_bad_input_and_the_command(tmp_path):
+    from click.testing import CliRunner
+
+    from catchplan.cli import cli
+
+    out = tmp_path / "h.h"
+    r = CliRunner().invoke(cli, ["export", "--lang", "c", "--set", "contact.e=0.7", "-o", str(out)])
+    assert r.exit_code == 0, r.output
+    text = out.read_text()
+    assert "#include <math.h>" in text and "malloc" not in text and "contact.e" in text
+    assert text.count("#include") == 1
+    exe = tmp_path / "bad"
+    (tmp_path / "catchplan.h").write_text(text)
+    (tmp_path / "bad.c").write_text(
+        '#include <stdio.h>\n#include "catchplan.h"\n'
+        'int main(void){double q=7; printf("%d %d %g\\n", catchplan_q1d(NAN, 0.04, &q),'
+        ' catchplan_q1d(0.0, INFINITY, &q), q); return 0;}\n')
+    subprocess.run([shutil.which("cc") or "cc", "-std=c99", "-o", str(exe), str(tmp_path / "bad.c"),
+                    "-lm"], check=True, timeout=300)
+    assert subprocess.run([str(exe)], capture_output=True, text=True).stdout.split() == ["2", "2", "7"]
