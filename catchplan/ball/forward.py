@@ -157,6 +157,18 @@ def knock(q1, D, p: Params, model: str = DEFAULT_BALL_MODEL, **arrays) -> KnockS
     )
 
 
+def valid(q1, D, p: Params, model: str = DEFAULT_BALL_MODEL) -> np.ndarray:
+    """Where the knock at (``q1``, ``D``) is a valid tip contact: ``knock(...).valid``
+    without the rest of the knock (the bisection of eq 13's branch edges asks only this)."""
+    q1 = np.asarray(q1, dtype=float)
+    D = np.asarray(D, dtype=float)
+    args = model_args(p)
+    with np.errstate(invalid="ignore", divide="ignore"):
+        out = BALL_MODELS.get(model).knock(q1, D, *args.values())
+    d = dict(zip(OUTPUTS, out))
+    return np.broadcast_to(_validity(q1, D, d, args), np.broadcast_shapes(q1.shape, D.shape))
+
+
 def alpha(q1, D, p: Params, model: str = DEFAULT_BALL_MODEL, **arrays) -> np.ndarray:
     """eq 12: U_alpha = f(q1, D) in (-pi, pi]; NaN where there is no valid contact."""
     return knock(q1, D, p, model, **arrays).alpha

@@ -10,12 +10,13 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
+from functools import lru_cache
 
 import numpy as np
 
 from ..errors import CatchplanError
 from ..params import Params
-from .forward import TWO_PI, knock, model_args, wrap
+from .forward import TWO_PI, knock, model_args, valid, wrap
 from .models import BALL_MODELS, DEFAULT_BALL_MODEL, OUTPUTS
 
 
@@ -50,7 +51,7 @@ def _edges(q_in, q_out, D: float, p: Params, model: str) -> np.ndarray:
     q_out = np.array(q_out, dtype=float)
     for _ in range(45):
         mid = 0.5 * (q_in + q_out)
-        ok = knock(mid, D, p, model).valid
+        ok = valid(mid, D, p, model)
         q_in = np.where(ok, mid, q_in)
         q_out = np.where(ok, q_out, mid)
     return q_in
@@ -58,7 +59,14 @@ def _edges(q_in, q_out, D: float, p: Params, model: str) -> np.ndarray:
 
 def branches(D: float, p: Params, model: str = DEFAULT_BALL_MODEL,
              step: float = GRID_STEP) -> list[Branch]:
-    """The runs of valid contact over the joint range at one D [m]."""
+    """The runs of valid contact over the joint range at one D [m] (computed once per
+    (D, parameters, model, step): a table and a plot ask for the same D many times)."""
+    # the model object's identity is in the key: a name registered anew is another model
+    return list(_branches(float(D), p, model, float(step), id(BALL_MODELS.get(model))))
+
+
+@lru_cache(maxsize=512)
+def _branches(D: float, p: Params, model: str, step: float, _impl: int) -> tuple[Branch, ...]:
     lo, hi = p.finger.q1_min, p.finger.q1_max
     n = max(int(math.ceil((hi - lo) / step)), 2) + 1
     q = np.linspace(lo, hi, n)
@@ -67,7 +75,7 @@ def branches(D: float, p: Params, model: str = DEFAULT_BALL_MODEL,
     out: list[Branch] = []
     idx = np.flatnonzero(valid)
     if idx.size == 0:
-        return out
+        return ()
     splits = np.flatnonzero(np.diff(idx) > 1)
     starts = np.concatenate(([idx[0]], idx[splits + 1]))
     ends = np.concatenate((idx[splits], [idx[-1]]))
@@ -87,8 +95,11 @@ def branches(D: float, p: Params, model: str = DEFAULT_BALL_MODEL,
         keep = np.isfinite(a)
         if keep.sum() < 2:
             continue
-        out.append(Branch(qs[keep], np.unwrap(a[keep])))
-    return out
+        br = Branch(qs[keep], np.unwrap(a[keep]))
+        br.q1.flags.writeable = False  # shared between callers
+        br.alpha.flags.writeable = False
+        out.append(br)
+    return tuple(out)
 
 
 def _merge(intervals: list[tuple[float, float]]) -> list[tuple[float, float]]:

@@ -165,10 +165,55 @@ def axis_text(target, opts: dict) -> str | None:
     return opts.get(f"axis_{target.axis.key}")
 
 
+class Progress:
+    """Progress of long work on stderr: a bar (``click.progressbar``, with the time left)
+    where stderr is a terminal; elsewhere -- a log, a pipe, CI -- nothing while it runs and
+    one line at the end, so a log holds no carriage returns. Nothing for a single step."""
+
+    def __init__(self, total: int, label: str = "trials"):
+        import time
+
+        self.total, self.label, self.done, self.caught = total, label, 0, 0
+        self.t0 = time.perf_counter()
+        self.tty = sys.stderr.isatty()
+        self.bar = None
+        if self.tty and total > 1:
+            self.bar = click.progressbar(length=total, label=f"catchplan: {label}",
+                                         file=sys.stderr, show_eta=True, show_pos=True)
+            self.bar.__enter__()
+
+    def __call__(self, done: int, total: int, caught: int | None = None) -> None:
+        """``done`` of ``total`` finished (``caught`` of them, where known)."""
+        step, self.done = done - self.done, done
+        if caught is not None:
+            self.caught = caught
+        if self.bar is not None:
+            self.bar.update(step)
+        if done >= total:
+            self.finish()
+
+    def finish(self) -> None:
+        import time
+
+        if self.bar is not None:
+            self.bar.__exit__(None, None, None)
+            self.bar = None
+        elif self.total > 1 and self.done:
+            caught = f", {self.caught} caught" if self.caught else ""
+            click.echo(f"catchplan: {self.done} {self.label} in "
+                       f"{time.perf_counter() - self.t0:.0f} s{caught}", err=True)
+        self.total = 0  # once
+
+
 def trial_progress(done: int, total: int) -> None:
-    """``catchplan: trial k/n`` on stderr, rewritten in place (nothing for a lone trial)."""
-    if total > 1:
-        click.echo(f"\rcatchplan: trial {done}/{total}", err=True, nl=done == total)
+    """A :class:`Progress` for the trials of one command, made on the first call."""
+    global _TRIALS
+    if done == 1 or _TRIALS is None:
+        _TRIALS = Progress(total)
+    _TRIALS(done, total)
+
+
+_TRIALS: Progress | None = None
 
 
 # --- parameters ----------------------------------------------------------------------------

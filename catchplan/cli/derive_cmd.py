@@ -26,6 +26,10 @@ def command(latex, fmt):
       catchplan derive --latex
       catchplan derive --format json
     """
+    cached = _rendered()
+    if cached is not None:
+        _print(cached["json"] if fmt == "json" else cached["latex" if latex else "text"], fmt)
+        return
     from catchplan.derive import report
 
     eqs = report.all_equations()
@@ -37,3 +41,26 @@ def command(latex, fmt):
                         "equations": report.to_json(eqs)}) + "\n")
     else:
         out(report.to_text(eqs, latex=latex))
+
+
+def _rendered() -> dict | None:
+    """The report rendered when the derivation was compiled (``catchplan/_generated``,
+    proved fresh by a test), or None where it is missing."""
+    import json
+    from importlib import resources
+
+    try:
+        return json.loads(resources.files("catchplan._generated").joinpath(
+            "derive_report.json").read_text("utf-8"))
+    except (FileNotFoundError, ValueError):
+        return None
+
+
+def _print(rendered, fmt: str) -> None:
+    if fmt != "json":
+        out(rendered)
+        return
+    from catchplan.versions import versions
+
+    out(dumps_json({"model": "all", "preset": None, "params": None, "versions": versions(),
+                    "equations": rendered}) + "\n")

@@ -4,14 +4,13 @@ JSON Lines log."""
 from __future__ import annotations
 
 import math
-import time
 from pathlib import Path
 
 import click
 
-from .common import (InputError, axis_options, axis_text, axis_values, dumps_json, format_option,
-                     format_rows, get_target, load_params, model_option, note, out,
-                     param_options, parse_numbers, target_option)
+from .common import (InputError, Progress, axis_options, axis_text, axis_values, dumps_json,
+                     format_option, format_rows, get_target, load_params, model_option, note,
+                     out, param_options, parse_numbers, target_option)
 
 
 @click.command("sweep", short_help="Monte Carlo sweeps of the ball or cylinder catch, resumable, "
@@ -53,8 +52,9 @@ def command(target, vary_text, trials, seed, alpha_deg, model, vision, workers, 
     """Run a grid of seeded trials -- every D and every value of each --vary -- and stream
     each finished trial to the --out log (JSON Lines), flushed as it is written. Run the
     same command again to resume: what the log holds is skipped, a line torn by a kill is
-    dropped, nothing is lost or run twice. A progress line on stderr shows trials done,
-    the rate so far and the time left. Same seeds, same records, with any --workers.
+    dropped, nothing is lost or run twice. On a terminal a progress bar on stderr shows
+    the trials done and the time left (elsewhere one line at the end). Same seeds, same
+    records, with any --workers.
 
     \b
     Examples:
@@ -120,15 +120,9 @@ def _run(path, p, values, vary, trials, seed, alpha_d, model, vision, target, wo
         total = len(sweep.cells(values, vary)) * trials
         if log:
             note(f"resuming {path}: {total - len(jobs)} of {total} trials done")
-        t0 = time.perf_counter()
-
-        def progress(done, n, caught):
-            el = time.perf_counter() - t0
-            left = el / done * (n - done)
-            click.echo(f"\rcatchplan: {done}/{n} trials, rate {caught / done:.2f}, "
-                       f"{left:.0f} s left ", err=True, nl=done == n)
-
+        progress = Progress(len(jobs))
         sweep.run(jobs, path, workers=workers, progress=progress, scheduler=scheduler)
+        progress.finish()
         lines, _ = sweep.read_log(path)
     _print_cells(sweep.summarize(lines), fmt, lines)
 

@@ -1,7 +1,9 @@
 """Compile the derivations into plain numpy modules under ``catchplan/_generated/``.
 
 Each expression set is lambdified once with ``cse=True``; the source sympy writes is saved
-as a module together with a hash of the derivation it came from. Commands import that
+as a module together with a hash of the derivation it came from. The report that
+``catchplan derive`` prints is rendered here too (``derive_report.json``), so the command
+prints it without deriving. Commands import that
 module and pay nothing for sympy; ``tests/derive/test_codegen.py`` proves every module
 fresh (same hash, same numbers as a new lambdify). Regenerate after changing a derivation::
 
@@ -113,16 +115,37 @@ def module_text(module: str, units: Sequence[Unit]) -> str:
     return "\n".join(lines) + "\n\n" + "\n\n".join(parts)
 
 
+#: The derive report, rendered once (``catchplan derive`` prints it without sympy).
+REPORT = "derive_report.json"
+
+
+def report_text() -> str:
+    """The report of every derived equation as ``catchplan derive`` prints it: text, LaTeX
+    and JSON, in one JSON document."""
+    import json
+
+    from . import report
+
+    eqs = report.all_equations()
+    doc = {"text": report.to_text(eqs), "latex": report.to_text(eqs, latex=True),
+           "json": report.to_json(eqs)}
+    return json.dumps(doc, indent=1, sort_keys=True) + "\n"
+
+
 def generate(check: bool = False) -> list[str]:
-    """Write (or with ``check``, compare) every generated module; return the stale names."""
+    """Write (or with ``check``, compare) every generated module and the derive report;
+    return the stale names."""
     stale = []
     GENERATED.mkdir(exist_ok=True)
-    for module, units in _units().items():
-        path = GENERATED / f"{module}.py"
-        text = module_text(module, units)
+    outputs: dict[str, Callable[[], str]] = {
+        f"{module}.py": partial(module_text, module, units) for module, units in _units().items()}
+    outputs[REPORT] = report_text
+    for name, make in outputs.items():
+        path = GENERATED / name
+        text = make()
         old = path.read_text() if path.exists() else None
         if old != text:
-            stale.append(module)
+            stale.append(name)
             if not check:
                 path.write_text(text)
     return stale
@@ -133,7 +156,7 @@ def main(argv: Sequence[str] | None = None) -> int:
     check = "--check" in argv
     stale = generate(check=check)
     for s in stale:
-        print(f"{'stale' if check else 'wrote'}: catchplan/_generated/{s}.py")
+        print(f"{'stale' if check else 'wrote'}: catchplan/_generated/{s}")
     return 1 if (check and stale) else 0
 
 

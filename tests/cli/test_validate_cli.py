@@ -184,3 +184,18 @@ def test_plot_omega_sim_without_strikes_is_bad_input(runner, tmp_path):
     assert_bad_input(r, "no trial with a strike")
     (tmp_path / "x.json").write_text('{"cells": []}')
     assert_bad_input(run(runner, "plot", "omega-sim", str(tmp_path / "x.json")), "holds no trial records")
+
+
+def test_progress_off_a_terminal_is_one_line_at_the_end(tmp_path):
+    """Off a terminal (a log, CI) long work says once, at the end, what it did: no
+    carriage returns; on a terminal it draws a bar (click's progressbar)."""
+    from click.testing import CliRunner
+
+    from catchplan.cli import cli
+
+    r = CliRunner().invoke(cli, ["sweep", "--D", "6", "--trials", "2", "--vision", "ideal",
+                                 "--out", str(tmp_path / "s.jsonl")])
+    assert r.exit_code == 0, r.output
+    assert "\r" not in r.stderr
+    assert [ln for ln in r.stderr.splitlines() if "trials in" in ln] == [
+        next(ln for ln in r.stderr.splitlines() if ln.startswith("catchplan: 2 trials in"))]

@@ -26,3 +26,10 @@ def test_generated_code_does_not_import_sympy():
             "print('sympy' in sys.modules, 'matplotlib' in sys.modules, 'pybullet' in sys.modules)")
     r = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
     assert r.stdout.split() == ["False", "False", "False"]
+
+
+def test_the_rendered_derive_report_is_fresh():
+    """``catchplan derive`` prints the report rendered at code generation; it must be the
+    derivation's of today (regenerate with python -m catchplan.derive.codegen)."""
+    assert codegen.report_text() == (codegen.GENERATED / codegen.REPORT).read_text(), (
+        "catchplan/_generated/derive_report.json is stale: run python -m catchplan.derive.codegen")
