@@ -41,6 +41,7 @@ class Unit:
 def _units() -> dict[str, list[Unit]]:
     from . import ball
     from . import cylinder as cyl
+    from . import finger
     from . import virtual_contact as vc
 
     units = {
@@ -56,6 +57,7 @@ def _units() -> dict[str, list[Unit]]:
             Unit(f"strike_{form}", cyl.ARGS, cyl.ARG_NAMES, partial(cyl.outputs, form))
             for form in cyl.FORMS
         ],
+        "finger": [Unit("finger_side", finger.ARGS, finger.ARG_NAMES, finger.outputs)],
         "virtual_contact": [
             Unit("vc_full", vc.ARGS_FULL, vc.ARG_NAMES_FULL, vc.full_outputs),
             Unit("vc_root", vc.ARGS_ROOT, vc.ARG_NAMES_ROOT, vc.root_outputs),

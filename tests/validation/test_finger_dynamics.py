@@ -1,0 +1,80 @@
+"""The derived finger (catchplan.derive.finger, sympy.physics.mechanics) is the simulated
+one: its mass matrix is pybullet's calculateMassMatrix of the generated URDF, and the mass
+it feels at the tip is the one validation reads from the simulator."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+
+from catchplan import finger
+from catchplan.params import load
+from catchplan.validation import hand as H
+from catchplan.validation.world import World
+
+
+@pytest.fixture(scope="module", params=[{}, {"hand.rotor_inertia": 3e-4, "finger.l1": 0.08,
+                                            "hand.tip_link_mass": 0.05}],
+                ids=["preset", "another hand"])
+def setup(request):
+    p = load(overrides=request.param)
+    with World(p) as w:
+        yield p, w
+
+
+def _pybullet_M(w, q):
+    return np.array(w.pb.calculateMassMatrix(w.hand, [q[n] for n in H.JOINTS],
+                                             physicsClientId=w.client))
+
+
+def test_mass_matrix_is_pybullets_at_random_postures(setup):
+    p, w = setup
+    rng = np.random.default_rng(4)
+    for _ in range(6):
+        q = dict(zip(H.JOINTS, rng.uniform(-1.4, 1.4, len(H.JOINTS))))
+        full = _pybullet_M(w, q)
+        for name, joints in finger.JOINTS.items():
+            idx = [H.JOINTS.index(j) for j in joints]
+            assert finger.mass_matrix(name, q, p) == pytest.approx(full[np.ix_(idx, idx)],
+                                                                   abs=1e-9)
+        # the chains hang from the fixed palm apart: no coupling between fingers
+        for a, b in (("R", "L"), ("R", "M"), ("L", "M")):
+            ia = [H.JOINTS.index(j) for j in finger.JOINTS[a]]
+            ib = [H.JOINTS.index(j) for j in finger.JOINTS[b]]
+            assert np.abs(full[np.ix_(ia, ib)]).max() < 1e-12
+
+
+def test_the_mass_felt_at_the_tip_is_the_simulators(setup):
+    p, w = setup
+    rng = np.random.default_rng(5)
+    for _ in range(6):
+        q = dict(zip(H.JOINTS, rng.uniform(-1.4, 1.4, len(H.JOINTS))))
+        w.reset_joints(q)
+        for name in finger.JOINTS:
+            n = rng.normal(size=3)
+            got = finger.effective_mass(name, q, n, p)
+            assert got == pytest.approx(w.effective_mass(name, q, n), rel=1e-6)
+
+
+def test_the_knock_normal_mass_is_the_one_validation_uses():
+    """sim_params reads the mass along the knock's normal from the simulator (two passes:
+    the normal depends on q1d, which depends on the mass); the derived finger, in the same
+    two passes, gives the same to 1e-6 at D = 2, 4, 6, 8 cm."""
+    from catchplan import ball
+    from catchplan.validation.ball import sim_params
+
+    p = load()
+    with World(p) as w:
+        for D in (0.02, 0.04, 0.06, 0.08):
+            want = sim_params(p, w, D).finger.effective_mass
+            q = p.replace({"finger.tip_radius": p.hand.link_radius})
+            m = math.inf
+            for _ in range(2):
+                q = q.replace({"finger.effective_mass": m})
+                inv = ball.q1d(0.0, D, q)
+                th = float(ball.knock(inv.q1d, D, q).theta)
+                m = finger.effective_mass("R", {"R_root": inv.q1d, "R_tip": math.pi / 2},
+                                          [math.sin(th), 0.0, math.cos(th)], p)
+            assert m == pytest.approx(want, rel=1e-6)
