@@ -428,34 +428,34 @@ def _draw_flight(ax, p: Params, D: float, a: float, model: str, t: np.ndarray, c
 
 
 def fig_success_map(cells: Sequence[dict], axis, y_key: str, y_default: float | None = None,
-                    title: str = ""):
+                    title: str = "", y_label: str = "", y_scale: float = 1.0):
     """Catch rate as a heat map over the target's ``axis`` (a
     :class:`catchplan.targets.Axis`: D [cm] for the ball, theta [deg] for the cylinder) (x)
-    and ``y_key`` (y), one square per cell with its rate and trial count; the paper's range
-    (``axis.paper``) and ``y_default`` (the preset's value) marked."""
+    and ``y_key`` (y; ``y_label`` names it with its unit, ``y_scale`` converts the values
+    to that unit), one square per cell with k/n caught and the 95 % Wilson interval, in a
+    colour-blind-safe map (cividis); a cell whose trials could not be simulated (out of
+    reach) is hatched grey, not counted as failed. The paper's range (``axis.paper``) and
+    ``y_default`` (the preset's value) are marked."""
     x_key, x_label, paper, unit = axis.key, axis.label, axis.paper, axis.unit
     Ds = sorted({float(c[x_key]) for c in cells})
     ys = sorted({float(c[y_key]) for c in cells}) if y_key else [0.0]
     grid = np.full((len(ys), len(Ds)), np.nan)
-    count = np.zeros_like(grid)
+    by: dict[tuple[int, int], dict] = {}
     for c in cells:
         i = ys.index(float(c[y_key])) if y_key else 0
         j = Ds.index(float(c[x_key]))
         grid[i, j] = c["rate"]
-        count[i, j] = c["trials"]
-    fig = _figure(7.0, 4.8)
+        by[(i, j)] = c
+    fig = _figure(7.4, 5.0)
     ax = fig.subplots()
-    im = ax.imshow(grid, origin="lower", cmap="RdYlGn", vmin=0.0, vmax=1.0, aspect="auto",
+    im = ax.imshow(grid, origin="lower", cmap="cividis", vmin=0.0, vmax=1.0, aspect="auto",
                    extent=(-0.5, len(Ds) - 0.5, -0.5, len(ys) - 0.5))
-    for i in range(len(ys)):
-        for j in range(len(Ds)):
-            if np.isfinite(grid[i, j]):
-                ax.text(j, i, f"{grid[i, j]:.2f}\n/{int(count[i, j])}", ha="center", va="center",
-                        fontsize=7, color="k")
+    for (i, j), c in by.items():
+        _map_cell(ax, i, j, c)
     ax.set_xticks(range(len(Ds)), [f"{d:g}" for d in Ds])
-    ax.set_yticks(range(len(ys)), [f"{y:g}" for y in ys])
+    ax.set_yticks(range(len(ys)), [f"{y * y_scale:g}" for y in ys])
     ax.set_xlabel(x_label)
-    ax.set_ylabel(y_key or "")
+    ax.set_ylabel(y_label or y_key or "")
     # the paper's conditions, and the preset's value, in bold
     for j, lab in enumerate(ax.get_xticklabels()):
         if paper[0] <= abs(Ds[j]) <= paper[1]:
@@ -464,13 +464,29 @@ def fig_success_map(cells: Sequence[dict], axis, y_key: str, y_default: float | 
         k = int(np.argmin([abs(y - y_default) for y in ys]))
         ax.get_yticklabels()[k].set_fontweight("bold")
         ax.add_patch(_rect((-0.5, k - 0.5), len(Ds), 1.0))
-    fig.colorbar(im, ax=ax, label="catch rate")
+    fig.colorbar(im, ax=ax, label="catch rate (reachable trials)")
     what = x_label.split(" ")[0]
-    ax.set_title((title or f"Catch rate over {what} and {y_key}")
-                 + f"\nbold: the paper's {what} ({paper[0]:g}-{paper[1]:g} {unit})"
-                 + (" and the preset's value (framed row)" if y_default is not None else ""),
-                 fontsize=8)
+    ax.set_title(_wrap((title or f"Catch rate over {what} and {y_key}")
+                       + f"\nbold: the paper's {what} ({paper[0]:g}-{paper[1]:g} {unit})"
+                       + (" and the preset's value (framed row)" if y_default is not None else "")
+                       + "; each cell: caught/trials, 95 % Wilson interval; hatched: out of "
+                         "reach", 110), fontsize=7)
     return fig
+
+
+def _map_cell(ax, i: int, j: int, c: dict) -> None:
+    """One cell's text, or its hatching where none of its trials could be simulated."""
+    from matplotlib.patches import Rectangle
+
+    n = int(c["trials"]) - int(c.get("unreachable", 0))
+    if n <= 0:
+        ax.add_patch(Rectangle((j - 0.5, i - 0.5), 1.0, 1.0, fc="0.85", ec="0.6", hatch="///",
+                               lw=0.0))
+        ax.text(j, i, "out of\nreach", ha="center", va="center", fontsize=6, color="0.3")
+        return
+    light = c["rate"] > 0.6  # cividis is light at the top
+    ax.text(j, i, f"{int(c['caught'])}/{n}\n{c['wilson95_low']:.2f}-{c['wilson95_high']:.2f}",
+            ha="center", va="center", fontsize=6, color="k" if light else "w")
 
 
 def _rect(xy, w, h):

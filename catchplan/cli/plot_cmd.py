@@ -242,8 +242,26 @@ def success_map(log, y_key, output):
     setup = lines[0].get("setup", {})
     default = setup.get("params", {}).get(y_key) if y_key else None
     title = sim.map_title(setup, sum(c["trials"] for c in cells), keys)
+    label, scale = _axis_label(y_key, sim)
     _save(plots.fig_success_map(cells, axis, y_key,
-                                default if isinstance(default, float) else None, title), output)
+                                default if isinstance(default, float) else None, title,
+                                label, scale), output)
+
+
+def _axis_label(key: str, sim) -> tuple[str, float]:
+    """A varied quantity's axis label with its unit, and the factor to that unit (lengths
+    in mm)."""
+    from catchplan.params import SPECS
+
+    if not key:
+        return "", 1.0
+    if key in SPECS:
+        unit = SPECS[key].unit
+        if unit == "m":
+            return f"{key} [mm]", 1000.0
+        return f"{key} [{unit}]", 1.0
+    control = sim.specials.get(key)
+    return (f"{key} [{control.unit}]" if control is not None and control.unit else key), 1.0
 
 
 @command.command("omega-sim", short_help="Cylinder: simulated omega after the strikes against every model's.")

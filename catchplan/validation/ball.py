@@ -328,7 +328,8 @@ def choose_alpha(cells: list[dict], p: Params, model: str) -> list[dict]:
     Score of an alpha_d: the lowest lower bound of the 95 % Wilson interval of the catch
     rate over its own cell and its two neighbours on the alpha_d grid (what the simulator
     says catches, with its uncertainty, and still catches if alpha_d comes out one grid
-    step off -- the edge of a catching band scores low); the highest score wins, ties
+    step off -- the edge of a catching band scores low; a cell that could not be simulated,
+    out of reach, is neither scored nor a neighbour); the highest score wins, ties
     broken by the widest q1 window that keeps U_alpha within +-1 deg
     (:func:`catchplan.ball.sensitivity.sensitivity`, the analytic tolerance)."""
     from catchplan.ball import sensitivity as sens
@@ -336,7 +337,8 @@ def choose_alpha(cells: list[dict], p: Params, model: str) -> list[dict]:
     out = []
     by: dict[float, list[dict]] = {}
     for c in cells:
-        by.setdefault(float(c["D_cm"]), []).append(c)
+        if c["trials"] > c.get("unreachable", 0):  # an unreachable cell is never scored
+            by.setdefault(float(c["D_cm"]), []).append(c)
     with World(p) as world:
         for D_cm, cs in sorted(by.items()):
             rows = []

@@ -156,12 +156,13 @@ class Episode(Protocol):
 def run(p: Params, ep: Episode, rng: np.random.Generator, vision_mode: str = "render",
         substeps: int = 8, gui: bool = False, frames: bool = False):
     """Run one trial of ``ep`` in a new world and return its record. ``rng`` is the trial's
-    seeded generator (vision noise and drops draw from it); with ``frames`` a third camera
-    films the action every :data:`FRAME_STEP`."""
+    seeded generator (vision noise and drops draw from it); with ``frames`` a film camera
+    in front and one above film the action every :data:`FRAME_STEP` (rendering changes
+    nothing in the world)."""
     with World(p, substeps=substeps, gui=gui) as world:
         body = ep.setup(world)
         feed = Feed(p, rng, vision_mode)
-        film = vision.film_camera() if frames else None
+        film = (vision.film_camera(), vision.film_top_camera()) if frames else None
         shots: list[tuple[float, np.ndarray]] = []
         filmed: set[int] = set()
         for tick in range(int(MAX_TIME / TICK)):
@@ -178,7 +179,7 @@ def run(p: Params, ep: Episode, rng: np.random.Generator, vision_mode: str = "re
                 k = frame_due(t, ep.film_reference())
                 if k is not None and k not in filmed:
                     filmed.add(k)
-                    shots.append((t, vision.render(world.client, film)))
+                    shots.append((t, tuple(vision.render(world.client, c) for c in film)))
             tally = ep.before_step(world)
             touches = world.step(watch=body, impulses=tally)
             ep.after_step(world, t, touches, state)

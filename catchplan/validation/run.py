@@ -18,12 +18,19 @@ from catchplan.stats import wilson
 
 
 def rate(records: Sequence[dict]) -> dict:
-    """Trials, caught, the rate and its 95 % Wilson interval over JSON trial records."""
+    """Trials, caught, the rate and its 95 % Wilson interval over JSON trial records.
+
+    A trial whose set-up could not be simulated (``reachable: false``: an alpha_d or D the
+    finger cannot reach) is not a failure: it is counted apart (``unreachable``), and the
+    rate and its interval are over the reachable trials only (NaN, and the interval
+    (0, 1), where none is)."""
     n = len(records)
+    unreachable = sum(r.get("reachable") is False for r in records)
     caught = sum(bool(r.get("caught")) for r in records)
-    lo, hi = wilson(caught, n)
-    return {"trials": n, "caught": caught, "rate": caught / n if n else math.nan,
-            "wilson95_low": lo, "wilson95_high": hi}
+    k = n - unreachable
+    lo, hi = wilson(caught, k)
+    return {"trials": n, "caught": caught, "rate": caught / k if k else math.nan,
+            "wilson95_low": lo, "wilson95_high": hi, "unreachable": unreachable}
 
 
 def mean(values) -> float:

@@ -135,6 +135,13 @@ def film_camera() -> Camera:
                   width=240, height=240)
 
 
+def film_top_camera() -> Camera:
+    """The filmstrip's second view: from above, looking down on the palm (a cylinder's
+    turn is about the vertical axis, invisible from the front)."""
+    return Camera("film-top", (0.0, -0.03, 0.60), (0.0, -0.03, 0.0), up=(0.0, 1.0, 0.0),
+                  fov_deg=32.0, width=240, height=240)
+
+
 # --- segmentation and moments --------------------------------------------------------------
 
 
