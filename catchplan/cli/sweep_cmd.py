@@ -45,10 +45,16 @@ from .common import (InputError, Progress, axis_options, axis_text, axis_values,
                    "that catches surest with both grid neighbours (the lowest Wilson lower "
                    "bound of the three), ties broken by the widest q1 window for "
                    "U_alpha +-1 deg.")
+@click.option("--compare", "compare_text", default=None, metavar="KEY=VALUE",
+              help="With --summary of a log that varies KEY: the cells at KEY = VALUE are "
+                   "the strategy, every other value of KEY a control; per control cell both "
+                   "rates (over reachable trials), the difference and the two-sided p-value "
+                   "of Fisher's exact test.")
 @format_option
 @param_options
 def command(target, vary_text, trials, seed, alpha_deg, model, vision, workers, scheduler,
-            out_path, summary_path, choose_alpha, fmt, preset, config, sets, **axes):
+            out_path, summary_path, choose_alpha, compare_text, fmt, preset, config, sets,
+            **axes):
     """Run a grid of seeded trials -- every D and every value of each --vary -- and stream
     each finished trial to the --out log (JSON Lines), flushed as it is written. Run the
     same command again to resume: what the log holds is skipped, a line torn by a kill is
@@ -66,12 +72,16 @@ def command(target, vary_text, trials, seed, alpha_deg, model, vision, workers, 
       catchplan sweep --summary ball.jsonl
       catchplan sweep --D 2:8:2 --vary alpha_d=-30:20:5 --out alpha.jsonl --workers 2
       catchplan sweep --summary alpha.jsonl --choose-alpha
+      catchplan sweep --summary alpha.jsonl --compare alpha_d=-20
     """
     if summary_path is not None:
-        _summary(summary_path, choose_alpha, fmt)
+        if choose_alpha and compare_text is not None:
+            raise InputError("--choose-alpha and --compare exclude each other")
+        _summary(summary_path, choose_alpha, compare_text, fmt)
         return
-    if choose_alpha:
-        raise InputError("--choose-alpha reads a log: give it with --summary FILE.jsonl")
+    if choose_alpha or compare_text is not None:
+        raise InputError(f"{'--choose-alpha' if choose_alpha else '--compare'} reads a log: "
+                         f"give it with --summary FILE.jsonl")
     if scheduler is not None and workers > 1:
         raise InputError("--workers and --scheduler exclude each other (the cluster has its own)")
     from catchplan.validation.targets import SIM_TARGETS
@@ -92,15 +102,20 @@ def command(target, vary_text, trials, seed, alpha_deg, model, vision, workers, 
          workers, scheduler, fmt)
 
 
-def _summary(summary_path: str, choose_alpha: bool, fmt: str) -> None:
+def _summary(summary_path: str, choose_alpha: bool, compare_text: str | None,
+             fmt: str) -> None:
     from catchplan.validation import sweep
 
+    compare = _parse_compare(compare_text) if compare_text is not None else None
     path = Path(summary_path)
     if not path.exists():
         raise InputError(f"--summary {summary_path!r} does not exist")
     lines, _ = sweep.read_log(path)
     if choose_alpha:
         _choose_alpha(lines, fmt)
+        return
+    if compare is not None:
+        _compare(lines, *compare, fmt)
         return
     _print_cells(sweep.summarize(lines), fmt, lines)
 
@@ -174,9 +189,9 @@ def _print_cells(rows, fmt, lines=()) -> None:
         out("# no finished trials\n")
         return
     cols = list(rows[0])
-    out(format_rows(rows, fmt, cols, header="sweep cells: success rate with its 95 % Wilson "
-                                               "interval, U_alpha (omega) error against the "
-                                               "prediction"))
+    out(format_rows(rows, fmt, cols, digits=_coordinate_digits(rows, lines),
+                    header="sweep cells: success rate with its 95 % Wilson interval, U_alpha "
+                           "(omega) error against the prediction"))
 
 
 def _choose_alpha(lines, fmt) -> None:
@@ -196,3 +211,51 @@ def _choose_alpha(lines, fmt) -> None:
                                                      "score (lowest Wilson lower bound over "
                                                      "it and its grid neighbours), ties by "
                                                      "the widest q1 window (U_alpha +-1 deg)"))
+
+
+def _parse_compare(text: str) -> tuple[str, float]:
+    if "=" not in text:
+        raise InputError(f"--compare {text!r}: not KEY=VALUE (e.g. alpha_d=-20)")
+    key, value = (s.strip() for s in text.split("=", 1))
+    if not key:
+        raise InputError(f"--compare {text!r}: no key before '='")
+    try:
+        v = float(value)
+    except ValueError:
+        raise InputError(f"--compare {key}={value!r}: not a number") from None
+    if not math.isfinite(v):
+        raise InputError(f"--compare {key}={value!r}: not a finite number")
+    return key, v
+
+
+def _compare(lines, key: str, value: float, fmt: str) -> None:
+    from catchplan.validation import sweep
+
+    if not lines:
+        raise InputError("--compare: the log holds no finished trials")
+    rows = sweep.compare(lines, key, value)
+    if fmt == "json":
+        out(dumps_json({**_log_envelope(lines), "strategy": {key: value}, "comparisons": rows})
+            + "\n")
+        return
+    if not rows:
+        out(f"# no control cells: every cell has {key} = {value:g}\n")
+        return
+    if fmt == "text":  # p-values span decades: two significant digits
+        rows = [{**r, "fisher_p": "-" if math.isnan(r["fisher_p"]) else f"{r['fisher_p']:.2g}"}
+                for r in rows]
+    out(format_rows(rows, fmt, list(rows[0]), digits=_coordinate_digits(rows, lines),
+                    header=f"strategy {key} = {value:g} against each other {key}: caught of "
+                           f"reachable trials, the rates, their difference and the two-sided "
+                           f"Fisher exact p"))
+
+
+def _coordinate_digits(rows, lines) -> dict[str, int]:
+    """Decimals enough to tell a log's cell coordinates apart in a text table (2 to 6):
+    drop.scatter = 0.0025 m must not print as 0.00."""
+    digits = {}
+    for k in (lines[0]["cell"] if lines else {}):
+        values = [float(r[k]) for r in rows if isinstance(r.get(k), (int, float))]
+        digits[k] = next((d for d in range(2, 7) if all(abs(round(v, d) - v) < 1e-12 * max(1, abs(v))
+                                                         for v in values)), 6)
+    return digits

@@ -147,9 +147,9 @@ class Episode(Protocol):
         ...
 
     def record(self, world: World, body: int, feed: Feed,
-               shots: list[tuple[float, np.ndarray]]) -> Any:
+               shots: list[tuple[float, tuple[np.ndarray, ...]]]) -> Any:
         """Judge the trial and return its record (with the filmstrip's ``shots``: (tick
-        time, image) pairs, placed around the action)."""
+        time, one image per filming camera) pairs, placed around the action)."""
         ...
 
 
@@ -163,7 +163,7 @@ def run(p: Params, ep: Episode, rng: np.random.Generator, vision_mode: str = "re
         body = ep.setup(world)
         feed = Feed(p, rng, vision_mode)
         film = (vision.film_camera(), vision.film_top_camera()) if frames else None
-        shots: list[tuple[float, np.ndarray]] = []
+        shots: list[tuple[float, tuple[np.ndarray, ...]]] = []
         filmed: set[int] = set()
         for tick in range(int(MAX_TIME / TICK)):
             t = tick * TICK

@@ -31,6 +31,7 @@ from pathlib import Path
 import numpy as np
 
 from catchplan import params as params_mod
+from catchplan import stats
 from catchplan.errors import CatchplanError
 from catchplan.params import Params
 from catchplan.targets import TARGETS
@@ -407,3 +408,39 @@ def summarize(lines: list[dict]) -> list[dict]:
     return [{**lns[0]["cell"],
              **sim_target(line_target(lns[0])).summarize([ln["record"] for ln in lns])}
             for lns in by.values()]
+
+
+def compare(lines: list[dict], key: str, value: float) -> list[dict]:
+    """Each cell of a log against the cell that differs from it only in ``key`` = ``value``
+    (the strategy; every other value of ``key`` is a control): per control cell, its
+    coordinates, the caught/reachable counts of both, both rates, the difference strategy -
+    control and the two-sided p-value of Fisher's exact test (:func:`catchplan.stats.compare`).
+
+    Raises :class:`SweepError` where the log does not vary ``key`` or no cell has
+    ``key`` = ``value``."""
+    rows = summarize(lines)
+    if not rows or key not in rows[0] or key not in lines[0]["cell"]:
+        varied = ", ".join(k for k in (lines[0]["cell"] if lines else {}))
+        raise SweepError(f"the log does not vary {key!r} (its cells vary: {varied or 'nothing'})")
+    target = round(float(value), 12)
+    cell_keys = list(lines[0]["cell"])
+    others = [k for k in cell_keys if k != key]
+
+    def where(r: dict) -> tuple:
+        return tuple(round(float(r[k]), 12) for k in others)
+
+    base = {where(r): r for r in rows if round(float(r[key]), 12) == target}
+    if not base:
+        have = ", ".join(f"{v:g}" for v in sorted({float(r[key]) for r in rows}))
+        raise SweepError(f"no cell of the log has {key} = {value:g} (it has {have})")
+    out = []
+    for r in rows:
+        s = base.get(where(r))
+        if s is None or s is r:
+            continue
+        n_s, n_c = s["trials"] - s["unreachable"], r["trials"] - r["unreachable"]
+        out.append({**{k: r[k] for k in others}, key: r[key],
+                    "caught": s["caught"], "reachable": n_s,
+                    "control_caught": r["caught"], "control_reachable": n_c,
+                    **stats.compare(s["caught"], n_s, r["caught"], n_c)})
+    return out

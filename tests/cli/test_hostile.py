@@ -67,6 +67,13 @@ CASES = [
     (["sweep", "--D", "6,6", "--trials", "1", "--out", "x.jsonl"], "given twice"),
     (["sweep", "--D", "1:20:0.001", "--vary", "vision.noise_px=0:9:0.0001", "--out", "x.jsonl"],
      "at most"),
+    # comparing strategy and controls in a log
+    (["sweep", "--D", "6", "--compare", "alpha_d=0", "--out", "x.jsonl"], "reads a log"),
+    (["sweep", "--summary", "notes.txt", "--compare", "alpha_d"], "not KEY=VALUE"),
+    (["sweep", "--summary", "notes.txt", "--compare", "alpha_d=abc"], "not a number"),
+    (["sweep", "--summary", "notes.txt", "--compare", "alpha_d=nan"], "not a finite number"),
+    (["sweep", "--summary", "notes.txt", "--compare", "alpha_d=0", "--choose-alpha"],
+     "exclude each other"),
     # writing where it must not, or cannot
     (["plot", "q1d-D", "-o", "missing/q.png"], "does not exist"),
     (["plot", "q1d-D", "-o", "notes.txt/q.png"], "cannot write"),  # a file, not a folder

@@ -1,6 +1,7 @@
 """Sweeps: derived seeds, resume after a kill, and the same records from a pool."""
 
 import json
+import math
 import signal
 import subprocess
 import sys
@@ -231,3 +232,48 @@ def test_choose_alpha_needs_a_log_that_varies_alpha(tmp_path, serial):
     r = subprocess.run([str(EXE), "sweep", "--summary", str(path), "--choose-alpha"],
                        capture_output=True, text=True, timeout=120)
     assert r.returncode == 2 and "varies alpha_d" in r.stderr
+
+
+def _line(D, a, trial, caught, reachable=True):
+    rec = {"caught": caught, **({} if reachable else {"reachable": False})}
+    return {"cell": {"D_cm": D, "alpha_d": a}, "trial": trial, "seed": trial,
+            "record": rec, "setup": {"params": {}}}
+
+
+def test_compare_sets_each_control_cell_against_the_strategy_at_its_coordinates():
+    lines = ([_line(2.0, -20.0, i, True) for i in range(10)]
+             + [_line(2.0, 0.0, i, i < 4) for i in range(12)]
+             + [_line(4.0, -20.0, i, i < 5, reachable=i < 8) for i in range(10)]
+             + [_line(4.0, 0.0, i, i < 5) for i in range(10)])
+    rows = sweep.compare(lines, "alpha_d", -20)
+    assert [(r["D_cm"], r["alpha_d"]) for r in rows] == [(2.0, 0.0), (4.0, 0.0)]
+    a, b = rows
+    assert (a["caught"], a["reachable"], a["control_caught"], a["control_reachable"]) == (10, 10, 4, 12)
+    # 10/10 against 4/12 (14 caught of 22): the tables no more probable than the one seen
+    # put 10 or 2 of the 14 in the first group (3 is already 1440/495 times likelier)
+    want = (math.comb(10, 10) * math.comb(12, 4) + math.comb(10, 2) * math.comb(12, 12)) \
+        / math.comb(22, 14)
+    assert a["fisher_p"] == pytest.approx(want, rel=1e-9)
+    assert (b["caught"], b["reachable"], b["rate"]) == (5, 8, 5 / 8)  # unreachable apart
+    with pytest.raises(sweep.SweepError, match="does not vary 'vision.noise_px'"):
+        sweep.compare(lines, "vision.noise_px", 0)
+    with pytest.raises(sweep.SweepError, match=r"no cell of the log has alpha_d = 5 \(it has -20, 0\)"):
+        sweep.compare(lines, "alpha_d", 5)
+
+
+def test_compare_cli_on_the_committed_alpha_sweep():
+    log = Path(__file__).parents[2] / "figures" / "ball-alpha.jsonl"
+    r = subprocess.run([str(EXE), "sweep", "--summary", str(log), "--compare", "alpha_d=0",
+                        "--format", "json"], capture_output=True, text=True, timeout=120)
+    assert r.returncode == 0, r.stderr
+    doc = json.loads(r.stdout)
+    assert doc["strategy"] == {"alpha_d": 0.0} and doc["versions"] and doc["params"]
+    cells = {(c["D_cm"], c["alpha_d"]): c for c in sweep.summarize(sweep.read_log(log)[0])}
+    for row in doc["comparisons"]:
+        s, c = cells[(row["D_cm"], 0.0)], cells[(row["D_cm"], row["alpha_d"])]
+        assert (row["caught"], row["control_caught"]) == (s["caught"], c["caught"])
+        assert row["control_reachable"] == c["trials"] - c["unreachable"]
+    # at 2 cm the paper's alpha_d = 0 catches none of 10 and -20 deg all 10
+    row = next(r for r in doc["comparisons"] if (r["D_cm"], r["alpha_d"]) == (2.0, -20.0))
+    assert (row["caught"], row["control_caught"]) == (0, 10)
+    assert row["fisher_p"] == pytest.approx(2 / math.comb(20, 10))
