@@ -124,3 +124,19 @@ def test_plan_reports_infeasible_beyond_the_fingers(p):
 def test_theta_at_90_is_rejected(p):
     with pytest.raises(C.BadAngle, match="valid range"):
         C.plan(math.radians(90), p)
+
+
+def test_remembered_contact_impulse_is_the_computed_one_and_a_fresh_array():
+    from catchplan.cylinder import contact
+
+    rng = np.random.default_rng(3)
+    for _ in range(20):
+        A = rng.normal(size=(3, 3))
+        K = A @ A.T + 3 * np.eye(3)  # an inverse inertia: symmetric positive definite
+        w = rng.normal(size=3) - np.array([2.0, 0, 0])  # approaching
+        b_n, mu = float(rng.uniform(0, 1)), float(rng.uniform(0.05, 1))
+        want = contact._single_contact(K, w, b_n, mu)
+        got = contact._single_contact_memo(K, w, b_n, mu)
+        assert got.tobytes() == want.tobytes()
+        got[:] = 99.0  # the caller's copy: the remembered impulse stays
+        assert contact._single_contact_memo(K, w, b_n, mu).tobytes() == want.tobytes()

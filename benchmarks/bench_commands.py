@@ -1,0 +1,57 @@
+"""The commands users wait for, against `python -c "import numpy, scipy.optimize"`, measured
+in the same run (issue 15's targets beside each), and one cylinder strike plan in process.
+
+Each command runs ``REPEAT`` times (3; 1 with ``--quick``); the medians are compared.
+"""
+
+import math
+import statistics
+import sys
+import tempfile
+import time
+from pathlib import Path
+
+from bench_startup import median_time  # run from the repository root: benchmarks/ is on the path
+
+EXE = str(Path(sys.executable).with_name("catchplan"))
+
+#: (what, command, aim as a ratio to the import floor or None)
+COMMANDS = [
+    ("table --D 4", [EXE, "table", "--D", "4"], 3.0),
+    ("table --target cylinder --theta 0:60:10",
+     [EXE, "table", "--target", "cylinder", "--theta", "0:60:10"], 2.0),
+    ("plot omega-theta", [EXE, "plot", "omega-theta", "-o", "{tmp}/ot.png"], 4.0),
+    ("plot q1d-D", [EXE, "plot", "q1d-D", "-o", "{tmp}/q.png"], 3.0),
+    ("derive", [EXE, "derive"], 3.0),
+]
+
+
+def strike_plan_ms(n=5):
+    """One analytic strike plan (theta = 50 deg, default model), its caches cleared."""
+    from catchplan.cylinder import contact, strategy
+    from catchplan.params import load
+
+    p = load()
+    ts = []
+    for _ in range(n):
+        contact._single_contact_bytes.cache_clear()
+        t0 = time.perf_counter()
+        strategy.plan(math.radians(50.0), p)
+        ts.append(time.perf_counter() - t0)
+    return statistics.median(ts) * 1000
+
+
+def main(argv=()):
+    n = 1 if "--quick" in argv else 3
+    with tempfile.TemporaryDirectory() as tmp:
+        base = median_time([sys.executable, "-c", "import numpy, scipy.optimize"], n)
+        print(f"import floor (python -c 'import numpy, scipy.optimize'): {base * 1000:.0f} ms")
+        print(f"{'command':42s} {'ms':>7s} {'ratio':>6s} {'aim':>5s}")
+        for what, cmd, aim in COMMANDS:
+            t = median_time([c.format(tmp=tmp) for c in cmd], n)
+            print(f"{what:42s} {t * 1000:7.0f} {t / base:6.2f} {'<= ' + format(aim, 'g'):>5s}")
+    print(f"one cylinder strike plan (theta 50 deg, in process): {strike_plan_ms():.0f} ms (aim <= 5)")
+
+
+if __name__ == "__main__":
+    main(sys.argv[1:])
