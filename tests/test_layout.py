@@ -52,3 +52,28 @@ def test_plain_pytest_collects_from_the_root():
     r = run([str(exe), "--collect-only", "-q", "tests/test_params.py"], ROOT)
     assert r.returncode == 0, r.stdout + r.stderr
     assert "test_" in r.stdout
+
+
+def _code_lines(fn) -> int:
+    """A function's lines from its ``def`` to its end, its docstring left out."""
+    import ast
+
+    n = fn.end_lineno - fn.lineno + 1
+    first = fn.body[0]
+    if isinstance(first, ast.Expr) and isinstance(first.value, ast.Constant) \
+            and isinstance(first.value.value, str):
+        n -= first.end_lineno - first.lineno + 1
+    return n
+
+
+def test_no_function_in_validation_or_cli_is_longer_than_50_lines():
+    import ast
+
+    long = []
+    for folder in ("validation", "cli"):
+        for path in sorted((ROOT / "catchplan" / folder).glob("*.py")):
+            for node in ast.walk(ast.parse(path.read_text())):
+                if isinstance(node, (ast.FunctionDef, ast.AsyncFunctionDef)) \
+                        and _code_lines(node) > 50:
+                    long.append(f"{path.name}:{node.lineno} {node.name} ({_code_lines(node)})")
+    assert not long, long
