@@ -50,11 +50,16 @@ from .common import (InputError, Progress, axis_options, axis_text, axis_values,
                    "the strategy, every other value of KEY a control; per control cell both "
                    "rates (over reachable trials), the difference and the two-sided p-value "
                    "of Fisher's exact test.")
+@click.option("--against", "against_path", type=click.Path(dir_okay=False), default=None,
+              metavar="CONTROL.jsonl",
+              help="With --summary: that log is the strategy, this one the control (another "
+                   "--model, --alpha or set-up of the same target and grid); per shared cell "
+                   "the same columns as --compare.")
 @format_option
 @param_options
 def command(target, vary_text, trials, seed, alpha_deg, model, vision, workers, scheduler,
-            out_path, summary_path, choose_alpha, compare_text, fmt, preset, config, sets,
-            **axes):
+            out_path, summary_path, choose_alpha, compare_text, against_path, fmt, preset,
+            config, sets, **axes):
     """Run a grid of seeded trials -- every D and every value of each --vary -- and stream
     each finished trial to the --out log (JSON Lines), flushed as it is written. Run the
     same command again to resume: what the log holds is skipped, a line torn by a kill is
@@ -73,15 +78,18 @@ def command(target, vary_text, trials, seed, alpha_deg, model, vision, workers, 
       catchplan sweep --D 2:8:2 --vary alpha_d=-30:20:5 --out alpha.jsonl --workers 2
       catchplan sweep --summary alpha.jsonl --choose-alpha
       catchplan sweep --summary alpha.jsonl --compare alpha_d=-20
+      catchplan sweep --summary coulomb.jsonl --against paper.jsonl
     """
+    readers = [name for name, given in (("--choose-alpha", choose_alpha),
+                                         ("--compare", compare_text is not None),
+                                         ("--against", against_path is not None)) if given]
     if summary_path is not None:
-        if choose_alpha and compare_text is not None:
-            raise InputError("--choose-alpha and --compare exclude each other")
-        _summary(summary_path, choose_alpha, compare_text, fmt)
+        if len(readers) > 1:
+            raise InputError(f"{' and '.join(readers)} exclude each other")
+        _summary(summary_path, choose_alpha, compare_text, against_path, fmt)
         return
-    if choose_alpha or compare_text is not None:
-        raise InputError(f"{'--choose-alpha' if choose_alpha else '--compare'} reads a log: "
-                         f"give it with --summary FILE.jsonl")
+    if readers:
+        raise InputError(f"{readers[0]} reads a log: give it with --summary FILE.jsonl")
     if scheduler is not None and workers > 1:
         raise InputError("--workers and --scheduler exclude each other (the cluster has its own)")
     from catchplan.validation.targets import SIM_TARGETS
@@ -103,14 +111,17 @@ def command(target, vary_text, trials, seed, alpha_deg, model, vision, workers, 
 
 
 def _summary(summary_path: str, choose_alpha: bool, compare_text: str | None,
-             fmt: str) -> None:
+             against_path: str | None, fmt: str) -> None:
     from catchplan.validation import sweep
 
     compare = _parse_compare(compare_text) if compare_text is not None else None
-    path = Path(summary_path)
-    if not path.exists():
-        raise InputError(f"--summary {summary_path!r} does not exist")
-    lines, _ = sweep.read_log(path)
+    lines = _read_existing(summary_path, "--summary")
+    if against_path is not None:
+        _print_comparison(lines, sweep.compare_logs(lines, _read_existing(against_path,
+                                                                          "--against")),
+                          {"control_log": against_path}, fmt,
+                          f"strategy {summary_path} against control {against_path}")
+        return
     if choose_alpha:
         _choose_alpha(lines, fmt)
         return
@@ -228,26 +239,37 @@ def _parse_compare(text: str) -> tuple[str, float]:
     return key, v
 
 
+def _read_existing(path_text: str, flag: str) -> list[dict]:
+    from catchplan.validation import sweep
+
+    path = Path(path_text)
+    if not path.exists():
+        raise InputError(f"{flag} {path_text!r} does not exist")
+    return sweep.read_log(path)[0]
+
+
 def _compare(lines, key: str, value: float, fmt: str) -> None:
     from catchplan.validation import sweep
 
     if not lines:
         raise InputError("--compare: the log holds no finished trials")
-    rows = sweep.compare(lines, key, value)
+    _print_comparison(lines, sweep.compare(lines, key, value), {"strategy": {key: value}}, fmt,
+                      f"strategy {key} = {value:g} against each other {key}")
+
+
+def _print_comparison(lines, rows, extra: dict, fmt: str, what: str) -> None:
     if fmt == "json":
-        out(dumps_json({**_log_envelope(lines), "strategy": {key: value}, "comparisons": rows})
-            + "\n")
+        out(dumps_json({**_log_envelope(lines), **extra, "comparisons": rows}) + "\n")
         return
     if not rows:
-        out(f"# no control cells: every cell has {key} = {value:g}\n")
+        out(f"# no control cells ({what})\n")
         return
     if fmt == "text":  # p-values span decades: two significant digits
         rows = [{**r, "fisher_p": "-" if math.isnan(r["fisher_p"]) else f"{r['fisher_p']:.2g}"}
                 for r in rows]
     out(format_rows(rows, fmt, list(rows[0]), digits=_coordinate_digits(rows, lines),
-                    header=f"strategy {key} = {value:g} against each other {key}: caught of "
-                           f"reachable trials, the rates, their difference and the two-sided "
-                           f"Fisher exact p"))
+                    header=f"{what}: caught of reachable trials, the rates, their difference "
+                           f"and the two-sided Fisher exact p"))
 
 
 def _coordinate_digits(rows, lines) -> dict[str, int]:

@@ -433,14 +433,37 @@ def compare(lines: list[dict], key: str, value: float) -> list[dict]:
     if not base:
         have = ", ".join(f"{v:g}" for v in sorted({float(r[key]) for r in rows}))
         raise SweepError(f"no cell of the log has {key} = {value:g} (it has {have})")
-    out = []
-    for r in rows:
-        s = base.get(where(r))
-        if s is None or s is r:
-            continue
-        n_s, n_c = s["trials"] - s["unreachable"], r["trials"] - r["unreachable"]
-        out.append({**{k: r[k] for k in others}, key: r[key],
-                    "caught": s["caught"], "reachable": n_s,
-                    "control_caught": r["caught"], "control_reachable": n_c,
-                    **stats.compare(s["caught"], n_s, r["caught"], n_c)})
-    return out
+    pairs = [(base[where(r)], r) for r in rows if where(r) in base and base[where(r)] is not r]
+    return [{**{k: c[k] for k in others}, key: c[key], **_versus(s, c)} for s, c in pairs]
+
+
+def compare_logs(strategy: list[dict], control: list[dict]) -> list[dict]:
+    """Each cell of a strategy log against the cell at the same coordinates in a control log
+    (another model, alpha_d or set-up of the same target): the counts, rates, difference
+    and Fisher p as in :func:`compare`. Cells in one log only are left out.
+
+    Raises :class:`SweepError` where the logs are of different targets or vary different
+    keys, or share no cell."""
+    if not strategy or not control:
+        raise SweepError("both logs must hold finished trials")
+    if line_target(strategy[0]) != line_target(control[0]):
+        raise SweepError(f"the logs are of different targets ({line_target(strategy[0])} and "
+                         f"{line_target(control[0])})")
+    keys = list(strategy[0]["cell"])
+    if sorted(keys) != sorted(control[0]["cell"]):
+        raise SweepError(f"the logs vary different keys ({', '.join(keys)} and "
+                         f"{', '.join(control[0]['cell'])})")
+    theirs = {cell_key({k: r[k] for k in keys}): r for r in summarize(control)}
+    pairs = [(s, theirs[cell_key({k: s[k] for k in keys})]) for s in summarize(strategy)
+             if cell_key({k: s[k] for k in keys}) in theirs]
+    if not pairs:
+        raise SweepError("the logs share no cell")
+    return [{**{k: s[k] for k in keys}, **_versus(s, c)} for s, c in pairs]
+
+
+def _versus(s: dict, c: dict) -> dict:
+    """Strategy cell summary ``s`` against control cell summary ``c``."""
+    n_s, n_c = s["trials"] - s["unreachable"], c["trials"] - c["unreachable"]
+    return {"caught": s["caught"], "reachable": n_s,
+            "control_caught": c["caught"], "control_reachable": n_c,
+            **stats.compare(s["caught"], n_s, c["caught"], n_c)}

@@ -15,6 +15,7 @@ from click.testing import CliRunner
 from ._helpers import assert_bad_input, run
 
 EXE = Path(sys.executable).with_name("catchplan")
+FIGURES = Path(__file__).resolve().parents[2] / "figures"
 
 
 @pytest.fixture
@@ -74,6 +75,15 @@ CASES = [
     (["sweep", "--summary", "notes.txt", "--compare", "alpha_d=nan"], "not a finite number"),
     (["sweep", "--summary", "notes.txt", "--compare", "alpha_d=0", "--choose-alpha"],
      "exclude each other"),
+    (["sweep", "--summary", str(FIGURES / "ball-noise.jsonl"), "--against", "missing.jsonl"],
+     "does not exist"),
+    (["sweep", "--D", "6", "--against", "x.jsonl", "--out", "x.jsonl"], "reads a log"),
+    (["sweep", "--summary", "notes.txt", "--against", "x.jsonl", "--compare", "alpha_d=0"],
+     "exclude each other"),
+    (["sweep", "--summary", str(FIGURES / "ball-noise.jsonl"), "--against",
+      str(FIGURES / "ball-latency.jsonl")], "vary different keys"),
+    (["sweep", "--summary", str(FIGURES / "ball-noise.jsonl"), "--against",
+      str(FIGURES / "cylinder-scatter.jsonl")], "different targets"),
     # writing where it must not, or cannot
     (["plot", "q1d-D", "-o", "missing/q.png"], "does not exist"),
     (["plot", "q1d-D", "-o", "notes.txt/q.png"], "cannot write"),  # a file, not a folder

@@ -277,3 +277,24 @@ def test_compare_cli_on_the_committed_alpha_sweep():
     row = next(r for r in doc["comparisons"] if (r["D_cm"], r["alpha_d"]) == (2.0, -20.0))
     assert (row["caught"], row["control_caught"]) == (0, 10)
     assert row["fisher_p"] == pytest.approx(2 / math.comb(20, 10))
+
+
+def test_compare_logs_pairs_the_cells_two_logs_share():
+    strategy = [_line(2.0, 0.0, i, i < 9) for i in range(10)] + [_line(4.0, 0.0, i, True) for i in range(10)]
+    control = [_line(2.0, 0.0, i, i < 2) for i in range(10)] + [_line(6.0, 0.0, i, True) for i in range(10)]
+    for ln in control:
+        ln["setup"] = {"params": {}, "model": "paper"}
+    (row,) = sweep.compare_logs(strategy, control)  # 4 and 6 cm are in one log only
+    assert (row["D_cm"], row["caught"], row["control_caught"]) == (2.0, 9, 2)
+    # 9/10 against 2/10 (11 of 20): the tables as rare as the one seen or rarer put 9, 10,
+    # 2 or 1 of the 11 in the first group
+    prob = [math.comb(10, a) * math.comb(10, 11 - a) / math.comb(20, 11) for a in range(1, 11)]
+    assert row["fisher_p"] == pytest.approx(sum(q for q in prob if q <= prob[9 - 1] * (1 + 1e-9)))
+    other = [{**ln, "cell": {"D_cm": ln["cell"]["D_cm"]}} for ln in control]
+    with pytest.raises(sweep.SweepError, match="vary different keys"):
+        sweep.compare_logs(strategy, other)
+    cyl = [{**ln, "setup": {"params": {}, "target": "cylinder"}} for ln in control]
+    with pytest.raises(sweep.SweepError, match="different targets"):
+        sweep.compare_logs(strategy, cyl)
+    with pytest.raises(sweep.SweepError, match="share no cell"):
+        sweep.compare_logs(strategy[10:], control[10:])
