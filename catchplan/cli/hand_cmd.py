@@ -45,8 +45,8 @@ def command(urdf_path, fmt, preset, config, sets):
         lo, hi = ranges[kind]
         rows.append({"joint": name, "finger": finger, "kind": kind,
                      "min_deg": math.degrees(lo), "max_deg": math.degrees(hi),
-                     "torque_N_m": spec.torque_limit, "rotor_inertia_kg_m2": spec.rotor_inertia})
-    facts = {"mass_kg": spec.mass, "link_radius_m": spec.link_radius,
+                     "torque_N_m": spec.hand.torque_limit, "rotor_inertia_kg_m2": spec.hand.rotor_inertia})
+    facts = {"mass_kg": spec.mass, "link_radius_m": spec.hand.link_radius,
              "full_torque_close_180_s": H.full_torque_close_time(spec),
              "max_speed_rad_s": spec.max_speed}
     if fmt == "json":
@@ -57,6 +57,6 @@ def command(urdf_path, fmt, preset, config, sets):
                        "L (mirrored), M (middle)")
     out(text)
     if fmt == "text":
-        out(f"# mass {spec.mass:.3f} kg, fingertip radius {spec.link_radius * 1000:g} mm, "
+        out(f"# mass {spec.mass:.3f} kg, fingertip radius {spec.hand.link_radius * 1000:g} mm, "
             f"180 deg at full torque in {facts['full_torque_close_180_s'] * 1000:.0f} ms "
             f"(rotor inertia only)\n")

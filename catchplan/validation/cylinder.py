@@ -56,7 +56,7 @@ JOINTS = ("R_root", "L_root", "M_root", "R_tip", "L_tip", "M_tip")
 def _over_palm(world: World):
     """The cylinder's grasp region: above the palm's top face, within its outline."""
     px, py, _ = hand_mod.palm_size(world.spec)
-    cy = world.spec.palm_centre_y
+    cy = world.spec.hand.palm_centre_y
 
     def region(now) -> bool:
         return bool(abs(now[0]) < px / 2 and now[2] > 0.0 and abs(now[1] - cy) < py / 2)

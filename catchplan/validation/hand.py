@@ -37,7 +37,7 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass
 
-from catchplan.params import Params
+from catchplan.params import Finger, Hand, Params
 
 #: The palm is the fixed base: its inertia never enters the dynamics.
 PALM_INERTIA = (0.01, 0.01, 0.01)
@@ -48,60 +48,65 @@ JOINTS = ("R_base", "R_root", "R_tip", "L_base", "L_root", "L_tip", "M_root", "M
 
 @dataclass(frozen=True)
 class HandSpec:
-    """Geometry, masses and actuators of the generated hand (SI units), from ``finger.*``
-    and ``hand.*`` (:func:`spec_from`)."""
+    """The generated hand: the parameter groups it is built from (``finger.*`` and
+    ``hand.*``, SI units, :func:`spec_from`) and what follows from them."""
 
-    l1: float
-    l2: float
-    base: float
-    link_radius: float
-    middle_offset: float
-    torque_limit: float
-    rotor_inertia: float
-    max_speed: float
-    servo_hz: float
-    palm_mass: float
-    housing_mass: float
-    housing_inertia: float
-    root_link_mass: float
-    tip_link_mass: float
-    palm_margin: float
-    palm_depth: float
-    palm_thickness: float
-    palm_centre_y: float
-    base_range: tuple[float, float]
-    root_range: tuple[float, float]
-    tip_range: tuple[float, float]
+    finger: Finger
+    hand: Hand
+
+    @property
+    def l1(self) -> float:
+        """Root link length [m]."""
+        return self.finger.l1
+
+    @property
+    def l2(self) -> float:
+        """Tip link length [m]."""
+        return self.finger.l2
+
+    @property
+    def base(self) -> float:
+        """A side finger's base from the hand's centre line [m]."""
+        return self.finger.base
+
+    @property
+    def max_speed(self) -> float:
+        """Every joint's speed limit [rad/s] (``finger.speed``)."""
+        return self.finger.speed
+
+    @property
+    def base_range(self) -> tuple[float, float]:
+        return self.hand.base_min, self.hand.base_max
+
+    @property
+    def root_range(self) -> tuple[float, float]:
+        return self.hand.root_min, self.hand.root_max
+
+    @property
+    def tip_range(self) -> tuple[float, float]:
+        return self.hand.tip_min, self.hand.tip_max
 
     @property
     def mass(self) -> float:
         """Total mass of the hand [kg]."""
-        return self.palm_mass + 2 * self.housing_mass + 3 * (self.root_link_mass + self.tip_link_mass)
+        h = self.hand
+        return h.palm_mass + 2 * h.housing_mass + 3 * (h.root_link_mass + h.tip_link_mass)
 
 
 def palm_size(spec: HandSpec) -> tuple[float, float, float]:
     """The palm box (x, y, z) [m]."""
-    return (2 * (spec.base + spec.palm_margin), spec.palm_depth, spec.palm_thickness)
+    return (2 * (spec.base + spec.hand.palm_margin), spec.hand.palm_depth, spec.hand.palm_thickness)
 
 
 def spec_from(p: Params) -> HandSpec:
     """The hand that the parameter set ``p`` describes."""
-    f, h = p.finger, p.hand
-    return HandSpec(l1=f.l1, l2=f.l2, base=f.base, link_radius=h.link_radius,
-                    middle_offset=h.middle_offset, torque_limit=h.torque_limit,
-                    rotor_inertia=h.rotor_inertia, max_speed=f.speed, servo_hz=h.servo_hz,
-                    palm_mass=h.palm_mass, housing_mass=h.housing_mass,
-                    housing_inertia=h.housing_inertia, root_link_mass=h.root_link_mass,
-                    tip_link_mass=h.tip_link_mass, palm_margin=h.palm_margin,
-                    palm_depth=h.palm_depth, palm_thickness=h.palm_thickness,
-                    palm_centre_y=h.palm_centre_y, base_range=(h.base_min, h.base_max),
-                    root_range=(h.root_min, h.root_max), tip_range=(h.tip_min, h.tip_max))
+    return HandSpec(p.finger, p.hand)
 
 
 def full_torque_close_time(spec: HandSpec, angle: float = math.pi) -> float:
     """Time [s] for a root joint to turn ``angle`` from rest at full torque and speed limit,
     counting only the two rotors it carries (the links add about 12 %)."""
-    acc = spec.torque_limit / (2 * spec.rotor_inertia)
+    acc = spec.hand.torque_limit / (2 * spec.hand.rotor_inertia)
     t_acc = spec.max_speed / acc
     a_acc = 0.5 * acc * t_acc**2
     if a_acc >= angle:
@@ -143,7 +148,7 @@ def _joint(name: str, parent: str, child: str, xyz, rpy, axis, lo: float, hi: fl
             f'    <parent link="{parent}"/><child link="{child}"/>\n'
             f'    <origin xyz="{" ".join(_fmt(v) for v in xyz)}" rpy="{" ".join(_fmt(v) for v in rpy)}"/>\n'
             f'    <axis xyz="{" ".join(_fmt(v) for v in axis)}"/>\n'
-            f'    <limit lower="{_fmt(lo)}" upper="{_fmt(hi)}" effort="{_fmt(spec.torque_limit)}" '
+            f'    <limit lower="{_fmt(lo)}" upper="{_fmt(hi)}" effort="{_fmt(spec.hand.torque_limit)}" '
             f'velocity="{_fmt(spec.max_speed)}"/>\n'
             f'  </joint>\n')
 
@@ -155,26 +160,26 @@ def _with_rotor(inertia: tuple[float, float, float], spec: HandSpec):
     to one axis alone breaks the triangle inequality (Ixx + Izz >= Iyy), and Bullet then
     silently sets the whole tensor to zero ("Bad inertia tensor properties").
     """
-    return tuple(v + spec.rotor_inertia for v in inertia)
+    return tuple(v + spec.hand.rotor_inertia for v in inertia)
 
 
 def _finger_links(prefix: str, parent: str, xyz, rpy, bend_axis, spec: HandSpec,
                   base_joint: bool) -> str:
     """Links and joints of one finger; the root link points along the local +z."""
-    r = spec.link_radius
+    r = spec.hand.link_radius
     out = []
     root_parent = parent
     root_xyz, root_rpy = xyz, rpy
     if base_joint:
         housing = f"{prefix}_housing"
-        h = spec.housing_inertia
-        out.append(_link(housing, spec.housing_mass, 0.0, _with_rotor((h, h, h), spec)))
+        h = spec.hand.housing_inertia
+        out.append(_link(housing, spec.hand.housing_mass, 0.0, _with_rotor((h, h, h), spec)))
         out.append(_joint(f"{prefix}_base", parent, housing, xyz, rpy, (0, 0, 1),
                           *spec.base_range, spec))
         root_parent, root_xyz, root_rpy = housing, (0, 0, 0), (0, 0, 0)
     cap1 = f'<capsule radius="{_fmt(r)}" length="{_fmt(spec.l1)}"/>'
     cap2 = f'<capsule radius="{_fmt(r)}" length="{_fmt(spec.l2)}"/>'
-    m1, m2 = spec.root_link_mass, spec.tip_link_mass
+    m1, m2 = spec.hand.root_link_mass, spec.hand.tip_link_mass
     out.append(_link(f"{prefix}_link1", m1, spec.l1 / 2,
                      _with_rotor(_capsule_inertia(m1, r, spec.l1), spec), cap1, spec.l1 / 2))
     out.append(_joint(f"{prefix}_root", root_parent, f"{prefix}_link1", root_xyz, root_rpy,
@@ -192,13 +197,13 @@ def urdf(spec: HandSpec) -> str:
     ``URDF_USE_INERTIA_FROM_FILE`` (they include the rotor inertia)."""
     px, py, pz = palm_size(spec)
     box = f'<box size="{_fmt(px)} {_fmt(py)} {_fmt(pz)}"/>'
-    palm = _link("palm", spec.palm_mass, -pz / 2, PALM_INERTIA, box, -pz / 2,
-                 rgba="0.3 0.3 0.35 1", origin_y=spec.palm_centre_y)
+    palm = _link("palm", spec.hand.palm_mass, -pz / 2, PALM_INERTIA, box, -pz / 2,
+                 rgba="0.3 0.3 0.35 1", origin_y=spec.hand.palm_centre_y)
     parts = [
         '<?xml version="1.0"?>\n',
         f'<!-- catchplan hand: l1={_fmt(spec.l1)} l2={_fmt(spec.l2)} base={_fmt(spec.base)} m, '
-        f'link radius {_fmt(spec.link_radius)} m, torque {_fmt(spec.torque_limit)} N m, '
-        f'rotor inertia {_fmt(spec.rotor_inertia)} kg m^2 per joint -->\n',
+        f'link radius {_fmt(spec.hand.link_radius)} m, torque {_fmt(spec.hand.torque_limit)} N m, '
+        f'rotor inertia {_fmt(spec.hand.rotor_inertia)} kg m^2 per joint -->\n',
         '<robot name="catchplan_hand">\n',
         palm,
         # the knocking finger: at x = -base, its +x faces the centre
@@ -206,7 +211,7 @@ def urdf(spec: HandSpec) -> str:
         # the mirrored finger: turned 180 deg about z, so its local +x faces the centre too
         _finger_links("L", "palm", (spec.base, 0, 0), (0, 0, math.pi), (0, 1, 0), spec, True),
         # the middle finger: local frame turned so that bending about +x leans toward y = 0
-        _finger_links("M", "palm", (0, -spec.middle_offset, 0), (0, 0, 0), (-1, 0, 0), spec, False),
+        _finger_links("M", "palm", (0, -spec.hand.middle_offset, 0), (0, 0, 0), (-1, 0, 0), spec, False),
         '</robot>\n',
     ]
     return "".join(parts)

@@ -312,7 +312,7 @@ class World:
         names = list(self._ref)
         idx = [self.joint[n] for n in names]
         st = pb.getJointStates(self.hand, idx, physicsClientId=c)
-        lim = self.spec.torque_limit
+        lim = self.spec.hand.torque_limit
         tau = []
         for n, s in zip(names, st):
             kp, kd = self._gains[n]
@@ -324,7 +324,7 @@ class World:
         pb, c = self.pb, self.client
         q = [pb.getJointState(self.hand, j, physicsClientId=c)[0] for j in self.joint_indices]
         M = np.array(pb.calculateMassMatrix(self.hand, q, physicsClientId=c))
-        w = 2 * math.pi * self.spec.servo_hz
+        w = 2 * math.pi * self.spec.hand.servo_hz
         self._gains = {n: (M[i, i] * w * w, 2 * M[i, i] * w) for i, n in enumerate(hand_mod.JOINTS)}
         self._ref: dict[str, tuple[str, float, float, float]] = {}
 
