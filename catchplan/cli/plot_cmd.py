@@ -63,6 +63,17 @@ def _save(fig, path: str) -> None:
     note(f"wrote {path}")
 
 
+def _drops_m(text: str, low_open: bool = False) -> list[float]:
+    """--D values [cm] as metres (D >= 0, or > 0 with ``low_open``)."""
+    return [d / 100 for d in parse_numbers(text, "--D", low=0.0, low_open=low_open, unit="cm")]
+
+
+def _alphas_rad(text: str) -> list[float]:
+    """--alpha values [deg] as radians, each in (-180, 180]."""
+    return [math.radians(a) for a in parse_numbers(text, "--alpha", low=-180, high=180,
+                                                   low_open=True, unit="deg")]
+
+
 @command.command("alpha-q1", short_help="The paper's Fig. 6: U_alpha against q1 for each D.")
 @click.option("--D", "d_text", default="2,4,6,8", show_default=True, metavar="CM",
               help="Drop offset(s) in cm.")
@@ -80,10 +91,10 @@ def alpha_q1(d_text, alpha_deg, model, output, preset, config, sets):
     """
     from catchplan import plots
 
-    Ds = [d / 100 for d in parse_numbers(d_text, "--D", low=0.0, unit="cm")]
-    a = parse_numbers(str(alpha_deg), "--alpha", low=-180, high=180, low_open=True, unit="deg")[0]
+    Ds = _drops_m(d_text)
+    (alpha,) = _alphas_rad(str(alpha_deg))
     p = load_params(preset, config, sets)
-    _save(plots.fig_alpha_q1(p, Ds, math.radians(a), _models(model)), output)
+    _save(plots.fig_alpha_q1(p, Ds, alpha, _models(model)), output)
 
 
 @command.command("q1d-D")
@@ -105,9 +116,8 @@ def q1d_d(d_text, alpha_text, model, output, preset, config, sets):
 
     from catchplan import plots
 
-    Ds = np.array(parse_numbers(d_text, "--D", low=0.0, unit="cm")) / 100
-    alphas = [math.radians(a) for a in parse_numbers(alpha_text, "--alpha", low=-180, high=180,
-                                                     low_open=True, unit="deg")]
+    Ds = np.array(_drops_m(d_text))
+    alphas = _alphas_rad(alpha_text)
     p = load_params(preset, config, sets)
     _save(plots.fig_q1d_D(p, alphas, Ds, _models(model)), output)
 
@@ -189,8 +199,7 @@ def trajectory(d_cm, alpha_text, model, simulator, output, preset, config, sets)
 
     if not math.isfinite(d_cm) or d_cm <= 0:
         raise click.BadParameter(f"--D={d_cm:g} is out of range; valid range (0, inf) cm")
-    alphas = [math.radians(a) for a in parse_numbers(alpha_text, "--alpha", low=-180, high=180,
-                                                     low_open=True, unit="deg")]
+    alphas = _alphas_rad(alpha_text)
     p = load_params(preset, config, sets)
     if simulator:
         p = p.replace({"finger.tip_radius": p.hand.link_radius}, source="simulator")
@@ -329,7 +338,7 @@ def sensitivity_plot(d_text, alpha_deg, model, output, preset, config, sets):
     """
     from catchplan import plots
 
-    Ds = [d / 100 for d in parse_numbers(d_text, "--D", low=0.0, low_open=True, unit="cm")]
-    a = parse_numbers(str(alpha_deg), "--alpha", low=-180, high=180, low_open=True, unit="deg")[0]
+    Ds = _drops_m(d_text, low_open=True)
+    (alpha,) = _alphas_rad(str(alpha_deg))
     p = load_params(preset, config, sets)
-    _save(plots.fig_sensitivity(p, Ds, math.radians(a), model), output)
+    _save(plots.fig_sensitivity(p, Ds, alpha, model), output)

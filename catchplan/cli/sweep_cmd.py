@@ -251,8 +251,6 @@ def _read_existing(path_text: str, flag: str) -> list[dict]:
 def _compare(lines, key: str, value: float, fmt: str) -> None:
     from catchplan.validation import sweep
 
-    if not lines:
-        raise InputError("--compare: the log holds no finished trials")
     _print_comparison(lines, sweep.compare(lines, key, value), {"strategy": {key: value}}, fmt,
                       f"strategy {key} = {value:g} against each other {key}")
 

@@ -418,10 +418,12 @@ def compare(lines: list[dict], key: str, value: float) -> list[dict]:
 
     Raises :class:`SweepError` where the log does not vary ``key`` or no cell has
     ``key`` = ``value``."""
+    if not lines:
+        raise SweepError("the log holds no finished trials")
+    if key not in lines[0]["cell"]:
+        raise SweepError(f"the log does not vary {key!r} (its cells vary: "
+                         f"{', '.join(lines[0]['cell'])})")
     rows = summarize(lines)
-    if not rows or key not in rows[0] or key not in lines[0]["cell"]:
-        varied = ", ".join(k for k in (lines[0]["cell"] if lines else {}))
-        raise SweepError(f"the log does not vary {key!r} (its cells vary: {varied or 'nothing'})")
     target = round(float(value), 12)
     cell_keys = list(lines[0]["cell"])
     others = [k for k in cell_keys if k != key]
