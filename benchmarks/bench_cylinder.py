@@ -3,46 +3,57 @@
 * Real-time factor (simulated seconds per wall second) of one seeded cylinder episode at
   theta = 50 deg with rendered vision, against one ball episode at D = 6 cm: their ratio is
   what the cylinder costs beyond the ball (the model-silhouette location of its centre
-  every frame, and the analytic strike plan, about 1 s, made once per trial and cached).
+  every frame, the strike angles for the measured centre every control tick, and the
+  analytic strike plan, made once per trial and cached). Aim: <= 1.5x.
 * The cylinder's vision per stereo frame -- threshold, moments, axis from both views and
-  the centre located with the model silhouette (two ray-cast iterations) -- against the
-  plain measurement of the same images (threshold, moments, triangulation) in the same run.
+  the centre located with the model silhouette (two iterations of its outline's centroid)
+  -- as an episode runs it (search windows around the last frame's blobs) against the
+  plain measurement of the same images (threshold, moments, triangulation) in the same
+  run. Aim: <= 0.5 ms.
 """
 
 import math
 import statistics
 import time
 
-from bench_episode import per_call  # run from the repository root: benchmarks/ is on the path
+from bench_episode import per_call, search_windows  # run from the repository root
 
 from catchplan.params import load
 from catchplan.validation import vision
 from catchplan.validation.cylinder import CylinderTrial, level_quaternion, run_cylinder
 from catchplan.validation.ball import BallTrial, run_ball
-from catchplan.validation.world import World
+from catchplan.validation.world import TICK, World
 
 
 def rtf(run, n=3):
+    """Median simulated seconds per wall second of ``run(seed)``; the simulated time is
+    the ticks the episode stepped (counted at World.step), so both targets are timed over
+    what they actually simulated."""
     rates = []
+    step = World.step
     for s in range(n):
-        t0 = time.perf_counter()
-        sim = run(s)
-        rates.append(sim / (time.perf_counter() - t0))
+        ticks = [0]
+
+        def counted(self, *a, **k):
+            ticks[0] += 1
+            return step(self, *a, **k)
+
+        World.step = counted
+        try:
+            t0 = time.perf_counter()
+            run(s)
+            wall = time.perf_counter() - t0
+        finally:
+            World.step = step
+        rates.append(ticks[0] * TICK / wall)
     return statistics.median(rates)
 
 
 def main():
     p = load()
 
-    def cylinder(s):
-        rec = run_cylinder(p, CylinderTrial(math.radians(50.0), seed=s))
-        return rec.t_strike + 0.5 if math.isfinite(rec.t_strike) else 1.5
-
-    def ball(s):
-        rec = run_ball(p, BallTrial(D=0.06, seed=s))
-        return rec.t_knock + 0.5 if math.isfinite(rec.t_knock) else 1.0
-
-    r_cyl, r_ball = rtf(cylinder), rtf(ball)
+    r_cyl = rtf(lambda s: run_cylinder(p, CylinderTrial(math.radians(50.0), seed=s)))
+    r_ball = rtf(lambda s: run_ball(p, BallTrial(D=0.06, seed=s)))
     print(f"cylinder episode (theta 50 deg, rendered): real-time factor {r_cyl:.2f}")
     print(f"ball episode (D 6 cm, rendered):            real-time factor {r_ball:.2f}")
     print(f"the cylinder costs {r_ball / r_cyl:.2f}x the ball's wall time per simulated second")
@@ -52,9 +63,11 @@ def main():
     with World(p) as w:
         w.add_cylinder((0.0245, -0.0325, 0.2), level_quaternion(w, math.radians(50.0)))
         imgs = [vision.render(w.client, cam) for cam in cams]
-    t_plain = per_call(lambda: vision.measure(cams, imgs, 0.0), 500)
-    t_cyl = per_call(lambda: vision.measure(cams, imgs, 0.0, cylinder=(c.radius, c.length)), 200)
-    print(f"cylinder vision per stereo frame: {t_cyl * 1e3:.2f} ms, "
+    cyl = (c.radius, c.length)
+    windows = search_windows(cams, imgs, cylinder=cyl)
+    t_plain = per_call(lambda: vision.measure(cams, imgs, 0.0, windows=windows), 2000)
+    t_cyl = per_call(lambda: vision.measure(cams, imgs, 0.0, cylinder=cyl, windows=windows), 1000)
+    print(f"cylinder vision per stereo frame: {t_cyl * 1e3:.2f} ms (aim <= 0.5), "
           f"{t_cyl / t_plain:.1f}x the plain measurement ({t_plain * 1e3:.3f} ms)")
 
 

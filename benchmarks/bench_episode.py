@@ -5,9 +5,10 @@
   episode reading the true pose (`--vision ideal`, physics and control only) measured in
   the same run: their ratio is what the two cameras cost. Aim: RTF >= 1.0 on one core.
 * The vision pipeline per stereo frame -- colour threshold, moments and triangulation of two
-  128 x 128 images (no rendering) -- against the real chip's 1 ms budget (aim <= 0.1 ms),
-  and against a same-run baseline: one `numpy.sum` over the two images (touching the
-  pixels once).
+  128 x 128 images (no rendering) -- as an episode runs it (each view searched first in the
+  window around the last frame's blob, `vision.find_blob`) and on the whole images,
+  against the real chip's 1 ms budget (aim <= 0.1 ms), and against a same-run baseline:
+  one `numpy.sum` over the two images (touching the pixels once).
 * One TinyRenderer frame, for scale.
 """
 
@@ -41,6 +42,12 @@ def per_call(fn, n):
     return (time.perf_counter() - t0) / n
 
 
+def search_windows(cams, imgs, **measure):
+    """The windows an episode searches the next frame in, from a measurement of ``imgs``."""
+    obs = vision.measure(cams, imgs, 0.0, **measure)
+    return [vision.Blob(m, b).window(im.shape[:2]) for m, b, im in zip(obs.moments, obs.boxes, imgs)]
+
+
 def main():
     p = load()
     rtf_render = episode_rtf(p, "render")
@@ -54,10 +61,13 @@ def main():
         w.add_ball((-0.06, 0.0, 0.2))
         imgs = [vision.render(w.client, c) for c in cams]
         t_render = per_call(lambda: vision.render(w.client, cams[0]), 200)
-    t_pipe = per_call(lambda: vision.measure(cams, imgs, 0.0), 2000)
+    windows = search_windows(cams, imgs)
+    t_pipe = per_call(lambda: vision.measure(cams, imgs, 0.0, windows=windows), 2000)
+    t_full = per_call(lambda: vision.measure(cams, imgs, 0.0), 2000)
     t_base = per_call(lambda: [im.sum() for im in imgs], 2000)
     print(f"vision pipeline per stereo frame: {t_pipe * 1e3:.3f} ms "
-          f"({t_pipe / 1e-3:.2f} of the chip's 1 ms; aim <= 0.1 ms)")
+          f"({t_pipe / 1e-3:.2f} of the chip's 1 ms; aim <= 0.1 ms); "
+          f"whole images {t_full * 1e3:.3f} ms")
     print(f"  against numpy.sum over both images ({t_base * 1e3:.3f} ms): {t_pipe / t_base:.1f}x")
     print(f"one 128x128 TinyRenderer frame: {t_render * 1e3:.3f} ms")
 

@@ -140,3 +140,157 @@ def test_remembered_contact_impulse_is_the_computed_one_and_a_fresh_array():
         assert got.tobytes() == want.tobytes()
         got[:] = 99.0  # the caller's copy: the remembered impulse stays
         assert contact._single_contact_memo(K, w, b_n, mu).tobytes() == want.tobytes()
+
+
+def _scan_reference(K, w, b_n, mu):
+    """The slipping impulse as it was found before the quartic (a 1-degree scan of the slip
+    direction, then 52 bisections of the mismatch): an independent reference."""
+    if w[0] >= b_n:
+        return np.zeros(3)
+    J = np.linalg.solve(K, np.array([b_n - w[0], -w[1], -w[2]]))
+    if J[0] >= 0 and np.hypot(J[1], J[2]) <= mu * J[0]:
+        return J
+
+    def at(phi):
+        d = np.array([math.cos(phi), math.sin(phi)])
+        jn = (b_n - w[0]) / (K[0, 0] - mu * d @ K[0, 1:])
+        Jc = np.concatenate([[jn], -mu * jn * d])
+        return d, jn, Jc, w[1:] + K[1:] @ Jc
+
+    def mismatch(phi):
+        d, _, _, ut = at(phi)
+        return d[0] * ut[1] - d[1] * ut[0]
+
+    phis = np.linspace(0.0, 2 * math.pi, 361)
+    g = [mismatch(x) for x in phis]
+    best = None
+    for k in range(360):
+        if not (g[k] == 0 or g[k] * g[k + 1] < 0):
+            continue
+        lo, hi, glo = phis[k], phis[k + 1], g[k]
+        for _ in range(52):
+            mid = 0.5 * (lo + hi)
+            gm = mismatch(mid)
+            if glo * gm <= 0:
+                hi = mid
+            else:
+                lo, glo = mid, gm
+        d, jn, Jc, ut = at(0.5 * (lo + hi))
+        if jn >= 0 and d @ ut > 0:
+            energy = Jc @ K @ Jc + 2 * Jc @ w
+            if best is None or energy < best[0]:
+                best = (energy, Jc)
+    return best[1]
+
+
+def _random_contacts(seed, n):
+    rng = np.random.default_rng(seed)
+    for _ in range(n):
+        A = rng.normal(size=(3, 3))
+        K = A @ A.T + rng.uniform(0.1, 3) * np.eye(3)  # symmetric positive definite
+        w = rng.normal(size=3) - np.array([rng.uniform(0, 3), 0, 0])
+        yield K, w, float(rng.uniform(0, 1)), float(rng.uniform(0.05, 2))
+
+
+def test_slipping_impulse_from_the_quartic_equals_the_scan_to_1e9():
+    from catchplan.cylinder import contact
+
+    slipping = 0
+    for K, w, b_n, mu in _random_contacts(11, 400):
+        got = contact._single_contact(K, w, b_n, mu)
+        with np.errstate(divide="ignore", invalid="ignore"):  # the scan crosses poles of jn
+            want = _scan_reference(K, w, b_n, mu)
+        assert np.max(np.abs(got - want)) <= 1e-9 * max(1.0, np.max(np.abs(want)))
+        slipping += abs(np.hypot(got[1], got[2]) - mu * got[0]) < 1e-9 * got[0]
+    assert slipping > 100  # the slipping branch was exercised, not only sticking
+
+
+def test_slipping_impulse_obeys_coulomb():
+    """On the cone, the normal velocity after is restitution's, and the slip after is
+    opposite the friction impulse (Coulomb's law itself, not a reference solver)."""
+    from catchplan.cylinder import contact
+
+    for K, w, b_n, mu in _random_contacts(12, 200):
+        J = contact._single_contact(K, w, b_n, mu)
+        after = w + K @ J
+        if J[0] > 0 and np.hypot(J[1], J[2]) > mu * J[0] * (1 - 1e-9):
+            assert after[0] == pytest.approx(b_n, abs=1e-12)
+            slip, jt = after[1:], J[1:]
+            assert slip @ jt < 0
+            assert abs(slip[0] * jt[1] - slip[1] * jt[0]) <= 1e-9 * np.linalg.norm(slip) * np.linalg.norm(jt)
+
+
+def test_impulse_slope_equals_finite_differences():
+    from catchplan.cylinder import contact
+
+    h = 1e-7
+    for K, w, b_n, mu in _random_contacts(13, 150):
+        J = contact._single_contact(K, w, b_n, mu)
+        slope = contact._impulse_slope(K, w, b_n, mu, J)
+        fd = np.column_stack([(contact._single_contact(K, w + h * e, b_n, mu)
+                               - contact._single_contact(K, w - h * e, b_n, mu)) / (2 * h)
+                              for e in np.eye(3)])
+        assert np.max(np.abs(fd - slope)) <= 1e-5 * max(1.0, np.max(np.abs(slope)))
+
+
+def test_newton_fixed_point_equals_the_quasi_newton_one():
+    """Both contacts together: Newton with exact slopes against scipy's hybr (the fallback)
+    at random in-plane strikes of both fingers on a falling cylinder."""
+    from catchplan.cylinder import contact
+    from catchplan.params import load
+
+    p = load()
+    rng = np.random.default_rng(14)
+    for _ in range(40):
+        th = math.radians(rng.uniform(5, 55))
+        v1 = np.array([0.0, rng.uniform(0.2, 4), rng.uniform(-1, 1)])
+        v2 = np.array([0.0, -rng.uniform(0.2, 4), rng.uniform(-1, 1)])
+        b = contact._bodies(th, p, (v1, v2), (0.0, 0.0, -rng.uniform(0.5, 2.5)), None, (0.0, 0.0))
+        if len(b.active) < 2:
+            continue
+        K = contact._delassus(b, p.cylinder.mass, contact.finger_inverse_mass(p))
+        basis = [np.array([b.normals[i], b.ax, b.zz]) for i in b.active]
+        Kl = {(a, c): basis[a] @ K[3 * a:3 * a + 3, 3 * c:3 * c + 3] @ basis[c].T
+              for a in range(2) for c in range(2)}
+        ul = [basis[a] @ b.u0[i] for a, i in enumerate(b.active)]
+        got = contact._fixed_point(Kl, ul, p.cylinder.e, p.cylinder.mu)
+
+        def sweep(flat):
+            Jl = flat.reshape(2, 3)
+            return np.concatenate([contact._single_contact(
+                Kl[(a, a)], ul[a] + Kl[(a, 1 - a)] @ Jl[1 - a], -p.cylinder.e * ul[a][0],
+                p.cylinder.mu) for a in range(2)])
+
+        want = contact._fixed_point_fallback(sweep, np.zeros(6), 1.0)
+        assert np.max(np.abs(got - want)) <= 1e-9 * np.max(np.abs(want))
+
+
+def test_strike_angles_put_each_tip_on_the_side_at_first_touch(p):
+    """For centres off the catch centre: at each returned root angle the tip sphere is
+    R + r from the axis (to 1e-12 m), and a hundredth of a degree earlier it is not yet."""
+    from catchplan.cylinder import strike as st
+    from catchplan.kinematics import bent_tip
+
+    rng = np.random.default_rng(15)
+    R = p.cylinder.radius + p.finger.tip_radius
+    checked = 0
+    for _ in range(60):
+        th = math.radians(rng.uniform(-50, 50))
+        centre_xy = st.catch_centre(p, th) + rng.normal(0, 0.005, 2)
+        rl = st.roles(th)
+        z_hit, q1s = st.strike_angles(th, centre_xy, p, (rl.f1, rl.f2))
+        if not q1s:
+            continue
+        ax = np.array([math.cos(th), math.sin(th), 0.0])
+        centre = np.array([centre_xy[0], centre_xy[1], z_hit])
+
+        def gap(fg, q1):
+            u, z = bent_tip(q1, p.finger.l1, p.finger.l2)
+            rel = st.base_point(p, fg) + u * st.push_direction(fg) + np.array([0, 0, z]) - centre
+            return np.linalg.norm(rel - (rel @ ax) * ax) - R
+
+        for fg, q1 in q1s.items():
+            assert abs(gap(fg, q1)) < 1e-12
+            assert gap(fg, q1 - math.radians(0.01)) > 0
+            checked += 1
+    assert checked > 80

@@ -6,8 +6,9 @@ the cylinder's six degrees of freedom (and so its rotation during the strike) co
 two contacts through its inverse inertia. The two contacts are solved together as a small
 complementarity problem: each contact's exact Coulomb impulse given the other's
 (:func:`_single_contact`: none, sticking inside the cone, or slipping on the cone against
-the slip that remains), iterated to the common fixed point (relaxed sweeps, then a
-quasi-Newton root of J = sweep(J)). Both contacts are updated from the same previous
+the slip that remains -- the slip direction a root of a quartic, :func:`_slip_directions`),
+and the common fixed point J = sweep(J) found by Newton's method with each contact's exact
+slope (:func:`_impulse_slope`). Both contacts are updated from the same previous
 iterate, so the answer does not depend on their order (a test swaps them). Where the
 squeeze between the contacts lies inside both cones, rigid fingers wedge the cylinder and
 :class:`Jammed` is raised: the impulses then depend on the fingers' compliance.
@@ -130,27 +131,45 @@ def _delassus(b: _Bodies, mass: float, inv_m_finger: float) -> np.ndarray:
 def _fixed_point(Kl: dict, ul: list, e: float, mu: float) -> np.ndarray:
     """Every contact's impulse (its basis) at the common fixed point J = sweep(J).
 
-    Block Jacobi over the contacts: each contact's exact Coulomb impulse given the others'
-    from the previous sweep, half a step at a time (symmetric in the contacts); a few such
-    relaxed sweeps, then the fixed point by a quasi-Newton root (the residual is piecewise
-    smooth); the relaxed sweeps again if that fails.
+    A sweep is block Jacobi over the contacts: each contact's exact Coulomb impulse given
+    the others' (both from the same iterate, so the answer is symmetric in the contacts).
+    The fixed point is found by Newton's method on sweep(J) - J with each contact's exact
+    slope (:func:`_impulse_slope`; the residual is piecewise smooth), from J = 0; should
+    Newton stall at a change of mode, a quasi-Newton root (``hybr``) and then relaxed
+    sweeps take over, from J = 0 again.
     """
     n = len(ul)
     scale = max(1e-12, max(abs(x[0]) for x in ul) / max(Kl[(k, k)][0, 0] for k in range(n)))
+    b_n = [-e * x[0] for x in ul]
 
-    def sweep(flat):
+    def sweep(flat, slopes=False):
         Jl = flat.reshape(n, 3)
-        out = []
+        out, dJ = [], []
         for a_ in range(n):
             w = ul[a_] + sum(Kl[(a_, b_)] @ Jl[b_] for b_ in range(n) if b_ != a_)
-            out.append(_single_contact_memo(Kl[(a_, a_)], w, -e * ul[a_][0], mu))
-        return np.concatenate(out)
+            out.append(_single_contact_memo(Kl[(a_, a_)], w, b_n[a_], mu))
+            if slopes:
+                dJ.append(_impulse_slope(Kl[(a_, a_)], w, b_n[a_], mu, out[-1]))
+        return (np.concatenate(out), dJ) if slopes else np.concatenate(out)
 
-    flat = np.zeros(3 * n)
-    for _ in range(10):
-        flat = flat + 0.5 * (sweep(flat) - flat)
     if n == 1:
-        return sweep(flat)
+        return sweep(np.zeros(3))
+    flat = np.zeros(3 * n)
+    for _ in range(30):
+        out, dJ = sweep(flat, slopes=True)
+        if np.linalg.norm(out - flat) < 1e-13 * scale:
+            return out
+        jac = -np.eye(3 * n)
+        for a_ in range(n):
+            for b_ in range(n):
+                if b_ != a_:
+                    jac[3 * a_:3 * a_ + 3, 3 * b_:3 * b_ + 3] = dJ[a_] @ Kl[(a_, b_)]
+        flat = flat - np.linalg.solve(jac, out - flat)
+    return _fixed_point_fallback(sweep, np.zeros(3 * n), scale)
+
+
+def _fixed_point_fallback(sweep, flat: np.ndarray, scale: float) -> np.ndarray:
+    """The fixed point where Newton stalled: ``hybr``, then relaxed sweeps."""
     from scipy.optimize import root
 
     sol = root(lambda x: (sweep(x) - x) / scale, flat, method="hybr", options={"xtol": 1e-14})
@@ -236,8 +255,8 @@ def _single_contact(K: np.ndarray, w: np.ndarray, b_n: float, mu: float) -> np.n
     ``K`` is the contact's 3x3 inverse inertia, ``w`` its relative velocity before this
     impulse, ``b_n`` the normal velocity restitution asks for. Either no impulse (already
     separating), a sticking impulse inside the cone, or a slipping one on the cone whose
-    tangential part opposes the slip that remains after it (found by scanning the slip
-    direction and bisecting where it agrees with the resulting slip).
+    tangential part opposes the slip that remains after it (:func:`_slip_directions`; of
+    several, the one that leaves the least kinetic energy).
     """
     if w[0] >= b_n:
         return np.zeros(3)
@@ -246,46 +265,133 @@ def _single_contact(K: np.ndarray, w: np.ndarray, b_n: float, mu: float) -> np.n
         return J
     if mu == 0:
         return np.array([(b_n - w[0]) / K[0, 0], 0.0, 0.0])
-
-    # the same operands every call (views, so the arithmetic is unchanged)
-    approach, K00, K0t, Ktt, wt = b_n - w[0], K[0, 0], K[0, 1:], K[1:].T, w[1:]
-
-    def at(phi):
-        """Slip direction(s) phi -> normal impulse, impulse, remaining slip (vectorized)."""
-        phi = np.asarray(phi, dtype=float)
-        # one direction: the same two values as np.stack gives, without its overhead
-        d = (np.array([np.cos(phi), np.sin(phi)]) if phi.ndim == 0
-             else np.stack([np.cos(phi), np.sin(phi)], -1))
-        jn = approach / (K00 - mu * d @ K0t)
-        Jc = np.concatenate([jn[..., None], -mu * jn[..., None] * d], -1)
-        ut = wt + Jc @ Ktt
-        return d, jn, Jc, ut
-
-    def mismatch(phi):
-        d, _, _, ut = at(phi)
-        return d[..., 0] * ut[..., 1] - d[..., 1] * ut[..., 0]
-
-    phis = np.linspace(0.0, 2 * math.pi, 361)
-    g = mismatch(phis)
+    approach = float(b_n - w[0])
+    k, v = K.tolist(), w.tolist()
     best = None
-    for k in np.flatnonzero((g[:-1] == 0) | (g[:-1] * g[1:] < 0)):
-        lo, hi = phis[k], phis[k + 1]
-        glo = g[k]
-        for _ in range(52):
-            mid = 0.5 * (lo + hi)
-            gm = float(mismatch(mid))
-            if glo * gm <= 0:
-                hi = mid
-            else:
-                lo, glo = mid, gm
-        d, jn, Jc, ut = (x[()] if np.ndim(x) == 0 else x for x in at(0.5 * (lo + hi)))
-        if jn >= 0 and d @ ut > 0:
-            energy = Jc @ K @ Jc + 2 * Jc @ w
+    for phi in _slip_directions(K, w, approach, mu):
+        c, s = math.cos(phi), math.sin(phi)
+        jn = approach / (k[0][0] - mu * (c * k[0][1] + s * k[0][2]))
+        Jc = (jn, -mu * jn * c, -mu * jn * s)
+        Kj = [row[0] * Jc[0] + row[1] * Jc[1] + row[2] * Jc[2] for row in k]
+        if jn >= 0 and c * (v[1] + Kj[1]) + s * (v[2] + Kj[2]) > 0:
+            energy = sum(Jc[i] * (Kj[i] + 2 * v[i]) for i in range(3))
             if best is None or energy < best[0]:
                 best = (energy, Jc)
     if best is None:
         raise RuntimeError("no consistent slipping impulse at a cylinder contact")
-    return best[1]
+    return np.array(best[1])
+
+
+def _impulse_slope(K: np.ndarray, w: np.ndarray, b_n: float, mu: float,
+                   J: np.ndarray) -> np.ndarray:
+    r"""dJ/dw (3x3) of :func:`_single_contact`'s impulse ``J`` at ``w``, in its mode.
+
+    None: 0. Sticking: :math:`-K^{-1}`. Frictionless: the normal row only. Slipping
+    (:math:`J = j_n (1, -\mu c, -\mu s)`): implicit differentiation of the two conditions
+    that fix :math:`(j_n, \phi)` -- the normal velocity after is ``b_n``, the slip after
+    is parallel to :math:`(c, s)`.
+    """
+    if J[0] <= 0:
+        return np.zeros((3, 3))
+    if mu == 0:
+        out = np.zeros((3, 3))
+        out[0, 0] = -1.0 / K[0, 0]
+        return out
+    if np.hypot(J[1], J[2]) < mu * J[0] * (1 - 1e-9):
+        return -np.linalg.inv(K)
+    jn = J[0]
+    phi = math.atan2(-J[2], -J[1])
+    c, s = math.cos(phi), math.sin(phi)
+    dJ_djn = np.array([1.0, -mu * c, -mu * s])
+    dJ_dphi = jn * np.array([0.0, mu * s, -mu * c])
+    ut = w[1:] + K[1:] @ J
+    KdJn, KdJp = K @ dJ_djn, K @ dJ_dphi
+    dG_dx = np.array([[KdJn[0], KdJp[0]],
+                      [c * KdJn[2] - s * KdJn[1],
+                       -s * ut[1] - c * ut[0] + c * KdJp[2] - s * KdJp[1]]])
+    dG_dw = np.array([[1.0, 0.0, 0.0], [0.0, -s, c]])
+    dx_dw = -np.linalg.solve(dG_dx, dG_dw)
+    return np.column_stack([dJ_djn, dJ_dphi]) @ dx_dw
+
+
+def _slip_coefficients(K: np.ndarray, w: np.ndarray, approach: float, mu: float) -> tuple:
+    r"""(A, B, C, E, F) of the slip mismatch h(phi) = A c^2 + B cs + C s^2 + E c + F s.
+
+    On the cone the impulse is :math:`J = j_n (1, -\mu d)` with :math:`d = (c, s) =
+    (\cos\phi, \sin\phi)` and :math:`j_n = \Delta / (K_{00} - \mu\, d \cdot K_{0t})`
+    (:math:`\Delta` = ``approach``, the normal velocity change restitution asks for); the
+    slip after it is :math:`u_t = w_t + j_n (K_{t0} - \mu K_{tt} d)`. It must be parallel
+    to d: :math:`d \times u_t = 0`, which times the positive denominator is the
+    trigonometric quadratic h.
+    """
+    w1, w2 = float(w[1]), float(w[2])
+    K00, K01, K02 = float(K[0, 0]), float(K[0, 1]), float(K[0, 2])
+    k1, k2 = float(K[1, 0]), float(K[2, 0])
+    T11, T12, T21, T22 = float(K[1, 1]), float(K[1, 2]), float(K[2, 1]), float(K[2, 2])
+    A = -mu * (K01 * w2 + approach * T21)
+    B = mu * (K01 * w1 - K02 * w2 - approach * (T22 - T11))
+    C = mu * (K02 * w1 + approach * T12)
+    E = K00 * w2 + approach * k2
+    F = -(K00 * w1 + approach * k1)
+    return A, B, C, E, F
+
+
+def _slip_directions(K: np.ndarray, w: np.ndarray, approach: float, mu: float) -> list[float]:
+    r"""Every slip direction phi [rad] with h(phi) = 0 (:func:`_slip_coefficients`).
+
+    With :math:`z = e^{i\phi}`, :math:`z^2 h` is a quartic in z whose roots on the unit
+    circle are the directions (at most four): its companion-matrix roots, each polished by
+    Newton's method on h itself (to the last bit, so a near-double root is not lost to the
+    eigenvalues' :math:`\sqrt{\epsilon}` error); a root that does not polish to h = 0 is a
+    complex pair's, not a direction.
+    """
+    A, B, C, E, F = _slip_coefficients(K, w, approach, mu)
+    scale = max(abs(A), abs(B), abs(C), abs(E), abs(F))
+    out: list[float] = []
+    if scale == 0:
+        return out
+    for z in _quartic_roots(complex(A - C, -B) / 4, complex(E, -F) / 2, (A + C) / 2,
+                            complex(E, F) / 2, complex(A - C, B) / 4):
+        if abs(abs(z) - 1.0) > 1e-2:
+            continue
+        phi = _polish(math.atan2(z.imag, z.real), A, B, C, E, F)
+        c, s = math.cos(phi), math.sin(phi)
+        if abs(A * c * c + B * c * s + C * s * s + E * c + F * s) <= 1e-12 * scale:
+            out.append(phi)
+    return out
+
+
+def _quartic_roots(a4: complex, a3: complex, a2: complex, a1: complex, a0: complex) -> list:
+    """The roots of a4 z^4 + ... + a0 (eigenvalues of the companion matrix; fewer where the
+    leading coefficients vanish, as :func:`numpy.roots` does)."""
+    coeffs = [a4, a3, a2, a1, a0]
+    while coeffs and coeffs[0] == 0:
+        coeffs.pop(0)
+    n = len(coeffs) - 1
+    if n < 1:
+        return []
+    M = np.zeros((n, n), complex)
+    M[0] = [-x / coeffs[0] for x in coeffs[1:]]
+    M[np.arange(1, n), np.arange(n - 1)] = 1.0
+    return np.linalg.eigvals(M).tolist()
+
+
+def _polish(phi: float, A: float, B: float, C: float, E: float, F: float) -> float:
+    """Newton's method on h(phi) from ``phi``, at most 30 steps, stopping when a step no
+    longer shrinks h."""
+    c, s = math.cos(phi), math.sin(phi)
+    h = A * c * c + B * c * s + C * s * s + E * c + F * s
+    for _ in range(30):
+        dh = 2 * (C - A) * c * s + B * (c * c - s * s) - E * s + F * c
+        if dh == 0:
+            break
+        nxt = phi - h / dh
+        cn, sn = math.cos(nxt), math.sin(nxt)
+        hn = A * cn * cn + B * cn * sn + C * sn * sn + E * cn + F * sn
+        if abs(hn) >= abs(h):
+            break
+        phi, c, s, h = nxt, cn, sn, hn
+    return phi
 
 
 def push_strike(theta: float, p: Params, speeds, fall: float, mu: float, e: float,

@@ -140,28 +140,41 @@ def strike_angles(theta: float, centre_xy, p: Params, fingers) -> tuple[float, d
     phi = math.atan2(f.l2, f.l1)
     q1s = {}
     for fg in fingers:
-        base = base_point(p, fg)
-        h = push_direction(fg)
-
-        def gap(q1):
-            uz = tip_in_plane(q1, p)
-            tip = base + uz[0] * h + np.array([0.0, 0.0, uz[1]])
-            rel = tip - centre
-            return float(np.linalg.norm(rel - (rel @ ax) * ax)) - R
-
-        q_mid = math.asin(us[fg] / A) - phi
-        lo, hi = q_mid - math.radians(25.0), q_mid + math.radians(25.0)
-        qs = np.linspace(lo, hi, 51)
-        gs = [gap(q) for q in qs]
-        k = next((i for i in range(50) if gs[i] > 0 >= gs[i + 1]), None)
-        if k is None:
+        q1 = _touch_angle(p, base_point(p, fg), push_direction(fg), centre, ax, R,
+                          math.asin(us[fg] / A) - phi)
+        if q1 is None:
             return math.nan, {}
-        a, b = qs[k], qs[k + 1]
-        for _ in range(50):
-            m = 0.5 * (a + b)
-            if gap(m) > 0:
-                a = m
-            else:
-                b = m
-        q1s[fg] = 0.5 * (a + b)
+        q1s[fg] = q1
     return z_hit, q1s
+
+
+#: Root angles scanned either side of the in-plane estimate in :func:`_touch_angle` [rad].
+TOUCH_SCAN = np.radians(np.linspace(-25.0, 25.0, 11))
+
+
+def _touch_angle(p: Params, base, h, centre, ax, R: float, q_mid: float) -> float | None:
+    """The root angle near ``q_mid`` at which the rising tip sphere first touches the
+    cylinder: the first sign change (outside to touching) of its distance to the axis
+    minus R over :data:`TOUCH_SCAN`, then Brent's method to 1e-15 rad."""
+    from scipy.optimize import brentq
+
+    bx, by, bz = (float(x) for x in base)
+    hx, hy = float(h[0]), float(h[1])
+    cx, cy, cz = (float(x) for x in centre)
+    ax0, ax1, ax2 = (float(x) for x in ax)
+    l1, l2 = p.finger.l1, p.finger.l2
+
+    def gap(q1):
+        u, z = bent_tip(q1, l1, l2)
+        rx, ry, rz = bx + u * hx - cx, by + u * hy - cy, bz + z - cz
+        along = rx * ax0 + ry * ax1 + rz * ax2
+        return math.sqrt(max(rx * rx + ry * ry + rz * rz - along * along, 0.0)) - R
+
+    qs = [q_mid + float(d) for d in TOUCH_SCAN]
+    gs = [gap(q) for q in qs]
+    k = next((i for i in range(len(qs) - 1) if gs[i] > 0 >= gs[i + 1]), None)
+    if k is None:
+        return None
+    if gs[k + 1] == 0:
+        return qs[k + 1]
+    return brentq(gap, qs[k], qs[k + 1], xtol=1e-15, rtol=4 * np.finfo(float).eps)

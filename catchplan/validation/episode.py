@@ -61,6 +61,7 @@ class Feed:
         self.latency = int(round(p.vision.latency_ms * 1e-3 / TICK))
         self.pending: list[tuple[int, vision.Observation | None]] = []
         self.frames = 0
+        self.windows: list | None = None  # where the next frame's blobs are searched first
 
     def capture(self, world: World, tick: int, ideal: vision.Observation,
                 **measure) -> vision.Observation | None:
@@ -72,7 +73,10 @@ class Feed:
         else:
             imgs = [vision.render(world.client, c) for c in self.cams]
             obs = vision.measure(self.cams, imgs, ideal.t, noise_px=self.p.vision.noise_px,
-                                 rng=self.rng, **measure)
+                                 rng=self.rng, windows=self.windows, **measure)
+            self.windows = (None if obs is None else
+                            [vision.Blob(m, b).window(img.shape[:2])
+                             for m, b, img in zip(obs.moments, obs.boxes, imgs)])
         rate = self.p.vision.drop_rate
         if obs is not None and rate > 0 and self.rng.random() < rate:
             obs = None

@@ -83,10 +83,35 @@ class Camera:
         """The viewing ray of pixel coordinates ``uv`` (..., 2): origin and unit direction."""
         uv = np.asarray(uv, float)
         xy = (uv - self.principal_point) / self.focal_px
+        if xy.ndim == 1:  # one point: the same arithmetic without the array plumbing
+            d = np.array([xy[0], xy[1], 1.0]) @ self.rotation
+            return self._eye, d / np.linalg.norm(d, axis=-1, keepdims=True)
         d_cam = np.concatenate([xy, np.ones(xy.shape[:-1] + (1,))], -1)
         d = d_cam @ self.rotation
         unit = d / np.linalg.norm(d, axis=-1, keepdims=True)
-        return np.broadcast_to(np.asarray(self.eye, float), d.shape), unit
+        return np.broadcast_to(self._eye, d.shape), unit
+
+    @cached_property
+    def _eye(self) -> np.ndarray:
+        eye = np.asarray(self.eye, float)
+        eye.flags.writeable = False
+        return eye
+
+    @cached_property
+    def _frame(self) -> tuple:
+        """eye, rotation rows, principal point and focal length as Python floats (the
+        scalar paths of :meth:`ray_unit` and :func:`triangulate`)."""
+        return (tuple(float(x) for x in self.eye), self.rotation.tolist(),
+                tuple(float(x) for x in self.principal_point), float(self.focal_px))
+
+    def ray_unit(self, u: float, v: float) -> tuple[float, float, float]:
+        """The unit direction (world) of the viewing ray of one pixel coordinate (u, v):
+        :meth:`ray` for a single point, in scalar arithmetic (no array overhead)."""
+        _, R, (cx, cy), f = self._frame
+        x, y = (u - cx) / f, (v - cy) / f
+        d = [x * R[0][k] + y * R[1][k] + R[2][k] for k in range(3)]
+        n = math.sqrt(d[0] * d[0] + d[1] * d[1] + d[2] * d[2])
+        return d[0] / n, d[1] / n, d[2] / n
 
     def view_matrix(self) -> list[float]:
         """pybullet's column-major view matrix."""
@@ -156,6 +181,7 @@ class ColourRule:
     ratio_blue: float = 0.45
 
     def mask(self, rgb: np.ndarray) -> np.ndarray:
+        """The target's pixels (height, width) of an RGB uint8 image."""
         r = rgb[..., 0].astype(np.int32)
         # integer form of g < ratio r, b < ratio r (ratios in 1/256 steps)
         kg = int(round(self.ratio_green * 256))
@@ -207,20 +233,28 @@ class Moments:
         return math.sqrt(((a + c + s) / 2) / lo)
 
 
-def moments(mask: np.ndarray) -> Moments:
-    """Moments of a binary image (rows v, columns u), pixel centres at half-integers.
+def moments(mask: np.ndarray, origin: tuple[int, int] = (0, 0)) -> Moments:
+    """Moments of a binary image (rows v, columns u), pixel centres at half-integers;
+    ``origin`` = (v0, u0) is the image position of ``mask[0, 0]`` (a search window's).
 
     Sums over the set pixels only (their flat indices), so the cost is one scan of the
     image plus a few operations per target pixel.
     """
-    h, w = mask.shape
-    idx = np.flatnonzero(mask)
-    if idx.size == 0:
+    return _pixels_moments(*_pixels(mask, origin))
+
+
+def _pixels(mask: np.ndarray, origin: tuple[int, int]) -> tuple[np.ndarray, np.ndarray]:
+    """Row and column (image integers) of the set pixels, in row-major order."""
+    v, u = np.divmod(np.flatnonzero(mask), mask.shape[1])
+    return v + origin[0], u + origin[1]
+
+
+def _pixels_moments(v: np.ndarray, u: np.ndarray) -> Moments:
+    if v.size == 0:
         return Moments(0.0, 0.0, 0.0, 0.0, 0.0, 0.0)
-    v, u = np.divmod(idx, w)
     u = u + 0.5
     v = v + 0.5
-    return Moments(float(idx.size), float(u.sum()), float(v.sum()), float(u @ u),
+    return Moments(float(v.size), float(u.sum()), float(v.sum()), float(u @ u),
                    float(u @ v), float(v @ v))
 
 
@@ -228,25 +262,33 @@ def moments(mask: np.ndarray) -> Moments:
 
 
 def triangulate(cams, uvs) -> np.ndarray:
-    """The 3-D point closest, in the least-squares sense, to the viewing rays of the pixel
-    coordinates ``uvs`` (one (u, v) per camera) [m]. Needs two or more rays."""
+    r"""The 3-D point closest, in the least-squares sense, to the viewing rays of the pixel
+    coordinates ``uvs`` (one (u, v) per camera) [m]. Needs two or more rays.
+
+    With each ray's origin o and unit direction d, :math:`P = I - d d^T` and the point
+    solves :math:`(\sum P)\, x = \sum P o`.
+    """
     A = np.zeros((3, 3))
     b = np.zeros(3)
     for cam, uv in zip(cams, uvs):
         o, d = cam.ray(uv)
-        P = np.eye(3) - np.outer(d, d)
+        P = _EYE3 - np.outer(d, d)
         A += P
         b += P @ o
     return np.linalg.solve(A, b)
 
 
+_EYE3 = np.eye(3)
+
+
 def _view_plane_normal(cam, c, ang) -> np.ndarray:
-    c = np.asarray(c, float)
-    step = np.array([math.cos(ang), math.sin(ang)])
-    _, d0 = cam.ray(c)
-    _, d1 = cam.ray(c + 10.0 * step)
-    n = np.cross(d0, d1)
-    return n / np.linalg.norm(n)
+    u, v = float(c[0]), float(c[1])
+    d0 = cam.ray_unit(u, v)
+    d1 = cam.ray_unit(u + 10.0 * math.cos(ang), v + 10.0 * math.sin(ang))
+    n = (d0[1] * d1[2] - d0[2] * d1[1], d0[2] * d1[0] - d0[0] * d1[2],
+         d0[0] * d1[1] - d0[1] * d1[0])
+    s = math.sqrt(n[0] * n[0] + n[1] * n[1] + n[2] * n[2])
+    return np.array([n[0] / s, n[1] / s, n[2] / s])
 
 
 def level_axis_from_view(cam, centroid, angle) -> np.ndarray:
@@ -254,9 +296,8 @@ def level_axis_from_view(cam, centroid, angle) -> np.ndarray:
     (camera centre and image line) that is level, returned with non-negative x. For a
     cylinder falling with its axis horizontal (the paper's assumption 1), when the other
     view sees it end-on."""
-    axis = np.cross(_view_plane_normal(cam, centroid, angle), [0.0, 0.0, 1.0])
-    axis /= np.linalg.norm(axis)
-    return axis if axis[0] >= 0 else -axis
+    n = _view_plane_normal(cam, centroid, angle)
+    return _line_direction(n, np.array([0.0, 0.0, 1.0]))
 
 
 def axis_from_views(cams, centroids, angles) -> np.ndarray:
@@ -267,9 +308,16 @@ def axis_from_views(cams, centroids, angles) -> np.ndarray:
     product), returned with non-negative x (a line has no sign).
     """
     normals = [_view_plane_normal(cam, c, ang) for cam, c, ang in zip(cams, centroids, angles)]
-    axis = np.cross(normals[0], normals[1])
-    axis /= np.linalg.norm(axis)
-    return axis if axis[0] >= 0 else -axis
+    return _line_direction(normals[0], normals[1])
+
+
+def _line_direction(n1: np.ndarray, n2: np.ndarray) -> np.ndarray:
+    """The unit direction of the line where the planes of normals n1 and n2 meet, with
+    non-negative x (a line has no sign)."""
+    a, b = n1.tolist(), n2.tolist()
+    d = (a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0])
+    s = math.copysign(1.0, d[0]) / math.sqrt(d[0] * d[0] + d[1] * d[1] + d[2] * d[2])
+    return np.array([d[0] * s, d[1] * s, d[2] * s])
 
 
 # --- rendering (pybullet) ------------------------------------------------------------------
@@ -298,12 +346,67 @@ class Observation:
     position: np.ndarray
     moments: tuple[Moments, ...]  # one per view (empty for an ideal observation)
     axis: np.ndarray | None = None
+    boxes: tuple[tuple[int, int, int, int], ...] = ()  # each view's blob (v0, v1, u0, u1)
+
+
+#: Margin [px] around the last frame's blob of the window the next frame is searched in
+#: (the ball moves about 1 px per 1 ms frame).
+WINDOW_MARGIN = 8
+
+
+@dataclass(frozen=True)
+class Blob:
+    """The target's pixels in one view: their moments and bounding box (v0, v1, u0, u1),
+    rows v0..v1-1 and columns u0..u1-1 (all zero where there are none)."""
+
+    moments: Moments
+    box: tuple[int, int, int, int]
+
+    def on_border(self, shape: tuple[int, int]) -> bool:
+        """Whether the blob touches the image's edge."""
+        v0, v1, u0, u1 = self.box
+        return self.moments.m00 > 0 and (v0 == 0 or u0 == 0 or v1 == shape[0] or u1 == shape[1])
+
+    def window(self, shape: tuple[int, int], margin: int = WINDOW_MARGIN):
+        """The box grown by ``margin`` and clipped to the image: where to look next."""
+        v0, v1, u0, u1 = self.box
+        return (max(v0 - margin, 0), min(v1 + margin, shape[0]),
+                max(u0 - margin, 0), min(u1 + margin, shape[1]))
+
+
+def _blob_in(mask: np.ndarray, origin: tuple[int, int]) -> Blob:
+    v, u = _pixels(mask, origin)
+    if v.size == 0:
+        return Blob(_pixels_moments(v, u), (0, 0, 0, 0))
+    box = (int(v[0]), int(v[-1]) + 1, int(u.min()), int(u.max()) + 1)  # v is sorted
+    return Blob(_pixels_moments(v, u), box)
+
+
+def find_blob(rule: ColourRule, image: np.ndarray, window=None) -> Blob:
+    """The target's blob in ``image``, searched in ``window`` (v0, v1, u0, u1) first.
+
+    A search window is what a vision chip's tracking does: only its pixels are segmented.
+    The answer is the whole image's whenever the target is the only thing of its colour
+    in view (the simulated scene): a blob that is empty in the window or reaches a window
+    edge that is not the image's is searched for again in the whole image. Same pixels in
+    the same order, so the same moments to the bit (test).
+    """
+    shape = image.shape[:2]
+    if window is not None:
+        v0, v1, u0, u1 = window
+        b = _blob_in(rule.mask(image[v0:v1, u0:u1]), (v0, u0))
+        bv0, bv1, bu0, bu1 = b.box
+        inside = ((bv0 > v0 or v0 == 0) and (bv1 < v1 or v1 == shape[0])
+                  and (bu0 > u0 or u0 == 0) and (bu1 < u1 or u1 == shape[1]))
+        if b.moments.m00 > 0 and inside:
+            return b
+    return _blob_in(rule.mask(image), (0, 0))
 
 
 def measure(cams, images, t: float, rule: ColourRule = ColourRule(), noise_px: float = 0.0,
             rng: np.random.Generator | None = None, min_area: float = 4.0,
             cylinder: tuple[float, float] | None = None,
-            axis_hint: np.ndarray | None = None) -> Observation | None:
+            axis_hint: np.ndarray | None = None, windows=None) -> Observation | None:
     """Segment, take moments, add centroid noise, triangulate; None if a view misses the
     target (fewer than ``min_area`` pixels). The axis: from both views where both blobs
     are elongated (major/minor > :data:`ELONGATED`), the level line of the one elongated
@@ -315,12 +418,15 @@ def measure(cams, images, t: float, rule: ColourRule = ColourRule(), noise_px: f
     length) [m] the centre is located with the model silhouette instead
     (:func:`locate_cylinder`), along the measured axis or, where this frame gives none,
     ``axis_hint``; a view whose blob touches the image border then gives no observation
-    (the cylinder is entering the view)."""
-    masks = [rule.mask(img) for img in images]
-    ms = tuple(moments(m) for m in masks)
+    (the cylinder is entering the view). ``windows``: per view, where to search first
+    (:func:`find_blob`; the last observation's :attr:`Observation.boxes` grown by
+    :data:`WINDOW_MARGIN`), or None for the whole image."""
+    blobs = [find_blob(rule, img, None if windows is None else windows[i])
+             for i, img in enumerate(images)]
+    ms = tuple(b.moments for b in blobs)
     if any(m.m00 < min_area for m in ms):
         return None
-    if cylinder is not None and any(_on_border(m) for m in masks):
+    if cylinder is not None and any(b.on_border(img.shape[:2]) for b, img in zip(blobs, images)):
         return None  # a blob cut by the image edge: its centroid and axis say little
     cents = [m.centroid for m in ms]
     if noise_px > 0:
@@ -338,12 +444,8 @@ def measure(cams, images, t: float, rule: ColourRule = ColourRule(), noise_px: f
         axis = level_axis_from_view(cams[i], cents[i], ms[i].orientation)
     along = axis if axis is not None else axis_hint
     if cylinder is not None and along is not None:
-        pos = locate_cylinder(cams, cents, along, *cylinder)
-    return Observation(t, pos, ms, axis)
-
-
-def _on_border(mask: np.ndarray) -> bool:
-    return bool(mask[0].any() or mask[-1].any() or mask[:, 0].any() or mask[:, -1].any())
+        pos = locate_cylinder(cams, cents, along, *cylinder, start=pos)
+    return Observation(t, pos, ms, axis, tuple(b.box for b in blobs))
 
 
 # --- a cylinder's silhouette ------------------------------------------------------------------
@@ -361,9 +463,7 @@ def cylinder_silhouette(cam: Camera, centre, axis, radius: float, length: float)
     a = np.asarray(axis, float)
     a = a / np.linalg.norm(a)
     # bounding box of the projected corners of the cylinder's bounding prism
-    e1 = np.cross(a, [0.0, 0.0, 1.0] if abs(a[2]) < 0.9 else [1.0, 0.0, 0.0])
-    e1 /= np.linalg.norm(e1)
-    e2 = np.cross(a, e1)
+    e1, e2 = _perpendicular_basis(a)
     corners = np.array([c + s * length / 2 * a + radius * (i * e1 + j * e2)
                         for s in (-1, 1) for i in (-1, 1) for j in (-1, 1)])
     uv = cam.project(corners)
@@ -405,25 +505,102 @@ def cylinder_silhouette(cam: Camera, centre, axis, radius: float, length: float)
     return mask
 
 
+def _perpendicular_basis(a: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Two unit vectors e1, e2 with (a, e1, e2) orthonormal: e1 = a x z (a x x for a
+    near-vertical a), e2 = a x e1 (``a`` a unit vector)."""
+    ax, ay, az = float(a[0]), float(a[1]), float(a[2])
+    if abs(az) < 0.9:
+        e1 = (ay, -ax, 0.0)  # a x (0, 0, 1)
+    else:
+        e1 = (0.0, az, -ay)  # a x (1, 0, 0)
+    n = math.sqrt(e1[0] ** 2 + e1[1] ** 2 + e1[2] ** 2)
+    x, y, z = e1[0] / n, e1[1] / n, e1[2] / n
+    return np.array([x, y, z]), np.array([ay * z - az * y, az * x - ax * z, ax * y - ay * x])
+
+
+#: Points per arc of a cap's outline in :func:`silhouette_centroid`.
+ARC_POINTS = 32
+_ARC = np.linspace(0.0, 1.0, ARC_POINTS)
+
+
+def silhouette_centroid(cam: Camera, centre, axis, radius: float,
+                        length: float) -> np.ndarray | None:
+    r"""The area centroid (u, v) [px] of a solid cylinder's silhouette, from its outline.
+
+    The cylinder is convex, so its silhouette is the convex region bounded by an arc of
+    each cap's projected rim and the two *contour generators*: the side's lines where the
+    view ray grazes it. With :math:`w = c - e` (centre minus eye) and the rim point
+    :math:`c + s a + R(\cos\phi\, e_1 + \sin\phi\, e_2)`, the side's normal at angle
+    :math:`\phi` turns away from the eye where
+    :math:`g(\phi) = w_1\cos\phi + w_2\sin\phi + R > 0`; the view ray grazes the side
+    where g = 0, at the same two angles :math:`\phi_\pm` along the whole length. The
+    outline runs along one cap's rim from :math:`\phi_+` to :math:`\phi_-`, down a
+    generator, back along the other's rim, up the other generator; on a cap that faces the
+    eye it is the rim's far arc (g > 0), on one that faces away the near arc (g < 0).
+    Where the eye lies within the side's extension there is no generator and the
+    silhouette is the near cap's rim. The polygon's centroid (:data:`ARC_POINTS` per arc)
+    is the convex hull's to 0.01 px (test); the pixel sampling of a rendered blob moves
+    its centroid by 0.05 px typically, 0.5 px at most. None where part of the outline lies
+    behind the camera's near plane.
+    """
+    c = np.asarray(centre, float)
+    a = np.asarray(axis, float)
+    a = a / np.linalg.norm(a)
+    e1, e2 = _perpendicular_basis(a)
+    w = c - cam._eye
+    w1, w2, wa = float(w @ e1), float(w @ e2), float(w @ a)
+    rho = math.hypot(w1, w2)
+    if rho <= radius:
+        ends = np.array([-math.copysign(length / 2, wa)])
+        phis = 2 * math.pi * _ARC[None, :-1]
+    else:
+        base, half = math.atan2(w2, w1), math.acos(-radius / rho)
+        far, near = -2 * half, 2 * math.pi - 2 * half  # the two ways from phi_+ to phi_-
+        top = far if wa < -length / 2 else near  # the cap at +L/2 faces the eye?
+        bottom = far if wa > length / 2 else near
+        ends = np.array([length / 2, -length / 2])
+        phis = np.stack([base + half + top * _ARC, base - half - bottom * _ARC])
+    Rw, Ra, R1, R2 = (cam.rotation @ np.column_stack([w, a, e1, e2])).T
+    pc = ((Rw + ends[:, None] * Ra)[:, None, :]
+          + radius * (np.cos(phis)[..., None] * R1 + np.sin(phis)[..., None] * R2))
+    if pc[..., 2].min() <= cam.near:
+        return None
+    uv = pc[..., :2] / pc[..., 2:3] * cam.focal_px + cam.principal_point
+    return _polygon_centroid(uv.reshape(-1, 2))
+
+
+def _polygon_centroid(P: np.ndarray) -> np.ndarray:
+    """The area centroid of the closed polygon through the points ``P`` (n, 2) in turn
+    (the shoelace sums; the closing edge from the last point to the first included)."""
+    Q = np.concatenate([P[1:], P[:1]])
+    cross = P[:, 0] * Q[:, 1] - Q[:, 0] * P[:, 1]
+    return (cross @ (P + Q)) / (3.0 * cross.sum())
+
+
 def locate_cylinder(cams, centroids, axis, radius: float, length: float,
-                    iterations: int = 2) -> np.ndarray:
+                    iterations: int = 2, start: np.ndarray | None = None) -> np.ndarray:
     """The centre [m] of a cylinder of known size from its measured image centroids.
 
     Under perspective a long cylinder's silhouette centroid is not the image of its centre
     (the nearer end looks bigger): triangulated as it stands it misses by up to about a
     centimetre (measured for the 5 cm x 20 cm target 0.75 m from the cameras). Each
-    iteration renders the model silhouette (:func:`cylinder_silhouette`) at the current
-    estimate, takes its centroid's offset from the projected centre in each view, removes
-    that offset from the measured centroid and triangulates again.
+    iteration takes the model silhouette's centroid (:func:`silhouette_centroid`, from its
+    outline; the pixel ray-cast :func:`cylinder_silhouette` where the outline is not in
+    front of the camera) at the current estimate, removes its offset from the projected
+    centre from the measured centroid in each view, and triangulates again. ``start``: the
+    centroids' triangulation, where the caller has it already.
     """
     cents = [np.asarray(c, float) for c in centroids]
-    pos = triangulate(cams, cents)
+    pos = triangulate(cams, cents) if start is None else start
     for _ in range(iterations):
         fixed = []
         for cam, c in zip(cams, cents):
-            m = moments(cylinder_silhouette(cam, pos, axis, radius, length))
-            if m.m00 < 1:
-                return pos
-            fixed.append(c - (m.centroid - cam.project(pos)))
+            model = silhouette_centroid(cam, pos, axis, radius, length)
+            if model is None:
+                m = moments(cylinder_silhouette(cam, pos, axis, radius, length))
+                if m.m00 < 1:
+                    return pos
+                model = m.centroid
+            fixed.append(c - (model - cam.project(pos)))
         pos = triangulate(cams, fixed)
     return pos

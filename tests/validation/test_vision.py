@@ -146,3 +146,75 @@ def _quat_z_to(d):
     ang = math.atan2(s, z @ d)
     axis = axis / s
     return [*(axis * math.sin(ang / 2)), math.cos(ang / 2)]
+
+
+def _rgb(mask):
+    """An image with the target's colour where ``mask`` is set, white elsewhere."""
+    img = np.full(mask.shape + (3,), 255, np.uint8)
+    img[mask] = (255, 89, 13)
+    return img
+
+
+@given(cx=st.floats(20, 108), cy=st.floats(20, 108), r=st.floats(3, 15),
+       du=st.integers(-6, 6), dv=st.integers(-6, 6))
+@settings(max_examples=60, deadline=None)
+def test_search_window_gives_the_whole_image_moments_to_the_bit(cx, cy, r, du, dv):
+    """A blob found in a search window (the last frame's box, moved and grown) has the
+    moments and box the whole image gives, to the bit; a window that cuts the blob or
+    misses it falls back to the whole image."""
+    img = _rgb(disc(cx, cy, r))
+    rule = V.ColourRule()
+    whole = V.find_blob(rule, img)
+    assert whole.moments == V.moments(rule.mask(img))
+    v0, v1, u0, u1 = whole.window(img.shape[:2])
+    moved = (max(v0 + dv, 0), min(v1 + dv, 128), max(u0 + du, 0), min(u1 + du, 128))
+    for window in (moved, (v0 + 4, v1 - 4, u0 + 4, u1 - 4), (0, 5, 0, 5)):
+        got = V.find_blob(rule, img, window)
+        assert got.moments == whole.moments and got.box == whole.box
+
+
+def test_a_blob_touching_the_window_edge_is_searched_again():
+    img = _rgb(disc(64, 64, 10))
+    rule = V.ColourRule()
+    whole = V.find_blob(rule, img)
+    cut = V.find_blob(rule, img, (50, 64, 50, 80))  # the disc's lower half lies outside
+    assert cut.moments == whole.moments
+
+
+def _hull_centroid(cam, centre, axis, radius, length):
+    """An independent reference: the centroid of the convex hull of 4000 projected rim
+    points (scipy's Qhull)."""
+    from scipy.spatial import ConvexHull
+
+    a = np.asarray(axis, float) / np.linalg.norm(axis)
+    e1 = np.cross(a, [0.3, 0.5, 0.8])
+    e1 /= np.linalg.norm(e1)
+    e2 = np.cross(a, e1)
+    ph = np.linspace(0, 2 * np.pi, 2000, endpoint=False)
+    ring = np.cos(ph)[:, None] * e1 + np.sin(ph)[:, None] * e2
+    pts = np.concatenate([centre + s * length / 2 * a + radius * ring for s in (-1, 1)])
+    P = cam.project(pts)[ConvexHull(cam.project(pts)).vertices]
+    Q = np.roll(P, -1, 0)
+    cross = P[:, 0] * Q[:, 1] - Q[:, 0] * P[:, 1]
+    return ((P + Q) * cross[:, None]).sum(0) / (3 * cross.sum())
+
+
+def test_silhouette_centroid_is_the_convex_hulls():
+    rng = np.random.default_rng(7)
+    cams = V.default_cameras()
+    for _ in range(150):
+        axis = rng.normal(size=3)
+        centre = np.array([rng.uniform(-0.04, 0.06), rng.uniform(-0.07, 0.02), rng.uniform(0.05, 0.35)])
+        for cam in cams:
+            got = V.silhouette_centroid(cam, centre, axis, 0.025, 0.2)
+            assert np.linalg.norm(got - _hull_centroid(cam, centre, axis, 0.025, 0.2)) < 0.01
+
+
+@pytest.mark.parametrize("sign", [1, -1])
+def test_silhouette_centroid_end_on(sign):
+    """Seen along its axis (either end toward the camera) the silhouette is the near cap."""
+    for cam in V.default_cameras():
+        centre = np.array([0.0, 0.0, 0.15])
+        axis = sign * (centre - np.array(cam.eye))
+        got = V.silhouette_centroid(cam, centre, axis, 0.025, 0.2)
+        assert np.linalg.norm(got - _hull_centroid(cam, centre, axis, 0.025, 0.2)) < 0.01
