@@ -15,22 +15,33 @@
 import statistics
 import time
 
-import numpy as np
 
 from catchplan.params import load
 from catchplan.validation import vision
 from catchplan.validation.ball import BallTrial, run_ball
-from catchplan.validation.world import World
+from catchplan.validation.world import TICK, World
 
 
 def episode_rtf(p, vision_mode, n=3):
+    """Median simulated seconds per wall second over ``n`` seeds; the simulated time is the
+    ticks the episode stepped (counted at World.step: the hold test included)."""
     rates = []
+    step = World.step
     for s in range(n):
-        t0 = time.perf_counter()
-        rec = run_ball(p, BallTrial(D=0.06, seed=s, vision=vision_mode))
-        wall = time.perf_counter() - t0
-        sim = rec.t_knock + 0.5 if np.isfinite(rec.t_knock) else 1.0
-        rates.append(sim / wall)
+        ticks = [0]
+
+        def counted(self, *a, **k):
+            ticks[0] += 1
+            return step(self, *a, **k)
+
+        World.step = counted
+        try:
+            t0 = time.perf_counter()
+            run_ball(p, BallTrial(D=0.06, seed=s, vision=vision_mode))
+            wall = time.perf_counter() - t0
+        finally:
+            World.step = step
+        rates.append(ticks[0] * TICK / wall)
     return statistics.median(rates)
 
 

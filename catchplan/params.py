@@ -44,8 +44,11 @@ class Spec:
     low_open: bool = False
     high_open: bool = False
     allow_inf: bool = False
+    choices: tuple[float, ...] = ()  # the only values allowed (a switch), if any
 
     def range_text(self) -> str:
+        if self.choices:
+            return "{" + ", ".join(_fmt(c) for c in self.choices) + "}"
         lo = "(" if self.low_open or math.isinf(self.low) else "["
         hi = ")" if self.high_open or (math.isinf(self.high) and not self.allow_inf) else "]"
         return f"{lo}{_fmt(self.low)}, {_fmt(self.high)}{hi}"
@@ -69,7 +72,7 @@ class Spec:
             )
         below = x < self.low or (self.low_open and x == self.low)
         above = x > self.high or (self.high_open and x == self.high)
-        if below or above:
+        if below or above or (self.choices and x not in self.choices):
             raise ParamError(
                 f"{self.key}={_fmt(x)} is out of range; valid range {self.range_text()} {self.unit}"
             )
@@ -125,6 +128,8 @@ SPECS: dict[str, Spec] = {
              "joint, added to its child link", high=1.0, **_NONNEG),
         Spec("hand.servo_hz", "Hz", "simulated hand: natural frequency of the critically "
              "damped joint servos", high=10000.0, **_POS),
+        Spec("hand.palm", "1", "simulated hand: the palm's surface, 1 on, 0 off (a target that "
+             "is not held falls through it)", choices=(0.0, 1.0)),
         Spec("hand.palm_mass", "kg", "simulated hand: palm mass", high=100.0, **_POS),
         Spec("hand.housing_mass", "kg", "simulated hand: a side finger's base-rotation "
              "housing", high=100.0, **_POS),
@@ -231,6 +236,7 @@ class Hand:
     torque_limit: float
     rotor_inertia: float
     servo_hz: float
+    palm: float
     palm_mass: float
     housing_mass: float
     housing_inertia: float

@@ -19,8 +19,9 @@ from .common import (InputError, Progress, axis_options, axis_text, axis_values,
 @axis_options("sweep")
 @click.option("--vary", "vary_text", multiple=True, metavar="KEY=a:b:s",
               help="Also vary a parameter key (SI units, e.g. vision.noise_px=0:2:0.5), "
-                   "q1d_offset (ball, degrees) or strike_offset_ms (cylinder); repeatable: "
-                   "every combination is a cell.")
+                   "q1d_offset or alpha_d (ball, degrees), strike_offset_ms (cylinder), or "
+                   "a control switch, 0 or 1: passive (ball), plain or open_hand (cylinder); "
+                   "repeatable: every combination is a cell.")
 @click.option("--trials", type=click.IntRange(1, 100000), default=10, show_default=True,
               help="Trials per cell.")
 @click.option("--seed", type=click.IntRange(0, 2**31 - 1), default=0, show_default=True,
@@ -35,6 +36,11 @@ from .common import (InputError, Progress, axis_options, axis_text, axis_values,
 @click.option("--scheduler", default=None, metavar="ADDRESS",
               help="Run on a Dask distributed cluster (e.g. tcp://host:8786) instead of "
                    "locally; needs the extra catchplan[dask].")
+@click.option("--strategy", "strategy_path", type=click.Path(dir_okay=False), default=None,
+              metavar="FILE.toml",
+              help="A strategy file of `catchplan design`: each cell takes its choice at the "
+                   "cell's D (alpha_d) or theta (strike or a plain close), as a cell quantity "
+                   "of the log.")
 @click.option("--out", "out_path", type=click.Path(dir_okay=False), default=None,
               metavar="FILE.jsonl", help="The log: one finished trial per line; rerunning "
                                          "the same command resumes it.")
@@ -58,8 +64,8 @@ from .common import (InputError, Progress, axis_options, axis_text, axis_values,
 @format_option
 @param_options
 def command(target, vary_text, trials, seed, alpha_deg, model, vision, workers, scheduler,
-            out_path, summary_path, choose_alpha, compare_text, against_path, fmt, preset,
-            config, sets, **axes):
+            strategy_path, out_path, summary_path, choose_alpha, compare_text, against_path,
+            fmt, preset, config, sets, **axes):
     """Run a grid of seeded trials -- every D and every value of each --vary -- and stream
     each finished trial to the --out log (JSON Lines), flushed as it is written. Run the
     same command again to resume: what the log holds is skipped, a line torn by a kill is
@@ -79,6 +85,9 @@ def command(target, vary_text, trials, seed, alpha_deg, model, vision, workers, 
       catchplan sweep --summary alpha.jsonl --choose-alpha
       catchplan sweep --summary alpha.jsonl --compare alpha_d=-20
       catchplan sweep --summary coulomb.jsonl --against paper.jsonl
+      catchplan sweep --D 2:8:1 --strategy ball.toml --vary drop.scatter=0:0.01:0.005 --out s.jsonl
+      catchplan sweep --D 2:8:1 --strategy ball.toml --vary passive=0:1:1 --out s.jsonl
+      catchplan sweep --summary s.jsonl --compare passive=0
     """
     readers = [name for name, given in (("--choose-alpha", choose_alpha),
                                          ("--compare", compare_text is not None),
@@ -103,11 +112,12 @@ def command(target, vary_text, trials, seed, alpha_deg, model, vision, workers, 
         raise InputError("give --out FILE.jsonl for the log (or --summary FILE.jsonl to read one)")
     p = load_params(preset, config, sets)
     vary = _parse_vary(vary_text, p, target)
+    per_value = _strategy_cells(strategy_path, tg, values, vary, p, model, alpha_deg)
     path = Path(out_path)
     if not path.parent.exists():
         raise InputError(f"--out {out_path!r}: folder {str(path.parent)!r} does not exist")
     _run(path, p, values, vary, trials, seed, math.radians(alpha_deg), model, vision, target,
-         workers, scheduler, fmt)
+         workers, scheduler, fmt, per_value)
 
 
 def _summary(summary_path: str, choose_alpha: bool, compare_text: str | None,
@@ -132,17 +142,18 @@ def _summary(summary_path: str, choose_alpha: bool, compare_text: str | None,
 
 
 def _run(path, p, values, vary, trials, seed, alpha_d, model, vision, target, workers,
-         scheduler, fmt) -> None:
+         scheduler, fmt, per_value=None) -> None:
     from catchplan.validation import sweep
 
     total = len(values) * math.prod(len(v) for v in vary.values()) * trials
     if total > sweep.MAX_TRIALS:
         raise InputError(f"the grid has {total} trials; at most {sweep.MAX_TRIALS} in one "
                          f"sweep (split it into several logs)")
+    _check_cells(values, vary, target, per_value)
     with sweep.locked(path):
         log, _ = sweep.read_log(path)
         jobs = sweep.plan_jobs(p, values, vary, trials, seed, alpha_d, model, vision, log,
-                               target=target)
+                               target=target, per_value=per_value)
         total = len(sweep.cells(values, vary)) * trials
         if log:
             note(f"resuming {path}: {total - len(jobs)} of {total} trials done")
@@ -178,6 +189,44 @@ def _parse_vary(texts, p, target: str) -> dict:
                 SIM_TARGETS.get(target).specials[key].check(v, f"--vary {key}")
         vary[key] = values
     return vary
+
+
+def _strategy_cells(path, tg, values, vary, p, model: str, alpha_deg: float):
+    """The strategy's cell quantities per axis value (None without --strategy); refuses a
+    strategy of another target or set-up, one without a choice at every value, and
+    --alpha or a --vary of the quantity it chooses."""
+    if path is None:
+        return None
+    from catchplan.validation import strategy as st
+
+    s = st.read(path)
+    s.check_setup(tg.name, p, model)
+    choices = {v: s.require(v).cell() for v in values}
+    own = next(iter(choices.values()))
+    clash = [k for k in vary if k in own or (tg.name == "cylinder" and k == "open_hand")]
+    if clash:
+        raise InputError(f"--strategy chooses {', '.join(own)}; do not --vary {clash[0]} with it")
+    if alpha_deg != 0.0 and tg.name == "ball":
+        raise InputError("--strategy chooses alpha_d at each D; do not give --alpha with it")
+    return lambda v: choices[min(choices, key=lambda x: abs(x - v))]
+
+
+def _check_cells(values, vary, target: str, per_value=None) -> None:
+    """Refuse a grid with a contradictory cell (the target's rule), in one line."""
+    from catchplan.errors import CatchplanError
+    from catchplan.targets import TARGETS
+    from catchplan.validation import sweep
+    from catchplan.validation.targets import SIM_TARGETS
+
+    check = SIM_TARGETS.get(target).check_cell
+    key = TARGETS.get(target).axis.key
+    for cell in sweep.cells(values, vary, key):
+        if per_value is not None:
+            cell = {**cell, **per_value(cell[key])}
+        try:
+            check(cell)
+        except CatchplanError as exc:
+            raise InputError(str(exc)) from None
 
 
 def _log_envelope(lines) -> dict:

@@ -20,8 +20,14 @@ CONTROLS = ("alpha", "q1d", "q1d_offset", "passive", "plain", "open_hand", "stri
 @click.command("validate", short_help="Run seeded catches in the simulator and judge them.")
 @target_option
 @axis_options("validate")
-@click.option("--alpha", type=float, default=0.0, show_default=True, metavar="DEG",
-              help="Ball: wanted direction alpha_d after the knock, degrees.")
+@click.option("--alpha", type=float, default=None, metavar="DEG",
+              help="Ball: wanted direction alpha_d after the knock, degrees.  [default: the "
+                   "strategy's alpha_d at each D, else 0, the paper's]")
+@click.option("--strategy", "strategy_path", type=click.Path(dir_okay=False), default=None,
+              metavar="FILE.toml",
+              help="A strategy file of `catchplan design`: its choice at each D (alpha_d) or "
+                   "theta (strike or a plain close).  [default: the preset's, unless "
+                   "--alpha, --model, a control flag or other parameters are given]")
 @model_option
 @click.option("--q1d", type=float, default=None, metavar="DEG",
               help="Ball: knock at this root angle instead of the prediction (for controls).")
@@ -69,20 +75,23 @@ def command(**opts):
     Ball: each trial drops the ball at offset D, renders both 128x128 cameras every 1 ms tick,
     segments and triangulates the ball, and lets the visual-feedback controller knock it at
     the predicted q1d (the chosen model, given the simulator's fingertip radius and the
-    effective mass read from its mass matrix); after the knock fingers R and L close (the
-    middle finger stays parked). A trial is caught when, in the 0.1 s up to 0.5 s after
-    the knock, the ball stays between the side fingers' bases above the palm, touches the
-    hand, and moves less than 5 cm/s on average.
+    effective mass read from its mass matrix) toward the strategy's alpha_d; after the
+    knock fingers R and L close (the middle finger stays parked). It rests when, in the
+    0.1 s up to 0.5 s after the knock, the ball stays between the side fingers' bases above
+    the palm, touches the hand, and moves less than 5 cm/s on average; it is caught when it
+    then stays there, touched by two fingers, with the hand turned onto its side (the hold
+    test: gravity turned through 90 deg over 0.3 s, then 0.2 s; records also say whether
+    it was held upside down).
 
     Cylinder (--target cylinder --theta DEG): the 5 cm x 20 cm cylinder falls with its axis
     level at theta; vision measures its centre and axis from both images; the middle
     finger (F1) and a side finger (F2) strike it together at the speed the analytic plan
     asks for, and all three grasp (the other side finger, F3, waits open and catches the
     rotation as they close). Within 10 deg of the grasp orientation, and beyond the
-    strikers' reach (60 deg), the hand closes plainly instead. Caught when, in the 0.1 s
-    up to 0.5 s after the strikes, it touches the middle finger and a side finger, stays
-    above the palm, moves less than 5 cm/s and lies within 10 deg of the grasp
-    orientation.
+    strikers' reach (60 deg), the hand closes plainly instead, as it does where the
+    strategy says so. It rests when, in the 0.1 s up to 0.5 s after the strikes, it touches
+    the middle finger and a side finger, stays above the palm, moves less than 5 cm/s and
+    lies within 10 deg of the grasp orientation; caught when it also passes the hold test.
 
     Text output: a row per trial, then a row per D (theta) with the success rate and its
     95 % Wilson interval, and the mean error of the measured against the predicted U_alpha
@@ -90,8 +99,10 @@ def command(**opts):
 
     \b
     Examples:
-      catchplan validate --D 6
+      catchplan validate --D 3                 # the preset's strategy: alpha_d for D = 3 cm
+      catchplan validate --D 3 --alpha 0       # the paper's alpha_d (a control)
       catchplan validate --D 2,4,6,8 --trials 10 --format json
+      catchplan validate --D 3 --strategy ball.toml --trials 10
       catchplan validate --D 6 --q1d-offset 20 --trials 10   # a control that must fail
       catchplan validate --D 6 --passive --trials 10      # no knock
       catchplan validate --D 6 --frames figures/
@@ -135,6 +146,9 @@ class _Request:
         self.sim.refuse_foreign(self.controls, SIM_TARGETS)
         self.p = simulation_params(opts["preset"], opts["config"], opts["sets"],
                                    opts["noise_px"], opts["latency_ms"])
+        self.strategy = self._strategy()
+        if self.controls["alpha"] is None:
+            self.controls["alpha"] = 0.0
         frames_folder(opts["frames_dir"])
         self.sim.check(self.controls, [self.target.axis.to_si(v) for v in self.values], self.p,
                        self.model)
@@ -145,7 +159,7 @@ class _Request:
         o, sim = self.opts, self.sim
 
         def one(value, seed):
-            trial = sim.trial(value, seed, self.model, o["vision"], self.controls)
+            trial = sim.trial(value, seed, self.model, o["vision"], self.controls_at(value))
             return sim.run(self.p, trial, substeps=o["substeps"], gui=o["gui"],
                            frames=o["frames_dir"] is not None)
 
@@ -155,6 +169,43 @@ class _Request:
     @property
     def what(self) -> str:
         return self.sim.variant(self.controls, self.model)
+
+    def _strategy(self):
+        """The strategy file given, or the preset's where nothing asks for another choice;
+        None where none applies (with a note why, for the preset's)."""
+        from catchplan.validation import strategy as st
+
+        o, name = self.opts, self.target.name
+        if o["strategy_path"] is not None:
+            s = st.read(o["strategy_path"])
+            s.check_setup(name, self.p, o["model"] and self.model)
+            for v in self.values:
+                s.require(v)
+            return s
+        asked = o["alpha"] is not None or o["model"] is not None or any(
+            self.sim_control_given(k) for k in CONTROLS if k != "alpha")
+        s = None if asked else st.preset_strategy(o["preset"], name)
+        if s is None:
+            return None
+        if st.differing_params(s.params, self.p.as_dict()):
+            note(f"the preset's {name} strategy is for the preset's own parameters; not used")
+            return None
+        missing = [v for v in self.values if s.choice_at(v) is None]
+        if missing:
+            note(f"the preset's {name} strategy has no choice at {', '.join(f'{v:g}' for v in missing)} "
+                 f"{self.target.axis.unit} (it has {s.values_text()}): the default there")
+        return s
+
+    def sim_control_given(self, key: str) -> bool:
+        v = self.opts.get(key)
+        return v not in (None, False, 0.0)
+
+    def controls_at(self, value_si: float) -> dict:
+        """The controls of a trial at axis value ``value_si``: the strategy's choice there."""
+        if self.strategy is None:
+            return self.controls
+        c = self.strategy.choice_at(self.target.axis.from_si(value_si))
+        return self.controls if c is None else {**self.controls, **c.controls()}
 
 
 def _write_frames(run: _Request, cells, folder: Path) -> None:
@@ -178,20 +229,33 @@ def _print(run: _Request, cells, fmt: str) -> None:
     if fmt == "json":
         doc = envelope(run.model, run.p, rule=sim.rule, target=run.target.name,
                        vision=o["vision"], **sim.doc_extras(run.controls), seed=o["seed"],
-                       summary=total, cells=summaries, records=records)
+                       strategy=_strategy_doc(run), summary=total, cells=summaries,
+                       records=records)
         out(dumps_json(doc) + "\n")
         return
     rows = [sim.text_row(r) for r in records]
     if fmt == "csv":
         out(format_rows(rows, "csv", sim.trial_columns + sim.csv_columns))
         return
+    used = _strategy_doc(run)
+    what = (f"{run.target.name} catch, {run.what}, strategy {used['source']} ({used['choices']})"
+            if used else sim.header(run.controls, run.model))
     out(format_rows(rows, "text", sim.trial_columns,
-                    header=f"{sim.header(run.controls, run.model)}, vision {o['vision']}; "
-                           f"rule: {sim.rule}"))
+                    header=f"{what}, vision {o['vision']}; rule: {sim.rule}"))
     out("\n" + format_rows(summaries, "text", sim.cell_columns(run.model),
                            header=f"per {run.target.axis.name}"))
     out(f"# all: {total['caught']}/{total['trials']} caught, rate {total['rate']:.2f} "
         f"(95 % Wilson {total['wilson95_low']:.2f}-{total['wilson95_high']:.2f})\n")
+
+
+def _strategy_doc(run: _Request) -> dict | None:
+    """Which strategy the run used and its choice at each value (None: no strategy)."""
+    from catchplan.validation import strategy as st
+
+    if run.strategy is None:
+        return None
+    return {"source": run.strategy.source, "command": run.strategy.command,
+            "choices": st.describe(run.strategy, run.values)}
 
 
 def _replay(path, line_no, substeps, gui, frames_dir, fmt) -> None:

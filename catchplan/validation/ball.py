@@ -5,14 +5,16 @@ offset D from the hand centre toward the knocking finger (plus ``drop.scatter`` 
 and the knocking finger R runs up to pass the predicted q1d as it reaches the contact
 height (:mod:`.ball_control`); then R and L close. The loop is :func:`.episode.run`.
 
-Judgement (:data:`JUDGEMENT`), over the window of :data:`~.judge.WINDOW` seconds that ends
+Judgement (:data:`RULE`), over the window of :data:`~.judge.WINDOW` seconds that ends
 :data:`~.judge.SETTLE` seconds after the knock (after the moment the fingers start to
-close, for a passive catch): the ball is *caught* when it rests in the hand -- its centre
-stays inside the grasp region between the two side fingers' bases (``|x| < finger.base``,
-``|y| < R``, above the palm's top face), it touches the hand in the window, and its mean speed
-over the window (net displacement / WINDOW, from the start of the window's first tick) is
-below :data:`~.judge.REST_SPEED`. It may rest on the two closed fingertips or on the palm
-inside the closed fingers; the record says which fingers it touched.
+close, for a passive catch): the ball *rests* in the hand when its centre stays inside the
+grasp region between the two side fingers' bases (``|x| < finger.base``, ``|y| < R``,
+above the palm's top face), it touches the hand in the window, and its mean speed over the
+window (net displacement / WINDOW, from the start of the window's first tick) is below
+:data:`~.judge.REST_SPEED`. It is *caught* when it rests and then survives the hold test
+(:class:`~.judge.HoldTest`): with the hand turned onto its side it stays in that region,
+touched by two fingers; ``held_inverted`` continues the test to upside down. A ball lying
+on the palm or balanced on the fingertips rests but is not caught.
 """
 
 from __future__ import annotations
@@ -58,7 +60,9 @@ def judgement(p: Params) -> judge.Judgement:
 
 RULE = (f"in the {WINDOW:g} s up to {SETTLE:g} s after the knock the ball stays between the "
         f"side fingers' bases above the palm, touches the hand, and moves less than "
-        f"{REST_SPEED * 100:g} cm/s on average")
+        f"{REST_SPEED * 100:g} cm/s on average; then, the hand turned onto its side over "
+        f"{judge.HOLD_TURN:g} s, it stays there {judge.HOLD_TIME:g} s touched by "
+        f"{judge.HOLD_FINGERS} fingers")
 
 
 @dataclass(frozen=True)
@@ -102,6 +106,8 @@ class BallRecord:
     alpha_at_contact: dict = field(default_factory=dict)
     q2_contact: float = math.nan
     speed_contact: float = math.nan
+    rests: bool = False
+    held_inverted: bool = False
     frames: list = field(default_factory=list, repr=False)
 
     @property
@@ -112,8 +118,9 @@ class BallRecord:
     def to_json(self) -> dict:
         deg = math.degrees
         return {
-            "seed": self.seed, "caught": self.caught, "D_cm": self.D * 100,
-            "D_meas_cm": rounded(self.D_meas * 100), "alpha_d_deg": deg(self.alpha_d),
+            "seed": self.seed, "caught": self.caught, "rests": self.rests,
+            "held_inverted": self.held_inverted, "D_cm": round(self.D * 100, 10),
+            "D_meas_cm": rounded(self.D_meas * 100), "alpha_d_deg": round(deg(self.alpha_d), 10),
             "q1d_deg": rounded(deg(self.q1d)), "q1_contact_deg": rounded(deg(self.q1_contact)),
             "alpha_pred_deg": rounded(deg(self.alpha_pred)), "alpha_meas_deg": rounded(deg(self.alpha_meas)),
             "alpha_error_deg": rounded(deg(self.alpha_meas - self.alpha_pred)),
@@ -189,6 +196,7 @@ class BallEpisode:
         self.p, self.trial, self._p_sim_given = p, trial, p_sim
         self.D_true = trial.D + (rng.normal(0.0, p.drop.scatter) if p.drop.scatter > 0 else 0.0)
         self.window = judge.Window()
+        self._rest: tuple | None = None
         self.knock = KnockLog()
         self.est = FreeFallEstimator()
 
@@ -262,17 +270,28 @@ class BallEpisode:
             return world.t + SETTLE
         return None
 
-    def record(self, world: World, body: int, feed: Feed, shots) -> BallRecord:
+    def judge_rest(self, world: World, body: int) -> bool:
         pos, _, lin, _ = world.body_state(body)
         w = self.window
         finished = w.is_over(world.t) and bool(w.samples)
         ev = judge.Evidence(w, finished, pos, w.speed if finished else float(np.linalg.norm(lin)),
                             acted=self.knock.t is not None or not self.trial.knock)
-        verdict = judgement(self.p)(ev)
         fingers = w.fingers if finished else _fingers(world.contacts(body))
-        rec = self._record(verdict, fingers, pos, ev.speed, feed.frames)
+        self._rest = (judgement(self.p)(ev), fingers, pos, ev.speed)
+        return self._rest[0].caught
+
+    def grasp_region(self, world: World):
+        return _in_grasp(self.p)
+
+    def record(self, world: World, body: int, feed: Feed, shots, hold) -> BallRecord:
+        if self._rest is None:
+            self.judge_rest(world, body)
+        assert self._rest is not None
+        verdict, fingers, pos, speed = self._rest
+        rec = self._record(verdict, fingers, pos, speed, feed.frames)
+        judge.apply_hold(rec, verdict.caught, hold)
         if shots:
-            k = self.knock
+            k, w = self.knock, self.window
             ref = k.t if k.t is not None else (w.end - SETTLE if w.end else 0.0)
             rec.frames = [(t - ref, img) for t, img in shots]
         return rec
@@ -330,8 +349,9 @@ def choose_alpha(cells: list[dict], p: Params, model: str) -> list[dict]:
     says catches, with its uncertainty, and still catches if alpha_d comes out one grid
     step off -- the edge of a catching band scores low; a cell that could not be simulated,
     out of reach, is neither scored nor a neighbour); the highest score wins, ties
-    broken by the widest q1 window that keeps U_alpha within +-1 deg
-    (:func:`catchplan.ball.sensitivity.sensitivity`, the analytic tolerance)."""
+    broken by the cell's own Wilson lower bound, then by the widest q1 window that keeps
+    U_alpha within +-1 deg (:func:`catchplan.ball.sensitivity.sensitivity`, the analytic
+    tolerance)."""
     from catchplan.ball import sensitivity as sens
 
     out = []
@@ -353,12 +373,13 @@ def choose_alpha(cells: list[dict], p: Params, model: str) -> list[dict]:
                 except ball_model.Unreachable:
                     w = math.nan
                 score = min(n["wilson95_low"] for n in near)
-                rows.append((score, w if math.isfinite(w) else -1.0, c, w))
-            best = max(rows, key=lambda r: (r[0], r[1]))
-            out.append({"D_cm": D_cm, "alpha_d": best[2]["alpha_d"], "rate": best[2]["rate"],
-                        "trials": best[2]["trials"], "wilson95_low": best[2]["wilson95_low"],
+                rows.append((score, c["wilson95_low"], w if math.isfinite(w) else -1.0, c, w))
+            best = max(rows, key=lambda r: (r[0], r[1], r[2]))
+            c, w = best[3], best[4]
+            out.append({"D_cm": D_cm, "alpha_d": c["alpha_d"], "rate": c["rate"],
+                        "trials": c["trials"], "wilson95_low": c["wilson95_low"],
                         "score": best[0],
-                        "window_deg": math.degrees(best[3]) if math.isfinite(best[3]) else math.nan,
+                        "window_deg": math.degrees(w) if math.isfinite(w) else math.nan,
                         "candidates": len(rows)})
     return out
 
@@ -378,7 +399,13 @@ def _from_cell(cell: Mapping[str, float], job) -> BallTrial:
     alpha_d = math.radians(cell["alpha_d"]) if "alpha_d" in cell else job.alpha_d
     return BallTrial(D=cell["D_cm"] / 100, alpha_d=alpha_d, model=job.model,
                      q1d_offset=math.radians(cell.get("q1d_offset", 0.0)),
-                     vision=job.vision, seed=job.seed)
+                     knock=not cell.get("passive", 0.0), vision=job.vision, seed=job.seed)
+
+
+def _check_cell(cell: Mapping[str, float]) -> None:
+    if cell.get("passive", 0.0) and cell.get("q1d_offset", 0.0):
+        raise CatchplanError("--vary passive and q1d_offset: a passive catch has no knock to "
+                             "offset; vary them in separate sweeps")
 
 
 def _check(controls: Mapping[str, Any], values, p: Params, model: str) -> None:
@@ -423,7 +450,9 @@ SIM_TARGET = SimTarget(
     cell_columns=lambda model: ("D_cm", "trials", "caught", "rate", "wilson95_low",
                                 "wilson95_high", "alpha_error_mean_deg", "q1_error_mean_deg"),
     csv_columns=("alpha_error_deg", "t_knock_s", "effective_mass_kg"),
-    specials={"q1d_offset": _Q1D_OFFSET, "alpha_d": _ALPHA},
+    specials={"q1d_offset": _Q1D_OFFSET, "alpha_d": _ALPHA,
+              "passive": Control("passive", "--vary passive", 0.0, 0.0, 1.0, switch=True)},
+    check_cell=_check_cell,
     cell_value=lambda D: D * 100,
     doc_extras=lambda c: {"alpha_d_deg": c.get("alpha", 0.0), "q1d_override_deg": c.get("q1d"),
                           "q1d_offset_deg": c.get("q1d_offset", 0.0),

@@ -11,11 +11,13 @@ controller, :mod:`.cylinder_control`). The loop is :func:`.episode.run`.
 
 Judgement (:data:`RULE`): in the :data:`~.judge.WINDOW` seconds up to
 :data:`~.judge.SETTLE` seconds after the strikes (after the close, for a plain close), the
-cylinder is held by the fingers -- it touches the middle finger and a side finger (both
+cylinder *rests* in the grasp when it touches the middle finger and a side finger (both
 sides of the grasp), its centre stays above the palm's top face within the palm's outline,
 it moves less than :data:`~.judge.REST_SPEED` on average (from the end of the window's
 first tick), and its axis ends within :data:`GRASP_TOLERANCE` of the grasp orientation
-(theta = 0).
+(theta = 0). It is *caught* when it rests and then survives the hold test
+(:class:`~.judge.HoldTest`): with the hand turned onto its side it stays in that region,
+touched by two fingers; ``held_inverted`` continues the test to upside down.
 """
 
 from __future__ import annotations
@@ -48,7 +50,8 @@ SETTLE, WINDOW, REST_SPEED = judge.SETTLE, judge.WINDOW, judge.REST_SPEED
 RULE = (f"in the {WINDOW:g} s up to {SETTLE:g} s after the strikes the cylinder touches the "
         f"middle finger and a side finger, stays above the palm, moves less than "
         f"{REST_SPEED * 100:g} cm/s on average, and lies within {GRASP_TOLERANCE:g} deg of the "
-        f"grasp orientation")
+        f"grasp orientation; then, the hand turned onto its side over {judge.HOLD_TURN:g} s, "
+        f"it stays there {judge.HOLD_TIME:g} s touched by {judge.HOLD_FINGERS} fingers")
 #: The joints whose angles and speeds the controller reads each tick.
 JOINTS = ("R_root", "L_root", "M_root", "R_tip", "L_tip", "M_tip")
 
@@ -114,6 +117,8 @@ class CylinderRecord:
     fall_speed: float = math.nan
     t_aligned: float = math.nan
     fallback: str = ""  # why the controller closed plainly instead of striking
+    rests: bool = False
+    held_inverted: bool = False
     frames: list = field(default_factory=list, repr=False)
 
     @property
@@ -124,7 +129,8 @@ class CylinderRecord:
     def to_json(self) -> dict:
         deg = math.degrees
         return {
-            "seed": self.seed, "caught": self.caught, "theta_deg": deg(self.theta),
+            "seed": self.seed, "caught": self.caught, "rests": self.rests,
+            "held_inverted": self.held_inverted, "theta_deg": round(deg(self.theta), 10),
             "theta_meas_deg": rounded(deg(self.theta_meas)), "model": self.model,
             "reason": self.reason, "t_strike_s": rounded(self.t_strike),
             "strike_dt_ms": rounded(self.strike_dt * 1e3), "root_speed_rad_s": rounded(self.root_speed),
@@ -212,6 +218,7 @@ class CylinderEpisode:
         self.p, self.trial = p, trial
         self.scatter = rng.normal(0.0, p.drop.scatter, 2) if p.drop.scatter > 0 else np.zeros(2)
         self.window = judge.Window(from_tick_end=True)
+        self._rest: tuple | None = None
         self.log = StrikeLog()
         self.est = FreeFallEstimator()
         self.roles = roles(trial.theta)
@@ -307,18 +314,28 @@ class CylinderEpisode:
             return world.t + SETTLE
         return None
 
-    def record(self, world: World, body: int, feed: Feed, shots) -> CylinderRecord:
+    def judge_rest(self, world: World, body: int) -> bool:
         pos, orn, lin, _ = world.body_state(body)
         w = self.window
         finished = w.is_over(world.t) and bool(w.samples)
         ev = judge.Evidence(w, finished, pos, w.speed if finished else float(np.linalg.norm(lin)),
                             acted=not (self.ctrl.strike and not self.log.started),
                             theta_final=axis_angle(world, orn))
-        verdict = judgement(world)(ev)
-        reason = verdict.reason
-        if self.ctrl.fallback and not verdict.caught:
-            reason = f"plain close ({self.ctrl.fallback}): {reason}"
-        rec = self._record(verdict.caught, reason, w.fingers if finished else [], pos, ev, feed)
+        self._rest = (judgement(world)(ev), w.fingers if finished else [], pos, ev)
+        return self._rest[0].caught
+
+    def grasp_region(self, world: World):
+        return _over_palm(world)
+
+    def record(self, world: World, body: int, feed: Feed, shots, hold) -> CylinderRecord:
+        if self._rest is None:
+            self.judge_rest(world, body)
+        assert self._rest is not None
+        verdict, fingers, pos, ev = self._rest
+        rec = self._record(verdict.caught, verdict.reason, fingers, pos, ev, feed)
+        judge.apply_hold(rec, verdict.caught, hold)
+        if self.ctrl.fallback and not rec.caught:
+            rec.reason = f"plain close ({self.ctrl.fallback}): {rec.reason}"
         if shots:
             ref = rec.t_strike if math.isfinite(rec.t_strike) else self.ctrl.t_hit
             rec.frames = [(t - ref, img) for t, img in shots]
@@ -401,9 +418,21 @@ def _trial(theta: float, seed: int, model: str, vision: str,
 
 
 def _from_cell(cell: Mapping[str, float], job) -> CylinderTrial:
+    plain, open_hand = bool(cell.get("plain", 0.0)), bool(cell.get("open_hand", 0.0))
     return CylinderTrial(theta=math.radians(cell["theta_deg"]), model=job.model,
+                         strike=not (plain or open_hand), close=not open_hand,
                          offset=cell.get("strike_offset_ms", 0.0) * 1e-3, vision=job.vision,
                          seed=job.seed)
+
+
+def _check_cell(cell: Mapping[str, float]) -> None:
+    plain, open_hand = cell.get("plain", 0.0), cell.get("open_hand", 0.0)
+    if plain and open_hand:
+        raise CatchplanError("--vary plain and open_hand: a cell cannot close plainly and stay "
+                             "open; vary them in separate sweeps")
+    if (plain or open_hand) and cell.get("strike_offset_ms", 0.0):
+        raise CatchplanError("--vary strike_offset_ms with plain or open_hand: those have no "
+                             "strikes to offset; vary them in separate sweeps")
 
 
 def _check(controls: Mapping[str, Any], values, p: Params, model: str) -> None:
@@ -446,7 +475,10 @@ SIM_TARGET = SimTarget(
                                 f"omega_error_contact_{model}_rad_s", "strike_dt_mean_ms",
                                 "t_aligned_mean_s"),
     csv_columns=("t_strike_s", "effective_mass_kg"),
-    specials={"strike_offset_ms": _OFFSET},
+    specials={"strike_offset_ms": _OFFSET,
+              "plain": Control("plain", "--vary plain", 0.0, 0.0, 1.0, switch=True),
+              "open_hand": Control("open_hand", "--vary open_hand", 0.0, 0.0, 1.0, switch=True)},
+    check_cell=_check_cell,
     cell_value=lambda theta: round(math.degrees(theta), 9),
     text_row=_text_row,
     doc_extras=lambda c: {"plain": bool(c.get("plain", False)),

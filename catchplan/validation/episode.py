@@ -13,7 +13,9 @@ Every 1 ms tick:
 4. physics runs one tick (``substeps`` sub-steps), reporting every touching contact;
 5. the target keeps its books of the contacts (knock, strikes), and
 6. once the clock of the judgement has started, the tick is a :class:`~.judge.Sample` of
-   the judging window.
+   the judging window; when the window is over the target says whether it rests, and a
+   target that rests is turned with the hand (:class:`~.judge.HoldTest`: gravity turns
+   before each tick) until the hold test is decided.
 
 The target supplies every piece through the :class:`Episode` protocol
 (:class:`catchplan.validation.ball.BallEpisode`,
@@ -27,15 +29,16 @@ from typing import Any, Protocol
 
 import numpy as np
 
-from catchplan.params import Params
+from catchplan.params import GRAVITY, Params
 
 from . import vision
-from .judge import Window
+from .judge import HoldTest, Window
 from .world import TICK, World
 
 #: Height above the palm [m] at which the simulated part of the fall begins.
 START_HEIGHT = 0.50
-#: Simulated time [s] after which a trial ends whatever happened.
+#: Simulated time [s] after which a trial ends whatever happened, unless its hold test
+#: has begun (which then runs to its end).
 MAX_TIME = 1.5
 #: Interval [s] of filmstrip frames and their span around the action.
 FRAME_STEP = 0.010
@@ -150,10 +153,20 @@ class Episode(Protocol):
         """When the judging window ends, once the action that starts its clock happened."""
         ...
 
+    def judge_rest(self, world: World, body: int) -> bool:
+        """Judge the resting window now (its end, or the trial's end if it never came) and
+        keep the verdict and the state for the record; whether the target rests."""
+        ...
+
+    def grasp_region(self, world: World):
+        """The grasp region (world, m) -> bool the hold test keeps the target in."""
+        ...
+
     def record(self, world: World, body: int, feed: Feed,
-               shots: list[tuple[float, tuple[np.ndarray, ...]]]) -> Any:
-        """Judge the trial and return its record (with the filmstrip's ``shots``: (tick
-        time, one image per filming camera) pairs, placed around the action)."""
+               shots: list[tuple[float, tuple[np.ndarray, ...]]], hold: HoldTest | None) -> Any:
+        """The trial's record: the resting verdict, the hold test's (None where the target
+        did not rest), and the filmstrip's ``shots`` ((tick time, one image per filming
+        camera) pairs, placed around the action)."""
         ...
 
 
@@ -169,7 +182,9 @@ def run(p: Params, ep: Episode, rng: np.random.Generator, vision_mode: str = "re
         film = (vision.film_camera(), vision.film_top_camera()) if frames else None
         shots: list[tuple[float, tuple[np.ndarray, ...]]] = []
         filmed: set[int] = set()
-        for tick in range(int(MAX_TIME / TICK)):
+        hold: HoldTest | None = None
+        tick = 0
+        while hold is not None or tick < int(MAX_TIME / TICK):
             t = tick * TICK
             state = world.body_state(body)
             if ep.watching():
@@ -184,21 +199,32 @@ def run(p: Params, ep: Episode, rng: np.random.Generator, vision_mode: str = "re
                 if k is not None and k not in filmed:
                     filmed.add(k)
                     shots.append((t, tuple(vision.render(world.client, c) for c in film)))
+            if hold is not None:
+                world.set_gravity(hold.gravity(t, GRAVITY))
             tally = ep.before_step(world)
             touches = world.step(watch=body, impulses=tally)
             ep.after_step(world, t, touches, state)
-            if not _judge_tick(ep, world, body, touches, state):
+            go, hold = _judge_tick(ep, world, body, touches, state, hold)
+            if not go:
                 break
-        return ep.record(world, body, feed, shots)
+            tick += 1
+        return ep.record(world, body, feed, shots, hold)
 
 
-def _judge_tick(ep: Episode, world: World, body: int, touches, state) -> bool:
-    """Start the judgement's clock, sample the window; False when the trial is over."""
+def _judge_tick(ep: Episode, world: World, body: int, touches, state,
+                hold: HoldTest | None) -> tuple[bool, HoldTest | None]:
+    """Start the judgement's clock, sample the window, judge the rest and start the hold
+    test, or sample the hold test; (whether the trial goes on, the hold test)."""
+    after = world.body_state(body)[0]
+    if hold is not None:
+        return hold.tick(world.t, state[0], after, touches) and after[2] >= -0.3, hold
     w = ep.window
     if w.end is None:
         w.end = ep.window_end(world)
     if w.is_open(world.t):
-        w.add(state[0], world.body_state(body)[0], touches)
+        w.add(state[0], after, touches)
     if w.is_over(world.t):
-        return False
-    return state[0][2] >= -0.3
+        if not ep.judge_rest(world, body):
+            return False, None
+        return True, HoldTest(world.t, ep.grasp_region(world))
+    return state[0][2] >= -0.3, None

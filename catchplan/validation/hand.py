@@ -127,14 +127,15 @@ def _fmt(x: float) -> str:
 
 def _link(name: str, mass: float, com_z: float, inertia: tuple[float, float, float],
           geometry: str = "", origin_z: float = 0.0, rgba: str = "0.6 0.6 0.65 1",
-          origin_y: float = 0.0) -> str:
+          origin_y: float = 0.0, collide: bool = True) -> str:
     ixx, iyy, izz = (_fmt(v) for v in inertia)
     vis = col = ""
     if geometry:
         at = f'<origin xyz="0 {_fmt(origin_y)} {_fmt(origin_z)}"/>'
         vis = (f'    <visual>{at}<geometry>{geometry}</geometry>'
                f'<material name="{name}_mat"><color rgba="{rgba}"/></material></visual>\n')
-        col = f'    <collision>{at}<geometry>{geometry}</geometry></collision>\n'
+        if collide:
+            col = f'    <collision>{at}<geometry>{geometry}</geometry></collision>\n'
 
     return (f'  <link name="{name}">\n'
             f'    <inertial><origin xyz="0 0 {_fmt(com_z)}"/><mass value="{_fmt(mass)}"/>'
@@ -198,7 +199,8 @@ def urdf(spec: HandSpec) -> str:
     px, py, pz = palm_size(spec)
     box = f'<box size="{_fmt(px)} {_fmt(py)} {_fmt(pz)}"/>'
     palm = _link("palm", spec.hand.palm_mass, -pz / 2, PALM_INERTIA, box, -pz / 2,
-                 rgba="0.3 0.3 0.35 1", origin_y=spec.hand.palm_centre_y)
+                 rgba="0.3 0.3 0.35 1" if spec.hand.palm else "0.3 0.3 0.35 0.25",
+                 origin_y=spec.hand.palm_centre_y, collide=bool(spec.hand.palm))
     parts = [
         '<?xml version="1.0"?>\n',
         f'<!-- catchplan hand: l1={_fmt(spec.l1)} l2={_fmt(spec.l2)} base={_fmt(spec.base)} m, '

@@ -6,11 +6,22 @@ after the target's action: the knock, the strikes, or the close of a control) ad
 the hand it touched at any sub-step. A window, not an instant, because a target resting
 on fingertips chatters: at a given sub-step it may be touching nothing.
 
-A :class:`Judgement` is an ordered tuple of :class:`Rule` objects; the trial is caught
-when every rule passes, and the reason of a miss is the first failing rule's. The rules
-here are the shared ones (the action happened, above the hand, the window finished,
-inside a region, touched as asked, at rest, aligned); a target picks and parametrises
-them (``catchplan.validation.ball`` and ``.cylinder``).
+A :class:`Judgement` is an ordered tuple of :class:`Rule` objects; the trial *rests* when
+every rule passes, and the reason of a miss is the first failing rule's. The rules here
+are the shared ones (the action happened, above the hand, the window finished, inside a
+region, touched as asked, at rest, aligned); a target picks and parametrises them
+(``catchplan.validation.ball`` and ``.cylinder``).
+
+Caught means held (:class:`HoldTest`): a target that rests is then turned with the hand
+onto its side and must stay in the grasp region, touched by at least two fingers; the
+test continues to upside down (``held_inverted``). The hand rolls about the axis of a
+forearm: y, perpendicular to the line of the side fingers' bases (R and L stand on the x
+axis like a human hand's knuckles, M opposes them like a thumb), so gravity turns from -z
+through +x (:data:`HOLD_TOWARD`) to +z. In the simulator the hand's base is fixed, so
+gravity turns instead of the hand: in the hand's frame the same load, without teleporting
+a fixed base (kinematic moves that Bullet resolves as penetrations). It leaves out the
+fictitious forces of a real turn (at 90 deg in 0.3 s, about 1.4 m/s^2 at 5 cm from the
+axis, against 9.81).
 """
 
 from __future__ import annotations
@@ -44,17 +55,18 @@ class Window:
     """The judging window of one trial, filled tick by tick by the episode loop.
 
     ``end`` is when the window ends (None until the action that starts the clock); the
-    samples start :data:`WINDOW` before it. The mean speed over the window is the net
-    displacement from the first sample (its start, or with ``from_tick_end`` its end) to
-    the last sample's end, divided by :data:`WINDOW`.
+    samples start ``length`` (:data:`WINDOW`) before it. The mean speed over the window is
+    the net displacement from the first sample (its start, or with ``from_tick_end`` its
+    end) to the last sample's end, divided by the length.
     """
 
     from_tick_end: bool = False
     end: float | None = None
     samples: list[Sample] = field(default_factory=list)
+    length: float = WINDOW
 
     def is_open(self, t: float) -> bool:
-        return self.end is not None and t >= self.end - WINDOW - 1e-9
+        return self.end is not None and t >= self.end - self.length - 1e-9
 
     def is_over(self, t: float) -> bool:
         return self.end is not None and t >= self.end - 1e-9
@@ -79,7 +91,7 @@ class Window:
     @property
     def speed(self) -> float:
         start = self.samples[0].after if self.from_tick_end else self.samples[0].before
-        return float(np.linalg.norm(self.samples[-1].after - start)) / WINDOW
+        return float(np.linalg.norm(self.samples[-1].after - start)) / self.length
 
 
 @dataclass(frozen=True)
@@ -158,3 +170,103 @@ def aligned(tolerance_deg: float) -> Rule:
     """The final axis lies within ``tolerance_deg`` of the grasp orientation."""
     return Rule("aligned", lambda ev: abs(math.degrees(ev.theta_final)) <= tolerance_deg,
                 lambda ev: f"held at {math.degrees(ev.theta_final):.1f} deg")
+
+
+# --- the hold test ---------------------------------------------------------------------------
+
+#: Time [s] in which the hold test turns the hand through each quarter turn.
+HOLD_TURN = 0.3
+#: Time [s] the target must stay held after each quarter turn.
+HOLD_TIME = 0.2
+#: The side the hand turns onto: the horizontal unit vector gravity turns toward from -z.
+HOLD_TOWARD = (1.0, 0.0)
+#: Fingers that must touch a held target.
+HOLD_FINGERS = 2
+
+
+def at_least_fingers(n: int, where: str) -> Rule:
+    """In the window the target touched ``n`` or more fingers (the palm not counted)."""
+    return Rule("held by fingers", lambda ev: len(ev.window.fingers) >= n,
+                lambda ev: f"held by fewer than {n} fingers {where}")
+
+
+def hold_judgement(region: Callable[[np.ndarray], bool], where: str) -> Judgement:
+    """The rules of one stage of the hold test (``where``: "on its side", "upside down")."""
+    stay = Rule("held " + where, lambda ev: ev.window.inside(region),
+                lambda ev: f"dropped when the hand turned {where}")
+    return Judgement((stay, at_least_fingers(HOLD_FINGERS, where)),
+                     f"stays in the grasp region {where}, touched by {HOLD_FINGERS} fingers")
+
+
+@dataclass
+class HoldTest:
+    """The hold test of a target that rests, from ``start`` [s]: gravity turns from -z to
+    :data:`HOLD_TOWARD` over :data:`HOLD_TURN`, stays :data:`HOLD_TIME` (the side window),
+    turns on to +z over another :data:`HOLD_TURN`, and stays :data:`HOLD_TIME` (the
+    inverted window). The episode loop calls :meth:`tick` after every step."""
+
+    start: float
+    region: Callable[[np.ndarray], bool]
+    side: Window = field(init=False)
+    inverted: Window = field(init=False)
+    side_verdict: Verdict | None = None
+    inverted_verdict: Verdict | None = None
+
+    def __post_init__(self) -> None:
+        quarter = HOLD_TURN + HOLD_TIME
+        self.side = Window(end=self.start + quarter, length=HOLD_TIME)
+        self.inverted = Window(end=self.start + 2 * quarter, length=HOLD_TIME)
+
+    def angle(self, t: float) -> float:
+        """The turn [rad] of gravity from -z at time ``t``."""
+        s = t - self.start
+        quarter = HOLD_TURN + HOLD_TIME
+        first = min(max(s / HOLD_TURN, 0.0), 1.0)
+        second = min(max((s - quarter) / HOLD_TURN, 0.0), 1.0)
+        return 0.5 * math.pi * (first + second)
+
+    def gravity(self, t: float, g: float) -> tuple[float, float, float]:
+        """Gravity (world, m/s^2) of magnitude ``g`` at time ``t``."""
+        a = self.angle(t)
+        s = g * math.sin(a)
+        return (s * HOLD_TOWARD[0], s * HOLD_TOWARD[1], -g * math.cos(a))
+
+    def tick(self, t: float, before, after, touches) -> bool:
+        """Sample the tick that ended at ``t``; False when the test is decided."""
+        for w in (self.side, self.inverted):
+            if w.is_open(t) and not w.is_over(t - 1e-6):
+                w.add(before, after, touches)
+        if self.side_verdict is None and self.side.is_over(t):
+            self.side_verdict = self._verdict(self.side, "on its side")
+            return self.side_verdict.caught
+        if self.inverted.is_over(t):
+            self.inverted_verdict = self._verdict(self.inverted, "upside down")
+            return False
+        return True
+
+    def _verdict(self, w: Window, where: str) -> Verdict:
+        final = w.samples[-1].after if w.samples else np.full(3, np.nan)
+        return hold_judgement(self.region, where)(Evidence(w, True, final, 0.0, True))
+
+    @property
+    def held(self) -> bool:
+        return self.side_verdict is not None and self.side_verdict.caught
+
+    @property
+    def held_inverted(self) -> bool:
+        return self.held and self.inverted_verdict is not None and self.inverted_verdict.caught
+
+    @property
+    def reason(self) -> str:
+        """The first failing stage's reason ("" when held on its side)."""
+        return self.side_verdict.reason if self.side_verdict is not None else "hold test not finished"
+
+
+def apply_hold(rec, rests: bool, hold: HoldTest | None) -> None:
+    """Set a record's ``rests``, ``caught`` (rests and held on its side), ``held_inverted``
+    and, where it rested but was not held, the hold test's reason."""
+    rec.rests = rests
+    rec.caught = rests and hold is not None and hold.held
+    rec.held_inverted = rec.caught and hold is not None and hold.held_inverted
+    if rests and not rec.caught:
+        rec.reason = hold.reason if hold is not None else "hold test not run"

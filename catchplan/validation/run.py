@@ -18,7 +18,8 @@ from catchplan.stats import wilson
 
 
 def rate(records: Sequence[dict]) -> dict:
-    """Trials, caught, the rate and its 95 % Wilson interval over JSON trial records.
+    """Trials, caught, the rate and its 95 % Wilson interval over JSON trial records, and
+    how many rested (the judgement before the hold test) and were held upside down.
 
     A trial whose set-up could not be simulated (``reachable: false``: an alpha_d or D the
     finger cannot reach) is not a failure: it is counted apart (``unreachable``), and the
@@ -30,7 +31,9 @@ def rate(records: Sequence[dict]) -> dict:
     k = n - unreachable
     lo, hi = wilson(caught, k)
     return {"trials": n, "caught": caught, "rate": caught / k if k else math.nan,
-            "wilson95_low": lo, "wilson95_high": hi, "unreachable": unreachable}
+            "wilson95_low": lo, "wilson95_high": hi, "unreachable": unreachable,
+            "rests": sum(bool(r.get("rests")) for r in records),
+            "held_inverted": sum(bool(r.get("held_inverted")) for r in records)}
 
 
 def mean(values) -> float:

@@ -31,6 +31,7 @@ class Control:
     high: float = math.inf
     unit: str = ""
     low_open: bool = False
+    switch: bool = False  # as a sweep quantity: 0 (off) or 1 (on) only
 
     def given(self, controls: Mapping[str, Any]) -> bool:
         v = controls.get(self.name, self.default)
@@ -40,6 +41,8 @@ class Control:
         """Refuse a number outside the range (``flag`` names it in the message)."""
         if isinstance(value, bool) or value is None:
             return
+        if self.switch and value not in (0, 1):
+            raise CatchplanError(f"{flag or self.flag}={value:g}: a switch, 0 (off) or 1 (on)")
         below = value <= self.low if self.low_open else value < self.low
         if not math.isfinite(value) or below or value > self.high:
             lo = "(" if self.low_open else "["
@@ -74,6 +77,8 @@ class SimTarget:
     csv_columns: tuple[str, ...]
     #: the sweep's own quantities of this target (not parameter keys), each with its range
     specials: Mapping[str, Control] = field(default_factory=dict)
+    #: refuses a sweep cell whose quantities contradict each other (one line)
+    check_cell: Callable[[Mapping[str, float]], None] = lambda cell: None
     cell_value: Callable[[float], float] = float  # axis value (SI) -> the cell's number
     text_row: Callable[[dict], dict] = dict  # a record as the text table shows it
     doc_extras: Callable[[Mapping[str, Any]], dict] = lambda c: {}

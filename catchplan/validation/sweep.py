@@ -239,20 +239,34 @@ def locked(path: Path) -> Iterator[None]:
 
 
 def plan_jobs(p: Params, Ds_cm, vary, trials: int, seed: int, alpha_d: float, model: str,
-              vision: str, log: Sequence[dict] = (), target: str = LEGACY_TARGET) -> list[Job]:
+              vision: str, log: Sequence[dict] = (), target: str = LEGACY_TARGET,
+              per_value: Callable[[float], dict] | None = None) -> list[Job]:
     """The jobs of a sweep that the ``log`` lines do not already hold (``Ds_cm``: the
-    cylinder's axis angles [deg] for ``target="cylinder"``). Raises SweepError if the log
-    was made by a different set-up (target, parameters, model, alpha_d, vision, seed)."""
+    cylinder's axis angles [deg] for ``target="cylinder"``). ``per_value(value)`` adds a
+    strategy's own quantities to each cell at that axis value. Raises SweepError if the
+    log was made by a different set-up (target, parameters, model, alpha_d, vision, seed)."""
     n = len(Ds_cm) * math.prod(len(v) for v in vary.values()) * trials
     if n > MAX_TRIALS:
         raise SweepError(f"the grid has {n} trials; at most {MAX_TRIALS} in one sweep (split it "
                          f"into several logs)")
+    axis = TARGETS.get(target).axis.key
+    grid = cells(Ds_cm, vary, axis)
+    if per_value is not None:
+        grid = [{**c, **per_value(c[axis])} for c in grid]
+    return jobs_for_cells(p, grid, trials, seed, alpha_d, model, vision, log, target)
+
+
+def jobs_for_cells(p: Params, grid: Sequence[dict], trials: int, seed: int, alpha_d: float,
+                   model: str, vision: str, log: Sequence[dict] = (),
+                   target: str = LEGACY_TARGET) -> list[Job]:
+    """The jobs of the cells ``grid`` (any cells, not only a product) that the ``log`` lines
+    do not already hold; SweepError if the log was made by a different set-up."""
     flat = p.as_dict()
     done = set()
     for ln in log:
         done.add((cell_key(ln["cell"]), int(ln["trial"])))
     jobs = []
-    for cell in cells(Ds_cm, vary, TARGETS.get(target).axis.key):
+    for cell in grid:
         key = cell_key(cell)
         for i in range(trials):
             if (key, i) not in done:
@@ -444,23 +458,39 @@ def compare_logs(strategy: list[dict], control: list[dict]) -> list[dict]:
     (another model, alpha_d or set-up of the same target): the counts, rates, difference
     and Fisher p as in :func:`compare`. Cells in one log only are left out.
 
-    Raises :class:`SweepError` where the logs are of different targets or vary different
-    keys, or share no cell."""
+    The coordinates are the keys both logs' cells have; a key only the strategy log has
+    (what a ``--strategy`` chose at each axis value, e.g. ``alpha_d``) is reported, not
+    matched -- but each log's cells must be told apart by the shared keys alone.
+
+    Raises :class:`SweepError` where the logs are of different targets, share no key, the
+    shared keys do not tell cells apart, or they share no cell."""
     if not strategy or not control:
         raise SweepError("both logs must hold finished trials")
     if line_target(strategy[0]) != line_target(control[0]):
         raise SweepError(f"the logs are of different targets ({line_target(strategy[0])} and "
                          f"{line_target(control[0])})")
-    keys = list(strategy[0]["cell"])
-    if sorted(keys) != sorted(control[0]["cell"]):
-        raise SweepError(f"the logs vary different keys ({', '.join(keys)} and "
-                         f"{', '.join(control[0]['cell'])})")
-    theirs = {cell_key({k: r[k] for k in keys}): r for r in summarize(control)}
-    pairs = [(s, theirs[cell_key({k: s[k] for k in keys})]) for s in summarize(strategy)
-             if cell_key({k: s[k] for k in keys}) in theirs]
+    mine, other = list(strategy[0]["cell"]), list(control[0]["cell"])
+    keys = [k for k in mine if k in other]
+    if set(other) - set(mine) or not keys:
+        raise SweepError(f"the logs vary different keys ({', '.join(mine)} and "
+                         f"{', '.join(other)})")
+    theirs = _by_coordinates(summarize(control), keys, "control")
+    ours = _by_coordinates(summarize(strategy), keys, "strategy")
+    pairs = [(s, theirs[k]) for k, s in ours.items() if k in theirs]
     if not pairs:
         raise SweepError("the logs share no cell")
-    return [{**{k: s[k] for k in keys}, **_versus(s, c)} for s, c in pairs]
+    return [{**{k: s[k] for k in mine}, **_versus(s, c)} for s, c in pairs]
+
+
+def _by_coordinates(rows: list[dict], keys: list[str], which: str) -> dict:
+    out: dict = {}
+    for r in rows:
+        k = cell_key({x: r[x] for x in keys})
+        if k in out:
+            raise SweepError(f"the {which} log has two cells at one {', '.join(keys)}: the "
+                             f"shared keys do not tell its cells apart")
+        out[k] = r
+    return out
 
 
 def _versus(s: dict, c: dict) -> dict:

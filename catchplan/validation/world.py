@@ -139,6 +139,10 @@ class World:
         self.ticks = 0
         self._build()
 
+    def set_gravity(self, g) -> None:
+        """Set gravity (world, m/s^2): the hold test turns it (:class:`.judge.HoldTest`)."""
+        self.pb.setGravity(*map(float, g), physicsClientId=self.client)
+
     # --- construction --------------------------------------------------------------------
 
     def _build(self) -> None:

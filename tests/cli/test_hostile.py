@@ -32,10 +32,33 @@ def files(tmp_path):
     (tmp_path / "true.toml").write_text("[contact]\ne = true\n")
     (tmp_path / "bad_density.toml").write_text('[cylinder]\nmass = {density = "x"}\n')
     (tmp_path / "neg_density.toml").write_text("[ball]\ninertia_ratio = {hollow_shell_density = -1}\n")
+    ball, cyl = _strategy_text(), _strategy_text(target="cylinder")
+    (tmp_path / "unknown_key.toml").write_text(ball.replace("format = 1", "format = 1\nspeed = 3"))
+    (tmp_path / "cyl_strategy.toml").write_text(cyl)
+    (tmp_path / "other_setup.toml").write_text(ball.replace('"ball.mass" = 0.035',
+                                                            '"ball.mass" = 0.05'))
+    (tmp_path / "torn.toml").write_text(ball[:300])
+    (tmp_path / "no_choice.toml").write_text(ball.split("[[choice]]")[0])
+    (tmp_path / "bad_action.toml").write_text(cyl.replace('"strike"', '"smash"', 1))
     os.mkfifo(tmp_path / "fifo.toml")
     os.mkfifo(tmp_path / "fifo.png")
     os.mkfifo(tmp_path / "fifo.urdf")
     return tmp_path
+
+
+def _strategy_text(target: str = "ball") -> str:
+    """A valid strategy file of the preset's set-up, written by the code (not by hand)."""
+    from catchplan.params import load
+    from catchplan.validation import strategy as st
+
+    choice = (st.Choice(3.0, alpha_d_deg=-20.0, caught=9, trials=10, rate=0.9,
+                        wilson95_low=0.6, wilson95_high=0.98, seeds=tuple(range(10)))
+              if target == "ball" else
+              st.Choice(50.0, action="strike", caught=9, trials=10, rate=0.9,
+                        wilson95_low=0.6, wilson95_high=0.98, seeds=tuple(range(10))))
+    s = st.Strategy(target, "namiki2004", "coulomb", "render", 1, 3, 10, "catchplan design",
+                    load().as_dict(), {"catchplan": "0"}, (choice,))
+    return st.to_toml(s)
 
 
 CASES = [
@@ -84,6 +107,33 @@ CASES = [
       str(FIGURES / "ball-latency.jsonl")], "vary different keys"),
     (["sweep", "--summary", str(FIGURES / "ball-noise.jsonl"), "--against",
       str(FIGURES / "cylinder-scatter.jsonl")], "different targets"),
+    # strategy files that cannot be used, and the new switches
+    (["validate", "--D", "3", "--strategy", "unknown_key.toml"], "unknown key 'speed'"),
+    (["validate", "--D", "3", "--strategy", "cyl_strategy.toml"], "not for --target ball"),
+    (["validate", "--D", "3", "--strategy", "other_setup.toml"], "designed for other parameters"),
+    (["validate", "--D", "3", "--strategy", "torn.toml"], "not valid TOML"),
+    (["validate", "--D", "3", "--strategy", "no_choice.toml"], "missing key 'choice'"),
+    (["validate", "--target", "cylinder", "--theta", "50", "--strategy", "bad_action.toml"],
+     "is not one of strike, plain"),
+    (["validate", "--D", "4", "--strategy", "other_setup.toml", "--set", "ball.mass=0.05"],
+     "no choice at D=4 cm"),
+    (["validate", "--D", "3", "--strategy", "notes.txt"], "not valid TOML"),
+    (["validate", "--D", "3", "--strategy", "missing.toml"], "does not exist"),
+    (["validate", "--D", "3", "--strategy", "fifo.toml"], "not a regular file"),
+    (["sweep", "--D", "3", "--strategy", "other_setup.toml", "--set", "ball.mass=0.05",
+      "--vary", "alpha_d=0:10:10", "--out", "x.jsonl"], "do not --vary alpha_d"),
+    (["sweep", "--D", "3", "--strategy", "cyl_strategy.toml", "--out", "x.jsonl"],
+     "not for --target ball"),
+    (["sweep", "--D", "6", "--vary", "passive=0.5", "--out", "x.jsonl"], "a switch, 0 (off) or 1"),
+    (["sweep", "--D", "6", "--vary", "passive=0:1:1", "--vary", "q1d_offset=10",
+      "--out", "x.jsonl"], "a passive catch has no knock"),
+    (["sweep", "--target", "cylinder", "--vary", "plain=1", "--vary", "open_hand=1",
+      "--out", "x.jsonl"], "cannot close plainly and stay open"),
+    (["table", "--D", "4", "--set", "hand.palm=0.5"], "valid range {0, 1}"),
+    (["design", "--D", "3", "--out", "strategy.txt"], "ends in .toml"),
+    (["design", "--D", "3", "--out", "missing/s.toml"], "does not exist"),
+    (["design", "--target", "cylinder", "--alphas", "0", "--out", "s.toml"], "for --target ball"),
+    (["design", "--D", "3", "--alphas", "0,0", "--out", "s.toml"], "given twice"),
     # writing where it must not, or cannot
     (["plot", "q1d-D", "-o", "missing/q.png"], "does not exist"),
     (["plot", "q1d-D", "-o", "notes.txt/q.png"], "cannot write"),  # a file, not a folder

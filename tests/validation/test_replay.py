@@ -35,6 +35,9 @@ CASES = [
     ("ball-latency.jsonl", [lambda r: not r["caught"] and "q1d_deg" in r]),
     ("cylinder-scatter.jsonl", [lambda r: r["strike_dt_ms"] is not None,
                                 lambda r: r["fallback"] != ""]),
+    ("ball-passive.jsonl", [lambda r: r["rests"] and r["caught"]]),
+    ("cylinder-plain.jsonl", [lambda r: r["held_inverted"] and r["strike_dt_ms"] is None]),
+    ("namiki2004-ball.confirm.jsonl", [lambda r: not r["caught"]]),
 ]
 
 

@@ -290,9 +290,16 @@ def test_compare_logs_pairs_the_cells_two_logs_share():
     # 2 or 1 of the 11 in the first group
     prob = [math.comb(10, a) * math.comb(10, 11 - a) / math.comb(20, 11) for a in range(1, 11)]
     assert row["fisher_p"] == pytest.approx(sum(q for q in prob if q <= prob[9 - 1] * (1 + 1e-9)))
+    # a key only the strategy log has (what its --strategy chose) is reported, not matched
     other = [{**ln, "cell": {"D_cm": ln["cell"]["D_cm"]}} for ln in control]
+    (row2,) = sweep.compare_logs(strategy, other)
+    assert row2["fisher_p"] == row["fisher_p"] and row2["alpha_d"] == 0.0
+    # ... but a key only the control log has is not, and neither are cells it cannot tell apart
     with pytest.raises(sweep.SweepError, match="vary different keys"):
-        sweep.compare_logs(strategy, other)
+        sweep.compare_logs(other, strategy)
+    two = strategy + [_line(2.0, 10.0, i, False) for i in range(10)]
+    with pytest.raises(sweep.SweepError, match="do not tell its cells apart"):
+        sweep.compare_logs(two, other)
     cyl = [{**ln, "setup": {"params": {}, "target": "cylinder"}} for ln in control]
     with pytest.raises(sweep.SweepError, match="different targets"):
         sweep.compare_logs(strategy, cyl)

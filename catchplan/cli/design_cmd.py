@@ -1,0 +1,140 @@
+"""``catchplan design``: choose a strategy for a set-up in the simulator, confirm it on
+new seeds, and write it as a strategy file."""
+
+from __future__ import annotations
+
+import math
+import shlex
+from pathlib import Path
+
+import click
+
+from .common import (InputError, Progress, axis_options, axis_text, axis_values, dumps_json,
+                     format_option, format_rows, get_target, model_option, note, out,
+                     param_options, parse_numbers, simulation_params, target_option)
+
+#: The ball's alpha_d candidates [deg] when --alphas is not given.
+DEFAULT_ALPHAS = "-30:20:5"
+
+
+@click.command("design", short_help="Choose a strategy in the simulator, confirm it, write it.")
+@target_option
+@axis_options("design")
+@click.option("--alphas", default=DEFAULT_ALPHAS, show_default=True, metavar="DEG",
+              help="Ball: the alpha_d candidates [deg], a list or start:stop:step.")
+@click.option("--screen-trials", type=click.IntRange(1, 1000), default=3, show_default=True,
+              help="Screening trials per candidate and axis value.")
+@click.option("--trials", type=click.IntRange(1, 100000), default=10, show_default=True,
+              help="Confirming trials per axis value, on seeds the screening did not use.")
+@click.option("--seed", type=click.IntRange(0, 2**31 - 2), default=0, show_default=True,
+              help="Design seed: the screening's trial seeds derive from it, the "
+                   "confirmation's from it + 1.")
+@model_option
+@click.option("--vision", type=click.Choice(["render", "ideal"]), default="render",
+              show_default=True, help="Rendered cameras, or the true pose (debugging).")
+@click.option("--workers", type=click.IntRange(1, 256), default=1, show_default=True,
+              help="Local worker processes.")
+@click.option("--scheduler", default=None, metavar="ADDRESS",
+              help="Run on a Dask distributed cluster instead (the extra catchplan[dask]).")
+@click.option("--out", "out_path", type=click.Path(dir_okay=False), required=True,
+              metavar="FILE.toml", help="The strategy file to write.")
+@click.option("--log-dir", type=click.Path(file_okay=False), default=None, metavar="DIR",
+              help="Where the screening and confirming sweep logs go (FILE.screen.jsonl, "
+                   "FILE.confirm.jsonl; default: beside --out). Rerunning resumes them.")
+@format_option
+@param_options
+def command(target, alphas, screen_trials, trials, seed, model, vision, workers, scheduler,
+            out_path, log_dir, fmt, preset, config, sets, **axes):
+    """Choose, per D (ball) or theta (cylinder), what to do -- the alpha_d to knock toward;
+    strike or a plain close -- by screening candidates in the simulator, then confirm each
+    choice on seeds that did not choose it, and write the strategy file (TOML: the
+    set-up, the seeds, the screening counts, the confirmed rates with their 95 % Wilson
+    intervals, the versions). `catchplan validate --strategy FILE` and `catchplan sweep
+    --strategy FILE` use it; the preset ships one per target, which validate uses unless
+    a flag asks for something else.
+
+    Ball candidates the finger cannot reach are screened out analytically (never
+    simulated, never scored); of the rest the choice catches surest with its grid
+    neighbours (the lowest Wilson lower bound of the three), ties by the widest analytic
+    q1 window. Cylinder: the strike or a plain close, by the Wilson lower bound, the
+    strike on a tie.
+
+    \b
+    Examples:
+      catchplan design --target ball --D 2:8:1 --trials 10 --seed 1 --out ball.toml --workers 2
+      catchplan design --target cylinder --theta 0:50:10 --out cyl.toml --workers 2
+      catchplan validate --D 3 --strategy ball.toml --trials 10
+    """
+    from catchplan.validation import design as design_mod
+    from catchplan.validation import strategy as strategy_mod
+
+    tg = get_target(target)
+    model = tg.model(model)
+    values = axis_values(tg, axis_text(tg, axes), tg.axis.design_default)
+    candidates = (parse_numbers(alphas, "--alphas", -90.0, 90.0) if tg.name == "ball"
+                  else [0.0, 1.0])
+    if tg.name != "ball" and alphas != DEFAULT_ALPHAS:
+        raise InputError("--alphas is for --target ball")
+    path = Path(out_path)
+    _check_paths(path, log_dir)
+    p = simulation_params(preset, config, sets, None, None)
+    cmd = _command_line(tg, axis_text(tg, axes), alphas, screen_trials, trials, seed, model,
+                        vision, path, log_dir, preset, config, sets)
+    req = design_mod.DesignRequest(tg.name, tuple(values), tuple(candidates), screen_trials,
+                                   trials, seed, model, vision, cmd)
+    s = design_mod.design(p, req, path, Path(log_dir) if log_dir else None, workers,
+                          scheduler, lambda what, n: Progress(n, f"{what} trials"))
+    strategy_mod.write(path, s)
+    note(f"wrote {path}")
+    _print(s, fmt)
+
+
+def _check_paths(path: Path, log_dir: str | None) -> None:
+    if path.suffix != ".toml":
+        raise InputError(f"--out {str(path)!r}: a strategy file ends in .toml")
+    if not path.parent.exists():
+        raise InputError(f"--out {str(path)!r}: folder {str(path.parent)!r} does not exist")
+    if log_dir is not None and not Path(log_dir).is_dir():
+        raise InputError(f"--log-dir {log_dir!r} is not a folder")
+
+
+def _command_line(tg, axis: str | None, alphas, screen_trials, trials, seed, model, vision,
+                  path: Path, log_dir, preset, config, sets) -> str:
+    """The design command that makes this file (for the file's first line)."""
+    args = ["catchplan", "design", "--target", tg.name, tg.axis.flag,
+            axis or tg.axis.design_default]
+    if tg.name == "ball":
+        args += ["--alphas", alphas]
+    args += ["--screen-trials", str(screen_trials), "--trials", str(trials), "--seed",
+             str(seed), "--model", model, "--vision", vision]
+    if preset != "namiki2004":
+        args += ["--preset", preset]
+    if config:
+        args += ["--config", str(config)]
+    for s in sets:
+        args += ["--set", s]
+    args += ["--out", str(path)]
+    if log_dir is not None:
+        args += ["--log-dir", str(log_dir)]
+    return " ".join(shlex.quote(a) for a in args)
+
+
+def _print(s, fmt: str) -> None:
+    rows = [{s.axis_key: c.value, **({"alpha_d_deg": c.alpha_d_deg} if s.target == "ball"
+                                       else {"action": c.action}),
+             "caught": c.caught, "trials": c.trials, "rate": c.rate,
+             "wilson95_low": c.wilson95_low, "wilson95_high": c.wilson95_high,
+             "screened": " ".join(f"{k}:{v}" for k, v in c.screened.items())}
+            for c in s.choices]
+    if fmt == "json":
+        out(dumps_json({"target": s.target, "preset": s.preset, "model": s.model,
+                        "vision": s.vision, "seed": s.seed, "versions": dict(s.versions),
+                        "choices": rows}) + "\n")
+        return
+    out(format_rows(rows, fmt, list(rows[0]),
+                    header=f"{s.target} strategy ({s.model}, vision {s.vision}): the choice per "
+                           f"{s.axis_key[:-3] if s.target == 'ball' else 'theta'}, confirmed on "
+                           f"{s.confirm_trials} new seeds each (95 % Wilson); screened "
+                           f"candidate:caught/trials"))
+    if any(math.isnan(c.rate) for c in s.choices):
+        note("a choice has no reachable confirming trial")

@@ -1,0 +1,316 @@
+"""Strategy files: what ``catchplan design`` chose for a set-up, and how the simulator uses it.
+
+A strategy is a choice per value of the target's axis -- the ball: the alpha_d to knock
+toward at each D; the cylinder: strike or a plain close at each theta -- with the set-up it
+was designed for (target, preset, every parameter, model, vision), the seeds that chose it
+and the seeds that confirmed it, each choice's confirmed rate and Wilson interval, and the
+versions. It is a TOML file (:func:`write`, :func:`read`); ``catchplan validate --strategy
+FILE`` and ``catchplan sweep --strategy FILE`` use it (:meth:`Strategy.controls`,
+:meth:`Strategy.cell`), and a preset ships one per target (:func:`preset_strategy`), which
+``validate`` uses when no flag asks for something else.
+
+A file for another target or another set-up, a malformed one, or one with an unknown key
+is refused in one line (:class:`StrategyError`).
+"""
+
+from __future__ import annotations
+
+import math
+import tomllib
+from collections.abc import Mapping, Sequence
+from dataclasses import dataclass, field
+from importlib import resources
+from pathlib import Path
+from typing import Any
+
+from catchplan.errors import CatchplanError
+from catchplan.io import atomic_path
+from catchplan.params import ParamError, Params, read_config_text
+
+#: The file format's version (a file of another refuses to load).
+FORMAT = 1
+#: Where a preset's strategies live: ``catchplan/presets/strategies/<preset>-<target>.toml``.
+PRESET_FOLDER = "strategies"
+#: Each target's choice: the keys of a choice beyond the common ones.
+ACTIONS = {"ball": ("alpha_d_deg",), "cylinder": ("action",)}
+#: The cylinder's actions.
+CYLINDER_ACTIONS = ("strike", "plain")
+
+
+class StrategyError(CatchplanError):
+    """A strategy file that cannot be used; the message is one line."""
+
+
+@dataclass(frozen=True)
+class Choice:
+    """The choice at one axis value (``D_cm`` or ``theta_deg``) and its confirmation."""
+
+    value: float
+    alpha_d_deg: float | None = None  # ball
+    action: str | None = None  # cylinder: "strike" or "plain"
+    caught: int = 0
+    trials: int = 0
+    unreachable: int = 0
+    rate: float = math.nan
+    wilson95_low: float = math.nan
+    wilson95_high: float = math.nan
+    screened: Mapping[str, str] = field(default_factory=dict)  # candidate -> "k/n"
+    seeds: tuple[int, ...] = ()  # the confirming trials' seeds
+
+    def cell(self) -> dict[str, float]:
+        """This choice as a sweep cell's own quantities."""
+        if self.alpha_d_deg is not None:
+            return {"alpha_d": float(self.alpha_d_deg)}
+        return {"plain": 1.0 if self.action == "plain" else 0.0}
+
+    def controls(self) -> dict[str, Any]:
+        """This choice as ``validate``'s controls."""
+        if self.alpha_d_deg is not None:
+            return {"alpha": float(self.alpha_d_deg)}
+        return {"plain": self.action == "plain"}
+
+    def describe(self) -> str:
+        return (f"alpha_d {self.alpha_d_deg:g} deg" if self.alpha_d_deg is not None
+                else ("plain close" if self.action == "plain" else "strike"))
+
+
+@dataclass(frozen=True)
+class Strategy:
+    """A designed strategy (see the module docstring)."""
+
+    target: str
+    preset: str
+    model: str
+    vision: str
+    seed: int
+    screen_trials: int
+    confirm_trials: int
+    command: str
+    params: Mapping[str, float]
+    versions: Mapping[str, str]
+    choices: tuple[Choice, ...]
+    source: str = ""  # where it was read from (for messages)
+
+    @property
+    def axis_key(self) -> str:
+        return "D_cm" if self.target == "ball" else "theta_deg"
+
+    def choice_at(self, value: float) -> Choice | None:
+        """The choice at axis value ``value`` (D [cm] or theta [deg]), or None."""
+        for c in self.choices:
+            if abs(c.value - value) <= 1e-6:
+                return c
+        return None
+
+    def values_text(self) -> str:
+        return ", ".join(f"{c.value:g}" for c in self.choices)
+
+    def require(self, value: float) -> Choice:
+        """The choice at ``value``, or StrategyError naming the values it has."""
+        c = self.choice_at(value)
+        if c is None:
+            unit = "cm" if self.target == "ball" else "deg"
+            raise StrategyError(f"strategy {self.source or '(file)'} has no choice at "
+                                f"{self.axis_key[:-3] if self.target == 'ball' else 'theta'}="
+                                f"{value:g} {unit}; it has {self.values_text()}")
+        return c
+
+    def check_setup(self, target: str, p: Params, model: str | None = None) -> None:
+        """Refuse this strategy for another target, parameter set or model."""
+        where = self.source or "the strategy"
+        if target != self.target:
+            raise StrategyError(f"{where} is a {self.target} strategy, not for --target {target}")
+        if model is not None and model != self.model:
+            raise StrategyError(f"{where} was designed with model {self.model}, not {model}")
+        diff = differing_params(self.params, p.as_dict())
+        if diff:
+            raise StrategyError(f"{where} was designed for other parameters ({diff}); design "
+                                f"one for this set-up with `catchplan design`")
+
+
+def differing_params(a: Mapping[str, float], b: Mapping[str, float]) -> str:
+    """The first keys whose values differ (text), or "" where none does."""
+    keys = sorted(set(a) | set(b))
+    out = [k for k in keys if not _same(a.get(k), b.get(k))]
+    if not out:
+        return ""
+    k = out[0]
+    more = f" and {len(out) - 1} more" if len(out) > 1 else ""
+    return f"{k} = {_num(a.get(k))} there, {_num(b.get(k))} here{more}"
+
+
+def _same(x, y) -> bool:
+    if x is None or y is None:
+        return x is y
+    return float(x) == float(y) or (math.isinf(float(x)) and math.isinf(float(y)))
+
+
+def _num(x) -> str:
+    return "missing" if x is None else f"{float(x):g}"
+
+
+# --- writing -----------------------------------------------------------------------------------
+
+
+def _toml_value(v: Any) -> str:
+    if isinstance(v, bool):
+        return "true" if v else "false"
+    if isinstance(v, int):
+        return str(v)
+    if isinstance(v, float):
+        if math.isinf(v):
+            return "inf" if v > 0 else "-inf"
+        if math.isnan(v):
+            return "nan"
+        return repr(v)
+    if isinstance(v, str):
+        return '"' + v.replace("\\", "\\\\").replace('"', '\\"') + '"'
+    if isinstance(v, (list, tuple)):
+        return "[" + ", ".join(_toml_value(x) for x in v) + "]"
+    if isinstance(v, Mapping):
+        return "{ " + ", ".join(f"{_toml_key(k)} = {_toml_value(x)}" for k, x in v.items()) + " }"
+    raise TypeError(f"cannot write {type(v).__name__} to TOML")
+
+
+def _toml_key(k: str) -> str:
+    return k if k.replace("_", "").replace("-", "").isalnum() else _toml_value(k)
+
+
+def to_toml(s: Strategy) -> str:
+    """The strategy file's text."""
+    lines = [f"# catchplan strategy for the {s.target}: made by `{s.command}`.",
+             "# `catchplan validate --strategy FILE` and `catchplan sweep --strategy FILE` use it.",
+             f"format = {FORMAT}"]
+    for k in ("target", "preset", "model", "vision", "seed", "screen_trials",
+              "confirm_trials", "command"):
+        lines.append(f"{k} = {_toml_value(getattr(s, k))}")
+    lines += ["", "[versions]"] + [f"{_toml_key(k)} = {_toml_value(v)}" for k, v in s.versions.items()]
+    lines += ["", "[params]  # the set-up it was designed for"]
+    lines += [f"{_toml_key(k)} = {_toml_value(float(v))}" for k, v in s.params.items()]
+    for c in s.choices:
+        lines += ["", "[[choice]]", f"{s.axis_key} = {_toml_value(float(c.value))}"]
+        for k in ACTIONS[s.target]:
+            lines.append(f"{k} = {_toml_value(getattr(c, k))}")
+        for k in ("caught", "trials", "unreachable", "rate", "wilson95_low", "wilson95_high"):
+            lines.append(f"{k} = {_toml_value(getattr(c, k))}")
+        lines.append(f"screened = {_toml_value(dict(c.screened))}")
+        lines.append(f"seeds = {_toml_value(list(c.seeds))}")
+    return "\n".join(lines) + "\n"
+
+
+def write(path: str | Path, s: Strategy) -> None:
+    """Write the strategy file atomically (nothing half-written is left)."""
+    with atomic_path(path) as tmp:
+        tmp.write_text(to_toml(s), encoding="utf-8")
+
+
+# --- reading -----------------------------------------------------------------------------------
+
+_TOP = {"format": int, "target": str, "preset": str, "model": str, "vision": str, "seed": int,
+        "screen_trials": int, "confirm_trials": int, "command": str, "versions": dict,
+        "params": dict, "choice": list}
+_CHOICE = {"caught": int, "trials": int, "unreachable": int, "rate": float,
+           "wilson95_low": float, "wilson95_high": float, "screened": dict, "seeds": list}
+
+
+def read(path: str | Path) -> Strategy:
+    """Read and check a strategy file; StrategyError (one line) if it cannot be used."""
+    path = Path(path)
+    name = repr(str(path))
+    try:
+        data = tomllib.loads(read_config_text(path))
+    except ParamError as exc:
+        raise StrategyError(str(exc).replace("config file", "strategy file")) from None
+    except tomllib.TOMLDecodeError as exc:
+        raise StrategyError(f"strategy file {name} is not valid TOML: {exc}") from None
+    return from_data(data, name)
+
+
+def from_data(data: Mapping[str, Any], name: str) -> Strategy:
+    """A strategy from a parsed file's tables (see :func:`read`)."""
+    _check_keys(data, _TOP, f"strategy file {name}")
+    if data["format"] != FORMAT:
+        raise StrategyError(f"strategy file {name} has format {data['format']}; this catchplan "
+                            f"reads format {FORMAT}")
+    target = data["target"]
+    if target not in ACTIONS:
+        raise StrategyError(f"strategy file {name}: unknown target {target!r}; one of "
+                            f"{', '.join(ACTIONS)}")
+    params = {}
+    for k, v in data["params"].items():
+        if isinstance(v, bool) or not isinstance(v, (int, float)):
+            raise StrategyError(f"strategy file {name}: params.{k} is not a number")
+        params[k] = float(v)
+    axis = "D_cm" if target == "ball" else "theta_deg"
+    choices = tuple(_choice(c, target, axis, f"strategy file {name}, choice {i + 1}")
+                    for i, c in enumerate(data["choice"]))
+    if not choices:
+        raise StrategyError(f"strategy file {name} has no choice")
+    values = [c.value for c in choices]
+    if len(set(values)) != len(values):
+        raise StrategyError(f"strategy file {name}: two choices at one {axis}")
+    return Strategy(target, data["preset"], data["model"], data["vision"], data["seed"],
+                    data["screen_trials"], data["confirm_trials"], data["command"], params,
+                    {str(k): str(v) for k, v in data["versions"].items()}, choices, str(name))
+
+
+def _check_keys(data: Mapping[str, Any], want: Mapping[str, type], where: str) -> None:
+    if not isinstance(data, Mapping):
+        raise StrategyError(f"{where} is not a table")
+    unknown = sorted(set(data) - set(want))
+    if unknown:
+        raise StrategyError(f"{where}: unknown key {unknown[0]!r}")
+    missing = [k for k in want if k not in data]
+    if missing:
+        raise StrategyError(f"{where}: missing key {missing[0]!r}")
+    for k, t in want.items():
+        v = data[k]
+        ok = isinstance(v, (int, float)) and not isinstance(v, bool) if t is float else \
+            isinstance(v, t) and not (t is int and isinstance(v, bool))
+        if not ok:
+            raise StrategyError(f"{where}: {k} is not a {t.__name__}")
+
+
+def _choice(c: Any, target: str, axis: str, where: str) -> Choice:
+    own = ACTIONS[target]
+    _check_keys(c, {axis: float, **{k: (float if k == "alpha_d_deg" else str) for k in own},
+                    **_CHOICE}, where)
+    if target == "cylinder" and c["action"] not in CYLINDER_ACTIONS:
+        raise StrategyError(f"{where}: action {c['action']!r} is not one of "
+                            f"{', '.join(CYLINDER_ACTIONS)}")
+    if not all(isinstance(s, int) and not isinstance(s, bool) for s in c["seeds"]):
+        raise StrategyError(f"{where}: seeds are not integers")
+    for k in (axis, *(("alpha_d_deg",) if target == "ball" else ()), "rate", "wilson95_low",
+              "wilson95_high"):
+        if not math.isfinite(float(c[k])) and k in (axis, "alpha_d_deg"):
+            raise StrategyError(f"{where}: {k} is not finite")
+    return Choice(float(c[axis]), float(c["alpha_d_deg"]) if target == "ball" else None,
+                  c.get("action"), c["caught"], c["trials"], c["unreachable"],
+                  float(c["rate"]), float(c["wilson95_low"]), float(c["wilson95_high"]),
+                  {str(k): str(v) for k, v in c["screened"].items()}, tuple(c["seeds"]))
+
+
+# --- a preset's strategies ---------------------------------------------------------------------
+
+
+def preset_strategy_path(preset: str, target: str):
+    """The resource of the strategy the preset ships for ``target`` (it may not exist)."""
+    return resources.files("catchplan.presets").joinpath(PRESET_FOLDER, f"{preset}-{target}.toml")
+
+
+def preset_strategy(preset: str, target: str) -> Strategy | None:
+    """The strategy the preset ships for ``target``, or None."""
+    res = preset_strategy_path(preset, target)
+    if not res.is_file():
+        return None
+    data = tomllib.loads(res.read_text("utf-8"))
+    return from_data(data, f"preset {preset}'s {target} strategy")
+
+
+def describe(s: Strategy, values: Sequence[float]) -> str:
+    """One line: which choice each asked value gets."""
+    parts = []
+    for v in values:
+        c = s.choice_at(v)
+        parts.append(f"{v:g}: {c.describe() if c else 'none'}")
+    return "; ".join(parts)
