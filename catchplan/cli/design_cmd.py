@@ -121,7 +121,8 @@ def _command_line(tg, axis: str | None, alphas, screen_trials, trials, seed, mod
 
 def _print(s, fmt: str) -> None:
     rows = [{s.axis_key: c.value, **({"alpha_d_deg": c.alpha_d_deg} if s.target == "ball"
-                                       else {"action": c.action}),
+                                       else {"action": c.action,
+                                             "root_speed_rad_s": c.root_speed_rad_s}),
              "caught": c.caught, "trials": c.trials, "rate": c.rate,
              "wilson95_low": c.wilson95_low, "wilson95_high": c.wilson95_high,
              "screened": " ".join(f"{k}:{v}" for k, v in c.screened.items())}

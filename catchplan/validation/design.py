@@ -23,6 +23,7 @@ workers, the same records in serial and in a pool).
 
 from __future__ import annotations
 
+import math
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 from pathlib import Path
@@ -139,7 +140,7 @@ def _strategy(p: Params, req: DesignRequest, chosen, screen, confirm) -> Strateg
                     and s["trials"] > s.get("unreachable", 0)}
         value = cell[req.axis_key]
         own = ({"alpha_d_deg": cell["alpha_d"]} if req.target == "ball"
-               else {"action": "plain" if cell["plain"] else "strike"})
+               else _cylinder_action(p, req, value, bool(cell["plain"])))
         choices.append(Choice(value, **own, caught=c["caught"], trials=c["trials"],
                               unreachable=c.get("unreachable", 0), rate=c["rate"],
                               wilson95_low=c["wilson95_low"], wilson95_high=c["wilson95_high"],
@@ -149,6 +150,22 @@ def _strategy(p: Params, req: DesignRequest, chosen, screen, confirm) -> Strateg
                             "choose")
     return Strategy(req.target, p.preset, req.model, req.vision, req.seed, req.screen_trials,
                     req.trials, req.command, p.as_dict(), versions(), tuple(choices))
+
+
+def _cylinder_action(p: Params, req: DesignRequest, theta_deg: float, plain: bool) -> dict:
+    """A cylinder choice's action, and for a strike its planned root speed (at the nominal
+    fall speed ``drop.speed``, as the controller plans it from the simulator's hand) and
+    F2's delay (0: both strike together)."""
+    if plain:
+        return {"action": "plain", "root_speed_rad_s": math.nan, "strike_offset_ms": 0.0}
+    from .cylinder_control import plan_strike, sim_params
+    from .world import World
+
+    th = math.radians(theta_deg)
+    with World(p) as world:
+        plan = plan_strike(th, sim_params(p, world, th), p.drop.speed, req.model)
+    return {"action": "strike", "root_speed_rad_s": float(plan.root_speed),
+            "strike_offset_ms": 0.0}
 
 
 def _label(req: DesignRequest, candidate: float) -> str:

@@ -32,7 +32,8 @@ FORMAT = 1
 #: Where a preset's strategies live: ``catchplan/presets/strategies/<preset>-<target>.toml``.
 PRESET_FOLDER = "strategies"
 #: Each target's choice: the keys of a choice beyond the common ones.
-ACTIONS = {"ball": ("alpha_d_deg",), "cylinder": ("action",)}
+ACTIONS = {"ball": ("alpha_d_deg",),
+           "cylinder": ("action", "root_speed_rad_s", "strike_offset_ms")}
 #: The cylinder's actions.
 CYLINDER_ACTIONS = ("strike", "plain")
 
@@ -48,6 +49,10 @@ class Choice:
     value: float
     alpha_d_deg: float | None = None  # ball
     action: str | None = None  # cylinder: "strike" or "plain"
+    #: cylinder: the planned root speed of both strikers at the nominal fall speed (NaN for
+    #: a plain close; the controller plans it again from the measured fall) and F2's delay
+    root_speed_rad_s: float = math.nan
+    strike_offset_ms: float = 0.0
     caught: int = 0
     trials: int = 0
     unreachable: int = 0
@@ -67,11 +72,19 @@ class Choice:
         """This choice as ``validate``'s controls."""
         if self.alpha_d_deg is not None:
             return {"alpha": float(self.alpha_d_deg)}
-        return {"plain": self.action == "plain"}
+        if self.action == "plain":
+            return {"plain": True}
+        return {"plain": False, "strike_offset_ms": float(self.strike_offset_ms)}
 
     def describe(self) -> str:
-        return (f"alpha_d {self.alpha_d_deg:g} deg" if self.alpha_d_deg is not None
-                else ("plain close" if self.action == "plain" else "strike"))
+        if self.alpha_d_deg is not None:
+            return f"alpha_d {self.alpha_d_deg:g} deg"
+        if self.action == "plain":
+            return "plain close"
+        speed = (f", root {self.root_speed_rad_s:.1f} rad/s planned"
+                 if math.isfinite(self.root_speed_rad_s) else "")
+        late = f", F2 {self.strike_offset_ms:+g} ms" if self.strike_offset_ms else ""
+        return f"strike{speed}{late}"
 
 
 @dataclass(frozen=True)
@@ -273,7 +286,7 @@ def _check_keys(data: Mapping[str, Any], want: Mapping[str, type], where: str) -
 
 def _choice(c: Any, target: str, axis: str, where: str) -> Choice:
     own = ACTIONS[target]
-    _check_keys(c, {axis: float, **{k: (float if k == "alpha_d_deg" else str) for k in own},
+    _check_keys(c, {axis: float, **{k: (str if k == "action" else float) for k in own},
                     **_CHOICE}, where)
     if target == "cylinder" and c["action"] not in CYLINDER_ACTIONS:
         raise StrategyError(f"{where}: action {c['action']!r} is not one of "
@@ -284,8 +297,11 @@ def _choice(c: Any, target: str, axis: str, where: str) -> Choice:
               "wilson95_high"):
         if not math.isfinite(float(c[k])) and k in (axis, "alpha_d_deg"):
             raise StrategyError(f"{where}: {k} is not finite")
+    cyl = target == "cylinder"
     return Choice(float(c[axis]), float(c["alpha_d_deg"]) if target == "ball" else None,
-                  c.get("action"), c["caught"], c["trials"], c["unreachable"],
+                  c.get("action"), float(c["root_speed_rad_s"]) if cyl else math.nan,
+                  float(c["strike_offset_ms"]) if cyl else 0.0,
+                  c["caught"], c["trials"], c["unreachable"],
                   float(c["rate"]), float(c["wilson95_low"]), float(c["wilson95_high"]),
                   {str(k): str(v) for k, v in c["screened"].items()}, tuple(c["seeds"]))
 

@@ -105,3 +105,17 @@ def test_validate_uses_the_presets_strategy_and_the_papers_alpha_is_a_control_th
     assert paper["strategy"] is None
     caught = [sum(r["caught"] for r in d["records"]) for d in (designed, paper)]
     assert caught[0] >= 2 and caught[1] <= 1, caught
+
+
+def test_the_presets_cylinder_strategy_says_how_it_strikes():
+    """Each strike choice carries its planned root speed (within the finger's) and F2's
+    delay, and becomes validate's controls; a plain close has no speed."""
+    s = st.preset_strategy("namiki2004", "cylinder")
+    assert s is not None
+    top = load().finger.speed
+    for c in s.choices:
+        if c.action == "strike":
+            assert 0 < c.root_speed_rad_s <= top
+            assert c.controls() == {"plain": False, "strike_offset_ms": c.strike_offset_ms}
+        else:
+            assert c.controls() == {"plain": True}
