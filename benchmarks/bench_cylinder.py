@@ -13,40 +13,14 @@
 """
 
 import math
-import statistics
-import time
 
-from bench_episode import per_call, search_windows  # run from the repository root
+from bench_episode import per_call, rtf, search_windows  # run from the repository root
 
 from catchplan.params import load
 from catchplan.validation import vision
 from catchplan.validation.cylinder import CylinderTrial, level_quaternion, run_cylinder
 from catchplan.validation.ball import BallTrial, run_ball
-from catchplan.validation.world import TICK, World
-
-
-def rtf(run, n=3):
-    """Median simulated seconds per wall second of ``run(seed)``; the simulated time is
-    the ticks the episode stepped (counted at World.step), so both targets are timed over
-    what they actually simulated."""
-    rates = []
-    step = World.step
-    for s in range(n):
-        ticks = [0]
-
-        def counted(self, *a, **k):
-            ticks[0] += 1
-            return step(self, *a, **k)
-
-        World.step = counted
-        try:
-            t0 = time.perf_counter()
-            run(s)
-            wall = time.perf_counter() - t0
-        finally:
-            World.step = step
-        rates.append(ticks[0] * TICK / wall)
-    return statistics.median(rates)
+from catchplan.validation.world import World
 
 
 def main():

@@ -22,9 +22,10 @@ from catchplan.validation.ball import BallTrial, run_ball
 from catchplan.validation.world import TICK, World
 
 
-def episode_rtf(p, vision_mode, n=3):
-    """Median simulated seconds per wall second over ``n`` seeds; the simulated time is the
-    ticks the episode stepped (counted at World.step: the hold test included)."""
+def rtf(run, n=3):
+    """Median simulated seconds per wall second of ``run(seed)`` over ``n`` seeds; the
+    simulated time is the ticks the episode stepped (counted at World.step, the hold test
+    included), so every target is timed over what it actually simulated."""
     rates = []
     step = World.step
     for s in range(n):
@@ -37,12 +38,17 @@ def episode_rtf(p, vision_mode, n=3):
         World.step = counted
         try:
             t0 = time.perf_counter()
-            run_ball(p, BallTrial(D=0.06, seed=s, vision=vision_mode))
+            run(s)
             wall = time.perf_counter() - t0
         finally:
             World.step = step
         rates.append(ticks[0] * TICK / wall)
     return statistics.median(rates)
+
+
+def episode_rtf(p, vision_mode, n=3):
+    """:func:`rtf` of a D = 6 cm ball episode."""
+    return rtf(lambda s: run_ball(p, BallTrial(D=0.06, seed=s, vision=vision_mode)), n)
 
 
 def per_call(fn, n):
@@ -56,7 +62,7 @@ def per_call(fn, n):
 def search_windows(cams, imgs, **measure):
     """The windows an episode searches the next frame in, from a measurement of ``imgs``."""
     obs = vision.measure(cams, imgs, 0.0, **measure)
-    return [vision.Blob(m, b).window(im.shape[:2]) for m, b, im in zip(obs.moments, obs.boxes, imgs)]
+    return obs.windows([im.shape[:2] for im in imgs])
 
 
 def main():

@@ -134,7 +134,7 @@ def _print(s, fmt: str) -> None:
         return
     out(format_rows(rows, fmt, list(rows[0]),
                     header=f"{s.target} strategy ({s.model}, vision {s.vision}): the choice per "
-                           f"{s.axis_key[:-3] if s.target == 'ball' else 'theta'}, confirmed on "
+                           f"{s.axis.name}, confirmed on "
                            f"{s.confirm_trials} new seeds each (95 % Wilson); screened "
                            f"candidate:caught/trials"))
     if any(math.isnan(c.rate) for c in s.choices):

@@ -194,7 +194,8 @@ def _parse_vary(texts, p, target: str) -> dict:
 def _strategy_cells(path, tg, values, vary, p, model: str, alpha_deg: float):
     """The strategy's cell quantities per axis value (None without --strategy); refuses a
     strategy of another target or set-up, one without a choice at every value, and
-    --alpha or a --vary of the quantity it chooses."""
+    --alpha or a --vary of the quantity it chooses (a --vary that contradicts a choice,
+    open_hand where it chose a plain close, is the target's check_cell's to refuse)."""
     if path is None:
         return None
     from catchplan.validation import strategy as st
@@ -203,12 +204,12 @@ def _strategy_cells(path, tg, values, vary, p, model: str, alpha_deg: float):
     s.check_setup(tg.name, p, model)
     choices = {v: s.require(v).cell() for v in values}
     own = next(iter(choices.values()))
-    clash = [k for k in vary if k in own or (tg.name == "cylinder" and k == "open_hand")]
+    clash = [k for k in vary if k in own]
     if clash:
         raise InputError(f"--strategy chooses {', '.join(own)}; do not --vary {clash[0]} with it")
     if alpha_deg != 0.0 and tg.name == "ball":
         raise InputError("--strategy chooses alpha_d at each D; do not give --alpha with it")
-    return lambda v: choices[min(choices, key=lambda x: abs(x - v))]
+    return choices.__getitem__  # the cells' axis values are these values
 
 
 def _check_cells(values, vary, target: str, per_value=None) -> None:

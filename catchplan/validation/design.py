@@ -68,7 +68,9 @@ def logs(out: Path, log_dir: Path | None) -> tuple[Path, Path]:
 def design(p: Params, req: DesignRequest, out: Path, log_dir: Path | None = None,
            workers: int = 1, scheduler: str | None = None,
            progress: Callable[[str, int], Callable | None] | None = None) -> Strategy:
-    """Screen, choose, confirm, and return the strategy (the caller writes it)."""
+    """Screen, choose, confirm, and return the strategy (the caller writes it).
+    ``progress(stage, n)`` makes the progress callback of a stage of ``n`` trials (it is
+    told when each is done, and ends itself with the last)."""
     screen_log, confirm_log = logs(out, log_dir)
     screen = _stage(p, req, screen_log, _screen_cells(req), req.screen_trials, req.seed,
                     workers, scheduler, progress, "screening")
@@ -92,8 +94,6 @@ def _stage(p, req, path: Path, cells: Sequence[dict], trials: int, seed: int, wo
                                     target=req.target)
         bar = progress(what, len(jobs)) if progress is not None else None
         sweep.run(jobs, path, workers=workers, progress=bar, scheduler=scheduler)
-        if bar is not None and hasattr(bar, "finish"):
-            bar.finish()
         lines, _ = sweep.read_log(path)
     want = {sweep.cell_key(c) for c in cells}
     return [ln for ln in lines if sweep.cell_key(ln["cell"]) in want]

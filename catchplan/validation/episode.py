@@ -77,9 +77,7 @@ class Feed:
             imgs = [vision.render(world.client, c) for c in self.cams]
             obs = vision.measure(self.cams, imgs, ideal.t, noise_px=self.p.vision.noise_px,
                                  rng=self.rng, windows=self.windows, **measure)
-            self.windows = (None if obs is None else
-                            [vision.Blob(m, b).window(img.shape[:2])
-                             for m, b, img in zip(obs.moments, obs.boxes, imgs)])
+            self.windows = None if obs is None else obs.windows([im.shape[:2] for im in imgs])
         rate = self.p.vision.drop_rate
         if obs is not None and rate > 0 and self.rng.random() < rate:
             obs = None

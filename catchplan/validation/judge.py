@@ -234,7 +234,7 @@ class HoldTest:
     def tick(self, t: float, before, after, touches) -> bool:
         """Sample the tick that ended at ``t``; False when the test is decided."""
         for w in (self.side, self.inverted):
-            if w.is_open(t) and not w.is_over(t - 1e-6):
+            if w.is_open(t) and w.end is not None and t <= w.end + 1e-9:
                 w.add(before, after, touches)
         if self.side_verdict is None and self.side.is_over(t):
             self.side_verdict = self._verdict(self.side, "on its side")

@@ -105,8 +105,15 @@ class Strategy:
     source: str = ""  # where it was read from (for messages)
 
     @property
+    def axis(self):
+        """The target's axis (:mod:`catchplan.targets`): its key, name and unit."""
+        from catchplan.targets import TARGETS
+
+        return TARGETS.get(self.target).axis
+
+    @property
     def axis_key(self) -> str:
-        return "D_cm" if self.target == "ball" else "theta_deg"
+        return self.axis.key
 
     def choice_at(self, value: float) -> Choice | None:
         """The choice at axis value ``value`` (D [cm] or theta [deg]), or None."""
@@ -122,10 +129,9 @@ class Strategy:
         """The choice at ``value``, or StrategyError naming the values it has."""
         c = self.choice_at(value)
         if c is None:
-            unit = "cm" if self.target == "ball" else "deg"
             raise StrategyError(f"strategy {self.source or '(file)'} has no choice at "
-                                f"{self.axis_key[:-3] if self.target == 'ball' else 'theta'}="
-                                f"{value:g} {unit}; it has {self.values_text()}")
+                                f"{self.axis.name}={value:g} {self.axis.unit}; it has "
+                                f"{self.values_text()}")
         return c
 
     def check_setup(self, target: str, p: Params, model: str | None = None) -> None:
@@ -155,7 +161,7 @@ def differing_params(a: Mapping[str, float], b: Mapping[str, float]) -> str:
 def _same(x, y) -> bool:
     if x is None or y is None:
         return x is y
-    return float(x) == float(y) or (math.isinf(float(x)) and math.isinf(float(y)))
+    return float(x) == float(y)
 
 
 def _num(x) -> str:
@@ -293,9 +299,8 @@ def _choice(c: Any, target: str, axis: str, where: str) -> Choice:
                             f"{', '.join(CYLINDER_ACTIONS)}")
     if not all(isinstance(s, int) and not isinstance(s, bool) for s in c["seeds"]):
         raise StrategyError(f"{where}: seeds are not integers")
-    for k in (axis, *(("alpha_d_deg",) if target == "ball" else ()), "rate", "wilson95_low",
-              "wilson95_high"):
-        if not math.isfinite(float(c[k])) and k in (axis, "alpha_d_deg"):
+    for k in (axis, "alpha_d_deg"):
+        if k in c and not math.isfinite(float(c[k])):
             raise StrategyError(f"{where}: {k} is not finite")
     cyl = target == "cylinder"
     return Choice(float(c[axis]), float(c["alpha_d_deg"]) if target == "ball" else None,

@@ -348,6 +348,11 @@ class Observation:
     axis: np.ndarray | None = None
     boxes: tuple[tuple[int, int, int, int], ...] = ()  # each view's blob (v0, v1, u0, u1)
 
+    def windows(self, shapes) -> list:
+        """Where the next frame's blobs are searched first: each view's box grown by
+        :data:`WINDOW_MARGIN` and clipped to its image (``shapes``: (height, width) each)."""
+        return [Blob(m, b).window(s) for m, b, s in zip(self.moments, self.boxes, shapes)]
+
 
 #: Margin [px] around the last frame's blob of the window the next frame is searched in
 #: (the ball moves about 1 px per 1 ms frame).
