@@ -20,7 +20,7 @@ from catchplan.params import load
 from catchplan.validation import vision
 from catchplan.validation.cylinder import CylinderTrial, level_quaternion, run_cylinder
 from catchplan.validation.ball import BallTrial, run_ball
-from catchplan.validation.world import World
+from catchplan.validation.bullet_world import BulletWorld as World
 
 
 def main():

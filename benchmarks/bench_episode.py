@@ -19,7 +19,8 @@ import time
 from catchplan.params import load
 from catchplan.validation import vision
 from catchplan.validation.ball import BallTrial, run_ball
-from catchplan.validation.world import TICK, World
+from catchplan.validation.bullet_world import BulletWorld as World
+from catchplan.validation.world import TICK
 
 
 def rtf(run, n=3):

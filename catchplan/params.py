@@ -159,6 +159,15 @@ SPECS: dict[str, Spec] = {
         Spec("vision.latency_ms", "ms", "vision latency", high=1000.0, **_NONNEG),
         Spec("vision.drop_rate", "1", "fraction of frames dropped", low=0.0, high=1.0,
              high_open=True),
+        Spec("mujoco.contact_ms", "ms", "MuJoCo engine: a contact's duration (its spring's "
+             "half period); the steps per tick follow, 16 per contact", low=0.05, high=10.0),
+        Spec("mujoco.elliptic", "1", "MuJoCo engine: friction cone, 1 elliptic, 0 pyramidal",
+             choices=(0.0, 1.0)),
+        Spec("mujoco.fast_friction", "1", "MuJoCo engine: 1 gives friction its own fast "
+             "reference (solreffriction, 2 steps), so that it reaches the Coulomb limit within "
+             "an impact; 0 leaves it on the contact's slow one", choices=(0.0, 1.0)),
+        Spec("mujoco.impratio", "1", "MuJoCo engine: frictional to normal constraint "
+             "impedance (impratio; > 1 makes friction harder)", low=0.01, high=1000.0),
     ]
 }
 
@@ -261,6 +270,16 @@ class Vision:
     drop_rate: float
 
 
+@dataclass(frozen=True)
+class Mujoco:
+    """The MuJoCo engine's contact (``catchplan.validation.mujoco_world``)."""
+
+    contact_ms: float
+    elliptic: float
+    fast_friction: float
+    impratio: float
+
+
 _GROUPS = {
     "ball": Ball,
     "drop": Drop,
@@ -269,6 +288,7 @@ _GROUPS = {
     "cylinder": Cylinder,
     "hand": Hand,
     "vision": Vision,
+    "mujoco": Mujoco,
 }
 
 
@@ -291,6 +311,7 @@ class Params:
     cylinder: Cylinder
     hand: Hand
     vision: Vision
+    mujoco: Mujoco
     sources: Mapping[str, Source] = field(default_factory=dict, compare=False)
     preset: str = ""
 

@@ -53,6 +53,7 @@ class Axis:
     validate_default: str = ""
     sweep_default: str = ""
     design_default: str = ""
+    referee_default: str = ""
 
     @property
     def name(self) -> str:
@@ -117,7 +118,7 @@ def _ball() -> Target:
         Axis("D_cm", "--D", "cm", "drop offset D from the hand centre", Range(0.0),
              Range(0.0, 20.0, low_open=True), paper=(2.0, 8.0), table_default="2,4,6,8",
              validate_default="6", sweep_default="2:8:2",
-             design_default="2:8:1"),
+             design_default="2:8:1", referee_default="2,4,6,8"),
         ball.BALL_MODELS, ball.DEFAULT_BALL_MODEL,
         lambda values, p, model, alphas=None: table.ball_table(values, alphas, p, model),
         lambda models: table.BALL_COLUMNS,
@@ -136,7 +137,7 @@ def _cylinder() -> Target:
         Axis("theta_deg", "--theta", "deg", "axis angle theta in the horizontal plane",
              Range(-90.0, 90.0, True, True), Range(-90.0, 90.0, True, True), paper=(0.0, 50.0),
              table_default="0:50:10", validate_default="50", sweep_default="0:70:10",
-             design_default="0:50:10"),
+             design_default="0:50:10", referee_default="10:50:10"),
         cylinder.CYLINDER_MODELS, cylinder.DEFAULT_CYLINDER_MODEL,
         table.cylinder_table,
         table.cylinder_columns, {"impulse_N_s": 5, "tip_speed_m_s": 3, "tip_speed_max_m_s": 3},

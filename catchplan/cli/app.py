@@ -83,10 +83,10 @@ def cli() -> None:
 
 def _register() -> None:
     from . import (derive_cmd, design_cmd, export_cmd, fit_cmd, hand_cmd, models_cmd, params_cmd,
-                   plot_cmd, sweep_cmd, table_cmd, validate_cmd)
+                   plot_cmd, referee_cmd, sweep_cmd, table_cmd, validate_cmd)
 
-    for mod in (table_cmd, plot_cmd, validate_cmd, sweep_cmd, design_cmd, hand_cmd, derive_cmd,
-                params_cmd, fit_cmd, models_cmd, export_cmd):
+    for mod in (table_cmd, plot_cmd, validate_cmd, sweep_cmd, design_cmd, referee_cmd, hand_cmd,
+                derive_cmd, params_cmd, fit_cmd, models_cmd, export_cmd):
         cli.add_command(mod.command)
 
 

@@ -117,6 +117,34 @@ def model_option(f: Callable) -> Callable:
                              "default: the target's (`catchplan models` lists them).")(f)
 
 
+def engine_names() -> list[str]:
+    from catchplan.validation.engines import ENGINES
+
+    return ENGINES.names()
+
+
+def engine_option(f: Callable) -> Callable:
+    """``--engine``: a registered physics engine (pybullet by default)."""
+    return click.option("--engine", type=LiveChoice(engine_names), default="pybullet",
+                        show_default=True,
+                        help="Physics engine: pybullet (Bullet's impulses, the reference) or "
+                             "mujoco (soft contacts calibrated to the same e and mu; needs "
+                             "catchplan[mujoco]).")(f)
+
+
+def require_engine(engine: str, vision: str = "ideal") -> None:
+    """Refuse, in one line, an engine that is not installed or rendered vision where the
+    engine cannot render."""
+    from catchplan.validation.engines import ENGINES
+
+    e = ENGINES.get(engine)
+    e.require()
+    if vision == "render":
+        why = e.renders()
+        if why:
+            raise InputError(why)
+
+
 def get_target(name: str):
     from catchplan.targets import TARGETS
 

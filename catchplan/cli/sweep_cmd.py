@@ -9,8 +9,9 @@ from pathlib import Path
 import click
 
 from .common import (InputError, Progress, axis_options, axis_text, axis_values, dumps_json,
-                     format_option, format_rows, get_target, load_params, model_option, note,
-                     out, param_options, parse_numbers, target_option)
+                     engine_option, format_option, format_rows, get_target, load_params,
+                     model_option, note, out, param_options, parse_numbers, require_engine,
+                     target_option)
 
 
 @click.command("sweep", short_help="Monte Carlo sweeps of the ball or cylinder catch, resumable, "
@@ -31,8 +32,9 @@ from .common import (InputError, Progress, axis_options, axis_text, axis_values,
 @model_option
 @click.option("--vision", type=click.Choice(["render", "ideal"]), default="render",
               show_default=True, help="Rendered cameras, or the true pose (debugging).")
+@engine_option
 @click.option("--workers", type=click.IntRange(1, 256), default=1, show_default=True,
-              help="Local worker processes, each with its own pybullet client.")
+              help="Local worker processes, each with its own simulator.")
 @click.option("--scheduler", default=None, metavar="ADDRESS",
               help="Run on a Dask distributed cluster (e.g. tcp://host:8786) instead of "
                    "locally; needs the extra catchplan[dask].")
@@ -63,7 +65,7 @@ from .common import (InputError, Progress, axis_options, axis_text, axis_values,
                    "the same columns as --compare.")
 @format_option
 @param_options
-def command(target, vary_text, trials, seed, alpha_deg, model, vision, workers, scheduler,
+def command(target, vary_text, trials, seed, alpha_deg, model, vision, engine, workers, scheduler,
             strategy_path, out_path, summary_path, choose_alpha, compare_text, against_path,
             fmt, preset, config, sets, **axes):
     """Run a grid of seeded trials -- every D and every value of each --vary -- and stream
@@ -88,6 +90,7 @@ def command(target, vary_text, trials, seed, alpha_deg, model, vision, workers, 
       catchplan sweep --D 2:8:1 --strategy ball.toml --vary drop.scatter=0:0.01:0.005 --out s.jsonl
       catchplan sweep --D 2:8:1 --strategy ball.toml --vary passive=0:1:1 --out s.jsonl
       catchplan sweep --summary s.jsonl --compare passive=0
+      catchplan sweep --D 2:8:1 --vision ideal --engine mujoco --out mujoco.jsonl
     """
     readers = [name for name, given in (("--choose-alpha", choose_alpha),
                                          ("--compare", compare_text is not None),
@@ -116,8 +119,9 @@ def command(target, vary_text, trials, seed, alpha_deg, model, vision, workers, 
     path = Path(out_path)
     if not path.parent.exists():
         raise InputError(f"--out {out_path!r}: folder {str(path.parent)!r} does not exist")
+    require_engine(engine, vision)
     _run(path, p, values, vary, trials, seed, math.radians(alpha_deg), model, vision, target,
-         workers, scheduler, fmt, per_value)
+         workers, scheduler, fmt, per_value, engine)
 
 
 def _summary(summary_path: str, choose_alpha: bool, compare_text: str | None,
@@ -142,7 +146,7 @@ def _summary(summary_path: str, choose_alpha: bool, compare_text: str | None,
 
 
 def _run(path, p, values, vary, trials, seed, alpha_d, model, vision, target, workers,
-         scheduler, fmt, per_value=None) -> None:
+         scheduler, fmt, per_value=None, engine="pybullet") -> None:
     from catchplan.validation import sweep
 
     total = len(values) * math.prod(len(v) for v in vary.values()) * trials
@@ -153,7 +157,7 @@ def _run(path, p, values, vary, trials, seed, alpha_d, model, vision, target, wo
     with sweep.locked(path):
         log, _ = sweep.read_log(path)
         jobs = sweep.plan_jobs(p, values, vary, trials, seed, alpha_d, model, vision, log,
-                               target=target, per_value=per_value)
+                               target=target, per_value=per_value, engine=engine)
         total = len(sweep.cells(values, vary)) * trials
         if log:
             note(f"resuming {path}: {total - len(jobs)} of {total} trials done")

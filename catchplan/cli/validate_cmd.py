@@ -1,16 +1,18 @@
-"""``catchplan validate``: seeded catches in the PyBullet simulator, judged by one rule."""
+"""``catchplan validate``: seeded catches in the simulator (pybullet or MuJoCo), judged by one rule."""
 
 from __future__ import annotations
 
+import dataclasses
 import os
 import sys
 from pathlib import Path
 
 import click
 
-from .common import (InputError, axis_options, axis_text, axis_values, dumps_json, envelope,
-                     format_option, format_rows, frames_folder, get_target, model_option, note,
-                     out, param_options, simulation_params, target_option, trial_progress)
+from .common import (InputError, axis_options, axis_text, axis_values, dumps_json,
+                     engine_option, envelope, format_option, format_rows, frames_folder,
+                     get_target, model_option, note, out, param_options, require_engine,
+                     simulation_params, target_option, trial_progress)
 
 #: The validate options that select a control of some target (their names in the
 #: targets' ``controls``).
@@ -55,8 +57,10 @@ CONTROLS = ("alpha", "q1d", "q1d_offset", "passive", "plain", "open_hand", "stri
               help="Centroid noise [px] (vision.noise_px).")
 @click.option("--latency-ms", type=float, default=None, metavar="MS",
               help="Vision latency [ms] (vision.latency_ms).")
-@click.option("--substeps", type=click.IntRange(1, 100), default=8, show_default=True,
-              help="Physics steps per 1 ms tick.")
+@engine_option
+@click.option("--substeps", type=click.IntRange(1, 1000), default=None,
+              help="Physics steps per 1 ms tick.  [default: the engine's: pybullet 8, "
+                   "mujoco 16 per ms of contact (mujoco.contact_ms)]")
 @click.option("--gui", is_flag=True, help="Watch in pybullet's GUI, 10x slower than real "
                                          "time (needs a display).")
 @click.option("--frames", "frames_dir", type=click.Path(file_okay=False), default=None,
@@ -70,7 +74,7 @@ CONTROLS = ("alpha", "q1d", "q1d_offset", "passive", "plain", "open_hand", "stri
 @format_option
 @param_options
 def command(**opts):
-    """Validate predicted catches in the PyBullet simulator.
+    """Validate predicted catches in the simulator (pybullet, or MuJoCo with --engine).
 
     Ball: each trial drops the ball at offset D, renders both 128x128 cameras every 1 ms tick,
     segments and triangulates the ball, and lets the visual-feedback controller knock it at
@@ -109,7 +113,10 @@ def command(**opts):
       catchplan validate --target cylinder --theta 50
       catchplan validate --target cylinder --theta 0:50:10 --trials 10
       catchplan validate --target cylinder --theta 50 --plain --trials 10   # control
+      catchplan validate --D 2:8:1 --trials 20 --engine mujoco --vision ideal
     """
+    if opts["gui"] and opts["engine"] != "pybullet":
+        raise InputError(f"--gui is pybullet's; run --engine {opts['engine']} without it")
     _refuse_gui_without_display(opts["gui"])
     if opts["replay_path"] is not None or opts["line_no"] is not None:
         _replay(opts["replay_path"], opts["line_no"], opts["substeps"], opts["gui"],
@@ -152,6 +159,9 @@ class _Request:
         frames_folder(opts["frames_dir"])
         self.sim.check(self.controls, [self.target.axis.to_si(v) for v in self.values], self.p,
                        self.model)
+        if opts["frames_dir"] is not None and opts["engine"] != "pybullet":
+            raise InputError("--frames films with pybullet's renderer; run it without --engine")
+        require_engine(opts["engine"], opts["vision"])
 
     def cells(self):
         from catchplan.validation.run import run_cells
@@ -160,6 +170,7 @@ class _Request:
 
         def one(value, seed):
             trial = sim.trial(value, seed, self.model, o["vision"], self.controls_at(value))
+            trial = dataclasses.replace(trial, engine=o["engine"])
             return sim.run(self.p, trial, substeps=o["substeps"], gui=o["gui"],
                            frames=o["frames_dir"] is not None)
 
@@ -187,7 +198,7 @@ class _Request:
         s = None if asked else st.preset_strategy(o["preset"], name)
         if s is None:
             return None
-        if st.differing_params(s.params, self.p.as_dict()):
+        if st.differing_params(s.params, self.p.as_dict(), s.preset):
             note(f"the preset's {name} strategy is for the preset's own parameters; not used")
             return None
         missing = [v for v in self.values if s.choice_at(v) is None]
@@ -228,7 +239,8 @@ def _print(run: _Request, cells, fmt: str) -> None:
     total = overall(cells)
     if fmt == "json":
         doc = envelope(run.model, run.p, rule=sim.rule, target=run.target.name,
-                       vision=o["vision"], **sim.doc_extras(run.controls), seed=o["seed"],
+                       vision=o["vision"], engine=o["engine"], **sim.doc_extras(run.controls),
+                       seed=o["seed"],
                        strategy=_strategy_doc(run), summary=total, cells=summaries,
                        records=records)
         out(dumps_json(doc) + "\n")
@@ -241,7 +253,7 @@ def _print(run: _Request, cells, fmt: str) -> None:
     what = (f"{run.target.name} catch, {run.what}, strategy {used['source']} ({used['choices']})"
             if used else sim.header(run.controls, run.model))
     out(format_rows(rows, "text", sim.trial_columns,
-                    header=f"{what}, vision {o['vision']}; rule: {sim.rule}"))
+                    header=f"{what}, vision {o['vision']}, engine {o['engine']}; rule: {sim.rule}"))
     out("\n" + format_rows(summaries, "text", sim.cell_columns(run.model),
                            header=f"per {run.target.axis.name}"))
     out(f"# all: {total['caught']}/{total['trials']} caught, rate {total['rate']:.2f} "
@@ -274,6 +286,7 @@ def _replay(path, line_no, substeps, gui, frames_dir, fmt) -> None:
         raise InputError(f"--line {line_no} of {path!r} is not a sweep trial")
     frames_folder(frames_dir)
     job = sweep.job_from_line(line)
+    require_engine(job.engine, job.vision)
     p, trial = sweep.job_trial(job)
     sim = sweep.sim_target(job.target)
     rec = sim.run(p, trial, substeps=substeps, gui=gui, frames=frames_dir is not None)

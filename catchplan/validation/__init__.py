@@ -14,6 +14,6 @@
 * :mod:`.run`, :mod:`.sweep` -- trials and rates; seeded sweeps into resumable logs;
 * :mod:`.filmstrip` -- a strip of film-camera frames.
 
-pybullet is imported only when a world is built (``world.import_pybullet``), after the
+pybullet is imported only when a world is built (``bullet_world.import_pybullet``), after the
 command line has checked its arguments.
 """

@@ -38,6 +38,7 @@ from .episode import START_HEIGHT, Feed, rounded, run
 from .estimator import FreeFallEstimator
 from .run import summarize_ball
 from .simtarget import Control, SimTarget
+from .engines import DEFAULT_ENGINE, open_world
 from .world import TICK, World
 
 SETTLE, WINDOW, REST_SPEED = judge.SETTLE, judge.WINDOW, judge.REST_SPEED
@@ -77,6 +78,7 @@ class BallTrial:
     knock: bool = True
     vision: str = "render"  # or "ideal"
     seed: int = 0
+    engine: str = DEFAULT_ENGINE
 
 
 @dataclass
@@ -280,6 +282,9 @@ class BallEpisode:
         self._rest = (judgement(self.p)(ev), fingers, pos, ev.speed)
         return self._rest[0].caught
 
+    def acted(self) -> bool:
+        return self.knock.alpha_meas is not None
+
     def grasp_region(self, world: World):
         return _in_grasp(self.p)
 
@@ -328,14 +333,17 @@ def _fingers(contacts) -> list[str]:
     return sorted({name[0] for name, *_ in contacts if name != "palm"})
 
 
-def run_ball(p: Params, trial: BallTrial, substeps: int = 8, gui: bool = False,
-             frames: bool = False, p_sim: Params | None = None) -> BallRecord:
+def run_ball(p: Params, trial: BallTrial, substeps: int | None = None, gui: bool = False,
+             frames: bool = False, p_sim: Params | None = None,
+             until_acted: bool = False) -> BallRecord:
     """Run one ball trial and return its record. ``p`` is the parameter set of the world
     (the target, the hand); ``p_sim`` the one the prediction uses (default: ``p`` with the
-    simulator's tip radius and effective mass, :func:`sim_params`)."""
+    simulator's tip radius and effective mass, :func:`sim_params`); ``until_acted`` ends it
+    once the knock's direction is measured (:func:`.episode.run`)."""
     rng = np.random.default_rng(trial.seed)
     ep = BallEpisode(p, trial, rng, p_sim)
-    return run(p, ep, rng, trial.vision, substeps=substeps, gui=gui, frames=frames)
+    return run(p, ep, rng, trial.vision, substeps=substeps, gui=gui, frames=frames,
+               engine=trial.engine, until_acted=until_acted)
 
 
 # --- choosing alpha_d from a sweep ---------------------------------------------------------
@@ -359,7 +367,7 @@ def choose_alpha(cells: list[dict], p: Params, model: str) -> list[dict]:
     for c in cells:
         if c["trials"] > c.get("unreachable", 0):  # an unreachable cell is never scored
             by.setdefault(float(c["D_cm"]), []).append(c)
-    with World(p) as world:
+    with open_world(p) as world:
         for D_cm, cs in sorted(by.items()):
             rows = []
             grid = sorted(cs, key=lambda c: c["alpha_d"])

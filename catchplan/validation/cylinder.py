@@ -43,6 +43,7 @@ from .episode import START_HEIGHT, Feed, rounded, run
 from .estimator import FreeFallEstimator
 from .run import summarize_cylinder
 from .simtarget import Control, SimTarget
+from .engines import DEFAULT_ENGINE
 from .world import TICK, World
 
 SETTLE, WINDOW, REST_SPEED = judge.SETTLE, judge.WINDOW, judge.REST_SPEED
@@ -85,6 +86,7 @@ class CylinderTrial:
     close: bool = True  # with strike=False: close to the grasp (plain close) or stay open
     vision: str = "render"
     seed: int = 0
+    engine: str = DEFAULT_ENGINE
 
 
 @dataclass
@@ -154,8 +156,7 @@ class CylinderRecord:
 
 def axis_angle(world: World, orn) -> float:
     """The cylinder's axis angle [rad] in the horizontal plane, in (-90, 90] deg."""
-    R = np.array(world.pb.getMatrixFromQuaternion(orn)).reshape(3, 3)
-    a = R[:, 2]
+    a = world.rotation(orn)[:, 2]
     th = math.atan2(a[1], a[0])
     if th > math.pi / 2:
         th -= math.pi
@@ -166,7 +167,7 @@ def axis_angle(world: World, orn) -> float:
 
 def level_quaternion(world: World, theta: float):
     """Orientation that lays the cylinder's local z axis level at angle theta."""
-    return world.pb.getQuaternionFromEuler([0.0, math.pi / 2, theta])
+    return world.quaternion_from_euler([0.0, math.pi / 2, theta])
 
 
 @dataclass
@@ -324,6 +325,9 @@ class CylinderEpisode:
         self._rest = (judgement(world)(ev), w.fingers if finished else [], pos, ev)
         return self._rest[0].caught
 
+    def acted(self) -> bool:
+        return self.log.omega_meas is not None
+
     def grasp_region(self, world: World):
         return _over_palm(world)
 
@@ -392,12 +396,13 @@ class CylinderEpisode:
         return at_contact, from_impulse
 
 
-def run_cylinder(p: Params, trial: CylinderTrial, substeps: int = 8, gui: bool = False,
-                 frames: bool = False) -> CylinderRecord:
-    """Run one cylinder trial and return its record."""
+def run_cylinder(p: Params, trial: CylinderTrial, substeps: int | None = None, gui: bool = False,
+                 frames: bool = False, until_acted: bool = False) -> CylinderRecord:
+    """Run one cylinder trial and return its record (``until_acted``: only until the
+    strikes' omega is measured, :func:`.episode.run`)."""
     rng = np.random.default_rng(trial.seed)
     return run(p, CylinderEpisode(p, trial, rng), rng, trial.vision, substeps=substeps,
-               gui=gui, frames=frames)
+               gui=gui, frames=frames, engine=trial.engine, until_acted=until_acted)
 
 
 def reachable(p: Params, theta: float) -> bool:

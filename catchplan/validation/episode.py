@@ -33,6 +33,7 @@ from catchplan.params import GRAVITY, Params
 
 from . import vision
 from .judge import HoldTest, Window
+from .engines import DEFAULT_ENGINE, open_world
 from .world import TICK, World
 
 #: Height above the palm [m] at which the simulated part of the fall begins.
@@ -74,7 +75,7 @@ class Feed:
         if self.mode == "ideal":
             obs = ideal
         else:
-            imgs = [vision.render(world.client, c) for c in self.cams]
+            imgs = [world.render(c) for c in self.cams]
             obs = vision.measure(self.cams, imgs, ideal.t, noise_px=self.p.vision.noise_px,
                                  rng=self.rng, windows=self.windows, **measure)
             self.windows = None if obs is None else obs.windows([im.shape[:2] for im in imgs])
@@ -156,6 +157,11 @@ class Episode(Protocol):
         keep the verdict and the state for the record; whether the target rests."""
         ...
 
+    def acted(self) -> bool:
+        """Whether the action is over and measured (the knock's direction, the strikes'
+        omega): where a referee run (:mod:`.referee`) stops."""
+        ...
+
     def grasp_region(self, world: World):
         """The grasp region (world, m) -> bool the hold test keeps the target in."""
         ...
@@ -169,12 +175,15 @@ class Episode(Protocol):
 
 
 def run(p: Params, ep: Episode, rng: np.random.Generator, vision_mode: str = "render",
-        substeps: int = 8, gui: bool = False, frames: bool = False):
-    """Run one trial of ``ep`` in a new world and return its record. ``rng`` is the trial's
-    seeded generator (vision noise and drops draw from it); with ``frames`` a film camera
-    in front and one above film the action every :data:`FRAME_STEP` (rendering changes
-    nothing in the world)."""
-    with World(p, substeps=substeps, gui=gui) as world:
+        substeps: int | None = None, gui: bool = False, frames: bool = False,
+        engine: str = DEFAULT_ENGINE, until_acted: bool = False):
+    """Run one trial of ``ep`` in a new world of ``engine`` and return its record. ``rng``
+    is the trial's seeded generator (vision noise and drops draw from it); ``substeps``
+    defaults to the engine's; with ``frames`` a film camera in front and one above film
+    the action every :data:`FRAME_STEP` (rendering changes nothing in the world); with
+    ``until_acted`` the trial ends as soon as the action is measured (:meth:`Episode.acted`;
+    the record's judgement is then of that moment)."""
+    with open_world(p, engine, substeps=substeps, gui=gui) as world:
         body = ep.setup(world)
         feed = Feed(p, rng, vision_mode)
         film = (vision.film_camera(), vision.film_top_camera()) if frames else None
@@ -196,14 +205,14 @@ def run(p: Params, ep: Episode, rng: np.random.Generator, vision_mode: str = "re
                 k = frame_due(t, ep.film_reference())
                 if k is not None and k not in filmed:
                     filmed.add(k)
-                    shots.append((t, tuple(vision.render(world.client, c) for c in film)))
+                    shots.append((t, tuple(world.render(c) for c in film)))
             if hold is not None:
                 world.set_gravity(hold.gravity(t, GRAVITY))
             tally = ep.before_step(world)
             touches = world.step(watch=body, impulses=tally)
             ep.after_step(world, t, touches, state)
             go, hold = _judge_tick(ep, world, body, touches, state, hold)
-            if not go:
+            if not go or (until_acted and ep.acted()):
                 break
             tick += 1
         return ep.record(world, body, feed, shots, hold)

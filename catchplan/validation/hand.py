@@ -217,3 +217,68 @@ def urdf(spec: HandSpec) -> str:
         '</robot>\n',
     ]
     return "".join(parts)
+
+
+# --- the same hand for MuJoCo ---------------------------------------------------------------
+
+
+def _mj_inertial(mass: float, com_z: float, inertia) -> str:
+    return (f'<inertial pos="0 0 {_fmt(com_z)}" mass="{_fmt(mass)}" '
+            f'diaginertia="{" ".join(_fmt(v) for v in inertia)}"/>')
+
+
+def _mj_joint(name: str, axis, lo: float, hi: float, limit_timeconst: float) -> str:
+    return (f'<joint name="{name}" type="hinge" axis="{" ".join(_fmt(v) for v in axis)}" '
+            f'range="{_fmt(lo)} {_fmt(hi)}" limited="true" damping="0" armature="0" '
+            f'frictionloss="0" solreflimit="{_fmt(limit_timeconst)} 1"/>')
+
+
+def _mj_finger(prefix: str, xyz, yaw: float, bend_axis, spec: HandSpec, base_joint: bool,
+               limit_timeconst: float) -> str:
+    """One finger as nested MJCF bodies, the links and inertias of :func:`_finger_links`."""
+    r = spec.hand.link_radius
+    m1, m2 = spec.hand.root_link_mass, spec.hand.tip_link_mass
+    yaw = float(_fmt(yaw))  # the angle the URDF's rpy says, to the digit
+    frame = (f'pos="{" ".join(_fmt(v) for v in xyz)}" '
+             f'quat="{_fmt(math.cos(yaw / 2))} 0 0 {_fmt(math.sin(yaw / 2))}"')
+    link1 = (f'<body name="{prefix}_link1" {{at}}>'
+             f'{_mj_joint(f"{prefix}_root", bend_axis, *spec.root_range, limit_timeconst)}'
+             f'{_mj_inertial(m1, spec.l1 / 2, _with_rotor(_capsule_inertia(m1, r, spec.l1), spec))}'
+             f'<geom name="{prefix}_link1" type="capsule" size="{_fmt(r)}" '
+             f'fromto="0 0 0 0 0 {_fmt(spec.l1)}" rgba="0.6 0.6 0.65 1"/>'
+             f'<body name="{prefix}_link2" pos="0 0 {_fmt(spec.l1)}">'
+             f'{_mj_joint(f"{prefix}_tip", bend_axis, *spec.tip_range, limit_timeconst)}'
+             f'{_mj_inertial(m2, spec.l2 / 2, _with_rotor(_capsule_inertia(m2, r, spec.l2), spec))}'
+             f'<geom name="{prefix}_link2" type="capsule" size="{_fmt(r)}" '
+             f'fromto="0 0 0 0 0 {_fmt(spec.l2)}" rgba="0.45 0.45 0.5 1"/>'
+             f'<site name="{prefix}_tip_point" pos="0 0 {_fmt(spec.l2)}"/>'
+             f'</body></body>')
+    if not base_joint:
+        return link1.format(at=frame) + "\n"
+    h = spec.hand.housing_inertia
+    inner = link1.format(at='pos="0 0 0"')
+    return (f'<body name="{prefix}_housing" {frame}>'
+            f'{_mj_joint(f"{prefix}_base", (0, 0, 1), *spec.base_range, limit_timeconst)}'
+            f'{_mj_inertial(spec.hand.housing_mass, 0.0, _with_rotor((h, h, h), spec))}'
+            f'{inner}</body>\n')
+
+
+def mjcf_hand(spec: HandSpec, limit_timeconst: float = 2.5e-4) -> tuple[str, str]:
+    """The hand as MJCF: (the palm geom, the finger bodies) for a ``<worldbody>``, with
+    the same links, masses, inertias (the rotor on the child link, as in :func:`urdf`)
+    and joint order (:data:`JOINTS`) as the URDF. The palm is a static geom (the URDF's
+    fixed base); joint limits are stiff constraints of time constant
+    ``limit_timeconst`` [s] (Bullet's are hard). Geoms are named after their links."""
+    px, py, pz = palm_size(spec)
+    alpha = "1" if spec.hand.palm else "0.25"
+    palm = (f'<geom name="palm" type="box" size="{_fmt(px / 2)} {_fmt(py / 2)} {_fmt(pz / 2)}" '
+            f'pos="0 {_fmt(spec.hand.palm_centre_y)} {_fmt(-pz / 2)}" rgba="0.3 0.3 0.35 {alpha}"/>\n')
+    fingers = (_mj_finger("R", (-spec.base, 0, 0), 0.0, (0, 1, 0), spec, True, limit_timeconst)
+               + _mj_finger("L", (spec.base, 0, 0), math.pi, (0, 1, 0), spec, True, limit_timeconst)
+               + _mj_finger("M", (0, -spec.hand.middle_offset, 0), 0.0, (-1, 0, 0), spec, False,
+                            limit_timeconst))
+    return palm, fingers
+
+
+#: The hand's collision geoms (MJCF names): the palm and every link capsule.
+HAND_GEOMS = ("palm", *(f"{f}_link{k}" for f in FINGERS for k in (1, 2)))

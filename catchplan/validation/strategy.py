@@ -141,21 +141,33 @@ class Strategy:
             raise StrategyError(f"{where} is a {self.target} strategy, not for --target {target}")
         if model is not None and model != self.model:
             raise StrategyError(f"{where} was designed with model {self.model}, not {model}")
-        diff = differing_params(self.params, p.as_dict())
+        diff = differing_params(self.params, p.as_dict(), self.preset)
         if diff:
             raise StrategyError(f"{where} was designed for other parameters ({diff}); design "
                                 f"one for this set-up with `catchplan design`")
 
 
-def differing_params(a: Mapping[str, float], b: Mapping[str, float]) -> str:
-    """The first keys whose values differ (text), or "" where none does."""
+def differing_params(a: Mapping[str, float], b: Mapping[str, float], preset: str = "") -> str:
+    """The first keys whose values differ (text), or "" where none does. A key that ``a``
+    (a file) lacks -- it did not exist when the file was written -- counts as equal where
+    ``b`` has it at the value of ``a``'s ``preset``."""
     keys = sorted(set(a) | set(b))
-    out = [k for k in keys if not _same(a.get(k), b.get(k))]
+    defaults = _preset_values(preset)
+    out = [k for k in keys if not _same(a.get(k), b.get(k))
+           and not (k not in a and k in defaults and _same(defaults[k], b.get(k)))]
     if not out:
         return ""
     k = out[0]
     more = f" and {len(out) - 1} more" if len(out) > 1 else ""
     return f"{k} = {_num(a.get(k))} there, {_num(b.get(k))} here{more}"
+
+
+def _preset_values(preset: str) -> dict[str, float]:
+    from catchplan import params as params_mod
+
+    if preset not in params_mod.preset_names():
+        return {}
+    return params_mod.load(preset).as_dict()
 
 
 def _same(x, y) -> bool:

@@ -19,6 +19,7 @@ log, drops a torn last line (a kill mid-write), and runs only what is missing.
 from __future__ import annotations
 
 import contextlib
+import dataclasses
 import hashlib
 import itertools
 import json
@@ -84,6 +85,7 @@ class Job:
     model: str
     vision: str
     target: str = LEGACY_TARGET
+    engine: str = "pybullet"
 
     def setup(self) -> dict:
         """What must match for a log to be resumed: everything but the cell and trial."""
@@ -92,6 +94,8 @@ class Job:
                "params": {k: (str(v) if math.isinf(v) else v) for k, v in self.params.items()}}
         if self.target != LEGACY_TARGET:  # such logs keep the set-up they were written with
             out["target"] = self.target
+        if self.engine != "pybullet":  # likewise: logs from before the second engine
+            out["engine"] = self.engine
         return out
 
 
@@ -111,7 +115,7 @@ def job_trial(job: Job):
     over = {k: v for k, v in job.cell.items() if k not in own}
     if over:
         p = p.replace(over, source="set", note="sweep cell")
-    return p, target.from_cell(job.cell, job)
+    return p, dataclasses.replace(target.from_cell(job.cell, job), engine=job.engine)
 
 
 def job_from_line(line: dict) -> Job:
@@ -119,7 +123,8 @@ def job_from_line(line: dict) -> Job:
     s = line["setup"]
     params = {k: float(v) for k, v in s["params"].items()}
     return Job(line["cell"], int(line["trial"]), int(line["seed"]), params, s["preset"],
-               math.radians(s["alpha_d_deg"]), s["model"], s["vision"], s.get("target", LEGACY_TARGET))
+               math.radians(s["alpha_d_deg"]), s["model"], s["vision"], s.get("target", LEGACY_TARGET),
+               s.get("engine", "pybullet"))
 
 
 def _run_job(job: Job) -> dict:
@@ -240,7 +245,8 @@ def locked(path: Path) -> Iterator[None]:
 
 def plan_jobs(p: Params, Ds_cm, vary, trials: int, seed: int, alpha_d: float, model: str,
               vision: str, log: Sequence[dict] = (), target: str = LEGACY_TARGET,
-              per_value: Callable[[float], dict] | None = None) -> list[Job]:
+              per_value: Callable[[float], dict] | None = None,
+              engine: str = "pybullet") -> list[Job]:
     """The jobs of a sweep that the ``log`` lines do not already hold (``Ds_cm``: the
     cylinder's axis angles [deg] for ``target="cylinder"``). ``per_value(value)`` adds a
     strategy's own quantities to each cell at that axis value. Raises SweepError if the
@@ -253,12 +259,12 @@ def plan_jobs(p: Params, Ds_cm, vary, trials: int, seed: int, alpha_d: float, mo
     grid = cells(Ds_cm, vary, axis)
     if per_value is not None:
         grid = [{**c, **per_value(c[axis])} for c in grid]
-    return jobs_for_cells(p, grid, trials, seed, alpha_d, model, vision, log, target)
+    return jobs_for_cells(p, grid, trials, seed, alpha_d, model, vision, log, target, engine)
 
 
 def jobs_for_cells(p: Params, grid: Sequence[dict], trials: int, seed: int, alpha_d: float,
                    model: str, vision: str, log: Sequence[dict] = (),
-                   target: str = LEGACY_TARGET) -> list[Job]:
+                   target: str = LEGACY_TARGET, engine: str = "pybullet") -> list[Job]:
     """The jobs of the cells ``grid`` (any cells, not only a product) that the ``log`` lines
     do not already hold; SweepError if the log was made by a different set-up."""
     flat = p.as_dict()
@@ -271,16 +277,16 @@ def jobs_for_cells(p: Params, grid: Sequence[dict], trials: int, seed: int, alph
         for i in range(trials):
             if (key, i) not in done:
                 jobs.append(Job(cell, i, derive_seed(seed, cell, i), flat, p.preset,
-                                alpha_d, model, vision, target))
+                                alpha_d, model, vision, target, engine))
     if log:
         want = json.loads(json.dumps(Job({}, 0, 0, flat, p.preset, alpha_d, model, vision,
-                                         target).setup()))
+                                         target, engine).setup()))
         defaults = _preset_params(p.preset)
         for n, ln in enumerate(log, 1):
             if not same_setup(ln.get("setup"), want, defaults) \
                     or ln["seed"] != derive_seed(seed, ln["cell"], ln["trial"]):
                 raise SweepError(f"line {n} of the log was written by a sweep with other "
-                                 f"parameters, target, model, alpha, vision or seed; give a "
+                                 f"parameters, target, model, alpha, vision, engine or seed; give a "
                                  f"new --out file to start afresh")
     return jobs
 

@@ -1,36 +1,40 @@
-"""The pybullet world: engine settings that keep restitution, the hand, the targets.
+r"""The simulated world, whatever engine steps it: the interface and what every engine shares.
 
-One :class:`World` per trial: it is built from nothing (``resetSimulation`` and a fresh
-load), so that a seed gives the same record every time (docs/design.md: determinism holds
-after a rebuild, not after ``restoreState``).
+A :class:`World` is one trial's physics: the hand generated from the parameters
+(:mod:`.hand`), the targets added to it, the joint servo, the 1 ms tick. Two engines
+implement it, registered by name in :data:`.engines.ENGINES`:
 
-Time: the vision/control tick is :data:`TICK` = 1 ms; physics advances in
-``substeps`` explicit steps of TICK / substeps each (``stepSimulation`` called that many
-times, ``numSubSteps`` left at 0). That keeps a motor's ``force`` the torque it says: with
-pybullet's own ``numSubSteps`` the motor impulse is applied per sub-step and a 3 N m limit
-acted like ~30 N m in a probe (``tests/validation/test_world.py`` measures it).
+* ``pybullet`` -- :class:`.bullet_world.BulletWorld`, Bullet's impulse solver with Newton
+  restitution (the reference of every committed record);
+* ``mujoco`` -- :class:`.mujoco_world.MujocoWorld`, MuJoCo's soft, regularized contacts
+  with elliptic friction cones, calibrated to the same restitution and friction.
 
-Materials: Bullet combines a contact pair's restitution and friction by multiplying the
-two bodies' values, so the hand has restitution 1 and friction 1 and each target carries
-the pair's values (``contact.e``/``contact.mu`` for the ball, ``cylinder.e``/``cylinder.mu``
-for the cylinder).
+The episode loop, the controllers, the judgement and the records are the same code for
+both: they see only the methods below.
+
+Time: the vision/control tick is :data:`TICK` = 1 ms; physics advances in ``substeps``
+steps of TICK / substeps each. Before every step the servo (:meth:`World._servo`) sets the
+joint torques
+
+.. math:: \tau = \mathrm{clip}(K_p (q_{ref} - q) + K_d (\dot q_{ref} - \dot q),
+          \pm\tau_{max}),\quad K_p = I \omega^2,\ K_d = 2 I \omega,
+
+critically damped at ``hand.servo_hz``, I the joint's diagonal mass-matrix entry at the
+start posture. Orientations are quaternions (x, y, z, w), as pybullet writes them.
 """
 
 from __future__ import annotations
 
+import abc
 import contextlib
 import math
-import os
-import sys
-import tempfile
-from dataclasses import dataclass
+from typing import ClassVar
 
 import numpy as np
 
-from catchplan.params import GRAVITY, Params
+from catchplan.params import Params
 
 from . import hand as hand_mod
-from .vision import TARGET_RGBA
 
 #: Vision/control tick [s].
 TICK = 1e-3
@@ -38,166 +42,133 @@ TICK = 1e-3
 SUBSTEPS = 8
 
 
-def _log_to_stderr() -> bool:
-    return os.environ.get("CATCHPLAN_PYBULLET_LOG") == "stderr"
+def quaternion_matrix(q) -> np.ndarray:
+    """The rotation matrix (3, 3) of the unit quaternion ``q`` = (x, y, z, w)."""
+    x, y, z, w = (float(v) for v in q)
+    return np.array([
+        [1 - 2 * (y * y + z * z), 2 * (x * y - z * w), 2 * (x * z + y * w)],
+        [2 * (x * y + z * w), 1 - 2 * (x * x + z * z), 2 * (y * z - x * w)],
+        [2 * (x * z - y * w), 2 * (y * z + x * w), 1 - 2 * (x * x + y * y)]])
 
 
-@contextlib.contextmanager
-def _silenced(fd: int):
-    """Point file descriptor ``fd`` at ``os.devnull`` for the duration (fd 1 at stderr
-    instead when ``CATCHPLAN_PYBULLET_LOG=stderr``; fd 2 is then left alone)."""
-    stream = sys.stdout if fd == 1 else sys.stderr
-    try:
-        stream.flush()
-    except (ValueError, OSError, AttributeError):
-        pass
-    if fd == 2 and _log_to_stderr():
-        yield
-        return
-    try:
-        saved = os.dup(fd)
-    except OSError:  # no such descriptor at all
-        yield
-        return
-    sink = None
-    try:
-        if _log_to_stderr():
-            os.dup2(2, fd)
-        else:
-            sink = os.open(os.devnull, os.O_WRONLY)
-            os.dup2(sink, fd)
-        yield
-    finally:
-        try:
-            stream.flush()
-        except (ValueError, OSError, AttributeError):
-            pass
-        os.dup2(saved, fd)
-        os.close(saved)
-        if sink is not None:
-            os.close(sink)
+def quaternion_from_euler(rpy) -> np.ndarray:
+    """The quaternion (x, y, z, w) of the fixed-axis rotations roll about x, then pitch
+    about y, then yaw about z (pybullet's ``getQuaternionFromEuler``)."""
+    r, p, y = (0.5 * float(v) for v in rpy)
+    cr, sr, cp, sp, cy, sy = math.cos(r), math.sin(r), math.cos(p), math.sin(p), math.cos(y), math.sin(y)
+    return np.array([sr * cp * cy - cr * sp * sy, cr * sp * cy + sr * cp * sy,
+                     cr * cp * sy - sr * sp * cy, cr * cp * cy + sr * sp * sy])
 
 
-def quiet_stdout():
-    """Keep the process's C-level stdout (file descriptor 1) away from the user for the
-    duration -- pybullet prints its ``b3Warning`` lines there, and stdout carries data --
-    sending it to ``os.devnull``, or to stderr when ``CATCHPLAN_PYBULLET_LOG=stderr``."""
-    return _silenced(1)
-
-
-def import_pybullet():
-    """pybullet, imported with its build banner (written to stderr) and anything it prints
-    on stdout kept out of the user's streams."""
-    try:
-        with _silenced(1), _silenced(2):
-            import pybullet
-    except ImportError:
-        from catchplan.errors import CatchplanError
-
-        raise CatchplanError("the simulator needs pybullet, which is not installed: "
-                             "pip install 'catchplan[sim]'") from None
-    return pybullet
-
-
-@dataclass(frozen=True)
-class Materials:
-    """Dynamics of the hand links (pair coefficients come from the target)."""
-
-    restitution: float = 1.0
-    friction: float = 1.0
-
-
-class World:
-    """A pybullet client with the hand loaded, at rest in its initial posture.
+class World(abc.ABC):
+    """One trial's physics (see the module docstring): the hand at rest in its initial
+    posture, and the servo. Subclasses are the engines.
 
     Parameters
     ----------
     p : Params
-        Parameter set; the hand is generated from its finger geometry.
+        Parameter set; the hand is generated from its ``finger.*`` and ``hand.*`` groups.
     substeps : int
         Physics steps per 1 ms tick.
-    gui : bool
-        Open pybullet's GUI instead of DIRECT mode.
     """
 
-    def __init__(self, p: Params, substeps: int = SUBSTEPS, gui: bool = False):
-        self.pb = pb = import_pybullet()
+    #: The engine's registered name.
+    engine: ClassVar[str] = ""
+
+    def __init__(self, p: Params, substeps: int = SUBSTEPS):
         self.p = p
         self.substeps = int(substeps)
         self.dt = TICK / self.substeps
         self.spec = hand_mod.spec_from(p)
-        with quiet_stdout():
-            self.client = pb.connect(pb.GUI if gui else pb.DIRECT)
-        if self.client < 0:
-            from catchplan.errors import CatchplanError
-
-            raise CatchplanError("pybullet could not open its GUI (is there a display?); "
-                                 "run without --gui" if gui else "pybullet could not connect")
-        self.gui = gui
-        self._wall0: float | None = None
         self.t = 0.0
         self.ticks = 0
-        self._build()
+        self._ref: dict[str, tuple[str, float, float, float]] = {}
+        self._gains: dict[str, tuple[float, float]] = {}
 
+    @classmethod
+    def default_substeps(cls, p: Params) -> int:
+        """Physics steps per tick unless told: :data:`SUBSTEPS`."""
+        return SUBSTEPS
+
+    # --- what an engine implements -------------------------------------------------------
+
+    @abc.abstractmethod
     def set_gravity(self, g) -> None:
         """Set gravity (world, m/s^2): the hold test turns it (:class:`.judge.HoldTest`)."""
-        self.pb.setGravity(*map(float, g), physicsClientId=self.client)
 
-    # --- construction --------------------------------------------------------------------
+    @abc.abstractmethod
+    def add_ball(self, position, velocity=(0.0, 0.0, 0.0)) -> int:
+        """The ball of ``p.ball`` with the pair's ``contact.e`` and ``contact.mu``; its id."""
 
-    def _build(self) -> None:
-        pb, c = self.pb, self.client
-        with quiet_stdout():
-            pb.resetSimulation(physicsClientId=c)
-            pb.setPhysicsEngineParameter(
-                fixedTimeStep=self.dt, numSubSteps=0, deterministicOverlappingPairs=1,
-                restitutionVelocityThreshold=0.0, warmStartingFactor=0.0, useSplitImpulse=1,
-                contactSlop=0.0, numSolverIterations=50, physicsClientId=c)
-            pb.setGravity(0, 0, -GRAVITY, physicsClientId=c)
-            with tempfile.NamedTemporaryFile("w", suffix=".urdf", delete=False) as fh:
-                fh.write(hand_mod.urdf(self.spec))
-                path = fh.name
-            try:
-                self.hand = pb.loadURDF(path, basePosition=(0, 0, 0), useFixedBase=True,
-                                        flags=pb.URDF_USE_INERTIA_FROM_FILE, physicsClientId=c)
-            finally:
-                os.unlink(path)
-        self.joint = {}
-        self.link = {}
-        for j in range(pb.getNumJoints(self.hand, physicsClientId=c)):
-            info = pb.getJointInfo(self.hand, j, physicsClientId=c)
-            self.joint[info[1].decode()] = j
-            self.link[info[12].decode()] = j
-        self._link_names = {v: k for k, v in self.link.items()}
-        self.joint_indices = [self.joint[n] for n in hand_mod.JOINTS]
-        for j in [-1, *self.joint_indices]:
-            self._hand_material(self.hand, j)
-        # release the default velocity motors, so that every joint is driven only by us
-        pb.setJointMotorControlArray(self.hand, self.joint_indices, pb.VELOCITY_CONTROL,
-                                     forces=[0.0] * len(self.joint_indices), physicsClientId=c)
-        self.targets: list[int] = []
-        self._init_servo()
+    @abc.abstractmethod
+    def add_cylinder(self, position, orientation, velocity=(0.0, 0.0, 0.0)) -> int:
+        """The cylinder of ``p.cylinder`` (its axis the local z; ``orientation`` a
+        quaternion), with ``cylinder.e`` and ``cylinder.mu``; its id."""
 
-    def _hand_material(self, body: int, link: int) -> None:
-        m = Materials()
-        self.pb.changeDynamics(body, link, restitution=m.restitution, lateralFriction=m.friction,
-                               rollingFriction=0.0, spinningFriction=0.0,
-                               contactProcessingThreshold=0.0, linearDamping=0.0,
-                               angularDamping=0.0, jointDamping=0.0, physicsClientId=self.client)
-
+    @abc.abstractmethod
     def add_plate(self, position, half_extents=(0.1, 0.1, 0.01)) -> int:
         """A fixed box of the hand's material (for calibrating contact pairs)."""
-        pb, c = self.pb, self.client
-        col = pb.createCollisionShape(pb.GEOM_BOX, halfExtents=list(half_extents), physicsClientId=c)
-        body = pb.createMultiBody(0.0, col, -1, basePosition=list(position), physicsClientId=c)
-        self._hand_material(body, -1)
-        return body
 
+    @abc.abstractmethod
+    def body_state(self, body: int):
+        """Position, quaternion (x, y, z, w), linear and angular velocity of a target
+        (world frame, numpy arrays)."""
+
+    @abc.abstractmethod
+    def joint_state(self, names=hand_mod.JOINTS) -> tuple[np.ndarray, np.ndarray]:
+        """Positions [rad] and velocities [rad/s] of the named joints."""
+
+    @abc.abstractmethod
+    def _set_joint(self, name: str, q: float) -> None:
+        """Put one joint at ``q`` at rest."""
+
+    @abc.abstractmethod
+    def mass_matrix(self, q) -> np.ndarray:
+        """The hand's joint-space mass matrix (8, 8) [kg m^2] at the joint angles ``q``
+        (:data:`.hand.JOINTS` order), leaving the world's state as it is."""
+
+    @abc.abstractmethod
+    def tip_jacobian(self, finger: str, q) -> np.ndarray:
+        """The fingertip point's linear Jacobian (3, 8) [m/rad] at the joint angles ``q``."""
+
+    @abc.abstractmethod
+    def tip_point(self, finger: str) -> np.ndarray:
+        """World position of the fingertip point (the tip sphere's centre)."""
+
+    @abc.abstractmethod
+    def _apply_torques(self, names: list[str], tau: list[float]) -> None:
+        """Joint torques [N m] for the next physics step."""
+
+    @abc.abstractmethod
+    def _physics_step(self) -> None:
+        """One physics step of ``dt``."""
+
+    @abc.abstractmethod
+    def _touching(self, body: int) -> list[tuple[str, np.ndarray, float, float]]:
+        """The contacts of ``body`` with the hand that touch after the last physics step:
+        (link name, position on the target, normal force [N], penetration [m] <= 0)."""
+
+    @abc.abstractmethod
+    def render(self, cam) -> np.ndarray:
+        """The camera's RGB image (height, width, 3) uint8 (:class:`.vision.Camera`)."""
+
+    @abc.abstractmethod
     def close(self) -> None:
-        if self.client is not None and self.client >= 0:
-            with quiet_stdout():
-                self.pb.disconnect(physicsClientId=self.client)
-            self.client = -1
+        """Release the engine."""
+
+    def _quiet(self):
+        """A context kept around the physics steps (pybullet's keeps its prints away)."""
+        return contextlib.nullcontext()
+
+    def rotation(self, orn) -> np.ndarray:
+        """The rotation matrix (3, 3) of a quaternion (x, y, z, w)."""
+        return quaternion_matrix(orn)
+
+    def quaternion_from_euler(self, rpy) -> np.ndarray:
+        """:func:`quaternion_from_euler` (an engine may use its own, to the bit)."""
+        return quaternion_from_euler(rpy)
+
+    # --- shared --------------------------------------------------------------------------
 
     def __enter__(self):
         return self
@@ -205,71 +176,37 @@ class World:
     def __exit__(self, *exc):
         self.close()
 
-    # --- targets -------------------------------------------------------------------------
-
-    def add_ball(self, position, velocity=(0.0, 0.0, 0.0)) -> int:
-        """The ball of ``p.ball`` with the pair's ``contact.e`` and ``contact.mu``."""
-        pb, c, b = self.pb, self.client, self.p.ball
-        col = pb.createCollisionShape(pb.GEOM_SPHERE, radius=b.radius, physicsClientId=c)
-        vis = pb.createVisualShape(pb.GEOM_SPHERE, radius=b.radius, rgbaColor=TARGET_RGBA,
-                                   physicsClientId=c)
-        body = pb.createMultiBody(b.mass, col, vis, basePosition=list(position), physicsClientId=c)
-        inertia = b.inertia
-        self._target_dynamics(body, self.p.contact.e, self.p.contact.mu, (inertia,) * 3)
-        pb.resetBaseVelocity(body, list(velocity), [0, 0, 0], physicsClientId=c)
-        self.targets.append(body)
-        return body
-
-    def add_cylinder(self, position, orientation, velocity=(0.0, 0.0, 0.0)) -> int:
-        """The cylinder of ``p.cylinder``; ``orientation`` a quaternion (its axis is local z)."""
-        pb, c, cy = self.pb, self.client, self.p.cylinder
-        col = pb.createCollisionShape(pb.GEOM_CYLINDER, radius=cy.radius, height=cy.length,
-                                      physicsClientId=c)
-        vis = pb.createVisualShape(pb.GEOM_CYLINDER, radius=cy.radius, length=cy.length,
-                                   rgbaColor=TARGET_RGBA, physicsClientId=c)
-        body = pb.createMultiBody(cy.mass, col, vis, basePosition=list(position),
-                                  baseOrientation=list(orientation), physicsClientId=c)
-        self._target_dynamics(body, cy.e, cy.mu, (cy.inertia, cy.inertia, cy.axial_inertia))
-        pb.resetBaseVelocity(body, list(velocity), [0, 0, 0], physicsClientId=c)
-        self.targets.append(body)
-        return body
-
-    def _target_dynamics(self, body: int, e: float, mu: float, inertia) -> None:
-        pb, c = self.pb, self.client
-        pb.changeDynamics(body, -1, restitution=e, lateralFriction=mu, rollingFriction=0.0,
-                          spinningFriction=0.0, contactProcessingThreshold=0.0,
-                          linearDamping=0.0, angularDamping=0.0,
-                          localInertiaDiagonal=list(inertia), physicsClientId=c)
-        info = pb.getDynamicsInfo(body, -1, physicsClientId=c)
-        got = dict(mass=info[0], friction=info[1], inertia=info[2], restitution=info[5])
-        want = dict(friction=mu, restitution=e)
-        for k, v in want.items():
-            if not math.isclose(got[k], v, rel_tol=1e-6, abs_tol=1e-9):
-                raise RuntimeError(f"pybullet dropped {k}={v} (reads back {got[k]})")
-        if not np.allclose(got["inertia"], inertia, rtol=1e-6):
-            raise RuntimeError(f"pybullet dropped the inertia {inertia} (reads back {got['inertia']})")
-
-    # --- state ---------------------------------------------------------------------------
-
-    def joint_state(self, names=hand_mod.JOINTS) -> tuple[np.ndarray, np.ndarray]:
-        """Positions [rad] and velocities [rad/s] of the named joints."""
-        idx = [self.joint[n] for n in names]
-        st = self.pb.getJointStates(self.hand, idx, physicsClientId=self.client)
-        return np.array([s[0] for s in st]), np.array([s[1] for s in st])
-
     def reset_joints(self, q: dict[str, float]) -> None:
         """Put joints at ``q`` at rest (servo references follow)."""
         for name, v in q.items():
-            self.pb.resetJointState(self.hand, self.joint[name], v, 0.0, physicsClientId=self.client)
-            if name in getattr(self, "_ref", {}):
+            self._set_joint(name, v)
+            if name in self._ref:
                 self._ref[name] = ("goto", float(v), float(v), self.t)
 
-    def body_state(self, body: int):
-        """Position, quaternion, linear and angular velocity of a target (world)."""
-        pb, c = self.pb, self.client
-        pos, orn = pb.getBasePositionAndOrientation(body, physicsClientId=c)
-        lin, ang = pb.getBaseVelocity(body, physicsClientId=c)
-        return np.array(pos), np.array(orn), np.array(lin), np.array(ang)
+    def tip_velocity(self, finger: str) -> np.ndarray:
+        """World velocity [m/s] of the fingertip point: the tip Jacobian times the joint
+        speeds."""
+        q, qd = self.joint_state()
+        return self.tip_jacobian(finger, q) @ qd
+
+    def effective_mass(self, finger: str, q: dict[str, float], direction) -> float:
+        r"""Mass [kg] felt at the fingertip point along ``direction`` (world), from the
+        engine's joint-space mass matrix M and the tip Jacobian J:
+        :math:`1 / (n^T J M^{-1} J^T n)`, at the joint angles ``q`` (others at their
+        current values)."""
+        cur, _ = self.joint_state()
+        qs = [q.get(n, v) for n, v in zip(hand_mod.JOINTS, cur)]
+        M = self.mass_matrix(qs)
+        J = self.tip_jacobian(finger, qs)
+        n = np.asarray(direction, float)
+        n = n / np.linalg.norm(n)
+        w = J.T @ n
+        return float(1.0 / (w @ np.linalg.solve(M, w)))
+
+    def contacts(self, body: int) -> list[tuple[str, np.ndarray, float, float]]:
+        """Touching contacts of ``body`` with the hand: (link name, position on the target,
+        normal force [N], penetration [m])."""
+        return self._touching(body)
 
     def drive(self, targets: dict[str, float], velocities: dict[str, float] | None = None,
               at: float | None = None) -> None:
@@ -307,120 +244,47 @@ class World:
         return math.copysign(self.spec.max_speed, a - b)
 
     def _servo(self, t: float) -> None:
-        """Joint torques tau = clip(Kp (q_ref - q) + Kd (v_ref - v), +-torque_limit), with
-        Kp = I w^2 and Kd = 2 I w (critically damped at ``hand.servo_hz``), I the joint's
-        diagonal mass-matrix entry at the start posture."""
+        """Joint torques of the servo (module docstring) for the step starting at ``t``."""
         if not self._ref:
             return
-        pb, c = self.pb, self.client
         names = list(self._ref)
-        idx = [self.joint[n] for n in names]
-        st = pb.getJointStates(self.hand, idx, physicsClientId=c)
+        q, v = self.joint_state(names)
         lim = self.spec.hand.torque_limit
         tau = []
-        for n, s in zip(names, st):
+        for n, qn, vn in zip(names, q.tolist(), v.tolist()):
             kp, kd = self._gains[n]
-            u = kp * (self._ref_position(n, t) - s[0]) + kd * (self._ref_velocity(n, t) - s[1])
+            u = kp * (self._ref_position(n, t) - qn) + kd * (self._ref_velocity(n, t) - vn)
             tau.append(max(-lim, min(lim, u)))
-        pb.setJointMotorControlArray(self.hand, idx, pb.TORQUE_CONTROL, forces=tau, physicsClientId=c)
+        self._apply_torques(names, tau)
 
     def _init_servo(self) -> None:
-        pb, c = self.pb, self.client
-        q = [pb.getJointState(self.hand, j, physicsClientId=c)[0] for j in self.joint_indices]
-        M = np.array(pb.calculateMassMatrix(self.hand, q, physicsClientId=c))
+        """The servo's gains, from the mass matrix at the posture the hand starts in."""
+        q, _ = self.joint_state()
+        M = self.mass_matrix(q.tolist())
         w = 2 * math.pi * self.spec.hand.servo_hz
         self._gains = {n: (M[i, i] * w * w, 2 * M[i, i] * w) for i, n in enumerate(hand_mod.JOINTS)}
-        self._ref: dict[str, tuple[str, float, float, float]] = {}
+        self._ref = {}
 
     def step(self, watch: int | None = None,
              impulses: dict[str, float] | None = None) -> list[tuple[float, str]]:
         """Advance one tick (``substeps`` physics steps).
 
         With ``watch`` a target body, returns the (time, link name) of every sub-step
-        after which that body touches the hand (contactDistance <= 0): a 1 ms knock can
-        begin and end inside one tick. With ``impulses`` too, adds each touching link's
-        normal impulse on the target (normal force x sub-step) [N s] to ``impulses[name]``.
+        after which that body touches the hand: a 1 ms knock can begin and end inside one
+        tick. With ``impulses`` too, adds each touching link's normal impulse on the
+        target (normal force x sub-step) [N s] to ``impulses[name]``.
         """
-        pb, c = self.pb, self.client
         touches = []
-        with quiet_stdout():
+        with self._quiet():
             for k in range(self.substeps):
                 self._servo(self.t + k * self.dt)
-                pb.stepSimulation(physicsClientId=c)
+                self._physics_step()
                 if watch is not None:
                     t = self.ticks * TICK + (k + 1) * self.dt
-                    for cp in self._touching(watch):
-                        name = self.link_name(cp[4])
+                    for name, _, force, _ in self._touching(watch):
                         touches.append((t, name))
                         if impulses is not None:
-                            impulses[name] = impulses.get(name, 0.0) + cp[9] * self.dt
+                            impulses[name] = impulses.get(name, 0.0) + force * self.dt
         self.ticks += 1
         self.t = self.ticks * TICK
-        if self.gui:  # watchable: GUI_SLOWDOWN wall seconds per simulated second
-            import time
-
-            if self._wall0 is None:
-                self._wall0 = time.perf_counter()
-            ahead = self._wall0 + self.t * GUI_SLOWDOWN - time.perf_counter()
-            if ahead > 0:
-                time.sleep(ahead)
         return touches
-
-    def link_name(self, index: int) -> str:
-        return "palm" if index == -1 else self._link_names[index]
-
-    def contacts(self, body: int) -> list[tuple[str, np.ndarray, float, float]]:
-        """Touching contacts of ``body`` with the hand: (link name, position on the target,
-        normal force [N], penetration [m]); pairs only near each other (contactDistance
-        > 0) are left out."""
-        return [(self.link_name(cp[4]), np.array(cp[5]), cp[9], cp[8]) for cp in self._touching(body)]
-
-    def _touching(self, body: int) -> list:
-        """pybullet's contact points of ``body`` with the hand that touch: it also reports
-        pairs that are only near (contactDistance > 0), which would detect a knock early."""
-        return [cp for cp in self.pb.getContactPoints(bodyA=body, bodyB=self.hand,
-                                                      physicsClientId=self.client)
-                if cp[8] <= 0.0]
-
-    # --- finger kinematics ---------------------------------------------------------------
-
-    def tip_point(self, finger: str) -> np.ndarray:
-        """World position of the fingertip point (the tip sphere's centre)."""
-        ls = self.pb.getLinkState(self.hand, self.link[f"{finger}_link2"],
-                                  computeForwardKinematics=True, physicsClientId=self.client)
-        pos, orn = np.array(ls[4]), ls[5]
-        R = np.array(self.pb.getMatrixFromQuaternion(orn)).reshape(3, 3)
-        return pos + R @ np.array([0.0, 0.0, self.spec.l2])
-
-    def tip_velocity(self, finger: str) -> np.ndarray:
-        """World velocity [m/s] of the fingertip point: the tip Jacobian times the joint
-        speeds (getLinkState's link velocity is not the link frame's)."""
-        q, qd = self.joint_state()
-        zeros = [0.0] * len(q)
-        lin, _ = self.pb.calculateJacobian(self.hand, self.link[f"{finger}_link2"],
-                                           [0.0, 0.0, self.spec.l2], list(map(float, q)),
-                                           zeros, zeros, physicsClientId=self.client)
-        return np.array(lin) @ qd
-
-    def effective_mass(self, finger: str, q: dict[str, float], direction) -> float:
-        """Mass [kg] felt at the fingertip point along ``direction`` (world), from the
-        simulator's joint-space mass matrix M and the tip Jacobian J:
-        1 / (n^T J M^-1 J^T n), at the joint angles ``q`` (others at their current values)."""
-        pb, c = self.pb, self.client
-        cur, _ = self.joint_state()
-        qs = [q.get(n, v) for n, v in zip(hand_mod.JOINTS, cur)]
-        # both take the joint angles as arguments: the world's state is left as it is
-        M = np.array(pb.calculateMassMatrix(self.hand, qs, physicsClientId=c))
-        zeros = [0.0] * len(qs)
-        lin, _ = pb.calculateJacobian(self.hand, self.link[f"{finger}_link2"],
-                                      [0.0, 0.0, self.spec.l2], qs, zeros, zeros,
-                                      physicsClientId=c)
-        J = np.array(lin)
-        n = np.asarray(direction, float)
-        n = n / np.linalg.norm(n)
-        w = J.T @ n
-        return float(1.0 / (w @ np.linalg.solve(M, w)))
-
-
-#: With --gui, wall seconds per simulated second (a catch lasts about 0.1 s).
-GUI_SLOWDOWN = 10.0

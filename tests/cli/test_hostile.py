@@ -141,6 +141,19 @@ CASES = [
     # a FIFO (like a device) is not replaced by the file, nor written to
     (["plot", "q1d-D", "-o", "fifo.png"], "not a regular file"),
     (["hand", "--urdf", "fifo.urdf"], "not a regular file"),
+    # the second engine
+    (["validate", "--D", "6", "--engine", "ode"], "'--engine': 'ode' is not one of"),
+    (["validate", "--D", "6", "--engine", "mujoco"], "use --vision ideal"),
+    (["validate", "--D", "6", "--engine", "mujoco", "--vision", "ideal", "--gui"],
+     "--gui is pybullet's"),
+    (["validate", "--D", "6", "--engine", "mujoco", "--vision", "ideal", "--frames", "f"],
+     "--frames films with pybullet's renderer"),
+    (["sweep", "--D", "6", "--engine", "mujoco", "--out", "x.jsonl"], "use --vision ideal"),
+    (["referee", "--engine", "pybullet,ode"], "unknown engine; available: pybullet, mujoco"),
+    (["referee", "--engine", "mujoco,mujoco"], "given twice"),
+    (["referee", "--target", "cylinder", "--alpha", "10"], "--alpha is for --target ball"),
+    (["referee", "--D", "30"], "out of range"),
+    (["referee", "--set", "mujoco.contact_ms=0"], "mujoco.contact_ms=0 is out of range"),
 ]
 
 
@@ -171,6 +184,19 @@ def test_a_full_disk_on_stdout_is_one_line():
                            text=True, timeout=120)
     assert r.returncode == 2
     assert r.stderr.strip() == "catchplan: error: cannot write the output: No space left on device"
+
+
+@pytest.mark.parametrize("args", [["validate", "--D", "6", "--vision", "ideal", "--engine", "mujoco"],
+                                  ["referee", "--D", "6", "--alpha", "0"]], ids=["validate", "referee"])
+def test_the_second_engine_without_mujoco_says_what_to_install(tmp_path, args):
+    code = ("import sys; sys.modules['mujoco'] = None\n"
+            f"from catchplan.cli import main\nmain({args!r})")
+    r = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=300,
+                       cwd=tmp_path)
+    assert r.returncode == 2 and r.stdout == ""
+    assert r.stderr.strip() == (
+        "catchplan: error: --engine mujoco needs the mujoco package, which is not installed: "
+        "pip install 'catchplan[mujoco]'")
 
 
 def test_the_simulator_without_pybullet_says_what_to_install(tmp_path):

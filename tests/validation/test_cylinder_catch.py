@@ -15,7 +15,7 @@ from catchplan.validation import cylinder_control as cc  # noqa: E402
 from catchplan.validation import vision  # noqa: E402
 from catchplan.validation.cylinder import (CylinderTrial, level_quaternion,  # noqa: E402
                                                    reachable, run_cylinder)
-from catchplan.validation.world import World  # noqa: E402
+from catchplan.validation.bullet_world import BulletWorld as World  # noqa: E402
 
 
 @pytest.fixture(scope="module")

@@ -60,7 +60,7 @@ def test_passive_catch_fails_where_the_ball_falls_beside_the_hand(p_module):
 
 
 def test_simulator_params_carry_the_fingertip_and_its_mass(p_module):
-    from catchplan.validation.world import World
+    from catchplan.validation.bullet_world import BulletWorld as World
 
     with World(p_module) as w:
         q = sim_params(p_module, w, 0.06)

@@ -99,7 +99,7 @@ def test_colour_rule_picks_the_target_not_the_scene():
 
 def test_rendered_sphere_centroid_matches_the_camera_model():
     """The renderer and the pinhole model agree to a tenth of a pixel (a small sphere)."""
-    from catchplan.validation.world import import_pybullet
+    from catchplan.validation.bullet_world import import_pybullet
 
     pb = import_pybullet()
     c = pb.connect(pb.DIRECT)
@@ -120,7 +120,7 @@ def test_rendered_sphere_centroid_matches_the_camera_model():
 @pytest.mark.parametrize("theta_deg", [0.0, 20.0, 50.0, 75.0, -30.0])
 def test_rendered_cylinder_axis_from_both_views(p, theta_deg):
     """A level cylinder's axis from the second moments of its two rendered images."""
-    from catchplan.validation.world import World
+    from catchplan.validation.bullet_world import BulletWorld as World
 
     th = math.radians(theta_deg)
     # the cylinder's local z is its axis: turn z onto (cos th, sin th, 0)

@@ -9,7 +9,8 @@ import pytest
 
 from catchplan.params import GRAVITY
 from catchplan.validation import hand as H
-from catchplan.validation.world import TICK, World
+from catchplan.validation.bullet_world import BulletWorld as World
+from catchplan.validation.world import TICK
 
 
 @pytest.fixture

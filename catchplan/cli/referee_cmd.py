@@ -1,0 +1,129 @@
+"""``catchplan referee``: the knock or the strikes alone, in each engine, against every model."""
+
+from __future__ import annotations
+
+import math
+
+import click
+
+from .common import (InputError, Progress, axis_options, axis_text, axis_values,
+                     dumps_json, engine_names, envelope, format_option, format_rows,
+                     get_target, load_params, model_option, out, param_options, parse_numbers,
+                     require_engine, target_option)
+
+
+def _engines(text: str) -> list[str]:
+    names = [n.strip() for n in text.split(",")]
+    known = engine_names()
+    for n in names:
+        if n not in known:
+            raise InputError(f"--engine {n!r}: unknown engine; available: {', '.join(known)}")
+    if len(set(names)) != len(names):
+        raise InputError(f"--engine {text!r}: an engine is given twice")
+    return names
+
+
+@click.command("referee", short_help="The knock or the strikes alone, in each engine, against "
+                                     "every model.")
+@target_option
+@axis_options("referee")
+@click.option("--alpha", "alpha_text", default="-20,0,20", show_default=True, metavar="DEG",
+              help="Ball: wanted directions alpha_d, degrees (a list or start:stop:step).")
+@model_option
+@click.option("--engine", "engine_text", default="pybullet,mujoco", show_default=True,
+              metavar="NAMES", help="Engines to run each case in, comma-separated.")
+@click.option("--substeps", type=click.IntRange(1, 1000), default=None,
+              help="Physics steps per 1 ms tick.  [default: each engine's]")
+@format_option
+@param_options
+def command(target, alpha_text, model, engine_text, substeps, fmt, preset, config, sets, **axes):
+    """Run the knock (ball) or the two strikes (cylinder) alone in each engine: the true
+    state, no vision noise, latency, lost frames or drop scatter; the finger driven to pass
+    the planned q1d at the planned speed, as in a catch; stopped once the ball's direction
+    (the cylinder's omega) after the contact is measured.
+
+    Each row is one case in one engine: what it measured (alpha_meas_deg, omega_meas_rad_s)
+    and every registered model's prediction at the contact that happened (the measured
+    root angle and speed; the measured tip velocities, theta and fall speed), with each
+    model's error (degrees; for the cylinder in % of the measured omega). A second table
+    gives per case the engines' spread and every model's largest error -- a model's error
+    means something only against the engines' disagreement.
+
+    \b
+    Examples:
+      catchplan referee --D 2,4,6,8 --alpha -20,0,20
+      catchplan referee --target cylinder --theta 10:50:10
+      catchplan referee --D 6 --alpha 0 --set contact.mu=0 --set mujoco.contact_ms=0.25
+      catchplan referee --D 2:8:1 --alpha -30:20:10 --format json
+    """
+    from catchplan.validation import referee
+
+    tg = get_target(target)
+    values = axis_values(tg, axis_text(tg, axes), tg.axis.referee_default)
+    model = tg.model(model)
+    engines = _engines(engine_text)
+    if target == "ball":
+        alphas = parse_numbers(alpha_text, "--alpha", low=-180.0, high=180.0, low_open=True,
+                               unit="deg")
+        controls = [{"alpha": a} for a in alphas]
+    else:
+        if alpha_text != "-20,0,20":
+            raise InputError("--alpha is for --target ball")
+        controls = [{}]
+    p = load_params(preset, config, sets)
+    for e in engines:
+        require_engine(e, "ideal")
+    progress = Progress(len(values) * len(controls) * len(engines), "referee cases")
+    rows = referee.run(p, target, [tg.axis.to_si(v) for v in values], engines, model, controls,
+                       substeps=substeps, progress=progress)
+    progress.finish()
+    cases = referee.spread(rows, target)
+    if fmt == "json":
+        out(dumps_json(envelope(model, p, target=target, engines=engines,
+                                overrides=referee.OVERRIDES, records=rows, cases=cases)) + "\n")
+        return
+    _print(rows, cases, target, model, engines, fmt)
+
+
+def _print(rows, cases, target: str, model: str, engines, fmt: str) -> None:
+    from catchplan.validation import referee
+
+    spec = referee.SPECS[target]
+    models = sorted({m for r in rows for m in r["error"]})
+    case_cols = ["D_cm", "alpha_d_deg"] if target == "ball" else ["theta_deg"]
+    flat = []
+    for r in rows:
+        row = {k: r.get(k) for k in ("engine", *case_cols)}
+        row[spec.measured] = r.get(spec.measured)
+        for m in models:
+            row[f"{m}_err"] = r["error"].get(m, math.nan)
+        if target == "cylinder":
+            row["strike_dt_ms"] = r.get("strike_dt_ms")
+        row["note"] = "" if r.get("reachable", True) else "unreachable"
+        if r.get(spec.measured) is None and r.get("reachable", True):
+            row["note"] = r.get("reason", "")
+        flat.append(row)
+    cols = ["engine", *case_cols, spec.measured, *(f"{m}_err" for m in models)]
+    if target == "cylinder":
+        cols.append("strike_dt_ms")
+    cols.append("note")
+    unit = "deg" if not spec.relative else "% of the measured omega"
+    out(format_rows(flat, fmt, cols,
+                    header=f"referee, {target}: the action alone (true state), planned by "
+                           f"{model}; error = measured - model [{unit}]"))
+    if fmt != "text":
+        return
+    summary = []
+    for c in cases:
+        row = {k: c.get(k) for k in case_cols}
+        for e in engines:
+            row[e] = c["measured"].get(e)
+        row["spread"] = c["spread"]
+        for m in models:
+            row[f"{m}_worst"] = c["worst_error"].get(m, math.nan)
+        summary.append(row)
+    out("\n" + format_rows(summary, "text", [*case_cols, *engines, "spread",
+                                             *(f"{m}_worst" for m in models)],
+                           header=f"per case: the engines' {spec.measured}, their spread "
+                                  f"[{'%' if spec.relative else 'deg'}], each model's "
+                                  f"largest |error| over the engines"))

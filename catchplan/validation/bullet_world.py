@@ -1,0 +1,336 @@
+"""The pybullet engine of :class:`.world.World`: settings that keep restitution, the hand, the targets.
+
+One :class:`BulletWorld` per trial: it is built from nothing (``resetSimulation`` and a fresh
+load), so that a seed gives the same record every time (docs/design.md: determinism holds
+after a rebuild, not after ``restoreState``).
+
+Time: physics advances in ``substeps`` explicit steps of TICK / substeps each
+(``stepSimulation`` called that many times, ``numSubSteps`` left at 0). That keeps a
+motor's ``force`` the torque it says: with pybullet's own ``numSubSteps`` the motor
+impulse is applied per sub-step and a 3 N m limit acted like ~30 N m in a probe
+(``tests/validation/test_world.py`` measures it).
+
+Materials: Bullet combines a contact pair's restitution and friction by multiplying the
+two bodies' values, so the hand has restitution 1 and friction 1 and each target carries
+the pair's values (``contact.e``/``contact.mu`` for the ball, ``cylinder.e``/``cylinder.mu``
+for the cylinder).
+"""
+
+from __future__ import annotations
+
+import contextlib
+import math
+import os
+import sys
+import tempfile
+from dataclasses import dataclass
+
+import numpy as np
+
+from catchplan.params import GRAVITY, Params
+
+from . import hand as hand_mod
+from .vision import TARGET_RGBA
+from .world import SUBSTEPS, World
+
+
+def _log_to_stderr() -> bool:
+    return os.environ.get("CATCHPLAN_PYBULLET_LOG") == "stderr"
+
+
+@contextlib.contextmanager
+def _silenced(fd: int):
+    """Point file descriptor ``fd`` at ``os.devnull`` for the duration (fd 1 at stderr
+    instead when ``CATCHPLAN_PYBULLET_LOG=stderr``; fd 2 is then left alone)."""
+    stream = sys.stdout if fd == 1 else sys.stderr
+    try:
+        stream.flush()
+    except (ValueError, OSError, AttributeError):
+        pass
+    if fd == 2 and _log_to_stderr():
+        yield
+        return
+    try:
+        saved = os.dup(fd)
+    except OSError:  # no such descriptor at all
+        yield
+        return
+    sink = None
+    try:
+        if _log_to_stderr():
+            os.dup2(2, fd)
+        else:
+            sink = os.open(os.devnull, os.O_WRONLY)
+            os.dup2(sink, fd)
+        yield
+    finally:
+        try:
+            stream.flush()
+        except (ValueError, OSError, AttributeError):
+            pass
+        os.dup2(saved, fd)
+        os.close(saved)
+        if sink is not None:
+            os.close(sink)
+
+
+def quiet_stdout():
+    """Keep the process's C-level stdout (file descriptor 1) away from the user for the
+    duration -- pybullet prints its ``b3Warning`` lines there, and stdout carries data --
+    sending it to ``os.devnull``, or to stderr when ``CATCHPLAN_PYBULLET_LOG=stderr``."""
+    return _silenced(1)
+
+
+def import_pybullet():
+    """pybullet, imported with its build banner (written to stderr) and anything it prints
+    on stdout kept out of the user's streams."""
+    try:
+        with _silenced(1), _silenced(2):
+            import pybullet
+    except ImportError:
+        from catchplan.errors import CatchplanError
+
+        raise CatchplanError("the simulator needs pybullet, which is not installed: "
+                             "pip install 'catchplan[sim]'") from None
+    return pybullet
+
+
+def require() -> None:
+    """:func:`import_pybullet`'s refusal where pybullet is missing."""
+    import_pybullet()
+
+
+def render_unavailable() -> str | None:
+    """pybullet's TinyRenderer runs anywhere: None."""
+    return None
+
+
+@dataclass(frozen=True)
+class Materials:
+    """Dynamics of the hand links (pair coefficients come from the target)."""
+
+    restitution: float = 1.0
+    friction: float = 1.0
+
+
+class BulletWorld(World):
+    """A pybullet client with the hand loaded, at rest in its initial posture.
+
+    Parameters
+    ----------
+    p : Params
+        Parameter set; the hand is generated from its finger geometry.
+    substeps : int
+        Physics steps per 1 ms tick.
+    gui : bool
+        Open pybullet's GUI instead of DIRECT mode.
+    """
+
+    engine = "pybullet"
+
+    def __init__(self, p: Params, substeps: int = SUBSTEPS, gui: bool = False):
+        super().__init__(p, substeps)
+        self.pb = pb = import_pybullet()
+        with quiet_stdout():
+            self.client = pb.connect(pb.GUI if gui else pb.DIRECT)
+        if self.client < 0:
+            from catchplan.errors import CatchplanError
+
+            raise CatchplanError("pybullet could not open its GUI (is there a display?); "
+                                 "run without --gui" if gui else "pybullet could not connect")
+        self.gui = gui
+        self._wall0: float | None = None
+        self._build()
+
+    # --- construction --------------------------------------------------------------------
+
+    def _build(self) -> None:
+        pb, c = self.pb, self.client
+        with quiet_stdout():
+            pb.resetSimulation(physicsClientId=c)
+            pb.setPhysicsEngineParameter(
+                fixedTimeStep=self.dt, numSubSteps=0, deterministicOverlappingPairs=1,
+                restitutionVelocityThreshold=0.0, warmStartingFactor=0.0, useSplitImpulse=1,
+                contactSlop=0.0, numSolverIterations=50, physicsClientId=c)
+            pb.setGravity(0, 0, -GRAVITY, physicsClientId=c)
+            with tempfile.NamedTemporaryFile("w", suffix=".urdf", delete=False) as fh:
+                fh.write(hand_mod.urdf(self.spec))
+                path = fh.name
+            try:
+                self.hand = pb.loadURDF(path, basePosition=(0, 0, 0), useFixedBase=True,
+                                        flags=pb.URDF_USE_INERTIA_FROM_FILE, physicsClientId=c)
+            finally:
+                os.unlink(path)
+        self.joint = {}
+        self.link = {}
+        for j in range(pb.getNumJoints(self.hand, physicsClientId=c)):
+            info = pb.getJointInfo(self.hand, j, physicsClientId=c)
+            self.joint[info[1].decode()] = j
+            self.link[info[12].decode()] = j
+        self._link_names = {v: k for k, v in self.link.items()}
+        self.joint_indices = [self.joint[n] for n in hand_mod.JOINTS]
+        for j in [-1, *self.joint_indices]:
+            self._hand_material(self.hand, j)
+        # release the default velocity motors, so that every joint is driven only by us
+        pb.setJointMotorControlArray(self.hand, self.joint_indices, pb.VELOCITY_CONTROL,
+                                     forces=[0.0] * len(self.joint_indices), physicsClientId=c)
+        self.targets: list[int] = []
+        self._init_servo()
+
+    def _hand_material(self, body: int, link: int) -> None:
+        m = Materials()
+        self.pb.changeDynamics(body, link, restitution=m.restitution, lateralFriction=m.friction,
+                               rollingFriction=0.0, spinningFriction=0.0,
+                               contactProcessingThreshold=0.0, linearDamping=0.0,
+                               angularDamping=0.0, jointDamping=0.0, physicsClientId=self.client)
+
+    def add_plate(self, position, half_extents=(0.1, 0.1, 0.01)) -> int:
+        """A fixed box of the hand's material (for calibrating contact pairs)."""
+        pb, c = self.pb, self.client
+        col = pb.createCollisionShape(pb.GEOM_BOX, halfExtents=list(half_extents), physicsClientId=c)
+        body = pb.createMultiBody(0.0, col, -1, basePosition=list(position), physicsClientId=c)
+        self._hand_material(body, -1)
+        return body
+
+    def close(self) -> None:
+        if self.client is not None and self.client >= 0:
+            with quiet_stdout():
+                self.pb.disconnect(physicsClientId=self.client)
+            self.client = -1
+
+    def set_gravity(self, g) -> None:
+        self.pb.setGravity(*map(float, g), physicsClientId=self.client)
+
+    # --- targets -------------------------------------------------------------------------
+
+    def add_ball(self, position, velocity=(0.0, 0.0, 0.0)) -> int:
+        """The ball of ``p.ball`` with the pair's ``contact.e`` and ``contact.mu``."""
+        pb, c, b = self.pb, self.client, self.p.ball
+        col = pb.createCollisionShape(pb.GEOM_SPHERE, radius=b.radius, physicsClientId=c)
+        vis = pb.createVisualShape(pb.GEOM_SPHERE, radius=b.radius, rgbaColor=TARGET_RGBA,
+                                   physicsClientId=c)
+        body = pb.createMultiBody(b.mass, col, vis, basePosition=list(position), physicsClientId=c)
+        inertia = b.inertia
+        self._target_dynamics(body, self.p.contact.e, self.p.contact.mu, (inertia,) * 3)
+        pb.resetBaseVelocity(body, list(velocity), [0, 0, 0], physicsClientId=c)
+        self.targets.append(body)
+        return body
+
+    def add_cylinder(self, position, orientation, velocity=(0.0, 0.0, 0.0)) -> int:
+        """The cylinder of ``p.cylinder``; ``orientation`` a quaternion (its axis is local z)."""
+        pb, c, cy = self.pb, self.client, self.p.cylinder
+        col = pb.createCollisionShape(pb.GEOM_CYLINDER, radius=cy.radius, height=cy.length,
+                                      physicsClientId=c)
+        vis = pb.createVisualShape(pb.GEOM_CYLINDER, radius=cy.radius, length=cy.length,
+                                   rgbaColor=TARGET_RGBA, physicsClientId=c)
+        body = pb.createMultiBody(cy.mass, col, vis, basePosition=list(position),
+                                  baseOrientation=list(orientation), physicsClientId=c)
+        self._target_dynamics(body, cy.e, cy.mu, (cy.inertia, cy.inertia, cy.axial_inertia))
+        pb.resetBaseVelocity(body, list(velocity), [0, 0, 0], physicsClientId=c)
+        self.targets.append(body)
+        return body
+
+    def _target_dynamics(self, body: int, e: float, mu: float, inertia) -> None:
+        pb, c = self.pb, self.client
+        pb.changeDynamics(body, -1, restitution=e, lateralFriction=mu, rollingFriction=0.0,
+                          spinningFriction=0.0, contactProcessingThreshold=0.0,
+                          linearDamping=0.0, angularDamping=0.0,
+                          localInertiaDiagonal=list(inertia), physicsClientId=c)
+        info = pb.getDynamicsInfo(body, -1, physicsClientId=c)
+        got = dict(mass=info[0], friction=info[1], inertia=info[2], restitution=info[5])
+        want = dict(friction=mu, restitution=e)
+        for k, v in want.items():
+            if not math.isclose(got[k], v, rel_tol=1e-6, abs_tol=1e-9):
+                raise RuntimeError(f"pybullet dropped {k}={v} (reads back {got[k]})")
+        if not np.allclose(got["inertia"], inertia, rtol=1e-6):
+            raise RuntimeError(f"pybullet dropped the inertia {inertia} (reads back {got['inertia']})")
+    # --- state ---------------------------------------------------------------------------
+
+    def joint_state(self, names=hand_mod.JOINTS) -> tuple[np.ndarray, np.ndarray]:
+        idx = [self.joint[n] for n in names]
+        st = self.pb.getJointStates(self.hand, idx, physicsClientId=self.client)
+        return np.array([s[0] for s in st]), np.array([s[1] for s in st])
+
+    def _set_joint(self, name: str, q: float) -> None:
+        self.pb.resetJointState(self.hand, self.joint[name], q, 0.0, physicsClientId=self.client)
+
+    def body_state(self, body: int):
+        pb, c = self.pb, self.client
+        pos, orn = pb.getBasePositionAndOrientation(body, physicsClientId=c)
+        lin, ang = pb.getBaseVelocity(body, physicsClientId=c)
+        return np.array(pos), np.array(orn), np.array(lin), np.array(ang)
+
+    def rotation(self, orn) -> np.ndarray:
+        return np.array(self.pb.getMatrixFromQuaternion(list(orn))).reshape(3, 3)
+
+    def quaternion_from_euler(self, rpy) -> np.ndarray:
+        return np.array(self.pb.getQuaternionFromEuler(list(rpy)))
+
+    # --- stepping ------------------------------------------------------------------------
+
+    def _quiet(self):
+        return quiet_stdout()
+
+    def _apply_torques(self, names: list[str], tau: list[float]) -> None:
+        idx = [self.joint[n] for n in names]
+        self.pb.setJointMotorControlArray(self.hand, idx, self.pb.TORQUE_CONTROL, forces=tau,
+                                          physicsClientId=self.client)
+
+    def _physics_step(self) -> None:
+        self.pb.stepSimulation(physicsClientId=self.client)
+
+    def step(self, watch: int | None = None,
+             impulses: dict[str, float] | None = None) -> list[tuple[float, str]]:
+        touches = super().step(watch, impulses)
+        if self.gui:  # watchable: GUI_SLOWDOWN wall seconds per simulated second
+            import time
+
+            if self._wall0 is None:
+                self._wall0 = time.perf_counter()
+            ahead = self._wall0 + self.t * GUI_SLOWDOWN - time.perf_counter()
+            if ahead > 0:
+                time.sleep(ahead)
+        return touches
+
+    def link_name(self, index: int) -> str:
+        return "palm" if index == -1 else self._link_names[index]
+
+    def _touching(self, body: int) -> list[tuple[str, np.ndarray, float, float]]:
+        """pybullet's contact points of ``body`` with the hand that touch: it also reports
+        pairs that are only near (contactDistance > 0), which would detect a knock early."""
+        return [(self.link_name(cp[4]), np.array(cp[5]), cp[9], cp[8])
+                for cp in self.pb.getContactPoints(bodyA=body, bodyB=self.hand,
+                                                   physicsClientId=self.client)
+                if cp[8] <= 0.0]
+
+    def render(self, cam) -> np.ndarray:
+        from .vision import render
+
+        return render(self.client, cam)
+
+    # --- finger kinematics ---------------------------------------------------------------
+
+    def tip_point(self, finger: str) -> np.ndarray:
+        ls = self.pb.getLinkState(self.hand, self.link[f"{finger}_link2"],
+                                  computeForwardKinematics=True, physicsClientId=self.client)
+        pos, orn = np.array(ls[4]), ls[5]
+        R = np.array(self.pb.getMatrixFromQuaternion(orn)).reshape(3, 3)
+        return pos + R @ np.array([0.0, 0.0, self.spec.l2])
+
+    def mass_matrix(self, q) -> np.ndarray:
+        return np.array(self.pb.calculateMassMatrix(self.hand, list(map(float, q)),
+                                                    physicsClientId=self.client))
+
+    def tip_jacobian(self, finger: str, q) -> np.ndarray:
+        """(getLinkState's link velocity is not the link frame's: velocities go through
+        this Jacobian.)"""
+        qs = list(map(float, q))
+        zeros = [0.0] * len(qs)
+        lin, _ = self.pb.calculateJacobian(self.hand, self.link[f"{finger}_link2"],
+                                           [0.0, 0.0, self.spec.l2], qs, zeros, zeros,
+                                           physicsClientId=self.client)
+        return np.array(lin)
+
+
+#: With --gui, wall seconds per simulated second (a catch lasts about 0.1 s).
+GUI_SLOWDOWN = 10.0

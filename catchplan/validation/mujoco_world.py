@@ -1,0 +1,616 @@
+r"""The MuJoCo engine of :class:`.world.World`: the same hand, soft contacts calibrated to the same e and mu.
+
+MuJoCo is the second referee (issue 13): its contacts are soft and regularized, with
+elliptic friction cones, where Bullet's are impulses with Newton restitution. Everything
+else -- the hand (:func:`.hand.mjcf_hand`, written from the same parameters as the URDF,
+the rotor on the child link as there), the servo, the tick, the episode -- is shared.
+
+Contacts. Only the target-hand pairs collide (explicit ``<pair>`` elements; the hand does
+not collide with itself, as in pybullet). A pair is a linear spring-damper in constraint
+space, ``solref = (-k, -b)`` with a constant impedance ``solimp = (d, d, ...)``,
+:data:`IMPEDANCE`: the contact's own dynamics :math:`\ddot r = -k r - b \dot r` do not
+depend on the masses, so one calibration holds for every body pair of that material.
+
+* ``k`` sets the contact's duration, ``k = (pi / T)^2`` for a half period T: a knock
+  spans ``mujoco.contact_ms`` (1 ms: a rubber fingertip) in :data:`STEPS_PER_CONTACT`
+  steps (16 per tick at 1 ms, dt = 62.5 us; a 4 m/s knock penetrates about 1.3 mm).
+* ``b`` is *measured*, not derived: MuJoCo releases a contact when its force would pull,
+  before the spring is back at rest, so the damped-oscillator formula overestimates e
+  (issue 13 cites 0.82 for 0.75). :func:`calibrate_restitution` bisects on b until a drop
+  test's e, averaged over where the contact begins between two steps (:data:`PHASES`), is
+  the pair's. A single contact's e still depends on that phase: 0.679-0.711 for the
+  ball's e = 0.6925 and 0.274-0.329 for the cylinder's 0.3 at 16 steps per contact
+  (:class:`PairContact` keeps the range).
+* The friction coefficient is calibrated the same way (:func:`calibrate_friction`): a box of
+  the pair's material slides on a plate; its deceleration / g is mu.
+
+Both calibrations are cached per material pair (:func:`pair_contact`); a test holds them
+within 2 %. The friction cone (``mujoco.elliptic``) and ``impratio`` (``mujoco.impratio``)
+are parameters, so that an experiment can take them apart (``catchplan referee --set``).
+"""
+
+from __future__ import annotations
+
+import math
+import os
+from dataclasses import dataclass
+from functools import lru_cache
+from typing import Any
+
+import numpy as np
+
+from catchplan.errors import CatchplanError
+from catchplan.params import GRAVITY, Params
+
+from . import hand as hand_mod
+from .vision import TARGET_RGBA
+from .world import TICK, World
+
+#: Physics steps in a contact's duration (``mujoco.contact_ms``): the steps per tick follow.
+STEPS_PER_CONTACT = 16
+#: The contact duration [s] the calibration functions assume unless told.
+CONTACT_TIME = 1e-3
+#: The contact's constant impedance (MuJoCo's solimp d): 99 % of the reference acceleration.
+IMPEDANCE = 0.99
+#: Speed [m/s] of the drop test that calibrates restitution.
+DROP_SPEED = 2.0
+#: Slide test: the box's initial speed [m/s], and the interval [s] its deceleration is
+#: measured over (it is still sliding at the end).
+SLIDE_SPEED = 1.0
+SLIDE_TIME = 0.05
+
+
+def import_mujoco():
+    """The ``mujoco`` package, or one line that says what to install."""
+    try:
+        import mujoco
+    except ImportError:
+        raise CatchplanError("--engine mujoco needs the mujoco package, which is not installed: "
+                             "pip install 'catchplan[mujoco]'") from None
+    return mujoco
+
+
+def require() -> None:
+    """:func:`import_mujoco`'s refusal where mujoco is missing."""
+    import_mujoco()
+
+
+def render_unavailable() -> str | None:
+    """Why the cameras cannot render in MuJoCo here (None where they can)."""
+    return ("rendered vision is not built for --engine mujoco (only pybullet's renderer is); "
+            "use --vision ideal")
+
+
+def _fmt(x: float) -> str:
+    return f"{x:.17g}"
+
+
+@dataclass(frozen=True)
+class PairContact:
+    """A calibrated material pair: MuJoCo's ``solref = (-stiffness, -damping)`` and the
+    friction coefficient to write, with what the calibration measured."""
+
+    e: float
+    mu: float
+    stiffness: float
+    damping: float
+    friction: float
+    e_measured: float
+    mu_measured: float
+    e_lowest: float = math.nan
+    e_highest: float = math.nan
+
+    def attributes(self, solver: Solver) -> str:
+        """The ``<pair>`` attributes."""
+        d = _fmt(IMPEDANCE)
+        return (f'condim="3" friction="{_fmt(self.friction)} {_fmt(self.friction)} 0 0 0" '
+                f'solref="{_fmt(-self.stiffness)} {_fmt(-self.damping)}" '
+                f'solimp="{d} {d} 0.001 0.5 2" margin="0" gap="0"{solver.friction_ref()}')
+
+
+def _stiffness(contact_time: float) -> float:
+    """The spring constant [1/s^2] of a contact lasting ``contact_time`` (undamped)."""
+    return (math.pi / contact_time) ** 2
+
+
+#: Onset phases of the drop test: where the first penetrating step falls between two
+#: steps, in fractions of a step (a contact begins only at a step, so e varies with it).
+PHASES = 8
+
+
+@dataclass(frozen=True)
+class Solver:
+    """The model options a contact's behaviour depends on: the step [s], the friction cone
+    (elliptic or pyramidal) and impratio."""
+
+    dt: float
+    elliptic: bool = True
+    impratio: float = 10.0
+    fast_friction: bool = False
+
+    @classmethod
+    def of(cls, p: Params, dt: float) -> Solver:
+        return cls(float(dt), bool(p.mujoco.elliptic), float(p.mujoco.impratio),
+                   bool(p.mujoco.fast_friction))
+
+    def friction_ref(self) -> str:
+        """The pair's ``solreffriction`` attribute: a time constant of two steps where
+        friction is fast, else none (MuJoCo then uses the contact's solref)."""
+        return f' solreffriction="{_fmt(2 * self.dt)} 1"' if self.fast_friction else ""
+
+    def option(self, gravity) -> str:
+        """The ``<option>`` element."""
+        g = " ".join(_fmt(v) for v in gravity)
+        cone = "elliptic" if self.elliptic else "pyramidal"
+        return (f'<option timestep="{_fmt(self.dt)}" gravity="{g}" cone="{cone}" '
+                f'impratio="{_fmt(self.impratio)}" integrator="Euler"/>')
+
+
+@lru_cache(maxsize=8)
+def _probe(kind: str, solver: Solver):
+    """A compiled test model and its data: a probe (``kind``: a sphere for the drop, a
+    sphere for the slide -- one contact point, nothing to rock) above a fixed plate, one
+    contact pair whose solref and friction :func:`_set_pair` writes."""
+    mj = import_mujoco()
+    attrs = PairContact(0, 0, 1.0, 0.0, 1.0, 0, 0).attributes(solver)
+    g = 0.0 if kind == "drop" else GRAVITY
+    xml = (f'<mujoco><compiler angle="radian" inertiafromgeom="false"/>'
+           f'{solver.option((0.0, 0.0, -g))}'
+           f'<worldbody><geom name="plate" type="box" size="1 1 0.01" pos="0 0 -0.01" '
+           f'contype="0" conaffinity="0"/>'
+           f'<body name="b" pos="0 0 0.01"><freejoint/>'
+           f'<inertial pos="0 0 0" mass="0.05" diaginertia="2e-6 2e-6 2e-6"/>'
+           f'<geom name="probe" type="sphere" size="0.01" contype="0" conaffinity="0"/></body>'
+           f'</worldbody><contact><pair geom1="probe" geom2="plate" {attrs}/></contact></mujoco>')
+    m = mj.MjModel.from_xml_string(xml)
+    return m, mj.MjData(m)
+
+
+def _set_pair(m, stiffness: float, damping: float, friction: float) -> None:
+    m.pair_solref[0] = (-stiffness, -damping)
+    m.pair_friction[0, :2] = friction
+
+
+def drop_test(stiffness: float, damping: float, solver: Solver, speed: float = DROP_SPEED,
+              phase: float = 0.0) -> float:
+    """The restitution a pair ``solref = (-stiffness, -damping)`` gives: a sphere hits a
+    fixed plate at ``speed`` (no gravity), its first penetrating step ``phase`` of a step
+    past the touch; rebound speed / impact speed."""
+    mj = import_mujoco()
+    m, d = _probe("drop", solver)
+    dt = solver.dt
+    _set_pair(m, stiffness, damping, 0.0)
+    mj.mj_resetData(m, d)
+    d.qpos[2] = 0.01 + speed * dt * (4.0 - phase)
+    d.qvel[2] = -speed
+    touched = False
+    for _ in range(int(0.05 / dt)):
+        mj.mj_step(m, d)
+        if d.ncon:
+            touched = True
+        elif touched:
+            break
+    return float(d.qvel[2] / speed)
+
+
+def drop_restitution(stiffness: float, damping: float, solver: Solver,
+                     speed: float = DROP_SPEED) -> tuple[float, float, float]:
+    """The drop test over :data:`PHASES` onset phases: (mean, lowest, highest) e."""
+    # mid-step phases: at a whole step the sphere would just touch, a tie rounding decides
+    es = [drop_test(stiffness, damping, solver, speed, (k + 0.5) / PHASES) for k in range(PHASES)]
+    return float(np.mean(es)), min(es), max(es)
+
+
+def slide_test(friction: float, stiffness: float, damping: float, solver: Solver) -> float:
+    """The friction coefficient a pair with ``friction`` gives: a sphere resting on a plate
+    under gravity starts sliding at :data:`SLIDE_SPEED` without spin; the slope of its
+    speed over :data:`SLIDE_TIME` (a least-squares line: it is still sliding at the end),
+    over g."""
+    mj = import_mujoco()
+    m, d = _probe("slide", solver)
+    dt = solver.dt
+    _set_pair(m, stiffness, damping, friction)
+    mj.mj_resetData(m, d)
+    for _ in range(int(0.05 / dt)):  # settle on the plate
+        mj.mj_step(m, d)
+    d.qvel[:] = 0.0
+    d.qvel[0] = SLIDE_SPEED
+    n = int(round(SLIDE_TIME / dt))
+    v = np.empty(n)
+    for i in range(n):
+        mj.mj_step(m, d)
+        v[i] = d.qvel[0]
+    slope = np.polyfit(np.arange(1, n + 1) * dt, v, 1)[0]
+    return float(-slope / GRAVITY)
+
+
+def oblique_test(pc: PairContact, solver: Solver, normal_speed: float = DROP_SPEED,
+                 slip: float = 3.0) -> tuple[float, float]:
+    r"""What a calibrated pair does in a sliding impact: a solid sphere without spin hits the
+    plate at ``normal_speed`` with a tangential speed ``slip`` times the least that keeps it
+    sliding throughout a Coulomb impact (:math:`(1 + 1/\kappa) \mu (1 + e) v_n`, kappa =
+    0.4). Returns (tangential / normal change of the sphere's velocity -- Coulomb's mu --,
+    the normal restitution). Not a calibration target: it shows what MuJoCo's soft friction
+    does where a knock needs it."""
+    mj = import_mujoco()
+    m, d = _probe("drop", solver)
+    _set_pair(m, pc.stiffness, pc.damping, pc.friction)
+    vt = slip * (1 + 1 / 0.4) * pc.mu * (1 + pc.e) * normal_speed
+    mj.mj_resetData(m, d)
+    d.qpos[2] = 0.01 + normal_speed * solver.dt * (4.0 - 0.5)
+    d.qvel[0], d.qvel[2] = vt, -normal_speed
+    touched = False
+    for _ in range(int(0.05 / solver.dt)):
+        mj.mj_step(m, d)
+        if d.ncon:
+            touched = True
+        elif touched:
+            break
+    dvn = d.qvel[2] + normal_speed
+    return float((vt - d.qvel[0]) / dvn), float(d.qvel[2] / normal_speed)
+
+
+def _bisect(f, lo: float, hi: float, want: float, rising: bool, iters: int = 40) -> float:
+    for _ in range(iters):
+        mid = 0.5 * (lo + hi)
+        if (f(mid) < want) == rising:
+            lo = mid
+        else:
+            hi = mid
+    return 0.5 * (lo + hi)
+
+
+def calibrate_restitution(e: float, solver: Solver, contact_time: float = CONTACT_TIME) -> float:
+    """The damping b [1/s] for which the drop test's mean over onset phases
+    (:func:`drop_restitution`) is ``e``."""
+    k = _stiffness(contact_time)
+    if e >= 1.0:
+        return 0.0
+    return _bisect(lambda b: drop_restitution(k, b, solver)[0], 0.0, 2.0 * math.sqrt(k), e,
+                   rising=False)
+
+
+def calibrate_friction(mu: float, stiffness: float, damping: float, solver: Solver) -> float:
+    """The friction coefficient to write for which the slide test gives ``mu``."""
+    if mu <= 0.0:
+        return 0.0
+    return _bisect(lambda f: slide_test(f, stiffness, damping, solver), 0.8 * mu, 1.25 * mu, mu,
+                   rising=True, iters=20)
+
+
+@lru_cache(maxsize=32)
+def pair_contact(e: float, mu: float, solver: Solver,
+                 contact_time: float = CONTACT_TIME) -> PairContact:
+    """The calibrated contact of a material pair (restitution ``e``, friction ``mu``)
+    with the model options ``solver`` (cached)."""
+    k = _stiffness(contact_time)
+    b = calibrate_restitution(e, solver, contact_time)
+    f = calibrate_friction(mu, k, b, solver)
+    mean, lo, hi = drop_restitution(k, b, solver)
+    return PairContact(e, mu, k, b, f, mean, slide_test(f, k, b, solver), lo, hi)
+
+
+@dataclass
+class _Body:
+    """A body added to the world: its MJCF and the state to restore after a rebuild."""
+
+    xml: str
+    geom: str
+    pair: PairContact | None
+    qpos: np.ndarray | None = None
+    qvel: np.ndarray | None = None
+
+
+class MujocoWorld(World):
+    """A MuJoCo model with the hand, at rest in its initial posture (module docstring).
+
+    MuJoCo's bodies are compiled into the model, so adding a target rebuilds the model and
+    carries the state over (joints, targets, time, gravity): a target may be added at any
+    time, as in pybullet.
+
+    Parameters
+    ----------
+    p : Params
+        Parameter set; the hand is generated from its ``finger.*`` and ``hand.*`` groups,
+        the contacts last ``mujoco.contact_ms``.
+    substeps : int
+        Physics steps per 1 ms tick (default :meth:`default_substeps`).
+    """
+
+    engine = "mujoco"
+
+    @classmethod
+    def default_substeps(cls, p: Params) -> int:
+        """:data:`STEPS_PER_CONTACT` steps in a contact: 16 per tick at 1 ms contacts."""
+        return max(1, math.ceil(STEPS_PER_CONTACT / p.mujoco.contact_ms - 1e-9))
+
+    def __init__(self, p: Params, substeps: int | None = None, gui: bool = False):
+        if gui:
+            raise CatchplanError("--gui is pybullet's; run --engine mujoco without it")
+        super().__init__(p, substeps or self.default_substeps(p))
+        self.mj = import_mujoco()
+        self.contact_time = p.mujoco.contact_ms * 1e-3
+        self.solver = Solver.of(p, self.dt)
+        self._g = np.array([0.0, 0.0, -GRAVITY])
+        self._bodies: list[_Body] = []
+        self._renderer = None
+        self._plan: tuple | None = None
+        self._build()
+        self._init_servo()
+
+    # --- construction --------------------------------------------------------------------
+
+    def _pair(self, e: float, mu: float) -> PairContact:
+        return pair_contact(float(e), float(mu), self.solver, self.contact_time)
+
+    def _xml(self) -> str:
+        palm, fingers = hand_mod.mjcf_hand(self.spec, limit_timeconst=2 * self.dt)
+        hand_geoms = [g for g in hand_mod.HAND_GEOMS if g != "palm" or self.spec.hand.palm]
+        bodies = "".join(b.xml for b in self._bodies)
+        pairs = "".join(f'<pair geom1="{b.geom}" geom2="{g}" {b.pair.attributes(self.solver)}/>'
+                        for b in self._bodies if b.pair is not None for g in hand_geoms)
+        pairs += "".join(f'<pair geom1="{b.geom}" geom2="{o.geom}" {b.pair.attributes(self.solver)}/>'
+                         for b in self._bodies if b.pair is not None
+                         for o in self._bodies if o.pair is None)
+        return (f'<mujoco model="catchplan_hand">'
+                f'<compiler angle="radian" inertiafromgeom="false" autolimits="true"/>'
+                f'{self.solver.option(self._g)}'
+                f'<visual><global offwidth="640" offheight="480"/></visual>'
+                f'<default><geom contype="0" conaffinity="0" margin="0"/></default>'
+                f'<worldbody><light pos="0 -0.5 1.5" dir="0 0.3 -1" directional="true"/>'
+                f'{palm}{fingers}{bodies}</worldbody>'
+                f'<contact>{pairs}</contact></mujoco>')
+
+    def _build(self) -> None:
+        """Compile the model from the hand and the bodies, and carry the state over."""
+        mj = self.mj
+        old = getattr(self, "data", None)
+        self.model = m = mj.MjModel.from_xml_string(self._xml())
+        self.data = d = mj.MjData(m)
+        self._scratch = mj.MjData(m)
+        self._jnt = {n: m.joint(n) for n in hand_mod.JOINTS}
+        self._qadr = {n: int(j.qposadr[0]) for n, j in self._jnt.items()}
+        self._vadr = {n: int(j.dofadr[0]) for n, j in self._jnt.items()}
+        self._hand_dofs = [self._vadr[n] for n in hand_mod.JOINTS]
+        self._site = {f: m.site(f"{f}_tip_point").id for f in hand_mod.FINGERS}
+        self._link_of_geom = {m.geom(g).id: g for g in hand_mod.HAND_GEOMS}
+        self._target_geom: dict[int, int] = {}
+        for i, b in enumerate(self._bodies):
+            gid = m.geom(b.geom).id
+            self._target_geom[i] = gid
+        if old is not None:
+            n = len(hand_mod.JOINTS)
+            d.qpos[:n], d.qvel[:n] = old.qpos[:n], old.qvel[:n]
+            d.qfrc_applied[:n] = old.qfrc_applied[:n]
+            d.time = old.time
+        for i, b in enumerate(self._bodies):
+            if b.qpos is not None:
+                bid = m.body(f"target{i}").id
+                ja = m.body_jntadr[bid]
+                qa, va = m.jnt_qposadr[ja], m.jnt_dofadr[ja]
+                d.qpos[qa:qa + 7] = b.qpos
+                d.qvel[va:va + 6] = b.qvel
+        mj.mj_forward(m, d)
+        self._renderer = None
+
+    def _save_targets(self) -> None:
+        m, d = self.model, self.data
+        for i, b in enumerate(self._bodies):
+            if b.pair is None:
+                continue
+            bid = m.body(f"target{i}").id
+            ja = m.body_jntadr[bid]
+            qa, va = m.jnt_qposadr[ja], m.jnt_dofadr[ja]
+            b.qpos, b.qvel = d.qpos[qa:qa + 7].copy(), d.qvel[va:va + 6].copy()
+
+    def _add(self, geom_xml: str, inertial: str, position, orientation, velocity,
+             pair: PairContact) -> int:
+        self._save_targets()
+        i = len(self._bodies)
+        x, y, z, w = (float(v) for v in orientation)
+        xml = (f'<body name="target{i}" pos="0 0 0"><freejoint name="target{i}"/>{inertial}'
+               f'{geom_xml.format(name=f"target{i}")}</body>')
+        b = _Body(xml, f"target{i}", pair,
+                  np.array([*map(float, position), w, x, y, z]),
+                  np.array([*map(float, velocity), 0.0, 0.0, 0.0]))
+        self._bodies.append(b)
+        self._build()
+        return i
+
+    def add_ball(self, position, velocity=(0.0, 0.0, 0.0)) -> int:
+        b = self.p.ball
+        rgba = " ".join(_fmt(c) for c in TARGET_RGBA)
+        geom = f'<geom name="{{name}}" type="sphere" size="{_fmt(b.radius)}" rgba="{rgba}"/>'
+        inertial = (f'<inertial pos="0 0 0" mass="{_fmt(b.mass)}" '
+                    f'diaginertia="{_fmt(b.inertia)} {_fmt(b.inertia)} {_fmt(b.inertia)}"/>')
+        return self._add(geom, inertial, position, (0, 0, 0, 1), velocity,
+                         self._pair(self.p.contact.e, self.p.contact.mu))
+
+    def add_cylinder(self, position, orientation, velocity=(0.0, 0.0, 0.0)) -> int:
+        c = self.p.cylinder
+        rgba = " ".join(_fmt(v) for v in TARGET_RGBA)
+        geom = (f'<geom name="{{name}}" type="cylinder" size="{_fmt(c.radius)} '
+                f'{_fmt(c.length / 2)}" rgba="{rgba}"/>')
+        inertial = (f'<inertial pos="0 0 0" mass="{_fmt(c.mass)}" diaginertia="{_fmt(c.inertia)} '
+                    f'{_fmt(c.inertia)} {_fmt(c.axial_inertia)}"/>')
+        return self._add(geom, inertial, position, orientation, velocity,
+                         self._pair(c.e, c.mu))
+
+    def add_plate(self, position, half_extents=(0.1, 0.1, 0.01)) -> int:
+        self._save_targets()
+        i = len(self._bodies)
+        size = " ".join(_fmt(v) for v in half_extents)
+        pos = " ".join(_fmt(float(v)) for v in position)
+        self._bodies.append(_Body(f'<geom name="plate{i}" type="box" size="{size}" pos="{pos}"/>',
+                                  f"plate{i}", None))
+        self._build()
+        return i
+
+    def close(self) -> None:
+        if self._renderer is not None:
+            self._renderer.close()
+            self._renderer = None
+
+    def set_gravity(self, g) -> None:
+        self._g = np.array([float(v) for v in g])
+        self.model.opt.gravity[:] = self._g
+
+    # --- state ---------------------------------------------------------------------------
+
+    def _body_adr(self, body: int) -> tuple[int, int]:
+        m = self.model
+        ja = m.body_jntadr[m.body(f"target{body}").id]
+        return int(m.jnt_qposadr[ja]), int(m.jnt_dofadr[ja])
+
+    def body_state(self, body: int):
+        qa, va = self._body_adr(body)
+        q, v = self.data.qpos, self.data.qvel
+        w, x, y, z = q[qa + 3:qa + 7]
+        orn = np.array([x, y, z, w])
+        ang = self.rotation(orn) @ v[va + 3:va + 6]  # MuJoCo's is in the body's frame
+        return q[qa:qa + 3].copy(), orn, v[va:va + 3].copy(), ang
+
+    def joint_state(self, names=hand_mod.JOINTS) -> tuple[np.ndarray, np.ndarray]:
+        d = self.data
+        return (np.array([d.qpos[self._qadr[n]] for n in names]),
+                np.array([d.qvel[self._vadr[n]] for n in names]))
+
+    def _set_joint(self, name: str, q: float) -> None:
+        self.data.qpos[self._qadr[name]] = q
+        self.data.qvel[self._vadr[name]] = 0.0
+        self.mj.mj_forward(self.model, self.data)
+
+    # --- stepping ------------------------------------------------------------------------
+
+    def _apply_torques(self, names: list[str], tau: list[float]) -> None:
+        f = self.data.qfrc_applied
+        for n, u in zip(names, tau):
+            f[self._vadr[n]] = u
+
+    def drive(self, targets, velocities=None, at=None) -> None:
+        super().drive(targets, velocities, at)
+        self._plan = None
+
+    def reset_joints(self, q) -> None:
+        super().reset_joints(q)
+        self._plan = None
+
+    def _servo_plan(self):
+        """The servo's references for every sub-step of this tick, as arrays (sub-step,
+        joint): the law of :meth:`.world.World._ref_position` and ``_ref_velocity``,
+        vectorized (a test holds them equal)."""
+        names = list(self._ref)
+        ts = self.t + np.arange(self.substeps) * self.dt
+        qr = np.empty((self.substeps, len(names)))
+        vr = np.empty_like(qr)
+        vmax = self.spec.max_speed
+        for j, n in enumerate(names):
+            kind, a, b, t0 = self._ref[n]
+            if kind == "track":
+                qr[:, j] = a + b * (ts - t0)
+                vr[:, j] = b
+            else:
+                step = vmax * (ts - t0)
+                qr[:, j] = b + np.maximum(-step, np.minimum(step, a - b))
+                vr[:, j] = np.where(np.abs(a - qr[:, j]) < 1e-12, 0.0, math.copysign(vmax, a - b))
+        kp = np.array([self._gains[n][0] for n in names])
+        kd = np.array([self._gains[n][1] for n in names])
+        qa = np.array([self._qadr[n] for n in names])
+        va = np.array([self._vadr[n] for n in names])
+        return self.t, qr, vr, kp, kd, qa, va
+
+    def _servo(self, t: float) -> None:
+        if not self._ref:
+            return
+        plan = self._plan
+        if plan is None or plan[0] != self.t:
+            plan = self._plan = self._servo_plan()
+        t0, qr, vr, kp, kd, qa, va = plan
+        k = int(round((t - t0) / self.dt))
+        d, lim = self.data, self.spec.hand.torque_limit
+        u = kp * (qr[k] - d.qpos[qa]) + kd * (vr[k] - d.qvel[va])
+        d.qfrc_applied[va] = np.clip(u, -lim, lim)
+
+    def _physics_step(self) -> None:
+        self.mj.mj_step(self.model, self.data)
+
+    def _touching(self, body: int) -> list[tuple[str, np.ndarray, float, float]]:
+        """MuJoCo's contacts of the last step between ``body`` and the hand (the forces
+        that acted in it): position on the target's surface, normal force."""
+        d = self.data
+        if d.ncon == 0:
+            return []
+        gid = self._target_geom.get(body)
+        con = d.contact
+        geom = con.geom
+        hits = np.nonzero(((geom[:, 0] == gid) | (geom[:, 1] == gid)) & (con.dist <= 0.0))[0]
+        out = []
+        f6 = np.zeros(6)
+        for i in hits.tolist():
+            g1, g2 = int(geom[i, 0]), int(geom[i, 1])
+            link = self._link_of_geom.get(g2 if g1 == gid else g1)
+            if link is None:
+                continue
+            self.mj.mj_contactForce(self.model, d, i, f6)
+            n = con.frame[i, :3]  # from geom1 to geom2
+            dist = float(con.dist[i])
+            towards_target = -n if g1 == gid else n
+            point = con.pos[i] - towards_target * (0.5 * dist)
+            out.append((link, point, float(f6[0]), dist))
+        return out
+
+    # --- finger kinematics ---------------------------------------------------------------
+
+    def _posed(self, q) -> Any:
+        """The scratch data at the hand's joint angles ``q`` (targets as they are)."""
+        s = self._scratch
+        s.qpos[:] = self.data.qpos
+        for n, v in zip(hand_mod.JOINTS, q):
+            s.qpos[self._qadr[n]] = float(v)
+        self.mj.mj_kinematics(self.model, s)
+        self.mj.mj_comPos(self.model, s)
+        return s
+
+    def tip_point(self, finger: str) -> np.ndarray:
+        q, _ = self.joint_state()
+        return self._posed(q).site_xpos[self._site[finger]].copy()
+
+    def mass_matrix(self, q) -> np.ndarray:
+        mj, m = self.mj, self.model
+        s = self._posed(q)
+        mj.mj_crb(m, s)
+        M = np.zeros((m.nv, m.nv))
+        try:
+            mj.mj_fullM(m, s, M)  # mujoco >= 4
+        except TypeError:
+            mj.mj_fullM(m, M, s.qM)
+        idx = self._hand_dofs
+        return M[np.ix_(idx, idx)]
+
+    def tip_jacobian(self, finger: str, q) -> np.ndarray:
+        s = self._posed(q)
+        jacp = np.zeros((3, self.model.nv))
+        self.mj.mj_jacSite(self.model, s, jacp, None, self._site[finger])
+        return jacp[:, self._hand_dofs]
+
+    # --- rendering -----------------------------------------------------------------------
+
+    def render(self, cam) -> np.ndarray:
+        raise CatchplanError("rendered vision is not available in --engine mujoco; use "
+                             "--vision ideal")
+
+
+def egl_available() -> bool:
+    """Whether MuJoCo's offscreen renderer can run here (EGL, headless)."""
+    os.environ.setdefault("MUJOCO_GL", "egl")
+    try:
+        mj = import_mujoco()
+        m = mj.MjModel.from_xml_string("<mujoco><worldbody/></mujoco>")
+        r = mj.Renderer(m, 8, 8)
+        r.close()
+        return True
+    except Exception:  # noqa: BLE001 -- any failure means: not here
+        return False
+
+
+__all__ = ["MujocoWorld", "PairContact", "pair_contact", "drop_test", "slide_test", "TICK"]

@@ -1,0 +1,138 @@
+r"""``catchplan referee``: the knock, or the two strikes, alone -- in each engine, against every model.
+
+A referee case is one set-up (a D and alpha_d for the ball, a theta for the cylinder) run in
+one engine with the true state and nothing in the way (:data:`OVERRIDES`: no drop scatter,
+no vision noise, latency or lost frames; the ideal vision hands the controller the true
+position), the finger driven to pass the planned q1d at the planned speed exactly as in a
+catch, and stopped as soon as the action is measured (:meth:`.episode.Episode.acted`). Its
+row holds what happened and every registered model's prediction *at the contact that
+happened* (measured root angle and speed, or measured tip velocities and stagger): the
+impact models are compared with the engine without the controller's timing error.
+
+The engines disagree where their contact models do; that spread is what any model error
+must be read against (issue 13).
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+from collections.abc import Mapping, Sequence
+from dataclasses import dataclass
+from typing import Any
+
+from catchplan.errors import CatchplanError
+from catchplan.params import Params
+
+from .engines import ENGINES
+from .targets import SIM_TARGETS
+
+#: What a referee case leaves out of the catch (set on the parameters for its run).
+OVERRIDES = {"drop.scatter": 0.0, "vision.noise_px": 0.0, "vision.drop_rate": 0.0,
+             "vision.latency_ms": 0.0}
+
+
+@dataclass(frozen=True)
+class RefereeSpec:
+    """What a target's referee row holds: the record keys it keeps, the measured quantity
+    and the per-model predictions at the contact, and how an error is expressed
+    (``relative``: in % of the measured value, else in the quantity's unit)."""
+
+    keys: tuple[str, ...]
+    measured: str
+    predicted: str
+    unit: str
+    relative: bool = False
+
+
+SPECS: dict[str, RefereeSpec] = {
+    "ball": RefereeSpec(("D_cm", "alpha_d_deg", "q1d_deg", "q1_contact_deg", "speed_contact_rad_s",
+                         "knock_speed_m_s", "alpha_meas_deg", "alpha_at_contact_deg"),
+                        "alpha_meas_deg", "alpha_at_contact_deg", "deg"),
+    "cylinder": RefereeSpec(("theta_deg", "strike_dt_ms", "root_speed_rad_s", "omega_meas_rad_s",
+                             "omega_at_contact_rad_s"),
+                            "omega_meas_rad_s", "omega_at_contact_rad_s", "%", relative=True),
+}
+
+
+def referee_params(p: Params) -> Params:
+    """``p`` without what a referee case leaves out (:data:`OVERRIDES`)."""
+    return p.replace(OVERRIDES, source="referee", note="the action alone: true state")
+
+
+def error(spec: RefereeSpec, measured: float | None, predicted: float | None) -> float:
+    """A model's error at one case: measured - predicted (deg), or for ``relative`` its
+    share of the measured value, in %; NaN where either is missing."""
+    if measured is None or predicted is None:
+        return math.nan
+    if spec.relative:
+        return 100.0 * (measured - predicted) / measured if measured else math.nan
+    return measured - predicted
+
+
+def run_case(p: Params, target: str, value: float, engine: str, model: str,
+             controls: Mapping[str, Any], substeps: int | None = None) -> dict:
+    """One referee case: the row of ``target`` at axis ``value`` (SI) in ``engine``."""
+    sim = SIM_TARGETS.get(target)
+    trial = dataclasses.replace(sim.trial(value, 0, model, "ideal", controls), engine=engine)
+    try:
+        rec = sim.run(referee_params(p), trial, substeps=substeps, until_acted=True).to_json()
+    except CatchplanError as exc:  # out of the finger's reach: a result, not a crash
+        axis = sim.core.axis.key
+        rec = {axis: sim.cell_value(value), "reachable": False, "reason": str(exc),
+               **({"alpha_d_deg": controls.get("alpha", 0.0)} if target == "ball" else {})}
+    return row(target, engine, rec)
+
+
+def row(target: str, engine: str, rec: dict) -> dict:
+    """The referee row of a record: the engine, the kept keys, and every model's error."""
+    spec = SPECS[target]
+    out: dict[str, Any] = {"engine": engine}
+    out.update({k: rec.get(k) for k in spec.keys})
+    out["reachable"] = rec.get("reachable", True)
+    preds = rec.get(spec.predicted) or {}
+    out["error"] = {name: error(spec, rec.get(spec.measured), v) for name, v in preds.items()}
+    if rec.get(spec.measured) is None:
+        out["reason"] = rec.get("reason", "") or "the action was not measured"
+    return out
+
+
+def run(p: Params, target: str, values: Sequence[float], engines: Sequence[str], model: str,
+        controls_for: Sequence[Mapping[str, Any]] = ({},), substeps: int | None = None,
+        progress=None) -> list[dict]:
+    """Every case: each value, each set of controls (the ball's alpha_d), each engine,
+    in that order. ``progress(done, total)`` is told after each case."""
+    for e in engines:
+        ENGINES.get(e)
+    rows = []
+    total = len(values) * len(controls_for) * len(engines)
+    for v in values:
+        for controls in controls_for:
+            for e in engines:
+                rows.append(run_case(p, target, v, e, model, controls, substeps))
+                if progress is not None:
+                    progress(len(rows), total)
+    return rows
+
+
+def spread(rows: Sequence[dict], target: str) -> list[dict]:
+    """Per case (the rows that differ only in engine): the engines' measured values, their
+    spread (largest - smallest; in % of the mean for a relative quantity) and every model's
+    largest |error| over the engines."""
+    spec = SPECS[target]
+    case_keys = [k for k in spec.keys[:2] if k in ("D_cm", "alpha_d_deg", "theta_deg")]
+    groups: dict[tuple, list[dict]] = {}
+    for r in rows:
+        groups.setdefault(tuple(r.get(k) for k in case_keys), []).append(r)
+    out = []
+    for key, rs in groups.items():
+        got = {r["engine"]: r.get(spec.measured) for r in rs}
+        vals = [v for v in got.values() if v is not None]
+        s = max(vals) - min(vals) if len(vals) > 1 else math.nan
+        if spec.relative and vals and s == s:
+            s = 100.0 * s / abs(sum(vals) / len(vals))
+        models = sorted({m for r in rs for m in r["error"]})
+        worst = {m: max((abs(r["error"][m]) for r in rs if m in r["error"]
+                         and r["error"][m] == r["error"][m]), default=math.nan) for m in models}
+        out.append({**dict(zip(case_keys, key)), "measured": got, "spread": s, "worst_error": worst})
+    return out

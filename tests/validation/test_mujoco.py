@@ -1,0 +1,143 @@
+"""The second engine (issue 13): MuJoCo simulates the hand pybullet simulates, with contacts
+calibrated to the same restitution and friction, behind the same :class:`World` interface.
+
+Independent references: pybullet's mass matrix and Jacobians of the URDF (for the MJCF
+written from the same parameters), the pair's e and mu (for the calibration), the scalar
+servo law of :class:`World` (for MuJoCo's vectorized one).
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+
+from catchplan import params
+from catchplan.params import load
+from catchplan.validation import hand as H
+from catchplan.validation import mujoco_world as MW
+from catchplan.validation.bullet_world import BulletWorld
+from catchplan.validation.mujoco_world import MujocoWorld
+
+
+@pytest.fixture(scope="module", params=[{}, {"hand.rotor_inertia": 3e-4, "finger.l1": 0.08,
+                                            "hand.tip_link_mass": 0.05, "finger.base": 0.06}],
+                ids=["preset", "another hand"])
+def both(request):
+    p = load(overrides=request.param)
+    with BulletWorld(p) as b, MujocoWorld(p) as m:
+        yield p, b, m
+
+
+def test_the_engines_mass_matrices_are_one_hand_at_random_postures(both):
+    """The MJCF and the URDF are written from the same parameters: the joint-space mass
+    matrices agree to 1e-9 (relative to the largest entry) at random postures, and so do
+    the fingertip Jacobians and, to pybullet's precision, the fingertip points."""
+    p, b, m = both
+    rng = np.random.default_rng(11)
+    for _ in range(8):
+        q = rng.uniform(-1.4, 1.4, len(H.JOINTS))
+        Mb, Mm = b.mass_matrix(q), m.mass_matrix(q)
+        assert np.abs(Mb - Mm).max() <= 1e-9 * np.abs(Mb).max()
+        for f in H.FINGERS:
+            assert m.tip_jacobian(f, q) == pytest.approx(b.tip_jacobian(f, q), abs=1e-9)
+    q = dict(zip(H.JOINTS, rng.uniform(-1.0, 1.0, len(H.JOINTS))))
+    b.reset_joints(q)
+    m.reset_joints(q)
+    for f in H.FINGERS:  # pybullet's link states are good to ~6e-9 m (test_world)
+        assert m.tip_point(f) == pytest.approx(b.tip_point(f), abs=1e-7)
+    assert m.effective_mass("R", q, (1.0, 0.0, 0.3)) == pytest.approx(
+        b.effective_mass("R", q, (1.0, 0.0, 0.3)), rel=1e-9)
+
+
+@pytest.mark.parametrize("pair", ["ball", "cylinder"])
+def test_the_calibrated_contact_gives_the_pairs_e_and_mu_within_2_percent(pair):
+    """A drop test gives the pair's e (averaged over where the contact starts between two
+    steps) within 2 % from 0.5 to 6 m/s, and a slide test its mu within 2 %; the damping
+    that does it is not the damped oscillator's (the published trap)."""
+    p = params.load()
+    e, mu = (p.contact.e, p.contact.mu) if pair == "ball" else (p.cylinder.e, p.cylinder.mu)
+    dt = 1e-3 / MujocoWorld.default_substeps(p)
+    solver = MW.Solver.of(p, dt)
+    pc = MW.pair_contact(e, mu, solver, p.mujoco.contact_ms * 1e-3)
+    for speed in (0.5, 2.0, 4.0, 6.0):
+        got, lo, hi = MW.drop_restitution(pc.stiffness, pc.damping, solver, speed)
+        assert got == pytest.approx(e, rel=0.02), speed
+        assert lo < got < hi  # a single contact's e depends on its onset phase
+    assert MW.slide_test(pc.friction, pc.stiffness, pc.damping, solver) == pytest.approx(mu, rel=0.02)
+    # the oscillator's formula for this e would give another damping
+    zeta = -math.log(e) / math.sqrt(math.pi**2 + math.log(e) ** 2)
+    assert abs(2 * zeta * math.sqrt(pc.stiffness) - pc.damping) > 0.05 * pc.damping
+
+
+def test_the_calibration_is_measured_not_assumed():
+    """The drop test follows its damping: no damping bounces back (nearly) elastically,
+    more damping less."""
+    solver = MW.Solver(1e-3 / 16)
+    k = (math.pi / 1e-3) ** 2
+    es = [MW.drop_restitution(k, b, solver)[0] for b in (0.0, 500.0, 2000.0)]
+    assert es[0] == pytest.approx(1.0, abs=0.03)
+    assert es[0] > es[1] > es[2]
+
+
+def test_the_vectorized_servo_is_the_worlds_servo_law(both):
+    """MuJoCo's servo computes every sub-step's references at once; they are the scalar
+    law of World._ref_position / _ref_velocity (tracking and posture references)."""
+    p, _, m = both
+    m.drive({"R_root": 0.4, "L_root": -0.2})
+    m.drive({"M_root": 0.1}, {"M_root": 3.0}, at=m.t + 1e-3)
+    t0, qr, vr, *_ = m._servo_plan()
+    names = list(m._ref)
+    for k in range(m.substeps):
+        t = t0 + k * m.dt
+        for j, n in enumerate(names):
+            assert qr[k, j] == pytest.approx(m._ref_position(n, t), abs=1e-12)
+            assert vr[k, j] == pytest.approx(m._ref_velocity(n, t), abs=1e-12)
+
+
+def test_a_mujoco_trial_is_the_same_record_twice_and_knocks():
+    """Same seed, same record (a rebuilt model, the calibration cached or not), and the
+    knock happens: the ball leaves the fingertip in a measured direction."""
+    from catchplan.validation.ball import BallTrial, run_ball
+
+    p = params.load()
+    trial = BallTrial(D=0.04, alpha_d=math.radians(-10), vision="ideal", seed=3, engine="mujoco")
+    a = run_ball(p, trial, until_acted=True).to_json()
+    MW.pair_contact.cache_clear()
+    b = run_ball(p, trial, until_acted=True).to_json()
+    assert a == b
+    assert a["alpha_meas_deg"] is not None and a["contact_fingers"] is not None
+    assert abs(a["alpha_meas_deg"] - (-10.0)) < 20.0
+
+
+def test_a_target_added_later_keeps_the_hands_state():
+    """MuJoCo compiles bodies into its model: adding a target rebuilds it, and the joints
+    keep their angles and speeds, the clock its time."""
+    p = params.load()
+    with MujocoWorld(p) as w:
+        w.reset_joints({"R_root": 0.3})
+        w.drive({"R_root": 0.8})
+        for _ in range(5):
+            w.step()
+        q, v = w.joint_state()
+        data_time = w.data.time
+        body = w.add_ball((0.0, 0.0, 0.3), (0.0, 0.0, -1.0))
+        q2, v2 = w.joint_state()
+        assert np.array_equal(q, q2) and np.array_equal(v, v2)
+        assert w.data.time == data_time
+        pos, orn, lin, ang = w.body_state(body)
+        assert pos == pytest.approx([0.0, 0.0, 0.3]) and lin == pytest.approx([0.0, 0.0, -1.0])
+        assert orn == pytest.approx([0.0, 0.0, 0.0, 1.0])
+
+
+def test_the_body_state_is_in_the_world_frame():
+    """MuJoCo keeps a free body's angular velocity in its own frame; body_state turns it
+    into the world frame, as pybullet reports it."""
+    p = params.load()
+    with MujocoWorld(p) as w:
+        q = MW.World.quaternion_from_euler(w, [0.0, math.pi / 2, 0.3])
+        body = w.add_cylinder((0.0, 0.0, 0.4), q)
+        qa, va = w._body_adr(body)
+        w.data.qvel[va + 3:va + 6] = w.rotation(q).T @ np.array([0.0, 0.0, 5.0])
+        assert w.body_state(body)[3] == pytest.approx([0.0, 0.0, 5.0], abs=1e-12)
