@@ -79,6 +79,8 @@ class BallTrial:
     vision: str = "render"  # or "ideal"
     seed: int = 0
     engine: str = DEFAULT_ENGINE
+    #: the controller's q1d table covers D +- this [m] (the referee, with the true D, needs less)
+    plan_width: float = 0.015
 
 
 @dataclass
@@ -164,11 +166,12 @@ def sim_params(p: Params, world: World | None = None, D: float | None = None,
 
 @lru_cache(maxsize=64)
 def plan_for(p_sim: Params, D: float, alpha_d: float, model: str, q1d_override: float | None,
-             q1d_offset: float) -> Plan:
+             q1d_offset: float, width: float = 0.015) -> Plan:
     """The q1d table of a trial, shared by the trials that ask for the same one (it depends
     only on the prediction's parameters and the trial's D, alpha_d, model and overrides,
     not on the seed), so a run of N trials at one D solves eq 13 once."""
-    return Plan(p_sim, alpha_d, model, D, q1d_override=q1d_override, q1d_offset=q1d_offset)
+    return Plan(p_sim, alpha_d, model, D, half_width=width, q1d_override=q1d_override,
+                q1d_offset=q1d_offset)
 
 
 @dataclass
@@ -207,7 +210,7 @@ class BallEpisode:
         self.p_sim: Params = (self._p_sim_given if self._p_sim_given is not None else
                               sim_params(p, world, trial.D, trial.alpha_d, trial.model))
         plan = plan_for(self.p_sim, trial.D, trial.alpha_d, trial.model, trial.q1d_override,
-                        trial.q1d_offset)
+                        trial.q1d_offset, trial.plan_width)
         if trial.knock and plan.lookup(trial.D) is None:
             raise self._unreachable()
         self.ctrl = BallController(self.p_sim, plan, knock=trial.knock)

@@ -255,7 +255,9 @@ class CylinderController:
         move overshot by 40 deg, into the falling cylinder (0 of 20 caught at 0 deg with
         1 mm of drop scatter)."""
         g = strike_geometry(theta, self.p)
-        if abs(math.degrees(theta)) > GRASP_TOLERANCE and g.reachable:
+        # to 1e-9 deg: an axis at the tolerance itself is called off in every engine (the
+        # engines' quaternions differ in the last bit)
+        if round(abs(math.degrees(theta)), 9) > GRASP_TOLERANCE and g.reachable:
             return False
         self.fallback = "out of reach" if not g.reachable else "no turn needed"
         self.strike = False

@@ -335,6 +335,7 @@ class MujocoWorld(World):
         self._bodies: list[_Body] = []
         self._renderer = None
         self._plan: tuple | None = None
+        self._f6 = np.zeros(6)
         self._build()
         self._init_servo()
 
@@ -500,19 +501,16 @@ class MujocoWorld(World):
         joint): the law of :meth:`.world.World._ref_position` and ``_ref_velocity``,
         vectorized (a test holds them equal)."""
         names = list(self._ref)
-        ts = self.t + np.arange(self.substeps) * self.dt
-        qr = np.empty((self.substeps, len(names)))
-        vr = np.empty_like(qr)
+        refs = [self._ref[n] for n in names]
+        track = np.array([r[0] == "track" for r in refs])
+        a, b, t0 = (np.array([r[i] for r in refs]) for i in (1, 2, 3))
+        ts = (self.t + np.arange(self.substeps) * self.dt)[:, None]
         vmax = self.spec.max_speed
-        for j, n in enumerate(names):
-            kind, a, b, t0 = self._ref[n]
-            if kind == "track":
-                qr[:, j] = a + b * (ts - t0)
-                vr[:, j] = b
-            else:
-                step = vmax * (ts - t0)
-                qr[:, j] = b + np.maximum(-step, np.minimum(step, a - b))
-                vr[:, j] = np.where(np.abs(a - qr[:, j]) < 1e-12, 0.0, math.copysign(vmax, a - b))
+        step = vmax * (ts - t0)
+        goto_q = b + np.maximum(-step, np.minimum(step, a - b))
+        qr = np.where(track, a + b * (ts - t0), goto_q)
+        goto_v = np.where(np.abs(a - goto_q) < 1e-12, 0.0, np.copysign(vmax, a - b))
+        vr = np.where(track, b, goto_v)
         kp = np.array([self._gains[n][0] for n in names])
         kd = np.array([self._gains[n][1] for n in names])
         qa = np.array([self._qadr[n] for n in names])
@@ -529,7 +527,7 @@ class MujocoWorld(World):
         k = int(round((t - t0) / self.dt))
         d, lim = self.data, self.spec.hand.torque_limit
         u = kp * (qr[k] - d.qpos[qa]) + kd * (vr[k] - d.qvel[va])
-        d.qfrc_applied[va] = np.clip(u, -lim, lim)
+        d.qfrc_applied[va] = np.minimum(np.maximum(u, -lim, out=u), lim, out=u)
 
     def _physics_step(self) -> None:
         self.mj.mj_step(self.model, self.data)
@@ -542,20 +540,23 @@ class MujocoWorld(World):
             return []
         gid = self._target_geom.get(body)
         con = d.contact
-        geom = con.geom
-        hits = np.nonzero(((geom[:, 0] == gid) | (geom[:, 1] == gid)) & (con.dist <= 0.0))[0]
         out = []
-        f6 = np.zeros(6)
-        for i in hits.tolist():
-            g1, g2 = int(geom[i, 0]), int(geom[i, 1])
-            link = self._link_of_geom.get(g2 if g1 == gid else g1)
-            if link is None:
+        f6 = self._f6
+        for i, (g1, g2) in enumerate(con.geom.tolist()):
+            # the frame's normal points from geom1 to geom2; the contact point lies midway
+            # between the surfaces, the target's deepest point half the depth toward the other
+            if gid == g1:
+                other, sign = g2, 1.0
+            elif gid == g2:
+                other, sign = g1, -1.0
+            else:
+                continue
+            link = self._link_of_geom.get(other)
+            dist = float(con.dist[i])
+            if link is None or dist > 0.0:
                 continue
             self.mj.mj_contactForce(self.model, d, i, f6)
-            n = con.frame[i, :3]  # from geom1 to geom2
-            dist = float(con.dist[i])
-            towards_target = -n if g1 == gid else n
-            point = con.pos[i] - towards_target * (0.5 * dist)
+            point = con.pos[i] - con.frame[i, :3] * (0.5 * dist * sign)
             out.append((link, point, float(f6[0]), dist))
         return out
 

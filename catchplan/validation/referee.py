@@ -17,7 +17,7 @@ from __future__ import annotations
 
 import dataclasses
 import math
-from collections.abc import Mapping, Sequence
+from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass
 from typing import Any
 
@@ -26,6 +26,9 @@ from catchplan.params import Params
 
 from .engines import ENGINES
 from .targets import SIM_TARGETS
+
+#: The ball's q1d table around the true D [m]: the ideal vision measures D to ~1e-12 m.
+PLAN_WIDTH = 0.002
 
 #: What a referee case leaves out of the catch (set on the parameters for its run).
 OVERRIDES = {"drop.scatter": 0.0, "vision.noise_px": 0.0, "vision.drop_rate": 0.0,
@@ -43,12 +46,15 @@ class RefereeSpec:
     predicted: str
     unit: str
     relative: bool = False
+    #: the trial as the referee runs it (the ball's q1d table only around the true D)
+    narrow: Callable[[Any], Any] = lambda trial: trial
 
 
 SPECS: dict[str, RefereeSpec] = {
     "ball": RefereeSpec(("D_cm", "alpha_d_deg", "q1d_deg", "q1_contact_deg", "speed_contact_rad_s",
                          "knock_speed_m_s", "alpha_meas_deg", "alpha_at_contact_deg"),
-                        "alpha_meas_deg", "alpha_at_contact_deg", "deg"),
+                        "alpha_meas_deg", "alpha_at_contact_deg", "deg",
+                        narrow=lambda t: dataclasses.replace(t, plan_width=PLAN_WIDTH)),
     "cylinder": RefereeSpec(("theta_deg", "strike_dt_ms", "root_speed_rad_s", "omega_meas_rad_s",
                              "omega_at_contact_rad_s"),
                             "omega_meas_rad_s", "omega_at_contact_rad_s", "%", relative=True),
@@ -74,7 +80,9 @@ def run_case(p: Params, target: str, value: float, engine: str, model: str,
              controls: Mapping[str, Any], substeps: int | None = None) -> dict:
     """One referee case: the row of ``target`` at axis ``value`` (SI) in ``engine``."""
     sim = SIM_TARGETS.get(target)
-    trial = dataclasses.replace(sim.trial(value, 0, model, "ideal", controls), engine=engine)
+    spec = SPECS[target]
+    trial = spec.narrow(dataclasses.replace(sim.trial(value, 0, model, "ideal", controls),
+                                            engine=engine))
     try:
         rec = sim.run(referee_params(p), trial, substeps=substeps, until_acted=True).to_json()
     except CatchplanError as exc:  # out of the finger's reach: a result, not a crash
@@ -93,7 +101,9 @@ def row(target: str, engine: str, rec: dict) -> dict:
     preds = rec.get(spec.predicted) or {}
     out["error"] = {name: error(spec, rec.get(spec.measured), v) for name, v in preds.items()}
     if rec.get(spec.measured) is None:
-        out["reason"] = rec.get("reason", "") or "the action was not measured"
+        fallback = rec.get("fallback")
+        out["reason"] = (f"no strike ({fallback})" if fallback else
+                         rec.get("reason", "") or "the action was not measured")
     return out
 
 

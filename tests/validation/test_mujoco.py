@@ -141,3 +141,26 @@ def test_the_body_state_is_in_the_world_frame():
         qa, va = w._body_adr(body)
         w.data.qvel[va + 3:va + 6] = w.rotation(q).T @ np.array([0.0, 0.0, 5.0])
         assert w.body_state(body)[3] == pytest.approx([0.0, 0.0, 5.0], abs=1e-12)
+
+
+def test_a_contact_is_reported_on_the_targets_surface():
+    """A ball resting on the palm: its contact lies on the ball's surface below its
+    centre, and the normal impulses the step tallies carry its weight (over 0.1 s, the
+    soft contact chattering at rest)."""
+    p = params.load()
+    with MujocoWorld(p) as w:
+        r = p.ball.radius
+        body = w.add_ball((0.0, -0.01, r - 1e-5))
+        for _ in range(200):
+            w.step()
+        tally: dict[str, float] = {}
+        points = []
+        for _ in range(100):
+            w.step(watch=body, impulses=tally)
+            points += [(pt, dist) for link, pt, _, dist in w.contacts(body) if link == "palm"]
+        assert set(tally) == {"palm"}
+        assert tally["palm"] / 0.1 == pytest.approx(p.ball.mass * params.GRAVITY, rel=0.01)
+        pos = w.body_state(body)[0]
+        pt, dist = points[-1]
+        assert dist <= 0.0 and pt[2] < pos[2]
+        assert np.linalg.norm(pt - pos) == pytest.approx(r, abs=1e-6)

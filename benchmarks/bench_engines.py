@@ -1,0 +1,78 @@
+"""The second engine's speed (issue 13): a referee case per engine, and a MuJoCo catch
+episode against pybullet's, both measured in the same run.
+
+* One referee case (`catchplan referee`: the knock, or the two strikes, alone) per engine,
+  the median over cases of the default table, after one warm-up case per engine (imports,
+  MuJoCo's contact calibration). Aim: <= 0.2 s per case per engine.
+* A whole catch with ideal vision (`validate --vision ideal`, hold test included), as wall
+  time per simulated second, MuJoCo over pybullet on the same seeds; the simulated time is
+  the ticks each stepped (counted at World.step). Aim: <= 1 (no slower).
+"""
+
+import math
+import statistics
+import time
+
+from catchplan.params import load
+from catchplan.validation import referee
+from catchplan.validation import world as world_mod
+from catchplan.validation.ball import BallTrial, run_ball
+from catchplan.validation.cylinder import CylinderTrial, run_cylinder
+
+
+def case_time(p, target, values, controls, engine):
+    referee.run_case(p, target, values[0], engine, "coulomb", controls[0])  # warm-up
+    times = []
+    for v in values:
+        for c in controls:
+            t0 = time.perf_counter()
+            referee.run_case(p, target, v, engine, "coulomb", c)
+            times.append(time.perf_counter() - t0)
+    return statistics.median(times)
+
+
+def wall_per_sim_second(run, seeds):
+    """Median wall seconds per simulated second of ``run(seed)``."""
+    step = world_mod.World.step
+    out = []
+    for s in seeds:
+        ticks = [0]
+
+        def counted(self, *a, **k):
+            ticks[0] += 1
+            return step(self, *a, **k)
+
+        world_mod.World.step = counted
+        try:
+            t0 = time.perf_counter()
+            run(s)
+            wall = time.perf_counter() - t0
+        finally:
+            world_mod.World.step = step
+        out.append(wall / (ticks[0] * world_mod.TICK))
+    return statistics.median(out)
+
+
+def main():
+    p = load()
+    print("referee case [s] (median; aim <= 0.2 per engine)")
+    for target, values, controls in (
+            ("ball", [0.02, 0.04, 0.06, 0.08], [{"alpha": a} for a in (-20.0, 0.0, 20.0)]),
+            ("cylinder", [math.radians(t) for t in (20, 30, 40, 50)], [{}])):
+        for engine in ("pybullet", "mujoco"):
+            print(f"  {target:8s} {engine:8s} {case_time(p, target, values, controls, engine):.3f}")
+    print("catch episode, ideal vision: wall s per simulated s, mujoco / pybullet (aim <= 1)")
+    seeds = range(3)
+    for name, make in (
+            ("ball D = 6 cm", lambda s, e: run_ball(p, BallTrial(D=0.06, seed=s, vision="ideal",
+                                                                engine=e))),
+            ("cylinder 40 deg", lambda s, e: run_cylinder(p, CylinderTrial(
+                theta=math.radians(40), seed=s, vision="ideal", engine=e)))):
+        make(0, "mujoco")  # warm-up: the calibration
+        wb = wall_per_sim_second(lambda s: make(s, "pybullet"), seeds)
+        wm = wall_per_sim_second(lambda s: make(s, "mujoco"), seeds)
+        print(f"  {name:16s} pybullet {wb:.3f}  mujoco {wm:.3f}  ratio {wm / wb:.2f}")
+
+
+if __name__ == "__main__":
+    main()
