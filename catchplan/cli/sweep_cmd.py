@@ -134,7 +134,8 @@ def _summary(summary_path: str, choose_alpha: bool, compare_text: str | None,
         _print_comparison(lines, sweep.compare_logs(lines, _read_existing(against_path,
                                                                           "--against")),
                           {"control_log": against_path}, fmt,
-                          f"strategy {summary_path} against control {against_path}")
+                          f"strategy {summary_path} against control {against_path} (paired: "
+                          f"trials both ran with one seed; same_verdict: of those, judged alike)")
         return
     if choose_alpha:
         _choose_alpha(lines, fmt)

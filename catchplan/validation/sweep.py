@@ -468,6 +468,10 @@ def compare_logs(strategy: list[dict], control: list[dict]) -> list[dict]:
     (what a ``--strategy`` chose at each axis value, e.g. ``alpha_d``) is reported, not
     matched -- but each log's cells must be told apart by the shared keys alone.
 
+    Trials of the two logs with the same coordinates, index and seed -- the same trial in
+    another engine or set-up -- are paired: ``paired`` counts them, ``same_verdict`` those
+    both logs judged alike (both caught or both not).
+
     Raises :class:`SweepError` where the logs are of different targets, share no key, the
     shared keys do not tell cells apart, or they share no cell."""
     if not strategy or not control:
@@ -482,10 +486,30 @@ def compare_logs(strategy: list[dict], control: list[dict]) -> list[dict]:
                          f"{', '.join(other)})")
     theirs = _by_coordinates(summarize(control), keys, "control")
     ours = _by_coordinates(summarize(strategy), keys, "strategy")
-    pairs = [(s, theirs[k]) for k, s in ours.items() if k in theirs]
+    pairs = [(k, s, theirs[k]) for k, s in ours.items() if k in theirs]
     if not pairs:
         raise SweepError("the logs share no cell")
-    return [{**{k: s[k] for k in mine}, **_versus(s, c)} for s, c in pairs]
+    verdicts = _paired_verdicts(strategy, control, keys)
+    return [{**{k: s[k] for k in mine}, **_versus(s, c),
+             "paired": len(verdicts.get(key, [])),
+             "same_verdict": sum(a == b for a, b in verdicts.get(key, []))}
+            for key, s, c in pairs]
+
+
+def _paired_verdicts(strategy: list[dict], control: list[dict], keys: list[str]) -> dict:
+    """Per cell (coordinates on ``keys``): the (strategy, control) ``caught`` of each trial
+    that both logs ran with the same index and seed."""
+    def coords(ln: dict):
+        return cell_key({x: ln["cell"][x] for x in keys})
+
+    theirs = {(coords(ln), int(ln["trial"]), int(ln["seed"])): bool(ln["record"].get("caught"))
+              for ln in control}
+    out: dict = {}
+    for ln in strategy:
+        k = (coords(ln), int(ln["trial"]), int(ln["seed"]))
+        if k in theirs:
+            out.setdefault(k[0], []).append((bool(ln["record"].get("caught")), theirs[k]))
+    return out
 
 
 def _by_coordinates(rows: list[dict], keys: list[str], which: str) -> dict:
