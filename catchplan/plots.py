@@ -547,3 +547,66 @@ def _wrap(text: str, width: int) -> str:
     import textwrap
 
     return "\n".join(textwrap.fill(part, width) for part in text.split("\n"))
+
+
+def fig_referee(docs: Sequence[tuple[str, dict]], model: str = "coulomb"):
+    """``catchplan referee --format json`` documents side by side, one panel each (titled by
+    its label): every case's error of ``model`` at the contact that happened (measured -
+    predicted; the ball's U_alpha in degrees against alpha_d, one line per D; the
+    cylinder's omega in % against theta), pybullet solid with dots, MuJoCo dashed with
+    squares. One y scale for all panels, so that the engines' spread in one experiment can
+    be read against another's."""
+    from matplotlib import colormaps
+
+    if not docs:
+        raise CatchplanError("no referee documents")
+    fig = _figure(min(4.2 * len(docs), 17.0), 3.9)
+    axes = np.atleast_1d(fig.subplots(1, len(docs), sharey=True))
+    styles = {"pybullet": ("-", "o"), "mujoco": ("--", "s")}
+    ball = docs[0][1].get("target") == "ball"
+    every = [r["error"].get(model) for _, d in docs for r in d["records"]]
+    if not any(v is not None for v in every):
+        raise CatchplanError(f"no case has a {model} prediction")
+    groups = sorted({r["D_cm"] for _, d in docs for r in d["records"]}) if ball else [None]
+    cmap = colormaps["viridis"]
+    for ax, (label, doc) in zip(axes, docs):
+        for engine in doc["engines"]:
+            line, mark = styles.get(engine, (":", "^"))
+            for gi, g in enumerate(groups):
+                rows = [r for r in doc["records"] if r["engine"] == engine
+                        and (g is None or r["D_cm"] == g) and r["error"].get(model) is not None]
+                if not rows:
+                    continue
+                xs = [r["alpha_d_deg"] if ball else r["theta_deg"] for r in rows]
+                ys = [r["error"][model] for r in rows]
+                color = cmap(gi / max(len(groups) - 1, 1)) if ball else "k"
+                name = f"{engine}, D = {g:g} cm" if ball else engine
+                ax.plot(xs, ys, line, marker=mark, ms=4, lw=1.1, color=color, label=name)
+        ax.axhline(0.0, color="0.6", lw=0.8)
+        if ball:
+            ax.axhspan(-1.0, 1.0, color="0.92", zorder=0)
+        ax.set_title(label, fontsize=8)
+        ax.set_xlabel("alpha_d [deg]" if ball else "theta [deg]")
+    axes[0].set_ylabel(f"measured - {model} " + ("[deg]" if ball else "[% of measured omega]"))
+    handles, labels = axes[0].get_legend_handles_labels()
+    fig.legend(handles, labels, fontsize=6, ncol=4 if ball else 2, loc="outside lower center",
+               frameon=False)
+    fig.suptitle(("Ball: the knock alone in both engines, U_alpha against " if ball else
+                  "Cylinder: the strikes alone in both engines, omega against ") + model,
+                 fontsize=9)
+    return fig
+
+
+def referee_label(doc: dict) -> str:
+    """What a referee document changed: its parameters that differ from its preset's
+    (``preset`` where none does)."""
+    from . import params as params_mod
+
+    try:
+        base = params_mod.load(doc.get("preset") or "namiki2004").to_json()
+    except CatchplanError:
+        return "?"
+    got = doc.get("params", {})
+    diff = [f"{k} = {v:g}" if isinstance(v, (int, float)) else f"{k} = {v}"
+            for k, v in got.items() if k in base and v != base[k]]
+    return ", ".join(diff) or "preset"

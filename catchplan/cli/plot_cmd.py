@@ -38,7 +38,7 @@ def _output_option(default: str):
 
 
 @click.group("plot", short_help="Draw a figure: alpha-q1 (Fig. 6), q1d-D, geometry (Fig. 5), "
-                                "trajectory, success-map, sensitivity, omega-theta, omega-sim.")
+                                "trajectory, success-map, sensitivity, omega-theta, omega-sim, referee.")
 def command():
     """Draw a figure: alpha-q1 (Fig. 6), q1d-D, geometry (Fig. 5), trajectory (flight after
     the knock), success-map (a sweep log), sensitivity, omega-theta (cylinder), omega-sim
@@ -293,6 +293,46 @@ def omega_sim(records, output):
     for name in records:
         recs += _trial_records(name)
     _save(plots.fig_omega_sim(recs), output)
+
+
+@command.command("referee", short_help="Referee documents side by side: each model's error in "
+                                       "both engines.")
+@click.argument("docs", nargs=-1, required=True, type=click.Path(dir_okay=False))
+@click.option("--model", default="coulomb", show_default=True,
+              help="The model whose error is drawn.")
+@_output_option("referee.png")
+def referee(docs, model, output):
+    """`catchplan referee --format json` outputs side by side, one panel each, titled by
+    the parameters it changed: the error of --model at the contact that happened, in each
+    engine (the ball's U_alpha against alpha_d per D, the cylinder's omega against theta).
+
+    \b
+    Example:
+      catchplan referee --D 2:8:1 --alpha -30:20:10 --format json > r.json
+      catchplan referee --D 2:8:1 --alpha -30:20:10 --set contact.mu=0 --format json > r0.json
+      catchplan plot referee r.json r0.json -o figures/referee-ball.png
+    """
+    import json
+
+    from catchplan import plots
+
+    _refuse_overwriting([Path(d) for d in docs], output)
+    loaded = []
+    for name in docs:
+        path = Path(name)
+        if not path.exists():
+            raise click.BadParameter(f"{name!r} does not exist", param_hint="DOCS")
+        try:
+            doc = json.loads(path.read_text())
+        except (json.JSONDecodeError, UnicodeDecodeError):
+            doc = None
+        if not isinstance(doc, dict) or "engines" not in doc or "records" not in doc:
+            raise click.BadParameter(f"{name!r} is not a `catchplan referee --format json` "
+                                     f"document", param_hint="DOCS")
+        loaded.append((plots.referee_label(doc), doc))
+    if len({d.get("target") for _, d in loaded}) > 1:
+        raise click.BadParameter("the documents are of different targets", param_hint="DOCS")
+    _save(plots.fig_referee(loaded, model), output)
 
 
 def _trial_records(name: str) -> list[dict]:

@@ -1,0 +1,97 @@
+"""``catchplan referee``: the action alone in each engine, every model's error, the spread;
+``plot referee`` draws it; ``validate --engine mujoco`` runs the whole catch."""
+
+from __future__ import annotations
+
+import json
+import math
+
+import pytest
+from click.testing import CliRunner
+
+from catchplan.validation import referee
+
+from ._helpers import run
+
+
+@pytest.fixture(scope="module")
+def runner():
+    return CliRunner()
+
+
+@pytest.fixture(scope="module")
+def ball_doc(runner):
+    r = run(runner, "referee", "--D", "3,6", "--alpha", "-10,0", "--format", "json")
+    assert r.exit_code == 0, r.output
+    return json.loads(r.stdout)
+
+
+def test_a_record_per_case_and_engine_with_every_models_prediction(ball_doc):
+    recs = ball_doc["records"]
+    assert [(r["engine"], r["D_cm"], r["alpha_d_deg"]) for r in recs] == [
+        (e, D, a) for D in (3.0, 6.0) for a in (-10.0, 0.0) for e in ("pybullet", "mujoco")]
+    for r in recs:
+        assert set(r["alpha_at_contact_deg"]) == {"coulomb", "paper"}
+        for m, pred in r["alpha_at_contact_deg"].items():
+            assert r["error"][m] == pytest.approx(r["alpha_meas_deg"] - pred, abs=1e-6)
+        # the knock happened where it was planned: near q1d, at the finger's speed
+        assert abs(r["q1_contact_deg"] - r["q1d_deg"]) < 2.0
+    assert ball_doc["overrides"] == referee.OVERRIDES
+
+
+def test_the_spread_is_the_engines_difference(ball_doc):
+    by = {(r["D_cm"], r["alpha_d_deg"], r["engine"]): r["alpha_meas_deg"]
+          for r in ball_doc["records"]}
+    for c in ball_doc["cases"]:
+        a, b = (by[(c["D_cm"], c["alpha_d_deg"], e)] for e in ("pybullet", "mujoco"))
+        assert c["spread"] == pytest.approx(abs(a - b), abs=1e-9)
+
+
+def test_the_pybullet_case_is_the_catchs_knock(runner):
+    """The referee's pybullet row is the knock a catch with ideal vision and no scatter
+    makes (the same controller): its U_alpha equals the full episode's to 1e-6 deg."""
+    from catchplan import params
+    from catchplan.validation.ball import BallTrial, run_ball
+
+    p = referee.referee_params(params.load())
+    rec = run_ball(p, BallTrial(D=0.05, alpha_d=math.radians(-5), vision="ideal")).to_json()
+    row = referee.run_case(params.load(), "ball", 0.05, "pybullet", "coulomb", {"alpha": -5.0})
+    assert row["alpha_meas_deg"] == pytest.approx(rec["alpha_meas_deg"], abs=1e-6)
+
+
+def test_the_cylinder_case_reports_omega_in_percent(runner):
+    r = run(runner, "referee", "--target", "cylinder", "--theta", "10,40", "--format", "json")
+    assert r.exit_code == 0, r.output
+    recs = json.loads(r.stdout)["records"]
+    at40 = [x for x in recs if x["theta_deg"] == 40.0]
+    assert len(at40) == 2 and all(x["omega_meas_rad_s"] > 0 for x in at40)
+    for x in at40:
+        for m, pred in x["omega_at_contact_rad_s"].items():
+            assert x["error"][m] == pytest.approx(
+                100 * (x["omega_meas_rad_s"] - pred) / x["omega_meas_rad_s"], abs=1e-6)
+    # at the grasp tolerance the strike is called off, in both engines
+    at10 = [x for x in recs if x["theta_deg"] == 10.0]
+    assert all(x["omega_meas_rad_s"] is None and "no turn needed" in x["reason"] for x in at10)
+
+
+def test_plot_referee_draws_the_documents(runner, ball_doc, tmp_path):
+    a = tmp_path / "a.json"
+    a.write_text(json.dumps(ball_doc))
+    out = tmp_path / "r.png"
+    r = run(runner, "plot", "referee", str(a), str(a), "-o", str(out))
+    assert r.exit_code == 0, r.output
+    assert out.stat().st_size > 10_000
+    notes = tmp_path / "notes.json"
+    notes.write_text("{}")
+    r = run(runner, "plot", "referee", str(notes), "-o", str(out))
+    assert r.exit_code == 2 and "is not a `catchplan referee --format json`" in r.stderr
+
+
+def test_validate_runs_the_whole_catch_in_mujoco(runner):
+    r = run(runner, "validate", "--D", "5", "--engine", "mujoco", "--vision", "ideal",
+            "--format", "json")
+    assert r.exit_code == 0, r.output
+    doc = json.loads(r.stdout)
+    assert doc["engine"] == "mujoco" and len(doc["records"]) == 1
+    rec = doc["records"][0]
+    assert rec["alpha_meas_deg"] is not None and rec["reason"] != "not finished"
