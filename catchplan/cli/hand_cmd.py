@@ -9,12 +9,14 @@ import click
 from .common import format_option, format_rows, load_params, note, out, param_options, dumps_json, envelope
 
 
-@click.command("hand", short_help="Describe the simulated 8-joint hand; write it as URDF.")
+@click.command("hand", short_help="Describe the simulated 8-joint hand; write it as URDF or MJCF.")
 @click.option("--urdf", "urdf_path", type=click.Path(dir_okay=False), default=None,
-              metavar="FILE", help="Write the generated hand to FILE (URDF).")
+              metavar="FILE", help="Write the generated hand to FILE (URDF, for pybullet).")
+@click.option("--mjcf", "mjcf_path", type=click.Path(dir_okay=False), default=None,
+              metavar="FILE", help="Write the same hand to FILE (MJCF, for MuJoCo).")
 @format_option
 @param_options
-def command(urdf_path, fmt, preset, config, sets):
+def command(urdf_path, mjcf_path, fmt, preset, config, sets):
     """The three-fingered, eight-joint hand the simulator uses, built from finger.l1,
     finger.l2, finger.base, finger.speed and the hand.* parameters (link radius and masses,
     palm, middle-finger offset, joint ranges, torque limit, rotor inertia, servo): its
@@ -24,6 +26,7 @@ def command(urdf_path, fmt, preset, config, sets):
     Examples:
       catchplan hand
       catchplan hand --urdf hand.urdf --set finger.l1=0.07 --set hand.torque_limit=4
+      catchplan hand --mjcf hand.xml
     """
     from pathlib import Path
 
@@ -32,11 +35,13 @@ def command(urdf_path, fmt, preset, config, sets):
 
     p = load_params(preset, config, sets)
     spec = H.spec_from(p)
-    if urdf_path is not None:
-        path = Path(urdf_path)
+    for flag, target, text in (("--urdf", urdf_path, H.urdf), ("--mjcf", mjcf_path, H.mjcf)):
+        if target is None:
+            continue
+        path = Path(target)
         if not path.parent.exists():
-            raise click.UsageError(f"--urdf {urdf_path!r}: folder {str(path.parent)!r} does not exist")
-        write_text(path, H.urdf(spec))
+            raise click.UsageError(f"{flag} {target!r}: folder {str(path.parent)!r} does not exist")
+        write_text(path, text(spec))
         note(f"wrote {path}")
     ranges = {"base": spec.base_range, "root": spec.root_range, "tip": spec.tip_range}
     rows = []

@@ -34,9 +34,13 @@ def _engines(text: str) -> list[str]:
               metavar="NAMES", help="Engines to run each case in, comma-separated.")
 @click.option("--substeps", type=click.IntRange(1, 1000), default=None,
               help="Physics steps per 1 ms tick.  [default: each engine's]")
+@click.option("--calibration", is_flag=True,
+              help="Print MuJoCo's calibrated contact pairs instead (the drop, slide and "
+                   "sliding-impact tests); run no case.")
 @format_option
 @param_options
-def command(target, alpha_text, model, engine_text, substeps, fmt, preset, config, sets, **axes):
+def command(target, alpha_text, model, engine_text, substeps, calibration, fmt, preset, config,
+            sets, **axes):
     """Run the knock (ball) or the two strikes (cylinder) alone in each engine: the true
     state, no vision noise, latency, lost frames or drop scatter; the finger driven to pass
     the planned q1d at the planned speed, as in a catch; stopped once the ball's direction
@@ -55,9 +59,13 @@ def command(target, alpha_text, model, engine_text, substeps, fmt, preset, confi
       catchplan referee --target cylinder --theta 10:50:10
       catchplan referee --D 6 --alpha 0 --set contact.mu=0 --set mujoco.contact_ms=0.25
       catchplan referee --D 2:8:1 --alpha -30:20:10 --format json
+      catchplan referee --calibration
     """
     from catchplan.validation import referee
 
+    if calibration:
+        _calibration(load_params(preset, config, sets), fmt)
+        return
     tg = get_target(target)
     values = axis_values(tg, axis_text(tg, axes), tg.axis.referee_default)
     model = tg.model(model)
@@ -83,6 +91,22 @@ def command(target, alpha_text, model, engine_text, substeps, fmt, preset, confi
                                 overrides=referee.OVERRIDES, records=rows, cases=cases)) + "\n")
         return
     _print(rows, cases, target, model, engines, fmt)
+
+
+def _calibration(p, fmt: str) -> None:
+    require_engine("mujoco", "ideal")
+    from catchplan.validation import mujoco_world
+
+    rows = mujoco_world.calibration_report(p)
+    if fmt == "json":
+        out(dumps_json(envelope("", p, calibration=rows)) + "\n")
+        return
+    cols = list(rows[0])
+    out(format_rows(rows, fmt, cols, digits={c: 4 for c in cols},
+                    header=f"MuJoCo's contact pairs, {p.mujoco.contact_ms:g} ms contacts: asked "
+                           f"(e, mu), written (solref = -stiffness -damping, friction), "
+                           f"measured (drop e over onset phases, slide mu, and a sliding "
+                           f"impact's mu and e at 1.5 and 3 x the least slip; Coulomb: mu, e)"))
 
 
 def _print(rows, cases, target: str, model: str, engines, fmt: str) -> None:

@@ -280,5 +280,17 @@ def mjcf_hand(spec: HandSpec, limit_timeconst: float = 2.5e-4) -> tuple[str, str
     return palm, fingers
 
 
+def mjcf(spec: HandSpec) -> str:
+    """The hand alone as an MJCF document (the palm fixed in the world; what
+    ``catchplan hand --mjcf`` writes), loadable by ``mujoco.MjModel.from_xml_string``."""
+    palm, fingers = mjcf_hand(spec)
+    return ('<mujoco model="catchplan_hand">\n'
+            f'<!-- catchplan hand: l1={_fmt(spec.l1)} l2={_fmt(spec.l2)} base={_fmt(spec.base)} m, '
+            f'rotor inertia {_fmt(spec.hand.rotor_inertia)} kg m^2 on each child link, as in '
+            f'the URDF -->\n'
+            '<compiler angle="radian" inertiafromgeom="false" autolimits="true"/>\n'
+            f'<worldbody>\n{palm}{fingers}</worldbody>\n</mujoco>\n')
+
+
 #: The hand's collision geoms (MJCF names): the palm and every link capsule.
 HAND_GEOMS = ("palm", *(f"{f}_link{k}" for f in FINGERS for k in (1, 2)))

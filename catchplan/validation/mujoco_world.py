@@ -290,6 +290,30 @@ def pair_contact(e: float, mu: float, solver: Solver,
     return PairContact(e, mu, k, b, f, mean, slide_test(f, k, b, solver), lo, hi)
 
 
+def calibration_report(p: Params) -> list[dict]:
+    """Each target's material pair as MuJoCo runs it for ``p``: what was asked (e, mu),
+    the solref and friction written, what the drop test (mean and range over onset
+    phases) and the slide test give, and what sliding impacts give (:func:`oblique_test`
+    at 1.5 and 3 times the least slip that keeps a Coulomb impact sliding; Coulomb's
+    answer would be mu and e)."""
+    dt = TICK / MujocoWorld.default_substeps(p)
+    solver = Solver.of(p, dt)
+    rows = []
+    for pair, e, mu in (("ball-fingertip", p.contact.e, p.contact.mu),
+                        ("cylinder-fingertip", p.cylinder.e, p.cylinder.mu)):
+        pc = pair_contact(float(e), float(mu), solver, p.mujoco.contact_ms * 1e-3)
+        row = {"pair": pair, "e": e, "mu": mu, "stiffness": pc.stiffness,
+               "damping": pc.damping, "friction_written": pc.friction,
+               "drop_e": pc.e_measured, "drop_e_lowest": pc.e_lowest,
+               "drop_e_highest": pc.e_highest, "slide_mu": pc.mu_measured}
+        for slip in (1.5, 3.0):
+            m, r = oblique_test(pc, solver, slip=slip)
+            row[f"impact_mu_slip{slip:g}"] = m
+            row[f"impact_e_slip{slip:g}"] = r
+        rows.append(row)
+    return rows
+
+
 @dataclass
 class _Body:
     """A body added to the world: its MJCF and the state to restore after a rebuild."""

@@ -95,3 +95,31 @@ def test_validate_runs_the_whole_catch_in_mujoco(runner):
     assert doc["engine"] == "mujoco" and len(doc["records"]) == 1
     rec = doc["records"][0]
     assert rec["alpha_meas_deg"] is not None and rec["reason"] != "not finished"
+
+
+def test_hand_writes_the_same_hand_as_mjcf(runner, tmp_path):
+    """`hand --mjcf` writes a model MuJoCo loads: the eight joints in the URDF's order and
+    the mass matrix of the world's hand."""
+    import mujoco
+    import numpy as np
+
+    from catchplan import params
+    from catchplan.validation import hand as H
+    from catchplan.validation.bullet_world import BulletWorld
+
+    path = tmp_path / "hand.xml"
+    r = run(runner, "hand", "--mjcf", str(path))
+    assert r.exit_code == 0, r.output
+    m = mujoco.MjModel.from_xml_path(str(path))
+    assert [m.joint(i).name for i in range(m.njnt)] == list(H.JOINTS)
+    d = mujoco.MjData(m)
+    d.qpos[:] = np.linspace(-1.0, 1.0, m.nq)
+    mujoco.mj_forward(m, d)
+    M = np.zeros((m.nv, m.nv))
+    try:
+        mujoco.mj_fullM(m, d, M)
+    except TypeError:
+        mujoco.mj_fullM(m, M, d.qM)
+    with BulletWorld(params.load()) as b:
+        Mb = b.mass_matrix(np.linspace(-1.0, 1.0, m.nq))
+    assert np.abs(M - Mb).max() <= 1e-9 * np.abs(Mb).max()
