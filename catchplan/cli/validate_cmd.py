@@ -113,7 +113,7 @@ def command(**opts):
       catchplan validate --target cylinder --theta 50
       catchplan validate --target cylinder --theta 0:50:10 --trials 10
       catchplan validate --target cylinder --theta 50 --plain --trials 10   # control
-      catchplan validate --D 2:8:1 --trials 20 --engine mujoco --vision ideal
+      catchplan validate --D 2:8:1 --trials 20 --engine mujoco
     """
     if opts["gui"] and opts["engine"] != "pybullet":
         raise InputError(f"--gui is pybullet's; run --engine {opts['engine']} without it")

@@ -75,14 +75,62 @@ def require() -> None:
     import_mujoco()
 
 
+@lru_cache(maxsize=1)
 def render_unavailable() -> str | None:
-    """Why the cameras cannot render in MuJoCo here (None where they can)."""
-    return ("rendered vision is not built for --engine mujoco (only pybullet's renderer is); "
-            "use --vision ideal")
+    """Why the cameras cannot render in MuJoCo here (None where they can): its offscreen
+    renderer must open headless (``MUJOCO_GL``, EGL by default)."""
+    try:
+        mj = import_mujoco()
+        m = mj.MjModel.from_xml_string("<mujoco><worldbody/></mujoco>")
+        mj.Renderer(m, 8, 8).close()
+    except CatchplanError:
+        raise
+    except Exception as exc:  # noqa: BLE001 -- whatever the GL stack says, it cannot render
+        why = str(exc).splitlines()[0] if str(exc) else type(exc).__name__
+        return (f"rendered vision in --engine mujoco needs MuJoCo's offscreen renderer, which "
+                f"does not open here (MUJOCO_GL={os.environ.get('MUJOCO_GL', '')}: {why}); "
+                f"use --vision ideal")
+    return None
 
 
 def _fmt(x: float) -> str:
     return f"{x:.17g}"
+
+
+def _rgba(c) -> str:
+    return " ".join(_fmt(v) for v in c)
+
+
+#: Where MuJoCo's principal point must move [px] for its images to follow TinyRenderer's
+#: pixel convention (:data:`.vision.RENDER_OFFSET`), which the vision pipeline's camera
+#: model assumes: measured, a rendered sphere's centroid then sits within 0.15 px of the
+#: camera model's projection (a test holds 0.25).
+PRINCIPAL_SHIFT = (-0.5, 0.5)
+
+#: The scene as the cameras see it: no light at all, the targets in their own colour
+#: (emission 1: exactly TARGET_RGBA, what the colour rule picks out), everything else
+#: black; no multisampling (TinyRenderer has none); near and far planes of a 1 m scene.
+_VISUAL = ('<statistic extent="1" center="0 0 0.15"/>'
+           '<visual><quality offsamples="0"/><global offwidth="640" offheight="480"/>'
+           '<headlight active="0" ambient="0 0 0" diffuse="0 0 0" specular="0 0 0"/></visual>')
+
+
+def _camera_xml(cam) -> str:
+    """A :class:`.vision.Camera` as a fixed MJCF camera with the same pose and intrinsics."""
+    R = cam.rotation  # rows: right, down, forward
+    x, y = R[0], -R[1]
+    f = cam.focal_px
+    return (f'<camera name="{cam.name}" pos="{" ".join(_fmt(v) for v in cam.eye)}" '
+            f'xyaxes="{" ".join(_fmt(v) for v in (*x, *y))}" '
+            f'resolution="{cam.width} {cam.height}" sensorsize="{cam.width} {cam.height}" '
+            f'focalpixel="{_fmt(f)} {_fmt(f)}" '
+            f'principalpixel="{_fmt(PRINCIPAL_SHIFT[0])} {_fmt(PRINCIPAL_SHIFT[1])}"/>')
+
+
+def _cameras() -> str:
+    from .vision import default_cameras
+
+    return "".join(_camera_xml(c) for c in default_cameras())
 
 
 @dataclass(frozen=True)
@@ -357,7 +405,7 @@ class MujocoWorld(World):
         self.solver = Solver.of(p, self.dt)
         self._g = np.array([0.0, 0.0, -GRAVITY])
         self._bodies: list[_Body] = []
-        self._renderer = None
+        self._renderer: Any = None
         self._plan: tuple | None = None
         self._f6 = np.zeros(6)
         self._build()
@@ -379,11 +427,11 @@ class MujocoWorld(World):
                          for o in self._bodies if o.pair is None)
         return (f'<mujoco model="catchplan_hand">'
                 f'<compiler angle="radian" inertiafromgeom="false" autolimits="true"/>'
-                f'{self.solver.option(self._g)}'
-                f'<visual><global offwidth="640" offheight="480"/></visual>'
+                f'{self.solver.option(self._g)}{_VISUAL}'
+                f'<asset><material name="target" rgba="{_rgba(TARGET_RGBA)}" emission="1" '
+                f'specular="0" shininess="0"/></asset>'
                 f'<default><geom contype="0" conaffinity="0" margin="0"/></default>'
-                f'<worldbody><light pos="0 -0.5 1.5" dir="0 0.3 -1" directional="true"/>'
-                f'{palm}{fingers}{bodies}</worldbody>'
+                f'<worldbody>{_cameras()}{palm}{fingers}{bodies}</worldbody>'
                 f'<contact>{pairs}</contact></mujoco>')
 
     def _build(self) -> None:
@@ -416,7 +464,9 @@ class MujocoWorld(World):
                 d.qpos[qa:qa + 7] = b.qpos
                 d.qvel[va:va + 6] = b.qvel
         mj.mj_forward(m, d)
-        self._renderer = None
+        if self._renderer is not None:  # it was made for the old model
+            self._renderer.close()
+            self._renderer = None
 
     def _save_targets(self) -> None:
         m, d = self.model, self.data
@@ -444,8 +494,7 @@ class MujocoWorld(World):
 
     def add_ball(self, position, velocity=(0.0, 0.0, 0.0)) -> int:
         b = self.p.ball
-        rgba = " ".join(_fmt(c) for c in TARGET_RGBA)
-        geom = f'<geom name="{{name}}" type="sphere" size="{_fmt(b.radius)}" rgba="{rgba}"/>'
+        geom = f'<geom name="{{name}}" type="sphere" size="{_fmt(b.radius)}" material="target"/>'
         inertial = (f'<inertial pos="0 0 0" mass="{_fmt(b.mass)}" '
                     f'diaginertia="{_fmt(b.inertia)} {_fmt(b.inertia)} {_fmt(b.inertia)}"/>')
         return self._add(geom, inertial, position, (0, 0, 0, 1), velocity,
@@ -453,9 +502,8 @@ class MujocoWorld(World):
 
     def add_cylinder(self, position, orientation, velocity=(0.0, 0.0, 0.0)) -> int:
         c = self.p.cylinder
-        rgba = " ".join(_fmt(v) for v in TARGET_RGBA)
         geom = (f'<geom name="{{name}}" type="cylinder" size="{_fmt(c.radius)} '
-                f'{_fmt(c.length / 2)}" rgba="{rgba}"/>')
+                f'{_fmt(c.length / 2)}" material="target"/>')
         inertial = (f'<inertial pos="0 0 0" mass="{_fmt(c.mass)}" diaginertia="{_fmt(c.inertia)} '
                     f'{_fmt(c.inertia)} {_fmt(c.axial_inertia)}"/>')
         return self._add(geom, inertial, position, orientation, velocity,
@@ -621,21 +669,22 @@ class MujocoWorld(World):
     # --- rendering -----------------------------------------------------------------------
 
     def render(self, cam) -> np.ndarray:
-        raise CatchplanError("rendered vision is not available in --engine mujoco; use "
-                             "--vision ideal")
+        """The image of one of the two vision heads (:func:`.vision.default_cameras`, fixed
+        cameras of the model) at the current state."""
+        from .vision import default_cameras
 
-
-def egl_available() -> bool:
-    """Whether MuJoCo's offscreen renderer can run here (EGL, headless)."""
-    os.environ.setdefault("MUJOCO_GL", "egl")
-    try:
-        mj = import_mujoco()
-        m = mj.MjModel.from_xml_string("<mujoco><worldbody/></mujoco>")
-        r = mj.Renderer(m, 8, 8)
-        r.close()
-        return True
-    except Exception:  # noqa: BLE001 -- any failure means: not here
-        return False
+        if cam not in default_cameras():
+            raise CatchplanError(f"--engine mujoco renders the two vision heads only, not "
+                                 f"camera {cam.name!r} (filmstrips are pybullet's)")
+        mj, m, d = self.mj, self.model, self.data
+        if self._renderer is None:
+            why = render_unavailable()
+            if why:
+                raise CatchplanError(why)
+            self._renderer = mj.Renderer(m, cam.height, cam.width)
+        mj.mj_kinematics(m, d)  # the state after the last step, not before it
+        self._renderer.update_scene(d, camera=cam.name)
+        return self._renderer.render()
 
 
 __all__ = ["MujocoWorld", "PairContact", "pair_contact", "drop_test", "slide_test", "TICK"]

@@ -143,12 +143,10 @@ CASES = [
     (["hand", "--urdf", "fifo.urdf"], "not a regular file"),
     # the second engine
     (["validate", "--D", "6", "--engine", "ode"], "'--engine': 'ode' is not one of"),
-    (["validate", "--D", "6", "--engine", "mujoco"], "use --vision ideal"),
     (["validate", "--D", "6", "--engine", "mujoco", "--vision", "ideal", "--gui"],
      "--gui is pybullet's"),
     (["validate", "--D", "6", "--engine", "mujoco", "--vision", "ideal", "--frames", "f"],
      "--frames films with pybullet's renderer"),
-    (["sweep", "--D", "6", "--engine", "mujoco", "--out", "x.jsonl"], "use --vision ideal"),
     (["referee", "--engine", "pybullet,ode"], "unknown engine; available: pybullet, mujoco"),
     (["referee", "--engine", "mujoco,mujoco"], "given twice"),
     (["referee", "--target", "cylinder", "--alpha", "10"], "--alpha is for --target ball"),
@@ -197,6 +195,25 @@ def test_the_second_engine_without_mujoco_says_what_to_install(tmp_path, args):
     assert r.stderr.strip() == (
         "catchplan: error: --engine mujoco needs the mujoco package, which is not installed: "
         "pip install 'catchplan[mujoco]'")
+
+
+def test_mujoco_without_a_renderer_refuses_rendered_vision_in_one_line(tmp_path):
+    """Where MuJoCo's offscreen renderer cannot open (here: a GL backend that is not
+    installed), rendered vision in --engine mujoco is one line, exit 2, before any trial."""
+    import os
+
+    env = {**os.environ, "MUJOCO_GL": "osmesa", "PYOPENGL_PLATFORM": "osmesa"}
+    code = "from catchplan.cli import main\nmain(['validate', '--D', '6', '--engine', 'mujoco'])"
+    r = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=300,
+                       cwd=tmp_path, env=env)
+    if r.returncode == 0:
+        pytest.skip("OSMesa renders on this machine")
+    assert r.returncode == 2 and r.stdout == ""
+    err = r.stderr.strip()
+    assert "\n" not in err and "Traceback" not in err
+    assert err.startswith("catchplan: error: rendered vision in --engine mujoco needs MuJoCo's "
+                          "offscreen renderer, which does not open here (MUJOCO_GL=osmesa")
+    assert err.endswith("use --vision ideal")
 
 
 def test_the_simulator_without_pybullet_says_what_to_install(tmp_path):

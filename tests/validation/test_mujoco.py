@@ -164,3 +164,37 @@ def test_a_contact_is_reported_on_the_targets_surface():
         pt, dist = points[-1]
         assert dist <= 0.0 and pt[2] < pos[2]
         assert np.linalg.norm(pt - pos) == pytest.approx(r, abs=1e-6)
+
+
+def test_mujocos_cameras_follow_the_vision_pipelines_camera_model():
+    """A small sphere rendered by MuJoCo's two vision heads: its centroid sits within
+    0.25 px of the camera model's projection (the principal point moved to TinyRenderer's
+    pixel convention), and the stereo pair puts it within 2 mm."""
+    from catchplan.validation import vision as V
+
+    p = params.load().replace({"ball.radius": 0.01})
+    with MujocoWorld(p) as w:
+        body = w.add_ball((0.0, 0.0, 0.15))
+        qa, _ = w._body_adr(body)
+        cams = V.default_cameras()
+        for X in ([0.0, 0.0, 0.15], [0.05, 0.02, 0.25], [-0.06, -0.03, 0.05]):
+            w.data.qpos[qa:qa + 3] = X
+            imgs = [w.render(c) for c in cams]
+            for cam, img in zip(cams, imgs):
+                m = V.moments(V.ColourRule().mask(img))
+                assert m.m00 > 10
+                assert np.allclose(m.centroid, cam.project(X), atol=0.25)
+            obs = V.measure(cams, imgs, 0.0)
+            assert np.linalg.norm(obs.position - X) < 2e-3
+
+
+def test_a_rendered_mujoco_knock_sees_the_ball_where_it_is():
+    """The whole loop with rendered vision in MuJoCo: the controller measures D from the
+    images within 1 mm and knocks."""
+    from catchplan.validation.ball import BallTrial, run_ball
+
+    p = params.load()
+    rec = run_ball(p, BallTrial(D=0.05, alpha_d=math.radians(-5), seed=2, engine="mujoco"),
+                   until_acted=True).to_json()
+    assert abs(rec["D_meas_cm"] - 5.0) < 0.1
+    assert rec["alpha_meas_deg"] is not None and rec["vision_frames"] > 50
