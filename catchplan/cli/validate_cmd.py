@@ -52,7 +52,7 @@ CONTROLS = ("alpha", "q1d", "q1d_offset", "passive", "plain", "open_hand", "stri
 @click.option("--vision", type=click.Choice(["render", "ideal"]), default="render",
               show_default=True,
               help="render: the controller sees only the two cameras' images; ideal: the "
-                   "true position (debugging only).")
+                   "true position (debugging, and comparing the engines).")
 @click.option("--noise-px", type=float, default=None, metavar="PX",
               help="Centroid noise [px] (vision.noise_px).")
 @click.option("--latency-ms", type=float, default=None, metavar="MS",
