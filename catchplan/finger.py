@@ -33,14 +33,19 @@ TURN = {"R": 0.0, "L": math.pi, "M": math.pi / 2}
 
 def _args(p: Params) -> list[float]:
     f, h = p.finger, p.hand
+    rotor = 0.0 if h.rotor_armature else h.rotor_inertia  # on the links, or on the joints
     return [f.l1, f.l2, h.link_radius, h.housing_mass, h.housing_inertia, h.root_link_mass,
-            h.tip_link_mass, h.rotor_inertia]
+            h.tip_link_mass, rotor]
 
 
 def _side(q0: float, q1: float, q2: float, p: Params) -> tuple[np.ndarray, np.ndarray]:
+    """M and J of a side finger. With ``hand.rotor_armature`` the rotors sit on the joints:
+    the links' M plus I_r on each diagonal entry, no coupling (a geared rotor)."""
     o = dict(zip(_g.OUTPUTS["finger_side"], _g.finger_side(q0, q1, q2, *_args(p))))
     M = np.array([[o["M00"], o["M01"], o["M02"]], [o["M01"], o["M11"], o["M12"]],
                   [o["M02"], o["M12"], o["M22"]]], dtype=float)
+    if p.hand.rotor_armature:
+        M = M + p.hand.rotor_inertia * np.eye(3)
     J = np.array([[o[f"J{a}{j}"] for j in range(3)] for a in "xyz"], dtype=float)
     return M, J
 

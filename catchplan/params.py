@@ -126,6 +126,9 @@ SPECS: dict[str, Spec] = {
              **_POS),
         Spec("hand.rotor_inertia", "kg m^2", "simulated hand: reflected rotor inertia per "
              "joint, added to its child link", high=1.0, **_NONNEG),
+        Spec("hand.rotor_armature", "1", "simulated hand: 1 puts each joint's rotor inertia "
+             "on the joint itself (MuJoCo's armature: a geared rotor; --engine mujoco only), "
+             "0 on its child link as the URDF must", choices=(0.0, 1.0)),
         Spec("hand.servo_hz", "Hz", "simulated hand: natural frequency of the critically "
              "damped joint servos", high=10000.0, **_POS),
         Spec("hand.palm", "1", "simulated hand: the palm's surface, 1 on, 0 off (a target that "
@@ -244,6 +247,7 @@ class Hand:
     middle_offset: float
     torque_limit: float
     rotor_inertia: float
+    rotor_armature: float
     servo_hz: float
     palm: float
     palm_mass: float

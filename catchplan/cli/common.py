@@ -132,13 +132,15 @@ def engine_option(f: Callable) -> Callable:
                              "catchplan[mujoco]).")(f)
 
 
-def require_engine(engine: str, vision: str = "ideal") -> None:
-    """Refuse, in one line, an engine that is not installed or rendered vision where the
-    engine cannot render."""
+def require_engine(engine: str, vision: str = "ideal", p=None) -> None:
+    """Refuse, in one line, an engine that is not installed, parameters ``p`` it cannot
+    simulate, or rendered vision where the engine cannot render."""
     from catchplan.validation.engines import ENGINES
 
     e = ENGINES.get(engine)
     e.require()
+    if p is not None:
+        e.check(p)
     if vision == "render":
         why = e.renders()
         if why:

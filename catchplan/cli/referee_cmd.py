@@ -80,7 +80,7 @@ def command(target, alpha_text, model, engine_text, substeps, calibration, fmt, 
         controls = [{}]
     p = load_params(preset, config, sets)
     for e in engines:
-        require_engine(e, "ideal")
+        require_engine(e, "ideal", p)
     progress = Progress(len(values) * len(controls) * len(engines), "referee cases")
     rows = referee.run(p, target, [tg.axis.to_si(v) for v in values], engines, model, controls,
                        substeps=substeps, progress=progress)

@@ -119,7 +119,13 @@ def command(target, vary_text, trials, seed, alpha_deg, model, vision, engine, w
     path = Path(out_path)
     if not path.parent.exists():
         raise InputError(f"--out {out_path!r}: folder {str(path.parent)!r} does not exist")
-    require_engine(engine, vision)
+    require_engine(engine, vision, p)
+    from catchplan.params import SPECS
+
+    for key, vals in vary.items():  # every cell's parameters must be the engine's to simulate
+        if key in SPECS:
+            for v in vals:
+                require_engine(engine, vision, p.replace({key: v}))
     _run(path, p, values, vary, trials, seed, math.radians(alpha_deg), model, vision, target,
          workers, scheduler, fmt, per_value, engine)
 

@@ -153,15 +153,15 @@ class _Request:
         self.sim.refuse_foreign(self.controls, SIM_TARGETS)
         self.p = simulation_params(opts["preset"], opts["config"], opts["sets"],
                                    opts["noise_px"], opts["latency_ms"])
+        if opts["frames_dir"] is not None and opts["engine"] != "pybullet":
+            raise InputError("--frames films with pybullet's renderer; run it without --engine")
+        require_engine(opts["engine"], opts["vision"], self.p)
         self.strategy = self._strategy()
         if self.controls["alpha"] is None:
             self.controls["alpha"] = 0.0
         frames_folder(opts["frames_dir"])
         self.sim.check(self.controls, [self.target.axis.to_si(v) for v in self.values], self.p,
                        self.model)
-        if opts["frames_dir"] is not None and opts["engine"] != "pybullet":
-            raise InputError("--frames films with pybullet's renderer; run it without --engine")
-        require_engine(opts["engine"], opts["vision"])
 
     def cells(self):
         from catchplan.validation.run import run_cells

@@ -100,6 +100,11 @@ def require() -> None:
     import_pybullet()
 
 
+def check_params(p: Params) -> None:
+    """Refuse, in one line, what this engine cannot simulate (a rotor on the joint)."""
+    hand_mod.refuse_armature(hand_mod.spec_from(p))
+
+
 def render_unavailable() -> str | None:
     """pybullet's TinyRenderer runs anywhere: None."""
     return None

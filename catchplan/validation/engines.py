@@ -42,6 +42,10 @@ class Engine:
         """CatchplanError, in one line saying what to install, where the engine is missing."""
         importlib.import_module(self.module).require()
 
+    def check(self, p: Params) -> None:
+        """CatchplanError, in one line, for parameters this engine cannot simulate."""
+        importlib.import_module(self.module).check_params(p)
+
     def renders(self) -> str | None:
         """None if rendered vision works in this engine here, else why not (one line)."""
         return importlib.import_module(self.module).render_unavailable()

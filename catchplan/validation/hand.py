@@ -114,6 +114,16 @@ def full_torque_close_time(spec: HandSpec, angle: float = math.pi) -> float:
     return t_acc + (angle - a_acc) / spec.max_speed
 
 
+def refuse_armature(spec: HandSpec) -> None:
+    """One line where the hand's rotors are asked to sit on the joints (URDF, pybullet)."""
+    if spec.hand.rotor_armature:
+        from catchplan.errors import CatchplanError
+
+        raise CatchplanError("hand.rotor_armature=1 puts the rotors on the joints, which a URDF "
+                             "and pybullet cannot hold; use --engine mujoco (or "
+                             "hand.rotor_armature=0)")
+
+
 def _capsule_inertia(m: float, r: float, length: float) -> tuple[float, float, float]:
     """Principal inertias (about the cross axes, about the axis) of a solid cylinder of
     the capsule's length -- close enough for a link -- [kg m^2]."""
@@ -161,6 +171,8 @@ def _with_rotor(inertia: tuple[float, float, float], spec: HandSpec):
     to one axis alone breaks the triangle inequality (Ixx + Izz >= Iyy), and Bullet then
     silently sets the whole tensor to zero ("Bad inertia tensor properties").
     """
+    if spec.hand.rotor_armature:  # the rotor is the joint's armature instead (MJCF only)
+        return tuple(inertia)
     return tuple(v + spec.hand.rotor_inertia for v in inertia)
 
 
@@ -195,7 +207,9 @@ def _finger_links(prefix: str, parent: str, xyz, rpy, bend_axis, spec: HandSpec,
 
 def urdf(spec: HandSpec) -> str:
     """The hand as URDF text. Inertias are meant to be loaded with
-    ``URDF_USE_INERTIA_FROM_FILE`` (they include the rotor inertia)."""
+    ``URDF_USE_INERTIA_FROM_FILE`` (they include the rotor inertia). A URDF has no joint
+    armature: ``hand.rotor_armature = 1`` is refused."""
+    refuse_armature(spec)
     px, py, pz = palm_size(spec)
     box = f'<box size="{_fmt(px)} {_fmt(py)} {_fmt(pz)}"/>'
     palm = _link("palm", spec.hand.palm_mass, -pz / 2, PALM_INERTIA, box, -pz / 2,
@@ -227,10 +241,12 @@ def _mj_inertial(mass: float, com_z: float, inertia) -> str:
             f'diaginertia="{" ".join(_fmt(v) for v in inertia)}"/>')
 
 
-def _mj_joint(name: str, axis, lo: float, hi: float, limit_timeconst: float) -> str:
+def _mj_joint(name: str, axis, lo: float, hi: float, limit_timeconst: float,
+              armature: float = 0.0) -> str:
     return (f'<joint name="{name}" type="hinge" axis="{" ".join(_fmt(v) for v in axis)}" '
-            f'range="{_fmt(lo)} {_fmt(hi)}" limited="true" damping="0" armature="0" '
-            f'frictionloss="0" solreflimit="{_fmt(limit_timeconst)} 1"/>')
+            f'range="{_fmt(lo)} {_fmt(hi)}" limited="true" damping="0" '
+            f'armature="{_fmt(armature)}" frictionloss="0" '
+            f'solreflimit="{_fmt(limit_timeconst)} 1"/>')
 
 
 def _mj_finger(prefix: str, xyz, yaw: float, bend_axis, spec: HandSpec, base_joint: bool,
@@ -239,15 +255,16 @@ def _mj_finger(prefix: str, xyz, yaw: float, bend_axis, spec: HandSpec, base_joi
     r = spec.hand.link_radius
     m1, m2 = spec.hand.root_link_mass, spec.hand.tip_link_mass
     yaw = float(_fmt(yaw))  # the angle the URDF's rpy says, to the digit
+    arm = spec.hand.rotor_inertia if spec.hand.rotor_armature else 0.0
     frame = (f'pos="{" ".join(_fmt(v) for v in xyz)}" '
              f'quat="{_fmt(math.cos(yaw / 2))} 0 0 {_fmt(math.sin(yaw / 2))}"')
     link1 = (f'<body name="{prefix}_link1" {{at}}>'
-             f'{_mj_joint(f"{prefix}_root", bend_axis, *spec.root_range, limit_timeconst)}'
+             f'{_mj_joint(f"{prefix}_root", bend_axis, *spec.root_range, limit_timeconst, arm)}'
              f'{_mj_inertial(m1, spec.l1 / 2, _with_rotor(_capsule_inertia(m1, r, spec.l1), spec))}'
              f'<geom name="{prefix}_link1" type="capsule" size="{_fmt(r)}" '
              f'fromto="0 0 0 0 0 {_fmt(spec.l1)}" rgba="0.6 0.6 0.65 1"/>'
              f'<body name="{prefix}_link2" pos="0 0 {_fmt(spec.l1)}">'
-             f'{_mj_joint(f"{prefix}_tip", bend_axis, *spec.tip_range, limit_timeconst)}'
+             f'{_mj_joint(f"{prefix}_tip", bend_axis, *spec.tip_range, limit_timeconst, arm)}'
              f'{_mj_inertial(m2, spec.l2 / 2, _with_rotor(_capsule_inertia(m2, r, spec.l2), spec))}'
              f'<geom name="{prefix}_link2" type="capsule" size="{_fmt(r)}" '
              f'fromto="0 0 0 0 0 {_fmt(spec.l2)}" rgba="0.45 0.45 0.5 1"/>'
@@ -258,7 +275,7 @@ def _mj_finger(prefix: str, xyz, yaw: float, bend_axis, spec: HandSpec, base_joi
     h = spec.hand.housing_inertia
     inner = link1.format(at='pos="0 0 0"')
     return (f'<body name="{prefix}_housing" {frame}>'
-            f'{_mj_joint(f"{prefix}_base", (0, 0, 1), *spec.base_range, limit_timeconst)}'
+            f'{_mj_joint(f"{prefix}_base", (0, 0, 1), *spec.base_range, limit_timeconst, arm)}'
             f'{_mj_inertial(spec.hand.housing_mass, 0.0, _with_rotor((h, h, h), spec))}'
             f'{inner}</body>\n')
 

@@ -75,6 +75,10 @@ def require() -> None:
     import_mujoco()
 
 
+def check_params(p: Params) -> None:
+    """MuJoCo simulates every parameter set (the rotor on the joint too)."""
+
+
 @lru_cache(maxsize=1)
 def render_unavailable() -> str | None:
     """Why the cameras cannot render in MuJoCo here (None where they can): its offscreen

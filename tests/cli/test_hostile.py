@@ -152,6 +152,11 @@ CASES = [
     (["referee", "--target", "cylinder", "--alpha", "10"], "--alpha is for --target ball"),
     (["referee", "--D", "30"], "out of range"),
     (["referee", "--set", "mujoco.contact_ms=0"], "mujoco.contact_ms=0 is out of range"),
+    (["validate", "--D", "4", "--set", "hand.rotor_armature=1"], "use --engine mujoco"),
+    (["sweep", "--D", "4", "--vary", "hand.rotor_armature=0:1:1", "--out", "x.jsonl"],
+     "which a URDF and pybullet cannot hold"),
+    (["hand", "--urdf", "h.urdf", "--set", "hand.rotor_armature=1"], "use --engine mujoco"),
+    (["referee", "--set", "hand.rotor_armature=1"], "use --engine mujoco"),
 ]
 
 

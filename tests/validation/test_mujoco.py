@@ -198,3 +198,53 @@ def test_a_rendered_mujoco_knock_sees_the_ball_where_it_is():
                    until_acted=True).to_json()
     assert abs(rec["D_meas_cm"] - 5.0) < 0.1
     assert rec["alpha_meas_deg"] is not None and rec["vision_frames"] > 50
+
+
+def test_the_rotor_as_armature_is_a_geared_rotor_and_mujocos_alone():
+    """hand.rotor_armature = 1 puts each rotor on its joint: MuJoCo's mass matrix is then the
+    links' plus I_r on the diagonal, the derived finger's too, and the root-tip coupling of
+    the rotor on the link is gone; pybullet refuses it in one line."""
+    from catchplan import finger
+    from catchplan.errors import CatchplanError
+
+    p = load(overrides={"hand.rotor_armature": 1.0})
+    bare = load(overrides={"hand.rotor_inertia": 0.0})
+    on_link = load()
+    rng = np.random.default_rng(5)
+    with MujocoWorld(p) as m, MujocoWorld(bare) as b, MujocoWorld(on_link) as o:
+        for _ in range(4):
+            q = rng.uniform(-1.2, 1.2, len(H.JOINTS))
+            Ma = m.mass_matrix(q)
+            assert Ma == pytest.approx(b.mass_matrix(q) + p.hand.rotor_inertia * np.eye(8),
+                                       abs=1e-12)
+            qd = dict(zip(H.JOINTS, q))
+            for f, joints in finger.JOINTS.items():
+                idx = [H.JOINTS.index(j) for j in joints]
+                assert finger.mass_matrix(f, qd, p) == pytest.approx(Ma[np.ix_(idx, idx)],
+                                                                     abs=1e-12)
+            i, j = H.JOINTS.index("R_root"), H.JOINTS.index("R_tip")
+            assert o.mass_matrix(q)[i, j] - Ma[i, j] == pytest.approx(p.hand.rotor_inertia)
+    with pytest.raises(CatchplanError, match="rotor_armature=1 puts the rotors on the joints"):
+        BulletWorld(p)
+
+
+def test_what_the_rotors_place_does_to_the_knock():
+    """Where the rotor sits matters to the knock through the mass the ball meets: at
+    D = 6 cm, alpha_d = 0 the tip's effective mass along the knock normal is 0.39 kg with
+    the rotors on the links (the URDF's hand) and 0.23 kg with geared rotors on the joints
+    (MuJoCo's armature; both from MuJoCo's own mass matrix), and coulomb's U_alpha at the
+    same q1 comes out 2.7 deg lower with the lighter finger."""
+    from catchplan import ball as B
+
+    on_link, geared = load(), load(overrides={"hand.rotor_armature": 1.0})
+    q = on_link.replace({"finger.tip_radius": on_link.hand.link_radius})
+    inv = B.q1d(0.0, 0.06, q, "coulomb")
+    th = float(B.knock(inv.q1d, 0.06, q, "coulomb").theta)
+    n = [math.sin(th), 0.0, math.cos(th)]
+    posture = {"R_base": 0.0, "R_root": inv.q1d, "R_tip": math.pi / 2}
+    with MujocoWorld(on_link) as a, MujocoWorld(geared) as b:
+        m_link, m_geared = a.effective_mass("R", posture, n), b.effective_mass("R", posture, n)
+    assert m_link == pytest.approx(0.389, abs=0.002) and m_geared == pytest.approx(0.232, abs=0.002)
+    alpha = [float(B.knock(inv.q1d, 0.06, q.replace({"finger.effective_mass": m}), "coulomb").alpha)
+             for m in (m_link, m_geared)]
+    assert math.degrees(alpha[1] - alpha[0]) == pytest.approx(-2.67, abs=0.05)
