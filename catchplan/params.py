@@ -100,6 +100,8 @@ SPECS: dict[str, Spec] = {
         Spec("drop.height", "m", "fall from release to the contact height", high=100.0, **_POS),
         Spec("drop.scatter", "m", "standard deviation of the horizontal drop position",
              high=1.0, **_NONNEG),
+        Spec("drop.lateral", "m", "ball: standard deviation of the drop position across the "
+             "catch plane (y; drop.scatter is along it)", high=1.0, **_NONNEG),
         Spec("finger.l1", "m", "root link length L1 (eq 11)", high=1.0, **_POS),
         Spec("finger.l2", "m", "tip link length L2 (eq 11)", high=1.0, **_POS),
         Spec("finger.base", "m", "distance of the knocking finger's root joint from the hand centre",
@@ -193,6 +195,7 @@ class Ball:
 class Drop:
     height: float
     scatter: float
+    lateral: float
 
     @property
     def speed(self) -> float:

@@ -1,7 +1,8 @@
 """The ball in the simulator: its trial, its pieces of the episode loop, its judgement, its record.
 
 The ball is released ``drop.height`` above the nominal contact height (docs/design.md), at
-offset D from the hand centre toward the knocking finger (plus ``drop.scatter`` along X),
+offset D from the hand centre toward the knocking finger (plus ``drop.scatter`` along X and
+``drop.lateral`` across the catch plane, along y),
 and the knocking finger R runs up to pass the predicted q1d as it reaches the contact
 height (:mod:`.ball_control`); then R and L close. The loop is :func:`.episode.run`.
 
@@ -200,6 +201,9 @@ class BallEpisode:
                  p_sim: Params | None = None):
         self.p, self.trial, self._p_sim_given = p, trial, p_sim
         self.D_true = trial.D + (rng.normal(0.0, p.drop.scatter) if p.drop.scatter > 0 else 0.0)
+        # across the catch plane: drawn after D (and only where asked), so that records
+        # without it stay what they were
+        self.y_true = rng.normal(0.0, p.drop.lateral) if p.drop.lateral > 0 else 0.0
         self.window = judge.Window()
         self._rest: tuple | None = None
         self.knock = KnockLog()
@@ -219,7 +223,7 @@ class BallEpisode:
         nominal = plan.lookup(trial.D)
         release = (nominal[1] if nominal else 0.09) + p.drop.height
         v0 = -math.sqrt(2 * GRAVITY * max(release - START_HEIGHT, 0.0))
-        self.body = world.add_ball((-self.D_true, 0.0, START_HEIGHT), (0.0, 0.0, v0))
+        self.body = world.add_ball((-self.D_true, self.y_true, START_HEIGHT), (0.0, 0.0, v0))
         return self.body
 
     def _unreachable(self) -> ball_model.Unreachable:
