@@ -132,19 +132,14 @@ def engine_option(f: Callable) -> Callable:
                              "catchplan[mujoco]).")(f)
 
 
-def require_engine(engine: str, vision: str = "ideal", p=None) -> None:
-    """Refuse, in one line, an engine that is not installed, parameters ``p`` it cannot
-    simulate, or rendered vision where the engine cannot render."""
+def require_engine(engine: str, vision: str = "ideal", p=None, gui: bool = False,
+                   film: bool = False) -> None:
+    """Refuse, in one line, what the engine cannot do here (:meth:`.engines.Engine.refuse`:
+    not installed, parameters ``p`` it cannot simulate, rendered vision, a GUI or a
+    filmstrip it cannot give)."""
     from catchplan.validation.engines import ENGINES
 
-    e = ENGINES.get(engine)
-    e.require()
-    if p is not None:
-        e.check(p)
-    if vision == "render":
-        why = e.renders()
-        if why:
-            raise InputError(why)
+    ENGINES.get(engine).refuse(p, vision, gui=gui, film=film)
 
 
 def get_target(name: str):

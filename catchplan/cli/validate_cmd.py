@@ -115,8 +115,8 @@ def command(**opts):
       catchplan validate --target cylinder --theta 50 --plain --trials 10   # control
       catchplan validate --D 2:8:1 --trials 20 --engine mujoco
     """
-    if opts["gui"] and opts["engine"] != "pybullet":
-        raise InputError(f"--gui is pybullet's; run --engine {opts['engine']} without it")
+    if opts["gui"]:  # the engine's GUI first, then the display it needs
+        require_engine(opts["engine"], gui=True)
     _refuse_gui_without_display(opts["gui"])
     if opts["replay_path"] is not None or opts["line_no"] is not None:
         _replay(opts["replay_path"], opts["line_no"], opts["substeps"], opts["gui"],
@@ -153,9 +153,8 @@ class _Request:
         self.sim.refuse_foreign(self.controls, SIM_TARGETS)
         self.p = simulation_params(opts["preset"], opts["config"], opts["sets"],
                                    opts["noise_px"], opts["latency_ms"])
-        if opts["frames_dir"] is not None and opts["engine"] != "pybullet":
-            raise InputError("--frames films with pybullet's renderer; run it without --engine")
-        require_engine(opts["engine"], opts["vision"], self.p)
+        require_engine(opts["engine"], opts["vision"], self.p,
+                       film=opts["frames_dir"] is not None)
         self.strategy = self._strategy()
         if self.controls["alpha"] is None:
             self.controls["alpha"] = 0.0

@@ -95,21 +95,6 @@ def import_pybullet():
     return pybullet
 
 
-def require() -> None:
-    """:func:`import_pybullet`'s refusal where pybullet is missing."""
-    import_pybullet()
-
-
-def check_params(p: Params) -> None:
-    """Refuse, in one line, what this engine cannot simulate (a rotor on the joint)."""
-    hand_mod.refuse_armature(hand_mod.spec_from(p))
-
-
-def render_unavailable() -> str | None:
-    """pybullet's TinyRenderer runs anywhere: None."""
-    return None
-
-
 @dataclass(frozen=True)
 class Materials:
     """Dynamics of the hand links (pair coefficients come from the target)."""
@@ -132,6 +117,17 @@ class BulletWorld(World):
     """
 
     engine = "pybullet"
+    can_show = True
+    can_film = True
+
+    @classmethod
+    def require(cls) -> None:
+        import_pybullet()
+
+    @classmethod
+    def check_params(cls, p: Params) -> None:
+        """A rotor on the joint is refused: a URDF has no armature."""
+        hand_mod.refuse_armature(hand_mod.spec_from(p))
 
     def __init__(self, p: Params, substeps: int = SUBSTEPS, gui: bool = False):
         super().__init__(p, substeps)
@@ -179,7 +175,6 @@ class BulletWorld(World):
         # release the default velocity motors, so that every joint is driven only by us
         pb.setJointMotorControlArray(self.hand, self.joint_indices, pb.VELOCITY_CONTROL,
                                      forces=[0.0] * len(self.joint_indices), physicsClientId=c)
-        self.targets: list[int] = []
         self._init_servo()
 
     def _hand_material(self, body: int, link: int) -> None:
@@ -218,7 +213,6 @@ class BulletWorld(World):
         inertia = b.inertia
         self._target_dynamics(body, self.p.contact.e, self.p.contact.mu, (inertia,) * 3)
         pb.resetBaseVelocity(body, list(velocity), [0, 0, 0], physicsClientId=c)
-        self.targets.append(body)
         return body
 
     def add_cylinder(self, position, orientation, velocity=(0.0, 0.0, 0.0)) -> int:
@@ -232,7 +226,6 @@ class BulletWorld(World):
                                   baseOrientation=list(orientation), physicsClientId=c)
         self._target_dynamics(body, cy.e, cy.mu, (cy.inertia, cy.inertia, cy.axial_inertia))
         pb.resetBaseVelocity(body, list(velocity), [0, 0, 0], physicsClientId=c)
-        self.targets.append(body)
         return body
 
     def _target_dynamics(self, body: int, e: float, mu: float, inertia) -> None:

@@ -38,17 +38,25 @@ class Engine:
         cls: Any = self.world_class()  # an engine's world takes gui=
         return cls(p, substeps=substeps or cls.default_substeps(p), gui=gui)
 
-    def require(self) -> None:
-        """CatchplanError, in one line saying what to install, where the engine is missing."""
-        importlib.import_module(self.module).require()
+    def refuse(self, p: Params | None = None, vision: str = "ideal", gui: bool = False,
+               film: bool = False) -> None:
+        """CatchplanError, in one line, for what this engine cannot do here: its package
+        missing, parameters ``p`` it cannot simulate, rendered ``vision`` without a
+        renderer, a ``gui`` or a ``film`` camera it does not have."""
+        from catchplan.errors import CatchplanError
 
-    def check(self, p: Params) -> None:
-        """CatchplanError, in one line, for parameters this engine cannot simulate."""
-        importlib.import_module(self.module).check_params(p)
-
-    def renders(self) -> str | None:
-        """None if rendered vision works in this engine here, else why not (one line)."""
-        return importlib.import_module(self.module).render_unavailable()
+        cls = self.world_class()
+        if gui and not cls.can_show:
+            raise CatchplanError(f"--gui is pybullet's; run --engine {self.name} without it")
+        if film and not cls.can_film:
+            raise CatchplanError(f"--frames films with pybullet's renderer; run it without "
+                                 f"--engine {self.name}")
+        cls.require()
+        if p is not None:
+            cls.check_params(p)
+        why = cls.render_unavailable() if vision == "render" else None
+        if why:
+            raise CatchplanError(why)
 
 
 ENGINES: Registry[Engine] = Registry("engine")

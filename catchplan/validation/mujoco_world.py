@@ -3,7 +3,8 @@ r"""The MuJoCo engine of :class:`.world.World`: the same hand, soft contacts cal
 MuJoCo is the second referee (issue 13): its contacts are soft and regularized, with
 elliptic friction cones, where Bullet's are impulses with Newton restitution. Everything
 else -- the hand (:func:`.hand.mjcf_hand`, written from the same parameters as the URDF,
-the rotor on the child link as there), the servo, the tick, the episode -- is shared.
+the rotor on the child link as there unless ``hand.rotor_armature``), the servo, the tick,
+the episode -- is shared.
 
 Contacts. Only the target-hand pairs collide (explicit ``<pair>`` elements; the hand does
 not collide with itself, as in pybullet). A pair is a linear spring-damper in constraint
@@ -18,11 +19,13 @@ depend on the masses, so one calibration holds for every body pair of that mater
   before the spring is back at rest, so the damped-oscillator formula overestimates e
   (issue 13 cites 0.82 for 0.75). :func:`calibrate_restitution` bisects on b until a drop
   test's e, averaged over where the contact begins between two steps (:data:`PHASES`), is
-  the pair's. A single contact's e still depends on that phase: 0.679-0.711 for the
-  ball's e = 0.6925 and 0.274-0.329 for the cylinder's 0.3 at 16 steps per contact
+  the pair's. A single contact's e still depends on that phase: 0.680-0.710 for the
+  ball's e = 0.6925 and 0.274-0.328 for the cylinder's 0.3 at 16 steps per contact
   (:class:`PairContact` keeps the range).
-* The friction coefficient is calibrated the same way (:func:`calibrate_friction`): a box of
-  the pair's material slides on a plate; its deceleration / g is mu.
+* The friction coefficient is calibrated the same way (:func:`calibrate_friction`): a
+  sphere of the pair's material slides on a plate (one contact point: a box rocked); the
+  slope of its speed over g is mu. In a short sliding impact MuJoCo's friction falls
+  short of that mu (:func:`oblique_test`, docs/engines.md).
 
 Both calibrations are cached per material pair (:func:`pair_contact`); a test holds them
 within 2 %. The friction cone (``mujoco.elliptic``) and ``impratio`` (``mujoco.impratio``)
@@ -68,15 +71,6 @@ def import_mujoco():
         raise CatchplanError("--engine mujoco needs the mujoco package, which is not installed: "
                              "pip install 'catchplan[mujoco]'") from None
     return mujoco
-
-
-def require() -> None:
-    """:func:`import_mujoco`'s refusal where mujoco is missing."""
-    import_mujoco()
-
-
-def check_params(p: Params) -> None:
-    """MuJoCo simulates every parameter set (the rotor on the joint too)."""
 
 
 @lru_cache(maxsize=1)
@@ -396,6 +390,14 @@ class MujocoWorld(World):
     engine = "mujoco"
 
     @classmethod
+    def require(cls) -> None:
+        import_mujoco()
+
+    @classmethod
+    def render_unavailable(cls) -> str | None:
+        return render_unavailable()
+
+    @classmethod
     def default_substeps(cls, p: Params) -> int:
         """:data:`STEPS_PER_CONTACT` steps in a contact: 16 per tick at 1 ms contacts."""
         return max(1, math.ceil(STEPS_PER_CONTACT / p.mujoco.contact_ms - 1e-9))
@@ -451,10 +453,7 @@ class MujocoWorld(World):
         self._hand_dofs = [self._vadr[n] for n in hand_mod.JOINTS]
         self._site = {f: m.site(f"{f}_tip_point").id for f in hand_mod.FINGERS}
         self._link_of_geom = {m.geom(g).id: g for g in hand_mod.HAND_GEOMS}
-        self._target_geom: dict[int, int] = {}
-        for i, b in enumerate(self._bodies):
-            gid = m.geom(b.geom).id
-            self._target_geom[i] = gid
+        self._target_geom = {i: m.geom(b.geom).id for i, b in enumerate(self._bodies)}
         if old is not None:
             n = len(hand_mod.JOINTS)
             d.qpos[:n], d.qvel[:n] = old.qpos[:n], old.qvel[:n]
@@ -462,9 +461,7 @@ class MujocoWorld(World):
             d.time = old.time
         for i, b in enumerate(self._bodies):
             if b.qpos is not None:
-                bid = m.body(f"target{i}").id
-                ja = m.body_jntadr[bid]
-                qa, va = m.jnt_qposadr[ja], m.jnt_dofadr[ja]
+                qa, va = self._body_adr(i)
                 d.qpos[qa:qa + 7] = b.qpos
                 d.qvel[va:va + 6] = b.qvel
         mj.mj_forward(m, d)
@@ -473,14 +470,11 @@ class MujocoWorld(World):
             self._renderer = None
 
     def _save_targets(self) -> None:
-        m, d = self.model, self.data
+        d = self.data
         for i, b in enumerate(self._bodies):
-            if b.pair is None:
-                continue
-            bid = m.body(f"target{i}").id
-            ja = m.body_jntadr[bid]
-            qa, va = m.jnt_qposadr[ja], m.jnt_dofadr[ja]
-            b.qpos, b.qvel = d.qpos[qa:qa + 7].copy(), d.qvel[va:va + 6].copy()
+            if b.pair is not None:
+                qa, va = self._body_adr(i)
+                b.qpos, b.qvel = d.qpos[qa:qa + 7].copy(), d.qvel[va:va + 6].copy()
 
     def _add(self, geom_xml: str, inertial: str, position, orientation, velocity,
              pair: PairContact) -> int:
@@ -535,6 +529,7 @@ class MujocoWorld(World):
     # --- state ---------------------------------------------------------------------------
 
     def _body_adr(self, body: int) -> tuple[int, int]:
+        """A target's addresses in qpos and qvel (its free joint's)."""
         m = self.model
         ja = m.body_jntadr[m.body(f"target{body}").id]
         return int(m.jnt_qposadr[ja]), int(m.jnt_dofadr[ja])
@@ -558,11 +553,6 @@ class MujocoWorld(World):
         self.mj.mj_forward(self.model, self.data)
 
     # --- stepping ------------------------------------------------------------------------
-
-    def _apply_torques(self, names: list[str], tau: list[float]) -> None:
-        f = self.data.qfrc_applied
-        for n, u in zip(names, tau):
-            f[self._vadr[n]] = u
 
     def drive(self, targets, velocities=None, at=None) -> None:
         super().drive(targets, velocities, at)
@@ -691,4 +681,5 @@ class MujocoWorld(World):
         return self._renderer.render()
 
 
-__all__ = ["MujocoWorld", "PairContact", "pair_contact", "drop_test", "slide_test", "TICK"]
+__all__ = ["MujocoWorld", "PairContact", "Solver", "pair_contact", "drop_test", "slide_test",
+           "oblique_test", "calibration_report"]

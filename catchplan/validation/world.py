@@ -74,6 +74,11 @@ class World(abc.ABC):
 
     #: The engine's registered name.
     engine: ClassVar[str] = ""
+    #: Whether the engine can open a window to watch a trial in (``--gui``).
+    can_show: ClassVar[bool] = False
+    #: Whether it renders any :class:`.vision.Camera` (the filmstrips' too), or only the
+    #: two vision heads.
+    can_film: ClassVar[bool] = False
 
     def __init__(self, p: Params, substeps: int = SUBSTEPS):
         self.p = p
@@ -89,6 +94,23 @@ class World(abc.ABC):
     def default_substeps(cls, p: Params) -> int:
         """Physics steps per tick unless told: :data:`SUBSTEPS`."""
         return SUBSTEPS
+
+    @classmethod
+    @abc.abstractmethod
+    def require(cls) -> None:
+        """CatchplanError, in one line saying what to install, where the engine's package
+        is missing (the engines import theirs only when asked)."""
+
+    @classmethod
+    def check_params(cls, p: Params) -> None:
+        """CatchplanError, in one line, for parameters this engine cannot simulate (an
+        engine that simulates every parameter set keeps this)."""
+        return None
+
+    @classmethod
+    def render_unavailable(cls) -> str | None:
+        """Why the cameras cannot render in this engine here (one line), or None."""
+        return None
 
     # --- what an engine implements -------------------------------------------------------
 
@@ -135,9 +157,10 @@ class World(abc.ABC):
     def tip_point(self, finger: str) -> np.ndarray:
         """World position of the fingertip point (the tip sphere's centre)."""
 
-    @abc.abstractmethod
     def _apply_torques(self, names: list[str], tau: list[float]) -> None:
-        """Joint torques [N m] for the next physics step."""
+        """Joint torques [N m] for the next physics step: what :meth:`_servo` hands an engine
+        (an engine with its own vectorized servo needs none)."""
+        raise NotImplementedError
 
     @abc.abstractmethod
     def _physics_step(self) -> None:
