@@ -549,13 +549,15 @@ def _wrap(text: str, width: int) -> str:
     return "\n".join(textwrap.fill(part, width) for part in text.split("\n"))
 
 
-def fig_referee(docs: Sequence[tuple[str, dict]], model: str = "coulomb"):
-    """``catchplan referee --format json`` documents side by side, one panel each (titled by
-    its label): every case's error of ``model`` at the contact that happened (measured -
-    predicted; the ball's U_alpha in degrees against alpha_d, one line per D; the
-    cylinder's omega in % against theta), pybullet solid with dots, MuJoCo dashed with
-    squares. One y scale for all panels, so that the engines' spread in one experiment can
-    be read against another's."""
+def fig_referee(docs: Sequence[tuple[str, dict]], layout: dict, model: str = "coulomb"):
+    """``catchplan referee --format json`` documents of one target side by side, one panel
+    each (titled by its label): every case's error of ``model`` at the contact that
+    happened (measured - predicted) against ``layout["x"]``, a line per value of
+    ``layout["group"]`` if any, pybullet solid with dots, MuJoCo dashed with squares. One y
+    scale for all panels, so that the engines' spread in one experiment can be read
+    against another's. ``layout`` is the target's (:meth:`RefereeSpec.layout
+    <catchplan.validation.simtarget.RefereeSpec.layout>`): x, x_label, y_label, group,
+    group_label, band (the shaded +-tolerance), what and quantity (for the title)."""
     from matplotlib import colormaps
 
     if not docs:
@@ -563,37 +565,37 @@ def fig_referee(docs: Sequence[tuple[str, dict]], model: str = "coulomb"):
     fig = _figure(min(4.2 * len(docs), 17.0), 3.9)
     axes = np.atleast_1d(fig.subplots(1, len(docs), sharey=True))
     styles = {"pybullet": ("-", "o"), "mujoco": ("--", "s")}
-    ball = docs[0][1].get("target") == "ball"
+    x, group = layout["x"], layout["group"]
     every = [r["error"].get(model) for _, d in docs for r in d["records"]]
     if not any(v is not None for v in every):
         raise CatchplanError(f"no case has a {model} prediction")
-    groups = sorted({r["D_cm"] for _, d in docs for r in d["records"]}) if ball else [None]
+    groups = sorted({r[group] for _, d in docs for r in d["records"]}) if group else [None]
     cmap = colormaps["viridis"]
     for ax, (label, doc) in zip(axes, docs):
         for engine in doc["engines"]:
             line, mark = styles.get(engine, (":", "^"))
             for gi, g in enumerate(groups):
                 rows = [r for r in doc["records"] if r["engine"] == engine
-                        and (g is None or r["D_cm"] == g) and r["error"].get(model) is not None]
+                        and (g is None or r[group] == g) and r["error"].get(model) is not None]
                 if not rows:
                     continue
-                xs = [r["alpha_d_deg"] if ball else r["theta_deg"] for r in rows]
+                xs = [r[x] for r in rows]
                 ys = [r["error"][model] for r in rows]
-                color = cmap(gi / max(len(groups) - 1, 1)) if ball else "k"
-                name = f"{engine}, D = {g:g} cm" if ball else engine
+                color = cmap(gi / max(len(groups) - 1, 1)) if group else "k"
+                name = f"{engine}, {layout['group_label'].format(g)}" if group else engine
                 ax.plot(xs, ys, line, marker=mark, ms=4, lw=1.1, color=color, label=name)
         ax.axhline(0.0, color="0.6", lw=0.8)
-        if ball:
-            ax.axhspan(-1.0, 1.0, color="0.92", zorder=0)
+        if layout["band"]:
+            ax.axhspan(-layout["band"], layout["band"], color="0.92", zorder=0)
         ax.set_title(label, fontsize=8)
-        ax.set_xlabel("alpha_d [deg]" if ball else "theta [deg]")
-    axes[0].set_ylabel(f"measured - {model} " + ("[deg]" if ball else "[% of measured omega]"))
+        ax.set_xlabel(layout["x_label"])
+    axes[0].set_ylabel(f"measured - {model} {layout['y_label']}")
     handles, labels = axes[0].get_legend_handles_labels()
-    fig.legend(handles, labels, fontsize=6, ncol=4 if ball else 2, loc="outside lower center",
+    fig.legend(handles, labels, fontsize=6, ncol=4 if group else 2, loc="outside lower center",
                frameon=False)
-    fig.suptitle(("Ball: the knock alone in both engines, U_alpha against " if ball else
-                  "Cylinder: the strikes alone in both engines, omega against ") + model,
-                 fontsize=9)
+    target = str(docs[0][1].get("target", "")).capitalize()
+    fig.suptitle(f"{target}: {layout['what']} alone in both engines, {layout['quantity']} "
+                 f"against {model}", fontsize=9)
     return fig
 
 

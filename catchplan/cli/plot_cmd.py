@@ -330,9 +330,13 @@ def referee(docs, model, output):
             raise click.BadParameter(f"{name!r} is not a `catchplan referee --format json` "
                                      f"document", param_hint="DOCS")
         loaded.append((plots.referee_label(doc), doc))
-    if len({d.get("target") for _, d in loaded}) > 1:
+    targets = {d.get("target") for _, d in loaded}
+    if len(targets) > 1:
         raise click.BadParameter("the documents are of different targets", param_hint="DOCS")
-    _save(plots.fig_referee(loaded, model), output)
+    from catchplan.validation import referee as referee_mod
+
+    layout = referee_mod.spec(str(targets.pop())).layout()
+    _save(plots.fig_referee(loaded, layout, model), output)
 
 
 def _trial_records(name: str) -> list[dict]:

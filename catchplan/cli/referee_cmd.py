@@ -12,6 +12,10 @@ from .common import (InputError, Progress, axis_options, axis_text, axis_values,
                      require_engine, target_option)
 
 
+#: The referee's default alpha_d list [deg].
+ALPHA_DEFAULT = "-20,0,20"
+
+
 def _engines(text: str) -> list[str]:
     names = [n.strip() for n in text.split(",")]
     known = engine_names()
@@ -27,7 +31,7 @@ def _engines(text: str) -> list[str]:
                                      "every model.")
 @target_option
 @axis_options("referee")
-@click.option("--alpha", "alpha_text", default="-20,0,20", show_default=True, metavar="DEG",
+@click.option("--alpha", "alpha_text", default=ALPHA_DEFAULT, show_default=True, metavar="DEG",
               help="Ball: wanted directions alpha_d, degrees (a list or start:stop:step).")
 @model_option
 @click.option("--engine", "engine_text", default="pybullet,mujoco", show_default=True,
@@ -67,17 +71,11 @@ def command(target, alpha_text, model, engine_text, substeps, calibration, fmt, 
         _calibration(load_params(preset, config, sets), fmt)
         return
     tg = get_target(target)
+    rs = referee.spec(target)
     values = axis_values(tg, axis_text(tg, axes), tg.axis.referee_default)
     model = tg.model(model)
     engines = _engines(engine_text)
-    if target == "ball":
-        alphas = parse_numbers(alpha_text, "--alpha", low=-180.0, high=180.0, low_open=True,
-                               unit="deg")
-        controls = [{"alpha": a} for a in alphas]
-    else:
-        if alpha_text != "-20,0,20":
-            raise InputError("--alpha is for --target ball")
-        controls = [{}]
+    controls = _controls(target, rs, alpha_text)
     p = load_params(preset, config, sets)
     for e in engines:
         require_engine(e, "ideal", p)
@@ -91,6 +89,23 @@ def command(target, alpha_text, model, engine_text, substeps, calibration, fmt, 
                                 overrides=referee.OVERRIDES, records=rows, cases=cases)) + "\n")
         return
     _print(rows, cases, target, model, engines, fmt)
+
+
+def _controls(target: str, rs, alpha_text: str) -> list[dict]:
+    """The referee's varied control of ``target`` (``--alpha``: the ball's), a dict per
+    value; a target that varies none takes the option only at its default."""
+    from catchplan.validation.targets import SIM_TARGETS
+
+    if rs.control is None or rs.control[0] != "alpha":
+        if alpha_text != ALPHA_DEFAULT:
+            owners = [t.name for t in SIM_TARGETS if t.referee and t.referee.control
+                      and t.referee.control[0] == "alpha"]
+            raise InputError(f"--alpha is for --target {' or '.join(owners)}")
+        return [{}]
+    c = next(c for c in SIM_TARGETS.get(target).controls if c.name == "alpha")
+    alphas = parse_numbers(alpha_text, c.flag, low=c.low, high=c.high, low_open=c.low_open,
+                           unit=c.unit)
+    return [{"alpha": a} for a in alphas]
 
 
 def _calibration(p, fmt: str) -> None:
@@ -112,29 +127,25 @@ def _calibration(p, fmt: str) -> None:
 def _print(rows, cases, target: str, model: str, engines, fmt: str) -> None:
     from catchplan.validation import referee
 
-    spec = referee.SPECS[target]
+    rs = referee.spec(target)
     models = sorted({m for r in rows for m in r["error"]})
-    case_cols = ["D_cm", "alpha_d_deg"] if target == "ball" else ["theta_deg"]
+    case_cols = list(rs.case)
     flat = []
     for r in rows:
         row = {k: r.get(k) for k in ("engine", *case_cols)}
-        row[spec.measured] = r.get(spec.measured)
+        row[rs.measured] = r.get(rs.measured)
         for m in models:
             row[f"{m}_err"] = r["error"].get(m, math.nan)
-        if target == "cylinder":
-            row["strike_dt_ms"] = r.get("strike_dt_ms")
+        row.update({k: r.get(k) for k in rs.columns})
         row["note"] = "" if r.get("reachable", True) else "unreachable"
-        if r.get(spec.measured) is None and r.get("reachable", True):
+        if r.get(rs.measured) is None and r.get("reachable", True):
             row["note"] = r.get("reason", "")
         flat.append(row)
-    cols = ["engine", *case_cols, spec.measured, *(f"{m}_err" for m in models)]
-    if target == "cylinder":
-        cols.append("strike_dt_ms")
-    cols.append("note")
-    unit = "deg" if not spec.relative else "% of the measured omega"
+    cols = ["engine", *case_cols, rs.measured, *(f"{m}_err" for m in models), *rs.columns,
+            "note"]
     out(format_rows(flat, fmt, cols,
                     header=f"referee, {target}: the action alone (true state), planned by "
-                           f"{model}; error = measured - model [{unit}]"))
+                           f"{model}; error = measured - model [{rs.error_text}]"))
     if fmt != "text":
         return
     summary = []
@@ -148,6 +159,6 @@ def _print(rows, cases, target: str, model: str, engines, fmt: str) -> None:
         summary.append(row)
     out("\n" + format_rows(summary, "text", [*case_cols, *engines, "spread",
                                              *(f"{m}_worst" for m in models)],
-                           header=f"per case: the engines' {spec.measured}, their spread "
-                                  f"[{'%' if spec.relative else 'deg'}], each model's "
-                                  f"largest |error| over the engines"))
+                           header=f"per case: the engines' {rs.measured}, their spread "
+                                  f"[{rs.unit}], each model's largest |error| over the "
+                                  f"engines"))

@@ -20,6 +20,7 @@ on the palm or balanced on the fingertips rests but is not caught.
 
 from __future__ import annotations
 
+import dataclasses
 import math
 from collections.abc import Mapping
 from dataclasses import dataclass, field
@@ -38,7 +39,7 @@ from .ball_control import BallController, Plan
 from .episode import START_HEIGHT, Feed, rounded, run
 from .estimator import FreeFallEstimator
 from .run import summarize_ball
-from .simtarget import Control, SimTarget
+from .simtarget import Control, RefereeSpec, SimTarget
 from .engines import DEFAULT_ENGINE, open_world
 from .world import TICK, World
 
@@ -452,6 +453,18 @@ def _map_title(setup: dict, n: int, varied) -> str:
             f"vision {setup.get('vision', '?')}")
 
 
+#: The referee's q1d table around the true D [m]: the ideal vision measures D to ~1e-12 m.
+REFEREE_PLAN_WIDTH = 0.002
+
+_REFEREE = RefereeSpec(
+    keys=("D_cm", "alpha_d_deg", "q1d_deg", "q1_contact_deg", "speed_contact_rad_s",
+          "knock_speed_m_s", "alpha_meas_deg", "alpha_at_contact_deg"),
+    measured="alpha_meas_deg", predicted="alpha_at_contact_deg", unit="deg",
+    case=("D_cm", "alpha_d_deg"), error_text="deg", what="the knock", quantity="U_alpha",
+    x="alpha_d_deg", x_label="alpha_d [deg]", y_label="[deg]",
+    control=("alpha", "alpha_d_deg"), group="D_cm", group_label="D = {:g} cm", band=1.0,
+    narrow=lambda t: dataclasses.replace(t, plan_width=REFEREE_PLAN_WIDTH))
+
 SIM_TARGET = SimTarget(
     name="ball", rule=RULE,
     controls=(_ALPHA, Control("q1d", "--q1d", None, -150.0, 150.0, "deg"), _Q1D_OFFSET,
@@ -476,4 +489,5 @@ SIM_TARGET = SimTarget(
     frame_name=lambda r: f"ball-D{r.D * 100:g}-seed{r.seed}.png",
     frame_title=lambda r, what: (f"D = {r.D * 100:g} cm, q1d = {math.degrees(r.q1d):.1f} deg, "
                                  f"{'caught' if r.caught else 'not caught'} (seed {r.seed})"),
+    referee=_REFEREE,
 )

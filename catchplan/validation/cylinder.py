@@ -42,7 +42,7 @@ from .cylinder_control import (GRASP_TOLERANCE, READY_GUESS, CylinderController,
 from .episode import START_HEIGHT, Feed, rounded, run
 from .estimator import FreeFallEstimator
 from .run import summarize_cylinder
-from .simtarget import Control, SimTarget
+from .simtarget import Control, RefereeSpec, SimTarget
 from .engines import DEFAULT_ENGINE
 from .world import TICK, World
 
@@ -465,6 +465,14 @@ def _text_row(r: dict) -> dict:
     return {**r, "omega_plan_rad_s": (r["omega_pred_rad_s"] or {}).get(r["model"])}
 
 
+_REFEREE = RefereeSpec(
+    keys=("theta_deg", "strike_dt_ms", "root_speed_rad_s", "omega_meas_rad_s",
+          "omega_at_contact_rad_s"),
+    measured="omega_meas_rad_s", predicted="omega_at_contact_rad_s", unit="%",
+    case=("theta_deg",), error_text="% of the measured omega", what="the strikes",
+    quantity="omega", x="theta_deg", x_label="theta [deg]", y_label="[% of measured omega]",
+    relative=True, columns=("strike_dt_ms",))
+
 SIM_TARGET = SimTarget(
     name="cylinder", rule=RULE,
     controls=(Control("plain", "--plain", False), Control("open_hand", "--open-hand", False),
@@ -494,4 +502,5 @@ SIM_TARGET = SimTarget(
     frame_name=lambda r: f"cylinder-theta{math.degrees(r.theta):g}-seed{r.seed}.png",
     frame_title=lambda r, what: (f"theta = {math.degrees(r.theta):g} deg, {what}, "
                                  f"{'caught' if r.caught else 'not caught'} (seed {r.seed})"),
+    referee=_REFEREE,
 )

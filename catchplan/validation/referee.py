@@ -17,48 +17,27 @@ from __future__ import annotations
 
 import dataclasses
 import math
-from collections.abc import Callable, Mapping, Sequence
-from dataclasses import dataclass
+from collections.abc import Mapping, Sequence
 from typing import Any
 
 from catchplan.errors import CatchplanError
 from catchplan.params import Params
 
 from .engines import ENGINES
+from .simtarget import RefereeSpec
 from .targets import SIM_TARGETS
-
-#: The ball's q1d table around the true D [m]: the ideal vision measures D to ~1e-12 m.
-PLAN_WIDTH = 0.002
 
 #: What a referee case leaves out of the catch (set on the parameters for its run).
 OVERRIDES = {"drop.scatter": 0.0, "vision.noise_px": 0.0, "vision.drop_rate": 0.0,
              "vision.latency_ms": 0.0}
 
 
-@dataclass(frozen=True)
-class RefereeSpec:
-    """What a target's referee row holds: the record keys it keeps, the measured quantity
-    and the per-model predictions at the contact, and how an error is expressed
-    (``relative``: in % of the measured value, else in the quantity's unit)."""
-
-    keys: tuple[str, ...]
-    measured: str
-    predicted: str
-    unit: str
-    relative: bool = False
-    #: the trial as the referee runs it (the ball's q1d table only around the true D)
-    narrow: Callable[[Any], Any] = lambda trial: trial
-
-
-SPECS: dict[str, RefereeSpec] = {
-    "ball": RefereeSpec(("D_cm", "alpha_d_deg", "q1d_deg", "q1_contact_deg", "speed_contact_rad_s",
-                         "knock_speed_m_s", "alpha_meas_deg", "alpha_at_contact_deg"),
-                        "alpha_meas_deg", "alpha_at_contact_deg", "deg",
-                        narrow=lambda t: dataclasses.replace(t, plan_width=PLAN_WIDTH)),
-    "cylinder": RefereeSpec(("theta_deg", "strike_dt_ms", "root_speed_rad_s", "omega_meas_rad_s",
-                             "omega_at_contact_rad_s"),
-                            "omega_meas_rad_s", "omega_at_contact_rad_s", "%", relative=True),
-}
+def spec(target: str) -> RefereeSpec:
+    """The referee side of ``target`` (:attr:`.simtarget.SimTarget.referee`)."""
+    got = SIM_TARGETS.get(target).referee
+    if got is None:
+        raise CatchplanError(f"catchplan referee has no case of --target {target}")
+    return got
 
 
 def referee_params(p: Params) -> Params:
@@ -66,12 +45,12 @@ def referee_params(p: Params) -> Params:
     return p.replace(OVERRIDES, source="referee", note="the action alone: true state")
 
 
-def error(spec: RefereeSpec, measured: float | None, predicted: float | None) -> float:
+def error(rs: RefereeSpec, measured: float | None, predicted: float | None) -> float:
     """A model's error at one case: measured - predicted (deg), or for ``relative`` its
     share of the measured value, in %; NaN where either is missing."""
     if measured is None or predicted is None:
         return math.nan
-    if spec.relative:
+    if rs.relative:
         return 100.0 * (measured - predicted) / measured if measured else math.nan
     return measured - predicted
 
@@ -79,28 +58,28 @@ def error(spec: RefereeSpec, measured: float | None, predicted: float | None) ->
 def run_case(p: Params, target: str, value: float, engine: str, model: str,
              controls: Mapping[str, Any], substeps: int | None = None) -> dict:
     """One referee case: the row of ``target`` at axis ``value`` (SI) in ``engine``."""
-    sim = SIM_TARGETS.get(target)
-    spec = SPECS[target]
-    trial = spec.narrow(dataclasses.replace(sim.trial(value, 0, model, "ideal", controls),
-                                            engine=engine))
+    sim, rs = SIM_TARGETS.get(target), spec(target)
+    trial = rs.narrow(dataclasses.replace(sim.trial(value, 0, model, "ideal", controls),
+                                          engine=engine))
     try:
         rec = sim.run(referee_params(p), trial, substeps=substeps, until_acted=True).to_json()
     except CatchplanError as exc:  # out of the finger's reach: a result, not a crash
-        axis = sim.core.axis.key
-        rec = {axis: sim.cell_value(value), "reachable": False, "reason": str(exc),
-               **({"alpha_d_deg": controls.get("alpha", 0.0)} if target == "ball" else {})}
+        rec = {sim.core.axis.key: sim.cell_value(value), "reachable": False, "reason": str(exc)}
+        if rs.control is not None:
+            flag, key = rs.control
+            rec[key] = controls.get(flag, 0.0)
     return row(target, engine, rec)
 
 
 def row(target: str, engine: str, rec: dict) -> dict:
     """The referee row of a record: the engine, the kept keys, and every model's error."""
-    spec = SPECS[target]
+    rs = spec(target)
     out: dict[str, Any] = {"engine": engine}
-    out.update({k: rec.get(k) for k in spec.keys})
+    out.update({k: rec.get(k) for k in rs.keys})
     out["reachable"] = rec.get("reachable", True)
-    preds = rec.get(spec.predicted) or {}
-    out["error"] = {name: error(spec, rec.get(spec.measured), v) for name, v in preds.items()}
-    if rec.get(spec.measured) is None:
+    preds = rec.get(rs.predicted) or {}
+    out["error"] = {name: error(rs, rec.get(rs.measured), v) for name, v in preds.items()}
+    if rec.get(rs.measured) is None:
         fallback = rec.get("fallback")
         out["reason"] = (f"no strike ({fallback})" if fallback else
                          rec.get("reason", "") or "the action was not measured")
@@ -129,20 +108,20 @@ def spread(rows: Sequence[dict], target: str) -> list[dict]:
     """Per case (the rows that differ only in engine): the engines' measured values, their
     spread (largest - smallest; in % of the mean for a relative quantity) and every model's
     largest |error| over the engines."""
-    spec = SPECS[target]
-    case_keys = [k for k in spec.keys[:2] if k in ("D_cm", "alpha_d_deg", "theta_deg")]
+    rs = spec(target)
+    case_keys = list(rs.case)
     groups: dict[tuple, list[dict]] = {}
     for r in rows:
         groups.setdefault(tuple(r.get(k) for k in case_keys), []).append(r)
     out = []
-    for key, rs in groups.items():
-        got = {r["engine"]: r.get(spec.measured) for r in rs}
+    for key, case_rows in groups.items():
+        got = {r["engine"]: r.get(rs.measured) for r in case_rows}
         vals = [v for v in got.values() if v is not None]
         s = max(vals) - min(vals) if len(vals) > 1 else math.nan
-        if spec.relative and vals and s == s:
+        if rs.relative and vals and s == s:
             s = 100.0 * s / abs(sum(vals) / len(vals))
-        models = sorted({m for r in rs for m in r["error"]})
-        worst = {m: max((abs(r["error"][m]) for r in rs if m in r["error"]
+        models = sorted({m for r in case_rows for m in r["error"]})
+        worst = {m: max((abs(r["error"][m]) for r in case_rows if m in r["error"]
                          and r["error"][m] == r["error"][m]), default=math.nan) for m in models}
         out.append({**dict(zip(case_keys, key)), "measured": got, "spread": s, "worst_error": worst})
     return out

@@ -51,6 +51,44 @@ class Control:
 
 
 @dataclass(frozen=True)
+class RefereeSpec:
+    """A target in ``catchplan referee`` (:mod:`.referee`): what its row keeps of a record,
+    the measured quantity and the per-model predictions at the contact, how an error is
+    expressed, and how its tables and figure are laid out.
+
+    ``case`` names the keys that tell cases apart; ``control`` the control the referee
+    varies beside the axis (its flag's name, the record key it becomes), if any;
+    ``relative``: errors in % of the measured value, else in ``unit``; ``narrow`` the trial
+    as the referee runs it. The figure plots each case's error against ``x``, a line per
+    value of ``group`` (labelled ``group_label.format(value)``), shading +-``band``."""
+
+    keys: tuple[str, ...]
+    measured: str
+    predicted: str
+    unit: str
+    case: tuple[str, ...]
+    error_text: str  # the error's unit, as the text tables say it
+    what: str  # the action, for titles ("the knock")
+    quantity: str  # the measured quantity, for titles ("U_alpha")
+    x: str
+    x_label: str
+    y_label: str
+    relative: bool = False
+    control: tuple[str, str] | None = None
+    columns: tuple[str, ...] = ()  # extra columns of the text table
+    group: str | None = None
+    group_label: str = ""
+    band: float = 0.0
+    narrow: Callable[[Any], Any] = lambda trial: trial
+
+    def layout(self) -> dict:
+        """The figure's layout, as :func:`catchplan.plots.fig_referee` takes it."""
+        return {"x": self.x, "x_label": self.x_label, "y_label": self.y_label,
+                "group": self.group, "group_label": self.group_label, "band": self.band,
+                "what": self.what, "quantity": self.quantity}
+
+
+@dataclass(frozen=True)
 class SimTarget:
     """One target in the simulator (see the module docstring).
 
@@ -85,6 +123,7 @@ class SimTarget:
     map_title: Callable[[dict, int, list], str] = lambda setup, n, varied: ""  # success map
     frame_name: Callable[[Any], str] = str  # a record's filmstrip file name
     frame_title: Callable[[Any, str], str] = lambda r, what: ""  # its title
+    referee: RefereeSpec | None = None  # how `catchplan referee` runs and shows it
 
     @property
     def core(self) -> Target:
