@@ -141,7 +141,8 @@ def _summary(summary_path: str, choose_alpha: bool, compare_text: str | None,
                                                                           "--against")),
                           {"control_log": against_path}, fmt,
                           f"strategy {summary_path} against control {against_path} (paired: "
-                          f"trials both ran with one seed; same_verdict: of those, judged alike)")
+                          f"trials both ran with one seed; same_verdict, same_rest: of those, judged "
+                          f"alike, before the hold test alike)")
         return
     if choose_alpha:
         _choose_alpha(lines, fmt)

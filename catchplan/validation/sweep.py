@@ -470,7 +470,8 @@ def compare_logs(strategy: list[dict], control: list[dict]) -> list[dict]:
 
     Trials of the two logs with the same coordinates, index and seed -- the same trial in
     another engine or set-up -- are paired: ``paired`` counts them, ``same_verdict`` those
-    both logs judged alike (both caught or both not).
+    both logs judged alike (both caught or both not), ``same_rest`` those whose resting
+    verdict (the judgement before the hold test) was alike.
 
     Raises :class:`SweepError` where the logs are of different targets, share no key, the
     shared keys do not tell cells apart, or they share no cell."""
@@ -492,23 +493,26 @@ def compare_logs(strategy: list[dict], control: list[dict]) -> list[dict]:
     verdicts = _paired_verdicts(strategy, control, keys)
     return [{**{k: s[k] for k in mine}, **_versus(s, c),
              "paired": len(verdicts.get(key, [])),
-             "same_verdict": sum(a == b for a, b in verdicts.get(key, []))}
+             "same_verdict": sum(a[0] == b[0] for a, b in verdicts.get(key, [])),
+             "same_rest": sum(a[1] == b[1] for a, b in verdicts.get(key, []))}
             for key, s, c in pairs]
 
 
 def _paired_verdicts(strategy: list[dict], control: list[dict], keys: list[str]) -> dict:
-    """Per cell (coordinates on ``keys``): the (strategy, control) ``caught`` of each trial
-    that both logs ran with the same index and seed."""
+    """Per cell (coordinates on ``keys``): the strategy's and the control's (caught, rests)
+    of each trial that both logs ran with the same index and seed."""
     def coords(ln: dict):
         return cell_key({x: ln["cell"][x] for x in keys})
 
-    theirs = {(coords(ln), int(ln["trial"]), int(ln["seed"])): bool(ln["record"].get("caught"))
-              for ln in control}
+    def verdict(ln: dict) -> tuple[bool, bool]:
+        return bool(ln["record"].get("caught")), bool(ln["record"].get("rests"))
+
+    theirs = {(coords(ln), int(ln["trial"]), int(ln["seed"])): verdict(ln) for ln in control}
     out: dict = {}
     for ln in strategy:
         k = (coords(ln), int(ln["trial"]), int(ln["seed"]))
         if k in theirs:
-            out.setdefault(k[0], []).append((bool(ln["record"].get("caught")), theirs[k]))
+            out.setdefault(k[0], []).append((verdict(ln), theirs[k]))
     return out
 
 

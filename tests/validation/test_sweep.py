@@ -312,11 +312,16 @@ def test_compare_logs_pairs_the_same_trials_of_two_engines():
     and same_verdict counts those judged alike; trials of other seeds are not paired."""
     a = [_line(2.0, 0.0, i, i < 6) for i in range(10)]
     b = [_line(2.0, 0.0, i, i < 4 or i == 9) for i in range(10)]
+    for ln in a:
+        ln["record"]["rests"] = ln["trial"] < 8
     for ln in b:
         ln["setup"] = {"params": {}, "engine": "mujoco"}
+        ln["record"]["rests"] = True
     (row,) = sweep.compare_logs(a, b)
     # alike: trials 0-3 (both caught) and 6-8 (neither); 4, 5 and 9 differ
     assert (row["paired"], row["same_verdict"]) == (10, 7)
+    # resting: a's 0-7 rest like all of b's; 8 and 9 differ
+    assert row["same_rest"] == 8
     shifted = [{**ln, "seed": ln["seed"] + 1000} for ln in b]
     (row,) = sweep.compare_logs(a, shifted)
     assert (row["paired"], row["same_verdict"]) == (0, 0)
