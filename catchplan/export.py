@@ -42,7 +42,8 @@ import numpy as np
 from pathlib import Path
 
 from .ball import inverse
-from .ball.models import ARGS
+from .ball.models import GENERATED_ARGS
+from .errors import CatchplanError
 from .params import Params
 
 #: The outputs of the knock the C code needs, in this order.
@@ -121,7 +122,7 @@ def _constants(p: Params) -> tuple[str, str]:
     from .ball import model_args
 
     args = model_args(p)
-    names = [a for a in ARGS if a not in ("q1", "D")]
+    names = [a for a in GENERATED_ARGS if a not in ("q1", "D")]
     file_scope = "\n".join(f"static const double catchplan__{n} = {float(args[n])!r};"
                             for n in names)
     local = "\n".join(f"    const double {n} = catchplan__{n}; (void){n};" for n in names)
@@ -135,7 +136,13 @@ def _array(name: str, values, fmt=repr, ctype: str = "double") -> str:
 
 
 def c_header(p: Params, model: str, provenance: str = "") -> str:
-    """The C99 header for parameter set ``p`` and ball impact model ``model``."""
+    """The C99 header for parameter set ``p`` and ball impact model ``model`` (one derived
+    in sympy: the C is printed from its expressions)."""
+    from .derive import ball as B
+
+    if model not in B.IMPACTS:
+        raise CatchplanError(f"--model {model} cannot be exported: the C is printed from a "
+                             f"sympy derivation, which only {', '.join(B.IMPACTS)} have")
     t = run_table(p, model)
     f = p.finger
     n = max(int(math.ceil((f.q1_max - f.q1_min) / inverse.GRID_STEP)), 2) + 1

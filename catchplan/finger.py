@@ -31,23 +31,42 @@ JOINTS = {"R": ("R_base", "R_root", "R_tip"), "L": ("L_base", "L_root", "L_tip")
 TURN = {"R": 0.0, "L": math.pi, "M": math.pi / 2}
 
 
-def _args(p: Params) -> list[float]:
-    f, h = p.finger, p.hand
-    rotor = 0.0 if h.rotor_armature else h.rotor_inertia  # on the links, or on the joints
-    return [f.l1, f.l2, h.link_radius, h.housing_mass, h.housing_inertia, h.root_link_mass,
-            h.tip_link_mass, rotor]
+#: The hand parameters a finger's dynamics take, in the order of :func:`side_chain` after
+#: the angles and the link lengths (``finger.l1``, ``finger.l2``).
+HAND_ARGS = ("link_radius", "housing_mass", "housing_inertia", "root_link_mass",
+             "tip_link_mass", "rotor_inertia", "rotor_armature")
+
+
+def hand_args(p: Params) -> dict[str, float]:
+    """:data:`HAND_ARGS` from ``p.hand``."""
+    return {name: float(getattr(p.hand, name)) for name in HAND_ARGS}
+
+
+def side_chain(q0, q1, q2, l1, l2, link_radius, housing_mass, housing_inertia,
+               root_link_mass, tip_link_mass, rotor_inertia, rotor_armature
+               ) -> tuple[np.ndarray, np.ndarray]:
+    """M (..., 3, 3) and the tip point's J (..., 3, 3) of a side finger in its own frame,
+    broadcast over every argument. With ``rotor_armature`` (1) the rotors sit on the
+    joints: the links' M plus I_r on each diagonal entry, no coupling (a geared rotor);
+    with 0 they are on the links, as the URDF holds them."""
+    arm = np.asarray(rotor_armature, dtype=float)
+    on_links = np.where(arm != 0.0, 0.0, rotor_inertia)
+    out = _g.finger_side(q0, q1, q2, l1, l2, link_radius, housing_mass, housing_inertia,
+                         root_link_mass, tip_link_mass, on_links)
+    o = dict(zip(_g.OUTPUTS["finger_side"], out))
+    shape = np.broadcast_shapes(*(np.shape(v) for v in out), np.shape(arm))
+    e = {k: np.broadcast_to(np.asarray(v, dtype=float), shape) for k, v in o.items()}
+    M = np.stack([np.stack([e["M00"], e["M01"], e["M02"]], -1),
+                  np.stack([e["M01"], e["M11"], e["M12"]], -1),
+                  np.stack([e["M02"], e["M12"], e["M22"]], -1)], -2)
+    M = M + (np.where(arm != 0.0, rotor_inertia, 0.0)[..., None, None] * np.eye(3))
+    J = np.stack([np.stack([e[f"J{a}{j}"] for j in range(3)], -1) for a in "xyz"], -2)
+    return M, J
 
 
 def _side(q0: float, q1: float, q2: float, p: Params) -> tuple[np.ndarray, np.ndarray]:
-    """M and J of a side finger. With ``hand.rotor_armature`` the rotors sit on the joints:
-    the links' M plus I_r on each diagonal entry, no coupling (a geared rotor)."""
-    o = dict(zip(_g.OUTPUTS["finger_side"], _g.finger_side(q0, q1, q2, *_args(p))))
-    M = np.array([[o["M00"], o["M01"], o["M02"]], [o["M01"], o["M11"], o["M12"]],
-                  [o["M02"], o["M12"], o["M22"]]], dtype=float)
-    if p.hand.rotor_armature:
-        M = M + p.hand.rotor_inertia * np.eye(3)
-    J = np.array([[o[f"J{a}{j}"] for j in range(3)] for a in "xyz"], dtype=float)
-    return M, J
+    """M and J of a side finger at one posture (:func:`side_chain` with ``p``'s hand)."""
+    return side_chain(q0, q1, q2, p.finger.l1, p.finger.l2, *hand_args(p).values())
 
 
 def _rz(a: float) -> np.ndarray:
@@ -82,3 +101,30 @@ def effective_mass(finger: str, q: Mapping[str, float], direction, p: Params) ->
     n = np.asarray(direction, float)
     n = n / np.linalg.norm(n)
     return float(1.0 / (n @ mobility(finger, q, p) @ n))
+
+
+def knock_mobility(q1, theta, tip_radius, l1, l2, *hand) -> tuple[np.ndarray, ...]:
+    r"""The knocking finger's mobility at the ball's contact, in the contact frame
+    :math:`\Sigma_C` of the knock (:mod:`catchplan.ball`): ``(W_tt, W_tn, W_nn)`` [1/kg].
+
+    Finger R with its base joint at 0 and the tip joint at 90 deg (eq 11), every joint free
+    during the knock (the servo's torque is clipped at ``hand.torque_limit``: over a knock
+    it adds far less than the ball's impulse). The contact is the material point of the
+    tip link at ``tip_radius`` along the normal :math:`n = (\sin\theta, \cos\theta)` from the
+    tip point, so its Jacobian is the tip point's plus the tip link's turn,
+    :math:`J_c = J + r\,(\hat y \times n)`, whose tangential row gains :math:`r` on the
+    root and tip columns. :math:`W = J_c M^{-1} J_c^T` with t = x_C, n = y_C. ``hand`` is
+    :data:`HAND_ARGS`, broadcast like the rest.
+    """
+    M, J = side_chain(0.0, q1, math.pi / 2, l1, l2, *hand)
+    th = np.asarray(theta, dtype=float)
+    c, s = np.cos(th)[..., None], np.sin(th)[..., None]
+    r = np.asarray(tip_radius, dtype=float)[..., None]
+    turn = np.array([0.0, 1.0, 1.0])
+    J_t = c * J[..., 0, :] - s * J[..., 2, :] + r * turn
+    J_n = s * J[..., 0, :] + c * J[..., 2, :]
+    Jc = np.stack(np.broadcast_arrays(J_t, J_n), -2)  # (..., 2, 3)
+    M = np.broadcast_to(M, Jc.shape[:-2] + (3, 3))
+    X = np.linalg.solve(M, np.swapaxes(Jc, -1, -2))  # M^-1 Jc^T, (..., 3, 2)
+    W = Jc @ X
+    return W[..., 0, 0], W[..., 0, 1], W[..., 1, 1]

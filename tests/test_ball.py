@@ -146,7 +146,7 @@ def test_vectorized_inverse_matches_brentq_on_the_scalar_code(p):
     D = rng.uniform(0.02, 0.09, 50)
     a = rng.uniform(0.2, 0.5, 50)
     q = ball.q1d_many(a, D, p, "coulomb")
-    args = tuple(ball.model_args(p).values())
+    args = tuple(ball.model_args(p)[k] for k in ball.GENERATED_ARGS[2:])
     for Di, ai, qi in zip(D, a, q):
         inv = ball.q1d(ai, Di, p, "coulomb")
         lo, hi = ball.brackets(ai, Di, p, "coulomb")[0]

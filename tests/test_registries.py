@@ -115,7 +115,8 @@ def test_validate_plans_with_a_registered_model_and_records_its_prediction():
                 "--format", "json")
         assert r.exit_code == 0, r.output
         rec = json.loads(r.stdout)["records"][0]
-        assert set(rec["alpha_at_contact_deg"]) == {"coulomb", "paper", "frictionless"}
+        assert set(rec["alpha_at_contact_deg"]) == set(BALL_MODELS.names())
+        assert "frictionless" in rec["alpha_at_contact_deg"]
         assert json.loads(r.stdout)["model"] == "frictionless"
     # a name no target has is refused by click before anything runs
     r = run("validate", "--model", "frictionless", "--vision", "ideal")

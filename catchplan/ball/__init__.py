@@ -1,7 +1,7 @@
 """The ball target's analytic home (paper sec. III): impact models, the knock, eq 13.
 
 * :mod:`.models` -- the :class:`~.models.BallImpactModel` contract and :data:`BALL_MODELS`
-  (``coulomb``, ``paper``);
+  (``coulomb``, ``paper``, and ``routh``, ``stronge`` with the finger's own dynamics);
 * :mod:`.forward` -- the forward model, eq 6-12 (:func:`knock`, :func:`alpha`);
 * :mod:`.inverse` -- eq 13 (:func:`q1d`, :func:`q1d_many`, the reachable ranges);
 * :mod:`.sensitivity` -- dq1d/dp by the implicit function rule, the q1 window;
@@ -14,12 +14,13 @@ The names below are re-exported, so ``from catchplan import ball; ball.q1d(...)`
 from .inverse import (GRID_STEP, Branch, Inverse, Unreachable, alpha_ranges, branches, brackets,
                       describe_ranges, q1d, q1d_many, reachable_D, require_D, solve)
 from .forward import TWO_PI, KnockState, alpha, knock, model_args, wrap
-from .models import (ARGS, BALL_MODELS, DEFAULT_BALL_MODEL, OUTPUTS, BallImpactModel,
-                     GeneratedBallModel)
+from .models import (ARGS, BALL_MODELS, DEFAULT_BALL_MODEL, GENERATED_ARGS, OUTPUTS,
+                     BallImpactModel, GeneratedBallModel, MobilityBallModel)
 
 __all__ = [
-    "ARGS", "BALL_MODELS", "DEFAULT_BALL_MODEL", "GRID_STEP", "OUTPUTS", "TWO_PI",
-    "BallImpactModel", "Branch", "GeneratedBallModel", "Inverse", "KnockState", "Unreachable",
-    "alpha", "alpha_ranges", "branches", "brackets", "describe_ranges", "knock", "model_args",
-    "q1d", "q1d_many", "reachable_D", "require_D", "solve", "wrap",
+    "ARGS", "BALL_MODELS", "DEFAULT_BALL_MODEL", "GENERATED_ARGS", "GRID_STEP", "OUTPUTS",
+    "TWO_PI", "BallImpactModel", "Branch", "GeneratedBallModel", "Inverse", "KnockState",
+    "MobilityBallModel", "Unreachable", "alpha", "alpha_ranges", "branches", "brackets",
+    "describe_ranges", "knock", "model_args", "q1d", "q1d_many", "reachable_D", "require_D",
+    "solve", "wrap",
 ]

@@ -20,6 +20,7 @@ from typing import Any
 
 import numpy as np
 
+from ..finger import hand_args
 from ..kinematics import joint_point
 from ..params import Params
 from .models import BALL_MODELS, DEFAULT_BALL_MODEL, OUTPUTS
@@ -37,7 +38,8 @@ def model_args(p: Params, **arrays) -> dict[str, Any]:
 
     Keyword ``arrays`` replace single entries by arrays (keys as in the generated
     ``ARGS``: ``l1``, ``l2``, ``base``, ``tip_radius``, ``R``, ``V``, ``speed``, ``e``, ``mu``,
-    ``M``, ``k``, ``inv_m``), for sweeps over a parameter.
+    ``M``, ``k``, ``inv_m``, then the hand's :data:`catchplan.finger.HAND_ARGS`), for sweeps
+    over a parameter.
     """
     f, b = p.finger, p.ball
     args = {
@@ -45,6 +47,7 @@ def model_args(p: Params, **arrays) -> dict[str, Any]:
         "V": p.drop.speed, "speed": f.speed, "e": p.contact.e, "mu": p.contact.mu,
         "M": b.mass, "k": b.inertia_ratio,
         "inv_m": 0.0 if math.isinf(f.effective_mass) else 1.0 / f.effective_mass,
+        **hand_args(p),
     }
     unknown = set(arrays) - set(args)
     if unknown:

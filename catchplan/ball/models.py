@@ -28,12 +28,20 @@ from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 from typing import Any, Protocol, runtime_checkable
 
+import numpy as np
+
+from .. import finger as _finger
+from .. import impulse as _impulse
 from .._generated import ball as _gball
 from .._generated import ball_sensitivity as _gsens
 from ..registry import Registry
 
-#: Names of the numeric arguments of every ball model function, in order.
-ARGS: tuple[str, ...] = _gball.ARGS["knock_paper"]
+#: The arguments of the derived (generated) ball functions, in order.
+GENERATED_ARGS: tuple[str, ...] = _gball.ARGS["knock_paper"]
+#: Names of the numeric arguments of every ball model function, in order: the derived
+#: functions' and then the simulated hand's (:data:`catchplan.finger.HAND_ARGS`), which
+#: the models with the finger's own dynamics read.
+ARGS: tuple[str, ...] = GENERATED_ARGS + _finger.HAND_ARGS
 #: Names of the outputs of ``knock``, in order.
 OUTPUTS: tuple[str, ...] = _gball.OUTPUTS["knock_paper"]
 #: Names of the outputs of ``sensitivity``, in order.
@@ -75,10 +83,58 @@ class GeneratedBallModel:
     has_stick: bool = False  # whether the model distinguishes sticking from slipping
 
     def knock(self, *args: Any) -> Sequence[Any]:
-        return self.knock_fn(*args)
+        return self.knock_fn(*args[:len(GENERATED_ARGS)])
 
     def sensitivity(self, *args: Any) -> Sequence[Any] | None:
-        return None if self.sensitivity_fn is None else self.sensitivity_fn(*args)
+        if self.sensitivity_fn is None:
+            return None
+        return self.sensitivity_fn(*args[:len(GENERATED_ARGS)])
+
+
+@dataclass(frozen=True)
+class MobilityBallModel:
+    r"""The ball (free to spin) against the finger's own dynamics, in impulse space.
+
+    The geometry and the velocities before the knock are the derived ones (eq 10, 11,
+    :func:`catchplan.derive.ball.knock_geometry`). The impact is :func:`catchplan.impulse.solve`
+    with :math:`K = W_{ball} + W_{finger}`: the ball's :math:`\mathrm{diag}((1 + 1/k)/M,
+    1/M)` at its contact point, the finger's the full :math:`J_c M^{-1} J_c^T` of its
+    contact point (:func:`catchplan.finger.knock_mobility`, from ``hand.*``), so normal
+    and tangent couple, and the slip may stop, stick or reverse. ``finger.effective_mass``
+    (``inv_m``) is not read: the finger's mass is its chain's.
+    """
+
+    name: str
+    description: str
+    law: str  # one of catchplan.impulse.LAWS
+    has_stick: bool = True
+
+    def knock(self, *args: Any) -> Sequence[Any]:
+        a = dict(zip(ARGS, args))
+        g = dict(zip(OUTPUTS, _gball.knock_paper(*args[:len(GENERATED_ARGS)])))
+        th = np.asarray(g["theta"], dtype=float)
+        c, s = np.cos(th), np.sin(th)
+        v_t = g["v_x"] * c - g["v_y"] * s
+        u_t = a["V"] * s
+        v_ct = v_t + a["speed"] * a["tip_radius"]  # the finger's material contact point
+        M, k, R = a["M"], a["k"], a["R"]
+        W_tt, W_tn, W_nn = _finger.knock_mobility(
+            a["q1"], th, a["tip_radius"], a["l1"], a["l2"], *(a[n] for n in _finger.HAND_ARGS))
+        with np.errstate(divide="ignore"):
+            ball_tt = (1.0 + 1.0 / np.asarray(k, dtype=float)) / M
+        imp = _impulse.solve(W_tt + ball_tt, W_tn, W_nn + 1.0 / M, u_t - v_ct,
+                             g["u_n"] - g["v_n"], a["mu"], a["e"], self.law)
+        ut_out = u_t + imp.P_t / M
+        un_out = g["u_n"] + imp.P_n / M
+        with np.errstate(divide="ignore", invalid="ignore"):
+            spin = imp.P_t / (k * M * R)
+        g.update(u_out_x=ut_out * c + un_out * s, u_out_y=-ut_out * s + un_out * c,
+                 impulse_n=imp.P_n, impulse_t=imp.P_t, spin=spin,
+                 stick=imp.stick.astype(float), alpha=-th + np.arctan2(un_out, ut_out))
+        return [g[name] for name in OUTPUTS]
+
+    def sensitivity(self, *args: Any) -> Sequence[Any] | None:
+        return None  # not derived symbolically
 
 
 BALL_MODELS: Registry[BallImpactModel] = Registry("ball impact model")
@@ -91,6 +147,16 @@ BALL_MODELS.register(GeneratedBallModel(
     "paper",
     "eq 7 as printed: friction impulse mu*N along +x_C whatever the slip; no ball spin",
     _gball.knock_paper, _gsens.sens_paper))
+
+BALL_MODELS.register(MobilityBallModel(
+    "routh",
+    "the finger's own dynamics (J M^-1 J^T at the contact, from hand.*): Coulomb friction "
+    "in impulse space, sliding that may stop, stick or reverse; Newton restitution; the "
+    "ball spins", "newton"))
+BALL_MODELS.register(MobilityBallModel(
+    "stronge",
+    "routh with Stronge's energetic restitution (the restitution work e^2 times the "
+    "compression's)", "stronge"))
 
 #: The model commands use unless told otherwise: it is the physics.
 DEFAULT_BALL_MODEL = "coulomb"

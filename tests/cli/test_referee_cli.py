@@ -9,6 +9,7 @@ import math
 import pytest
 from click.testing import CliRunner
 
+from catchplan.ball import BALL_MODELS
 from catchplan.validation import referee
 
 from ._helpers import run
@@ -31,7 +32,7 @@ def test_a_record_per_case_and_engine_with_every_models_prediction(ball_doc):
     assert [(r["engine"], r["D_cm"], r["alpha_d_deg"]) for r in recs] == [
         (e, D, a) for D in (3.0, 6.0) for a in (-10.0, 0.0) for e in ("pybullet", "mujoco")]
     for r in recs:
-        assert set(r["alpha_at_contact_deg"]) == {"coulomb", "paper"}
+        assert set(r["alpha_at_contact_deg"]) == set(BALL_MODELS.names())
         for m, pred in r["alpha_at_contact_deg"].items():
             assert r["error"][m] == pytest.approx(r["alpha_meas_deg"] - pred, abs=1e-6)
         # the knock happened where it was planned: near q1d, at the finger's speed

@@ -148,6 +148,7 @@ def test_generated_equals_fresh_lambdify_and_the_hand_written_scalar(p):
                 continue
             n += 1
             args = ball.model_args(p, **over)
+            args = {k: args[k] for k in ball.GENERATED_ARGS[2:]}  # the derived functions'
             gen = getattr(G, f"knock_{model}")(q1, D, *args.values())[-1]
             assert gen == pytest.approx(float(fresh(q1, D, *args.values())), abs=1e-12)
             assert gen == pytest.approx(ball_scalar.alpha(q1, D, *args.values(), model=model),

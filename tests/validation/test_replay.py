@@ -3,6 +3,11 @@ record of a committed ``validate`` document, run again with today's code.
 
 A change meant to keep behaviour keeps these; a change of results regenerates the
 committed records (figures/README.md has the commands) and these with them.
+
+A model registered after a record was written adds its own prediction to the replayed
+record (``alpha_at_contact_deg``, ``omega_at_contact_rad_s``, ``omega_pred_rad_s``: a value
+per registered model) and changes nothing else: every field of the committed record,
+every older model's prediction included, must come back bit for bit.
 """
 
 from __future__ import annotations
@@ -44,11 +49,27 @@ CASES = [
 ]
 
 
+#: A record's fields that hold a value per registered model.
+PER_MODEL = ("alpha_at_contact_deg", "omega_at_contact_rad_s", "omega_pred_rad_s")
+
+
+def _as_committed(got: dict, want: dict) -> dict:
+    """``got`` with the per-model fields cut to the models ``want`` has (the models
+    registered since add to them; they must not change them)."""
+    out = dict(got)
+    for key in PER_MODEL:
+        if isinstance(want.get(key), dict) and isinstance(got.get(key), dict):
+            assert set(want[key]) <= set(got[key]), key
+            out[key] = {m: got[key][m] for m in want[key]}
+    return out
+
+
 @pytest.mark.parametrize("name,line_no", [(n, k) for n, want in CASES for k in _pick(n, want)])
 def test_a_committed_sweep_line_replays_bit_for_bit(name, line_no):
     lines, _ = sweep.read_log(FIGURES / name)
     line = lines[line_no - 1]
-    assert sweep.replay(line) == line["record"]
+    want = line["record"]
+    assert _as_committed(sweep.replay(line), want) == want
 
 
 def test_a_committed_validate_record_replays_bit_for_bit():
@@ -59,4 +80,4 @@ def test_a_committed_validate_record_replays_bit_for_bit():
                       {"plain": doc["plain"], "open_hand": doc["open_hand"],
                        "strike_offset_ms": doc["strike_offset_ms"]})
     got = json.loads(json.dumps(sim.run(params.load(doc["preset"]), trial).to_json()))
-    assert got == rec
+    assert _as_committed(got, rec) == rec

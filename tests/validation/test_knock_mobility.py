@@ -1,0 +1,117 @@
+"""The ball models with the finger's own dynamics (``routh``, ``stronge``): the mobility
+they use is the simulator's, and in their limits they are the derived ``coulomb``."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+
+from catchplan import ball, finger
+from catchplan.params import load
+from catchplan.validation import hand as H
+from catchplan.validation.bullet_world import BulletWorld as World
+
+
+@pytest.fixture(scope="module")
+def p():
+    base = load()
+    return base.replace({"finger.tip_radius": base.hand.link_radius})
+
+
+def _contact_mobility_pybullet(w, q1, theta, r):
+    """W at the material point of R's tip link at r n from the tip point, in Sigma_C, from
+    pybullet's Jacobian of that point and its mass matrix."""
+    q = {n: 0.0 for n in H.JOINTS}
+    q.update({"R_root": q1, "R_tip": math.pi / 2})
+    w.reset_joints(q)
+    qs = [q[n] for n in H.JOINTS]
+    link = w.link["R_link2"]
+    ls = w.pb.getLinkState(w.hand, link, computeForwardKinematics=True,
+                           physicsClientId=w.client)
+    Rl = np.array(w.pb.getMatrixFromQuaternion(ls[5])).reshape(3, 3)
+    n = np.array([math.sin(theta), 0.0, math.cos(theta)])
+    local = np.array([0.0, 0.0, w.spec.l2]) + Rl.T @ (r * n)
+    zeros = [0.0] * len(qs)
+    lin, _ = w.pb.calculateJacobian(w.hand, link, local.tolist(), qs, zeros, zeros,
+                                    physicsClientId=w.client)
+    J = np.array(lin)
+    M = w.mass_matrix(qs)
+    W = J @ np.linalg.solve(M, J.T)
+    t = np.array([math.cos(theta), 0.0, -math.sin(theta)])
+    return t @ W @ t, t @ W @ n, n @ W @ n
+
+
+def test_the_contact_mobility_is_the_simulators(p):
+    with World(p) as w:
+        for q1, th in ((-0.4, 0.9), (-0.8, 1.2), (-1.3, 0.7), (-0.2, 0.3)):
+            want = _contact_mobility_pybullet(w, q1, th, p.finger.tip_radius)
+            got = finger.knock_mobility(q1, th, p.finger.tip_radius, p.finger.l1,
+                                        p.finger.l2, *finger.hand_args(p).values())
+            # to pybullet's own 6e-9 m in the tip point (test_world), i.e. 1e-8 relative
+            assert [float(g) for g in got] == pytest.approx(want, rel=1e-7, abs=1e-12)
+
+
+def _W(p, q1, th):
+    return finger.knock_mobility(q1, th, p.finger.tip_radius, p.finger.l1, p.finger.l2,
+                                 *finger.hand_args(p).values())
+
+
+@pytest.mark.parametrize("model", ["routh", "stronge"])
+def test_without_friction_the_chain_acts_through_its_normal_mass_only(p, model):
+    """mu = 0: the impulse is normal, so only W_nn matters -- ``coulomb`` (generated from
+    the sympy derivation) with the mass 1 / W_nn gives the same U_alpha."""
+    q = p.replace({"contact.mu": 0.0})
+    for D in (0.02, 0.05, 0.08):
+        q1 = ball.q1d(0.0, D, q, "coulomb").q1d + np.linspace(-0.05, 0.05, 5)
+        th = ball.knock(q1, D, q, "coulomb").theta
+        got = ball.alpha(q1, D, q, model)
+        W_nn = _W(q, q1, th)[2]
+        want = ball.alpha(q1, D, q, "coulomb", inv_m=W_nn)
+        np.testing.assert_allclose(got, want, rtol=0, atol=1e-12)
+
+
+def test_a_heavy_chain_is_the_rigid_finger(p):
+    """Links and rotors 1e9 times heavier: ``routh`` and ``stronge`` become ``coulomb``
+    with the rigid finger (inv_m = 0), friction and spin included."""
+    heavy = {k: getattr(p.hand, k) * 1e9 for k in (
+        "housing_mass", "housing_inertia", "root_link_mass", "tip_link_mass", "rotor_inertia")}
+    rigid = p.replace({"finger.effective_mass": math.inf})
+    for D in (0.03, 0.06):
+        q1 = ball.q1d(math.radians(-10), D, rigid, "coulomb").q1d + np.linspace(-0.04, 0.04, 5)
+        want = ball.alpha(q1, D, rigid, "coulomb")
+        for model in ("routh", "stronge"):
+            np.testing.assert_allclose(ball.alpha(q1, D, rigid, model, **heavy), want, atol=1e-8)
+
+
+def test_the_servo_the_simulator_has_is_the_one_modelled(p):
+    """The simulator's servo is torque-clipped (hand.torque_limit), and Bullet resolves the
+    knock within one physics step: the servo's angular impulse there is under 3 % of the
+    knock's about the root, so the joints are free and the models use the chain. A stiff
+    servo would lock them, the rigid finger of ``coulomb``: a different answer by degrees.
+    (MuJoCo's 1 ms contact is 8 steps long: there the clipped torque is ~20 % of it.)"""
+    from catchplan.validation.bullet_world import BulletWorld
+    from catchplan.validation.world import TICK
+
+    q = p.replace({"finger.effective_mass": math.inf})
+    q1 = ball.q1d(0.0, 0.04, q, "routh").q1d
+    knock_moment = float(ball.knock(q1, 0.04, q, "routh").impulse_n) * math.hypot(p.finger.l1,
+                                                                                p.finger.l2)
+    servo = p.hand.torque_limit * TICK / BulletWorld.default_substeps(p)
+    assert servo < 0.03 * knock_moment
+    for D in (0.02, 0.04, 0.06, 0.08):
+        q1 = ball.q1d(0.0, D, q, "routh").q1d
+        free = math.degrees(float(ball.alpha(q1, D, q, "routh")))
+        stiff = math.degrees(float(ball.alpha(q1, D, q, "coulomb")))
+        assert abs(free) < 1e-9 and stiff - free > 2.0
+
+
+def test_newton_and_stronge_differ_only_through_the_coupling(p):
+    """The finger's W couples normal and tangent (W_tn != 0), so the two laws give
+    different knocks where the slip stops within the impact; small, because the ball is
+    light beside the finger."""
+    D, q1 = 0.04, ball.q1d(0.0, 0.04, p, "routh").q1d
+    assert abs(float(_W(p, q1, ball.knock(q1, D, p, "routh").theta)[1])) > 0.1
+    a, b = (float(ball.knock(q1, D, p, m).impulse_n) for m in ("routh", "stronge"))
+    assert a != b and abs(a - b) < 1e-2 * a
