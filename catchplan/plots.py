@@ -600,8 +600,8 @@ def fig_referee(docs: Sequence[tuple[str, dict]], layout: dict, model: str = "co
 
 
 def referee_label(doc: dict) -> str:
-    """What a referee document changed: its parameters that differ from its preset's
-    (``preset`` where none does)."""
+    """What a referee document changed: its parameters that differ from its preset's, and
+    its physics steps per tick where it set them (``preset`` where it changed nothing)."""
     from . import params as params_mod
 
     try:
@@ -611,4 +611,6 @@ def referee_label(doc: dict) -> str:
     got = doc.get("params", {})
     diff = [f"{k} = {v:g}" if isinstance(v, (int, float)) else f"{k} = {v}"
             for k, v in got.items() if k in base and v != base[k]]
+    if doc.get("substeps"):
+        diff.append(f"{doc['substeps']} substeps")
     return ", ".join(diff) or "preset"

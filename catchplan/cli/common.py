@@ -7,6 +7,7 @@ import io
 import json
 import math
 import sys
+from pathlib import Path
 from collections.abc import Callable, Sequence
 from typing import Any
 
@@ -412,3 +413,27 @@ def out(text: str) -> None:
 
         sys.stdout = open(os.devnull, "w")  # nothing more to flush at exit
         raise InputError(f"cannot write the output: {exc.strerror or exc}") from None
+
+
+def load_referee_doc(name: str) -> dict:
+    """A ``catchplan referee --format json`` document, or a one-line refusal (exit 2)."""
+    import json
+
+    path = Path(name)
+    if not path.exists():
+        raise click.BadParameter(f"{name!r} does not exist", param_hint="DOC")
+    try:
+        doc = json.loads(path.read_text())
+    except (json.JSONDecodeError, UnicodeDecodeError, OSError):
+        doc = None
+    if not isinstance(doc, dict) or "engines" not in doc or "records" not in doc:
+        raise click.BadParameter(f"{name!r} is not a `catchplan referee --format json` "
+                                 f"document", param_hint="DOC")
+    return doc
+
+
+def referee_label(doc: dict) -> str:
+    """What a referee document changed (:func:`catchplan.plots.referee_label`)."""
+    from catchplan import plots
+
+    return plots.referee_label(doc)

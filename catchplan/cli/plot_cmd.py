@@ -9,7 +9,8 @@ import click
 
 from catchplan.ball import BALL_MODELS, DEFAULT_BALL_MODEL
 
-from .common import LiveChoice, load_params, note, param_options, parse_numbers
+from .common import (LiveChoice, load_params, load_referee_doc, note, param_options,
+                     parse_numbers)
 
 
 def _models(name: str) -> list[str]:
@@ -312,24 +313,10 @@ def referee(docs, model, output):
       catchplan referee --D 2:8:1 --alpha -30:20:10 --set contact.mu=0 --format json > r0.json
       catchplan plot referee r.json r0.json -o figures/referee-ball.png
     """
-    import json
-
     from catchplan import plots
 
     _refuse_overwriting([Path(d) for d in docs], output)
-    loaded = []
-    for name in docs:
-        path = Path(name)
-        if not path.exists():
-            raise click.BadParameter(f"{name!r} does not exist", param_hint="DOCS")
-        try:
-            doc = json.loads(path.read_text())
-        except (json.JSONDecodeError, UnicodeDecodeError):
-            doc = None
-        if not isinstance(doc, dict) or "engines" not in doc or "records" not in doc:
-            raise click.BadParameter(f"{name!r} is not a `catchplan referee --format json` "
-                                     f"document", param_hint="DOCS")
-        loaded.append((plots.referee_label(doc), doc))
+    loaded = [(plots.referee_label(doc), doc) for doc in map(load_referee_doc, docs)]
     targets = {d.get("target") for _, d in loaded}
     if len(targets) > 1:
         raise click.BadParameter("the documents are of different targets", param_hint="DOCS")

@@ -8,8 +8,8 @@ import click
 
 from .common import (InputError, Progress, axis_options, axis_text, axis_values,
                      dumps_json, engine_names, envelope, format_option, format_rows,
-                     get_target, load_params, model_option, out, param_options, parse_numbers,
-                     require_engine, target_option)
+                     get_target, load_params, load_referee_doc, model_option, out,
+                     param_options, parse_numbers, referee_label, require_engine, target_option)
 
 
 #: The referee's default alpha_d list [deg].
@@ -37,13 +37,19 @@ def _engines(text: str) -> list[str]:
 @click.option("--engine", "engine_text", default="pybullet,mujoco", show_default=True,
               metavar="NAMES", help="Engines to run each case in, comma-separated.")
 @click.option("--substeps", type=click.IntRange(1, 1000), default=None,
-              help="Physics steps per 1 ms tick.  [default: each engine's]")
+              help="Physics steps per 1 ms tick (the JSON document's \"substeps\").  "
+                   "[default: each engine's]")
+@click.option("--summary", "summary_docs", multiple=True, type=click.Path(dir_okay=False),
+              metavar="DOC", help="Print every model's error per engine over the cases of "
+                                  "this `referee --format json` document instead (repeat for "
+                                  "several); run no case.")
 @click.option("--calibration", is_flag=True,
               help="Print MuJoCo's calibrated contact pairs instead (the drop, slide and "
                    "sliding-impact tests); run no case.")
 @format_option
 @param_options
-def command(target, alpha_text, model, engine_text, substeps, calibration, fmt, preset, config,
+def command(target, alpha_text, model, engine_text, substeps, summary_docs, calibration, fmt,
+            preset, config,
             sets, **axes):
     """Run the knock (ball) or the two strikes (cylinder) alone in each engine: the true
     state, no vision noise, latency, lost frames or drop scatter; the finger driven to pass
@@ -64,11 +70,15 @@ def command(target, alpha_text, model, engine_text, substeps, calibration, fmt, 
       catchplan referee --D 6 --alpha 0 --set contact.mu=0 --set mujoco.contact_ms=0.25
       catchplan referee --D 2:8:1 --alpha -30:20:10 --format json
       catchplan referee --calibration
+      catchplan referee --summary figures/referee-ball.json
     """
     from catchplan.validation import referee
 
     if calibration:
         _calibration(load_params(preset, config, sets), fmt)
+        return
+    if summary_docs:
+        _summaries(summary_docs, fmt)
         return
     tg = get_target(target)
     rs = referee.spec(target)
@@ -85,7 +95,7 @@ def command(target, alpha_text, model, engine_text, substeps, calibration, fmt, 
     progress.finish()
     cases = referee.spread(rows, target)
     if fmt == "json":
-        out(dumps_json(envelope(model, p, target=target, engines=engines,
+        out(dumps_json(envelope(model, p, target=target, engines=engines, substeps=substeps,
                                 overrides=referee.OVERRIDES, records=rows, cases=cases)) + "\n")
         return
     _print(rows, cases, target, model, engines, fmt)
@@ -106,6 +116,30 @@ def _controls(target: str, rs, alpha_text: str) -> list[dict]:
     alphas = parse_numbers(alpha_text, c.flag, low=c.low, high=c.high, low_open=c.low_open,
                            unit=c.unit)
     return [{"alpha": a} for a in alphas]
+
+
+def _summaries(paths, fmt: str) -> None:
+    """Every model's error per engine in each referee document (``--summary``)."""
+    from catchplan.validation import referee
+
+    docs = [(path, load_referee_doc(path)) for path in paths]
+    results = []
+    cols = ["engine", "model", "cases", "mean_err", "mean_abs_err", "max_abs_err", "within"]
+    for i, (path, doc) in enumerate(docs):
+        target = str(doc.get("target"))
+        rs = referee.spec(target)
+        models = referee.model_errors(doc["records"], target)
+        label = referee_label(doc)
+        results.append({"document": str(path), "target": target, "substeps": doc.get("substeps"),
+                        "params_changed": label, "models": models})
+        if fmt != "json":
+            out(("\n" if i else "") + format_rows(
+                models, fmt, cols,
+                header=f"{path} ({label}): every model's error at the contact that happened, "
+                       f"measured - model [{rs.error_text}]; within: |error| <= "
+                       f"{rs.tolerance:g}"))
+    if fmt == "json":
+        out(dumps_json({"summaries": results}) + "\n")
 
 
 def _calibration(p, fmt: str) -> None:
@@ -148,6 +182,10 @@ def _print(rows, cases, target: str, model: str, engines, fmt: str) -> None:
                            f"{model}; error = measured - model [{rs.error_text}]"))
     if fmt != "text":
         return
+    cols = ["engine", "model", "cases", "mean_err", "mean_abs_err", "max_abs_err", "within"]
+    out("\n" + format_rows(referee.model_errors(rows, target), "text", cols,
+                           header=f"per engine and model over the cases [{rs.error_text}]; "
+                                  f"within: |error| <= {rs.tolerance:g}"))
     summary = []
     for c in cases:
         row = {k: c.get(k) for k in case_cols}

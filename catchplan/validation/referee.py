@@ -125,3 +125,26 @@ def spread(rows: Sequence[dict], target: str) -> list[dict]:
                          and r["error"][m] == r["error"][m]), default=math.nan) for m in models}
         out.append({**dict(zip(case_keys, key)), "measured": got, "spread": s, "worst_error": worst})
     return out
+
+
+def model_errors(rows: Sequence[dict], target: str) -> list[dict]:
+    """Per engine and model, over the rows where both the measurement and the prediction
+    exist: the number of cases, the mean error, the mean and largest |error|, and how many
+    are within the target's ``tolerance`` (1 deg for the ball's U_alpha, 10 % for the
+    cylinder's omega) -- the table that says which model describes an engine best."""
+    rs = spec(target)
+    engines = list(dict.fromkeys(r["engine"] for r in rows))
+    models = sorted({m for r in rows for m in r["error"]})
+    out = []
+    for e in engines:
+        for m in models:
+            errs = [r["error"][m] for r in rows if r["engine"] == e and m in r["error"]
+                    and r["error"][m] == r["error"][m]]
+            if not errs:
+                continue
+            mags = [abs(x) for x in errs]
+            out.append({"engine": e, "model": m, "cases": len(errs),
+                        "mean_err": sum(errs) / len(errs), "mean_abs_err": sum(mags) / len(mags),
+                        "max_abs_err": max(mags),
+                        "within": sum(x <= rs.tolerance for x in mags)})
+    return out

@@ -60,7 +60,9 @@ class RefereeSpec:
     varies beside the axis (its flag's name, the record key it becomes), if any;
     ``relative``: errors in % of the measured value, else in ``unit``; ``narrow`` the trial
     as the referee runs it. The figure plots each case's error against ``x``, a line per
-    value of ``group`` (labelled ``group_label.format(value)``), shading +-``band``."""
+    value of ``group`` (labelled ``group_label.format(value)``), shading +-``band``;
+    ``tolerance`` is the |error| a model must stay within to count as describing a case
+    (:func:`.referee.model_errors`: issue 12's 1 deg for U_alpha, 10 % for omega)."""
 
     keys: tuple[str, ...]
     measured: str
@@ -79,6 +81,7 @@ class RefereeSpec:
     group: str | None = None
     group_label: str = ""
     band: float = 0.0
+    tolerance: float = 0.0
     narrow: Callable[[Any], Any] = lambda trial: trial
 
     def layout(self) -> dict:

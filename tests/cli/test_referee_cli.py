@@ -88,6 +88,43 @@ def test_plot_referee_draws_the_documents(runner, ball_doc, tmp_path):
     assert r.exit_code == 2 and "is not a `catchplan referee --format json`" in r.stderr
 
 
+def test_summary_is_every_models_error_over_the_documents_cases(runner, ball_doc, tmp_path):
+    """``--summary`` recomputes, from a saved document, each engine's per-model error
+    statistics from the records' own errors; the document says the step it ran at."""
+    assert ball_doc["substeps"] is None  # each engine's default
+    a = tmp_path / "a.json"
+    a.write_text(json.dumps(ball_doc))
+    r = run(runner, "referee", "--summary", str(a), "--format", "json")
+    assert r.exit_code == 0, r.output
+    (summary,) = json.loads(r.stdout)["summaries"]
+    got = {(m["engine"], m["model"]): m for m in summary["models"]}
+    assert set(got) == {(e, m) for e in ("pybullet", "mujoco") for m in BALL_MODELS.names()}
+    for (e, m), row in got.items():
+        errs = [x["error"][m] for x in ball_doc["records"] if x["engine"] == e]
+        assert row["cases"] == len(errs) == 4
+        assert row["max_abs_err"] == pytest.approx(max(map(abs, errs)))
+        assert row["mean_err"] == pytest.approx(sum(errs) / 4)
+        assert row["within"] == sum(abs(x) <= 1.0 for x in errs)
+    text = run(runner, "referee", "--summary", str(a), "--summary", str(a)).stdout
+    assert text.count("every model's error") == 2 and "routh" in text
+    for bad in (tmp_path / "missing.json", tmp_path / "notes.json"):
+        if bad.name == "notes.json":
+            bad.write_text('{"rows": []}')
+        r = run(runner, "referee", "--summary", str(bad))
+        assert r.exit_code == 2 and len(r.stderr.strip().splitlines()) == 1, r.stderr
+
+
+def test_a_document_at_another_step_says_so(runner):
+    r = run(runner, "referee", "--D", "6", "--alpha", "0", "--engine", "pybullet",
+            "--substeps", "16", "--format", "json")
+    assert r.exit_code == 0, r.output
+    doc = json.loads(r.stdout)
+    assert doc["substeps"] == 16
+    from catchplan import plots
+
+    assert "16 substeps" in plots.referee_label(doc)
+
+
 def test_validate_runs_the_whole_catch_in_mujoco(runner):
     r = run(runner, "validate", "--D", "5", "--engine", "mujoco", "--vision", "ideal",
             "--format", "json")
