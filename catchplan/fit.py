@@ -148,7 +148,8 @@ class GridRow:
     key: str
     value: float
     result: FitResult
-    coulomb_q1d_deg: tuple[float, ...]  # the coulomb q1d at each reference point
+    compare_q1d_deg: tuple[float, ...]  # the compared model's q1d at each reference point
+    compare: str = "coulomb"  # the model it is
 
 
 def fit_grid(p: Params, key: str, values, free=DEFAULT_FREE, reference=PAPER_REFERENCE,
@@ -164,5 +165,5 @@ def fit_grid(p: Params, key: str, values, free=DEFAULT_FREE, reference=PAPER_REF
         for D, a, _ in reference:
             inv = ball.q1d(a, D, r.params, compare)
             cq.append(math.degrees(inv.q1d) if inv.reachable else math.nan)
-        rows.append(GridRow(key, float(v), r, tuple(cq)))
+        rows.append(GridRow(key, float(v), r, tuple(cq), compare))
     return rows

@@ -6,7 +6,7 @@ import math
 
 import click
 
-from catchplan.ball import BALL_MODELS
+from catchplan.ball import BALL_MODELS, DEFAULT_BALL_MODEL
 
 from .common import (InputError, LiveChoice, dumps_json, envelope, format_rows, load_params, note,
                      out, param_options, parse_numbers)
@@ -22,22 +22,27 @@ from .common import (InputError, LiveChoice, dumps_json, envelope, format_rows, 
               show_default=True, help="Model the reference values were computed with.")
 @click.option("--grid", default=None, metavar="KEY=START:STOP:STEP",
               help="Sweep an assumed parameter, refitting the free ones at each value, and "
-                   "show how the coulomb q1d moves.")
+                   "show how the --compare model's q1d moves.")
+@click.option("--compare", type=LiveChoice(BALL_MODELS.names), default=DEFAULT_BALL_MODEL,
+              show_default=True, help="With --grid: the model whose q1d the grid reports "
+                                      "(the one a design would use).")
 @click.option("--write", "write_path", type=click.Path(dir_okay=False), default=None,
               help="Save the fitted set as a TOML config (without --grid).")
 @click.option("--format", "fmt", type=click.Choice(["text", "json"]), default="text",
               show_default=True)
 @param_options
-def command(free, reference, model, grid, write_path, fmt, preset, config, sets):
+def command(free, reference, model, grid, compare, write_path, fmt, preset, config, sets):
     """Fit parameters so that q1d reproduces reference points, by least squares.
 
     Two reference points fix two unknowns; the other unpublished values are assumptions,
-    and --grid shows how far the coulomb prediction moves across equally good fits.
+    and --grid shows how far the prediction of --compare (the default model unless told)
+    moves across equally good fits.
 
     \b
     Examples:
       catchplan fit
       catchplan fit --grid contact.mu=0.1:1.0:0.1
+      catchplan fit --grid contact.mu=0.1:1.0:0.1 --compare routh
       catchplan fit --free finger.l1,contact.e --write my.toml
     """
     from catchplan import fit as F
@@ -52,7 +57,7 @@ def command(free, reference, model, grid, write_path, fmt, preset, config, sets)
     ref_rows = [{"D_cm": D * 100, "alpha_d_deg": math.degrees(a), "q1d_ref_deg": math.degrees(q)}
                 for D, a, q in ref]
     if grid:
-        _grid(grid, p, keys, ref, ref_rows, model, fmt)
+        _grid(grid, p, keys, ref, ref_rows, model, compare, fmt)
         if write_path:
             note("--write is ignored with --grid")
         return
@@ -79,8 +84,8 @@ def command(free, reference, model, grid, write_path, fmt, preset, config, sets)
         note(f"wrote {write_path}")
 
 
-def _grid(grid, p, keys, ref, ref_rows, model, fmt) -> None:
-    """Refit ``keys`` at each value of the grid's key; the coulomb q1d's spread."""
+def _grid(grid, p, keys, ref, ref_rows, model, compare, fmt) -> None:
+    """Refit ``keys`` at each value of the grid's key; the spread of ``compare``'s q1d."""
     from catchplan import fit as F
     from catchplan import params as P
 
@@ -92,20 +97,21 @@ def _grid(grid, p, keys, ref, ref_rows, model, fmt) -> None:
     for v in values:
         P.SPECS[gkey].check(v)
     rows = []
-    for g in F.fit_grid(p, gkey, values, keys, ref, model):
+    for g in F.fit_grid(p, gkey, values, keys, ref, model, compare):
         row = {gkey: g.value, **{k: g.result.values[k] for k in keys},
                "rms_residual_deg": g.result.rms_deg}
-        for (D, _a, _), cq in zip(ref, g.coulomb_q1d_deg):
-            row[f"coulomb_q1d_D{D * 100:g}_deg"] = cq
+        for (D, _a, _), cq in zip(ref, g.compare_q1d_deg):
+            row[f"{compare}_q1d_D{D * 100:g}_deg"] = cq
         rows.append(row)
     spread = {}
     for (D, _a, _) in ref:
-        col = f"coulomb_q1d_D{D * 100:g}_deg"
+        col = f"{compare}_q1d_D{D * 100:g}_deg"
         vals = [r[col] for r in rows if math.isfinite(r[col])]
         spread[col] = (max(vals) - min(vals)) if vals else math.nan
     if fmt == "json":
         out(dumps_json(envelope(model, p, reference=ref_rows, free=list(keys), grid=gkey,
-                                rows=rows, coulomb_spread_deg=spread)) + "\n")
+                                compare=compare, rows=rows,
+                                **{f"{compare}_spread_deg": spread})) + "\n")
     else:
         cols = list(rows[0])
         out(format_rows(rows, "text", cols, header=f"refit {', '.join(keys)} under model "

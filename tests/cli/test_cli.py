@@ -191,6 +191,23 @@ def test_fit_grid_reports_the_coulomb_spread(runner):
     assert doc["coulomb_spread_deg"]["coulomb_q1d_D4_deg"] > 0.5
 
 
+def test_fit_grid_reports_the_compared_models_q1d(runner):
+    """--compare routh: each row's q1d is routh's eq 13 at that row's refitted parameters."""
+    import math
+
+    from catchplan import ball, params
+
+    r = run(runner, "fit", "--grid", "contact.mu=0.1:0.5:0.4", "--compare", "routh",
+            "--format", "json")
+    doc = json.loads(r.stdout)
+    assert doc["compare"] == "routh" and doc["routh_spread_deg"]["routh_q1d_D4_deg"] > 0.5
+    for row in doc["rows"]:
+        p = params.load().replace({"contact.mu": row["contact.mu"],
+                                   "finger.base": row["finger.base"], "contact.e": row["contact.e"]})
+        want = math.degrees(ball.q1d(0.0, 0.06, p, "routh").q1d)
+        assert row["routh_q1d_D6_deg"] == pytest.approx(want, abs=1e-4)
+
+
 def test_fit_reference_csv(runner, tmp_path):
     ref = tmp_path / "ref.csv"
     ref.write_text("D_cm,alpha_d_deg,q1d_deg\n4,0,-37.4\n6,0,-54.7\n")
