@@ -21,7 +21,9 @@ COMMANDS = [
     ("table --target cylinder --theta 0:60:10",
      [EXE, "table", "--target", "cylinder", "--theta", "0:60:10"], 2.0),
     ("plot omega-theta", [EXE, "plot", "omega-theta", "-o", "{tmp}/ot.png"], 4.0),
-    ("plot q1d-D", [EXE, "plot", "q1d-D", "-o", "{tmp}/q.png"], 3.0),
+    ("plot q1d-D --model paper,coulomb", [EXE, "plot", "q1d-D", "--model", "paper,coulomb",
+                                          "-o", "{tmp}/q.png"], 3.0),
+    ("plot q1d-D (every model)", [EXE, "plot", "q1d-D", "-o", "{tmp}/q.png"], None),
     ("derive", [EXE, "derive"], 3.0),
 ]
 
@@ -49,7 +51,8 @@ def main(argv=()):
         print(f"{'command':42s} {'ms':>7s} {'ratio':>6s} {'aim':>5s}")
         for what, cmd, aim in COMMANDS:
             t = median_time([c.format(tmp=tmp) for c in cmd], n)
-            print(f"{what:42s} {t * 1000:7.0f} {t / base:6.2f} {'<= ' + format(aim, 'g'):>5s}")
+            goal = "" if aim is None else "<= " + format(aim, "g")
+            print(f"{what:42s} {t * 1000:7.0f} {t / base:6.2f} {goal:>5s}")
     print(f"one cylinder strike plan (theta 50 deg, in process): {strike_plan_ms():.0f} ms (aim <= 5)")
 
 

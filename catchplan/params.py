@@ -114,6 +114,8 @@ SPECS: dict[str, Spec] = {
         Spec("finger.q1_max", "rad", "highest root-joint angle", low=-math.pi, high=math.pi),
         Spec("contact.e", "1", "coefficient of restitution, ball on fingertip", **_UNIT),
         Spec("contact.mu", "1", "friction coefficient, ball on fingertip", high=10.0, **_NONNEG),
+        Spec("contact.duration", "s", "the knock's contact time, ball on fingertip (the "
+             "compliant model's)", high=0.1, **_POS),
         Spec("cylinder.radius", "m", "cylinder radius", high=0.5, **_POS),
         Spec("cylinder.length", "m", "cylinder length", high=5.0, **_POS),
         Spec("cylinder.mass", "kg", "cylinder mass", high=100.0, **_POS),
@@ -219,6 +221,7 @@ class Finger:
 class Contact:
     e: float
     mu: float
+    duration: float
 
 
 @dataclass(frozen=True)

@@ -69,7 +69,7 @@ def run(*args):
     return CliRunner().invoke(cli, list(args), catch_exceptions=False)
 
 
-def test_a_ball_model_registered_here_is_in_table_fit_plots_and_gone_after():
+def test_a_ball_model_registered_here_is_in_table_fit_plots_and_gone_after(tmp_path):
     with BALL_MODELS.registered(FRICTIONLESS):
         got = run("table", "--D", "4,6", "--alpha", "0", "--model", "frictionless",
                   "--format", "json")
@@ -80,8 +80,10 @@ def test_a_ball_model_registered_here_is_in_table_fit_plots_and_gone_after():
         q_ref = [r["q1d_deg"] for r in json.loads(ref.stdout)["rows"]]
         assert q_got == pytest.approx(q_ref, abs=1e-9)
         assert "frictionless" in run("models").stdout
-        assert "frictionless" in run("plot", "alpha-q1", "--help").stdout
         from catchplan import params
+
+        assert run("plot", "alpha-q1", "--D", "4", "--model", "paper,frictionless", "-o",
+                   str(tmp_path / "f.png")).exit_code == 0
 
         fig = plots.fig_alpha_q1(params.load(), [0.04])
         assert "model: frictionless" in [ax.get_title() for ax in fig.axes]

@@ -48,6 +48,8 @@ def model_args(p: Params, **arrays) -> dict[str, Any]:
         "M": b.mass, "k": b.inertia_ratio,
         "inv_m": 0.0 if math.isinf(f.effective_mass) else 1.0 / f.effective_mass,
         **hand_args(p),
+        "duration": p.contact.duration, "torque_limit": p.hand.torque_limit,
+        "servo_hz": p.hand.servo_hz,
     }
     unknown = set(arrays) - set(args)
     if unknown:
@@ -166,8 +168,11 @@ def valid(q1, D, p: Params, model: str = DEFAULT_BALL_MODEL) -> np.ndarray:
     q1 = np.asarray(q1, dtype=float)
     D = np.asarray(D, dtype=float)
     args = model_args(p)
+    m = BALL_MODELS.get(model)
+    # a model whose impact is costly may give the contact's geometry alone
+    fn = getattr(m, "geometry", m.knock)
     with np.errstate(invalid="ignore", divide="ignore"):
-        out = BALL_MODELS.get(model).knock(q1, D, *args.values())
+        out = fn(q1, D, *args.values())
     d = dict(zip(OUTPUTS, out))
     return np.broadcast_to(_validity(q1, D, d, args), np.broadcast_shapes(q1.shape, D.shape))
 

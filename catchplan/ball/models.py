@@ -35,13 +35,15 @@ from .. import impulse as _impulse
 from .._generated import ball as _gball
 from .._generated import ball_sensitivity as _gsens
 from ..registry import Registry
+from .compliant import CONTACT_ARGS, CompliantBallModel
 
 #: The arguments of the derived (generated) ball functions, in order.
 GENERATED_ARGS: tuple[str, ...] = _gball.ARGS["knock_paper"]
 #: Names of the numeric arguments of every ball model function, in order: the derived
-#: functions' and then the simulated hand's (:data:`catchplan.finger.HAND_ARGS`), which
-#: the models with the finger's own dynamics read.
-ARGS: tuple[str, ...] = GENERATED_ARGS + _finger.HAND_ARGS
+#: functions', then the simulated hand's (:data:`catchplan.finger.HAND_ARGS`), which the
+#: models with the finger's own dynamics read, then the contact's duration and the servo's
+#: limit and frequency (:data:`.compliant.CONTACT_ARGS`, the ``compliant`` model's).
+ARGS: tuple[str, ...] = GENERATED_ARGS + _finger.HAND_ARGS + CONTACT_ARGS
 #: Names of the outputs of ``knock``, in order.
 OUTPUTS: tuple[str, ...] = _gball.OUTPUTS["knock_paper"]
 #: Names of the outputs of ``sensitivity``, in order.
@@ -136,6 +138,11 @@ class MobilityBallModel:
     def sensitivity(self, *args: Any) -> Sequence[Any] | None:
         return None  # not derived symbolically
 
+    def geometry(self, *args: Any) -> Sequence[Any]:
+        """The outputs that do not depend on the impact: the derived ones (enough to tell
+        a valid contact, :func:`catchplan.ball.valid`)."""
+        return _gball.knock_paper(*args[:len(GENERATED_ARGS)])
+
 
 BALL_MODELS: Registry[BallImpactModel] = Registry("ball impact model")
 BALL_MODELS.register(GeneratedBallModel(
@@ -157,6 +164,8 @@ BALL_MODELS.register(MobilityBallModel(
     "stronge",
     "routh with Stronge's energetic restitution (the restitution work e^2 times the "
     "compression's)", "stronge"))
+
+BALL_MODELS.register(CompliantBallModel())
 
 #: The model commands use unless told otherwise: it is the physics.
 DEFAULT_BALL_MODEL = "coulomb"

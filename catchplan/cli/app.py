@@ -49,7 +49,7 @@ class CatchplanGroup(click.Group):
             click.echo(exc.ctx.get_help() if exc.ctx else str(exc), err=True)
             code = 2
         except click.UsageError as exc:
-            hint = f" (see `catchplan {exc.ctx.info_name} --help`)" if exc.ctx and exc.ctx.parent else ""
+            hint = f" (see `{exc.ctx.command_path} --help`)" if exc.ctx and exc.ctx.parent else ""
             click.echo(f"catchplan: error: {_one_line(exc.format_message())}{hint}", err=True)
             code = 2
         except CatchplanError as exc:

@@ -13,18 +13,34 @@ from .common import (LiveChoice, load_params, load_referee_doc, note, param_opti
                      parse_numbers)
 
 
-def _models(name: str) -> list[str]:
-    """The ball models a figure shows: one, or every registered one (the default last)."""
-    if name != "all":
-        return [name]
+def _models(text: str) -> list[str]:
+    """The ball models a figure shows: the listed ones in their order, or all: every
+    registered one (the default last)."""
+    if text != "all":
+        return [n.strip() for n in text.split(",")]
     names = BALL_MODELS.names()
     return [n for n in names if n != DEFAULT_BALL_MODEL] + [DEFAULT_BALL_MODEL]
 
 
+def _check_models(ctx, param, value: str) -> str:
+    if value == "all":
+        return value
+    names = [n.strip() for n in value.split(",")]
+    known = BALL_MODELS.names()
+    for n in names:
+        if n not in known:
+            raise click.BadParameter(f"{n!r} is not a ball model; known: all, "
+                                     f"{', '.join(known)}")
+    if len(set(names)) != len(names):
+        raise click.BadParameter(f"{value!r} names a model twice")
+    return value
+
+
 def _model_option(f):
-    return click.option("--model", type=LiveChoice(lambda: ["all", *BALL_MODELS.names()]),
-                        default="all", show_default=True,
-                        help="Ball impact model; all: one beside the other.")(f)
+    return click.option("--model", default="all", show_default=True, metavar="MODELS",
+                        callback=_check_models,
+                        help="Ball impact models side by side, comma-separated; all: every "
+                             "registered one (`catchplan models`).")(f)
 
 
 def _one_model_option(f):

@@ -115,3 +115,53 @@ def test_newton_and_stronge_differ_only_through_the_coupling(p):
     assert abs(float(_W(p, q1, ball.knock(q1, D, p, "routh").theta)[1])) > 0.1
     a, b = (float(ball.knock(q1, D, p, m).impulse_n) for m in ("routh", "stronge"))
     assert a != b and abs(a - b) < 1e-2 * a
+
+
+# --- the compliant model: the knock over its contact time -------------------------------
+
+
+def test_the_no_pull_contact_rebounds_with_e_in_its_time():
+    """damping_ratio against scipy's integration of the linear contact x'' + 2 zeta x' + x = 0
+    from x = 0, x' = 1, ended when the force x + 2 zeta x' would pull: -x' then is e, the
+    time the duration. The textbook zeta (for a contact that may pull) bounces harder."""
+    from scipy.integrate import solve_ivp
+
+    from catchplan.ball.compliant import damping_ratio
+
+    for e in (0.3, 0.6925, 0.9):
+        zeta, tau = damping_ratio(e)
+
+        def force(t, y):
+            return y[0] + 2 * zeta * y[1]
+        force.terminal, force.direction = True, -1
+        sol = solve_ivp(lambda t, y: [y[1], -2 * zeta * y[1] - y[0]], (0, 10), [0.0, 1.0],
+                        events=force, rtol=1e-12, atol=1e-14)
+        assert -sol.y[1, -1] == pytest.approx(e, rel=1e-9)
+        assert sol.t[-1] == pytest.approx(tau, rel=1e-9)
+        textbook = -math.log(e) / math.sqrt(math.pi**2 + math.log(e) ** 2)
+        assert zeta > textbook
+
+
+def test_a_short_contact_without_the_servo_is_routh(p):
+    """contact.duration -> 0 and no servo torque: the integrated knock is the impulse one,
+    ``routh``, to within its steps (0.1 deg), with friction and without."""
+    for mu in (0.0, 0.2):
+        q = p.replace({"contact.duration": 1e-6, "hand.torque_limit": 1e-9, "contact.mu": mu})
+        for D in (0.02, 0.05, 0.08):
+            q1 = ball.q1d(0.0, D, q, "routh").q1d + np.array([-0.03, 0.0, 0.03])
+            got = ball.alpha(q1, D, q, "compliant")
+            np.testing.assert_allclose(got, ball.alpha(q1, D, q, "routh"), atol=math.radians(0.1))
+
+
+def test_a_millisecond_contact_sends_the_ball_lower(p):
+    """Over 1 ms the finger turns on (1.8 deg at 31 rad/s) and its servo pushes: the ball
+    leaves lower than in an instant, by more at larger D; the servo's share is measurable."""
+    q = p.replace({"contact.mu": 0.0})
+    drops = []
+    for D in (0.02, 0.08):
+        q1 = ball.q1d(0.0, D, q, "routh").q1d
+        drops.append(math.degrees(float(ball.alpha(q1, D, q, "routh")
+                                        - ball.alpha(q1, D, q, "compliant"))))
+        no_servo = float(ball.alpha(q1, D, q.replace({"hand.torque_limit": 1e-9}), "compliant"))
+        assert abs(math.degrees(no_servo - float(ball.alpha(q1, D, q, "compliant")))) > 0.1
+    assert 0.5 < drops[0] < drops[1]
