@@ -62,7 +62,7 @@ def _pieces(K_tt, K_tn, K_nn, c_t0, mu):
     r_a = -s0 * mu
     a_a = K_tt * r_a + K_tn  # dc_t/dp while sliding as at the start
     b_a = K_nn + K_tn * r_a
-    with np.errstate(divide="ignore", invalid="ignore"):
+    with np.errstate(divide="ignore", invalid="ignore", over="ignore"):
         p1 = np.where(c_t0 == 0.0, 0.0, np.where(a_a * c_t0 < 0.0, -c_t0 / a_a, np.inf))
         sticks = np.abs(K_tn) <= mu * K_tt
         r_b = np.where(sticks, -K_tn / K_tt, -np.sign(K_tn) * mu)

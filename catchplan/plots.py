@@ -17,6 +17,7 @@ The model lists come from the registries (:data:`catchplan.ball.BALL_MODELS`,
 from __future__ import annotations
 
 import math
+import textwrap
 from collections.abc import Sequence
 from pathlib import Path
 
@@ -587,7 +588,7 @@ def fig_referee(docs: Sequence[tuple[str, dict]], layout: dict, model: str = "co
         ax.axhline(0.0, color="0.6", lw=0.8)
         if layout["band"]:
             ax.axhspan(-layout["band"], layout["band"], color="0.92", zorder=0)
-        ax.set_title(label, fontsize=8)
+        ax.set_title(textwrap.fill(label, 48), fontsize=8)
         ax.set_xlabel(layout["x_label"])
     axes[0].set_ylabel(f"measured - {model} {layout['y_label']}")
     handles, labels = axes[0].get_legend_handles_labels()

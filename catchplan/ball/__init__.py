@@ -1,7 +1,8 @@
 """The ball target's analytic home (paper sec. III): impact models, the knock, eq 13.
 
 * :mod:`.models` -- the :class:`~.models.BallImpactModel` contract and :data:`BALL_MODELS`
-  (``coulomb``, ``paper``, and ``routh``, ``stronge`` with the finger's own dynamics);
+  (``coulomb``, ``paper``; ``routh``, ``stronge`` with the finger's own dynamics;
+  ``compliant``, the knock over its contact time, in :mod:`.compliant`);
 * :mod:`.forward` -- the forward model, eq 6-12 (:func:`knock`, :func:`alpha`);
 * :mod:`.inverse` -- eq 13 (:func:`q1d`, :func:`q1d_many`, the reachable ranges);
 * :mod:`.sensitivity` -- dq1d/dp by the implicit function rule, the q1 window;

@@ -1,6 +1,6 @@
 r"""The knock as a contact of finite duration: the ``compliant`` ball model.
 
-The impulse models (:mod:`.models`) end the knock in an instant. A rubber ball on a
+The impulse models (:mod:`catchplan.ball.models`) end the knock in an instant. A rubber ball on a
 fingertip stays in contact for about a millisecond (``contact.duration``), while the
 finger, driven at 31 rad/s, turns about 1.8 deg and its servo keeps pushing. This model
 integrates that millisecond:

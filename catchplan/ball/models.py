@@ -20,6 +20,10 @@ and the validation records read the registry.
 * ``coulomb`` -- Newton restitution on the normal, Coulomb friction opposing the slip and
   ending at sticking, the ball free to spin
   (:func:`catchplan.derive.ball.coulomb_branches`).
+* ``routh``, ``stronge`` -- the finger's own dynamics (:class:`MobilityBallModel`): W of its
+  chain at the contact, the impact solved in impulse space (:mod:`catchplan.impulse`), with
+  Newton's or Stronge's restitution.
+* ``compliant`` -- the knock over its contact time (:mod:`.compliant`).
 """
 
 from __future__ import annotations
