@@ -38,7 +38,6 @@ from dataclasses import dataclass
 from typing import Any
 
 import numpy as np
-from scipy.optimize import brentq
 
 from .. import finger as _finger
 from .._generated import ball as _gball
@@ -64,6 +63,8 @@ def _no_pull_end(zeta: float) -> tuple[float, float]:
 def damping_ratio(e: float) -> tuple[float, float]:
     """The damping ratio whose no-pull contact rebounds with ``e``, and that contact's
     duration in units of 1/omega_n (Brent on zeta in (0, 0.7))."""
+    from scipy.optimize import brentq  # here: a command that never asks pays no import
+
     if e >= 1.0:
         return 0.0, math.pi
     z = brentq(lambda z: _no_pull_end(z)[1] - e, 1e-12, 0.7, xtol=1e-15)

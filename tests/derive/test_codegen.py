@@ -19,13 +19,16 @@ def test_generated_module_is_fresh(module, unit):
 
 
 def test_generated_code_does_not_import_sympy():
+    """The commands' hot path imports none of the heavy packages; scipy.optimize (0.5 s)
+    only where a command solves with it (the compliant model's damping, a fit)."""
     import subprocess
     import sys
 
     code = ("import sys, catchplan.ball, catchplan.targets, catchplan.cli;"
-            "print('sympy' in sys.modules, 'matplotlib' in sys.modules, 'pybullet' in sys.modules)")
+            "print(*(m in sys.modules for m in ('sympy', 'matplotlib', 'pybullet', "
+            "'scipy.optimize')))")
     r = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
-    assert r.stdout.split() == ["False", "False", "False"]
+    assert r.stdout.split() == ["False", "False", "False", "False"]
 
 
 def test_the_rendered_derive_report_is_fresh():
