@@ -157,6 +157,16 @@ CASES = [
      "which a URDF and pybullet cannot hold"),
     (["hand", "--urdf", "h.urdf", "--set", "hand.rotor_armature=1"], "use --engine mujoco"),
     (["referee", "--set", "hand.rotor_armature=1"], "use --engine mujoco"),
+    # the finger's own dynamics, the contact's duration, the models compared
+    (["export", "--lang", "c", "--model", "routh", "-o", "x.h"], "cannot be exported"),
+    (["export", "--lang", "c", "--model", "compliant", "-o", "x.h"], "cannot be exported"),
+    (["table", "--D", "4", "--model", "compliant", "--set", "contact.duration=0"],
+     "contact.duration=0 is out of range"),
+    (["plot", "alpha-q1", "--model", "paper,nope", "-o", "a.png"], "'nope' is not a ball model"),
+    (["plot", "alpha-q1", "--model", "routh,routh", "-o", "a.png"], "names a model twice"),
+    (["fit", "--grid", "contact.mu=0.1:0.3:0.1", "--compare", "nope"], "'nope' is not one of"),
+    (["referee", "--summary", "notes.txt"], "is not a `catchplan referee --format json`"),
+    (["referee", "--summary", "missing.json"], "does not exist"),
 ]
 
 
