@@ -11,6 +11,10 @@ which, unlike the normal approximation, stays inside [0, 1] and is sensible at 0
 difference and the two-sided p-value of Fisher's exact test on the 2x2 table
 (``scipy.stats.fisher_exact``: the probability, under equal rates and the margins fixed, of
 a table no more probable than the one seen).
+
+:func:`sign_test` sets two predictions of the same cases against each other: how often one
+is the closer, and the two-sided binomial p-value of that count under "either is as likely
+to be closer" (ties left out; ``scipy.stats.binomtest``).
 """
 
 from __future__ import annotations
@@ -55,3 +59,14 @@ def compare(k1: int, n1: int, k2: int, n2: int) -> dict:
     r2 = k2 / n2 if n2 else math.nan
     return {"rate": r1, "control_rate": r2, "difference": r1 - r2,
             "fisher_p": fisher_p(k1, n1, k2, n2)}
+
+
+def sign_test(closer: int, farther: int) -> float:
+    """Two-sided p of ``closer`` wins in ``closer + farther`` paired cases at even odds (1
+    when there is no untied case)."""
+    n = closer + farther
+    if n == 0:
+        return 1.0
+    from scipy.stats import binomtest
+
+    return float(binomtest(closer, n, 0.5).pvalue)

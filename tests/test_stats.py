@@ -60,3 +60,12 @@ def test_compare_reports_rates_and_difference():
     assert math.isnan(none["rate"]) and math.isnan(none["fisher_p"])
     with pytest.raises(ValueError):
         fisher_p(11, 10, 0, 10)
+
+
+def test_the_sign_test_is_the_binomial_tail():
+    """9 of 10 untied cases closer: 2 * (C(10,9) + C(10,10)) / 2^10 = 22/1024; none: 1."""
+    from catchplan.stats import sign_test
+
+    assert sign_test(9, 1) == pytest.approx(22 / 1024, rel=1e-12)
+    assert sign_test(5, 5) == pytest.approx(1.0)
+    assert sign_test(0, 0) == 1.0

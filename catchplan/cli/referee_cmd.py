@@ -118,13 +118,21 @@ def _controls(target: str, rs, alpha_text: str) -> list[dict]:
     return [{"alpha": a} for a in alphas]
 
 
+def _readable(row: dict) -> dict:
+    """A model-error row for a text or CSV table: p to two figures, nothing against itself."""
+    p = row["sign_p"]
+    return {**row, "sign_p": "-" if p != p else f"{p:.2g}",
+            "closer": "-" if p != p else row["closer"]}
+
+
 def _summaries(paths, fmt: str) -> None:
     """Every model's error per engine in each referee document (``--summary``)."""
     from catchplan.validation import referee
 
     docs = [(path, load_referee_doc(path)) for path in paths]
     results = []
-    cols = ["engine", "model", "cases", "mean_err", "mean_abs_err", "max_abs_err", "within"]
+    cols = ["engine", "model", "cases", "mean_err", "mean_abs_err", "max_abs_err", "within",
+            "closer", "sign_p"]
     for i, (path, doc) in enumerate(docs):
         target = str(doc.get("target"))
         rs = referee.spec(target)
@@ -134,10 +142,11 @@ def _summaries(paths, fmt: str) -> None:
                         "params_changed": label, "models": models})
         if fmt != "json":
             out(("\n" if i else "") + format_rows(
-                models, fmt, cols,
+                [_readable(m) for m in models], fmt, cols,
                 header=f"{path} ({label}): every model's error at the contact that happened, "
                        f"measured - model [{rs.error_text}]; within: |error| <= "
-                       f"{rs.tolerance:g}"))
+                       f"{rs.tolerance:g}; closer: cases closer than the default model, of "
+                       f"the untied; sign_p: the sign test's two-sided p"))
     if fmt == "json":
         out(dumps_json({"summaries": results}) + "\n")
 
@@ -182,10 +191,12 @@ def _print(rows, cases, target: str, model: str, engines, fmt: str) -> None:
                            f"{model}; error = measured - model [{rs.error_text}]"))
     if fmt != "text":
         return
-    cols = ["engine", "model", "cases", "mean_err", "mean_abs_err", "max_abs_err", "within"]
-    out("\n" + format_rows(referee.model_errors(rows, target), "text", cols,
+    cols = ["engine", "model", "cases", "mean_err", "mean_abs_err", "max_abs_err", "within",
+            "closer", "sign_p"]
+    out("\n" + format_rows([_readable(m) for m in referee.model_errors(rows, target)], "text", cols,
                            header=f"per engine and model over the cases [{rs.error_text}]; "
-                                  f"within: |error| <= {rs.tolerance:g}"))
+                                  f"within: |error| <= {rs.tolerance:g}; closer, sign_p: "
+                                  f"against the default model on the same cases"))
     summary = []
     for c in cases:
         row = {k: c.get(k) for k in case_cols}

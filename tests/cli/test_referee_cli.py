@@ -9,6 +9,7 @@ import math
 import pytest
 from click.testing import CliRunner
 
+from catchplan import stats
 from catchplan.ball import BALL_MODELS
 from catchplan.validation import referee
 
@@ -105,6 +106,12 @@ def test_summary_is_every_models_error_over_the_documents_cases(runner, ball_doc
         assert row["max_abs_err"] == pytest.approx(max(map(abs, errs)))
         assert row["mean_err"] == pytest.approx(sum(errs) / 4)
         assert row["within"] == sum(abs(x) <= 1.0 for x in errs)
+        ref = [x["error"]["coulomb"] for x in ball_doc["records"] if x["engine"] == e]
+        closer = sum(abs(a) < abs(b) for a, b in zip(errs, ref))
+        farther = sum(abs(a) > abs(b) for a, b in zip(errs, ref))
+        assert row["closer"] == f"{closer}/{closer + farther}"
+        if m != "coulomb":
+            assert row["sign_p"] == pytest.approx(stats.sign_test(closer, farther))
     text = run(runner, "referee", "--summary", str(a), "--summary", str(a)).stdout
     assert text.count("every model's error") == 2 and "routh" in text
     for bad in (tmp_path / "missing.json", tmp_path / "notes.json"):
