@@ -14,13 +14,13 @@ from functools import lru_cache
 
 import numpy as np
 
-from ..errors import CatchplanError
+from ..errors import OutOfReach
 from ..params import Params
 from .forward import TWO_PI, knock, model_args, valid, wrap
 from .models import BALL_MODELS, DEFAULT_BALL_MODEL, OUTPUTS
 
 
-class Unreachable(CatchplanError):
+class Unreachable(OutOfReach):
     """A requested D or alpha_d that no root angle in the joint range gives."""
 
 

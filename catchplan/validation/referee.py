@@ -20,7 +20,7 @@ import math
 from collections.abc import Mapping, Sequence
 from typing import Any
 
-from catchplan.errors import CatchplanError
+from catchplan.errors import CatchplanError, OutOfReach
 from catchplan.params import Params
 
 from .engines import ENGINES
@@ -63,7 +63,7 @@ def run_case(p: Params, target: str, value: float, engine: str, model: str,
                                           engine=engine))
     try:
         rec = sim.run(referee_params(p), trial, substeps=substeps, until_acted=True).to_json()
-    except CatchplanError as exc:  # out of the finger's reach: a result, not a crash
+    except OutOfReach as exc:  # out of the finger's reach: a result, not a crash
         rec = {sim.core.axis.key: sim.cell_value(value), "reachable": False, "reason": str(exc)}
         if rs.control is not None:
             flag, key = rs.control

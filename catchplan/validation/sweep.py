@@ -33,7 +33,7 @@ import numpy as np
 
 from catchplan import params as params_mod
 from catchplan import stats
-from catchplan.errors import CatchplanError
+from catchplan.errors import CatchplanError, OutOfReach
 from catchplan.params import Params
 from catchplan.targets import TARGETS
 
@@ -132,7 +132,7 @@ def _run_job(job: Job) -> dict:
     p, trial = job_trial(job)
     try:
         rec = sim_target(job.target).run(p, trial).to_json()
-    except CatchplanError as exc:  # an unreachable cell is a result, not a crash
+    except OutOfReach as exc:  # an unreachable cell is a result; other errors are bad input
         rec = {"seed": job.seed, "caught": False, "reachable": False, "reason": str(exc)}
     from catchplan.versions import versions
 

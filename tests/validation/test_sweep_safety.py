@@ -172,3 +172,42 @@ def test_written_files_respect_the_umask_and_keep_an_existing_mode(tmp_path, uma
     assert r.exit_code == 0, r.output
     want = existing if existing is not None else 0o666 & ~umask
     assert stat.S_IMODE(out.stat().st_mode) == want
+
+
+def test_only_out_of_reach_is_a_result_any_other_error_stops_the_sweep(tmp_path, monkeypatch):
+    """A trial the hand cannot reach is recorded (reachable False, its reason). Any other
+    error in a trial is bad input: the sweep stops with it, and the lines written before
+    stay whole -- it is not recorded as an unreachable cell."""
+    from catchplan.ball.inverse import Unreachable
+    from catchplan.params import ParamError, load
+
+    jobs = sweep.plan_jobs(load(), [6.0], {}, 3, 1, 0.0, "coulomb", "ideal")
+    real = sweep.sim_target
+
+    class Failing:
+        """The ball's simulator side, its second trial raising ``error``."""
+
+        def __init__(self, error):
+            self.error = error
+
+        def __getattr__(self, name):
+            return getattr(real("ball"), name)
+
+        def run(self, p, trial):
+            if trial.seed == jobs[1].seed:
+                raise self.error
+            return real("ball").run(p, trial)
+
+    log = tmp_path / "a.jsonl"
+    monkeypatch.setattr(sweep, "sim_target", lambda name: Failing(Unreachable("alpha_d out")))
+    assert sweep.run(jobs, log) == 3
+    lines, _ = sweep.read_log(log)
+    assert [ln["record"].get("reachable", True) for ln in lines] == [True, False, True]
+    assert lines[1]["record"]["reason"] == "alpha_d out"
+
+    log2 = tmp_path / "b.jsonl"
+    monkeypatch.setattr(sweep, "sim_target", lambda name: Failing(ParamError("x=3 is out")))
+    with pytest.raises(ParamError, match="x=3 is out"):
+        sweep.run(jobs, log2)
+    lines, good = sweep.read_log(log2)
+    assert len(lines) == 1 and good == log2.stat().st_size
