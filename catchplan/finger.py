@@ -128,3 +128,26 @@ def knock_mobility(q1, theta, tip_radius, l1, l2, *hand) -> tuple[np.ndarray, ..
     X = np.linalg.solve(M, np.swapaxes(Jc, -1, -2))  # M^-1 Jc^T, (..., 3, 2)
     W = Jc @ X
     return W[..., 0, 0], W[..., 0, 1], W[..., 1, 1]
+
+
+def _joint_axes(finger: str, q: Mapping[str, float]) -> np.ndarray:
+    """The finger's joint axes in world axes, as the columns of its angular Jacobian (3 x n):
+    the side fingers' base joint about z, then root and tip about the finger's y turned by
+    the base angle; the middle finger's root and tip about its y."""
+    names = JOINTS[finger]
+    if finger == "M":
+        a = _rz(TURN["M"]) @ np.array([0.0, 1.0, 0.0])
+        return np.stack([a, a], axis=1)
+    a = _rz(TURN[finger] + q.get(names[0], 0.0)) @ np.array([0.0, 1.0, 0.0])
+    return np.stack([np.array([0.0, 0.0, 1.0]), a, a], axis=1)
+
+
+def point_mobility(finger: str, q: Mapping[str, float], offset, p: Params) -> np.ndarray:
+    r"""W = J_c M^-1 J_c^T [1/kg] (3 x 3, world axes) of the tip link's material point at
+    ``offset`` (world, [m]) from the tip point: :math:`J_c = J - [d]_\times J_\omega`, the
+    tip point's Jacobian plus the link's turn (its angular Jacobian, :func:`_joint_axes`)."""
+    M, J = chain(finger, q, p)
+    d = np.asarray(offset, dtype=float)
+    skew = np.array([[0.0, -d[2], d[1]], [d[2], 0.0, -d[0]], [-d[1], d[0], 0.0]])
+    Jc = J - skew @ _joint_axes(finger, q)
+    return Jc @ np.linalg.solve(M, Jc.T)

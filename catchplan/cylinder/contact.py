@@ -108,8 +108,12 @@ def _refuse_jam(th, p, D, g, mu) -> None:
                      f"deg friction cone); give finger.effective_mass a finite value")
 
 
-def _delassus(b: _Bodies, mass: float, inv_m_finger: float) -> np.ndarray:
+def _delassus(b: _Bodies, mass: float, inv_m_finger: float,
+              finger_W: Sequence[np.ndarray] | None = None) -> np.ndarray:
     """The contacts' inverse inertia K (3n x 3n, world axes), softened by a compliance.
+
+    Each finger adds its own mobility at its contact: ``finger_W[i]`` (3 x 3, world) where
+    given, else ``inv_m_finger`` in every direction.
 
     Two rigid contacts can squeeze the cylinder between them without moving it: where that
     squeeze lies inside both friction cones the impulses are indeterminate. A compliance of
@@ -122,7 +126,8 @@ def _delassus(b: _Bodies, mass: float, inv_m_finger: float) -> np.ndarray:
         for b_, j in enumerate(b.active):
             blk = np.eye(3) / mass - _skew(b.rho[i]) @ b.W @ _skew(b.rho[j])
             if i == j:
-                blk = blk + inv_m_finger * np.eye(3)
+                blk = blk + (inv_m_finger * np.eye(3) if finger_W is None
+                             else np.asarray(finger_W[i], dtype=float))
             K[3 * a_:3 * a_ + 3, 3 * b_:3 * b_ + 3] = blk
     cfm = 1e-6 * max(K[k, k] for k in range(3 * n))
     return K + cfm * np.eye(3 * n)
@@ -209,23 +214,26 @@ def _strike(b: _Bodies, basis: dict, flat: np.ndarray, mass: float, mu: float) -
 
 def contact_solve(theta: float, p: Params, tip_velocities: Sequence[np.ndarray | None],
                   v_cyl=(0.0, 0.0, 0.0), mu: float | None = None, e: float | None = None,
-                  D: float | None = None, g=(0.0, 0.0), inv_m_finger: float = 0.0) -> Strike:
+                  D: float | None = None, g=(0.0, 0.0), inv_m_finger: float = 0.0,
+                  finger_W: Sequence[np.ndarray] | None = None) -> Strike:
     """The ``coulomb`` strike for arbitrary 3-D tip velocities (None: that finger absent).
 
     ``tip_velocities[i]`` is finger i's velocity (x, y, z) at its contact [m/s];
     ``v_cyl`` the cylinder's velocity before (it is not spinning). The cylinder frame of
-    docs/design.md with z up. Returns omega toward the grasp, the impulses and the mode.
+    docs/design.md with z up. ``finger_W`` (each finger's 3 x 3 mobility at its contact)
+    replaces the scalar ``inv_m_finger``. Returns omega toward the grasp, the impulses and
+    the mode.
     """
     th = abs(check_theta(theta))
     c = p.cylinder
     mu = c.mu if mu is None else mu
     e = c.e if e is None else e
     b = _bodies(th, p, tip_velocities, v_cyl, D, g)
-    if len(b.active) == 2 and inv_m_finger == 0 and mu > 0:
+    if len(b.active) == 2 and inv_m_finger == 0 and finger_W is None and mu > 0:
         _refuse_jam(th, p, D, g, mu)
     if not b.active:
         return Strike("coulomb", 0.0, (0.0, 0.0), (0.0, 0.0), np.zeros(3), ())
-    K = _delassus(b, c.mass, inv_m_finger)
+    K = _delassus(b, c.mass, inv_m_finger, finger_W)
     basis = {i: np.array([b.normals[i], b.ax, b.zz]) for i in b.active}  # rows: n, t_axis, t_z
     u = np.concatenate([b.u0[i] for i in b.active])
     Kl = {(a_, b_): basis[i] @ K[3 * a_:3 * a_ + 3, 3 * b_:3 * b_ + 3] @ basis[j].T
@@ -395,12 +403,14 @@ def _polish(phi: float, A: float, B: float, C: float, E: float, F: float) -> flo
 
 
 def push_strike(theta: float, p: Params, speeds, fall: float, mu: float, e: float,
-                D: float | None = None, inv_m_finger: float = 0.0) -> Strike:
+                D: float | None = None, inv_m_finger: float = 0.0,
+                finger_W: Sequence[np.ndarray] | None = None) -> Strike:
     """Both tips pushing horizontally at ``speeds`` (F1 +y, F2 -y; None: that finger
     absent) [m/s], the cylinder falling at ``fall`` [m/s]."""
     v1 = None if speeds[0] is None else np.array([0.0, speeds[0], 0.0])
     v2 = None if speeds[1] is None else np.array([0.0, -speeds[1], 0.0])
-    return contact_solve(theta, p, (v1, v2), (0.0, 0.0, -fall), mu, e, D, inv_m_finger=inv_m_finger)
+    return contact_solve(theta, p, (v1, v2), (0.0, 0.0, -fall), mu, e, D,
+                         inv_m_finger=inv_m_finger, finger_W=finger_W)
 
 
 def effective_mass(theta: float, p: Params, D: float | None = None) -> float:

@@ -11,6 +11,7 @@ the table's columns, ``validate``'s records ("every model's omega") and the plot
   D/2 + r sin theta), frictionless along the normal (arm a). The impulse of a tip speed is
   that of a frictionless strike, P = (1 + e) m_eff v cos theta;
 * ``coulomb`` -- both contacts solved together with friction (:mod:`.contact`).
+* ``chain`` -- ``coulomb`` with each striker's own 3 x 3 mobility at its contact.
 
 Omega is :math:`-\dot\theta` [rad/s], positive toward the grasp for :math:`\theta > 0`.
 """
@@ -29,6 +30,7 @@ from ..params import Params
 from ..registry import Registry
 from .contact import Strike, contact_solve, effective_mass, finger_inverse_mass, push_strike
 from .geometry import check_theta
+from .strike import striker_mobility
 from .reach import time_in_reach, tip_speed_max
 
 
@@ -182,10 +184,52 @@ class CoulombModel:
         return brentq(turn, 1e-9, hi, xtol=1e-9, rtol=1e-12)
 
 
+@dataclass(frozen=True)
+class ChainModel(CoulombModel):
+    """``coulomb`` with each striker's own mobility at its contact: W = J_c M^-1 J_c^T of
+    its chain (:func:`.strike.striker_mobility`, from ``hand.*``), normal and tangents
+    coupled, instead of one scalar ``finger.effective_mass`` in every direction. Where the
+    simulated finger cannot reach the strike there is no chain to take it: NaN."""
+
+    def strike(self, theta: float, p: Params, speed: float, fall: float | None = None,
+               D: float | None = None) -> Strike:
+        W = _reached(theta, p)
+        if W is None:
+            return _no_strike(self.name)
+        fall = p.drop.speed if fall is None else fall
+        return push_strike(theta, p, (speed, speed), fall, p.cylinder.mu, p.cylinder.e, D,
+                           finger_W=W)
+
+    def strike_with(self, theta, p, v1, v2, fall) -> Strike:
+        W = _reached(theta, p)
+        if W is None:
+            return _no_strike(self.name)
+        return contact_solve(abs(theta), p, (v1, v2), (0.0, 0.0, -fall), finger_W=W)
+
+    def turn(self, theta, p) -> Turn:
+        if _reached(theta, p) is None:
+            return Turn(math.nan, math.nan, time_in_reach(p))
+        return super().turn(theta, p)
+
+
+def _reached(theta: float, p: Params):
+    """The strikers' mobility for the strike at ``theta``, or None out of their reach."""
+    W = striker_mobility(theta, p)
+    return W if all(np.isfinite(w).all() for w in W) else None
+
+
+def _no_strike(name: str) -> Strike:
+    nan = math.nan
+    return Strike(name, nan, (nan, nan), (nan, nan), np.full(3, nan))
+
+
 CYLINDER_MODELS: Registry[CylinderImpactModel] = Registry("cylinder impact model")
 CYLINDER_MODELS.register(CoulombModel(
     "coulomb", "restitution on each normal, Coulomb friction against the 3-D slip, both "
                "contacts solved together with the cylinder's rotation"))
+CYLINDER_MODELS.register(ChainModel(
+    "chain", "coulomb with each striker's own mobility at its contact (J M^-1 J^T of its "
+             "chain, from hand.*) instead of one scalar effective mass"))
 CYLINDER_MODELS.register(ImpulseModel(
     "paper", "eq 14-15 as printed: push impulse with arm a cos(theta)", _g.strike_paper))
 CYLINDER_MODELS.register(ImpulseModel(

@@ -178,3 +178,25 @@ def _touch_angle(p: Params, base, h, centre, ax, R: float, q_mid: float) -> floa
     if gs[k + 1] == 0:
         return qs[k + 1]
     return brentq(gap, qs[k], qs[k + 1], xtol=1e-15, rtol=4 * np.finfo(float).eps)
+
+
+#: The side fingers' base angles when they face the middle finger [rad].
+FACE_MIDDLE = {"R": -math.pi / 2, "L": math.pi / 2}
+
+
+def striker_mobility(theta: float, p: Params) -> tuple[np.ndarray, np.ndarray]:
+    r"""F1's and F2's own mobility W = J_c M^-1 J_c^T at their contacts (3 x 3 each, the
+    cylinder frame of docs/design.md, [1/kg]) for the planned strike at ``|theta|``: M at
+    its hit angle, L facing it (the mirrored strike's R is L's mirror image), tip joints at
+    90 deg, every joint free (:func:`catchplan.finger.point_mobility`; the contact point
+    sits ``finger.tip_radius`` from the tip point along the normal into the cylinder)."""
+    from .. import finger
+
+    th = abs(theta)
+    g = strike_geometry(th, p)
+    nn = np.array([-math.sin(th), math.cos(th), 0.0])  # F1's normal into the cylinder
+    r = p.finger.tip_radius
+    w1 = finger.point_mobility("M", {"M_root": g.q1_hit, "M_tip": math.pi / 2}, r * nn, p)
+    w2 = finger.point_mobility("L", {"L_base": FACE_MIDDLE["L"], "L_root": g.q1_hit,
+                                     "L_tip": math.pi / 2}, -r * nn, p)
+    return w1, w2

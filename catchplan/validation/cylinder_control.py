@@ -34,6 +34,7 @@ import numpy as np
 from catchplan import approach
 from catchplan import cylinder as cyl_model
 from catchplan import virtual_contact as vc
+from catchplan.cylinder import strike as strike_mod
 from catchplan.kinematics import bent_tip_jacobian
 from catchplan.cylinder.strike import (Roles, StrikeGeometry, base_point, push_direction, roles,
                                        strike_angles, strike_geometry, tip_in_plane)
@@ -43,7 +44,7 @@ from .ball_control import Command
 from .world import TICK
 
 #: Base-joint angles that turn the side fingers to face the middle finger.
-FACE_MIDDLE = {"R_base": -math.pi / 2, "L_base": math.pi / 2}
+FACE_MIDDLE = {f"{k}_base": v for k, v in strike_mod.FACE_MIDDLE.items()}
 #: Lean [rad] of the grasp: each root link leans this far toward the cylinder.
 GRASP_LEAN = math.radians(6.0)
 #: The grasp: root links leaning in, tip links at 90 deg over the cylinder.

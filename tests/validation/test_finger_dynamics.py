@@ -78,3 +78,29 @@ def test_the_knock_normal_mass_is_the_one_validation_uses():
                 m = finger.effective_mass("R", {"R_root": inv.q1d, "R_tip": math.pi / 2},
                                           [math.sin(th), 0.0, math.cos(th)], p)
             assert m == pytest.approx(want, rel=1e-6)
+
+
+def test_a_contact_points_mobility_is_the_simulators(setup):
+    """finger.point_mobility (the tip point's Jacobian plus the link's turn about it)
+    against pybullet's Jacobian of the same material point and its mass matrix."""
+    p, w = setup
+    rng = np.random.default_rng(6)
+    for _ in range(4):
+        q = dict(zip(H.JOINTS, rng.uniform(-1.4, 1.4, len(H.JOINTS))))
+        w.reset_joints(q)
+        qs = [q[n] for n in H.JOINTS]
+        M = _pybullet_M(w, q)
+        for name in finger.JOINTS:
+            link = w.link[f"{name}_link2"]
+            ls = w.pb.getLinkState(w.hand, link, computeForwardKinematics=True,
+                                   physicsClientId=w.client)
+            Rl = np.array(w.pb.getMatrixFromQuaternion(ls[5])).reshape(3, 3)
+            d = rng.normal(size=3) * 0.005
+            local = np.array([0.0, 0.0, w.spec.l2]) + Rl.T @ d
+            zeros = [0.0] * len(qs)
+            lin, _ = w.pb.calculateJacobian(w.hand, link, local.tolist(), qs, zeros, zeros,
+                                            physicsClientId=w.client)
+            J = np.array(lin)
+            want = J @ np.linalg.solve(M, J.T)
+            got = finger.point_mobility(name, q, d, p)
+            np.testing.assert_allclose(got, want, rtol=1e-7, atol=1e-9 * np.abs(want).max())

@@ -165,3 +165,62 @@ def test_a_millisecond_contact_sends_the_ball_lower(p):
         no_servo = float(ball.alpha(q1, D, q.replace({"hand.torque_limit": 1e-9}), "compliant"))
         assert abs(math.degrees(no_servo - float(ball.alpha(q1, D, q, "compliant")))) > 0.1
     assert 0.5 < drops[0] < drops[1]
+
+
+# --- the cylinder's strikers: their own mobility (the ``chain`` model) ------------------
+
+
+def test_the_mirrored_striker_is_the_mirror_image():
+    """R facing the middle is L mirrored in x: its W at the mirrored contact point is
+    diag(-1, 1, 1) W_L diag(-1, 1, 1)."""
+    from catchplan.cylinder.strike import FACE_MIDDLE
+
+    p = load()
+    Mx = np.diag([-1.0, 1.0, 1.0])
+    d = np.array([0.002, -0.004, 0.001])
+    for q1 in (-0.3, -0.7):
+        w_l = finger.point_mobility("L", {"L_base": FACE_MIDDLE["L"], "L_root": q1,
+                                          "L_tip": math.pi / 2}, d, p)
+        w_r = finger.point_mobility("R", {"R_base": FACE_MIDDLE["R"], "R_root": q1,
+                                          "R_tip": math.pi / 2}, Mx @ d, p)
+        np.testing.assert_allclose(w_r, Mx @ w_l @ Mx, atol=1e-12)
+
+
+def test_without_friction_a_striker_acts_through_its_normal_mass_only():
+    """mu = 0: the strike's impulses are normal, so only n^T W n of each striker matters --
+    ``chain`` equals the coulomb solve with each W cut to its normal part."""
+    from catchplan.cylinder import contact
+    from catchplan.cylinder.models import CYLINDER_MODELS
+    from catchplan.cylinder.strike import striker_mobility
+    from catchplan.validation.cylinder_control import sim_params
+
+    p = sim_params(load()).replace({"cylinder.mu": 0.0})
+    for th in np.radians([10.0, 30.0, 50.0]):
+        got = CYLINDER_MODELS.get("chain").strike(th, p, 2.0)
+        nn = np.array([-math.sin(th), math.cos(th), 0.0])
+        normal = [np.outer(n, n) * float(n @ w @ n)
+                  for n, w in zip((nn, -nn), striker_mobility(th, p))]
+        want = contact.push_strike(th, p, (2.0, 2.0), p.drop.speed, 0.0, p.cylinder.e,
+                                   finger_W=normal)
+        # to the solve's softening (a compliance of 1e-6 of K's largest diagonal entry)
+        assert got.omega == pytest.approx(want.omega, rel=1e-6)
+        assert got.impulse == pytest.approx(want.impulse, rel=1e-6)
+    # with friction the tangents count: the full W and its normal part then differ
+    q = sim_params(load())
+    full = CYLINDER_MODELS.get("chain").strike(math.radians(30.0), q, 2.0).omega
+    cut = contact.push_strike(math.radians(30.0), q, (2.0, 2.0), q.drop.speed, q.cylinder.mu,
+                              q.cylinder.e, finger_W=[
+                                  np.outer(n, n) * float(n @ w @ n) for n, w in zip(
+                                      (np.array([-0.5, math.sqrt(3) / 2, 0.0]),
+                                       np.array([0.5, -math.sqrt(3) / 2, 0.0])),
+                                      striker_mobility(math.radians(30.0), q))]).omega
+    assert abs(full - cut) > 1e-4 * abs(full)
+
+
+def test_out_of_the_strikers_reach_the_chain_has_no_answer():
+    from catchplan.cylinder.models import CYLINDER_MODELS
+
+    p = load()
+    s = CYLINDER_MODELS.get("chain").strike(math.radians(70.0), p, 2.0)
+    assert math.isnan(s.omega) and math.isnan(CYLINDER_MODELS.get("chain").turn(
+        math.radians(70.0), p).speed)
