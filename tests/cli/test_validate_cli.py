@@ -5,6 +5,8 @@ import xml.etree.ElementTree as ET
 import pytest
 from click.testing import CliRunner
 
+from catchplan.cylinder import CYLINDER_MODELS
+
 from ._helpers import assert_bad_input, run
 
 
@@ -105,7 +107,7 @@ def test_validate_cylinder_json_and_frames(runner, tmp_path):
     doc = json.loads(r.stdout)
     rec = doc["records"][0]
     assert rec["theta_deg"] == pytest.approx(50.0)
-    assert set(rec["omega_pred_rad_s"]) == {"coulomb", "paper", "normal", "push"}
+    assert set(rec["omega_pred_rad_s"]) == set(CYLINDER_MODELS.names())
     assert rec["omega_meas_rad_s"] is not None and isinstance(rec["caught"], bool)
     assert doc["cells"][0]["trials"] == 1 and "grasp orientation" in doc["rule"]
     pngs = list(tmp_path.glob("cylinder-theta50-seed0.png"))

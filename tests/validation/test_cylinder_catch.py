@@ -16,6 +16,7 @@ from catchplan.validation import vision  # noqa: E402
 from catchplan.validation.cylinder import (CylinderTrial, level_quaternion,  # noqa: E402
                                                    reachable, run_cylinder)
 from catchplan.validation.bullet_world import BulletWorld as World  # noqa: E402
+from catchplan.cylinder import CYLINDER_MODELS  # noqa: E402
 
 
 @pytest.fixture(scope="module")
@@ -143,7 +144,7 @@ def test_seeded_catch_at_fifty_degrees(catch50):
     assert r.omega_meas > 0
     assert abs(math.degrees(r.theta_final)) <= 10.0
     assert {"M", "L", "R"} >= set(r.fingers) >= {"M", "L"}
-    assert set(r.omega_pred) == {"coulomb", "paper", "normal", "push"}
+    assert set(r.omega_pred) == set(CYLINDER_MODELS.names())
     j = r.to_json()
     for key in ("theta_deg", "omega_pred_rad_s", "omega_meas_rad_s", "caught"):
         assert key in j

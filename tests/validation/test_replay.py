@@ -5,8 +5,8 @@ A change meant to keep behaviour keeps these; a change of results regenerates th
 committed records (figures/README.md has the commands) and these with them.
 
 A model registered after a record was written adds its own prediction to the replayed
-record (``alpha_at_contact_deg``, ``omega_at_contact_rad_s``, ``omega_pred_rad_s``: a value
-per registered model) and changes nothing else: every field of the committed record,
+record (the fields of :data:`PER_MODEL`: a value per registered model) and changes
+nothing else: every field of the committed record,
 every older model's prediction included, must come back bit for bit.
 """
 
@@ -50,7 +50,8 @@ CASES = [
 
 
 #: A record's fields that hold a value per registered model.
-PER_MODEL = ("alpha_at_contact_deg", "omega_at_contact_rad_s", "omega_pred_rad_s")
+PER_MODEL = ("alpha_at_contact_deg", "omega_at_contact_rad_s", "omega_pred_rad_s",
+             "impulse_pred_N_s", "omega_from_impulse_rad_s")
 
 
 def _as_committed(got: dict, want: dict) -> dict:
