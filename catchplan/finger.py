@@ -42,24 +42,33 @@ def hand_args(p: Params) -> dict[str, float]:
     return {name: float(getattr(p.hand, name)) for name in HAND_ARGS}
 
 
-def side_chain(q0, q1, q2, l1, l2, link_radius, housing_mass, housing_inertia,
-               root_link_mass, tip_link_mass, rotor_inertia, rotor_armature
-               ) -> tuple[np.ndarray, np.ndarray]:
-    """M (..., 3, 3) and the tip point's J (..., 3, 3) of a side finger in its own frame,
-    broadcast over every argument. With ``rotor_armature`` (1) the rotors sit on the
-    joints: the links' M plus I_r on each diagonal entry, no coupling (a geared rotor);
-    with 0 they are on the links, as the URDF holds them."""
+def side_entries(q0, q1, q2, l1, l2, link_radius, housing_mass, housing_inertia,
+                 root_link_mass, tip_link_mass, rotor_inertia, rotor_armature) -> dict:
+    """The side finger's M entries (``M00`` ... ``M22``, upper triangle) and tip Jacobian
+    entries (``Jx0`` ... ``Jz2``) in its own frame, broadcast over every argument. With
+    ``rotor_armature`` (1) the rotors sit on the joints: the links' M plus I_r on each
+    diagonal entry, no coupling (a geared rotor); with 0 they are on the links, as the URDF
+    holds them."""
     arm = np.asarray(rotor_armature, dtype=float)
     on_links = np.where(arm != 0.0, 0.0, rotor_inertia)
     out = _g.finger_side(q0, q1, q2, l1, l2, link_radius, housing_mass, housing_inertia,
                          root_link_mass, tip_link_mass, on_links)
-    o = dict(zip(_g.OUTPUTS["finger_side"], out))
-    shape = np.broadcast_shapes(*(np.shape(v) for v in out), np.shape(arm))
-    e = {k: np.broadcast_to(np.asarray(v, dtype=float), shape) for k, v in o.items()}
+    e = dict(zip(_g.OUTPUTS["finger_side"], out))
+    extra = np.where(arm != 0.0, rotor_inertia, 0.0)
+    for k in ("M00", "M11", "M22"):
+        e[k] = e[k] + extra
+    return e
+
+
+def side_chain(q0, q1, q2, l1, l2, *hand) -> tuple[np.ndarray, np.ndarray]:
+    """M (..., 3, 3) and the tip point's J (..., 3, 3) of a side finger in its own frame
+    (:func:`side_entries` as matrices; ``hand`` is :data:`HAND_ARGS`)."""
+    e = side_entries(q0, q1, q2, l1, l2, *hand)
+    shape = np.broadcast_shapes(*(np.shape(v) for v in e.values()))
+    e = {k: np.broadcast_to(np.asarray(v, dtype=float), shape) for k, v in e.items()}
     M = np.stack([np.stack([e["M00"], e["M01"], e["M02"]], -1),
                   np.stack([e["M01"], e["M11"], e["M12"]], -1),
                   np.stack([e["M02"], e["M12"], e["M22"]], -1)], -2)
-    M = M + (np.where(arm != 0.0, rotor_inertia, 0.0)[..., None, None] * np.eye(3))
     J = np.stack([np.stack([e[f"J{a}{j}"] for j in range(3)], -1) for a in "xyz"], -2)
     return M, J
 

@@ -47,6 +47,21 @@ def finger_points(q1: float, q2: float, l1: float, l2: float) -> np.ndarray:
     return np.array([[0.0, 0.0], [jx, jy], [jx + l2 * s, jy + l2 * c]])
 
 
+def tip(q1: Any, q2: Any, l1: float, l2: float, root: tuple[Any, Any] = (0.0, 0.0)
+        ) -> tuple[Any, Any]:
+    """The tip point r_2 (eq 11), any q2, for the root joint at ``root`` [m]."""
+    jx, jy = joint_point(q1, l1)
+    s, c = _sincos(q1 + q2)
+    return root[0] + jx + l2 * s, root[1] + jy + l2 * c
+
+
+def tip_jacobian(q1: Any, q2: Any, l1: float, l2: float) -> tuple[tuple[Any, Any], ...]:
+    """d(tip)/d(q1, q2) [m/rad]: rows (first, second coordinate), columns (q1, q2)."""
+    s1, c1 = _sincos(q1)
+    s12, c12 = _sincos(q1 + q2)
+    return (l1 * c1 + l2 * c12, l2 * c12), (-l1 * s1 - l2 * s12, -l2 * s12)
+
+
 def bent_tip(q1: Any, l1: float, l2: float) -> tuple[Any, Any]:
     """The tip point with q2 = 90 deg relative to the root joint [m]."""
     s, c = _sincos(q1)

@@ -31,6 +31,7 @@ root speed by about 0.3 %. As T goes to 0 with the servo's torque, the model bec
 
 from __future__ import annotations
 
+import dataclasses
 import functools
 import math
 from collections.abc import Sequence
@@ -40,8 +41,8 @@ from typing import Any
 import numpy as np
 
 from .. import finger as _finger
+from .. import kinematics
 from .._generated import ball as _gball
-from .._generated import finger as _gfinger
 
 #: Integration steps per contact duration.
 STEPS = 200
@@ -71,31 +72,9 @@ def damping_ratio(e: float) -> tuple[float, float]:
     return z, _no_pull_end(z)[0]
 
 
-def _block(q2, l1, l2, hand):
-    """The root-tip block of M (entries a, b, d of [[a, b], [b, d]]; it depends on q2 only)."""
-    out = dict(zip(_gfinger.OUTPUTS["finger_side"],
-                   _gfinger.finger_side(0.0, 0.0, q2, l1, l2, *_on_links(hand))))
-    rotor = np.where(np.asarray(hand["rotor_armature"]) != 0.0, hand["rotor_inertia"], 0.0)
-    return out["M11"] + rotor, out["M12"], out["M22"] + rotor
-
-
-def _jacobian(q1, q2, l1, l2):
-    """The tip point's Jacobian in the plane (eq 11 differentiated): rows X, Y, columns
-    (root, tip)."""
-    c1, s1 = np.cos(q1), np.sin(q1)
-    c12, s12 = np.cos(q1 + q2), np.sin(q1 + q2)
-    return (l1 * c1 + l2 * c12, l2 * c12), (-l1 * s1 - l2 * s12, -l2 * s12)
-
-
-def _on_links(hand):
-    rotor = np.where(np.asarray(hand["rotor_armature"]) != 0.0, 0.0, hand["rotor_inertia"])
-    return (hand["link_radius"], hand["housing_mass"], hand["housing_inertia"],
-            hand["root_link_mass"], hand["tip_link_mass"], rotor)
-
-
-def _tip(q1, q2, base, l1, l2):
-    return (-base + l1 * np.sin(q1) + l2 * np.sin(q1 + q2),
-            l1 * np.cos(q1) + l2 * np.cos(q1 + q2))
+def _tip(q, base, l1, l2):
+    """The tip point in the ball frame (the root joint at X = -base)."""
+    return kinematics.tip(q[0], q[1], l1, l2, root=(-base, 0.0))
 
 
 @dataclass(frozen=True)
@@ -131,93 +110,148 @@ class CompliantBallModel:
         return [g[name] for name in OUTPUTS]
 
 
+@dataclass
+class _State:
+    """The ball and the finger during the contact (arrays over the elements): root and tip
+    angles and speeds, the ball's centre, velocity and spin, the impulses so far, which
+    elements are still in contact, which stuck at their last step, and the time."""
+
+    q: np.ndarray
+    qd: np.ndarray
+    b: np.ndarray
+    u: np.ndarray
+    spin: np.ndarray
+    P_n: np.ndarray
+    P_t: np.ndarray
+    touching: np.ndarray
+    stuck: np.ndarray
+    t: Any = 0.0
+
+
+@dataclass(frozen=True)
+class _Frame:
+    """The contact at one instant: the normal (from the tip toward the ball) and tangent,
+    the overlap, the Jacobian of the finger's material contact point (rows t and n,
+    columns root and tip), M^-1 of the root-tip block, and the finger's W_tt, W_tn."""
+
+    n: tuple
+    t: tuple
+    delta: np.ndarray
+    Jt: list
+    Jn: list
+    inv: tuple
+    W_tt: np.ndarray
+    W_tn: np.ndarray
+
+    def minv(self, x0, x1):
+        """M^-1 (x0, x1)."""
+        inv = self.inv
+        return inv[0][0] * x0 + inv[0][1] * x1, inv[1][0] * x0 + inv[1][1] * x1
+
+
+def _block(q2, a: dict, hand: dict):
+    """The root-tip block of the side finger's M (entries 11, 12, 22; they depend on q2)."""
+    e = _finger.side_entries(0.0, 0.0, q2, a["l1"], a["l2"], *hand.values())
+    return e["M11"], e["M12"], e["M22"]
+
+
+def _frame(s: _State, a: dict, hand: dict) -> _Frame:
+    m11, m12, m22 = _block(s.q[1], a, hand)
+    jx, jz = kinematics.tip_jacobian(s.q[0], s.q[1], a["l1"], a["l2"])
+    px, py = _tip(s.q, a["base"], a["l1"], a["l2"])
+    dx, dy = s.b[0] - px, s.b[1] - py
+    dist = np.hypot(dx, dy)
+    nx, ny = dx / dist, dy / dist
+    tx, ty = ny, -nx
+    r = a["tip_radius"]
+    Jt = [tx * jx[j] + ty * jz[j] + r for j in (0, 1)]
+    Jn = [nx * jx[j] + ny * jz[j] for j in (0, 1)]
+    det = m11 * m22 - m12 * m12
+    f = _Frame((nx, ny), (tx, ty), a["R"] + r - dist, Jt, Jn,
+               ((m22 / det, -m12 / det), (-m12 / det, m11 / det)), None, None)
+    a_t, a_n = f.minv(Jt[0], Jt[1]), f.minv(Jn[0], Jn[1])
+    return dataclasses.replace(f, W_tt=Jt[0] * a_t[0] + Jt[1] * a_t[1],
+                               W_tn=Jt[0] * a_n[0] + Jt[1] * a_n[1])
+
+
+def _servo_gains(q, a: dict, hand: dict):
+    """The servo's K_p and K_d per joint, from the diagonal of M at the contact posture."""
+    m11, _, m22 = _block(q[1], a, hand)
+    w_s = 2.0 * math.pi * a["servo_hz"]
+    return np.stack([m11, m22]) * w_s**2, 2.0 * np.stack([m11, m22]) * w_s
+
+
+def _spring(s: _State, a: dict, hand: dict):
+    """The contact's stiffness and damping from the reduced mass along the first normal,
+    ``contact.duration`` and ``contact.e`` (:func:`damping_ratio`)."""
+    px, py = _tip(s.q, a["base"], a["l1"], a["l2"])
+    th = np.arctan2(s.b[0] - px, s.b[1] - py)
+    W_nn = _finger.knock_mobility(s.q[0], th, a["tip_radius"], a["l1"], a["l2"],
+                                  *hand.values())[2]
+    m_star = 1.0 / (1.0 / a["M"] + W_nn)
+    values, which = np.unique(np.clip(a["e"], 0.01, 1.0), return_inverse=True)
+    zt = np.array([damping_ratio(float(x)) for x in values])
+    zeta, tau = zt[which, 0], zt[which, 1]
+    w_n = tau / a["duration"]
+    return m_star * w_n**2, 2.0 * zeta * m_star * w_n
+
+
+def _step(s: _State, f: _Frame, a: dict, servo, spring, dt, first: bool) -> None:
+    """One step of the contact: the servo's torque, the normal force, the friction impulse
+    that stops the slip inside the cone, applied to the ball and (opposite) the finger."""
+    (kp, kd, q_ref0, qd_ref), (k_c, c_c) = servo, spring
+    M, R, kk, mu = a["M"], a["R"], a["k"], a["mu"]
+    (nx, ny), (tx, ty), Jt, Jn = f.n, f.t, f.Jt, f.Jn
+    vf_t = Jt[0] * s.qd[0] + Jt[1] * s.qd[1]
+    vf_n = Jn[0] * s.qd[0] + Jn[1] * s.qd[1]
+    c_n = s.u[0] * nx + s.u[1] * ny - vf_n
+    c_t = s.u[0] * tx + s.u[1] * ty + R * s.spin - vf_t
+    # the servo's torque over the step moves the contact point too
+    tau = np.clip(kp * (q_ref0 + qd_ref * s.t - s.q) + kd * (qd_ref - s.qd),
+                  -a["torque_limit"], a["torque_limit"])
+    ds = f.minv(tau[0] * dt, tau[1] * dt)
+    c_t_servo = -(Jt[0] * ds[0] + Jt[1] * ds[1])
+    force = k_c * np.maximum(f.delta, 0.0) - c_c * c_n
+    active = s.touching & ((force > 0.0) | first)
+    p_n = np.where(active, np.maximum(force, 0.0) * dt, 0.0)
+    K_tt = f.W_tt + (1.0 + 1.0 / kk) / M
+    p_stick = -(c_t + c_t_servo + f.W_tn * p_n) / K_tt
+    cone = mu * np.abs(p_n)
+    p_t = np.where(active, np.clip(p_stick, -cone, cone), 0.0)
+    s.stuck = np.where(active, np.abs(p_stick) <= cone, s.stuck)
+    # the impulse on the ball (p_t along t, p_n along n); the finger gets its opposite
+    s.u = s.u + np.where(active, np.stack([p_n * nx + p_t * tx, p_n * ny + p_t * ty]) / M, 0.0)
+    s.spin = s.spin + np.where(active, p_t / (kk * M * R), 0.0)
+    gen = (tau[0] * dt - Jt[0] * p_t - Jn[0] * p_n, tau[1] * dt - Jt[1] * p_t - Jn[1] * p_n)
+    dq = f.minv(*gen)
+    s.qd = s.qd + np.where(s.touching, np.stack(dq), 0.0)
+    s.b = s.b + np.where(s.touching, s.u * dt, 0.0)
+    s.q = s.q + np.where(s.touching, s.qd * dt, 0.0)
+    s.P_n, s.P_t = s.P_n + p_n, s.P_t + p_t
+    s.touching = active
+    s.t += dt
+
+
 def _integrate(a: dict, ball_y: np.ndarray) -> dict:
     """The contact for flat arrays of the model's arguments (``a``) and the ball's height at
     first touch; the outputs that differ from the geometry's."""
     n = ball_y.size
     hand = {k: a[k] for k in _finger.HAND_ARGS}
-    M, R, kk, r, mu, e = a["M"], a["R"], a["k"], a["tip_radius"], a["mu"], a["e"]
-    l1, l2, base = a["l1"], a["l2"], a["base"]
-    q = np.stack([a["q1"], np.full(n, math.pi / 2)])
-    qd = np.stack([a["speed"], np.zeros(n)])
-    b = np.stack([-a["D"], ball_y])
-    u = np.stack([np.zeros(n), -a["V"]])
-    spin = np.zeros(n)
     ok = np.isfinite(ball_y)
-    b = np.where(ok, b, 0.0)
-    # the servo: gains from the contact posture, the root's reference moving on
-    m11, m12, m22 = _block(q[1], l1, l2, hand)
-    w_s = 2.0 * math.pi * a["servo_hz"]
-    kp = np.stack([m11, m22]) * w_s**2
-    kd = 2.0 * np.stack([m11, m22]) * w_s
-    q_ref0, qd_ref = q.copy(), qd.copy()
-    # the spring-damper from the reduced mass along the first normal
-    th = np.arctan2(b[0] - _tip(q[0], q[1], base, l1, l2)[0],
-                    b[1] - _tip(q[0], q[1], base, l1, l2)[1])
-    W_nn = _finger.knock_mobility(q[0], th, r, l1, l2, *hand.values())[2]
-    m_star = 1.0 / (1.0 / M + W_nn)
-    values, which = np.unique(np.clip(e, 0.01, 1.0), return_inverse=True)
-    zt = np.array([damping_ratio(float(x)) for x in values])
-    zeta, tau = zt[which, 0], zt[which, 1]
-    w_n = tau / a["duration"]
-    k_c, c_c = m_star * w_n**2, 2.0 * zeta * m_star * w_n
+    s = _State(q=np.stack([a["q1"], np.full(n, math.pi / 2)]),
+               qd=np.stack([a["speed"], np.zeros(n)]),
+               b=np.where(ok, np.stack([-a["D"], ball_y]), 0.0),
+               u=np.stack([np.zeros(n), -a["V"]]), spin=np.zeros(n), P_n=np.zeros(n),
+               P_t=np.zeros(n), touching=ok.copy(), stuck=np.zeros(n, dtype=bool))
+    # the servo's reference: the root moving on at the knock's speed, the tip held
+    servo = (*_servo_gains(s.q, a, hand), s.q.copy(), s.qd.copy())
+    spring = _spring(s, a, hand)
     dt = a["duration"] / STEPS
-    P_n, P_t = np.zeros(n), np.zeros(n)
-    touching = ok.copy()
-    stuck = np.zeros(n, dtype=bool)
-    t = 0.0
     for step in range(20 * STEPS):
-        if not touching.any():
+        if not s.touching.any():
             break
-        m11, m12, m22 = _block(q[1], l1, l2, hand)
-        jx, jz = _jacobian(q[0], q[1], l1, l2)
-        px, py = _tip(q[0], q[1], base, l1, l2)
-        dx, dy = b[0] - px, b[1] - py
-        dist = np.hypot(dx, dy)
-        nx, ny = dx / dist, dy / dist
-        tx, ty = ny, -nx
-        delta = R + r - dist
-        # Jacobian of the finger's material contact point, rows (t, n), columns (root, tip)
-        Jt = [tx * jx[j] + ty * jz[j] + r for j in (0, 1)]
-        Jn = [nx * jx[j] + ny * jz[j] for j in (0, 1)]
-        det = m11 * m22 - m12 * m12
-        inv = ((m22 / det, -m12 / det), (-m12 / det, m11 / det))
-
-        def minv(x0, x1):
-            return inv[0][0] * x0 + inv[0][1] * x1, inv[1][0] * x0 + inv[1][1] * x1
-
-        a_t, a_n = minv(Jt[0], Jt[1]), minv(Jn[0], Jn[1])
-        W_tt = Jt[0] * a_t[0] + Jt[1] * a_t[1]
-        W_tn = Jt[0] * a_n[0] + Jt[1] * a_n[1]
-        vf_t = Jt[0] * qd[0] + Jt[1] * qd[1]
-        vf_n = Jn[0] * qd[0] + Jn[1] * qd[1]
-        c_n = u[0] * nx + u[1] * ny - vf_n
-        c_t = u[0] * tx + u[1] * ty + R * spin - vf_t
-        # the servo's torque over the step moves the contact point too
-        tau = np.clip(kp * (q_ref0 + qd_ref * t - q) + kd * (qd_ref - qd),
-                      -a["torque_limit"], a["torque_limit"])
-        ds = minv(tau[0] * dt, tau[1] * dt)
-        c_t_servo = -(Jt[0] * ds[0] + Jt[1] * ds[1])
-        force = k_c * np.maximum(delta, 0.0) - c_c * c_n
-        active = touching & ((force > 0.0) | (step == 0))
-        p_n = np.where(active, np.maximum(force, 0.0) * dt, 0.0)
-        K_tt = W_tt + (1.0 + 1.0 / kk) / M
-        p_stick = -(c_t + c_t_servo + W_tn * p_n) / K_tt
-        cone = mu * np.abs(p_n)
-        p_t = np.where(active, np.clip(p_stick, -cone, cone), 0.0)
-        stuck = np.where(active, np.abs(p_stick) <= cone, stuck)
-        # the impulse on the ball (p_t along t, p_n along n); the finger gets its opposite
-        u = u + np.where(active, np.stack([p_n * nx + p_t * tx, p_n * ny + p_t * ty]) / M, 0.0)
-        spin = spin + np.where(active, p_t / (kk * M * R), 0.0)
-        gen = (tau[0] * dt - Jt[0] * p_t - Jn[0] * p_n, tau[1] * dt - Jt[1] * p_t - Jn[1] * p_n)
-        dq = minv(*gen)
-        qd = qd + np.where(touching, np.stack(dq), 0.0)
-        b = b + np.where(touching, u * dt, 0.0)
-        q = q + np.where(touching, qd * dt, 0.0)
-        P_n, P_t = P_n + p_n, P_t + p_t
-        touching = active
-        t += dt
+        _step(s, _frame(s, a, hand), a, servo, spring, dt, step == 0)
     nan = np.where(ok, 1.0, np.nan)
-    return {"u_out_x": u[0] * nan, "u_out_y": u[1] * nan, "impulse_n": P_n * nan,
-            "impulse_t": P_t * nan, "spin": spin * nan, "stick": stuck.astype(float),
-            "alpha": np.arctan2(u[1], u[0]) * nan}
+    return {"u_out_x": s.u[0] * nan, "u_out_y": s.u[1] * nan, "impulse_n": s.P_n * nan,
+            "impulse_t": s.P_t * nan, "spin": s.spin * nan, "stick": s.stuck.astype(float),
+            "alpha": np.arctan2(s.u[1], s.u[0]) * nan}
