@@ -17,6 +17,7 @@ from .inverse import (GRID_STEP, Branch, Inverse, Unreachable, alpha_ranges, bra
 from .forward import TWO_PI, KnockState, alpha, knock, model_args, wrap
 from .models import (ARGS, BALL_MODELS, DEFAULT_BALL_MODEL, GENERATED_ARGS, OUTPUTS,
                      BallImpactModel, GeneratedBallModel, MobilityBallModel)
+from . import compliant  # noqa: F401  (registers the compliant model)
 
 __all__ = [
     "ARGS", "BALL_MODELS", "DEFAULT_BALL_MODEL", "GENERATED_ARGS", "GRID_STEP", "OUTPUTS",

@@ -31,7 +31,6 @@ root speed by about 0.3 %. As T goes to 0 with the servo's torque, the model bec
 
 from __future__ import annotations
 
-import dataclasses
 import functools
 import math
 from collections.abc import Sequence
@@ -43,11 +42,10 @@ import numpy as np
 from .. import finger as _finger
 from .. import kinematics
 from .._generated import ball as _gball
+from .models import ARGS, BALL_MODELS, GENERATED_ARGS, OUTPUTS, NumericBallModel
 
 #: Integration steps per contact duration.
 STEPS = 200
-#: The contact's own arguments, after the hand's in :data:`.models.ARGS`.
-CONTACT_ARGS = ("duration", "torque_limit", "servo_hz")
 
 
 def _no_pull_end(zeta: float) -> tuple[float, float]:
@@ -78,28 +76,15 @@ def _tip(q, base, l1, l2):
 
 
 @dataclass(frozen=True)
-class CompliantBallModel:
+class CompliantBallModel(NumericBallModel):
     """The ``compliant`` model (module docstring): the contact integrated over its time."""
 
     name: str = "compliant"
     description: str = ("the knock over its contact time (contact.duration): a Kelvin-Voigt "
                         "normal force and Coulomb friction between the spinning ball and the "
                         "finger's own dynamics, its clipped servo pushing on")
-    has_stick: bool = True
-
-    def sensitivity(self, *args: Any) -> Sequence[Any] | None:
-        return None  # not derived symbolically
-
-    def geometry(self, *args: Any) -> Sequence[Any]:
-        """The outputs that do not depend on the impact (the contact's place, the
-        velocities before): the derived ones. Enough to tell a valid contact."""
-        from .models import GENERATED_ARGS
-
-        return _gball.knock_paper(*args[:len(GENERATED_ARGS)])
 
     def knock(self, *args: Any) -> Sequence[Any]:
-        from .models import ARGS, GENERATED_ARGS, OUTPUTS
-
         a = dict(zip(ARGS, args))
         g = dict(zip(OUTPUTS, _gball.knock_paper(*args[:len(GENERATED_ARGS)])))
         shape = np.broadcast_shapes(*(np.shape(v) for v in args), np.shape(g["theta"]))
@@ -145,8 +130,12 @@ class _Frame:
 
     def minv(self, x0, x1):
         """M^-1 (x0, x1)."""
-        inv = self.inv
-        return inv[0][0] * x0 + inv[0][1] * x1, inv[1][0] * x0 + inv[1][1] * x1
+        return _apply(self.inv, x0, x1)
+
+
+def _apply(inv, x0, x1):
+    """A 2 x 2 matrix (nested tuples of arrays) times (x0, x1)."""
+    return inv[0][0] * x0 + inv[0][1] * x1, inv[1][0] * x0 + inv[1][1] * x1
 
 
 def _block(q2, a: dict, hand: dict):
@@ -167,11 +156,10 @@ def _frame(s: _State, a: dict, hand: dict) -> _Frame:
     Jt = [tx * jx[j] + ty * jz[j] + r for j in (0, 1)]
     Jn = [nx * jx[j] + ny * jz[j] for j in (0, 1)]
     det = m11 * m22 - m12 * m12
-    f = _Frame((nx, ny), (tx, ty), a["R"] + r - dist, Jt, Jn,
-               ((m22 / det, -m12 / det), (-m12 / det, m11 / det)), None, None)
-    a_t, a_n = f.minv(Jt[0], Jt[1]), f.minv(Jn[0], Jn[1])
-    return dataclasses.replace(f, W_tt=Jt[0] * a_t[0] + Jt[1] * a_t[1],
-                               W_tn=Jt[0] * a_n[0] + Jt[1] * a_n[1])
+    inv = ((m22 / det, -m12 / det), (-m12 / det, m11 / det))
+    a_t, a_n = _apply(inv, Jt[0], Jt[1]), _apply(inv, Jn[0], Jn[1])
+    return _Frame((nx, ny), (tx, ty), a["R"] + r - dist, Jt, Jn, inv,
+                  W_tt=Jt[0] * a_t[0] + Jt[1] * a_t[1], W_tn=Jt[0] * a_n[0] + Jt[1] * a_n[1])
 
 
 def _servo_gains(q, a: dict, hand: dict):
@@ -255,3 +243,6 @@ def _integrate(a: dict, ball_y: np.ndarray) -> dict:
     return {"u_out_x": s.u[0] * nan, "u_out_y": s.u[1] * nan, "impulse_n": s.P_n * nan,
             "impulse_t": s.P_t * nan, "spin": s.spin * nan, "stick": s.stuck.astype(float),
             "alpha": np.arctan2(s.u[1], s.u[0]) * nan}
+
+
+BALL_MODELS.register(CompliantBallModel())

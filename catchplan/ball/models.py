@@ -23,7 +23,7 @@ and the validation records read the registry.
 * ``routh``, ``stronge`` -- the finger's own dynamics (:class:`MobilityBallModel`): W of its
   chain at the contact, the impact solved in impulse space (:mod:`catchplan.impulse`), with
   Newton's or Stronge's restitution.
-* ``compliant`` -- the knock over its contact time (:mod:`.compliant`).
+* ``compliant`` -- the knock over its contact time (:mod:`.compliant`, which registers it).
 """
 
 from __future__ import annotations
@@ -39,14 +39,14 @@ from .. import impulse as _impulse
 from .._generated import ball as _gball
 from .._generated import ball_sensitivity as _gsens
 from ..registry import Registry
-from .compliant import CONTACT_ARGS, CompliantBallModel
 
 #: The arguments of the derived (generated) ball functions, in order.
 GENERATED_ARGS: tuple[str, ...] = _gball.ARGS["knock_paper"]
 #: Names of the numeric arguments of every ball model function, in order: the derived
 #: functions', then the simulated hand's (:data:`catchplan.finger.HAND_ARGS`), which the
 #: models with the finger's own dynamics read, then the contact's duration and the servo's
-#: limit and frequency (:data:`.compliant.CONTACT_ARGS`, the ``compliant`` model's).
+#: limit and frequency (:data:`CONTACT_ARGS`, the ``compliant`` model's).
+CONTACT_ARGS: tuple[str, ...] = ("duration", "torque_limit", "servo_hz")
 ARGS: tuple[str, ...] = GENERATED_ARGS + _finger.HAND_ARGS + CONTACT_ARGS
 #: Names of the outputs of ``knock``, in order.
 OUTPUTS: tuple[str, ...] = _gball.OUTPUTS["knock_paper"]
@@ -97,8 +97,24 @@ class GeneratedBallModel:
         return self.sensitivity_fn(*args[:len(GENERATED_ARGS)])
 
 
+class NumericBallModel:
+    """What a ball model solved numerically (not derived in sympy) shares: the contact's
+    geometry and the velocities before are the derived ones, and it has no derived
+    sensitivity (so no C export either)."""
+
+    has_stick: bool = True
+
+    def sensitivity(self, *args: Any) -> Sequence[Any] | None:
+        return None  # not derived symbolically
+
+    def geometry(self, *args: Any) -> Sequence[Any]:
+        """The outputs that do not depend on the impact: the derived ones (enough to tell
+        a valid contact, :func:`catchplan.ball.valid`)."""
+        return _gball.knock_paper(*args[:len(GENERATED_ARGS)])
+
+
 @dataclass(frozen=True)
-class MobilityBallModel:
+class MobilityBallModel(NumericBallModel):
     r"""The ball (free to spin) against the finger's own dynamics, in impulse space.
 
     The geometry and the velocities before the knock are the derived ones (eq 10, 11,
@@ -113,7 +129,6 @@ class MobilityBallModel:
     name: str
     description: str
     law: str  # one of catchplan.impulse.LAWS
-    has_stick: bool = True
 
     def knock(self, *args: Any) -> Sequence[Any]:
         a = dict(zip(ARGS, args))
@@ -139,14 +154,6 @@ class MobilityBallModel:
                  stick=imp.stick.astype(float), alpha=-th + np.arctan2(un_out, ut_out))
         return [g[name] for name in OUTPUTS]
 
-    def sensitivity(self, *args: Any) -> Sequence[Any] | None:
-        return None  # not derived symbolically
-
-    def geometry(self, *args: Any) -> Sequence[Any]:
-        """The outputs that do not depend on the impact: the derived ones (enough to tell
-        a valid contact, :func:`catchplan.ball.valid`)."""
-        return _gball.knock_paper(*args[:len(GENERATED_ARGS)])
-
 
 BALL_MODELS: Registry[BallImpactModel] = Registry("ball impact model")
 BALL_MODELS.register(GeneratedBallModel(
@@ -168,8 +175,6 @@ BALL_MODELS.register(MobilityBallModel(
     "stronge",
     "routh with Stronge's energetic restitution (the restitution work e^2 times the "
     "compression's)", "stronge"))
-
-BALL_MODELS.register(CompliantBallModel())
 
 #: The model commands use unless told otherwise: it is the physics.
 DEFAULT_BALL_MODEL = "coulomb"

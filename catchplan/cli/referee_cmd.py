@@ -14,6 +14,9 @@ from .common import (InputError, Progress, axis_options, axis_text, axis_values,
 
 #: The referee's default alpha_d list [deg].
 ALPHA_DEFAULT = "-20,0,20"
+#: The columns of a model-error table (:func:`catchplan.validation.referee.model_errors`).
+MODEL_ERROR_COLUMNS = ["engine", "model", "cases", "mean_err", "mean_abs_err", "max_abs_err",
+                       "within", "closer", "sign_p"]
 
 
 def _engines(text: str) -> list[str]:
@@ -131,8 +134,6 @@ def _summaries(paths, fmt: str) -> None:
 
     docs = [(path, load_referee_doc(path)) for path in paths]
     results = []
-    cols = ["engine", "model", "cases", "mean_err", "mean_abs_err", "max_abs_err", "within",
-            "closer", "sign_p"]
     for i, (path, doc) in enumerate(docs):
         target = str(doc.get("target"))
         rs = referee.spec(target)
@@ -142,7 +143,7 @@ def _summaries(paths, fmt: str) -> None:
                         "params_changed": label, "models": models})
         if fmt != "json":
             out(("\n" if i else "") + format_rows(
-                [_readable(m) for m in models], fmt, cols,
+                [_readable(m) for m in models], fmt, MODEL_ERROR_COLUMNS,
                 header=f"{path} ({label}): every model's error at the contact that happened, "
                        f"measured - model [{rs.error_text}]; within: |error| <= "
                        f"{rs.tolerance:g}; closer: cases closer than the default model, of "
@@ -191,9 +192,8 @@ def _print(rows, cases, target: str, model: str, engines, fmt: str) -> None:
                            f"{model}; error = measured - model [{rs.error_text}]"))
     if fmt != "text":
         return
-    cols = ["engine", "model", "cases", "mean_err", "mean_abs_err", "max_abs_err", "within",
-            "closer", "sign_p"]
-    out("\n" + format_rows([_readable(m) for m in referee.model_errors(rows, target)], "text", cols,
+    out("\n" + format_rows([_readable(m) for m in referee.model_errors(rows, target)], "text",
+                           MODEL_ERROR_COLUMNS,
                            header=f"per engine and model over the cases [{rs.error_text}]; "
                                   f"within: |error| <= {rs.tolerance:g}; closer, sign_p: "
                                   f"against the default model on the same cases"))

@@ -138,15 +138,25 @@ class CoulombModel:
     description: str
     uses_friction: bool = True
 
+    def fingers(self, theta: float, p: Params) -> dict | None:
+        """How the fingers yield at their contacts, as :func:`.contact.contact_solve`
+        takes it: one scalar ``finger.effective_mass`` (None: no strike to solve)."""
+        return {"inv_m_finger": finger_inverse_mass(p)}
+
     def strike(self, theta: float, p: Params, speed: float, fall: float | None = None,
                D: float | None = None) -> Strike:
+        fingers = self.fingers(theta, p)
+        if fingers is None:
+            return _no_strike(self.name)
         fall = p.drop.speed if fall is None else fall
         return push_strike(theta, p, (speed, speed), fall, p.cylinder.mu, p.cylinder.e, D,
-                           inv_m_finger=finger_inverse_mass(p))
+                           **fingers)
 
     def strike_with(self, theta, p, v1, v2, fall) -> Strike:
-        return contact_solve(abs(theta), p, (v1, v2), (0.0, 0.0, -fall),
-                             inv_m_finger=finger_inverse_mass(p))
+        fingers = self.fingers(theta, p)
+        if fingers is None:
+            return _no_strike(self.name)
+        return contact_solve(abs(theta), p, (v1, v2), (0.0, 0.0, -fall), **fingers)
 
     def omega_per_impulse(self, theta: float, p: Params, D: float | None = None,
                           speed: float | None = None, fall: float | None = None) -> float:
@@ -161,6 +171,8 @@ class CoulombModel:
         """Under friction the strikes slow the fall and lengthen the time in reach, so the
         tip speed solves omega(v) * time_in_reach(v) = ``|theta|`` (Brent on [0, 3 vmax])."""
         th = abs(check_theta(theta))
+        if self.fingers(th, p) is None:
+            return Turn(math.nan, math.nan, time_in_reach(p))
         vmax = tip_speed_max(p)
         v = self._speed_for_turn(th, p, vmax)
         s = self.strike(th, p, v if math.isfinite(v) else vmax)
@@ -191,31 +203,9 @@ class ChainModel(CoulombModel):
     coupled, instead of one scalar ``finger.effective_mass`` in every direction. Where the
     simulated finger cannot reach the strike there is no chain to take it: NaN."""
 
-    def strike(self, theta: float, p: Params, speed: float, fall: float | None = None,
-               D: float | None = None) -> Strike:
-        W = _reached(theta, p)
-        if W is None:
-            return _no_strike(self.name)
-        fall = p.drop.speed if fall is None else fall
-        return push_strike(theta, p, (speed, speed), fall, p.cylinder.mu, p.cylinder.e, D,
-                           finger_W=W)
-
-    def strike_with(self, theta, p, v1, v2, fall) -> Strike:
-        W = _reached(theta, p)
-        if W is None:
-            return _no_strike(self.name)
-        return contact_solve(abs(theta), p, (v1, v2), (0.0, 0.0, -fall), finger_W=W)
-
-    def turn(self, theta, p) -> Turn:
-        if _reached(theta, p) is None:
-            return Turn(math.nan, math.nan, time_in_reach(p))
-        return super().turn(theta, p)
-
-
-def _reached(theta: float, p: Params):
-    """The strikers' mobility for the strike at ``theta``, or None out of their reach."""
-    W = striker_mobility(theta, p)
-    return W if all(np.isfinite(w).all() for w in W) else None
+    def fingers(self, theta: float, p: Params) -> dict | None:
+        W = striker_mobility(theta, p)
+        return {"finger_W": W} if all(np.isfinite(w).all() for w in W) else None
 
 
 def _no_strike(name: str) -> Strike:
