@@ -31,7 +31,7 @@ from catchplan.params import GRAVITY, Params
 
 from . import hand as hand_mod
 from .vision import TARGET_RGBA
-from .world import SUBSTEPS, World
+from .world import SUBSTEPS, ServoPlan, World
 
 
 def _log_to_stderr() -> bool:
@@ -269,10 +269,10 @@ class BulletWorld(World):
     def _quiet(self):
         return quiet_stdout()
 
-    def _apply_torques(self, names: list[str], tau: list[float]) -> None:
-        idx = [self.joint[n] for n in names]
-        self.pb.setJointMotorControlArray(self.hand, idx, self.pb.TORQUE_CONTROL, forces=tau,
-                                          physicsClientId=self.client)
+    def _apply_torques(self, plan: ServoPlan, tau: np.ndarray) -> None:
+        idx = [self.joint[n] for n in plan.names]
+        self.pb.setJointMotorControlArray(self.hand, idx, self.pb.TORQUE_CONTROL,
+                                          forces=tau.tolist(), physicsClientId=self.client)
 
     def _physics_step(self) -> None:
         self.pb.stepSimulation(physicsClientId=self.client)

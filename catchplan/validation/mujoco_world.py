@@ -47,7 +47,7 @@ from catchplan.params import GRAVITY, Params
 
 from . import hand as hand_mod
 from .vision import TARGET_RGBA
-from .world import TICK, World
+from .world import TICK, ServoPlan, World
 
 #: Physics steps in a contact's duration (``mujoco.contact_ms``): the steps per tick follow.
 STEPS_PER_CONTACT = 16
@@ -412,7 +412,7 @@ class MujocoWorld(World):
         self._g = np.array([0.0, 0.0, -GRAVITY])
         self._bodies: list[_Body] = []
         self._renderer: Any = None
-        self._plan: tuple | None = None
+        self._addr: tuple | None = None
         self._f6 = np.zeros(6)
         self._build()
         self._init_servo()
@@ -554,46 +554,19 @@ class MujocoWorld(World):
 
     # --- stepping ------------------------------------------------------------------------
 
-    def drive(self, targets, velocities=None, at=None) -> None:
-        super().drive(targets, velocities, at)
-        self._plan = None
+    def _addresses(self, plan: ServoPlan) -> tuple[np.ndarray, np.ndarray]:
+        """The qpos and qvel addresses of ``plan.names`` (found once per tick's plan)."""
+        if self._addr is None or self._addr[0] is not plan:
+            self._addr = (plan, np.array([self._qadr[n] for n in plan.names]),
+                          np.array([self._vadr[n] for n in plan.names]))
+        return self._addr[1], self._addr[2]
 
-    def reset_joints(self, q) -> None:
-        super().reset_joints(q)
-        self._plan = None
+    def _servo_state(self, plan: ServoPlan) -> tuple[np.ndarray, np.ndarray]:
+        qa, va = self._addresses(plan)
+        return self.data.qpos[qa], self.data.qvel[va]
 
-    def _servo_plan(self):
-        """The servo's references for every sub-step of this tick, as arrays (sub-step,
-        joint): the law of :meth:`.world.World._ref_position` and ``_ref_velocity``,
-        vectorized (a test holds them equal)."""
-        names = list(self._ref)
-        refs = [self._ref[n] for n in names]
-        track = np.array([r[0] == "track" for r in refs])
-        a, b, t0 = (np.array([r[i] for r in refs]) for i in (1, 2, 3))
-        ts = (self.t + np.arange(self.substeps) * self.dt)[:, None]
-        vmax = self.spec.max_speed
-        step = vmax * (ts - t0)
-        goto_q = b + np.maximum(-step, np.minimum(step, a - b))
-        qr = np.where(track, a + b * (ts - t0), goto_q)
-        goto_v = np.where(np.abs(a - goto_q) < 1e-12, 0.0, np.copysign(vmax, a - b))
-        vr = np.where(track, b, goto_v)
-        kp = np.array([self._gains[n][0] for n in names])
-        kd = np.array([self._gains[n][1] for n in names])
-        qa = np.array([self._qadr[n] for n in names])
-        va = np.array([self._vadr[n] for n in names])
-        return self.t, qr, vr, kp, kd, qa, va
-
-    def _servo(self, t: float) -> None:
-        if not self._ref:
-            return
-        plan = self._plan
-        if plan is None or plan[0] != self.t:
-            plan = self._plan = self._servo_plan()
-        t0, qr, vr, kp, kd, qa, va = plan
-        k = int(round((t - t0) / self.dt))
-        d, lim = self.data, self.spec.hand.torque_limit
-        u = kp * (qr[k] - d.qpos[qa]) + kd * (vr[k] - d.qvel[va])
-        d.qfrc_applied[va] = np.minimum(np.maximum(u, -lim, out=u), lim, out=u)
+    def _apply_torques(self, plan: ServoPlan, tau: np.ndarray) -> None:
+        self.data.qfrc_applied[self._addresses(plan)[1]] = tau
 
     def _physics_step(self) -> None:
         self.mj.mj_step(self.model, self.data)

@@ -28,6 +28,7 @@ from __future__ import annotations
 import abc
 import contextlib
 import math
+from dataclasses import dataclass
 from typing import ClassVar
 
 import numpy as np
@@ -40,6 +41,20 @@ from . import hand as hand_mod
 TICK = 1e-3
 #: Default physics steps per tick.
 SUBSTEPS = 8
+
+
+@dataclass(frozen=True)
+class ServoPlan:
+    """One tick's servo references (:meth:`World._servo_plan`): for the joints ``names``,
+    the reference positions ``qr`` [rad] and speeds ``vr`` [rad/s] at each sub-step's start
+    (arrays (substeps, joints)), the gains ``kp``, ``kd`` (joints); ``t`` the tick's start."""
+
+    t: float
+    names: list[str]
+    qr: np.ndarray
+    vr: np.ndarray
+    kp: np.ndarray
+    kd: np.ndarray
 
 
 def quaternion_matrix(q) -> np.ndarray:
@@ -89,6 +104,7 @@ class World(abc.ABC):
         self.ticks = 0
         self._ref: dict[str, tuple[str, float, float, float]] = {}
         self._gains: dict[str, tuple[float, float]] = {}
+        self._plan: ServoPlan | None = None
 
     @classmethod
     def default_substeps(cls, p: Params) -> int:
@@ -157,10 +173,14 @@ class World(abc.ABC):
     def tip_point(self, finger: str) -> np.ndarray:
         """World position of the fingertip point (the tip sphere's centre)."""
 
-    def _apply_torques(self, names: list[str], tau: list[float]) -> None:
-        """Joint torques [N m] for the next physics step: what :meth:`_servo` hands an engine
-        (an engine with its own vectorized servo needs none)."""
-        raise NotImplementedError
+    @abc.abstractmethod
+    def _apply_torques(self, plan: ServoPlan, tau: np.ndarray) -> None:
+        """Joint torques [N m] of ``plan.names`` for the next physics step (what
+        :meth:`_servo` hands the engine)."""
+
+    def _servo_state(self, plan: ServoPlan) -> tuple[np.ndarray, np.ndarray]:
+        """Positions and velocities of ``plan.names`` now (an engine may read them faster)."""
+        return self.joint_state(plan.names)
 
     @abc.abstractmethod
     def _physics_step(self) -> None:
@@ -205,6 +225,7 @@ class World(abc.ABC):
             self._set_joint(name, v)
             if name in self._ref:
                 self._ref[name] = ("goto", float(v), float(v), self.t)
+        self._plan = None
 
     def tip_velocity(self, finger: str) -> np.ndarray:
         """World velocity [m/s] of the fingertip point: the tip Jacobian times the joint
@@ -243,6 +264,7 @@ class World(abc.ABC):
         """
         velocities = velocities or {}
         at = self.t if at is None else float(at)
+        self._plan = None
         for name, q in targets.items():
             if name in velocities:
                 self._ref[name] = ("track", float(q), float(velocities[name]), at)
@@ -266,19 +288,37 @@ class World(abc.ABC):
             return 0.0
         return math.copysign(self.spec.max_speed, a - b)
 
+    def _servo_plan(self) -> ServoPlan:
+        """The servo's references for every sub-step of this tick, as arrays (sub-step,
+        joint): the law of :meth:`_ref_position` and :meth:`_ref_velocity`, vectorized
+        (a test holds them equal)."""
+        names = list(self._ref)
+        refs = [self._ref[n] for n in names]
+        track = np.array([r[0] == "track" for r in refs])
+        a, b, t0 = (np.array([r[i] for r in refs]) for i in (1, 2, 3))
+        ts = (self.t + np.arange(self.substeps) * self.dt)[:, None]
+        vmax = self.spec.max_speed
+        step = vmax * (ts - t0)
+        goto_q = b + np.maximum(-step, np.minimum(step, a - b))
+        qr = np.where(track, a + b * (ts - t0), goto_q)
+        goto_v = np.where(np.abs(a - goto_q) < 1e-12, 0.0, np.copysign(vmax, a - b))
+        vr = np.where(track, b, goto_v)
+        kp = np.array([self._gains[n][0] for n in names])
+        kd = np.array([self._gains[n][1] for n in names])
+        return ServoPlan(self.t, names, qr, vr, kp, kd)
+
     def _servo(self, t: float) -> None:
         """Joint torques of the servo (module docstring) for the step starting at ``t``."""
         if not self._ref:
             return
-        names = list(self._ref)
-        q, v = self.joint_state(names)
+        plan = self._plan
+        if plan is None or plan.t != self.t:
+            plan = self._plan = self._servo_plan()
+        k = int(round((t - plan.t) / self.dt))
+        q, v = self._servo_state(plan)
         lim = self.spec.hand.torque_limit
-        tau = []
-        for n, qn, vn in zip(names, q.tolist(), v.tolist()):
-            kp, kd = self._gains[n]
-            u = kp * (self._ref_position(n, t) - qn) + kd * (self._ref_velocity(n, t) - vn)
-            tau.append(max(-lim, min(lim, u)))
-        self._apply_torques(names, tau)
+        u = plan.kp * (plan.qr[k] - q) + plan.kd * (plan.vr[k] - v)
+        self._apply_torques(plan, np.minimum(np.maximum(u, -lim, out=u), lim, out=u))
 
     def _init_servo(self) -> None:
         """The servo's gains, from the mass matrix at the posture the hand starts in."""

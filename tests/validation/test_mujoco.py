@@ -81,19 +81,21 @@ def test_the_calibration_is_measured_not_assumed():
     assert es[0] > es[1] > es[2]
 
 
-def test_the_vectorized_servo_is_the_worlds_servo_law(both):
-    """MuJoCo's servo computes every sub-step's references at once; they are the scalar
-    law of World._ref_position / _ref_velocity (tracking and posture references)."""
-    p, _, m = both
-    m.drive({"R_root": 0.4, "L_root": -0.2})
-    m.drive({"M_root": 0.1}, {"M_root": 3.0}, at=m.t + 1e-3)
-    t0, qr, vr, *_ = m._servo_plan()
-    names = list(m._ref)
-    for k in range(m.substeps):
-        t = t0 + k * m.dt
-        for j, n in enumerate(names):
-            assert qr[k, j] == pytest.approx(m._ref_position(n, t), abs=1e-12)
-            assert vr[k, j] == pytest.approx(m._ref_velocity(n, t), abs=1e-12)
+@pytest.mark.parametrize("engine", [0, 1], ids=["pybullet", "mujoco"])
+def test_the_vectorized_servo_is_the_worlds_servo_law(both, engine):
+    """Each engine's servo computes a tick's references at once (World._servo_plan); they
+    are the scalar law of World._ref_position / _ref_velocity to the bit (tracking and
+    posture references, moving and arrived)."""
+    w = both[1 + engine]
+    w.drive({"R_root": 0.4, "L_root": -0.2, "R_tip": float(w.joint_state(["R_tip"])[0][0])})
+    w.drive({"M_root": 0.1}, {"M_root": 3.0}, at=w.t + 1e-3)
+    plan = w._servo_plan()
+    for k in range(w.substeps):
+        t = plan.t + k * w.dt
+        for j, n in enumerate(plan.names):
+            assert plan.qr[k, j] == w._ref_position(n, t)
+            assert plan.vr[k, j] == w._ref_velocity(n, t)
+    assert 0.0 in plan.vr[0] and w.spec.max_speed in np.abs(plan.vr[0])  # arrived, moving
 
 
 def test_a_mujoco_trial_is_the_same_record_twice_and_knocks():
