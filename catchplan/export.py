@@ -70,6 +70,12 @@ class RunTable:
     alpha: np.ndarray  # (nD, width, samples)
 
 
+#: The model exported unless told: the nearest derived one to the default ``routh``, which
+#: is solved numerically (W of the finger's chain, Routh's impulse space) and has no sympy
+#: expression to print.
+DEFAULT_EXPORT_MODEL = "coulomb"
+
+
 def run_table(p: Params, model: str, step: float = TABLE_STEP, width: int = 3,
               samples: int = SAMPLES) -> RunTable:
     """The runs of valid contact over D from 0 to the finger's reach, ``step`` apart."""

@@ -32,6 +32,35 @@ def test_derivatives_match_finite_differences(p, model, D, alpha_deg, extra):
     assert checked >= 8
 
 
+@pytest.mark.parametrize("model", ["coulomb", "paper"])
+@pytest.mark.parametrize("q1_deg,D,extra", [
+    (-40.0, 0.04, {}), (-55.0, 0.06, {"finger.effective_mass": 0.37}),
+    (-30.0, 0.03, {"contact.mu": 0.4, "finger.effective_mass": 0.5})])
+def test_central_differences_are_the_derived_sensitivity(p, model, q1_deg, D, extra):
+    """A numeric model's dU_alpha/dp (central differences of its knock) against the
+    symbolic derivatives of the derived models, on their own knock: 1e-6."""
+    from catchplan.ball.forward import model_args
+    from catchplan.ball.models import SENSITIVITY_OUTPUTS, central_sensitivity
+
+    q = p.replace(extra) if extra else p
+    m = ball.BALL_MODELS.get(model)
+    args = (math.radians(q1_deg), D, *model_args(q).values())
+    want = dict(zip(SENSITIVITY_OUTPUTS, m.sensitivity(*args)))
+    got = dict(zip(SENSITIVITY_OUTPUTS, central_sensitivity(m.knock, *args)))
+    for name in SENSITIVITY_OUTPUTS:
+        assert float(got[name]) == pytest.approx(float(want[name]), rel=1e-6, abs=1e-9), name
+
+
+def test_the_default_model_has_a_sensitivity_row_for_every_parameter(p):
+    """routh (solved numerically) answers the sensitivity table too; it does not read
+    finger.effective_mass (its finger is the chain's), so that row is 0."""
+    s = S.sensitivity(0.0, 0.04, p, "routh")
+    rows = {r.key: r for r in s.rows}
+    assert rows["finger.effective_mass"].dq1d_dp == 0.0
+    assert all(math.isfinite(r.dq1d_dp) for r in s.rows)
+    assert abs(rows["finger.l1"].dq1d_dp) > 1.0  # rad per m: the geometry moves q1d
+
+
 def test_window_matches_the_linearised_width(p):
     s = S.sensitivity(0.0, 0.04, p, "coulomb", delta=math.radians(0.5))
     linear = 2 * s.delta / abs(s.dalpha_dq1)

@@ -97,15 +97,42 @@ class GeneratedBallModel:
         return self.sensitivity_fn(*args[:len(GENERATED_ARGS)])
 
 
+#: Relative step of a numeric model's central differences (absolute where the value is 0).
+FD_STEP = 1e-6
+
+
+def central_sensitivity(knock: Callable[..., Sequence[Any]], *args: Any) -> list[Any]:
+    r""":data:`SENSITIVITY_OUTPUTS` of ``knock`` (arguments :data:`ARGS`) by central
+    differences: :math:`\partial U_\alpha / \partial x \approx (U_\alpha(x + h) -
+    U_\alpha(x - h)) / 2h`, :math:`h` = :data:`FD_STEP` :math:`|x|` (``FD_STEP`` where x = 0);
+    the error is :math:`O(h^2)` inside a branch, one-sided across a change of stick and
+    slip. ``stick`` is the knock's at ``args``."""
+    alpha, stick = OUTPUTS.index("alpha"), OUTPUTS.index("stick")
+    out: list[Any] = []
+    for name in SENSITIVITY_OUTPUTS[:-1]:
+        i = ARGS.index(name.removeprefix("dalpha_d"))
+        x = np.asarray(args[i], dtype=float)
+        h = FD_STEP * np.where(x != 0, np.abs(x), 1.0)
+        lo, hi = list(args), list(args)
+        lo[i], hi[i] = x - h, x + h
+        out.append((np.asarray(knock(*hi)[alpha]) - np.asarray(knock(*lo)[alpha])) / (2 * h))
+    out.append(knock(*args)[stick])
+    return out
+
+
 class NumericBallModel:
     """What a ball model solved numerically (not derived in sympy) shares: the contact's
-    geometry and the velocities before are the derived ones, and it has no derived
-    sensitivity (so no C export either)."""
+    geometry and the velocities before are the derived ones, its sensitivity is by central
+    differences (:func:`central_sensitivity`), and it has no C export."""
 
     has_stick: bool = True
 
+    def knock(self, *args: Any) -> Sequence[Any]:
+        """The knock's outputs :data:`OUTPUTS` for arguments :data:`ARGS` (each model's own)."""
+        raise NotImplementedError
+
     def sensitivity(self, *args: Any) -> Sequence[Any] | None:
-        return None  # not derived symbolically
+        return central_sensitivity(self.knock, *args)
 
     def geometry(self, *args: Any) -> Sequence[Any]:
         """The outputs that do not depend on the impact: the derived ones (enough to tell
@@ -177,4 +204,4 @@ BALL_MODELS.register(MobilityBallModel(
     "compression's)", "stronge"))
 
 #: The model commands use unless told otherwise: it is the physics.
-DEFAULT_BALL_MODEL = "coulomb"
+DEFAULT_BALL_MODEL = "routh"

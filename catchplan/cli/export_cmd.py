@@ -10,7 +10,10 @@ from .common import InputError, LiveChoice, load_params, note, out, param_option
 @click.command("export", short_help="Write eq 12 and eq 13 as a header-only C99 file.")
 @click.option("--lang", type=click.Choice(["c"]), default="c", show_default=True,
               help="Target language.")
-@click.option("--model", default=None, help="Ball impact model [default: coulomb].",
+@click.option("--model", default=None,
+              help="Ball impact model, one derived in sympy  [default: coulomb (the "
+                   "default model routh is solved numerically; their q1d differ by up to "
+                   "1.7 deg on the table's grid)].",
               type=LiveChoice(lambda: __import__("catchplan.ball", fromlist=["x"]).BALL_MODELS.names()))
 @click.option("-o", "--output", default=None, type=click.Path(dir_okay=False),
               help="The header file to write [default: stdout].")
@@ -28,10 +31,9 @@ def command(lang, model, output, preset, config, sets):
       cc -O2 -c controller.c   # with #include "catchplan.h"; link with -lm
     """
     from catchplan import export
-    from catchplan.ball import DEFAULT_BALL_MODEL
     from catchplan.versions import versions
 
-    model = model or DEFAULT_BALL_MODEL
+    model = model or export.DEFAULT_EXPORT_MODEL
     p = load_params(preset, config, sets)
     changed = [k for k, s in p.sources.items() if s.kind in ("set", "config")]
     prov = (f"catchplan {versions()['catchplan']}, preset {p.preset}"

@@ -59,7 +59,7 @@ CONTROLS = ("alpha", "q1d", "q1d_offset", "passive", "plain", "open_hand", "stri
               help="Vision latency [ms] (vision.latency_ms).")
 @engine_option
 @click.option("--substeps", type=click.IntRange(1, 1000), default=None,
-              help="Physics steps per 1 ms tick.  [default: the engine's: pybullet 8, "
+              help="Physics steps per 1 ms tick.  [default: the engine's: pybullet 16, "
                    "mujoco 16 per ms of contact (mujoco.contact_ms)]")
 @click.option("--gui", is_flag=True, help="Watch in pybullet's GUI, 10x slower than real "
                                          "time (needs a display).")

@@ -30,6 +30,7 @@ from typing import Any
 import numpy as np
 
 from catchplan import ball as ball_model
+from catchplan import finger
 from catchplan.ball import BALL_MODELS, DEFAULT_BALL_MODEL
 from catchplan.errors import CatchplanError
 from catchplan.params import GRAVITY, Params
@@ -40,7 +41,7 @@ from .episode import START_HEIGHT, Feed, rounded, run
 from .estimator import FreeFallEstimator
 from .run import summarize_ball
 from .simtarget import Control, RefereeSpec, SimTarget
-from .engines import DEFAULT_ENGINE, open_world
+from .engines import DEFAULT_ENGINE
 from .world import TICK, World
 
 SETTLE, WINDOW, REST_SPEED = judge.SETTLE, judge.WINDOW, judge.REST_SPEED
@@ -142,28 +143,30 @@ class BallRecord:
         }
 
 
-def sim_params(p: Params, world: World | None = None, D: float | None = None,
-               alpha_d: float = 0.0, model: str = DEFAULT_BALL_MODEL) -> Params:
-    """``p`` with the simulator's fingertip: its radius, and the effective mass felt at the
-    tip along the contact normal of the knock at (D, alpha_d), read from the mass matrix
-    (two passes: the normal depends on q1d, which depends on the mass)."""
+def sim_params(p: Params, D: float | None = None, alpha_d: float = 0.0,
+               model: str = DEFAULT_BALL_MODEL) -> Params:
+    """``p`` with the simulated hand's fingertip: its radius, and (given ``D``) the
+    effective mass felt at the tip along the contact normal of the knock at (D, alpha_d),
+    from the derived finger of the same ``hand.*`` parameters (:func:`catchplan.finger.
+    effective_mass`, equal to the simulator's mass matrix's to 1e-6, a test); two passes:
+    the normal depends on q1d, which may depend on the mass."""
     q = p.replace({"finger.tip_radius": p.hand.link_radius}, source="simulator",
                   note="fingertip sphere of the generated hand")
-    if world is None or D is None:
+    if D is None:
         return q
     m = math.inf
     for _ in range(2):
-        q = q.replace({"finger.effective_mass": m}, source="simulator",
-                      note="from the simulator's mass matrix along the knock normal")
+        q = q.replace({"finger.effective_mass": m}, source="derived",
+                      note="the derived finger's mass along the knock normal")
         inv = ball_model.q1d(alpha_d, D, q, model)
         if not inv.reachable:
             break
         k = ball_model.knock(inv.q1d, D, q, model)
         th = float(k.theta)
-        m = world.effective_mass("R", {"R_base": 0.0, "R_root": inv.q1d, "R_tip": math.pi / 2},
-                                 [math.sin(th), 0.0, math.cos(th)])
-    return q.replace({"finger.effective_mass": m}, source="simulator",
-                     note="from the simulator's mass matrix along the knock normal")
+        m = finger.effective_mass("R", {"R_base": 0.0, "R_root": inv.q1d, "R_tip": math.pi / 2},
+                                  [math.sin(th), 0.0, math.cos(th)], p)
+    return q.replace({"finger.effective_mass": m}, source="derived",
+                     note="the derived finger's mass along the knock normal")
 
 
 @lru_cache(maxsize=64)
@@ -178,8 +181,9 @@ def plan_for(p_sim: Params, D: float, alpha_d: float, model: str, q1d_override: 
 
 @dataclass
 class KnockLog:
-    """The knock as it happened (None until it does): the first touching sub-step of R,
-    the root angle, tip angle and root speed then, the ball's speed before and its
+    """The knock as it happened (None until it does): the start of the first sub-step
+    that found the ball touching R (the posture the engine resolved the knock in,
+    :meth:`.world.World.step`), the root angle, tip angle and root speed then, the ball's speed before and its
     direction after (the first tick that ends with the ball off R)."""
 
     t: float | None = None
@@ -213,7 +217,7 @@ class BallEpisode:
     def setup(self, world: World) -> int:
         p, trial = self.p, self.trial
         self.p_sim: Params = (self._p_sim_given if self._p_sim_given is not None else
-                              sim_params(p, world, trial.D, trial.alpha_d, trial.model))
+                              sim_params(p, trial.D, trial.alpha_d, trial.model))
         plan = plan_for(self.p_sim, trial.D, trial.alpha_d, trial.model, trial.q1d_override,
                         trial.q1d_offset, trial.plan_width)
         if trial.knock and plan.lookup(trial.D) is None:
@@ -261,7 +265,7 @@ class BallEpisode:
         k = self.knock
         on_r = [tt for tt, name in touches if name.startswith("R_")]
         if k.t is None and on_r and self.trial.knock:
-            # the root angle at the first touching sub-step, from the tick's start
+            # the root angle at the first touching sub-step's start, from the tick's start
             q_before, qd_before = self._before
             k.t = on_r[0]
             k.q1 = float(q_before[0] + qd_before[0] * (k.t - t))
@@ -375,28 +379,27 @@ def choose_alpha(cells: list[dict], p: Params, model: str) -> list[dict]:
     for c in cells:
         if c["trials"] > c.get("unreachable", 0):  # an unreachable cell is never scored
             by.setdefault(float(c["D_cm"]), []).append(c)
-    with open_world(p) as world:
-        for D_cm, cs in sorted(by.items()):
-            rows = []
-            grid = sorted(cs, key=lambda c: c["alpha_d"])
-            for i, c in enumerate(grid):
-                a = math.radians(c["alpha_d"])
-                near = grid[max(i - 1, 0):i + 2]
-                try:
-                    # the simulator's tip and its effective mass along this knock's normal
-                    ps = sim_params(p, world, D_cm / 100, a, model)
-                    w = sens.sensitivity(a, D_cm / 100, ps, model).window_width
-                except ball_model.Unreachable:
-                    w = math.nan
-                score = min(n["wilson95_low"] for n in near)
-                rows.append((score, c["wilson95_low"], w if math.isfinite(w) else -1.0, c, w))
-            best = max(rows, key=lambda r: (r[0], r[1], r[2]))
-            c, w = best[3], best[4]
-            out.append({"D_cm": D_cm, "alpha_d": c["alpha_d"], "rate": c["rate"],
-                        "trials": c["trials"], "wilson95_low": c["wilson95_low"],
-                        "score": best[0],
-                        "window_deg": math.degrees(w) if math.isfinite(w) else math.nan,
-                        "candidates": len(rows)})
+    for D_cm, cs in sorted(by.items()):
+        rows = []
+        grid = sorted(cs, key=lambda c: c["alpha_d"])
+        for i, c in enumerate(grid):
+            a = math.radians(c["alpha_d"])
+            near = grid[max(i - 1, 0):i + 2]
+            try:
+                # the simulator's tip and its effective mass along this knock's normal
+                ps = sim_params(p, D_cm / 100, a, model)
+                w = sens.sensitivity(a, D_cm / 100, ps, model).window_width
+            except ball_model.Unreachable:
+                w = math.nan
+            score = min(n["wilson95_low"] for n in near)
+            rows.append((score, c["wilson95_low"], w if math.isfinite(w) else -1.0, c, w))
+        best = max(rows, key=lambda r: (r[0], r[1], r[2]))
+        c, w = best[3], best[4]
+        out.append({"D_cm": D_cm, "alpha_d": c["alpha_d"], "rate": c["rate"],
+                    "trials": c["trials"], "wilson95_low": c["wilson95_low"],
+                    "score": best[0],
+                    "window_deg": math.degrees(w) if math.isfinite(w) else math.nan,
+                    "candidates": len(rows)})
     return out
 
 

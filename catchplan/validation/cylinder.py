@@ -229,7 +229,7 @@ class CylinderEpisode:
 
     def setup(self, world: World) -> int:
         p, trial = self.p, self.trial
-        self.p_sim = sim_params(p, world, trial.theta)
+        self.p_sim = sim_params(p, trial.theta)
         g = strike_geometry(trial.theta, self.p_sim)
         if not g.reachable:
             # released as for a strike at the fingertips' top height

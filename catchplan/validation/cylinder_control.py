@@ -32,6 +32,7 @@ from functools import lru_cache
 import numpy as np
 
 from catchplan import approach
+from catchplan import finger as finger_dyn
 from catchplan import cylinder as cyl_model
 from catchplan import virtual_contact as vc
 from catchplan.cylinder import strike as strike_mod
@@ -75,22 +76,23 @@ EQ5_LEAD = 0.015
 MIN_ROOT_SPEED = 0.5
 
 
-def sim_params(p: Params, world=None, theta: float = 0.0) -> Params:
+def sim_params(p: Params, theta: float | None = None) -> Params:
     """``p`` with the simulated hand's strike: tip radius, F1-F2 interval (the M-L or M-R
-    spacing in x, ``finger.base``) and the effective mass at F1's tip along its contact
-    normal, from the simulator's mass matrix."""
+    spacing in x, ``finger.base``) and (given ``theta``) the effective mass at F1's tip
+    along its contact normal, from the derived finger of the same ``hand.*`` parameters
+    (:func:`catchplan.finger.effective_mass`, the simulator's mass matrix's to 1e-6)."""
     q = p.replace({"finger.tip_radius": p.hand.link_radius, "hand.finger_interval": p.finger.base},
                   source="simulator", note="the generated hand's fingertip and M-L spacing")
-    if world is None:
+    if theta is None:
         return q
     g = strike_geometry(theta, q)
     if not g.reachable:
         return q
     n = np.array([-math.sin(abs(theta)), math.cos(abs(theta)), 0.0])  # F1's normal, into the cylinder
     n[0] *= roles(theta).sign
-    m = world.effective_mass("M", {"M_root": g.q1_hit, "M_tip": math.pi / 2}, n)
-    return q.replace({"finger.effective_mass": m}, source="simulator",
-                     note="from the simulator's mass matrix along F1's contact normal")
+    m = finger_dyn.effective_mass("M", {"M_root": g.q1_hit, "M_tip": math.pi / 2}, n, p)
+    return q.replace({"finger.effective_mass": m}, source="derived",
+                     note="the derived finger's mass along F1's contact normal")
 
 
 @dataclass(frozen=True)

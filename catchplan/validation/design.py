@@ -159,11 +159,9 @@ def _cylinder_action(p: Params, req: DesignRequest, theta_deg: float, plain: boo
     if plain:
         return {"action": "plain", "root_speed_rad_s": math.nan, "strike_offset_ms": 0.0}
     from .cylinder_control import plan_strike, sim_params
-    from .engines import open_world
 
     th = math.radians(theta_deg)
-    with open_world(p) as world:
-        plan = plan_strike(th, sim_params(p, world, th), p.drop.speed, req.model)
+    plan = plan_strike(th, sim_params(p, th), p.drop.speed, req.model)
     return {"action": "strike", "root_speed_rad_s": float(plan.root_speed),
             "strike_offset_ms": 0.0}
 

@@ -39,8 +39,10 @@ from . import hand as hand_mod
 
 #: Vision/control tick [s].
 TICK = 1e-3
-#: Default physics steps per tick.
-SUBSTEPS = 8
+#: Default physics steps per tick: 16, a 62.5 us step as MuJoCo's (docs/engines.md: at 8
+#: Bullet's knock is 1-3 deg off every impact model at alpha_d <= -20 deg, at 16 ``routh``
+#: is within 1 deg of it at every referee case).
+SUBSTEPS = 16
 
 
 @dataclass(frozen=True)
@@ -333,8 +335,11 @@ class World(abc.ABC):
         """Advance one tick (``substeps`` physics steps).
 
         With ``watch`` a target body, returns the (time, link name) of every sub-step
-        after which that body touches the hand: a 1 ms knock can begin and end inside one
-        tick. With ``impulses`` too, adds each touching link's normal impulse on the
+        that found that body touching the hand, its time the sub-step's start: both engines
+        find a contact in the posture the step began in and resolve it there (Bullet's
+        collision pass and MuJoCo's ``mj_forward`` run before the step integrates; a test
+        holds the reported penetration equal to the gap before the step). A 1 ms knock can
+        begin and end inside one tick. With ``impulses`` too, adds each touching link's normal impulse on the
         target (normal force x sub-step) [N s] to ``impulses[name]``.
         """
         touches = []
@@ -343,7 +348,7 @@ class World(abc.ABC):
                 self._servo(self.t + k * self.dt)
                 self._physics_step()
                 if watch is not None:
-                    t = self.ticks * TICK + (k + 1) * self.dt
+                    t = self.ticks * TICK + k * self.dt
                     for name, _, force, _ in self._touching(watch):
                         touches.append((t, name))
                         if impulses is not None:

@@ -38,7 +38,7 @@ def test_table_json_document(runner):
     r = run(runner, "table", "--D", "2:8:2", "--alpha", "0", "--format", "json")
     assert r.exit_code == 0
     doc = json.loads(r.stdout)
-    assert doc["model"] == "coulomb" and doc["params"]["ball.radius"] == 0.035
+    assert doc["model"] == "routh" and doc["params"]["ball.radius"] == 0.035
     assert doc["params"]["finger.effective_mass"] == "inf"
     assert [row["D_cm"] for row in doc["rows"]] == [2, 4, 6, 8]
     for row in doc["rows"]:
@@ -55,7 +55,7 @@ def test_table_csv(runner):
 def test_table_default_alpha_range_is_clipped_silently(runner, p):
     from catchplan import ball
 
-    lo = math.degrees(ball.alpha_ranges(0.09, p, "coulomb")[0][0])
+    lo = math.degrees(ball.alpha_ranges(0.09, p, ball.DEFAULT_BALL_MODEL)[0][0])
     assert -30 < lo < 30  # part of the default -30:30:5 is out of reach at D = 9 cm
     r = run(runner, "table", "--D", "9")
     assert r.exit_code == 0 and r.stderr == ""
@@ -183,12 +183,12 @@ def test_fit_reproduces_the_preset_and_writes_a_config(runner, tmp_path):
     assert [row["q1d_deg"] for row in t["rows"]] == pytest.approx([-37.4, -54.7], abs=0.01)
 
 
-def test_fit_grid_reports_the_coulomb_spread(runner):
+def test_fit_grid_reports_the_default_models_spread(runner):
     r = run(runner, "fit", "--grid", "contact.mu=0.1:0.5:0.2", "--format", "json")
     doc = json.loads(r.stdout)
     assert len(doc["rows"]) == 3
     assert all(row["rms_residual_deg"] < 0.05 for row in doc["rows"])
-    assert doc["coulomb_spread_deg"]["coulomb_q1d_D4_deg"] > 0.5
+    assert doc["routh_spread_deg"]["routh_q1d_D4_deg"] > 0.5
 
 
 def test_fit_grid_reports_the_compared_models_q1d(runner):

@@ -10,7 +10,7 @@ import pytest
 from click.testing import CliRunner
 
 from catchplan import stats
-from catchplan.ball import BALL_MODELS
+from catchplan.ball import BALL_MODELS, DEFAULT_BALL_MODEL
 from catchplan.validation import referee
 
 from ._helpers import run
@@ -57,7 +57,7 @@ def test_the_pybullet_case_is_the_catchs_knock(runner):
 
     p = referee.referee_params(params.load())
     rec = run_ball(p, BallTrial(D=0.05, alpha_d=math.radians(-5), vision="ideal")).to_json()
-    row = referee.run_case(params.load(), "ball", 0.05, "pybullet", "coulomb", {"alpha": -5.0})
+    row = referee.run_case(params.load(), "ball", 0.05, "pybullet", "routh", {"alpha": -5.0})
     assert row["alpha_meas_deg"] == pytest.approx(rec["alpha_meas_deg"], abs=1e-6)
 
 
@@ -106,11 +106,11 @@ def test_summary_is_every_models_error_over_the_documents_cases(runner, ball_doc
         assert row["max_abs_err"] == pytest.approx(max(map(abs, errs)))
         assert row["mean_err"] == pytest.approx(sum(errs) / 4)
         assert row["within"] == sum(abs(x) <= 1.0 for x in errs)
-        ref = [x["error"]["coulomb"] for x in ball_doc["records"] if x["engine"] == e]
+        ref = [x["error"][DEFAULT_BALL_MODEL] for x in ball_doc["records"] if x["engine"] == e]
         closer = sum(abs(a) < abs(b) for a, b in zip(errs, ref))
         farther = sum(abs(a) > abs(b) for a, b in zip(errs, ref))
         assert row["closer"] == f"{closer}/{closer + farther}"
-        if m != "coulomb":
+        if m != DEFAULT_BALL_MODEL:
             assert row["sign_p"] == pytest.approx(stats.sign_test(closer, farther))
     text = run(runner, "referee", "--summary", str(a), "--summary", str(a)).stdout
     assert text.count("every model's error") == 2 and "routh" in text

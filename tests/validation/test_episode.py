@@ -60,13 +60,10 @@ def test_passive_catch_fails_where_the_ball_falls_beside_the_hand(p_module):
 
 
 def test_simulator_params_carry_the_fingertip_and_its_mass(p_module):
-    from catchplan.validation.bullet_world import BulletWorld as World
-
-    with World(p_module) as w:
-        q = sim_params(p_module, w, 0.06)
+    q = sim_params(p_module, 0.06)
     assert q.finger.tip_radius == p_module.hand.link_radius
     assert 0.1 < q.finger.effective_mass < 1.0
-    assert q.sources["finger.effective_mass"].kind == "simulator"
+    assert q.sources["finger.effective_mass"].kind == "derived"
 
 
 def test_free_fall_estimator_recovers_a_thrown_point():
@@ -100,7 +97,7 @@ def test_validate_json_is_clean_on_stdout(tmp_path):
                        capture_output=True, text=True, cwd=tmp_path, timeout=300)
     assert r.returncode == 0, r.stderr
     doc = json.loads(r.stdout)
-    assert doc["model"] == "coulomb" and "params" in doc
+    assert doc["model"] == "routh" and "params" in doc
     assert doc["summary"]["trials"] == 1
     rec = doc["records"][0]
     for key in ("seed", "caught", "q1d_deg", "q1_contact_deg", "alpha_pred_deg", "alpha_meas_deg"):

@@ -58,26 +58,27 @@ def test_the_mass_felt_at_the_tip_is_the_simulators(setup):
             assert got == pytest.approx(w.effective_mass(name, q, n), rel=1e-6)
 
 
-def test_the_knock_normal_mass_is_the_one_validation_uses():
-    """sim_params reads the mass along the knock's normal from the simulator (two passes:
-    the normal depends on q1d, which depends on the mass); the derived finger, in the same
-    two passes, gives the same to 1e-6 at D = 2, 4, 6, 8 cm."""
+@pytest.mark.parametrize("model", ["coulomb", "routh"])
+def test_the_knock_normal_mass_validation_uses_is_the_simulators(model):
+    """sim_params takes the mass along the knock's normal from the derived finger (two
+    passes: the normal depends on q1d, which may depend on the mass); the simulator's mass
+    matrix, in the same two passes, gives the same to 1e-6 at D = 2, 4, 6, 8 cm."""
     from catchplan import ball
     from catchplan.validation.ball import sim_params
 
     p = load()
     with World(p) as w:
         for D in (0.02, 0.04, 0.06, 0.08):
-            want = sim_params(p, w, D).finger.effective_mass
+            got = sim_params(p, D, 0.0, model).finger.effective_mass
             q = p.replace({"finger.tip_radius": p.hand.link_radius})
             m = math.inf
             for _ in range(2):
                 q = q.replace({"finger.effective_mass": m})
-                inv = ball.q1d(0.0, D, q)
-                th = float(ball.knock(inv.q1d, D, q).theta)
-                m = finger.effective_mass("R", {"R_root": inv.q1d, "R_tip": math.pi / 2},
-                                          [math.sin(th), 0.0, math.cos(th)], p)
-            assert m == pytest.approx(want, rel=1e-6)
+                inv = ball.q1d(0.0, D, q, model)
+                th = float(ball.knock(inv.q1d, D, q, model).theta)
+                m = w.effective_mass("R", {"R_base": 0.0, "R_root": inv.q1d, "R_tip": math.pi / 2},
+                                     [math.sin(th), 0.0, math.cos(th)])
+            assert got == pytest.approx(m, rel=1e-6)
 
 
 def test_a_contact_points_mobility_is_the_simulators(setup):

@@ -250,3 +250,35 @@ def test_what_the_rotors_place_does_to_the_knock():
     alpha = [float(B.knock(inv.q1d, 0.06, q.replace({"finger.effective_mass": m}), "coulomb").alpha)
              for m in (m_link, m_geared)]
     assert math.degrees(alpha[1] - alpha[0]) == pytest.approx(-2.67, abs=0.05)
+
+
+@pytest.mark.parametrize("engine", ["pybullet", "mujoco"])
+def test_a_step_reports_its_contact_in_the_posture_it_began_in(engine):
+    """Why World.step dates a touch at its sub-step's start: the first step that reports a
+    falling ball touching a plate reports the penetration the ball had before that step
+    (to the bit), not after it, in both engines."""
+    p = load()
+    W = BulletWorld if engine == "pybullet" else MujocoWorld
+    top = 0.01  # the plate's half height at z = 0
+    with W(p) as w:
+        plate = w.add_plate((0.5, 0.0, 0.0))
+        ball = w.add_ball((0.5, 0.0, top + p.ball.radius + 0.0031), (0.0, 0.0, -3.0))
+        for _ in range(400):
+            before = float(w.body_state(ball)[0][2]) - top - p.ball.radius
+            w._physics_step()
+            after = float(w.body_state(ball)[0][2]) - top - p.ball.radius
+            depths = _depths(w, ball, plate)
+            if depths and min(depths) < 0:
+                break
+        else:
+            pytest.fail("the ball never touched the plate")
+    assert min(depths) == pytest.approx(before, abs=1e-12)
+    assert abs(after - before) > 1e-5  # the step moved it: before and after are told apart
+
+
+def _depths(w, ball: int, plate: int) -> list[float]:
+    """The engine's own signed distances of the ball's contacts with the plate [m]."""
+    if isinstance(w, BulletWorld):
+        return [cp[8] for cp in w.pb.getContactPoints(bodyA=ball, bodyB=plate,
+                                                      physicsClientId=w.client)]
+    return [float(w.data.contact.dist[i]) for i in range(w.data.ncon)]

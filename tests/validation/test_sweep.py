@@ -59,7 +59,7 @@ def die(done, total, caught):
         os.kill(os.getpid(), signal.SIGKILL)
 
 jobs = sweep.plan_jobs(load(), [4.0, 6.0], {"q1d_offset": [0.0, 10.0]}, 3, 7, 0.0,
-                       "coulomb", "ideal")
+                       "routh", "ideal")
 sweep.run(jobs, Path(sys.argv[1]), progress=die)
 """
 
@@ -206,7 +206,6 @@ def test_choose_alpha_takes_the_surest_neighbourhood_then_the_widest_window():
     from catchplan.ball import sensitivity as sens
     from catchplan.params import load
     from catchplan.validation.ball import choose_alpha, sim_params
-    from catchplan.validation.bullet_world import BulletWorld as World
 
     p = load()
     cells = [_cell(6.0, 0.0, 9, 10), _cell(6.0, -20.0, 10, 10), _cell(6.0, 10.0, 3, 10),
@@ -217,9 +216,8 @@ def test_choose_alpha_takes_the_surest_neighbourhood_then_the_widest_window():
     assert got[6.0]["alpha_d"] == -20.0
     # at 4 cm -30, -20 and -10 deg have catching neighbours on both sides (0 deg does not):
     # the widest analytic window among them wins
-    with World(p) as w:
-        width = {a: sens.sensitivity(math.radians(a), 0.04, sim_params(p, w, 0.04, math.radians(a)),
-                                     "coulomb").window_width for a in (-30.0, -20.0, -10.0)}
+    width = {a: sens.sensitivity(math.radians(a), 0.04, sim_params(p, 0.04, math.radians(a), "coulomb"),
+                                 "coulomb").window_width for a in (-30.0, -20.0, -10.0)}
     assert got[4.0]["alpha_d"] == max(width, key=width.get)
     assert got[4.0]["window_deg"] == pytest.approx(math.degrees(max(width.values())))
 
