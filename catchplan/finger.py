@@ -151,12 +151,20 @@ def _joint_axes(finger: str, q: Mapping[str, float]) -> np.ndarray:
     return np.stack([np.array([0.0, 0.0, 1.0]), a, a], axis=1)
 
 
-def point_mobility(finger: str, q: Mapping[str, float], offset, p: Params) -> np.ndarray:
-    r"""W = J_c M^-1 J_c^T [1/kg] (3 x 3, world axes) of the tip link's material point at
-    ``offset`` (world, [m]) from the tip point: :math:`J_c = J - [d]_\times J_\omega`, the
-    tip point's Jacobian plus the link's turn (its angular Jacobian, :func:`_joint_axes`)."""
+def point_chain(finger: str, q: Mapping[str, float], offset,
+                p: Params) -> tuple[np.ndarray, np.ndarray]:
+    r"""The finger's mass matrix M (n x n) and the linear Jacobian J_c (3 x n, world axes)
+    of the tip link's material point at ``offset`` (world, [m]) from the tip point:
+    :math:`J_c = J - [d]_\times J_\omega`, the tip point's Jacobian plus the link's turn
+    (its angular Jacobian, :func:`_joint_axes`)."""
     M, J = chain(finger, q, p)
     d = np.asarray(offset, dtype=float)
     skew = np.array([[0.0, -d[2], d[1]], [d[2], 0.0, -d[0]], [-d[1], d[0], 0.0]])
-    Jc = J - skew @ _joint_axes(finger, q)
+    return M, J - skew @ _joint_axes(finger, q)
+
+
+def point_mobility(finger: str, q: Mapping[str, float], offset, p: Params) -> np.ndarray:
+    r"""W = J_c M^-1 J_c^T [1/kg] (3 x 3, world axes) of the tip link's material point at
+    ``offset`` from the tip point (:func:`point_chain`)."""
+    M, Jc = point_chain(finger, q, offset, p)
     return Jc @ np.linalg.solve(M, Jc.T)

@@ -121,6 +121,8 @@ SPECS: dict[str, Spec] = {
         Spec("cylinder.mass", "kg", "cylinder mass", high=100.0, **_POS),
         Spec("cylinder.e", "1", "coefficient of restitution, cylinder on fingertip", **_UNIT),
         Spec("cylinder.mu", "1", "friction coefficient, cylinder on fingertip", high=10.0, **_NONNEG),
+        Spec("cylinder.duration", "s", "a strike's contact time, cylinder on fingertip (the "
+             "compliant model's)", high=0.1, **_POS),
         Spec("hand.finger_interval", "m", "distance between the lines of F1 and F2", high=1.0, **_POS),
         Spec("hand.link_radius", "m", "simulated hand: capsule radius of every link = its "
              "fingertip sphere's radius", high=0.1, **_POS),
@@ -231,6 +233,7 @@ class Cylinder:
     mass: float
     e: float
     mu: float
+    duration: float
 
     @property
     def inertia(self) -> float:

@@ -313,13 +313,14 @@ def fig_omega_theta(p: Params, thetas: np.ndarray, mus: Sequence[float] = (0.2, 
     plain = [(n, m) for n, m in models if not m.uses_friction]
     for i, (name, m) in enumerate(plain):
         ax.plot(deg, [m.omega_per_impulse(t, p) for t in thetas], color=f"C{i}", label=name)
-    k = len(plain)
-    for name, m in ((n, m) for n, m in models if m.uses_friction):
-        for mu in mus:
+    # the friction models: a colour per mu, a line style per model
+    styles = ("--", ":", "-.", (0, (5, 1, 1, 1, 1, 1)))
+    for j, (name, m) in enumerate((n, m) for n, m in models if m.uses_friction):
+        for k, mu in enumerate(mus):
             q = p.replace({"cylinder.mu": mu})
-            ax.plot(deg, [_or_nan(m.omega_per_impulse, t, q) for t in thetas], ls="--",
-                    color=f"C{k}", label=f"{name}, mu = {mu:g}")
-            k += 1
+            ax.plot(deg, [_or_nan(m.omega_per_impulse, t, q) for t in thetas],
+                    ls=styles[j % len(styles)], color=f"C{len(plain) + k}",
+                    label=f"{name}, mu = {mu:g}")
     off = [t for t in thetas if not cylinder.geometry(t, p).on_cylinder]
     if off:
         ax.axvspan(math.degrees(min(off)), deg.max(), color="0.85", zorder=0,

@@ -2,8 +2,10 @@
 
 * :mod:`.geometry` -- the contacts of F1 and F2 (eq 14's a and b), the squeeze angle;
 * :mod:`.models` -- the :class:`~.models.CylinderImpactModel` contract and
-  :data:`CYLINDER_MODELS` (``coulomb``, ``paper``, ``normal``, ``push``; eq 14-15);
+  :data:`CYLINDER_MODELS` (``coulomb``, ``chain``, ``paper``, ``normal``, ``push``; eq 14-15);
 * :mod:`.contact` -- the ``coulomb`` strike, both contacts solved together;
+* :mod:`.compliant` -- the ``compliant`` strike, both contacts over their duration with the
+  strikers' chains and servos;
 * :mod:`.reach` -- time in the hand's reach, top tip speed;
 * :mod:`.strategy` -- the strike that turns the cylinder into the grasp (:func:`plan`);
 * :mod:`.strike` -- the same strike in the simulated three-fingered hand: roles, catch
@@ -20,6 +22,7 @@ from .models import (CYLINDER_MODELS, DEFAULT_CYLINDER_MODEL, CoulombModel, Cyli
                      ImpulseModel, Turn)
 from .reach import time_in_reach, tip_speed_max
 from .strategy import Plan, plan
+from . import compliant  # noqa: E402,F401  (registers the ``compliant`` model)
 
 __all__ = [
     "CYLINDER_MODELS", "DEFAULT_CYLINDER_MODEL", "BadAngle", "CoulombModel",

@@ -184,19 +184,32 @@ def _touch_angle(p: Params, base, h, centre, ax, R: float, q_mid: float) -> floa
 FACE_MIDDLE = {"R": -math.pi / 2, "L": math.pi / 2}
 
 
-def striker_mobility(theta: float, p: Params) -> tuple[np.ndarray, np.ndarray]:
-    r"""F1's and F2's own mobility W = J_c M^-1 J_c^T at their contacts (3 x 3 each, the
-    cylinder frame of docs/design.md, [1/kg]) for the planned strike at ``|theta|``: M at
-    its hit angle, L facing it (the mirrored strike's R is L's mirror image), tip joints at
-    90 deg, every joint free (:func:`catchplan.finger.point_mobility`; the contact point
-    sits ``finger.tip_radius`` from the tip point along the normal into the cylinder)."""
+#: Each striker's joints, in :func:`striker_chains` order, and which of them is the root.
+STRIKER_JOINTS = (("M_root", "M_tip"), ("L_base", "L_root", "L_tip"))
+ROOT_INDEX = (0, 1)
+
+
+def striker_chains(theta: float, p: Params) -> tuple[tuple[np.ndarray, np.ndarray], ...]:
+    r"""F1's and F2's chains at their contacts for the planned strike at ``|theta|``: each
+    mass matrix M and contact-point Jacobian J_c (joints :data:`STRIKER_JOINTS`; the
+    cylinder frame of docs/design.md). M at its hit angle, L facing it (the mirrored
+    strike's R is L's mirror image), tip joints at 90 deg (:func:`catchplan.finger.
+    point_chain`; the contact point sits ``finger.tip_radius`` from the tip point along the
+    normal into the cylinder)."""
     from .. import finger
 
     th = abs(theta)
     g = strike_geometry(th, p)
     nn = np.array([-math.sin(th), math.cos(th), 0.0])  # F1's normal into the cylinder
     r = p.finger.tip_radius
-    w1 = finger.point_mobility("M", {"M_root": g.q1_hit, "M_tip": math.pi / 2}, r * nn, p)
-    w2 = finger.point_mobility("L", {"L_base": FACE_MIDDLE["L"], "L_root": g.q1_hit,
-                                     "L_tip": math.pi / 2}, -r * nn, p)
-    return w1, w2
+    c1 = finger.point_chain("M", {"M_root": g.q1_hit, "M_tip": math.pi / 2}, r * nn, p)
+    c2 = finger.point_chain("L", {"L_base": FACE_MIDDLE["L"], "L_root": g.q1_hit,
+                                  "L_tip": math.pi / 2}, -r * nn, p)
+    return c1, c2
+
+
+def striker_mobility(theta: float, p: Params) -> tuple[np.ndarray, np.ndarray]:
+    r"""F1's and F2's own mobility W = J_c M^-1 J_c^T at their contacts (3 x 3 each,
+    [1/kg]), every joint free (:func:`striker_chains`; NaN out of the finger's reach)."""
+    (M1, J1), (M2, J2) = striker_chains(theta, p)
+    return J1 @ np.linalg.solve(M1, J1.T), J2 @ np.linalg.solve(M2, J2.T)

@@ -1,0 +1,221 @@
+r"""The strike as contacts of finite duration: the ``compliant`` cylinder model.
+
+The impulse models (:mod:`.models`) end the strike in an instant. Here each striker's
+contact lasts about ``cylinder.duration``, and all that time the finger's own dynamics and
+its servo act (issue 12, item 3):
+
+* the cylinder: a rigid body of mass m and inverse inertia :math:`W_c` (world axes), free
+  in all six directions, its contact points and normals those of :func:`.geometry.geometry`
+  (the posture held over the millisecond: the cylinder turns by about 1 deg in it);
+* each striker (F1 = M, F2 = L facing it; :func:`.strike.striker_chains`): its joints'
+  speeds :math:`\dot q` with the derived mass matrix M and contact-point Jacobian
+  :math:`J_c` at the hit posture, driven by the simulator's servo :math:`\tau =
+  \mathrm{clip}(K_p (q_{ref} - q) + K_d (\dot q_{ref} - \dot q), \pm\tau_{max})`,
+  :math:`K_p = M_{ii}\omega_s^2`, :math:`K_d = 2 M_{ii}\omega_s` (``hand.servo_hz``,
+  ``hand.torque_limit``): the root's reference moves on at the strike's root speed, the
+  other joints hold. The root speed before is the one whose contact-point velocity is
+  nearest the given tip velocity;
+* each contact: a Kelvin--Voigt normal force :math:`F_n = \max(0, k\delta + c\dot\delta)`
+  on the overlap :math:`\delta` (it pushes, never pulls), with k and c such that a contact
+  of the pair's reduced normal mass lasts ``cylinder.duration`` and rebounds with
+  ``cylinder.e`` (:func:`catchplan.ball.compliant.damping_ratio`, the same law as the
+  ball's); Coulomb friction applied per step as the impulse that stops the contact's slip,
+  clipped to the cone :math:`\mu P_n` (stick is exact, for any step).
+
+Semi-implicit Euler with :data:`STEPS` steps per contact duration, the two contacts in
+turn within a step, until both have separated. No gravity during the contact, and the
+finger's velocity-product terms left out, as in the ball's model. As the duration goes to 0
+with the servo's torque, it is ``chain`` (a test).
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Sequence
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from ..ball.compliant import damping_ratio
+from ..params import Params
+from .contact import Strike, _bodies, _skew
+from .geometry import check_theta
+from .models import CYLINDER_MODELS, CoulombModel, _no_strike
+from .strike import ROOT_INDEX, striker_chains, striker_mobility
+
+#: Integration steps per contact duration.
+STEPS = 200
+#: The integration stops after this many contact durations whatever the contacts do.
+MAX_DURATIONS = 6.0
+
+
+@dataclass
+class _Striker:
+    """One finger during the strike: its chain, speeds, servo and contact (the posture's
+    matrices found once: it is held over the contact)."""
+
+    n: np.ndarray  # the contact normal into the cylinder (3,)
+    R: np.ndarray  # [rho]x, rho the contact point from the cylinder's centre (3, 3)
+    WR: np.ndarray  # W_c [rho]x: the cylinder's turn per impulse at the contact (3, 3)
+    J: np.ndarray  # contact-point Jacobian (3, k)
+    G: np.ndarray  # M^-1 J^T: joint speeds per impulse at the contact (k, 3)
+    Minv: np.ndarray  # inverse mass matrix (k, k)
+    K: np.ndarray  # the contact's inverse inertia, cylinder and finger (3, 3)
+    stop: np.ndarray  # (T K T^T)^-1 T: the tangential impulse that stops a slip (2, 3)
+    T: np.ndarray  # tangent basis, rows (2, 3)
+    qd: np.ndarray  # joint speeds (k,)
+    drift: np.ndarray  # the given tip velocity less the root's share of it (3,)
+    qd_ref: np.ndarray  # the servo's reference speeds (k,)
+    err: np.ndarray  # q - q_ref (k,)
+    kp: np.ndarray
+    kd: np.ndarray
+    k: float = 0.0  # spring [N/m]
+    c: float = 0.0  # damper [N s/m]
+    delta: float = 0.0  # overlap [m]
+    touched: bool = False
+    P: np.ndarray = field(default_factory=lambda: np.zeros(3))  # impulse on the cylinder
+
+
+def _striker(M: np.ndarray, J: np.ndarray, root: int, v_tip: np.ndarray, n, rho, T,
+             mass: float, Wc: np.ndarray, servo_w: float) -> _Striker:
+    """A striker moving its root at the speed whose contact velocity is nearest ``v_tip``,
+    its servo tracking that speed; the rest of ``v_tip`` (``drift``) moves the contact on
+    unchanged, so the velocity before is ``v_tip`` exactly."""
+    col = J[:, root]
+    qd = np.zeros(M.shape[0])
+    qd[root] = float(col @ v_tip) / float(col @ col)
+    diag = np.diag(M)
+    Minv = np.linalg.inv(M)
+    R = _skew(np.asarray(rho, float))
+    K = np.eye(3) / mass - R @ Wc @ R + J @ Minv @ J.T
+    stop = np.linalg.solve(T @ K @ T.T, T)
+    return _Striker(np.asarray(n, float), R, Wc @ R, J, Minv @ J.T, Minv, K, stop,
+                    T, qd, np.asarray(v_tip, float) - J @ qd, qd.copy(), np.zeros_like(qd),
+                    diag * servo_w ** 2,
+                    2.0 * diag * servo_w)
+
+
+def _springs(strikers: Sequence[_Striker], e: float, duration: float) -> None:
+    """Each contact's k and c: its reduced normal mass rebounds with ``e`` after ``duration``."""
+    zeta, tau = damping_ratio(e)
+    wn = tau / duration
+    for s in strikers:
+        m_red = 1.0 / float(s.n @ s.K @ s.n)
+        s.k, s.c = m_red * wn * wn, 2.0 * zeta * m_red * wn
+
+
+@dataclass
+class _Cylinder:
+    v: np.ndarray  # centre's velocity (3,)
+    w: np.ndarray  # angular velocity (3,)
+    mass: float
+
+    def at(self, s: _Striker) -> np.ndarray:
+        """The velocity of the cylinder's material point at striker ``s``'s contact."""
+        return self.v - s.R @ self.w
+
+    def push(self, P: np.ndarray, s: _Striker) -> None:
+        self.v = self.v + P / self.mass
+        self.w = self.w + s.WR @ P
+
+
+def _contact_step(s: _Striker, cyl: _Cylinder, mu: float, dt: float) -> None:
+    """One step of one contact: the spring's normal impulse, then friction's."""
+    u = cyl.at(s) - s.J @ s.qd - s.drift  # cylinder minus finger at the contact
+    rate = -float(s.n @ u)  # the overlap's rate
+    s.delta += rate * dt
+    if s.delta <= 0.0:
+        return
+    s.touched = True
+    Pn = max(0.0, s.k * s.delta + s.c * rate) * dt
+    if Pn == 0.0:
+        return
+    Pt = -s.stop @ (u + s.K @ (s.n * Pn))  # the impulse that stops the slip ...
+    size = math.hypot(Pt[0], Pt[1])
+    if size > mu * Pn:  # ... or the cone's edge
+        Pt = Pt * (mu * Pn / size)
+    P = s.n * Pn + s.T.T @ Pt
+    cyl.push(P, s)
+    s.qd = s.qd - s.G @ P
+    s.P = s.P + P
+
+
+def _servo_step(s: _Striker, lim: float, dt: float) -> None:
+    tau = np.clip(-s.kp * s.err + s.kd * (s.qd_ref - s.qd), -lim, lim)
+    s.qd = s.qd + s.Minv @ tau * dt
+    s.err = s.err + (s.qd - s.qd_ref) * dt
+
+
+def _separated(strikers: Sequence[_Striker], cyl: _Cylinder) -> bool:
+    """Every contact that touched is open again and opening."""
+    for s in strikers:
+        opening = float(s.n @ (cyl.at(s) - s.J @ s.qd - s.drift)) >= 0.0
+        if not s.touched or s.delta > 0.0 or not opening:
+            return False
+    return True
+
+
+def integrate(theta: float, p: Params, tip_velocities: Sequence[np.ndarray | None],
+              v_cyl=(0.0, 0.0, 0.0), D: float | None = None) -> Strike:
+    """The ``compliant`` strike: F1's and F2's tip velocities (x, y, z) [m/s] as they touch
+    (None: that finger absent), the cylinder's velocity before (not spinning); the cylinder
+    frame of docs/design.md."""
+    th = abs(check_theta(theta))
+    c = p.cylinder
+    b = _bodies(th, p, tip_velocities, v_cyl, D, (0.0, 0.0))
+    chains = striker_chains(th, p)
+    T = np.array([b.ax, b.zz])
+    w_s = 2.0 * math.pi * p.hand.servo_hz
+    strikers = {i: _striker(chains[i][0], chains[i][1], ROOT_INDEX[i],
+                            np.asarray(tip_velocities[i], float), b.normals[i], b.rho[i], T,
+                            c.mass, b.W, w_s) for i in b.active}
+    cyl = _Cylinder(np.asarray(v_cyl, float), np.zeros(3), c.mass)
+    _springs(list(strikers.values()), c.e, c.duration)
+    _run(list(strikers.values()), cyl, c.mu, p.hand.torque_limit, c.duration / STEPS)
+    P = [strikers[i].P if i in strikers else np.zeros(3) for i in (0, 1)]
+    return Strike("compliant", float(-cyl.w[2]),
+                  (float(np.linalg.norm(P[0])), float(np.linalg.norm(P[1]))),
+                  (float(P[0] @ b.normals[0]), float(P[1] @ b.normals[1])),
+                  cyl.v - np.asarray(v_cyl, float), ("compliant",) * len(strikers))
+
+
+def _run(strikers: Sequence[_Striker], cyl: _Cylinder, mu: float, lim: float,
+         dt: float) -> None:
+    """Step the contacts, then the servos, until every contact has separated."""
+    if not strikers:
+        return
+    for _ in range(int(MAX_DURATIONS * STEPS)):
+        for s in strikers:
+            _contact_step(s, cyl, mu, dt)
+        for s in strikers:
+            _servo_step(s, lim, dt)
+        if _separated(strikers, cyl):
+            return
+
+
+@dataclass(frozen=True)
+class CompliantModel(CoulombModel):
+    """The ``compliant`` model (module docstring): both contacts integrated over their time."""
+
+    def fingers(self, theta: float, p: Params) -> dict | None:
+        """None where the simulated finger cannot reach the strike (no chain to take it)."""
+        W = striker_mobility(theta, p)
+        return {} if all(np.isfinite(w).all() for w in W) else None
+
+    def strike(self, theta: float, p: Params, speed: float, fall: float | None = None,
+               D: float | None = None) -> Strike:
+        if self.fingers(theta, p) is None:
+            return _no_strike(self.name)
+        fall = p.drop.speed if fall is None else fall
+        return integrate(theta, p, (np.array([0.0, speed, 0.0]), np.array([0.0, -speed, 0.0])),
+                         (0.0, 0.0, -fall), D)
+
+    def strike_with(self, theta, p, v1, v2, fall) -> Strike:
+        if self.fingers(theta, p) is None:
+            return _no_strike(self.name)
+        return integrate(theta, p, (v1, v2), (0.0, 0.0, -fall))
+
+
+CYLINDER_MODELS.register(CompliantModel(
+    "compliant", "both contacts over their time (cylinder.duration): Kelvin-Voigt, Coulomb "
+                 "friction, each striker's chain and its clipped servo pushing on"))
