@@ -63,11 +63,15 @@ from .common import (InputError, Progress, axis_options, axis_text, axis_values,
               help="With --summary: that log is the strategy, this one the control (another "
                    "--model, --alpha or set-up of the same target and grid); per shared cell "
                    "the same columns as --compare.")
+@click.option("--model-errors", is_flag=True,
+              help="With --summary: per cell, every model's error at the knock (strikes) "
+                   "that happened in its trials: the mean and largest |measured - model| "
+                   "and the trials within the target's tolerance (1 deg; 10 % of omega).")
 @format_option
 @param_options
 def command(target, vary_text, trials, seed, alpha_deg, model, vision, engine, workers, scheduler,
             strategy_path, out_path, summary_path, choose_alpha, compare_text, against_path,
-            fmt, preset, config, sets, **axes):
+            model_errors, fmt, preset, config, sets, **axes):
     """Run a grid of seeded trials -- every D and every value of each --vary -- and stream
     each finished trial to the --out log (JSON Lines), flushed as it is written. Run the
     same command again to resume: what the log holds is skipped, a line torn by a kill is
@@ -87,6 +91,7 @@ def command(target, vary_text, trials, seed, alpha_deg, model, vision, engine, w
       catchplan sweep --summary alpha.jsonl --choose-alpha
       catchplan sweep --summary alpha.jsonl --compare alpha_d=-20
       catchplan sweep --summary coulomb.jsonl --against paper.jsonl
+      catchplan sweep --summary alpha.jsonl --model-errors
       catchplan sweep --D 2:8:1 --strategy ball.toml --vary drop.scatter=0:0.01:0.005 --out s.jsonl
       catchplan sweep --D 2:8:1 --strategy ball.toml --vary passive=0:1:1 --out s.jsonl
       catchplan sweep --summary s.jsonl --compare passive=0
@@ -94,10 +99,14 @@ def command(target, vary_text, trials, seed, alpha_deg, model, vision, engine, w
     """
     readers = [name for name, given in (("--choose-alpha", choose_alpha),
                                          ("--compare", compare_text is not None),
-                                         ("--against", against_path is not None)) if given]
+                                         ("--against", against_path is not None),
+                                         ("--model-errors", model_errors)) if given]
     if summary_path is not None:
         if len(readers) > 1:
             raise InputError(f"{' and '.join(readers)} exclude each other")
+        if model_errors:
+            _model_errors(summary_path, fmt)
+            return
         _summary(summary_path, choose_alpha, compare_text, against_path, fmt)
         return
     if readers:
@@ -252,6 +261,22 @@ def _log_envelope(lines) -> dict:
     return {"model": setup.get("model"), "preset": setup.get("preset"),
             "params": setup.get("params"), "versions": versions(),
             "target": sweep.line_target(lines[0]) if lines else None}
+
+
+def _model_errors(summary_path: str, fmt: str) -> None:
+    from catchplan.validation import sweep
+
+    lines = _read_existing(summary_path, "--summary")
+    rows = sweep.model_errors(lines)
+    if fmt == "json":
+        out(dumps_json({**_log_envelope(lines), "model_errors": rows}) + "\n")
+        return
+    cols = list(dict.fromkeys(k for r in rows for k in r))
+    out(format_rows(rows, fmt, cols, digits=_coordinate_digits(rows, lines),
+                    header="every model's error at the contact that happened, |measured - "
+                           "model| (deg for U_alpha, % of the measured omega): per cell the "
+                           "trials measured, each model's mean and largest |error| and the "
+                           "trials within the tolerance"))
 
 
 def _print_cells(rows, fmt, lines=()) -> None:

@@ -127,24 +127,26 @@ def spread(rows: Sequence[dict], target: str) -> list[dict]:
     return out
 
 
-def model_errors(rows: Sequence[dict], target: str, against: str | None = None) -> list[dict]:
-    """Per engine and model, over the rows where both the measurement and the prediction
-    exist: the number of cases, the mean error, the mean and largest |error|, how many are
-    within the target's ``tolerance`` (1 deg for the ball's U_alpha, 10 % for the
-    cylinder's omega), and against the model ``against`` (default: the target's default) on
-    the same cases: in how many this one is the closer (``closer``, of the untied) and the
-    sign test's two-sided p -- the table that says which model describes an engine best,
-    and whether the difference is more than chance."""
+def model_errors(rows: Sequence[dict], target: str, against: str | None = None,
+                 by: str = "engine") -> list[dict]:
+    """Per group (the rows' ``by``: an engine, or a sweep's cell) and model, over the rows
+    where both the measurement and the prediction exist: the number of cases, the mean
+    error, the mean and largest |error|, how many are within the target's ``tolerance``
+    (1 deg for the ball's U_alpha, 10 % for the cylinder's omega), and against the model
+    ``against`` (default: the target's default) on the same cases: in how many this one is
+    the closer (``closer``, of the untied) and the sign test's two-sided p -- the table that
+    says which model describes an engine best, and whether the difference is more than
+    chance. Each row has ``error``: its errors by model (:func:`error`)."""
     from catchplan.stats import sign_test
     from catchplan.targets import TARGETS
 
     rs = spec(target)
     against = against or TARGETS.get(target).default_model
-    engines = list(dict.fromkeys(r["engine"] for r in rows))
+    engines = list(dict.fromkeys(r[by] for r in rows))
     models = sorted({m for r in rows for m in r["error"]})
     out = []
     for e in engines:
-        mine = [r["error"] for r in rows if r["engine"] == e]
+        mine = [r["error"] for r in rows if r[by] == e]
         for m in models:
             errs = [x[m] for x in mine if m in x and x[m] == x[m]]
             if not errs:
@@ -154,7 +156,7 @@ def model_errors(rows: Sequence[dict], target: str, against: str | None = None) 
                      if m in x and against in x and x[m] == x[m] and x[against] == x[against]]
             closer = sum(a < b for a, b in pairs)
             farther = sum(a > b for a, b in pairs)
-            out.append({"engine": e, "model": m, "cases": len(errs),
+            out.append({by: e, "model": m, "cases": len(errs),
                         "mean_err": sum(errs) / len(errs), "mean_abs_err": sum(mags) / len(mags),
                         "max_abs_err": max(mags),
                         "within": sum(x <= rs.tolerance for x in mags),

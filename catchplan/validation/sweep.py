@@ -430,6 +430,40 @@ def summarize(lines: list[dict]) -> list[dict]:
             for lns in by.values()]
 
 
+def model_errors(lines: list[dict]) -> list[dict]:
+    """Per cell, in the log's order: every model's error at the knock or strikes that
+    happened in its trials (the records' measured quantity against each model's prediction
+    at that contact, :func:`.referee.error`): the trials measured, and per model the mean
+    and largest |error| and how many trials are within the target's tolerance
+    (:func:`.referee.model_errors`, grouped by cell)."""
+    from . import referee
+
+    if not lines:
+        raise SweepError("the log holds no finished trials")
+    target = line_target(lines[0])
+    rs = referee.spec(target)
+    rows = []
+    for ln in unique(lines):
+        rec = ln["record"]
+        preds = rec.get(rs.predicted) or {}
+        if rec.get(rs.measured) is None or not preds:
+            continue
+        rows.append({"cell": cell_key(ln["cell"]),
+                     "error": {m: referee.error(rs, rec[rs.measured], v) for m, v in preds.items()}})
+    stats = referee.model_errors(rows, target, by="cell") if rows else []
+    out = []
+    for ln in {cell_key(ln["cell"]): ln for ln in unique(lines)}.values():
+        key = cell_key(ln["cell"])
+        mine = [s for s in stats if s["cell"] == key]
+        row: dict = {**ln["cell"], "measured": max((s["cases"] for s in mine), default=0)}
+        for s in mine:
+            row[f"{s['model']}_mean_abs"] = s["mean_abs_err"]
+            row[f"{s['model']}_max_abs"] = s["max_abs_err"]
+            row[f"{s['model']}_within"] = s["within"]
+        out.append(row)
+    return out
+
+
 def compare(lines: list[dict], key: str, value: float) -> list[dict]:
     """Each cell of a log against the cell that differs from it only in ``key`` = ``value``
     (the strategy; every other value of ``key`` is a control): per control cell, its

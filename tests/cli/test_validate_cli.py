@@ -201,3 +201,38 @@ def test_progress_off_a_terminal_is_one_line_at_the_end(tmp_path):
     assert "\r" not in r.stderr
     assert [ln for ln in r.stderr.splitlines() if "trials in" in ln] == [
         next(ln for ln in r.stderr.splitlines() if ln.startswith("catchplan: 2 trials in"))]
+
+
+@pytest.mark.parametrize("log", ["ball-alpha.jsonl", "cylinder-plain.jsonl"])
+def test_model_errors_are_each_cells_records_against_every_model(runner, log):
+    """``sweep --summary --model-errors``: per cell, each model's mean and largest |measured
+    - model at the contact| over the trials that measured one, recomputed here from the
+    committed log's records (U_alpha in deg, omega in % of the measured)."""
+    import json
+    import math
+    from pathlib import Path
+
+    path = Path(__file__).resolve().parents[2] / "figures" / log
+    r = run(runner, "sweep", "--summary", str(path), "--model-errors", "--format", "json")
+    assert r.exit_code == 0, r.output
+    rows = json.loads(r.stdout)["model_errors"]
+    lines = [json.loads(x) for x in path.read_text().splitlines() if x.strip()]
+    ball = "ball" in log
+    meas, pred = (("alpha_meas_deg", "alpha_at_contact_deg") if ball
+                  else ("omega_meas_rad_s", "omega_at_contact_rad_s"))
+    checked = 0
+    for row in rows:
+        cell = {k: row[k] for k in lines[0]["cell"]}
+        recs = [ln["record"] for ln in lines if ln["cell"] == cell
+                and ln["record"].get(meas) is not None and ln["record"].get(pred)]
+        assert row["measured"] == len(recs)
+        for m in (recs[0][pred] if recs else {}):
+            errs = [abs(x[meas] - x[pred][m]) * (1 if ball else 100 / abs(x[meas])) for x in recs]
+            assert row[f"{m}_mean_abs"] == pytest.approx(sum(errs) / len(errs))
+            assert row[f"{m}_max_abs"] == pytest.approx(max(errs))
+            assert row[f"{m}_within"] == sum(e <= (1.0 if ball else 10.0) for e in errs)
+            checked += 1
+    assert checked >= 8 and all(math.isfinite(v) for r_ in rows for k, v in r_.items()
+                                if k.endswith("_mean_abs"))
+    r = run(runner, "sweep", "--summary", str(path), "--model-errors", "--compare", "alpha_d=0")
+    assert r.exit_code == 2 and "exclude each other" in r.stderr
