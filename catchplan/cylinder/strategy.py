@@ -7,8 +7,9 @@ and every registered model's omega for that same strike is reported beside it.
 
 from __future__ import annotations
 
+import functools
 import math
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 from ..params import Params
 from .contact import effective_mass
@@ -19,7 +20,8 @@ from .reach import tip_speed_max
 
 @dataclass(frozen=True)
 class Plan:
-    """The planned strike at one ``|theta|`` and what every model says of it."""
+    """The planned strike at one ``|theta|`` and what every model says of it (computed when
+    first asked: a controller needs only the strike)."""
 
     theta: float
     geometry: Geometry
@@ -28,10 +30,9 @@ class Plan:
     impulse_needed: float
     tip_speed_needed: float
     tip_speed_max: float
-    omega_per_impulse: dict[str, float]
-    omega_at_plan: dict[str, float]
     effective_mass: float
     time_in_reach: float
+    params: Params = field(repr=False, compare=False)
 
     @property
     def feasible(self) -> bool:
@@ -39,23 +40,42 @@ class Plan:
                 and self.tip_speed_needed <= self.tip_speed_max)
 
     @property
+    def _speed(self) -> float:
+        """The tip speed every model's omega is evaluated at (the top one where no speed
+        turns the cylinder in time)."""
+        v = self.tip_speed_needed
+        return v if math.isfinite(v) else self.tip_speed_max
+
+    def omega_at(self, model: str) -> float:
+        """``model``'s omega [rad/s] for the planned strike."""
+        return self.omega_at_plan[model] if "omega_at_plan" in self.__dict__ else \
+            CYLINDER_MODELS.get(model).strike(self.theta, self.params, self._speed).omega
+
+    @functools.cached_property
+    def omega_at_plan(self) -> dict[str, float]:
+        """Every registered model's omega [rad/s] for the planned strike."""
+        return {name: m.strike(self.theta, self.params, self._speed).omega
+                for name, m in CYLINDER_MODELS.items()}
+
+    @functools.cached_property
+    def omega_per_impulse(self) -> dict[str, float]:
+        """Every registered model's omega per mean impulse [rad/s per N s] at the top tip
+        speed."""
+        return {name: m.omega_per_impulse(self.theta, self.params)
+                for name, m in CYLINDER_MODELS.items()}
+
+    @property
     def time_to_align(self) -> float:
-        w = self.omega_at_plan[self.model]
+        w = self.omega_at(self.model)
         return self.theta / w if w > 0 else (0.0 if self.theta == 0 else math.inf)
 
 
 def plan(theta: float, p: Params, model: str = DEFAULT_CYLINDER_MODEL) -> Plan:
     """The strike that turns the cylinder from theta [rad] to 0 while it is in the hand's
-    reach, under ``model``; then every model's omega for that same strike."""
+    reach, under ``model``; every model's omega for that same strike when asked."""
     th = abs(check_theta(theta))
     m = CYLINDER_MODELS.get(model)
     geo = geometry(th, p)
-    vmax = tip_speed_max(p)
-    meff = effective_mass(th, p)
     turn = m.turn(th, p)
-    v = turn.speed
-    v_eval = v if math.isfinite(v) else vmax
-    per = {name: m_.omega_per_impulse(th, p) for name, m_ in CYLINDER_MODELS.items()}
-    at = {name: m_.strike(th, p, v_eval).omega for name, m_ in CYLINDER_MODELS.items()}
-    return Plan(th, geo, model, th / turn.time_in_reach, turn.impulse, v, vmax, per, at, meff,
-                turn.time_in_reach)
+    return Plan(th, geo, model, th / turn.time_in_reach, turn.impulse, turn.speed,
+                tip_speed_max(p), effective_mass(th, p), turn.time_in_reach, p)
