@@ -522,7 +522,7 @@ def fig_sensitivity(p: Params, Ds: Sequence[float], alpha_d: float, model: str,
                        f"change of q1d per {rel * 100:g} % of the value [deg]", hw)
     axes[1].legend(fontsize=7)
     note = f"; no first-order effect: {', '.join(skipped)} (at its limit)" if skipped else ""
-    fig.suptitle(_wrap(f"Sensitivity of q1d (derived, implicit eq 13), alpha_d = "
+    fig.suptitle(_wrap(f"Sensitivity of q1d ({sens.method(model)}, implicit eq 13), alpha_d = "
                        f"{math.degrees(alpha_d):g}°, model {model}; grey: the q1 window for "
                        f"U_alpha ± 1° (narrowest ±{hw:.2f}°){note}. {_caption(p)}", 150),
                  fontsize=7)

@@ -86,6 +86,15 @@ def _outputs(model: str, q1d: float, D: float, p: Params) -> dict[str, float]:
     return {k: float(v) for k, v in zip(SENSITIVITY_OUTPUTS, vals)}
 
 
+def method(model: str) -> str:
+    """How ``model``'s dU_alpha/dp is found: "derived" (sympy) or "central differences"
+    (a model solved numerically, :func:`catchplan.ball.models.central_sensitivity`)."""
+    from .models import NumericBallModel
+
+    return ("central differences" if isinstance(BALL_MODELS.get(model), NumericBallModel)
+            else "derived")
+
+
 def _stick(q1: float, D: float, p: Params, model: str) -> bool:
     return bool(knock(q1, D, p, model).stick)
 

@@ -106,9 +106,9 @@ def _sensitivity(Ds, alphas, p, model, delta_deg, fmt) -> None:
                              "value": r.value, "dq1d_dp_deg": math.degrees(r.dq1d_dp),
                              "one_sided": r.one_sided, "window_deg": w,
                              "window_ms": s.window_width / p.finger.speed * 1000})
-    header = (f"model {model}, preset {p.preset}; dq1d/dp in deg per unit of p (derived, "
-              f"implicit eq 13); window: the q1 range keeping U_alpha within +-{delta_deg:g} deg, "
-              f"and as time at finger.speed")
+    header = (f"model {model}, preset {p.preset}; dq1d/dp in deg per unit of p "
+              f"({sens.method(model)}, implicit eq 13); window: the q1 range keeping U_alpha "
+              f"within +-{delta_deg:g} deg, and as time at finger.speed")
     out(format_rows(rows, fmt, SENS_COLUMNS, header, doc=envelope(model, p, target="ball",
                                                                    delta_deg=delta_deg),
                     digits={"dq1d_dp_deg": 4, "value": 4, "window_deg": 3, "window_ms": 3}))
