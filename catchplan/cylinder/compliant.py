@@ -22,10 +22,11 @@ its servo act (issue 12, item 3):
   ball's); Coulomb friction applied per step as the impulse that stops the contact's slip,
   clipped to the cone :math:`\mu P_n` (stick is exact, for any step).
 
-Semi-implicit Euler with :data:`STEPS` steps per contact duration, the two contacts in
-turn within a step, until both have separated. No gravity during the contact, and the
-finger's velocity-product terms left out, as in the ball's model. As the duration goes to 0
-with the servo's torque, it is ``chain`` (a test).
+Semi-implicit Euler with :data:`STEPS` steps per contact duration (converged to 0.5 %), the
+two contacts in turn within a step, until both have separated. No gravity during the
+contact, and the finger's velocity-product terms left out, as in the ball's model. One
+frictionless contact without servo torque rebounds exactly as the rigid law through the
+same mobility, ``chain``'s (a test); with two contacts, friction and the servo it differs.
 """
 
 from __future__ import annotations
