@@ -65,8 +65,9 @@ from .common import (InputError, Progress, axis_options, axis_text, axis_values,
                    "the same columns as --compare.")
 @click.option("--model-errors", is_flag=True,
               help="With --summary: per cell, every model's error at the knock (strikes) "
-                   "that happened in its trials: the mean and largest |measured - model| "
-                   "and the trials within the target's tolerance (1 deg; 10 % of omega).")
+                   "that happened in its trials: the mean and largest absolute error "
+                   "(measured - model) and the trials within the target's tolerance (1 deg; "
+                   "10 % of omega).")
 @format_option
 @param_options
 def command(target, vary_text, trials, seed, alpha_deg, model, vision, engine, workers, scheduler,

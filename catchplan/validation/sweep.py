@@ -434,7 +434,7 @@ def model_errors(lines: list[dict]) -> list[dict]:
     """Per cell, in the log's order: every model's error at the knock or strikes that
     happened in its trials (the records' measured quantity against each model's prediction
     at that contact, :func:`.referee.error`): the trials measured, and per model the mean
-    and largest |error| and how many trials are within the target's tolerance
+    and largest absolute error and how many trials are within the target's tolerance
     (:func:`.referee.model_errors`, grouped by cell)."""
     from . import referee
 
