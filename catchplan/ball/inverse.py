@@ -70,10 +70,10 @@ def _branches(D: float, p: Params, model: str, step: float, _impl: int) -> tuple
     lo, hi = p.finger.q1_min, p.finger.q1_max
     n = max(int(math.ceil((hi - lo) / step)), 2) + 1
     q = np.linspace(lo, hi, n)
-    ks = knock(q, D, p, model)
-    valid = ks.valid
     out: list[Branch] = []
-    idx = np.flatnonzero(valid)
+    # where the contact is valid: its geometry alone (a costly model's impact is solved
+    # only on the runs, below)
+    idx = np.flatnonzero(valid(q, D, p, model))
     if idx.size == 0:
         return ()
     splits = np.flatnonzero(np.diff(idx) > 1)
