@@ -56,8 +56,10 @@ def _strategy_text(target: str = "ball") -> str:
               if target == "ball" else
               st.Choice(50.0, action="strike", caught=9, trials=10, rate=0.9,
                         wilson95_low=0.6, wilson95_high=0.98, seeds=tuple(range(10))))
-    s = st.Strategy(target, "namiki2004", "coulomb", "render", 1, 3, 10, "catchplan design",
-                    load().as_dict(), {"catchplan": "0"}, (choice,))
+    from catchplan.targets import TARGETS
+
+    s = st.Strategy(target, "namiki2004", TARGETS.get(target).default_model, "render", 1, 3, 10,
+                    "catchplan design", load().as_dict(), {"catchplan": "0"}, (choice,))
     return st.to_toml(s)
 
 

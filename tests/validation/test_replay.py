@@ -42,7 +42,8 @@ CASES = [
                                 lambda r: r["fallback"] != ""]),
     ("ball-passive.jsonl", [lambda r: r["rests"] and r["caught"]]),
     ("cylinder-plain.jsonl", [lambda r: r["held_inverted"] and r["strike_dt_ms"] is None]),
-    ("namiki2004-ball.confirm.jsonl", [lambda r: not r["caught"]]),
+    ("namiki2004-ball.screen.jsonl", [lambda r: not r["caught"] and "q1d_deg" in r]),
+    ("namiki2004-ball.confirm.jsonl", [lambda r: r["caught"]]),
     # the second engine's logs
     ("engines-ball-strategy-mujoco.jsonl", [lambda r: r["caught"], lambda r: not r["caught"]]),
     ("engines-cylinder-mujoco.jsonl", [lambda r: r["strike_dt_ms"] is not None]),
