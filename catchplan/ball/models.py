@@ -126,6 +126,8 @@ class NumericBallModel:
     differences (:func:`central_sensitivity`), and it has no C export."""
 
     has_stick: bool = True
+    #: How :meth:`sensitivity` is found (the table and the figure say it).
+    sensitivity_method: str = "central differences"
 
     def knock(self, *args: Any) -> Sequence[Any]:
         """The knock's outputs :data:`OUTPUTS` for arguments :data:`ARGS` (each model's own)."""

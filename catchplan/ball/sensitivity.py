@@ -87,12 +87,9 @@ def _outputs(model: str, q1d: float, D: float, p: Params) -> dict[str, float]:
 
 
 def method(model: str) -> str:
-    """How ``model``'s dU_alpha/dp is found: "derived" (sympy) or "central differences"
-    (a model solved numerically, :func:`catchplan.ball.models.central_sensitivity`)."""
-    from .models import NumericBallModel
-
-    return ("central differences" if isinstance(BALL_MODELS.get(model), NumericBallModel)
-            else "derived")
+    """How ``model``'s dU_alpha/dp is found: its ``sensitivity_method`` ("central
+    differences" for a model solved numerically), else "derived" (sympy)."""
+    return getattr(BALL_MODELS.get(model), "sensitivity_method", "derived")
 
 
 def _stick(q1: float, D: float, p: Params, model: str) -> bool:

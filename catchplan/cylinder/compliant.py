@@ -42,7 +42,7 @@ from ..params import Params
 from .contact import Strike, _bodies, _skew
 from .geometry import check_theta
 from .models import CYLINDER_MODELS, CoulombModel, _no_strike
-from .strike import ROOT_INDEX, striker_chains, striker_mobility
+from .strike import root_index, striker_chains
 
 #: Integration steps per contact duration.
 STEPS = 200
@@ -157,17 +157,17 @@ def _separated(strikers: Sequence[_Striker], cyl: _Cylinder) -> bool:
 
 
 def integrate(theta: float, p: Params, tip_velocities: Sequence[np.ndarray | None],
-              v_cyl=(0.0, 0.0, 0.0), D: float | None = None) -> Strike:
+              v_cyl=(0.0, 0.0, 0.0), D: float | None = None, chains=None) -> Strike:
     """The ``compliant`` strike: F1's and F2's tip velocities (x, y, z) [m/s] as they touch
     (None: that finger absent), the cylinder's velocity before (not spinning); the cylinder
-    frame of docs/design.md."""
+    frame of docs/design.md. ``chains``: :func:`.strike.striker_chains` (found if not given)."""
     th = abs(check_theta(theta))
     c = p.cylinder
     b = _bodies(th, p, tip_velocities, v_cyl, D, (0.0, 0.0))
-    chains = striker_chains(th, p)
+    chains = striker_chains(th, p) if chains is None else chains
     T = np.array([b.ax, b.zz])
     w_s = 2.0 * math.pi * p.hand.servo_hz
-    strikers = {i: _striker(chains[i][0], chains[i][1], ROOT_INDEX[i],
+    strikers = {i: _striker(chains[i][0], chains[i][1], root_index(i),
                             np.asarray(tip_velocities[i], float), b.normals[i], b.rho[i], T,
                             c.mass, b.W, w_s) for i in b.active}
     cyl = _Cylinder(np.asarray(v_cyl, float), np.zeros(3), c.mass)
@@ -199,22 +199,26 @@ class CompliantModel(CoulombModel):
     """The ``compliant`` model (module docstring): both contacts integrated over their time."""
 
     def fingers(self, theta: float, p: Params) -> dict | None:
-        """None where the simulated finger cannot reach the strike (no chain to take it)."""
-        W = striker_mobility(theta, p)
-        return {} if all(np.isfinite(w).all() for w in W) else None
+        """The strikers' chains (:func:`.strike.striker_chains`); None where the simulated
+        finger cannot reach the strike (no chain to take it)."""
+        chains = striker_chains(theta, p)
+        return ({"chains": chains} if all(np.isfinite(m).all() for c in chains for m in c)
+                else None)
 
     def strike(self, theta: float, p: Params, speed: float, fall: float | None = None,
                D: float | None = None) -> Strike:
-        if self.fingers(theta, p) is None:
+        fingers = self.fingers(theta, p)
+        if fingers is None:
             return _no_strike(self.name)
         fall = p.drop.speed if fall is None else fall
         return integrate(theta, p, (np.array([0.0, speed, 0.0]), np.array([0.0, -speed, 0.0])),
-                         (0.0, 0.0, -fall), D)
+                         (0.0, 0.0, -fall), D, **fingers)
 
     def strike_with(self, theta, p, v1, v2, fall) -> Strike:
-        if self.fingers(theta, p) is None:
+        fingers = self.fingers(theta, p)
+        if fingers is None:
             return _no_strike(self.name)
-        return integrate(theta, p, (v1, v2), (0.0, 0.0, -fall))
+        return integrate(theta, p, (v1, v2), (0.0, 0.0, -fall), **fingers)
 
 
 CYLINDER_MODELS.register(CompliantModel(

@@ -48,14 +48,12 @@ class Plan:
 
     def omega_at(self, model: str) -> float:
         """``model``'s omega [rad/s] for the planned strike."""
-        return self.omega_at_plan[model] if "omega_at_plan" in self.__dict__ else \
-            CYLINDER_MODELS.get(model).strike(self.theta, self.params, self._speed).omega
+        return CYLINDER_MODELS.get(model).strike(self.theta, self.params, self._speed).omega
 
     @functools.cached_property
     def omega_at_plan(self) -> dict[str, float]:
         """Every registered model's omega [rad/s] for the planned strike."""
-        return {name: m.strike(self.theta, self.params, self._speed).omega
-                for name, m in CYLINDER_MODELS.items()}
+        return {name: self.omega_at(name) for name in CYLINDER_MODELS.names()}
 
     @functools.cached_property
     def omega_per_impulse(self) -> dict[str, float]:

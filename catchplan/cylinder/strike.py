@@ -184,14 +184,21 @@ def _touch_angle(p: Params, base, h, centre, ax, R: float, q_mid: float) -> floa
 FACE_MIDDLE = {"R": -math.pi / 2, "L": math.pi / 2}
 
 
-#: Each striker's joints, in :func:`striker_chains` order, and which of them is the root.
-STRIKER_JOINTS = (("M_root", "M_tip"), ("L_base", "L_root", "L_tip"))
-ROOT_INDEX = (0, 1)
+#: The strikers F1 and F2 of :func:`striker_chains` (the mirrored strike's R is L's image).
+STRIKERS = ("M", "L")
+
+
+def root_index(i: int) -> int:
+    """The root joint's index among striker ``i``'s joints (:data:`catchplan.finger.JOINTS`)."""
+    from ..finger import JOINTS
+
+    return JOINTS[STRIKERS[i]].index(f"{STRIKERS[i]}_root")
 
 
 def striker_chains(theta: float, p: Params) -> tuple[tuple[np.ndarray, np.ndarray], ...]:
     r"""F1's and F2's chains at their contacts for the planned strike at ``|theta|``: each
-    mass matrix M and contact-point Jacobian J_c (joints :data:`STRIKER_JOINTS`; the
+    mass matrix M and contact-point Jacobian J_c (the joints of :data:`STRIKERS` in
+    :data:`catchplan.finger.JOINTS` order; the
     cylinder frame of docs/design.md). M at its hit angle, L facing it (the mirrored
     strike's R is L's mirror image), tip joints at 90 deg (:func:`catchplan.finger.
     point_chain`; the contact point sits ``finger.tip_radius`` from the tip point along the

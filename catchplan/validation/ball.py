@@ -183,8 +183,8 @@ def plan_for(p_sim: Params, D: float, alpha_d: float, model: str, q1d_override: 
 class KnockLog:
     """The knock as it happened (None until it does): the start of the first sub-step
     that found the ball touching R (the posture the engine resolved the knock in,
-    :meth:`.world.World.step`), the root angle, tip angle and root speed then, the ball's speed before and its
-    direction after (the first tick that ends with the ball off R)."""
+    :meth:`.world.World.step`), the root angle, tip angle and root speed then, the ball's
+    speed before and its direction after (the first tick that ends with the ball off R)."""
 
     t: float | None = None
     q1: float | None = None
@@ -386,7 +386,7 @@ def choose_alpha(cells: list[dict], p: Params, model: str) -> list[dict]:
             a = math.radians(c["alpha_d"])
             near = grid[max(i - 1, 0):i + 2]
             try:
-                # the simulator's tip and its effective mass along this knock's normal
+                # the simulated hand's tip and its effective mass along this knock's normal
                 ps = sim_params(p, D_cm / 100, a, model)
                 w = sens.sensitivity(a, D_cm / 100, ps, model).window_width
             except ball_model.Unreachable:

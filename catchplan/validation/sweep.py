@@ -450,11 +450,11 @@ def model_errors(lines: list[dict]) -> list[dict]:
             continue
         rows.append({"cell": cell_key(ln["cell"]),
                      "error": {m: referee.error(rs, rec[rs.measured], v) for m, v in preds.items()}})
-    stats = referee.model_errors(rows, target, by="cell") if rows else []
+    per = referee.model_errors(rows, target, by="cell") if rows else []
     out = []
     for ln in {cell_key(ln["cell"]): ln for ln in unique(lines)}.values():
         key = cell_key(ln["cell"])
-        mine = [s for s in stats if s["cell"] == key]
+        mine = [s for s in per if s["cell"] == key]
         row: dict = {**ln["cell"], "measured": max((s["cases"] for s in mine), default=0)}
         for s in mine:
             row[f"{s['model']}_mean_abs"] = s["mean_abs_err"]

@@ -309,14 +309,13 @@ class World(abc.ABC):
         kd = np.array([self._gains[n][1] for n in names])
         return ServoPlan(self.t, names, qr, vr, kp, kd)
 
-    def _servo(self, t: float) -> None:
-        """Joint torques of the servo (module docstring) for the step starting at ``t``."""
+    def _servo(self, k: int) -> None:
+        """Joint torques of the servo (module docstring) for this tick's sub-step ``k``."""
         if not self._ref:
             return
         plan = self._plan
         if plan is None or plan.t != self.t:
             plan = self._plan = self._servo_plan()
-        k = int(round((t - plan.t) / self.dt))
         q, v = self._servo_state(plan)
         lim = self.spec.hand.torque_limit
         u = plan.kp * (plan.qr[k] - q) + plan.kd * (plan.vr[k] - v)
@@ -339,13 +338,13 @@ class World(abc.ABC):
         find a contact in the posture the step began in and resolve it there (Bullet's
         collision pass and MuJoCo's ``mj_forward`` run before the step integrates; a test
         holds the reported penetration equal to the gap before the step). A 1 ms knock can
-        begin and end inside one tick. With ``impulses`` too, adds each touching link's normal impulse on the
-        target (normal force x sub-step) [N s] to ``impulses[name]``.
+        begin and end inside one tick. With ``impulses`` too, adds each touching link's
+        normal impulse on the target (normal force x sub-step) [N s] to ``impulses[name]``.
         """
         touches = []
         with self._quiet():
             for k in range(self.substeps):
-                self._servo(self.t + k * self.dt)
+                self._servo(k)
                 self._physics_step()
                 if watch is not None:
                     t = self.ticks * TICK + k * self.dt
