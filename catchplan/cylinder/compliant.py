@@ -39,7 +39,7 @@ import numpy as np
 
 from ..ball.compliant import damping_ratio
 from ..params import Params
-from .contact import Strike, _bodies, _skew
+from .contact import Strike, _bodies, _skew, cylinder_block
 from .geometry import check_theta
 from .models import CYLINDER_MODELS, CoulombModel, _no_strike
 from .strike import root_index, striker_chains
@@ -87,8 +87,9 @@ def _striker(M: np.ndarray, J: np.ndarray, root: int, v_tip: np.ndarray, n, rho,
     qd[root] = float(col @ v_tip) / float(col @ col)
     diag = np.diag(M)
     Minv = np.linalg.inv(M)
-    R = _skew(np.asarray(rho, float))
-    K = np.eye(3) / mass - R @ Wc @ R + J @ Minv @ J.T
+    rho = np.asarray(rho, float)
+    R = _skew(rho)
+    K = cylinder_block(rho, rho, Wc, mass) + J @ Minv @ J.T
     stop = np.linalg.solve(T @ K @ T.T, T)
     return _Striker(np.asarray(n, float), R, Wc @ R, J, Minv @ J.T, Minv, K, stop,
                     T, qd, np.asarray(v_tip, float) - J @ qd, qd.copy(), np.zeros_like(qd),

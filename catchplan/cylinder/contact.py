@@ -108,6 +108,13 @@ def _refuse_jam(th, p, D, g, mu) -> None:
                      f"deg friction cone); give finger.effective_mass a finite value")
 
 
+def cylinder_block(rho_i: np.ndarray, rho_j: np.ndarray, W: np.ndarray, mass: float) -> np.ndarray:
+    """The cylinder's share of the contacts' inverse inertia (3 x 3, world axes): the
+    velocity at the point ``rho_i`` from G per unit impulse at ``rho_j``, for the inverse
+    inertia ``W`` and ``mass``."""
+    return np.eye(3) / mass - _skew(rho_i) @ W @ _skew(rho_j)
+
+
 def _delassus(b: _Bodies, mass: float, inv_m_finger: float,
               finger_W: Sequence[np.ndarray] | None = None) -> np.ndarray:
     """The contacts' inverse inertia K (3n x 3n, world axes), softened by a compliance.
@@ -124,7 +131,7 @@ def _delassus(b: _Bodies, mass: float, inv_m_finger: float,
     K = np.zeros((3 * n, 3 * n))
     for a_, i in enumerate(b.active):
         for b_, j in enumerate(b.active):
-            blk = np.eye(3) / mass - _skew(b.rho[i]) @ b.W @ _skew(b.rho[j])
+            blk = cylinder_block(b.rho[i], b.rho[j], b.W, mass)
             if i == j:
                 blk = blk + (inv_m_finger * np.eye(3) if finger_W is None
                              else np.asarray(finger_W[i], dtype=float))
