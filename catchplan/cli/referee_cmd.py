@@ -46,14 +46,18 @@ def _engines(text: str) -> list[str]:
               metavar="DOC", help="Print every model's error per engine over the cases of "
                                   "this `referee --format json` document instead (repeat for "
                                   "several); run no case.")
+@click.option("--cases", "per_case", is_flag=True,
+              help="With --summary: print per case instead the engines' measured values, "
+                   "their spread, each model's largest error over the engines and whether "
+                   "it is within the spread (plus 0.5 deg for the ball, 5 % for the "
+                   "cylinder), and per model how many cases are.")
 @click.option("--calibration", is_flag=True,
               help="Print MuJoCo's calibrated contact pairs instead (the drop, slide and "
                    "sliding-impact tests); run no case.")
 @format_option
 @param_options
-def command(target, alpha_text, model, engine_text, substeps, summary_docs, calibration, fmt,
-            preset, config,
-            sets, **axes):
+def command(target, alpha_text, model, engine_text, substeps, summary_docs, per_case, calibration,
+            fmt, preset, config, sets, **axes):
     """Run the knock (ball) or the two strikes (cylinder) alone in each engine: the true
     state, no vision noise, latency, lost frames or drop scatter; the finger driven to pass
     the planned q1d at the planned speed, as in a catch; stopped once the ball's direction
@@ -74,14 +78,17 @@ def command(target, alpha_text, model, engine_text, substeps, summary_docs, cali
       catchplan referee --D 2:8:1 --alpha -30:20:10 --format json
       catchplan referee --calibration
       catchplan referee --summary figures/referee-ball.json
+      catchplan referee --summary figures/referee-ball.json --cases
     """
     from catchplan.validation import referee
 
     if calibration:
         _calibration(load_params(preset, config, sets), fmt)
         return
+    if per_case and not summary_docs:
+        raise InputError("--cases is for --summary DOC (a run prints its cases anyway)")
     if summary_docs:
-        _summaries(summary_docs, fmt)
+        (_case_summaries if per_case else _summaries)(summary_docs, fmt)
         return
     tg = get_target(target)
     rs = referee.spec(target)
@@ -152,6 +159,54 @@ def _summaries(paths, fmt: str) -> None:
         out(dumps_json({"summaries": results}) + "\n")
 
 
+def _case_summaries(paths, fmt: str) -> None:
+    """Per case of each referee document, the engines against every model (``--cases``)."""
+    from catchplan.validation import referee
+
+    results = []
+    for i, path in enumerate(paths):
+        doc = load_referee_doc(path)
+        target = str(doc.get("target"))
+        cases = referee.spread(doc["records"], target)
+        counts = referee.spread_counts(cases)
+        results.append({"document": str(path), "target": target, "substeps": doc.get("substeps"),
+                        "params_changed": referee_label(doc), "cases": cases,
+                        "within_spread": {m: {"cases": n, "within": k}
+                                          for m, (k, n) in counts.items()}})
+        if fmt != "json":
+            out(("\n" if i else "") + _case_table(cases, target, list(doc["engines"]), fmt,
+                                                   f"{path} ({referee_label(doc)})"))
+    if fmt == "json":
+        out(dumps_json({"summaries": results}) + "\n")
+
+
+def _case_table(cases, target: str, engines, fmt: str, title: str) -> str:
+    """The per-case table of :func:`catchplan.validation.referee.spread`, and its counts."""
+    from catchplan.validation import referee
+
+    rs = referee.spec(target)
+    case_cols = list(rs.case)
+    models = sorted({m for c in cases for m in c["worst_error"]})
+    rows = []
+    for c in cases:
+        row = {k: c.get(k) for k in case_cols}
+        row.update({e: c["measured"].get(e) for e in engines})
+        row["spread"] = c["spread"]
+        for m in models:
+            ok = c["within_spread"].get(m)
+            row[m] = c["worst_error"].get(m, math.nan)
+            row[f"{m}_in"] = "-" if ok is None else ("yes" if ok else "no")
+        rows.append(row)
+    counts = referee.spread_counts(cases)
+    tally = ", ".join(f"{m} {k}/{n}" for m, (k, n) in counts.items())
+    cols = [*case_cols, *engines, "spread", *(c for m in models for c in (m, f"{m}_in"))]
+    return format_rows(rows, fmt, cols,
+                       header=f"{title}: per case the engines' {rs.measured}, their spread "
+                              f"[{rs.unit}], each model's largest |error| over the engines "
+                              f"[{rs.unit}] and whether it is within the spread + "
+                              f"{rs.spread_margin:g} {rs.unit} (model_in); within: {tally}")
+
+
 def _calibration(p, fmt: str) -> None:
     require_engine("mujoco", "ideal")
     from catchplan.validation import mujoco_world
@@ -197,17 +252,4 @@ def _print(rows, cases, target: str, model: str, engines, fmt: str) -> None:
                            header=f"per engine and model over the cases [{rs.error_text}]; "
                                   f"within: |error| <= {rs.tolerance:g}; closer, sign_p: "
                                   f"against the default model on the same cases"))
-    summary = []
-    for c in cases:
-        row = {k: c.get(k) for k in case_cols}
-        for e in engines:
-            row[e] = c["measured"].get(e)
-        row["spread"] = c["spread"]
-        for m in models:
-            row[f"{m}_worst"] = c["worst_error"].get(m, math.nan)
-        summary.append(row)
-    out("\n" + format_rows(summary, "text", [*case_cols, *engines, "spread",
-                                             *(f"{m}_worst" for m in models)],
-                           header=f"per case: the engines' {rs.measured}, their spread "
-                                  f"[{rs.unit}], each model's largest |error| over the "
-                                  f"engines"))
+    out("\n" + _case_table(cases, target, engines, "text", "per case"))

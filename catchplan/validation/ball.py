@@ -466,7 +466,7 @@ _REFEREE = RefereeSpec(
     case=("D_cm", "alpha_d_deg"), error_text="deg", what="the knock", quantity="U_alpha",
     x="alpha_d_deg", x_label="alpha_d [deg]", y_label="[deg]",
     control=("alpha", "alpha_d_deg"), group="D_cm", group_label="D = {:g} cm", band=1.0,
-    tolerance=1.0,
+    tolerance=1.0, spread_margin=0.5,
     narrow=lambda t: dataclasses.replace(t, plan_width=REFEREE_PLAN_WIDTH))
 
 SIM_TARGET = SimTarget(

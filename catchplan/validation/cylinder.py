@@ -471,7 +471,8 @@ _REFEREE = RefereeSpec(
     measured="omega_meas_rad_s", predicted="omega_at_contact_rad_s", unit="%",
     case=("theta_deg",), error_text="% of the measured omega", what="the strikes",
     quantity="omega", x="theta_deg", x_label="theta [deg]", y_label="[% of measured omega]",
-    relative=True, columns=("strike_dt_ms",), tolerance=10.0)
+    relative=True, columns=("strike_dt_ms",), tolerance=10.0,
+    spread_margin=5.0)
 
 SIM_TARGET = SimTarget(
     name="cylinder", rule=RULE,

@@ -105,9 +105,16 @@ def run(p: Params, target: str, values: Sequence[float], engines: Sequence[str],
 
 
 def spread(rows: Sequence[dict], target: str) -> list[dict]:
-    """Per case (the rows that differ only in engine): the engines' measured values, their
-    spread (largest - smallest; in % of the mean for a relative quantity) and every model's
-    largest |error| over the engines."""
+    r"""Per case (the rows that differ only in engine): the engines' measured values, their
+    spread (largest - smallest; in % of the mean for a relative quantity), every model's
+    largest |error| over the engines, and whether that error is within the spread
+    (issue 13's test of a model against the engines' disagreement):
+
+    .. math:: \max_E |x_E - \hat x_{m,E}| \le \max_E x_E - \min_E x_E + \delta,
+
+    :math:`\hat x_{m,E}` model m's prediction at the contact engine E had, :math:`\delta`
+    the target's ``spread_margin`` (0.5 deg, 5 %); ``within_spread[m]`` is None where the
+    case lacks a spread (fewer than two engines measured) or the model an error."""
     rs = spec(target)
     case_keys = list(rs.case)
     groups: dict[tuple, list[dict]] = {}
@@ -123,8 +130,24 @@ def spread(rows: Sequence[dict], target: str) -> list[dict]:
         models = sorted({m for r in case_rows for m in r["error"]})
         worst = {m: max((abs(r["error"][m]) for r in case_rows if m in r["error"]
                          and r["error"][m] == r["error"][m]), default=math.nan) for m in models}
-        out.append({**dict(zip(case_keys, key)), "measured": got, "spread": s, "worst_error": worst})
+        inside = {m: None if s != s or w != w else bool(w <= s + rs.spread_margin)
+                  for m, w in worst.items()}
+        out.append({**dict(zip(case_keys, key)), "measured": got, "spread": s,
+                    "worst_error": worst, "within_spread": inside})
     return out
+
+
+def spread_counts(cases: Sequence[dict]) -> dict[str, tuple[int, int]]:
+    """Per model, over the cases of :func:`spread`: (cases within the engines' spread,
+    cases that could be tested)."""
+    counts: dict[str, tuple[int, int]] = {}
+    for c in cases:
+        for m, ok in c["within_spread"].items():
+            got, n = counts.get(m, (0, 0))
+            if ok is not None:
+                got, n = got + ok, n + 1
+            counts[m] = (got, n)
+    return counts
 
 
 def model_errors(rows: Sequence[dict], target: str, against: str | None = None,

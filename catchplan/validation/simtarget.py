@@ -62,7 +62,9 @@ class RefereeSpec:
     as the referee runs it. The figure plots each case's error against ``x``, a line per
     value of ``group`` (labelled ``group_label.format(value)``), shading +-``band``;
     ``tolerance`` is the |error| a model must stay within to count as describing a case
-    (:func:`.referee.model_errors`: issue 12's 1 deg for U_alpha, 10 % for omega)."""
+    (:func:`.referee.model_errors`: issue 12's 1 deg for U_alpha, 10 % for omega);
+    ``spread_margin`` what a model's largest |error| over the engines may exceed their spread
+    by and still count as within it (:func:`.referee.spread`: issue 13's 0.5 deg, 5 %)."""
 
     keys: tuple[str, ...]
     measured: str
@@ -82,6 +84,7 @@ class RefereeSpec:
     group_label: str = ""
     band: float = 0.0
     tolerance: float = 0.0
+    spread_margin: float = 0.0
     narrow: Callable[[Any], Any] = lambda trial: trial
 
     def layout(self) -> dict:

@@ -121,6 +121,46 @@ def test_summary_is_every_models_error_over_the_documents_cases(runner, ball_doc
         assert r.exit_code == 2 and len(r.stderr.strip().splitlines()) == 1, r.stderr
 
 
+def _inside_by_hand(records: list, margin: float) -> dict:
+    """Per case and model, from each engine's measurement and the model's prediction at that
+    engine's contact: is the model's worst error within the engines' range + ``margin``?"""
+    out = {}
+    for key in {(r["D_cm"], r["alpha_d_deg"]) for r in records}:
+        rows = [r for r in records if (r["D_cm"], r["alpha_d_deg"]) == key]
+        meas = [r["alpha_meas_deg"] for r in rows]
+        if None in meas:  # out of reach: nothing measured, no spread
+            continue
+        for m in rows[0]["alpha_at_contact_deg"]:
+            worst = max(abs(r["alpha_meas_deg"] - r["alpha_at_contact_deg"][m]) for r in rows)
+            out[key + (m,)] = worst <= max(meas) - min(meas) + margin
+    return out
+
+
+def test_cases_says_which_model_lies_within_the_engines_spread(runner, tmp_path):
+    """``--summary DOC --cases``: issue 13's test per case, recomputed here from the records'
+    measurements and predictions; on the committed document it separates the models (the
+    test can fail: ``paper`` is within at none of the cases)."""
+    from pathlib import Path
+
+    doc_path = Path(__file__).parents[2] / "figures" / "referee-ball.json"
+    doc = json.loads(doc_path.read_text())
+    r = run(runner, "referee", "--summary", str(doc_path), "--cases", "--format", "json")
+    assert r.exit_code == 0, r.output
+    (summary,) = json.loads(r.stdout)["summaries"]
+    want = _inside_by_hand(doc["records"], 0.5)
+    got = {(c["D_cm"], c["alpha_d_deg"], m): ok for c in summary["cases"]
+           for m, ok in c["within_spread"].items() if ok is not None}
+    assert got == want
+    counts = summary["within_spread"]
+    for m, c in counts.items():
+        assert c == {"cases": 39, "within": sum(v for k, v in want.items() if k[2] == m)}
+    assert counts["paper"]["within"] == 0 < counts[DEFAULT_BALL_MODEL]["within"]
+    text = run(runner, "referee", "--summary", str(doc_path), "--cases").stdout
+    assert f"{DEFAULT_BALL_MODEL} {counts[DEFAULT_BALL_MODEL]['within']}/39" in text
+    bad = run(runner, "referee", "--cases")
+    assert bad.exit_code == 2 and "--summary" in bad.stderr.strip()
+
+
 def test_a_document_at_another_step_says_so(runner):
     r = run(runner, "referee", "--D", "6", "--alpha", "0", "--engine", "pybullet",
             "--substeps", "16", "--format", "json")
