@@ -252,4 +252,4 @@ def _print(rows, cases, target: str, model: str, engines, fmt: str) -> None:
                            header=f"per engine and model over the cases [{rs.error_text}]; "
                                   f"within: |error| <= {rs.tolerance:g}; closer, sign_p: "
                                   f"against the default model on the same cases"))
-    out("\n" + _case_table(cases, target, engines, "text", "per case"))
+    out("\n" + _case_table(cases, target, engines, "text", "the cases"))
