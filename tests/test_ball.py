@@ -187,3 +187,23 @@ def test_the_inverse_solver_finds_scipys_roots_to_the_bit(p):
             tolerances=dict(xatol=1e-14, xrtol=4 * np.finfo(float).eps, fatol=1e-13, frtol=0.0))
         assert np.all(theirs.success)
         assert np.array_equal(ours, theirs.x)
+
+
+@pytest.mark.parametrize("model", ["paper", "routh", "compliant"])
+def test_branches_found_together_are_each_Ds_branches_found_alone(p, model):
+    """``branches_many`` (one validity grid over (q1, D), every edge bisected at once, one
+    impact call along every run) gives each D the branches it gets alone, to the bit --
+    including D with no branch and D with two."""
+    from catchplan.ball import inverse
+
+    q = p.replace({"finger.q1_min": -3.1, "finger.q1_max": 3.1})  # two branches at 6.5 cm
+    Ds = [0.0, 0.02, 0.045, 0.065, 0.08, 0.2]
+    inverse._BRANCHES.clear()
+    alone = [inverse.branches(D, q, model) for D in Ds]
+    inverse._BRANCHES.clear()
+    together = inverse.branches_many(Ds[::-1], q, model)[::-1]
+    assert [len(b) for b in alone] == [len(b) for b in together]
+    assert len(alone[-1]) == 0 and max(len(b) for b in alone) >= 2
+    for a, t in zip(alone, together):
+        for x, y in zip(a, t):
+            assert x.q1.tobytes() == y.q1.tobytes() and x.alpha.tobytes() == y.alpha.tobytes()

@@ -10,7 +10,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
-from functools import lru_cache
+from collections import OrderedDict
 
 import numpy as np
 
@@ -44,9 +44,9 @@ class Branch:
         return float(np.min(self.alpha)), float(np.max(self.alpha))
 
 
-def _edges(q_in, q_out, D: float, p: Params, model: str) -> np.ndarray:
+def _edges(q_in, q_out, D, p: Params, model: str) -> np.ndarray:
     """Bisect validity edges, each between a valid (``q_in``) and an invalid (``q_out``)
-    root angle, all at once (arrays)."""
+    root angle at its ``D`` (a scalar, or an array like ``q_in``), all at once."""
     q_in = np.array(q_in, dtype=float)
     q_out = np.array(q_out, dtype=float)
     for _ in range(45):
@@ -61,45 +61,95 @@ def branches(D: float, p: Params, model: str = DEFAULT_BALL_MODEL,
              step: float = GRID_STEP) -> list[Branch]:
     """The runs of valid contact over the joint range at one D [m] (computed once per
     (D, parameters, model, step): a table and a plot ask for the same D many times)."""
+    return list(branches_many([D], p, model, step)[0])
+
+
+#: Branches already found, by (D, parameters, model, step, model object), oldest first.
+_BRANCHES: OrderedDict[tuple, tuple[Branch, ...]] = OrderedDict()
+#: How many D's branches :data:`_BRANCHES` keeps.
+BRANCH_CACHE_SIZE = 4096
+
+
+def branches_many(Ds, p: Params, model: str = DEFAULT_BALL_MODEL,
+                  step: float = GRID_STEP) -> list[tuple[Branch, ...]]:
+    """:func:`branches` at each of ``Ds`` [m], those not yet known found together: one
+    grid of validity over (q1, D) and every edge of every D bisected at once (elementwise,
+    so each D's branches are the same as found alone)."""
     # the model object's identity is in the key: a name registered anew is another model
-    return list(_branches(float(D), p, model, float(step), id(BALL_MODELS.get(model))))
+    impl = id(BALL_MODELS.get(model))
+    keys = [(float(D), p, model, float(step), impl) for D in Ds]
+    found = {k: _BRANCHES[k] for k in keys if k in _BRANCHES}
+    missing = sorted({k[0] for k in keys if k not in found})
+    if missing:
+        for D, brs in zip(missing, _find_branches(np.array(missing), p, model, float(step))):
+            found[(D, p, model, float(step), impl)] = brs
+    for k in keys:
+        _BRANCHES[k] = found[k]
+        _BRANCHES.move_to_end(k)
+    while len(_BRANCHES) > BRANCH_CACHE_SIZE:
+        _BRANCHES.popitem(last=False)
+    return [found[k] for k in keys]
 
 
-@lru_cache(maxsize=512)
-def _branches(D: float, p: Params, model: str, step: float, _impl: int) -> tuple[Branch, ...]:
+def _find_branches(Ds: np.ndarray, p: Params, model: str, step: float) -> list[tuple[Branch, ...]]:
     lo, hi = p.finger.q1_min, p.finger.q1_max
     n = max(int(math.ceil((hi - lo) / step)), 2) + 1
     q = np.linspace(lo, hi, n)
-    out: list[Branch] = []
     # where the contact is valid: its geometry alone (a costly model's impact is solved
     # only on the runs, below)
-    idx = np.flatnonzero(valid(q, D, p, model))
-    if idx.size == 0:
-        return ()
-    splits = np.flatnonzero(np.diff(idx) > 1)
-    starts = np.concatenate(([idx[0]], idx[splits + 1]))
-    ends = np.concatenate((idx[splits], [idx[-1]]))
-    # every run's two edges, bisected together
-    pairs = [(q[s], q[s - 1]) for s in starts if s > 0] + [(q[e_], q[e_ + 1]) for e_ in ends if e_ < n - 1]
-    found = iter(_edges([a for a, _ in pairs], [b for _, b in pairs], D, p, model)) if pairs else iter(())
-    lo_edge = {s: next(found) for s in starts if s > 0}
-    hi_edge = {e_: next(found) for e_ in ends if e_ < n - 1}
-    for s, e_ in zip(starts, ends):
-        run = list(q[s:e_ + 1])
-        if s > 0:
-            run.insert(0, float(lo_edge[s]))
-        if e_ < n - 1:
-            run.append(float(hi_edge[e_]))
-        qs = np.array(run)
-        a = knock(qs, D, p, model).alpha
+    ok = valid(q[:, None], Ds[None, :], p, model)
+    runs = [_runs(np.flatnonzero(ok[:, j]), n) for j in range(Ds.size)]
+    # every run's two edges, at every D, bisected together
+    pairs = []  # (inside, outside, D)
+    for j, (starts, ends) in enumerate(runs):
+        pairs += [(q[s_], q[s_ - 1], Ds[j]) for s_ in starts[starts > 0]]
+        pairs += [(q[e_], q[e_ + 1], Ds[j]) for e_ in ends[ends < n - 1]]
+    q_in, q_out, at = (np.array(x) for x in zip(*pairs)) if pairs else ((), (), ())
+    edges = iter(_edges(q_in, q_out, np.asarray(at), p, model)) if pairs else iter(())
+    grids = []  # (D's index, the run's root angles), edges included
+    for j, (starts, ends) in enumerate(runs):
+        lo_edge = {s_: next(edges) for s_ in starts if s_ > 0}
+        hi_edge = {e_: next(edges) for e_ in ends if e_ < n - 1}
+        for s_, e_ in zip(starts, ends):
+            run = list(q[s_:e_ + 1])
+            if s_ > 0:
+                run.insert(0, float(lo_edge[s_]))
+            if e_ < n - 1:
+                run.append(float(hi_edge[e_]))
+            grids.append((j, np.array(run)))
+    # U_alpha along every run of every D in one call (a costly model's impact solved once)
+    alphas = _alpha_along(grids, Ds, p, model)
+    out: list[list[Branch]] = [[] for _ in range(Ds.size)]
+    for (j, qs), a in zip(grids, alphas):
         keep = np.isfinite(a)
         if keep.sum() < 2:
             continue
         br = Branch(qs[keep], np.unwrap(a[keep]))
         br.q1.flags.writeable = False  # shared between callers
         br.alpha.flags.writeable = False
-        out.append(br)
-    return tuple(out)
+        out[j].append(br)
+    return [tuple(brs) for brs in out]
+
+
+def _alpha_along(grids: list[tuple[int, np.ndarray]], Ds: np.ndarray, p: Params,
+                 model: str) -> list[np.ndarray]:
+    """U_alpha along each run (the index of its D in ``Ds``, its root angles), all
+    evaluated together (every model is elementwise: each value is the one found alone)."""
+    if not grids:
+        return []
+    q_all = np.concatenate([qs for _, qs in grids])
+    D_all = np.concatenate([np.full(qs.size, Ds[j]) for j, qs in grids])
+    a_all = knock(q_all, D_all, p, model).alpha
+    return np.split(a_all, np.cumsum([qs.size for _, qs in grids])[:-1])
+
+
+def _runs(idx: np.ndarray, n: int) -> tuple[np.ndarray, np.ndarray]:
+    """The first and last indices of each run of consecutive grid indices ``idx``."""
+    if idx.size == 0:
+        return idx, idx
+    splits = np.flatnonzero(np.diff(idx) > 1)
+    return (np.concatenate(([idx[0]], idx[splits + 1])),
+            np.concatenate((idx[splits], [idx[-1]])))
 
 
 def _merge(intervals: list[tuple[float, float]]) -> list[tuple[float, float]]:
@@ -263,12 +313,10 @@ def q1d_many(alpha_d, D, p: Params, model: str = DEFAULT_BALL_MODEL) -> np.ndarr
     flat_a, flat_d = alpha_d.ravel(), D.ravel()
     lo = np.full(flat_a.shape, np.nan)
     hi = np.full(flat_a.shape, np.nan)
-    cache: dict[float, list[Branch]] = {}
+    distinct = sorted(set(flat_d.tolist()))
+    cache = dict(zip(distinct, branches_many(distinct, p, model)))
     for i, (a, d) in enumerate(zip(flat_a, flat_d)):
-        brs = cache.get(d)
-        if brs is None:
-            brs = cache[d] = branches(float(d), p, model)
-        bks = brackets(float(a), float(d), p, model, brs)
+        bks = brackets(float(a), float(d), p, model, list(cache[float(d)]))
         if bks:
             lo[i], hi[i] = bks[0]
     ok = np.isfinite(lo)
