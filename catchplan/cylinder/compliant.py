@@ -23,7 +23,8 @@ its servo act (issue 12, item 3):
   clipped to the cone :math:`\mu P_n` (stick is exact, for any step).
 
 Semi-implicit Euler with :data:`STEPS` steps per contact duration (converged to 0.5 %), the
-two contacts in turn within a step, until both have separated. No gravity during the
+two contacts in turn within a step, until both have separated; the step loop's arithmetic
+is on Python floats (:class:`_Contact`), twice as fast as numpy's on 3-vectors. No gravity during the
 contact, and the finger's velocity-product terms left out, as in the ball's model. One
 frictionless contact without servo torque rebounds exactly as the rigid law through the
 same mobility, ``chain``'s (a test); with two contacts, friction and the servo it differs.
@@ -32,6 +33,7 @@ same mobility, ``chain``'s (a test); with two contacts, friction and the servo i
 from __future__ import annotations
 
 import math
+import operator
 from collections.abc import Sequence
 from dataclasses import dataclass, field
 
@@ -112,49 +114,88 @@ class _Cylinder:
     w: np.ndarray  # angular velocity (3,)
     mass: float
 
-    def at(self, s: _Striker) -> np.ndarray:
-        """The velocity of the cylinder's material point at striker ``s``'s contact."""
-        return self.v - s.R @ self.w
 
-    def push(self, P: np.ndarray, s: _Striker) -> None:
-        self.v = self.v + P / self.mass
-        self.w = self.w + s.WR @ P
+def _rows(A) -> list[list[float]]:
+    """A matrix as plain rows of floats (the step loop's arithmetic is on Python floats:
+    at 3 x 3 numpy's per-call cost is most of the work)."""
+    return np.asarray(A, dtype=float).tolist()
 
 
-def _contact_step(s: _Striker, cyl: _Cylinder, mu: float, dt: float) -> None:
-    """One step of one contact: the spring's normal impulse, then friction's."""
-    u = cyl.at(s) - s.J @ s.qd - s.drift  # cylinder minus finger at the contact
-    rate = -float(s.n @ u)  # the overlap's rate
-    s.delta += rate * dt
-    if s.delta <= 0.0:
-        return
-    s.touched = True
-    Pn = max(0.0, s.k * s.delta + s.c * rate) * dt
-    if Pn == 0.0:
-        return
-    Pt = -s.stop @ (u + s.K @ (s.n * Pn))  # the impulse that stops the slip ...
-    size = math.hypot(Pt[0], Pt[1])
-    if size > mu * Pn:  # ... or the cone's edge
-        Pt = Pt * (mu * Pn / size)
-    P = s.n * Pn + s.T.T @ Pt
-    cyl.push(P, s)
-    s.qd = s.qd - s.G @ P
-    s.P = s.P + P
+def _mv(A: list[list[float]], x: list[float]) -> list[float]:
+    """A x, for any length of x."""
+    return [sum(map(operator.mul, row, x)) for row in A]
 
 
-def _servo_step(s: _Striker, lim: float, dt: float) -> None:
-    tau = np.clip(-s.kp * s.err + s.kd * (s.qd_ref - s.qd), -lim, lim)
-    s.qd = s.qd + s.Minv @ tau * dt
-    s.err = s.err + (s.qd - s.qd_ref) * dt
+def _mv3(A: list[list[float]], x: list[float]) -> list[float]:
+    """A x for a 3-vector x, unrolled."""
+    x0, x1, x2 = x
+    return [r[0] * x0 + r[1] * x1 + r[2] * x2 for r in A]
 
 
-def _separated(strikers: Sequence[_Striker], cyl: _Cylinder) -> bool:
-    """Every contact that touched is open again and opening."""
-    for s in strikers:
-        opening = float(s.n @ (cyl.at(s) - s.J @ s.qd - s.drift)) >= 0.0
-        if not s.touched or s.delta > 0.0 or not opening:
-            return False
-    return True
+class _Contact:
+    """One striker's contact as the step loop runs it: its matrices as rows of floats,
+    its state (joint speeds, servo error, overlap, impulse) as lists."""
+
+    def __init__(self, s: _Striker):
+        self.s = s
+        self.n, self.drift = s.n.tolist(), s.drift.tolist()
+        self.R, self.WR, self.J, self.G = _rows(s.R), _rows(s.WR), _rows(s.J), _rows(s.G)
+        self.Minv, self.stop, self.TT = _rows(s.Minv), _rows(s.stop), _rows(s.T.T)
+        self.Kn = _mv(_rows(s.K), self.n)
+        self.kp, self.kd, self.qd_ref = s.kp.tolist(), s.kd.tolist(), s.qd_ref.tolist()
+        self.qd, self.err, self.P = s.qd.tolist(), s.err.tolist(), s.P.tolist()
+        self.delta, self.touched = s.delta, s.touched
+
+    def velocity(self, v: list[float], w: list[float]) -> list[float]:
+        """The cylinder's material point less the finger's, at the contact."""
+        Rw, Jq = _mv3(self.R, w), _mv(self.J, self.qd)
+        return [v[i] - Rw[i] - Jq[i] - self.drift[i] for i in range(3)]
+
+    def step(self, v: list[float], w: list[float], mass: float, mu: float, dt: float) -> None:
+        """One step of the contact (the spring's normal impulse, then friction's), the
+        cylinder's ``v`` and ``w`` changed in place."""
+        u = self.velocity(v, w)
+        n = self.n
+        rate = -(n[0] * u[0] + n[1] * u[1] + n[2] * u[2])  # the overlap's rate
+        self.delta += rate * dt
+        if self.delta <= 0.0:
+            return
+        self.touched = True
+        Pn = max(0.0, self.s.k * self.delta + self.s.c * rate) * dt
+        if Pn == 0.0:
+            return
+        # the impulse that stops the slip ... or the cone's edge
+        Pt = [-x for x in _mv3(self.stop, [u[i] + self.Kn[i] * Pn for i in range(3)])]
+        size = math.hypot(Pt[0], Pt[1])
+        if size > mu * Pn:
+            Pt = [x * (mu * Pn / size) for x in Pt]
+        TP = _mv(self.TT, Pt)
+        P = [n[i] * Pn + TP[i] for i in range(3)]
+        dw = _mv3(self.WR, P)
+        for i in range(3):
+            v[i] += P[i] / mass
+            w[i] += dw[i]
+            self.P[i] += P[i]
+        self.qd = [a - b for a, b in zip(self.qd, _mv3(self.G, P))]
+
+    def servo(self, lim: float, dt: float) -> None:
+        """One step of the joint servo, its torque clipped to +-``lim``."""
+        tau = [min(lim, max(-lim, -kp * e + kd * (r - q)))
+               for kp, e, kd, r, q in zip(self.kp, self.err, self.kd, self.qd_ref, self.qd)]
+        self.qd = [q + a * dt for q, a in zip(self.qd, _mv(self.Minv, tau))]
+        self.err = [e + (q - r) * dt for e, q, r in zip(self.err, self.qd, self.qd_ref)]
+
+    def opening(self, v: list[float], w: list[float]) -> bool:
+        """Whether the contact has touched, is open again and opening."""
+        u = self.velocity(v, w)
+        return (self.touched and self.delta <= 0.0
+                and self.n[0] * u[0] + self.n[1] * u[1] + self.n[2] * u[2] >= 0.0)
+
+    def store(self) -> None:
+        """The state back on the striker."""
+        s = self.s
+        s.qd, s.err, s.P = np.array(self.qd), np.array(self.err), np.array(self.P)
+        s.delta, s.touched = self.delta, self.touched
 
 
 def integrate(theta: float, p: Params, tip_velocities: Sequence[np.ndarray | None],
@@ -186,13 +227,18 @@ def _run(strikers: Sequence[_Striker], cyl: _Cylinder, mu: float, lim: float,
     """Step the contacts, then the servos, until every contact has separated."""
     if not strikers:
         return
+    contacts = [_Contact(s) for s in strikers]
+    v, w = cyl.v.tolist(), cyl.w.tolist()
     for _ in range(int(MAX_DURATIONS * STEPS)):
-        for s in strikers:
-            _contact_step(s, cyl, mu, dt)
-        for s in strikers:
-            _servo_step(s, lim, dt)
-        if _separated(strikers, cyl):
-            return
+        for c in contacts:
+            c.step(v, w, cyl.mass, mu, dt)
+        for c in contacts:
+            c.servo(lim, dt)
+        if all(c.opening(v, w) for c in contacts):
+            break
+    for c in contacts:
+        c.store()
+    cyl.v, cyl.w = np.array(v), np.array(w)
 
 
 @dataclass(frozen=True)
