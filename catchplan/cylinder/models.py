@@ -174,26 +174,34 @@ class CoulombModel:
         if self.fingers(th, p) is None:
             return Turn(math.nan, math.nan, time_in_reach(p))
         vmax = tip_speed_max(p)
-        v = self._speed_for_turn(th, p, vmax)
-        s = self.strike(th, p, v if math.isfinite(v) else vmax)
+        v, s = self._speed_for_turn(th, p, vmax)
         t_reach = time_in_reach(p, float(s.v_G[2]))
         P = 0.5 * sum(s.impulse) if math.isfinite(v) else math.nan
         return Turn(v, P, t_reach)
 
-    def _speed_for_turn(self, th: float, p: Params, vmax: float) -> float:
+    def _speed_for_turn(self, th: float, p: Params, vmax: float) -> tuple[float, Strike]:
+        """The tip speed that turns the cylinder by ``th`` (inf: none up to 3 ``vmax``) and
+        the strike at it (at ``vmax`` where there is none); each speed's strike solved once."""
         from scipy.optimize import brentq
 
-        if th <= 0:
-            return 0.0
+        strikes: dict[float, Strike] = {}
+
+        def strike(speed: float) -> Strike:
+            if speed not in strikes:
+                strikes[speed] = self.strike(th, p, speed)
+            return strikes[speed]
 
         def turn(speed):
-            s = self.strike(th, p, speed)
+            s = strike(speed)
             return min(s.omega * time_in_reach(p, float(s.v_G[2])), 10.0) - th
 
+        if th <= 0:
+            return 0.0, strike(0.0)
         hi = 3.0 * vmax
         if turn(hi) < 0:
-            return math.inf
-        return brentq(turn, 1e-9, hi, xtol=1e-9, rtol=1e-12)
+            return math.inf, strike(vmax)
+        v = brentq(turn, 1e-9, hi, xtol=1e-9, rtol=1e-12)
+        return v, strike(v)
 
 
 @dataclass(frozen=True)
