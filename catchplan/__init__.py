@@ -6,4 +6,8 @@ place pybullet is imported) and the command line :mod:`catchplan.cli` (click onl
 ``docs/design.md`` in the repository describes the layout and its conventions.
 """
 
+from . import _numerics
+
+_numerics.pin()  # before numpy loads: the same records on any x86-64 CPU
+
 __version__ = "0.1.0"

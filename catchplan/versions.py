@@ -14,10 +14,13 @@ PACKAGES = ("catchplan", "numpy", "scipy", "sympy", "matplotlib", "click", "pybu
 
 @lru_cache(maxsize=1)
 def versions() -> dict[str, str]:
+    from . import _numerics
+
     out = {"python": platform.python_version()}
     for name in PACKAGES:
         try:
             out[name] = metadata.version(name)
         except metadata.PackageNotFoundError:
             out[name] = "not installed"
+    out["numerics"] = _numerics.state
     return out

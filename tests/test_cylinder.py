@@ -249,7 +249,7 @@ def test_newton_fixed_point_equals_the_quasi_newton_one():
         if len(b.active) < 2:
             continue
         K = contact._delassus(b, p.cylinder.mass, contact.finger_inverse_mass(p))
-        basis = [np.array([b.normals[i], b.ax, b.zz]) for i in b.active]
+        basis = [b.basis(i) for i in b.active]
         Kl = {(a, c): basis[a] @ K[3 * a:3 * a + 3, 3 * c:3 * c + 3] @ basis[c].T
               for a in range(2) for c in range(2)}
         ul = [basis[a] @ b.u0[i] for a, i in enumerate(b.active)]
@@ -294,3 +294,58 @@ def test_strike_angles_put_each_tip_on_the_side_at_first_touch(p):
             assert gap(fg, q1 - math.radians(0.01)) > 0
             checked += 1
     assert checked > 80
+
+
+def _turn_about_axis(theta: float, beta: float) -> np.ndarray:
+    """The rotation by ``beta`` about the cylinder's axis (cos theta, sin theta, 0)."""
+    a = np.array([math.cos(theta), math.sin(theta), 0.0])
+    K = np.array([[0.0, -a[2], a[1]], [a[2], 0.0, -a[0]], [-a[1], a[0], 0.0]])
+    return np.eye(3) + math.sin(beta) * K + (1.0 - math.cos(beta)) * K @ K
+
+
+@pytest.mark.parametrize("beta", [0.03, -0.05])
+def test_an_elevated_strike_is_the_level_one_turned_about_the_axis(p, beta):
+    """The cylinder is the same after a turn about its axis: a strike whose contacts sit
+    (-beta, +beta) round it (F1's and F2's, on opposite sides) is the level strike of the
+    velocities turned back, its outcome turned forward -- and it is not the level strike
+    of the same velocities (the falling cylinder meets a tilted normal)."""
+    th = math.radians(40)
+    R = _turn_about_axis(th, beta)
+    v1, v2, fall = np.array([0.0, 1.8, 1.3]), np.array([0.0, -1.7, 1.2]), np.array([0.0, 0.0, -4.4])
+    m = C.finger_inverse_mass(p)
+    up = C.contact_solve(th, p, (v1, v2), fall, inv_m_finger=m, elevation=(-beta, beta))
+    level = C.contact_solve(th, p, (R.T @ v1, R.T @ v2), R.T @ fall, inv_m_finger=m)
+    assert up.v_G == pytest.approx(R @ level.v_G, abs=1e-8)  # the fixed point's tolerance
+    assert up.impulse == pytest.approx(level.impulse, rel=1e-8)
+    assert up.impulse_n == pytest.approx(level.impulse_n, rel=1e-8)
+    assert up.mode == level.mode
+    flat = C.contact_solve(th, p, (v1, v2), fall, inv_m_finger=m)
+    assert abs(up.impulse_n[0] / flat.impulse_n[0] - 1.0) > 0.05
+
+
+@pytest.mark.parametrize("phi", [0.0, 0.04, -0.07])
+def test_one_frictionless_contact_round_the_axis_takes_newtons_impulse(p, phi):
+    """F1 alone, no friction, its contact ``phi`` above the axis: the normal impulse is
+    (1 + e) v_n / (n K n), K = 1/m + (rho x n) W (rho x n) + 1/m_finger, with the contact
+    point on the surface, R from the axis, the normal pointing at the axis (computed here
+    from the level contact, not from the code's turn); to the solver's compliance (1e-6
+    of K, :func:`catchplan.cylinder.contact._delassus`)."""
+    th = math.radians(35)
+    q = p.replace({"cylinder.mu": 0.0})
+    c = q.cylinder
+    v1, fall = np.array([0.0, 1.6, 1.2]), np.array([0.0, 0.0, -4.4])
+    m_f = C.finger_inverse_mass(q)
+    got = C.contact_solve(th, q, (v1, None), fall, inv_m_finger=m_f, elevation=(phi, 0.0))
+    ax = np.array([math.cos(th), math.sin(th), 0.0])
+    level = np.append(C.geometry(th, q).p1, 0.0)  # F1's contact at the axis height
+    inward = np.array([-math.sin(th), math.cos(th), 0.0])
+    on_axis = level + c.radius * inward
+    n = np.cos(phi) * inward - np.sin(phi) * np.array([0.0, 0.0, 1.0])
+    rho = on_axis - c.radius * n
+    assert np.linalg.norm(np.cross(rho - on_axis, ax)) == pytest.approx(c.radius)
+    W = np.outer(ax, ax) / c.axial_inertia + (np.eye(3) - np.outer(ax, ax)) / c.inertia
+    arm = np.cross(rho, n)
+    K = 1.0 / c.mass + arm @ W @ arm + m_f
+    v_n = -(fall - v1) @ n  # approach along the normal
+    assert got.impulse_n[0] == pytest.approx((1 + c.e) * v_n / K, rel=3e-6)
+    assert got.v_G == pytest.approx(got.impulse_n[0] * n / c.mass, rel=1e-9)

@@ -199,19 +199,20 @@ class _Contact:
 
 
 def integrate(theta: float, p: Params, tip_velocities: Sequence[np.ndarray | None],
-              v_cyl=(0.0, 0.0, 0.0), D: float | None = None, chains=None) -> Strike:
+              v_cyl=(0.0, 0.0, 0.0), D: float | None = None, chains=None,
+              elevation=(0.0, 0.0)) -> Strike:
     """The ``compliant`` strike: F1's and F2's tip velocities (x, y, z) [m/s] as they touch
     (None: that finger absent), the cylinder's velocity before (not spinning); the cylinder
-    frame of docs/design.md. ``chains``: :func:`.strike.striker_chains` (found if not given)."""
+    frame of docs/design.md. ``chains``: :func:`.strike.striker_chains` (found if not given);
+    ``elevation``: each contact's, as :func:`.contact.contact_solve` takes it."""
     th = abs(check_theta(theta))
     c = p.cylinder
-    b = _bodies(th, p, tip_velocities, v_cyl, D, (0.0, 0.0))
+    b = _bodies(th, p, tip_velocities, v_cyl, D, (0.0, 0.0), elevation)
     chains = striker_chains(th, p) if chains is None else chains
-    T = np.array([b.ax, b.zz])
     w_s = 2.0 * math.pi * p.hand.servo_hz
     strikers = {i: _striker(chains[i][0], chains[i][1], root_index(i),
-                            np.asarray(tip_velocities[i], float), b.normals[i], b.rho[i], T,
-                            c.mass, b.W, w_s) for i in b.active}
+                            np.asarray(tip_velocities[i], float), b.normals[i], b.rho[i],
+                            b.basis(i)[1:], c.mass, b.W, w_s) for i in b.active}
     cyl = _Cylinder(np.asarray(v_cyl, float), np.zeros(3), c.mass)
     _springs(list(strikers.values()), c.e, c.duration)
     _run(list(strikers.values()), cyl, c.mu, p.hand.torque_limit, c.duration / STEPS)
@@ -261,11 +262,12 @@ class CompliantModel(CoulombModel):
         return integrate(theta, p, (np.array([0.0, speed, 0.0]), np.array([0.0, -speed, 0.0])),
                          (0.0, 0.0, -fall), D, **fingers)
 
-    def strike_with(self, theta, p, v1, v2, fall) -> Strike:
+    def strike_with(self, theta, p, v1, v2, fall, elevation=(0.0, 0.0)) -> Strike:
         fingers = self.fingers(theta, p)
         if fingers is None:
             return _no_strike(self.name)
-        return integrate(theta, p, (v1, v2), (0.0, 0.0, -fall), **fingers)
+        return integrate(theta, p, (v1, v2), (0.0, 0.0, -fall), elevation=elevation,
+                         **fingers)
 
 
 CYLINDER_MODELS.register(CompliantModel(

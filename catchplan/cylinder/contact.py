@@ -67,19 +67,23 @@ def _skew(v: np.ndarray) -> np.ndarray:
 @dataclass(frozen=True)
 class _Bodies:
     """The strike's mechanics: the cylinder's inverse inertia W (world), each contact's
-    arm rho from G and inward normal, the tangent axes, and the approaching contacts with
-    their relative velocity before."""
+    arm rho from G, inward normal and tangent round the axis (``tz``: up at an elevation
+    of 0), the axis, and the approaching contacts with their relative velocity before."""
 
     W: np.ndarray
     rho: list
     normals: list
     ax: np.ndarray
-    zz: np.ndarray
+    tz: list
     active: list
     u0: dict
 
+    def basis(self, i: int) -> np.ndarray:
+        """Contact ``i``'s orthonormal basis, rows: the normal, the axis, ``tz``."""
+        return np.array([self.normals[i], self.ax, self.tz[i]])
 
-def _bodies(th, p, tip_velocities, v_cyl, D, g) -> _Bodies:
+
+def _bodies(th, p, tip_velocities, v_cyl, D, g, elevation=(0.0, 0.0)) -> _Bodies:
     c = p.cylinder
     geo = geometry(th, p, D, g)
     ax = np.array([math.cos(th), math.sin(th), 0.0])
@@ -89,14 +93,23 @@ def _bodies(th, p, tip_velocities, v_cyl, D, g) -> _Bodies:
     It = c.inertia
     W = np.outer(ax, ax) / Iax + (np.outer(nn, nn) + np.outer(zz, zz)) / It
     G3 = np.array([g[0], g[1], 0.0])
-    rho = [np.append(geo.p1, 0.0) - G3, np.append(geo.p2, 0.0) - G3]
-    normals = [nn, -nn]  # into the cylinder
+    rho, normals, tz = [], [], []
+    for point, inward, phi in zip((geo.p1, geo.p2), (nn, -nn), elevation):
+        # the contact ``phi`` round the axis from the horizontal, upward: the surface
+        # point, its inward normal and its tangent round the axis turn together (phi = 0
+        # is the geometry's, to the bit)
+        cp, sp = math.cos(phi), math.sin(phi)
+        radial = -cp * inward + sp * zz  # outward, unit
+        # from the geometry's point round to this one (exactly nothing at phi = 0)
+        rho.append(np.append(point, 0.0) + c.radius * (inward + radial) - G3)
+        normals.append(-radial)  # into the cylinder
+        tz.append(sp * inward + cp * zz)
     active = [i for i, v in enumerate(tip_velocities) if v is not None]
     u0 = {}
     for i in active:
         u0[i] = np.asarray(v_cyl, float) - np.asarray(tip_velocities[i], float)
     active = [i for i in active if normals[i] @ u0[i] < 0]  # approaching only
-    return _Bodies(W, rho, normals, ax, zz, active, u0)
+    return _Bodies(W, rho, normals, ax, tz, active, u0)
 
 
 def _refuse_jam(th, p, D, g, mu) -> None:
@@ -222,26 +235,29 @@ def _strike(b: _Bodies, basis: dict, flat: np.ndarray, mass: float, mu: float) -
 def contact_solve(theta: float, p: Params, tip_velocities: Sequence[np.ndarray | None],
                   v_cyl=(0.0, 0.0, 0.0), mu: float | None = None, e: float | None = None,
                   D: float | None = None, g=(0.0, 0.0), inv_m_finger: float = 0.0,
-                  finger_W: Sequence[np.ndarray] | None = None) -> Strike:
+                  finger_W: Sequence[np.ndarray] | None = None,
+                  elevation=(0.0, 0.0)) -> Strike:
     """The ``coulomb`` strike for arbitrary 3-D tip velocities (None: that finger absent).
 
     ``tip_velocities[i]`` is finger i's velocity (x, y, z) at its contact [m/s];
     ``v_cyl`` the cylinder's velocity before (it is not spinning). The cylinder frame of
     docs/design.md with z up. ``finger_W`` (each finger's 3 x 3 mobility at its contact)
-    replaces the scalar ``inv_m_finger``. Returns omega toward the grasp, the impulses and
-    the mode.
+    replaces the scalar ``inv_m_finger``. ``elevation[i]`` [rad]: how far round the axis
+    finger i's contact lies above the horizontal through it (its inward normal tilted
+    down by as much; 0: at the axis height, where the fingers' lines meet it). Returns
+    omega toward the grasp, the impulses and the mode.
     """
     th = abs(check_theta(theta))
     c = p.cylinder
     mu = c.mu if mu is None else mu
     e = c.e if e is None else e
-    b = _bodies(th, p, tip_velocities, v_cyl, D, g)
+    b = _bodies(th, p, tip_velocities, v_cyl, D, g, elevation)
     if len(b.active) == 2 and inv_m_finger == 0 and finger_W is None and mu > 0:
         _refuse_jam(th, p, D, g, mu)
     if not b.active:
         return Strike("coulomb", 0.0, (0.0, 0.0), (0.0, 0.0), np.zeros(3), ())
     K = _delassus(b, c.mass, inv_m_finger, finger_W)
-    basis = {i: np.array([b.normals[i], b.ax, b.zz]) for i in b.active}  # rows: n, t_axis, t_z
+    basis = {i: b.basis(i) for i in b.active}  # rows: n, t_axis, t_z
     u = np.concatenate([b.u0[i] for i in b.active])
     Kl = {(a_, b_): basis[i] @ K[3 * a_:3 * a_ + 3, 3 * b_:3 * b_ + 3] @ basis[j].T
           for a_, i in enumerate(b.active) for b_, j in enumerate(b.active)}

@@ -66,9 +66,11 @@ class CylinderImpactModel(Protocol):
         ...
 
     def strike_with(self, theta: float, p: Params, v1: np.ndarray, v2: np.ndarray,
-                    fall: float) -> Strike:
+                    fall: float, elevation: tuple[float, float] = (0.0, 0.0)) -> Strike:
         """The strike that happened: F1's and F2's tip velocities (x, y, z), F1 pushing
-        +y and F2 -y, on a cylinder falling at ``fall``."""
+        +y and F2 -y, on a cylinder falling at ``fall``; each contact ``elevation`` [rad]
+        round the axis above the horizontal through it (:func:`.contact.contact_solve`;
+        a model in the horizontal plane takes both at 0)."""
         ...
 
     def omega_per_impulse(self, theta: float, p: Params, D: float | None = None) -> float:
@@ -114,8 +116,9 @@ class ImpulseModel:
         w = self.omega_per_impulse(th, p, D) * P
         return Strike(self.name, w, (P, P), (P, P), np.zeros(3))
 
-    def strike_with(self, theta, p, v1, v2, fall) -> Strike:
-        """The mean of the two push speeds (the vertical parts do not enter)."""
+    def strike_with(self, theta, p, v1, v2, fall, elevation=(0.0, 0.0)) -> Strike:
+        """The mean of the two push speeds (the vertical parts and the elevations do not
+        enter: the model is the horizontal plane's)."""
         return self.strike(theta, p, 0.5 * (float(v1[1]) + float(-v2[1])))
 
     def omega_from_impulse(self, theta, p, impulse) -> float:
@@ -152,11 +155,12 @@ class CoulombModel:
         return push_strike(theta, p, (speed, speed), fall, p.cylinder.mu, p.cylinder.e, D,
                            **fingers)
 
-    def strike_with(self, theta, p, v1, v2, fall) -> Strike:
+    def strike_with(self, theta, p, v1, v2, fall, elevation=(0.0, 0.0)) -> Strike:
         fingers = self.fingers(theta, p)
         if fingers is None:
             return _no_strike(self.name)
-        return contact_solve(abs(theta), p, (v1, v2), (0.0, 0.0, -fall), **fingers)
+        return contact_solve(abs(theta), p, (v1, v2), (0.0, 0.0, -fall), elevation=elevation,
+                             **fingers)
 
     def omega_per_impulse(self, theta: float, p: Params, D: float | None = None,
                           speed: float | None = None, fall: float | None = None) -> float:

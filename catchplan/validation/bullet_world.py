@@ -31,7 +31,7 @@ from catchplan.params import GRAVITY, Params
 
 from . import hand as hand_mod
 from .vision import TARGET_RGBA
-from .world import SUBSTEPS, ServoPlan, World
+from .world import SUBSTEPS, ContactTally, ServoPlan, Touch, World
 
 
 def _log_to_stderr() -> bool:
@@ -278,8 +278,8 @@ class BulletWorld(World):
         self.pb.stepSimulation(physicsClientId=self.client)
 
     def step(self, watch: int | None = None,
-             impulses: dict[str, float] | None = None) -> list[tuple[float, str]]:
-        touches = super().step(watch, impulses)
+             tally: ContactTally | None = None) -> list[tuple[float, str]]:
+        touches = super().step(watch, tally)
         if self.gui:  # watchable: GUI_SLOWDOWN wall seconds per simulated second
             import time
 
@@ -293,10 +293,11 @@ class BulletWorld(World):
     def link_name(self, index: int) -> str:
         return "palm" if index == -1 else self._link_names[index]
 
-    def _touching(self, body: int) -> list[tuple[str, np.ndarray, float, float]]:
+    def _touching(self, body: int) -> list[Touch]:
         """pybullet's contact points of ``body`` with the hand that touch: it also reports
-        pairs that are only near (contactDistance > 0), which would detect a knock early."""
-        return [(self.link_name(cp[4]), np.array(cp[5]), cp[9], cp[8])
+        pairs that are only near (contactDistance > 0), which would detect a knock early.
+        Its normal (``contactNormalOnB``) points from the hand (B) toward the target (A)."""
+        return [Touch(self.link_name(cp[4]), np.array(cp[5]), cp[9], cp[8], np.array(cp[7]))
                 for cp in self.pb.getContactPoints(bodyA=body, bodyB=self.hand,
                                                    physicsClientId=self.client)
                 if cp[8] <= 0.0]

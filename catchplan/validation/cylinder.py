@@ -44,7 +44,7 @@ from .estimator import FreeFallEstimator
 from .run import summarize_cylinder
 from .simtarget import Control, RefereeSpec, SimTarget
 from .engines import DEFAULT_ENGINE
-from .world import TICK, World
+from .world import TICK, ContactTally, World
 
 SETTLE, WINDOW, REST_SPEED = judge.SETTLE, judge.WINDOW, judge.REST_SPEED
 
@@ -116,6 +116,7 @@ class CylinderRecord:
     vc_fallback_ticks: int
     position_error: float = math.nan
     tip_velocity: list = field(default_factory=list)
+    contact_elevation: list = field(default_factory=list)  # F1's, F2's [rad]
     fall_speed: float = math.nan
     t_aligned: float = math.nan
     fallback: str = ""  # why the controller closed plainly instead of striking
@@ -149,9 +150,23 @@ class CylinderRecord:
             "vc_fallback_ticks": self.vc_fallback_ticks,
             "position_error_mm": rounded(self.position_error * 1e3),
             "tip_velocity_m_s": [[rounded(x, 4) for x in v] for v in self.tip_velocity],
+            "contact_elevation_deg": [rounded(deg(x)) for x in self.contact_elevation],
             "fall_speed_m_s": rounded(self.fall_speed),
             "t_aligned_s": rounded(self.t_aligned), "fallback": self.fallback,
         }
+
+
+def contact_elevation(normal, axis) -> float:
+    """How far round the cylinder's ``axis`` (world, unit) a contact with inward
+    ``normal`` (world, unit) lies above the horizontal through the axis [rad]: 0 where
+    the fingers' lines meet it, positive above (the normal into the cylinder tilted
+    down). The strike models take it (:meth:`~catchplan.cylinder.CylinderImpactModel.
+    strike_with`): with the cylinder falling 4 m/s past the rising tips, 1 deg of it
+    changes the normal approach by about 0.1 m/s."""
+    n = np.asarray(normal, float)
+    a = np.asarray(axis, float)
+    radial = n - (n @ a) * a
+    return float(math.atan2(-radial[2], math.hypot(radial[0], radial[1])))
 
 
 def axis_angle(world: World, orn) -> float:
@@ -173,15 +188,17 @@ def level_quaternion(world: World, theta: float):
 @dataclass
 class StrikeLog:
     """The strikes as they happened (None until they do): each striker's first touching
-    sub-step, its tip velocity (at the start of that tick) and the fall speed then, theta
-    at the first; the normal impulses while they strike; omega and the impulses right
-    after (the first tick that ends with both strikers off)."""
+    sub-step, its tip velocity (at the start of that tick), the fall speed then and its
+    contact's elevation (:func:`contact_elevation`), theta at the first; the contacts'
+    tally while they strike (normal impulses, first normals); omega and the impulses
+    right after (the first tick that ends with both strikers off)."""
 
     first: list = field(default_factory=lambda: [None, None])
     tip_v: list = field(default_factory=lambda: [None, None])
     fall_at: list = field(default_factory=lambda: [None, None])
+    elevation: list = field(default_factory=lambda: [None, None])
     theta_at: float | None = None
-    impulses: dict = field(default_factory=dict)
+    tally: ContactTally = field(default_factory=ContactTally)
     omega_meas: float | None = None
     impulse_meas: list | None = None
 
@@ -272,11 +289,11 @@ class CylinderEpisode:
     def film_reference(self) -> float | None:
         return self.ctrl.t_hit
 
-    def before_step(self, world: World) -> dict | None:
+    def before_step(self, world: World) -> ContactTally | None:
         lg, rl = self.log, self.roles
         self._tips = {f: world.tip_velocity(f) for f in (rl.f1, rl.f2)} if not lg.both else None
         striking = lg.started and lg.omega_meas is None
-        return lg.impulses if striking or not lg.both else None
+        return lg.tally if striking or not lg.both else None
 
     def after_step(self, world: World, t: float, touches, state) -> None:
         self._first_touches(world, touches, state)
@@ -286,8 +303,8 @@ class CylinderEpisode:
                 # the first tick that ends with both strikers off: omega after the strikes
                 _, _, _, w = world.body_state(self.body)
                 lg.omega_meas = -float(w[2]) * self.roles.sign
-                lg.impulse_meas = [lg.impulses.get(f"{self.roles.f1}_link2", 0.0),
-                                   lg.impulses.get(f"{self.roles.f2}_link2", 0.0)]
+                lg.impulse_meas = [lg.tally.impulses.get(f"{self.roles.f1}_link2", 0.0),
+                                   lg.tally.impulses.get(f"{self.roles.f2}_link2", 0.0)]
         end = self.window.end
         if end is not None and self.t_aligned is None:
             # when the axis first comes within the grasp tolerance, from the strikes
@@ -304,6 +321,8 @@ class CylinderEpisode:
                 lg.first[i] = tt
                 lg.tip_v[i] = self._tips[(rl.f1, rl.f2)[i]]  # at the start of the tick
                 lg.fall_at[i] = float(-state[2][2])
+                lg.elevation[i] = contact_elevation(lg.tally.normals[name],
+                                                    world.rotation(state[1])[:, 2])
                 if lg.theta_at is None:
                     lg.theta_at = axis_angle(world, state[1])
 
@@ -369,6 +388,7 @@ class CylinderEpisode:
             vision_frames=feed.frames, vc_fallback_ticks=ctrl.fallback_ticks,
             position_error=float(np.mean(self.pos_err)) if self.pos_err else math.nan,
             tip_velocity=[list(map(float, v)) for v in lg.tip_v if v is not None],
+            contact_elevation=[x for x in lg.elevation if x is not None],
             fall_speed=self._fall_speed(),
             t_aligned=_nan(self.t_aligned), fallback=ctrl.fallback)
 
@@ -379,13 +399,14 @@ class CylinderEpisode:
 
     def _every_model(self, lg: StrikeLog) -> tuple[dict, dict]:
         """Every model's omega for the strike that happened (the measured tip velocities,
-        theta and fall speed), and for the measured normal impulses where the model's omega
-        follows from the impulse alone."""
+        theta, fall speed and contact elevations), and for the measured normal impulses
+        where the model's omega follows from the impulse alone."""
         th = lg.theta_at
         if lg.tip_v[0] is None or lg.tip_v[1] is None or th is None \
                 or abs(th) >= math.pi / 2 - 1e-6:
             return {}, {}
-        at_contact, _ = predict(abs(th), self.p_sim, lg.tip_v[0], lg.tip_v[1], _mean(lg.fall_at))
+        at_contact, _ = predict(abs(th), self.p_sim, lg.tip_v[0], lg.tip_v[1], _mean(lg.fall_at),
+                                lg.elevation)
         from_impulse = {}
         if lg.impulse_meas is not None:
             P = 0.5 * (lg.impulse_meas[0] + lg.impulse_meas[1])
@@ -466,8 +487,8 @@ def _text_row(r: dict) -> dict:
 
 
 _REFEREE = RefereeSpec(
-    keys=("theta_deg", "strike_dt_ms", "root_speed_rad_s", "omega_meas_rad_s",
-          "omega_at_contact_rad_s"),
+    keys=("theta_deg", "strike_dt_ms", "root_speed_rad_s", "contact_elevation_deg",
+          "omega_meas_rad_s", "omega_at_contact_rad_s"),
     measured="omega_meas_rad_s", predicted="omega_at_contact_rad_s", unit="%",
     case=("theta_deg",), error_text="% of the measured omega", what="the strikes",
     quantity="omega", x="theta_deg", x_label="theta [deg]", y_label="[% of measured omega]",

@@ -132,17 +132,18 @@ def _plan_strike(p_sim: Params, theta_deg: float, fall_speed: float, model: str)
     return StrikePlan(g, w, pl.feasible, need, omega, impulse)
 
 
-def predict(theta_abs: float, p_sim: Params, v1, v2, fall_speed: float):
+def predict(theta_abs: float, p_sim: Params, v1, v2, fall_speed: float,
+            elevation=(0.0, 0.0)):
     """Every model's omega [rad/s] and mean impulse [N s] for a strike with tip
     velocities v1 (F1) and v2 (F2) [m/s, world, either sign of theta: only the push and
-    vertical parts enter] on a cylinder falling at ``fall_speed``
-    (:meth:`~catchplan.cylinder.CylinderImpactModel.strike_with`)."""
+    vertical parts enter] on a cylinder falling at ``fall_speed``, the contacts at
+    ``elevation`` [rad] (:meth:`~catchplan.cylinder.CylinderImpactModel.strike_with`)."""
     # cylinder frame: F1 pushes +y, F2 -y; the push part is along each finger's push axis
     c1 = np.array([0.0, float(abs(v1[1])), float(v1[2])])
     c2 = np.array([0.0, -float(abs(v2[1])), float(v2[2])])
     omega, impulse = {}, {}
     for name, m in cyl_model.CYLINDER_MODELS.items():
-        s = m.strike_with(theta_abs, p_sim, c1, c2, fall_speed)
+        s = m.strike_with(theta_abs, p_sim, c1, c2, fall_speed, tuple(elevation))
         omega[name] = float(s.omega)
         impulse[name] = float(0.5 * (s.impulse[0] + s.impulse[1]))
     return omega, impulse

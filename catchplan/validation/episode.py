@@ -34,7 +34,7 @@ from catchplan.params import GRAVITY, Params
 from . import vision
 from .judge import HoldTest, Window
 from .engines import DEFAULT_ENGINE, open_world
-from .world import TICK, World
+from .world import TICK, ContactTally, World
 
 #: Height above the palm [m] at which the simulated part of the fall begins.
 START_HEIGHT = 0.50
@@ -140,8 +140,8 @@ class Episode(Protocol):
         """The time the filmstrip's frames are placed around (the planned contact)."""
         ...
 
-    def before_step(self, world: World) -> dict | None:
-        """Note what the books need from before the step; the impulse tally to fill, if any."""
+    def before_step(self, world: World) -> ContactTally | None:
+        """Note what the books need from before the step; the contact tally to fill, if any."""
         ...
 
     def after_step(self, world: World, t: float, touches, state) -> None:
@@ -209,7 +209,7 @@ def run(p: Params, ep: Episode, rng: np.random.Generator, vision_mode: str = "re
             if hold is not None:
                 world.set_gravity(hold.gravity(t, GRAVITY))
             tally = ep.before_step(world)
-            touches = world.step(watch=body, impulses=tally)
+            touches = world.step(watch=body, tally=tally)
             ep.after_step(world, t, touches, state)
             go, hold = _judge_tick(ep, world, body, touches, state, hold)
             if not go or (until_acted and ep.acted()):

@@ -47,7 +47,7 @@ from catchplan.params import GRAVITY, Params
 
 from . import hand as hand_mod
 from .vision import TARGET_RGBA
-from .world import TICK, ServoPlan, World
+from .world import TICK, ServoPlan, Touch, World
 
 #: Physics steps in a contact's duration (``mujoco.contact_ms``): the steps per tick follow.
 STEPS_PER_CONTACT = 16
@@ -571,9 +571,10 @@ class MujocoWorld(World):
     def _physics_step(self) -> None:
         self.mj.mj_step(self.model, self.data)
 
-    def _touching(self, body: int) -> list[tuple[str, np.ndarray, float, float]]:
+    def _touching(self, body: int) -> list[Touch]:
         """MuJoCo's contacts of the last step between ``body`` and the hand (the forces
-        that acted in it): position on the target's surface, normal force."""
+        that acted in it): position on the target's surface, normal force, the normal
+        turned to point from the hand into the target."""
         d = self.data
         if d.ncon == 0:
             return []
@@ -596,7 +597,7 @@ class MujocoWorld(World):
                 continue
             self.mj.mj_contactForce(self.model, d, i, f6)
             point = con.pos[i] - con.frame[i, :3] * (0.5 * dist * sign)
-            out.append((link, point, float(f6[0]), dist))
+            out.append(Touch(link, point, float(f6[0]), dist, -sign * con.frame[i, :3].copy()))
         return out
 
     # --- finger kinematics ---------------------------------------------------------------

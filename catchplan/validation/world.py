@@ -28,8 +28,8 @@ from __future__ import annotations
 import abc
 import contextlib
 import math
-from dataclasses import dataclass
-from typing import ClassVar
+from dataclasses import dataclass, field
+from typing import ClassVar, NamedTuple
 
 import numpy as np
 
@@ -57,6 +57,30 @@ class ServoPlan:
     vr: np.ndarray
     kp: np.ndarray
     kd: np.ndarray
+
+
+class Touch(NamedTuple):
+    """One contact of a target with the hand, as the step that resolved it found it."""
+
+    link: str  # the hand's link ("palm", "M_link2", ...)
+    point: np.ndarray  # on the target's surface, world [m]
+    force: float  # normal force [N]
+    depth: float  # signed distance, <= 0 touching [m]
+    normal: np.ndarray  # unit, world, from the hand into the target
+
+
+@dataclass
+class ContactTally:
+    """What :meth:`World.step` keeps of a watched target's contacts while asked: each
+    touching link's normal impulse on the target (normal force x sub-step) [N s], summed,
+    and its contact normal (:attr:`Touch.normal`) at the first sub-step it touched."""
+
+    impulses: dict[str, float] = field(default_factory=dict)
+    normals: dict[str, np.ndarray] = field(default_factory=dict)
+
+    def add(self, touch: Touch, dt: float) -> None:
+        self.impulses[touch.link] = self.impulses.get(touch.link, 0.0) + touch.force * dt
+        self.normals.setdefault(touch.link, touch.normal)
 
 
 def quaternion_matrix(q) -> np.ndarray:
@@ -189,9 +213,9 @@ class World(abc.ABC):
         """One physics step of ``dt``."""
 
     @abc.abstractmethod
-    def _touching(self, body: int) -> list[tuple[str, np.ndarray, float, float]]:
-        """The contacts of ``body`` with the hand that touch after the last physics step:
-        (link name, position on the target, normal force [N], penetration [m] <= 0)."""
+    def _touching(self, body: int) -> list[Touch]:
+        """The contacts of ``body`` with the hand that touch after the last physics step
+        (:class:`Touch`, penetration <= 0)."""
 
     @abc.abstractmethod
     def render(self, cam) -> np.ndarray:
@@ -249,9 +273,8 @@ class World(abc.ABC):
         w = J.T @ n
         return float(1.0 / (w @ np.linalg.solve(M, w)))
 
-    def contacts(self, body: int) -> list[tuple[str, np.ndarray, float, float]]:
-        """Touching contacts of ``body`` with the hand: (link name, position on the target,
-        normal force [N], penetration [m])."""
+    def contacts(self, body: int) -> list[Touch]:
+        """Touching contacts of ``body`` with the hand (:class:`Touch`)."""
         return self._touching(body)
 
     def drive(self, targets: dict[str, float], velocities: dict[str, float] | None = None,
@@ -330,7 +353,7 @@ class World(abc.ABC):
         self._ref = {}
 
     def step(self, watch: int | None = None,
-             impulses: dict[str, float] | None = None) -> list[tuple[float, str]]:
+             tally: ContactTally | None = None) -> list[tuple[float, str]]:
         """Advance one tick (``substeps`` physics steps).
 
         With ``watch`` a target body, returns the (time, link name) of every sub-step
@@ -338,8 +361,8 @@ class World(abc.ABC):
         find a contact in the posture the step began in and resolve it there (Bullet's
         collision pass and MuJoCo's ``mj_forward`` run before the step integrates; a test
         holds the reported penetration equal to the gap before the step). A 1 ms knock can
-        begin and end inside one tick. With ``impulses`` too, adds each touching link's
-        normal impulse on the target (normal force x sub-step) [N s] to ``impulses[name]``.
+        begin and end inside one tick. With ``tally`` too, adds each touch to it
+        (:class:`ContactTally`: impulses, first normals).
         """
         touches = []
         with self._quiet():
@@ -348,10 +371,10 @@ class World(abc.ABC):
                 self._physics_step()
                 if watch is not None:
                     t = self.ticks * TICK + k * self.dt
-                    for name, _, force, _ in self._touching(watch):
-                        touches.append((t, name))
-                        if impulses is not None:
-                            impulses[name] = impulses.get(name, 0.0) + force * self.dt
+                    for touch in self._touching(watch):
+                        touches.append((t, touch.link))
+                        if tally is not None:
+                            tally.add(touch, self.dt)
         self.ticks += 1
         self.t = self.ticks * TICK
         return touches

@@ -71,6 +71,10 @@ def test_the_cylinder_case_reports_omega_in_percent(runner):
         for m, pred in x["omega_at_contact_rad_s"].items():
             assert x["error"][m] == pytest.approx(
                 100 * (x["omega_meas_rad_s"] - pred) / x["omega_meas_rad_s"], abs=1e-6)
+        assert len(x["contact_elevation_deg"]) == 2  # each strike's, where it touched
+    # at the contact that happened (its elevation too) the default is within issue 12's 10 %
+    (bullet,) = [x for x in at40 if x["engine"] == "pybullet"]
+    assert abs(bullet["error"]["coulomb"]) <= 10.0
     # at the grasp tolerance the strike is called off, in both engines
     at10 = [x for x in recs if x["theta_deg"] == 10.0]
     assert all(x["omega_meas_rad_s"] is None and "no turn needed" in x["reason"] for x in at10)

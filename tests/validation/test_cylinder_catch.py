@@ -150,6 +150,39 @@ def test_seeded_catch_at_fifty_degrees(catch50):
         assert key in j
 
 
+def test_the_strikes_are_predicted_where_they_touched(p, catch50):
+    """The record keeps each strike's contact elevation (how far round the axis above its
+    height the tip met the cylinder, from the engine's contact normal). At it, ``coulomb``
+    is within issue 12's 10 % of the measured omega; taken at the axis height, as a plan
+    does, it is not: the cylinder falls at 4.4 m/s past the rising tips, and a tilted
+    normal takes a share of the approach."""
+    r = catch50
+    assert len(r.contact_elevation) == 2
+    assert max(abs(math.degrees(x)) for x in r.contact_elevation) > 0.5
+    err = abs(r.omega_meas - r.omega_at_contact["coulomb"]) / r.omega_meas
+    level, _ = cc.predict(abs(r.theta_meas), cc.sim_params(p, abs(r.theta_meas)),
+                          r.tip_velocity[0], r.tip_velocity[1], r.fall_speed)
+    assert err <= 0.10 < abs(r.omega_meas - level["coulomb"]) / r.omega_meas
+    assert r.to_json()["contact_elevation_deg"] == [
+        pytest.approx(math.degrees(x), abs=1e-6) for x in r.contact_elevation]
+
+
+def test_a_contact_elevation_is_the_normals_tilt_round_the_axis():
+    """The elevation of a contact from its inward normal: 0 for a horizontal normal across
+    the axis, phi where the normal is tilted down by phi about it, whatever the normal's
+    part along the axis and the axis's heading."""
+    from catchplan.validation.cylinder import contact_elevation
+
+    for heading in (0.0, 0.7, -1.9):
+        a = np.array([math.cos(heading), math.sin(heading), 0.0])
+        across = np.array([-a[1], a[0], 0.0])
+        for phi in (0.0, 0.05, -0.3):
+            n = math.cos(phi) * across - math.sin(phi) * np.array([0.0, 0.0, 1.0])
+            skew = (n + 0.2 * a) / np.linalg.norm(n + 0.2 * a)  # a part along the axis
+            assert contact_elevation(skew, a) == pytest.approx(phi, abs=1e-12)
+            assert contact_elevation(-n, a) == pytest.approx(-phi, abs=1e-12)
+
+
 def test_mirrored_catch_strikes_with_the_other_side_finger(p):
     r = run_cylinder(p, CylinderTrial(math.radians(-40.0), seed=1))
     assert r.caught, r.reason

@@ -19,6 +19,7 @@ from catchplan.validation import hand as H
 from catchplan.validation import mujoco_world as MW
 from catchplan.validation.bullet_world import BulletWorld
 from catchplan.validation.mujoco_world import MujocoWorld
+from catchplan.validation.world import ContactTally
 
 
 @pytest.fixture(scope="module", params=[{}, {"hand.rotor_inertia": 3e-4, "finger.l1": 0.08,
@@ -155,13 +156,15 @@ def test_a_contact_is_reported_on_the_targets_surface():
         body = w.add_ball((0.0, -0.01, r - 1e-5))
         for _ in range(200):
             w.step()
-        tally: dict[str, float] = {}
+        tally = ContactTally()
         points = []
         for _ in range(100):
-            w.step(watch=body, impulses=tally)
-            points += [(pt, dist) for link, pt, _, dist in w.contacts(body) if link == "palm"]
-        assert set(tally) == {"palm"}
-        assert tally["palm"] / 0.1 == pytest.approx(p.ball.mass * params.GRAVITY, rel=0.01)
+            w.step(watch=body, tally=tally)
+            points += [(c.point, c.depth) for c in w.contacts(body) if c.link == "palm"]
+        assert set(tally.impulses) == {"palm"}
+        assert tally.impulses["palm"] / 0.1 == pytest.approx(p.ball.mass * params.GRAVITY, rel=0.01)
+        # the normal points from the hand into the ball: straight up off the palm
+        assert tally.normals["palm"] == pytest.approx([0.0, 0.0, 1.0], abs=1e-6)
         pos = w.body_state(body)[0]
         pt, dist = points[-1]
         assert dist <= 0.0 and pt[2] < pos[2]

@@ -10,7 +10,7 @@ import pytest
 from catchplan.params import GRAVITY
 from catchplan.validation import hand as H
 from catchplan.validation.bullet_world import BulletWorld as World
-from catchplan.validation.world import TICK
+from catchplan.validation.world import TICK, ContactTally
 
 
 @pytest.fixture
@@ -133,6 +133,21 @@ def test_ball_falls_freely(p):
             w.step()
         pos, _, lin, _ = w.body_state(body)
         assert lin[2] == pytest.approx(-GRAVITY * 0.1, rel=1e-3)  # no damping on the ball
+
+
+def test_a_resting_balls_tally_carries_its_weight_along_the_palms_normal(p):
+    """A ball resting on the palm: the tallied normal impulses carry its weight, and the
+    first contact normal points from the hand into the ball (straight up)."""
+    with World(p) as w:
+        body = w.add_ball((0.0, -0.01, p.ball.radius + 1e-4))
+        for _ in range(200):
+            w.step()
+        tally = ContactTally()
+        for _ in range(100):
+            w.step(watch=body, tally=tally)
+        assert set(tally.impulses) == {"palm"}
+        assert tally.impulses["palm"] / 0.1 == pytest.approx(p.ball.mass * GRAVITY, rel=0.01)
+        assert tally.normals["palm"] == pytest.approx([0.0, 0.0, 1.0], abs=1e-9)
 
 
 def test_effective_mass_matches_the_mass_matrix_by_impulse(p):

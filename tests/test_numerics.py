@@ -1,0 +1,38 @@
+"""The numerics are pinned before numpy loads (catchplan._numerics): the same record on
+any x86-64 CPU. A process that loads numpy first says so in its records' versions."""
+
+from __future__ import annotations
+
+import os
+import platform
+import subprocess
+import sys
+
+import pytest
+
+from catchplan import _numerics
+from catchplan.versions import versions
+
+x86 = pytest.mark.skipif(platform.machine().lower() not in ("x86_64", "amd64"),
+                         reason="the pins are x86-64's")
+
+
+@x86
+def test_this_process_runs_the_pinned_kernels():
+    from numpy._core._multiarray_umath import __cpu_features__
+
+    assert versions()["numerics"] == _numerics.state == "pinned"
+    assert os.environ["OPENBLAS_CORETYPE"] == _numerics.OPENBLAS_CORE
+    for feature in _numerics.NUMPY_ABOVE_BASELINE.split():
+        assert not __cpu_features__.get(feature, False), feature
+
+
+@x86
+def test_numpy_loaded_first_is_said_not_hidden():
+    code = ("import numpy, catchplan; from catchplan.versions import versions; "
+            "print(versions()['numerics'])")
+    env = {k: v for k, v in os.environ.items()
+           if k not in ("OPENBLAS_CORETYPE", "NPY_DISABLE_CPU_FEATURES")}
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
+                         env=env, check=True).stdout.strip()
+    assert out == "numpy was loaded first"
