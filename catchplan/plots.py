@@ -265,12 +265,18 @@ def fig_omega_sim(records: Sequence[dict], title: str = "", in_step_ms: float = 
 
 
 def _model_means(rows, th, step) -> dict[str, list[float]]:
-    """Per model, the mean prediction for the in-step strikes at each abs(theta)."""
+    """Per model, the mean prediction for the in-step strikes at each abs(theta) (NaN where
+    the model has none there: a strike out of the simulated finger's reach)."""
     levels = sorted(set(th[step].tolist()))
     names = sorted({k for r in rows for k in r["omega_at_contact_rad_s"]})
-    return {name: [float(np.mean([r["omega_at_contact_rad_s"][name]
-                                  for r, t, ok in zip(rows, th, step) if ok and t == lv]))
-                   for lv in levels] for name in names}
+
+    def mean(name, lv):
+        got = [r["omega_at_contact_rad_s"].get(name) for r, t, ok in zip(rows, th, step)
+               if ok and t == lv]
+        got = [x for x in got if x is not None]
+        return float(np.mean(got)) if got else math.nan
+
+    return {name: [mean(name, lv) for lv in levels] for name in names}
 
 
 def _draw_model_means(ax, levels, means: dict[str, list[float]]) -> None:

@@ -18,3 +18,18 @@ def test_docs_build_without_a_warning(tmp_path):
     assert "catchplan validate" in commands and "--strike-offset-ms" in commands
     api = (tmp_path / "html" / "api.html").read_text()
     assert "catchplan.validation.judge" in api and "catchplan.ball.inverse" in api
+
+
+def test_every_result_table_is_the_records(tmp_path):
+    """Each table that ``docs/tables.py`` reads off the committed records stands, cell for
+    cell, in README.md or docs/: a record regenerated without its table fails here."""
+    import importlib.util
+
+    spec = importlib.util.spec_from_file_location("tables", ROOT / "docs" / "tables.py")
+    tables = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(tables)
+    docs = [ROOT / "README.md", *sorted((ROOT / "docs").glob("*.md"))]
+    # a table may stand indented in a list item
+    text = "\n".join(line.strip() for p in docs for line in p.read_text().split("\n"))
+    missing = [name for name, make in tables.TABLES.items() if make() not in text]
+    assert not missing, f"tables not in the docs as the records give them: {missing}"

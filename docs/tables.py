@@ -1,0 +1,433 @@
+"""Print the result tables of README.md and docs/ from the committed records.
+
+Run from the repository root with the project installed::
+
+    python docs/tables.py            # every table
+    python docs/tables.py ball-controls cylinder-controls   # some
+
+Each table is read off the logs and documents in figures/ with the same library functions
+the command line's summaries use (``catchplan sweep --summary``, ``catchplan referee
+--summary``), so a table in the docs is a command's output, not a hand-made one;
+``tests/test_docs.py`` holds the docs to them.
+"""
+
+from __future__ import annotations
+
+import json
+import math
+import sys
+from pathlib import Path
+
+from catchplan.validation import referee, sweep
+
+ROOT = Path(__file__).resolve().parents[1]
+FIG = ROOT / "figures"
+
+
+def _log(name: str) -> list[dict]:
+    lines, _ = sweep.read_log(FIG / name)
+    return lines
+
+
+def _doc(name: str) -> dict:
+    return json.loads((FIG / name).read_text())
+
+
+def p_text(p: float) -> str:
+    """A p-value as the tables print it: two figures, exponent without padding."""
+    if p < 1e-3:
+        mant, exp = f"{p:.1e}".split("e")
+        return f"{mant}e{int(exp)}"
+    return f"{p:.2g}"
+
+
+def sgn(x: float, unit: str = "°") -> str:
+    """A signed angle with a true minus (−20°, +5°, 0°)."""
+    if round(x, 6) == 0:
+        return f"0{unit}"
+    return f"{'+' if x > 0 else '−'}{abs(x):g}{unit}"
+
+
+def table(header: list[str], rows: list[list[str]]) -> str:
+    out = ["| " + " | ".join(header) + " |", "|" + "---|" * len(header)]
+    out += ["| " + " | ".join(r) + " |" for r in rows]
+    return "\n".join(out)
+
+
+def _key(r: dict, *names: str) -> tuple:
+    return tuple(round(float(r[n]), 9) for n in names)
+
+
+def _count(r: dict, which: str = "") -> str:
+    return f"{r[which + 'caught']}/{r[which + 'reachable']}"
+
+
+def _versus(r: dict) -> str:
+    return f"{_count(r, 'control_')} (p = {p_text(r['fisher_p'])})"
+
+
+def ball_controls() -> str:
+    """The ball strategy against its controls (README, docs/results.md)."""
+    strat = _log("ball-strategy.jsonl")
+    alpha0 = {_key(r, "D_cm", "drop.scatter"): r
+              for r in sweep.compare_logs(strat, _log("ball-alpha0.jsonl"))}
+    paper = {_key(r, "D_cm", "drop.scatter"): r
+             for r in sweep.compare_logs(strat, _log("ball-paper.jsonl"))}
+    offset = {_key(r, "D_cm", "drop.scatter", "q1d_offset"): r
+              for r in sweep.compare(_log("ball-offset.jsonl"), "q1d_offset", 0.0)}
+    passive = {_key(r, "D_cm", "drop.scatter"): r
+               for r in sweep.compare(_log("ball-passive.jsonl"), "passive", 0.0)}
+    rows = []
+    for k, r in alpha0.items():
+        D, s = k
+        rows.append([f"{D:g} cm", f"{s * 1000:g} mm", f"{_count(r)} ({sgn(r['alpha_d'])})",
+                     _versus(r), _versus(paper[k]), _versus(offset[(D, s, 20.0)]),
+                     _versus(offset[(D, s, -20.0)]), _versus(passive[k])])
+    return table(["D", "scatter", "strategy (α_d)", "α_d = 0 (the paper's)", "`paper` model",
+                  "q1d + 20° ¹", "q1d − 20° ¹", "passive ¹"], rows)
+
+
+def ball_strategy() -> str:
+    """The preset's ball strategy, per D (docs/results.md)."""
+    import tomllib
+
+    doc = tomllib.loads((ROOT / "catchplan/presets/strategies/namiki2004-ball.toml").read_text())
+    cells = sorted(doc["choice"], key=lambda c: c["D_cm"])
+    head = ["D"] + [f"{c['D_cm']:g} cm" for c in cells]
+    return table(head, [["α_d"] + [sgn(c["alpha_d_deg"]) for c in cells],
+                        ["confirmed"] + [f"{c['caught']}/{c['trials'] - c['unreachable']}"
+                                         for c in cells]])
+
+
+def ball_alpha_bands() -> str:
+    """Per D of the alpha_d sweep: the catching alpha_d, and choose_alpha's pick (README)."""
+    from catchplan import params
+    from catchplan.validation import ball
+
+    lines = _log("ball-alpha.jsonl")
+    setup = lines[0]["setup"]
+    p = params.load(setup["preset"], overrides={k: float(v) for k, v in setup["params"].items()})
+    summary = sweep.summarize(lines)
+    rows_by_D: dict[float, list[dict]] = {}
+    for r in summary:
+        rows_by_D.setdefault(float(r["D_cm"]), []).append(r)
+    picks = {float(r["D_cm"]): r for r in ball.choose_alpha(summary, p, setup["model"])}
+    rows = []
+    for D, cells in rows_by_D.items():
+        good = sorted(float(c["alpha_d"]) for c in cells
+                      if c["trials"] and c["caught"] / c["trials"] >= 0.9)
+        band = f"{sgn(good[0])} … {sgn(good[-1])}" if good else "none"
+        pk = picks[D]
+        cell = next(c for c in cells if float(c["alpha_d"]) == float(pk["alpha_d"]))
+        rows.append([f"{D:g} cm", band, sgn(pk["alpha_d"]), f"{cell['caught']}/{cell['trials']}",
+                     f"{pk['window_deg']:.2f}°"])
+    return table(["D", "catching α_d (≥ 9/10)", "chosen α_d", "its cell",
+                  "q1 window (U_α ± 1°)"], rows)
+
+
+def cylinder_theta() -> str:
+    """The cylinder strategy per theta, both signs (README, docs/results.md)."""
+    pos, neg = _doc("cylinder-theta.json"), _doc("cylinder-theta-neg.json")
+
+    def by_theta(doc):
+        out: dict[float, list[dict]] = {}
+        for r in doc["records"]:
+            out.setdefault(abs(float(r["theta_deg"])), []).append(r)
+        return out
+
+    P, N = by_theta(pos), by_theta(neg)
+    thetas = sorted(P)
+
+    def caught(rs):
+        """Caught of the trials; ¹ where some called the strike off (inside the grasp
+        tolerance), ² where some were out of the strikers' reach (a plain close)."""
+        if not rs:
+            return ""
+        mark = "".join(m for m, why in ((" ¹", "no turn needed"), (" ²", "out of reach"))
+                       if any(r["fallback"].startswith(why) for r in rs))
+        return f"{sum(r['caught'] for r in rs)}/{len(rs)}{mark}"
+
+    def struck(rs):
+        if not rs:
+            return ""
+        s = [r for r in rs if r.get("strike_dt_ms") is not None]
+        step = [r for r in s if abs(r["strike_dt_ms"]) <= 1.0]
+        return f"{len(s)}, {len(step)}" if s else "0"
+
+    head = ["θ"] + [f"{t:g}°" for t in thetas]
+    return table(head, [
+        ["strategy, θ > 0"] + [caught(P.get(t)) for t in thetas],
+        ["… of which struck, and in step (\\|Δt\\| ≤ 1 ms)"] + [struck(P.get(t)) for t in thetas],
+        ["strategy, θ < 0 (mirrored)"] + [caught(N.get(t)) for t in thetas],
+        ["… of which struck, and in step"] + [struck(N.get(t)) for t in thetas]])
+
+
+def cylinder_controls() -> str:
+    """The cylinder strike against its controls with drop scatter (README, results)."""
+    plain = {_key(r, "theta_deg", "drop.scatter"): r
+             for r in sweep.compare(_log("cylinder-plain.jsonl"), "plain", 0.0)}
+    late = {_key(r, "theta_deg", "drop.scatter"): r
+            for r in sweep.compare(_log("cylinder-late.jsonl"), "strike_offset_ms", 0.0)}
+    open_ = {_key(r, "theta_deg", "drop.scatter"): r
+             for r in sweep.compare(_log("cylinder-open.jsonl"), "open_hand", 0.0)}
+    nopalm = {_key(r, "theta_deg", "drop.scatter"): r
+              for r in sweep.compare(_log("cylinder-nopalm.jsonl"), "plain", 0.0)}
+    rows = []
+    for k, r in plain.items():
+        th, s = k
+        rows.append([f"{th:g}°", f"{s * 1000:g} mm", _count(r), _versus(r), _versus(late[k]),
+                     _versus(open_[k]), _count(nopalm[k]), _count(nopalm[k], "control_")])
+    return table(["θ", "scatter", "strike", "plain close", "F2 3 ms late ¹", "open hand ¹",
+                  "strike, no palm", "plain, no palm"], rows)
+
+
+def _errors(doc: dict) -> dict:
+    """Per (engine, model): the referee's model-error row of a document."""
+    return {(m["engine"], m["model"]): m for m in referee.model_errors(doc["records"],
+                                                                        doc["target"])}
+
+
+def referee_steps() -> str:
+    """routh and coulomb against pybullet's step (README)."""
+    rows = []
+    for name, label in (("referee-ball-substeps8.json", "8 substeps"),
+                        ("referee-ball.json", "16 substeps (the default)"),
+                        ("referee-ball-substeps32.json", "32 substeps"),
+                        ("referee-ball-substeps64.json", "64 substeps")):
+        e = _errors(_doc(name))
+        c, r = e[("pybullet", "coulomb")], e[("pybullet", "routh")]
+        rows.append([label, f"{c['mean_abs_err']:.2f}° ({c['max_abs_err']:.2f}°)", str(c["within"]),
+                     f"{r['mean_abs_err']:.2f}° ({r['max_abs_err']:.2f}°)", str(r["within"])])
+    n = _errors(_doc("referee-ball.json"))[("pybullet", "routh")]["cases"]
+    return table([f"pybullet, {n} cases", "`coulomb`: mean \\|error\\| (max)", "within 1°",
+                  "`routh`: mean \\|error\\| (max)", "within 1°"], rows)
+
+
+def ball_knock() -> str:
+    """Every model's error at the knocks of whole catches, per cell (README)."""
+    models = ["routh", "stronge", "coulomb", "compliant", "paper"]
+    rows, within, total = [], dict.fromkeys(models, 0), 0
+    for r in sweep.model_errors(_log("ball-knock.jsonl")):
+        head = [f"{r['D_cm']:g} cm", sgn(r["alpha_d"])]
+        if not r["measured"]:
+            rows.append(head + ["unreachable"] + [""] * len(models))
+            continue
+        total += r["measured"]
+        for m in models:
+            within[m] += r[f"{m}_within"]
+        rows.append(head + [str(r["measured"])] + [
+            f"{r[m + '_mean_abs']:.2f}° ({r[m + '_max_abs']:.2f}°)" for m in models])
+    rows.append(["**within 1°**", "", str(total)] + [str(within[m]) for m in models])
+    return table(["D", "α_d", "trials"] + [f"`{m}`" for m in models], rows)
+
+
+def engines_ball() -> str:
+    """The ball strategy and alpha_d = 0 in both engines (README)."""
+    sp, sm = _log("engines-ball-strategy-pybullet.jsonl"), _log("engines-ball-strategy-mujoco.jsonl")
+    ap, am = _log("engines-ball-alpha0-pybullet.jsonl"), _log("engines-ball-alpha0-mujoco.jsonl")
+    vs_p = {_key(r, "D_cm"): r for r in sweep.compare_logs(sp, ap)}
+    vs_m = {_key(r, "D_cm"): r for r in sweep.compare_logs(sm, am)}
+    same_s = {_key(r, "D_cm"): r for r in sweep.compare_logs(sm, sp)}
+    same_a = {_key(r, "D_cm"): r for r in sweep.compare_logs(am, ap)}
+    rows = []
+    for k, r in vs_p.items():
+        m = vs_m[k]
+        rows.append([f"{k[0]:g} cm", sgn(r["alpha_d"]), _count(r), _count(m), _versus(r), _versus(m),
+                     f"{same_s[k]['same_verdict']}/{same_s[k]['paired']}; "
+                     f"{same_a[k]['same_verdict']}/{same_a[k]['paired']}"])
+    return table(["D", "α_d", "strategy, pybullet", "strategy, MuJoCo", "α_d = 0, pybullet",
+                  "α_d = 0, MuJoCo", "same verdict in both engines (strategy; α_d = 0)"], rows)
+
+
+def cylinder_referee() -> str:
+    """The strikes alone, per theta, every model's error in both engines (docs/engines.md)."""
+    doc = _doc("referee-cylinder.json")
+    models = ["coulomb", "chain", "compliant", "normal", "paper", "push"]
+    by: dict[float, dict[str, dict]] = {}
+    for r in doc["records"]:
+        by.setdefault(float(r["theta_deg"]), {})[r["engine"]] = r
+    spread = {float(c["theta_deg"]): c["spread"] for c in referee.spread(doc["records"], "cylinder")}
+    rows = []
+    for th, rs in by.items():
+        pb, mj = rs["pybullet"], rs["mujoco"]
+        if pb["omega_meas_rad_s"] is None:
+            rows.append([f"{th:g}", "no strike"] + [""] * (3 + len(models)))
+            continue
+        el = ", ".join(_signed(x) for x in pb["contact_elevation_deg"])
+        cells = [f"{th:g}", f"{pb['omega_meas_rad_s']:.1f}", f"{mj['omega_meas_rad_s']:.1f}",
+                 f"{spread[th]:.0f} %", el]
+        for m in models:
+            cells.append(f"{_signed(pb['error'][m], 0)} / {_signed(mj['error'][m], 0)} %")
+        rows.append(cells)
+    return table(["θ [°]", "ω pybullet [rad/s]", "ω MuJoCo", "spread",
+                  "elevations, pybullet [°]"]
+                 + [f"{m} pybullet / MuJoCo" for m in models], rows)
+
+
+def model_default() -> str:
+    """Every model's mean (largest) error per target and engine (docs/engines.md)."""
+    models = ["coulomb", "paper", "routh", "stronge", "compliant", "chain", "normal", "push"]
+    rows = []
+    for name, target, label, engines in (
+            ("referee-ball.json", "ball", "", ("pybullet", "mujoco")),
+            ("referee-ball-substeps8.json", "ball", ", 8 substeps", ("pybullet",)),
+            ("referee-ball-mu0.json", "ball", ", μ = 0", ("mujoco",)),
+            ("referee-cylinder.json", "cylinder", "", ("pybullet", "mujoco"))):
+        e = _errors(_doc(name))
+        unit = "°" if target == "ball" else " %"
+        for eng in engines:
+            cells = [target, {"pybullet": "pybullet", "mujoco": "MuJoCo"}[eng] + label]
+            for m in models:
+                got = e.get((eng, m))
+                cells.append("" if got is None else
+                             f"{got['mean_abs_err']:.2f}{unit} ({got['max_abs_err']:.2f}{unit})")
+            rows.append(cells)
+    return table(["target", "engine"] + [f"`{m}`" for m in models], rows)
+
+
+def _signed(x: float, digits: int = 1) -> str:
+    """``x`` to ``digits`` decimals with its sign and a true minus; 0 unsigned."""
+    t = f"{x:+.{digits}f}"
+    if float(t) == 0:
+        return f"{0:.{digits}f}"
+    return t.replace("-", "−")
+
+
+def referee_experiments() -> str:
+    """routh's error in each referee experiment (docs/engines.md)."""
+    rows = []
+    for name, label, engines in (
+            ("referee-ball.json", "preset", ("pybullet", "mujoco")),
+            ("referee-ball-mu0.json", "`contact.mu=0`", ("pybullet", "mujoco")),
+            ("referee-ball-short.json", "`mujoco.contact_ms=0.25` ¹", ("mujoco",)),
+            ("referee-ball-mu0-short.json", "`contact.mu=0 mujoco.contact_ms=0.25` ¹", ("mujoco",)),
+            ("referee-ball-fast-friction.json", "`mujoco.fast_friction=1`", ("mujoco",)),
+            ("referee-ball-armature.json", "`hand.rotor_armature=1` (geared rotors)", ("mujoco",))):
+        doc = _doc(name)
+        for eng in engines:
+            errs = [r["error"]["routh"] for r in doc["records"]
+                    if r["engine"] == eng and r["error"].get("routh") is not None
+                    and r["error"]["routh"] == r["error"]["routh"]]
+            rows.append([label, {"pybullet": "pybullet", "mujoco": "MuJoCo"}[eng], str(len(errs)),
+                         _signed(sum(errs) / len(errs)) + "°",
+                         f"{_signed(min(errs))} to {_signed(max(errs))}°",
+                         str(sum(abs(x) <= 1.0 for x in errs))])
+    return table(["experiment (`--set`)", "engine", "cases", "`routh` error: mean", "range",
+                  "within 1°"], rows)
+
+
+def referee_steps_signed() -> str:
+    """coulomb and routh against pybullet's step, with the mean error (docs/engines.md)."""
+    rows = []
+    for name, label in (("referee-ball-substeps8.json", "8 substeps"),
+                        ("referee-ball.json", "16 (the default)"),
+                        ("referee-ball-substeps32.json", "32"),
+                        ("referee-ball-substeps64.json", "64")):
+        e = _errors(_doc(name))
+        cells = [label]
+        for m in ("coulomb", "routh"):
+            x = e[("pybullet", m)]
+            cells += [_signed(x["mean_err"], 2) + "°",
+                      f"{x['mean_abs_err']:.2f}° ({x['max_abs_err']:.2f}°)", str(x["within"])]
+        rows.append(cells)
+    return table(["pybullet", "`coulomb`: mean error", "mean \\|error\\| (max)", "within 1°",
+                  "`routh`: mean error", "mean \\|error\\| (max)", "within 1°"], rows)
+
+
+def referee_compliant() -> str:
+    """routh against compliant in the referee experiments (docs/engines.md, README)."""
+    rows = []
+    for name, label, eng in (("referee-ball-mu0.json", "μ = 0, 1 ms", "mujoco"),
+                             ("referee-ball-mu0-short.json", "μ = 0, 0.25 ms", "mujoco"),
+                             ("referee-ball.json", "preset (μ = 0.2), 1 ms", "mujoco"),
+                             ("referee-ball-short.json", "preset, 0.25 ms", "mujoco"),
+                             ("referee-ball-mu0.json", "μ = 0", "pybullet"),
+                             ("referee-ball.json", "preset", "pybullet")):
+        e = _errors(_doc(name))
+        cells = [label, {"pybullet": "pybullet", "mujoco": "MuJoCo"}[eng]]
+        for m in ("routh", "compliant"):
+            x = e[(eng, m)]
+            cells.append(f"{x['mean_abs_err']:.2f}° ({x['max_abs_err']:.2f}°), "
+                         f"{x['within']} of {x['cases']}")
+        rows.append(cells)
+    return table(["document (`referee --summary`)", "engine",
+                  "`routh`: mean \\|error\\| (max), within 1°", "`compliant`"], rows)
+
+
+def cylinder_catch_strikes() -> str:
+    """Every model's error at the in-step strikes (both within 1 ms) of whole catches, per
+    theta over every scatter (README, issue 12's table)."""
+    models = ["coulomb", "chain", "compliant", "normal", "paper", "push"]
+    rows = []
+    for ln in sweep.unique(_log("cylinder-scatter.jsonl")):
+        rec = ln["record"]
+        dt = rec.get("strike_dt_ms")
+        if rec.get("omega_meas_rad_s") is None or dt is None or abs(dt) > 1.0:
+            continue
+        rows.append({"cell": f"{float(ln['cell']['theta_deg']):g}",
+                     "error": {m: referee.error(referee.spec("cylinder"), rec["omega_meas_rad_s"], v)
+                               for m, v in rec["omega_at_contact_rad_s"].items()}})
+    per = {(r["cell"], r["model"]): r for r in referee.model_errors(rows, "cylinder", by="cell")}
+    out = []
+    for th in sorted({r["cell"] for r in rows}, key=float):
+        n = per[(th, "coulomb")]["cases"]
+        cells = [f"{th}°", str(n)]
+        for m in models:
+            x = per.get((th, m))
+            cells.append("" if x is None else f"{x['mean_abs_err']:.1f} % "
+                                              f"({x['max_abs_err']:.1f} %), {x['within']}")
+        out.append(cells)
+    return table(["θ", "in-step strikes"] + [f"`{m}`: mean \\|error\\| (max), within 10 %"
+                                             if m == "coulomb" else f"`{m}`" for m in models], out)
+
+
+def cylinder_theta_models() -> str:
+    """The validate runs' in-step strikes (both within 1 ms), per |theta|, both signs:
+    the measured omega and each model's mean prediction at the strike that happened
+    (docs/results.md)."""
+    import statistics
+
+    models = ["coulomb", "normal", "paper", "push", "chain", "compliant"]
+    by: dict[float, list[dict]] = {}
+    for name in ("cylinder-theta.json", "cylinder-theta-neg.json"):
+        for r in _doc(name)["records"]:
+            dt = r.get("strike_dt_ms")
+            if r.get("omega_meas_rad_s") is None or dt is None or abs(dt) > 1.0:
+                continue
+            by.setdefault(abs(float(r["theta_deg"])), []).append(r)
+    rows = []
+    for th in sorted(by):
+        rs = by[th]
+        meas = [r["omega_meas_rad_s"] for r in rs]
+        sd = statistics.stdev(meas) if len(meas) > 1 else 0.0
+        cells = [f"{th:g}°", str(len(rs)), f"{statistics.mean(meas):.1f} ± {sd:.1f}"]
+        for m in models:
+            preds = [r["omega_at_contact_rad_s"].get(m) for r in rs]
+            preds = [x for x in preds if x is not None]
+            if not preds:
+                cells.append("")
+                continue
+            mp = statistics.mean(preds)
+            cells.append(f"{mp:.1f} ({_signed(statistics.mean(meas) - mp)})")
+        rows.append(cells)
+    return table(["\\|θ\\|", "in-step strikes", "ω measured"] + [f"`{m}`" for m in models], rows)
+
+
+TABLES = {"ball-controls": ball_controls, "ball-strategy": ball_strategy,
+          "ball-alpha-bands": ball_alpha_bands, "cylinder-theta": cylinder_theta,
+          "cylinder-controls": cylinder_controls, "referee-steps": referee_steps,
+          "ball-knock": ball_knock, "engines-ball": engines_ball,
+          "cylinder-referee": cylinder_referee, "model-default": model_default,
+          "referee-experiments": referee_experiments,
+          "referee-steps-signed": referee_steps_signed, "referee-compliant": referee_compliant,
+          "cylinder-catch-strikes": cylinder_catch_strikes,
+          "cylinder-theta-models": cylinder_theta_models}
+
+
+def main(names) -> None:
+    for n in names or TABLES:
+        print(f"<!-- {n} -->\n{TABLES[n]()}\n")
+
+
+if __name__ == "__main__":
+    main(sys.argv[1:])
