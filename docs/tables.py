@@ -14,7 +14,6 @@ the command line's summaries use (``catchplan sweep --summary``, ``catchplan ref
 from __future__ import annotations
 
 import json
-import math
 import sys
 from pathlib import Path
 

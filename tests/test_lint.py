@@ -1,5 +1,5 @@
 """Lint and types are part of the tests: ruff (rules in pyproject.toml) over the code, the
-tests and the benchmarks, and mypy over the whole package (catchplan.cli and
+tests, the benchmarks and docs/ (its table script), and mypy over the whole package (catchplan.cli and
 catchplan.validation included: they are plain sub-packages)."""
 
 import subprocess
@@ -19,7 +19,7 @@ def test_ruff_is_clean():
     ruff = Path(sys.executable).with_name("ruff")
     if not ruff.exists():
         pytest.fail("ruff is not installed; it is in the test extra: pip install -e '.[test]'")
-    r = _run([str(ruff), "check", "catchplan", "tests", "benchmarks"])
+    r = _run([str(ruff), "check", "catchplan", "tests", "benchmarks", "docs"])
     assert r.returncode == 0, r.stdout + r.stderr
 
 
