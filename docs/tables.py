@@ -186,17 +186,27 @@ def _errors(doc: dict) -> dict:
                                                                         doc["target"])}
 
 
+#: pybullet's step documents: (document, the README's label, docs/engines.md's label).
+STEPS = (("referee-ball-substeps8.json", "8 substeps", "8 substeps"),
+         ("referee-ball.json", "16 substeps (the default)", "16 (the default)"),
+         ("referee-ball-substeps32.json", "32 substeps", "32"),
+         ("referee-ball-substeps64.json", "64 substeps", "64"))
+#: How the tables name an engine.
+ENGINE_NAME = {"pybullet": "pybullet", "mujoco": "MuJoCo"}
+
+
+def _mean_max(x: dict, unit: str = "°") -> str:
+    """A model-error row's mean and largest |error|: "0.31° (0.78°)"."""
+    return f"{x['mean_abs_err']:.2f}{unit} ({x['max_abs_err']:.2f}{unit})"
+
+
 def referee_steps() -> str:
     """routh and coulomb against pybullet's step (README)."""
     rows = []
-    for name, label in (("referee-ball-substeps8.json", "8 substeps"),
-                        ("referee-ball.json", "16 substeps (the default)"),
-                        ("referee-ball-substeps32.json", "32 substeps"),
-                        ("referee-ball-substeps64.json", "64 substeps")):
+    for name, label, _ in STEPS:
         e = _errors(_doc(name))
         c, r = e[("pybullet", "coulomb")], e[("pybullet", "routh")]
-        rows.append([label, f"{c['mean_abs_err']:.2f}° ({c['max_abs_err']:.2f}°)", str(c["within"]),
-                     f"{r['mean_abs_err']:.2f}° ({r['max_abs_err']:.2f}°)", str(r["within"])])
+        rows.append([label, _mean_max(c), str(c["within"]), _mean_max(r), str(r["within"])])
     n = _errors(_doc("referee-ball.json"))[("pybullet", "routh")]["cases"]
     return table([f"pybullet, {n} cases", "`coulomb`: mean \\|error\\| (max)", "within 1°",
                   "`routh`: mean \\|error\\| (max)", "within 1°"], rows)
@@ -275,11 +285,10 @@ def model_default() -> str:
         e = _errors(_doc(name))
         unit = "°" if target == "ball" else " %"
         for eng in engines:
-            cells = [target, {"pybullet": "pybullet", "mujoco": "MuJoCo"}[eng] + label]
+            cells = [target, ENGINE_NAME[eng] + label]
             for m in models:
                 got = e.get((eng, m))
-                cells.append("" if got is None else
-                             f"{got['mean_abs_err']:.2f}{unit} ({got['max_abs_err']:.2f}{unit})")
+                cells.append("" if got is None else _mean_max(got, unit))
             rows.append(cells)
     return table(["target", "engine"] + [f"`{m}`" for m in models], rows)
 
@@ -307,7 +316,7 @@ def referee_experiments() -> str:
             errs = [r["error"]["routh"] for r in doc["records"]
                     if r["engine"] == eng and r["error"].get("routh") is not None
                     and r["error"]["routh"] == r["error"]["routh"]]
-            rows.append([label, {"pybullet": "pybullet", "mujoco": "MuJoCo"}[eng], str(len(errs)),
+            rows.append([label, ENGINE_NAME[eng], str(len(errs)),
                          _signed(sum(errs) / len(errs)) + "°",
                          f"{_signed(min(errs))} to {_signed(max(errs))}°",
                          str(sum(abs(x) <= 1.0 for x in errs))])
@@ -318,16 +327,12 @@ def referee_experiments() -> str:
 def referee_steps_signed() -> str:
     """coulomb and routh against pybullet's step, with the mean error (docs/engines.md)."""
     rows = []
-    for name, label in (("referee-ball-substeps8.json", "8 substeps"),
-                        ("referee-ball.json", "16 (the default)"),
-                        ("referee-ball-substeps32.json", "32"),
-                        ("referee-ball-substeps64.json", "64")):
+    for name, _, label in STEPS:
         e = _errors(_doc(name))
         cells = [label]
         for m in ("coulomb", "routh"):
             x = e[("pybullet", m)]
-            cells += [_signed(x["mean_err"], 2) + "°",
-                      f"{x['mean_abs_err']:.2f}° ({x['max_abs_err']:.2f}°)", str(x["within"])]
+            cells += [_signed(x["mean_err"], 2) + "°", _mean_max(x), str(x["within"])]
         rows.append(cells)
     return table(["pybullet", "`coulomb`: mean error", "mean \\|error\\| (max)", "within 1°",
                   "`routh`: mean error", "mean \\|error\\| (max)", "within 1°"], rows)
@@ -343,11 +348,10 @@ def referee_compliant() -> str:
                              ("referee-ball-mu0.json", "μ = 0", "pybullet"),
                              ("referee-ball.json", "preset", "pybullet")):
         e = _errors(_doc(name))
-        cells = [label, {"pybullet": "pybullet", "mujoco": "MuJoCo"}[eng]]
+        cells = [label, ENGINE_NAME[eng]]
         for m in ("routh", "compliant"):
             x = e[(eng, m)]
-            cells.append(f"{x['mean_abs_err']:.2f}° ({x['max_abs_err']:.2f}°), "
-                         f"{x['within']} of {x['cases']}")
+            cells.append(f"{_mean_max(x)}, {x['within']} of {x['cases']}")
         rows.append(cells)
     return table(["document (`referee --summary`)", "engine",
                   "`routh`: mean \\|error\\| (max), within 1°", "`compliant`"], rows)
