@@ -112,11 +112,13 @@ def effective_mass(finger: str, q: Mapping[str, float], direction, p: Params) ->
     return float(1.0 / (n @ mobility(finger, q, p) @ n))
 
 
-def knock_mobility(q1, theta, tip_radius, l1, l2, *hand) -> tuple[np.ndarray, ...]:
+def knock_mobility(q1, theta, tip_radius, l1, l2, *hand,
+                   q2=math.pi / 2) -> tuple[np.ndarray, ...]:
     r"""The knocking finger's mobility at the ball's contact, in the contact frame
     :math:`\Sigma_C` of the knock (:mod:`catchplan.ball`): ``(W_tt, W_tn, W_nn)`` [1/kg].
 
-    Finger R with its base joint at 0 and the tip joint at 90 deg (eq 11), every joint free
+    Finger R with its base joint at 0 and the tip joint at ``q2`` (90 deg, eq 11, unless
+    told), every joint free
     during the knock (the servo's torque is clipped at ``hand.torque_limit``: over a knock
     it adds far less than the ball's impulse). The contact is the material point of the
     tip link at ``tip_radius`` along the normal :math:`n = (\sin\theta, \cos\theta)` from the
@@ -125,7 +127,7 @@ def knock_mobility(q1, theta, tip_radius, l1, l2, *hand) -> tuple[np.ndarray, ..
     root and tip columns. :math:`W = J_c M^{-1} J_c^T` with t = x_C, n = y_C. ``hand`` is
     :data:`HAND_ARGS`, broadcast like the rest.
     """
-    M, J = side_chain(0.0, q1, math.pi / 2, l1, l2, *hand)
+    M, J = side_chain(0.0, q1, q2, l1, l2, *hand)
     th = np.asarray(theta, dtype=float)
     c, s = np.cos(th)[..., None], np.sin(th)[..., None]
     r = np.asarray(tip_radius, dtype=float)[..., None]

@@ -42,6 +42,7 @@ import numpy as np
 from .. import finger as _finger
 from .. import kinematics
 from .._generated import ball as _gball
+from .._generated import ball_tip as _gtip
 from .models import ARGS, BALL_MODELS, GENERATED_ARGS, OUTPUTS, NumericBallModel
 
 #: Integration steps per contact duration.
@@ -88,6 +89,21 @@ class CompliantBallModel(NumericBallModel):
         a = dict(zip(ARGS, args))
         g = dict(zip(OUTPUTS, _gball.knock_paper(*args[:len(GENERATED_ARGS)])))
         shape = np.broadcast_shapes(*(np.shape(v) for v in args), np.shape(g["theta"]))
+        out = _integrate({k: np.broadcast_to(np.asarray(v, dtype=float), shape).ravel()
+                          for k, v in a.items()},
+                         np.broadcast_to(np.asarray(g["ball_y"], dtype=float), shape).ravel())
+        g.update({k: v.reshape(shape) for k, v in out.items()})
+        return [g[name] for name in OUTPUTS]
+
+    def knock_tip(self, q2, q2_rate, *args: Any) -> Sequence[Any]:
+        """The contact integrated from the finger as it was: the tip joint at ``q2`` [rad]
+        turning at ``q2_rate`` [rad/s], the servo holding it toward 90 deg
+        (:class:`.models.TipStateModel`)."""
+        a = dict(zip(ARGS, args), q2=q2, q2_rate=q2_rate)
+        geo = dict(zip(_gtip.OUTPUTS["tip_geometry"],
+                       _gtip.tip_geometry(*(a[n] for n in _gtip.ARGS["tip_geometry"]))))
+        g = {name: geo.get(name) for name in OUTPUTS}
+        shape = np.broadcast_shapes(*(np.shape(v) for v in a.values()), np.shape(geo["theta"]))
         out = _integrate({k: np.broadcast_to(np.asarray(v, dtype=float), shape).ravel()
                           for k, v in a.items()},
                          np.broadcast_to(np.asarray(g["ball_y"], dtype=float), shape).ravel())
@@ -169,13 +185,15 @@ def _servo_gains(q, a: dict, hand: dict):
     return np.stack([m11, m22]) * w_s**2, 2.0 * np.stack([m11, m22]) * w_s
 
 
-def _spring(s: _State, a: dict, hand: dict):
+def _spring(s: _State, a: dict, hand: dict, q2=None):
     """The contact's stiffness and damping from the reduced mass along the first normal,
-    ``contact.duration`` and ``contact.e`` (:func:`damping_ratio`)."""
+    ``contact.duration`` and ``contact.e`` (:func:`damping_ratio`); ``q2`` the tip joint's
+    angle where it is not eq 11's 90 deg."""
     px, py = _tip(s.q, a["base"], a["l1"], a["l2"])
     th = np.arctan2(s.b[0] - px, s.b[1] - py)
+    posture = {} if q2 is None else {"q2": q2}
     W_nn = _finger.knock_mobility(s.q[0], th, a["tip_radius"], a["l1"], a["l2"],
-                                  *hand.values())[2]
+                                  *hand.values(), **posture)[2]
     m_star = 1.0 / (1.0 / a["M"] + W_nn)
     values, which = np.unique(np.clip(a["e"], 0.01, 1.0), return_inverse=True)
     zt = np.array([damping_ratio(float(x)) for x in values])
@@ -226,14 +244,18 @@ def _integrate(a: dict, ball_y: np.ndarray) -> dict:
     n = ball_y.size
     hand = {k: a[k] for k in _finger.HAND_ARGS}
     ok = np.isfinite(ball_y)
-    s = _State(q=np.stack([a["q1"], np.full(n, math.pi / 2)]),
-               qd=np.stack([a["speed"], np.zeros(n)]),
+    tip = "q2" in a  # the tip joint as it was (knock_tip), else eq 11's 90 deg at rest
+    s = _State(q=np.stack([a["q1"], a["q2"] if tip else np.full(n, math.pi / 2)]),
+               qd=np.stack([a["speed"], a["q2_rate"] if tip else np.zeros(n)]),
                b=np.where(ok, np.stack([-a["D"], ball_y]), 0.0),
                u=np.stack([np.zeros(n), -a["V"]]), spin=np.zeros(n), P_n=np.zeros(n),
                P_t=np.zeros(n), touching=ok.copy(), stuck=np.zeros(n, dtype=bool))
-    # the servo's reference: the root moving on at the knock's speed, the tip held
-    servo = (*_servo_gains(s.q, a, hand), s.q.copy(), s.qd.copy())
-    spring = _spring(s, a, hand)
+    # the servo's reference: the root moving on at the knock's speed, the tip held at 90 deg
+    ref_q, ref_qd = s.q.copy(), s.qd.copy()
+    if tip:
+        ref_q[1], ref_qd[1] = math.pi / 2, 0.0
+    servo = (*_servo_gains(s.q, a, hand), ref_q, ref_qd)
+    spring = _spring(s, a, hand, s.q[1] if tip else None)
     dt = a["duration"] / STEPS
     for step in range(20 * STEPS):
         if not s.touching.any():

@@ -23,7 +23,8 @@ import numpy as np
 from ..finger import hand_args
 from ..kinematics import joint_point
 from ..params import Params
-from .models import BALL_MODELS, DEFAULT_BALL_MODEL, OUTPUTS
+from ..errors import CatchplanError
+from .models import BALL_MODELS, DEFAULT_BALL_MODEL, OUTPUTS, TipStateModel
 
 TWO_PI = 2.0 * math.pi
 
@@ -106,11 +107,19 @@ def _segment_distance(px, py, ax, ay, bx, by):
     return np.hypot(px - ax - t * dx, py - ay - t * dy)
 
 
-def _evaluate(q1, D, model: str, args: dict) -> dict[str, np.ndarray]:
+def _evaluate(q1, D, model: str, args: dict, tip=None) -> dict[str, np.ndarray]:
     m = BALL_MODELS.get(model)
     with np.errstate(invalid="ignore", divide="ignore"):
-        out = m.knock(q1, D, *args.values())
-    shape = np.broadcast_shapes(np.shape(q1), np.shape(D), *(np.shape(v) for v in args.values()))
+        if tip is None:
+            out = m.knock(q1, D, *args.values())
+        elif isinstance(m, TipStateModel):
+            out = m.knock_tip(*tip, q1, D, *args.values())
+        else:
+            raise CatchplanError(f"ball model {model} is derived with the tip joint at 90 deg "
+                                 f"and at rest: it takes no tip state (models that do: "
+                                 f"{', '.join(tip_state_models())})")
+    shape = np.broadcast_shapes(np.shape(q1), np.shape(D), *(np.shape(v) for v in args.values()),
+                                *(np.shape(v) for v in (tip or ())))
     return {k: np.broadcast_to(np.asarray(v, dtype=float), shape) for k, v in zip(OUTPUTS, out)}
 
 
@@ -130,7 +139,12 @@ def _validity(q1, D, d: dict, args: dict) -> np.ndarray:
     return geometric & approaching & clear
 
 
-def knock(q1, D, p: Params, model: str = DEFAULT_BALL_MODEL, **arrays) -> KnockState:
+def tip_state_models() -> list[str]:
+    """The registered ball models that take the tip joint's state (:class:`TipStateModel`)."""
+    return [n for n in BALL_MODELS.names() if isinstance(BALL_MODELS.get(n), TipStateModel)]
+
+
+def knock(q1, D, p: Params, model: str = DEFAULT_BALL_MODEL, tip=None, **arrays) -> KnockState:
     """The knock at root angle ``q1`` [rad] and drop offset ``D`` [m] (arrays broadcast).
 
     Parameters
@@ -142,13 +156,17 @@ def knock(q1, D, p: Params, model: str = DEFAULT_BALL_MODEL, **arrays) -> KnockS
         Parameter set.
     model : str
         Name of a registered impact model (``coulomb``, ``paper``).
+    tip : (array_like, array_like), optional
+        The tip joint's angle q2 [rad] and speed [rad/s] at the contact, for a model that
+        takes them (:func:`tip_state_models`; the finger as the simulator had it). None:
+        eq 11's q2 = 90 deg at rest, as every model is designed with.
     **arrays
         Per-element replacements of model arguments; see :func:`model_args`.
     """
     q1 = np.asarray(q1, dtype=float)
     D = np.asarray(D, dtype=float)
     args = model_args(p, **arrays)
-    d = _evaluate(q1, D, model, args)
+    d = _evaluate(q1, D, model, args, tip)
     valid = _validity(q1, D, d, args)
     alpha = np.where(valid, wrap(d["alpha"]), np.nan)
     shape = valid.shape

@@ -38,6 +38,7 @@ from .. import finger as _finger
 from .. import impulse as _impulse
 from .._generated import ball as _gball
 from .._generated import ball_sensitivity as _gsens
+from .._generated import ball_tip as _gtip
 from ..registry import Registry
 
 #: The arguments of the derived (generated) ball functions, in order.
@@ -75,6 +76,19 @@ class BallImpactModel(Protocol):
 
     def sensitivity(self, *args: Any) -> Sequence[Any] | None:
         """dU_alpha/dp (:data:`SENSITIVITY_OUTPUTS`) for arguments :data:`ARGS`, or None."""
+        ...
+
+
+@runtime_checkable
+class TipStateModel(Protocol):
+    """A ball model that can meet the finger as it was, not as the design assumes it:
+    the tip joint at any angle and turning (the design's q2 = 90 deg at rest is eq 11's;
+    the simulated servo holds it there only to a fraction of a degree, and the knock's
+    direction feels it, docs/results.md)."""
+
+    def knock_tip(self, q2: Any, q2_rate: Any, *args: Any) -> Sequence[Any]:
+        """:data:`OUTPUTS` with the tip joint at ``q2`` [rad] turning at ``q2_rate``
+        [rad/s], for arguments :data:`ARGS`."""
         ...
 
 
@@ -167,9 +181,28 @@ class MobilityBallModel(NumericBallModel):
         v_t = g["v_x"] * c - g["v_y"] * s
         u_t = a["V"] * s
         v_ct = v_t + a["speed"] * a["tip_radius"]  # the finger's material contact point
+        return self._impact(a, g, u_t, v_ct)
+
+    def knock_tip(self, q2, q2_rate, *args: Any) -> Sequence[Any]:
+        """The knock's outputs with the tip joint at ``q2`` [rad] turning at ``q2_rate``
+        [rad/s] (:class:`TipStateModel`): the geometry and velocities of
+        :func:`catchplan.derive.ball.tip_geometry`, W of the chain at that posture."""
+        a = dict(zip(ARGS, args), q2=q2, q2_rate=q2_rate)
+        geo = dict(zip(_gtip.OUTPUTS["tip_geometry"],
+                       _gtip.tip_geometry(*(a[n] for n in _gtip.ARGS["tip_geometry"]))))
+        g = {name: geo.get(name) for name in OUTPUTS}
+        return self._impact(a, g, geo["u_t"], geo["v_ct"], q2=q2)
+
+    def _impact(self, a: dict, g: dict, u_t, v_ct, **posture: Any) -> Sequence[Any]:
+        """The impact on the contact geometry ``g`` (theta, u_n, v_n) with the tangential
+        velocities of the ball (``u_t``) and of the finger's material point (``v_ct``);
+        ``posture``: the tip joint's angle for :func:`catchplan.finger.knock_mobility`."""
+        th = np.asarray(g["theta"], dtype=float)
+        c, s = np.cos(th), np.sin(th)
         M, k, R = a["M"], a["k"], a["R"]
         W_tt, W_tn, W_nn = _finger.knock_mobility(
-            a["q1"], th, a["tip_radius"], a["l1"], a["l2"], *(a[n] for n in _finger.HAND_ARGS))
+            a["q1"], th, a["tip_radius"], a["l1"], a["l2"], *(a[n] for n in _finger.HAND_ARGS),
+            **posture)
         with np.errstate(divide="ignore"):
             ball_tt = (1.0 + 1.0 / np.asarray(k, dtype=float)) / M
         imp = _impulse.solve(W_tt + ball_tt, W_tn, W_nn + 1.0 / M, u_t - v_ct,

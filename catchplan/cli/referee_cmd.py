@@ -51,13 +51,19 @@ def _engines(text: str) -> list[str]:
                    "their spread, each model's largest error over the engines and whether "
                    "it is within the spread (plus 0.5 deg for the ball, 5 % for the "
                    "cylinder), and per model how many cases are.")
+@click.option("--at", "at_", type=click.Choice(["contact", "finger"]), default="contact",
+              show_default=True,
+              help="With --summary: the models at the contact as the design sees the finger "
+                   "(measured root angle and speed, the ball's tip joint at 90 deg at rest) "
+                   "or at the finger as it was (the ball's root and tip joints' measured "
+                   "angles and speeds; the models that take them).")
 @click.option("--calibration", is_flag=True,
               help="Print MuJoCo's calibrated contact pairs instead (the drop, slide and "
                    "sliding-impact tests); run no case.")
 @format_option
 @param_options
-def command(target, alpha_text, model, engine_text, substeps, summary_docs, per_case, calibration,
-            fmt, preset, config, sets, **axes):
+def command(target, alpha_text, model, engine_text, substeps, summary_docs, per_case, at_,
+            calibration, fmt, preset, config, sets, **axes):
     """Run the knock (ball) or the two strikes (cylinder) alone in each engine: the true
     state, no vision noise, latency, lost frames or drop scatter; the finger driven to pass
     the planned q1d at the planned speed, as in a catch; stopped once the ball's direction
@@ -87,8 +93,10 @@ def command(target, alpha_text, model, engine_text, substeps, summary_docs, per_
         return
     if per_case and not summary_docs:
         raise InputError("--cases is for --summary DOC (a run prints its cases anyway)")
+    if at_ != "contact" and not summary_docs:
+        raise InputError("--at is for --summary DOC (a run prints the models at the contact)")
     if summary_docs:
-        (_case_summaries if per_case else _summaries)(summary_docs, fmt)
+        (_case_summaries if per_case else _summaries)(summary_docs, fmt, at_)
         return
     tg = get_target(target)
     rs = referee.spec(target)
@@ -135,23 +143,31 @@ def _readable(row: dict) -> dict:
             "closer": "-" if p != p else row["closer"]}
 
 
-def _summaries(paths, fmt: str) -> None:
+def _rows(doc: dict, target: str, at_: str) -> list[dict]:
+    """A document's rows with the errors ``at_`` (:data:`catchplan.validation.referee.AT`)."""
+    from catchplan.validation import referee
+
+    return referee.at(doc["records"], target, at_)
+
+
+def _summaries(paths, fmt: str, at_: str = "contact") -> None:
     """Every model's error per engine in each referee document (``--summary``)."""
     from catchplan.validation import referee
 
     docs = [(path, load_referee_doc(path)) for path in paths]
     results = []
+    where = "contact that happened" if at_ == "contact" else "finger as it was"
     for i, (path, doc) in enumerate(docs):
         target = str(doc.get("target"))
         rs = referee.spec(target)
-        models = referee.model_errors(doc["records"], target)
+        models = referee.model_errors(_rows(doc, target, at_), target)
         label = referee_label(doc)
         results.append({"document": str(path), "target": target, "substeps": doc.get("substeps"),
-                        "params_changed": label, "models": models})
+                        "params_changed": label, "at": at_, "models": models})
         if fmt != "json":
             out(("\n" if i else "") + format_rows(
                 [_readable(m) for m in models], fmt, MODEL_ERROR_COLUMNS,
-                header=f"{path} ({label}): every model's error at the contact that happened, "
+                header=f"{path} ({label}): every model's error at the {where}, "
                        f"measured - model [{rs.error_text}]; within: |error| <= "
                        f"{rs.tolerance:g}; closer: cases closer than the default model, of "
                        f"the untied; sign_p: the sign test's two-sided p"))
@@ -159,7 +175,7 @@ def _summaries(paths, fmt: str) -> None:
         out(dumps_json({"summaries": results}) + "\n")
 
 
-def _case_summaries(paths, fmt: str) -> None:
+def _case_summaries(paths, fmt: str, at_: str = "contact") -> None:
     """Per case of each referee document, the engines against every model (``--cases``)."""
     from catchplan.validation import referee
 
@@ -167,10 +183,10 @@ def _case_summaries(paths, fmt: str) -> None:
     for i, path in enumerate(paths):
         doc = load_referee_doc(path)
         target = str(doc.get("target"))
-        cases = referee.spread(doc["records"], target)
+        cases = referee.spread(_rows(doc, target, at_), target)
         counts = referee.spread_counts(cases)
         results.append({"document": str(path), "target": target, "substeps": doc.get("substeps"),
-                        "params_changed": referee_label(doc), "cases": cases,
+                        "params_changed": referee_label(doc), "at": at_, "cases": cases,
                         "within_spread": {m: {"cases": n, "within": k}
                                           for m, (k, n) in counts.items()}})
         if fmt != "json":

@@ -68,11 +68,17 @@ from .common import (InputError, Progress, axis_options, axis_text, axis_values,
                    "that happened in its trials: the mean and largest absolute error "
                    "(measured - model) and the trials within the target's tolerance (1 deg; "
                    "10 % of omega).")
+@click.option("--at", "at_", type=click.Choice(["contact", "finger"]), default="contact",
+              show_default=True,
+              help="With --model-errors: the models at the contact as the design sees the "
+                   "finger (measured root angle and speed, the ball's tip joint at 90 deg at "
+                   "rest) or at the finger as it was (the ball's root and tip joints' "
+                   "measured angles and speeds; the models that take them).")
 @format_option
 @param_options
 def command(target, vary_text, trials, seed, alpha_deg, model, vision, engine, workers, scheduler,
             strategy_path, out_path, summary_path, choose_alpha, compare_text, against_path,
-            model_errors, fmt, preset, config, sets, **axes):
+            model_errors, at_, fmt, preset, config, sets, **axes):
     """Run a grid of seeded trials -- every D and every value of each --vary -- and stream
     each finished trial to the --out log (JSON Lines), flushed as it is written. Run the
     same command again to resume: what the log holds is skipped, a line torn by a kill is
@@ -93,6 +99,7 @@ def command(target, vary_text, trials, seed, alpha_deg, model, vision, engine, w
       catchplan sweep --summary alpha.jsonl --compare alpha_d=-20
       catchplan sweep --summary coulomb.jsonl --against paper.jsonl
       catchplan sweep --summary alpha.jsonl --model-errors
+      catchplan sweep --summary alpha.jsonl --model-errors --at finger
       catchplan sweep --D 2:8:1 --strategy ball.toml --vary drop.scatter=0:0.01:0.005 --out s.jsonl
       catchplan sweep --D 2:8:1 --strategy ball.toml --vary passive=0:1:1 --out s.jsonl
       catchplan sweep --summary s.jsonl --compare passive=0
@@ -105,8 +112,10 @@ def command(target, vary_text, trials, seed, alpha_deg, model, vision, engine, w
     if summary_path is not None:
         if len(readers) > 1:
             raise InputError(f"{' and '.join(readers)} exclude each other")
+        if at_ != "contact" and not model_errors:
+            raise InputError("--at is for --model-errors")
         if model_errors:
-            _model_errors(summary_path, fmt)
+            _model_errors(summary_path, fmt, at_)
             return
         _summary(summary_path, choose_alpha, compare_text, against_path, fmt)
         return
@@ -264,17 +273,18 @@ def _log_envelope(lines) -> dict:
             "target": sweep.line_target(lines[0]) if lines else None}
 
 
-def _model_errors(summary_path: str, fmt: str) -> None:
+def _model_errors(summary_path: str, fmt: str, at_: str = "contact") -> None:
     from catchplan.validation import sweep
 
     lines = _read_existing(summary_path, "--summary")
-    rows = sweep.model_errors(lines)
+    rows = sweep.model_errors(lines, at_)
     if fmt == "json":
-        out(dumps_json({**_log_envelope(lines), "model_errors": rows}) + "\n")
+        out(dumps_json({**_log_envelope(lines), "at": at_, "model_errors": rows}) + "\n")
         return
     cols = list(dict.fromkeys(k for r in rows for k in r))
+    where = "contact that happened" if at_ == "contact" else "finger as it was"
     out(format_rows(rows, fmt, cols, digits=_coordinate_digits(rows, lines),
-                    header="every model's error at the contact that happened, |measured - "
+                    header=f"every model's error at the {where}, |measured - "
                            "model| (deg for U_alpha, % of the measured omega): per cell the "
                            "trials measured, each model's mean and largest |error| and the "
                            "trials within the tolerance"))

@@ -34,6 +34,7 @@ import sympy as sp
 # --- symbols ------------------------------------------------------------------------------
 q1, q2, D = sp.symbols("q_1 q_2 D", real=True)
 L1, L2, b, R, V, w, M = sp.symbols("L_1 L_2 b R V omega_f M", positive=True)
+w2 = sp.Symbol("omega_2", real=True)  # the tip joint's speed (knock_geometry's free tip)
 r, lam, e, mu = sp.symbols("r lam e mu", nonnegative=True)  # lam = 1/m
 k = sp.Symbol("k", positive=True)  # ball inertia ratio I / (M R^2)
 m = sp.Symbol("m", positive=True)  # fingertip mass (lambda = 1/m)
@@ -187,15 +188,21 @@ class Knock:
 
 
 @cache
-def knock_geometry() -> Knock:
-    """Geometry and kinematics of the knock at root angle q1 and drop offset D.
+def knock_geometry(free_tip: bool = False) -> Knock:
+    r"""Geometry and kinematics of the knock at root angle q1 and drop offset D.
 
     The root joint is at X = -b, the ball falls at X = -D at speed V; the ball centre sits
     at R + r from the fingertip point, above it (eq 10 with ``|r_o - r_p| = R + r``, solved for
     r_oY on the upper root); the fingertip velocity is eq 11 differentiated at
     dq1/dt = omega_f.
+
+    With ``free_tip`` the tip joint is where it is and turning too: eq 11 at the symbol
+    q2, the fingertip velocity :math:`\partial r_p/\partial q_1\,\omega_f +
+    \partial r_p/\partial q_2\,\omega_2` and the tip link turning at
+    :math:`\omega_f + \omega_2` (:func:`tip_geometry`: the finger as the simulator
+    had it at the contact, not as the design assumes it).
     """
-    rel = eq11(sp.pi / 2)
+    rel = eq11() if free_tip else eq11(sp.pi / 2)
     tip = sp.Matrix([-b, 0]) + rel
     y = sp.Symbol("y", real=True)
     roots = sp.solve(sp.Eq((-D - tip[0]) ** 2 + (y - tip[1]) ** 2, (R + r) ** 2), y)
@@ -210,13 +217,36 @@ def knock_geometry() -> Knock:
     n = sp.Matrix([sp.sin(theta), sp.cos(theta)])
     xc = sp.Matrix([sp.cos(theta), -sp.sin(theta)])
     v = sp.diff(tip, q1) * w
+    if free_tip:
+        v = v + sp.diff(tip, q2) * w2
     v_c = sp.Matrix([v.dot(xc), v.dot(n)])
-    # the link turns clockwise at omega_f: a material point at r n from the tip centre
-    # moves at v + (-omega_f z) x (r n)
-    omega_cross = sp.Matrix([r * n[1], -r * n[0]]) * w
+    # the link turns clockwise at omega_f (+ omega_2): a material point at r n from the tip
+    # centre moves at v + (-omega z) x (r n)
+    omega_cross = sp.Matrix([r * n[1], -r * n[0]]) * (w + w2 if free_tip else w)
     vcx_expr = (v + omega_cross).dot(xc)
     u_c = sp.Matrix([sp.Matrix([0, -V]).dot(xc), sp.Matrix([0, -V]).dot(n)])
     return Knock(tip, radicand, ball, th, n, xc, v, v_c, sp.simplify(vcx_expr), u_c)
+
+
+#: Argument order of the generated :func:`tip_geometry` (the tip joint's angle q2 and
+#: speed omega_2 after q1; no impact parameters).
+TIP_ARGS = (q1, q2, D, L1, L2, b, r, R, V, w, w2)
+TIP_ARG_NAMES = ("q1", "q2", "D", "l1", "l2", "base", "tip_radius", "R", "V", "speed", "q2_rate")
+
+
+def tip_geometry() -> dict[str, sp.Expr]:
+    """The knock's geometry and the velocities before it, with the tip joint free
+    (:func:`knock_geometry` with ``free_tip``), in :data:`TIP_ARGS`: what a model of the
+    impact needs to meet the finger as it was (the C frame's tip and ball velocities,
+    the tangential velocity of the finger's material contact point)."""
+    g = knock_geometry(free_tip=True)
+    sub = {theta: g.theta}
+    return {
+        "tip_x": g.tip[0], "tip_y": g.tip[1], "ball_y": g.ball[1], "radicand": g.radicand,
+        "theta": g.theta, "v_x": g.v[0], "v_y": g.v[1],
+        "v_t": g.v_c[0].subs(sub), "v_n": g.v_c[1].subs(sub), "v_ct": g.vcx.subs(sub),
+        "u_t": g.u_c[0].subs(sub), "u_n": g.u_c[1].subs(sub),
+    }
 
 
 # --- eq 8, 9, 12 and the per-model outputs --------------------------------------------------

@@ -57,6 +57,7 @@ def _units() -> dict[str, list[Unit]]:
             Unit(f"strike_{form}", cyl.ARGS, cyl.ARG_NAMES, partial(cyl.outputs, form))
             for form in cyl.FORMS
         ],
+        "ball_tip": [Unit("tip_geometry", ball.TIP_ARGS, ball.TIP_ARG_NAMES, ball.tip_geometry)],
         "finger": [Unit("finger_side", finger.ARGS, finger.ARG_NAMES, finger.outputs)],
         "virtual_contact": [
             Unit("vc_full", vc.ARGS_FULL, vc.ARG_NAMES_FULL, vc.full_outputs),

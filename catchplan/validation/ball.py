@@ -25,7 +25,7 @@ import math
 from collections.abc import Mapping
 from dataclasses import dataclass, field
 from functools import lru_cache
-from typing import Any
+from typing import Any, NamedTuple
 
 import numpy as np
 
@@ -42,7 +42,7 @@ from .estimator import FreeFallEstimator
 from .run import summarize_ball
 from .simtarget import Control, RefereeSpec, SimTarget
 from .engines import DEFAULT_ENGINE
-from .world import TICK, World
+from .world import TICK, ContactTally, World
 
 SETTLE, WINDOW, REST_SPEED = judge.SETTLE, judge.WINDOW, judge.REST_SPEED
 
@@ -113,6 +113,8 @@ class BallRecord:
     alpha_at_contact: dict = field(default_factory=dict)
     q2_contact: float = math.nan
     speed_contact: float = math.nan
+    finger_contact: FingerAtContact | None = None
+    alpha_at_finger: dict = field(default_factory=dict)
     rests: bool = False
     held_inverted: bool = False
     frames: list = field(default_factory=list, repr=False)
@@ -140,6 +142,8 @@ class BallRecord:
             "alpha_at_contact_deg": {k: rounded(deg(v)) for k, v in self.alpha_at_contact.items()},
             "q2_contact_deg": rounded(deg(self.q2_contact)),
             "speed_contact_rad_s": rounded(self.speed_contact),
+            "finger_at_contact": _finger_json(self.finger_contact),
+            "alpha_at_finger_deg": {k: rounded(deg(v)) for k, v in self.alpha_at_finger.items()},
         }
 
 
@@ -179,6 +183,18 @@ def plan_for(p_sim: Params, D: float, alpha_d: float, model: str, q1d_override: 
                 q1d_offset=q1d_offset)
 
 
+class FingerAtContact(NamedTuple):
+    """Finger R's root and tip joints at the start of the first sub-step that found the
+    ball touching it, as the engine read them (:attr:`.world.ContactTally.joints`): the
+    finger the knock met. ``KnockLog.q1`` and ``q2`` are the same angles extrapolated
+    from the tick's start (the records before this was measured have those)."""
+
+    q1: float
+    q1_rate: float
+    q2: float
+    q2_rate: float
+
+
 @dataclass
 class KnockLog:
     """The knock as it happened (None until it does): the start of the first sub-step
@@ -192,6 +208,7 @@ class KnockLog:
     speed: float | None = None
     ball_speed: float | None = None
     alpha_meas: float | None = None
+    finger: FingerAtContact | None = None
 
 
 def _nan(x: float | None) -> float:
@@ -257,21 +274,26 @@ class BallEpisode:
         ru = self.ctrl.runup
         return ru.t_hit if ru is not None else self.ctrl.close_time
 
-    def before_step(self, world: World) -> None:
+    def before_step(self, world: World) -> ContactTally | None:
         self._before = world.joint_state(["R_root", "R_tip"])
-        return None
+        # until the knock: the joints at the first touching sub-step (ContactTally.joints)
+        self._tally = ContactTally() if self.trial.knock and self.knock.t is None else None
+        return self._tally
 
     def after_step(self, world: World, t: float, touches, state) -> None:
         k = self.knock
-        on_r = [tt for tt, name in touches if name.startswith("R_")]
+        on_r = [(tt, name) for tt, name in touches if name.startswith("R_")]
         if k.t is None and on_r and self.trial.knock:
             # the root angle at the first touching sub-step's start, from the tick's start
             q_before, qd_before = self._before
-            k.t = on_r[0]
+            k.t, link = on_r[0]
             k.q1 = float(q_before[0] + qd_before[0] * (k.t - t))
             k.q2 = float(q_before[1] + qd_before[1] * (k.t - t))
             k.speed = float(qd_before[0])
             k.ball_speed = float(np.linalg.norm(state[2]))
+            if self._tally is not None and link in self._tally.joints:
+                js = self._tally.joints[link]
+                k.finger = FingerAtContact(*js.of("R_root"), *js.of("R_tip"))
         if k.t is not None and k.alpha_meas is None and not on_r:
             # the first tick that ends with the ball off R: its velocity after the knock
             _, _, v_after, _ = world.body_state(self.body)
@@ -328,7 +350,8 @@ class BallEpisode:
             effective_mass=p_sim.finger.effective_mass, vision_frames=frames,
             vc_fallback_ticks=ctrl.fallback_ticks, reason=verdict.reason, D_true=self.D_true,
             alpha_at_contact=self._every_model(), q2_contact=_nan(k.q2),
-            speed_contact=_nan(k.speed))
+            speed_contact=_nan(k.speed), finger_contact=k.finger,
+            alpha_at_finger=self._every_model_at_finger())
 
     def _every_model(self) -> dict[str, float]:
         """Every model's U_alpha at the knock that happened (measured q1 and root speed,
@@ -339,6 +362,26 @@ class BallEpisode:
         return {name: float(ball_model.knock(k.q1, self.D_true, self.p_sim, name,
                                              speed=k.speed).alpha)
                 for name in BALL_MODELS.names()}
+
+
+    def _every_model_at_finger(self) -> dict[str, float]:
+        """Every model that takes the tip joint's state (:func:`catchplan.ball.tip_state_models`)
+        at the finger the knock met (:class:`FingerAtContact`: root and tip angles and speeds
+        at the touching sub-step's start), true D: nothing of the knock assumed."""
+        f = self.knock.finger
+        if f is None:
+            return {}
+        return {name: float(ball_model.knock(f.q1, self.D_true, self.p_sim, name,
+                                             speed=f.q1_rate, tip=(f.q2, f.q2_rate)).alpha)
+                for name in ball_model.tip_state_models()}
+
+
+def _finger_json(f: FingerAtContact | None) -> dict | None:
+    """A record's :class:`FingerAtContact`: degrees and rad/s (None: no knock)."""
+    if f is None:
+        return None
+    return {"q1_deg": rounded(math.degrees(f.q1)), "q1_rate_rad_s": rounded(f.q1_rate),
+            "q2_deg": rounded(math.degrees(f.q2)), "q2_rate_rad_s": rounded(f.q2_rate)}
 
 
 def _fingers(contacts) -> list[str]:
@@ -461,12 +504,13 @@ REFEREE_PLAN_WIDTH = 0.002
 
 _REFEREE = RefereeSpec(
     keys=("D_cm", "alpha_d_deg", "q1d_deg", "q1_contact_deg", "speed_contact_rad_s",
-          "knock_speed_m_s", "alpha_meas_deg", "alpha_at_contact_deg"),
+          "knock_speed_m_s", "alpha_meas_deg", "alpha_at_contact_deg", "finger_at_contact",
+          "alpha_at_finger_deg"),
     measured="alpha_meas_deg", predicted="alpha_at_contact_deg", unit="deg",
     case=("D_cm", "alpha_d_deg"), error_text="deg", what="the knock", quantity="U_alpha",
     x="alpha_d_deg", x_label="alpha_d [deg]", y_label="[deg]",
     control=("alpha", "alpha_d_deg"), group="D_cm", group_label="D = {:g} cm", band=1.0,
-    tolerance=1.0, spread_margin=0.5,
+    tolerance=1.0, spread_margin=0.5, at_finger="alpha_at_finger_deg",
     narrow=lambda t: dataclasses.replace(t, plan_width=REFEREE_PLAN_WIDTH))
 
 SIM_TARGET = SimTarget(

@@ -45,6 +45,37 @@ def referee_params(p: Params) -> Params:
     return p.replace(OVERRIDES, source="referee", note="the action alone: true state")
 
 
+#: Where the models are evaluated, for the tables: ``contact`` -- at the contact as the
+#: design sees the finger (the measured root angle and speed or tip velocities, the ball's
+#: tip joint at 90 deg at rest; a row's ``error``); ``finger`` -- at the finger as it was
+#: (the ball's root and tip joints' measured angles and speeds, for the models that take
+#: them; ``error_finger``).
+AT = ("contact", "finger")
+
+
+def predicted_key(rs: RefereeSpec, at: str) -> str:
+    """The record field of the predictions ``at`` (:data:`AT`); CatchplanError where the
+    target has none there."""
+    if at == "contact":
+        return rs.predicted
+    if at == "finger" and rs.at_finger is not None:
+        return rs.at_finger
+    raise CatchplanError(f"--at {at}: this target's records have no predictions there "
+                         f"(known: {', '.join(a for a in AT if a == 'contact' or rs.at_finger)})")
+
+
+def at(rows: Sequence[dict], target: str, where: str) -> list[dict]:
+    """Referee rows with their ``error`` the one ``where`` (:data:`AT`); CatchplanError
+    where none of them has it (a document written before it was recorded)."""
+    predicted_key(spec(target), where)
+    if where == "contact":
+        return list(rows)
+    if not any(r.get("error_finger") for r in rows):
+        raise CatchplanError("--at finger: the document has no predictions at the finger "
+                             "(written before they were recorded); run the referee again")
+    return [{**r, "error": r.get("error_finger") or {}} for r in rows]
+
+
 def error(rs: RefereeSpec, measured: float | None, predicted: float | None) -> float:
     """A model's error at one case: measured - predicted (deg), or for ``relative`` its
     share of the measured value, in %; NaN where either is missing."""
@@ -79,6 +110,9 @@ def row(target: str, engine: str, rec: dict) -> dict:
     out["reachable"] = rec.get("reachable", True)
     preds = rec.get(rs.predicted) or {}
     out["error"] = {name: error(rs, rec.get(rs.measured), v) for name, v in preds.items()}
+    if rs.at_finger is not None:
+        out["error_finger"] = {name: error(rs, rec.get(rs.measured), v)
+                               for name, v in (rec.get(rs.at_finger) or {}).items()}
     if rec.get(rs.measured) is None:
         fallback = rec.get("fallback")
         out["reason"] = (f"no strike ({fallback})" if fallback else

@@ -64,7 +64,9 @@ class RefereeSpec:
     ``tolerance`` is the |error| a model must stay within to count as describing a case
     (:func:`.referee.model_errors`: issue 12's 1 deg for U_alpha, 10 % for omega);
     ``spread_margin`` what a model's largest |error| over the engines may exceed their spread
-    by and still count as within it (:func:`.referee.spread`: issue 13's 0.5 deg, 5 %)."""
+    by and still count as within it (:func:`.referee.spread`: issue 13's 0.5 deg, 5 %);
+    ``at_finger`` the record's per-model predictions at the finger's whole measured state
+    (the ball's tip joint as it was, :data:`.referee.AT`), if the target has them."""
 
     keys: tuple[str, ...]
     measured: str
@@ -85,6 +87,7 @@ class RefereeSpec:
     band: float = 0.0
     tolerance: float = 0.0
     spread_margin: float = 0.0
+    at_finger: str | None = None
     narrow: Callable[[Any], Any] = lambda trial: trial
 
     def layout(self) -> dict:

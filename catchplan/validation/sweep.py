@@ -430,11 +430,12 @@ def summarize(lines: list[dict]) -> list[dict]:
             for lns in by.values()]
 
 
-def model_errors(lines: list[dict]) -> list[dict]:
+def model_errors(lines: list[dict], at: str = "contact") -> list[dict]:
     """Per cell, in the log's order: every model's error at the knock or strikes that
     happened in its trials (the records' measured quantity against each model's prediction
-    at that contact, :func:`.referee.error`): the trials measured, and per model the mean
-    and largest absolute error and how many trials are within the target's tolerance
+    at that contact, :func:`.referee.error`; ``at``: where the models are evaluated,
+    :data:`.referee.AT`): the trials measured, and per model the mean and largest absolute
+    error and how many trials are within the target's tolerance
     (:func:`.referee.model_errors`, grouped by cell)."""
     from . import referee
 
@@ -442,10 +443,13 @@ def model_errors(lines: list[dict]) -> list[dict]:
         raise SweepError("the log holds no finished trials")
     target = line_target(lines[0])
     rs = referee.spec(target)
+    key = referee.predicted_key(rs, at)
+    if not any(ln["record"].get(key) for ln in lines):
+        raise SweepError(f"--at {at}: the log has no {key} (written before it was recorded)")
     rows = []
     for ln in unique(lines):
         rec = ln["record"]
-        preds = rec.get(rs.predicted) or {}
+        preds = rec.get(key) or {}
         if rec.get(rs.measured) is None or not preds:
             continue
         rows.append({"cell": cell_key(ln["cell"]),

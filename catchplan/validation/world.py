@@ -69,18 +69,36 @@ class Touch(NamedTuple):
     normal: np.ndarray  # unit, world, from the hand into the target
 
 
+class JointState(NamedTuple):
+    """The hand's joints at one instant: names, positions [rad], speeds [rad/s]."""
+
+    names: tuple[str, ...]
+    q: np.ndarray
+    qd: np.ndarray
+
+    def of(self, name: str) -> tuple[float, float]:
+        """The position and speed of joint ``name``."""
+        i = self.names.index(name)
+        return float(self.q[i]), float(self.qd[i])
+
+
 @dataclass
 class ContactTally:
     """What :meth:`World.step` keeps of a watched target's contacts while asked: each
     touching link's normal impulse on the target (normal force x sub-step) [N s], summed,
-    and its contact normal (:attr:`Touch.normal`) at the first sub-step it touched."""
+    its contact normal (:attr:`Touch.normal`) at the first sub-step it touched, and the
+    hand's joints at that sub-step's start (:class:`JointState`, the posture and speeds
+    the engine resolved the contact in)."""
 
     impulses: dict[str, float] = field(default_factory=dict)
     normals: dict[str, np.ndarray] = field(default_factory=dict)
+    joints: dict[str, JointState] = field(default_factory=dict)
 
-    def add(self, touch: Touch, dt: float) -> None:
+    def add(self, touch: Touch, dt: float, joints: JointState | None = None) -> None:
         self.impulses[touch.link] = self.impulses.get(touch.link, 0.0) + touch.force * dt
         self.normals.setdefault(touch.link, touch.normal)
+        if joints is not None:
+            self.joints.setdefault(touch.link, joints)
 
 
 def quaternion_matrix(q) -> np.ndarray:
@@ -332,10 +350,11 @@ class World(abc.ABC):
         kd = np.array([self._gains[n][1] for n in names])
         return ServoPlan(self.t, names, qr, vr, kp, kd)
 
-    def _servo(self, k: int) -> None:
-        """Joint torques of the servo (module docstring) for this tick's sub-step ``k``."""
+    def _servo(self, k: int) -> JointState | None:
+        """Joint torques of the servo (module docstring) for this tick's sub-step ``k``;
+        the state of the servoed joints it read (None: no joint is servoed)."""
         if not self._ref:
-            return
+            return None
         plan = self._plan
         if plan is None or plan.t != self.t:
             plan = self._plan = self._servo_plan()
@@ -343,6 +362,7 @@ class World(abc.ABC):
         lim = self.spec.hand.torque_limit
         u = plan.kp * (plan.qr[k] - q) + plan.kd * (plan.vr[k] - v)
         self._apply_torques(plan, np.minimum(np.maximum(u, -lim, out=u), lim, out=u))
+        return JointState(tuple(plan.names), q, v)
 
     def _init_servo(self) -> None:
         """The servo's gains, from the mass matrix at the posture the hand starts in."""
@@ -362,19 +382,22 @@ class World(abc.ABC):
         collision pass and MuJoCo's ``mj_forward`` run before the step integrates; a test
         holds the reported penetration equal to the gap before the step). A 1 ms knock can
         begin and end inside one tick. With ``tally`` too, adds each touch to it
-        (:class:`ContactTally`: impulses, first normals).
+        (:class:`ContactTally`: impulses, first normals, the joints at the first touch).
         """
         touches = []
         with self._quiet():
             for k in range(self.substeps):
-                self._servo(k)
+                joints = self._servo(k)
+                if tally is not None and joints is None:
+                    q, qd = self.joint_state()
+                    joints = JointState(tuple(hand_mod.JOINTS), q, qd)
                 self._physics_step()
                 if watch is not None:
                     t = self.ticks * TICK + k * self.dt
                     for touch in self._touching(watch):
                         touches.append((t, touch.link))
                         if tally is not None:
-                            tally.add(touch, self.dt)
+                            tally.add(touch, self.dt, joints)
         self.ticks += 1
         self.t = self.ticks * TICK
         return touches

@@ -5,9 +5,10 @@ A change meant to keep behaviour keeps these; a change of results regenerates th
 committed records (figures/README.md has the commands) and these with them.
 
 A model registered after a record was written adds its own prediction to the replayed
-record (the fields of :data:`PER_MODEL`: a value per registered model) and changes
-nothing else: every field of the committed record,
-every older model's prediction included, must come back bit for bit.
+record (the fields of :data:`PER_MODEL`: a value per registered model), and a field added
+to the records after it was written is new to it; neither changes anything else: every
+field of the committed record, every older model's prediction included, must come back
+bit for bit.
 """
 
 from __future__ import annotations
@@ -51,14 +52,15 @@ CASES = [
 
 
 #: A record's fields that hold a value per registered model.
-PER_MODEL = ("alpha_at_contact_deg", "omega_at_contact_rad_s", "omega_pred_rad_s",
+PER_MODEL = ("alpha_at_contact_deg", "alpha_at_finger_deg", "omega_at_contact_rad_s", "omega_pred_rad_s",
              "impulse_pred_N_s", "omega_from_impulse_rad_s")
 
 
 def _as_committed(got: dict, want: dict) -> dict:
     """``got`` with the per-model fields cut to the models ``want`` has (the models
-    registered since add to them; they must not change them)."""
-    out = dict(got)
+    registered since add to them; they must not change them), and without the fields
+    records gained after ``want`` was written (they add; every committed field stays)."""
+    out = {k: v for k, v in got.items() if k in want}
     for key in PER_MODEL:
         if isinstance(want.get(key), dict) and isinstance(got.get(key), dict):
             assert set(want[key]) <= set(got[key]), key
