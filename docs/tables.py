@@ -230,6 +230,50 @@ def ball_knock() -> str:
     return table(["D", "α_d", "trials"] + [f"`{m}`" for m in models], rows)
 
 
+def ball_knock_finger() -> str:
+    """``routh`` at the contact the design sees against every tip-state model at the
+    finger as it was, per cell of the whole catches' knocks (README)."""
+    at_contact = {_key(r, "D_cm", "alpha_d"): r for r in sweep.model_errors(_log("ball-knock.jsonl"))}
+    models = ["routh", "stronge", "compliant"]
+    rows, within, total = [], dict.fromkeys(["contact"] + models, 0), 0
+    for r in sweep.model_errors(_log("ball-knock.jsonl"), at="finger"):
+        head = [f"{r['D_cm']:g} cm", sgn(r["alpha_d"])]
+        if not r["measured"]:
+            continue
+        c = at_contact[_key(r, "D_cm", "alpha_d")]
+        total += r["measured"]
+        within["contact"] += c["routh_within"]
+        for m in models:
+            within[m] += r[f"{m}_within"]
+        rows.append(head + [str(r["measured"]), f"{c['routh_mean_abs']:.2f}° ({c['routh_max_abs']:.2f}°)"]
+                    + [f"{r[m + '_mean_abs']:.2f}° ({r[m + '_max_abs']:.2f}°)" for m in models])
+    rows.append(["**within 1°**", "", str(total), str(within["contact"])]
+                + [str(within[m]) for m in models])
+    return table(["D", "α_d", "trials", "`routh` at the contact"]
+                 + [f"`{m}` at the finger" for m in models], rows)
+
+
+def referee_finger() -> str:
+    """The knock alone: ``routh`` at the contact and at the finger in each engine, and
+    issue 13's spread test both ways (README)."""
+    doc = _doc("referee-ball.json")
+    contact = _errors(doc)
+    finger = {(m["engine"], m["model"]): m for m in referee.model_errors(
+        referee.at(doc["records"], "ball", "finger"), "ball")}
+    spread = {w: referee.spread_counts(referee.spread(referee.at(doc["records"], "ball", w), "ball"))
+              for w in ("contact", "finger")}
+    rows = []
+    for eng in doc["engines"]:
+        c, f = contact[(eng, "routh")], finger[(eng, "routh")]
+        rows.append([ENGINE_NAME[eng], str(c["cases"]), _mean_max(c), str(c["within"]),
+                     _mean_max(f), str(f["within"])])
+    (kc, nc), (kf, nf) = spread["contact"]["routh"], spread["finger"]["routh"]
+    rows.append(["**within the engines' spread + 0.5°**", str(nc), "", f"{kc} of {nc}", "",
+                 f"{kf} of {nf}"])
+    return table(["engine", "cases", "`routh` at the contact: mean \\|error\\| (max)", "within 1°",
+                  "`routh` at the finger", "within 1°"], rows)
+
+
 def engines_ball() -> str:
     """The ball strategy and alpha_d = 0 in both engines (README)."""
     sp, sm = _log("engines-ball-strategy-pybullet.jsonl"), _log("engines-ball-strategy-mujoco.jsonl")
@@ -419,7 +463,8 @@ def cylinder_theta_models() -> str:
 TABLES = {"ball-controls": ball_controls, "ball-strategy": ball_strategy,
           "ball-alpha-bands": ball_alpha_bands, "cylinder-theta": cylinder_theta,
           "cylinder-controls": cylinder_controls, "referee-steps": referee_steps,
-          "ball-knock": ball_knock, "engines-ball": engines_ball,
+          "ball-knock": ball_knock, "ball-knock-finger": ball_knock_finger,
+          "referee-finger": referee_finger, "engines-ball": engines_ball,
           "cylinder-referee": cylinder_referee, "model-default": model_default,
           "referee-experiments": referee_experiments,
           "referee-steps-signed": referee_steps_signed, "referee-compliant": referee_compliant,
