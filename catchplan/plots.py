@@ -8,7 +8,8 @@
 * :func:`fig_sensitivity` -- how far q1d moves when each parameter is 10 % off;
 * :func:`fig_omega_theta` -- the cylinder's omega per unit impulse against theta, per model;
 * :func:`fig_omega_sim` -- the cylinder's measured omega against every model's;
-* :func:`fig_success_map` -- a sweep's catch rate over its two varied quantities.
+* :func:`fig_success_map` -- a sweep's catch rate over its two varied quantities;
+* :func:`fig_tip_state` -- a ball model's error at the knocks against the tip joint's state.
 
 The model lists come from the registries (:data:`catchplan.ball.BALL_MODELS`,
 :data:`catchplan.cylinder.CYLINDER_MODELS`).
@@ -622,3 +623,40 @@ def referee_label(doc: dict) -> str:
     if doc.get("substeps"):
         diff.append(f"{doc['substeps']} substeps")
     return ", ".join(diff) or "preset"
+
+
+def fig_tip_state(records: Sequence[dict], model: str = ball.DEFAULT_BALL_MODEL, title: str = ""):
+    """A ball model's error at the knocks that happened (measured U_alpha - model [deg])
+    against the tip joint's state at the touching sub-step (``finger_at_contact``): its
+    offset from 90 deg and its speed, one marker per knock, at the design's finger
+    (``alpha_at_contact_deg``: the tip at 90 deg at rest; open) and at the finger as it was
+    (``alpha_at_finger_deg``; filled), +-1 deg shaded. Records without both are left out."""
+    rows = [r for r in records if r.get("alpha_meas_deg") is not None
+            and r.get("finger_at_contact") and model in (r.get("alpha_at_finger_deg") or {})
+            and model in (r.get("alpha_at_contact_deg") or {})]
+    if not rows:
+        raise CatchplanError(f"no knock in the records has model {model!r} at the finger "
+                             f"(finger_at_contact, alpha_at_finger_deg)")
+    meas = np.array([r["alpha_meas_deg"] for r in rows])
+    design = meas - np.array([r["alpha_at_contact_deg"][model] for r in rows])
+    finger = meas - np.array([r["alpha_at_finger_deg"][model] for r in rows])
+    off = np.array([r["finger_at_contact"]["q2_deg"] - 90.0 for r in rows])
+    rate = np.array([r["finger_at_contact"]["q2_rate_rad_s"] for r in rows])
+    fig = _figure(9.0, 4.0)
+    axes = fig.subplots(1, 2, sharey=True)
+    within = [int(np.sum(np.abs(x) <= 1.0)) for x in (design, finger)]
+    for ax, x, label in ((axes[0], off, "tip joint q2 - 90 [deg]"),
+                         (axes[1], rate, "tip joint speed [rad/s]")):
+        ax.axhspan(-1.0, 1.0, color="0.9", zorder=0)
+        ax.axhline(0.0, color="0.5", lw=0.8)
+        ax.scatter(x, design, s=18, facecolors="none", edgecolors="tab:orange",
+                   label=f"at the design's finger (90 deg, at rest): {within[0]}/{len(rows)} within 1 deg")
+        ax.scatter(x, finger, s=10, color="tab:blue",
+                   label=f"at the finger as it was: {within[1]}/{len(rows)} within 1 deg")
+        ax.set_xlabel(label)
+        ax.grid(alpha=0.3)
+    axes[0].set_ylabel(f"U_alpha measured - {model} [deg]")
+    handles, labels = axes[0].get_legend_handles_labels()
+    fig.legend(handles, labels, loc="outside lower center", ncols=2, fontsize=8)
+    fig.suptitle(title or f"{model} at the knocks that happened, {len(rows)} knocks")
+    return fig

@@ -342,6 +342,30 @@ def referee(docs, model, output):
     _save(plots.fig_referee(loaded, layout, model), output)
 
 
+@command.command("tip-state", short_help="Ball: a model's error at the knocks against the "
+                                        "tip joint's state.")
+@click.argument("records", nargs=-1, required=True, type=click.Path(dir_okay=False))
+@_one_model_option
+@_output_option("tip-state.png")
+def tip_state(records, model, output):
+    """A ball model's error at the knocks that happened (measured U_alpha - model) against
+    the tip joint's offset from 90 deg and its speed at the touching sub-step: at the
+    design's finger (the tip at 90 deg at rest) and at the finger as it was, from ball sweep
+    logs or `catchplan validate --format json` outputs.
+
+    \b
+    Example:
+      catchplan plot tip-state figures/ball-knock.jsonl -o figures/tip-state.png
+    """
+    from catchplan import plots
+
+    _refuse_overwriting([Path(r) for r in records], output)
+    recs = []
+    for name in records:
+        recs += _trial_records(name)
+    _save(plots.fig_tip_state(recs, model), output)
+
+
 def _trial_records(name: str) -> list[dict]:
     """The trial records of a `validate --format json` document or a sweep log."""
     import json

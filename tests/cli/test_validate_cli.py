@@ -203,22 +203,26 @@ def test_progress_off_a_terminal_is_one_line_at_the_end(tmp_path):
         next(ln for ln in r.stderr.splitlines() if ln.startswith("catchplan: 2 trials in"))]
 
 
-@pytest.mark.parametrize("log", ["ball-alpha.jsonl", "cylinder-plain.jsonl"])
-def test_model_errors_are_each_cells_records_against_every_model(runner, log):
+@pytest.mark.parametrize("log,at", [("ball-alpha.jsonl", "contact"),
+                                    ("cylinder-plain.jsonl", "contact"),
+                                    ("ball-knock.jsonl", "finger")])
+def test_model_errors_are_each_cells_records_against_every_model(runner, log, at):
     """``sweep --summary --model-errors``: per cell, each model's mean and largest |measured
     - model at the contact| over the trials that measured one, recomputed here from the
-    committed log's records (U_alpha in deg, omega in % of the measured)."""
+    committed log's records (U_alpha in deg, omega in % of the measured); ``--at finger``
+    the same at the finger as it was (the tip-state models' ``alpha_at_finger_deg``)."""
     import json
     import math
     from pathlib import Path
 
     path = Path(__file__).resolve().parents[2] / "figures" / log
-    r = run(runner, "sweep", "--summary", str(path), "--model-errors", "--format", "json")
+    r = run(runner, "sweep", "--summary", str(path), "--model-errors", "--at", at,
+            "--format", "json")
     assert r.exit_code == 0, r.output
     rows = json.loads(r.stdout)["model_errors"]
     lines = [json.loads(x) for x in path.read_text().splitlines() if x.strip()]
     ball = "ball" in log
-    meas, pred = (("alpha_meas_deg", "alpha_at_contact_deg") if ball
+    meas, pred = (("alpha_meas_deg", f"alpha_at_{at}_deg") if ball
                   else ("omega_meas_rad_s", "omega_at_contact_rad_s"))
     checked = 0
     for row in rows:
@@ -236,3 +240,32 @@ def test_model_errors_are_each_cells_records_against_every_model(runner, log):
                                 if k.endswith("_mean_abs"))
     r = run(runner, "sweep", "--summary", str(path), "--model-errors", "--compare", "alpha_d=0")
     assert r.exit_code == 2 and "exclude each other" in r.stderr
+
+
+def test_the_finger_as_it_was_is_refused_where_no_record_has_it(runner):
+    """``--at finger`` on a log written before the finger was recorded, on the cylinder
+    (it has no tip-state prediction) and without ``--model-errors``: one line, exit 2."""
+    from pathlib import Path
+
+    figures = Path(__file__).resolve().parents[2] / "figures"
+    assert_bad_input(run(runner, "sweep", "--summary", str(figures / "ball-alpha.jsonl"),
+                         "--model-errors", "--at", "finger"), "written before it was recorded")
+    assert_bad_input(run(runner, "sweep", "--summary", str(figures / "cylinder-plain.jsonl"),
+                         "--model-errors", "--at", "finger"), "no predictions there")
+    assert_bad_input(run(runner, "sweep", "--summary", str(figures / "ball-knock.jsonl"),
+                         "--at", "finger"), "--at is for --model-errors")
+    assert_bad_input(run(runner, "referee", "--summary", str(figures / "referee-ball-mu0.json"),
+                         "--at", "finger"), "written before they were recorded")
+
+
+def test_plot_tip_state_draws_the_committed_knocks(runner, tmp_path):
+    from pathlib import Path
+
+    log = Path(__file__).resolve().parents[2] / "figures" / "ball-knock.jsonl"
+    out = tmp_path / "t.png"
+    r = run(runner, "plot", "tip-state", str(log), "-o", str(out))
+    assert r.exit_code == 0, r.output
+    assert out.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+    assert_bad_input(run(runner, "plot", "tip-state", str(log), "--model", "coulomb", "-o",
+                         str(tmp_path / "c.png")), "no knock in the records")
+    assert not (tmp_path / "c.png").exists()
