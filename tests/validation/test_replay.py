@@ -43,6 +43,9 @@ CASES = [
                                 lambda r: r["fallback"] != ""]),
     ("ball-passive.jsonl", [lambda r: r["rests"] and r["caught"]]),
     ("cylinder-plain.jsonl", [lambda r: r["held_inverted"] and r["strike_dt_ms"] is None]),
+    ("ball-knock.jsonl", [lambda r: r.get("finger_at_contact") is not None]),
+    ("ball-offset.jsonl", [lambda r: not r["caught"] and "q1d_deg" in r]),
+    ("cylinder-late.jsonl", [lambda r: r["strike_dt_ms"] is not None]),
     ("namiki2004-ball.screen.jsonl", [lambda r: not r["caught"] and "q1d_deg" in r]),
     ("namiki2004-ball.confirm.jsonl", [lambda r: r["caught"]]),
     # the second engine's logs
