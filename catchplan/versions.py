@@ -9,7 +9,7 @@ import platform
 from functools import lru_cache
 from importlib import metadata
 
-PACKAGES = ("catchplan", "numpy", "scipy", "sympy", "matplotlib", "click", "pybullet")
+PACKAGES = ("catchplan", "numpy", "scipy", "sympy", "matplotlib", "click", "pybullet", "mujoco")
 
 
 @lru_cache(maxsize=1)

@@ -24,6 +24,28 @@ from catchplan.validation import sweep  # noqa: E402
 from catchplan.validation.targets import SIM_TARGETS  # noqa: E402
 
 FIGURES = Path(__file__).resolve().parents[2] / "figures"
+CONSTRAINTS = Path(__file__).resolve().parents[2] / "constraints.txt"
+#: The packages whose builds a record's numbers depend on.
+ENGINES = ("numpy", "scipy", "pybullet", "mujoco")
+
+
+def test_the_installed_engines_are_the_records_builds():
+    """The committed records replay only with the builds that made them (constraints.txt,
+    which the quick start installs): a replay failure is a change of code only where this
+    holds."""
+    from importlib import metadata
+
+    pinned = dict(ln.split("==", 1) for ln in CONSTRAINTS.read_text().splitlines()
+                  if "==" in ln and not ln.startswith("#"))
+    differ = []
+    for name in ENGINES:
+        try:
+            got = metadata.version(name)
+        except metadata.PackageNotFoundError:
+            continue
+        if got != pinned[name]:
+            differ.append(f"{name} {got} (the records': {pinned[name]})")
+    assert not differ, "installed: " + ", ".join(differ) + "; pip install -c constraints.txt"
 
 
 def _pick(name: str, want) -> list[int]:
