@@ -268,4 +268,10 @@ def _print(rows, cases, target: str, model: str, engines, fmt: str) -> None:
                            header=f"per engine and model over the cases [{rs.error_text}]; "
                                   f"within: |error| <= {rs.tolerance:g}; closer, sign_p: "
                                   f"against the default model on the same cases"))
+    if rs.at_finger is not None and any(r.get("error_finger") for r in rows):
+        at_finger = referee.at(rows, target, "finger")
+        out("\n" + format_rows([_readable(m) for m in referee.model_errors(at_finger, target)],
+                               "text", MODEL_ERROR_COLUMNS,
+                               header=f"the same at the finger as it was (--at finger: the "
+                                      f"models that take it) [{rs.error_text}]"))
     out("\n" + _case_table(cases, target, engines, "text", "the cases"))
