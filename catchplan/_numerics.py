@@ -8,8 +8,12 @@ the committed records of a machine with AVX-512 did not replay on an AMD EPYC wi
 (7 of 14 replay tests), and ``OPENBLAS_CORETYPE`` alone moved a record.
 
 :func:`pin` fixes both before numpy is loaded -- OpenBLAS to one kernel every x86-64 CPU
-runs, numpy to its baseline loops -- unless the environment already says otherwise; the
-package calls it first thing. It costs about 5 % of an episode's time.
+runs, numpy to its baseline loops -- over whatever the environment says: a machine that
+exports its own ``OPENBLAS_CORETYPE`` (measured: ``Haswell`` in a CI image, which failed 7
+of the 18 replay tests) gets the records' kernels all the same. ``CATCHPLAN_NUMERICS=native``
+keeps the environment's and the CPU's choice (faster BLAS for someone who does not need
+the committed records to replay); the records then say so. The package calls it first
+thing. It costs about 5 % of an episode's time.
 """
 
 from __future__ import annotations
@@ -23,9 +27,14 @@ OPENBLAS_CORE = "Prescott"
 #: numpy's dispatched SIMD targets above its x86-64 baseline (numpy 2.x names).
 NUMPY_ABOVE_BASELINE = "X86_V3 X86_V4 AVX512_ICL AVX512_SPR"
 
-#: What :func:`pin` found: "pinned", "set by the environment", "numpy was loaded first"
-#: or "not x86-64" (the records' ``versions`` carry it as ``numerics``).
+#: The environment variable that opts out of the pin (its value ``native``).
+OPT_OUT = "CATCHPLAN_NUMERICS"
+
+#: What :func:`pin` found: "pinned", "native (CATCHPLAN_NUMERICS)", "numpy was loaded
+#: first" or "not x86-64" (the records' ``versions`` carry it as ``numerics``).
 state = "not pinned"
+#: The environment's own values that :func:`pin` replaced (name -> value), for the curious.
+overridden: dict[str, str] = {}
 
 
 def pin() -> str:
@@ -36,10 +45,12 @@ def pin() -> str:
         state = "not x86-64"
     elif "numpy" in sys.modules:
         state = "numpy was loaded first"
+    elif os.environ.get(OPT_OUT, "").strip().lower() == "native":
+        state = f"native ({OPT_OUT})"
     else:
         own = {"OPENBLAS_CORETYPE": OPENBLAS_CORE, "NPY_DISABLE_CPU_FEATURES": NUMPY_ABOVE_BASELINE}
-        theirs = {k for k in own if k in os.environ and os.environ[k] != own[k]}
-        for k, v in own.items():
-            os.environ.setdefault(k, v)
-        state = "set by the environment" if theirs else "pinned"
+        overridden.update({k: os.environ[k] for k in own
+                           if k in os.environ and os.environ[k] != own[k]})
+        os.environ.update(own)
+        state = "pinned"
     return state

@@ -36,3 +36,32 @@ def test_numpy_loaded_first_is_said_not_hidden():
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
                          env=env, check=True).stdout.strip()
     assert out == "numpy was loaded first"
+
+
+def _numerics_of(env_changes: dict[str, str]) -> list[str]:
+    """state, OPENBLAS_CORETYPE and the overridden values of a fresh process that imports
+    catchplan first, in this environment changed by ``env_changes``."""
+    code = ("import os, catchplan; from catchplan import _numerics; "
+            "print(_numerics.state); print(os.environ.get('OPENBLAS_CORETYPE')); "
+            "print(sorted(_numerics.overridden.items()))")
+    env = {k: v for k, v in os.environ.items()
+           if k not in ("OPENBLAS_CORETYPE", "NPY_DISABLE_CPU_FEATURES", _numerics.OPT_OUT)}
+    env.update(env_changes)
+    return subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
+                          env=env, check=True).stdout.splitlines()
+
+
+@x86
+def test_a_machines_own_openblas_coretype_is_pinned_over():
+    """A CI image exported OPENBLAS_CORETYPE=Haswell and 7 replay tests failed; the pin
+    now replaces it (and keeps what it replaced)."""
+    state, core, over = _numerics_of({"OPENBLAS_CORETYPE": "Haswell"})
+    assert (state, core) == ("pinned", _numerics.OPENBLAS_CORE)
+    assert over == str([("OPENBLAS_CORETYPE", "Haswell")])
+
+
+@x86
+def test_catchplan_numerics_native_keeps_the_environments_choice():
+    state, core, over = _numerics_of({"OPENBLAS_CORETYPE": "Haswell",
+                                      _numerics.OPT_OUT: "native"})
+    assert (state, core, over) == (f"native ({_numerics.OPT_OUT})", "Haswell", "[]")
