@@ -128,9 +128,11 @@ def engine_option(f: Callable) -> Callable:
     """``--engine``: a registered physics engine (pybullet by default)."""
     return click.option("--engine", type=LiveChoice(engine_names), default="pybullet",
                         show_default=True,
-                        help="Physics engine: pybullet (Bullet's impulses, the reference) or "
+                        help="Physics engine: pybullet (Bullet's impulses, the reference), "
                              "mujoco (soft contacts calibrated to the same e and mu; needs "
-                             "catchplan[mujoco]).")(f)
+                             "catchplan[mujoco]) or pybullet-fine (Bullet at 256 steps a "
+                             "tick without contact position correction: the knock "
+                             "converged, 16x slower).")(f)
 
 
 def require_engine(engine: str, vision: str = "ideal", p=None, gui: bool = False,

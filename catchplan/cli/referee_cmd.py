@@ -38,8 +38,9 @@ def _engines(text: str) -> list[str]:
               help="Ball: wanted directions alpha_d, degrees (a list or start:stop:step).")
 @model_option
 @click.option("--engine", "engine_text", default="pybullet,mujoco", show_default=True,
-              metavar="NAMES", help="Engines to run each case in, comma-separated.")
-@click.option("--substeps", type=click.IntRange(1, 1000), default=None,
+              metavar="NAMES", help="Engines to run each case in, comma-separated "
+                                    "(pybullet, mujoco, pybullet-fine).")
+@click.option("--substeps", type=click.IntRange(1, 4096), default=None,
               help="Physics steps per 1 ms tick (the JSON document's \"substeps\").  "
                    "[default: each engine's]")
 @click.option("--summary", "summary_docs", multiple=True, type=click.Path(dir_okay=False),

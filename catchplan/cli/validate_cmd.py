@@ -58,9 +58,9 @@ CONTROLS = ("alpha", "q1d", "q1d_offset", "passive", "plain", "open_hand", "stri
 @click.option("--latency-ms", type=float, default=None, metavar="MS",
               help="Vision latency [ms] (vision.latency_ms).")
 @engine_option
-@click.option("--substeps", type=click.IntRange(1, 1000), default=None,
+@click.option("--substeps", type=click.IntRange(1, 4096), default=None,
               help="Physics steps per 1 ms tick.  [default: the engine's: pybullet 16, "
-                   "mujoco 16 per ms of contact (mujoco.contact_ms)]")
+                   "pybullet-fine 256, mujoco 16 per ms of contact (mujoco.contact_ms)]")
 @click.option("--gui", is_flag=True, help="Watch in pybullet's GUI, 10x slower than real "
                                          "time (needs a display).")
 @click.option("--frames", "frames_dir", type=click.Path(file_okay=False), default=None,
@@ -68,7 +68,9 @@ CONTROLS = ("alpha", "q1d", "q1d_offset", "passive", "plain", "open_hand", "stri
                                   "around the knock or strikes, from a third camera) into DIR.")
 @click.option("--replay", "replay_path", type=click.Path(dir_okay=False), default=None,
               metavar="FILE.jsonl", help="Re-run one trial of a `catchplan sweep` log exactly "
-                                         "(with --line; combine with --gui or --frames).")
+                                         "(with --line; combine with --gui or --frames). "
+                                         "An --engine or --substeps given runs the same "
+                                         "trial there instead (an experiment).")
 @click.option("--line", "line_no", type=click.IntRange(1, None), default=None,
               help="With --replay: the log line (1 = first) to re-run.")
 @format_option
@@ -119,8 +121,10 @@ def command(**opts):
         require_engine(opts["engine"], gui=True)
     _refuse_gui_without_display(opts["gui"])
     if opts["replay_path"] is not None or opts["line_no"] is not None:
+        given = click.get_current_context().get_parameter_source("engine")
+        engine = opts["engine"] if given is not click.core.ParameterSource.DEFAULT else None
         _replay(opts["replay_path"], opts["line_no"], opts["substeps"], opts["gui"],
-                opts["frames_dir"], opts["fmt"])
+                opts["frames_dir"], opts["fmt"], engine)
         return
     run = _Request(opts)
     cells = run.cells()
@@ -269,7 +273,11 @@ def _strategy_doc(run: _Request) -> dict | None:
             "choices": st.describe(run.strategy, run.values)}
 
 
-def _replay(path, line_no, substeps, gui, frames_dir, fmt) -> None:
+def _replay(path, line_no, substeps, gui, frames_dir, fmt, engine=None) -> None:
+    """Run line ``line_no`` of the sweep log ``path`` again; in ``engine`` (or at
+    ``substeps``) where given, which makes it the same trial in other physics."""
+    import dataclasses
+
     from catchplan.validation import sweep
 
     if path is None or line_no is None:
@@ -285,6 +293,9 @@ def _replay(path, line_no, substeps, gui, frames_dir, fmt) -> None:
         raise InputError(f"--line {line_no} of {path!r} is not a sweep trial")
     frames_folder(frames_dir)
     job = sweep.job_from_line(line)
+    logged = job.engine
+    if engine is not None:
+        job = dataclasses.replace(job, engine=engine)
     require_engine(job.engine, job.vision)
     p, trial = sweep.job_trial(job)
     sim = sweep.sim_target(job.target)
@@ -293,7 +304,12 @@ def _replay(path, line_no, substeps, gui, frames_dir, fmt) -> None:
     same = got == line["record"]
     if frames_dir is not None and rec.frames:
         _replay_frames(sim, rec, Path(frames_dir), line_no)
-    note(f"line {line_no} replayed: {'the same record' if same else 'a DIFFERENT record'}")
+    if job.engine != logged or substeps is not None:
+        steps = f" at {substeps} steps a tick" if substeps is not None else ""
+        note(f"line {line_no} run again in {job.engine}{steps} (the log's: {logged}, "
+             f"its default step): {'the same record' if same else 'a different record'}")
+    else:
+        note(f"line {line_no} replayed: {'the same record' if same else 'a DIFFERENT record'}")
     if fmt == "json":
         from catchplan.versions import versions
 
@@ -301,6 +317,7 @@ def _replay(path, line_no, substeps, gui, frames_dir, fmt) -> None:
         out(dumps_json({"model": setup.get("model"), "preset": setup.get("preset"),
                         "params": setup.get("params"), "versions": versions(),
                         "target": job.target, "line": line_no, "same_record": same,
+                        "engine": job.engine, "substeps": substeps,
                         "cell": line["cell"], "record": got}) + "\n")
     else:
         out(format_rows([sim.text_row(got)], fmt, sim.trial_columns))

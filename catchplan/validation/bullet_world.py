@@ -333,3 +333,38 @@ class BulletWorld(World):
 
 #: With --gui, wall seconds per simulated second (a catch lasts about 0.1 s).
 GUI_SLOWDOWN = 10.0
+
+
+#: :class:`FineBulletWorld`'s physics steps per 1 ms tick (3.9 us each).
+FINE_SUBSTEPS = 256
+
+
+class FineBulletWorld(BulletWorld):
+    r"""Bullet with its knock converged: :data:`FINE_SUBSTEPS` steps a tick and its contact
+    position correction off (``contactERP`` 0), registered as the engine ``pybullet-fine``.
+
+    Bullet finds a contact only once the bodies overlap, and the multibody solver (the
+    hand's; it has no split impulse) then adds a separating speed of about
+    :math:`\mathrm{ERP}\, d / \Delta t` for the depth d to the restitution's. At the default
+    16 steps a tick a 5 m/s knock is found up to 0.3 mm deep, and that term moves U_alpha by
+    up to about 1.5 deg from one trial to the next (measured: the same pre-impact state at
+    16 and 256 steps gave U_alpha 1.4 deg apart). With the correction off and 256 steps the
+    knock no longer depends on the step (64 -> 256 -> 1024 steps: the models' error
+    shrinks and settles). About 16x the physics time of ``pybullet``: for experiments on
+    the knock, not for everyday sweeps. A resting target is held by the velocity
+    constraint alone, so a penetration once made is not undone.
+    """
+
+    engine = "pybullet-fine"
+    #: Bullet's contact error-reduction parameter here.
+    CONTACT_ERP = 0.0
+
+    @classmethod
+    def default_substeps(cls, p: Params) -> int:
+        return FINE_SUBSTEPS
+
+    def _build(self) -> None:
+        super()._build()
+        with quiet_stdout():
+            self.pb.setPhysicsEngineParameter(contactERP=self.CONTACT_ERP,
+                                              physicsClientId=self.client)

@@ -64,6 +64,9 @@ ENGINES.register(Engine("pybullet", f"{__package__}.bullet_world", "BulletWorld"
                         "Bullet's impulse solver, Newton restitution (the reference)"))
 ENGINES.register(Engine("mujoco", f"{__package__}.mujoco_world", "MujocoWorld", "mujoco",
                         "MuJoCo's soft contacts, elliptic cones, calibrated to e and mu"))
+ENGINES.register(Engine("pybullet-fine", f"{__package__}.bullet_world", "FineBulletWorld", "sim",
+                        "pybullet at 256 steps a tick without contact position correction: "
+                        "the knock converged (16x slower)"))
 
 #: The engine every command uses unless told otherwise.
 DEFAULT_ENGINE = "pybullet"

@@ -1,0 +1,79 @@
+"""``pybullet-fine``: Bullet with its knock converged (256 steps a tick, contact position
+correction off). At the default 16 steps Bullet finds a 5 m/s knock up to 0.3 mm deep and
+its multibody solver adds a separating speed ERP * depth / step to the restitution's; the
+knock then depends on the step. These tests hold the variant to what it is for: a knock
+that no longer moves with the step, and a physics model that it agrees with.
+"""
+
+from __future__ import annotations
+
+import pytest
+
+pytest.importorskip("pybullet")
+
+from catchplan import params  # noqa: E402
+from catchplan.validation import referee  # noqa: E402
+from catchplan.validation.bullet_world import FINE_SUBSTEPS, BulletWorld  # noqa: E402
+from catchplan.validation.engines import ENGINES  # noqa: E402
+
+#: A knock the default engine resolves at about 0.06 mm depth (D = 3 cm, alpha_d = 0).
+CASE = (0.03, {"alpha": 0.0})
+
+
+def _knock(engine: str, substeps: int | None = None) -> dict:
+    D, controls = CASE
+    return referee.run_case(params.load(), "ball", D, engine, "routh", controls, substeps)
+
+
+def test_the_fine_engine_is_bullet_at_its_own_step():
+    world = ENGINES.get("pybullet-fine").open(params.load())
+    try:
+        assert isinstance(world, BulletWorld)
+        assert world.substeps == FINE_SUBSTEPS
+        assert world.engine == "pybullet-fine"
+    finally:
+        world.close()
+
+
+def test_its_knock_no_longer_moves_with_the_step():
+    """Doubling the fine engine's steps moves U_alpha by far less than the default
+    engine's own step (16 -> 256 with its position correction on) does: the control."""
+    fine = _knock("pybullet-fine")["alpha_meas_deg"]
+    finer = _knock("pybullet-fine", 2 * FINE_SUBSTEPS)["alpha_meas_deg"]
+    coarse = _knock("pybullet")["alpha_meas_deg"]
+    refined = _knock("pybullet", FINE_SUBSTEPS)["alpha_meas_deg"]
+    assert abs(finer - fine) < 0.15
+    assert abs(refined - coarse) > 4 * abs(finer - fine)
+
+
+def test_routh_at_the_finger_matches_the_converged_knock():
+    row = _knock("pybullet-fine")
+    assert abs(row["error_finger"]["routh"]) < 0.5
+    assert abs(row["error"]["paper"]) > 5.0  # the printed eq 7 is far off: the test can fail
+
+
+def test_a_logged_trial_runs_again_in_the_fine_engine():
+    """``validate --replay LOG --line N --engine pybullet-fine``: the same trial (seed,
+    cell, set-up) in the converged Bullet, said to be another engine's record. Line 44 of
+    ball-knock is one of the seven knocks `routh` missed by more than 1 deg at 16 steps."""
+    import json
+    from pathlib import Path
+
+    from click.testing import CliRunner
+
+    from catchplan.cli import cli
+    from catchplan.validation import sweep
+
+    log = Path(__file__).resolve().parents[2] / "figures" / "ball-knock.jsonl"
+    want = sweep.read_log(log)[0][43]["record"]
+    r = CliRunner().invoke(cli, ["validate", "--replay", str(log), "--line", "44",
+                                 "--engine", "pybullet-fine", "--format", "json"],
+                           catch_exceptions=False)
+    assert r.exit_code == 0, r.output
+    doc = json.loads(r.stdout)
+    assert doc["engine"] == "pybullet-fine" and not doc["same_record"]
+    assert "run again in pybullet-fine (the log's: pybullet" in r.stderr
+    got = doc["record"]
+    was = abs(want["alpha_meas_deg"] - want["alpha_at_finger_deg"]["routh"])
+    now = abs(got["alpha_meas_deg"] - got["alpha_at_finger_deg"]["routh"])
+    assert was > 1.0 and now < 0.5
