@@ -253,6 +253,78 @@ def ball_knock_finger() -> str:
                  + [f"`{m}` at the finger" for m in models], rows)
 
 
+def ball_knock_fine() -> str:
+    """The whole catches' knocks at the finger as it was, in pybullet and in pybullet at
+    its converged step (``--engine pybullet-fine``), per cell (README)."""
+    coarse = {_key(r, "D_cm", "alpha_d"): r
+              for r in sweep.model_errors(_log("ball-knock.jsonl"), at="finger")}
+    fine_contact = {_key(r, "D_cm", "alpha_d"): r
+                    for r in sweep.model_errors(_log("ball-knock-fine.jsonl"))}
+    cols = [("coarse", "routh"), ("fine", "routh"), ("fine", "stronge"), ("contact", "coulomb")]
+    rows, within, total, total_coarse = [], [0] * len(cols), 0, 0
+    for r in sweep.model_errors(_log("ball-knock-fine.jsonl"), at="finger"):
+        k = _key(r, "D_cm", "alpha_d")
+        if not r["measured"] or k not in coarse:
+            continue
+        src = {"coarse": coarse[k], "fine": r, "contact": fine_contact[k]}
+        total += r["measured"]
+        total_coarse += coarse[k]["measured"]
+        cells = [f"{r['D_cm']:g} cm", sgn(r["alpha_d"]), f"{coarse[k]['measured']} / {r['measured']}"]
+        for i, (where, m) in enumerate(cols):
+            within[i] += src[where][f"{m}_within"]
+            cells.append(f"{src[where][m + '_mean_abs']:.2f}° ({src[where][m + '_max_abs']:.2f}°)")
+        rows.append(cells)
+    rows.append(["**within 1°**", "", f"{total_coarse} / {total}"] + [str(w) for w in within])
+    return table(["D", "α_d", "trials", "`routh` at the finger, pybullet",
+                  "`routh` at the finger, pybullet-fine", "`stronge` at the finger, pybullet-fine",
+                  "`coulomb` at the contact, pybullet-fine"], rows)
+
+
+#: Bullet's step with and without its contact position correction: (document, engine, label).
+FINE_STEPS = (("referee-ball.json", "pybullet", "pybullet, 16 (the default)"),
+              ("referee-ball-substeps64.json", "pybullet", "pybullet, 64"),
+              ("referee-ball-fine-64.json", "pybullet-fine", "pybullet-fine at 64"),
+              ("referee-ball-fine.json", "pybullet-fine", "pybullet-fine, 256 (its default)"),
+              ("referee-ball-fine-1024.json", "pybullet-fine", "pybullet-fine at 1024"))
+
+
+def referee_fine_steps() -> str:
+    """coulomb and routh at the contact against Bullet's step, with its position
+    correction (pybullet) and without (pybullet-fine) (docs/engines.md)."""
+    rows = []
+    for name, engine, label in FINE_STEPS:
+        e = _errors(_doc(name))
+        cells = [label]
+        for m in ("coulomb", "routh"):
+            x = e[(engine, m)]
+            cells += [f"{_signed(x['mean_err'], 2)}°", _mean_max(x), str(x["within"])]
+        rows.append(cells)
+    return table(["Bullet, 39 cases", "`coulomb`: mean error", "mean \\|error\\| (max)", "within 1°",
+                  "`routh`: mean error", "mean \\|error\\| (max)", "within 1°"], rows)
+
+
+def referee_fine() -> str:
+    """The knock alone in pybullet and pybullet-fine: the models at the finger (README)."""
+    doc = _doc("referee-ball-fine.json")
+    rows = []
+    for engine in doc["engines"]:
+        for m in ("routh", "stronge", "coulomb"):
+            at_ = "finger" if m != "coulomb" else "contact"
+            rs = [r for r in referee.at(doc["records"], "ball", at_)
+                  if r["engine"] == engine and r["error"].get(m) is not None
+                  and r["error"][m] == r["error"][m]]
+            errs = [r["error"][m] for r in rs]
+            if not errs:
+                continue
+            rows.append([engine, f"`{m}` at the {at_}", str(len(errs)),
+                         f"{_signed(sum(errs) / len(errs), 2)}°",
+                         f"{sum(abs(e) for e in errs) / len(errs):.2f}°",
+                         f"{max(abs(e) for e in errs):.2f}°",
+                         str(sum(abs(e) <= 1.0 for e in errs))])
+    return table(["engine", "model", "cases", "mean error", "mean \\|error\\|", "max \\|error\\|",
+                  "within 1°"], rows)
+
+
 def referee_finger() -> str:
     """The knock alone: ``routh`` at the contact and at the finger in each engine, and
     issue 13's spread test both ways (README)."""
@@ -464,6 +536,8 @@ TABLES = {"ball-controls": ball_controls, "ball-strategy": ball_strategy,
           "ball-alpha-bands": ball_alpha_bands, "cylinder-theta": cylinder_theta,
           "cylinder-controls": cylinder_controls, "referee-steps": referee_steps,
           "ball-knock": ball_knock, "ball-knock-finger": ball_knock_finger,
+          "ball-knock-fine": ball_knock_fine, "referee-fine": referee_fine,
+          "referee-fine-steps": referee_fine_steps,
           "referee-finger": referee_finger, "engines-ball": engines_ball,
           "cylinder-referee": cylinder_referee, "model-default": model_default,
           "referee-experiments": referee_experiments,

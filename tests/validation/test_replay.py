@@ -66,6 +66,7 @@ CASES = [
     ("ball-passive.jsonl", [lambda r: r["rests"] and r["caught"]]),
     ("cylinder-plain.jsonl", [lambda r: r["held_inverted"] and r["strike_dt_ms"] is None]),
     ("ball-knock.jsonl", [lambda r: r.get("finger_at_contact") is not None]),
+    ("ball-knock-fine.jsonl", [lambda r: r.get("finger_at_contact") is not None]),
     ("ball-offset.jsonl", [lambda r: not r["caught"] and "q1d_deg" in r]),
     ("cylinder-late.jsonl", [lambda r: r["strike_dt_ms"] is not None]),
     ("namiki2004-ball.screen.jsonl", [lambda r: not r["caught"] and "q1d_deg" in r]),
