@@ -20,6 +20,7 @@ from __future__ import annotations
 import math
 import textwrap
 from collections.abc import Sequence
+from typing import Any
 from pathlib import Path
 
 import numpy as np
@@ -599,12 +600,16 @@ def fig_referee(docs: Sequence[tuple[str, dict]], layout: dict, model: str = "co
         ax.set_title(textwrap.fill(label, 48), fontsize=8)
         ax.set_xlabel(layout["x_label"])
     axes[0].set_ylabel(f"measured - {model} {layout['y_label']}")
-    handles, labels = axes[0].get_legend_handles_labels()
-    fig.legend(handles, labels, fontsize=6, ncol=4 if group else 2, loc="outside lower center",
-               frameon=False)
+    legend: dict[str, Any] = {}  # every panel's lines, each label once
+    for ax in axes:
+        for h, lab in zip(*ax.get_legend_handles_labels()):
+            legend.setdefault(lab, h)
+    fig.legend(list(legend.values()), list(legend), fontsize=6, ncol=4 if group else 2,
+               loc="outside lower center", frameon=False)
     target = str(docs[0][1].get("target", "")).capitalize()
-    fig.suptitle(f"{target}: {layout['what']} alone in both engines, {layout['quantity']} "
-                 f"against {model}", fontsize=9)
+    engines = list(dict.fromkeys(e for _, d in docs for e in d["engines"]))
+    fig.suptitle(f"{target}: {layout['what']} alone in {' and '.join(engines)}, "
+                 f"{layout['quantity']} against {model}", fontsize=9)
     return fig
 
 
@@ -622,7 +627,7 @@ def referee_label(doc: dict) -> str:
             for k, v in got.items() if k in base and v != base[k]]
     if doc.get("substeps"):
         diff.append(f"{doc['substeps']} substeps")
-    return ", ".join(diff) or "preset"
+    return ", ".join(diff) or "preset, each engine's own step"
 
 
 def fig_tip_state(records: Sequence[dict], model: str = ball.DEFAULT_BALL_MODEL, title: str = ""):
