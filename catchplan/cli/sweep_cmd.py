@@ -74,11 +74,17 @@ from .common import (InputError, Progress, axis_options, axis_text, axis_values,
                    "finger (measured root angle and speed, the ball's tip joint at 90 deg at "
                    "rest) or at the finger as it was (the ball's root and tip joints' "
                    "measured angles and speeds; the models that take them).")
+@click.option("--measured", "measured", type=click.Choice(["read", "knock"]), default="read",
+              show_default=True,
+              help="With --model-errors: the measurement as read (the ball's velocity at the "
+                   "end of the first tick it is off the finger) or right after the knock "
+                   "(that velocity with the flight's gravity taken out: the direction the "
+                   "knock gave; the ball's records since it was recorded).")
 @format_option
 @param_options
 def command(target, vary_text, trials, seed, alpha_deg, model, vision, engine, workers, scheduler,
             strategy_path, out_path, summary_path, choose_alpha, compare_text, against_path,
-            model_errors, at_, fmt, preset, config, sets, **axes):
+            model_errors, at_, measured, fmt, preset, config, sets, **axes):
     """Run a grid of seeded trials -- every D and every value of each --vary -- and stream
     each finished trial to the --out log (JSON Lines), flushed as it is written. Run the
     same command again to resume: what the log holds is skipped, a line torn by a kill is
@@ -100,6 +106,7 @@ def command(target, vary_text, trials, seed, alpha_deg, model, vision, engine, w
       catchplan sweep --summary coulomb.jsonl --against paper.jsonl
       catchplan sweep --summary alpha.jsonl --model-errors
       catchplan sweep --summary alpha.jsonl --model-errors --at finger
+      catchplan sweep --summary alpha.jsonl --model-errors --at finger --measured knock
       catchplan sweep --D 2:8:1 --strategy ball.toml --vary drop.scatter=0:0.01:0.005 --out s.jsonl
       catchplan sweep --D 2:8:1 --strategy ball.toml --vary passive=0:1:1 --out s.jsonl
       catchplan sweep --summary s.jsonl --compare passive=0
@@ -114,8 +121,10 @@ def command(target, vary_text, trials, seed, alpha_deg, model, vision, engine, w
             raise InputError(f"{' and '.join(readers)} exclude each other")
         if at_ != "contact" and not model_errors:
             raise InputError("--at is for --model-errors")
+        if measured != "read" and not model_errors:
+            raise InputError("--measured is for --model-errors")
         if model_errors:
-            _model_errors(summary_path, fmt, at_)
+            _model_errors(summary_path, fmt, at_, measured)
             return
         _summary(summary_path, choose_alpha, compare_text, against_path, fmt)
         return
@@ -273,18 +282,21 @@ def _log_envelope(lines) -> dict:
             "target": sweep.line_target(lines[0]) if lines else None}
 
 
-def _model_errors(summary_path: str, fmt: str, at_: str = "contact") -> None:
+def _model_errors(summary_path: str, fmt: str, at_: str = "contact",
+                  measured: str = "read") -> None:
     from catchplan.validation import sweep
 
     lines = _read_existing(summary_path, "--summary")
-    rows = sweep.model_errors(lines, at_)
+    rows = sweep.model_errors(lines, at_, measured)  # CatchplanError: one line, exit 2
     if fmt == "json":
-        out(dumps_json({**_log_envelope(lines), "at": at_, "model_errors": rows}) + "\n")
+        out(dumps_json({**_log_envelope(lines), "at": at_, "measured": measured,
+                        "model_errors": rows}) + "\n")
         return
     cols = list(dict.fromkeys(k for r in rows for k in r))
     where = "contact that happened" if at_ == "contact" else "finger as it was"
+    when = "" if measured == "read" else " (measured right after the knock)"
     out(format_rows(rows, fmt, cols, digits=_coordinate_digits(rows, lines),
-                    header=f"every model's error at the {where}, |measured - "
+                    header=f"every model's error at the {where}{when}, |measured - "
                            "model| (deg for U_alpha, % of the measured omega): per cell the "
                            "trials measured, each model's mean and largest |error| and the "
                            "trials within the tolerance"))

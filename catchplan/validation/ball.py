@@ -115,6 +115,7 @@ class BallRecord:
     speed_contact: float = math.nan
     finger_contact: FingerAtContact | None = None
     alpha_at_finger: dict = field(default_factory=dict)
+    alpha_knock: float = math.nan
     rests: bool = False
     held_inverted: bool = False
     frames: list = field(default_factory=list, repr=False)
@@ -144,6 +145,7 @@ class BallRecord:
             "speed_contact_rad_s": rounded(self.speed_contact),
             "finger_at_contact": _finger_json(self.finger_contact),
             "alpha_at_finger_deg": {k: rounded(deg(v)) for k, v in self.alpha_at_finger.items()},
+            "alpha_knock_deg": rounded(deg(self.alpha_knock)),
         }
 
 
@@ -209,6 +211,18 @@ class KnockLog:
     ball_speed: float | None = None
     alpha_meas: float | None = None
     finger: FingerAtContact | None = None
+    t_last: float | None = None  # the last sub-step (its start) that found the ball on R
+    alpha_knock: float | None = None
+
+
+def alpha_after_knock(v, flight: float, g: float = GRAVITY) -> float:
+    r"""U_alpha [rad] right after the knock, from the ball's velocity ``v`` (world, m/s)
+    read ``flight`` seconds after its last sub-step on the finger: with the gravity of that
+    flight taken out, :math:`\operatorname{atan2}(v_z + g\,t, v_x)`. The ball flies free
+    in between (nothing else touches it), so this is the direction the knock gave it, which
+    the impact models predict; the raw reading (``alpha_meas``) is lower by
+    :math:`g t \cos\alpha / |v|`, 0.05-0.2 deg for 0.5-1.5 ms at 5 m/s."""
+    return math.atan2(float(v[2]) + g * flight, float(v[0]))
 
 
 def _nan(x: float | None) -> float:
@@ -294,10 +308,14 @@ class BallEpisode:
             if self._tally is not None and link in self._tally.joints:
                 js = self._tally.joints[link]
                 k.finger = FingerAtContact(*js.of("R_root"), *js.of("R_tip"))
+        if k.t is not None and k.alpha_meas is None and on_r:
+            k.t_last = max(tt for tt, _ in on_r)
         if k.t is not None and k.alpha_meas is None and not on_r:
             # the first tick that ends with the ball off R: its velocity after the knock
             _, _, v_after, _ = world.body_state(self.body)
             k.alpha_meas = math.atan2(v_after[2], v_after[0])
+            last = k.t_last if k.t_last is not None else k.t
+            k.alpha_knock = alpha_after_knock(v_after, world.t - (last + world.dt))
 
     def window_end(self, world: World) -> float | None:
         if self.trial.knock and self.knock.t is not None:
@@ -351,7 +369,7 @@ class BallEpisode:
             vc_fallback_ticks=ctrl.fallback_ticks, reason=verdict.reason, D_true=self.D_true,
             alpha_at_contact=self._every_model(), q2_contact=_nan(k.q2),
             speed_contact=_nan(k.speed), finger_contact=k.finger,
-            alpha_at_finger=self._every_model_at_finger())
+            alpha_at_finger=self._every_model_at_finger(), alpha_knock=_nan(k.alpha_knock))
 
     def _every_model(self) -> dict[str, float]:
         """Every model's U_alpha at the knock that happened (measured q1 and root speed,
@@ -505,8 +523,9 @@ REFEREE_PLAN_WIDTH = 0.002
 _REFEREE = RefereeSpec(
     keys=("D_cm", "alpha_d_deg", "q1d_deg", "q1_contact_deg", "speed_contact_rad_s",
           "knock_speed_m_s", "alpha_meas_deg", "alpha_at_contact_deg", "finger_at_contact",
-          "alpha_at_finger_deg"),
+          "alpha_at_finger_deg", "alpha_knock_deg"),
     measured="alpha_meas_deg", predicted="alpha_at_contact_deg", unit="deg",
+    measured_knock="alpha_knock_deg",
     case=("D_cm", "alpha_d_deg"), error_text="deg", what="the knock", quantity="U_alpha",
     x="alpha_d_deg", x_label="alpha_d [deg]", y_label="[deg]",
     control=("alpha", "alpha_d_deg"), group="D_cm", group_label="D = {:g} cm", band=1.0,

@@ -53,6 +53,24 @@ def referee_params(p: Params) -> Params:
 AT = ("contact", "finger")
 
 
+#: Which measurement the tables compare the models with: ``read`` -- the record's
+#: measured quantity as the episode read it (the ball's velocity at the end of the first
+#: tick it is off the finger, ``alpha_meas_deg``); ``knock`` -- right after the action
+#: (the ball's, that reading with the flight's gravity taken out, ``alpha_knock_deg``).
+MEASURED = ("read", "knock")
+
+
+def measured_key(rs: RefereeSpec, measured: str) -> str:
+    """The record field of the measurement ``measured`` (:data:`MEASURED`); CatchplanError
+    where the target has none such."""
+    if measured == "read":
+        return rs.measured
+    if measured == "knock" and rs.measured_knock is not None:
+        return rs.measured_knock
+    raise CatchplanError(f"--measured {measured}: this target's records have no such "
+                         f"measurement (known: read{', knock' if rs.measured_knock else ''})")
+
+
 def predicted_key(rs: RefereeSpec, at: str) -> str:
     """The record field of the predictions ``at`` (:data:`AT`); CatchplanError where the
     target has none there."""

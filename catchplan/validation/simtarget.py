@@ -66,7 +66,10 @@ class RefereeSpec:
     ``spread_margin`` what a model's largest |error| over the engines may exceed their spread
     by and still count as within it (:func:`.referee.spread`: issue 13's 0.5 deg, 5 %);
     ``at_finger`` the record's per-model predictions at the finger's whole measured state
-    (the ball's tip joint as it was, :data:`.referee.AT`), if the target has them."""
+    (the ball's tip joint as it was, :data:`.referee.AT`), if the target has them;
+    ``measured_knock`` the measured quantity right after the action where it differs from
+    the reading (the ball's direction with the flight's gravity taken out,
+    :data:`.referee.MEASURED`)."""
 
     keys: tuple[str, ...]
     measured: str
@@ -88,6 +91,7 @@ class RefereeSpec:
     tolerance: float = 0.0
     spread_margin: float = 0.0
     at_finger: str | None = None
+    measured_knock: str | None = None
     narrow: Callable[[Any], Any] = lambda trial: trial
 
     def layout(self) -> dict:

@@ -430,13 +430,13 @@ def summarize(lines: list[dict]) -> list[dict]:
             for lns in by.values()]
 
 
-def model_errors(lines: list[dict], at: str = "contact") -> list[dict]:
+def model_errors(lines: list[dict], at: str = "contact", measured: str = "read") -> list[dict]:
     """Per cell, in the log's order: every model's error at the knock or strikes that
     happened in its trials (the records' measured quantity against each model's prediction
     at that contact, :func:`.referee.error`; ``at``: where the models are evaluated,
-    :data:`.referee.AT`): the trials measured, and per model the mean and largest absolute
-    error and how many trials are within the target's tolerance
-    (:func:`.referee.model_errors`, grouped by cell)."""
+    :data:`.referee.AT`; ``measured``: which measurement, :data:`.referee.MEASURED`): the
+    trials measured, and per model the mean and largest absolute error and how many trials
+    are within the target's tolerance (:func:`.referee.model_errors`, grouped by cell)."""
     from . import referee
 
     if not lines:
@@ -446,14 +446,18 @@ def model_errors(lines: list[dict], at: str = "contact") -> list[dict]:
     key = referee.predicted_key(rs, at)
     if not any(ln["record"].get(key) for ln in lines):
         raise SweepError(f"--at {at}: the log has no {key} (written before it was recorded)")
+    got = referee.measured_key(rs, measured)
+    if not any(ln["record"].get(got) is not None for ln in lines):
+        raise SweepError(f"--measured {measured}: the log has no {got} (written before it "
+                         "was recorded)")
     rows = []
     for ln in unique(lines):
         rec = ln["record"]
         preds = rec.get(key) or {}
-        if rec.get(rs.measured) is None or not preds:
+        if rec.get(got) is None or not preds:
             continue
         rows.append({"cell": cell_key(ln["cell"]),
-                     "error": {m: referee.error(rs, rec[rs.measured], v) for m, v in preds.items()}})
+                     "error": {m: referee.error(rs, rec[got], v) for m, v in preds.items()}})
     per = referee.model_errors(rows, target, by="cell") if rows else []
     out = []
     for ln in {cell_key(ln["cell"]): ln for ln in unique(lines)}.values():

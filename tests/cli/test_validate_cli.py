@@ -203,26 +203,29 @@ def test_progress_off_a_terminal_is_one_line_at_the_end(tmp_path):
         next(ln for ln in r.stderr.splitlines() if ln.startswith("catchplan: 2 trials in"))]
 
 
-@pytest.mark.parametrize("log,at", [("ball-alpha.jsonl", "contact"),
-                                    ("cylinder-plain.jsonl", "contact"),
-                                    ("ball-knock.jsonl", "finger")])
-def test_model_errors_are_each_cells_records_against_every_model(runner, log, at):
+@pytest.mark.parametrize("log,at,measured", [("ball-alpha.jsonl", "contact", "read"),
+                                             ("cylinder-plain.jsonl", "contact", "read"),
+                                             ("ball-knock.jsonl", "finger", "read"),
+                                             ("ball-knock-fine.jsonl", "finger", "knock")])
+def test_model_errors_are_each_cells_records_against_every_model(runner, log, at, measured):
     """``sweep --summary --model-errors``: per cell, each model's mean and largest |measured
     - model at the contact| over the trials that measured one, recomputed here from the
     committed log's records (U_alpha in deg, omega in % of the measured); ``--at finger``
-    the same at the finger as it was (the tip-state models' ``alpha_at_finger_deg``)."""
+    the same at the finger as it was (the tip-state models' ``alpha_at_finger_deg``);
+    ``--measured knock`` against the direction right after the knock (``alpha_knock_deg``)."""
     import json
     import math
     from pathlib import Path
 
     path = Path(__file__).resolve().parents[2] / "figures" / log
     r = run(runner, "sweep", "--summary", str(path), "--model-errors", "--at", at,
-            "--format", "json")
+            "--measured", measured, "--format", "json")
     assert r.exit_code == 0, r.output
     rows = json.loads(r.stdout)["model_errors"]
     lines = [json.loads(x) for x in path.read_text().splitlines() if x.strip()]
     ball = "ball" in log
-    meas, pred = (("alpha_meas_deg", f"alpha_at_{at}_deg") if ball
+    meas, pred = ((f"alpha_{'meas' if measured == 'read' else 'knock'}_deg",
+                   f"alpha_at_{at}_deg") if ball
                   else ("omega_meas_rad_s", "omega_at_contact_rad_s"))
     checked = 0
     for row in rows:
@@ -256,6 +259,12 @@ def test_the_finger_as_it_was_is_refused_where_no_record_has_it(runner):
                          "--at", "finger"), "--at is for --model-errors")
     assert_bad_input(run(runner, "referee", "--summary", str(figures / "referee-ball-mu0.json"),
                          "--at", "finger"), "written before they were recorded")
+    assert_bad_input(run(runner, "sweep", "--summary", str(figures / "ball-alpha.jsonl"),
+                         "--model-errors", "--measured", "knock"), "written before it was recorded")
+    assert_bad_input(run(runner, "sweep", "--summary", str(figures / "cylinder-plain.jsonl"),
+                         "--model-errors", "--measured", "knock"), "no such measurement")
+    assert_bad_input(run(runner, "sweep", "--summary", str(figures / "ball-knock.jsonl"),
+                         "--measured", "knock"), "--measured is for --model-errors")
 
 
 def test_plot_tip_state_draws_the_committed_knocks(runner, tmp_path):

@@ -77,3 +77,39 @@ def test_a_logged_trial_runs_again_in_the_fine_engine():
     was = abs(want["alpha_meas_deg"] - want["alpha_at_finger_deg"]["routh"])
     now = abs(got["alpha_meas_deg"] - got["alpha_at_finger_deg"]["routh"])
     assert was > 1.0 and now < 0.5
+
+
+def test_the_knocks_direction_is_read_with_the_flights_gravity_taken_out(monkeypatch):
+    """``alpha_knock_deg`` against a probe of the ball's velocity at the end of the one
+    sub-step that carries the knock's impulse; the raw reading (``alpha_meas_deg``, a tick
+    or two later) is the control, lower by the gravity of that flight. And against the
+    probe ``routh`` at the finger is within 0.1 deg: the converged knock is the model's."""
+    import math
+
+    import numpy as np
+
+    seen: dict = {}
+    touching, step = BulletWorld._touching, BulletWorld._physics_step
+
+    def watch(self, body):
+        seen.setdefault("body", body)
+        return touching(self, body)
+
+    def probe(self):
+        body = seen.get("body")
+        if body is None or "alpha" in seen:
+            return step(self)
+        v0 = np.array(self.pb.getBaseVelocity(body, physicsClientId=self.client)[0])
+        step(self)
+        v1 = np.array(self.pb.getBaseVelocity(body, physicsClientId=self.client)[0])
+        if np.linalg.norm(v1 - v0) > 0.5:  # the knock's impulse, not a sub-step's gravity
+            seen["alpha"] = math.degrees(math.atan2(v1[2], v1[0]))
+
+    monkeypatch.setattr(BulletWorld, "_touching", watch)
+    monkeypatch.setattr(BulletWorld, "_physics_step", probe)
+    row = _knock("pybullet-fine")
+    probed = seen["alpha"]
+    assert abs(row["alpha_knock_deg"] - probed) < 0.005
+    assert row["alpha_meas_deg"] < probed - 0.05
+    routh = row["alpha_at_finger_deg"]["routh"]
+    assert abs(probed - routh) < 0.1
