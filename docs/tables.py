@@ -253,31 +253,73 @@ def ball_knock_finger() -> str:
                  + [f"`{m}` at the finger" for m in models], rows)
 
 
+def _cells(log: str, at: str, measured: str = "read") -> dict:
+    """A log's per-cell model errors (:func:`sweep.model_errors`) by (D, alpha_d)."""
+    return {_key(r, "D_cm", "alpha_d"): r
+            for r in sweep.model_errors(_log(log), at=at, measured=measured)}
+
+
+#: The columns of :func:`ball_knock_fine`: (log, where, measurement, model, heading).
+FINE_COLUMNS = (
+    ("ball-knock.jsonl", "finger", "read", "routh", "pybullet, as read"),
+    ("ball-knock.jsonl", "finger", "knock", "routh", "pybullet, after the knock"),
+    ("ball-knock-fine.jsonl", "finger", "read", "routh", "pybullet-fine, as read"),
+    ("ball-knock-fine.jsonl", "finger", "knock", "routh", "pybullet-fine, after the knock"),
+    ("ball-knock-fine.jsonl", "contact", "knock", "coulomb",
+     "`coulomb` at the contact, pybullet-fine, after the knock"),
+)
+
+
 def ball_knock_fine() -> str:
-    """The whole catches' knocks at the finger as it was, in pybullet and in pybullet at
-    its converged step (``--engine pybullet-fine``), per cell (README)."""
-    coarse = {_key(r, "D_cm", "alpha_d"): r
-              for r in sweep.model_errors(_log("ball-knock.jsonl"), at="finger")}
-    fine_contact = {_key(r, "D_cm", "alpha_d"): r
-                    for r in sweep.model_errors(_log("ball-knock-fine.jsonl"))}
-    cols = [("coarse", "routh"), ("fine", "routh"), ("fine", "stronge"), ("contact", "coulomb")]
-    rows, within, total, total_coarse = [], [0] * len(cols), 0, 0
-    for r in sweep.model_errors(_log("ball-knock-fine.jsonl"), at="finger"):
-        k = _key(r, "D_cm", "alpha_d")
-        if not r["measured"] or k not in coarse:
+    """The whole catches' knocks: `routh` at the finger as it was in pybullet and in
+    pybullet at its converged step (``--engine pybullet-fine``), the measurement as read
+    and right after the knock, per cell (README)."""
+    cols = [_cells(log, at, measured) for log, at, measured, _, _ in FINE_COLUMNS]
+    rows, within, total = [], [0] * len(cols), [0, 0]
+    for k, r in cols[0].items():
+        if not r["measured"] or not all(k in c and c[k]["measured"] for c in cols):
             continue
-        src = {"coarse": coarse[k], "fine": r, "contact": fine_contact[k]}
-        total += r["measured"]
-        total_coarse += coarse[k]["measured"]
-        cells = [f"{r['D_cm']:g} cm", sgn(r["alpha_d"]), f"{coarse[k]['measured']} / {r['measured']}"]
-        for i, (where, m) in enumerate(cols):
-            within[i] += src[where][f"{m}_within"]
-            cells.append(f"{src[where][m + '_mean_abs']:.2f}° ({src[where][m + '_max_abs']:.2f}°)")
+        fine = cols[2][k]
+        total[0] += r["measured"]
+        total[1] += fine["measured"]
+        cells = [f"{r['D_cm']:g} cm", sgn(r["alpha_d"]), f"{r['measured']} / {fine['measured']}"]
+        for i, (c, (_, _, _, m, _)) in enumerate(zip(cols, FINE_COLUMNS)):
+            within[i] += c[k][f"{m}_within"]
+            cells.append(f"{c[k][m + '_mean_abs']:.2f}° ({c[k][m + '_max_abs']:.2f}°)")
         rows.append(cells)
-    rows.append(["**within 1°**", "", f"{total_coarse} / {total}"] + [str(w) for w in within])
-    return table(["D", "α_d", "trials", "`routh` at the finger, pybullet",
-                  "`routh` at the finger, pybullet-fine", "`stronge` at the finger, pybullet-fine",
-                  "`coulomb` at the contact, pybullet-fine"], rows)
+    rows.append(["**within 1°**", "", f"{total[0]} / {total[1]}"] + [str(w) for w in within])
+    return table(["D", "α_d", "trials"] + [h if h.startswith("`") else f"`routh`, {h}"
+                                           for *_, h in FINE_COLUMNS], rows)
+
+
+def ball_knock_fine_summary() -> str:
+    """Over all the whole catches' knocks: `routh` at the finger in each engine, as read
+    and right after the knock; `coulomb` at the contact (README)."""
+    rows = []
+    for log, engine in (("ball-knock.jsonl", "pybullet"), ("ball-knock-fine.jsonl", "pybullet-fine")):
+        for at, m in (("finger", "routh"), ("contact", "coulomb")):
+            for measured, label in (("read", "as read"), ("knock", "after the knock")):
+                errs = _record_errors(log, at, measured, m)
+                rows.append([engine, f"`{m}` at the {at}", label, str(len(errs)),
+                             f"{_signed(sum(errs) / len(errs), 2)}°",
+                             f"{sum(abs(e) for e in errs) / len(errs):.2f}°",
+                             f"{max(abs(e) for e in errs):.2f}°",
+                             str(sum(abs(e) <= 1.0 for e in errs))])
+    return table(["engine", "model", "measured", "knocks", "mean error", "mean \\|error\\|",
+                  "max \\|error\\|", "within 1°"], rows)
+
+
+def _record_errors(log: str, at: str, measured: str, model: str) -> list[float]:
+    """Every knock's measured - ``model`` [deg] of a ball log (``at``, ``measured`` as in
+    :func:`sweep.model_errors`)."""
+    rs = referee.spec("ball")
+    pred, got = referee.predicted_key(rs, at), referee.measured_key(rs, measured)
+    out = []
+    for ln in sweep.unique(_log(log)):
+        rec = ln["record"]
+        if rec.get(got) is not None and (rec.get(pred) or {}).get(model) is not None:
+            out.append(rec[got] - rec[pred][model])
+    return out
 
 
 #: Bullet's step with and without its contact position correction: (document, engine, label).
@@ -304,25 +346,22 @@ def referee_fine_steps() -> str:
 
 
 def referee_fine() -> str:
-    """The knock alone in pybullet and pybullet-fine: the models at the finger (README)."""
-    doc = _doc("referee-ball-fine.json")
+    """The knock alone in pybullet and pybullet-fine at several steps: ``routh`` at the
+    finger against the direction as read and right after the knock (README)."""
     rows = []
-    for engine in doc["engines"]:
-        for m in ("routh", "stronge", "coulomb"):
-            at_ = "finger" if m != "coulomb" else "contact"
-            rs = [r for r in referee.at(doc["records"], "ball", at_)
-                  if r["engine"] == engine and r["error"].get(m) is not None
-                  and r["error"][m] == r["error"][m]]
-            errs = [r["error"][m] for r in rs]
-            if not errs:
-                continue
-            rows.append([engine, f"`{m}` at the {at_}", str(len(errs)),
-                         f"{_signed(sum(errs) / len(errs), 2)}°",
-                         f"{sum(abs(e) for e in errs) / len(errs):.2f}°",
-                         f"{max(abs(e) for e in errs):.2f}°",
-                         str(sum(abs(e) <= 1.0 for e in errs))])
-    return table(["engine", "model", "cases", "mean error", "mean \\|error\\|", "max \\|error\\|",
-                  "within 1°"], rows)
+    for name, engine, label in FINE_STEPS[2:] + (("referee-ball-fine.json", "pybullet",
+                                                  "pybullet, 16 (the default)"),):
+        recs = [r for r in _doc(name)["records"] if r["engine"] == engine
+                and r.get("alpha_knock_deg") is not None
+                and (r.get("alpha_at_finger_deg") or {}).get("routh") is not None]
+        cells = [label, str(len(recs))]
+        for key in ("alpha_meas_deg", "alpha_knock_deg"):
+            errs = [r[key] - r["alpha_at_finger_deg"]["routh"] for r in recs]
+            cells += [f"{_signed(sum(errs) / len(errs), 2)}°",
+                      f"{sum(abs(e) for e in errs) / len(errs):.2f}° ({max(abs(e) for e in errs):.2f}°)"]
+        rows.append(cells)
+    return table(["Bullet", "cases", "as read: mean error", "mean \\|error\\| (max)",
+                  "after the knock: mean error", "mean \\|error\\| (max)"], rows)
 
 
 def referee_finger() -> str:
@@ -536,7 +575,8 @@ TABLES = {"ball-controls": ball_controls, "ball-strategy": ball_strategy,
           "ball-alpha-bands": ball_alpha_bands, "cylinder-theta": cylinder_theta,
           "cylinder-controls": cylinder_controls, "referee-steps": referee_steps,
           "ball-knock": ball_knock, "ball-knock-finger": ball_knock_finger,
-          "ball-knock-fine": ball_knock_fine, "referee-fine": referee_fine,
+          "ball-knock-fine": ball_knock_fine, "ball-knock-fine-summary": ball_knock_fine_summary,
+          "referee-fine": referee_fine,
           "referee-fine-steps": referee_fine_steps,
           "referee-finger": referee_finger, "engines-ball": engines_ball,
           "cylinder-referee": cylinder_referee, "model-default": model_default,
