@@ -7,6 +7,8 @@ episode against pybullet's, both measured in the same run.
 * A whole catch with ideal vision (`validate --vision ideal`, hold test included), as wall
   time per simulated second, MuJoCo over pybullet on the same seeds; the simulated time is
   the ticks each stepped (counted at World.step). Aim: <= 1 (no slower).
+* The converged Bullet (`pybullet-fine`, 16x pybullet's steps) against pybullet: a ball
+  referee case and a ball catch, as ratios (no aim: what an experiment in it costs).
 """
 
 import math
@@ -72,6 +74,15 @@ def main():
         wb = wall_per_sim_second(lambda s: make(s, "pybullet"), seeds)
         wm = wall_per_sim_second(lambda s: make(s, "mujoco"), seeds)
         print(f"  {name:16s} pybullet {wb:.3f}  mujoco {wm:.3f}  ratio {wm / wb:.2f}")
+    print("pybullet-fine against pybullet (what the converged knock costs)")
+    values, controls = [0.02, 0.04, 0.06, 0.08], [{"alpha": a} for a in (-20.0, 0.0, 20.0)]
+    cb = case_time(p, "ball", values, controls, "pybullet")
+    cf = case_time(p, "ball", values, controls, "pybullet-fine")
+    print(f"  ball referee case  pybullet {cb:.3f} s  pybullet-fine {cf:.3f} s  ratio {cf / cb:.1f}")
+    wb = wall_per_sim_second(lambda s: run_ball(p, BallTrial(D=0.06, seed=s, vision="ideal")), seeds)
+    wf = wall_per_sim_second(lambda s: run_ball(p, BallTrial(D=0.06, seed=s, vision="ideal",
+                                                             engine="pybullet-fine")), seeds)
+    print(f"  ball D = 6 cm, ideal  pybullet {wb:.3f}  pybullet-fine {wf:.3f}  ratio {wf / wb:.1f}")
 
 
 if __name__ == "__main__":

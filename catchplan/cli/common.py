@@ -132,7 +132,7 @@ def engine_option(f: Callable) -> Callable:
                              "mujoco (soft contacts calibrated to the same e and mu; needs "
                              "catchplan[mujoco]) or pybullet-fine (Bullet at 256 steps a "
                              "tick without contact position correction: the knock "
-                             "converged, 16x slower).")(f)
+                             "converged, 5-10x slower).")(f)
 
 
 def require_engine(engine: str, vision: str = "ideal", p=None, gui: bool = False,

@@ -350,9 +350,11 @@ class FineBulletWorld(BulletWorld):
     up to about 1.5 deg from one trial to the next (measured: the same pre-impact state at
     16 and 256 steps gave U_alpha 1.4 deg apart). With the correction off and 256 steps the
     knock no longer depends on the step (64 -> 256 -> 1024 steps: the models' error
-    shrinks and settles). About 16x the physics time of ``pybullet``: for experiments on
-    the knock, not for everyday sweeps. A resting target is held by the velocity
-    constraint alone, so a penetration once made is not undone.
+    shrinks and settles; with the reading's gravity taken out, ``routh`` meets it to 0.01
+    deg at 1024 steps). 16x the steps of ``pybullet`` (measured: 5x its wall time for a
+    knock alone, 10x for a catch with ideal vision, 3.5x with rendered vision): for
+    experiments on the knock, not for everyday sweeps. A resting target is held by the
+    velocity constraint alone, so a penetration once made is not undone.
     """
 
     engine = "pybullet-fine"

@@ -66,7 +66,7 @@ ENGINES.register(Engine("mujoco", f"{__package__}.mujoco_world", "MujocoWorld", 
                         "MuJoCo's soft contacts, elliptic cones, calibrated to e and mu"))
 ENGINES.register(Engine("pybullet-fine", f"{__package__}.bullet_world", "FineBulletWorld", "sim",
                         "pybullet at 256 steps a tick without contact position correction: "
-                        "the knock converged (16x slower)"))
+                        "the knock converged (5-10x slower)"))
 
 #: The engine every command uses unless told otherwise.
 DEFAULT_ENGINE = "pybullet"
