@@ -318,7 +318,7 @@ def _record_errors(log: str, at: str, measured: str, model: str) -> list[float]:
     for ln in sweep.unique(_log(log)):
         rec = ln["record"]
         if rec.get(got) is not None and (rec.get(pred) or {}).get(model) is not None:
-            out.append(rec[got] - rec[pred][model])
+            out.append(referee.error(rs, rec[got], rec[pred][model]))
     return out
 
 
@@ -355,8 +355,10 @@ def referee_fine() -> str:
                 and r.get("alpha_knock_deg") is not None
                 and (r.get("alpha_at_finger_deg") or {}).get("routh") is not None]
         cells = [label, str(len(recs))]
-        for key in ("alpha_meas_deg", "alpha_knock_deg"):
-            errs = [r[key] - r["alpha_at_finger_deg"]["routh"] for r in recs]
+        rs = referee.spec("ball")
+        for measured in referee.MEASURED:
+            key = referee.measured_key(rs, measured)
+            errs = [referee.error(rs, r[key], r["alpha_at_finger_deg"]["routh"]) for r in recs]
             cells += [f"{_signed(sum(errs) / len(errs), 2)}°",
                       f"{sum(abs(e) for e in errs) / len(errs):.2f}° ({max(abs(e) for e in errs):.2f}°)"]
         rows.append(cells)

@@ -135,6 +135,34 @@ def engine_option(f: Callable) -> Callable:
                              "converged, 5-10x slower).")(f)
 
 
+#: ``--at`` and ``--measured``'s values: :data:`catchplan.validation.referee.AT` and
+#: ``MEASURED`` (a test holds them equal; the CLI does not import the simulator to read them).
+AT_CHOICES = ("contact", "finger")
+MEASURED_CHOICES = ("read", "knock")
+
+
+def at_option(reader: str) -> Callable:
+    """``--at``: where the models are evaluated, for the model-error tables of ``reader``
+    (the option it goes with: ``--summary``, ``--model-errors``)."""
+    return click.option(
+        "--at", "at_", type=click.Choice(AT_CHOICES), default="contact", show_default=True,
+        help=f"With {reader}: the models at the contact as the design sees the finger "
+             "(measured root angle and speed, the ball's tip joint at 90 deg at rest) or at "
+             "the finger as it was (the ball's root and tip joints' measured angles and "
+             "speeds; the models that take them).")
+
+
+def measured_option(reader: str) -> Callable:
+    """``--measured``: which measurement the model-error tables of ``reader`` compare with."""
+    return click.option(
+        "--measured", "measured", type=click.Choice(MEASURED_CHOICES), default="read",
+        show_default=True,
+        help=f"With {reader}: the measurement as read (the ball's velocity at the end of the "
+             "first tick it is off the finger) or right after the knock (that velocity with "
+             "the flight's gravity taken out: the direction the knock gave; the ball's "
+             "records since it was recorded).")
+
+
 def require_engine(engine: str, vision: str = "ideal", p=None, gui: bool = False,
                    film: bool = False) -> None:
     """Refuse, in one line, what the engine cannot do here (:meth:`.engines.Engine.refuse`:

@@ -6,7 +6,7 @@ import math
 
 import click
 
-from .common import (InputError, Progress, axis_options, axis_text, axis_values,
+from .common import (InputError, Progress, at_option, axis_options, axis_text, axis_values,
                      dumps_json, engine_names, envelope, format_option, format_rows,
                      get_target, load_params, load_referee_doc, model_option, out,
                      param_options, parse_numbers, referee_label, require_engine, target_option)
@@ -52,12 +52,7 @@ def _engines(text: str) -> list[str]:
                    "their spread, each model's largest error over the engines and whether "
                    "it is within the spread (plus 0.5 deg for the ball, 5 % for the "
                    "cylinder), and per model how many cases are.")
-@click.option("--at", "at_", type=click.Choice(["contact", "finger"]), default="contact",
-              show_default=True,
-              help="With --summary: the models at the contact as the design sees the finger "
-                   "(measured root angle and speed, the ball's tip joint at 90 deg at rest) "
-                   "or at the finger as it was (the ball's root and tip joints' measured "
-                   "angles and speeds; the models that take them).")
+@at_option("--summary")
 @click.option("--calibration", is_flag=True,
               help="Print MuJoCo's calibrated contact pairs instead (the drop, slide and "
                    "sliding-impact tests); run no case.")

@@ -8,10 +8,10 @@ from pathlib import Path
 
 import click
 
-from .common import (InputError, Progress, axis_options, axis_text, axis_values, dumps_json,
-                     engine_option, format_option, format_rows, get_target, load_params,
-                     model_option, note, out, param_options, parse_numbers, require_engine,
-                     target_option)
+from .common import (InputError, Progress, at_option, axis_options, axis_text, axis_values,
+                     dumps_json, engine_option, format_option, format_rows, get_target,
+                     load_params, measured_option, model_option, note, out, param_options,
+                     parse_numbers, require_engine, target_option)
 
 
 @click.command("sweep", short_help="Monte Carlo sweeps of the ball or cylinder catch, resumable, "
@@ -68,18 +68,8 @@ from .common import (InputError, Progress, axis_options, axis_text, axis_values,
                    "that happened in its trials: the mean and largest absolute error "
                    "(measured - model) and the trials within the target's tolerance (1 deg; "
                    "10 % of omega).")
-@click.option("--at", "at_", type=click.Choice(["contact", "finger"]), default="contact",
-              show_default=True,
-              help="With --model-errors: the models at the contact as the design sees the "
-                   "finger (measured root angle and speed, the ball's tip joint at 90 deg at "
-                   "rest) or at the finger as it was (the ball's root and tip joints' "
-                   "measured angles and speeds; the models that take them).")
-@click.option("--measured", "measured", type=click.Choice(["read", "knock"]), default="read",
-              show_default=True,
-              help="With --model-errors: the measurement as read (the ball's velocity at the "
-                   "end of the first tick it is off the finger) or right after the knock "
-                   "(that velocity with the flight's gravity taken out: the direction the "
-                   "knock gave; the ball's records since it was recorded).")
+@at_option("--model-errors")
+@measured_option("--model-errors")
 @format_option
 @param_options
 def command(target, vary_text, trials, seed, alpha_deg, model, vision, engine, workers, scheduler,

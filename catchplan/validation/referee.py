@@ -60,26 +60,28 @@ AT = ("contact", "finger")
 MEASURED = ("read", "knock")
 
 
+def _field(option: str, value: str, fields: Mapping[str, str | None], what: str) -> str:
+    """The record field that ``option value`` names among ``fields`` (value -> field, None
+    where this target has none); CatchplanError, one line, saying the records have no
+    ``what``, where it has none."""
+    got = fields.get(value)
+    if got is None:
+        known = ", ".join(k for k, v in fields.items() if v is not None)
+        raise CatchplanError(f"{option} {value}: this target's records have no {what} "
+                             f"(known: {known})")
+    return got
+
+
 def measured_key(rs: RefereeSpec, measured: str) -> str:
-    """The record field of the measurement ``measured`` (:data:`MEASURED`); CatchplanError
-    where the target has none such."""
-    if measured == "read":
-        return rs.measured
-    if measured == "knock" and rs.measured_knock is not None:
-        return rs.measured_knock
-    raise CatchplanError(f"--measured {measured}: this target's records have no such "
-                         f"measurement (known: read{', knock' if rs.measured_knock else ''})")
+    """The record field of the measurement ``measured`` (:data:`MEASURED`)."""
+    return _field("--measured", measured, {"read": rs.measured, "knock": rs.measured_knock},
+                  "such measurement")
 
 
 def predicted_key(rs: RefereeSpec, at: str) -> str:
-    """The record field of the predictions ``at`` (:data:`AT`); CatchplanError where the
-    target has none there."""
-    if at == "contact":
-        return rs.predicted
-    if at == "finger" and rs.at_finger is not None:
-        return rs.at_finger
-    raise CatchplanError(f"--at {at}: this target's records have no predictions there "
-                         f"(known: {', '.join(a for a in AT if a == 'contact' or rs.at_finger)})")
+    """The record field of the predictions ``at`` (:data:`AT`)."""
+    return _field("--at", at, {"contact": rs.predicted, "finger": rs.at_finger},
+                  "predictions there")
 
 
 def at(rows: Sequence[dict], target: str, where: str) -> list[dict]:

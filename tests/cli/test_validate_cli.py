@@ -245,6 +245,14 @@ def test_model_errors_are_each_cells_records_against_every_model(runner, log, at
     assert r.exit_code == 2 and "exclude each other" in r.stderr
 
 
+def test_the_clis_model_error_choices_are_the_referees():
+    """``--at`` and ``--measured`` offer what :mod:`catchplan.validation.referee` knows."""
+    from catchplan.cli import common
+    from catchplan.validation import referee
+
+    assert common.AT_CHOICES == referee.AT and common.MEASURED_CHOICES == referee.MEASURED
+
+
 def test_the_finger_as_it_was_is_refused_where_no_record_has_it(runner):
     """``--at finger`` on a log written before the finger was recorded, on the cylinder
     (it has no tip-state prediction) and without ``--model-errors``: one line, exit 2."""

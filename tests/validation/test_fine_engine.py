@@ -16,7 +16,7 @@ from catchplan.validation import referee  # noqa: E402
 from catchplan.validation.bullet_world import FINE_SUBSTEPS, BulletWorld  # noqa: E402
 from catchplan.validation.engines import ENGINES  # noqa: E402
 
-#: A knock the default engine resolves at about 0.06 mm depth (D = 3 cm, alpha_d = 0).
+#: D = 3 cm, alpha_d = 0: a knock the ball-knock catches found about 0.06 mm deep at 16 steps.
 CASE = (0.03, {"alpha": 0.0})
 
 
