@@ -10,27 +10,68 @@
   -- as an episode runs it (search windows around the last frame's blobs) against the
   plain measurement of the same images (threshold, moments, triangulation) in the same
   run. Aim: <= 0.5 ms.
+* The floor Bullet's own step sets under that ratio: the wall time each episode spends
+  inside ``stepSimulation`` (per simulated second), and the ratio the cylinder would have
+  if everything else it does cost no more than the ball's -- the ball's wall time plus the
+  cylinder's extra stepping, over the ball's.
 """
 
 import math
+import time
 
-from bench_episode import per_call, rtf, search_windows  # run from the repository root
+from bench_episode import per_call, search_windows  # run from the repository root
 
 from catchplan.params import load
 from catchplan.validation import vision
 from catchplan.validation.cylinder import CylinderTrial, level_quaternion, run_cylinder
 from catchplan.validation.ball import BallTrial, run_ball
 from catchplan.validation.bullet_world import BulletWorld as World
+from catchplan.validation.world import TICK
 
 
-def main():
+def episode(run):
+    """Wall seconds per simulated second of ``run()``, and of that inside Bullet's
+    ``stepSimulation`` (the simulated time is the ticks stepped, as :func:`rtf` counts)."""
+    inside, ticks = [0.0], [0]
+    physics_step, step = World._physics_step, World.step
+
+    def timed(self):
+        t0 = time.perf_counter()
+        physics_step(self)
+        inside[0] += time.perf_counter() - t0
+
+    def counted(self, *a, **k):
+        ticks[0] += 1
+        return step(self, *a, **k)
+
+    World._physics_step, World.step = timed, counted
+    try:
+        t0 = time.perf_counter()
+        run()
+        wall = time.perf_counter() - t0
+    finally:
+        World._physics_step, World.step = physics_step, step
+    sim = ticks[0] * TICK
+    return wall / sim, inside[0] / sim
+
+
+def main(n=5):
     p = load()
-
-    r_cyl = rtf(lambda s: run_cylinder(p, CylinderTrial(math.radians(50.0), seed=s)))
-    r_ball = rtf(lambda s: run_ball(p, BallTrial(D=0.06, seed=s)))
-    print(f"cylinder episode (theta 50 deg, rendered): real-time factor {r_cyl:.2f}")
-    print(f"ball episode (D 6 cm, rendered):            real-time factor {r_ball:.2f}")
-    print(f"the cylinder costs {r_ball / r_cyl:.2f}x the ball's wall time per simulated second")
+    cyl = lambda: run_cylinder(p, CylinderTrial(math.radians(50.0), seed=0))  # noqa: E731
+    ball = lambda: run_ball(p, BallTrial(D=0.06, seed=0))  # noqa: E731
+    ball()  # warm: imports, the first world
+    # interleaved, the fastest of n of each: a drift of the shared machine's speed hits
+    # both alike, and a run slowed by a neighbour drops out
+    runs = [(episode(cyl), episode(ball)) for _ in range(n)]
+    c = min((r[0] for r in runs), key=lambda x: x[0])
+    b = min((r[1] for r in runs), key=lambda x: x[0])
+    print(f"cylinder episode (theta 50 deg, rendered): real-time factor {1 / c[0]:.2f}")
+    print(f"ball episode (D 6 cm, rendered):            real-time factor {1 / b[0]:.2f}")
+    print(f"the cylinder costs {c[0] / b[0]:.2f}x the ball's wall time per simulated second "
+          f"(the fastest of {n} runs each, interleaved; aim <= 1.5)")
+    print(f"inside Bullet's step per simulated second: cylinder {c[1]:.2f} s, ball {b[1]:.2f} s; "
+          f"were all else no dearer than the ball's, the ratio would be "
+          f"{(b[0] + c[1] - b[1]) / b[0]:.2f}x")
 
     c = p.cylinder
     cams = vision.default_cameras()
