@@ -573,7 +573,27 @@ def cylinder_theta_models() -> str:
     return table(["\\|θ\\|", "in-step strikes", "ω measured"] + [f"`{m}`" for m in models], rows)
 
 
-TABLES = {"ball-controls": ball_controls, "ball-strategy": ball_strategy,
+def free_base() -> str:
+    """``docs/probes/free_base.py``'s variants in both engines (README)."""
+    docs = {e: _doc(f"free-base-{e}.json") for e in ("mujoco", "pybullet")}
+    label = {"free": "as committed (R_base free)",
+             "servoed": "R_base servoed at its posture from the reset on",
+             "free-plane": "free, the ball put back on the plane and both base joints at 0",
+             "free-kick": "free, R_base turned 1°", "servoed-kick": "servoed, R_base turned 1°"}
+    rows = []
+    for v, text in label.items():
+        cells = [text]
+        for doc in docs.values():
+            ts = doc["trials"]
+            side = sum(bool(t[v]["caught"]) for t in ts)
+            inv = sum(bool(t[v]["held_inverted"]) for t in ts)
+            cells.append(f"{side}, {inv} of {len(ts)}")
+        rows.append(cells)
+    return table(["variant, at the tick the rest is judged", "MuJoCo: held on its side, upside down",
+                  "pybullet"], rows)
+
+
+TABLES = {"ball-controls": ball_controls, "free-base": free_base, "ball-strategy": ball_strategy,
           "ball-alpha-bands": ball_alpha_bands, "cylinder-theta": cylinder_theta,
           "cylinder-controls": cylinder_controls, "referee-steps": referee_steps,
           "ball-knock": ball_knock, "ball-knock-finger": ball_knock_finger,

@@ -1,0 +1,165 @@
+"""Probe (issue 13): the striker's free base joint, and why MuJoCo dropped rested balls.
+
+Until this probe, a ball episode never servoed the R finger's base joint: the ready
+posture put it at 0, and no command named it again, so it swung free. At rest between
+the fingers the ball is then unstable out of the catch plane: when the hand turns onto
+its side the base joint's turn grows about 1.6-fold every 25 ms and carries the ball out.
+pybullet's ball rests on the plane to the bit, so its turn starts from almost nothing and
+is still small when the side window closes (every pybullet catch was then dropped upside
+down); MuJoCo's rests up to 3 mm off it, and the ball fell out on its side. That, not the
+engines' contacts, was the 38 % of trials whose verdicts differed.
+
+This probe replays chosen trials of a committed sweep log (same seed, set-up, engine)
+under variants:
+
+``servoed``
+    R_base servoed at its ready posture from the reset on, as ``World.reset_joints`` now
+    does for every joint it puts at rest;
+``free``
+    R_base's servo reference removed after the reset, as the code was before;
+``free-plane``
+    ``free``, and at the tick the rest is judged (the hold test's start, before gravity
+    turns) the ball put back on the catch plane and both side fingers' base joints at 0;
+``free-kick`` / ``servoed-kick``
+    at that tick R_base turned by 1 deg.
+
+Usage, from the repository root with the project installed::
+
+    python docs/probes/free_base.py figures/engines-ball-strategy-mujoco.jsonl \\
+        --out figures/free-base-mujoco.json --workers 2
+
+The document holds, per trial, the log's line and every variant's verdict (rests,
+caught on its side, held upside down, and R_base [deg] every 25 ms of the hold); the
+script prints the counts. It changes nothing in the package.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import math
+import sys
+from concurrent.futures import ProcessPoolExecutor
+from pathlib import Path
+
+# catchplan before numpy: it pins numpy's kernels (catchplan/_numerics.py), without which a
+# replay is not bit for bit
+from catchplan.validation import episode, sweep
+from catchplan.validation.world import World
+
+VARIANTS = ("servoed", "free", "free-plane", "free-kick", "servoed-kick")
+#: The side fingers' base joints.
+BASES = ("R_base", "L_base")
+#: How far a kick turns R_base [rad].
+KICK = math.radians(1.0)
+#: The code's own methods, kept before any variant replaces them.
+JUDGE_TICK, RESET_JOINTS = episode._judge_tick, World.reset_joints
+
+
+def _put(world, body, pos, vel, ang) -> None:
+    """Set a target's position and world velocities (orientation kept) in either engine."""
+    if hasattr(world, "data"):  # MuJoCo: the free joint's qpos, qvel (spin in body axes)
+        qa, va = world._body_adr(body)
+        _, orn, _, _ = world.body_state(body)
+        world.data.qpos[qa:qa + 3] = pos
+        world.data.qvel[va:va + 3] = vel
+        world.data.qvel[va + 3:va + 6] = world.rotation(orn).T @ ang
+        world.mj.mj_forward(world.model, world.data)
+    else:
+        pb, c = world.pb, world.client
+        _, orn = pb.getBasePositionAndOrientation(body, physicsClientId=c)
+        pb.resetBasePositionAndOrientation(body, list(pos), orn, physicsClientId=c)
+        pb.resetBaseVelocity(body, list(vel), list(ang), physicsClientId=c)
+
+
+def _at_rest(variant: str, world, body) -> None:
+    """What ``variant`` does at the tick the rest is judged."""
+    if variant.endswith("-kick"):
+        q, _ = world.joint_state(["R_base"])
+        world._set_joint("R_base", float(q[0]) + KICK)
+    elif variant == "free-plane":
+        pos, _, vel, ang = ([float(v) for v in a] for a in world.body_state(body))
+        pos[1], vel[1], ang[0], ang[2] = 0.0, 0.0, 0.0, 0.0
+        for name in BASES:
+            world._set_joint(name, 0.0)
+        _put(world, body, pos, vel, ang)
+
+
+def _install(variant: str) -> list[float]:
+    """Put ``variant``'s hooks in place; the list they fill with R_base [deg] every 25 ms
+    of the hold test."""
+    turn: list[float] = []
+
+    def reset_joints(self, q):
+        RESET_JOINTS(self, q)
+        if variant.startswith("free"):
+            self._ref.pop("R_base", None)  # as before: no servo until a command names it
+        elif "R_base" in q:
+            self._ref["R_base"] = ("goto", float(q["R_base"]), float(q["R_base"]), self.t)
+
+    def judge_tick(ep, world, body, touches, state, hold):
+        go, new = JUDGE_TICK(ep, world, body, touches, state, hold)
+        if hold is None and new is not None:
+            _at_rest(variant, world, body)
+        h = new if new is not None else hold
+        if h is not None and round((world.t - h.start) * 1e3) % 25 == 0:
+            turn.append(round(math.degrees(float(world.joint_state(["R_base"])[0][0])), 3))
+        return go, new
+
+    World.reset_joints = reset_joints
+    episode._judge_tick = judge_tick
+    return turn
+
+
+def run(job: tuple[str, dict]) -> dict:
+    variant, line = job
+    turn = _install(variant)
+    try:
+        rec = sweep.replay(line)
+    finally:
+        World.reset_joints, episode._judge_tick = RESET_JOINTS, JUDGE_TICK
+    return {"record": rec, "R_base_deg_every_25ms": turn}
+
+
+def _verdict(rec: dict) -> dict:
+    return {k: rec.get(k) for k in ("rests", "caught", "held_inverted", "reason")}
+
+
+def main(argv=None) -> int:
+    ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+    ap.add_argument("log", type=Path)
+    ap.add_argument("--out", type=Path, required=True)
+    ap.add_argument("--workers", type=int, default=1)
+    ap.add_argument("--limit", type=int, default=0, help="only the first N trials")
+    a = ap.parse_args(argv)
+    lines = sweep.read_log(a.log)[0]
+    rested = [i for i, ln in enumerate(lines) if ln["record"].get("rests")]
+    if a.limit:
+        rested = rested[:a.limit]
+    jobs = [(v, i) for i in rested for v in VARIANTS]
+    with ProcessPoolExecutor(a.workers) as pool:
+        out = list(pool.map(run, [(v, lines[i]) for v, i in jobs], chunksize=5))
+    trials: dict[int, dict] = {}
+    for (v, i), res in zip(jobs, out):
+        t = trials.setdefault(i, {"line": i + 1, "cell": lines[i]["cell"],
+                                  "logged": _verdict(lines[i]["record"])})
+        t[v] = {**_verdict(res["record"]), "R_base_deg_every_25ms": res["R_base_deg_every_25ms"]}
+        if v in ("servoed", "free"):
+            old = lines[i]["record"]  # every field it has (a newer record has more)
+            t[v]["replays_the_log"] = all(res["record"].get(k) == old[k] for k in old)
+    rows = [trials[i] for i in rested]
+    doc = {"log": str(a.log), "kick_deg": math.degrees(KICK), "trials": rows,
+           "command": "python docs/probes/free_base.py " + " ".join(sys.argv[1:])}
+    a.out.write_text(json.dumps(doc, indent=1) + "\n")
+    print(f"{a.log}: {len(rows)} rested balls; the log replayed bit for bit by `servoed` in "
+          f"{sum(r['servoed']['replays_the_log'] for r in rows)}, by `free` in "
+          f"{sum(r['free']['replays_the_log'] for r in rows)}")
+    for v in VARIANTS:
+        side = sum(bool(r[v]["caught"]) for r in rows)
+        inv = sum(bool(r[v]["held_inverted"]) for r in rows)
+        print(f"  {v:13s} held on its side {side:3d}, upside down {inv:3d}")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
