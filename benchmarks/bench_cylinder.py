@@ -31,7 +31,7 @@ from catchplan.validation.world import TICK
 
 def episode(run):
     """Wall seconds per simulated second of ``run()``, and of that inside Bullet's
-    ``stepSimulation`` (the simulated time is the ticks stepped, as :func:`rtf` counts)."""
+    ``stepSimulation`` (the simulated time is the ticks stepped, as bench_episode.rtf counts them)."""
     inside, ticks = [0.0], [0]
     physics_step, step = World._physics_step, World.step
 

@@ -1,22 +1,24 @@
-"""Probe (issue 13): the striker's free base joint, and why MuJoCo dropped rested balls.
+"""Probe (issue 13): the striker's free base joint, and why MuJoCo drops rested balls.
 
-Until this probe, a ball episode never servoed the R finger's base joint: the ready
-posture put it at 0, and no command named it again, so it swung free. At rest between
-the fingers the ball is then unstable out of the catch plane: when the hand turns onto
-its side the base joint's turn grows about 1.6-fold every 25 ms and carries the ball out.
-pybullet's ball rests on the plane to the bit, so its turn starts from almost nothing and
-is still small when the side window closes (every pybullet catch was then dropped upside
-down); MuJoCo's rests up to 3 mm off it, and the ball fell out on its side. That, not the
-engines' contacts, was the 38 % of trials whose verdicts differed.
+A ball episode of the knock strategy never servoes the R finger's base joint: the ready
+posture puts it at 0 and no command names it again, so it swings free (a known bug, its
+fix pending: CHANGELOG). At rest between the fingers the ball is then unstable out of the
+catch plane: when the hand turns onto its side the base joint's turn grows about 1.6-fold
+every 25 ms and carries the ball out. pybullet's ball rests on the plane to the bit, so
+its turn starts from almost nothing and is still small when the side window closes (every
+pybullet catch is dropped upside down); MuJoCo's rests up to 3 mm off it, and the ball
+falls out on its side. That, not the engines' contacts, is most of the 38 % of trials
+whose verdicts differ.
 
 This probe replays chosen trials of a committed sweep log (same seed, set-up, engine)
 under variants:
 
 ``servoed``
-    R_base servoed at its ready posture from the reset on, as ``World.reset_joints`` now
-    does for every joint it puts at rest;
+    R_base servoed at its ready posture from the reset on, as the fix (``World.reset_joints``
+    servoing every joint it puts at rest) would do;
 ``free``
-    R_base's servo reference removed after the reset, as the code was before;
+    R_base's servo reference removed after the reset, as the committed code leaves it
+    (replays the committed logs bit for bit);
 ``free-plane``
     ``free``, and at the tick the rest is judged (the hold test's start, before gravity
     turns) the ball put back on the catch plane and both side fingers' base joints at 0;
@@ -26,7 +28,7 @@ under variants:
 Usage, from the repository root with the project installed::
 
     python docs/probes/free_base.py figures/engines-ball-strategy-mujoco.jsonl \\
-        --out figures/free-base-mujoco.json --workers 2
+        --out figures/free-base-mujoco.json --workers 1 --limit 20
 
 The document holds, per trial, the log's line and every variant's verdict (rests,
 caught on its side, held upside down, and R_base [deg] every 25 ms of the hold); the
