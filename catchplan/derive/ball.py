@@ -31,6 +31,8 @@ from functools import cache
 
 import sympy as sp
 
+from ._random import seeded
+
 # --- symbols ------------------------------------------------------------------------------
 q1, q2, D = sp.symbols("q_1 q_2 D", real=True)
 L1, L2, b, R, V, w, M = sp.symbols("L_1 L_2 b R V omega_f M", positive=True)
@@ -77,6 +79,7 @@ def eq6() -> list[sp.Eq]:
 
 
 @cache
+@seeded
 def eq6_solution() -> dict[sp.Symbol, sp.Expr]:
     """eq 6 solved for the velocities after the knock and the impulse, finite m."""
     (sol,) = sp.solve(eq6(), [vxp, vyp, uxp, uyp, Jn], dict=True)
@@ -84,6 +87,7 @@ def eq6_solution() -> dict[sp.Symbol, sp.Expr]:
 
 
 @cache
+@seeded
 def eq7() -> dict[sp.Symbol, sp.Expr]:
     """eq 7: the limit m -> infinity of eq 6 (the finger is not moved by the knock)."""
     return {s: sp.simplify(sp.limit(v, m, sp.oo)) for s, v in eq6_solution().items()}
@@ -129,6 +133,7 @@ def slip(before: bool = True) -> sp.Expr:
 
 
 @cache
+@seeded
 def coulomb_branches() -> dict[str, dict[sp.Symbol, sp.Expr]]:
     """The ``coulomb`` model's two branches, solved.
 
@@ -188,6 +193,7 @@ class Knock:
 
 
 @cache
+@seeded
 def knock_geometry(free_tip: bool = False) -> Knock:
     r"""Geometry and kinematics of the knock at root angle q1 and drop offset D.
 
@@ -266,6 +272,7 @@ def eq9_printed() -> sp.Expr:
     return -theta + sp.atan(((1 + e) * vy - e * uy) / (ux + mu * (1 + e) * (vy - uy)))
 
 
+@seeded
 def _impact_paper() -> dict[sp.Symbol, sp.Expr]:
     sol = eq6_solution()
     out = {s: sp.simplify(sol[s].subs(m, 1 / lam)) for s in (uxp, uyp, Jn)}

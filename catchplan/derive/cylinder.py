@@ -32,6 +32,8 @@ from functools import cache
 
 import sympy as sp
 
+from ._random import seeded
+
 theta = sp.Symbol("theta", real=True)
 D, R, L, M = sp.symbols("D R L M", positive=True)
 r = sp.Symbol("r", nonnegative=True)
@@ -56,6 +58,7 @@ def _cross(u, w):
 
 
 @cache
+@seeded
 def contacts() -> dict[str, sp.Expr]:
     """Tip centres, contact points and the axial distances a, b (G at (g_x, g_y))."""
     G = sp.Matrix([gx, gy])
@@ -86,6 +89,7 @@ def eq14() -> list[sp.Eq]:
 
 
 @cache
+@seeded
 def eq15() -> dict[str, sp.Expr]:
     """eq 15 from eq 14 with P1 = P2 = P and the contact geometry (r = 0, G at the centre)."""
     I = sp.Symbol("I", positive=True)
@@ -103,6 +107,7 @@ def eq15_printed() -> dict[str, sp.Expr]:
 
 
 @cache
+@seeded
 def impulse_forms() -> dict[str, dict[str, sp.Expr]]:
     """v (of G, along y) and omega from P1, P2 under the ``paper``, ``push`` and ``normal`` forms."""
     c = contacts()

@@ -31,6 +31,8 @@ import sympy as sp
 from sympy.physics.mechanics import (LagrangesMethod, Lagrangian, Point, ReferenceFrame,
                                      RigidBody, dynamicsymbols, inertia)
 
+from ._random import seeded
+
 q0, q1, q2 = sp.symbols("q_0 q_1 q_2", real=True)
 L1, L2, r, m_h, i_h, m1, m2, rotor = sp.symbols("L_1 L_2 r m_h i_h m_1 m_2 I_r", positive=True)
 
@@ -47,6 +49,7 @@ def _cylinder(m, length):
 
 
 @cache
+@seeded
 def side_finger() -> dict[str, sp.Expr]:
     """M(q) (entries ``M00`` ... ``M22``, upper triangle) and the tip point's Jacobian
     (``J{x,y,z}{0,1,2}``: d tip / d q_j in the finger's frame) of the side finger."""

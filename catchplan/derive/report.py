@@ -14,6 +14,7 @@ from dataclasses import dataclass, field
 import sympy as sp
 
 from . import ball as B
+from ._random import seeded
 
 
 @dataclass(frozen=True)
@@ -27,6 +28,7 @@ class Equation:
     notes: tuple[str, ...] = field(default_factory=tuple)
 
 
+@seeded
 def _equal(a: dict, b: dict) -> bool:
     return all(sp.simplify(sp.sympify(a[k]) - sp.sympify(b[k])) == 0 for k in a)
 
@@ -36,6 +38,7 @@ def ball_equations() -> list[Equation]:
     return _impact_equations() + _geometry_equations() + _coulomb_equations()
 
 
+@seeded
 def _impact_equations() -> list[Equation]:
     """eq 6 (premise), its finite-m solution, eq 7, 8, 9."""
     sol = B.eq6_solution()
@@ -68,6 +71,7 @@ def _impact_equations() -> list[Equation]:
     return out
 
 
+@seeded
 def _geometry_equations() -> list[Equation]:
     """eq 10, 11, the fingertip velocity and eq 12 under the paper's model."""
     g = B.knock_geometry()
@@ -145,6 +149,7 @@ def virtual_contact_equations() -> list[Equation]:
     return out
 
 
+@seeded
 def cylinder_equations() -> list[Equation]:
     from . import cylinder as C
 
