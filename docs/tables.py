@@ -576,8 +576,8 @@ def cylinder_theta_models() -> str:
 def free_base() -> str:
     """``docs/probes/free_base.py``'s variants in both engines (README)."""
     docs = {e: _doc(f"free-base-{e}.json") for e in ("mujoco", "pybullet")}
-    label = {"free": "as committed (R_base free)",
-             "servoed": "R_base servoed at its posture from the reset on",
+    label = {"servoed": "as committed (R_base servoed at its posture from the reset on)",
+             "free": "R_base free (the bug put back)",
              "free-plane": "free, the ball put back on the plane and both base joints at 0",
              "free-kick": "free, R_base turned 1°", "servoed-kick": "servoed, R_base turned 1°"}
     rows = []

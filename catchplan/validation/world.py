@@ -264,11 +264,13 @@ class World(abc.ABC):
         self.close()
 
     def reset_joints(self, q: dict[str, float]) -> None:
-        """Put joints at ``q`` at rest (servo references follow)."""
+        """Put joints at ``q`` at rest, each servoed to stay there until it is driven: no
+        joint put anywhere is left without its servo (a joint no command names would
+        otherwise swing free -- the knock's striker's base joint did, until the hold test
+        turned the ball out of the plane)."""
         for name, v in q.items():
             self._set_joint(name, v)
-            if name in self._ref:
-                self._ref[name] = ("goto", float(v), float(v), self.t)
+            self._ref[name] = ("goto", float(v), float(v), self.t)
         self._plan = None
 
     def tip_velocity(self, finger: str) -> np.ndarray:

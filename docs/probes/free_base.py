@@ -1,24 +1,25 @@
-"""Probe (issue 13): the striker's free base joint, and why MuJoCo drops rested balls.
+"""Probe (issue 13): the striker's free base joint, and why MuJoCo dropped rested balls.
 
-A ball episode of the knock strategy never servoes the R finger's base joint: the ready
-posture puts it at 0 and no command names it again, so it swings free (a known bug, its
-fix pending: CHANGELOG). At rest between the fingers the ball is then unstable out of the
+Until a fix, a ball episode of the knock strategy never servoed the R finger's base
+joint: the ready posture put it at 0 and no command named it again, so it swung free
+(CHANGELOG, Fixed). At rest between the fingers the ball is then unstable out of the
 catch plane: when the hand turns onto its side the base joint's turn grows about 1.6-fold
 every 25 ms and carries the ball out. pybullet's ball rests on the plane to the bit, so
 its turn starts from almost nothing and is still small when the side window closes (every
-pybullet catch is dropped upside down); MuJoCo's rests up to 3 mm off it, and the ball
-falls out on its side. That, not the engines' contacts, is most of the 38 % of trials
-whose verdicts differ.
+pybullet catch was dropped upside down); MuJoCo's rests up to 3 mm off it, and the ball
+fell out on its side. That, not the engines' contacts, was most of the 38 % of trials
+whose verdicts differed. ``World.reset_joints`` now servoes every joint it puts at rest.
 
 This probe replays chosen trials of a committed sweep log (same seed, set-up, engine)
 under variants:
 
 ``servoed``
-    R_base servoed at its ready posture from the reset on, as the fix (``World.reset_joints``
-    servoing every joint it puts at rest) would do;
+    the code as it is: every joint servoed from the reset on (replays the committed logs
+    bit for bit);
 ``free``
-    R_base's servo reference removed after the reset, as the committed code leaves it
-    (replays the committed logs bit for bit);
+    ``World.reset_joints`` as it was before the fix (it kept only the references of joints
+    already servoed, so R_base had none): the bug put back, which replays the logs
+    committed before the fix bit for bit (``git show 401a457:figures/...``);
 ``free-plane``
     ``free``, and at the tick the rest is judged (the hold test's start, before gravity
     turns) the ball put back on the catch plane and both side fingers' base joints at 0;
@@ -28,7 +29,7 @@ under variants:
 Usage, from the repository root with the project installed::
 
     python docs/probes/free_base.py figures/engines-ball-strategy-mujoco.jsonl \\
-        --out figures/free-base-mujoco.json --workers 1 --limit 20
+        --out figures/free-base-mujoco.json --workers 2 --limit 20
 
 The document holds, per trial, the log's line and every variant's verdict (rests,
 caught on its side, held upside down, and R_base [deg] every 25 ms of the hold); the
@@ -87,17 +88,22 @@ def _at_rest(variant: str, world, body) -> None:
         _put(world, body, pos, vel, ang)
 
 
+def reset_before_the_fix(self, q: dict[str, float]) -> None:
+    """``World.reset_joints`` before the fix: the joints put at ``q``, and the servo
+    references of only those joints that had one already (no servo until a command names
+    a joint, and none ever named R_base)."""
+    for name, v in q.items():
+        self._set_joint(name, v)
+        if name in self._ref:
+            self._ref[name] = ("goto", float(v), float(v), self.t)
+    self._plan = None
+
+
 def _install(variant: str) -> list[float]:
     """Put ``variant``'s hooks in place; the list they fill with R_base [deg] every 25 ms
     of the hold test."""
     turn: list[float] = []
-
-    def reset_joints(self, q):
-        RESET_JOINTS(self, q)
-        if variant.startswith("free"):
-            self._ref.pop("R_base", None)  # as before: no servo until a command names it
-        elif "R_base" in q:
-            self._ref["R_base"] = ("goto", float(q["R_base"]), float(q["R_base"]), self.t)
+    reset_joints = reset_before_the_fix if variant.startswith("free") else RESET_JOINTS
 
     def judge_tick(ep, world, body, touches, state, hold):
         go, new = JUDGE_TICK(ep, world, body, touches, state, hold)
@@ -146,7 +152,7 @@ def main(argv=None) -> int:
         t = trials.setdefault(i, {"line": i + 1, "cell": lines[i]["cell"],
                                   "logged": _verdict(lines[i]["record"])})
         t[v] = {**_verdict(res["record"]), "R_base_deg_every_25ms": res["R_base_deg_every_25ms"]}
-        if v in ("servoed", "free"):
+        if v == "servoed":
             old = lines[i]["record"]  # every field it has (a newer record has more)
             t[v]["replays_the_log"] = all(res["record"].get(k) == old[k] for k in old)
     rows = [trials[i] for i in rested]
@@ -154,8 +160,7 @@ def main(argv=None) -> int:
            "command": "python docs/probes/free_base.py " + " ".join(sys.argv[1:])}
     a.out.write_text(json.dumps(doc, indent=1) + "\n")
     print(f"{a.log}: {len(rows)} rested balls; the log replayed bit for bit by `servoed` in "
-          f"{sum(r['servoed']['replays_the_log'] for r in rows)}, by `free` in "
-          f"{sum(r['free']['replays_the_log'] for r in rows)}")
+          f"{sum(r['servoed']['replays_the_log'] for r in rows)}")
     for v in VARIANTS:
         side = sum(bool(r[v]["caught"]) for r in rows)
         inv = sum(bool(r[v]["held_inverted"]) for r in rows)

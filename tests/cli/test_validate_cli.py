@@ -253,13 +253,32 @@ def test_the_clis_model_error_choices_are_the_referees():
     assert common.AT_CHOICES == referee.AT and common.MEASURED_CHOICES == referee.MEASURED
 
 
-def test_the_finger_as_it_was_is_refused_where_no_record_has_it(runner):
+def _log_before_the_finger(figures, tmp_path):
+    """The first lines of a committed ball log as a log written before the finger at the
+    knock and the direction right after it were recorded (records grow: docs/design.md)."""
+    import json
+
+    out = tmp_path / "old-ball.jsonl"
+    lines = (figures / "ball-alpha.jsonl").read_text().splitlines()[:5]
+    with out.open("w") as f:
+        for ln in lines:
+            d = json.loads(ln)
+            for key in ("finger_at_contact", "alpha_at_finger_deg", "alpha_knock_deg"):
+                d["record"].pop(key, None)
+            f.write(json.dumps(d) + "\n")
+    return out
+
+
+def test_the_finger_as_it_was_is_refused_where_no_record_has_it(runner, tmp_path):
     """``--at finger`` on a log written before the finger was recorded, on the cylinder
     (it has no tip-state prediction) and without ``--model-errors``: one line, exit 2."""
     from pathlib import Path
 
     figures = Path(__file__).resolve().parents[2] / "figures"
-    assert_bad_input(run(runner, "sweep", "--summary", str(figures / "ball-alpha.jsonl"),
+    old = _log_before_the_finger(figures, tmp_path)
+    assert run(runner, "sweep", "--summary", str(figures / "ball-alpha.jsonl"), "--model-errors",
+               "--at", "finger").exit_code == 0  # the control: today's records have it
+    assert_bad_input(run(runner, "sweep", "--summary", str(old),
                          "--model-errors", "--at", "finger"), "written before it was recorded")
     assert_bad_input(run(runner, "sweep", "--summary", str(figures / "cylinder-plain.jsonl"),
                          "--model-errors", "--at", "finger"), "no predictions there")
@@ -267,7 +286,7 @@ def test_the_finger_as_it_was_is_refused_where_no_record_has_it(runner):
                          "--at", "finger"), "--at is for --model-errors")
     assert_bad_input(run(runner, "referee", "--summary", str(figures / "referee-ball-mu0.json"),
                          "--at", "finger"), "written before they were recorded")
-    assert_bad_input(run(runner, "sweep", "--summary", str(figures / "ball-alpha.jsonl"),
+    assert_bad_input(run(runner, "sweep", "--summary", str(old),
                          "--model-errors", "--measured", "knock"), "written before it was recorded")
     assert_bad_input(run(runner, "sweep", "--summary", str(figures / "cylinder-plain.jsonl"),
                          "--model-errors", "--measured", "knock"), "no such measurement")

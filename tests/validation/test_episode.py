@@ -119,7 +119,7 @@ def test_plan_offset_keeps_the_timing_of_the_predicted_knock(p_module):
 def test_the_two_finger_catch_is_planar(p_module):
     """A measured limit of the ball catch, not a wish: dropped a quarter of a millimetre
     (sigma) off the catch plane, the ball that the same seed catches in the plane is
-    squeezed out sideways by the two closing fingers (figures/ball-lateral.jsonl: 0 of
+    squeezed out sideways by the two closing fingers (figures/ball-lateral.jsonl: 6 of
     160 caught at sigma 0.25-1 mm, 40 of 40 at 0). A catch made robust to it changes this
     test into the fix's own."""
     base = run_ball(p_module, BallTrial(D=0.06, alpha_d=math.radians(-5), seed=3, vision="ideal"))

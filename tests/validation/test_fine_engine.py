@@ -54,8 +54,10 @@ def test_routh_at_the_finger_matches_the_converged_knock():
 
 def test_a_logged_trial_runs_again_in_the_fine_engine():
     """``validate --replay LOG --line N --engine pybullet-fine``: the same trial (seed,
-    cell, set-up) in the converged Bullet, said to be another engine's record. Line 44 of
-    ball-knock is one of the seven knocks `routh` missed by more than 1 deg at 16 steps."""
+    cell, set-up) in the converged Bullet, said to be another engine's record. Trial 3 of
+    the cell D = 2 cm, alpha_d = +10 deg of ball-knock is one of the seven knocks `routh`
+    missed by more than 1 deg at 16 steps (a log's lines are in the order its pool
+    finished them, so the trial is found by its cell)."""
     import json
     from pathlib import Path
 
@@ -65,8 +67,11 @@ def test_a_logged_trial_runs_again_in_the_fine_engine():
     from catchplan.validation import sweep
 
     log = Path(__file__).resolve().parents[2] / "figures" / "ball-knock.jsonl"
-    want = sweep.read_log(log)[0][43]["record"]
-    r = CliRunner().invoke(cli, ["validate", "--replay", str(log), "--line", "44",
+    lines = sweep.read_log(log)[0]
+    n = next(i + 1 for i, ln in enumerate(lines)
+             if ln["cell"] == {"D_cm": 2.0, "alpha_d": 10.0} and ln["trial"] == 3)
+    want = lines[n - 1]["record"]
+    r = CliRunner().invoke(cli, ["validate", "--replay", str(log), "--line", str(n),
                                  "--engine", "pybullet-fine", "--format", "json"],
                            catch_exceptions=False)
     assert r.exit_code == 0, r.output
