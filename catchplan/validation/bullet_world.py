@@ -258,6 +258,14 @@ class BulletWorld(World):
         lin, ang = pb.getBaseVelocity(body, physicsClientId=c)
         return np.array(pos), np.array(orn), np.array(lin), np.array(ang)
 
+    def set_body_state(self, body: int, position, velocity, angular_velocity) -> None:
+        pb, c = self.pb, self.client
+        _, orn = pb.getBasePositionAndOrientation(body, physicsClientId=c)
+        pb.resetBasePositionAndOrientation(body, [float(x) for x in position], orn,
+                                           physicsClientId=c)
+        pb.resetBaseVelocity(body, [float(x) for x in velocity],
+                             [float(x) for x in angular_velocity], physicsClientId=c)
+
     def rotation(self, orn) -> np.ndarray:
         return np.array(self.pb.getMatrixFromQuaternion(list(orn))).reshape(3, 3)
 

@@ -542,6 +542,15 @@ class MujocoWorld(World):
         ang = self.rotation(orn) @ v[va + 3:va + 6]  # MuJoCo's is in the body's frame
         return q[qa:qa + 3].copy(), orn, v[va:va + 3].copy(), ang
 
+    def set_body_state(self, body: int, position, velocity, angular_velocity) -> None:
+        qa, va = self._body_adr(body)
+        _, orn, _, _ = self.body_state(body)
+        d = self.data
+        d.qpos[qa:qa + 3] = position
+        d.qvel[va:va + 3] = velocity
+        d.qvel[va + 3:va + 6] = self.rotation(orn).T @ np.asarray(angular_velocity, float)
+        self.mj.mj_forward(self.model, d)
+
     def joint_state(self, names=hand_mod.JOINTS) -> tuple[np.ndarray, np.ndarray]:
         d = self.data
         return (np.array([d.qpos[self._qadr[n]] for n in names]),

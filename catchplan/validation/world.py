@@ -197,6 +197,12 @@ class World(abc.ABC):
         (world frame, numpy arrays)."""
 
     @abc.abstractmethod
+    def set_body_state(self, body: int, position, velocity, angular_velocity) -> None:
+        """Put a target at ``position`` [m] moving at ``velocity`` [m/s] and turning at
+        ``angular_velocity`` [rad/s] (world frame, as :meth:`body_state` reads them), its
+        orientation kept: what a probe changes mid-trial."""
+
+    @abc.abstractmethod
     def joint_state(self, names=hand_mod.JOINTS) -> tuple[np.ndarray, np.ndarray]:
         """Positions [rad] and velocities [rad/s] of the named joints."""
 

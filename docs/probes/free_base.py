@@ -59,22 +59,6 @@ KICK = math.radians(1.0)
 JUDGE_TICK, RESET_JOINTS = episode._judge_tick, World.reset_joints
 
 
-def _put(world, body, pos, vel, ang) -> None:
-    """Set a target's position and world velocities (orientation kept) in either engine."""
-    if hasattr(world, "data"):  # MuJoCo: the free joint's qpos, qvel (spin in body axes)
-        qa, va = world._body_adr(body)
-        _, orn, _, _ = world.body_state(body)
-        world.data.qpos[qa:qa + 3] = pos
-        world.data.qvel[va:va + 3] = vel
-        world.data.qvel[va + 3:va + 6] = world.rotation(orn).T @ ang
-        world.mj.mj_forward(world.model, world.data)
-    else:
-        pb, c = world.pb, world.client
-        _, orn = pb.getBasePositionAndOrientation(body, physicsClientId=c)
-        pb.resetBasePositionAndOrientation(body, list(pos), orn, physicsClientId=c)
-        pb.resetBaseVelocity(body, list(vel), list(ang), physicsClientId=c)
-
-
 def _at_rest(variant: str, world, body) -> None:
     """What ``variant`` does at the tick the rest is judged."""
     if variant.endswith("-kick"):
@@ -85,7 +69,7 @@ def _at_rest(variant: str, world, body) -> None:
         pos[1], vel[1], ang[0], ang[2] = 0.0, 0.0, 0.0, 0.0
         for name in BASES:
             world._set_joint(name, 0.0)
-        _put(world, body, pos, vel, ang)
+        world.set_body_state(body, pos, vel, ang)
 
 
 def reset_before_the_fix(self, q: dict[str, float]) -> None:

@@ -285,3 +285,28 @@ def _depths(w, ball: int, plate: int) -> list[float]:
         return [cp[8] for cp in w.pb.getContactPoints(bodyA=ball, bodyB=plate,
                                                       physicsClientId=w.client)]
     return [float(w.data.contact.dist[i]) for i in range(w.data.ncon)]
+
+
+@pytest.mark.parametrize("engine", ["pybullet", "mujoco"])
+def test_a_target_put_somewhere_moving_reads_back_so_and_flies_on(engine):
+    """``World.set_body_state`` in both engines: the state reads back (orientation kept,
+    the velocities in the world frame, as body_state gives them), and one free-flight
+    tick later the target has moved by the velocity and gravity, not from where it was."""
+    p = load()
+    W = BulletWorld if engine == "pybullet" else MujocoWorld
+    with W(p) as w:
+        body = w.add_cylinder((0.3, 0.0, 0.5), w.quaternion_from_euler([0.0, math.pi / 2, 0.4]))
+        _, orn0, _, _ = w.body_state(body)
+        pos, vel, ang = np.array([0.4, -0.1, 0.6]), np.array([0.2, -0.3, 1.0]), np.array([3.0, -1.0, 2.0])
+        w.set_body_state(body, pos, vel, ang)
+        got = w.body_state(body)
+        np.testing.assert_allclose(got[0], pos, atol=1e-12)
+        np.testing.assert_allclose(np.abs(got[1] @ orn0), 1.0, atol=1e-12)  # the same rotation
+        np.testing.assert_allclose(got[2], vel, atol=1e-12)
+        np.testing.assert_allclose(got[3], ang, atol=1e-9)
+        w.set_gravity((0.0, 0.0, -9.81))
+        w.step()
+        dt = w.substeps * w.dt
+        moved = w.body_state(body)[0] - pos
+        np.testing.assert_allclose(moved[:2], vel[:2] * dt, rtol=1e-3)
+        assert moved[2] == pytest.approx(vel[2] * dt - 0.5 * 9.81 * dt * dt, rel=1e-3)
