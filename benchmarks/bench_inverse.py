@@ -7,6 +7,7 @@ contender is catchplan.ball.solve on the generated numpy code. Aim: >= 200x.
 Usage: python benchmarks/bench_inverse.py [N] [MODEL]
 """
 
+import inspect
 import math
 import sys
 import time
@@ -18,7 +19,7 @@ from catchplan import ball, params
 from catchplan.ball import scalar as ball_scalar
 
 
-def main(n: int = 100_000, model: str = "coulomb") -> float:
+def main(n: int = 100_000, model: str = "coulomb") -> tuple[float, float]:
     p = params.load()
     rng = np.random.default_rng(0)
     Ds = np.round(rng.uniform(0.02, 0.08, 200), 4)  # 200 distinct D, brackets searched once each
@@ -36,7 +37,10 @@ def main(n: int = 100_000, model: str = "coulomb") -> float:
     q_vec = ball.solve(a, D, lo, hi, p, model)
     t_vec = time.perf_counter() - t0
 
-    args = tuple(ball.model_args(p).values())
+    # the scalar f takes the impact's arguments only (model_args has the hand's too)
+    names = list(inspect.signature(ball_scalar.alpha).parameters)[2:-1]
+    margs = ball.model_args(p)
+    args = tuple(margs[k] for k in names)
     m = min(n, 5000)  # the loop is timed on a subset and scaled: it is linear in n
     t0 = time.perf_counter()
     q_ref = np.array([brentq(lambda x, d=D[i], t=a[i]: ball_scalar.alpha(x, d, *args, model=model) - t,
@@ -48,7 +52,7 @@ def main(n: int = 100_000, model: str = "coulomb") -> float:
     print(f"brentq loop over scalar math f: {t_loop:.3f} s (timed on {m}, scaled)")
     print(f"vectorized solve:               {t_vec:.3f} s")
     print(f"speed-up: {ratio:.0f}x (aim >= 200x); max |q1 difference| {err:.1e} rad")
-    return ratio
+    return ratio, err
 
 
 if __name__ == "__main__":
