@@ -10,7 +10,7 @@ during the strikes, each sub-step, to settle three questions per trial:
    contact forces (normal force along ``contactNormalOnB`` plus the two lateral friction
    forces) against the cylinder's measured change of omega and momentum. pybullet gives
    the friction forces' directions for body B, the hand: the force on the target is minus
-   them (with the other sign the ledger misses by 20-35 %).
+   them (with the other sign the ledger over-shoots by 19-35 %, measured).
 2. **Which part misses?** omega split into the normal impulses' share and friction's, in
    the simulator and in `coulomb`, and each finger's normal impulse in both.
 3. **What the contacts' elevations do.** `coulomb` at the measured elevations (the
