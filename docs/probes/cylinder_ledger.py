@@ -15,6 +15,8 @@ during the strikes, each sub-step, to settle three questions per trial:
    the simulator and in `coulomb`, and each finger's normal impulse in both.
 3. **What the contacts' elevations do.** `coulomb` at the measured elevations (the
    records' prediction) and with both contacts taken level.
+4. **Which way friction points.** Each contact's friction impulse along the cylinder's
+   axis and round it (up at an elevation of 0), in Bullet and in `coulomb`.
 
 Usage, from the repository root with the project installed::
 
@@ -118,10 +120,12 @@ def _coulomb(theta, p_sim, v1, v2, fall, elevation) -> dict:
              for a, i in enumerate(b.active))
     wn, wf = float((b.W @ Ln)[2]), float((b.W @ Lf)[2])
     share = s.omega / (wn + wf)
-    jn = [0.0, 0.0]
+    jn, jt = [0.0, 0.0], [[0.0, 0.0], [0.0, 0.0]]
     for a, i in enumerate(b.active):
         jn[i] = float(J[a][0])
-    return {"omega": s.omega, "normal": wn * share, "friction": wf * share, "Jn": jn}
+        jt[i] = [float(J[a][1]), float(J[a][2])]
+    return {"omega": s.omega, "normal": wn * share, "friction": wf * share, "Jn": jn, "Jt": jt,
+            "mode": list(s.mode)}
 
 
 def _ledger(ep, h: float) -> dict:
@@ -131,6 +135,7 @@ def _ledger(ep, h: float) -> dict:
     t0, t1 = lg.t_strike, ep.after_strikes[1]
     links = [f"{ep.roles.f1}_link2", f"{ep.roles.f2}_link2"]
     Ln, Lf, P, jn = np.zeros(3), np.zeros(3), np.zeros(3), [0.0, 0.0]
+    jt = [[0.0, 0.0], [0.0, 0.0]]  # friction along the axis and round it (up at level)
     orn = None
     for t, name, point, G, fn, ff, o in PROBE.forces:
         # a force logged at the start t of a tick acted in that tick's sub-steps
@@ -140,7 +145,16 @@ def _ledger(ep, h: float) -> dict:
         Ln += np.cross(r, fn) * h
         Lf += np.cross(r, ff) * h
         P += (fn + ff) * h
-        jn[links.index(name)] += float(np.linalg.norm(fn)) * h
+        k = links.index(name)
+        jn[k] += float(np.linalg.norm(fn)) * h
+        ax = quaternion_matrix(o)[:, 2]
+        n = fn / max(float(np.linalg.norm(fn)), 1e-300)
+        tz = np.array([0.0, 0.0, 1.0]) - n[2] * n - ax[2] * ax
+        tz /= max(float(np.linalg.norm(tz)), 1e-300)
+        # the axis' sign as coulomb's frame has it: F1 at -a, F2 at +b along it
+        sa = 1.0 if (r @ ax) * (1 if k else -1) > 0 else -1.0
+        jt[k][0] += float(ff @ ax) * sa * h
+        jt[k][1] += float(ff @ tz) * h
         orn = o
     R = quaternion_matrix(orn) if orn is not None else np.eye(3)
     I = R @ np.diag([c.inertia, c.inertia, c.axial_inertia]) @ R.T
@@ -148,7 +162,7 @@ def _ledger(ep, h: float) -> dict:
     wn, wf = (float(np.linalg.solve(I, L)[2]) * sign for L in (Ln, Lf))
     v0, w0, ta = ep.before
     dP = c.mass * (ep.after_strikes[0] - v0) - c.mass * np.array([0.0, 0.0, -9.81]) * (t1 - ta)
-    return {"normal": wn, "friction": wf, "omega_before": w0, "Jn": jn,
+    return {"normal": wn, "friction": wf, "omega_before": w0, "Jn": jn, "Jt": jt,
             "momentum_N_s": P.tolist(), "momentum_measured_N_s": dP.tolist()}
 
 
