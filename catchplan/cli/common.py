@@ -124,15 +124,19 @@ def engine_names() -> list[str]:
     return ENGINES.names()
 
 
+def engines_help() -> str:
+    """Every registered engine, what it is, and the extra that installs it, for a help text
+    (read from the registry: a new engine appears in every command's help)."""
+    from catchplan.validation.engines import ENGINES
+
+    return "; ".join(f"{n}: {e.summary} (catchplan[{e.extra}])" for n, e in ENGINES.items())
+
+
 def engine_option(f: Callable) -> Callable:
     """``--engine``: a registered physics engine (pybullet by default)."""
     return click.option("--engine", type=LiveChoice(engine_names), default="pybullet",
                         show_default=True,
-                        help="Physics engine: pybullet (Bullet's impulses, the reference), "
-                             "mujoco (soft contacts calibrated to the same e and mu; needs "
-                             "catchplan[mujoco]) or pybullet-fine (Bullet at 256 steps a "
-                             "tick without contact position correction: the knock "
-                             "converged, 5-10x slower).")(f)
+                        help=f"Physics engine. {engines_help()}.")(f)
 
 
 #: ``--at`` and ``--measured``'s values: :data:`catchplan.validation.referee.AT` and

@@ -39,7 +39,7 @@ def _engines(text: str) -> list[str]:
 @model_option
 @click.option("--engine", "engine_text", default="pybullet,mujoco", show_default=True,
               metavar="NAMES", help="Engines to run each case in, comma-separated "
-                                    "(pybullet, mujoco, pybullet-fine).")
+                                    f"({', '.join(engine_names())}).")
 @click.option("--substeps", type=click.IntRange(1, 4096), default=None,
               help="Physics steps per 1 ms tick (the JSON document's \"substeps\").  "
                    "[default: each engine's]")

@@ -81,7 +81,7 @@ def command(**opts):
     Ball: each trial drops the ball at offset D, renders both 128x128 cameras every 1 ms tick,
     segments and triangulates the ball, and lets the visual-feedback controller knock it at
     the predicted q1d (the chosen model, given the simulator's fingertip radius and the
-    effective mass read from its mass matrix) toward the strategy's alpha_d; after the
+    finger derived from the same hand.* parameters) toward the strategy's alpha_d; after the
     knock fingers R and L close (the middle finger stays parked). It rests when, in the
     0.1 s up to 0.5 s after the knock, the ball stays between the side fingers' bases above
     the palm, touches the hand, and moves less than 5 cm/s on average; it is caught when it
