@@ -8,9 +8,11 @@ during the strikes, each sub-step, to settle three questions per trial:
 
 1. **Does Bullet's own ledger close?** The angular and linear impulse of the reported
    contact forces (normal force along ``contactNormalOnB`` plus the two lateral friction
-   forces) against the cylinder's measured change of omega and momentum. pybullet gives
-   the friction forces' directions for body B, the hand: the force on the target is minus
-   them (with the other sign the ledger over-shoots by 19-35 %, measured).
+   forces) against the cylinder's measured change of omega and momentum. For a contact
+   with the hand's links (a Bullet multibody) pybullet gives the friction forces'
+   directions for body B, the hand: the force on the target is minus them (with the other
+   sign the ledger over-shoots by 19-35 %, measured); between two plain bodies it gives
+   them for body A (``cylinder_single_contact.py``).
 2. **Which part misses?** omega split into the normal impulses' share and friction's, in
    the simulator and in `coulomb`, and each finger's normal impulse in both.
 3. **What the contacts' elevations do.** `coulomb` at the measured elevations (the

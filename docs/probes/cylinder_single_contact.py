@@ -16,7 +16,7 @@ the contact's basis: normal, along the axis, round it) is set beside
   friction directions, taken from the relative velocity at the step's start, would give).
 
 Found (the output, 2 cores, the pinned numerics): Bullet's normal impulse and its friction
-round the axis are the exact Coulomb impulse's to 1-4 % in every case (below the axis
+round the axis are the exact Coulomb impulse's within 4 % in every case (below the axis
 too), and the friction's magnitude is on the cone in both (|J_t| = 0.50 J_n); its friction
 along the axis is 2.4-2.8x the exact one at theta = 40 deg and larger than the one
 opposing the slip before (so Bullet's law is neither); at 20 deg the axial parts are under
@@ -70,11 +70,14 @@ def bullet_impulse(p, phi: float, theta: float, fall: float, push: float, s: flo
         vt = push * np.array([math.sin(theta), math.cos(theta), 0.0])
         pb.resetBaseVelocity(tip, vt.tolist(), [0.0, 0.0, 0.0], physicsClientId=c)
         v0 = np.array(pb.getBaseVelocity(body, physicsClientId=c)[0])
-        first = None
+        first, reported, h = None, np.zeros(3), 1e-3 / w.substeps
         for _ in range(400):
             w._physics_step()
             cps = [cp for cp in pb.getContactPoints(bodyA=body, bodyB=tip, physicsClientId=c)
                    if cp[8] <= 0.0]
+            for cp in cps:  # normal along contactNormalOnB; the friction as reported
+                reported += (cp[9] * np.array(cp[7]) + cp[10] * np.array(cp[11])
+                             + cp[12] * np.array(cp[13])) * h
             if cps and first is None:
                 first = (np.array(cps[0][7]), np.array(cps[0][5]))
             if first is not None and not cps:
@@ -82,7 +85,7 @@ def bullet_impulse(p, phi: float, theta: float, fall: float, push: float, s: flo
         if first is None:
             return None
         v1 = np.array(pb.getBaseVelocity(body, physicsClientId=c)[0])
-    return cy.mass * (v1 - v0), first[0], first[1], G, vt, ax
+    return cy.mass * (v1 - v0), first[0], first[1], G, vt, ax, reported
 
 
 def _basis(n, ax):
@@ -114,13 +117,15 @@ def main(argv=None) -> int:
     p = sim_params(load(), math.radians(30.0))
     print("theta  phi   Bullet (n, axis, round) [mN s]      exact Coulomb              "
           "against the slip before    axis/round: Bullet exact before")
+    worst = 0.0
     for theta in (20.0, 40.0):
         for phi in (-5.0, -2.5, 0.0):
             got = bullet_impulse(p, math.radians(phi), math.radians(theta), a.fall, a.push)
             if got is None:
                 print(f"{theta:5.0f} {phi:+5.1f}   no contact")
                 continue
-            J, n, point, G, vt, ax = got
+            J, n, point, G, vt, ax, reported = got
+            worst = max(worst, float(np.max(np.abs(reported - J))))
             B, exact, before = models(p, n, point, G, vt, ax, a.fall)
             Jb = B @ J
 
@@ -129,6 +134,8 @@ def main(argv=None) -> int:
 
             print(f"{theta:5.0f} {phi:+5.1f}   {fmt(Jb)}   {fmt(exact)}   {fmt(before)}   "
                   f"{Jb[1] / Jb[2]:+.3f} {exact[1] / exact[2]:+.3f} {before[1] / before[2]:+.3f}")
+    print(f"the reported contact forces (friction as given, on the cylinder, body A) against "
+          f"its momentum change: largest difference {worst * 1e3:.4f} mN s")
     return 0
 
 
