@@ -1,5 +1,5 @@
-"""Probe (issue 12, item 3): one fingertip-like sphere against the falling cylinder in
-Bullet, against the exact Coulomb impulse of that contact.
+"""Probe (issue 12, item 3): fingertip-like spheres, one and then two, against the falling
+cylinder in Bullet, against the exact Coulomb impulse and `coulomb`'s strike.
 
 `docs/probes/cylinder_ledger.py` found Bullet's friction in the catches' strikes lying
 more along the cylinder's axis than `coulomb`'s. This isolates one contact: a heavy
@@ -21,8 +21,11 @@ too), and the friction's magnitude is on the cone in both (|J_t| = 0.50 J_n); it
 along the axis is 2.4-2.8x the exact one at theta = 40 deg and larger than the one
 opposing the slip before (so Bullet's law is neither); at 20 deg the axial parts are under
 4 % of the friction and differ in sign. So the 40-50 deg friction excess of the catches is
-Bullet's friction at a single rigid contact; their 20 deg miss (F2's normal impulse, its
-contact below the axis) is not, and lies with the two contacts or the articulated finger.
+Bullet's friction at a single rigid contact. Second, both strikers as rigid spheres (no
+hand) where `coulomb`'s geometry puts them: Bullet's omega is 1-9 % below `coulomb`'s at
+20 deg (3.6 % with F2 5 deg below the axis: the elevation's effect is Bullet's too) and
+20 % below at 40 deg. So the catches' 20 deg miss (F2's normal impulse, its contact below
+the axis) is mostly the articulated finger's, and their 40 deg agreement a cancellation.
 
 Usage, from the repository root with the project installed::
 
@@ -38,6 +41,7 @@ import math
 import sys
 
 # catchplan before numpy: it pins numpy's kernels (catchplan/_numerics.py)
+from catchplan.cylinder import contact as cyl_contact
 from catchplan.cylinder.contact import _single_contact, cylinder_block
 from catchplan.params import load
 from catchplan.validation.bullet_world import BulletWorld
@@ -109,6 +113,45 @@ def models(p, n, point, G, vt, ax, fall):
     return B, exact, before
 
 
+def two_tips(theta: float, elevation, fall: float, push: float, rise: float = 0.05,
+             gap: float = 2e-6):
+    """Both strikers as rigid spheres (no hand) where `coulomb`'s geometry puts them at
+    ``theta`` and ``elevation`` (F1 pushing +y, F2 -y, both rising at ``rise``), against
+    `coulomb` for the same strike: Bullet's omega toward the grasp and `coulomb`'s."""
+    p = sim_params(load(), theta)
+    r_tip = p.hand.link_radius
+    vs = (np.array([0.0, push, rise]), np.array([0.0, -push, rise]))
+    b = cyl_contact._bodies(theta, p, vs, (0.0, 0.0, -fall), None, (0.0, 0.0), elevation)
+    model = cyl_contact.contact_solve(theta, p, vs, (0.0, 0.0, -fall), elevation=elevation,
+                                      inv_m_finger=1.0 / TIP_MASS)
+    with BulletWorld(p) as w:
+        pb, c = w.pb, w.client
+        w.set_gravity((0.0, 0.0, 0.0))
+        G = np.array([1.0, 0.0, 0.5])
+        orn = pb.getQuaternionFromEuler([0.0, math.pi / 2, theta])  # the axis at theta from x
+        body = w.add_cylinder(G.tolist(), orn, (0.0, 0.0, -fall))
+        tips = []
+        for i, v in enumerate(vs):
+            centre = G + b.rho[i] - (r_tip + gap) * b.normals[i]
+            col = pb.createCollisionShape(pb.GEOM_SPHERE, radius=r_tip, physicsClientId=c)
+            tip = pb.createMultiBody(TIP_MASS, col, -1, basePosition=centre.tolist(),
+                                     physicsClientId=c)
+            w._hand_material(tip, -1)
+            pb.resetBaseVelocity(tip, v.tolist(), [0.0, 0.0, 0.0], physicsClientId=c)
+            tips.append(tip)
+        touched = [False, False]
+        for _ in range(400):
+            w._physics_step()
+            on = [any(cp[8] <= 0.0 for cp in pb.getContactPoints(bodyA=body, bodyB=tip,
+                                                                  physicsClientId=c))
+                  for tip in tips]
+            touched = [a or b_ for a, b_ in zip(touched, on)]
+            if all(touched) and not any(on):
+                break
+        omega_z = float(pb.getBaseVelocity(body, physicsClientId=c)[1][2])
+    return -omega_z, model.omega
+
+
 def main(argv=None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     ap.add_argument("--fall", type=float, default=4.4)
@@ -136,6 +179,14 @@ def main(argv=None) -> int:
                   f"{Jb[1] / Jb[2]:+.3f} {exact[1] / exact[2]:+.3f} {before[1] / before[2]:+.3f}")
     print(f"the reported contact forces (friction as given, on the cylinder, body A) against "
           f"its momentum change: largest difference {worst * 1e3:.4f} mN s")
+    print("\nboth strikers as rigid spheres, no hand: omega toward the grasp [rad/s]")
+    print("theta  elevations F1, F2   Bullet  coulomb  Bullet/coulomb - 1")
+    for theta, e1, e2 in ((20.0, 0.5, -5.0), (20.0, 0.5, -2.0), (20.0, 0.0, 0.0),
+                          (40.0, 3.0, -1.0), (40.0, 0.0, 0.0)):
+        got, want = two_tips(math.radians(theta), (math.radians(e1), math.radians(e2)),
+                             a.fall, a.push)
+        print(f"{theta:5.0f}  {e1:+5.1f} {e2:+5.1f}         {got:6.2f}  {want:6.2f}   "
+              f"{(got / want - 1) * 100:+5.1f} %")
     return 0
 
 
