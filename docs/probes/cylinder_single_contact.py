@@ -25,7 +25,8 @@ Bullet's friction at a single rigid contact. Second, both strikers as rigid sphe
 hand) where `coulomb`'s geometry puts them: Bullet's omega is 1-9 % below `coulomb`'s at
 20 deg (3.6 % with F2 5 deg below the axis: the elevation's effect is Bullet's too) and
 20 % below at 40 deg. So the catches' 20 deg miss (F2's normal impulse, its contact below
-the axis) is mostly the articulated finger's, and their 40 deg agreement a cancellation.
+the axis) is not the two simultaneous contacts in Bullet; ``cylinder_stagger.py`` finds it
+is their stagger. Their 40 deg agreement is a cancellation.
 
 Usage, from the repository root with the project installed::
 

@@ -1,0 +1,148 @@
+"""Probe (issue 12, item 3): the cylinder's two strikes as two impacts in their order.
+
+Issue 12 defines "the contact that happened" with the stagger between the strikes: two
+impacts in their order, the cylinder moving between them. The records' prediction
+(`omega_at_contact_rad_s`) solves both strikes as one simultaneous impact whatever their
+stagger. This probe runs seeded rendered catches and, for every in-step strike pair (both
+within 1 ms), evaluates `coulomb` at the contact that happened both ways:
+
+``simultaneous``
+    the records' prediction (both contacts solved together);
+``sequential``
+    the earlier striker's impact alone, then the other's on the cylinder as the first left
+    it (its centre's velocity and its spin at the second contact point), each with its
+    measured tip velocity and elevation; omega the sum;
+``by stagger``
+    sequential where the first touches are ``--apart`` ms or more apart, simultaneous
+    where they are closer (the contacts then overlap in time).
+
+The threshold is chosen on seeds 0-7 and held to on a second set of seeds (``--seeds``);
+the document keeps every trial, the script prints the per-theta counts within 10 %.
+
+Usage, from the repository root with the project installed::
+
+    python docs/probes/cylinder_stagger.py --theta 10,20,30,40,50 --seeds 0:8 \\
+        --out figures/cylinder-stagger.json
+    python docs/probes/cylinder_stagger.py --theta 10,20,30,40,50 --seeds 8:16 \\
+        --out figures/cylinder-stagger-holdout.json
+
+It changes nothing in the package.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import math
+import sys
+from pathlib import Path
+
+# catchplan before numpy: it pins numpy's kernels (catchplan/_numerics.py)
+from catchplan.cylinder import contact as cyl_contact
+from catchplan.cylinder import models as cyl_models
+from catchplan.params import load
+from catchplan.validation import cylinder as cyl
+
+import numpy as np  # noqa: E402  (after catchplan)
+
+#: The code's own functions, kept before the probe wraps them.
+INIT, STRIKE = cyl.CylinderEpisode.__init__, cyl_contact._strike
+EPISODES: list = []
+SOLVED: dict = {}
+
+
+def _install() -> None:
+    def init(self, *a, **k):
+        INIT(self, *a, **k)
+        EPISODES.append(self)
+
+    def strike(b, basis, flat, mass, mu):
+        SOLVED.update(b=b, basis=basis, flat=flat)
+        return STRIKE(b, basis, flat, mass, mu)
+
+    cyl.CylinderEpisode.__init__ = init
+    cyl_contact._strike = strike
+
+
+def _cylinder_frame(v, i: int) -> np.ndarray:
+    """A measured tip velocity as `predict` hands it on: F1 pushing +y, F2 -y."""
+    return np.array([0.0, float(abs(v[1])) * (1 if i == 0 else -1), float(v[2])])
+
+
+def sequential(theta: float, p, tips, fall: float, elevation, first) -> float:
+    """`coulomb` as two impacts in the measured order: omega toward the grasp [rad/s]."""
+    fingers = cyl_models.CYLINDER_MODELS.get("coulomb").fingers(theta, p)
+    vs = [_cylinder_frame(tips[0], 0), _cylinder_frame(tips[1], 1)]
+    a = 0 if first[0] <= first[1] else 1
+    alone: list = [None, None]
+    alone[a] = vs[a]
+    s1 = cyl_contact.contact_solve(theta, p, tuple(alone), (0.0, 0.0, -fall),
+                                   elevation=tuple(elevation), **fingers)
+    b, basis, flat = SOLVED["b"], SOLVED["basis"], SOLVED["flat"]
+    J = flat.reshape(len(b.active), 3)
+    spin = (b.W @ sum(np.cross(b.rho[i], basis[i].T @ J[k]) for k, i in enumerate(b.active))
+            if b.active else np.zeros(3))
+    o = 1 - a
+    # the second contact meets the cylinder as the first left it: the velocity of its
+    # contact point (the centre's plus the spin's there)
+    v_point = np.array([0.0, 0.0, -fall]) + s1.v_G + np.cross(spin, b.rho[o])
+    second: list = [None, None]
+    second[o] = vs[o]
+    s2 = cyl_contact.contact_solve(theta, p, tuple(second), tuple(v_point),
+                                   elevation=tuple(elevation), **fingers)
+    return float(s1.omega + s2.omega)
+
+
+def run(theta_deg: float, seed: int) -> dict | None:
+    rec = cyl.run_cylinder(load(), cyl.CylinderTrial(theta=math.radians(theta_deg), seed=seed,
+                                                     vision="render"))
+    ep = EPISODES[-1]
+    lg = ep.log
+    if lg.omega_meas is None or not lg.both or abs(lg.dt) > 1e-3 + 1e-12:
+        return None
+    seq = sequential(abs(lg.theta_at), ep.p_sim, lg.tip_v, float(np.mean(lg.fall_at)),
+                     lg.elevation, lg.first)
+    return {"theta_deg": theta_deg, "seed": seed, "strike_dt_ms": lg.dt * 1e3,
+            "omega_meas": lg.omega_meas, "simultaneous": rec.omega_at_contact["coulomb"],
+            "sequential": seq}
+
+
+def by_stagger(r: dict, apart_ms: float) -> float:
+    return r["sequential"] if abs(r["strike_dt_ms"]) >= apart_ms - 1e-9 else r["simultaneous"]
+
+
+def summary(rows: list[dict], apart_ms: float) -> str:
+    out = [f"theta   n   within 10 % of the measured omega: simultaneous  sequential  "
+           f"by stagger (sequential from {apart_ms:g} ms apart); mean |error|"]
+    for th in sorted({r["theta_deg"] for r in rows}):
+        rs = [r for r in rows if r["theta_deg"] == th]
+        cols = []
+        for f in (lambda r: r["simultaneous"], lambda r: r["sequential"],
+                  lambda r: by_stagger(r, apart_ms)):
+            err = np.array([abs(f(r) / r["omega_meas"] - 1) * 100 for r in rs])
+            cols.append(f"{int((err <= 10).sum()):2d} ({err.mean():4.1f} %)")
+        out.append(f"{th:5.0f} {len(rs):3d}   " + "      ".join(cols))
+    return "\n".join(out)
+
+
+def main(argv=None) -> int:
+    ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+    ap.add_argument("--theta", default="10,20,30,40,50")
+    ap.add_argument("--seeds", default="0:8", help="start:stop (stop excluded)")
+    ap.add_argument("--apart", type=float, default=0.125,
+                    help="stagger [ms] from which the strikes are taken as two impacts")
+    ap.add_argument("--out", type=Path, required=True)
+    a = ap.parse_args(argv)
+    _install()
+    lo, hi = (int(x) for x in a.seeds.split(":"))
+    rows = [r for th in (float(x) for x in a.theta.split(",")) for s in range(lo, hi)
+            if (r := run(th, s)) is not None]
+    doc = {"command": "python docs/probes/cylinder_stagger.py " + " ".join(sys.argv[1:]),
+           "apart_ms": a.apart, "rows": rows}
+    a.out.write_text(json.dumps(doc, indent=1) + "\n")
+    print(summary(rows, a.apart))
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
