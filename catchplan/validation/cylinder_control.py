@@ -132,15 +132,21 @@ def _plan_strike(p_sim: Params, theta_deg: float, fall_speed: float, model: str)
     return StrikePlan(g, w, pl.feasible, need, omega, impulse)
 
 
+def strike_velocities(v1, v2) -> tuple[np.ndarray, np.ndarray]:
+    """Measured tip velocities of F1 and F2 [m/s, world, either sign of theta] in the
+    cylinder frame the models take: F1 pushing +y, F2 -y (only the push and vertical parts
+    enter)."""
+    return (np.array([0.0, float(abs(v1[1])), float(v1[2])]),
+            np.array([0.0, -float(abs(v2[1])), float(v2[2])]))
+
+
 def predict(theta_abs: float, p_sim: Params, v1, v2, fall_speed: float,
             elevation=(0.0, 0.0)):
     """Every model's omega [rad/s] and mean impulse [N s] for a strike with tip
     velocities v1 (F1) and v2 (F2) [m/s, world, either sign of theta: only the push and
     vertical parts enter] on a cylinder falling at ``fall_speed``, the contacts at
     ``elevation`` [rad] (:meth:`~catchplan.cylinder.CylinderImpactModel.strike_with`)."""
-    # cylinder frame: F1 pushes +y, F2 -y; the push part is along each finger's push axis
-    c1 = np.array([0.0, float(abs(v1[1])), float(v1[2])])
-    c2 = np.array([0.0, -float(abs(v2[1])), float(v2[2])])
+    c1, c2 = strike_velocities(v1, v2)
     omega, impulse = {}, {}
     for name, m in cyl_model.CYLINDER_MODELS.items():
         s = m.strike_with(theta_abs, p_sim, c1, c2, fall_speed, tuple(elevation))

@@ -43,7 +43,8 @@ from catchplan.cylinder import models as cyl_models
 from catchplan.params import load
 from catchplan.validation import bullet_world
 from catchplan.validation import cylinder as cyl
-from catchplan.validation.world import Touch, quaternion_matrix
+from catchplan.validation.cylinder_control import strike_velocities
+from catchplan.validation.world import TICK, Touch, quaternion_matrix
 
 import numpy as np  # noqa: E402  (after catchplan)
 
@@ -111,8 +112,7 @@ def _install() -> None:
 def _coulomb(theta, p_sim, v1, v2, fall, elevation) -> dict:
     """``coulomb``'s strike as the records predict it, split into the normal impulses' and
     friction's shares of omega, and its normal impulses (F1, F2) [N s]."""
-    c1 = np.array([0.0, float(abs(v1[1])), float(v1[2])])
-    c2 = np.array([0.0, -float(abs(v2[1])), float(v2[2])])
+    c1, c2 = strike_velocities(v1, v2)
     s = cyl_models.CYLINDER_MODELS.get("coulomb").strike_with(theta, p_sim, c1, c2, fall,
                                                                tuple(elevation))
     b, basis, flat = PROBE.model["b"], PROBE.model["basis"], PROBE.model["flat"]
@@ -177,7 +177,7 @@ def run(theta_deg: float, seed: int, vision: str) -> dict | None:
     lg = ep.log
     if lg.omega_meas is None or not lg.both or abs(lg.dt) > 1e-3 + 1e-12:
         return None
-    led = _ledger(ep, 1e-3 / ep.world_substeps)
+    led = _ledger(ep, TICK / bullet_world.BulletWorld.default_substeps(p))
     th, fall = abs(lg.theta_at), float(np.mean(lg.fall_at))
     at = _coulomb(th, ep.p_sim, lg.tip_v[0], lg.tip_v[1], fall, lg.elevation)
     level = _coulomb(th, ep.p_sim, lg.tip_v[0], lg.tip_v[1], fall, (0.0, 0.0))
@@ -195,7 +195,6 @@ def main(argv=None) -> int:
     ap.add_argument("--out", type=Path, required=True)
     a = ap.parse_args(argv)
     _install()
-    _substeps()
     rows = []
     for th in (float(x) for x in a.theta.split(",")):
         for seed in range(a.trials):
@@ -207,17 +206,6 @@ def main(argv=None) -> int:
     a.out.write_text(json.dumps(doc, indent=1) + "\n")
     print(summary(rows))
     return 0
-
-
-def _substeps() -> None:
-    """Give each episode its world's sub-step count (the ledger's sub-step length)."""
-    init = cyl.CylinderEpisode.__init__
-
-    def with_substeps(self, *args, **kw):
-        init(self, *args, **kw)
-        self.world_substeps = bullet_world.BulletWorld.default_substeps(self.p)
-
-    cyl.CylinderEpisode.__init__ = with_substeps
 
 
 def summary(rows: list[dict]) -> str:

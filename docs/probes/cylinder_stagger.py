@@ -42,6 +42,7 @@ from catchplan.cylinder import contact as cyl_contact
 from catchplan.cylinder import models as cyl_models
 from catchplan.params import load
 from catchplan.validation import cylinder as cyl
+from catchplan.validation.cylinder_control import strike_velocities
 
 import numpy as np  # noqa: E402  (after catchplan)
 
@@ -64,15 +65,10 @@ def _install() -> None:
     cyl_contact._strike = strike
 
 
-def _cylinder_frame(v, i: int) -> np.ndarray:
-    """A measured tip velocity as `predict` hands it on: F1 pushing +y, F2 -y."""
-    return np.array([0.0, float(abs(v[1])) * (1 if i == 0 else -1), float(v[2])])
-
-
 def sequential(theta: float, p, tips, fall: float, elevation, first) -> float:
     """`coulomb` as two impacts in the measured order: omega toward the grasp [rad/s]."""
     fingers = cyl_models.CYLINDER_MODELS.get("coulomb").fingers(theta, p)
-    vs = [_cylinder_frame(tips[0], 0), _cylinder_frame(tips[1], 1)]
+    vs = list(strike_velocities(tips[0], tips[1]))
     a = 0 if first[0] <= first[1] else 1
     alone: list = [None, None]
     alone[a] = vs[a]
