@@ -52,9 +52,9 @@ class Doubled:
     def strike(self, theta, p, speed, fall=None, D=None):
         return self._scale(CYLINDER_MODELS.get("normal").strike(theta, p, speed, fall, D))
 
-    def strike_with(self, theta, p, v1, v2, fall, elevation=(0.0, 0.0)):
+    def strike_with(self, theta, p, v1, v2, fall, elevation=(0.0, 0.0), stagger=0.0):
         return self._scale(CYLINDER_MODELS.get("normal").strike_with(theta, p, v1, v2, fall,
-                                                                     elevation))
+                                                                     elevation, stagger))
 
     def omega_per_impulse(self, theta, p, D=None):
         return CYLINDER_MODELS.get("normal").omega_per_impulse(theta, p, D)

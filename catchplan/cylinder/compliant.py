@@ -262,7 +262,9 @@ class CompliantModel(CoulombModel):
         return integrate(theta, p, (np.array([0.0, speed, 0.0]), np.array([0.0, -speed, 0.0])),
                          (0.0, 0.0, -fall), D, **fingers)
 
-    def strike_with(self, theta, p, v1, v2, fall, elevation=(0.0, 0.0)) -> Strike:
+    def strike_with(self, theta, p, v1, v2, fall, elevation=(0.0, 0.0),
+                    stagger=0.0) -> Strike:
+        """Both contacts from the same instant, whatever ``stagger``."""
         fingers = self.fingers(theta, p)
         if fingers is None:
             return _no_strike(self.name)

@@ -46,6 +46,7 @@ class Strike:
     impulse_n: tuple[float, float]  # normal components [N s]
     v_G: np.ndarray  # change of the centre's velocity (x, y, z) [m/s]
     mode: tuple[str, ...] = ()  # coulomb: stick/slip per contact
+    w_G: np.ndarray | None = None  # coulomb: change of the angular velocity (world) [rad/s]
 
     @property
     def omega_per_impulse(self) -> float:
@@ -229,7 +230,7 @@ def _strike(b: _Bodies, basis: dict, flat: np.ndarray, mass: float, mu: float) -
         norms[i] = float(Jc[0])
         modes[i] = mode[a_]
     return Strike("coulomb", float(-dw[2]), (mags[0], mags[1]), (norms[0], norms[1]),
-                  np.asarray(dv), tuple(modes))
+                  np.asarray(dv), tuple(modes), np.asarray(dw))
 
 
 def contact_solve(theta: float, p: Params, tip_velocities: Sequence[np.ndarray | None],
@@ -255,7 +256,7 @@ def contact_solve(theta: float, p: Params, tip_velocities: Sequence[np.ndarray |
     if len(b.active) == 2 and inv_m_finger == 0 and finger_W is None and mu > 0:
         _refuse_jam(th, p, D, g, mu)
     if not b.active:
-        return Strike("coulomb", 0.0, (0.0, 0.0), (0.0, 0.0), np.zeros(3), ())
+        return Strike("coulomb", 0.0, (0.0, 0.0), (0.0, 0.0), np.zeros(3), (), np.zeros(3))
     K = _delassus(b, c.mass, inv_m_finger, finger_W)
     basis = {i: b.basis(i) for i in b.active}  # rows: n, t_axis, t_z
     u = np.concatenate([b.u0[i] for i in b.active])
@@ -263,6 +264,43 @@ def contact_solve(theta: float, p: Params, tip_velocities: Sequence[np.ndarray |
           for a_, i in enumerate(b.active) for b_, j in enumerate(b.active)}
     ul = [basis[i] @ u[3 * a_:3 * a_ + 3] for a_, i in enumerate(b.active)]
     return _strike(b, basis, _fixed_point(Kl, ul, e, mu), c.mass, mu)
+
+
+def sequential_solve(theta: float, p: Params, tip_velocities: Sequence[np.ndarray],
+                     first: int, v_cyl=(0.0, 0.0, 0.0), D: float | None = None, g=(0.0, 0.0),
+                     elevation=(0.0, 0.0), **fingers) -> Strike:
+    r"""The two strikes as two impacts in their order: finger ``first`` (0: F1, 1: F2)
+    alone, then the other on the cylinder as the first left it.
+
+    Each impact is :func:`contact_solve` with one finger. The second contact meets the
+    cylinder moving with the first impact's outcome: its point's velocity is
+    :math:`v_{cyl} + \Delta v_G + \Delta\omega \times \rho_2` (the centre's and the
+    spin's there); the geometry is the strike's (the cylinder turns
+    :math:`\omega\,\Delta t \approx 1^\circ` in the 1 ms between them). omega, the
+    centre's velocity change and the spin are the two impacts' sums; each finger's
+    impulse and mode are its own impact's. ``fingers``: ``inv_m_finger`` or ``finger_W``
+    as :func:`contact_solve` takes them.
+    """
+    if first not in (0, 1):
+        raise ValueError(f"first must be 0 (F1) or 1 (F2), not {first!r}")
+    th = abs(check_theta(theta))
+    other = 1 - first
+    alone: list = [None, None]
+    alone[first] = tip_velocities[first]
+    s1 = contact_solve(th, p, alone, v_cyl, D=D, g=g, elevation=elevation, **fingers)
+    rho = _bodies(th, p, (None, None), v_cyl, D, g, elevation).rho[other]
+    assert s1.w_G is not None
+    v_point = np.asarray(v_cyl, float) + s1.v_G + np.cross(s1.w_G, rho)
+    second: list = [None, None]
+    second[other] = tip_velocities[other]
+    s2 = contact_solve(th, p, second, tuple(v_point), D=D, g=g, elevation=elevation, **fingers)
+    assert s2.w_G is not None
+    pick = (s1, s2) if first == 0 else (s2, s1)
+    mode = tuple(s.mode[i] if s.mode else "none" for i, s in enumerate(pick))
+    return Strike("staggered", s1.omega + s2.omega,
+                  (pick[0].impulse[0], pick[1].impulse[1]),
+                  (pick[0].impulse_n[0], pick[1].impulse_n[1]),
+                  s1.v_G + s2.v_G, mode, s1.w_G + s2.w_G)
 
 
 def _single_contact_memo(K: np.ndarray, w: np.ndarray, b_n: float, mu: float) -> np.ndarray:

@@ -12,6 +12,8 @@ the table's columns, ``validate``'s records ("every model's omega") and the plot
   that of a frictionless strike, P = (1 + e) m_eff v cos theta;
 * ``coulomb`` -- both contacts solved together with friction (:mod:`.contact`).
 * ``chain`` -- ``coulomb`` with each striker's own 3 x 3 mobility at its contact.
+* ``staggered`` -- ``coulomb`` with the strikes in their measured order: two impacts where
+  they are apart (:class:`StaggeredModel`).
 
 Omega is :math:`-\dot\theta` [rad/s], positive toward the grasp for :math:`\theta > 0`.
 """
@@ -28,7 +30,8 @@ import numpy as np
 from .._generated import cylinder as _g
 from ..params import Params
 from ..registry import Registry
-from .contact import Strike, contact_solve, effective_mass, finger_inverse_mass, push_strike
+from .contact import (Strike, contact_solve, effective_mass, finger_inverse_mass, push_strike,
+                      sequential_solve)
 from .geometry import check_theta
 from .strike import striker_mobility
 from .reach import time_in_reach, tip_speed_max
@@ -66,11 +69,14 @@ class CylinderImpactModel(Protocol):
         ...
 
     def strike_with(self, theta: float, p: Params, v1: np.ndarray, v2: np.ndarray,
-                    fall: float, elevation: tuple[float, float] = (0.0, 0.0)) -> Strike:
+                    fall: float, elevation: tuple[float, float] = (0.0, 0.0),
+                    stagger: float = 0.0) -> Strike:
         """The strike that happened: F1's and F2's tip velocities (x, y, z), F1 pushing
         +y and F2 -y, on a cylinder falling at ``fall``; each contact ``elevation`` [rad]
         round the axis above the horizontal through it (:func:`.contact.contact_solve`;
-        a model in the horizontal plane takes both at 0)."""
+        a model in the horizontal plane takes both at 0); ``stagger`` [s] F2's first
+        touch minus F1's (NaN: not both touched; a model whose contacts start together
+        ignores it)."""
         ...
 
     def omega_per_impulse(self, theta: float, p: Params, D: float | None = None) -> float:
@@ -116,9 +122,10 @@ class ImpulseModel:
         w = self.omega_per_impulse(th, p, D) * P
         return Strike(self.name, w, (P, P), (P, P), np.zeros(3))
 
-    def strike_with(self, theta, p, v1, v2, fall, elevation=(0.0, 0.0)) -> Strike:
-        """The mean of the two push speeds (the vertical parts and the elevations do not
-        enter: the model is the horizontal plane's)."""
+    def strike_with(self, theta, p, v1, v2, fall, elevation=(0.0, 0.0),
+                    stagger=0.0) -> Strike:
+        """The mean of the two push speeds (the vertical parts, the elevations and the
+        stagger do not enter: the model is the horizontal plane's, both strikes at once)."""
         return self.strike(theta, p, 0.5 * (float(v1[1]) + float(-v2[1])))
 
     def omega_from_impulse(self, theta, p, impulse) -> float:
@@ -155,7 +162,9 @@ class CoulombModel:
         return push_strike(theta, p, (speed, speed), fall, p.cylinder.mu, p.cylinder.e, D,
                            **fingers)
 
-    def strike_with(self, theta, p, v1, v2, fall, elevation=(0.0, 0.0)) -> Strike:
+    def strike_with(self, theta, p, v1, v2, fall, elevation=(0.0, 0.0),
+                    stagger=0.0) -> Strike:
+        """Both contacts at once, whatever ``stagger``."""
         fingers = self.fingers(theta, p)
         if fingers is None:
             return _no_strike(self.name)
@@ -220,6 +229,35 @@ class ChainModel(CoulombModel):
         return {"finger_W": W} if all(np.isfinite(w).all() for w in W) else None
 
 
+#: The stagger [s] from which :class:`StaggeredModel` takes the strikes as two impacts: two
+#: of pybullet's 1/16 ms sub-steps. Closer than that the contacts overlap in time (Bullet
+#: resolves a touch over a sub-step or two), and two impacts then come out 22-24 % too
+#: low. Chosen on seeds 0-7 of ``docs/probes/cylinder_stagger.py`` and held on seeds 8-15.
+OVERLAP = 1.25e-4
+
+
+@dataclass(frozen=True)
+class StaggeredModel(CoulombModel):
+    """``coulomb`` with the strikes in their order: where the first touches are
+    ``overlap`` [s] or more apart, the earlier striker's impact alone and then the other's
+    on the cylinder as it left the first (:func:`.contact.sequential_solve`); closer, both
+    at once as ``coulomb``. A planned strike is simultaneous, so :meth:`strike` and
+    :meth:`turn` (the tables, the plans) are ``coulomb``'s; the stagger enters only at the
+    strike that happened."""
+
+    overlap: float = OVERLAP
+
+    def strike_with(self, theta, p, v1, v2, fall, elevation=(0.0, 0.0),
+                    stagger=0.0) -> Strike:
+        if not abs(stagger) >= self.overlap * (1 - 1e-6):  # NaN: not both struck
+            return super().strike_with(theta, p, v1, v2, fall, elevation)
+        fingers = self.fingers(theta, p)
+        if fingers is None:
+            return _no_strike(self.name)
+        return sequential_solve(abs(theta), p, (v1, v2), 0 if stagger > 0 else 1,
+                                (0.0, 0.0, -fall), elevation=elevation, **fingers)
+
+
 def _no_strike(name: str) -> Strike:
     nan = math.nan
     return Strike(name, nan, (nan, nan), (nan, nan), np.full(3, nan))
@@ -232,6 +270,10 @@ CYLINDER_MODELS.register(CoulombModel(
 CYLINDER_MODELS.register(ChainModel(
     "chain", "coulomb with each striker's own mobility at its contact (J M^-1 J^T of its "
              "chain, from hand.*) instead of one scalar effective mass"))
+CYLINDER_MODELS.register(StaggeredModel(
+    "staggered", "coulomb with the strikes in their measured order: two impacts where the "
+                 "first touches are 0.125 ms or more apart, the cylinder moving between "
+                 "them; both at once where closer"))
 CYLINDER_MODELS.register(ImpulseModel(
     "paper", "eq 14-15 as printed: push impulse with arm a cos(theta)", _g.strike_paper))
 CYLINDER_MODELS.register(ImpulseModel(

@@ -399,14 +399,14 @@ class CylinderEpisode:
 
     def _every_model(self, lg: StrikeLog) -> tuple[dict, dict]:
         """Every model's omega for the strike that happened (the measured tip velocities,
-        theta, fall speed and contact elevations), and for the measured normal impulses
+        theta, fall speed, contact elevations and stagger), and for the measured normal impulses
         where the model's omega follows from the impulse alone."""
         th = lg.theta_at
         if lg.tip_v[0] is None or lg.tip_v[1] is None or th is None \
                 or abs(th) >= math.pi / 2 - 1e-6:
             return {}, {}
         at_contact, _ = predict(abs(th), self.p_sim, lg.tip_v[0], lg.tip_v[1], _mean(lg.fall_at),
-                                lg.elevation)
+                                lg.elevation, lg.dt)
         from_impulse = {}
         if lg.impulse_meas is not None:
             P = 0.5 * (lg.impulse_meas[0] + lg.impulse_meas[1])

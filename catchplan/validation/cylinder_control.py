@@ -141,15 +141,16 @@ def strike_velocities(v1, v2) -> tuple[np.ndarray, np.ndarray]:
 
 
 def predict(theta_abs: float, p_sim: Params, v1, v2, fall_speed: float,
-            elevation=(0.0, 0.0)):
+            elevation=(0.0, 0.0), stagger: float = 0.0):
     """Every model's omega [rad/s] and mean impulse [N s] for a strike with tip
     velocities v1 (F1) and v2 (F2) [m/s, world, either sign of theta: only the push and
     vertical parts enter] on a cylinder falling at ``fall_speed``, the contacts at
-    ``elevation`` [rad] (:meth:`~catchplan.cylinder.CylinderImpactModel.strike_with`)."""
+    ``elevation`` [rad], F2's first touch ``stagger`` [s] after F1's
+    (:meth:`~catchplan.cylinder.CylinderImpactModel.strike_with`)."""
     c1, c2 = strike_velocities(v1, v2)
     omega, impulse = {}, {}
     for name, m in cyl_model.CYLINDER_MODELS.items():
-        s = m.strike_with(theta_abs, p_sim, c1, c2, fall_speed, tuple(elevation))
+        s = m.strike_with(theta_abs, p_sim, c1, c2, fall_speed, tuple(elevation), stagger)
         omega[name] = float(s.omega)
         impulse[name] = float(0.5 * (s.impulse[0] + s.impulse[1]))
     return omega, impulse

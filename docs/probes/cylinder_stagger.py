@@ -46,10 +46,9 @@ from catchplan.validation.cylinder_control import strike_velocities
 
 import numpy as np  # noqa: E402  (after catchplan)
 
-#: The code's own functions, kept before the probe wraps them.
-INIT, STRIKE = cyl.CylinderEpisode.__init__, cyl_contact._strike
+#: The code's own constructor, kept before the probe wraps it.
+INIT = cyl.CylinderEpisode.__init__
 EPISODES: list = []
-SOLVED: dict = {}
 
 
 def _install() -> None:
@@ -57,36 +56,17 @@ def _install() -> None:
         INIT(self, *a, **k)
         EPISODES.append(self)
 
-    def strike(b, basis, flat, mass, mu):
-        SOLVED.update(b=b, basis=basis, flat=flat)
-        return STRIKE(b, basis, flat, mass, mu)
-
     cyl.CylinderEpisode.__init__ = init
-    cyl_contact._strike = strike
 
 
 def sequential(theta: float, p, tips, fall: float, elevation, first) -> float:
-    """`coulomb` as two impacts in the measured order: omega toward the grasp [rad/s]."""
+    """`coulomb` as two impacts in the measured order, whatever the stagger
+    (:func:`catchplan.cylinder.contact.sequential_solve`): omega toward the grasp [rad/s]."""
     fingers = cyl_models.CYLINDER_MODELS.get("coulomb").fingers(theta, p)
-    vs = list(strike_velocities(tips[0], tips[1]))
-    a = 0 if first[0] <= first[1] else 1
-    alone: list = [None, None]
-    alone[a] = vs[a]
-    s1 = cyl_contact.contact_solve(theta, p, tuple(alone), (0.0, 0.0, -fall),
-                                   elevation=tuple(elevation), **fingers)
-    b, basis, flat = SOLVED["b"], SOLVED["basis"], SOLVED["flat"]
-    J = flat.reshape(len(b.active), 3)
-    spin = (b.W @ sum(np.cross(b.rho[i], basis[i].T @ J[k]) for k, i in enumerate(b.active))
-            if b.active else np.zeros(3))
-    o = 1 - a
-    # the second contact meets the cylinder as the first left it: the velocity of its
-    # contact point (the centre's plus the spin's there)
-    v_point = np.array([0.0, 0.0, -fall]) + s1.v_G + np.cross(spin, b.rho[o])
-    second: list = [None, None]
-    second[o] = vs[o]
-    s2 = cyl_contact.contact_solve(theta, p, tuple(second), tuple(v_point),
-                                   elevation=tuple(elevation), **fingers)
-    return float(s1.omega + s2.omega)
+    s = cyl_contact.sequential_solve(theta, p, strike_velocities(tips[0], tips[1]),
+                                     0 if first[0] <= first[1] else 1, (0.0, 0.0, -fall),
+                                     elevation=tuple(elevation), **fingers)
+    return float(s.omega)
 
 
 def run(theta_deg: float, seed: int) -> dict | None:
@@ -100,7 +80,7 @@ def run(theta_deg: float, seed: int) -> dict | None:
                      lg.elevation, lg.first)
     return {"theta_deg": theta_deg, "seed": seed, "strike_dt_ms": lg.dt * 1e3,
             "omega_meas": lg.omega_meas, "simultaneous": rec.omega_at_contact["coulomb"],
-            "sequential": seq}
+            "sequential": seq, "staggered": rec.omega_at_contact["staggered"]}
 
 
 def by_stagger(r: dict, apart_ms: float) -> float:
