@@ -17,6 +17,7 @@ from pathlib import Path
 import numpy as np
 
 from catchplan import ball, export, params
+from catchplan.ball import inverse
 
 BENCH = r"""
 #include <stdio.h>
@@ -58,6 +59,9 @@ def main() -> int:
     reach = [(float(a), float(d)) for a, d in zip(alphas, Ds)
              if ball.q1d(float(a), float(d), p).reachable][:300]
     far = [(float(np.radians(-85.0)), float(d)) for d in np.linspace(0.02, 0.08, 50)]
+    # 1 deg past the reachable range's lower end: inside the table's bounds, the full scan
+    edge = [(float(inverse.alpha_ranges(float(d), p, "coulomb")[0][0] - np.radians(1.0)),
+             float(d)) for d in np.linspace(0.02, 0.08, 20)]
     with tempfile.TemporaryDirectory() as tmp:
         tmp = Path(tmp)
         (tmp / "catchplan.h").write_text(export.c_header(p, "coulomb", "bench"))
@@ -66,14 +70,18 @@ def main() -> int:
         subprocess.run([cc, "-std=gnu99", "-O2", "-o", str(exe), str(tmp / "bench.c"), "-lm"],
                        check=True)
         t_c = c_time(exe, reach, 200)
-        t_c_far = c_time(exe, far, 5)
+        t_c_far = c_time(exe, far, 200)
+        t_c_edge = c_time(exe, edge, 5)
     t0 = time.perf_counter()
     for a, d in reach[:100]:
         ball.q1d(a, d, p)
     t_py = (time.perf_counter() - t0) / 100
     print(f"reachable cases ({len(reach)}): C {t_c * 1e6:.2f} us per call (target <= 2 us), "
           f"Python {t_py * 1e3:.2f} ms per call; Python / C = {t_py / t_c:.0f}x")
-    print(f"unreachable cases ({len(far)}): C {t_c_far * 1e6:.1f} us per call (the full scan)")
+    print(f"unreachable cases ({len(far)}, alpha_d -85 deg): C {t_c_far * 1e6:.2f} us per call "
+          f"(the table's bounds settle them)")
+    print(f"unreachable by 1 deg ({len(edge)}): C {t_c_edge * 1e6:.0f} us per call (inside the "
+          f"bounds: the full scan)")
     return 0
 
 

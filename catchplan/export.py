@@ -26,10 +26,15 @@ subexpressions eliminated, printed by ``sympy.printing.c``. The inverse has two 
   have exactly one root, in the same run, the root is bracketed near the interpolated one,
   the bracket checked at the asked D (valid ends, a true change of sign), and a
   safeguarded Newton step (bisection whenever the step leaves the bracket) finishes it;
-  about 1.7 us (``benchmarks/bench_export.py``). Whatever it cannot settle -- several roots,
-  a check that fails, an unreachable alpha_d -- goes the full way, so both give the root
-  ``catchplan table`` reports (a test compares them to 1e-9 rad over a grid with
-  unreachable cells and two-root cells).
+  about 1.7 us (``benchmarks/bench_export.py``);
+* an alpha_d outside a cell's bounds (:func:`reject_bounds`: where U_alpha lies at the
+  cell's ends and middle, widened by 3 deg and twice its movement over the cell) is
+  unreachable at once, without the scan.
+
+Whatever the fast ways cannot settle -- several roots, a check that fails, an alpha_d near
+the edge of what is reachable -- goes the full way, so all give the root ``catchplan
+table`` reports (a test compares them to 1e-9 rad over a grid with unreachable cells and
+two-root cells, and every 0.1 mm of D at the reachable range's edges).
 """
 
 from __future__ import annotations
@@ -68,6 +73,8 @@ class RunTable:
     lo: np.ndarray  # (nD, width)
     hi: np.ndarray
     alpha: np.ndarray  # (nD, width, samples)
+    reject_lo: np.ndarray  # (nD - 1,) per cell between two rows: see :func:`reject_bounds`
+    reject_hi: np.ndarray
 
 
 #: The model exported unless told: the nearest derived one to the default ``routh``, which
@@ -76,9 +83,15 @@ class RunTable:
 DEFAULT_EXPORT_MODEL = "coulomb"
 
 
+#: The least widening [rad] of a cell's alpha bounds in :func:`reject_bounds` (3 deg).
+REJECT_MARGIN = math.radians(3.0)
+
+
 def run_table(p: Params, model: str, step: float = TABLE_STEP, width: int = 3,
               samples: int = SAMPLES) -> RunTable:
-    """The runs of valid contact over D from 0 to the finger's reach, ``step`` apart."""
+    """The runs of valid contact over D from 0 to the finger's reach, ``step`` apart, and
+    each cell's alpha bounds (:func:`reject_bounds`). Every D's runs are found together
+    (:func:`catchplan.ball.inverse.branches_many`: the same runs as one D at a time)."""
     from .ball.forward import knock
 
     f = p.finger
@@ -88,15 +101,54 @@ def run_table(p: Params, model: str, step: float = TABLE_STEP, width: int = 3,
     lo = np.zeros((Ds.size, width))
     hi = np.zeros((Ds.size, width))
     alpha = np.zeros((Ds.size, width, samples))
-    for j, D in enumerate(Ds):
-        brs = inverse.branches(float(D), p, model)
+    mids = 0.5 * (Ds[:-1] + Ds[1:])
+    found = inverse.branches_many(np.concatenate([Ds, mids]), p, model)
+    rows, at_mid = found[:Ds.size], found[Ds.size:]
+    for j, (D, brs) in enumerate(zip(Ds, rows)):
         count[j] = len(brs) if len(brs) <= width else width + 1
         for r, br in enumerate(brs[:width]):
             lo[j, r], hi[j, r] = br.q1[0], br.q1[-1]
             qs = np.linspace(br.q1[0], br.q1[-1], samples)
             a = knock(qs, float(D), p, model).alpha
             alpha[j, r] = np.unwrap(a) if np.all(np.isfinite(a)) else np.nan
-    return RunTable(0.0, step, width, samples, count, lo, hi, alpha)
+    rlo, rhi = reject_bounds(rows, at_mid)
+    return RunTable(0.0, step, width, samples, count, lo, hi, alpha, rlo, rhi)
+
+
+def _hull(brs) -> tuple[float, float]:
+    """The lowest and highest U_alpha [rad] over every run at one D (unwrapped along each
+    run, as :func:`catchplan.ball.inverse.brackets` reads them); NaN without a run."""
+    if not brs:
+        return math.nan, math.nan
+    return (min(br.alpha_range[0] for br in brs), max(br.alpha_range[1] for br in brs))
+
+
+def reject_bounds(rows, mids, margin: float = REJECT_MARGIN) -> tuple[np.ndarray, np.ndarray]:
+    r"""Per cell between two tabulated D: bounds [lo, hi] [rad] outside which no
+    :math:`\alpha_d + 2\pi k` has a root at any D in the cell, so ``catchplan_q1d``
+    answers unreachable without the full scan.
+
+    ``rows`` and ``mids`` are the runs at the cell's two ends and its middle. The bounds
+    are the three D's hull of U_alpha (:func:`_hull`), widened by ``margin`` plus twice
+    how far the hull moves over the cell (end to end, and the middle off the ends' mean).
+    A cell claims nothing (NaN) where one of the three has no run, or the widened hull
+    spans a full turn. Inside, :func:`catchplan.ball.inverse.brackets` has a root iff a
+    target lies in a run's range, so outside these bounds the full way finds none (a test
+    asks every 0.1 mm of D either side of the reachable range's edge).
+    """
+    n = len(mids)
+    lo, hi = np.full(n, math.nan), np.full(n, math.nan)
+    for j in range(n):
+        (a0, b0), (am, bm), (a1, b1) = _hull(rows[j]), _hull(mids[j]), _hull(rows[j + 1])
+        if not all(math.isfinite(x) for x in (a0, b0, am, bm, a1, b1)):
+            continue
+        move = max(abs(a1 - a0), abs(b1 - b0), abs(am - 0.5 * (a0 + a1)),
+                   abs(bm - 0.5 * (b0 + b1)))
+        widen = margin + 2.0 * move
+        cl, ch = min(a0, am, a1) - widen, max(b0, bm, b1) + widen
+        if ch - cl < 2.0 * math.pi:
+            lo[j], hi[j] = cl, ch
+    return lo, hi
 
 
 def _knock_c(model: str) -> tuple[str, str]:
@@ -161,11 +213,15 @@ def c_header(p: Params, model: str, provenance: str = "") -> str:
         "@LOCALS@": local,
         "@KNOCK@": knock_c, "@ALPHA_D1@": alpha_d1,
         "@Q1MIN@": repr(f.q1_min), "@Q1MAX@": repr(f.q1_max), "@NGRID@": str(n),
+        "@STACK@": str(8 * n),
         "@TD0@": repr(t.D0), "@TSTEP@": repr(t.step), "@TN@": str(t.count.size),
         "@TW@": str(t.width), "@TS@": str(t.samples),
         "@TCOUNT@": _array("catchplan__t_count", t.count, ctype="int"),
         "@TLO@": _array("catchplan__t_lo", t.lo), "@THI@": _array("catchplan__t_hi", t.hi),
         "@TALPHA@": _array("catchplan__t_alpha", np.nan_to_num(t.alpha, nan=1e300)),
+        # NaN: the cell claims nothing (hi < lo is never true of NaN, so C reads it so)
+        "@TRLO@": _array("catchplan__t_rlo", np.nan_to_num(t.reject_lo, nan=1.0)),
+        "@TRHI@": _array("catchplan__t_rhi", np.nan_to_num(t.reject_hi, nan=-1.0)),
     }
     text = _TEMPLATE
     for k, v in subs.items():

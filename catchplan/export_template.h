@@ -10,7 +10,10 @@
  *   int catchplan_q1d(double alpha_d_rad, double D_m, double *q1d_rad);
  *       the lowest root angle in the joint range giving alpha_d (what `catchplan table`
  *       reports): CATCHPLAN_OK and *q1d_rad set; CATCHPLAN_UNREACHABLE where no q1 gives
- *       it; CATCHPLAN_BAD_INPUT for a non-finite argument. No allocation; bounded loops.
+ *       it; CATCHPLAN_BAD_INPUT for a non-finite argument. No heap allocation; bounded
+ *       loops. Where the table's fast ways do not settle it (several roots, an alpha_d
+ *       near the edge of reach) it scans the joint range, keeping 8 bytes per grid point
+ *       on the stack: @STACK@ bytes here.
  */
 #ifndef CATCHPLAN_H
 #define CATCHPLAN_H
@@ -39,6 +42,8 @@
 @TLO@
 @THI@
 @TALPHA@
+@TRLO@
+@TRHI@
 
 /* The knock, generated from the sympy derivation: out = alpha (unwrapped), radicand,
  * v_n, u_n, tip_x, tip_y, ball_y. */
@@ -171,8 +176,8 @@ static inline double catchplan__edge(double q_in, double q_out, double D) {
  * catchplan.ball.inverse.branches and .brackets: alpha unwrapped along the run, the targets
  * within its range, a zero at a point or a change of sign between two. 1 and [*lo, *hi]
  * if there is one. Two passes: the range, then the brackets. */
-static int catchplan__run_bracket(int s, int e, double D, double alpha_d, double *lo,
-                                  double *hi) {
+static int catchplan__run_bracket(int s, int e, const double *av, double D, double alpha_d,
+                                  double *lo, double *hi) {
     const int n = e - s + 1 + (s > 0) + (e < CATCHPLAN__NGRID - 1);
     double amin = 0.0, amax = 0.0, targets[8], prev_g[8];
     int nt = 0;
@@ -180,12 +185,17 @@ static int catchplan__run_bracket(int s, int e, double D, double alpha_d, double
         int kept = 0;
         double a_prev = 0.0, q_prev = 0.0, corr = 0.0;
         for (int idx = 0; idx < n; ++idx) {
-            double q;
-            if (s > 0 && idx == 0) q = catchplan__edge(catchplan__grid(s), catchplan__grid(s - 1), D);
-            else if (e < CATCHPLAN__NGRID - 1 && idx == n - 1)
+            double q, a;
+            if (s > 0 && idx == 0) {
+                q = catchplan__edge(catchplan__grid(s), catchplan__grid(s - 1), D);
+                a = catchplan__alpha_at(q, D);
+            } else if (e < CATCHPLAN__NGRID - 1 && idx == n - 1) {
                 q = catchplan__edge(catchplan__grid(e), catchplan__grid(e + 1), D);
-            else q = catchplan__grid(s + idx - (s > 0));
-            double a = catchplan__alpha_at(q, D);
+                a = catchplan__alpha_at(q, D);
+            } else {
+                q = catchplan__grid(s + idx - (s > 0));
+                a = av[s + idx - (s > 0)];
+            }
             if (isnan(a)) continue;
             if (kept > 0) {
                 double dd = a - a_prev;
@@ -223,15 +233,18 @@ static int catchplan__run_bracket(int s, int e, double D, double alpha_d, double
     return 0;
 }
 
-/* The full way: every run of valid contact on the grid, lowest bracket first. */
+/* The full way: every run of valid contact on the grid, lowest bracket first (U_alpha at
+ * each grid point evaluated once, kept on the stack for the runs' two passes). */
 static int catchplan__q1d_full(double alpha_d, double D, double *q1d) {
+    double av[CATCHPLAN__NGRID];
     int s = -1;
     for (int i = 0; i <= CATCHPLAN__NGRID; ++i) {
-        int valid = i < CATCHPLAN__NGRID && !isnan(catchplan__alpha_at(catchplan__grid(i), D));
+        if (i < CATCHPLAN__NGRID) av[i] = catchplan__alpha_at(catchplan__grid(i), D);
+        int valid = i < CATCHPLAN__NGRID && !isnan(av[i]);
         if (valid && s < 0) s = i;
         if (!valid && s >= 0) {
             double lo, hi;
-            if (catchplan__run_bracket(s, i - 1, D, alpha_d, &lo, &hi)) {
+            if (catchplan__run_bracket(s, i - 1, av, D, alpha_d, &lo, &hi)) {
                 *q1d = lo == hi ? lo : catchplan__brent(lo, hi, D, alpha_d);
                 return CATCHPLAN_OK;
             }
@@ -304,6 +317,18 @@ static int catchplan__q1d_fast(double alpha_d, double D, double *q1d) {
     return CATCHPLAN_OK;
 }
 
+/* Whether alpha_d is out of reach by the table's bounds for the cell of D: no
+ * alpha_d + 2 pi k within [lo, hi] (a cell with hi < lo claims nothing). */
+static inline int catchplan__outside(double alpha_d, double D) {
+    double x = (D - CATCHPLAN__TD0) / CATCHPLAN__TSTEP;
+    if (!(x >= 0.0)) return 0;
+    int j = (int)floor(x);
+    if (j + 1 >= CATCHPLAN__TN) return 0;
+    double lo = catchplan__t_rlo[j], hi = catchplan__t_rhi[j];
+    if (!(hi >= lo)) return 0;
+    return ceil((lo - alpha_d) / CATCHPLAN__TWO_PI) > floor((hi - alpha_d) / CATCHPLAN__TWO_PI);
+}
+
 double catchplan_alpha(double q1_rad, double D_m) {
     if (!isfinite(q1_rad) || !isfinite(D_m)) return NAN;
     return catchplan__alpha_at(q1_rad, D_m);
@@ -313,6 +338,7 @@ int catchplan_q1d(double alpha_d_rad, double D_m, double *q1d_rad) {
     if (!isfinite(alpha_d_rad) || !isfinite(D_m) || q1d_rad == 0) return CATCHPLAN_BAD_INPUT;
     double q;
     int rc = catchplan__q1d_fast(alpha_d_rad, D_m, &q);
+    if (rc < 0 && catchplan__outside(alpha_d_rad, D_m)) rc = CATCHPLAN_UNREACHABLE;
     if (rc < 0) rc = catchplan__q1d_full(alpha_d_rad, D_m, &q);
     if (rc == CATCHPLAN_OK) *q1d_rad = q;
     return rc;

@@ -13,6 +13,7 @@ import numpy as np
 import pytest
 
 from catchplan import ball, export, params
+from catchplan.ball import inverse
 
 HARNESS = r"""
 #include <stdio.h>
@@ -99,6 +100,44 @@ def test_the_header_gives_pythons_q1d_and_alpha(tmp_path, model, over):
             valid += 1
             assert g == pytest.approx(r, abs=1e-9)
     assert valid > 20
+
+
+def test_the_fast_unreachable_answer_holds_at_the_reachable_edge(tmp_path):
+    """The table's cell bounds answer 'unreachable' without the scan: at the middle of
+    every table cell (the D furthest from its rows), alpha_d 0.5-12 deg either side of
+    each reachable range's ends (and inside them), the header agrees with Python's q1d,
+    root for root. The control:
+    the bounds would reject, where they claim anything, within 12 deg of the reachable
+    hull at most D (so the asks 12 deg out do take the fast answer)."""
+    p = params.load()
+    exe = _compile(tmp_path, p, "coulomb")
+    t = export.run_table(p, "coulomb")
+    claims = np.isfinite(t.reject_lo)
+    Ds = (np.arange(claims.size) + 0.5) * t.step
+    deltas = np.radians([0.5, 2.0, 4.0, 8.0, 12.0])
+    asked_a, asked_d, tight, claimed = [], [], 0, 0
+    for D in Ds:
+        j = int(D // t.step)
+        for lo, hi in inverse.alpha_ranges(float(D), p, "coulomb"):
+            for d in deltas:
+                for a in (lo - d, hi + d, lo + d, hi - d):
+                    asked_a.append(float(np.angle(np.exp(1j * a))))
+                    asked_d.append(float(D))
+        if claims[j]:
+            lo, hi = export._hull(inverse.branches(float(D), p, "coulomb"))
+            claimed += 1
+            tight += bool(t.reject_lo[j] > lo - deltas[-1] and t.reject_hi[j] < hi + deltas[-1])
+    want = inverse.q1d_many(np.array(asked_a), np.array(asked_d), p, "coulomb")
+    got = _ask(exe, [f"q {a!r} {d!r}" for a, d in zip(asked_a, asked_d)])
+    for line, w, a, d in zip(got, want, asked_a, asked_d):
+        rc, value = line.split()
+        if math.isnan(w):
+            assert rc == "1", (a, d)
+        else:
+            assert rc == "0", (a, d)
+            assert float(value) == pytest.approx(w, abs=1e-9), (a, d)
+    assert np.isnan(want).sum() > 100 and np.isfinite(want).sum() > 100
+    assert claimed > 0.7 * Ds.size and tight > 0.8 * claimed
 
 
 def test_bad_input_and_the_command(tmp_path):
