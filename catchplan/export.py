@@ -34,7 +34,7 @@ subexpressions eliminated, printed by ``sympy.printing.c``. The inverse has two 
 Whatever the fast ways cannot settle -- several roots, a check that fails, an alpha_d near
 the edge of what is reachable -- goes the full way, so all give the root ``catchplan
 table`` reports (a test compares them to 1e-9 rad over a grid with unreachable cells and
-two-root cells, and every 0.1 mm of D at the reachable range's edges).
+two-root cells, and a quarter into every cell near the reachable range's edges).
 """
 
 from __future__ import annotations
@@ -134,7 +134,8 @@ def reject_bounds(rows, mids, margin: float = REJECT_MARGIN) -> tuple[np.ndarray
     A cell claims nothing (NaN) where one of the three has no run, or the widened hull
     spans a full turn. Inside, :func:`catchplan.ball.inverse.brackets` has a root iff a
     target lies in a run's range, so outside these bounds the full way finds none (a test
-    asks every 0.1 mm of D either side of the reachable range's edge).
+    asks a quarter into every cell, 0.5-12 deg either side of the reachable range's
+    ends).
     """
     n = len(mids)
     lo, hi = np.full(n, math.nan), np.full(n, math.nan)

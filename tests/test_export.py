@@ -103,8 +103,8 @@ def test_the_header_gives_pythons_q1d_and_alpha(tmp_path, model, over):
 
 
 def test_the_fast_unreachable_answer_holds_at_the_reachable_edge(tmp_path):
-    """The table's cell bounds answer 'unreachable' without the scan: at the middle of
-    every table cell (the D furthest from its rows), alpha_d 0.5-12 deg either side of
+    """The table's cell bounds answer 'unreachable' without the scan: a quarter into
+    every table cell (a D they were not made at), alpha_d 0.5-12 deg either side of
     each reachable range's ends (and inside them), the header agrees with Python's q1d,
     root for root. The control:
     the bounds would reject, where they claim anything, within 12 deg of the reachable
@@ -113,7 +113,8 @@ def test_the_fast_unreachable_answer_holds_at_the_reachable_edge(tmp_path):
     exe = _compile(tmp_path, p, "coulomb")
     t = export.run_table(p, "coulomb")
     claims = np.isfinite(t.reject_lo)
-    Ds = (np.arange(claims.size) + 0.5) * t.step
+    # a quarter into each cell, alternately from either end: D the bounds were not made at
+    Ds = (np.arange(claims.size) + np.where(np.arange(claims.size) % 2, 0.75, 0.25)) * t.step
     deltas = np.radians([0.5, 2.0, 4.0, 8.0, 12.0])
     asked_a, asked_d, tight, claimed = [], [], 0, 0
     for D in Ds:
