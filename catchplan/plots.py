@@ -321,14 +321,23 @@ def fig_omega_theta(p: Params, thetas: np.ndarray, mus: Sequence[float] = (0.2, 
     plain = [(n, m) for n, m in models if not m.uses_friction]
     for i, (name, m) in enumerate(plain):
         ax.plot(deg, [m.omega_per_impulse(t, p) for t in thetas], color=f"C{i}", label=name)
-    # the friction models: a colour per mu, a line style per model
+    # the friction models: a colour per mu, a line style per model; a model whose curves
+    # are another's to the bit (``staggered``'s planned strikes are ``coulomb``'s) shares
+    # its lines and its label
     styles = ("--", ":", "-.", (0, (5, 1, 1, 1, 1, 1)))
-    for j, (name, m) in enumerate((n, m) for n, m in models if m.uses_friction):
-        for k, mu in enumerate(mus):
-            q = p.replace({"cylinder.mu": mu})
-            ax.plot(deg, [_or_nan(m.omega_per_impulse, t, q) for t in thetas],
-                    ls=styles[j % len(styles)], color=f"C{len(plain) + k}",
-                    label=f"{name}, mu = {mu:g}")
+    drawn: list[tuple[list[str], list[list[float]]]] = []
+    for name, m in ((n, m) for n, m in models if m.uses_friction):
+        curves = [[_or_nan(m.omega_per_impulse, t, p.replace({"cylinder.mu": mu}))
+                   for t in thetas] for mu in mus]
+        same = next((d for d in drawn if np.array_equal(d[1], curves, equal_nan=True)), None)
+        if same is not None:
+            same[0].append(name)
+        else:
+            drawn.append(([name], curves))
+    for j, (names, curves) in enumerate(drawn):
+        for k, (mu, curve) in enumerate(zip(mus, curves)):
+            ax.plot(deg, curve, ls=styles[j % len(styles)], color=f"C{len(plain) + k}",
+                    label=f"{' = '.join(names)}, mu = {mu:g}")
     off = [t for t in thetas if not cylinder.geometry(t, p).on_cylinder]
     if off:
         ax.axvspan(math.degrees(min(off)), deg.max(), color="0.85", zorder=0,
