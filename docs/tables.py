@@ -14,6 +14,7 @@ the command line's summaries use (``catchplan sweep --summary``, ``catchplan ref
 from __future__ import annotations
 
 import json
+import math
 import sys
 from pathlib import Path
 
@@ -408,7 +409,7 @@ def engines_ball() -> str:
 def cylinder_referee() -> str:
     """The strikes alone, per theta, every model's error in both engines (docs/engines.md)."""
     doc = _doc("referee-cylinder.json")
-    models = ["coulomb", "chain", "compliant", "normal", "paper", "push"]
+    models = ["coulomb", "staggered", "chain", "compliant", "normal", "paper", "push"]
     by: dict[float, dict[str, dict]] = {}
     for r in doc["records"]:
         by.setdefault(float(r["theta_deg"]), {})[r["engine"]] = r
@@ -432,7 +433,8 @@ def cylinder_referee() -> str:
 
 def model_default() -> str:
     """Every model's mean (largest) error per target and engine (docs/engines.md)."""
-    models = ["coulomb", "paper", "routh", "stronge", "compliant", "chain", "normal", "push"]
+    models = ["coulomb", "staggered", "paper", "routh", "stronge", "compliant", "chain", "normal",
+              "push"]
     rows = []
     for name, target, label, engines in (
             ("referee-ball.json", "ball", "", ("pybullet", "mujoco")),
@@ -517,7 +519,7 @@ def referee_compliant() -> str:
 def cylinder_catch_strikes() -> str:
     """Every model's error at the in-step strikes (both within 1 ms) of whole catches, per
     theta over every scatter (README, issue 12's table)."""
-    models = ["coulomb", "chain", "compliant", "normal", "paper", "push"]
+    models = ["coulomb", "staggered", "chain", "compliant", "normal", "paper", "push"]
     rows = []
     for ln in sweep.unique(_log("cylinder-scatter.jsonl")):
         rec = ln["record"]
@@ -541,13 +543,41 @@ def cylinder_catch_strikes() -> str:
                                              if m == "coulomb" else f"`{m}`" for m in models], out)
 
 
+def cylinder_stagger_gain() -> str:
+    """Per theta, the catches' in-step strikes within 10 % of the measured omega under
+    ``staggered`` and ``coulomb``, paired (exact McNemar: a sign test on the strikes only
+    one of them meets), from ``cylinder-scatter.jsonl`` (README)."""
+    from catchplan.stats import sign_test
+
+    by: dict[float, list[tuple[bool, bool]]] = {}
+    for ln in sweep.unique(_log("cylinder-scatter.jsonl")):
+        rec = ln["record"]
+        dt, w = rec.get("strike_dt_ms"), rec.get("omega_meas_rad_s")
+        if w is None or dt is None or abs(dt) > 1.0:
+            continue
+        pred = rec["omega_at_contact_rad_s"]
+        ok = [abs(referee.error(referee.spec("cylinder"), w, pred[m])) <= 10.0
+              for m in ("staggered", "coulomb")]
+        by.setdefault(float(ln["cell"]["theta_deg"]), []).append((ok[0], ok[1]))
+    rows = []
+    every = [x for v in by.values() for x in v]
+    for th, pairs in sorted(by.items()) + [(math.nan, every)]:
+        s_only = sum(a and not b for a, b in pairs)
+        c_only = sum(b and not a for a, b in pairs)
+        rows.append(["all" if math.isnan(th) else f"{th:g}°", str(len(pairs)),
+                     str(sum(a for a, _ in pairs)), str(sum(b for _, b in pairs)),
+                     f"{s_only} / {c_only}", f"{sign_test(s_only, c_only):.2g}"])
+    return table(["θ", "in-step strikes", "`staggered` within 10 %", "`coulomb`",
+                  "only `staggered` / only `coulomb`", "McNemar p"], rows)
+
+
 def cylinder_theta_models() -> str:
     """The validate runs' in-step strikes (both within 1 ms), per |theta|, both signs:
     the measured omega and each model's mean prediction at the strike that happened
     (docs/results.md)."""
     import statistics
 
-    models = ["coulomb", "normal", "paper", "push", "chain", "compliant"]
+    models = ["coulomb", "staggered", "normal", "paper", "push", "chain", "compliant"]
     by: dict[float, list[dict]] = {}
     for name in ("cylinder-theta.json", "cylinder-theta-neg.json"):
         for r in _doc(name)["records"]:
@@ -605,6 +635,7 @@ TABLES = {"ball-controls": ball_controls, "free-base": free_base, "ball-strategy
           "referee-experiments": referee_experiments,
           "referee-steps-signed": referee_steps_signed, "referee-compliant": referee_compliant,
           "cylinder-catch-strikes": cylinder_catch_strikes,
+          "cylinder-stagger-gain": cylinder_stagger_gain,
           "cylinder-theta-models": cylinder_theta_models}
 
 

@@ -280,4 +280,4 @@ CYLINDER_MODELS.register(ImpulseModel(
     "normal", "frictionless: impulse along the contact normal, arm a", _g.strike_normal))
 CYLINDER_MODELS.register(ImpulseModel(
     "push", "push impulse at the true contact point, arm D/2 + r sin(theta)", _g.strike_push))
-DEFAULT_CYLINDER_MODEL = "coulomb"
+DEFAULT_CYLINDER_MODEL = "staggered"

@@ -1,13 +1,13 @@
 """Probe (issue 12, item 3): the cylinder's two strikes as two impacts in their order.
 
 Issue 12 defines "the contact that happened" with the stagger between the strikes: two
-impacts in their order, the cylinder moving between them. The records' prediction
-(`omega_at_contact_rad_s`) solves both strikes as one simultaneous impact whatever their
-stagger. This probe runs seeded rendered catches and, for every in-step strike pair (both
-within 1 ms), evaluates `coulomb` at the contact that happened both ways:
+impacts in their order, the cylinder moving between them. `coulomb` solves both strikes
+as one simultaneous impact whatever their stagger. This probe runs seeded rendered
+catches and, for every in-step strike pair (both within 1 ms), evaluates `coulomb` at the
+contact that happened both ways:
 
 ``simultaneous``
-    the records' prediction (both contacts solved together);
+    `coulomb`'s record (both contacts solved together);
 ``sequential``
     the earlier striker's impact alone, then the other's on the cylinder as the first left
     it (its centre's velocity and its spin at the second contact point), each with its
@@ -17,7 +17,9 @@ within 1 ms), evaluates `coulomb` at the contact that happened both ways:
     where they are closer (the contacts then overlap in time).
 
 The threshold is chosen on seeds 0-7 and held to on a second set of seeds (``--seeds``);
-the document keeps every trial, the script prints the per-theta counts within 10 %.
+the document keeps every trial (and the record's ``staggered``: the registered model this
+probe led to, which is ``by stagger`` at 0.125 ms), the script prints the per-theta counts
+within 10 %.
 
 Usage, from the repository root with the project installed::
 
