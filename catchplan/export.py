@@ -20,7 +20,7 @@ subexpressions eliminated, printed by ``sympy.printing.c``. The inverse has two 
 * the full way follows :mod:`catchplan.ball.inverse` step by step -- the same 0.1 deg grid
   over the joint range, the runs of valid contact with their edges bisected, alpha
   unwrapped along each run, the brackets of alpha_d + 2 pi k, the lowest solved by a
-  safeguarded Brent solver (at most ``CATCHPLAN_MAXITER`` iterations); about 0.2-0.3 ms;
+  safeguarded Brent solver (at most ``CATCHPLAN_MAXITER`` iterations); about 0.16 ms;
 * the fast way reads a table made at export time (:func:`run_table`: every run's alpha at
   48 root angles, every 0.5 mm of D): where the two tabulated D around the asked one each
   have exactly one root, in the same run, the root is bracketed near the interpolated one,
