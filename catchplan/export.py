@@ -220,6 +220,9 @@ def c_header(p: Params, model: str, provenance: str = "") -> str:
         "@TCOUNT@": _array("catchplan__t_count", t.count, ctype="int"),
         "@TLO@": _array("catchplan__t_lo", t.lo), "@THI@": _array("catchplan__t_hi", t.hi),
         "@TALPHA@": _array("catchplan__t_alpha", np.nan_to_num(t.alpha, nan=1e300)),
+        # each run's lowest and highest tabulated alpha (the fast path's range test)
+        "@TAMIN@": _array("catchplan__t_amin", np.nan_to_num(t.alpha.min(axis=2), nan=1e300)),
+        "@TAMAX@": _array("catchplan__t_amax", np.nan_to_num(t.alpha.max(axis=2), nan=1e300)),
         # NaN: the cell claims nothing (hi < lo is never true of NaN, so C reads it so)
         "@TRLO@": _array("catchplan__t_rlo", np.nan_to_num(t.reject_lo, nan=1.0)),
         "@TRHI@": _array("catchplan__t_rhi", np.nan_to_num(t.reject_hi, nan=-1.0)),

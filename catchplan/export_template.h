@@ -42,6 +42,8 @@
 @TLO@
 @THI@
 @TALPHA@
+@TAMIN@
+@TAMAX@
 @TRLO@
 @TRHI@
 
@@ -263,9 +265,9 @@ static int catchplan__passages(int j, double alpha_d, int *run, double *q) {
     for (int r = 0; r < c; ++r) {
         const double *a = &catchplan__t_alpha[(j * CATCHPLAN__TW + r) * CATCHPLAN__TS];
         double lo = catchplan__t_lo[j * CATCHPLAN__TW + r], hi = catchplan__t_hi[j * CATCHPLAN__TW + r];
-        double dq = (hi - lo) / (CATCHPLAN__TS - 1), amin = a[0], amax = a[0];
+        double dq = (hi - lo) / (CATCHPLAN__TS - 1);
+        double amin = catchplan__t_amin[j * CATCHPLAN__TW + r], amax = catchplan__t_amax[j * CATCHPLAN__TW + r];
         if (a[0] > 1e299) return -1;
-        for (int m = 1; m < CATCHPLAN__TS; ++m) { amin = fmin(amin, a[m]); amax = fmax(amax, a[m]); }
         int k0 = (int)ceil((amin - alpha_d) / CATCHPLAN__TWO_PI - 1e-12);
         int k1 = (int)floor((amax - alpha_d) / CATCHPLAN__TWO_PI + 1e-12);
         for (int k = k0; k <= k1; ++k) {
