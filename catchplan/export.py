@@ -26,7 +26,7 @@ subexpressions eliminated, printed by ``sympy.printing.c``. The inverse has two 
   have exactly one root, in the same run, the root is bracketed near the interpolated one,
   the bracket checked at the asked D (valid ends, a true change of sign), and a
   safeguarded Newton step (bisection whenever the step leaves the bracket) finishes it;
-  about 1.7 us (``benchmarks/bench_export.py``);
+  about 2 us (``benchmarks/bench_export.py``);
 * an alpha_d outside a cell's bounds (:func:`reject_bounds`: where U_alpha lies at the
   cell's ends and middle, widened by 3 deg and twice its movement over the cell) is
   unreachable at once, without the scan.
