@@ -14,10 +14,11 @@ import tempfile
 import time
 from pathlib import Path
 
-import numpy as np
-
+# catchplan before numpy: it pins numpy's kernels (catchplan/_numerics.py)
 from catchplan import ball, export, params
 from catchplan.ball import inverse
+
+import numpy as np  # noqa: E402  (after catchplan)
 
 BENCH = r"""
 #include <stdio.h>

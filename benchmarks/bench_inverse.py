@@ -12,11 +12,12 @@ import math
 import sys
 import time
 
-import numpy as np
-from scipy.optimize import brentq
-
+# catchplan before numpy: it pins numpy's kernels (catchplan/_numerics.py)
 from catchplan import ball, params
 from catchplan.ball import scalar as ball_scalar
+
+import numpy as np  # noqa: E402  (after catchplan)
+from scipy.optimize import brentq  # noqa: E402
 
 
 def main(n: int = 100_000, model: str = "coulomb") -> tuple[float, float]:

@@ -9,5 +9,6 @@ place pybullet is imported) and the command line :mod:`catchplan.cli` (click onl
 from . import _numerics
 
 _numerics.pin()  # before numpy loads: the same records on any x86-64 CPU
+_numerics.warn_if_unpinned()
 
 __version__ = "0.1.0"

@@ -21,6 +21,7 @@ from __future__ import annotations
 import os
 import platform
 import sys
+import warnings
 
 #: OpenBLAS's kernel on x86-64: SSE3, which every x86-64 CPU has.
 OPENBLAS_CORE = "Prescott"
@@ -54,3 +55,16 @@ def pin() -> str:
         os.environ.update(own)
         state = "pinned"
     return state
+
+
+def warn_if_unpinned() -> None:
+    """A :class:`RuntimeWarning` where numpy was imported before catchplan (so :func:`pin`
+    came too late) and the environment did not opt out: that process's records say
+    ``numerics = "numpy was loaded first"`` and may not replay the committed ones."""
+    if state == "numpy was loaded first" and \
+            os.environ.get(OPT_OUT, "").strip().lower() != "native":
+        warnings.warn("numpy was imported before catchplan, so catchplan could not pin its "
+                      "kernels: records made in this process may not replay the committed "
+                      "ones bit for bit (import catchplan first, or set "
+                      f"{OPT_OUT}=native to choose the machine's own)", RuntimeWarning,
+                      stacklevel=3)

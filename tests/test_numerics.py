@@ -27,15 +27,28 @@ def test_this_process_runs_the_pinned_kernels():
         assert not __cpu_features__.get(feature, False), feature
 
 
+def _first(imports: str, opt_out: str | None = None) -> subprocess.CompletedProcess:
+    """A fresh process that imports ``imports`` in that order and prints its numerics."""
+    code = f"import {imports}; from catchplan.versions import versions; print(versions()['numerics'])"
+    env = {k: v for k, v in os.environ.items()
+           if k not in ("OPENBLAS_CORETYPE", "NPY_DISABLE_CPU_FEATURES", _numerics.OPT_OUT)}
+    if opt_out is not None:
+        env[_numerics.OPT_OUT] = opt_out
+    return subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
+                          env=env, check=True)
+
+
 @x86
 def test_numpy_loaded_first_is_said_not_hidden():
-    code = ("import numpy, catchplan; from catchplan.versions import versions; "
-            "print(versions()['numerics'])")
-    env = {k: v for k, v in os.environ.items()
-           if k not in ("OPENBLAS_CORETYPE", "NPY_DISABLE_CPU_FEATURES")}
-    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
-                         env=env, check=True).stdout.strip()
-    assert out == "numpy was loaded first"
+    """In the records and, once, as a warning on import; not where catchplan comes first
+    (the control) or where the environment opted out."""
+    late = _first("numpy, catchplan")
+    assert late.stdout.strip() == "numpy was loaded first"
+    assert "RuntimeWarning: numpy was imported before catchplan" in late.stderr
+    assert late.stderr.count("RuntimeWarning") == 1
+    early = _first("catchplan, numpy")
+    assert (early.stdout.strip(), early.stderr) == ("pinned", "")
+    assert "RuntimeWarning" not in _first("numpy, catchplan", opt_out="native").stderr
 
 
 def _numerics_of(env_changes: dict[str, str]) -> list[str]:

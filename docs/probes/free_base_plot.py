@@ -14,12 +14,13 @@ import json
 import sys
 from pathlib import Path
 
-import matplotlib
+# catchplan before numpy (which matplotlib loads): it pins numpy's kernels
+from catchplan.validation import judge
+
+import matplotlib  # noqa: E402  (after catchplan)
 
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
-
-from catchplan.validation import judge  # noqa: E402
 
 #: The variants drawn, with their colour and label.
 STYLE = {"free": ("tab:red", "R_base free (before the fix)"),
