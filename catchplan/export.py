@@ -153,9 +153,24 @@ def reject_bounds(rows, mids, margin: float = REJECT_MARGIN) -> tuple[np.ndarray
 
 
 def _knock_c(model: str) -> tuple[str, str]:
+    """:func:`knock_c`, as printed when the derivation was compiled
+    (``catchplan/_generated/export_c.json``, proved fresh by a test), or printed now where
+    that file lacks the model."""
+    import json
+    from importlib import resources
+
+    try:
+        got = json.loads(resources.files("catchplan._generated").joinpath(
+            "export_c.json").read_text("utf-8")).get(model)
+    except (FileNotFoundError, ValueError):
+        got = None
+    return (got["knock"], got["alpha_d1"]) if got else knock_c(model)
+
+
+def knock_c(model: str) -> tuple[str, str]:
     """The bodies of ``catchplan__knock`` (the knock's outputs :data:`C_OUTPUTS`) and
     ``catchplan__alpha_d1`` (the raw U_alpha and its derivative in q1, for Newton's steps),
-    from q1, D and the constants."""
+    from q1, D and the constants, printed from the sympy derivation (a few seconds)."""
     import sympy as sp
     from sympy.printing.c import C99CodePrinter
 

@@ -3,7 +3,8 @@
 Each expression set is lambdified once with ``cse=True``; the source sympy writes is saved
 as a module together with a hash of the derivation it came from. The report that
 ``catchplan derive`` prints is rendered here too (``derive_report.json``), so the command
-prints it without deriving. Commands import that
+prints it without deriving, and so are the C bodies ``catchplan export --lang c`` prints
+(``export_c.json``). Commands import that
 module and pay nothing for sympy; ``tests/derive/test_codegen.py`` proves every module
 fresh (same hash, same numbers as a new lambdify). Regenerate after changing a derivation::
 
@@ -135,6 +136,23 @@ def report_text() -> str:
     return json.dumps(doc, indent=1, sort_keys=True) + "\n"
 
 
+#: The C bodies ``catchplan export --lang c`` prints from the knock's derivation, per model
+#: (:func:`catchplan.export.knock_c`; the command reads them instead of printing anew).
+EXPORT_C = "export_c.json"
+
+
+def export_c_text() -> str:
+    """Every exportable ball model's C bodies (the knock, and U_alpha with its derivative)
+    as :func:`catchplan.export.knock_c` prints them, in one JSON document."""
+    import json
+
+    from .. import export
+    from . import ball
+
+    doc = {m: dict(zip(("knock", "alpha_d1"), export.knock_c(m))) for m in ball.IMPACTS}
+    return json.dumps(doc, indent=1, sort_keys=True) + "\n"
+
+
 def generate(check: bool = False) -> list[str]:
     """Write (or with ``check``, compare) every generated module and the derive report;
     return the stale names."""
@@ -143,6 +161,7 @@ def generate(check: bool = False) -> list[str]:
     outputs: dict[str, Callable[[], str]] = {
         f"{module}.py": partial(module_text, module, units) for module, units in _units().items()}
     outputs[REPORT] = report_text
+    outputs[EXPORT_C] = export_c_text
     for name, make in outputs.items():
         path = GENERATED / name
         text = make()

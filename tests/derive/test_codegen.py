@@ -31,6 +31,17 @@ def test_generated_code_does_not_import_sympy():
     assert r.stdout.split() == ["False", "False", "False", "False"]
 
 
+def test_the_printed_export_c_is_fresh():
+    """``catchplan export --lang c`` reads the C printed at code generation; it must be what
+    the derivation prints today, and what the export uses (regenerate with python -m
+    catchplan.derive.codegen)."""
+    from catchplan import export
+
+    assert codegen.export_c_text() == (codegen.GENERATED / codegen.EXPORT_C).read_text(), (
+        "catchplan/_generated/export_c.json is stale: run python -m catchplan.derive.codegen")
+    assert export._knock_c("coulomb") == export.knock_c("coulomb")
+
+
 def test_the_rendered_derive_report_is_fresh():
     """``catchplan derive`` prints the report rendered at code generation; it must be the
     derivation's of today (regenerate with python -m catchplan.derive.codegen)."""
