@@ -516,19 +516,32 @@ def referee_compliant() -> str:
                   "`routh`: mean \\|error\\| (max), within 1°", "`compliant`"], rows)
 
 
-def cylinder_catch_strikes() -> str:
-    """Every model's error at the in-step strikes (both within 1 ms) of whole catches, per
-    theta over every scatter (README, issue 12's table)."""
-    models = ["coulomb", "staggered", "chain", "compliant", "normal", "paper", "push"]
-    rows = []
+def _catch_strikes() -> list[tuple[float, dict]]:
+    """(theta [deg], record) of every in-step strike (both within 1 ms, omega measured) of
+    the whole catches in ``cylinder-scatter.jsonl``."""
+    out = []
     for ln in sweep.unique(_log("cylinder-scatter.jsonl")):
         rec = ln["record"]
         dt = rec.get("strike_dt_ms")
         if rec.get("omega_meas_rad_s") is None or dt is None or abs(dt) > 1.0:
             continue
-        rows.append({"cell": f"{float(ln['cell']['theta_deg']):g}",
-                     "error": {m: referee.error(referee.spec("cylinder"), rec["omega_meas_rad_s"], v)
-                               for m, v in rec["omega_at_contact_rad_s"].items()}})
+        out.append((float(ln["cell"]["theta_deg"]), rec))
+    return out
+
+
+def _catch_error(rec: dict, model: str) -> float:
+    """``model``'s error at the strike that happened, in % of the measured omega."""
+    return referee.error(referee.spec("cylinder"), rec["omega_meas_rad_s"],
+                         rec["omega_at_contact_rad_s"][model])
+
+
+def cylinder_catch_strikes() -> str:
+    """Every model's error at the in-step strikes (both within 1 ms) of whole catches, per
+    theta over every scatter (README, issue 12's table)."""
+    models = ["coulomb", "staggered", "chain", "compliant", "normal", "paper", "push"]
+    rows = [{"cell": f"{th:g}", "error": {m: _catch_error(rec, m)
+                                          for m in rec["omega_at_contact_rad_s"]}}
+            for th, rec in _catch_strikes()]
     per = {(r["cell"], r["model"]): r for r in referee.model_errors(rows, "cylinder", by="cell")}
     out = []
     for th in sorted({r["cell"] for r in rows}, key=float):
@@ -550,15 +563,9 @@ def cylinder_stagger_gain() -> str:
     from catchplan.stats import sign_test
 
     by: dict[float, list[tuple[bool, bool]]] = {}
-    for ln in sweep.unique(_log("cylinder-scatter.jsonl")):
-        rec = ln["record"]
-        dt, w = rec.get("strike_dt_ms"), rec.get("omega_meas_rad_s")
-        if w is None or dt is None or abs(dt) > 1.0:
-            continue
-        pred = rec["omega_at_contact_rad_s"]
-        ok = [abs(referee.error(referee.spec("cylinder"), w, pred[m])) <= 10.0
-              for m in ("staggered", "coulomb")]
-        by.setdefault(float(ln["cell"]["theta_deg"]), []).append((ok[0], ok[1]))
+    for th, rec in _catch_strikes():
+        ok = [abs(_catch_error(rec, m)) <= 10.0 for m in ("staggered", "coulomb")]
+        by.setdefault(th, []).append((ok[0], ok[1]))
     rows = []
     every = [x for v in by.values() for x in v]
     for th, pairs in sorted(by.items()) + [(math.nan, every)]:

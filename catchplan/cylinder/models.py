@@ -272,8 +272,8 @@ CYLINDER_MODELS.register(ChainModel(
              "chain, from hand.*) instead of one scalar effective mass"))
 CYLINDER_MODELS.register(StaggeredModel(
     "staggered", "coulomb with the strikes in their measured order: two impacts where the "
-                 "first touches are 0.125 ms or more apart, the cylinder moving between "
-                 "them; both at once where closer"))
+                 f"first touches are {OVERLAP * 1e3:g} ms or more apart, the cylinder moving "
+                 "between them; both at once where closer"))
 CYLINDER_MODELS.register(ImpulseModel(
     "paper", "eq 14-15 as printed: push impulse with arm a cos(theta)", _g.strike_paper))
 CYLINDER_MODELS.register(ImpulseModel(
