@@ -156,14 +156,9 @@ def _knock_c(model: str) -> tuple[str, str]:
     """:func:`knock_c`, as printed when the derivation was compiled
     (``catchplan/_generated/export_c.json``, proved fresh by a test), or printed now where
     that file lacks the model."""
-    import json
-    from importlib import resources
+    from ._generated import rendered
 
-    try:
-        got = json.loads(resources.files("catchplan._generated").joinpath(
-            "export_c.json").read_text("utf-8")).get(model)
-    except (FileNotFoundError, ValueError):
-        got = None
+    got = (rendered("export_c.json") or {}).get(model)
     return (got["knock"], got["alpha_d1"]) if got else knock_c(model)
 
 

@@ -46,14 +46,9 @@ def command(latex, fmt):
 def _rendered() -> dict | None:
     """The report rendered when the derivation was compiled (``catchplan/_generated``,
     proved fresh by a test), or None where it is missing."""
-    import json
-    from importlib import resources
+    from catchplan._generated import rendered
 
-    try:
-        return json.loads(resources.files("catchplan._generated").joinpath(
-            "derive_report.json").read_text("utf-8"))
-    except (FileNotFoundError, ValueError):
-        return None
+    return rendered("derive_report.json")
 
 
 def _print(rendered, fmt: str) -> None:
