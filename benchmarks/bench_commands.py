@@ -36,7 +36,7 @@ def strike_plan_ms(n=5):
     p = load()
     ts = []
     for _ in range(n):
-        contact._single_contact_bytes.cache_clear()
+        contact.clear_caches()
         t0 = time.perf_counter()
         strategy.plan(math.radians(50.0), p)
         ts.append(time.perf_counter() - t0)

@@ -145,51 +145,70 @@ class _Contact:
         self.kp, self.kd, self.qd_ref = s.kp.tolist(), s.kd.tolist(), s.qd_ref.tolist()
         self.qd, self.err, self.P = s.qd.tolist(), s.err.tolist(), s.P.tolist()
         self.delta, self.touched = s.delta, s.touched
+        self.k, self.c = s.k, s.c
 
     def velocity(self, v: list[float], w: list[float]) -> list[float]:
         """The cylinder's material point less the finger's, at the contact."""
-        Rw, Jq = _mv3(self.R, w), _mv(self.J, self.qd)
-        return [v[i] - Rw[i] - Jq[i] - self.drift[i] for i in range(3)]
+        w0, w1, w2 = w
+        qd, mul = self.qd, operator.mul
+        return [vi - (r[0] * w0 + r[1] * w1 + r[2] * w2) - sum(map(mul, j, qd)) - d
+                for vi, r, j, d in zip(v, self.R, self.J, self.drift)]
 
     def step(self, v: list[float], w: list[float], mass: float, mu: float, dt: float) -> None:
         """One step of the contact (the spring's normal impulse, then friction's), the
         cylinder's ``v`` and ``w`` changed in place."""
-        u = self.velocity(v, w)
-        n = self.n
-        rate = -(n[0] * u[0] + n[1] * u[1] + n[2] * u[2])  # the overlap's rate
+        u0, u1, u2 = self.velocity(v, w)
+        n0, n1, n2 = self.n
+        rate = -(n0 * u0 + n1 * u1 + n2 * u2)  # the overlap's rate
         self.delta += rate * dt
         if self.delta <= 0.0:
             return
         self.touched = True
-        Pn = max(0.0, self.s.k * self.delta + self.s.c * rate) * dt
+        Pn = max(0.0, self.k * self.delta + self.c * rate) * dt
         if Pn == 0.0:
             return
         # the impulse that stops the slip ... or the cone's edge
-        Pt = [-x for x in _mv3(self.stop, [u[i] + self.Kn[i] * Pn for i in range(3)])]
-        size = math.hypot(Pt[0], Pt[1])
+        Kn = self.Kn
+        x0, x1, x2 = u0 + Kn[0] * Pn, u1 + Kn[1] * Pn, u2 + Kn[2] * Pn
+        s0, s1 = self.stop
+        Pt0 = -(s0[0] * x0 + s0[1] * x1 + s0[2] * x2)
+        Pt1 = -(s1[0] * x0 + s1[1] * x1 + s1[2] * x2)
+        size = math.hypot(Pt0, Pt1)
         if size > mu * Pn:
-            Pt = [x * (mu * Pn / size) for x in Pt]
-        TP = _mv(self.TT, Pt)
-        P = [n[i] * Pn + TP[i] for i in range(3)]
-        dw = _mv3(self.WR, P)
-        for i in range(3):
-            v[i] += P[i] / mass
-            w[i] += dw[i]
-            self.P[i] += P[i]
-        self.qd = [a - b for a, b in zip(self.qd, _mv3(self.G, P))]
+            f = mu * Pn / size
+            Pt0, Pt1 = Pt0 * f, Pt1 * f
+        # P = n Pn + T^T Pt (T^T's rows summed as sum() does, from 0)
+        t0, t1, t2 = self.TT
+        P0 = n0 * Pn + (0 + t0[0] * Pt0 + t0[1] * Pt1)
+        P1 = n1 * Pn + (0 + t1[0] * Pt0 + t1[1] * Pt1)
+        P2 = n2 * Pn + (0 + t2[0] * Pt0 + t2[1] * Pt1)
+        r0, r1, r2 = self.WR
+        w[0] += r0[0] * P0 + r0[1] * P1 + r0[2] * P2
+        w[1] += r1[0] * P0 + r1[1] * P1 + r1[2] * P2
+        w[2] += r2[0] * P0 + r2[1] * P1 + r2[2] * P2
+        v[0] += P0 / mass
+        v[1] += P1 / mass
+        v[2] += P2 / mass
+        acc = self.P
+        acc[0] += P0
+        acc[1] += P1
+        acc[2] += P2
+        self.qd = [q - (g[0] * P0 + g[1] * P1 + g[2] * P2) for q, g in zip(self.qd, self.G)]
 
     def servo(self, lim: float, dt: float) -> None:
         """One step of the joint servo, its torque clipped to +-``lim``."""
         tau = [min(lim, max(-lim, -kp * e + kd * (r - q)))
                for kp, e, kd, r, q in zip(self.kp, self.err, self.kd, self.qd_ref, self.qd)]
-        self.qd = [q + a * dt for q, a in zip(self.qd, _mv(self.Minv, tau))]
+        mul = operator.mul
+        self.qd = [q + sum(map(mul, m, tau)) * dt for q, m in zip(self.qd, self.Minv)]
         self.err = [e + (q - r) * dt for e, q, r in zip(self.err, self.qd, self.qd_ref)]
 
     def opening(self, v: list[float], w: list[float]) -> bool:
         """Whether the contact has touched, is open again and opening."""
+        if not (self.touched and self.delta <= 0.0):
+            return False
         u = self.velocity(v, w)
-        return (self.touched and self.delta <= 0.0
-                and self.n[0] * u[0] + self.n[1] * u[1] + self.n[2] * u[2] >= 0.0)
+        return self.n[0] * u[0] + self.n[1] * u[1] + self.n[2] * u[2] >= 0.0
 
     def store(self) -> None:
         """The state back on the striker."""

@@ -28,6 +28,7 @@ import numpy as np
 
 from ..errors import CatchplanError
 from ..params import Params
+from . import _small
 from .geometry import check_theta, geometry, squeeze_angle
 
 
@@ -85,6 +86,27 @@ class _Bodies:
 
 
 def _bodies(th, p, tip_velocities, v_cyl, D, g, elevation=(0.0, 0.0)) -> _Bodies:
+    W, rho, normals, ax, tz = _frames(th, p, D, tuple(float(x) for x in g),
+                                      tuple(float(x) for x in elevation))
+    active = [i for i, v in enumerate(tip_velocities) if v is not None]
+    u0 = {}
+    for i in active:
+        u0[i] = np.asarray(v_cyl, float) - np.asarray(tip_velocities[i], float)
+    active = [i for i in active if normals[i] @ u0[i] < 0]  # approaching only
+    return _Bodies(W, list(rho), list(normals), ax, list(tz), active, u0)
+
+
+def _read_only(*arrays: np.ndarray) -> None:
+    for x in arrays:
+        x.flags.writeable = False
+
+
+@functools.lru_cache(maxsize=256)
+def _frames(th: float, p: Params, D, g: tuple, elevation: tuple) -> tuple:
+    """The strike's geometry, which the velocities do not change (remembered: a plan
+    solves a dozen strikes at one theta): the cylinder's inverse inertia W (world), each
+    contact's arm rho from G, inward normal and tangent round the axis, and the axis.
+    The arrays are read-only."""
     c = p.cylinder
     geo = geometry(th, p, D, g)
     ax = np.array([math.cos(th), math.sin(th), 0.0])
@@ -105,12 +127,8 @@ def _bodies(th, p, tip_velocities, v_cyl, D, g, elevation=(0.0, 0.0)) -> _Bodies
         rho.append(np.append(point, 0.0) + c.radius * (inward + radial) - G3)
         normals.append(-radial)  # into the cylinder
         tz.append(sp * inward + cp * zz)
-    active = [i for i, v in enumerate(tip_velocities) if v is not None]
-    u0 = {}
-    for i in active:
-        u0[i] = np.asarray(v_cyl, float) - np.asarray(tip_velocities[i], float)
-    active = [i for i in active if normals[i] @ u0[i] < 0]  # approaching only
-    return _Bodies(W, rho, normals, ax, tz, active, u0)
+    _read_only(W, ax, *rho, *normals, *tz)
+    return W, tuple(rho), tuple(normals), ax, tuple(tz)
 
 
 def _refuse_jam(th, p, D, g, mu) -> None:
@@ -154,6 +172,11 @@ def _delassus(b: _Bodies, mass: float, inv_m_finger: float,
     return K + cfm * np.eye(3 * n)
 
 
+def _rows(K) -> tuple:
+    """A 3 x 3 matrix as a tuple of row tuples of floats (numpy array or nested lists)."""
+    return tuple(tuple(float(x) for x in row) for row in K)
+
+
 def _fixed_point(Kl: dict, ul: list, e: float, mu: float) -> np.ndarray:
     """Every contact's impulse (its basis) at the common fixed point J = sweep(J).
 
@@ -162,36 +185,66 @@ def _fixed_point(Kl: dict, ul: list, e: float, mu: float) -> np.ndarray:
     The fixed point is found by Newton's method on sweep(J) - J with each contact's exact
     slope (:func:`_impulse_slope`; the residual is piecewise smooth), from J = 0; should
     Newton stall at a change of mode, a quasi-Newton root (``hybr``) and then relaxed
-    sweeps take over, from J = 0 again.
+    sweeps take over, from J = 0 again. ``Kl[(a, b)]``: the 3 x 3 block from contact b's
+    impulse to contact a's velocity, ``ul[a]`` contact a's velocity before (their bases).
+    The work is in plain floats (:mod:`._small`): the blocks are 3 x 3.
     """
     n = len(ul)
-    scale = max(1e-12, max(abs(x[0]) for x in ul) / max(Kl[(k, k)][0, 0] for k in range(n)))
-    b_n = [-e * x[0] for x in ul]
+    K = {key: _rows(v) for key, v in Kl.items()}
+    u = [tuple(float(x) for x in v) for v in ul]
+    scale = max(1e-12, max(abs(x[0]) for x in u) / max(K[(k, k)][0][0] for k in range(n)))
+    b_n = [-e * x[0] for x in u]
 
-    def sweep(flat, slopes=False):
-        Jl = flat.reshape(n, 3)
-        out, dJ = [], []
+    def sweep(flat: Sequence[float], slopes: bool = False):
+        out: list[float] = []
+        dJ = []
         for a_ in range(n):
-            w = ul[a_] + sum(Kl[(a_, b_)] @ Jl[b_] for b_ in range(n) if b_ != a_)
-            out.append(_single_contact_memo(Kl[(a_, a_)], w, b_n[a_], mu))
-            if slopes:
-                dJ.append(_impulse_slope(Kl[(a_, a_)], w, b_n[a_], mu, out[-1]))
-        return (np.concatenate(out), dJ) if slopes else np.concatenate(out)
-
-    if n == 1:
-        return sweep(np.zeros(3))
-    flat = np.zeros(3 * n)
-    for _ in range(30):
-        out, dJ = sweep(flat, slopes=True)
-        if np.linalg.norm(out - flat) < 1e-13 * scale:
-            return out
-        jac = -np.eye(3 * n)
-        for a_ in range(n):
+            w = list(u[a_])
             for b_ in range(n):
                 if b_ != a_:
-                    jac[3 * a_:3 * a_ + 3, 3 * b_:3 * b_ + 3] = dJ[a_] @ Kl[(a_, b_)]
-        flat = flat - np.linalg.solve(jac, out - flat)
-    return _fixed_point_fallback(sweep, np.zeros(3 * n), scale)
+                    Jb = flat[3 * b_:3 * b_ + 3]
+                    for r, row in enumerate(K[(a_, b_)]):
+                        w[r] += row[0] * Jb[0] + row[1] * Jb[1] + row[2] * Jb[2]
+            Ja = _contact_impulse_cached(K[(a_, a_)], tuple(w), b_n[a_], mu)
+            out.extend(Ja)
+            if slopes:
+                dJ.append(_slope(K[(a_, a_)], w, mu, Ja))
+        return (out, dJ) if slopes else out
+
+    if n == 1:
+        return np.array(sweep([0.0, 0.0, 0.0]))
+    if n != 2:
+        raise ValueError(f"{n} contacts: the strike has one or two")
+    flat = [0.0] * 6
+    for _ in range(30):
+        out, dJ = sweep(flat, slopes=True)
+        res = [o - f for o, f in zip(out, flat)]
+        if math.hypot(*res) < 1e-13 * scale:
+            return np.array(out)
+        step = _newton_step(_mul3(dJ[0], K[(0, 1)]), _mul3(dJ[1], K[(1, 0)]), res)
+        flat = [f - s for f, s in zip(flat, step)]
+    return _fixed_point_fallback(lambda x: np.array(sweep(list(x))), np.zeros(3 * n), scale)
+
+
+def _mul3(A, B) -> list[list[float]]:
+    """A B for 3 x 3 ``A`` and ``B`` (rows) in plain floats."""
+    (b00, b01, b02), (b10, b11, b12), (b20, b21, b22) = B
+    return [[a0 * b00 + a1 * b10 + a2 * b20, a0 * b01 + a1 * b11 + a2 * b21,
+             a0 * b02 + a1 * b12 + a2 * b22] for a0, a1, a2 in A]
+
+
+def _newton_step(A, B, r) -> list[float]:
+    r"""x with :math:`\begin{pmatrix} -I & A \\ B & -I \end{pmatrix} x = r` (the
+    Jacobian of sweep(J) - J for two contacts, 6 x 6), by its Schur complement:
+    :math:`(A B - I) x_0 = r_0 + A r_1`, then :math:`x_1 = B x_0 - r_1`."""
+    r0, r1 = r[:3], r[3:]
+    S = _mul3(A, B)
+    for k in range(3):
+        S[k][k] -= 1.0
+    Ar1 = _matvec(A, r1)
+    x0 = _small.solve(S, [r0[k] + Ar1[k] for k in range(3)])
+    Bx0 = _matvec(B, x0)
+    return x0 + [Bx0[k] - r1[k] for k in range(3)]
 
 
 def _fixed_point_fallback(sweep, flat: np.ndarray, scale: float) -> np.ndarray:
@@ -210,27 +263,31 @@ def _fixed_point_fallback(sweep, flat: np.ndarray, scale: float) -> np.ndarray:
     raise RuntimeError("the cylinder strike's contact impulses did not converge")
 
 
-def _strike(b: _Bodies, basis: dict, flat: np.ndarray, mass: float, mu: float) -> Strike:
-    """The strike's outcome from the contacts' impulses (their bases)."""
-    n = len(b.active)
-    Jl = list(flat.reshape(n, 3))
-    J = np.concatenate([basis[i].T @ Jl[a_] for a_, i in enumerate(b.active)])
-    mode = []
-    for a_ in range(n):
-        jn, jt = Jl[a_][0], Jl[a_][1:]
-        mode.append("stick" if jn > 0 and np.linalg.norm(jt) < mu * jn * (1 - 1e-7) else "slip")
-    dv = sum(J[3 * a_:3 * a_ + 3] for a_ in range(n)) / mass
-    dw = b.W @ sum(np.cross(b.rho[i], J[3 * a_:3 * a_ + 3]) for a_, i in enumerate(b.active))
+def _strike(b: _Bodies, basis: dict, flat, mass: float, mu: float) -> Strike:
+    """The strike's outcome from the contacts' impulses (their bases: ``basis[i]`` rows)."""
+    flat = [float(x) for x in flat]
+    dv = [0.0, 0.0, 0.0]
+    torque = [0.0, 0.0, 0.0]
     mags = [0.0, 0.0]
     norms = [0.0, 0.0]
     modes = ["none", "none"]
     for a_, i in enumerate(b.active):
-        Jc = basis[i] @ J[3 * a_:3 * a_ + 3]
-        mags[i] = float(np.linalg.norm(Jc))
-        norms[i] = float(Jc[0])
-        modes[i] = mode[a_]
+        Jc = flat[3 * a_:3 * a_ + 3]
+        B = basis[i]
+        J = [B[0][k] * Jc[0] + B[1][k] * Jc[1] + B[2][k] * Jc[2] for k in range(3)]  # world
+        r = [float(x) for x in b.rho[i]]
+        for k in range(3):
+            dv[k] += J[k] / mass
+        torque[0] += r[1] * J[2] - r[2] * J[1]
+        torque[1] += r[2] * J[0] - r[0] * J[2]
+        torque[2] += r[0] * J[1] - r[1] * J[0]
+        mags[i] = math.hypot(*Jc)
+        norms[i] = Jc[0]
+        modes[i] = ("stick" if Jc[0] > 0 and math.hypot(Jc[1], Jc[2]) < mu * Jc[0] * (1 - 1e-7)
+                    else "slip")
+    dw = np.array(_matvec(b.W, torque))
     return Strike("coulomb", float(-dw[2]), (mags[0], mags[1]), (norms[0], norms[1]),
-                  np.asarray(dv), tuple(modes), np.asarray(dw))
+                  np.array(dv), tuple(modes), dw)
 
 
 def contact_solve(theta: float, p: Params, tip_velocities: Sequence[np.ndarray | None],
@@ -257,13 +314,36 @@ def contact_solve(theta: float, p: Params, tip_velocities: Sequence[np.ndarray |
         _refuse_jam(th, p, D, g, mu)
     if not b.active:
         return Strike("coulomb", 0.0, (0.0, 0.0), (0.0, 0.0), np.zeros(3), (), np.zeros(3))
-    K = _delassus(b, c.mass, inv_m_finger, finger_W)
-    basis = {i: b.basis(i) for i in b.active}  # rows: n, t_axis, t_z
-    u = np.concatenate([b.u0[i] for i in b.active])
-    Kl = {(a_, b_): basis[i] @ K[3 * a_:3 * a_ + 3, 3 * b_:3 * b_ + 3] @ basis[j].T
-          for a_, i in enumerate(b.active) for b_, j in enumerate(b.active)}
-    ul = [basis[i] @ u[3 * a_:3 * a_ + 3] for a_, i in enumerate(b.active)]
+    fkey = None if finger_W is None else tuple(_rows(w) for w in finger_W)
+    basis, Kl = _blocks(th, p, D, tuple(float(x) for x in g),
+                        tuple(float(x) for x in elevation), tuple(b.active),
+                        float(inv_m_finger), fkey)
+    ul = [_matvec(basis[i], b.u0[i]) for i in b.active]
     return _strike(b, basis, _fixed_point(Kl, ul, e, mu), c.mass, mu)
+
+
+@functools.lru_cache(maxsize=512)
+def _blocks(th: float, p: Params, D, g: tuple, elevation: tuple, active: tuple,
+            inv_m_finger: float, finger_key: tuple | None) -> tuple[dict, dict]:
+    """Each active contact's basis (rows: n, t_axis, t_z) and the contacts' inverse
+    inertia in their bases, ``Kl[(a, b)]`` (rows), for :func:`_fixed_point`; remembered,
+    since they depend on the geometry and the fingers only."""
+    W, rho, normals, ax, tz = _frames(th, p, D, g, elevation)
+    b = _Bodies(W, list(rho), list(normals), ax, list(tz), list(active), {})
+    finger_W = None if finger_key is None else [np.array(w) for w in finger_key]
+    K = _delassus(b, p.cylinder.mass, inv_m_finger, finger_W)
+    basis = {i: _rows(b.basis(i)) for i in active}
+    Kl = {(a_, b_): _rows(np.array(basis[i]) @ K[3 * a_:3 * a_ + 3, 3 * b_:3 * b_ + 3]
+                          @ np.array(basis[j]).T)
+          for a_, i in enumerate(active) for b_, j in enumerate(active)}
+    return basis, Kl
+
+
+def _matvec(A, x) -> tuple[float, float, float]:
+    """A x for a 3 x 3 ``A`` (rows) in plain floats."""
+    x0, x1, x2 = float(x[0]), float(x[1]), float(x[2])
+    r0, r1, r2 = (row[0] * x0 + row[1] * x1 + row[2] * x2 for row in A)
+    return r0, r1, r2
 
 
 def sequential_solve(theta: float, p: Params, tip_velocities: Sequence[np.ndarray],
@@ -303,19 +383,19 @@ def sequential_solve(theta: float, p: Params, tip_velocities: Sequence[np.ndarra
                   s1.v_G + s2.v_G, mode, s1.w_G + s2.w_G)
 
 
+def clear_caches() -> None:
+    """Forget every remembered geometry, block and contact impulse (benchmarks time a
+    plan from cold with it)."""
+    for f in (_frames, _blocks, _contact_impulse_cached):
+        f.cache_clear()
+
+
 def _single_contact_memo(K: np.ndarray, w: np.ndarray, b_n: float, mu: float) -> np.ndarray:
     """:func:`_single_contact`, remembered for inputs equal to the bit (a table or a plan
     asks for the same contact several times: 55 % of the calls of ``table --target
     cylinder --theta 0:60:10`` repeat one). Returns a fresh array."""
-    return np.array(_single_contact_bytes(np.ascontiguousarray(K, float).tobytes(),
-                                          np.ascontiguousarray(w, float).tobytes(),
-                                          float(b_n), float(mu)))
-
-
-@functools.lru_cache(maxsize=4096)
-def _single_contact_bytes(K: bytes, w: bytes, b_n: float, mu: float) -> tuple[float, ...]:
-    J = _single_contact(np.frombuffer(K).reshape(3, 3), np.frombuffer(w), b_n, mu)
-    return tuple(float(x) for x in J)
+    return np.array(_contact_impulse_cached(_rows(K), tuple(float(x) for x in w),
+                                            float(b_n), float(mu)))
 
 
 def _single_contact(K: np.ndarray, w: np.ndarray, b_n: float, mu: float) -> np.ndarray:
@@ -327,17 +407,22 @@ def _single_contact(K: np.ndarray, w: np.ndarray, b_n: float, mu: float) -> np.n
     tangential part opposes the slip that remains after it (:func:`_slip_directions`; of
     several, the one that leaves the least kinetic energy).
     """
-    if w[0] >= b_n:
-        return np.zeros(3)
-    J = np.linalg.solve(K, np.array([b_n - w[0], -w[1], -w[2]]))
-    if J[0] >= 0 and np.hypot(J[1], J[2]) <= mu * J[0]:
-        return J
+    return np.array(_contact_impulse(_rows(K), tuple(float(x) for x in w), float(b_n),
+                                     float(mu)))
+
+
+def _contact_impulse(k: tuple, v: tuple, b_n: float, mu: float) -> tuple[float, float, float]:
+    """:func:`_single_contact` in plain floats: ``k`` rows, ``v`` and the impulse tuples."""
+    if v[0] >= b_n:
+        return (0.0, 0.0, 0.0)
+    approach = b_n - v[0]
+    J = _small.solve3(k, (approach, -v[1], -v[2]))
+    if J[0] >= 0 and math.hypot(J[1], J[2]) <= mu * J[0]:
+        return (J[0], J[1], J[2])
     if mu == 0:
-        return np.array([(b_n - w[0]) / K[0, 0], 0.0, 0.0])
-    approach = float(b_n - w[0])
-    k, v = K.tolist(), w.tolist()
+        return (approach / k[0][0], 0.0, 0.0)
     best = None
-    for phi in _slip_directions(K, w, approach, mu):
+    for phi in _slip_directions(k, v, approach, mu):
         c, s = math.cos(phi), math.sin(phi)
         jn = approach / (k[0][0] - mu * (c * k[0][1] + s * k[0][2]))
         Jc = (jn, -mu * jn * c, -mu * jn * s)
@@ -348,7 +433,10 @@ def _single_contact(K: np.ndarray, w: np.ndarray, b_n: float, mu: float) -> np.n
                 best = (energy, Jc)
     if best is None:
         raise RuntimeError("no consistent slipping impulse at a cylinder contact")
-    return np.array(best[1])
+    return best[1]
+
+
+_contact_impulse_cached = functools.lru_cache(maxsize=4096)(_contact_impulse)
 
 
 def _impulse_slope(K: np.ndarray, w: np.ndarray, b_n: float, mu: float,
@@ -358,32 +446,42 @@ def _impulse_slope(K: np.ndarray, w: np.ndarray, b_n: float, mu: float,
     None: 0. Sticking: :math:`-K^{-1}`. Frictionless: the normal row only. Slipping
     (:math:`J = j_n (1, -\mu c, -\mu s)`): implicit differentiation of the two conditions
     that fix :math:`(j_n, \phi)` -- the normal velocity after is ``b_n``, the slip after
-    is parallel to :math:`(c, s)`.
+    is parallel to :math:`(c, s)`. (``b_n`` fixes ``J``, and so enters through it.)
     """
+    return np.array(_slope(_rows(K), [float(x) for x in w], float(mu),
+                           tuple(float(x) for x in J)))
+
+
+def _slope(k: tuple, v: Sequence[float], mu: float, J: Sequence[float]) -> list[list[float]]:
+    """:func:`_impulse_slope` in plain floats (rows)."""
     if J[0] <= 0:
-        return np.zeros((3, 3))
+        return [[0.0] * 3 for _ in range(3)]
     if mu == 0:
-        out = np.zeros((3, 3))
-        out[0, 0] = -1.0 / K[0, 0]
-        return out
-    if np.hypot(J[1], J[2]) < mu * J[0] * (1 - 1e-9):
-        return -np.linalg.inv(K)
+        return [[-1.0 / k[0][0], 0.0, 0.0], [0.0] * 3, [0.0] * 3]
+    if math.hypot(J[1], J[2]) < mu * J[0] * (1 - 1e-9):
+        return [[-x for x in row] for row in _small.inverse(k)]
     jn = J[0]
     phi = math.atan2(-J[2], -J[1])
     c, s = math.cos(phi), math.sin(phi)
-    dJ_djn = np.array([1.0, -mu * c, -mu * s])
-    dJ_dphi = jn * np.array([0.0, mu * s, -mu * c])
-    ut = w[1:] + K[1:] @ J
-    KdJn, KdJp = K @ dJ_djn, K @ dJ_dphi
-    dG_dx = np.array([[KdJn[0], KdJp[0]],
-                      [c * KdJn[2] - s * KdJn[1],
-                       -s * ut[1] - c * ut[0] + c * KdJp[2] - s * KdJp[1]]])
-    dG_dw = np.array([[1.0, 0.0, 0.0], [0.0, -s, c]])
-    dx_dw = -np.linalg.solve(dG_dx, dG_dw)
-    return np.column_stack([dJ_djn, dJ_dphi]) @ dx_dw
+    dJ_djn = (1.0, -mu * c, -mu * s)
+    dJ_dphi = (0.0, jn * mu * s, -jn * mu * c)
+    ut = [v[r] + k[r][0] * J[0] + k[r][1] * J[1] + k[r][2] * J[2] for r in (1, 2)]
+    KdJn = [row[0] * dJ_djn[0] + row[1] * dJ_djn[1] + row[2] * dJ_djn[2] for row in k]
+    KdJp = [row[0] * dJ_dphi[0] + row[1] * dJ_dphi[1] + row[2] * dJ_dphi[2] for row in k]
+    # dG/dx (2 x 2) for x = (jn, phi); dG/dw = [[1, 0, 0], [0, -s, c]]
+    g00, g01 = KdJn[0], KdJp[0]
+    g10 = c * KdJn[2] - s * KdJn[1]
+    g11 = -s * ut[1] - c * ut[0] + c * KdJp[2] - s * KdJp[1]
+    det = g00 * g11 - g01 * g10
+    # dx/dw = -(dG/dx)^-1 dG/dw, column by column
+    dG_dw = ((1.0, 0.0, 0.0), (0.0, -s, c))
+    dx_dw = [[-(g11 * dG_dw[0][j] - g01 * dG_dw[1][j]) / det for j in range(3)],
+             [-(-g10 * dG_dw[0][j] + g00 * dG_dw[1][j]) / det for j in range(3)]]
+    return [[dJ_djn[r] * dx_dw[0][j] + dJ_dphi[r] * dx_dw[1][j] for j in range(3)]
+            for r in range(3)]
 
 
-def _slip_coefficients(K: np.ndarray, w: np.ndarray, approach: float, mu: float) -> tuple:
+def _slip_coefficients(K, w, approach: float, mu: float) -> tuple:
     r"""(A, B, C, E, F) of the slip mismatch h(phi) = A c^2 + B cs + C s^2 + E c + F s.
 
     On the cone the impulse is :math:`J = j_n (1, -\mu d)` with :math:`d = (c, s) =
@@ -391,12 +489,12 @@ def _slip_coefficients(K: np.ndarray, w: np.ndarray, approach: float, mu: float)
     (:math:`\Delta` = ``approach``, the normal velocity change restitution asks for); the
     slip after it is :math:`u_t = w_t + j_n (K_{t0} - \mu K_{tt} d)`. It must be parallel
     to d: :math:`d \times u_t = 0`, which times the positive denominator is the
-    trigonometric quadratic h.
+    trigonometric quadratic h. ``K``: rows (an array or nested sequences).
     """
     w1, w2 = float(w[1]), float(w[2])
-    K00, K01, K02 = float(K[0, 0]), float(K[0, 1]), float(K[0, 2])
-    k1, k2 = float(K[1, 0]), float(K[2, 0])
-    T11, T12, T21, T22 = float(K[1, 1]), float(K[1, 2]), float(K[2, 1]), float(K[2, 2])
+    K00, K01, K02 = float(K[0][0]), float(K[0][1]), float(K[0][2])
+    k1, k2 = float(K[1][0]), float(K[2][0])
+    T11, T12, T21, T22 = float(K[1][1]), float(K[1][2]), float(K[2][1]), float(K[2][2])
     A = -mu * (K01 * w2 + approach * T21)
     B = mu * (K01 * w1 - K02 * w2 - approach * (T22 - T11))
     C = mu * (K02 * w1 + approach * T12)
@@ -405,14 +503,15 @@ def _slip_coefficients(K: np.ndarray, w: np.ndarray, approach: float, mu: float)
     return A, B, C, E, F
 
 
-def _slip_directions(K: np.ndarray, w: np.ndarray, approach: float, mu: float) -> list[float]:
+def _slip_directions(K, w, approach: float, mu: float) -> list[float]:
     r"""Every slip direction phi [rad] with h(phi) = 0 (:func:`_slip_coefficients`).
 
     With :math:`z = e^{i\phi}`, :math:`z^2 h` is a quartic in z whose roots on the unit
-    circle are the directions (at most four): its companion-matrix roots, each polished by
-    Newton's method on h itself (to the last bit, so a near-double root is not lost to the
-    eigenvalues' :math:`\sqrt{\epsilon}` error); a root that does not polish to h = 0 is a
-    complex pair's, not a direction.
+    circle are the directions (at most four): its roots in closed form
+    (:func:`._small.poly_roots`; the companion matrix's eigenvalues where those do not
+    satisfy it), each polished by Newton's method on h itself (to the last bit, so a
+    near-double root is not lost to the roots' :math:`\sqrt{\epsilon}` error); a root that
+    does not polish to h = 0 is a complex pair's, not a direction.
     """
     A, B, C, E, F = _slip_coefficients(K, w, approach, mu)
     scale = max(abs(A), abs(B), abs(C), abs(E), abs(F))
@@ -431,14 +530,16 @@ def _slip_directions(K: np.ndarray, w: np.ndarray, approach: float, mu: float) -
 
 
 def _quartic_roots(a4: complex, a3: complex, a2: complex, a1: complex, a0: complex) -> list:
-    """The roots of a4 z^4 + ... + a0 (eigenvalues of the companion matrix; fewer where the
-    leading coefficients vanish, as :func:`numpy.roots` does)."""
+    """The roots of a4 z^4 + ... + a0: in closed form where each satisfies the quartic,
+    else the companion matrix's eigenvalues (fewer where the leading coefficients vanish,
+    as :func:`numpy.roots` does)."""
     coeffs = [a4, a3, a2, a1, a0]
+    fast = _small.poly_roots(coeffs)
+    if fast is not None:
+        return fast
     while coeffs and coeffs[0] == 0:
         coeffs.pop(0)
     n = len(coeffs) - 1
-    if n < 1:
-        return []
     M = np.zeros((n, n), complex)
     M[0] = [-x / coeffs[0] for x in coeffs[1:]]
     M[np.arange(1, n), np.arange(n - 1)] = 1.0

@@ -213,7 +213,7 @@ class CoulombModel:
         hi = 3.0 * vmax
         if turn(hi) < 0:
             return math.inf, strike(vmax)
-        v = brentq(turn, 1e-9, hi, xtol=1e-9, rtol=1e-12)
+        v = brentq(turn, 0.0, hi, xtol=1e-9, rtol=1e-12)  # at rest the tips miss: turn(0) = -th
         return v, strike(v)
 
 

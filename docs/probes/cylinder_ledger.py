@@ -115,8 +115,9 @@ def _coulomb(theta, p_sim, v1, v2, fall, elevation) -> dict:
     c1, c2 = strike_velocities(v1, v2)
     s = cyl_models.CYLINDER_MODELS.get("coulomb").strike_with(theta, p_sim, c1, c2, fall,
                                                                tuple(elevation))
-    b, basis, flat = PROBE.model["b"], PROBE.model["basis"], PROBE.model["flat"]
-    J = flat.reshape(len(b.active), 3)
+    b, flat = PROBE.model["b"], PROBE.model["flat"]
+    basis = {i: np.asarray(B, float) for i, B in PROBE.model["basis"].items()}  # rows
+    J = np.asarray(flat, float).reshape(len(b.active), 3)
     Ln = sum(np.cross(b.rho[i], basis[i][0] * J[a][0]) for a, i in enumerate(b.active))
     Lf = sum(np.cross(b.rho[i], basis[i][1] * J[a][1] + basis[i][2] * J[a][2])
              for a, i in enumerate(b.active))
