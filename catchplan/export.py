@@ -25,8 +25,11 @@ subexpressions eliminated, printed by ``sympy.printing.c``. The inverse has two 
   48 root angles, every 0.5 mm of D): where the two tabulated D around the asked one each
   have exactly one root, in the same run, the root is bracketed near the interpolated one,
   the bracket checked at the asked D (valid ends, a true change of sign), and a
-  safeguarded Newton step (bisection whenever the step leaves the bracket) finishes it;
-  about 2 us (``benchmarks/bench_export.py``);
+  safeguarded Newton step (bisection whenever the step leaves the bracket) finishes it,
+  returning once a step is 1e-9 rad or less (the error after it is about
+  :math:`|g''/2g'|\,s^2`): 3 derivative evaluations a call where 5 were spent before
+  (the step that only confirmed, and bisections where rounding put the last Newton point
+  on the bracket's end); ``benchmarks/bench_export.py`` times it;
 * an alpha_d outside a cell's bounds (:func:`reject_bounds`: where U_alpha lies at the
   cell's ends and middle, widened by 3 deg and twice its movement over the cell) is
   unreachable at once, without the scan.

@@ -148,6 +148,9 @@ static inline double catchplan__newton(double a, double b, double ga, double x0,
         if (g == 0.0) return x;
         if ((g < 0.0) == up) a = x; else b = x;
         double step = g / dg, xn = x - step;
+        /* converged: after a Newton step of s the error is about |g''/2g'| s^2, far below
+         * 1e-9 rad for s <= 1e-9 rad; returning here saves the step that only confirms */
+        if (fabs(step) <= 1e-9 && xn >= a && xn <= b) return xn;
         if (!(xn > a && xn < b) || fabs(2.0 * step) > fabs(dx_old)) {
             dx_old = dx; dx = 0.5 * (b - a); xn = a + dx;
         } else {
