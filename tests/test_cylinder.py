@@ -349,3 +349,31 @@ def test_one_frictionless_contact_round_the_axis_takes_newtons_impulse(p, phi):
     v_n = -(fall - v1) @ n  # approach along the normal
     assert got.impulse_n[0] == pytest.approx((1 + c.e) * v_n / K, rel=3e-6)
     assert got.v_G == pytest.approx(got.impulse_n[0] * n / c.mass, rel=1e-9)
+
+
+def test_remembered_geometry_gives_the_cold_strike_to_the_bit_and_is_read_only():
+    """A strike solved with the geometry and blocks remembered equals the one solved from
+    cold (contact.clear_caches), and what is remembered cannot be changed by a caller."""
+    from catchplan.cylinder import contact
+    from catchplan.params import load
+
+    p = load()
+    rng = np.random.default_rng(21)
+    cases = [(math.radians(rng.uniform(5, 55)), np.array([0.0, rng.uniform(0.2, 4), 0.3]),
+              np.array([0.0, -rng.uniform(0.2, 4), -0.2]), rng.uniform(0.5, 2.5))
+             for _ in range(10)]
+
+    def solve(th, v1, v2, fall):
+        s = contact.contact_solve(th, p, (v1, v2), (0.0, 0.0, -fall), elevation=(0.05, -0.1),
+                                  inv_m_finger=contact.finger_inverse_mass(p))
+        return (s.omega, s.impulse, s.impulse_n, s.v_G.tobytes(), s.w_G.tobytes(), s.mode)
+
+    cold = []
+    for case in cases:
+        contact.clear_caches()
+        cold.append(solve(*case))
+    warm = [solve(*case) for case in cases]
+    assert warm == cold
+    b = contact._bodies(cases[0][0], p, (cases[0][1], None), (0.0, 0.0, -1.0), None, (0.0, 0.0))
+    with pytest.raises(ValueError, match="read-only"):
+        b.rho[0][0] = 1.0
