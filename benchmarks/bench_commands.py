@@ -53,7 +53,7 @@ def main(argv=()):
             t = median_time([c.format(tmp=tmp) for c in cmd], n)
             goal = "" if aim is None else "<= " + format(aim, "g")
             print(f"{what:42s} {t * 1000:7.0f} {t / base:6.2f} {goal:>5s}")
-    print(f"one cylinder strike plan (theta 50 deg, in process): {strike_plan_ms():.0f} ms (aim <= 5)")
+    print(f"one cylinder strike plan (theta 50 deg, in process): {strike_plan_ms():.1f} ms (aim <= 5)")
 
 
 if __name__ == "__main__":
