@@ -62,6 +62,17 @@ def tip_jacobian(q1: Any, q2: Any, l1: float, l2: float) -> tuple[tuple[Any, Any
     return (l1 * c1 + l2 * c12, l2 * c12), (-l1 * s1 - l2 * s12, -l2 * s12)
 
 
+def tip_and_jacobian(q1: Any, q2: Any, l1: float, l2: float,
+                     root: tuple[Any, Any] = (0.0, 0.0)) -> tuple[tuple[Any, Any], tuple]:
+    """:func:`tip` and :func:`tip_jacobian` at once, each angle's sine and cosine found
+    once (the same operations, so the same bits as the two apart)."""
+    s1, c1 = _sincos(q1)
+    s12, c12 = _sincos(q1 + q2)
+    jx, jy = l1 * s1, l1 * c1
+    return ((root[0] + jx + l2 * s12, root[1] + jy + l2 * c12),
+            ((l1 * c1 + l2 * c12, l2 * c12), (-l1 * s1 - l2 * s12, -l2 * s12)))
+
+
 def bent_tip(q1: Any, l1: float, l2: float) -> tuple[Any, Any]:
     """The tip point with q2 = 90 deg relative to the root joint [m]."""
     s, c = _sincos(q1)

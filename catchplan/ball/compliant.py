@@ -162,8 +162,8 @@ def _block(q2, a: dict, hand: dict):
 
 def _frame(s: _State, a: dict, hand: dict) -> _Frame:
     m11, m12, m22 = _block(s.q[1], a, hand)
-    jx, jz = kinematics.tip_jacobian(s.q[0], s.q[1], a["l1"], a["l2"])
-    px, py = _tip(s.q, a["base"], a["l1"], a["l2"])
+    (px, py), (jx, jz) = kinematics.tip_and_jacobian(s.q[0], s.q[1], a["l1"], a["l2"],
+                                                     root=(-a["base"], 0.0))
     dx, dy = s.b[0] - px, s.b[1] - py
     dist = np.hypot(dx, dy)
     nx, ny = dx / dist, dy / dist
