@@ -207,3 +207,25 @@ def test_branches_found_together_are_each_Ds_branches_found_alone(p, model):
     for a, t in zip(alone, together):
         for x, y in zip(a, t):
             assert x.q1.tobytes() == y.q1.tobytes() and x.alpha.tobytes() == y.alpha.tobytes()
+
+
+def test_tip_and_jacobian_together_are_the_two_apart_to_the_bit():
+    """kinematics.tip_and_jacobian (what the compliant knock steps with) against tip and
+    tip_jacobian, on arrays and scalars, and the Jacobian against finite differences."""
+    from catchplan import kinematics
+
+    rng = np.random.default_rng(8)
+    q1, q2 = rng.uniform(-2, 2, 500), rng.uniform(0, 3, 500)
+    l1, l2, root = 0.067, 0.03, (-0.049, 0.0)
+    (px, py), J = kinematics.tip_and_jacobian(q1, q2, l1, l2, root=root)
+    tx, ty = kinematics.tip(q1, q2, l1, l2, root=root)
+    assert px.tobytes() == tx.tobytes() and py.tobytes() == ty.tobytes()
+    for got, want in zip(J, kinematics.tip_jacobian(q1, q2, l1, l2)):
+        assert all(g.tobytes() == w.tobytes() for g, w in zip(got, want))
+    h = 1e-7
+    for j, dq in enumerate(((h, 0.0), (0.0, h))):
+        hi = kinematics.tip(q1 + dq[0], q2 + dq[1], l1, l2)
+        lo = kinematics.tip(q1 - dq[0], q2 - dq[1], l1, l2)
+        for r in range(2):
+            assert np.max(np.abs((hi[r] - lo[r]) / (2 * h) - J[r][j])) < 1e-7
+    assert kinematics.tip_and_jacobian(0.3, 1.2, l1, l2)[0] == kinematics.tip(0.3, 1.2, l1, l2)
