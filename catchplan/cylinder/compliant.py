@@ -126,12 +126,6 @@ def _mv(A: list[list[float]], x: list[float]) -> list[float]:
     return [sum(map(operator.mul, row, x)) for row in A]
 
 
-def _mv3(A: list[list[float]], x: list[float]) -> list[float]:
-    """A x for a 3-vector x, unrolled."""
-    x0, x1, x2 = x
-    return [r[0] * x0 + r[1] * x1 + r[2] * x2 for r in A]
-
-
 class _Contact:
     """One striker's contact as the step loop runs it: its matrices as rows of floats,
     its state (joint speeds, servo error, overlap, impulse) as lists."""
