@@ -326,9 +326,9 @@ def fig_omega_theta(p: Params, thetas: np.ndarray, mus: Sequence[float] = (0.2, 
     # its lines and its label
     styles = ("--", ":", "-.", (0, (5, 1, 1, 1, 1, 1)))
     drawn: list[tuple[list[str], list[list[float]]]] = []
+    per_mu = [p.replace({"cylinder.mu": mu}) for mu in mus]
     for name, m in ((n, m) for n, m in models if m.uses_friction):
-        curves = [[_or_nan(m.omega_per_impulse, t, p.replace({"cylinder.mu": mu}))
-                   for t in thetas] for mu in mus]
+        curves = [[_or_nan(m.omega_per_impulse, t, q) for t in thetas] for q in per_mu]
         same = next((d for d in drawn if np.array_equal(d[1], curves, equal_nan=True)), None)
         if same is not None:
             same[0].append(name)

@@ -126,20 +126,24 @@ def test_theta_at_90_is_rejected(p):
         C.plan(math.radians(90), p)
 
 
-def test_remembered_contact_impulse_is_the_computed_one_and_a_fresh_array():
-    from catchplan.cylinder import contact
+def test_remembered_contact_impulse_is_the_computed_one_and_cannot_be_changed():
+    from catchplan.cylinder import _small, contact
 
     rng = np.random.default_rng(3)
+    contact.clear_caches()
     for _ in range(20):
         A = rng.normal(size=(3, 3))
         K = A @ A.T + 3 * np.eye(3)  # an inverse inertia: symmetric positive definite
         w = rng.normal(size=3) - np.array([2.0, 0, 0])  # approaching
         b_n, mu = float(rng.uniform(0, 1)), float(rng.uniform(0.05, 1))
         want = contact._single_contact(K, w, b_n, mu)
-        got = contact._single_contact_memo(K, w, b_n, mu)
-        assert got.tobytes() == want.tobytes()
-        got[:] = 99.0  # the caller's copy: the remembered impulse stays
-        assert contact._single_contact_memo(K, w, b_n, mu).tobytes() == want.tobytes()
+        args = (_small.rows(K), tuple(float(x) for x in w), b_n, mu)
+        got = contact._contact_impulse_cached(*args)
+        assert np.array(got).tobytes() == want.tobytes()
+        hits = contact._contact_impulse_cached.cache_info().hits
+        again = contact._contact_impulse_cached(*args)  # remembered, and a tuple: unchangeable
+        assert contact._contact_impulse_cached.cache_info().hits == hits + 1
+        assert isinstance(again, tuple) and np.array(again).tobytes() == want.tobytes()
 
 
 def _scan_reference(K, w, b_n, mu):

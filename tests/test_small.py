@@ -113,14 +113,12 @@ def test_poly_roots_of_known_polynomials():
 
 def test_a_tiny_leading_coefficient_falls_back_to_the_eigenvalues():
     """1e-14 z^4 + (z - 1)(z + 2)(z - 3) or so: the closed form cannot hold the roots near
-    the unit circle; poly_roots refuses or is right, and the strike's quartic is right."""
+    the unit circle; poly_roots refuses it, and the strike's quartic is right."""
     from catchplan.cylinder.contact import _quartic_roots
 
     c = [1e-14] + _from_roots([0.6 + 0.8j, 0.6 - 0.8j, 2.5])
     want = np.roots(c)
-    got = _small.poly_roots(c)
-    if got is not None:
-        _match(got, want, 1e-7)
+    assert _small.poly_roots(c) is None  # the residual check refuses the closed form
     _match(_quartic_roots(*c), want, 1e-7)
     with pytest.raises(ValueError, match="degree"):
         _small.poly_roots([1, 0, 0, 0, 0, 1])

@@ -12,6 +12,27 @@ from __future__ import annotations
 import cmath
 import math
 from collections.abc import Sequence
+from typing import Any
+
+
+def rows(A) -> tuple[tuple[float, ...], ...]:
+    """A matrix (an array or nested sequences, any shape) as a tuple of row tuples of
+    floats: what the functions here take, and hashable."""
+    return tuple(tuple(float(x) for x in row) for row in A)
+
+
+def matvec3(A: Any, x: Any) -> tuple[float, float, float]:
+    """A x for a 3 x 3 ``A`` (rows: an array or nested sequences)."""
+    x0, x1, x2 = float(x[0]), float(x[1]), float(x[2])
+    r0, r1, r2 = (row[0] * x0 + row[1] * x1 + row[2] * x2 for row in A)
+    return r0, r1, r2
+
+
+def matmul3(A: Sequence[Sequence[float]], B: Sequence[Sequence[float]]) -> list[list[float]]:
+    """A B for 3 x 3 ``A`` and ``B`` (rows)."""
+    (b00, b01, b02), (b10, b11, b12), (b20, b21, b22) = B
+    return [[a0 * b00 + a1 * b10 + a2 * b20, a0 * b01 + a1 * b11 + a2 * b21,
+             a0 * b02 + a1 * b12 + a2 * b22] for a0, a1, a2 in A]
 
 
 def solve(A: Sequence[Sequence[float]], b: Sequence[float]) -> list[float]:

@@ -41,6 +41,7 @@ import numpy as np
 
 from ..ball.compliant import damping_ratio
 from ..params import Params
+from ._small import rows
 from .contact import Strike, _bodies, _skew, cylinder_block
 from .geometry import check_theta
 from .models import CYLINDER_MODELS, CoulombModel, _no_strike
@@ -115,13 +116,7 @@ class _Cylinder:
     mass: float
 
 
-def _rows(A) -> list[list[float]]:
-    """A matrix as plain rows of floats (the step loop's arithmetic is on Python floats:
-    at 3 x 3 numpy's per-call cost is most of the work)."""
-    return np.asarray(A, dtype=float).tolist()
-
-
-def _mv(A: list[list[float]], x: list[float]) -> list[float]:
+def _mv(A: Sequence[Sequence[float]], x: Sequence[float]) -> list[float]:
     """A x, for any length of x."""
     return [sum(map(operator.mul, row, x)) for row in A]
 
@@ -133,9 +128,9 @@ class _Contact:
     def __init__(self, s: _Striker):
         self.s = s
         self.n, self.drift = s.n.tolist(), s.drift.tolist()
-        self.R, self.WR, self.J, self.G = _rows(s.R), _rows(s.WR), _rows(s.J), _rows(s.G)
-        self.Minv, self.stop, self.TT = _rows(s.Minv), _rows(s.stop), _rows(s.T.T)
-        self.Kn = _mv(_rows(s.K), self.n)
+        self.R, self.WR, self.J, self.G = rows(s.R), rows(s.WR), rows(s.J), rows(s.G)
+        self.Minv, self.stop, self.TT = rows(s.Minv), rows(s.stop), rows(s.T.T)
+        self.Kn = _mv(rows(s.K), self.n)
         self.kp, self.kd, self.qd_ref = s.kp.tolist(), s.kd.tolist(), s.qd_ref.tolist()
         self.qd, self.err, self.P = s.qd.tolist(), s.err.tolist(), s.P.tolist()
         self.delta, self.touched = s.delta, s.touched

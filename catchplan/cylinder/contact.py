@@ -172,11 +172,6 @@ def _delassus(b: _Bodies, mass: float, inv_m_finger: float,
     return K + cfm * np.eye(3 * n)
 
 
-def _rows(K) -> tuple:
-    """A 3 x 3 matrix as a tuple of row tuples of floats (numpy array or nested lists)."""
-    return tuple(tuple(float(x) for x in row) for row in K)
-
-
 def _fixed_point(Kl: dict, ul: list, e: float, mu: float) -> np.ndarray:
     """Every contact's impulse (its basis) at the common fixed point J = sweep(J).
 
@@ -190,7 +185,7 @@ def _fixed_point(Kl: dict, ul: list, e: float, mu: float) -> np.ndarray:
     The work is in plain floats (:mod:`._small`): the blocks are 3 x 3.
     """
     n = len(ul)
-    K = {key: _rows(v) for key, v in Kl.items()}
+    K = {key: _small.rows(v) for key, v in Kl.items()}
     u = [tuple(float(x) for x in v) for v in ul]
     scale = max(1e-12, max(abs(x[0]) for x in u) / max(K[(k, k)][0][0] for k in range(n)))
     b_n = [-e * x[0] for x in u]
@@ -221,16 +216,9 @@ def _fixed_point(Kl: dict, ul: list, e: float, mu: float) -> np.ndarray:
         res = [o - f for o, f in zip(out, flat)]
         if math.hypot(*res) < 1e-13 * scale:
             return np.array(out)
-        step = _newton_step(_mul3(dJ[0], K[(0, 1)]), _mul3(dJ[1], K[(1, 0)]), res)
+        step = _newton_step(_small.matmul3(dJ[0], K[(0, 1)]), _small.matmul3(dJ[1], K[(1, 0)]), res)
         flat = [f - s for f, s in zip(flat, step)]
     return _fixed_point_fallback(lambda x: np.array(sweep(list(x))), np.zeros(3 * n), scale)
-
-
-def _mul3(A, B) -> list[list[float]]:
-    """A B for 3 x 3 ``A`` and ``B`` (rows) in plain floats."""
-    (b00, b01, b02), (b10, b11, b12), (b20, b21, b22) = B
-    return [[a0 * b00 + a1 * b10 + a2 * b20, a0 * b01 + a1 * b11 + a2 * b21,
-             a0 * b02 + a1 * b12 + a2 * b22] for a0, a1, a2 in A]
 
 
 def _newton_step(A, B, r) -> list[float]:
@@ -238,12 +226,12 @@ def _newton_step(A, B, r) -> list[float]:
     Jacobian of sweep(J) - J for two contacts, 6 x 6), by its Schur complement:
     :math:`(A B - I) x_0 = r_0 + A r_1`, then :math:`x_1 = B x_0 - r_1`."""
     r0, r1 = r[:3], r[3:]
-    S = _mul3(A, B)
+    S = _small.matmul3(A, B)
     for k in range(3):
         S[k][k] -= 1.0
-    Ar1 = _matvec(A, r1)
+    Ar1 = _small.matvec3(A, r1)
     x0 = _small.solve(S, [r0[k] + Ar1[k] for k in range(3)])
-    Bx0 = _matvec(B, x0)
+    Bx0 = _small.matvec3(B, x0)
     return x0 + [Bx0[k] - r1[k] for k in range(3)]
 
 
@@ -285,7 +273,7 @@ def _strike(b: _Bodies, basis: dict, flat, mass: float, mu: float) -> Strike:
         norms[i] = Jc[0]
         modes[i] = ("stick" if Jc[0] > 0 and math.hypot(Jc[1], Jc[2]) < mu * Jc[0] * (1 - 1e-7)
                     else "slip")
-    dw = np.array(_matvec(b.W, torque))
+    dw = np.array(_small.matvec3(b.W, torque), dtype=float)
     return Strike("coulomb", float(-dw[2]), (mags[0], mags[1]), (norms[0], norms[1]),
                   np.array(dv), tuple(modes), dw)
 
@@ -314,11 +302,11 @@ def contact_solve(theta: float, p: Params, tip_velocities: Sequence[np.ndarray |
         _refuse_jam(th, p, D, g, mu)
     if not b.active:
         return Strike("coulomb", 0.0, (0.0, 0.0), (0.0, 0.0), np.zeros(3), (), np.zeros(3))
-    fkey = None if finger_W is None else tuple(_rows(w) for w in finger_W)
+    fkey = None if finger_W is None else tuple(_small.rows(w) for w in finger_W)
     basis, Kl = _blocks(th, p, D, tuple(float(x) for x in g),
                         tuple(float(x) for x in elevation), tuple(b.active),
                         float(inv_m_finger), fkey)
-    ul = [_matvec(basis[i], b.u0[i]) for i in b.active]
+    ul = [_small.matvec3(basis[i], b.u0[i]) for i in b.active]
     return _strike(b, basis, _fixed_point(Kl, ul, e, mu), c.mass, mu)
 
 
@@ -332,18 +320,11 @@ def _blocks(th: float, p: Params, D, g: tuple, elevation: tuple, active: tuple,
     b = _Bodies(W, list(rho), list(normals), ax, list(tz), list(active), {})
     finger_W = None if finger_key is None else [np.array(w) for w in finger_key]
     K = _delassus(b, p.cylinder.mass, inv_m_finger, finger_W)
-    basis = {i: _rows(b.basis(i)) for i in active}
-    Kl = {(a_, b_): _rows(np.array(basis[i]) @ K[3 * a_:3 * a_ + 3, 3 * b_:3 * b_ + 3]
+    basis = {i: _small.rows(b.basis(i)) for i in active}
+    Kl = {(a_, b_): _small.rows(np.array(basis[i]) @ K[3 * a_:3 * a_ + 3, 3 * b_:3 * b_ + 3]
                           @ np.array(basis[j]).T)
           for a_, i in enumerate(active) for b_, j in enumerate(active)}
     return basis, Kl
-
-
-def _matvec(A, x) -> tuple[float, float, float]:
-    """A x for a 3 x 3 ``A`` (rows) in plain floats."""
-    x0, x1, x2 = float(x[0]), float(x[1]), float(x[2])
-    r0, r1, r2 = (row[0] * x0 + row[1] * x1 + row[2] * x2 for row in A)
-    return r0, r1, r2
 
 
 def sequential_solve(theta: float, p: Params, tip_velocities: Sequence[np.ndarray],
@@ -390,14 +371,6 @@ def clear_caches() -> None:
         f.cache_clear()
 
 
-def _single_contact_memo(K: np.ndarray, w: np.ndarray, b_n: float, mu: float) -> np.ndarray:
-    """:func:`_single_contact`, remembered for inputs equal to the bit (a table or a plan
-    asks for the same contact several times: 55 % of the calls of ``table --target
-    cylinder --theta 0:60:10`` repeat one). Returns a fresh array."""
-    return np.array(_contact_impulse_cached(_rows(K), tuple(float(x) for x in w),
-                                            float(b_n), float(mu)))
-
-
 def _single_contact(K: np.ndarray, w: np.ndarray, b_n: float, mu: float) -> np.ndarray:
     """Exact Coulomb impulse at one contact, in its basis (n, t1, t2).
 
@@ -407,7 +380,7 @@ def _single_contact(K: np.ndarray, w: np.ndarray, b_n: float, mu: float) -> np.n
     tangential part opposes the slip that remains after it (:func:`_slip_directions`; of
     several, the one that leaves the least kinetic energy).
     """
-    return np.array(_contact_impulse(_rows(K), tuple(float(x) for x in w), float(b_n),
+    return np.array(_contact_impulse(_small.rows(K), tuple(float(x) for x in w), float(b_n),
                                      float(mu)))
 
 
@@ -436,6 +409,9 @@ def _contact_impulse(k: tuple, v: tuple, b_n: float, mu: float) -> tuple[float, 
     return best[1]
 
 
+#: :func:`_contact_impulse`, remembered for inputs equal to the bit (a table or a plan asks
+#: for the same contact several times: 55 % of the calls of ``table --target cylinder
+#: --theta 0:60:10`` repeat one); its impulses are tuples, which no caller can change.
 _contact_impulse_cached = functools.lru_cache(maxsize=4096)(_contact_impulse)
 
 
@@ -448,7 +424,7 @@ def _impulse_slope(K: np.ndarray, w: np.ndarray, b_n: float, mu: float,
     that fix :math:`(j_n, \phi)` -- the normal velocity after is ``b_n``, the slip after
     is parallel to :math:`(c, s)`. (``b_n`` fixes ``J``, and so enters through it.)
     """
-    return np.array(_slope(_rows(K), [float(x) for x in w], float(mu),
+    return np.array(_slope(_small.rows(K), [float(x) for x in w], float(mu),
                            tuple(float(x) for x in J)))
 
 
