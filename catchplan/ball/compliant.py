@@ -41,6 +41,7 @@ import numpy as np
 
 from .. import finger as _finger
 from .. import kinematics
+from .._brentq import brentq
 from .._generated import ball as _gball
 from .._generated import ball_tip as _gtip
 from .models import ARGS, BALL_MODELS, GENERATED_ARGS, OUTPUTS, NumericBallModel
@@ -62,9 +63,8 @@ def _no_pull_end(zeta: float) -> tuple[float, float]:
 @functools.lru_cache(maxsize=64)
 def damping_ratio(e: float) -> tuple[float, float]:
     """The damping ratio whose no-pull contact rebounds with ``e``, and that contact's
-    duration in units of 1/omega_n (Brent on zeta in (0, 0.7))."""
-    from scipy.optimize import brentq  # here: a command that never asks pays no import
-
+    duration in units of 1/omega_n (Brent on zeta in (0, 0.7), :func:`.._brentq.brentq`:
+    scipy's root without importing ``scipy.optimize``)."""
     if e >= 1.0:
         return 0.0, math.pi
     z = brentq(lambda z: _no_pull_end(z)[1] - e, 1e-12, 0.7, xtol=1e-15)
@@ -89,8 +89,7 @@ class CompliantBallModel(NumericBallModel):
         a = dict(zip(ARGS, args))
         g = dict(zip(OUTPUTS, _gball.knock_paper(*args[:len(GENERATED_ARGS)])))
         shape = np.broadcast_shapes(*(np.shape(v) for v in args), np.shape(g["theta"]))
-        out = _integrate({k: np.broadcast_to(np.asarray(v, dtype=float), shape).ravel()
-                          for k, v in a.items()},
+        out = _integrate({k: _flat(v, shape) for k, v in a.items()},
                          np.broadcast_to(np.asarray(g["ball_y"], dtype=float), shape).ravel())
         g.update({k: v.reshape(shape) for k, v in out.items()})
         return [g[name] for name in OUTPUTS]
@@ -104,11 +103,18 @@ class CompliantBallModel(NumericBallModel):
                        _gtip.tip_geometry(*(a[n] for n in _gtip.ARGS["tip_geometry"]))))
         g = {name: geo.get(name) for name in OUTPUTS}
         shape = np.broadcast_shapes(*(np.shape(v) for v in a.values()), np.shape(geo["theta"]))
-        out = _integrate({k: np.broadcast_to(np.asarray(v, dtype=float), shape).ravel()
-                          for k, v in a.items()},
+        out = _integrate({k: _flat(v, shape) for k, v in a.items()},
                          np.broadcast_to(np.asarray(g["ball_y"], dtype=float), shape).ravel())
         g.update({k: v.reshape(shape) for k, v in out.items()})
         return [g[name] for name in OUTPUTS]
+
+
+def _flat(v, shape) -> np.ndarray:
+    """An argument as the integration takes it: one value as a 0-d array (shared by every
+    element, so that the hand's constant terms are computed once, to the same bits),
+    otherwise broadcast to ``shape`` and flattened."""
+    v = np.asarray(v, dtype=float)
+    return v.reshape(()) if v.size == 1 else np.broadcast_to(v, shape).ravel()
 
 
 @dataclass
@@ -182,7 +188,8 @@ def _servo_gains(q, a: dict, hand: dict):
     """The servo's K_p and K_d per joint, from the diagonal of M at the contact posture."""
     m11, _, m22 = _block(q[1], a, hand)
     w_s = 2.0 * math.pi * a["servo_hz"]
-    return np.stack([m11, m22]) * w_s**2, 2.0 * np.stack([m11, m22]) * w_s
+    m = np.stack(np.broadcast_arrays(m11, m22))  # M22 is the same at every q2
+    return m * (w_s * w_s), 2.0 * m * w_s
 
 
 def _spring(s: _State, a: dict, hand: dict, q2=None):
@@ -197,9 +204,9 @@ def _spring(s: _State, a: dict, hand: dict, q2=None):
     m_star = 1.0 / (1.0 / a["M"] + W_nn)
     values, which = np.unique(np.clip(a["e"], 0.01, 1.0), return_inverse=True)
     zt = np.array([damping_ratio(float(x)) for x in values])
-    zeta, tau = zt[which, 0], zt[which, 1]
+    zeta, tau = zt[which.reshape(np.shape(a["e"])), 0], zt[which.reshape(np.shape(a["e"])), 1]
     w_n = tau / a["duration"]
-    return m_star * w_n**2, 2.0 * zeta * m_star * w_n
+    return m_star * (w_n * w_n), 2.0 * zeta * m_star * w_n
 
 
 def _step(s: _State, f: _Frame, a: dict, servo, spring, dt, first: bool) -> None:
@@ -215,27 +222,38 @@ def _step(s: _State, f: _Frame, a: dict, servo, spring, dt, first: bool) -> None
     # the servo's torque over the step moves the contact point too
     tau = np.clip(kp * (q_ref0 + qd_ref * s.t - s.q) + kd * (qd_ref - s.qd),
                   -a["torque_limit"], a["torque_limit"])
-    ds = f.minv(tau[0] * dt, tau[1] * dt)
+    tdt = tau * dt
+    ds = f.minv(tdt[0], tdt[1])
     c_t_servo = -(Jt[0] * ds[0] + Jt[1] * ds[1])
     force = k_c * np.maximum(f.delta, 0.0) - c_c * c_n
     active = s.touching & ((force > 0.0) | first)
-    p_n = np.where(active, np.maximum(force, 0.0) * dt, 0.0)
+    # while every element is in contact (most steps) the masks select everything
+    on, moving = _mask(active), _mask(s.touching)
+    p_n = on(np.maximum(force, 0.0) * dt)
     K_tt = f.W_tt + (1.0 + 1.0 / kk) / M
     p_stick = -(c_t + c_t_servo + f.W_tn * p_n) / K_tt
     cone = mu * np.abs(p_n)
-    p_t = np.where(active, np.clip(p_stick, -cone, cone), 0.0)
-    s.stuck = np.where(active, np.abs(p_stick) <= cone, s.stuck)
+    p_t = on(np.clip(p_stick, -cone, cone))
+    s.stuck = on(np.abs(p_stick) <= cone, s.stuck)
     # the impulse on the ball (p_t along t, p_n along n); the finger gets its opposite
-    s.u = s.u + np.where(active, np.stack([p_n * nx + p_t * tx, p_n * ny + p_t * ty]) / M, 0.0)
-    s.spin = s.spin + np.where(active, p_t / (kk * M * R), 0.0)
-    gen = (tau[0] * dt - Jt[0] * p_t - Jn[0] * p_n, tau[1] * dt - Jt[1] * p_t - Jn[1] * p_n)
+    s.u = s.u + on(np.stack([p_n * nx + p_t * tx, p_n * ny + p_t * ty]) / M)
+    s.spin = s.spin + on(p_t / (kk * M * R))
+    gen = (tdt[0] - Jt[0] * p_t - Jn[0] * p_n, tdt[1] - Jt[1] * p_t - Jn[1] * p_n)
     dq = f.minv(*gen)
-    s.qd = s.qd + np.where(s.touching, np.stack(dq), 0.0)
-    s.b = s.b + np.where(s.touching, s.u * dt, 0.0)
-    s.q = s.q + np.where(s.touching, s.qd * dt, 0.0)
+    s.qd = s.qd + moving(np.stack(dq))
+    s.b = s.b + moving(s.u * dt)
+    s.q = s.q + moving(s.qd * dt)
     s.P_n, s.P_t = s.P_n + p_n, s.P_t + p_t
     s.touching = active
     s.t += dt
+
+
+def _mask(mask: np.ndarray):
+    """``np.where(mask, x, other)`` as a function of x, and x itself where the mask holds
+    everywhere (the same values, without the pass over the arrays)."""
+    if mask.all():
+        return lambda x, other=0.0: x
+    return lambda x, other=0.0: np.where(mask, x, other)
 
 
 def _integrate(a: dict, ball_y: np.ndarray) -> dict:
@@ -245,10 +263,13 @@ def _integrate(a: dict, ball_y: np.ndarray) -> dict:
     hand = {k: a[k] for k in _finger.HAND_ARGS}
     ok = np.isfinite(ball_y)
     tip = "q2" in a  # the tip joint as it was (knock_tip), else eq 11's 90 deg at rest
-    s = _State(q=np.stack([a["q1"], a["q2"] if tip else np.full(n, math.pi / 2)]),
-               qd=np.stack([a["speed"], a["q2_rate"] if tip else np.zeros(n)]),
-               b=np.where(ok, np.stack([-a["D"], ball_y]), 0.0),
-               u=np.stack([np.zeros(n), -a["V"]]), spin=np.zeros(n), P_n=np.zeros(n),
+    def full(name, fill=0.0):  # an element's own value, a shared one, or ``fill``
+        return np.broadcast_to(a[name] if name in a else fill, (n,))
+
+    s = _State(q=np.stack([full("q1"), full("q2", math.pi / 2)]),
+               qd=np.stack([full("speed"), full("q2_rate")]),
+               b=np.where(ok, np.stack([-full("D"), ball_y]), 0.0),
+               u=np.stack([np.zeros(n), -full("V")]), spin=np.zeros(n), P_n=np.zeros(n),
                P_t=np.zeros(n), touching=ok.copy(), stuck=np.zeros(n, dtype=bool))
     # the servo's reference: the root moving on at the knock's speed, the tip held at 90 deg
     ref_q, ref_qd = s.q.copy(), s.qd.copy()
