@@ -123,13 +123,15 @@ def test_newton_and_stronge_differ_only_through_the_coupling(p):
 def test_the_no_pull_contact_rebounds_with_e_in_its_time():
     """damping_ratio against scipy's integration of the linear contact x'' + 2 zeta x' + x = 0
     from x = 0, x' = 1, ended when the force x + 2 zeta x' would pull: -x' then is e, the
-    time the duration. The textbook zeta (for a contact that may pull) bounces harder."""
+    time the duration. The textbook zeta (for a contact that may pull) bounces harder. Below
+    e = 0.21 the damping passes 0.7 and, below exp(-2), critical damping: over-damped."""
     from scipy.integrate import solve_ivp
 
     from catchplan.ball.compliant import damping_ratio
 
-    for e in (0.3, 0.6925, 0.9):
+    for e in (0.01, 0.05, 0.13, 0.15, 0.2, 0.3, 0.6925, 0.9):
         zeta, tau = damping_ratio(e)
+        assert (zeta > 1.0) == (e < math.exp(-2.0))
 
         def force(t, y):
             return y[0] + 2 * zeta * y[1]
