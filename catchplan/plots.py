@@ -112,25 +112,42 @@ def fig_alpha_q1(p: Params, Ds: Sequence[float], alpha_d: float = 0.0,
     return fig
 
 
+#: Line styles that tell models apart in one axes, distinct to the eye in the order used.
+LINE_STYLES = ("-", "--", ":", "-.", (0, (6, 2, 1, 2, 1, 2)), (0, (1, 1)), (0, (10, 3)))
+
+
 def fig_q1d_D(p: Params, alphas: Sequence[float], Ds: np.ndarray,
               models: Sequence[str] | None = None):
-    """q1d [deg] against D [cm] for each alpha_d, one line style per model (default: every
-    registered ball model)."""
+    """q1d [deg] against D [cm]: a colour per alpha_d, a line style per model (default:
+    every registered ball model), each told apart in its own legend."""
+    from matplotlib.lines import Line2D
+
     models = list(models or BALL_MODELS.names())
-    fig = _figure(6.4, 4.4)
+    fig = _figure(7.6, 4.4)
     ax = fig.subplots()
-    styles = ["-", "--", ":", "-."]
     for mi, model in enumerate(models):
-        for ai, a in enumerate(alphas):
-            q = ball.q1d_many(np.full_like(Ds, a), Ds, p, model)
-            ax.plot(Ds * 100, np.degrees(q), styles[mi % len(styles)], color=f"C{ai}",
-                    label=f"{model}, alpha_d = {math.degrees(a):g}°")
+        # every line of the model solved together (elementwise: each as found alone)
+        qs = ball.q1d_many(np.asarray(alphas, dtype=float)[:, None], Ds[None, :], p, model)
+        for ai, q in enumerate(qs):
+            ax.plot(Ds * 100, np.degrees(q), ls=_style(mi), color=f"C{ai}", lw=1.3)
     ax.set_xlabel("D, drop offset from the hand centre [cm]")
     ax.set_ylabel("q1d [deg]")
     ax.grid(True, lw=0.3)
-    ax.legend(fontsize=8)
+    by_model = [Line2D([], [], ls=_style(mi), color="0.2", lw=1.3, label=m)
+                for mi, m in enumerate(models)]
+    by_alpha = [Line2D([], [], color=f"C{ai}", lw=3, label=f"{math.degrees(a):g}°")
+                for ai, a in enumerate(alphas)]
+    fig.legend(handles=by_model, title="model", fontsize=8, title_fontsize=8,
+               loc="outside right upper")
+    fig.legend(handles=by_alpha, title="alpha_d", fontsize=8, title_fontsize=8,
+               loc="outside right lower")
     ax.set_title(_wrap(f"q1d against D\n{_caption(p)}", 90), fontsize=8)
     return fig
+
+
+def _style(i: int):
+    """The i-th model's line style (:data:`LINE_STYLES`, repeating after the seventh)."""
+    return LINE_STYLES[i % len(LINE_STYLES)]
 
 
 def fig_geometry(p: Params, D: float, q1: float, models: Sequence[str] | None = None,

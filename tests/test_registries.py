@@ -92,6 +92,34 @@ def test_a_ball_model_registered_here_is_in_table_fit_plots_and_gone_after(tmp_p
     assert after.exit_code == 2 and "frictionless" in after.stderr
 
 
+def test_q1d_D_tells_every_model_apart_a_registered_one_included():
+    """A line style per model (each legend entry its own), a colour per alpha_d, and each
+    line the model's q1d; with the six models and more than the four styles of old."""
+    from catchplan import ball, params
+
+    p = params.load()
+    Ds = np.array([0.03, 0.05])
+    with BALL_MODELS.registered(FRICTIONLESS):
+        models = BALL_MODELS.names()
+        fig = plots.fig_q1d_D(p, [0.0, math.radians(20)], Ds)
+        by_model, by_alpha = fig.legends
+        assert [t.get_text() for t in by_model.get_texts()] == models
+        assert [t.get_text() for t in by_alpha.get_texts()] == ["0°", "20°"]
+        # matplotlib names every custom dash "--"; the dash pattern itself tells them apart
+        def style(line):
+            return line.get_linestyle(), str(line._unscaled_dash_pattern)
+        styles = [style(h) for h in by_model.legend_handles]
+        assert len(set(styles)) == len(models) >= 6
+        lines = fig.axes[0].get_lines()
+        assert len(lines) == 2 * len(models)
+        for i, m in enumerate(models):
+            for j, a in enumerate([0.0, math.radians(20)]):
+                line = lines[2 * i + j]
+                assert style(line) == styles[i]
+                want = np.degrees(ball.q1d_many(np.full(2, a), Ds, p, m))
+                np.testing.assert_array_equal(line.get_ydata(), want)
+
+
 def test_a_cylinder_model_registered_here_is_in_the_table_and_every_prediction():
     from catchplan import params
     from catchplan.validation.cylinder_control import predict

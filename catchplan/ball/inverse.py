@@ -2,8 +2,9 @@ r"""The inverse of the knock, eq 13: the root angle q1d that sends the ball alon
 
 At one D, the root angles with a valid knock form runs (:class:`Branch`) over the joint
 range; along each, U_alpha = f(q1, D) (eq 12) is continuous, and every crossing of
-alpha_d (+ 2 pi k) is bracketed on a 0.1 deg grid and solved to 1e-14 rad with
-``scipy.optimize.elementwise.find_root`` (vectorized: all brackets at once).
+alpha_d (+ 2 pi k) is bracketed on a 0.1 deg grid and solved to 1e-14 rad by
+:func:`chandrupatla` (the method of ``scipy.optimize.elementwise.find_root``, written out
+here; vectorized: all brackets at once).
 """
 
 from __future__ import annotations
