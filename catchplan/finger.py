@@ -49,15 +49,31 @@ def side_entries(q0, q1, q2, l1, l2, link_radius, housing_mass, housing_inertia,
     ``rotor_armature`` (1) the rotors sit on the joints: the links' M plus I_r on each
     diagonal entry, no coupling (a geared rotor); with 0 they are on the links, as the URDF
     holds them."""
-    arm = np.asarray(rotor_armature, dtype=float)
-    on_links = np.where(arm != 0.0, 0.0, rotor_inertia)
+    on_links, extra = _rotors(rotor_inertia, rotor_armature)
     out = _g.finger_side(q0, q1, q2, l1, l2, link_radius, housing_mass, housing_inertia,
                          root_link_mass, tip_link_mass, on_links)
     e = dict(zip(_g.OUTPUTS["finger_side"], out))
-    extra = np.where(arm != 0.0, rotor_inertia, 0.0)
     for k in ("M00", "M11", "M22"):
         e[k] = e[k] + extra
     return e
+
+
+def side_block(q2, l1, l2, link_radius, housing_mass, housing_inertia, root_link_mass,
+               tip_link_mass, rotor_inertia, rotor_armature) -> tuple:
+    """The root-tip block of the side finger's M, ``(M11, M12, M22)``: :func:`side_entries`'
+    values to the bit (the generated ``finger_side_block`` is ``finger_side`` with the other
+    outputs' lines removed), without computing the rest. M22 is the same at every q2."""
+    on_links, extra = _rotors(rotor_inertia, rotor_armature)
+    m11, m12, m22 = _g.finger_side_block(0.0, 0.0, q2, l1, l2, link_radius, housing_mass,
+                                         housing_inertia, root_link_mass, tip_link_mass,
+                                         on_links)
+    return m11 + extra, m12, m22 + extra
+
+
+def _rotors(rotor_inertia, rotor_armature):
+    """The rotor inertia on the links, and on each joint's diagonal (``rotor_armature``)."""
+    arm = np.asarray(rotor_armature, dtype=float)
+    return (np.where(arm != 0.0, 0.0, rotor_inertia), np.where(arm != 0.0, rotor_inertia, 0.0))
 
 
 def side_chain(q0, q1, q2, l1, l2, *hand) -> tuple[np.ndarray, np.ndarray]:

@@ -6,9 +6,9 @@ Regenerate with ``python -m catchplan.derive.codegen``; a test proves it fresh.
 # ruff: noqa
 from numpy import cos, sin
 
-HASHES = {'finger_side': '49728a4957b48f74'}
-OUTPUTS = {'finger_side': ('M00', 'M01', 'M02', 'M11', 'M12', 'M22', 'Jx0', 'Jx1', 'Jx2', 'Jy0', 'Jy1', 'Jy2', 'Jz0', 'Jz1', 'Jz2')}
-ARGS = {'finger_side': ('q0', 'q1', 'q2', 'l1', 'l2', 'link_radius', 'housing_mass', 'housing_inertia', 'root_link_mass', 'tip_link_mass', 'rotor_inertia')}
+HASHES = {'finger_side': '49728a4957b48f74', 'finger_side_block': '49728a4957b48f74'}
+OUTPUTS = {'finger_side': ('M00', 'M01', 'M02', 'M11', 'M12', 'M22', 'Jx0', 'Jx1', 'Jx2', 'Jy0', 'Jy1', 'Jy2', 'Jz0', 'Jz1', 'Jz2'), 'finger_side_block': ('M11', 'M12', 'M22')}
+ARGS = {'finger_side': ('q0', 'q1', 'q2', 'l1', 'l2', 'link_radius', 'housing_mass', 'housing_inertia', 'root_link_mass', 'tip_link_mass', 'rotor_inertia'), 'finger_side_block': ('q0', 'q1', 'q2', 'l1', 'l2', 'link_radius', 'housing_mass', 'housing_inertia', 'root_link_mass', 'tip_link_mass', 'rotor_inertia')}
 
 
 def finger_side(q0, q1, q2, l1, l2, link_radius, housing_mass, housing_inertia, root_link_mass, tip_link_mass, rotor_inertia):
@@ -37,3 +37,16 @@ def finger_side(q0, q1, q2, l1, l2, link_radius, housing_mass, housing_inertia, 
     x21 = l2*x8
     x22 = l1*x4 + x21
     return [housing_inertia + rotor_inertia + (1/4)*x1*x3 + x1*((1/12)*root_link_mass*(x13 + x2) + rotor_inertia) + x10**2*(rotor_inertia + (1/12)*tip_link_mass*(x13 + x14)) + x12*(x11 + 2*x9)**2 + x4**2*(root_link_mass*x6 + rotor_inertia) + x8**2*(rotor_inertia + tip_link_mass*x6), 0, 0, (1/4)*root_link_mass*x5 + 2*rotor_inertia + tip_link_mass*x2 + x15 + x16 + (1/3)*x3, (1/2)*x15 + x17, x17, -x18*x19, x20*x22, x20*x21, x19*x20, x18*x22, x18*x21, 0, -x19, -x11]
+
+
+def finger_side_block(q0, q1, q2, l1, l2, link_radius, housing_mass, housing_inertia, root_link_mass, tip_link_mass, rotor_inertia):
+    """Generated from the derivation; returns ('M11', 'M12', 'M22'), in that order."""
+    x2 = l1**2
+    x3 = root_link_mass*x2
+    x5 = link_radius**2
+    x12 = (1/4)*tip_link_mass
+    x14 = l2**2
+    x15 = l1*l2*tip_link_mass*cos(q2)
+    x16 = (1/3)*tip_link_mass*x14 + x12*x5
+    x17 = rotor_inertia + x16
+    return [(1/4)*root_link_mass*x5 + 2*rotor_inertia + tip_link_mass*x2 + x15 + x16 + (1/3)*x3, (1/2)*x15 + x17, x17]

@@ -183,8 +183,7 @@ def _apply(inv, x0, x1):
 
 def _block(q2, a: dict, hand: dict):
     """The root-tip block of the side finger's M (entries 11, 12, 22; they depend on q2)."""
-    e = _finger.side_entries(0.0, 0.0, q2, a["l1"], a["l2"], *hand.values())
-    return e["M11"], e["M12"], e["M22"]
+    return _finger.side_block(q2, a["l1"], a["l2"], *hand.values())
 
 
 def _frame(s: _State, a: dict, hand: dict) -> _Frame:

@@ -31,12 +31,19 @@ GENERATED = Path(__file__).resolve().parent.parent / "_generated"
 
 @dataclass(frozen=True)
 class Unit:
-    """One function to generate: its name, argument symbols and names, outputs."""
+    """One function to generate: its name, argument symbols and names, outputs. With
+    ``keep``, the function returns only those outputs: it is the whole set's function with
+    every line the kept outputs do not need removed (:func:`prune`), so each value is
+    computed by the same lines as in the whole set's, to the bit."""
 
     name: str
     args: Sequence[sp.Symbol]
     arg_names: Sequence[str]
     outputs: Callable[[], dict[str, sp.Expr]]
+    keep: Sequence[str] = ()
+
+    def output_names(self) -> tuple[str, ...]:
+        return tuple(self.keep) or tuple(self.outputs())
 
 
 def _units() -> dict[str, list[Unit]]:
@@ -59,7 +66,9 @@ def _units() -> dict[str, list[Unit]]:
             for form in cyl.FORMS
         ],
         "ball_tip": [Unit("tip_geometry", ball.TIP_ARGS, ball.TIP_ARG_NAMES, ball.tip_geometry)],
-        "finger": [Unit("finger_side", finger.ARGS, finger.ARG_NAMES, finger.outputs)],
+        "finger": [Unit("finger_side", finger.ARGS, finger.ARG_NAMES, finger.outputs),
+                   Unit("finger_side_block", finger.ARGS, finger.ARG_NAMES, finger.outputs,
+                        keep=finger.ROOT_TIP_BLOCK)],
         "virtual_contact": [
             Unit("vc_full", vc.ARGS_FULL, vc.ARG_NAMES_FULL, vc.full_outputs),
             Unit("vc_root", vc.ARGS_ROOT, vc.ARG_NAMES_ROOT, vc.root_outputs),
@@ -87,11 +96,44 @@ def function_source(unit: Unit) -> tuple[str, str, set[str]]:
     names -= {unit.name, *unit.arg_names}
     used = {n for n in names if not keyword.iskeyword(n) and not re.fullmatch(r"x\d+", n)
             and hasattr(numpy, n)}
-    outputs = ", ".join(repr(k) for k in exprs)
+    if unit.keep:
+        src = prune(src, [list(exprs).index(k) for k in unit.keep])
+    outputs = ", ".join(repr(k) for k in unit.output_names())
     doc = (f'    """Generated from the derivation; returns ({outputs}), '
            f'in that order."""\n')
     head, _, rest = src.partition("\n")
     return f"{head}\n{doc}{rest}", derivation_hash(exprs, unit.args), used
+
+
+def prune(src: str, keep: Sequence[int]) -> str:
+    """A lambdified function's source returning only the outputs at ``keep`` (its return
+    list's indices): the lines no kept output needs are dropped, every other line is kept
+    as printed."""
+    import ast
+
+    fn = ast.parse(src).body[0]
+    assert isinstance(fn, ast.FunctionDef)
+    *assigns, ret = fn.body
+    assert isinstance(ret, ast.Return) and isinstance(ret.value, ast.List)
+    kept = [ret.value.elts[i] for i in keep]
+
+    def names(node) -> set[str]:
+        return {n.id for n in ast.walk(node) if isinstance(n, ast.Name)}
+
+    need = set().union(*(names(e) for e in kept))
+    lines = src.splitlines()
+    body = []
+    for node in reversed(assigns):
+        assert isinstance(node, ast.Assign) and len(node.targets) == 1
+        target = node.targets[0]
+        assert isinstance(target, ast.Name)
+        if target.id in need:
+            need |= names(node.value)
+            body.append("\n".join(lines[node.lineno - 1:node.end_lineno]))
+    indent = lines[ret.lineno - 1][:ret.col_offset]
+    values = ", ".join(str(ast.get_source_segment(src, e)) for e in kept)
+    head = "\n".join(lines[:fn.body[0].lineno - 1])
+    return "\n".join([head, *reversed(body), f"{indent}return [{values}]"]) + "\n"
 
 
 def module_text(module: str, units: Sequence[Unit]) -> str:
@@ -112,7 +154,7 @@ def module_text(module: str, units: Sequence[Unit]) -> str:
         f"from numpy import {imports}" if imports else "",
         "",
         f"HASHES = {hashes!r}",
-        f"OUTPUTS = {{{', '.join(f'{u.name!r}: {tuple(u.outputs())!r}' for u in units)}}}",
+        f"OUTPUTS = {{{', '.join(f'{u.name!r}: {u.output_names()!r}' for u in units)}}}",
         f"ARGS = {{{', '.join(f'{u.name!r}: {tuple(u.arg_names)!r}' for u in units)}}}",
         "",
     ]

@@ -82,6 +82,11 @@ def side_finger() -> dict[str, sp.Expr]:
     return out
 
 
+#: The outputs of the side finger's root-tip block of M (they depend on the tip angle only),
+#: generated also on their own (``finger_side_block``) for the ``compliant`` knock's steps.
+ROOT_TIP_BLOCK = ("M11", "M12", "M22")
+
+
 def outputs() -> dict[str, sp.Expr]:
     """What the generated module holds: :func:`side_finger`'s entries."""
     return side_finger()

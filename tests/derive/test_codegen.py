@@ -14,13 +14,13 @@ def test_generated_module_is_fresh(module, unit):
     exprs = unit.outputs()
     assert gen.HASHES[unit.name] == codegen.derivation_hash(exprs, unit.args), (
         f"catchplan/_generated/{module}.py is stale: run python -m catchplan.derive.codegen")
-    assert tuple(gen.OUTPUTS[unit.name]) == tuple(exprs)
+    assert tuple(gen.OUTPUTS[unit.name]) == unit.output_names()
     assert tuple(gen.ARGS[unit.name]) == tuple(unit.arg_names)
 
 
 def test_generated_code_does_not_import_sympy():
     """The commands' hot path imports none of the heavy packages; scipy.optimize (0.5 s)
-    only where a command solves with it (the compliant model's damping, a fit)."""
+    only where a command solves with it (a fit, the cylinder's strike plan)."""
     import subprocess
     import sys
 
@@ -47,3 +47,39 @@ def test_the_rendered_derive_report_is_fresh():
     derivation's of today (regenerate with python -m catchplan.derive.codegen)."""
     assert codegen.report_text() == (codegen.GENERATED / codegen.REPORT).read_text(), (
         "catchplan/_generated/derive_report.json is stale: run python -m catchplan.derive.codegen")
+
+
+def test_prune_keeps_only_the_lines_the_kept_outputs_need_verbatim():
+    src = ("def f(a, b):\n"
+           "    x0 = a + b\n"
+           "    x1 = x0*a\n"
+           "    x2 = b**2\n"
+           "    x3 = x2 + x0\n"
+           "    return [x1, x3, x2 - 1, 0]\n")
+    got = codegen.prune(src, [0, 3])
+    assert got == "def f(a, b):\n    x0 = a + b\n    x1 = x0*a\n    return [x1, 0]\n"
+    assert codegen.prune(src, [2]) == "def f(a, b):\n    x2 = b**2\n    return [x2 - 1]\n"
+    ns: dict = {}
+    exec(codegen.prune(src, [1, 0]), ns)
+    assert ns["f"](2.0, 3.0) == [14.0, 10.0]
+
+
+def test_a_pruned_unit_is_its_whole_units_lines():
+    """finger_side_block: every line of it is a line of finger_side (the same arithmetic),
+    and it returns finger_side's M11, M12, M22 to the bit."""
+    import inspect
+
+    import numpy as np
+
+    from catchplan._generated import finger as g
+
+    whole = inspect.getsource(g.finger_side).splitlines()
+    block = inspect.getsource(g.finger_side_block).splitlines()
+    body = [ln for ln in block[2:] if not ln.lstrip().startswith("return")]
+    assert body and set(body) <= set(whole)
+    rng = np.random.default_rng(3)
+    args = [rng.uniform(-2, 2, 500) for _ in range(3)] + [rng.uniform(0.01, 0.1, 500)
+                                                          for _ in range(8)]
+    e = dict(zip(g.OUTPUTS["finger_side"], g.finger_side(*args)))
+    for name, v in zip(g.OUTPUTS["finger_side_block"], g.finger_side_block(*args)):
+        assert np.asarray(v).tobytes() == np.asarray(e[name]).tobytes()

@@ -105,3 +105,20 @@ def test_a_contact_points_mobility_is_the_simulators(setup):
             want = J @ np.linalg.solve(M, J.T)
             got = finger.point_mobility(name, q, d, p)
             np.testing.assert_allclose(got, want, rtol=1e-7, atol=1e-9 * np.abs(want).max())
+
+
+@pytest.mark.parametrize("armature", [0.0, 1.0])
+def test_the_root_tip_block_alone_is_side_entries_to_the_bit(armature):
+    """finger.side_block (the compliant knock's per-step M) against side_entries' M11, M12,
+    M22 at random tip angles, the hand's values shared or one per element."""
+    rng = np.random.default_rng(7)
+    p = load(overrides={"hand.rotor_armature": armature})
+    q2 = rng.uniform(0.5, 2.5, 400)
+    shared = list(finger.hand_args(p).values())
+    each = [np.full(400, v) * rng.uniform(0.5, 1.5, 400) for v in shared]
+    for hand in (shared, each):
+        e = finger.side_entries(0.0, 0.0, q2, p.finger.l1, p.finger.l2, *hand)
+        got = finger.side_block(q2, p.finger.l1, p.finger.l2, *hand)
+        for name, v in zip(("M11", "M12", "M22"), got):
+            want = np.broadcast_to(e[name], np.shape(v))
+            assert np.asarray(v).tobytes() == np.ascontiguousarray(want).tobytes()
