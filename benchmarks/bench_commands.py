@@ -1,7 +1,9 @@
 """The commands users wait for, against `python -c "import numpy, scipy.optimize"`, measured
 in the same run (issue 15's targets beside each), and one cylinder strike plan in process.
 
-Each command runs ``REPEAT`` times (3; 1 with ``--quick``); the medians are compared.
+Each command runs 3 times (1 with ``--quick``), each run after one of the import floor's
+(``bench_startup.paired``: the machine's drift moves both alike); the medians are compared,
+and each row prints its own floor.
 """
 
 import math
@@ -11,7 +13,7 @@ import tempfile
 import time
 from pathlib import Path
 
-from bench_startup import median_time  # run from the repository root: benchmarks/ is on the path
+from bench_startup import paired  # run from the repository root: benchmarks/ is on the path
 
 EXE = str(Path(sys.executable).with_name("catchplan"))
 
@@ -23,7 +25,7 @@ COMMANDS = [
     ("plot omega-theta", [EXE, "plot", "omega-theta", "-o", "{tmp}/ot.png"], 4.0),
     ("plot q1d-D --model paper,coulomb", [EXE, "plot", "q1d-D", "--model", "paper,coulomb",
                                           "-o", "{tmp}/q.png"], 3.0),
-    ("plot q1d-D (every model)", [EXE, "plot", "q1d-D", "-o", "{tmp}/q.png"], None),
+    ("plot q1d-D (every model)", [EXE, "plot", "q1d-D", "-o", "{tmp}/q.png"], 3.0),
     ("derive", [EXE, "derive"], 3.0),
 ]
 
@@ -46,13 +48,11 @@ def strike_plan_ms(n=5):
 def main(argv=()):
     n = 1 if "--quick" in argv else 3
     with tempfile.TemporaryDirectory() as tmp:
-        base = median_time([sys.executable, "-c", "import numpy, scipy.optimize"], n)
-        print(f"import floor (python -c 'import numpy, scipy.optimize'): {base * 1000:.0f} ms")
-        print(f"{'command':42s} {'ms':>7s} {'ratio':>6s} {'aim':>5s}")
+        print(f"{'command':42s} {'ms':>7s} {'floor':>6s} {'ratio':>6s} {'aim':>5s}")
         for what, cmd, aim in COMMANDS:
-            t = median_time([c.format(tmp=tmp) for c in cmd], n)
+            t, base = paired([c.format(tmp=tmp) for c in cmd], n)
             goal = "" if aim is None else "<= " + format(aim, "g")
-            print(f"{what:42s} {t * 1000:7.0f} {t / base:6.2f} {goal:>5s}")
+            print(f"{what:42s} {t * 1000:7.0f} {base * 1000:6.0f} {t / base:6.2f} {goal:>5s}")
     print(f"one cylinder strike plan (theta 50 deg, in process): {strike_plan_ms():.1f} ms (aim <= 5)")
 
 

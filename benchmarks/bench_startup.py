@@ -1,7 +1,7 @@
 """Start-up cost of `catchplan table --D 4` against `python -c "import numpy, scipy.optimize"`.
 
 Nothing derives or lambdifies at start-up, so the ratio should stay small (aim <= 3x).
-Each command runs 7 times; the medians are compared.
+Each command runs 7 times, alternating with the floor; the medians are compared.
 """
 
 import statistics
@@ -13,18 +13,30 @@ from pathlib import Path
 EXE = Path(sys.executable).with_name("catchplan")
 
 
+def _once(cmd) -> float:
+    t0 = time.perf_counter()
+    subprocess.run(cmd, check=True, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+    return time.perf_counter() - t0
+
+
 def median_time(cmd, n=7):
-    ts = []
-    for _ in range(n):
-        t0 = time.perf_counter()
-        subprocess.run(cmd, check=True, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
-        ts.append(time.perf_counter() - t0)
-    return statistics.median(ts)
+    return statistics.median(_once(cmd) for _ in range(n))
+
+
+#: The baseline every command is compared with.
+FLOOR = [sys.executable, "-c", "import numpy, scipy.optimize"]
+
+
+def paired(cmd, n=7, floor=FLOOR) -> tuple[float, float]:
+    """The medians of ``cmd`` and of ``floor`` [s], run alternately ``n`` times each, so
+    that the machine's drift during a benchmark (it moves by 1.5x within minutes on a
+    shared machine) moves both alike."""
+    pairs = [(_once(floor), _once(cmd)) for _ in range(n)]
+    return statistics.median(c for _, c in pairs), statistics.median(f for f, _ in pairs)
 
 
 def main():
-    base = median_time([sys.executable, "-c", "import numpy, scipy.optimize"])
-    table = median_time([str(EXE), "table", "--D", "4"])
+    table, base = paired([str(EXE), "table", "--D", "4"])
     print(f"python -c 'import numpy, scipy.optimize': {base * 1000:.0f} ms")
     print(f"catchplan table --D 4:                    {table * 1000:.0f} ms")
     print(f"ratio: {table / base:.2f} (aim <= 3)")

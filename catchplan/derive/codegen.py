@@ -113,7 +113,8 @@ def prune(src: str, keep: Sequence[int]) -> str:
 
     fn = ast.parse(src).body[0]
     assert isinstance(fn, ast.FunctionDef)
-    *assigns, ret = fn.body
+    *assigns, ret = [n for n in fn.body if not (isinstance(n, ast.Expr)  # a docstring
+                                                and isinstance(n.value, ast.Constant))]
     assert isinstance(ret, ast.Return) and isinstance(ret.value, ast.List)
     kept = [ret.value.elts[i] for i in keep]
 
@@ -132,7 +133,7 @@ def prune(src: str, keep: Sequence[int]) -> str:
             body.append("\n".join(lines[node.lineno - 1:node.end_lineno]))
     indent = lines[ret.lineno - 1][:ret.col_offset]
     values = ", ".join(str(ast.get_source_segment(src, e)) for e in kept)
-    head = "\n".join(lines[:fn.body[0].lineno - 1])
+    head = "\n".join(lines[:fn.lineno])  # the def line
     return "\n".join([head, *reversed(body), f"{indent}return [{values}]"]) + "\n"
 
 

@@ -59,6 +59,8 @@ def test_prune_keeps_only_the_lines_the_kept_outputs_need_verbatim():
     got = codegen.prune(src, [0, 3])
     assert got == "def f(a, b):\n    x0 = a + b\n    x1 = x0*a\n    return [x1, 0]\n"
     assert codegen.prune(src, [2]) == "def f(a, b):\n    x2 = b**2\n    return [x2 - 1]\n"
+    documented = src.replace("):\n", '):\n    """Says what it returns."""\n', 1)
+    assert codegen.prune(documented, [2]) == codegen.prune(src, [2])  # the docstring goes
     ns: dict = {}
     exec(codegen.prune(src, [1, 0]), ns)
     assert ns["f"](2.0, 3.0) == [14.0, 10.0]
