@@ -18,7 +18,8 @@ integrates that millisecond:
   never pulls, and the contact ends when it would pull), with k and c such that a contact
   of the reduced mass :math:`m^* = 1/(1/M + W_{nn})` lasts :math:`T` = ``contact.duration``
   and rebounds with ``contact.e`` (:func:`damping_ratio`: for a force that cannot pull the
-  usual :math:`\zeta = -\ln e / \sqrt{\pi^2 + \ln^2 e}` gives too little damping);
+  usual :math:`\zeta = -\ln e / \sqrt{\pi^2 + \ln^2 e}` gives too little damping; over-damped
+  below :math:`e = e^{-2}`, and a restitution below :data:`E_MIN` taken as that);
   Coulomb friction applied per step as the impulse that stops the slip, clipped to the cone
   :math:`\mu P_n` (stick is exact, for any step).
 
@@ -73,16 +74,20 @@ def _no_pull_end(zeta: float) -> tuple[float, float]:
 
 #: The bracket of the damping ratio for e down to about 0.21 (every committed record's
 #: root is Brent's in it), and its continuation through critical damping for less.
-_ZETA_BRACKET, _ZETA_MAX = (1e-12, 0.7), 1e6
+_ZETA_BRACKET, _ZETA_MAX = (1e-12, 0.7), 1e3
+#: The least restitution the no-pull contact is given: it reaches 0 only with infinite
+#: damping, so a smaller ``contact.e`` or ``cylinder.e`` (0 is allowed) is taken as this.
+E_MIN = 0.01
 
 
 @functools.lru_cache(maxsize=64)
 def damping_ratio(e: float) -> tuple[float, float]:
-    """The damping ratio whose no-pull contact rebounds with ``e`` (0 < e <= 1), and that
-    contact's duration in units of 1/omega_n (Brent on zeta, :func:`.._brentq.brentq`:
-    scipy's root without importing ``scipy.optimize``)."""
+    """The damping ratio whose no-pull contact rebounds with ``e`` (at least :data:`E_MIN`),
+    and that contact's duration in units of 1/omega_n (Brent on zeta,
+    :func:`.._brentq.brentq`: scipy's root without importing ``scipy.optimize``)."""
     if e >= 1.0:
         return 0.0, math.pi
+    e = max(e, E_MIN)
     lo, hi = _ZETA_BRACKET
     if e < _no_pull_end(hi)[1]:  # more damping than the usual bracket holds
         lo, hi = hi, 2.0 * hi
@@ -222,7 +227,7 @@ def _spring(s: _State, a: dict, hand: dict, q2=None):
     W_nn = _finger.knock_mobility(s.q[0], th, a["tip_radius"], a["l1"], a["l2"],
                                   *hand.values(), **posture)[2]
     m_star = 1.0 / (1.0 / a["M"] + W_nn)
-    values, which = np.unique(np.clip(a["e"], 0.01, 1.0), return_inverse=True)
+    values, which = np.unique(np.clip(a["e"], E_MIN, 1.0), return_inverse=True)
     zt = np.array([damping_ratio(float(x)) for x in values])
     zeta, tau = zt[which.reshape(np.shape(a["e"])), 0], zt[which.reshape(np.shape(a["e"])), 1]
     w_n = tau / a["duration"]

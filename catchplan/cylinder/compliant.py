@@ -19,8 +19,9 @@ its servo act (issue 12, item 3):
   on the overlap :math:`\delta` (it pushes, never pulls), with k and c such that a contact
   of the pair's reduced normal mass lasts ``cylinder.duration`` and rebounds with
   ``cylinder.e`` (:func:`catchplan.ball.compliant.damping_ratio`, the same law as the
-  ball's); Coulomb friction applied per step as the impulse that stops the contact's slip,
-  clipped to the cone :math:`\mu P_n` (stick is exact, for any step).
+  ball's, a restitution below 0.01 taken as 0.01); Coulomb friction applied per step as
+  the impulse that stops the contact's slip, clipped to the cone :math:`\mu P_n` (stick
+  is exact, for any step).
 
 Semi-implicit Euler with :data:`STEPS` steps per contact duration (converged to 0.5 %), the
 two contacts in turn within a step, until both have separated; the step loop's arithmetic

@@ -241,3 +241,21 @@ def test_the_simulator_without_pybullet_says_what_to_install(tmp_path):
     assert r.returncode == 2 and r.stdout == ""
     assert r.stderr.strip() == ("catchplan: error: the simulator needs pybullet, which is not "
                                 "installed: pip install 'catchplan[sim]'")
+
+
+@pytest.mark.parametrize("args", [
+    ["table", "--D", "4", "--alpha", "0", "--model", "compliant", "--set", "contact.e=0.15"],
+    ["table", "--D", "4", "--alpha", "0", "--model", "compliant", "--set", "contact.e=0"],
+    ["table", "--target", "cylinder", "--theta", "30", "--set", "cylinder.e=0"],
+    ["table", "--target", "cylinder", "--theta", "30", "--set", "cylinder.e=0.1"],
+], ids=["ball e 0.15", "ball e 0", "cylinder e 0", "cylinder e 0.1"])
+def test_a_small_restitution_is_in_the_compliant_models_range(runner, args):
+    """Restitutions the parameters allow but the no-pull contact's first bracket did not
+    hold (a traceback once): the compliant models answer, with finite numbers."""
+    r = run(runner, *args, "--format", "json")
+    assert r.exit_code == 0, r.output
+    import json
+
+    row = json.loads(r.stdout)["rows"][0]
+    key = "q1d_deg" if "--D" in args else "omega_compliant_rad_s"
+    assert isinstance(row[key], float) and row[key] == row[key]

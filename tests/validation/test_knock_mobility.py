@@ -142,6 +142,10 @@ def test_the_no_pull_contact_rebounds_with_e_in_its_time():
         assert sol.t[-1] == pytest.approx(tau, rel=1e-9)
         textbook = -math.log(e) / math.sqrt(math.pi**2 + math.log(e) ** 2)
         assert zeta > textbook
+    # e = 0 would need infinite damping: the least restitution given is E_MIN's
+    from catchplan.ball.compliant import E_MIN
+
+    assert damping_ratio(0.0) == damping_ratio(0.005) == damping_ratio(E_MIN)
 
 
 def test_a_short_contact_without_the_servo_is_routh(p):
