@@ -189,6 +189,53 @@ def test_the_inverse_solver_finds_scipys_roots_to_the_bit(p):
         assert np.array_equal(ours, theirs.x)
 
 
+@pytest.mark.parametrize("model", ["coulomb", "routh", "compliant"])
+def test_a_brackets_known_ends_are_not_evaluated_again(p, model):
+    """The branch's U_alpha at a bracket's ends (the model's own values) stands in for
+    evaluating them: the same roots to the bit, two calls of the model fewer; a grid
+    point that is a root itself is still solved around."""
+    from catchplan.ball import BALL_MODELS, inverse
+
+    inner = BALL_MODELS.get(model)
+    calls = []
+
+    class Counting:  # the model, counting its calls
+        name, description, has_stick = "counted", "a model that counts its calls", True
+
+        def knock(self, *args):
+            calls.append(1)
+            return inner.knock(*args)
+
+        def sensitivity(self, *args):
+            return None
+
+        @property
+        def geometry(self):  # validity from the geometry alone, as the model has it
+            return getattr(inner, "geometry", inner.knock)
+    counting = Counting()
+    D, A = [], []
+    for d in (0.03, 0.05, 0.07):
+        for a in np.radians([-20.0, 0.0, 15.0]):
+            D.append(d), A.append(a)
+    with BALL_MODELS.registered(counting):
+        lo, hi, a_lo, a_hi = [], [], [], []
+        for d, a in zip(D, A):
+            (b, ends), *_ = inverse._brackets(a, inverse.branches(d, p, "counted")).items()
+            lo.append(b[0]), hi.append(b[1]), a_lo.append(ends[0]), a_hi.append(ends[1])
+        assert np.all(np.isfinite(a_lo + a_hi))
+        calls.clear()
+        fresh = inverse.solve(A, D, lo, hi, p, "counted")
+        n_fresh = len(calls)
+        calls.clear()
+        known = inverse.solve(A, D, lo, hi, p, "counted", alpha_lo=a_lo, alpha_hi=a_hi)
+        assert known.tobytes() == fresh.tobytes()
+        assert len(calls) == n_fresh - 2
+        # an exact root on the grid: its ends are unknown (NaN) and it is solved around
+        exact = inverse.solve([A[0]], [D[0]], [lo[0]], [lo[0]], p, "counted",
+                              alpha_lo=[np.nan], alpha_hi=[np.nan])
+        assert exact[0] == lo[0]
+
+
 @pytest.mark.parametrize("model", ["paper", "routh", "compliant"])
 def test_branches_found_together_are_each_Ds_branches_found_alone(p, model):
     """``branches_many`` (one validity grid over (q1, D), every edge bisected at once, one

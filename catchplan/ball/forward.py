@@ -85,6 +85,9 @@ class KnockState:
     alpha: np.ndarray
     valid: np.ndarray
     approach_speed: np.ndarray = field(repr=False)
+    #: U_alpha as the model gives it, before wrapping into (-pi, pi] and at invalid points
+    #: too: the value eq 13's root finder solves on (:func:`catchplan.ball.solve`).
+    model_alpha: np.ndarray = field(repr=False)
 
     @property
     def tip_speed(self) -> np.ndarray:
@@ -176,7 +179,7 @@ def knock(q1, D, p: Params, model: str = DEFAULT_BALL_MODEL, tip=None, **arrays)
         v_x=d["v_x"], v_y=d["v_y"], u_out_x=d["u_out_x"], u_out_y=d["u_out_y"],
         impulse_n=d["impulse_n"], impulse_t=d["impulse_t"], spin=d["spin"],
         stick=d["stick"] > 0.5, alpha=alpha, valid=valid,
-        approach_speed=d["v_n"] - d["u_n"],
+        approach_speed=d["v_n"] - d["u_n"], model_alpha=d["alpha"],
     )
 
 

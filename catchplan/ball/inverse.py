@@ -39,6 +39,9 @@ class Branch:
 
     q1: np.ndarray
     alpha: np.ndarray
+    #: U_alpha at ``q1`` as the model gives it (:attr:`KnockState.model_alpha`): a bracket's
+    #: ends need not be evaluated again when it is solved.
+    model_alpha: np.ndarray | None = None
 
     @property
     def alpha_range(self) -> tuple[float, float]:
@@ -121,27 +124,30 @@ def _find_branches(Ds: np.ndarray, p: Params, model: str, step: float) -> list[t
     # U_alpha along every run of every D in one call (a costly model's impact solved once)
     alphas = _alpha_along(grids, Ds, p, model)
     out: list[list[Branch]] = [[] for _ in range(Ds.size)]
-    for (j, qs), a in zip(grids, alphas):
+    for (j, qs), (a, raw) in zip(grids, alphas):
         keep = np.isfinite(a)
         if keep.sum() < 2:
             continue
-        br = Branch(qs[keep], np.unwrap(a[keep]))
-        br.q1.flags.writeable = False  # shared between callers
-        br.alpha.flags.writeable = False
+        arrays = qs[keep], np.unwrap(a[keep]), raw[keep]
+        for v in arrays:
+            v.flags.writeable = False  # shared between callers
+        br = Branch(*arrays)
         out[j].append(br)
     return [tuple(brs) for brs in out]
 
 
 def _alpha_along(grids: list[tuple[int, np.ndarray]], Ds: np.ndarray, p: Params,
-                 model: str) -> list[np.ndarray]:
-    """U_alpha along each run (the index of its D in ``Ds``, its root angles), all
-    evaluated together (every model is elementwise: each value is the one found alone)."""
+                 model: str) -> list[tuple[np.ndarray, np.ndarray]]:
+    """U_alpha along each run (the index of its D in ``Ds``, its root angles), wrapped and
+    as the model gives it, all evaluated together (every model is elementwise: each value
+    is the one found alone)."""
     if not grids:
         return []
     q_all = np.concatenate([qs for _, qs in grids])
     D_all = np.concatenate([np.full(qs.size, Ds[j]) for j, qs in grids])
-    a_all = knock(q_all, D_all, p, model).alpha
-    return np.split(a_all, np.cumsum([qs.size for _, qs in grids])[:-1])
+    k = knock(q_all, D_all, p, model)
+    cuts = np.cumsum([qs.size for _, qs in grids])[:-1]
+    return list(zip(np.split(k.alpha, cuts), np.split(np.asarray(k.model_alpha, float), cuts)))
 
 
 def _runs(idx: np.ndarray, n: int) -> tuple[np.ndarray, np.ndarray]:
@@ -178,32 +184,43 @@ def _targets(alpha_d: float, lo: float, hi: float) -> list[float]:
 def brackets(alpha_d: float, D: float, p: Params, model: str = DEFAULT_BALL_MODEL,
              brs: list[Branch] | None = None) -> list[tuple[float, float]]:
     """Every grid interval [q_lo, q_hi] in which f(q1) - alpha_d changes sign, in q1 order."""
-    out = []
-    for br in brs if brs is not None else branches(D, p, model):
+    return list(_brackets(alpha_d, brs if brs is not None else branches(D, p, model)))
+
+
+def _brackets(alpha_d: float, brs) -> dict[tuple[float, float], tuple[float, float]]:
+    """:func:`brackets` as keys, in q1 order, each with the model's U_alpha at its two ends
+    (NaN where a branch does not hold it, and for a grid point that is a root itself: there
+    :func:`solve` evaluates around it)."""
+    out: dict[tuple[float, float], tuple[float, float]] = {}
+    nan = math.nan
+    for br in brs:
         lo, hi = br.alpha_range
+        raw = br.model_alpha
         for target in _targets(alpha_d, lo, hi):
             g = br.alpha - target
             sgn = np.sign(g)
             for i in np.flatnonzero(sgn == 0):
-                out.append((br.q1[i], br.q1[i]))
-            cross = np.flatnonzero(sgn[:-1] * sgn[1:] < 0)
-            out.extend((br.q1[i], br.q1[i + 1]) for i in cross)
-    return sorted(set(out))
+                out[(br.q1[i], br.q1[i])] = (nan, nan)
+            for i in np.flatnonzero(sgn[:-1] * sgn[1:] < 0):
+                out.setdefault((br.q1[i], br.q1[i + 1]),
+                               (nan, nan) if raw is None else (raw[i], raw[i + 1]))
+    return dict(sorted(out.items()))
 
 
-def chandrupatla(g, a, b, xtol: float = 1e-14, ftol: float = 1e-13, maxiter: int = 100):
+def chandrupatla(g, a, b, xtol: float = 1e-14, ftol: float = 1e-13, maxiter: int = 100,
+                 fa=None, fb=None):
     """Vectorized bracketed root of ``g(x, idx)`` (Chandrupatla 1997), one per element.
 
     ``g(x, idx)`` evaluates the function at ``x`` for the elements ``idx``; only elements
     not yet converged are evaluated. ``a``, ``b`` bracket each root (signs differ or one
-    is zero). Inverse quadratic steps where safe, bisection otherwise; stops where the
+    is zero); ``fa``, ``fb``, if given, are g there already known (NaN where not: those are
+    evaluated). Inverse quadratic steps where safe, bisection otherwise; stops where the
     bracket is below ``xtol + 2 eps |x|`` or ``|g| < ftol``.
     """
     a = np.array(a, dtype=float, copy=True).ravel()
     b = np.array(b, dtype=float, copy=True).ravel()
-    idx = np.arange(a.size)
-    fa = g(a, idx)
-    fb = g(b, idx)
+    fa = _ends(g, a, fa)
+    fb = _ends(g, b, fb)
     c, fc = a.copy(), fa.copy()
     x = np.where(np.abs(fa) < np.abs(fb), a, b)
     t = np.full(a.size, 0.5)
@@ -240,10 +257,24 @@ def chandrupatla(g, a, b, xtol: float = 1e-14, ftol: float = 1e-13, maxiter: int
     return x
 
 
-def solve(alpha_d, D, q_lo, q_hi, p: Params, model: str = DEFAULT_BALL_MODEL, **arrays):
+def _ends(g, x: np.ndarray, known) -> np.ndarray:
+    """g at the bracket ends ``x``: ``known`` where it is a number, evaluated elsewhere."""
+    if known is None:
+        return g(x, np.arange(x.size))
+    f = np.array(known, dtype=float, copy=True).ravel()
+    todo = np.flatnonzero(np.isnan(f))
+    if todo.size:
+        f[todo] = g(x[todo], todo)
+    return f
+
+
+def solve(alpha_d, D, q_lo, q_hi, p: Params, model: str = DEFAULT_BALL_MODEL,
+          alpha_lo=None, alpha_hi=None, **arrays):
     """Vectorized root of f(q1, D) = alpha_d inside brackets [q_lo, q_hi] (Chandrupatla).
 
-    All inputs broadcast. Tolerances: 1e-14 rad on q1 and 1e-13 rad on alpha, so that
+    All inputs broadcast. ``alpha_lo``, ``alpha_hi``: the model's U_alpha at the brackets'
+    ends where known (:attr:`Branch.model_alpha`; NaN where not), which are then not
+    evaluated again. Tolerances: 1e-14 rad on q1 and 1e-13 rad on alpha, so that
     f(solve(...)) equals alpha_d to well within 1e-9 rad.
     """
     alpha_d, D, q_lo, q_hi = np.broadcast_arrays(*(np.asarray(x, dtype=float)
@@ -264,7 +295,14 @@ def solve(alpha_d, D, q_lo, q_hi, p: Params, model: str = DEFAULT_BALL_MODEL, **
     exact = (q_lo == q_hi).ravel()
     lo = np.where(exact, q_lo.ravel() - 1e-9, q_lo.ravel())
     hi = np.where(exact, q_hi.ravel() + 1e-9, q_hi.ravel())
-    x = chandrupatla(g, lo, hi)
+
+    def known(alpha):  # g where the model's U_alpha is given, as g itself computes it
+        if alpha is None:
+            return None
+        alpha = np.broadcast_to(np.asarray(alpha, dtype=float), shape).ravel()
+        with np.errstate(invalid="ignore"):
+            return np.where(exact, np.nan, wrap(alpha - flat_a))
+    x = chandrupatla(g, lo, hi, fa=known(alpha_lo), fb=known(alpha_hi))
     return np.where(exact, q_lo.ravel(), x).reshape(shape)
 
 
@@ -292,12 +330,11 @@ def q1d(alpha_d: float, D: float, p: Params, model: str = DEFAULT_BALL_MODEL) ->
     """eq 13: the root angle(s) q1 with f(q1, D) = alpha_d, within the joint range."""
     brs = branches(D, p, model)
     ranges = tuple(_merge([br.alpha_range for br in brs]))
-    bks = brackets(alpha_d, D, p, model, brs)
+    bks = _brackets(alpha_d, brs)
     if not bks:
         return Inverse(D, alpha_d, math.nan, (), ranges)
-    lo = np.array([b[0] for b in bks])
-    hi = np.array([b[1] for b in bks])
-    found = np.sort(solve(alpha_d, D, lo, hi, p, model))
+    (lo, hi), (a_lo, a_hi) = (np.array(list(x)).T for x in (bks.keys(), bks.values()))
+    found = np.sort(solve(alpha_d, D, lo, hi, p, model, alpha_lo=a_lo, alpha_hi=a_hi))
     roots = [float(found[0])]
     for r in found[1:]:
         if r - roots[-1] > 1e-11:  # one root found from two touching brackets
@@ -312,18 +349,18 @@ def q1d_many(alpha_d, D, p: Params, model: str = DEFAULT_BALL_MODEL) -> np.ndarr
     """
     alpha_d, D = np.broadcast_arrays(np.asarray(alpha_d, float), np.asarray(D, float))
     flat_a, flat_d = alpha_d.ravel(), D.ravel()
-    lo = np.full(flat_a.shape, np.nan)
-    hi = np.full(flat_a.shape, np.nan)
+    lo, hi, a_lo, a_hi = (np.full(flat_a.shape, np.nan) for _ in range(4))
     distinct = sorted(set(flat_d.tolist()))
     cache = dict(zip(distinct, branches_many(distinct, p, model)))
     for i, (a, d) in enumerate(zip(flat_a, flat_d)):
-        bks = brackets(float(a), float(d), p, model, list(cache[float(d)]))
+        bks = _brackets(float(a), cache[float(d)])
         if bks:
-            lo[i], hi[i] = bks[0]
+            (lo[i], hi[i]), (a_lo[i], a_hi[i]) = next(iter(bks.items()))
     ok = np.isfinite(lo)
     out = np.full(flat_a.shape, np.nan)
     if ok.any():
-        out[ok] = solve(flat_a[ok], flat_d[ok], lo[ok], hi[ok], p, model)
+        out[ok] = solve(flat_a[ok], flat_d[ok], lo[ok], hi[ok], p, model,
+                        alpha_lo=a_lo[ok], alpha_hi=a_hi[ok])
     return out.reshape(alpha_d.shape)
 
 
