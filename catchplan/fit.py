@@ -10,6 +10,7 @@ from __future__ import annotations
 
 import csv
 import math
+from collections.abc import Callable
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -153,12 +154,15 @@ class GridRow:
 
 
 def fit_grid(p: Params, key: str, values, free=DEFAULT_FREE, reference=PAPER_REFERENCE,
-             model: str = "paper", compare: str = "coulomb") -> list[GridRow]:
-    """Refit ``free`` for each value of the assumed ``key``; report ``compare``'s q1d."""
+             model: str = "paper", compare: str = "coulomb",
+             progress: Callable[[int, int], None] | None = None) -> list[GridRow]:
+    """Refit ``free`` for each value of the assumed ``key``; report ``compare``'s q1d.
+    ``progress(done, total)`` is called after each value."""
     if key in free:
         raise ParamError(f"--grid {key}: a swept parameter cannot also be free")
     rows = []
-    for v in values:
+    values = list(values)
+    for i, v in enumerate(values, 1):
         base = p.replace({key: v}, source="assumed", note="fit grid")
         r = fit(base, free, reference, model)
         cq = []
@@ -166,4 +170,6 @@ def fit_grid(p: Params, key: str, values, free=DEFAULT_FREE, reference=PAPER_REF
             inv = ball.q1d(a, D, r.params, compare)
             cq.append(math.degrees(inv.q1d) if inv.reachable else math.nan)
         rows.append(GridRow(key, float(v), r, tuple(cq), compare))
+        if progress is not None:
+            progress(i, len(values))
     return rows

@@ -8,8 +8,8 @@ import click
 
 from catchplan.ball import BALL_MODELS, DEFAULT_BALL_MODEL
 
-from .common import (InputError, LiveChoice, dumps_json, envelope, format_rows, load_params, note,
-                     out, param_options, parse_numbers)
+from .common import (InputError, LiveChoice, Progress, dumps_json, envelope, format_rows, load_params,
+                     note, out, param_options, parse_numbers)
 
 
 @click.command("fit", short_help="Fit unpublished parameters to reference q1d values.")
@@ -97,7 +97,8 @@ def _grid(grid, p, keys, ref, ref_rows, model, compare, fmt) -> None:
     for v in values:
         P.SPECS[gkey].check(v)
     rows = []
-    for g in F.fit_grid(p, gkey, values, keys, ref, model, compare):
+    progress = Progress(len(values), "grid points refitted")
+    for g in F.fit_grid(p, gkey, values, keys, ref, model, compare, progress=progress):
         row = {gkey: g.value, **{k: g.result.values[k] for k in keys},
                "rms_residual_deg": g.result.rms_deg}
         for (D, _a, _), cq in zip(ref, g.compare_q1d_deg):

@@ -189,6 +189,11 @@ def test_fit_grid_reports_the_default_models_spread(runner):
     assert len(doc["rows"]) == 3
     assert all(row["rms_residual_deg"] < 0.05 for row in doc["rows"])
     assert doc["routh_spread_deg"]["routh_q1d_D4_deg"] > 0.5
+    # a grid takes seconds: off a terminal, its progress is one line at the end
+    assert [ln for ln in r.stderr.splitlines() if "refitted" in ln] == [
+        next(ln for ln in r.stderr.splitlines() if ln.startswith("catchplan: 3 grid points "
+                                                                 "refitted in"))]
+    assert "\r" not in r.stderr
 
 
 def test_fit_grid_reports_the_compared_models_q1d(runner):
