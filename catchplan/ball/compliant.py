@@ -229,7 +229,8 @@ def _spring(s: _State, a: dict, hand: dict, q2=None):
     m_star = 1.0 / (1.0 / a["M"] + W_nn)
     values, which = np.unique(np.clip(a["e"], E_MIN, 1.0), return_inverse=True)
     zt = np.array([damping_ratio(float(x)) for x in values])
-    zeta, tau = zt[which.reshape(np.shape(a["e"])), 0], zt[which.reshape(np.shape(a["e"])), 1]
+    which = which.reshape(np.shape(a["e"]))  # one e (a 0-d value) or one per element
+    zeta, tau = zt[which, 0], zt[which, 1]
     w_n = tau / a["duration"]
     return m_star * (w_n * w_n), 2.0 * zeta * m_star * w_n
 
@@ -288,6 +289,7 @@ def _integrate(a: dict, ball_y: np.ndarray) -> dict:
     hand = {k: a[k] for k in _finger.HAND_ARGS}
     ok = np.isfinite(ball_y)
     tip = "q2" in a  # the tip joint as it was (knock_tip), else eq 11's 90 deg at rest
+
     def full(name, fill=0.0):  # an element's own value, a shared one, or ``fill``
         return np.broadcast_to(a[name] if name in a else fill, (n,))
 
