@@ -24,10 +24,11 @@ integrates that millisecond:
   :math:`\mu P_n` (stick is exact, for any step).
 
 Semi-implicit Euler with :data:`STEPS` steps per contact duration, every element of the
-broadcast arrays at once. No gravity during the contact (the impulse models have none
-either), and the finger's velocity-product terms are left out: over 1 ms they change the
-root speed by about 0.3 %. As T goes to 0 with the servo's torque, the model becomes
-``routh`` (a test).
+broadcast arrays at once (a large array in two halves on two threads, :data:`SPLIT_FROM`;
+each element's integration is its own, so the values are the same). No gravity during
+the contact (the impulse models have none either), and the finger's velocity-product
+terms are left out: over 1 ms they change the root speed by about 0.3 %. As T goes to 0
+with the servo's torque, the model becomes ``routh`` (a test).
 """
 
 from __future__ import annotations
@@ -115,8 +116,8 @@ class CompliantBallModel(NumericBallModel):
         a = dict(zip(ARGS, args))
         g = dict(zip(OUTPUTS, _gball.knock_paper(*args[:len(GENERATED_ARGS)])))
         shape = np.broadcast_shapes(*(np.shape(v) for v in args), np.shape(g["theta"]))
-        out = _integrate({k: _flat(v, shape) for k, v in a.items()},
-                         np.broadcast_to(np.asarray(g["ball_y"], dtype=float), shape).ravel())
+        out = _integrate_split({k: _flat(v, shape) for k, v in a.items()},
+                               np.broadcast_to(np.asarray(g["ball_y"], dtype=float), shape).ravel())
         g.update({k: v.reshape(shape) for k, v in out.items()})
         return [g[name] for name in OUTPUTS]
 
@@ -129,8 +130,8 @@ class CompliantBallModel(NumericBallModel):
                        _gtip.tip_geometry(*(a[n] for n in _gtip.ARGS["tip_geometry"]))))
         g = {name: geo.get(name) for name in OUTPUTS}
         shape = np.broadcast_shapes(*(np.shape(v) for v in a.values()), np.shape(geo["theta"]))
-        out = _integrate({k: _flat(v, shape) for k, v in a.items()},
-                         np.broadcast_to(np.asarray(g["ball_y"], dtype=float), shape).ravel())
+        out = _integrate_split({k: _flat(v, shape) for k, v in a.items()},
+                               np.broadcast_to(np.asarray(g["ball_y"], dtype=float), shape).ravel())
         g.update({k: v.reshape(shape) for k, v in out.items()})
         return [g[name] for name in OUTPUTS]
 
@@ -280,6 +281,41 @@ def _mask(mask: np.ndarray):
     if mask.all():
         return lambda x, other=0.0: x
     return lambda x, other=0.0: np.where(mask, x, other)
+
+
+#: From this many elements on, the contact is integrated in two halves on two threads where
+#: two cores are free to this process: numpy's passes over large arrays release the GIL,
+#: and each element is integrated on its own, so the values are the same to the bit.
+SPLIT_FROM = 8192
+
+
+def _integrate_split(a: dict, ball_y: np.ndarray) -> dict:
+    """:func:`_integrate`, in two halves at once for a large ``ball_y`` (:data:`SPLIT_FROM`)."""
+    n = ball_y.size
+    if n < SPLIT_FROM or _cores() < 2:
+        return _integrate(a, ball_y)
+    from concurrent.futures import ThreadPoolExecutor
+
+    err = np.geterr()  # numpy's error state is the caller's context's, not a new thread's
+
+    def half(part: slice) -> dict:
+        with np.errstate(**err):
+            return _integrate({k: v if v.ndim == 0 else v[part] for k, v in a.items()},
+                              ball_y[part])
+    cut = (n + 1) // 2
+    with ThreadPoolExecutor(2) as pool:
+        outs = list(pool.map(half, (slice(0, cut), slice(cut, n))))
+    return {k: np.concatenate([o[k] for o in outs]) for k in outs[0]}
+
+
+def _cores() -> int:
+    """The cores this process may run on."""
+    import os
+
+    try:
+        return len(os.sched_getaffinity(0))
+    except AttributeError:  # not on Linux
+        return os.cpu_count() or 1
 
 
 def _integrate(a: dict, ball_y: np.ndarray) -> dict:

@@ -148,6 +148,39 @@ def test_the_no_pull_contact_rebounds_with_e_in_its_time():
     assert damping_ratio(0.0) == damping_ratio(0.005) == damping_ratio(E_MIN)
 
 
+def test_a_large_knock_in_two_halves_on_two_threads_is_the_same_to_the_bit(p, monkeypatch):
+    """compliant integrates a large array in two halves at once (numpy releases the GIL):
+    every output equals the whole array's integration to the bit, invalid points
+    included; the caller's numpy error state holds in the threads (a new thread's would
+    be numpy's default, which warns)."""
+    import warnings
+
+    from catchplan.ball import compliant
+
+    seen = []
+    whole = compliant._integrate
+
+    def recording(a, ball_y):
+        seen.append(np.geterr()["invalid"])
+        return whole(a, ball_y)
+    monkeypatch.setattr(compliant, "_integrate", recording)
+
+    q1, D = np.meshgrid(np.linspace(-1.6, 0.2, 61), np.linspace(0.0, 0.1, 41))
+    monkeypatch.setattr(compliant, "_cores", lambda: 2)
+    outs = {}
+    for split_from in (10**9, 100):
+        monkeypatch.setattr(compliant, "SPLIT_FROM", split_from)
+        with warnings.catch_warnings():
+            warnings.simplefilter("error")  # a warning in a thread would come back raised
+            k = ball.knock(q1, D, p, "compliant")
+        outs[split_from] = [np.asarray(getattr(k, f)).tobytes()
+                            for f in ("alpha", "u_out_x", "u_out_y", "impulse_n", "impulse_t",
+                                      "spin", "stick", "valid")]
+    assert np.isfinite(k.alpha).sum() > 500 and (~k.valid).sum() > 500
+    assert outs[100] == outs[10**9]
+    assert seen == ["ignore"] * 3  # the whole once, then each half (forward's errstate)
+
+
 def test_a_short_contact_without_the_servo_is_routh(p):
     """contact.duration -> 0 and no servo torque: the integrated knock is the impulse one,
     ``routh``, to within its steps (0.1 deg), with friction and without."""
