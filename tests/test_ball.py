@@ -236,6 +236,57 @@ def test_a_brackets_known_ends_are_not_evaluated_again(p, model):
         assert exact[0] == lo[0]
 
 
+def test_the_branch_cache_holds_the_model_it_was_found_for(p):
+    """A name registered anew is another model: the cache's key holds the model object
+    itself (its id alone could be a later model's once the first is gone: a test saw
+    another model's branches that way)."""
+    import gc
+    import weakref
+
+    from catchplan.ball import BALL_MODELS, GeneratedBallModel, inverse
+    from catchplan._generated import ball as gball
+
+    model = GeneratedBallModel("held", "a test's model", gball.knock_paper)
+    ref = weakref.ref(model)
+    with BALL_MODELS.registered(model):
+        inverse.branches(0.05, p, "held")
+    del model
+    gc.collect()
+    assert ref() is not None  # alive while its branches are remembered
+    assert any(k[2] == "held" and k[4] == inverse._Same(ref()) for k in inverse._BRANCHES)
+    assert inverse._Same(ref()) != inverse._Same(BALL_MODELS.get("paper"))
+
+
+def test_models_of_one_geometry_share_the_validity_grid_to_the_bit(p, monkeypatch):
+    """paper, routh, stronge and compliant have one geometry function: after one of them
+    found the runs of valid contact, the others take them without a validity call, and
+    their branches are those each finds on its own (cache emptied). coulomb's own
+    geometry is not shared."""
+    from catchplan.ball import inverse
+
+    Ds = [0.02, 0.05, 0.08]
+    q = p.replace({"finger.tip_radius": 0.0051})  # parameters no other test has cached
+
+    def branches(model):
+        inverse._BRANCHES.clear()
+        return [[(b.q1.tobytes(), b.alpha.tobytes(), b.model_alpha.tobytes()) for b in brs]
+                for brs in inverse.branches_many(Ds, q, model)]
+    alone = {}
+    for m in ("paper", "routh", "compliant", "coulomb"):
+        inverse._RUNS.clear()
+        alone[m] = branches(m)
+    calls = []
+    real = inverse.valid
+    monkeypatch.setattr(inverse, "valid", lambda *a, **k: calls.append(1) or real(*a, **k))
+    inverse._RUNS.clear()
+    assert branches("paper") == alone["paper"] and calls
+    for m in ("routh", "compliant"):
+        calls.clear()
+        assert branches(m) == alone[m] and not calls
+    calls.clear()
+    assert branches("coulomb") == alone["coulomb"] and calls
+
+
 @pytest.mark.parametrize("model", ["paper", "routh", "compliant"])
 def test_branches_found_together_are_each_Ds_branches_found_alone(p, model):
     """``branches_many`` (one validity grid over (q1, D), every edge bisected at once, one

@@ -79,8 +79,9 @@ def branches_many(Ds, p: Params, model: str = DEFAULT_BALL_MODEL,
     """:func:`branches` at each of ``Ds`` [m], those not yet known found together: one
     grid of validity over (q1, D) and every edge of every D bisected at once (elementwise,
     so each D's branches are the same as found alone)."""
-    # the model object's identity is in the key: a name registered anew is another model
-    impl = id(BALL_MODELS.get(model))
+    # the model object is in the key: a name registered anew is another model (held, so
+    # that its id is not reused by a later one while the entry lives)
+    impl = _Same(BALL_MODELS.get(model))
     keys = [(float(D), p, model, float(step), impl) for D in Ds]
     found = {k: _BRANCHES[k] for k in keys if k in _BRANCHES}
     missing = sorted({k[0] for k in keys if k not in found})
@@ -95,12 +96,69 @@ def branches_many(Ds, p: Params, model: str = DEFAULT_BALL_MODEL,
     return [found[k] for k in keys]
 
 
+class _Same:
+    """A cache key part equal only to itself's object (by identity, any object, hashable or
+    not), which it holds."""
+
+    __slots__ = ("obj",)
+
+    def __init__(self, obj):
+        self.obj = obj
+
+    def __hash__(self) -> int:
+        return id(self.obj)
+
+    def __eq__(self, other) -> bool:
+        return isinstance(other, _Same) and other.obj is self.obj
+
+
 def _find_branches(Ds: np.ndarray, p: Params, model: str, step: float) -> list[tuple[Branch, ...]]:
+    grids = _valid_runs(Ds, p, model, step)
+    # U_alpha along every run of every D in one call (a costly model's impact solved once)
+    alphas = _alpha_along(grids, Ds, p, model)
+    out: list[list[Branch]] = [[] for _ in range(Ds.size)]
+    for (j, qs), (a, raw) in zip(grids, alphas):
+        keep = np.isfinite(a)
+        if keep.sum() < 2:
+            continue
+        arrays = qs[keep], np.unwrap(a[keep]), raw[keep]
+        for v in arrays:
+            v.flags.writeable = False  # shared between callers
+        out[j].append(Branch(*arrays))
+    return [tuple(brs) for brs in out]
+
+
+#: The runs of valid contact already found, by (geometry function, D, parameters, step):
+#: the models that share a geometry function (``paper``, ``routh``, ``stronge``,
+#: ``compliant``) share their validity grid and branch edges, to the bit.
+_RUNS: OrderedDict[tuple, list[tuple[int, np.ndarray]]] = OrderedDict()
+#: How many sets of runs :data:`_RUNS` keeps.
+RUNS_CACHE_SIZE = 32
+
+
+def _valid_runs(Ds: np.ndarray, p: Params, model: str, step: float) -> list[tuple[int, np.ndarray]]:
+    """The runs of root angles with a valid contact at each of ``Ds``, as (D's index, the
+    run's angles on the grid with its edges refined), remembered for the model's
+    geometry function (``geometry_fn``; a model without one is not remembered)."""
+    geometry_fn = getattr(BALL_MODELS.get(model), "geometry_fn", None)
+    key = None if geometry_fn is None else (geometry_fn, tuple(Ds.tolist()), p, step)
+    if key is not None and key in _RUNS:
+        _RUNS.move_to_end(key)
+        return _RUNS[key]
+    grids = _find_runs(Ds, p, model, step)
+    if key is not None:
+        _RUNS[key] = grids
+        while len(_RUNS) > RUNS_CACHE_SIZE:
+            _RUNS.popitem(last=False)
+    return grids
+
+
+def _find_runs(Ds: np.ndarray, p: Params, model: str, step: float) -> list[tuple[int, np.ndarray]]:
     lo, hi = p.finger.q1_min, p.finger.q1_max
     n = max(int(math.ceil((hi - lo) / step)), 2) + 1
     q = np.linspace(lo, hi, n)
     # where the contact is valid: its geometry alone (a costly model's impact is solved
-    # only on the runs, below)
+    # only on the runs, in _find_branches)
     ok = valid(q[:, None], Ds[None, :], p, model)
     runs = [_runs(np.flatnonzero(ok[:, j]), n) for j in range(Ds.size)]
     # every run's two edges, at every D, bisected together
@@ -120,20 +178,10 @@ def _find_branches(Ds: np.ndarray, p: Params, model: str, step: float) -> list[t
                 run.insert(0, float(lo_edge[s_]))
             if e_ < n - 1:
                 run.append(float(hi_edge[e_]))
-            grids.append((j, np.array(run)))
-    # U_alpha along every run of every D in one call (a costly model's impact solved once)
-    alphas = _alpha_along(grids, Ds, p, model)
-    out: list[list[Branch]] = [[] for _ in range(Ds.size)]
-    for (j, qs), (a, raw) in zip(grids, alphas):
-        keep = np.isfinite(a)
-        if keep.sum() < 2:
-            continue
-        arrays = qs[keep], np.unwrap(a[keep]), raw[keep]
-        for v in arrays:
-            v.flags.writeable = False  # shared between callers
-        br = Branch(*arrays)
-        out[j].append(br)
-    return [tuple(brs) for brs in out]
+            angles = np.array(run)
+            angles.flags.writeable = False  # shared between models
+            grids.append((j, angles))
+    return grids
 
 
 def _alpha_along(grids: list[tuple[int, np.ndarray]], Ds: np.ndarray, p: Params,

@@ -105,6 +105,12 @@ class GeneratedBallModel:
     def knock(self, *args: Any) -> Sequence[Any]:
         return self.knock_fn(*args[:len(GENERATED_ARGS)])
 
+    @property
+    def geometry_fn(self) -> Callable[..., Sequence[Any]]:
+        """The function whose outputs hold the contact's geometry (see
+        :attr:`NumericBallModel.geometry_fn`): the model's own."""
+        return self.knock_fn
+
     def sensitivity(self, *args: Any) -> Sequence[Any] | None:
         if self.sensitivity_fn is None:
             return None
@@ -150,10 +156,16 @@ class NumericBallModel:
     def sensitivity(self, *args: Any) -> Sequence[Any] | None:
         return central_sensitivity(self.knock, *args)
 
+    #: The function (of :data:`GENERATED_ARGS`) whose outputs hold the contact's geometry.
+    #: Models with the same one have the same valid contacts to the bit, so eq 13's
+    #: validity grid and branch edges are found once for all of them
+    #: (:func:`catchplan.ball.inverse.branches_many`).
+    geometry_fn: Callable[..., Sequence[Any]] = staticmethod(_gball.knock_paper)
+
     def geometry(self, *args: Any) -> Sequence[Any]:
         """The outputs that do not depend on the impact: the derived ones (enough to tell
         a valid contact, :func:`catchplan.ball.valid`)."""
-        return _gball.knock_paper(*args[:len(GENERATED_ARGS)])
+        return self.geometry_fn(*args[:len(GENERATED_ARGS)])
 
 
 @dataclass(frozen=True)
