@@ -97,8 +97,8 @@ def branches_many(Ds, p: Params, model: str = DEFAULT_BALL_MODEL,
 
 
 class _Same:
-    """A cache key part equal only to itself's object (by identity, any object, hashable or
-    not), which it holds."""
+    """A cache key part for an object, hashable or not: equal only to another for the same
+    object (by identity), and holding it, so that its id stays its own."""
 
     __slots__ = ("obj",)
 
@@ -321,9 +321,9 @@ def solve(alpha_d, D, q_lo, q_hi, p: Params, model: str = DEFAULT_BALL_MODEL,
     """Vectorized root of f(q1, D) = alpha_d inside brackets [q_lo, q_hi] (Chandrupatla).
 
     All inputs broadcast. ``alpha_lo``, ``alpha_hi``: the model's U_alpha at the brackets'
-    ends where known (:attr:`Branch.model_alpha`; NaN where not), which are then not
-    evaluated again. Tolerances: 1e-14 rad on q1 and 1e-13 rad on alpha, so that
-    f(solve(...)) equals alpha_d to well within 1e-9 rad.
+    ends where known (:attr:`Branch.model_alpha` at these parameters and ``arrays``; NaN
+    where not), which are then not evaluated again. Tolerances: 1e-14 rad on q1 and 1e-13
+    rad on alpha, so that f(solve(...)) equals alpha_d to well within 1e-9 rad.
     """
     alpha_d, D, q_lo, q_hi = np.broadcast_arrays(*(np.asarray(x, dtype=float)
                                                    for x in (alpha_d, D, q_lo, q_hi)))
