@@ -257,11 +257,11 @@ def test_the_branch_cache_holds_the_model_it_was_found_for(p):
     assert inverse._Same(ref()) != inverse._Same(BALL_MODELS.get("paper"))
 
 
-def test_models_of_one_geometry_share_the_validity_grid_to_the_bit(p, monkeypatch):
-    """paper, routh, stronge and compliant have one geometry function: after one of them
+def test_models_of_one_contact_share_the_validity_grid_to_the_bit(p, monkeypatch):
+    """Every registered model has one contact function (knock_contact): after one of them
     found the runs of valid contact, the others take them without a validity call, and
-    their branches are those each finds on its own (cache emptied). coulomb's own
-    geometry is not shared."""
+    their branches are those each finds on its own (cache emptied). A model without a
+    contact function (a test's) finds its own."""
     from catchplan.ball import inverse
 
     Ds = [0.02, 0.05, 0.08]
@@ -280,11 +280,16 @@ def test_models_of_one_geometry_share_the_validity_grid_to_the_bit(p, monkeypatc
     monkeypatch.setattr(inverse, "valid", lambda *a, **k: calls.append(1) or real(*a, **k))
     inverse._RUNS.clear()
     assert branches("paper") == alone["paper"] and calls
-    for m in ("routh", "compliant"):
+    for m in ("routh", "compliant", "coulomb"):
         calls.clear()
         assert branches(m) == alone[m] and not calls
-    calls.clear()
-    assert branches("coulomb") == alone["coulomb"] and calls
+    from catchplan.ball import BALL_MODELS, GeneratedBallModel
+    from catchplan._generated import ball as gball
+
+    own = GeneratedBallModel("own", "a test's model", gball.knock_paper)
+    with BALL_MODELS.registered(own):
+        calls.clear()
+        assert branches("own") == alone["paper"] and calls
 
 
 @pytest.mark.parametrize("model", ["paper", "routh", "compliant"])

@@ -6,9 +6,9 @@ Regenerate with ``python -m catchplan.derive.codegen``; a test proves it fresh.
 # ruff: noqa
 from numpy import abs, arctan2, cos, less_equal, nan, select, sign, sin, sqrt
 
-HASHES = {'knock_paper': '7cdf2feba67bb21e', 'knock_coulomb': 'edd9a0d8bbdc00e3'}
-OUTPUTS = {'knock_paper': ('tip_x', 'tip_y', 'ball_y', 'radicand', 'theta', 'v_x', 'v_y', 'v_n', 'u_n', 'u_out_x', 'u_out_y', 'impulse_n', 'impulse_t', 'spin', 'stick', 'alpha'), 'knock_coulomb': ('tip_x', 'tip_y', 'ball_y', 'radicand', 'theta', 'v_x', 'v_y', 'v_n', 'u_n', 'u_out_x', 'u_out_y', 'impulse_n', 'impulse_t', 'spin', 'stick', 'alpha')}
-ARGS = {'knock_paper': ('q1', 'D', 'l1', 'l2', 'base', 'tip_radius', 'R', 'V', 'speed', 'e', 'mu', 'M', 'k', 'inv_m'), 'knock_coulomb': ('q1', 'D', 'l1', 'l2', 'base', 'tip_radius', 'R', 'V', 'speed', 'e', 'mu', 'M', 'k', 'inv_m')}
+HASHES = {'knock_paper': '7cdf2feba67bb21e', 'knock_coulomb': 'edd9a0d8bbdc00e3', 'knock_contact': '7cdf2feba67bb21e'}
+OUTPUTS = {'knock_paper': ('tip_x', 'tip_y', 'ball_y', 'radicand', 'theta', 'v_x', 'v_y', 'v_n', 'u_n', 'u_out_x', 'u_out_y', 'impulse_n', 'impulse_t', 'spin', 'stick', 'alpha'), 'knock_coulomb': ('tip_x', 'tip_y', 'ball_y', 'radicand', 'theta', 'v_x', 'v_y', 'v_n', 'u_n', 'u_out_x', 'u_out_y', 'impulse_n', 'impulse_t', 'spin', 'stick', 'alpha'), 'knock_contact': ('tip_x', 'tip_y', 'ball_y', 'radicand', 'theta', 'v_x', 'v_y', 'v_n', 'u_n')}
+ARGS = {'knock_paper': ('q1', 'D', 'l1', 'l2', 'base', 'tip_radius', 'R', 'V', 'speed', 'e', 'mu', 'M', 'k', 'inv_m'), 'knock_coulomb': ('q1', 'D', 'l1', 'l2', 'base', 'tip_radius', 'R', 'V', 'speed', 'e', 'mu', 'M', 'k', 'inv_m'), 'knock_contact': ('q1', 'D', 'l1', 'l2', 'base', 'tip_radius', 'R', 'V', 'speed', 'e', 'mu', 'M', 'k', 'inv_m')}
 
 
 def knock_paper(q1, D, l1, l2, base, tip_radius, R, V, speed, e, mu, M, k, inv_m):
@@ -92,3 +92,28 @@ def knock_coulomb(q1, D, l1, l2, base, tip_radius, R, V, speed, e, mu, M, k, inv
     x42 = -x33*x38
     x43 = R**(-1.0)
     return [x3, x4, x4 + x8, -x10 + x5**2, x11, x12, x13, x17, -x19, x15*x25 + x40*x8, x16*x25 - x40*x9, x35, select([x36,True], [x32*x41,x34*x42], default=nan), select([x36,True], [x41*x43,x21*x42*x43/k], default=nan), select([x36,True], [1,0], default=nan), x29 + arctan2(x25, x39)]
+
+
+def knock_contact(q1, D, l1, l2, base, tip_radius, R, V, speed, e, mu, M, k, inv_m):
+    """Generated from the derivation; returns ('tip_x', 'tip_y', 'ball_y', 'radicand', 'theta', 'v_x', 'v_y', 'v_n', 'u_n'), in that order."""
+    x0 = sin(q1)
+    x1 = cos(q1)
+    x2 = l1*x0 + l2*x1
+    x3 = -base + x2
+    x4 = l1*x1 - l2*x0
+    x5 = R + tip_radius
+    x6 = D + x3
+    x7 = -(x5 + x6)*(-R - tip_radius + x6)
+    x8 = sqrt(x7)
+    x9 = -x6
+    x10 = x9**2
+    x11 = arctan2(x9, x8)
+    x12 = speed*x4
+    x13 = -speed*x2
+    x14 = 1/sqrt(x10 + x7)
+    x15 = x14*x9
+    x16 = x14*x8
+    x17 = x12*x15 + x13*x16
+    x18 = V*x14
+    x19 = x18*x8
+    return [x3, x4, x4 + x8, -x10 + x5**2, x11, x12, x13, x17, -x19]

@@ -24,7 +24,8 @@ from ..finger import hand_args
 from ..kinematics import joint_point
 from ..params import Params
 from ..errors import CatchplanError
-from .models import BALL_MODELS, DEFAULT_BALL_MODEL, OUTPUTS, TipStateModel
+from .models import (BALL_MODELS, CONTACT_OUTPUTS, DEFAULT_BALL_MODEL, GENERATED_ARGS, OUTPUTS,
+                     TipStateModel)
 
 TWO_PI = 2.0 * math.pi
 
@@ -190,11 +191,14 @@ def valid(q1, D, p: Params, model: str = DEFAULT_BALL_MODEL) -> np.ndarray:
     D = np.asarray(D, dtype=float)
     args = model_args(p)
     m = BALL_MODELS.get(model)
-    # a model whose impact is costly may give the contact's geometry alone
-    fn = getattr(m, "geometry", m.knock)
+    # the contact alone where the model gives it: its shared function, or its geometry
+    contact = getattr(m, "contact_fn", None)
     with np.errstate(invalid="ignore", divide="ignore"):
-        out = fn(q1, D, *args.values())
-    d = dict(zip(OUTPUTS, out))
+        if contact is not None:
+            d = dict(zip(CONTACT_OUTPUTS,
+                         contact(q1, D, *list(args.values())[:len(GENERATED_ARGS) - 2])))
+        else:
+            d = dict(zip(OUTPUTS, getattr(m, "geometry", m.knock)(q1, D, *args.values())))
     return np.broadcast_to(_validity(q1, D, d, args), np.broadcast_shapes(q1.shape, D.shape))
 
 

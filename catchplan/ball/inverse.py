@@ -128,9 +128,9 @@ def _find_branches(Ds: np.ndarray, p: Params, model: str, step: float) -> list[t
     return [tuple(brs) for brs in out]
 
 
-#: The runs of valid contact already found, by (geometry function, D, parameters, step):
-#: the models that share a geometry function (``paper``, ``routh``, ``stronge``,
-#: ``compliant``) share their validity grid and branch edges, to the bit.
+#: The runs of valid contact already found, by (contact function, D, parameters, step):
+#: the models that share one (every registered model: ``knock_contact``) share their
+#: validity grid and branch edges, to the bit.
 _RUNS: OrderedDict[tuple, list[tuple[int, np.ndarray]]] = OrderedDict()
 #: How many sets of runs :data:`_RUNS` keeps.
 RUNS_CACHE_SIZE = 32
@@ -139,9 +139,9 @@ RUNS_CACHE_SIZE = 32
 def _valid_runs(Ds: np.ndarray, p: Params, model: str, step: float) -> list[tuple[int, np.ndarray]]:
     """The runs of root angles with a valid contact at each of ``Ds``, as (D's index, the
     run's angles on the grid with its edges refined), remembered for the model's
-    geometry function (``geometry_fn``; a model without one is not remembered)."""
-    geometry_fn = getattr(BALL_MODELS.get(model), "geometry_fn", None)
-    key = None if geometry_fn is None else (geometry_fn, tuple(Ds.tolist()), p, step)
+    contact function (``contact_fn``; a model without one is not remembered)."""
+    contact_fn = getattr(BALL_MODELS.get(model), "contact_fn", None)
+    key = None if contact_fn is None else (contact_fn, tuple(Ds.tolist()), p, step)
     if key is not None and key in _RUNS:
         _RUNS.move_to_end(key)
         return _RUNS[key]

@@ -51,6 +51,8 @@ CONTACT_ARGS: tuple[str, ...] = ("duration", "torque_limit", "servo_hz")
 ARGS: tuple[str, ...] = GENERATED_ARGS + _finger.HAND_ARGS + CONTACT_ARGS
 #: Names of the outputs of ``knock``, in order.
 OUTPUTS: tuple[str, ...] = _gball.OUTPUTS["knock_paper"]
+#: The outputs of ``knock`` that do not depend on the impact (``contact_fn``'s).
+CONTACT_OUTPUTS: tuple[str, ...] = _gball.OUTPUTS["knock_contact"]
 #: Names of the outputs of ``sensitivity``, in order.
 SENSITIVITY_OUTPUTS: tuple[str, ...] = _gsens.OUTPUTS["sens_paper"]
 
@@ -101,15 +103,12 @@ class GeneratedBallModel:
     knock_fn: Callable[..., Sequence[Any]]
     sensitivity_fn: Callable[..., Sequence[Any]] | None = None
     has_stick: bool = False  # whether the model distinguishes sticking from slipping
+    #: The contact alone (see :attr:`NumericBallModel.contact_fn`), where ``knock_fn``'s
+    #: contact is that function's to the bit; None: ``knock_fn`` tells the contact.
+    contact_fn: Callable[..., Sequence[Any]] | None = None
 
     def knock(self, *args: Any) -> Sequence[Any]:
         return self.knock_fn(*args[:len(GENERATED_ARGS)])
-
-    @property
-    def geometry_fn(self) -> Callable[..., Sequence[Any]]:
-        """The function whose outputs hold the contact's geometry (see
-        :attr:`NumericBallModel.geometry_fn`): the model's own."""
-        return self.knock_fn
 
     def sensitivity(self, *args: Any) -> Sequence[Any] | None:
         if self.sensitivity_fn is None:
@@ -156,16 +155,17 @@ class NumericBallModel:
     def sensitivity(self, *args: Any) -> Sequence[Any] | None:
         return central_sensitivity(self.knock, *args)
 
-    #: The function (of :data:`GENERATED_ARGS`) whose outputs hold the contact's geometry.
-    #: Models with the same one have the same valid contacts to the bit, so eq 13's
-    #: validity grid and branch edges are found once for all of them
-    #: (:func:`catchplan.ball.inverse.branches_many`).
-    geometry_fn: Callable[..., Sequence[Any]] = staticmethod(_gball.knock_paper)
+    #: The contact alone: a function of :data:`GENERATED_ARGS` returning
+    #: :data:`CONTACT_OUTPUTS` (the generated ``knock_contact``), all that
+    #: :func:`catchplan.ball.valid` needs. Models with the same one have the same valid
+    #: contacts to the bit, so eq 13's validity grid and branch edges are found once for
+    #: all of them (:func:`catchplan.ball.inverse.branches_many`).
+    contact_fn: Callable[..., Sequence[Any]] = staticmethod(_gball.knock_contact)
 
     def geometry(self, *args: Any) -> Sequence[Any]:
         """The outputs that do not depend on the impact: the derived ones (enough to tell
         a valid contact, :func:`catchplan.ball.valid`)."""
-        return self.geometry_fn(*args[:len(GENERATED_ARGS)])
+        return _gball.knock_paper(*args[:len(GENERATED_ARGS)])
 
 
 @dataclass(frozen=True)
@@ -234,11 +234,11 @@ BALL_MODELS.register(GeneratedBallModel(
     "coulomb",
     "Newton restitution on the normal; Coulomb friction opposing the slip of the ball's "
     "contact point, ending at sticking; the ball spins (I = k M R^2)",
-    _gball.knock_coulomb, _gsens.sens_coulomb, has_stick=True))
+    _gball.knock_coulomb, _gsens.sens_coulomb, has_stick=True, contact_fn=_gball.knock_contact))
 BALL_MODELS.register(GeneratedBallModel(
     "paper",
     "eq 7 as printed: friction impulse mu*N along +x_C whatever the slip; no ball spin",
-    _gball.knock_paper, _gsens.sens_paper))
+    _gball.knock_paper, _gsens.sens_paper, contact_fn=_gball.knock_contact))
 
 BALL_MODELS.register(MobilityBallModel(
     "routh",

@@ -300,6 +300,9 @@ IMPACTS = {"paper": _impact_paper, "coulomb": _impact_coulomb}
 #: Names of the outputs of every generated ball function, in order.
 OUTPUTS = ("tip_x", "tip_y", "ball_y", "radicand", "theta", "v_x", "v_y", "v_n", "u_n",
            "u_out_x", "u_out_y", "impulse_n", "impulse_t", "spin", "stick", "alpha")
+#: The outputs that do not depend on the impact: the contact's geometry and the velocities
+#: before it (generated on their own as ``knock_contact``, which every model shares).
+CONTACT_OUTPUTS = OUTPUTS[:9]
 
 
 @cache

@@ -54,8 +54,12 @@ def _units() -> dict[str, list[Unit]]:
 
     units = {
         "ball": [
-            Unit(f"knock_{name}", ball.ARGS, ball.ARG_NAMES, partial(ball.knock, name))
-            for name in ball.IMPACTS
+            *(Unit(f"knock_{name}", ball.ARGS, ball.ARG_NAMES, partial(ball.knock, name))
+              for name in ball.IMPACTS),
+            # the contact alone, pruned from paper's knock (every model's lines for it are
+            # the same: tests/derive/test_codegen.py)
+            Unit("knock_contact", ball.ARGS, ball.ARG_NAMES, partial(ball.knock, "paper"),
+                 keep=ball.CONTACT_OUTPUTS),
         ],
         "ball_sensitivity": [
             Unit(f"sens_{name}", ball.ARGS, ball.ARG_NAMES, partial(ball.sensitivity, name))

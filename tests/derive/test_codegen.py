@@ -85,3 +85,24 @@ def test_a_pruned_unit_is_its_whole_units_lines():
     e = dict(zip(g.OUTPUTS["finger_side"], g.finger_side(*args)))
     for name, v in zip(g.OUTPUTS["finger_side_block"], g.finger_side_block(*args)):
         assert np.asarray(v).tobytes() == np.asarray(e[name]).tobytes()
+
+
+def test_every_generated_knocks_contact_is_knock_contacts_lines():
+    """The models share knock_contact (pruned from paper's knock) for the contact: each
+    generated knock, pruned to the same outputs, is the same code line for line, so its
+    contact is knock_contact's to the bit."""
+    import inspect
+
+    from catchplan._generated import ball as g
+
+    def body(src: str) -> list[str]:  # the lines after the def line, docstring left out
+        return [ln for ln in src.splitlines()[1:] if not ln.lstrip().startswith('"""')]
+
+    names = g.OUTPUTS["knock_contact"]
+    shared = body(inspect.getsource(g.knock_contact))
+    knocks = [n for n in g.OUTPUTS if n.startswith("knock_") and n != "knock_contact"]
+    assert len(knocks) >= 2
+    for n in knocks:
+        src = inspect.getsource(getattr(g, n))
+        pruned = codegen.prune(src, [g.OUTPUTS[n].index(k) for k in names])
+        assert body(pruned) == shared, n
