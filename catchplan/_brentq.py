@@ -23,11 +23,18 @@ def brentq(f: Callable[[float], float], xa: float, xb: float, xtol: float = 2e-1
     """The root of ``f`` in [xa, xb], where ``f(xa)`` and ``f(xb)`` differ in sign.
 
     Converged when the bracket's half-width is below ``(xtol + rtol |x|) / 2`` or
-    ``f(x) == 0``. Raises ``ValueError`` if the ends have the same sign and
-    ``RuntimeError`` if ``maxiter`` steps do not converge (scipy's behaviour)."""
+    ``f(x) == 0``. Raises ``ValueError`` if the ends have the same sign or f is NaN where
+    evaluated, and ``RuntimeError`` if ``maxiter`` steps do not converge (scipy's
+    behaviour)."""
+    def value(x: float) -> float:
+        fx = float(f(x))
+        if math.isnan(fx):  # as scipy: no answer rather than a wrong one
+            raise ValueError(f"The function value at x={x} is NaN; solver cannot continue.")
+        return fx
+
     xpre, xcur = float(xa), float(xb)
     xblk = fblk = spre = scur = 0.0
-    fpre, fcur = float(f(xpre)), float(f(xcur))
+    fpre, fcur = value(xpre), value(xcur)
     if fpre == 0.0:
         return xpre
     if fcur == 0.0:
@@ -60,5 +67,5 @@ def brentq(f: Callable[[float], float], xa: float, xb: float, xtol: float = 2e-1
             spre = scur = sbis
         xpre, fpre = xcur, fcur
         xcur += scur if abs(scur) > delta else (delta if sbis > 0 else -delta)
-        fcur = float(f(xcur))
+        fcur = value(xcur)
     raise RuntimeError(f"brentq did not converge in {maxiter} iterations")

@@ -78,3 +78,10 @@ def test_same_signs_and_no_convergence_are_refused():
         brentq(lambda x: x * x + 1.0, -1.0, 1.0)
     with pytest.raises(RuntimeError):
         brentq(lambda x: (x - 0.3) ** 9, 0.0, 1.0, maxiter=3)
+
+
+def test_a_nan_is_refused_as_scipy_refuses_it():
+    def f(x):
+        return math.nan if 0.4 < x < 0.6 else x - 0.5
+    assert _outcome(brentq, f, 0.0, 1.0) == _outcome(scipy_brentq, f, 0.0, 1.0)
+    assert _outcome(brentq, f, 0.0, 1.0)[0] is ValueError
