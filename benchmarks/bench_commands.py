@@ -30,19 +30,22 @@ COMMANDS = [
 ]
 
 
-def strike_plan_ms(n=5):
-    """One analytic strike plan (theta = 50 deg, default model), its caches cleared."""
+def strike_plan_ms(n=15) -> tuple[float, float]:
+    """One analytic strike plan (theta = 50 deg, default model), its caches cleared each
+    time: the fastest and the median of ``n`` [ms]. The fastest is the plan's own cost
+    (timeit's advice); the median says how much the machine added while it ran."""
     from catchplan.cylinder import contact, strategy
     from catchplan.params import load
 
     p = load()
+    strategy.plan(math.radians(50.0), p)  # imports and first-call costs out of the timing
     ts = []
     for _ in range(n):
         contact.clear_caches()
         t0 = time.perf_counter()
         strategy.plan(math.radians(50.0), p)
         ts.append(time.perf_counter() - t0)
-    return statistics.median(ts) * 1000
+    return min(ts) * 1000, statistics.median(ts) * 1000
 
 
 def main(argv=()):
@@ -53,7 +56,9 @@ def main(argv=()):
             t, base = paired([c.format(tmp=tmp) for c in cmd], n)
             goal = "" if aim is None else "<= " + format(aim, "g")
             print(f"{what:42s} {t * 1000:7.0f} {base * 1000:6.0f} {t / base:6.2f} {goal:>5s}")
-    print(f"one cylinder strike plan (theta 50 deg, in process): {strike_plan_ms():.1f} ms (aim <= 5)")
+    fastest, median = strike_plan_ms()
+    print(f"one cylinder strike plan (theta 50 deg, in process): fastest {fastest:.1f} ms, "
+          f"median {median:.1f} ms of 15 (aim <= 5)")
 
 
 if __name__ == "__main__":
