@@ -76,6 +76,11 @@ def test_known_root():
 def test_same_signs_and_no_convergence_are_refused():
     with pytest.raises(ValueError):
         brentq(lambda x: x * x + 1.0, -1.0, 1.0)
+
+    def tiny(x):  # the same sign, though the product of the ends underflows to 0
+        return 1e-200 * (x + 2.0)
+    assert _outcome(brentq, tiny, 0.0, 1.0) == _outcome(scipy_brentq, tiny, 0.0, 1.0)
+    assert _outcome(brentq, tiny, 0.0, 1.0)[0] is ValueError
     with pytest.raises(RuntimeError):
         brentq(lambda x: (x - 0.3) ** 9, 0.0, 1.0, maxiter=3)
 
