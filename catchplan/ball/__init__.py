@@ -15,12 +15,14 @@ The names below are re-exported, so ``from catchplan import ball; ball.q1d(...)`
 from .inverse import (GRID_STEP, Branch, Inverse, Unreachable, alpha_ranges, branches, brackets,
                       describe_ranges, q1d, q1d_many, reachable_D, require_D, solve)
 from .forward import TWO_PI, KnockState, alpha, knock, model_args, tip_state_models, wrap
-from .models import (ARGS, BALL_MODELS, DEFAULT_BALL_MODEL, GENERATED_ARGS, OUTPUTS,
-                     BallImpactModel, GeneratedBallModel, MobilityBallModel, TipStateModel)
+from .models import (ARGS, BALL_MODELS, CONTACT_OUTPUTS, DEFAULT_BALL_MODEL, GENERATED_ARGS,
+                     OUTPUTS, BallImpactModel, GeneratedBallModel, MobilityBallModel,
+                     TipStateModel)
 from . import compliant  # noqa: F401  (registers the compliant model)
 
 __all__ = [
-    "ARGS", "BALL_MODELS", "DEFAULT_BALL_MODEL", "GENERATED_ARGS", "GRID_STEP", "OUTPUTS",
+    "ARGS", "BALL_MODELS", "CONTACT_OUTPUTS", "DEFAULT_BALL_MODEL", "GENERATED_ARGS",
+    "GRID_STEP", "OUTPUTS",
     "TWO_PI", "BallImpactModel", "Branch", "GeneratedBallModel", "Inverse", "KnockState",
     "MobilityBallModel", "TipStateModel", "Unreachable", "alpha", "alpha_ranges", "branches", "brackets",
     "describe_ranges", "knock", "model_args", "q1d", "q1d_many", "reachable_D", "require_D",
