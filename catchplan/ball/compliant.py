@@ -46,7 +46,7 @@ from .. import kinematics
 from .._brentq import brentq
 from .._generated import ball as _gball
 from .._generated import ball_tip as _gtip
-from .models import ARGS, BALL_MODELS, GENERATED_ARGS, OUTPUTS, NumericBallModel
+from .models import ARGS, BALL_MODELS, CONTACT_OUTPUTS, GENERATED_ARGS, OUTPUTS, NumericBallModel
 
 #: Integration steps per contact duration.
 STEPS = 200
@@ -114,7 +114,7 @@ class CompliantBallModel(NumericBallModel):
 
     def knock(self, *args: Any) -> Sequence[Any]:
         a = dict(zip(ARGS, args))
-        g = dict(zip(OUTPUTS, _gball.knock_paper(*args[:len(GENERATED_ARGS)])))
+        g = dict(zip(CONTACT_OUTPUTS, _gball.knock_contact(*args[:len(GENERATED_ARGS)])))
         shape = np.broadcast_shapes(*(np.shape(v) for v in args), np.shape(g["theta"]))
         out = _integrate_split({k: _flat(v, shape) for k, v in a.items()},
                                np.broadcast_to(np.asarray(g["ball_y"], dtype=float), shape).ravel())

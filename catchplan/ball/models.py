@@ -187,7 +187,7 @@ class MobilityBallModel(NumericBallModel):
 
     def knock(self, *args: Any) -> Sequence[Any]:
         a = dict(zip(ARGS, args))
-        g = dict(zip(OUTPUTS, _gball.knock_paper(*args[:len(GENERATED_ARGS)])))
+        g = dict(zip(CONTACT_OUTPUTS, _gball.knock_contact(*args[:len(GENERATED_ARGS)])))
         th = np.asarray(g["theta"], dtype=float)
         c, s = np.cos(th), np.sin(th)
         v_t = g["v_x"] * c - g["v_y"] * s
