@@ -236,6 +236,26 @@ def test_a_brackets_known_ends_are_not_evaluated_again(p, model):
         assert exact[0] == lo[0]
 
 
+@pytest.mark.parametrize("model", ["coulomb", "routh", "compliant"])
+def test_every_cell_solved_together_is_each_cell_solved_alone(p, model):
+    """q1d_cells (every bracket of every cell in one solve: the table's path) gives each
+    (alpha_d, D) the Inverse that q1d finds for it alone, to the bit, unreachable cells and
+    a D the finger does not reach included."""
+    import dataclasses
+
+    from catchplan.ball import inverse
+
+    q = p.replace({"finger.tip_radius": 0.0052})  # parameters no other test has cached
+    cells = [(math.radians(a), d) for d in (0.02, 0.045, 0.07, 0.2)
+             for a in (-80.0, -20.0, 0.0, 15.0, 60.0)]
+    together = inverse.q1d_cells(cells, q, model)
+    inverse._BRANCHES.clear()
+    inverse._RUNS.clear()
+    alone = [inverse.q1d(a, d, q, model) for a, d in cells]
+    assert [dataclasses.astuple(x) for x in together] == [dataclasses.astuple(x) for x in alone]
+    assert any(x.reachable for x in alone) and any(not x.reachable for x in alone)
+
+
 def test_the_branch_cache_holds_the_model_it_was_found_for(p):
     """A name registered anew is another model: the cache's key holds the model object
     itself (its id alone could be a later model's once the first is gone: a test saw

@@ -10,8 +10,9 @@ here; vectorized: all brackets at once).
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
 from collections import OrderedDict
+from collections.abc import Iterator
+from dataclasses import dataclass
 
 import numpy as np
 
@@ -376,18 +377,36 @@ class Inverse:
 
 def q1d(alpha_d: float, D: float, p: Params, model: str = DEFAULT_BALL_MODEL) -> Inverse:
     """eq 13: the root angle(s) q1 with f(q1, D) = alpha_d, within the joint range."""
-    brs = branches(D, p, model)
-    ranges = tuple(_merge([br.alpha_range for br in brs]))
-    bks = _brackets(alpha_d, brs)
-    if not bks:
-        return Inverse(D, alpha_d, math.nan, (), ranges)
-    (lo, hi), (a_lo, a_hi) = (np.array(list(x)).T for x in (bks.keys(), bks.values()))
-    found = np.sort(solve(alpha_d, D, lo, hi, p, model, alpha_lo=a_lo, alpha_hi=a_hi))
-    roots = [float(found[0])]
-    for r in found[1:]:
-        if r - roots[-1] > 1e-11:  # one root found from two touching brackets
-            roots.append(float(r))
-    return Inverse(D, alpha_d, roots[0], tuple(roots), ranges)
+    return q1d_cells([(alpha_d, D)], p, model)[0]
+
+
+def q1d_cells(cells, p: Params, model: str = DEFAULT_BALL_MODEL) -> list[Inverse]:
+    """:func:`q1d` for each (alpha_d [rad], D [m]) of ``cells``: every bracket of every
+    cell solved in one call (elementwise: each root is the one found alone)."""
+    cells = [(float(a), float(d)) for a, d in cells]
+    distinct = sorted({d for _, d in cells})
+    brs = dict(zip(distinct, branches_many(distinct, p, model)))
+    per_cell = [_brackets(a, brs[d]) for a, d in cells]
+    # every bracket of every cell: (alpha_d, D, q_lo, q_hi, U_alpha at q_lo, at q_hi)
+    flat = [(a, d, lo, hi, f_lo, f_hi) for (a, d), bks in zip(cells, per_cell)
+            for (lo, hi), (f_lo, f_hi) in bks.items()]
+    found: Iterator[float] = iter(())
+    if flat:
+        A, D, lo, hi, f_lo, f_hi = (np.array(x, dtype=float) for x in zip(*flat))
+        found = iter(solve(A, D, lo, hi, p, model, alpha_lo=f_lo, alpha_hi=f_hi).tolist())
+    out = []
+    for (a, d), bks in zip(cells, per_cell):
+        ranges = tuple(_merge([br.alpha_range for br in brs[d]]))
+        if not bks:
+            out.append(Inverse(d, a, math.nan, (), ranges))
+            continue
+        cell = np.sort(np.array([next(found) for _ in bks]))
+        roots = [float(cell[0])]
+        for r in cell[1:]:
+            if r - roots[-1] > 1e-11:  # one root found from two touching brackets
+                roots.append(float(r))
+        out.append(Inverse(d, a, roots[0], tuple(roots), ranges))
+    return out
 
 
 def q1d_many(alpha_d, D, p: Params, model: str = DEFAULT_BALL_MODEL) -> np.ndarray:
