@@ -532,16 +532,21 @@ def _rect(xy, w, h):
 
 
 def fig_sensitivity(p: Params, Ds: Sequence[float], alpha_d: float, model: str,
-                    rel: float = 0.1, length_step: float = 1e-3):
+                    rel: float = 0.1, length_step: float = 1e-3, progress=None):
     """How far q1d moves, per D, when each parameter is off (linearised: dq1d/dp times the
     error), against the q1 window that keeps U_alpha within +-1 deg (a band: a bar outside
     it is an error the catch cannot afford). Two panels with one meaning each: the
     lengths per ``length_step`` (1 mm) of error, every other parameter per ``rel`` (10 %)
     of its value; a parameter at infinity (a rigid finger) has no first-order effect and
-    is named in the caption instead."""
+    is named in the caption instead. ``progress(done, total)`` is called after each D (a
+    numerically solved model takes seconds a D)."""
     from .ball import sensitivity as sens
 
-    rows = {D: sens.sensitivity(alpha_d, D, p, model) for D in Ds}
+    rows = {}
+    for i, D in enumerate(Ds, 1):
+        rows[D] = sens.sensitivity(alpha_d, D, p, model)
+        if progress is not None:
+            progress(i, len(Ds))
     first = next(iter(rows.values()))
     lengths = [r.key for r in first.rows if r.unit == "m" and r.key.startswith("finger.")]
     others = [r.key for r in first.rows if r.key not in lengths and math.isfinite(r.value)

@@ -9,7 +9,7 @@ import click
 
 from catchplan.ball import BALL_MODELS, DEFAULT_BALL_MODEL
 
-from .common import (LiveChoice, load_params, load_referee_doc, note, param_options,
+from .common import (LiveChoice, Progress, load_params, load_referee_doc, note, param_options,
                      parse_numbers)
 
 
@@ -412,4 +412,5 @@ def sensitivity_plot(d_text, alpha_deg, model, output, preset, config, sets):
     Ds = _drops_m(d_text, low_open=True)
     (alpha,) = _alphas_rad(str(alpha_deg))
     p = load_params(preset, config, sets)
-    _save(plots.fig_sensitivity(p, Ds, alpha, model), output)
+    _save(plots.fig_sensitivity(p, Ds, alpha, model, progress=Progress(len(Ds), "D solved")),
+          output)

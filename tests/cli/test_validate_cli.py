@@ -158,6 +158,9 @@ def test_plot_sensitivity(runner, tmp_path):
     r = run(runner, "plot", "sensitivity", "--D", "4,6", "-o", str(out))
     assert r.exit_code == 0, r.output
     assert out.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+    # seconds a D with a numerically solved model: off a terminal, one line at the end
+    assert [ln for ln in r.stderr.splitlines() if "D solved" in ln] == [
+        next(ln for ln in r.stderr.splitlines() if ln.startswith("catchplan: 2 D solved in"))]
 
 
 def _cyl_records(path, strikes=True):
