@@ -19,10 +19,6 @@ def _once(cmd) -> float:
     return time.perf_counter() - t0
 
 
-def median_time(cmd, n=7):
-    return statistics.median(_once(cmd) for _ in range(n))
-
-
 #: The baseline every command is compared with.
 FLOOR = [sys.executable, "-c", "import numpy, scipy.optimize"]
 

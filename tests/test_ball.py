@@ -210,8 +210,8 @@ def test_a_brackets_known_ends_are_not_evaluated_again(p, model):
             return None
 
         @property
-        def geometry(self):  # validity from the geometry alone, as the model has it
-            return getattr(inner, "geometry", inner.knock)
+        def contact_fn(self):  # validity from the contact alone, as the model has it
+            return getattr(inner, "contact_fn", None)
     counting = Counting()
     D, A = [], []
     for d in (0.03, 0.05, 0.07):

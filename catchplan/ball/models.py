@@ -162,11 +162,6 @@ class NumericBallModel:
     #: all of them (:func:`catchplan.ball.inverse.branches_many`).
     contact_fn: Callable[..., Sequence[Any]] = staticmethod(_gball.knock_contact)
 
-    def geometry(self, *args: Any) -> Sequence[Any]:
-        """The outputs that do not depend on the impact: the derived ones (enough to tell
-        a valid contact, :func:`catchplan.ball.valid`)."""
-        return _gball.knock_paper(*args[:len(GENERATED_ARGS)])
-
 
 @dataclass(frozen=True)
 class MobilityBallModel(NumericBallModel):

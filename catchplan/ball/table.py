@@ -27,11 +27,6 @@ BALL_COLUMNS = ("D_cm", "alpha_d_deg", "q1d_deg", "contact_angle_deg", "contact_
 DEFAULT_ALPHAS_DEG = tuple(range(-30, 31, 5))
 
 
-def ball_row(inv: inverse.Inverse, p: Params, model: str) -> dict:
-    """One table row for an inverse solution."""
-    return ball_rows([inv], p, model)[0]
-
-
 def ball_rows(invs: Sequence[inverse.Inverse], p: Params, model: str) -> list[dict]:
     """The table rows of inverse solutions, the knock at every reported q1d evaluated in
     one call (elementwise: each row as alone)."""
