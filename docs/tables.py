@@ -431,6 +431,65 @@ def cylinder_referee() -> str:
                  + [f"{m} pybullet / MuJoCo" for m in models], rows)
 
 
+def referee_phases() -> str:
+    """The referee at one touch phase and at four: the default models against pybullet and
+    issue 13's spread test (README, docs/engines.md)."""
+    rows = []
+    for target, one, four, model, label in (
+            ("ball", "referee-ball.json", "referee-ball-phases.json", "routh",
+             "ball, at the contact"),
+            ("ball", "referee-ball.json", "referee-ball-phases.json", "routh",
+             "ball, at the finger as it was"),
+            ("cylinder", "referee-cylinder.json", "referee-cylinder-phases.json", "staggered",
+             "cylinder, θ = 20°–50°")):
+        where = "finger" if "finger" in label else "contact"
+        rs = referee.spec(target)
+        cells = [label, f"`{model}`"]
+        for name in (one, four):
+            recs = referee.at(_doc(name)["records"], target, where)
+            err = {(m["engine"], m["model"]): m for m in referee.model_errors(recs, target)}
+            e = err[("pybullet", model)]
+            k, n = referee.spread_counts(referee.spread(recs, target))[model]
+            unit = "°" if not rs.relative else " %"
+            cells += [f"{e['within']} of {e['cases']} ({e['max_abs_err']:.2f}{unit})",
+                      f"{k} of {n}"]
+        rows.append(cells)
+    return table(["referee (true state)", "default model",
+                  "one phase: within 1° / 10 % of pybullet (max \\|error\\|)",
+                  "within the engines' spread + 0.5° / 5 %",
+                  "four phases (`--phases 4`): within 1° / 10 % of pybullet",
+                  "within the engines' spread + 0.5° / 5 %"], rows)
+
+
+def cylinder_landing() -> str:
+    """Per theta and close, both engines' cylinder catches on the same seeds: the tipping
+    spin the palm's first touch left, the catches and the trials judged differently
+    (``figures/cylinder-landing.json``, ``docs/probes/cylinder_landing.py``; README)."""
+    import statistics
+
+    doc = _doc("cylinder-landing.json")
+    logs = {e: {(json.dumps(ln["cell"], sort_keys=True), ln["trial"]): ln["record"]
+                for ln in sweep.unique(_log(f"engines-cylinder-{e}.jsonl"))}
+            for e in ("pybullet", "mujoco")}
+    spin = {(r["engine"], json.dumps(r["cell"], sort_keys=True), r["trial"]): r
+            for r in doc["trials"]}
+    groups: dict[tuple, list[tuple[dict, dict]]] = {}
+    for key, rec in logs["pybullet"].items():
+        struck = rec.get("t_strike_s") is not None
+        cell = json.loads(key[0])
+        g = (float(cell["theta_deg"]), "strike" if struck else "plain close")
+        groups.setdefault(g, []).append((spin[("pybullet",) + key], spin[("mujoco",) + key]))
+    rows = []
+    for (th, close), pairs in sorted(groups.items()):
+        med = [statistics.median(v for x in pairs if (v := x[i]["landing_tip_spin_rad_s"])
+                                 is not None) for i in (0, 1)]  # those that touched the palm
+        rows.append([f"{th:g}°", close, str(len(pairs)), f"{med[0]:.1f}", f"{med[1]:.1f}",
+                     str(sum(a["caught"] for a, _ in pairs)), str(sum(b["caught"] for _, b in pairs)),
+                     str(sum(a["caught"] != b["caught"] for a, b in pairs))])
+    return table(["θ", "close", "trials", "tipping at landing, pybullet: median [rad/s]",
+                  "MuJoCo", "caught, pybullet", "caught, MuJoCo", "judged differently"], rows)
+
+
 def model_default() -> str:
     """Every model's mean (largest) error per target and engine (docs/engines.md)."""
     models = ["coulomb", "staggered", "paper", "routh", "stronge", "compliant", "chain", "normal",
@@ -643,7 +702,8 @@ TABLES = {"ball-controls": ball_controls, "free-base": free_base, "ball-strategy
           "referee-steps-signed": referee_steps_signed, "referee-compliant": referee_compliant,
           "cylinder-catch-strikes": cylinder_catch_strikes,
           "cylinder-stagger-gain": cylinder_stagger_gain,
-          "cylinder-theta-models": cylinder_theta_models}
+          "cylinder-theta-models": cylinder_theta_models, "referee-phases": referee_phases,
+          "cylinder-landing": cylinder_landing}
 
 
 def main(names) -> None:

@@ -43,6 +43,11 @@ def _engines(text: str) -> list[str]:
 @click.option("--substeps", type=click.IntRange(1, 4096), default=None,
               help="Physics steps per 1 ms tick (the JSON document's \"substeps\").  "
                    "[default: each engine's]")
+@click.option("--phases", type=click.IntRange(1, 64), default=1, show_default=True,
+              help="Run each case this many times, the drop raised by k / N of what the "
+                   "target falls in one physics step (k = 0 .. N-1), so that its touch "
+                   "falls at N phases between two steps; the spread then holds each "
+                   "engine's own variation over them (a row per case, engine and phase).")
 @click.option("--summary", "summary_docs", multiple=True, type=click.Path(dir_okay=False),
               metavar="DOC", help="Print every model's error per engine over the cases of "
                                   "this `referee --format json` document instead (repeat for "
@@ -58,7 +63,7 @@ def _engines(text: str) -> list[str]:
                    "sliding-impact tests); run no case.")
 @format_option
 @param_options
-def command(target, alpha_text, model, engine_text, substeps, summary_docs, per_case, at_,
+def command(target, alpha_text, model, engine_text, substeps, phases, summary_docs, per_case, at_,
             calibration, fmt, preset, config, sets, **axes):
     """Run the knock (ball) or the two strikes (cylinder) alone in each engine: the true
     state, no vision noise, latency, lost frames or drop scatter; the finger driven to pass
@@ -78,6 +83,7 @@ def command(target, alpha_text, model, engine_text, substeps, summary_docs, per_
       catchplan referee --target cylinder --theta 10:50:10
       catchplan referee --D 6 --alpha 0 --set contact.mu=0 --set mujoco.contact_ms=0.25
       catchplan referee --D 2:8:1 --alpha -30:20:10 --format json
+      catchplan referee --target cylinder --theta 10:50:10 --phases 4
       catchplan referee --calibration
       catchplan referee --summary figures/referee-ball.json
       catchplan referee --summary figures/referee-ball.json --cases
@@ -91,6 +97,8 @@ def command(target, alpha_text, model, engine_text, substeps, summary_docs, per_
         raise InputError("--cases is for --summary DOC (a run prints its cases anyway)")
     if at_ != "contact" and not summary_docs:
         raise InputError("--at is for --summary DOC (a run prints the models at the contact)")
+    if phases != 1 and summary_docs:
+        raise InputError("--phases is for a run, not --summary DOC (a document holds its own)")
     if summary_docs:
         (_case_summaries if per_case else _summaries)(summary_docs, fmt, at_)
         return
@@ -103,14 +111,16 @@ def command(target, alpha_text, model, engine_text, substeps, summary_docs, per_
     p = load_params(preset, config, sets)
     for e in engines:
         require_engine(e, "ideal", p)
-    progress = Progress(len(values) * len(controls) * len(engines), "referee cases")
+    progress = Progress(len(values) * len(controls) * len(engines) * phases, "referee cases")
     rows = referee.run(p, target, [tg.axis.to_si(v) for v in values], engines, model, controls,
-                       substeps=substeps, progress=progress)
+                       substeps=substeps, progress=progress, phases=phases)
     progress.finish()
     cases = referee.spread(rows, target)
     if fmt == "json":
+        extra = {"phases": phases} if phases > 1 else {}
         out(dumps_json(envelope(model, p, target=target, engines=engines, substeps=substeps,
-                                overrides=referee.OVERRIDES, records=rows, cases=cases)) + "\n")
+                                overrides=referee.OVERRIDES, **extra, records=rows,
+                                cases=cases)) + "\n")
         return
     _print(rows, cases, target, model, engines, fmt)
 
@@ -202,7 +212,7 @@ def _case_table(cases, target: str, engines, fmt: str, title: str) -> str:
     rows = []
     for c in cases:
         row = {k: c.get(k) for k in case_cols}
-        row.update({e: c["measured"].get(e) for e in engines})
+        row.update({e: _measured_text(c["measured"].get(e)) for e in engines})
         row["spread"] = c["spread"]
         for m in models:
             ok = c["within_spread"].get(m)
@@ -217,6 +227,15 @@ def _case_table(cases, target: str, engines, fmt: str, title: str) -> str:
                               f"[{rs.unit}], each model's largest |error| over the engines "
                               f"[{rs.unit}] and whether it is within the spread + "
                               f"{rs.spread_margin:g} {rs.unit} (model_in); within: {tally}")
+
+
+def _measured_text(value):
+    """An engine's measured value in a case table: the value, or for several phases
+    their range as text ("lowest..highest")."""
+    if not isinstance(value, list):
+        return value
+    got = [v for v in value if v is not None]
+    return f"{min(got):.2f}..{max(got):.2f}" if got else None
 
 
 def _calibration(p, fmt: str) -> None:
@@ -244,6 +263,8 @@ def _print(rows, cases, target: str, model: str, engines, fmt: str) -> None:
     flat = []
     for r in rows:
         row = {k: r.get(k) for k in ("engine", *case_cols)}
+        if "phase" in r:
+            row["phase"] = r["phase"]
         row[rs.measured] = r.get(rs.measured)
         for m in models:
             row[f"{m}_err"] = r["error"].get(m, math.nan)
@@ -252,8 +273,9 @@ def _print(rows, cases, target: str, model: str, engines, fmt: str) -> None:
         if r.get(rs.measured) is None and r.get("reachable", True):
             row["note"] = r.get("reason", "")
         flat.append(row)
-    cols = ["engine", *case_cols, rs.measured, *(f"{m}_err" for m in models), *rs.columns,
-            "note"]
+    phased = ["phase"] if any("phase" in r for r in rows) else []
+    cols = ["engine", *case_cols, *phased, rs.measured, *(f"{m}_err" for m in models),
+            *rs.columns, "note"]
     out(format_rows(flat, fmt, cols,
                     header=f"referee, {target}: the action alone (true state), planned by "
                            f"{model}; error = measured - model [{rs.error_text}]"))

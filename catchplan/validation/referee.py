@@ -11,6 +11,11 @@ impact models are compared with the engine without the controller's timing error
 
 The engines disagree where their contact models do; that spread is what any model error
 must be read against (issue 13).
+
+A contact can only begin at a step, so one run samples the case at one phase of the touch
+between two steps. ``phases`` > 1 runs each case that many times, the drop raised by
+k / phases of the distance the target falls in one step (:func:`phase_height`), and the
+spread then holds each engine's own variation over the phases as well.
 """
 
 from __future__ import annotations
@@ -21,11 +26,12 @@ from collections.abc import Mapping, Sequence
 from typing import Any
 
 from catchplan.errors import CatchplanError, OutOfReach
-from catchplan.params import Params
+from catchplan.params import GRAVITY, Params
 
 from .engines import ENGINES
 from .simtarget import RefereeSpec
 from .targets import SIM_TARGETS
+from .world import TICK
 
 #: What a referee case leaves out of the catch (set on the parameters for its run).
 OVERRIDES = {"drop.scatter": 0.0, "vision.noise_px": 0.0, "vision.drop_rate": 0.0,
@@ -140,28 +146,58 @@ def row(target: str, engine: str, rec: dict) -> dict:
     return out
 
 
+def phase_height(p: Params, engine: str, phase: float, substeps: int | None = None) -> float:
+    r"""The drop height [m] that moves the target's touch ``phase`` (a fraction, 0 <= phase
+    < 1) of a step later: ``drop.height`` raised by the distance it falls in that part of
+    one of ``engine``'s steps at the speed it falls there,
+    :math:`h + \phi \sqrt{2 g h}\, \Delta t` (the drop starts at rest).
+
+    >>> from catchplan.params import load
+    >>> round((phase_height(load(), "pybullet", 0.5) - 1.0) * 1e6, 1)  # um, at 62.5 us a step
+    138.4
+    """
+    h = p.drop.height
+    if phase == 0:
+        return h
+    world = ENGINES.get(engine).world_class()
+    dt = TICK / (substeps or world.default_substeps(p))
+    return h + phase * math.sqrt(2.0 * GRAVITY * h) * dt
+
+
 def run(p: Params, target: str, values: Sequence[float], engines: Sequence[str], model: str,
         controls_for: Sequence[Mapping[str, Any]] = ({},), substeps: int | None = None,
-        progress=None) -> list[dict]:
-    """Every case: each value, each set of controls (the ball's alpha_d), each engine,
-    in that order. ``progress(done, total)`` is told after each case."""
+        progress=None, phases: int = 1) -> list[dict]:
+    """Every case: each value, each set of controls (the ball's alpha_d), each engine and,
+    with ``phases`` > 1, each phase of the touch (a row's ``phase``, k / phases of a step;
+    :func:`phase_height`), in that order. ``progress(done, total)`` is told after each case."""
     for e in engines:
         ENGINES.get(e)
+    if phases < 1:
+        raise ValueError(f"phases must be 1 or more, not {phases!r}")
     rows = []
-    total = len(values) * len(controls_for) * len(engines)
+    total = len(values) * len(controls_for) * len(engines) * phases
     for v in values:
         for controls in controls_for:
             for e in engines:
-                rows.append(run_case(p, target, v, e, model, controls, substeps))
-                if progress is not None:
-                    progress(len(rows), total)
+                for k in range(phases):
+                    if phases == 1:
+                        rows.append(run_case(p, target, v, e, model, controls, substeps))
+                    else:
+                        q = p.replace({"drop.height": phase_height(p, e, k / phases, substeps)},
+                                      source="referee", note=f"touch phase {k}/{phases}")
+                        rows.append({**run_case(q, target, v, e, model, controls, substeps),
+                                     "phase": k / phases})
+                    if progress is not None:
+                        progress(len(rows), total)
     return rows
 
 
 def spread(rows: Sequence[dict], target: str) -> list[dict]:
-    r"""Per case (the rows that differ only in engine): the engines' measured values, their
-    spread (largest - smallest; in % of the mean for a relative quantity), every model's
-    largest |error| over the engines, and whether that error is within the spread
+    r"""Per case (the rows that differ only in engine and phase): the engines' measured
+    values (a list per engine where it ran several phases), their spread (largest -
+    smallest over every engine and phase; in % of the mean for a relative quantity; NaN
+    unless two engines measured), every model's largest |error| over the engines and
+    phases, and whether that error is within the spread
     (issue 13's test of a model against the engines' disagreement):
 
     .. math:: \max_E |x_E - \hat x_{m,E}| \le \max_E x_E - \min_E x_E + \delta,
@@ -176,9 +212,13 @@ def spread(rows: Sequence[dict], target: str) -> list[dict]:
         groups.setdefault(tuple(r.get(k) for k in case_keys), []).append(r)
     out = []
     for key, case_rows in groups.items():
-        got = {r["engine"]: r.get(rs.measured) for r in case_rows}
-        vals = [v for v in got.values() if v is not None]
-        s = max(vals) - min(vals) if len(vals) > 1 else math.nan
+        every: dict[str, list] = {}
+        for r in case_rows:
+            every.setdefault(r["engine"], []).append(r.get(rs.measured))
+        got = {e: vs[0] if len(vs) == 1 else vs for e, vs in every.items()}
+        vals = [v for vs in every.values() for v in vs if v is not None]
+        engines_measured = sum(any(v is not None for v in vs) for vs in every.values())
+        s = max(vals) - min(vals) if engines_measured > 1 else math.nan
         if rs.relative and vals and s == s:
             s = 100.0 * s / abs(sum(vals) / len(vals))
         models = sorted({m for r in case_rows for m in r["error"]})

@@ -212,3 +212,74 @@ def test_hand_writes_the_same_hand_as_mjcf(runner, tmp_path):
     with BulletWorld(params.load()) as b:
         Mb = b.mass_matrix(np.linspace(-1.0, 1.0, m.nq))
     assert np.abs(M - Mb).max() <= 1e-9 * np.abs(Mb).max()
+
+
+def test_phase_height_moves_the_touch_by_a_share_of_one_step():
+    """k / N of the distance the target falls in one step at sqrt(2 g h), the step the
+    engine's (16 sub-steps: 62.5 us) or the one given."""
+    from catchplan import params
+
+    p = params.load()
+    v = math.sqrt(2 * params.GRAVITY * p.drop.height)
+    assert referee.phase_height(p, "pybullet", 0.0) == p.drop.height
+    assert referee.phase_height(p, "pybullet", 0.5) == pytest.approx(
+        p.drop.height + 0.5 * v * 62.5e-6, rel=1e-12)
+    assert referee.phase_height(p, "mujoco", 0.25, substeps=32) == pytest.approx(
+        p.drop.height + 0.25 * v * 1e-3 / 32, rel=1e-12)
+    with pytest.raises(ValueError):
+        referee.run(p, "ball", [0.05], ["pybullet"], "routh", phases=0)
+
+
+def test_phases_run_each_case_at_each_touch_phase(runner):
+    """``--phases 2``: a row per phase; phase 0 is the single run's case to the bit, and
+    the case's measured values are the engine's list over the phases."""
+    args = ("referee", "--target", "cylinder", "--theta", "40", "--engine", "pybullet",
+            "--format", "json")
+    one = json.loads(run(runner, *args).stdout)
+    two = json.loads(run(runner, *args, "--phases", "2").stdout)
+    assert "phases" not in one and two["phases"] == 2
+    assert [r["phase"] for r in two["records"]] == [0.0, 0.5]
+    assert {k: v for k, v in two["records"][0].items() if k != "phase"} == one["records"][0]
+    (case,) = two["cases"]
+    assert case["measured"]["pybullet"] == [r["omega_meas_rad_s"] for r in two["records"]]
+    assert case["spread"] is None  # one engine: no spread (NaN, null in JSON), whatever its phases
+    for bad in (("--phases", "0"), ("--phases", "2", "--summary", "figures/referee-ball.json")):
+        r = run(runner, "referee", *bad)
+        assert r.exit_code == 2 and len(r.stderr.strip().splitlines()) == 1, r.stderr
+
+
+@pytest.mark.parametrize("name, n", [("referee-cylinder-phases.json", 4),
+                                     ("referee-ball-phases.json", 39)])
+def test_the_committed_phase_documents_cases_by_hand(runner, name, n):
+    """The spread test over every engine and phase of a case, recomputed from the records
+    (the ball in degrees, the cylinder in % of the mean measured omega); it separates the
+    models (``paper`` misses cases in both)."""
+    from pathlib import Path
+
+    doc_path = Path(__file__).parents[2] / "figures" / name
+    doc = json.loads(doc_path.read_text())
+    assert doc["phases"] == 4
+    r = run(runner, "referee", "--summary", str(doc_path), "--cases", "--format", "json")
+    assert r.exit_code == 0, r.output
+    (summary,) = json.loads(r.stdout)["summaries"]
+    target = doc["target"]
+    rs = referee.spec(target)
+    keys = list(rs.case)
+    want = {}
+    for key in {tuple(x[k] for k in keys) for x in doc["records"]}:
+        rows = [x for x in doc["records"] if tuple(x[k] for k in keys) == key]
+        meas = [x[rs.measured] for x in rows]
+        if None in meas:
+            continue
+        s = max(meas) - min(meas)
+        if rs.relative:
+            s = 100 * s / abs(sum(meas) / len(meas))
+        for m in rows[0][rs.predicted]:
+            worst = max(abs(referee.error(rs, x[rs.measured], x[rs.predicted][m])) for x in rows)
+            want[key + (m,)] = worst <= s + rs.spread_margin
+    got = {tuple(c[k] for k in keys) + (m,): ok for c in summary["cases"]
+           for m, ok in c["within_spread"].items() if ok is not None}
+    assert got == want
+    counts = summary["within_spread"]
+    assert all(c["cases"] == n for c in counts.values())
+    assert counts["paper"]["within"] < n

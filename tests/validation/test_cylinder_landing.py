@@ -1,0 +1,56 @@
+"""A level cylinder landing on the palm: pybullet spins it, MuJoCo does not
+(docs/design.md, "Simulator facts"; ``docs/probes/cylinder_landing.py``).
+
+Bullet reports one contact point in the first step that touches, and the whole landing's
+impulse acts there, off the cylinder's centre: it leaves tipping about the horizontal
+across its axis. A rigid level landing with its centre over the support has no reason to
+tip, and MuJoCo's does not. In the catches that is most of the trials the engines judge
+differently (pybullet's losses after a plain close at theta = 0-10 deg).
+"""
+
+from __future__ import annotations
+
+import importlib.util
+from pathlib import Path
+
+import pytest
+
+from catchplan.validation import sweep
+
+ROOT = Path(__file__).resolve().parents[2]
+PROBE = ROOT / "docs" / "probes" / "cylinder_landing.py"
+
+
+@pytest.fixture(scope="module")
+def probe():
+    spec = importlib.util.spec_from_file_location("cylinder_landing", PROBE)
+    module = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(module)
+    return module
+
+
+def test_pybullet_tips_a_level_landing_and_mujoco_does_not(probe):
+    pytest.importorskip("mujoco")
+    pb = probe.drop(("pybullet", 0.0, 30.0))
+    mj = probe.drop(("mujoco", 0.0, 30.0))
+    assert pb["first_contact_points"] == 1
+    assert pb["tip_spin_rad_s"] > 15.0  # 23.5 rad/s here
+    assert mj["tip_spin_rad_s"] < 0.1
+    # the control: centred over the box, Bullet's one point is under the centre
+    assert probe.drop(("pybullet", 0.0, 0.0))["tip_spin_rad_s"] < 0.1
+
+
+def test_a_logged_plain_close_pybullet_lost_lands_tipping(probe):
+    """Seed 1548704829 at theta = 0 (line 12 of the pybullet log, 11 of MuJoCo's): the
+    same trial, lost in pybullet, caught in MuJoCo; replayed to the logged records, it
+    lands tipping at over 20 rad/s in pybullet and level in MuJoCo."""
+    pytest.importorskip("mujoco")
+    rows = {}
+    for engine, n in (("pybullet", 12), ("mujoco", 11)):
+        line = sweep.read_log(ROOT / "figures" / f"engines-cylinder-{engine}.jsonl")[0][n - 1]
+        rows[engine] = probe.replay((engine, n - 1, line))
+        assert rows[engine]["replays_the_log"]
+    assert rows["pybullet"]["trial"] == rows["mujoco"]["trial"] == 10
+    assert not rows["pybullet"]["caught"] and rows["mujoco"]["caught"]
+    assert rows["pybullet"]["landing_tip_spin_rad_s"] > 20.0
+    assert rows["mujoco"]["landing_tip_spin_rad_s"] < 0.5
