@@ -620,11 +620,20 @@ def fig_referee(docs: Sequence[tuple[str, dict]], layout: dict, model: str = "co
                         and (g is None or r[group] == g) and r["error"].get(model) is not None]
                 if not rows:
                     continue
-                xs = [r[x] for r in rows]
-                ys = [r["error"][model] for r in rows]
+                at: dict[float, list[float]] = {}  # a case's errors, one per phase
+                for r in rows:
+                    at.setdefault(r[x], []).append(r["error"][model])
                 color = cmap(gi / max(len(groups) - 1, 1)) if group else "k"
                 name = f"{engine}, {layout['group_label'].format(g)}" if group else engine
-                ax.plot(xs, ys, line, marker=mark, ms=4, lw=1.1, color=color, label=name)
+                if all(len(v) == 1 for v in at.values()):
+                    ax.plot(list(at), [v[0] for v in at.values()], line, marker=mark, ms=4,
+                            lw=1.1, color=color, label=name)
+                    continue
+                # several touch phases a case: each phase a mark, the line through their mean
+                ax.plot(list(at), [sum(v) / len(v) for v in at.values()], line, lw=1.1,
+                        color=color, label=f"{name} (mean over the phases)")
+                ax.plot([k for k, v in at.items() for _ in v], [y for v in at.values() for y in v],
+                        mark, ms=3.5, mfc="none", color=color)
         ax.axhline(0.0, color="0.6", lw=0.8)
         if layout["band"]:
             ax.axhspan(-layout["band"], layout["band"], color="0.92", zorder=0)
@@ -639,14 +648,16 @@ def fig_referee(docs: Sequence[tuple[str, dict]], layout: dict, model: str = "co
                loc="outside lower center", frameon=False)
     target = str(docs[0][1].get("target", "")).capitalize()
     engines = list(dict.fromkeys(e for _, d in docs for e in d["engines"]))
-    fig.suptitle(f"{target}: {layout['what']} alone in {' and '.join(engines)}, "
-                 f"{layout['quantity']} against {model}", fontsize=9)
+    title = (f"{target}: {layout['what']} alone in {' and '.join(engines)}, "
+             f"{layout['quantity']} against {model}")
+    fig.suptitle(textwrap.fill(title, int(fig.get_figwidth() * 13)), fontsize=9)
     return fig
 
 
 def referee_label(doc: dict) -> str:
-    """What a referee document changed: its parameters that differ from its preset's, and
-    its physics steps per tick where it set them (``preset`` where it changed nothing)."""
+    """What a referee document changed: its parameters that differ from its preset's, its
+    physics steps per tick where it set them (``preset`` where it changed nothing), and
+    its touch phases where it ran several (``referee --phases``)."""
     from . import params as params_mod
 
     try:
@@ -658,7 +669,8 @@ def referee_label(doc: dict) -> str:
             for k, v in got.items() if k in base and v != base[k]]
     if doc.get("substeps"):
         diff.append(f"{doc['substeps']} substeps")
-    return ", ".join(diff) or "preset, each engine's own step"
+    label = ", ".join(diff) or "preset, each engine's own step"
+    return f"{label}, {doc['phases']} touch phases" if doc.get("phases") else label
 
 
 def fig_tip_state(records: Sequence[dict], model: str = ball.DEFAULT_BALL_MODEL, title: str = ""):

@@ -322,6 +322,8 @@ def referee(docs, model, output):
     """`catchplan referee --format json` outputs side by side, one panel each, titled by
     the parameters it changed: the error of --model at the contact that happened, in each
     engine (the ball's U_alpha against alpha_d per D, the cylinder's omega against theta).
+    A document run at several touch phases (`referee --phases`) draws a mark per phase and
+    the line through their mean.
 
     \b
     Example:

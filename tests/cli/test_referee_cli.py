@@ -283,3 +283,34 @@ def test_the_committed_phase_documents_cases_by_hand(runner, name, n):
     counts = summary["within_spread"]
     assert all(c["cases"] == n for c in counts.values())
     assert counts["paper"]["within"] < n
+
+
+def test_plot_referee_draws_a_phased_document_as_its_mean_and_every_phase():
+    """A case run at several touch phases: a line through the phases' mean error per case
+    and an open mark per phase; the panel's title says how many phases."""
+    from pathlib import Path
+
+    import matplotlib.pyplot as plt
+
+    from catchplan import plots
+
+    doc = json.loads((Path(__file__).parents[2] / "figures" /
+                      "referee-cylinder-phases.json").read_text())
+    layout = referee.spec("cylinder").layout()
+    fig = plots.fig_referee([(plots.referee_label(doc), doc)], layout, "staggered")
+    (ax,) = fig.axes
+    assert ax.get_title().endswith("4 touch phases")
+    for engine in ("pybullet", "mujoco"):
+        rows = [r for r in doc["records"] if r["engine"] == engine
+                and r["error"].get("staggered") is not None]
+        (mean,) = [ln for ln in ax.get_lines() if ln.get_label().startswith(engine)]
+        cases = sorted({r["theta_deg"] for r in rows})
+        assert list(mean.get_xdata()) == cases
+        want = [sum(r["error"]["staggered"] for r in rows if r["theta_deg"] == th) / 4
+                for th in cases]
+        assert list(mean.get_ydata()) == pytest.approx(want, rel=1e-12)
+        marks = [ln for ln in ax.get_lines() if ln.get_label().startswith("_")
+                 and ln.get_color() == mean.get_color() and ln.get_linestyle() == "None"
+                 and sorted(ln.get_ydata()) == sorted(r["error"]["staggered"] for r in rows)]
+        assert marks
+    plt.close(fig)
