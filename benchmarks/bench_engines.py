@@ -9,6 +9,8 @@ episode against pybullet's, both measured in the same run.
   the ticks each stepped (counted at World.step). Aim: <= 1 (no slower).
 * The converged Bullet (`pybullet-fine`, 16x pybullet's steps) against pybullet: a ball
   referee case and a ball catch, as ratios (no aim: what an experiment in it costs).
+* The palm in strips (`pybullet-tiled`) against pybullet: a cylinder catch at 0 deg (a
+  plain close that lands on the palm), as a ratio (no aim).
 """
 
 import math
@@ -83,6 +85,15 @@ def main():
     wf = wall_per_sim_second(lambda s: run_ball(p, BallTrial(D=0.06, seed=s, vision="ideal",
                                                              engine="pybullet-fine")), seeds)
     print(f"  ball D = 6 cm, ideal  pybullet {wb:.3f}  pybullet-fine {wf:.3f}  ratio {wf / wb:.1f}")
+    print("pybullet-tiled against pybullet (what the palm in strips costs)")
+
+    def level(s, e):
+        return run_cylinder(p, CylinderTrial(theta=0.0, seed=s, vision="ideal", engine=e))
+
+    wb = wall_per_sim_second(lambda s: level(s, "pybullet"), seeds)
+    wt = wall_per_sim_second(lambda s: level(s, "pybullet-tiled"), seeds)
+    print(f"  cylinder 0 deg, ideal  pybullet {wb:.3f}  pybullet-tiled {wt:.3f}  "
+          f"ratio {wt / wb:.1f}")
 
 
 if __name__ == "__main__":

@@ -462,32 +462,55 @@ def referee_phases() -> str:
 
 
 def cylinder_landing() -> str:
-    """Per theta and close, both engines' cylinder catches on the same seeds: the tipping
-    spin the palm's first touch left, the catches and the trials judged differently
+    """Per theta and close, the cylinder catches on the same seeds in pybullet, in
+    pybullet with the palm in strips (``pybullet-tiled``) and in MuJoCo: the tipping the
+    palm's first touch left, the catches, and the trials judged otherwise than in MuJoCo
     (``figures/cylinder-landing.json``, ``docs/probes/cylinder_landing.py``; README)."""
     import statistics
 
+    engines = ("pybullet", "pybullet-tiled", "mujoco")
     doc = _doc("cylinder-landing.json")
     logs = {e: {(json.dumps(ln["cell"], sort_keys=True), ln["trial"]): ln["record"]
-                for ln in sweep.unique(_log(f"engines-cylinder-{e}.jsonl"))}
-            for e in ("pybullet", "mujoco")}
+                for ln in sweep.unique(_log(f"engines-cylinder-{e}.jsonl"))} for e in engines}
     spin = {(r["engine"], json.dumps(r["cell"], sort_keys=True), r["trial"]): r
             for r in doc["trials"]}
-    groups: dict[tuple, list[tuple[dict, dict]]] = {}
+    groups: dict[tuple, list[tuple[dict, ...]]] = {}
     for key, rec in logs["pybullet"].items():
-        struck = rec.get("t_strike_s") is not None
         cell = json.loads(key[0])
-        g = (float(cell["theta_deg"]), "strike" if struck else "plain close")
-        groups.setdefault(g, []).append((spin[("pybullet",) + key], spin[("mujoco",) + key]))
+        g = (float(cell["theta_deg"]),
+             "strike" if rec.get("t_strike_s") is not None else "plain close")
+        groups.setdefault(g, []).append(tuple(spin[(e,) + key] for e in engines))
     rows = []
-    for (th, close), pairs in sorted(groups.items()):
-        med = [statistics.median(v for x in pairs if (v := x[i]["landing_tip_spin_rad_s"])
-                                 is not None) for i in (0, 1)]  # those that touched the palm
-        rows.append([f"{th:g}°", close, str(len(pairs)), f"{med[0]:.1f}", f"{med[1]:.1f}",
-                     str(sum(a["caught"] for a, _ in pairs)), str(sum(b["caught"] for _, b in pairs)),
-                     str(sum(a["caught"] != b["caught"] for a, b in pairs))])
-    return table(["θ", "close", "trials", "tipping at landing, pybullet: median [rad/s]",
-                  "MuJoCo", "caught, pybullet", "caught, MuJoCo", "judged differently"], rows)
+    for (th, close), trials in sorted(groups.items()):
+        cells = [f"{th:g}°", close, str(len(trials))]
+        for i in range(3):  # the median over those that touched the palm
+            landed = [t[i]["landing_tip_spin_rad_s"] for t in trials]
+            cells.append(f"{statistics.median(v for v in landed if v is not None):.1f}")
+        cells += [str(sum(t[i]["caught"] for t in trials)) for i in range(3)]
+        cells += [str(sum(t[i]["caught"] != t[2]["caught"] for t in trials)) for i in range(2)]
+        rows.append(cells)
+    return table(["θ", "close", "trials", "tipping at landing [rad/s], median: pybullet",
+                  "`pybullet-tiled`", "MuJoCo", "caught: pybullet", "`pybullet-tiled`",
+                  "MuJoCo", "judged otherwise than in MuJoCo: pybullet", "`pybullet-tiled`"],
+                 rows)
+
+def engines_agreement() -> str:
+    """Issue 13's verdict test: the trials both engines ran on one seed (ideal vision) and
+    of them those judged alike, per log pair: pybullet, and pybullet with the palm in
+    strips, each against MuJoCo (README)."""
+    logs = ("engines-ball-strategy", "engines-ball-alpha0", "engines-cylinder")
+    rows = []
+    for bullet in ("pybullet", "pybullet-tiled"):
+        cells, same, paired = [f"`{bullet}` and MuJoCo"], 0, 0
+        for name in logs:
+            got = sweep.compare_logs(_log(f"{name}-{bullet}.jsonl"), _log(f"{name}-mujoco.jsonl"))
+            k, n = sum(r["same_verdict"] for r in got), sum(r["paired"] for r in got)
+            cells.append(f"{k} of {n}")
+            same, paired = same + k, paired + n
+        cells.append(f"**{same} of {paired} ({100 * same / paired:.0f} %)**")
+        rows.append(cells)
+    return table(["engines (ideal vision, the same seeds)", "ball, strategy", "ball, α_d = 0",
+                  "cylinder", "judged alike"], rows)
 
 
 def model_default() -> str:
@@ -703,7 +726,7 @@ TABLES = {"ball-controls": ball_controls, "free-base": free_base, "ball-strategy
           "cylinder-catch-strikes": cylinder_catch_strikes,
           "cylinder-stagger-gain": cylinder_stagger_gain,
           "cylinder-theta-models": cylinder_theta_models, "referee-phases": referee_phases,
-          "cylinder-landing": cylinder_landing}
+          "cylinder-landing": cylinder_landing, "engines-agreement": engines_agreement}
 
 
 def main(names) -> None:

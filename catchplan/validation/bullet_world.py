@@ -119,6 +119,8 @@ class BulletWorld(World):
     engine = "pybullet"
     can_show = True
     can_film = True
+    #: The palm's collision strips across x (:func:`.hand.palm_tiles`; 1: one box).
+    PALM_TILES = 1
 
     @classmethod
     def require(cls) -> None:
@@ -155,7 +157,7 @@ class BulletWorld(World):
                 contactSlop=0.0, numSolverIterations=50, physicsClientId=c)
             pb.setGravity(0, 0, -GRAVITY, physicsClientId=c)
             with tempfile.NamedTemporaryFile("w", suffix=".urdf", delete=False) as fh:
-                fh.write(hand_mod.urdf(self.spec))
+                fh.write(hand_mod.urdf(self.spec, self.PALM_TILES))
                 path = fh.name
             try:
                 self.hand = pb.loadURDF(path, basePosition=(0, 0, 0), useFixedBase=True,
@@ -378,3 +380,25 @@ class FineBulletWorld(BulletWorld):
         with quiet_stdout():
             self.pb.setPhysicsEngineParameter(contactERP=self.CONTACT_ERP,
                                               physicsClientId=self.client)
+
+
+#: The strips across x of ``pybullet-tiled``'s palm: 8.6 mm wide on the preset's 13.8 cm
+#: palm, each its whole 10 cm depth (16 x 4 tiles landed alike in a probe; 16 x 12 square
+#: ones cost about 4x pybullet's wall time, 16 strips 2.6-5.3x; benchmarks/bench_engines.py).
+TILES = 16
+
+
+class TiledBulletWorld(BulletWorld):
+    """Bullet with the palm's collision box in :data:`TILES` strips across x, registered as
+    the engine ``pybullet-tiled``.
+
+    Bullet finds one contact point between two convex shapes in the first step they touch.
+    A cylinder landing level on the one-box palm meets it at that point alone, and the
+    landing's whole impulse, acting off its centre, tips it (23.5 rad/s at 4.45 m/s, 30 mm
+    from the box's centre, where the catches land; ``docs/probes/cylinder_landing.py``). A
+    palm of strips has the same surface, and the landing finds a point on every strip it
+    touches. Everything else is ``pybullet``'s.
+    """
+
+    engine = "pybullet-tiled"
+    PALM_TILES = TILES

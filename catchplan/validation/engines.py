@@ -67,6 +67,9 @@ ENGINES.register(Engine("mujoco", f"{__package__}.mujoco_world", "MujocoWorld", 
 ENGINES.register(Engine("pybullet-fine", f"{__package__}.bullet_world", "FineBulletWorld", "sim",
                         "pybullet at 256 steps a tick without contact position correction: "
                         "the knock converged (5-10x slower)"))
+ENGINES.register(Engine("pybullet-tiled", f"{__package__}.bullet_world", "TiledBulletWorld",
+                        "sim", "pybullet with the palm's collision in 16 strips: a level landing "
+                               "finds a contact point on each (not one for the palm)"))
 
 #: The engine every command uses unless told otherwise.
 DEFAULT_ENGINE = "pybullet"

@@ -205,16 +205,43 @@ def _finger_links(prefix: str, parent: str, xyz, rpy, bend_axis, spec: HandSpec,
     return "".join(out)
 
 
-def urdf(spec: HandSpec) -> str:
+def palm_tiles(spec: HandSpec, nx: int, ny: int = 1) -> list[tuple[tuple[float, float, float],
+                                                                  tuple[float, float, float]]]:
+    """The palm's box as ``nx`` x ``ny`` tiles (along x and y): (centre, size) per tile [m],
+    the palm link's frame. Their union is the palm; 1 x 1 is the palm itself."""
+    px, py, pz = palm_size(spec)
+    y0 = spec.hand.palm_centre_y
+    return [((-px / 2 + (i + 0.5) * px / nx, y0 - py / 2 + (j + 0.5) * py / ny, -pz / 2),
+             (px / nx, py / ny, pz)) for i in range(nx) for j in range(ny)]
+
+
+def _tiled_palm(link: str, spec: HandSpec, nx: int) -> str:
+    """``link`` (the palm's text) with its one collision box replaced by ``nx`` strips
+    across x (:func:`palm_tiles`)."""
+    start = link.index("    <collision>")
+    end = link.index("</collision>\n", start) + len("</collision>\n")
+    tiles = "".join(f'    <collision><origin xyz="{" ".join(_fmt(v) for v in c)}"/><geometry>'
+                    f'<box size="{" ".join(_fmt(v) for v in size)}"/></geometry></collision>\n'
+                    for c, size in palm_tiles(spec, nx))
+    return link[:start] + tiles + link[end:]
+
+
+def urdf(spec: HandSpec, palm_tiles_x: int = 1) -> str:
     """The hand as URDF text. Inertias are meant to be loaded with
     ``URDF_USE_INERTIA_FROM_FILE`` (they include the rotor inertia). A URDF has no joint
-    armature: ``hand.rotor_armature = 1`` is refused."""
+    armature: ``hand.rotor_armature = 1`` is refused. ``palm_tiles_x`` > 1 gives the palm's
+    collision as that many strips across x (:func:`palm_tiles`, the palm's whole depth in
+    y; the same surface, its visual and inertia unchanged): Bullet then finds a contact
+    point per strip a level body lands on in the first step, instead of one for the whole
+    box (docs/design.md, "Simulator facts")."""
     refuse_armature(spec)
     px, py, pz = palm_size(spec)
     box = f'<box size="{_fmt(px)} {_fmt(py)} {_fmt(pz)}"/>'
     palm = _link("palm", spec.hand.palm_mass, -pz / 2, PALM_INERTIA, box, -pz / 2,
                  rgba="0.3 0.3 0.35 1" if spec.hand.palm else "0.3 0.3 0.35 0.25",
                  origin_y=spec.hand.palm_centre_y, collide=bool(spec.hand.palm))
+    if palm_tiles_x > 1 and spec.hand.palm:
+        palm = _tiled_palm(palm, spec, palm_tiles_x)
     parts = [
         '<?xml version="1.0"?>\n',
         f'<!-- catchplan hand: l1={_fmt(spec.l1)} l2={_fmt(spec.l2)} base={_fmt(spec.base)} m, '

@@ -16,9 +16,10 @@ Two parts:
     separates alike); the table gives the tipping spin right after the bounce, and for
     pybullet the number of contact points it reported in the first step that touched.
 ``trials``
-    Every trial of the two committed logs replayed (same seed and set-up, checked to give
-    the logged record), the tipping spin read the tick after the cylinder's first touch of
-    the palm, beside both engines' verdicts.
+    Every trial of the committed logs replayed (same seed and set-up, checked to give the
+    logged record), the tipping spin read the tick after the cylinder's first touch of
+    the palm, beside the verdicts: each engine's log, and ``engines-cylinder-pybullet-
+    tiled.jsonl``, the same sweep in ``pybullet-tiled`` (the palm's collision in strips).
 
 Found (``figures/cylinder-landing.json``): alone, Bullet reports one contact point in the
 first touching step and the cylinder tips in proportion to its centre's distance from it
@@ -56,13 +57,15 @@ from catchplan.validation.engines import open_world
 import numpy as np  # noqa: E402  (after catchplan)
 
 ENGINES = ("pybullet", "mujoco")
+#: The logs whose trials are replayed: each engine's, and pybullet's with the palm in strips.
+LOGGED = (*ENGINES, "pybullet-tiled")
 #: The landing speed of the catches [m/s] (1 m drop, 4.4-4.5 m/s at the palm).
 SPEED = 4.45
 THETAS = (0.0, 10.0, 20.0)
 #: The centre's offsets along the axis from the box's centre [mm]; the catches land about
 #: 30 mm off the palm's centre (the grasp lies between the side fingers and the middle one).
 OFFSETS_MM = (0.0, 2.0, 5.0, 10.0, 30.0)
-LOGS = {e: Path(f"figures/engines-cylinder-{e}.jsonl") for e in ENGINES}
+LOGS = {e: Path(f"figures/engines-cylinder-{e}.jsonl") for e in LOGGED}
 
 
 def tip_spin(world, body) -> float:
@@ -138,7 +141,7 @@ def main(argv=None) -> int:
     a = ap.parse_args(argv)
     drops = [(e, th, dx) for e in ENGINES for th in THETAS for dx in OFFSETS_MM]
     jobs = []
-    for e in ENGINES:
+    for e in LOGGED:
         lines = sweep.read_log(LOGS[e])[0]
         if a.limit:
             lines = lines[:a.limit]
@@ -152,30 +155,33 @@ def main(argv=None) -> int:
         pts = "" if r["first_contact_points"] is None else f"  points {r['first_contact_points']}"
         print(f"  {r['engine']:9s} theta {r['theta_deg']:4.0f}  offset {r['offset_mm']:4.1f} mm"
               f"  e {r['restitution']:.3f}  spin {r['tip_spin_rad_s']:6.2f}{pts}")
-    by = {e: {_key(r): r for r in trial_rows if r["engine"] == e} for e in ENGINES}
-    both = sorted(set(by["pybullet"]) & set(by["mujoco"]))
-    groups: dict[str, list[tuple[float, float]]] = {}
-    for k in both:
-        pb_, mj = by["pybullet"][k], by["mujoco"][k]
-        name = ("both caught" if pb_["caught"] and mj["caught"] else
-                "pybullet only lost" if mj["caught"] else
-                "MuJoCo only lost" if pb_["caught"] else "both lost")
-        groups.setdefault(name, []).append((pb_["landing_tip_spin_rad_s"],
-                                            mj["landing_tip_spin_rad_s"]))
-    print(f"\n{len(both)} trials in both logs; replayed to the logged record: "
-          f"{sum(r['replays_the_log'] for r in trial_rows)} of {len(trial_rows)}")
+    by = {e: {_key(r): r for r in trial_rows if r["engine"] == e} for e in LOGGED}
+    print(f"\nreplayed to the logged record: {sum(r['replays_the_log'] for r in trial_rows)} "
+          f"of {len(trial_rows)}")
     summary = []
-    for name, pairs in sorted(groups.items()):
-        row = {"verdicts": name, "trials": len(pairs)}
-        for i, e in enumerate(ENGINES):
-            xs = [x[i] for x in pairs if x[i] is not None]
-            row[e] = {"median": round(statistics.median(xs), 2) if xs else None,
-                      "max": round(max(xs), 2) if xs else None,
-                      "over_5_rad_s": sum(x > 5.0 for x in xs), "landed": len(xs)}
-        summary.append(row)
-        print(f"  {name:20s} {len(pairs):4d} trials; landing tip spin, median (max), > 5 rad/s: "
-              + "; ".join(f"{e} {row[e]['median']} ({row[e]['max']}), {row[e]['over_5_rad_s']}"
-                          for e in ENGINES))
+    for bullet in ("pybullet", "pybullet-tiled"):
+        both = sorted(set(by[bullet]) & set(by["mujoco"]))
+        groups: dict[str, list[tuple[float, float]]] = {}
+        for k in both:
+            pb_, mj = by[bullet][k], by["mujoco"][k]
+            name = ("both caught" if pb_["caught"] and mj["caught"] else
+                    f"{bullet} only lost" if mj["caught"] else
+                    "MuJoCo only lost" if pb_["caught"] else "both lost")
+            groups.setdefault(name, []).append((pb_["landing_tip_spin_rad_s"],
+                                                mj["landing_tip_spin_rad_s"]))
+        print(f"{bullet} against MuJoCo, {len(both)} trials in both logs")
+        for name, pairs in sorted(groups.items()):
+            row = {"against": bullet, "verdicts": name, "trials": len(pairs)}
+            for i, e in enumerate((bullet, "mujoco")):
+                xs = [x[i] for x in pairs if x[i] is not None]
+                row[e] = {"median": round(statistics.median(xs), 2) if xs else None,
+                          "max": round(max(xs), 2) if xs else None,
+                          "over_5_rad_s": sum(x > 5.0 for x in xs), "landed": len(xs)}
+            summary.append(row)
+            print(f"  {name:26s} {len(pairs):4d} trials; landing tip spin, median (max), "
+                  f"> 5 rad/s: " + "; ".join(f"{e} {row[e]['median']} ({row[e]['max']}), "
+                                             f"{row[e]['over_5_rad_s']}"
+                                             for e in (bullet, "mujoco")))
     doc = {"command": "python docs/probes/cylinder_landing.py " + " ".join(sys.argv[1:]),
            "landing_speed_m_s": SPEED, "drops": drop_rows, "summary": summary,
            "trials": trial_rows}

@@ -54,3 +54,38 @@ def test_a_logged_plain_close_pybullet_lost_lands_tipping(probe):
     assert not rows["pybullet"]["caught"] and rows["mujoco"]["caught"]
     assert rows["pybullet"]["landing_tip_spin_rad_s"] > 20.0
     assert rows["mujoco"]["landing_tip_spin_rad_s"] < 0.5
+
+
+def test_the_palms_tiles_are_the_palm():
+    """``hand.palm_tiles``: the tiles cover the palm's box exactly, without overlap; the
+    hand's URDF takes strips across x."""
+    from catchplan.params import load
+    from catchplan.validation import hand as H
+
+    spec = H.spec_from(load())
+    px, py, pz = H.palm_size(spec)
+    ((centre, size),) = H.palm_tiles(spec, 1)
+    assert centre == pytest.approx((0.0, spec.hand.palm_centre_y, -pz / 2), abs=1e-15)
+    assert size == (px, py, pz)
+    tiles = H.palm_tiles(spec, 16, 3)
+    assert len(tiles) == 16 * 3
+    assert sum(sx * sy * sz for _, (sx, sy, sz) in tiles) == pytest.approx(px * py * pz, rel=1e-12)
+    lo = [min(c[k] - s[k] / 2 for c, s in tiles) for k in range(3)]
+    hi = [max(c[k] + s[k] / 2 for c, s in tiles) for k in range(3)]
+    assert lo == pytest.approx([-px / 2, spec.hand.palm_centre_y - py / 2, -pz])
+    assert hi == pytest.approx([px / 2, spec.hand.palm_centre_y + py / 2, 0.0], abs=1e-15)
+    assert H.urdf(spec, 1) == H.urdf(spec)  # one tile: the records' hand, to the byte
+    text = H.urdf(spec, 16)
+    palm = text[text.index('<link name="palm">'):text.index("</link>")]
+    assert palm.count("<collision>") == 16 and palm.count("<visual>") == 1
+
+
+def test_a_tiled_palm_lands_the_cylinder_level(probe):
+    """The same logged trial in ``pybullet-tiled``: the palm's first touch finds a point on
+    each strip under the cylinder, which lands level and is caught (pybullet's one box: 25
+    rad/s, lost; the test above)."""
+    line = sweep.read_log(ROOT / "figures" / "engines-cylinder-pybullet.jsonl")[0][11]
+    tiled = {**line, "setup": {**line["setup"], "engine": "pybullet-tiled"}}
+    row = probe.replay(("pybullet-tiled", 11, tiled))
+    assert row["landing_tip_spin_rad_s"] < 0.5
+    assert row["caught"] and not line["record"]["caught"]
