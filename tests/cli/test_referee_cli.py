@@ -283,6 +283,11 @@ def test_the_committed_phase_documents_cases_by_hand(runner, name, n):
     counts = summary["within_spread"]
     assert all(c["cases"] == n for c in counts.values())
     assert counts["paper"]["within"] < n
+    # the text table gives each engine's range over the phases
+    text = run(runner, "referee", "--summary", str(doc_path), "--cases").stdout
+    c = summary["cases"][-1]
+    lo, hi = min(c["measured"]["mujoco"]), max(c["measured"]["mujoco"])
+    assert f"{lo:.2f}..{hi:.2f}" in text
 
 
 def test_plot_referee_draws_a_phased_document_as_its_mean_and_every_phase():
