@@ -196,7 +196,7 @@ def spread(rows: Sequence[dict], target: str) -> list[dict]:
     r"""Per case (the rows that differ only in engine and phase): the engines' measured
     values (a list per engine where it ran several phases), their spread (largest -
     smallest over every engine and phase; in % of the mean for a relative quantity; NaN
-    unless two engines measured), every model's largest |error| over the engines and
+    unless two engines measured), every model's largest absolute error over the engines and
     phases, and whether that error is within the spread
     (issue 13's test of a model against the engines' disagreement):
 
@@ -248,7 +248,7 @@ def model_errors(rows: Sequence[dict], target: str, against: str | None = None,
                  by: str = "engine") -> list[dict]:
     """Per group (the rows' ``by``: an engine, or a sweep's cell) and model, over the rows
     where both the measurement and the prediction exist: the number of cases, the mean
-    error, the mean and largest |error|, how many are within the target's ``tolerance``
+    error, the mean and largest absolute error, how many are within the target's ``tolerance``
     (1 deg for the ball's U_alpha, 10 % for the cylinder's omega), and against the model
     ``against`` (default: the target's default) on the same cases: in how many this one is
     the closer (``closer``, of the untied) and the sign test's two-sided p -- the table that
