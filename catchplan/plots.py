@@ -620,20 +620,9 @@ def fig_referee(docs: Sequence[tuple[str, dict]], layout: dict, model: str = "co
                         and (g is None or r[group] == g) and r["error"].get(model) is not None]
                 if not rows:
                     continue
-                at: dict[float, list[float]] = {}  # a case's errors, one per phase
-                for r in rows:
-                    at.setdefault(r[x], []).append(r["error"][model])
                 color = cmap(gi / max(len(groups) - 1, 1)) if group else "k"
                 name = f"{engine}, {layout['group_label'].format(g)}" if group else engine
-                if all(len(v) == 1 for v in at.values()):
-                    ax.plot(list(at), [v[0] for v in at.values()], line, marker=mark, ms=4,
-                            lw=1.1, color=color, label=name)
-                    continue
-                # several touch phases a case: each phase a mark, the line through their mean
-                ax.plot(list(at), [sum(v) / len(v) for v in at.values()], line, lw=1.1,
-                        color=color, label=f"{name} (mean over the phases)")
-                ax.plot([k for k, v in at.items() for _ in v], [y for v in at.values() for y in v],
-                        mark, ms=3.5, mfc="none", color=color)
+                _referee_errors(ax, rows, x, model, (line, mark), color, name)
         ax.axhline(0.0, color="0.6", lw=0.8)
         if layout["band"]:
             ax.axhspan(-layout["band"], layout["band"], color="0.92", zorder=0)
@@ -652,6 +641,25 @@ def fig_referee(docs: Sequence[tuple[str, dict]], layout: dict, model: str = "co
              f"{layout['quantity']} against {model}")
     fig.suptitle(textwrap.fill(title, int(fig.get_figwidth() * 13)), fontsize=9)
     return fig
+
+
+def _referee_errors(ax, rows: Sequence[dict], x: str, model: str, style: tuple[str, str],
+                    color, name: str) -> None:
+    """One engine's (one group's) errors of ``model`` against ``x``: a line with marks, or
+    where a case ran at several touch phases, an open mark per phase and the line through
+    their mean. ``style``: (line style, marker)."""
+    line, mark = style
+    at: dict[float, list[float]] = {}  # a case's errors, one per phase
+    for r in rows:
+        at.setdefault(r[x], []).append(r["error"][model])
+    if all(len(v) == 1 for v in at.values()):
+        ax.plot(list(at), [v[0] for v in at.values()], line, marker=mark, ms=4, lw=1.1,
+                color=color, label=name)
+        return
+    ax.plot(list(at), [sum(v) / len(v) for v in at.values()], line, lw=1.1, color=color,
+            label=f"{name} (mean over the phases)")
+    ax.plot([k for k, v in at.items() for _ in v], [y for v in at.values() for y in v], mark,
+            ms=3.5, mfc="none", color=color)
 
 
 def referee_label(doc: dict) -> str:
