@@ -629,18 +629,23 @@ def fig_referee(docs: Sequence[tuple[str, dict]], layout: dict, model: str = "co
         ax.set_title(textwrap.fill(label, 48), fontsize=8)
         ax.set_xlabel(layout["x_label"])
     axes[0].set_ylabel(f"measured - {model} {layout['y_label']}")
-    legend: dict[str, Any] = {}  # every panel's lines, each label once
-    for ax in axes:
-        for h, lab in zip(*ax.get_legend_handles_labels()):
-            legend.setdefault(lab, h)
-    fig.legend(list(legend.values()), list(legend), fontsize=6, ncol=4 if group else 2,
-               loc="outside lower center", frameon=False)
+    _shared_legend(fig, axes, ncol=4 if group else 2)
     target = str(docs[0][1].get("target", "")).capitalize()
     engines = list(dict.fromkeys(e for _, d in docs for e in d["engines"]))
     title = (f"{target}: {layout['what']} alone in {' and '.join(engines)}, "
              f"{layout['quantity']} against {model}")
     fig.suptitle(textwrap.fill(title, int(fig.get_figwidth() * 13)), fontsize=9)
     return fig
+
+
+def _shared_legend(fig, axes, ncol: int) -> None:
+    """One legend below the panels: every panel's lines, each label once."""
+    legend: dict[str, Any] = {}
+    for ax in axes:
+        for h, lab in zip(*ax.get_legend_handles_labels()):
+            legend.setdefault(lab, h)
+    fig.legend(list(legend.values()), list(legend), fontsize=6, ncol=ncol,
+               loc="outside lower center", frameon=False)
 
 
 def _referee_errors(ax, rows: Sequence[dict], x: str, model: str, style: tuple[str, str],
