@@ -233,18 +233,23 @@ def integrate(theta: float, p: Params, tip_velocities: Sequence[np.ndarray | Non
 
 
 def _run(strikers: Sequence[_Striker], cyl: _Cylinder, mu: float, lim: float,
-         dt: float) -> None:
-    """Step the contacts, then the servos, until every contact has separated."""
+         dt: float, starts: Sequence[float] | None = None) -> None:
+    """Step the contacts, then the servos, until every contact has separated. ``starts``
+    [s]: when each striker's contact begins (a probe's staggered strikes; None: all at
+    once); a striker does nothing before its start."""
     if not strikers:
         return
     contacts = [_Contact(s) for s in strikers]
     v, w = cyl.v.tolist(), cyl.w.tolist()
-    for _ in range(int(MAX_DURATIONS * STEPS)):
-        for c in contacts:
+    late = 0 if starts is None else int(max(starts) / dt) + 1
+    for k in range(int(MAX_DURATIONS * STEPS) + late):
+        live = contacts if starts is None else [c for c, t0 in zip(contacts, starts)
+                                                if k * dt >= t0 - 1e-12]
+        for c in live:
             c.step(v, w, cyl.mass, mu, dt)
-        for c in contacts:
+        for c in live:
             c.servo(lim, dt)
-        if all(c.opening(v, w) for c in contacts):
+        if len(live) == len(contacts) and all(c.opening(v, w) for c in contacts):
             break
     for c in contacts:
         c.store()

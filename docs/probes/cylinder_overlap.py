@@ -20,7 +20,7 @@ speed, stagger and theta), three readings that might lie between:
     `staggered` with each striker's own 3 x 3 mobility (`chain`'s) for the scalar mass.
 
 Found (2 cores, the pinned numerics; within 10 % of 352): `staggered` 319;
-``compliant-staggered`` 138-243 over durations of 0.0625-1 ms, servo on or off;
+``compliant-staggered`` 138-269 over durations of 0.0625-1 ms, servo on or off;
 ``recontact`` 212; ``chain-staggered`` 315. The probe takes each cell's theta, the record
 the axis angle measured at the first touch, so the records' `staggered` values come back
 to 1e-4 of the measured omega in all but one strike (at 50 deg, 0.94 ms apart, on a
@@ -81,19 +81,10 @@ def compliant_staggered(th, p, tips, fall, elevation, stagger, duration, servo) 
                      b.normals[i], b.rho[i], b.basis(i)[1:], c.mass, b.W, w_s) for i in b.active]
     C._springs(st, c.e, duration)
     start = {0: max(0.0, -stagger), 1: max(0.0, stagger)}
-    contacts = [(C._Contact(s), start[i]) for s, i in zip(st, b.active)]
-    v, w = [0.0, 0.0, -fall], [0.0, 0.0, 0.0]
-    dt = duration / C.STEPS
-    lim = p.hand.torque_limit if servo else 0.0
-    for k in range(int(12 * C.STEPS)):
-        live = [ct for ct, t0 in contacts if k * dt >= t0 - 1e-12]
-        for ct in live:
-            ct.step(v, w, c.mass, c.mu, dt)
-        for ct in live:
-            ct.servo(lim, dt)
-        if len(live) == len(contacts) and all(ct.opening(v, w) for ct, _ in contacts):
-            break
-    return -w[2]
+    cyl = C._Cylinder(np.array([0.0, 0.0, -fall]), np.zeros(3), c.mass)
+    C._run(st, cyl, c.mu, p.hand.torque_limit if servo else 0.0, duration / C.STEPS,
+           [start[i] for i in b.active])
+    return float(-cyl.w[2])
 
 
 def recontact(th, p, tips, fall, elevation, first, most: int = 20) -> float:
