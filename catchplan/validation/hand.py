@@ -35,6 +35,7 @@ mass anyway.
 from __future__ import annotations
 
 import math
+from collections.abc import Sequence
 from dataclasses import dataclass
 
 from catchplan.params import Finger, Hand, Params
@@ -137,7 +138,10 @@ def _fmt(x: float) -> str:
 
 def _link(name: str, mass: float, com_z: float, inertia: tuple[float, float, float],
           geometry: str = "", origin_z: float = 0.0, rgba: str = "0.6 0.6 0.65 1",
-          origin_y: float = 0.0, collide: bool = True) -> str:
+          origin_y: float = 0.0, collide: bool = True,
+          collision: Sequence[tuple[str, str]] | None = None) -> str:
+    """A URDF link; its collision is the visual's ``geometry`` unless ``collision`` gives
+    (origin xyz, geometry) pairs instead."""
     ixx, iyy, izz = (_fmt(v) for v in inertia)
     vis = col = ""
     if geometry:
@@ -145,7 +149,9 @@ def _link(name: str, mass: float, com_z: float, inertia: tuple[float, float, flo
         vis = (f'    <visual>{at}<geometry>{geometry}</geometry>'
                f'<material name="{name}_mat"><color rgba="{rgba}"/></material></visual>\n')
         if collide:
-            col = f'    <collision>{at}<geometry>{geometry}</geometry></collision>\n'
+            col = "".join(f'    <collision><origin xyz="{xyz}"/><geometry>{g}</geometry>'
+                          f'</collision>\n' for xyz, g in collision) if collision else \
+                f'    <collision>{at}<geometry>{geometry}</geometry></collision>\n'
 
     return (f'  <link name="{name}">\n'
             f'    <inertial><origin xyz="0 0 {_fmt(com_z)}"/><mass value="{_fmt(mass)}"/>'
@@ -215,15 +221,10 @@ def palm_tiles(spec: HandSpec, nx: int, ny: int = 1) -> list[tuple[tuple[float, 
              (px / nx, py / ny, pz)) for i in range(nx) for j in range(ny)]
 
 
-def _tiled_palm(link: str, spec: HandSpec, nx: int) -> str:
-    """``link`` (the palm's text) with its one collision box replaced by ``nx`` strips
-    across x (:func:`palm_tiles`)."""
-    start = link.index("    <collision>")
-    end = link.index("</collision>\n", start) + len("</collision>\n")
-    tiles = "".join(f'    <collision><origin xyz="{" ".join(_fmt(v) for v in c)}"/><geometry>'
-                    f'<box size="{" ".join(_fmt(v) for v in size)}"/></geometry></collision>\n'
-                    for c, size in palm_tiles(spec, nx))
-    return link[:start] + tiles + link[end:]
+def _tile_boxes(spec: HandSpec, nx: int) -> list[tuple[str, str]]:
+    """``nx`` strips across x (:func:`palm_tiles`) as (origin xyz, box) for :func:`_link`."""
+    return [(" ".join(_fmt(v) for v in c), f'<box size="{" ".join(_fmt(v) for v in size)}"/>')
+            for c, size in palm_tiles(spec, nx)]
 
 
 def urdf(spec: HandSpec, palm_tiles_x: int = 1) -> str:
@@ -239,9 +240,8 @@ def urdf(spec: HandSpec, palm_tiles_x: int = 1) -> str:
     box = f'<box size="{_fmt(px)} {_fmt(py)} {_fmt(pz)}"/>'
     palm = _link("palm", spec.hand.palm_mass, -pz / 2, PALM_INERTIA, box, -pz / 2,
                  rgba="0.3 0.3 0.35 1" if spec.hand.palm else "0.3 0.3 0.35 0.25",
-                 origin_y=spec.hand.palm_centre_y, collide=bool(spec.hand.palm))
-    if palm_tiles_x > 1 and spec.hand.palm:
-        palm = _tiled_palm(palm, spec, palm_tiles_x)
+                 origin_y=spec.hand.palm_centre_y, collide=bool(spec.hand.palm),
+                 collision=_tile_boxes(spec, palm_tiles_x) if palm_tiles_x > 1 else None)
     parts = [
         '<?xml version="1.0"?>\n',
         f'<!-- catchplan hand: l1={_fmt(spec.l1)} l2={_fmt(spec.l2)} base={_fmt(spec.base)} m, '
