@@ -301,15 +301,18 @@ def _replay(path, line_no, substeps, gui, frames_dir, fmt, engine=None) -> None:
     sim = sweep.sim_target(job.target)
     rec = sim.run(p, trial, substeps=substeps, gui=gui, frames=frames_dir is not None)
     got = rec.to_json()
-    same = got == line["record"]
+    same = sweep.as_logged(got, line["record"]) == line["record"]
+    added = sweep.added_since(got, line["record"]) if same else []
+    grown = f" (this version adds {', '.join(added)})" if added else ""
     if frames_dir is not None and rec.frames:
         _replay_frames(sim, rec, Path(frames_dir), line_no)
     if job.engine != logged or substeps is not None:
         steps = f" at {substeps} steps a tick" if substeps is not None else ""
         note(f"line {line_no} run again in {job.engine}{steps} (the log's: {logged}, "
-             f"its default step): {'the same record' if same else 'a different record'}")
+             f"its default step): {'the same record' + grown if same else 'a different record'}")
     else:
-        note(f"line {line_no} replayed: {'the same record' if same else 'a DIFFERENT record'}")
+        note(f"line {line_no} replayed: "
+             f"{'the same record' + grown if same else 'a DIFFERENT record'}")
     if fmt == "json":
         from catchplan.versions import versions
 

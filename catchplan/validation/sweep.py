@@ -142,8 +142,37 @@ def _run_job(job: Job) -> dict:
 
 def replay(line: dict) -> dict:
     """The record the job of a log line gives when it is run again now (compare it with
-    ``line["record"]``: same seed, same set-up, same record)."""
+    ``line["record"]`` by :func:`as_logged`: same seed, same set-up, same record)."""
     return _run_job(job_from_line(line))["record"]
+
+
+#: A record's fields that hold a value per registered model (a model registered after a
+#: record was written adds its own value to each).
+PER_MODEL = ("alpha_at_contact_deg", "alpha_at_finger_deg", "omega_at_contact_rad_s",
+             "omega_pred_rad_s", "impulse_pred_N_s", "omega_from_impulse_rad_s")
+
+
+def as_logged(got: dict, logged: dict) -> dict:
+    """``got`` cut to what ``logged`` holds: the fields records gained after ``logged`` was
+    written left out, and the per-model fields (:data:`PER_MODEL`) cut to the models it
+    has. Records grow, never change (docs/design.md): a record replays when
+    ``as_logged(got, logged) == logged``, every committed field and every older model's
+    value bit for bit."""
+    out = {k: v for k, v in got.items() if k in logged}
+    for key in PER_MODEL:
+        if isinstance(logged.get(key), dict) and isinstance(got.get(key), dict):
+            out[key] = {m: got[key][m] for m in logged[key] if m in got[key]}
+    return out
+
+
+def added_since(got: dict, logged: dict) -> list[str]:
+    """What ``got`` holds that ``logged`` does not: new fields, and ``field.model`` for
+    each model's value new to a per-model field."""
+    out = [k for k in got if k not in logged]
+    for key in PER_MODEL:
+        if isinstance(logged.get(key), dict) and isinstance(got.get(key), dict):
+            out += [f"{key}.{m}" for m in got[key] if m not in logged[key]]
+    return out
 
 
 #: How every log line starts (``json.dumps`` of a line dict): a last line without its

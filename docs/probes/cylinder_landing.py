@@ -125,7 +125,7 @@ def replay(job: tuple[str, int, dict]) -> dict:
     old = line["record"]
     return {"engine": engine, "line": index + 1, "cell": line["cell"], "trial": line["trial"],
             "caught": rec["caught"], "reason": rec["reason"],
-            "replays_the_log": all(rec.get(k) == old[k] for k in old),
+            "replays_the_log": sweep.as_logged(rec, old) == old,
             "landing_tip_spin_rad_s": seen.get("spin"), "landing_t_ms": seen.get("t_ms")}
 
 

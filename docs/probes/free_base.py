@@ -138,7 +138,7 @@ def main(argv=None) -> int:
         t[v] = {**_verdict(res["record"]), "R_base_deg_every_25ms": res["R_base_deg_every_25ms"]}
         if v == "servoed":
             old = lines[i]["record"]  # every field it has (a newer record has more)
-            t[v]["replays_the_log"] = all(res["record"].get(k) == old[k] for k in old)
+            t[v]["replays_the_log"] = sweep.as_logged(res["record"], old) == old
     rows = [trials[i] for i in rested]
     doc = {"log": str(a.log), "kick_deg": math.degrees(KICK), "trials": rows,
            "command": "python docs/probes/free_base.py " + " ".join(sys.argv[1:])}

@@ -5,7 +5,7 @@ A change meant to keep behaviour keeps these; a change of results regenerates th
 committed records (figures/README.md has the commands) and these with them.
 
 A model registered after a record was written adds its own prediction to the replayed
-record (the fields of :data:`PER_MODEL`: a value per registered model), and a field added
+record (the fields of :data:`sweep.PER_MODEL`: a value per registered model), and a field added
 to the records after it was written is new to it; neither changes anything else: every
 field of the committed record, every older model's prediction included, must come back
 bit for bit.
@@ -77,21 +77,25 @@ CASES = [
 ]
 
 
-#: A record's fields that hold a value per registered model.
-PER_MODEL = ("alpha_at_contact_deg", "alpha_at_finger_deg", "omega_at_contact_rad_s", "omega_pred_rad_s",
-             "impulse_pred_N_s", "omega_from_impulse_rad_s")
-
-
 def _as_committed(got: dict, want: dict) -> dict:
-    """``got`` with the per-model fields cut to the models ``want`` has (the models
-    registered since add to them; they must not change them), and without the fields
-    records gained after ``want`` was written (they add; every committed field stays)."""
-    out = {k: v for k, v in got.items() if k in want}
-    for key in PER_MODEL:
+    """``got`` as the committed record ``want`` has it (:func:`sweep.as_logged`); every
+    model ``want`` has must still be there."""
+    for key in sweep.PER_MODEL:
         if isinstance(want.get(key), dict) and isinstance(got.get(key), dict):
             assert set(want[key]) <= set(got[key]), key
-            out[key] = {m: got[key][m] for m in want[key]}
-    return out
+    return sweep.as_logged(got, want)
+
+
+def test_a_grown_record_is_the_logged_one_and_names_what_it_adds():
+    logged = {"seed": 1, "omega_at_contact_rad_s": {"coulomb": 1.5}, "caught": True}
+    got = {"seed": 1, "omega_at_contact_rad_s": {"coulomb": 1.5, "cascade": 1.7},
+           "caught": True, "strike_dt_ms": 0.1}
+    assert sweep.as_logged(got, logged) == logged
+    assert sweep.added_since(got, logged) == ["strike_dt_ms", "omega_at_contact_rad_s.cascade"]
+    moved = dict(got, omega_at_contact_rad_s={"coulomb": 1.5000001, "cascade": 1.7})
+    assert sweep.as_logged(moved, logged) != logged  # an older model's value moved
+    lost = dict(got, omega_at_contact_rad_s={"cascade": 1.7})
+    assert sweep.as_logged(lost, logged) != logged  # an older model's value gone
 
 
 @pytest.mark.parametrize("name,line_no", [(n, k) for n, want in CASES for k in _pick(n, want)])
