@@ -339,7 +339,7 @@ def fig_omega_theta(p: Params, thetas: np.ndarray, mus: Sequence[float] = (0.2, 
     for i, (name, m) in enumerate(plain):
         ax.plot(deg, [m.omega_per_impulse(t, p) for t in thetas], color=f"C{i}", label=name)
     # the friction models: a colour per mu, a line style per model; a model whose curves
-    # are another's to the bit (``staggered``'s planned strikes are ``coulomb``'s) shares
+    # are another's to the bit (``staggered``'s and ``cascade``'s planned strikes are ``coulomb``'s) shares
     # its lines and its label
     styles = ("--", ":", "-.", (0, (5, 1, 1, 1, 1, 1)))
     drawn: list[tuple[list[str], list[list[float]]]] = []

@@ -409,7 +409,7 @@ def engines_ball() -> str:
 def cylinder_referee() -> str:
     """The strikes alone, per theta, every model's error in both engines (docs/engines.md)."""
     doc = _doc("referee-cylinder.json")
-    models = ["coulomb", "staggered", "chain", "compliant", "normal", "paper", "push"]
+    models = ["coulomb", "cascade", "staggered", "chain", "compliant", "normal", "paper", "push"]
     by: dict[float, dict[str, dict]] = {}
     for r in doc["records"]:
         by.setdefault(float(r["theta_deg"]), {})[r["engine"]] = r
@@ -440,7 +440,7 @@ def referee_phases() -> str:
              "ball, at the contact"),
             ("ball", "referee-ball.json", "referee-ball-phases.json", "routh",
              "ball, at the finger as it was"),
-            ("cylinder", "referee-cylinder.json", "referee-cylinder-phases.json", "staggered",
+            ("cylinder", "referee-cylinder.json", "referee-cylinder-phases.json", "cascade",
              "cylinder, θ = 20°–50°")):
         where = "finger" if "finger" in label else "contact"
         rs = referee.spec(target)
@@ -515,8 +515,8 @@ def engines_agreement() -> str:
 
 def model_default() -> str:
     """Every model's mean (largest) error per target and engine (docs/engines.md)."""
-    models = ["coulomb", "staggered", "paper", "routh", "stronge", "compliant", "chain", "normal",
-              "push"]
+    models = ["coulomb", "cascade", "staggered", "paper", "routh", "stronge", "compliant", "chain",
+              "normal", "push"]
     rows = []
     for name, target, label, engines in (
             ("referee-ball.json", "ball", "", ("pybullet", "mujoco")),
@@ -620,7 +620,7 @@ def _catch_error(rec: dict, model: str) -> float:
 def cylinder_catch_strikes() -> str:
     """Every model's error at the in-step strikes (both within 1 ms) of whole catches, per
     theta over every scatter (README, issue 12's table)."""
-    models = ["coulomb", "staggered", "chain", "compliant", "normal", "paper", "push"]
+    models = ["coulomb", "cascade", "staggered", "chain", "compliant", "normal", "paper", "push"]
     rows = [{"cell": f"{th:g}", "error": {m: _catch_error(rec, m)
                                           for m in rec["omega_at_contact_rad_s"]}}
             for th, rec in _catch_strikes()]
@@ -638,26 +638,36 @@ def cylinder_catch_strikes() -> str:
                                              if m == "coulomb" else f"`{m}`" for m in models], out)
 
 
-def cylinder_stagger_gain() -> str:
+def _strike_gain(a: str, b: str) -> str:
     """Per theta, the catches' in-step strikes within 10 % of the measured omega under
-    ``staggered`` and ``coulomb``, paired (exact McNemar: a sign test on the strikes only
-    one of them meets), from ``cylinder-scatter.jsonl`` (README)."""
+    models ``a`` and ``b``, paired (exact McNemar: a sign test on the strikes only one of
+    them meets), from ``cylinder-scatter.jsonl`` (README)."""
     from catchplan.stats import sign_test
 
     by: dict[float, list[tuple[bool, bool]]] = {}
     for th, rec in _catch_strikes():
-        ok = [abs(_catch_error(rec, m)) <= 10.0 for m in ("staggered", "coulomb")]
+        ok = [abs(_catch_error(rec, m)) <= 10.0 for m in (a, b)]
         by.setdefault(th, []).append((ok[0], ok[1]))
     rows = []
     every = [x for v in by.values() for x in v]
     for th, pairs in sorted(by.items()) + [(math.nan, every)]:
-        s_only = sum(a and not b for a, b in pairs)
-        c_only = sum(b and not a for a, b in pairs)
+        a_only = sum(x and not y for x, y in pairs)
+        b_only = sum(y and not x for x, y in pairs)
         rows.append(["all" if math.isnan(th) else f"{th:g}°", str(len(pairs)),
-                     str(sum(a for a, _ in pairs)), str(sum(b for _, b in pairs)),
-                     f"{s_only} / {c_only}", f"{sign_test(s_only, c_only):.2g}"])
-    return table(["θ", "in-step strikes", "`staggered` within 10 %", "`coulomb`",
-                  "only `staggered` / only `coulomb`", "McNemar p"], rows)
+                     str(sum(x for x, _ in pairs)), str(sum(y for _, y in pairs)),
+                     f"{a_only} / {b_only}", f"{sign_test(a_only, b_only):.2g}"])
+    return table(["θ", "in-step strikes", f"`{a}` within 10 %", f"`{b}`",
+                  f"only `{a}` / only `{b}`", "McNemar p"], rows)
+
+
+def cylinder_stagger_gain() -> str:
+    """``staggered`` against ``coulomb`` at the catches' in-step strikes (README)."""
+    return _strike_gain("staggered", "coulomb")
+
+
+def cylinder_cascade_gain() -> str:
+    """``cascade`` against ``staggered`` at the catches' in-step strikes (README)."""
+    return _strike_gain("cascade", "staggered")
 
 
 def cylinder_theta_models() -> str:
@@ -666,7 +676,7 @@ def cylinder_theta_models() -> str:
     (docs/results.md)."""
     import statistics
 
-    models = ["coulomb", "staggered", "normal", "paper", "push", "chain", "compliant"]
+    models = ["coulomb", "cascade", "staggered", "normal", "paper", "push", "chain", "compliant"]
     by: dict[float, list[dict]] = {}
     for name in ("cylinder-theta.json", "cylinder-theta-neg.json"):
         for r in _doc(name)["records"]:
@@ -725,6 +735,7 @@ TABLES = {"ball-controls": ball_controls, "free-base": free_base, "ball-strategy
           "referee-steps-signed": referee_steps_signed, "referee-compliant": referee_compliant,
           "cylinder-catch-strikes": cylinder_catch_strikes,
           "cylinder-stagger-gain": cylinder_stagger_gain,
+          "cylinder-cascade-gain": cylinder_cascade_gain,
           "cylinder-theta-models": cylinder_theta_models, "referee-phases": referee_phases,
           "cylinder-landing": cylinder_landing, "engines-agreement": engines_agreement}
 

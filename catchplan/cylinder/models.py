@@ -14,6 +14,9 @@ the table's columns, ``validate``'s records ("every model's omega") and the plot
 * ``chain`` -- ``coulomb`` with each striker's own 3 x 3 mobility at its contact.
 * ``staggered`` -- ``coulomb`` with the strikes in their measured order: two impacts where
   they are apart (:class:`StaggeredModel`).
+* ``cascade`` -- the strikes in their order and every contact that closes again, the
+  contacts' elevations moving as the cylinder falls past the tips (:class:`CascadeModel`,
+  :mod:`.cascade`).
 
 Omega is :math:`-\dot\theta` [rad/s], positive toward the grasp for :math:`\theta > 0`.
 """
@@ -32,6 +35,7 @@ from ..params import Params
 from ..registry import Registry
 from .contact import (Strike, contact_solve, effective_mass, finger_inverse_mass, push_strike,
                       sequential_solve)
+from .cascade import cascade_solve
 from .geometry import check_theta
 from .strike import striker_mobility
 from .reach import time_in_reach, tip_speed_max
@@ -258,6 +262,24 @@ class StaggeredModel(CoulombModel):
                                 (0.0, 0.0, -fall), elevation=elevation, **fingers)
 
 
+@dataclass(frozen=True)
+class CascadeModel(CoulombModel):
+    """The strikes in their measured order and every contact that closes again within
+    the in-step window, each an exact Coulomb impact at the contact's elevation of the
+    moment (:func:`.cascade.cascade_solve`). A planned strike is both at once and level,
+    so :meth:`strike` and :meth:`turn` (the tables, the plans) are ``coulomb``'s; the
+    sequence enters at the strike that happened."""
+
+    def strike_with(self, theta, p, v1, v2, fall, elevation=(0.0, 0.0),
+                    stagger=0.0) -> Strike:
+        if not math.isfinite(stagger):  # not both struck
+            return super().strike_with(theta, p, v1, v2, fall, elevation)
+        fingers = self.fingers(theta, p)
+        if fingers is None:
+            return _no_strike(self.name)
+        return cascade_solve(abs(theta), p, (v1, v2), stagger, fall, elevation, **fingers)
+
+
 def _no_strike(name: str) -> Strike:
     nan = math.nan
     return Strike(name, nan, (nan, nan), (nan, nan), np.full(3, nan))
@@ -274,10 +296,14 @@ CYLINDER_MODELS.register(StaggeredModel(
     "staggered", "coulomb with the strikes in their measured order: two impacts where the "
                  f"first touches are {OVERLAP * 1e3:g} ms or more apart, the cylinder moving "
                  "between them; both at once where closer"))
+CYLINDER_MODELS.register(CascadeModel(
+    "cascade", "the strikes in their measured order and every contact that closes again, "
+               "each a coulomb impact at the contact's elevation of the moment (the "
+               "cylinder falling past the round tips between impacts)"))
 CYLINDER_MODELS.register(ImpulseModel(
     "paper", "eq 14-15 as printed: push impulse with arm a cos(theta)", _g.strike_paper))
 CYLINDER_MODELS.register(ImpulseModel(
     "normal", "frictionless: impulse along the contact normal, arm a", _g.strike_normal))
 CYLINDER_MODELS.register(ImpulseModel(
     "push", "push impulse at the true contact point, arm D/2 + r sin(theta)", _g.strike_push))
-DEFAULT_CYLINDER_MODEL = "staggered"
+DEFAULT_CYLINDER_MODEL = "cascade"

@@ -263,14 +263,15 @@ def test_cylinder_table_json_has_one_field_per_model(runner):
     r = run(runner, "table", "--target", "cylinder", "--theta", "50", "--format", "json")
     assert r.exit_code == 0, r.output
     doc = json.loads(r.stdout)
-    assert doc["model"] == "staggered" and doc["target"] == "cylinder"
+    assert doc["model"] == "cascade" and doc["target"] == "cylinder"
     (row,) = doc["rows"]
     assert row["theta_deg"] == 50
-    for m in ("paper", "normal", "push", "coulomb", "staggered"):
+    for m in ("paper", "normal", "push", "coulomb", "staggered", "cascade"):
         assert math.isfinite(row[f"omega_{m}_rad_s"])
         assert row[f"arm_{m}_mm"] > 0
     # a planned strike is simultaneous: the default's table is coulomb's
     assert row["omega_staggered_rad_s"] == row["omega_coulomb_rad_s"]
+    assert row["omega_cascade_rad_s"] == row["omega_coulomb_rad_s"]
     assert row["a_mm"] + row["b_mm"] == pytest.approx(
         (50 / math.cos(math.radians(50)) + 2 * 25 * math.tan(math.radians(50))), rel=1e-9)
 

@@ -1,0 +1,371 @@
+"""Probe (issue 12): what Bullet does between and after the cylinder's two strikes, sub-step
+by sub-step, beside the ``cascade`` model's sequence of impacts.
+
+`staggered` (two impacts in their order) left the in-step strikes of whole catches
+between its two readings at 10-20 deg: above two impacts, below one simultaneous one. This
+probe runs seeded rendered catches (pybullet) and keeps, at every sub-step of the strikes,
+the normal force Bullet reports on the cylinder from each striker's tip and the
+cylinder's spin after the sub-step. An *impact* is a run of sub-steps in which a striker
+pushes (normal force > 0); its impulse is the run's force x sub-step. For each in-step
+strike (both first touches within 1 ms) it prints Bullet's impacts beside those of
+`cascade` (:func:`catchplan.cylinder.cascade.impacts`) at the record's own inputs (tip
+velocities, elevations, fall speed, stagger).
+
+Found (``--theta 10,20 --seeds 0:16 --frozen``, ``figures/cylinder-cascade.json``: 19
+in-step strikes):
+
+* in 7 of the 19 the first striker touches again after the other's impact, 0-0.31 ms
+  after it, and adds to omega (at 10 deg, 13.9 -> 15.1 and 16.4 -> 18.8 rad/s); the
+  cascade has a recontact in the same 7 (and in 2 more); where the first touches are
+  0.19 ms or more apart its omega after each impact is within 1.1 rad/s of Bullet's
+  (12 of 13 strikes; the 13th below);
+* where they are one sub-step apart (4 of the 19) Bullet's first contact still pushes in
+  the second's sub-step: one push by both, which the cascade takes as two impacts and a
+  recontact, 7-13 % low; in one strike (20 deg, seed 14) the same happens at 0.19 ms;
+* within 10 % of the measured omega: `staggered` 16, `cascade` 17, the cascade with the
+  elevations held 16.
+
+``--log figures/cylinder-scatter.jsonl`` counts the same post hoc on a log's in-step
+strikes at 10-50 deg: on ``figures/cylinder-scatter.jsonl`` `staggered` 319 of 352,
+`cascade` 337, and the cascade with each contact's elevation held at its first touch's
+316 (22 of 49 at 10 deg, against 40). ``--fine figures/cylinder-scatter.jsonl --out
+figures/cylinder-fine-replays.json`` runs the log's strikes `cascade` misses (15) and as
+many it meets again in ``pybullet-fine``: 29 in-step strikes, measured omega moved by a
+median 3 % (up to 44 %), within 10 % `cascade` 17, `staggered` 20, `coulomb` 6; there the
+recontacts are weaker and `cascade` is 12-18 % high at 10 deg.
+
+Usage, from the repository root with the project installed::
+
+    python docs/probes/cylinder_cascade.py --theta 10,20 --seeds 0:16 --frozen \\
+        --out figures/cylinder-cascade.json
+    python docs/probes/cylinder_cascade.py --log figures/cylinder-scatter.jsonl
+    python docs/probes/cylinder_cascade.py --fine figures/cylinder-scatter.jsonl \\
+        --out figures/cylinder-fine-replays.json --workers 2
+
+It changes nothing in the package.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import math
+import statistics
+import sys
+from pathlib import Path
+
+# catchplan before numpy: it pins numpy's kernels (catchplan/_numerics.py)
+from catchplan.cylinder import cascade
+from catchplan.cylinder.contact import finger_inverse_mass
+from catchplan.params import load
+from catchplan.validation import bullet_world, world
+from catchplan.validation import cylinder as cyl
+from catchplan.validation.cylinder_control import strike_velocities
+from catchplan.validation.world import TICK
+
+import numpy as np  # noqa: E402  (after catchplan)
+
+#: The code's own functions, kept before the probe wraps them.
+INIT, STEP, PHYSICS = (cyl.CylinderEpisode.__init__, world.World.step,
+                       bullet_world.BulletWorld._physics_step)
+
+
+class Probe:
+    """What the hooks keep of one trial: per sub-step (its start [s]), each touching link's
+    summed normal force [N] on the watched body, and the body's spin about z after it."""
+
+    def __init__(self):
+        self.episode = None
+        self.k = 0
+        self.rows: list[tuple[float, dict, float]] = []
+
+
+PROBE = Probe()
+
+
+def _install() -> None:
+    def init(self, *a, **k):
+        INIT(self, *a, **k)
+        PROBE.episode = self
+
+    def step(self, watch=None, tally=None):
+        PROBE.k = 0
+        return STEP(self, watch, tally)
+
+    def physics(self):
+        PHYSICS(self)
+        ep = PROBE.episode
+        if ep is None or getattr(ep, "body", None) is None:
+            return
+        t = self.ticks * TICK + PROBE.k * self.dt  # the sub-step's start
+        PROBE.k += 1
+        force: dict[str, float] = {}
+        for cp in self.pb.getContactPoints(bodyA=ep.body, bodyB=self.hand,
+                                           physicsClientId=self.client):
+            if cp[8] <= 0.0:
+                name = self.link_name(cp[4])
+                force[name] = force.get(name, 0.0) + cp[9]
+        w = float(self.body_state(ep.body)[3][2])
+        PROBE.rows.append((t, force, w))
+
+    cyl.CylinderEpisode.__init__ = init
+    world.World.step = step
+    bullet_world.BulletWorld._physics_step = physics
+
+
+def bullet_impacts(ep, h: float) -> list[dict]:
+    """Bullet's impacts from the first touch to 1 ms after the later one: per striker, each
+    run of sub-steps with a push, its start from the first touch [ms], impulse [mN s] and
+    omega toward the grasp after it [rad/s]."""
+    lg, rl = ep.log, ep.roles
+    links = [f"{rl.f1}_link2", f"{rl.f2}_link2"]
+    t0 = min(lg.first)
+    end = max(lg.first) + 1e-3
+    out: list[dict] = []
+    open_: dict[int, dict] = {}
+    for t, force, w in PROBE.rows:
+        if t < t0 - 1e-12 or t > end + 1e-12:
+            continue
+        for i, link in enumerate(links):
+            f = force.get(link, 0.0)
+            if f > 0.0:
+                run = open_.get(i)
+                if run is None:
+                    run = open_[i] = {"finger": i, "t_ms": round((t - t0) * 1e3, 4),
+                                      "impulse_mN_s": 0.0}
+                    out.append(run)
+                run["impulse_mN_s"] += f * h * 1e3
+                run["omega_after_rad_s"] = -w * rl.sign
+            else:
+                open_.pop(i, None)
+    for run in out:
+        run["impulse_mN_s"] = round(run["impulse_mN_s"], 3)
+        run["omega_after_rad_s"] = round(run["omega_after_rad_s"], 3)
+    return out
+
+
+def run(theta_deg: float, seed: int, frozen: bool) -> dict | None:
+    PROBE.rows.clear()
+    p = load()
+    rec = cyl.run_cylinder(p, cyl.CylinderTrial(theta=math.radians(theta_deg), seed=seed,
+                                                vision="render")).to_json()
+    ep = PROBE.episode
+    if rec["omega_meas_rad_s"] is None or rec["strike_dt_ms"] is None \
+            or abs(rec["strike_dt_ms"]) > 1.0:
+        return None
+    h = TICK / bullet_world.BulletWorld.default_substeps(p)
+    th = math.radians(abs(rec["theta_deg"]))
+    tips = strike_velocities(*rec["tip_velocity_m_s"])
+    el = tuple(math.radians(x) for x in rec["contact_elevation_deg"])
+    inv = finger_inverse_mass(ep.p_sim)
+    args = (th, ep.p_sim, tips, rec["strike_dt_ms"] * 1e-3, rec["fall_speed_m_s"], el)
+    model = cascade.impacts(*args, inv_m_finger=inv)
+    row = {"theta_deg": theta_deg, "seed": seed, "strike_dt_ms": rec["strike_dt_ms"],
+           "omega_meas_rad_s": rec["omega_meas_rad_s"],
+           "staggered_rad_s": rec["omega_at_contact_rad_s"]["staggered"],
+           "cascade_rad_s": rec["omega_at_contact_rad_s"]["cascade"],
+           "bullet": bullet_impacts(ep, h),
+           "cascade": [{"finger": list(f), "t_ms": round(t * 1e3, 4),
+                        "omega_after_rad_s": round(w, 3)} for t, f, w in model]}
+    if frozen:
+        row["cascade_frozen_rad_s"] = _frozen(args, inv)
+    return row
+
+
+def _frozen(args, inv) -> float:
+    """The cascade with each contact's elevation held at its first touch's."""
+    advance = cascade._Sequence.advance
+
+    def held(self, dt):
+        keep = list(self.phi)
+        advance(self, dt)
+        self.phi = keep
+
+    cascade._Sequence.advance = held
+    try:
+        return cascade.cascade_solve(*args, inv_m_finger=inv).omega
+    finally:
+        cascade._Sequence.advance = advance
+
+
+def from_log(log: Path) -> str:
+    """Post hoc, on every in-step strike of a committed log at 10-50 deg: ``staggered`` and
+    ``cascade`` as recorded, and the cascade with the elevations held (each record's tip
+    velocities, elevations, fall speed and stagger), within 10 % of the measured omega."""
+    from catchplan.validation import sweep
+    from catchplan.validation.cylinder import sim_params
+
+    base = load()
+    count: dict[str, dict[float, list[bool]]] = {}
+    for ln in sweep.unique(sweep.read_log(log)[0]):
+        rec, th = ln["record"], float(ln["cell"]["theta_deg"])
+        dt = rec.get("strike_dt_ms")
+        if not 10 <= th <= 50 or rec.get("omega_meas_rad_s") is None or dt is None \
+                or abs(dt) > 1.0:
+            continue
+        p = sim_params(base, math.radians(th))
+        args = (math.radians(abs(rec["theta_deg"])), p,
+                strike_velocities(*rec["tip_velocity_m_s"]), dt * 1e-3,
+                rec["fall_speed_m_s"], tuple(math.radians(x) for x in rec["contact_elevation_deg"]))
+        got = {"staggered": rec["omega_at_contact_rad_s"]["staggered"],
+               "cascade": rec["omega_at_contact_rad_s"]["cascade"],
+               "cascade, elevations held": _frozen(args, finger_inverse_mass(p))}
+        meas = rec["omega_meas_rad_s"]
+        for k, w in got.items():
+            count.setdefault(k, {}).setdefault(th, []).append(abs(w - meas) <= 0.1 * abs(meas))
+    out = [f"{log}: in-step strikes within 10 % of the measured omega"]
+    for k, by in count.items():
+        n = sum(sum(v) for v in by.values())
+        total = sum(len(v) for v in by.values())
+        out.append(f"  {k:25s} {n} of {total}: " + ", ".join(
+            f"{th:g} deg {sum(v)}/{len(v)}" for th, v in sorted(by.items())))
+    return "\n".join(out)
+
+
+def _in_step(log: Path) -> list[tuple[int, dict]]:
+    """(line index, line) of every in-step strike of ``log`` at 10-50 deg."""
+    from catchplan.validation import sweep
+
+    lines, _ = sweep.read_log(log)
+    out = []
+    for i, ln in enumerate(lines):
+        rec, th = ln["record"], float(ln["cell"]["theta_deg"])
+        dt = rec.get("strike_dt_ms")
+        if 10 <= th <= 50 and rec.get("omega_meas_rad_s") is not None and dt is not None \
+                and abs(dt) <= 1.0:
+            out.append((i, ln))
+    return out
+
+
+def _within(rec: dict, model: str) -> bool:
+    meas = rec["omega_meas_rad_s"]
+    return abs(rec["omega_at_contact_rad_s"][model] - meas) <= 0.1 * abs(meas)
+
+
+def _fine(job) -> dict:
+    """One log line run again in ``pybullet-fine`` (256 sub-steps a tick, no position
+    correction): its record."""
+    import dataclasses
+
+    from catchplan.validation import sweep
+
+    index, line = job
+    j = dataclasses.replace(sweep.job_from_line(line), engine="pybullet-fine")
+    p, trial = sweep.job_trial(j)
+    return sweep.sim_target(j.target).run(p, trial).to_json()
+
+
+MODELS = ("coulomb", "staggered", "cascade")
+
+
+def fine(log: Path, out: Path, workers: int, seed: int = 0) -> str:
+    """Every in-step strike of ``log`` that ``cascade`` misses, and as many it meets
+    (drawn with ``seed``), run again in ``pybullet-fine``: each model within 10 % of the
+    measured omega at its own engine's strike, in both engines."""
+    from concurrent.futures import ProcessPoolExecutor
+
+    strikes = _in_step(log)
+    miss = [(i, ln) for i, ln in strikes if not _within(ln["record"], "cascade")]
+    meet = [(i, ln) for i, ln in strikes if _within(ln["record"], "cascade")]
+    rng = np.random.default_rng(seed)
+    meet = [meet[k] for k in sorted(rng.choice(len(meet), size=len(miss), replace=False))]
+    jobs = miss + meet
+    with ProcessPoolExecutor(workers) as pool:
+        recs = list(pool.map(_fine, jobs))
+    rows = []
+    for (i, ln), rec in zip(jobs, recs):
+        row = {"line": i + 1, "cell": ln["cell"], "trial": ln["trial"],
+               "cascade_missed": (i, ln) in miss}
+        for name, r in (("pybullet", ln["record"]), ("pybullet-fine", rec)):
+            st = r.get("strike_dt_ms")
+            row[name] = {"strike_dt_ms": st, "omega_meas_rad_s": r.get("omega_meas_rad_s"),
+                         "omega_at_contact_rad_s": {m: r["omega_at_contact_rad_s"].get(m)
+                                                    for m in MODELS}
+                         if r.get("omega_at_contact_rad_s") else {}}
+        rows.append(row)
+    out.write_text(json.dumps({"command": "python docs/probes/cylinder_cascade.py "
+                                          + " ".join(sys.argv[1:]), "rows": rows}, indent=1)
+                   + "\n")
+    return fine_summary(rows)
+
+
+def fine_summary(rows: list[dict]) -> str:
+    lines = []
+    for group, label in ((True, "cascade's misses in pybullet"), (False, "strikes it meets")):
+        rs = [r for r in rows if r["cascade_missed"] == group]
+        ok = [r for r in rs if r["pybullet-fine"]["omega_meas_rad_s"] is not None
+              and r["pybullet-fine"]["strike_dt_ms"] is not None
+              and abs(r["pybullet-fine"]["strike_dt_ms"]) <= 1.0]
+        lines.append(f"{label}: {len(rs)}; in pybullet-fine {len(ok)} are in-step strikes")
+        for eng in ("pybullet", "pybullet-fine"):
+            counts = ", ".join(f"{m} {sum(_within(r[eng], m) for r in ok)}" for m in MODELS)
+            lines.append(f"  {eng:13s} within 10 %: {counts} (of {len(ok)})")
+    return "\n".join(lines)
+
+
+def summary(rows: list[dict]) -> str:
+    lines = []
+    again = [r for r in rows if len(r["bullet"]) > 2]
+    lines.append(f"{len(rows)} in-step strikes; Bullet: a striker touches again in "
+                 f"{len(again)}, the cascade in {sum(len(r['cascade']) > 2 for r in rows)}; "
+                 f"both in {sum(len(r['cascade']) > 2 for r in again)}")
+    gaps_b = [r["bullet"][2]["t_ms"] - r["bullet"][1]["t_ms"] for r in again]
+    gaps_c = [r["cascade"][2]["t_ms"] - r["cascade"][1]["t_ms"] for r in rows
+              if len(r["cascade"]) > 2]
+    if gaps_b and gaps_c:
+        lines.append(f"the recontact after the second impact: Bullet {min(gaps_b):.2f}-"
+                     f"{max(gaps_b):.2f} ms (median {statistics.median(gaps_b):.2f}), cascade "
+                     f"{min(gaps_c):.2f}-{max(gaps_c):.2f} ms (median "
+                     f"{statistics.median(gaps_c):.2f})")
+    for key in ("staggered_rad_s", "cascade_rad_s", "cascade_frozen_rad_s"):
+        if key in rows[0]:
+            err = [abs(r[key] - r["omega_meas_rad_s"]) / abs(r["omega_meas_rad_s"]) for r in rows]
+            lines.append(f"  {key[:-6]:17s} within 10 %: {sum(e <= 0.1 for e in err)} of "
+                         f"{len(err)}, mean |error| {100 * statistics.mean(err):.1f} %")
+    for r in rows:
+        b = " ".join(f"F{x['finger'] + 1}@{x['t_ms']:.3f}->{x['omega_after_rad_s']:.1f}"
+                     for x in r["bullet"])
+        c = " ".join(f"{'+'.join(f'F{i + 1}' for i in x['finger'])}@{x['t_ms']:.3f}->"
+                     f"{x['omega_after_rad_s']:.1f}" for x in r["cascade"])
+        lines.append(f"  {r['theta_deg']:g} deg seed {r['seed']:2d}  dt {r['strike_dt_ms']:+.4f}  "
+                     f"measured {r['omega_meas_rad_s']:.2f}\n      Bullet  {b}\n      cascade {c}")
+    return "\n".join(lines)
+
+
+def main(argv=None) -> int:
+    ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+    ap.add_argument("--theta", default="10,20")
+    ap.add_argument("--seeds", default="0:16", help="start:stop")
+    ap.add_argument("--frozen", action="store_true",
+                    help="also the cascade with the elevations held at the first touches'")
+    ap.add_argument("--out", type=Path, help="the document of the seeded catches")
+    ap.add_argument("--log", type=Path,
+                    help="instead: post hoc on a committed log's in-step strikes")
+    ap.add_argument("--fine", type=Path,
+                    help="instead: a log's strikes cascade misses, and as many it meets, "
+                         "run again in pybullet-fine (the document: --out)")
+    ap.add_argument("--workers", type=int, default=2)
+    a = ap.parse_args(argv)
+    if a.log is not None:
+        print(from_log(a.log))
+        return 0
+    if a.fine is not None:
+        if a.out is None:
+            ap.error("--fine needs --out")
+        print(fine(a.fine, a.out, a.workers))
+        return 0
+    if a.out is None:
+        ap.error("--out or --log is needed")
+    lo, hi = (int(x) for x in a.seeds.split(":"))
+    _install()
+    rows = [r for th in (float(x) for x in a.theta.split(",")) for s in range(lo, hi)
+            if (r := run(th, s, a.frozen)) is not None]
+    doc = {"command": "python docs/probes/cylinder_cascade.py " + " ".join(sys.argv[1:]),
+           "rows": rows}
+    a.out.write_text(json.dumps(doc, indent=1) + "\n")
+    print(summary(rows))
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

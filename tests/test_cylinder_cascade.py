@@ -1,0 +1,123 @@
+"""The ``cascade`` cylinder model: the strikes in their order and every contact again."""
+
+import math
+
+import numpy as np
+import pytest
+
+from catchplan import cylinder as C
+from catchplan.cylinder import CYLINDER_MODELS
+from catchplan.cylinder import cascade as K
+from catchplan.cylinder.contact import sequential_solve
+
+#: A strike of the catches at 10 deg (cylinder-scatter, rendered vision): F2 first, F1
+#: 0.4375 ms later, both contacts 4-7 deg below the axis, the cylinder falling at 4.17 m/s.
+TIPS = (np.array([0.0, 0.222, 0.030]), np.array([0.0, -0.367, -0.031]))
+EL = (math.radians(-4.31), math.radians(-7.11))
+
+
+def _sim(p):
+    from catchplan.validation.cylinder import sim_params
+
+    return sim_params(p, math.radians(10))
+
+
+def test_closing_time_is_the_first_touch_of_the_circle():
+    """Against a scan of the line: the first t where |q + w t| reaches Rr, approaching."""
+    rng = np.random.default_rng(3)
+    Rr = 0.03
+    for _ in range(200):
+        phi = rng.uniform(-0.5, 0.5)
+        q = (Rr + rng.uniform(1e-6, 2e-4)) * np.array([math.cos(phi), math.sin(phi)])
+        w = rng.normal(size=2) * 0.3
+        got = K._closing_time(q, w, Rr)
+        ts = np.linspace(0.0, 5e-3, 500001)
+        d = np.hypot(q[0] + w[0] * ts, q[1] + w[1] * ts) - Rr
+        hit = np.flatnonzero(d <= 0)
+        if hit.size == 0:
+            assert got == math.inf or got > 5e-3
+        else:
+            assert got == pytest.approx(ts[hit[0]], abs=2e-8)
+    assert K._closing_time(np.array([Rr, 0.0]), np.array([0.1, 0.0]), Rr) == math.inf  # leaving
+
+
+def test_a_planned_strike_is_coulombs_to_the_bit(p):
+    """Both at once and level, as a plan strikes, no contact closes again: ``coulomb``'s
+    strike, to the bit, over theta and push speeds (so the model's plans are ``coulomb``'s)."""
+    co = CYLINDER_MODELS.get("coulomb")
+    for q in (p, _sim(p)):
+        for th in np.radians(np.arange(0.0, 71.0, 10.0)):
+            for speed in (0.2, 0.8, 1.5):
+                v1, v2 = np.array([0.0, speed, 0.0]), np.array([0.0, -speed, 0.0])
+                want = co.strike_with(th, q, v1, v2, q.drop.speed)
+                got = CYLINDER_MODELS.get("cascade").strike_with(th, q, v1, v2, q.drop.speed)
+                assert got.omega == want.omega and got.impulse == want.impulse
+    s, co = CYLINDER_MODELS.get("cascade"), CYLINDER_MODELS.get("coulomb")
+    assert s.turn(math.radians(30), p) == co.turn(math.radians(30), p)
+
+
+def test_with_no_window_it_is_the_two_impacts_in_order(p):
+    """Counting no contact after the later first touch leaves ``staggered``'s two impacts
+    (:func:`sequential_solve`): the first striker cannot close again before the other's
+    impact, nothing having changed the cylinder's motion."""
+    q = _sim(p)
+    inv = C.finger_inverse_mass(q)
+    th = math.radians(10)
+    for stagger in (-4.375e-4, -1.25e-4, 2.5e-4):
+        got = K.cascade_solve(th, q, TIPS, stagger, 4.17, EL, window=0.0, inv_m_finger=inv)
+        want = sequential_solve(th, q, TIPS, 0 if stagger > 0 else 1, (0.0, 0.0, -4.17),
+                                elevation=EL, inv_m_finger=inv)
+        assert got.omega == pytest.approx(want.omega, rel=1e-12)
+        assert got.impulse_n == pytest.approx(want.impulse_n, rel=1e-12)
+
+
+def test_the_first_striker_closes_again_and_adds_spin(p):
+    """The measured strike above: the second impact sends the first striker's contact back
+    onto its tip, and that impact adds spin (pybullet, per sub-step: the first striker
+    touches again up to 0.31 ms after the other's impact, ``docs/probes/cylinder_cascade.py``)."""
+    q = _sim(p)
+    inv = C.finger_inverse_mass(q)
+    th = math.radians(10)
+    two = K.cascade_solve(th, q, TIPS, -4.375e-4, 4.17, EL, window=0.0, inv_m_finger=inv)
+    seq = K._Sequence(th, q, TIPS, 4.17, EL, {"inv_m_finger": inv})
+    seq.impact((1,))
+    seq.advance(4.375e-4)
+    seq.impact((0,))
+    dt, i = seq.next_closing()
+    assert i == 1 and 5e-5 < dt < 1e-3  # F2, the first striker, within the window
+    events = K.impacts(th, q, TIPS, -4.375e-4, 4.17, EL, inv_m_finger=inv)
+    assert [e[1] for e in events[:3]] == [(1,), (0,), (1,)]
+    assert events[1][0] == pytest.approx(4.375e-4, rel=1e-12)
+    assert events[2][0] == pytest.approx(4.375e-4 + dt, rel=1e-9)
+    full = K.cascade_solve(th, q, TIPS, -4.375e-4, 4.17, EL, inv_m_finger=inv)
+    assert events[-1][2] == full.omega
+    assert full.omega > two.omega * 1.05
+    assert full.impulse_n[1] > two.impulse_n[1]  # F2 struck again
+    assert full.impulse_n[0] == two.impulse_n[0]  # F1 once
+
+
+def test_the_contacts_elevation_follows_the_fall(p):
+    """Between impacts a contact's elevation is the tip centre's angle round the axis: a
+    cylinder falling at v past a tip turns it up by about v t / (R + r), v the fall the
+    impact left relative to the tip (its spin moves the axis point a little more)."""
+    q = _sim(p)
+    inv = C.finger_inverse_mass(q)
+    seq = K._Sequence(math.radians(10), q, TIPS, 4.17, EL, {"inv_m_finger": inv})
+    seq.impact((1,))
+    w = seq.relative(1)
+    v = TIPS[1][2] - seq.V[2]
+    seq.advance(2e-4)
+    Rr = q.cylinder.radius + q.finger.tip_radius
+    start = Rr * np.array([math.cos(EL[1]), math.sin(EL[1])])
+    want = math.atan2(*(start + w * 2e-4)[::-1])
+    assert seq.phi[1] == pytest.approx(want, rel=1e-12)
+    assert math.degrees(seq.phi[1] - EL[1]) == pytest.approx(
+        math.degrees(v * 2e-4 / (Rr * math.cos(EL[1]))), rel=0.15)
+
+
+def test_not_both_struck_is_coulomb(p):
+    co, s = CYLINDER_MODELS.get("coulomb"), CYLINDER_MODELS.get("cascade")
+    th = math.radians(30)
+    tips = (np.array([0.0, 1.2, 0.1]), np.array([0.0, -1.1, 0.1]))
+    assert s.strike_with(th, p, *tips, 4.3, (0.0, 0.0), math.nan).omega == \
+        co.strike_with(th, p, *tips, 4.3).omega
