@@ -54,8 +54,9 @@ from .geometry import check_theta
 #: in-step strikes are those within 1 ms, and a catch reads omega after them.
 WINDOW = 1.0e-3
 
-#: At most this many impacts in one strike (each recontact's approach is a fraction of
-#: the last; e = 0.3 ends a sequence in 3-5).
+#: At most this many impacts in one strike (a guard: each recontact's approach is a
+#: fraction of the last, and the 352 in-step strikes of ``figures/cylinder-scatter.jsonl``
+#: at 10-50 deg take 1-4 impacts, 3 or 4 in 69 of them).
 MOST = 20
 
 
