@@ -19,6 +19,7 @@ import sys
 from pathlib import Path
 
 from catchplan.validation import referee, sweep
+from catchplan.validation.cylinder import in_step
 
 ROOT = Path(__file__).resolve().parents[1]
 FIG = ROOT / "figures"
@@ -601,14 +602,8 @@ def referee_compliant() -> str:
 def _catch_strikes() -> list[tuple[float, dict]]:
     """(theta [deg], record) of every in-step strike (both within 1 ms, omega measured) of
     the whole catches in ``cylinder-scatter.jsonl``."""
-    out = []
-    for ln in sweep.unique(_log("cylinder-scatter.jsonl")):
-        rec = ln["record"]
-        dt = rec.get("strike_dt_ms")
-        if rec.get("omega_meas_rad_s") is None or dt is None or abs(dt) > 1.0:
-            continue
-        out.append((float(ln["cell"]["theta_deg"]), rec))
-    return out
+    return [(float(ln["cell"]["theta_deg"]), ln["record"])
+            for ln in sweep.unique(_log("cylinder-scatter.jsonl")) if in_step(ln["record"])]
 
 
 def _catch_error(rec: dict, model: str) -> float:
@@ -680,10 +675,8 @@ def cylinder_theta_models() -> str:
     by: dict[float, list[dict]] = {}
     for name in ("cylinder-theta.json", "cylinder-theta-neg.json"):
         for r in _doc(name)["records"]:
-            dt = r.get("strike_dt_ms")
-            if r.get("omega_meas_rad_s") is None or dt is None or abs(dt) > 1.0:
-                continue
-            by.setdefault(abs(float(r["theta_deg"])), []).append(r)
+            if in_step(r):
+                by.setdefault(abs(float(r["theta_deg"])), []).append(r)
     rows = []
     for th in sorted(by):
         rs = by[th]

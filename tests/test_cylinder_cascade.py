@@ -121,3 +121,35 @@ def test_not_both_struck_is_coulomb(p):
     tips = (np.array([0.0, 1.2, 0.1]), np.array([0.0, -1.1, 0.1]))
     assert s.strike_with(th, p, *tips, 4.3, (0.0, 0.0), math.nan).omega == \
         co.strike_with(th, p, *tips, 4.3).omega
+
+
+def test_the_default_meets_the_most_catch_strikes_and_the_gain_is_real():
+    """In the committed catches (``figures/cylinder-scatter.jsonl``, rendered vision) the
+    default meets the 10 % at more in-step strikes than any other model, and its gain
+    over ``staggered`` (the default before it) is real: a paired sign test on the strikes
+    only one of them meets, p < 0.05. ``coulomb``, one simultaneous impact, is the control
+    that fails: far fewer."""
+    from pathlib import Path
+
+    from catchplan.cylinder import DEFAULT_CYLINDER_MODEL
+    from catchplan.stats import sign_test
+    from catchplan.validation import sweep
+    from catchplan.validation.cylinder import in_step
+
+    log = Path(__file__).resolve().parents[1] / "figures" / "cylinder-scatter.jsonl"
+    recs = [ln["record"] for ln in sweep.unique(sweep.read_log(log)[0])
+            if in_step(ln["record"])]
+
+    def near(rec, model):
+        return abs(rec["omega_at_contact_rad_s"][model] - rec["omega_meas_rad_s"]) \
+            <= 0.1 * abs(rec["omega_meas_rad_s"])
+
+    models = [m for m in CYLINDER_MODELS.names() if all(m in r["omega_at_contact_rad_s"]
+                                                         for r in recs)]
+    count = {m: sum(near(r, m) for r in recs) for m in models}
+    assert DEFAULT_CYLINDER_MODEL == "cascade"
+    assert count["cascade"] == max(count.values())
+    only = sum(near(r, "cascade") and not near(r, "staggered") for r in recs)
+    other = sum(near(r, "staggered") and not near(r, "cascade") for r in recs)
+    assert only > other and sign_test(only, other) < 0.05
+    assert count["coulomb"] < 0.6 * count["cascade"]

@@ -30,13 +30,14 @@ is :math:`\operatorname{atan2}(q_z, q_h)`. The next closing of a contact is the 
 positive root of :math:`|w|^2 t^2 + 2\,q\cdot w\,t + |q|^2 - (R + r)^2 = 0`, so the
 events are found exactly, without a time step.
 
-The tips keep their measured velocities throughout (each finger feels 25-80 times the
-cylinder's mass at its contact, and its servo drives it on), the axis keeps its direction
-(the cylinder turns about 1 degree in the millisecond), and gravity is left out (its
-0.01 m/s in a millisecond against approaches of 0.2-1 m/s). The second striker's first
-touch is the one measured (``stagger``); contacts closing later than ``window`` after it
-are not counted, since a catch reads omega then. At ``stagger`` 0 both first touches are
-one simultaneous impact (``coulomb``'s) and the sequence goes on from there.
+The tips keep their measured velocities throughout (each finger's effective mass at its
+contact is 27-133 times the cylinder's at theta = 0-50 deg, and its servo drives it on),
+the axis keeps its direction (the cylinder turns about 1 degree in the millisecond), and
+gravity is left out (its 0.01 m/s in a millisecond against approaches of 0.2-1 m/s). The
+second striker's first touch is the one measured (``stagger``); contacts closing later
+than ``window`` after it are not counted, since a catch reads omega then. At
+``stagger`` 0 both first touches are one simultaneous impact (``coulomb``'s) and the
+sequence goes on from there.
 """
 
 from __future__ import annotations

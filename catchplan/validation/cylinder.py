@@ -156,6 +156,18 @@ class CylinderRecord:
         }
 
 
+#: Two strikes whose first touches are at most this far apart [ms] are "in step": the
+#: strikes whose omega the impact models are held to (issue 12).
+IN_STEP_MS = 1.0
+
+
+def in_step(rec: Mapping[str, Any]) -> bool:
+    """Whether a cylinder record (as logged) holds an in-step strike: omega measured after
+    both strikes, their first touches within :data:`IN_STEP_MS` of each other."""
+    dt = rec.get("strike_dt_ms")
+    return rec.get("omega_meas_rad_s") is not None and dt is not None and abs(dt) <= IN_STEP_MS
+
+
 def contact_elevation(normal, axis) -> float:
     """How far round the cylinder's ``axis`` (world, unit) a contact with inward
     ``normal`` (world, unit) lies above the horizontal through the axis [rad]: 0 where

@@ -140,10 +140,14 @@ def _run_job(job: Job) -> dict:
             "setup": job.setup(), "versions": versions()}
 
 
-def replay(line: dict) -> dict:
+def replay(line: dict, engine: str | None = None) -> dict:
     """The record the job of a log line gives when it is run again now (compare it with
-    ``line["record"]`` by :func:`as_logged`: same seed, same set-up, same record)."""
-    return _run_job(job_from_line(line))["record"]
+    ``line["record"]`` by :func:`as_logged`: same seed, same set-up, same record), or in
+    another ``engine`` (an experiment: the same trial there)."""
+    job = job_from_line(line)
+    if engine is not None:
+        job = dataclasses.replace(job, engine=engine)
+    return _run_job(job)["record"]
 
 
 #: A record's fields that hold a value per registered model (a model registered after a
@@ -159,9 +163,8 @@ def as_logged(got: dict, logged: dict) -> dict:
     ``as_logged(got, logged) == logged``, every committed field and every older model's
     value bit for bit."""
     out = {k: v for k, v in got.items() if k in logged}
-    for key in PER_MODEL:
-        if isinstance(logged.get(key), dict) and isinstance(got.get(key), dict):
-            out[key] = {m: got[key][m] for m in logged[key] if m in got[key]}
+    for key in _per_model(got, logged):
+        out[key] = {m: got[key][m] for m in logged[key] if m in got[key]}
     return out
 
 
@@ -169,10 +172,14 @@ def added_since(got: dict, logged: dict) -> list[str]:
     """What ``got`` holds that ``logged`` does not: new fields, and ``field.model`` for
     each model's value new to a per-model field."""
     out = [k for k in got if k not in logged]
-    for key in PER_MODEL:
-        if isinstance(logged.get(key), dict) and isinstance(got.get(key), dict):
-            out += [f"{key}.{m}" for m in got[key] if m not in logged[key]]
+    for key in _per_model(got, logged):
+        out += [f"{key}.{m}" for m in got[key] if m not in logged[key]]
     return out
+
+
+def _per_model(got: dict, logged: dict) -> list[str]:
+    """The per-model fields (:data:`PER_MODEL`) both records hold as a value per model."""
+    return [k for k in PER_MODEL if isinstance(logged.get(k), dict) and isinstance(got.get(k), dict)]
 
 
 #: How every log line starts (``json.dumps`` of a line dict): a last line without its

@@ -58,7 +58,7 @@ from pathlib import Path
 from catchplan.cylinder import cascade
 from catchplan.cylinder.contact import finger_inverse_mass
 from catchplan.params import load
-from catchplan.validation import bullet_world, world
+from catchplan.validation import bullet_world, sweep, world
 from catchplan.validation import cylinder as cyl
 from catchplan.validation.cylinder_control import strike_velocities
 from catchplan.validation.world import TICK
@@ -150,8 +150,7 @@ def run(theta_deg: float, seed: int, frozen: bool) -> dict | None:
     rec = cyl.run_cylinder(p, cyl.CylinderTrial(theta=math.radians(theta_deg), seed=seed,
                                                 vision="render")).to_json()
     ep = PROBE.episode
-    if rec["omega_meas_rad_s"] is None or rec["strike_dt_ms"] is None \
-            or abs(rec["strike_dt_ms"]) > 1.0:
+    if not cyl.in_step(rec):
         return None
     h = TICK / bullet_world.BulletWorld.default_substeps(p)
     th = math.radians(abs(rec["theta_deg"]))
@@ -192,27 +191,21 @@ def from_log(log: Path) -> str:
     """Post hoc, on every in-step strike of a committed log at 10-50 deg: ``staggered`` and
     ``cascade`` as recorded, and the cascade with the elevations held (each record's tip
     velocities, elevations, fall speed and stagger), within 10 % of the measured omega."""
-    from catchplan.validation import sweep
     from catchplan.validation.cylinder import sim_params
 
     base = load()
     count: dict[str, dict[float, list[bool]]] = {}
-    for ln in sweep.unique(sweep.read_log(log)[0]):
+    for _, ln in _in_step(log):
         rec, th = ln["record"], float(ln["cell"]["theta_deg"])
-        dt = rec.get("strike_dt_ms")
-        if not 10 <= th <= 50 or rec.get("omega_meas_rad_s") is None or dt is None \
-                or abs(dt) > 1.0:
-            continue
         p = sim_params(base, math.radians(th))
         args = (math.radians(abs(rec["theta_deg"])), p,
-                strike_velocities(*rec["tip_velocity_m_s"]), dt * 1e-3,
+                strike_velocities(*rec["tip_velocity_m_s"]), rec["strike_dt_ms"] * 1e-3,
                 rec["fall_speed_m_s"], tuple(math.radians(x) for x in rec["contact_elevation_deg"]))
         got = {"staggered": rec["omega_at_contact_rad_s"]["staggered"],
                "cascade": rec["omega_at_contact_rad_s"]["cascade"],
                "cascade, elevations held": _frozen(args, finger_inverse_mass(p))}
-        meas = rec["omega_meas_rad_s"]
         for k, w in got.items():
-            count.setdefault(k, {}).setdefault(th, []).append(abs(w - meas) <= 0.1 * abs(meas))
+            count.setdefault(k, {}).setdefault(th, []).append(_near(rec, w))
     out = [f"{log}: in-step strikes within 10 % of the measured omega"]
     for k, by in count.items():
         n = sum(sum(v) for v in by.values())
@@ -224,35 +217,24 @@ def from_log(log: Path) -> str:
 
 def _in_step(log: Path) -> list[tuple[int, dict]]:
     """(line index, line) of every in-step strike of ``log`` at 10-50 deg."""
-    from catchplan.validation import sweep
-
     lines, _ = sweep.read_log(log)
-    out = []
-    for i, ln in enumerate(lines):
-        rec, th = ln["record"], float(ln["cell"]["theta_deg"])
-        dt = rec.get("strike_dt_ms")
-        if 10 <= th <= 50 and rec.get("omega_meas_rad_s") is not None and dt is not None \
-                and abs(dt) <= 1.0:
-            out.append((i, ln))
-    return out
+    return [(i, ln) for i, ln in enumerate(lines)
+            if 10 <= float(ln["cell"]["theta_deg"]) <= 50 and cyl.in_step(ln["record"])]
+
+
+def _near(rec: dict, omega: float) -> bool:
+    """``omega`` within 10 % of the record's measured omega."""
+    return abs(omega - rec["omega_meas_rad_s"]) <= 0.1 * abs(rec["omega_meas_rad_s"])
 
 
 def _within(rec: dict, model: str) -> bool:
-    meas = rec["omega_meas_rad_s"]
-    return abs(rec["omega_at_contact_rad_s"][model] - meas) <= 0.1 * abs(meas)
+    return _near(rec, rec["omega_at_contact_rad_s"][model])
 
 
 def _fine(job) -> dict:
     """One log line run again in ``pybullet-fine`` (256 sub-steps a tick, no position
     correction): its record."""
-    import dataclasses
-
-    from catchplan.validation import sweep
-
-    index, line = job
-    j = dataclasses.replace(sweep.job_from_line(line), engine="pybullet-fine")
-    p, trial = sweep.job_trial(j)
-    return sweep.sim_target(j.target).run(p, trial).to_json()
+    return sweep.replay(job[1], engine="pybullet-fine")
 
 
 MODELS = ("coulomb", "staggered", "cascade")
@@ -267,6 +249,7 @@ def fine(log: Path, out: Path, workers: int, seed: int = 0) -> str:
     strikes = _in_step(log)
     miss = [(i, ln) for i, ln in strikes if not _within(ln["record"], "cascade")]
     meet = [(i, ln) for i, ln in strikes if _within(ln["record"], "cascade")]
+    missed = {i for i, _ in miss}
     rng = np.random.default_rng(seed)
     meet = [meet[k] for k in sorted(rng.choice(len(meet), size=len(miss), replace=False))]
     jobs = miss + meet
@@ -275,7 +258,7 @@ def fine(log: Path, out: Path, workers: int, seed: int = 0) -> str:
     rows = []
     for (i, ln), rec in zip(jobs, recs):
         row = {"line": i + 1, "cell": ln["cell"], "trial": ln["trial"],
-               "cascade_missed": (i, ln) in miss}
+               "cascade_missed": i in missed}
         for name, r in (("pybullet", ln["record"]), ("pybullet-fine", rec)):
             st = r.get("strike_dt_ms")
             row[name] = {"strike_dt_ms": st, "omega_meas_rad_s": r.get("omega_meas_rad_s"),
@@ -293,9 +276,7 @@ def fine_summary(rows: list[dict]) -> str:
     lines = []
     for group, label in ((True, "cascade's misses in pybullet"), (False, "strikes it meets")):
         rs = [r for r in rows if r["cascade_missed"] == group]
-        ok = [r for r in rs if r["pybullet-fine"]["omega_meas_rad_s"] is not None
-              and r["pybullet-fine"]["strike_dt_ms"] is not None
-              and abs(r["pybullet-fine"]["strike_dt_ms"]) <= 1.0]
+        ok = [r for r in rs if cyl.in_step(r["pybullet-fine"])]
         lines.append(f"{label}: {len(rs)}; in pybullet-fine {len(ok)} are in-step strikes")
         for eng in ("pybullet", "pybullet-fine"):
             counts = ", ".join(f"{m} {sum(_within(r[eng], m) for r in ok)}" for m in MODELS)

@@ -50,7 +50,7 @@ from catchplan.cylinder.models import CYLINDER_MODELS, OVERLAP
 from catchplan.cylinder.strike import root_index, striker_chains, striker_mobility
 from catchplan.params import load
 from catchplan.validation import sweep
-from catchplan.validation.cylinder import sim_params
+from catchplan.validation.cylinder import in_step, sim_params
 from catchplan.validation.cylinder_control import strike_velocities
 
 import numpy as np  # noqa: E402  (after catchplan)
@@ -64,9 +64,7 @@ def strikes() -> list[tuple[float, dict]]:
     out = []
     for ln in sweep.unique(sweep.read_log(LOG)[0]):
         rec, th = ln["record"], float(ln["cell"]["theta_deg"])
-        dt = rec.get("strike_dt_ms")
-        if th in THETAS and rec.get("omega_meas_rad_s") is not None and dt is not None \
-                and abs(dt) <= 1.0:
+        if th in THETAS and in_step(rec):
             out.append((th, rec))
     return out
 
