@@ -18,6 +18,7 @@ import math
 import sys
 from pathlib import Path
 
+from catchplan import stats
 from catchplan.validation import referee, sweep
 from catchplan.validation.cylinder import in_step
 
@@ -432,6 +433,43 @@ def cylinder_referee() -> str:
                  + [f"{m} pybullet / MuJoCo" for m in models], rows)
 
 
+def _per_theta_closer(doc: dict, engine: str, model: str, than: str) -> tuple[int, int]:
+    """Of a referee document's theta (each over its touch phases), how many ``model`` meets
+    closer than ``than`` (mean |error| over the phases), and how many ``than`` does."""
+    by: dict[float, list[dict]] = {}
+    for r in doc["records"]:
+        if r["engine"] == engine and r["omega_meas_rad_s"] is not None:
+            by.setdefault(float(r["theta_deg"]), []).append(r["error"])
+    closer = farther = 0
+    for errs in by.values():
+        a, b = (sum(abs(e[m]) for e in errs) / len(errs) for m in (model, than))
+        closer, farther = closer + (a < b), farther + (a > b)
+    return closer, farther
+
+
+def cylinder_fine_strikes() -> str:
+    """The strikes alone in Bullet at its step and converged: every model's error over the
+    touch phases, and at 1024 sub-steps (docs/engines.md, README)."""
+    models = ["cascade", "coulomb", "staggered", "chain", "compliant", "normal", "paper", "push"]
+    doc = _doc("referee-cylinder-fine-phases.json")
+    phases = _errors(doc)
+    fine = _errors(_doc("referee-cylinder-fine-1024.json"))
+    rows = []
+    for m in models:
+        pb, pf, pk = phases[("pybullet", m)], phases[("pybullet-fine", m)], fine[("pybullet-fine", m)]
+        closer = ""
+        if m != "cascade":
+            k, n = _per_theta_closer(doc, "pybullet-fine", m, "cascade")
+            closer = f"{k} of {k + n} (p = {p_text(stats.sign_test(k, n))})"
+        rows.append([f"`{m}`", f"{pb['within']} of {pb['cases']}", _mean_max(pb, " %"),
+                     f"{pf['within']} of {pf['cases']}", _mean_max(pf, " %"), closer,
+                     _mean_max(pk, " %")])
+    return table(["model", "pybullet: within 10 %", "mean \\|error\\| (max)",
+                  "pybullet-fine: within 10 %", "mean \\|error\\| (max)",
+                  "θ where closer than `cascade` (sign test)",
+                  "pybullet-fine at 1024 steps, one phase"], rows)
+
+
 def referee_phases() -> str:
     """The referee at one touch phase and at four: the default models against pybullet and
     issue 13's spread test (README, docs/engines.md)."""
@@ -730,6 +768,7 @@ TABLES = {"ball-controls": ball_controls, "free-base": free_base, "ball-strategy
           "cylinder-stagger-gain": cylinder_stagger_gain,
           "cylinder-cascade-gain": cylinder_cascade_gain,
           "cylinder-theta-models": cylinder_theta_models, "referee-phases": referee_phases,
+          "cylinder-fine-strikes": cylinder_fine_strikes,
           "cylinder-landing": cylinder_landing, "engines-agreement": engines_agreement}
 
 

@@ -8,7 +8,7 @@ import pytest
 from catchplan import cylinder as C
 from catchplan.cylinder import CYLINDER_MODELS
 from catchplan.cylinder import cascade as K
-from catchplan.cylinder.contact import sequential_solve
+from catchplan.cylinder.contact import finger_inverse_mass, sequential_solve
 
 #: A strike of the catches at 10 deg (cylinder-scatter, rendered vision): F2 first, F1
 #: 0.4375 ms later, both contacts 4-7 deg below the axis, the cylinder falling at 4.17 m/s.
@@ -153,3 +153,56 @@ def test_the_default_meets_the_most_catch_strikes_and_the_gain_is_real():
     other = sum(near(r, "staggered") and not near(r, "cascade") for r in recs)
     assert only > other and sign_test(only, other) < 0.05
     assert count["coulomb"] < 0.6 * count["cascade"]
+
+
+def test_a_strike_is_not_continuous_in_the_stagger_at_zero(p):
+    """Two rigid impacts a microsecond apart give the same omega whichever finger is first,
+    and not the simultaneous impact's: at a planned strike at 20 deg (both fingers level at
+    the plan's speed) 1 us either way is within 2 % both ways and more than 5 % below the
+    strike at once, which is ``coulomb``'s to the bit. The limit is not an artefact of a
+    small step: 1 us and 10 ns of stagger agree to 0.1 %."""
+    th = math.radians(20)
+    v = 0.8
+    tips = (np.array([0.0, v, 0.0]), np.array([0.0, -v, 0.0]))
+    fall = p.drop.speed
+    inv = finger_inverse_mass(p)
+    at = {s: K.cascade_solve(th, p, tips, s, fall, inv_m_finger=inv).omega
+          for s in (-1e-6, -1e-8, 0.0, 1e-8, 1e-6)}
+    assert at[0.0] == CYLINDER_MODELS.get("coulomb").strike_with(th, p, *tips, fall).omega
+    assert at[-1e-6] == pytest.approx(at[1e-6], rel=0.02)
+    for s in (-1e-6, 1e-6):
+        assert at[s] < 0.95 * at[0.0]
+        assert at[s / 100] == pytest.approx(at[s], rel=1e-3)
+
+
+def test_converged_bullet_strikes_in_order_and_cascade_follows_it():
+    """The strikes alone at 15-55 deg, four touch phases each (the committed
+    ``figures/referee-cylinder-fine-phases.json``). At pybullet's step both first touches
+    share a sub-step in most runs and ``cascade`` is ``coulomb`` there; converged
+    (``pybullet-fine``) they are microseconds apart, every run's are, and ``cascade`` at the
+    measured stagger is within 10 % in every run and nearer than ``coulomb`` at every
+    theta (the sign test over theta, p < 0.01). ``coulomb``, the simultaneous impact, is the
+    control that fails: it misses 10 % in a third of the converged runs."""
+    import json
+    from pathlib import Path
+
+    from catchplan.stats import sign_test
+
+    doc = json.loads((Path(__file__).resolve().parents[1] / "figures"
+                      / "referee-cylinder-fine-phases.json").read_text())
+    runs = {e: [r for r in doc["records"] if r["engine"] == e and r["omega_meas_rad_s"]]
+            for e in ("pybullet", "pybullet-fine")}
+    assert len(runs["pybullet-fine"]) == 36
+    together = [r for r in runs["pybullet"] if r["strike_dt_ms"] == 0.0]
+    assert len(together) > 0.8 * len(runs["pybullet"])
+    assert all(r["error"]["cascade"] == r["error"]["coulomb"] for r in together)
+    fine = runs["pybullet-fine"]
+    assert all(0.0 < abs(r["strike_dt_ms"]) <= 0.025 for r in fine)
+    assert all(abs(r["error"]["cascade"]) <= 10.0 for r in fine)
+    assert sum(abs(r["error"]["coulomb"]) > 10.0 for r in fine) >= len(fine) / 3
+    by: dict[float, list[dict]] = {}
+    for r in fine:
+        by.setdefault(r["theta_deg"], []).append(r["error"])
+    closer = sum(sum(abs(e["cascade"]) for e in es) < sum(abs(e["coulomb"]) for e in es)
+                 for es in by.values())
+    assert len(by) == 9 and closer == 9 and sign_test(closer, 0) < 0.01

@@ -34,6 +34,13 @@ many it meets again in ``pybullet-fine``: 29 in-step strikes, measured omega mov
 median 3 % (up to 44 %), within 10 % `cascade` 17, `staggered` 20, `coulomb` 6; there the
 recontacts are weaker and `cascade` is 12-18 % high at 10 deg.
 
+``--limits --engine pybullet-fine`` runs the strikes alone (the referee's cases) at 15-55
+deg, where the converged Bullet touches 4-20 us apart: ``cascade`` with 1 us of stagger
+gives the same omega whichever finger is first (within 1.2 % at 15-50 deg) and 7-12 % less
+than the simultaneous impact at 15-35 deg; a rigid strike at two contacts is not
+continuous in the stagger at 0. ``--engine`` also runs the seeded catches in
+``pybullet-fine``.
+
 Usage, from the repository root with the project installed::
 
     python docs/probes/cylinder_cascade.py --theta 10,20 --seeds 0:16 --frozen \\
@@ -41,6 +48,7 @@ Usage, from the repository root with the project installed::
     python docs/probes/cylinder_cascade.py --log figures/cylinder-scatter.jsonl
     python docs/probes/cylinder_cascade.py --fine figures/cylinder-scatter.jsonl \\
         --out figures/cylinder-fine-replays.json --workers 2
+    python docs/probes/cylinder_cascade.py --limits --engine pybullet-fine
 
 It changes nothing in the package.
 """
@@ -61,6 +69,7 @@ from catchplan.params import load
 from catchplan.validation import bullet_world, sweep, world
 from catchplan.validation import cylinder as cyl
 from catchplan.validation.cylinder_control import strike_velocities
+from catchplan.validation.engines import ENGINES
 from catchplan.validation.world import TICK
 
 import numpy as np  # noqa: E402  (after catchplan)
@@ -68,6 +77,7 @@ import numpy as np  # noqa: E402  (after catchplan)
 #: The code's own functions, kept before the probe wraps them.
 INIT, STEP, PHYSICS = (cyl.CylinderEpisode.__init__, world.World.step,
                        bullet_world.BulletWorld._physics_step)
+PREDICT = cyl.predict
 
 
 class Probe:
@@ -144,15 +154,15 @@ def bullet_impacts(ep, h: float) -> list[dict]:
     return out
 
 
-def run(theta_deg: float, seed: int, frozen: bool) -> dict | None:
+def run(theta_deg: float, seed: int, frozen: bool, engine: str = "pybullet") -> dict | None:
     PROBE.rows.clear()
     p = load()
     rec = cyl.run_cylinder(p, cyl.CylinderTrial(theta=math.radians(theta_deg), seed=seed,
-                                                vision="render")).to_json()
+                                                vision="render", engine=engine)).to_json()
     ep = PROBE.episode
     if not cyl.in_step(rec):
         return None
-    h = TICK / bullet_world.BulletWorld.default_substeps(p)
+    h = TICK / ENGINES.get(engine).world_class().default_substeps(p)
     th = math.radians(abs(rec["theta_deg"]))
     tips = strike_velocities(*rec["tip_velocity_m_s"])
     el = tuple(math.radians(x) for x in rec["contact_elevation_deg"])
@@ -240,10 +250,11 @@ def _fine(job) -> dict:
 MODELS = ("coulomb", "staggered", "cascade")
 
 
-def fine(log: Path, out: Path, workers: int, seed: int = 0) -> str:
+def fine(log: Path, out: Path, workers: int, seed: int = 0, per_theta: int = 0) -> str:
     """Every in-step strike of ``log`` that ``cascade`` misses, and as many it meets
-    (drawn with ``seed``), run again in ``pybullet-fine``: each model within 10 % of the
-    measured omega at its own engine's strike, in both engines."""
+    (drawn with ``seed``), or with ``per_theta`` that many of each theta's in-step strikes
+    drawn alike whatever they gave, run again in ``pybullet-fine``: each model within 10 %
+    of the measured omega at its own engine's strike, in both engines."""
     from concurrent.futures import ProcessPoolExecutor
 
     strikes = _in_step(log)
@@ -251,8 +262,15 @@ def fine(log: Path, out: Path, workers: int, seed: int = 0) -> str:
     meet = [(i, ln) for i, ln in strikes if _within(ln["record"], "cascade")]
     missed = {i for i, _ in miss}
     rng = np.random.default_rng(seed)
-    meet = [meet[k] for k in sorted(rng.choice(len(meet), size=len(miss), replace=False))]
-    jobs = miss + meet
+    if per_theta:
+        by: dict[float, list] = {}
+        for i, ln in strikes:
+            by.setdefault(float(ln["cell"]["theta_deg"]), []).append((i, ln))
+        jobs = [g[k] for _, g in sorted(by.items())
+                for k in sorted(rng.choice(len(g), size=min(per_theta, len(g)), replace=False))]
+    else:
+        meet = [meet[k] for k in sorted(rng.choice(len(meet), size=len(miss), replace=False))]
+        jobs = miss + meet
     with ProcessPoolExecutor(workers) as pool:
         recs = list(pool.map(_fine, jobs))
     rows = []
@@ -281,6 +299,16 @@ def fine_summary(rows: list[dict]) -> str:
         for eng in ("pybullet", "pybullet-fine"):
             counts = ", ".join(f"{m} {sum(_within(r[eng], m) for r in ok)}" for m in MODELS)
             lines.append(f"  {eng:13s} within 10 %: {counts} (of {len(ok)})")
+    lines.append("per theta, the strikes in step in both engines, within 10 % in pybullet / "
+                 "in pybullet-fine:")
+    by: dict[float, list[dict]] = {}
+    for r in rows:
+        if cyl.in_step(r["pybullet"]) and cyl.in_step(r["pybullet-fine"]):
+            by.setdefault(float(r["cell"]["theta_deg"]), []).append(r)
+    for th, rs in sorted(by.items()):
+        counts = ", ".join(f"{m} {sum(_within(r['pybullet'], m) for r in rs)} / "
+                           f"{sum(_within(r['pybullet-fine'], m) for r in rs)}" for m in MODELS)
+        lines.append(f"  {th:g} deg ({len(rs)}): {counts}")
     return "\n".join(lines)
 
 
@@ -313,6 +341,42 @@ def summary(rows: list[dict]) -> str:
     return "\n".join(lines)
 
 
+def limits(engine: str) -> str:
+    """The strikes alone (the referee's case, phase 0) at theta = 15-55 deg in ``engine``:
+    at each run's own inputs, ``cascade`` with the measured stagger, with 1 us of it either
+    finger first, and with none (the simultaneous impact, ``coulomb``'s)."""
+    from catchplan.validation import referee
+
+    p = referee.referee_params(load())
+    got: dict[str, list[float]] = {}
+
+    def wrap(th, ps, t0, t1, fall, el, dt, *a, **k):
+        out = PREDICT(th, ps, t0, t1, fall, el, dt, *a, **k)
+        got["at"] = [PREDICT(th, ps, t0, t1, fall, el, s, *a, **k)[0]["cascade"]
+                     for s in (-1e-6, 0.0, 1e-6)]
+        return out
+
+    cyl.predict = wrap
+    lines = [f"{engine}: theta, stagger [ms], measured omega, cascade at it; cascade with "
+             f"F2 first by 1 us, together, F1 first by 1 us [rad/s]; each first against "
+             f"together"]
+    try:
+        for th in range(15, 60, 5):
+            trial = cyl.CylinderTrial(theta=math.radians(th), vision="ideal", engine=engine)
+            rec = cyl.run_cylinder(p, trial, until_acted=True).to_json()
+            if rec.get("omega_meas_rad_s") is None:
+                continue
+            f2, both, f1 = got["at"]
+            lines.append(f"  {th:2d} deg  {rec['strike_dt_ms']:+.4f}  "
+                         f"{rec['omega_meas_rad_s']:6.2f}  "
+                         f"{rec['omega_at_contact_rad_s']['cascade']:6.2f};  {f2:6.2f} "
+                         f"{both:6.2f} {f1:6.2f};  {100 * (f2 - both) / both:+.1f} % "
+                         f"{100 * (f1 - both) / both:+.1f} %")
+    finally:
+        cyl.predict = PREDICT
+    return "\n".join(lines)
+
+
 def main(argv=None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     ap.add_argument("--theta", default="10,20")
@@ -326,21 +390,33 @@ def main(argv=None) -> int:
                     help="instead: a log's strikes cascade misses, and as many it meets, "
                          "run again in pybullet-fine (the document: --out)")
     ap.add_argument("--workers", type=int, default=2)
+    ap.add_argument("--per-theta", type=int, default=0,
+                    help="with --fine: instead of the misses and as many hits, this many of "
+                         "each theta's in-step strikes, drawn whatever they gave")
+    ap.add_argument("--limits", action="store_true",
+                    help="instead: the strikes alone at 15-55 deg in --engine, cascade at "
+                         "1 us of stagger either way against none")
+    ap.add_argument("--engine", default="pybullet", choices=("pybullet", "pybullet-fine"),
+                    help="the engine of the seeded catches (a Bullet one: the hooks read its "
+                         "contact points)")
     a = ap.parse_args(argv)
+    if a.limits:
+        print(limits(a.engine))
+        return 0
     if a.log is not None:
         print(from_log(a.log))
         return 0
     if a.fine is not None:
         if a.out is None:
             ap.error("--fine needs --out")
-        print(fine(a.fine, a.out, a.workers))
+        print(fine(a.fine, a.out, a.workers, per_theta=a.per_theta))
         return 0
     if a.out is None:
         ap.error("--out or --log is needed")
     lo, hi = (int(x) for x in a.seeds.split(":"))
     _install()
     rows = [r for th in (float(x) for x in a.theta.split(",")) for s in range(lo, hi)
-            if (r := run(th, s, a.frozen)) is not None]
+            if (r := run(th, s, a.frozen, a.engine)) is not None]
     doc = {"command": "python docs/probes/cylinder_cascade.py " + " ".join(sys.argv[1:]),
            "rows": rows}
     a.out.write_text(json.dumps(doc, indent=1) + "\n")
