@@ -142,7 +142,8 @@ def _cylinder() -> Target:
         table.cylinder_table,
         table.cylinder_columns, {"impulse_N_s": 5, "tip_speed_m_s": 3, "tip_speed_max_m_s": 3},
         table_default_digits=1,
-        table_header="cylinder strikes by F1 and F2 (omega toward theta = 0; arm = I omega / P "
+        table_header="cylinder strikes by F1 and F2 (omega toward theta = 0; apart: the "
+                     "model's omega with F2's strike 1 us after F1's; arm = I omega / P "
                      "per finger)")
 
 

@@ -11,11 +11,19 @@ import functools
 import math
 from dataclasses import dataclass, field
 
+import numpy as np
+
 from ..params import Params
 from .contact import effective_mass
 from .geometry import Geometry, check_theta, geometry
 from .models import CYLINDER_MODELS, DEFAULT_CYLINDER_MODEL
 from .reach import tip_speed_max
+
+
+#: F2's first touch after F1's [s] at which :attr:`Plan.omega_apart` takes the planned
+#: strike: far below any hand's timing (converged Bullet's strikes came 4-20 us apart),
+#: and two impacts all the same.
+APART = 1.0e-6
 
 
 @dataclass(frozen=True)
@@ -54,6 +62,23 @@ class Plan:
     def omega_at_plan(self) -> dict[str, float]:
         """Every registered model's omega [rad/s] for the planned strike."""
         return {name: self.omega_at(name) for name in CYLINDER_MODELS.names()}
+
+    @functools.cached_property
+    def omega_apart(self) -> float:
+        """The plan's model's omega [rad/s] for the planned strike with F2's first touch
+        :data:`APART` after F1's (F1 first or F2 first give the same).
+
+        A rigid strike at two contacts is not continuous in the stagger at 0: two impacts
+        any instant apart are not one simultaneous impact. For ``cascade`` this is
+        13-17 % below :attr:`omega_at_plan` at 10-20 deg, 6-8 % at 30-40 deg, 3 % above
+        at 50 deg; the strikes of converged Bullet, 4-20 us apart, follow it
+        (docs/engines.md). A model whose contacts start together gives its own omega.
+        """
+        v = self._speed
+        tips = (np.array([0.0, v, 0.0]), np.array([0.0, -v, 0.0]))
+        w = CYLINDER_MODELS.get(self.model).strike_with(
+            self.theta, self.params, *tips, self.params.drop.speed, stagger=APART).omega
+        return w + 0.0  # no -0.0 at theta 0
 
     @functools.cached_property
     def omega_per_impulse(self) -> dict[str, float]:

@@ -18,7 +18,8 @@ DEFAULT_THETAS_DEG = tuple(range(0, 51, 10))
 def cylinder_columns(models) -> tuple[str, ...]:
     return ("theta_deg", "a_mm", "b_mm", "omega_needed_rad_s", "time_in_reach_ms",
             "impulse_N_s", "tip_speed_m_s", "tip_speed_max_m_s", "time_to_align_ms",
-            "feasible", *(f"omega_{m}_rad_s" for m in models), *(f"arm_{m}_mm" for m in models))
+            "feasible", "omega_apart_rad_s", *(f"omega_{m}_rad_s" for m in models),
+            *(f"arm_{m}_mm" for m in models))
 
 
 def cylinder_row(theta: float, p: Params, model: str) -> dict:
@@ -38,6 +39,7 @@ def cylinder_row(theta: float, p: Params, model: str) -> dict:
         "effective_mass_g": pl.effective_mass * 1000,
         "time_to_align_ms": pl.time_to_align * 1000,
         "feasible": pl.feasible,
+        "omega_apart_rad_s": pl.omega_apart,
     }
     for name in CYLINDER_MODELS.names():
         row[f"omega_{name}_rad_s"] = pl.omega_at_plan[name]

@@ -276,6 +276,23 @@ def test_cylinder_table_json_has_one_field_per_model(runner):
         (50 / math.cos(math.radians(50)) + 2 * 25 * math.tan(math.radians(50))), rel=1e-9)
 
 
+def test_cylinder_table_gives_the_strike_a_microsecond_apart(runner):
+    """``omega_apart_rad_s``: the model's omega with the strikes 1 us apart, which is not
+    the simultaneous strike's (13 % below at 20 deg, 3 % above at 50 deg for cascade) and
+    is the same strike for a model whose contacts start together (coulomb)."""
+    rows = {}
+    for model in ("cascade", "coulomb"):
+        r = run(runner, "table", "--target", "cylinder", "--theta", "0,20,50", "--model", model,
+                "--format", "json")
+        assert r.exit_code == 0, r.output
+        rows[model] = json.loads(r.stdout)["rows"]
+    at0, at20, at50 = rows["cascade"]
+    assert at0["omega_apart_rad_s"] == 0.0
+    assert at20["omega_apart_rad_s"] < 0.9 * at20["omega_cascade_rad_s"]
+    assert at50["omega_apart_rad_s"] > at50["omega_cascade_rad_s"]
+    assert all(x["omega_apart_rad_s"] == x["omega_coulomb_rad_s"] for x in rows["coulomb"])
+
+
 def test_cylinder_table_default_is_the_papers_range(runner):
     r = run(runner, "table", "--target", "cylinder", "--model", "normal", "--format", "csv")
     rows = list(csv.DictReader(io.StringIO(r.stdout)))
