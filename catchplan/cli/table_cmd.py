@@ -44,7 +44,9 @@ def command(target, alpha_text, model, sensitivity, delta_deg, columns_text, fmt
     Cylinder (eq 14-15): per axis angle theta, the contacts' distances a and b from G, the
     omega that turns the cylinder into the grasp (theta = 0) while it is in reach, the
     impulse and fingertip speed that give it, whether that speed is within the finger's,
-    the time to align, and every model's omega for that strike and its moment arm.
+    the time to align, the model's omega with the two strikes 1 us apart (omega_apart: a
+    rigid strike is not continuous in the stagger at 0), and every model's omega for that
+    strike and its moment arm.
 
     \b
     Examples:
