@@ -637,6 +637,34 @@ def referee_compliant() -> str:
                   "`routh`: mean \\|error\\| (max), within 1°", "`compliant`"], rows)
 
 
+def cylinder_fine_sample() -> str:
+    """Catch strikes drawn alike per theta from ``figures/cylinder-scatter.jsonl`` and run
+    again in ``pybullet-fine``: per theta, each model's mean |error| and strikes within 10 %
+    in both engines, over the strikes in step in both (README, docs/engines.md)."""
+    rows_in = _doc("cylinder-fine-sample.json")["rows"]
+    models = ("cascade", "staggered", "coulomb")
+    engines = ("pybullet", "pybullet-fine")
+    by: dict[float, list[dict]] = {}
+    for r in rows_in:
+        if all(in_step(r[e]) for e in engines):
+            by.setdefault(float(r["cell"]["theta_deg"]), []).append(r)
+
+    def cell(rs: list[dict], eng: str, m: str) -> str:
+        err = [abs(_catch_error(r[eng], m)) for r in rs]
+        return f"{sum(err) / len(err):.1f} %, {sum(e <= 10.0 for e in err)}"
+
+    out = []
+    for th, rs in sorted(by.items()):
+        out.append([f"{th:g}°", f"{len(rs)} of {sum(float(r['cell']['theta_deg']) == th for r in rows_in)}"]
+                   + [cell(rs, e, m) for m in models for e in engines])
+    every = [r for rs in by.values() for r in rs]
+    out.append(["**all**", f"{len(every)} of {len(rows_in)}"]
+               + [cell(every, e, m) for m in models for e in engines])
+    return table(["θ", "in step in both"]
+                 + [f"`{m}` {e}: mean \\|error\\|, within 10 %" for m in models for e in engines],
+                 out)
+
+
 def _catch_strikes() -> list[tuple[float, dict]]:
     """(theta [deg], record) of every in-step strike (both within 1 ms, omega measured) of
     the whole catches in ``cylinder-scatter.jsonl``."""
@@ -769,6 +797,7 @@ TABLES = {"ball-controls": ball_controls, "free-base": free_base, "ball-strategy
           "cylinder-cascade-gain": cylinder_cascade_gain,
           "cylinder-theta-models": cylinder_theta_models, "referee-phases": referee_phases,
           "cylinder-fine-strikes": cylinder_fine_strikes,
+          "cylinder-fine-sample": cylinder_fine_sample,
           "cylinder-landing": cylinder_landing, "engines-agreement": engines_agreement}
 
 

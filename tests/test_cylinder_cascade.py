@@ -206,3 +206,37 @@ def test_converged_bullet_strikes_in_order_and_cascade_follows_it():
     closer = sum(sum(abs(e["cascade"]) for e in es) < sum(abs(e["coulomb"]) for e in es)
                  for es in by.values())
     assert len(by) == 9 and closer == 9 and sign_test(closer, 0) < 0.01
+
+
+def test_in_converged_bullet_cascade_meets_the_catch_strikes_drawn_alike():
+    """Catch strikes drawn alike per theta and run again in ``pybullet-fine`` (the committed
+    ``figures/cylinder-fine-sample.json``): ``cascade`` within 10 % of the measured omega in
+    nine in ten of those in step in both engines, at every theta on average, and its lead
+    over ``coulomb``, the simultaneous impact that fails as the control, is real (sign
+    test on the strikes only one of them meets)."""
+    import json
+    from pathlib import Path
+
+    from catchplan.stats import sign_test
+    from catchplan.validation.cylinder import in_step
+
+    rows = json.loads((Path(__file__).resolve().parents[1] / "figures"
+                       / "cylinder-fine-sample.json").read_text())["rows"]
+    ok = [r["pybullet-fine"] for r in rows if in_step(r["pybullet"]) and in_step(r["pybullet-fine"])]
+
+    def err(rec, model):
+        return abs(rec["omega_at_contact_rad_s"][model] - rec["omega_meas_rad_s"]) \
+            / abs(rec["omega_meas_rad_s"])
+
+    assert len(ok) >= 35
+    near = {m: [err(r, m) <= 0.1 for r in ok] for m in ("cascade", "coulomb")}
+    assert sum(near["cascade"]) >= 0.9 * len(ok)
+    assert sum(near["coulomb"]) < 0.5 * len(ok)
+    only = sum(a and not b for a, b in zip(near["cascade"], near["coulomb"]))
+    other = sum(b and not a for a, b in zip(near["cascade"], near["coulomb"]))
+    assert sign_test(only, other) < 0.01
+    by: dict[float, list[float]] = {}
+    for r in rows:
+        if in_step(r["pybullet"]) and in_step(r["pybullet-fine"]):
+            by.setdefault(float(r["cell"]["theta_deg"]), []).append(err(r["pybullet-fine"], "cascade"))
+    assert len(by) == 5 and all(sum(e) / len(e) <= 0.1 for e in by.values())

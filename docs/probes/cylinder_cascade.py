@@ -32,7 +32,10 @@ strikes at 10-50 deg: on ``figures/cylinder-scatter.jsonl`` `staggered` 319 of 3
 figures/cylinder-fine-replays.json`` runs the log's strikes `cascade` misses (15) and as
 many it meets again in ``pybullet-fine``: 29 in-step strikes, measured omega moved by a
 median 3 % (up to 44 %), within 10 % `cascade` 17, `staggered` 20, `coulomb` 6; there the
-recontacts are weaker and `cascade` is 12-18 % high at 10 deg.
+recontacts are weaker and `cascade` is 12-18 % high at 10 deg. With ``--per-theta 8``
+(``figures/cylinder-fine-sample.json``) eight in-step strikes a theta are drawn alike
+whatever they gave: 38 in step in both engines, `cascade` within 10 % in 36 in
+pybullet-fine (per theta 2.1-6.7 % mean), `staggered` 33, `coulomb` 15.
 
 ``--limits --engine pybullet-fine`` runs the strikes alone (the referee's cases) at 15-55
 deg, where the converged Bullet touches 4-20 us apart: ``cascade`` with 1 us of stagger
