@@ -640,7 +640,7 @@ def referee_compliant() -> str:
 def cylinder_fine_sample() -> str:
     """Catch strikes drawn alike per theta from ``figures/cylinder-scatter.jsonl`` and run
     again in ``pybullet-fine``: per theta, each model's mean |error| and strikes within 10 %
-    in both engines, over the strikes in step in both (README, docs/engines.md)."""
+    in both engines, over the strikes in step in both (README)."""
     rows_in = _doc("cylinder-fine-sample.json")["rows"]
     models = ("cascade", "staggered", "coulomb")
     engines = ("pybullet", "pybullet-fine")
