@@ -316,6 +316,8 @@ def fine_summary(rows: list[dict]) -> str:
 
 
 def summary(rows: list[dict]) -> str:
+    if not rows:
+        return "no in-step strikes"
     lines = []
     again = [r for r in rows if len(r["bullet"]) > 2]
     lines.append(f"{len(rows)} in-step strikes; Bullet: a striker touches again in "
