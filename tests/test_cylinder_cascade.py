@@ -1,6 +1,8 @@
 """The ``cascade`` cylinder model: the strikes in their order and every contact again."""
 
+import json
 import math
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -14,6 +16,16 @@ from catchplan.cylinder.contact import finger_inverse_mass, sequential_solve
 #: 0.4375 ms later, both contacts 4-7 deg below the axis, the cylinder falling at 4.17 m/s.
 TIPS = (np.array([0.0, 0.222, 0.030]), np.array([0.0, -0.367, -0.031]))
 EL = (math.radians(-4.31), math.radians(-7.11))
+
+
+#: The committed records.
+FIGURES = Path(__file__).resolve().parents[1] / "figures"
+
+
+def _within_10(rec: dict, model: str) -> bool:
+    """``model``'s omega at the strike that happened within 10 % of the measured one."""
+    return abs(rec["omega_at_contact_rad_s"][model] - rec["omega_meas_rad_s"]) \
+        <= 0.1 * abs(rec["omega_meas_rad_s"])
 
 
 def _sim(p):
@@ -129,21 +141,14 @@ def test_the_default_meets_the_most_catch_strikes_and_the_gain_is_real():
     over ``staggered`` (the default before it) is real: a paired sign test on the strikes
     only one of them meets, p < 0.05. ``coulomb``, one simultaneous impact, is the control
     that fails: far fewer."""
-    from pathlib import Path
-
     from catchplan.cylinder import DEFAULT_CYLINDER_MODEL
     from catchplan.stats import sign_test
     from catchplan.validation import sweep
     from catchplan.validation.cylinder import in_step
 
-    log = Path(__file__).resolve().parents[1] / "figures" / "cylinder-scatter.jsonl"
-    recs = [ln["record"] for ln in sweep.unique(sweep.read_log(log)[0])
+    recs = [ln["record"] for ln in sweep.unique(sweep.read_log(FIGURES / "cylinder-scatter.jsonl")[0])
             if in_step(ln["record"])]
-
-    def near(rec, model):
-        return abs(rec["omega_at_contact_rad_s"][model] - rec["omega_meas_rad_s"]) \
-            <= 0.1 * abs(rec["omega_meas_rad_s"])
-
+    near = _within_10
     models = [m for m in CYLINDER_MODELS.names() if all(m in r["omega_at_contact_rad_s"]
                                                          for r in recs)]
     count = {m: sum(near(r, m) for r in recs) for m in models}
@@ -183,13 +188,9 @@ def test_converged_bullet_strikes_in_order_and_cascade_follows_it():
     measured stagger is within 10 % in every run and nearer than ``coulomb`` at every
     theta (the sign test over theta, p < 0.01). ``coulomb``, the simultaneous impact, is the
     control that fails: it misses 10 % in a third of the converged runs."""
-    import json
-    from pathlib import Path
-
     from catchplan.stats import sign_test
 
-    doc = json.loads((Path(__file__).resolve().parents[1] / "figures"
-                      / "referee-cylinder-fine-phases.json").read_text())
+    doc = json.loads((FIGURES / "referee-cylinder-fine-phases.json").read_text())
     runs = {e: [r for r in doc["records"] if r["engine"] == e and r["omega_meas_rad_s"]]
             for e in ("pybullet", "pybullet-fine")}
     assert len(runs["pybullet-fine"]) == 36
@@ -214,29 +215,23 @@ def test_in_converged_bullet_cascade_meets_the_catch_strikes_drawn_alike():
     nine in ten of those in step in both engines, at every theta on average, and its lead
     over ``coulomb``, the simultaneous impact that fails as the control, is real (sign
     test on the strikes only one of them meets)."""
-    import json
-    from pathlib import Path
-
     from catchplan.stats import sign_test
     from catchplan.validation.cylinder import in_step
 
-    rows = json.loads((Path(__file__).resolve().parents[1] / "figures"
-                       / "cylinder-fine-sample.json").read_text())["rows"]
-    ok = [r["pybullet-fine"] for r in rows if in_step(r["pybullet"]) and in_step(r["pybullet-fine"])]
-
-    def err(rec, model):
-        return abs(rec["omega_at_contact_rad_s"][model] - rec["omega_meas_rad_s"]) \
-            / abs(rec["omega_meas_rad_s"])
-
+    rows = json.loads((FIGURES / "cylinder-fine-sample.json").read_text())["rows"]
+    both = [r for r in rows if in_step(r["pybullet"]) and in_step(r["pybullet-fine"])]
+    ok = [r["pybullet-fine"] for r in both]
     assert len(ok) >= 35
-    near = {m: [err(r, m) <= 0.1 for r in ok] for m in ("cascade", "coulomb")}
+    near = {m: [_within_10(r, m) for r in ok] for m in ("cascade", "coulomb")}
     assert sum(near["cascade"]) >= 0.9 * len(ok)
     assert sum(near["coulomb"]) < 0.5 * len(ok)
     only = sum(a and not b for a, b in zip(near["cascade"], near["coulomb"]))
     other = sum(b and not a for a, b in zip(near["cascade"], near["coulomb"]))
     assert sign_test(only, other) < 0.01
     by: dict[float, list[float]] = {}
-    for r in rows:
-        if in_step(r["pybullet"]) and in_step(r["pybullet-fine"]):
-            by.setdefault(float(r["cell"]["theta_deg"]), []).append(err(r["pybullet-fine"], "cascade"))
+    for r in both:
+        rec = r["pybullet-fine"]
+        by.setdefault(float(r["cell"]["theta_deg"]), []).append(
+            abs(rec["omega_at_contact_rad_s"]["cascade"] - rec["omega_meas_rad_s"])
+            / abs(rec["omega_meas_rad_s"]))
     assert len(by) == 5 and all(sum(e) / len(e) <= 0.1 for e in by.values())

@@ -43,7 +43,7 @@ import numpy as np
 from ..ball.compliant import damping_ratio
 from ..params import Params
 from ._small import rows
-from .contact import Strike, _bodies, _skew, cylinder_block
+from .contact import Strike, _bodies, _skew, cylinder_block, level_tips
 from .geometry import check_theta
 from .models import CYLINDER_MODELS, CoulombModel, _no_strike
 from .strike import root_index, striker_chains
@@ -273,8 +273,7 @@ class CompliantModel(CoulombModel):
         if fingers is None:
             return _no_strike(self.name)
         fall = p.drop.speed if fall is None else fall
-        return integrate(theta, p, (np.array([0.0, speed, 0.0]), np.array([0.0, -speed, 0.0])),
-                         (0.0, 0.0, -fall), D, **fingers)
+        return integrate(theta, p, level_tips(speed), (0.0, 0.0, -fall), D, **fingers)
 
     def strike_with(self, theta, p, v1, v2, fall, elevation=(0.0, 0.0),
                     stagger=0.0) -> Strike:

@@ -540,13 +540,19 @@ def _polish(phi: float, A: float, B: float, C: float, E: float, F: float) -> flo
     return phi
 
 
+def level_tips(speed: float) -> tuple[np.ndarray, np.ndarray]:
+    """F1's and F2's tip velocities (x, y, z) [m/s] of a planned strike: both horizontal
+    across the catch plane at ``speed``, F1 pushing +y and F2 -y."""
+    return np.array([0.0, speed, 0.0]), np.array([0.0, -speed, 0.0])
+
+
 def push_strike(theta: float, p: Params, speeds, fall: float, mu: float, e: float,
                 D: float | None = None, inv_m_finger: float = 0.0,
                 finger_W: Sequence[np.ndarray] | None = None) -> Strike:
     """Both tips pushing horizontally at ``speeds`` (F1 +y, F2 -y; None: that finger
     absent) [m/s], the cylinder falling at ``fall`` [m/s]."""
-    v1 = None if speeds[0] is None else np.array([0.0, speeds[0], 0.0])
-    v2 = None if speeds[1] is None else np.array([0.0, -speeds[1], 0.0])
+    v1 = None if speeds[0] is None else level_tips(speeds[0])[0]
+    v2 = None if speeds[1] is None else level_tips(speeds[1])[1]
     return contact_solve(theta, p, (v1, v2), (0.0, 0.0, -fall), mu, e, D,
                          inv_m_finger=inv_m_finger, finger_W=finger_W)
 

@@ -11,10 +11,8 @@ import functools
 import math
 from dataclasses import dataclass, field
 
-import numpy as np
-
 from ..params import Params
-from .contact import effective_mass
+from .contact import effective_mass, level_tips
 from .geometry import Geometry, check_theta, geometry
 from .models import CYLINDER_MODELS, DEFAULT_CYLINDER_MODEL
 from .reach import tip_speed_max
@@ -74,10 +72,9 @@ class Plan:
         at 50 deg; the strikes of converged Bullet, 4-20 us apart, follow it
         (docs/engines.md). A model whose contacts start together gives its own omega.
         """
-        v = self._speed
-        tips = (np.array([0.0, v, 0.0]), np.array([0.0, -v, 0.0]))
         w = CYLINDER_MODELS.get(self.model).strike_with(
-            self.theta, self.params, *tips, self.params.drop.speed, stagger=APART).omega
+            self.theta, self.params, *level_tips(self._speed), self.params.drop.speed,
+            stagger=APART).omega
         return w + 0.0  # no -0.0 at theta 0
 
     @functools.cached_property

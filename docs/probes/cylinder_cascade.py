@@ -262,7 +262,6 @@ def fine(log: Path, out: Path, workers: int, seed: int = 0, per_theta: int = 0) 
 
     strikes = _in_step(log)
     miss = [(i, ln) for i, ln in strikes if not _within(ln["record"], "cascade")]
-    meet = [(i, ln) for i, ln in strikes if _within(ln["record"], "cascade")]
     missed = {i for i, _ in miss}
     rng = np.random.default_rng(seed)
     if per_theta:
@@ -272,6 +271,7 @@ def fine(log: Path, out: Path, workers: int, seed: int = 0, per_theta: int = 0) 
         jobs = [g[k] for _, g in sorted(by.items())
                 for k in sorted(rng.choice(len(g), size=min(per_theta, len(g)), replace=False))]
     else:
+        meet = [(i, ln) for i, ln in strikes if i not in missed]
         meet = [meet[k] for k in sorted(rng.choice(len(meet), size=len(miss), replace=False))]
         jobs = miss + meet
     with ProcessPoolExecutor(workers) as pool:
