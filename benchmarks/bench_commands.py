@@ -1,5 +1,5 @@
 """The commands users wait for, against `python -c "import numpy, scipy.optimize"`, measured
-in the same run (issue 15's targets beside each), and one cylinder strike plan in process.
+in the same run (the targets beside each), and one cylinder strike plan in process.
 
 Each command runs 3 times (1 with ``--quick``), each run after one of the import floor's
 (``bench_startup.paired``: the machine's drift moves both alike); the medians are compared,

@@ -1,4 +1,4 @@
-"""The second engine's speed (issue 13): a referee case per engine, and a MuJoCo catch
+"""The second engine's speed: a referee case per engine, and a MuJoCo catch
 episode against pybullet's, both measured in the same run.
 
 * One referee case (`catchplan referee`: the knock, or the two strikes, alone) per engine,

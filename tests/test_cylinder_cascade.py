@@ -86,7 +86,7 @@ def test_with_no_window_it_is_the_two_impacts_in_order(p):
 def test_the_first_striker_closes_again_and_adds_spin(p):
     """The measured strike above: the second impact sends the first striker's contact back
     onto its tip, and that impact adds spin (pybullet, per sub-step: the first striker
-    touches again up to 0.31 ms after the other's impact, ``docs/probes/cylinder_cascade.py``)."""
+    touches again up to 0.31 ms after the other's impact, ``experiments/cylinder_cascade.py``)."""
     q = _sim(p)
     inv = C.finger_inverse_mass(q)
     th = math.radians(10)

@@ -21,11 +21,11 @@ def test_docs_build_without_a_warning(tmp_path):
 
 
 def test_every_result_table_is_the_records(tmp_path):
-    """Each table that ``docs/tables.py`` reads off the committed records stands, cell for
+    """Each table that ``experiments/tables.py`` reads off the committed records stands, cell for
     cell, in README.md or docs/: a record regenerated without its table fails here."""
     import importlib.util
 
-    spec = importlib.util.spec_from_file_location("tables", ROOT / "docs" / "tables.py")
+    spec = importlib.util.spec_from_file_location("tables", ROOT / "experiments" / "tables.py")
     tables = importlib.util.module_from_spec(spec)
     spec.loader.exec_module(tables)
     docs = [ROOT / "README.md", *sorted((ROOT / "docs").glob("*.md"))]

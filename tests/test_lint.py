@@ -19,7 +19,7 @@ def test_ruff_is_clean():
     ruff = Path(sys.executable).with_name("ruff")
     if not ruff.exists():
         pytest.fail("ruff is not installed; it is in the test extra: pip install -e '.[test]'")
-    r = _run([str(ruff), "check", "catchplan", "tests", "benchmarks", "docs"])
+    r = _run([str(ruff), "check", "catchplan", "tests", "benchmarks", "docs", "experiments"])
     assert r.returncode == 0, r.stdout + r.stderr
 
 

@@ -4,7 +4,7 @@ r"""The ``cascade`` strike: the two strikes in their order, and every contact ag
 the second impact the cylinder turns faster, and the first striker's contact, which the
 first impact left separating at :math:`e` times its approach, can close again: in
 pybullet, per sub-step, the first striker touches a second time 0.25-0.3 ms after the
-other's impact and adds 10-15 % to omega (``docs/probes/cylinder_cascade.py``). Whether
+other's impact and adds 10-15 % to omega (``experiments/cylinder_cascade.py``). Whether
 and when it closes depends on the geometry: the cylinder falls at about 4.4 m/s past
 tips that rise at a few cm/s, so within 0.5 ms its surface slides 2 mm along the round
 tip and each contact's elevation (how far round the axis it lies) moves by degrees, and

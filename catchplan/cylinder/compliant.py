@@ -2,7 +2,7 @@ r"""The strike as contacts of finite duration: the ``compliant`` cylinder model.
 
 The impulse models (:mod:`.models`) end the strike in an instant. Here each striker's
 contact lasts about ``cylinder.duration``, and all that time the finger's own dynamics and
-its servo act (issue 12, item 3):
+its servo act:
 
 * the cylinder: a rigid body of mass m and inverse inertia :math:`W_c` (world axes), free
   in all six directions, its contact points and normals those of :func:`.geometry.geometry`

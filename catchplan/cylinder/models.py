@@ -236,7 +236,7 @@ class ChainModel(CoulombModel):
 #: The stagger [s] from which :class:`StaggeredModel` takes the strikes as two impacts: two
 #: of pybullet's 1/16 ms sub-steps. Closer than that the contacts overlap in time (Bullet
 #: resolves a touch over a sub-step or two), and two impacts then come out 22-24 % too
-#: low. Chosen on seeds 0-7 of ``docs/probes/cylinder_stagger.py`` and held on seeds 8-15.
+#: low. Chosen on seeds 0-7 of ``experiments/cylinder_stagger.py`` and held on seeds 8-15.
 OVERLAP = 1.25e-4
 
 

@@ -395,7 +395,7 @@ class TiledBulletWorld(BulletWorld):
     Bullet finds one contact point between two convex shapes in the first step they touch.
     A cylinder landing level on the one-box palm meets it at that point alone, and the
     landing's whole impulse, acting off its centre, tips it (23.5 rad/s at 4.45 m/s, 30 mm
-    from the box's centre, where the catches land; ``docs/probes/cylinder_landing.py``). A
+    from the box's centre, where the catches land; ``experiments/cylinder_landing.py``). A
     palm of strips has the same surface, and the landing finds a point on every strip it
     touches. Everything else is ``pybullet``'s.
     """

@@ -157,7 +157,7 @@ class CylinderRecord:
 
 
 #: Two strikes whose first touches are at most this far apart [ms] are "in step": the
-#: strikes whose omega the impact models are held to (issue 12).
+#: strikes whose omega the impact models are held to.
 IN_STEP_MS = 1.0
 
 

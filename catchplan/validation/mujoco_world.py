@@ -1,6 +1,6 @@
 r"""The MuJoCo engine of :class:`.world.World`: the same hand, soft contacts calibrated to the same e and mu.
 
-MuJoCo is the second referee (issue 13): its contacts are soft and regularized, with
+MuJoCo is the second referee: its contacts are soft and regularized, with
 elliptic friction cones, where Bullet's are impulses with Newton restitution. Everything
 else -- the hand (:func:`.hand.mjcf_hand`, written from the same parameters as the URDF,
 the rotor on the child link as there unless ``hand.rotor_armature``), the servo, the tick,
@@ -17,7 +17,7 @@ depend on the masses, so one calibration holds for every body pair of that mater
   steps (16 per tick at 1 ms, dt = 62.5 us; a 4 m/s knock penetrates about 1.3 mm).
 * ``b`` is *measured*, not derived: MuJoCo releases a contact when its force would pull,
   before the spring is back at rest, so the damped-oscillator formula overestimates e
-  (issue 13 cites 0.82 for 0.75). :func:`calibrate_restitution` bisects on b until a drop
+  (0.82 for 0.75). :func:`calibrate_restitution` bisects on b until a drop
   test's e, averaged over where the contact begins between two steps (:data:`PHASES`), is
   the pair's. A single contact's e still depends on that phase: 0.680-0.710 for the
   ball's e = 0.6925 and 0.274-0.328 for the cylinder's 0.3 at 16 steps per contact

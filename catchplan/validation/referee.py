@@ -10,7 +10,7 @@ happened* (measured root angle and speed, or measured tip velocities and stagger
 impact models are compared with the engine without the controller's timing error.
 
 The engines disagree where their contact models do; that spread is what any model error
-must be read against (issue 13).
+must be read against.
 
 A contact can only begin at a step, so one run samples the case at one phase of the touch
 between two steps. ``phases`` > 1 runs each case that many times, the drop raised by
@@ -198,7 +198,7 @@ def spread(rows: Sequence[dict], target: str) -> list[dict]:
     smallest over every engine and phase; in % of the mean for a relative quantity; NaN
     unless two engines measured), every model's largest absolute error over the engines and
     phases, and whether that error is within the spread
-    (issue 13's test of a model against the engines' disagreement):
+    (the spread test of a model against the engines' disagreement):
 
     .. math:: \max_E |x_E - \hat x_{m,E}| \le \max_E x_E - \min_E x_E + \delta,
 

@@ -62,9 +62,9 @@ class RefereeSpec:
     as the referee runs it. The figure plots each case's error against ``x``, a line per
     value of ``group`` (labelled ``group_label.format(value)``), shading +-``band``;
     ``tolerance`` is the |error| a model must stay within to count as describing a case
-    (:func:`.referee.model_errors`: issue 12's 1 deg for U_alpha, 10 % for omega);
+    (:func:`.referee.model_errors`: the 1 deg criterion for U_alpha, 10 % for omega);
     ``spread_margin`` what a model's largest |error| over the engines may exceed their spread
-    by and still count as within it (:func:`.referee.spread`: issue 13's 0.5 deg, 5 %);
+    by and still count as within it (:func:`.referee.spread`: the spread test's 0.5 deg, 5 %);
     ``at_finger`` the record's per-model predictions at the finger's whole measured state
     (the ball's tip joint as it was, :data:`.referee.AT`), if the target has them;
     ``measured_knock`` the measured quantity right after the action where it differs from

@@ -72,7 +72,7 @@ def test_the_cylinder_case_reports_omega_in_percent(runner):
             assert x["error"][m] == pytest.approx(
                 100 * (x["omega_meas_rad_s"] - pred) / x["omega_meas_rad_s"], abs=1e-6)
         assert len(x["contact_elevation_deg"]) == 2  # each strike's, where it touched
-    # at the contact that happened (its elevation too) the default is within issue 12's 10 %
+    # at the contact that happened (its elevation too) the default is within the 10 % criterion
     (bullet,) = [x for x in at40 if x["engine"] == "pybullet"]
     assert abs(bullet["error"]["coulomb"]) <= 10.0
     # at the grasp tolerance the strike is called off, in both engines
@@ -141,7 +141,7 @@ def _inside_by_hand(records: list, margin: float) -> dict:
 
 
 def test_cases_says_which_model_lies_within_the_engines_spread(runner, tmp_path):
-    """``--summary DOC --cases``: issue 13's test per case, recomputed here from the records'
+    """``--summary DOC --cases``: the spread test per case, recomputed here from the records'
     measurements and predictions; on the committed document it separates the models (the
     test can fail: ``paper`` is within at none of the cases)."""
     from pathlib import Path

@@ -153,7 +153,7 @@ def test_seeded_catch_at_fifty_degrees(catch50):
 def test_the_strikes_are_predicted_where_they_touched(p, catch50):
     """The record keeps each strike's contact elevation (how far round the axis above its
     height the tip met the cylinder, from the engine's contact normal). At it, ``coulomb``
-    is within issue 12's 10 % of the measured omega; taken at the axis height, as a plan
+    is within the 10 % criterion of the measured omega; taken at the axis height, as a plan
     does, it is not: the cylinder falls at 4.4 m/s past the rising tips, and a tilted
     normal takes a share of the approach."""
     r = catch50

@@ -1,5 +1,5 @@
 """A level cylinder landing on the palm: pybullet spins it, MuJoCo does not
-(docs/design.md, "Simulator facts"; ``docs/probes/cylinder_landing.py``).
+(docs/design.md, "Simulator facts"; ``experiments/cylinder_landing.py``).
 
 Bullet reports one contact point in the first step that touches, and the whole landing's
 impulse acts there, off the cylinder's centre: it leaves tipping about the horizontal
@@ -18,7 +18,7 @@ import pytest
 from catchplan.validation import sweep
 
 ROOT = Path(__file__).resolve().parents[2]
-PROBE = ROOT / "docs" / "probes" / "cylinder_landing.py"
+PROBE = ROOT / "experiments" / "cylinder_landing.py"
 
 
 @pytest.fixture(scope="module")

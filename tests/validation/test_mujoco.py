@@ -1,4 +1,4 @@
-"""The second engine (issue 13): MuJoCo simulates the hand pybullet simulates, with contacts
+"""The second engine: MuJoCo simulates the hand pybullet simulates, with contacts
 calibrated to the same restitution and friction, behind the same :class:`World` interface.
 
 Independent references: pybullet's mass matrix and Jacobians of the URDF (for the MJCF

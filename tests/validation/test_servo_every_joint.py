@@ -4,7 +4,7 @@ anywhere, until a command moves it on.
 A bug, measured and fixed: the ball's striker R never named its base joint after the
 reset, so R_base swung free in every knock-strategy ball trial. A ball resting between the
 fingers is unstable out of the catch plane about that joint and fell out when the hand
-turned (docs/engines.md, "Catches in both engines"; ``docs/probes/free_base.py``). The
+turned (docs/engines.md, "Catches in both engines"; ``experiments/free_base.py``). The
 controls here put the bug back (:func:`_free_base`) and must show it.
 """
 
@@ -22,14 +22,14 @@ from catchplan.validation.bullet_world import BulletWorld
 from catchplan.validation.world import World
 
 FIGURES = Path(__file__).resolve().parents[2] / "figures"
-PROBE = Path(__file__).resolve().parents[2] / "docs" / "probes" / "free_base.py"
+PROBE = Path(__file__).resolve().parents[2] / "experiments" / "free_base.py"
 POSTURE = {"R_base": 0.0, "R_root": -0.6, "R_tip": math.pi / 2, "L_base": 0.0,
            "L_root": -0.6, "L_tip": math.pi / 2, "M_root": math.radians(-60.0), "M_tip": 0.0}
 
 
 def _free_base(monkeypatch) -> None:
     """The bug put back: ``World.reset_joints`` as it was before the fix
-    (``docs/probes/free_base.py``'s ``free``, which replays the logs made before it)."""
+    (``experiments/free_base.py``'s ``free``, which replays the logs made before it)."""
     spec = importlib.util.spec_from_file_location("free_base", PROBE)
     probe = importlib.util.module_from_spec(spec)
     spec.loader.exec_module(probe)

@@ -1,4 +1,4 @@
-"""Probe (issue 13): why pybullet drops cylinders that MuJoCo holds -- the landing's spin.
+"""Probe: why pybullet drops cylinders that MuJoCo holds -- the landing's spin.
 
 The engines' cylinder verdicts differ in 23 of 240 trials (``figures/engines-cylinder-
 ENGINE.jsonl``, ideal vision, the same seeds), 14 of them pybullet's losses after a plain
@@ -31,7 +31,7 @@ turn the cylinder before it lands, in both engines.
 
 Usage, from the repository root with the project installed::
 
-    python docs/probes/cylinder_landing.py --out figures/cylinder-landing.json --workers 2
+    python experiments/cylinder_landing.py --out figures/cylinder-landing.json --workers 2
 
 It prints both parts' tables and writes them to ``--out``; it changes nothing in the
 package.
@@ -182,7 +182,7 @@ def main(argv=None) -> int:
                   f"> 5 rad/s: " + "; ".join(f"{e} {row[e]['median']} ({row[e]['max']}), "
                                              f"{row[e]['over_5_rad_s']}"
                                              for e in (bullet, "mujoco")))
-    doc = {"command": "python docs/probes/cylinder_landing.py " + " ".join(sys.argv[1:]),
+    doc = {"command": "python experiments/cylinder_landing.py " + " ".join(sys.argv[1:]),
            "landing_speed_m_s": SPEED, "drops": drop_rows, "summary": summary,
            "trials": trial_rows}
     a.out.write_text(json.dumps(doc, indent=1) + "\n")

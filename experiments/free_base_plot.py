@@ -1,9 +1,9 @@
-"""Draw ``docs/probes/free_base.py``'s documents: the striker's base joint R_base during
+"""Draw ``experiments/free_base.py``'s documents: the striker's base joint R_base during
 the hold test, free (the bug put back) and servoed (the code as it is), in both engines.
 
 Usage, from the repository root with the project installed::
 
-    python docs/probes/free_base_plot.py figures/free-base-mujoco.json \\
+    python experiments/free_base_plot.py figures/free-base-mujoco.json \\
         figures/free-base-pybullet.json -o figures/free-base.png
 """
 

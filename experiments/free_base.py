@@ -1,4 +1,4 @@
-"""Probe (issue 13): the striker's free base joint, and why MuJoCo dropped rested balls.
+"""Probe: the striker's free base joint, and why MuJoCo dropped rested balls.
 
 Until a fix, a ball episode of the knock strategy never servoed the R finger's base
 joint: the ready posture put it at 0 and no command named it again, so it swung free
@@ -28,7 +28,7 @@ under variants:
 
 Usage, from the repository root with the project installed::
 
-    python docs/probes/free_base.py figures/engines-ball-strategy-mujoco.jsonl \\
+    python experiments/free_base.py figures/engines-ball-strategy-mujoco.jsonl \\
         --out figures/free-base-mujoco.json --workers 2 --limit 20
 
 The document holds, per trial, the log's line and every variant's verdict (rests,
@@ -141,7 +141,7 @@ def main(argv=None) -> int:
             t[v]["replays_the_log"] = sweep.as_logged(res["record"], old) == old
     rows = [trials[i] for i in rested]
     doc = {"log": str(a.log), "kick_deg": math.degrees(KICK), "trials": rows,
-           "command": "python docs/probes/free_base.py " + " ".join(sys.argv[1:])}
+           "command": "python experiments/free_base.py " + " ".join(sys.argv[1:])}
     a.out.write_text(json.dumps(doc, indent=1) + "\n")
     print(f"{a.log}: {len(rows)} rested balls; the log replayed bit for bit by `servoed` in "
           f"{sum(r['servoed']['replays_the_log'] for r in rows)}")

@@ -1,10 +1,10 @@
-"""Probe (issue 12): three other readings of the staggered strikes, none better than
+"""Probe: three other readings of the staggered strikes, none better than
 `staggered`.
 
 `staggered` (two impacts in their order where the first touches are 0.125 ms or more
 apart, one simultaneous impact where closer) puts 319 of the 352 in-step strikes of
 ``figures/cylinder-scatter.jsonl`` at theta = 10-50 deg within 10 % of the measured omega;
-issue 12 asks for every one. At 10 deg its misses lie between the two readings: the two
+the criterion asks for every one. At 10 deg its misses lie between the two readings: the two
 impacts 10-28 % low, the simultaneous one 20-30 % high, at staggers up to 0.375 ms. This
 probe evaluates, post hoc on those strikes (each record's tip velocities, elevations, fall
 speed, stagger and theta), three readings that might lie between:
@@ -29,8 +29,8 @@ either way.
 
 Usage, from the repository root with the project installed::
 
-    python docs/probes/cylinder_overlap.py
-    python docs/probes/cylinder_overlap.py --duration 0.125 --no-servo
+    python experiments/cylinder_overlap.py
+    python experiments/cylinder_overlap.py --duration 0.125 --no-servo
 
 It prints the counts per theta; it changes nothing in the package.
 """

@@ -1,7 +1,7 @@
-"""Probe (issue 12, item 3): fingertip-like spheres, one and then two, against the falling
+"""Probe: fingertip-like spheres, one and then two, against the falling
 cylinder in Bullet, against the exact Coulomb impulse and `coulomb`'s strike.
 
-`docs/probes/cylinder_ledger.py` found Bullet's friction in the catches' strikes lying
+`experiments/cylinder_ledger.py` found Bullet's friction in the catches' strikes lying
 more along the cylinder's axis than `coulomb`'s. This isolates one contact: a heavy
 sphere of the fingertip's radius and the hand's material (10 t: a rigid tip) pushes at
 ``--push`` m/s across a level cylinder falling at ``--fall`` m/s, its push turned
@@ -30,7 +30,7 @@ is their stagger. Their 40 deg agreement is a cancellation.
 
 Usage, from the repository root with the project installed::
 
-    python docs/probes/cylinder_single_contact.py
+    python experiments/cylinder_single_contact.py
 
 It prints a row per case; it changes nothing in the package.
 """

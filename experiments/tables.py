@@ -2,8 +2,8 @@
 
 Run from the repository root with the project installed::
 
-    python docs/tables.py            # every table
-    python docs/tables.py ball-controls cylinder-controls   # some
+    python experiments/tables.py            # every table
+    python experiments/tables.py ball-controls cylinder-controls   # some
 
 Each table is read off the logs and documents in figures/ with the same library functions
 the command line's summaries use (``catchplan sweep --summary``, ``catchplan referee
@@ -371,7 +371,7 @@ def referee_fine() -> str:
 
 def referee_finger() -> str:
     """The knock alone: ``routh`` at the contact and at the finger in each engine, and
-    issue 13's spread test both ways (README)."""
+    the engines' spread test both ways (README)."""
     doc = _doc("referee-ball.json")
     contact = _errors(doc)
     finger = {(m["engine"], m["model"]): m for m in referee.model_errors(
@@ -472,7 +472,7 @@ def cylinder_fine_strikes() -> str:
 
 def referee_phases() -> str:
     """The referee at one touch phase and at four: the default models against pybullet and
-    issue 13's spread test (README, docs/engines.md)."""
+    the engines' spread test (README, docs/engines.md)."""
     rows = []
     for target, one, four, model, label in (
             ("ball", "referee-ball.json", "referee-ball-phases.json", "routh",
@@ -504,7 +504,7 @@ def cylinder_landing() -> str:
     """Per theta and close, the cylinder catches on the same seeds in pybullet, in
     pybullet with the palm in strips (``pybullet-tiled``) and in MuJoCo: the tipping the
     palm's first touch left, the catches, and the trials judged otherwise than in MuJoCo
-    (``figures/cylinder-landing.json``, ``docs/probes/cylinder_landing.py``; README)."""
+    (``figures/cylinder-landing.json``, ``experiments/cylinder_landing.py``; README)."""
     import statistics
 
     engines = ("pybullet", "pybullet-tiled", "mujoco")
@@ -534,7 +534,7 @@ def cylinder_landing() -> str:
                  rows)
 
 def engines_agreement() -> str:
-    """Issue 13's verdict test: the trials both engines ran on one seed (ideal vision) and
+    """The verdict test: the trials both engines ran on one seed (ideal vision) and
     of them those judged alike, per log pair: pybullet, and pybullet with the palm in
     strips, each against MuJoCo (README)."""
     logs = ("engines-ball-strategy", "engines-ball-alpha0", "engines-cylinder")
@@ -680,7 +680,7 @@ def _catch_error(rec: dict, model: str) -> float:
 
 def cylinder_catch_strikes() -> str:
     """Every model's error at the in-step strikes (both within 1 ms) of whole catches, per
-    theta over every scatter (README, issue 12's table)."""
+    theta over every scatter (README)."""
     models = ["coulomb", "cascade", "staggered", "chain", "compliant", "normal", "paper", "push"]
     rows = [{"cell": f"{th:g}", "error": {m: _catch_error(rec, m)
                                           for m in rec["omega_at_contact_rad_s"]}}
@@ -762,7 +762,7 @@ def cylinder_theta_models() -> str:
 
 
 def free_base() -> str:
-    """``docs/probes/free_base.py``'s variants in both engines (README)."""
+    """``experiments/free_base.py``'s variants in both engines (README)."""
     docs = {e: _doc(f"free-base-{e}.json") for e in ("mujoco", "pybullet")}
     label = {"servoed": "as committed (R_base servoed at its posture from the reset on)",
              "free": "R_base free (the bug put back)",

@@ -1,4 +1,4 @@
-"""Probe (issue 12): what Bullet does between and after the cylinder's two strikes, sub-step
+"""Probe: what Bullet does between and after the cylinder's two strikes, sub-step
 by sub-step, beside the ``cascade`` model's sequence of impacts.
 
 `staggered` (two impacts in their order) left the in-step strikes of whole catches
@@ -46,12 +46,12 @@ continuous in the stagger at 0. ``--engine`` also runs the seeded catches in
 
 Usage, from the repository root with the project installed::
 
-    python docs/probes/cylinder_cascade.py --theta 10,20 --seeds 0:16 --frozen \\
+    python experiments/cylinder_cascade.py --theta 10,20 --seeds 0:16 --frozen \\
         --out figures/cylinder-cascade.json
-    python docs/probes/cylinder_cascade.py --log figures/cylinder-scatter.jsonl
-    python docs/probes/cylinder_cascade.py --fine figures/cylinder-scatter.jsonl \\
+    python experiments/cylinder_cascade.py --log figures/cylinder-scatter.jsonl
+    python experiments/cylinder_cascade.py --fine figures/cylinder-scatter.jsonl \\
         --out figures/cylinder-fine-replays.json --workers 2
-    python docs/probes/cylinder_cascade.py --limits --engine pybullet-fine
+    python experiments/cylinder_cascade.py --limits --engine pybullet-fine
 
 It changes nothing in the package.
 """
@@ -287,7 +287,7 @@ def fine(log: Path, out: Path, workers: int, seed: int = 0, per_theta: int = 0) 
                                                     for m in MODELS}
                          if r.get("omega_at_contact_rad_s") else {}}
         rows.append(row)
-    out.write_text(json.dumps({"command": "python docs/probes/cylinder_cascade.py "
+    out.write_text(json.dumps({"command": "python experiments/cylinder_cascade.py "
                                           + " ".join(sys.argv[1:]), "rows": rows}, indent=1)
                    + "\n")
     return fine_summary(rows)
@@ -422,7 +422,7 @@ def main(argv=None) -> int:
     _install()
     rows = [r for th in (float(x) for x in a.theta.split(",")) for s in range(lo, hi)
             if (r := run(th, s, a.frozen, a.engine)) is not None]
-    doc = {"command": "python docs/probes/cylinder_cascade.py " + " ".join(sys.argv[1:]),
+    doc = {"command": "python experiments/cylinder_cascade.py " + " ".join(sys.argv[1:]),
            "rows": rows}
     a.out.write_text(json.dumps(doc, indent=1) + "\n")
     print(summary(rows))

@@ -1,6 +1,6 @@
-"""Probe (issue 12, item 3): the cylinder's two strikes as two impacts in their order.
+"""Probe: the cylinder's two strikes as two impacts in their order.
 
-Issue 12 defines "the contact that happened" with the stagger between the strikes: two
+The fidelity criterion defines "the contact that happened" with the stagger between the strikes: two
 impacts in their order, the cylinder moving between them. `coulomb` solves both strikes
 as one simultaneous impact whatever their stagger. This probe runs seeded rendered
 catches and, for every in-step strike pair (both within 1 ms), evaluates `coulomb` at the
@@ -23,9 +23,9 @@ within 10 %.
 
 Usage, from the repository root with the project installed::
 
-    python docs/probes/cylinder_stagger.py --theta 10,20,30,40,50 --seeds 0:8 \\
+    python experiments/cylinder_stagger.py --theta 10,20,30,40,50 --seeds 0:8 \\
         --out figures/cylinder-stagger.json
-    python docs/probes/cylinder_stagger.py --theta 10,20,30,40,50 --seeds 8:16 \\
+    python experiments/cylinder_stagger.py --theta 10,20,30,40,50 --seeds 8:16 \\
         --out figures/cylinder-stagger-holdout.json
 
 It changes nothing in the package.
@@ -115,7 +115,7 @@ def main(argv=None) -> int:
     lo, hi = (int(x) for x in a.seeds.split(":"))
     rows = [r for th in (float(x) for x in a.theta.split(",")) for s in range(lo, hi)
             if (r := run(th, s)) is not None]
-    doc = {"command": "python docs/probes/cylinder_stagger.py " + " ".join(sys.argv[1:]),
+    doc = {"command": "python experiments/cylinder_stagger.py " + " ".join(sys.argv[1:]),
            "apart_ms": a.apart, "rows": rows}
     a.out.write_text(json.dumps(doc, indent=1) + "\n")
     print(summary(rows, a.apart))

@@ -1,4 +1,4 @@
-"""Probe (issue 12, item 3): where the cylinder's measured omega and the models part in
+"""Probe: where the cylinder's measured omega and the models part in
 whole catches.
 
 In rendered-vision catches `coulomb` at the contact that happened over-predicts the
@@ -22,7 +22,7 @@ during the strikes, each sub-step, to settle three questions per trial:
 
 Usage, from the repository root with the project installed::
 
-    python docs/probes/cylinder_ledger.py --theta 20,30,40,50 --trials 8 \\
+    python experiments/cylinder_ledger.py --theta 20,30,40,50 --trials 8 \\
         --out figures/cylinder-ledger.json
 
 It changes nothing in the package; the document holds a row per in-step strike (both
@@ -202,7 +202,7 @@ def main(argv=None) -> int:
             r = run(th, seed, a.vision)
             if r is not None:
                 rows.append(r)
-    doc = {"command": "python docs/probes/cylinder_ledger.py " + " ".join(sys.argv[1:]),
+    doc = {"command": "python experiments/cylinder_ledger.py " + " ".join(sys.argv[1:]),
            "rows": rows}
     a.out.write_text(json.dumps(doc, indent=1) + "\n")
     print(summary(rows))
