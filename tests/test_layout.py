@@ -1,5 +1,7 @@
-"""The layout trap (docs/design.md): importing from the checkout's root and from the
-installed package gives the same modules, and nothing but catchplan is installed."""
+"""The layout (docs/design.md, "Layout"): cli/ and validation/ sit at the top level and are
+the import packages catchplan.cli and catchplan.validation; importing from the checkout's
+root and from elsewhere gives the same modules, nothing but catchplan is installed, and the
+wheel holds every package."""
 
 import os
 import subprocess
@@ -24,7 +26,7 @@ def test_subpackages_import_from_the_root():
     assert r.returncode == 0, r.stderr
     pkg, cli = r.stdout.split()
     assert Path(pkg).parent == ROOT / "catchplan"
-    assert Path(cli).parent == ROOT / "catchplan" / "cli"
+    assert Path(cli).parent == ROOT / "cli"
 
 
 def test_console_script_runs_from_the_root():
@@ -71,9 +73,46 @@ def test_no_function_in_validation_or_cli_is_longer_than_50_lines():
 
     long = []
     for folder in ("validation", "cli"):
-        for path in sorted((ROOT / "catchplan" / folder).glob("*.py")):
+        for path in sorted((ROOT / folder).rglob("*.py")):
             for node in ast.walk(ast.parse(path.read_text())):
                 if isinstance(node, (ast.FunctionDef, ast.AsyncFunctionDef)) \
                         and _code_lines(node) > 50:
                     long.append(f"{path.name}:{node.lineno} {node.name} ({_code_lines(node)})")
     assert not long, long
+
+
+def _packages(folder: Path, name: str) -> set[str]:
+    """The import packages under ``folder`` (each directory with an ``__init__.py``)."""
+    return {".".join([name, *d.relative_to(folder).parts]) for d in [folder, *folder.rglob("*")]
+            if (d / "__init__.py").is_file() and "__pycache__" not in d.parts}
+
+
+def test_the_wheel_holds_every_package_and_the_data(tmp_path):
+    """A wheel built from the checkout lays cli/ and validation/ inside catchplan/, holds
+    every package of the three folders and the package data, and nothing else."""
+    import shutil
+    import zipfile
+
+    src = tmp_path / "src"  # a copy: setuptools builds in the source tree
+    src.mkdir()
+    for name in ("pyproject.toml", "README.md", "LICENSE"):
+        shutil.copy2(ROOT / name, src / name)
+    for folder in ("catchplan", "cli", "validation"):
+        shutil.copytree(ROOT / folder, src / folder,
+                        ignore=shutil.ignore_patterns("__pycache__", "*.egg-info"))
+    r = run([sys.executable, "-m", "pip", "wheel", "-q", "--no-deps", "-w", str(tmp_path), str(src)],
+            ROOT)
+    assert r.returncode == 0, r.stdout + r.stderr
+    (wheel,) = tmp_path.glob("catchplan-*.whl")
+    names = zipfile.ZipFile(wheel).namelist()
+    top = {n.split("/")[0] for n in names}
+    assert top == {"catchplan", f"catchplan-{catchplan.__version__}.dist-info"}, top
+    want = (_packages(ROOT / "catchplan", "catchplan") | _packages(ROOT / "cli", "catchplan.cli")
+            | _packages(ROOT / "validation", "catchplan.validation"))
+    got = {n.rsplit("/", 1)[0].replace("/", ".") for n in names if n.endswith("/__init__.py")}
+    assert got == want, sorted(want ^ got)
+    for data in ("catchplan/py.typed", "catchplan/export_template.h",
+                 "catchplan/presets/namiki2004.toml", "catchplan/_generated/derive_report.json",
+                 "catchplan/presets/strategies/namiki2004-ball.toml"):
+        assert data in names, data
+    assert "catchplan/cli/app.py" in names and "catchplan/validation/episode.py" in names
