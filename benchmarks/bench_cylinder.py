@@ -25,8 +25,9 @@ from catchplan.params import load
 from catchplan.validation import vision
 from catchplan.validation.cylinder import CylinderTrial, level_quaternion, run_cylinder
 from catchplan.validation.ball import BallTrial, run_ball
-from catchplan.validation.bullet_world import BulletWorld as World
-from catchplan.validation.world import TICK
+from catchplan.validation.engines.bullet_world import BulletWorld as World
+from catchplan.validation.engines.world import TICK
+from catchplan.validation.cylinder import body as cylinder_body
 
 
 def episode(run):
@@ -76,7 +77,7 @@ def main(n=5):
     c = p.cylinder
     cams = vision.default_cameras()
     with World(p) as w:
-        w.add_cylinder((0.0245, -0.0325, 0.2), level_quaternion(w, math.radians(50.0)))
+        w.add_body(cylinder_body(w.p, (0.0245, -0.0325, 0.2), level_quaternion(w, math.radians(50.0))))
         imgs = [vision.render(w.client, cam) for cam in cams]
     cyl = (c.radius, c.length)
     windows = search_windows(cams, imgs, cylinder=cyl)

@@ -19,7 +19,7 @@ import time
 
 from catchplan.params import load
 from catchplan.validation import referee
-from catchplan.validation import world as world_mod
+from catchplan.validation.engines import world as world_mod
 from catchplan.validation.ball import BallTrial, run_ball
 from catchplan.validation.cylinder import CylinderTrial, run_cylinder
 

@@ -19,8 +19,9 @@ import time
 from catchplan.params import load
 from catchplan.validation import vision
 from catchplan.validation.ball import BallTrial, run_ball
-from catchplan.validation.bullet_world import BulletWorld as World
-from catchplan.validation.world import TICK
+from catchplan.validation.engines.bullet_world import BulletWorld as World
+from catchplan.validation.engines.world import TICK
+from catchplan.validation.ball import body as ball_body
 
 
 def rtf(run, n=3):
@@ -76,7 +77,7 @@ def main():
 
     cams = vision.default_cameras()
     with World(p) as w:
-        w.add_ball((-0.06, 0.0, 0.2))
+        w.add_body(ball_body(w.p, (-0.06, 0.0, 0.2)))
         imgs = [vision.render(w.client, c) for c in cams]
         t_render = per_call(lambda: vision.render(w.client, cams[0]), 200)
     windows = search_windows(cams, imgs)

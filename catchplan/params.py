@@ -285,7 +285,7 @@ class Vision:
 
 @dataclass(frozen=True)
 class Mujoco:
-    """The MuJoCo engine's contact (``catchplan.validation.mujoco_world``)."""
+    """The MuJoCo engine's contact (``catchplan.validation.engines.mujoco_world``)."""
 
     contact_ms: float
     elliptic: float

@@ -19,7 +19,7 @@ from __future__ import annotations
 
 import math
 import textwrap
-from collections.abc import Sequence
+from collections.abc import Mapping, Sequence
 from pathlib import Path
 from typing import Any
 
@@ -590,11 +590,18 @@ def _wrap(text: str, width: int) -> str:
     return "\n".join(textwrap.fill(part, width) for part in text.split("\n"))
 
 
-def fig_referee(docs: Sequence[tuple[str, dict]], layout: dict, model: str = "coulomb"):
+#: A figure's line style and marker for an engine the caller gives none for.
+ENGINE_STYLE = (":", "^")
+
+
+def fig_referee(docs: Sequence[tuple[str, dict]], layout: dict, model: str = "coulomb",
+                styles: Mapping[str, tuple[str, str]] | None = None):
     """``catchplan referee --format json`` documents of one target side by side, one panel
     each (titled by its label): every case's error of ``model`` at the contact that
     happened (measured - predicted) against ``layout["x"]``, a line per value of
-    ``layout["group"]`` if any, pybullet solid with dots, MuJoCo dashed with squares. One y
+    ``layout["group"]`` if any, each engine in its line style and marker of ``styles`` (name
+    -> (line, marker), the engine registry's :func:`catchplan.validation.engines.styles`;
+    :data:`ENGINE_STYLE` for an engine it does not name). One y
     scale for all panels, so that the engines' spread in one experiment can be read
     against another's. ``layout`` is the target's (:meth:`RefereeSpec.layout
     <catchplan.validation.simtarget.RefereeSpec.layout>`): x, x_label, y_label, group,
@@ -605,7 +612,7 @@ def fig_referee(docs: Sequence[tuple[str, dict]], layout: dict, model: str = "co
         raise CatchplanError("no referee documents")
     fig = _figure(min(4.2 * len(docs), 17.0), 3.9)
     axes = np.atleast_1d(fig.subplots(1, len(docs), sharey=True))
-    styles = {"pybullet": ("-", "o"), "mujoco": ("--", "s")}
+    styles = dict(styles or {})
     x, group = layout["x"], layout["group"]
     every = [r["error"].get(model) for _, d in docs for r in d["records"]]
     if not any(v is not None for v in every):
@@ -614,7 +621,7 @@ def fig_referee(docs: Sequence[tuple[str, dict]], layout: dict, model: str = "co
     cmap = colormaps["viridis"]
     for ax, (label, doc) in zip(axes, docs):
         for engine in doc["engines"]:
-            line, mark = styles.get(engine, (":", "^"))
+            line, mark = styles.get(engine, ENGINE_STYLE)
             for gi, g in enumerate(groups):
                 rows = [r for r in doc["records"] if r["engine"] == engine
                         and (g is None or r[group] == g) and r["error"].get(model) is not None]

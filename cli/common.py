@@ -132,9 +132,23 @@ def engines_help() -> str:
     return "; ".join(f"{n}: {e.summary} (catchplan[{e.extra}])" for n, e in ENGINES.items())
 
 
+def default_engine() -> str:
+    """The engine every command uses unless told (:data:`.engines.DEFAULT_ENGINE`)."""
+    from catchplan.validation.engines import DEFAULT_ENGINE
+
+    return DEFAULT_ENGINE
+
+
+def referees() -> list[str]:
+    """The engines ``catchplan referee`` runs unless told (:func:`.engines.referees`)."""
+    from catchplan.validation.engines import referees as registered
+
+    return registered()
+
+
 def engine_option(f: Callable) -> Callable:
-    """``--engine``: a registered physics engine (pybullet by default)."""
-    return click.option("--engine", type=LiveChoice(engine_names), default="pybullet",
+    """``--engine``: a registered physics engine (the registry's default unless given)."""
+    return click.option("--engine", type=LiveChoice(engine_names), default=default_engine(),
                         show_default=True,
                         help=f"Physics engine. {engines_help()}.")(f)
 

@@ -338,10 +338,11 @@ def referee(docs, model, output):
     targets = {d.get("target") for _, d in loaded}
     if len(targets) > 1:
         raise click.BadParameter("the documents are of different targets", param_hint="DOCS")
+    from catchplan.validation import engines
     from catchplan.validation import referee as referee_mod
 
     layout = referee_mod.spec(str(targets.pop())).layout()
-    _save(plots.fig_referee(loaded, layout, model), output)
+    _save(plots.fig_referee(loaded, layout, model, engines.styles()), output)
 
 
 @command.command("tip-state", short_help="Ball: a model's error at the knocks against the "

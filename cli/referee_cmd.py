@@ -9,7 +9,8 @@ import click
 from .common import (InputError, Progress, at_option, axis_options, axis_text, axis_values,
                      dumps_json, engine_names, envelope, format_option, format_rows,
                      get_target, load_params, load_referee_doc, model_option, out,
-                     param_options, parse_numbers, referee_label, require_engine, target_option)
+                     param_options, parse_numbers, referee_label, referees, require_engine,
+                     target_option)
 
 
 #: The referee's default alpha_d list [deg].
@@ -37,7 +38,7 @@ def _engines(text: str) -> list[str]:
 @click.option("--alpha", "alpha_text", default=ALPHA_DEFAULT, show_default=True, metavar="DEG",
               help="Ball: wanted directions alpha_d, degrees (a list or start:stop:step).")
 @model_option
-@click.option("--engine", "engine_text", default="pybullet,mujoco", show_default=True,
+@click.option("--engine", "engine_text", default=",".join(referees()), show_default=True,
               metavar="NAMES", help="Engines to run each case in, comma-separated "
                                     f"({', '.join(engine_names())}).")
 @click.option("--substeps", type=click.IntRange(1, 4096), default=None,
@@ -59,8 +60,8 @@ def _engines(text: str) -> list[str]:
                    "cylinder), and per model how many cases are.")
 @at_option("--summary")
 @click.option("--calibration", is_flag=True,
-              help="Print MuJoCo's calibrated contact pairs instead (the drop, slide and "
-                   "sliding-impact tests); run no case.")
+              help="Print the calibrated contact pairs of each engine named that has "
+                   "them (the drop, slide and sliding-impact tests) instead; run no case.")
 @format_option
 @param_options
 def command(target, alpha_text, model, engine_text, substeps, phases, summary_docs, per_case, at_,
@@ -91,7 +92,7 @@ def command(target, alpha_text, model, engine_text, substeps, phases, summary_do
     from catchplan.validation import referee
 
     if calibration:
-        _calibration(load_params(preset, config, sets), fmt)
+        _calibration(load_params(preset, config, sets), fmt, engine_text)
         return
     if per_case and not summary_docs:
         raise InputError("--cases is for --summary DOC (a run prints its cases anyway)")
@@ -238,20 +239,29 @@ def _measured_text(value):
     return f"{min(got):.2f}..{max(got):.2f}" if got else None
 
 
-def _calibration(p, fmt: str) -> None:
-    require_engine("mujoco", "ideal")
-    from catchplan.validation import mujoco_world
+def _calibration(p, fmt: str, engine_text: str) -> None:
+    """Each named engine's contact calibration, where it has one (:attr:`.engines.Engine.
+    calibration`)."""
+    from catchplan.validation.engines import ENGINES
 
-    rows = mujoco_world.calibration_report(p)
+    engines = [ENGINES.get(n) for n in _engines(engine_text)]
+    have = [e for e in engines if e.calibration is not None]
+    if not have:
+        raise InputError(f"--calibration: no engine of {engine_text!r} has a contact "
+                         f"calibration (those that do: "
+                         f"{', '.join(e.name for e in ENGINES if e.calibration) or 'none'})")
+    tables = []
+    for e in have:
+        require_engine(e.name, "ideal")
+        assert e.calibration is not None
+        tables.append(e.calibration(p))
     if fmt == "json":
+        rows = [r for _, rs in tables for r in rs]
         out(dumps_json(envelope("", p, calibration=rows)) + "\n")
         return
-    cols = list(rows[0])
-    out(format_rows(rows, fmt, cols, digits={c: 4 for c in cols},
-                    header=f"MuJoCo's contact pairs, {p.mujoco.contact_ms:g} ms contacts: asked "
-                           f"(e, mu), written (solref = -stiffness -damping, friction), "
-                           f"measured (drop e over onset phases, slide mu, and a sliding "
-                           f"impact's mu and e at 1.5 and 3 x the least slip; Coulomb: mu, e)"))
+    for header, rows in tables:
+        cols = list(rows[0])
+        out(format_rows(rows, fmt, cols, digits={c: 4 for c in cols}, header=header))
 
 
 def _print(rows, cases, target: str, model: str, engines, fmt: str) -> None:

@@ -172,7 +172,7 @@ def _summary(summary_path: str, choose_alpha: bool, compare_text: str | None,
 
 
 def _run(path, p, values, vary, trials, seed, alpha_d, model, vision, target, workers,
-         scheduler, fmt, per_value=None, engine="pybullet") -> None:
+         scheduler, fmt, per_value, engine: str) -> None:
     from catchplan.validation import sweep
 
     total = len(values) * math.prod(len(v) for v in vary.values()) * trials

@@ -69,11 +69,12 @@ from pathlib import Path
 from catchplan.cylinder import cascade
 from catchplan.cylinder.contact import finger_inverse_mass
 from catchplan.params import load
-from catchplan.validation import bullet_world, sweep, world
+from catchplan.validation import sweep
+from catchplan.validation.engines import bullet_world, world
 from catchplan.validation import cylinder as cyl
 from catchplan.validation.cylinder_control import strike_velocities
 from catchplan.validation.engines import ENGINES
-from catchplan.validation.world import TICK
+from catchplan.validation.engines.world import TICK
 
 import numpy as np  # noqa: E402  (after catchplan)
 

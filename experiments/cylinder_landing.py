@@ -53,6 +53,7 @@ from catchplan.params import load
 from catchplan.validation import episode, sweep
 from catchplan.validation import hand as hand_mod
 from catchplan.validation.engines import open_world
+from catchplan.validation.cylinder import body as cylinder_body
 
 import numpy as np  # noqa: E402  (after catchplan)
 
@@ -86,8 +87,8 @@ def drop(job: tuple[str, float, float]) -> dict:
         w.set_gravity((0.0, 0.0, 0.0))
         w.add_plate((0.0, 0.5, 0.0), (px / 2, py / 2, pz / 2))
         q = w.quaternion_from_euler((0.0, math.pi / 2, math.radians(theta_deg)))
-        body = w.add_cylinder((dx_mm * 1e-3, 0.5, pz / 2 + p.cylinder.radius + 5e-4), q,
-                              (0.0, 0.0, -SPEED))
+        body = w.add_body(cylinder_body(w.p, (dx_mm * 1e-3, 0.5, pz / 2 + p.cylinder.radius + 5e-4), q,
+                              (0.0, 0.0, -SPEED)))
         first, points = None, None
         for k in range(400 * w.substeps):
             w._physics_step()  # one sub-step

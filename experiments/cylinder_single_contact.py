@@ -45,9 +45,10 @@ import sys
 from catchplan.cylinder import contact as cyl_contact
 from catchplan.cylinder.contact import _single_contact, cylinder_block
 from catchplan.params import load
-from catchplan.validation.bullet_world import BulletWorld
+from catchplan.validation.engines.bullet_world import BulletWorld
 from catchplan.validation.cylinder import sim_params
-from catchplan.validation.world import quaternion_matrix
+from catchplan.validation.engines.world import quaternion_matrix
+from catchplan.validation.cylinder import body as cylinder_body
 
 import numpy as np  # noqa: E402  (after catchplan)
 
@@ -65,7 +66,7 @@ def bullet_impulse(p, phi: float, theta: float, fall: float, push: float, s: flo
         w.set_gravity((0.0, 0.0, 0.0))
         G = np.array([1.0, 0.0, 0.5])  # away from the hand
         orn = pb.getQuaternionFromEuler([0.0, math.pi / 2, 0.0])  # the axis (local z) along x
-        body = w.add_cylinder(G.tolist(), orn, (0.0, 0.0, -fall))
+        body = w.add_body(cylinder_body(w.p, G.tolist(), orn, (0.0, 0.0, -fall)))
         ax = quaternion_matrix(orn)[:, 2]
         d = cy.radius + r_tip + 1e-5
         centre = G + s * ax + d * np.array([0.0, -math.cos(phi), math.sin(phi)])
@@ -130,7 +131,7 @@ def two_tips(theta: float, elevation, fall: float, push: float, rise: float = 0.
         w.set_gravity((0.0, 0.0, 0.0))
         G = np.array([1.0, 0.0, 0.5])
         orn = pb.getQuaternionFromEuler([0.0, math.pi / 2, theta])  # the axis at theta from x
-        body = w.add_cylinder(G.tolist(), orn, (0.0, 0.0, -fall))
+        body = w.add_body(cylinder_body(w.p, G.tolist(), orn, (0.0, 0.0, -fall)))
         tips = []
         for i, v in enumerate(vs):
             centre = G + b.rho[i] - (r_tip + gap) * b.normals[i]

@@ -48,7 +48,7 @@ from pathlib import Path
 # catchplan before numpy: it pins numpy's kernels (catchplan/_numerics.py), without which a
 # replay is not bit for bit
 from catchplan.validation import episode, sweep
-from catchplan.validation.world import World
+from catchplan.validation.engines.world import World
 
 VARIANTS = ("servoed", "free", "free-plane", "free-kick", "servoed-kick")
 #: The side fingers' base joints.

@@ -42,7 +42,7 @@ from .estimator import FreeFallEstimator
 from .run import summarize_ball
 from .simtarget import Control, RefereeSpec, SimTarget
 from .engines import DEFAULT_ENGINE
-from .world import TICK, ContactTally, World
+from .engines.world import TICK, Body, ContactTally, World
 
 SETTLE, WINDOW, REST_SPEED = judge.SETTLE, judge.WINDOW, judge.REST_SPEED
 
@@ -259,7 +259,7 @@ class BallEpisode:
         nominal = plan.lookup(trial.D)
         release = (nominal[1] if nominal else 0.09) + p.drop.height
         v0 = -math.sqrt(2 * GRAVITY * max(release - START_HEIGHT, 0.0))
-        self.body = world.add_ball((-self.D_true, self.y_true, START_HEIGHT), (0.0, 0.0, v0))
+        self.body = world.add_body(body(p, (-self.D_true, self.y_true, START_HEIGHT), (0.0, 0.0, v0)))
         return self.body
 
     def _unreachable(self) -> ball_model.Unreachable:
@@ -392,6 +392,19 @@ class BallEpisode:
         return {name: float(ball_model.knock(f.q1, self.D_true, self.p_sim, name,
                                              speed=f.q1_rate, tip=(f.q2, f.q2_rate)).alpha)
                 for name in ball_model.tip_state_models()}
+
+
+def body(p: Params, position, velocity=(0.0, 0.0, 0.0)) -> Body:
+    """The ball of ``p.ball`` as an engine builds it (:class:`.engines.world.Body`), with
+    the pair's ``contact.e`` and ``contact.mu``."""
+    b = p.ball
+    return Body("sphere", (b.radius,), b.mass, (b.inertia,) * 3, p.contact.e, p.contact.mu,
+                tuple(position), velocity=tuple(velocity))
+
+
+def material(p: Params) -> tuple[float, float]:
+    """The ball's pair with the hand: (``contact.e``, ``contact.mu``)."""
+    return p.contact.e, p.contact.mu
 
 
 def _finger_json(f: FingerAtContact | None) -> dict | None:

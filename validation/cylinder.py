@@ -44,7 +44,7 @@ from .estimator import FreeFallEstimator
 from .run import summarize_cylinder
 from .simtarget import Control, RefereeSpec, SimTarget
 from .engines import DEFAULT_ENGINE
-from .world import TICK, ContactTally, World
+from .engines.world import TICK, Body, ContactTally, World
 
 SETTLE, WINDOW, REST_SPEED = judge.SETTLE, judge.WINDOW, judge.REST_SPEED
 
@@ -271,8 +271,8 @@ class CylinderEpisode:
         centre = catch_centre(self.p_sim, trial.theta) + self.scatter
         release = g.z_hit + p.drop.height
         v0 = -math.sqrt(2 * GRAVITY * max(release - START_HEIGHT, 0.0))
-        self.body = world.add_cylinder((centre[0], centre[1], START_HEIGHT),
-                                       level_quaternion(world, trial.theta), (0.0, 0.0, v0))
+        self.body = world.add_body(body(p, (centre[0], centre[1], START_HEIGHT),
+                                        level_quaternion(world, trial.theta), (0.0, 0.0, v0)))
         return self.body
 
     def watching(self) -> bool:
@@ -436,6 +436,21 @@ def run_cylinder(p: Params, trial: CylinderTrial, substeps: int | None = None, g
     rng = np.random.default_rng(trial.seed)
     return run(p, CylinderEpisode(p, trial, rng), rng, trial.vision, substeps=substeps,
                gui=gui, frames=frames, engine=trial.engine, until_acted=until_acted)
+
+
+def body(p: Params, position, orientation=(0.0, 0.0, 0.0, 1.0),
+         velocity=(0.0, 0.0, 0.0)) -> Body:
+    """The cylinder of ``p.cylinder`` as an engine builds it (:class:`.engines.world.Body`):
+    its axis the local z, ``orientation`` a quaternion (x, y, z, w), the pair's
+    ``cylinder.e`` and ``cylinder.mu``."""
+    c = p.cylinder
+    return Body("cylinder", (c.radius, c.length), c.mass, (c.inertia, c.inertia, c.axial_inertia),
+                c.e, c.mu, tuple(position), tuple(orientation), tuple(velocity))
+
+
+def material(p: Params) -> tuple[float, float]:
+    """The cylinder's pair with the hand: (``cylinder.e``, ``cylinder.mu``)."""
+    return p.cylinder.e, p.cylinder.mu
 
 
 def reachable(p: Params, theta: float) -> bool:

@@ -34,7 +34,7 @@ from catchplan.params import GRAVITY, Params
 from . import vision
 from .judge import HoldTest, Window
 from .engines import DEFAULT_ENGINE, open_world
-from .world import TICK, ContactTally, World
+from .engines.world import TICK, ContactTally, World
 
 #: Height above the palm [m] at which the simulated part of the fall begins.
 START_HEIGHT = 0.50

@@ -31,7 +31,7 @@ from catchplan.params import GRAVITY, Params
 from .engines import ENGINES
 from .simtarget import RefereeSpec
 from .targets import SIM_TARGETS
-from .world import TICK
+from .engines.world import TICK
 
 #: What a referee case leaves out of the catch (set on the parameters for its run).
 OVERRIDES = {"drop.scatter": 0.0, "vision.noise_px": 0.0, "vision.drop_rate": 0.0,
@@ -153,7 +153,7 @@ def phase_height(p: Params, engine: str, phase: float, substeps: int | None = No
     :math:`h + \phi \sqrt{2 g h}\, \Delta t` (the drop starts at rest).
 
     >>> from catchplan.params import load
-    >>> round((phase_height(load(), "pybullet", 0.5) - 1.0) * 1e6, 1)  # um, at 62.5 us a step
+    >>> round((phase_height(load(), DEFAULT_ENGINE, 0.5) - 1.0) * 1e6, 1)  # um, at 62.5 us a step
     138.4
     """
     h = p.drop.height

@@ -37,6 +37,8 @@ from catchplan.errors import CatchplanError, OutOfReach
 from catchplan.params import Params
 from catchplan.targets import TARGETS
 
+from .engines import DEFAULT_ENGINE, LEGACY_ENGINE
+
 
 #: The most trials one sweep plans (checked before any is allocated).
 MAX_TRIALS = 1_000_000
@@ -85,7 +87,7 @@ class Job:
     model: str
     vision: str
     target: str = LEGACY_TARGET
-    engine: str = "pybullet"
+    engine: str = LEGACY_ENGINE
 
     def setup(self) -> dict:
         """What must match for a log to be resumed: everything but the cell and trial."""
@@ -94,7 +96,7 @@ class Job:
                "params": {k: (str(v) if math.isinf(v) else v) for k, v in self.params.items()}}
         if self.target != LEGACY_TARGET:  # such logs keep the set-up they were written with
             out["target"] = self.target
-        if self.engine != "pybullet":  # likewise: logs from before the second engine
+        if self.engine != LEGACY_ENGINE:  # likewise: logs from before the second engine
             out["engine"] = self.engine
         return out
 
@@ -124,7 +126,7 @@ def job_from_line(line: dict) -> Job:
     params = {k: float(v) for k, v in s["params"].items()}
     return Job(line["cell"], int(line["trial"]), int(line["seed"]), params, s["preset"],
                math.radians(s["alpha_d_deg"]), s["model"], s["vision"], s.get("target", LEGACY_TARGET),
-               s.get("engine", "pybullet"))
+               s.get("engine", LEGACY_ENGINE))
 
 
 def _run_job(job: Job) -> dict:
@@ -282,7 +284,7 @@ def locked(path: Path) -> Iterator[None]:
 def plan_jobs(p: Params, Ds_cm, vary, trials: int, seed: int, alpha_d: float, model: str,
               vision: str, log: Sequence[dict] = (), target: str = LEGACY_TARGET,
               per_value: Callable[[float], dict] | None = None,
-              engine: str = "pybullet") -> list[Job]:
+              engine: str = DEFAULT_ENGINE) -> list[Job]:
     """The jobs of a sweep that the ``log`` lines do not already hold (``Ds_cm``: the
     cylinder's axis angles [deg] for ``target="cylinder"``). ``per_value(value)`` adds a
     strategy's own quantities to each cell at that axis value. Raises SweepError if the
@@ -300,7 +302,7 @@ def plan_jobs(p: Params, Ds_cm, vary, trials: int, seed: int, alpha_d: float, mo
 
 def jobs_for_cells(p: Params, grid: Sequence[dict], trials: int, seed: int, alpha_d: float,
                    model: str, vision: str, log: Sequence[dict] = (),
-                   target: str = LEGACY_TARGET, engine: str = "pybullet") -> list[Job]:
+                   target: str = LEGACY_TARGET, engine: str = DEFAULT_ENGINE) -> list[Job]:
     """The jobs of the cells ``grid`` (any cells, not only a product) that the ``log`` lines
     do not already hold; SweepError if the log was made by a different set-up."""
     flat = p.as_dict()

@@ -146,9 +146,9 @@ CASES = [
     # the second engine
     (["validate", "--D", "6", "--engine", "ode"], "'--engine': 'ode' is not one of"),
     (["validate", "--D", "6", "--engine", "mujoco", "--vision", "ideal", "--gui"],
-     "--gui is pybullet's"),
+     "--gui needs an engine with a window (pybullet, pybullet-fine, pybullet-tiled)"),
     (["validate", "--D", "6", "--engine", "mujoco", "--vision", "ideal", "--frames", "f"],
-     "--frames films with pybullet's renderer"),
+     "--frames needs an engine that films any camera (pybullet"),
     (["referee", "--engine", "pybullet,ode"], "unknown engine; available: pybullet, mujoco"),
     (["referee", "--engine", "mujoco,mujoco"], "given twice"),
     (["referee", "--target", "cylinder", "--alpha", "10"], "--alpha is for --target ball"),

@@ -194,7 +194,7 @@ def test_hand_writes_the_same_hand_as_mjcf(runner, tmp_path):
 
     from catchplan import params
     from catchplan.validation import hand as H
-    from catchplan.validation.bullet_world import BulletWorld
+    from catchplan.validation.engines.bullet_world import BulletWorld
 
     path = tmp_path / "hand.xml"
     r = run(runner, "hand", "--mjcf", str(path))

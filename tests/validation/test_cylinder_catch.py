@@ -15,8 +15,9 @@ from catchplan.validation import cylinder_control as cc  # noqa: E402
 from catchplan.validation import vision  # noqa: E402
 from catchplan.validation.cylinder import (CylinderTrial, level_quaternion,  # noqa: E402
                                                    reachable, run_cylinder)
-from catchplan.validation.bullet_world import BulletWorld as World  # noqa: E402
+from catchplan.validation.engines.bullet_world import BulletWorld as World  # noqa: E402
 from catchplan.cylinder import CYLINDER_MODELS  # noqa: E402
+from catchplan.validation.cylinder import body as cylinder_body  # noqa: E402
 
 
 @pytest.fixture(scope="module")
@@ -34,7 +35,7 @@ def _scene(p, theta_deg, centre, hand=True):
     if not hand:
         w.pb.resetBasePositionAndOrientation(w.hand, (0, 0, -5), (0, 0, 0, 1),
                                              physicsClientId=w.client)
-    w.add_cylinder(centre, level_quaternion(w, math.radians(theta_deg)))
+    w.add_body(cylinder_body(w.p, centre, level_quaternion(w, math.radians(theta_deg))))
     return w
 
 

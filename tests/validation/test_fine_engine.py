@@ -13,7 +13,7 @@ pytest.importorskip("pybullet")
 
 from catchplan import params  # noqa: E402
 from catchplan.validation import referee  # noqa: E402
-from catchplan.validation.bullet_world import FINE_SUBSTEPS, BulletWorld  # noqa: E402
+from catchplan.validation.engines.bullet_world import FINE_SUBSTEPS, BulletWorld  # noqa: E402
 from catchplan.validation.engines import ENGINES  # noqa: E402
 
 #: D = 3 cm, alpha_d = 0: a knock the ball-knock catches found about 0.06 mm deep at 16 steps.

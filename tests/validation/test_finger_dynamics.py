@@ -12,7 +12,7 @@ import pytest
 from catchplan import finger
 from catchplan.params import load
 from catchplan.validation import hand as H
-from catchplan.validation.bullet_world import BulletWorld as World
+from catchplan.validation.engines.bullet_world import BulletWorld as World
 
 
 @pytest.fixture(scope="module", params=[{}, {"hand.rotor_inertia": 3e-4, "finger.l1": 0.08,

@@ -11,6 +11,7 @@ from catchplan.params import load
 from catchplan.validation import ball, judge
 from catchplan.validation.ball_control import Command
 from catchplan.validation.episode import run
+from catchplan.validation.ball import body as ball_body
 
 OPEN = {"R_base": 0.0, "L_base": 0.0, "R_root": -0.6, "L_root": -0.6, "R_tip": 0.0,
         "L_tip": 0.0, "M_root": math.radians(-60.0), "M_tip": 0.0}
@@ -28,7 +29,7 @@ class PlacedBall:
 
     def setup(self, world):
         world.reset_joints(self.posture)
-        return world.add_ball(self.position)
+        return world.add_body(ball_body(world.p, self.position))
 
     def watching(self):
         return False

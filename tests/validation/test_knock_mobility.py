@@ -11,7 +11,7 @@ import pytest
 from catchplan import ball, finger
 from catchplan.params import load
 from catchplan.validation import hand as H
-from catchplan.validation.bullet_world import BulletWorld as World
+from catchplan.validation.engines.bullet_world import BulletWorld as World
 
 
 @pytest.fixture(scope="module")
@@ -91,8 +91,8 @@ def test_the_servo_the_simulator_has_is_the_one_modelled(p):
     knock's about the root, so the joints are free and the models use the chain. A stiff
     servo would lock them, the rigid finger of ``coulomb``: a different answer by degrees.
     (MuJoCo's 1 ms contact is 8 steps long: there the clipped torque is ~20 % of it.)"""
-    from catchplan.validation.bullet_world import BulletWorld
-    from catchplan.validation.world import TICK
+    from catchplan.validation.engines.bullet_world import BulletWorld
+    from catchplan.validation.engines.world import TICK
 
     q = p.replace({"finger.effective_mass": math.inf})
     q1 = ball.q1d(0.0, 0.04, q, "routh").q1d

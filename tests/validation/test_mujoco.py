@@ -16,10 +16,12 @@ import pytest
 from catchplan import params
 from catchplan.params import load
 from catchplan.validation import hand as H
-from catchplan.validation import mujoco_world as MW
-from catchplan.validation.bullet_world import BulletWorld
-from catchplan.validation.mujoco_world import MujocoWorld
-from catchplan.validation.world import ContactTally
+from catchplan.validation.engines import mujoco_world as MW
+from catchplan.validation.engines.bullet_world import BulletWorld
+from catchplan.validation.engines.mujoco_world import MujocoWorld
+from catchplan.validation.engines.world import ContactTally
+from catchplan.validation.ball import body as ball_body
+from catchplan.validation.cylinder import body as cylinder_body
 
 
 @pytest.fixture(scope="module", params=[{}, {"hand.rotor_inertia": 3e-4, "finger.l1": 0.08,
@@ -125,7 +127,7 @@ def test_a_target_added_later_keeps_the_hands_state():
             w.step()
         q, v = w.joint_state()
         data_time = w.data.time
-        body = w.add_ball((0.0, 0.0, 0.3), (0.0, 0.0, -1.0))
+        body = w.add_body(ball_body(w.p, (0.0, 0.0, 0.3), (0.0, 0.0, -1.0)))
         q2, v2 = w.joint_state()
         assert np.array_equal(q, q2) and np.array_equal(v, v2)
         assert w.data.time == data_time
@@ -140,7 +142,7 @@ def test_the_body_state_is_in_the_world_frame():
     p = params.load()
     with MujocoWorld(p) as w:
         q = MW.World.quaternion_from_euler(w, [0.0, math.pi / 2, 0.3])
-        body = w.add_cylinder((0.0, 0.0, 0.4), q)
+        body = w.add_body(cylinder_body(w.p, (0.0, 0.0, 0.4), q))
         qa, va = w._body_adr(body)
         w.data.qvel[va + 3:va + 6] = w.rotation(q).T @ np.array([0.0, 0.0, 5.0])
         assert w.body_state(body)[3] == pytest.approx([0.0, 0.0, 5.0], abs=1e-12)
@@ -153,7 +155,7 @@ def test_a_contact_is_reported_on_the_targets_surface():
     p = params.load()
     with MujocoWorld(p) as w:
         r = p.ball.radius
-        body = w.add_ball((0.0, -0.01, r - 1e-5))
+        body = w.add_body(ball_body(w.p, (0.0, -0.01, r - 1e-5)))
         for _ in range(200):
             w.step()
         tally = ContactTally()
@@ -179,7 +181,7 @@ def test_mujocos_cameras_follow_the_vision_pipelines_camera_model():
 
     p = params.load().replace({"ball.radius": 0.01})
     with MujocoWorld(p) as w:
-        body = w.add_ball((0.0, 0.0, 0.15))
+        body = w.add_body(ball_body(w.p, (0.0, 0.0, 0.15)))
         qa, _ = w._body_adr(body)
         cams = V.default_cameras()
         for X in ([0.0, 0.0, 0.15], [0.05, 0.02, 0.25], [-0.06, -0.03, 0.05]):
@@ -265,7 +267,7 @@ def test_a_step_reports_its_contact_in_the_posture_it_began_in(engine):
     top = 0.01  # the plate's half height at z = 0
     with W(p) as w:
         plate = w.add_plate((0.5, 0.0, 0.0))
-        ball = w.add_ball((0.5, 0.0, top + p.ball.radius + 0.0031), (0.0, 0.0, -3.0))
+        ball = w.add_body(ball_body(w.p, (0.5, 0.0, top + p.ball.radius + 0.0031), (0.0, 0.0, -3.0)))
         for _ in range(400):
             before = float(w.body_state(ball)[0][2]) - top - p.ball.radius
             w._physics_step()
@@ -295,7 +297,8 @@ def test_a_target_put_somewhere_moving_reads_back_so_and_flies_on(engine):
     p = load()
     W = BulletWorld if engine == "pybullet" else MujocoWorld
     with W(p) as w:
-        body = w.add_cylinder((0.3, 0.0, 0.5), w.quaternion_from_euler([0.0, math.pi / 2, 0.4]))
+        q = w.quaternion_from_euler([0.0, math.pi / 2, 0.4])
+        body = w.add_body(cylinder_body(w.p, (0.3, 0.0, 0.5), q))
         _, orn0, _, _ = w.body_state(body)
         pos, vel, ang = np.array([0.4, -0.1, 0.6]), np.array([0.2, -0.3, 1.0]), np.array([3.0, -1.0, 2.0])
         w.set_body_state(body, pos, vel, ang)

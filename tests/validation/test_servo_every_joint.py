@@ -18,8 +18,8 @@ import pytest
 
 from catchplan.params import load
 from catchplan.validation import sweep
-from catchplan.validation.bullet_world import BulletWorld
-from catchplan.validation.world import World
+from catchplan.validation.engines.bullet_world import BulletWorld
+from catchplan.validation.engines.world import World
 
 FIGURES = Path(__file__).resolve().parents[2] / "figures"
 PROBE = Path(__file__).resolve().parents[2] / "experiments" / "free_base.py"

@@ -24,7 +24,7 @@ from catchplan.errors import CatchplanError
 from catchplan.params import load
 from catchplan.validation import ball as vball
 from catchplan.validation import hand as H
-from catchplan.validation.bullet_world import BulletWorld
+from catchplan.validation.engines.bullet_world import BulletWorld
 
 TIP = gtip.ARGS["tip_geometry"]
 

@@ -9,6 +9,7 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from catchplan.validation import vision as V
+from catchplan.validation.cylinder import body as cylinder_body
 
 
 def disc(cx, cy, r, n=128):
@@ -99,7 +100,7 @@ def test_colour_rule_picks_the_target_not_the_scene():
 
 def test_rendered_sphere_centroid_matches_the_camera_model():
     """The renderer and the pinhole model agree to a tenth of a pixel (a small sphere)."""
-    from catchplan.validation.bullet_world import import_pybullet
+    from catchplan.validation.engines.bullet_world import import_pybullet
 
     pb = import_pybullet()
     c = pb.connect(pb.DIRECT)
@@ -120,14 +121,14 @@ def test_rendered_sphere_centroid_matches_the_camera_model():
 @pytest.mark.parametrize("theta_deg", [0.0, 20.0, 50.0, 75.0, -30.0])
 def test_rendered_cylinder_axis_from_both_views(p, theta_deg):
     """A level cylinder's axis from the second moments of its two rendered images."""
-    from catchplan.validation.bullet_world import BulletWorld as World
+    from catchplan.validation.engines.bullet_world import BulletWorld as World
 
     th = math.radians(theta_deg)
     # the cylinder's local z is its axis: turn z onto (cos th, sin th, 0)
     q = _quat_z_to(np.array([math.cos(th), math.sin(th), 0.0]))
     with World(p) as w:
         w.pb.setGravity(0, 0, 0, physicsClientId=w.client)
-        w.add_cylinder((0.0, 0.0, 0.2), q)
+        w.add_body(cylinder_body(w.p, (0.0, 0.0, 0.2), q))
         cams = V.default_cameras()
         obs = V.measure(cams, [V.render(w.client, c) for c in cams], 0.0)
     assert obs is not None and obs.axis is not None

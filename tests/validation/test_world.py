@@ -9,8 +9,9 @@ import pytest
 
 from catchplan.params import GRAVITY
 from catchplan.validation import hand as H
-from catchplan.validation.bullet_world import BulletWorld as World
-from catchplan.validation.world import TICK, ContactTally
+from catchplan.validation.engines.bullet_world import BulletWorld as World
+from catchplan.validation.engines.world import TICK, ContactTally
+from catchplan.validation.ball import body as ball_body
 
 
 @pytest.fixture
@@ -109,7 +110,7 @@ def test_pair_restitution_is_the_models(p, e):
     with World(q) as w:
         w.pb.setGravity(0, 0, 0, physicsClientId=w.client)
         w.add_plate((0, 0.5, 0.0))
-        body = w.add_ball((0, 0.5, 0.01 + q.ball.radius + 0.004))
+        body = w.add_body(ball_body(w.p, (0, 0.5, 0.01 + q.ball.radius + 0.004)))
         v_before, v_after = _bounce(w, body, (0, 0, -4.0))
         assert -v_after[2] / v_before[2] == pytest.approx(e, rel=0.05)
 
@@ -121,7 +122,7 @@ def test_pair_friction_is_the_models(p, mu):
     with World(q) as w:
         w.pb.setGravity(0, 0, 0, physicsClientId=w.client)
         w.add_plate((0, 0.5, 0.0), (0.3, 0.3, 0.01))
-        body = w.add_ball((0, 0.5, 0.01 + q.ball.radius + 0.004))
+        body = w.add_body(ball_body(w.p, (0, 0.5, 0.01 + q.ball.radius + 0.004)))
         v_before, v_after = _bounce(w, body, (6.0, 0, -2.0))
         dv = v_after - v_before
         assert -dv[0] / dv[2] == pytest.approx(mu, rel=0.05)
@@ -129,7 +130,7 @@ def test_pair_friction_is_the_models(p, mu):
 
 def test_ball_falls_freely(p):
     with World(p) as w:
-        body = w.add_ball((0.3, 0.3, 1.0))
+        body = w.add_body(ball_body(w.p, (0.3, 0.3, 1.0)))
         for _ in range(100):
             w.step()
         pos, _, lin, _ = w.body_state(body)
@@ -140,7 +141,7 @@ def test_a_resting_balls_tally_carries_its_weight_along_the_palms_normal(p):
     """A ball resting on the palm: the tallied normal impulses carry its weight, and the
     first contact normal points from the hand into the ball (straight up)."""
     with World(p) as w:
-        body = w.add_ball((0.0, -0.01, p.ball.radius + 1e-4))
+        body = w.add_body(ball_body(w.p, (0.0, -0.01, p.ball.radius + 1e-4)))
         for _ in range(200):
             w.step()
         tally = ContactTally()

@@ -35,7 +35,7 @@ import numpy as np
 
 from catchplan.params import Params
 
-from . import hand as hand_mod
+from .. import hand as hand_mod
 
 #: Vision/control tick [s].
 TICK = 1e-3
@@ -101,6 +101,48 @@ class ContactTally:
             self.joints.setdefault(touch.link, joints)
 
 
+@dataclass(frozen=True)
+class Body:
+    """A rigid target as every engine builds it: its shape, its mass properties, its
+    material against the hand, and where it starts. A target describes its own body
+    (``validation.ball.body``, ``validation.cylinder.body``); an engine knows shapes, not
+    targets.
+
+    Parameters
+    ----------
+    shape : {"sphere", "cylinder"}
+        The cylinder's axis is the body's local z.
+    size : tuple of float
+        ``(radius,)`` for a sphere, ``(radius, length)`` for a cylinder [m].
+    mass : float
+        [kg].
+    inertia : tuple of float, shape (3,)
+        The principal moments about the centre, along the local axes [kg m^2].
+    restitution, friction : float
+        The pair's coefficients with the hand (Newton's e, Coulomb's mu).
+    position : tuple of float, shape (3,)
+        The centre, world [m].
+    orientation : tuple of float, shape (4,)
+        A quaternion (x, y, z, w).
+    velocity : tuple of float, shape (3,)
+        The centre's, world [m/s]; it starts without spin.
+    """
+
+    shape: str
+    size: tuple[float, ...]
+    mass: float
+    inertia: tuple[float, float, float]
+    restitution: float
+    friction: float
+    position: tuple[float, ...]
+    orientation: tuple[float, ...] = (0.0, 0.0, 0.0, 1.0)
+    velocity: tuple[float, ...] = (0.0, 0.0, 0.0)
+
+
+#: The shapes a :class:`Body` may have, which every engine builds.
+SHAPES = ("sphere", "cylinder")
+
+
 def quaternion_matrix(q) -> np.ndarray:
     """The rotation matrix (3, 3) of the unit quaternion ``q`` = (x, y, z, w)."""
     x, y, z, w = (float(v) for v in q)
@@ -131,8 +173,9 @@ class World(abc.ABC):
         Physics steps per 1 ms tick.
     """
 
-    #: The engine's registered name.
-    engine: ClassVar[str] = ""
+    #: The engine's registered name (:meth:`.engines.Engine.open` sets it; a world built
+    #: directly from its class has none).
+    engine: str = ""
     #: Whether the engine can open a window to watch a trial in (``--gui``).
     can_show: ClassVar[bool] = False
     #: Whether it renders any :class:`.vision.Camera` (the filmstrips' too), or only the
@@ -179,13 +222,8 @@ class World(abc.ABC):
         """Set gravity (world, m/s^2): the hold test turns it (:class:`.judge.HoldTest`)."""
 
     @abc.abstractmethod
-    def add_ball(self, position, velocity=(0.0, 0.0, 0.0)) -> int:
-        """The ball of ``p.ball`` with the pair's ``contact.e`` and ``contact.mu``; its id."""
-
-    @abc.abstractmethod
-    def add_cylinder(self, position, orientation, velocity=(0.0, 0.0, 0.0)) -> int:
-        """The cylinder of ``p.cylinder`` (its axis the local z; ``orientation`` a
-        quaternion), with ``cylinder.e`` and ``cylinder.mu``; its id."""
+    def add_body(self, body: Body) -> int:
+        """Add a target described by ``body`` (:class:`Body`); its id."""
 
     @abc.abstractmethod
     def add_plate(self, position, half_extents=(0.1, 0.1, 0.01)) -> int:

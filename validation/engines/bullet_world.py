@@ -12,8 +12,7 @@ impulse is applied per sub-step and a 3 N m limit acted like ~30 N m in a probe
 
 Materials: Bullet combines a contact pair's restitution and friction by multiplying the
 two bodies' values, so the hand has restitution 1 and friction 1 and each target carries
-the pair's values (``contact.e``/``contact.mu`` for the ball, ``cylinder.e``/``cylinder.mu``
-for the cylinder).
+its pair's values (:class:`.world.Body`).
 """
 
 from __future__ import annotations
@@ -29,9 +28,9 @@ import numpy as np
 
 from catchplan.params import GRAVITY, Params
 
-from . import hand as hand_mod
-from .vision import TARGET_RGBA
-from .world import SUBSTEPS, ContactTally, ServoPlan, Touch, World
+from .. import hand as hand_mod
+from ..vision import TARGET_RGBA
+from .world import SHAPES, SUBSTEPS, Body, ContactTally, ServoPlan, Touch, World
 
 
 def _log_to_stderr() -> bool:
@@ -116,7 +115,6 @@ class BulletWorld(World):
         Open pybullet's GUI instead of DIRECT mode.
     """
 
-    engine = "pybullet"
     can_show = True
     can_film = True
     #: The palm's collision strips across x (:func:`.hand.palm_tiles`; 1: one box).
@@ -205,30 +203,28 @@ class BulletWorld(World):
 
     # --- targets -------------------------------------------------------------------------
 
-    def add_ball(self, position, velocity=(0.0, 0.0, 0.0)) -> int:
-        """The ball of ``p.ball`` with the pair's ``contact.e`` and ``contact.mu``."""
-        pb, c, b = self.pb, self.client, self.p.ball
-        col = pb.createCollisionShape(pb.GEOM_SPHERE, radius=b.radius, physicsClientId=c)
-        vis = pb.createVisualShape(pb.GEOM_SPHERE, radius=b.radius, rgbaColor=TARGET_RGBA,
-                                   physicsClientId=c)
-        body = pb.createMultiBody(b.mass, col, vis, basePosition=list(position), physicsClientId=c)
-        inertia = b.inertia
-        self._target_dynamics(body, self.p.contact.e, self.p.contact.mu, (inertia,) * 3)
-        pb.resetBaseVelocity(body, list(velocity), [0, 0, 0], physicsClientId=c)
-        return body
-
-    def add_cylinder(self, position, orientation, velocity=(0.0, 0.0, 0.0)) -> int:
-        """The cylinder of ``p.cylinder``; ``orientation`` a quaternion (its axis is local z)."""
-        pb, c, cy = self.pb, self.client, self.p.cylinder
-        col = pb.createCollisionShape(pb.GEOM_CYLINDER, radius=cy.radius, height=cy.length,
-                                      physicsClientId=c)
-        vis = pb.createVisualShape(pb.GEOM_CYLINDER, radius=cy.radius, length=cy.length,
-                                   rgbaColor=TARGET_RGBA, physicsClientId=c)
-        body = pb.createMultiBody(cy.mass, col, vis, basePosition=list(position),
-                                  baseOrientation=list(orientation), physicsClientId=c)
-        self._target_dynamics(body, cy.e, cy.mu, (cy.inertia, cy.inertia, cy.axial_inertia))
-        pb.resetBaseVelocity(body, list(velocity), [0, 0, 0], physicsClientId=c)
-        return body
+    def add_body(self, body: Body) -> int:
+        """A target of the :class:`.world.Body` it describes, with its pair's restitution and
+        friction (the hand's are 1: Bullet multiplies the two)."""
+        pb, c = self.pb, self.client
+        if body.shape == "sphere":
+            (r,) = body.size
+            col = pb.createCollisionShape(pb.GEOM_SPHERE, radius=r, physicsClientId=c)
+            vis = pb.createVisualShape(pb.GEOM_SPHERE, radius=r, rgbaColor=TARGET_RGBA,
+                                       physicsClientId=c)
+        elif body.shape == "cylinder":
+            r, length = body.size
+            col = pb.createCollisionShape(pb.GEOM_CYLINDER, radius=r, height=length,
+                                          physicsClientId=c)
+            vis = pb.createVisualShape(pb.GEOM_CYLINDER, radius=r, length=length,
+                                       rgbaColor=TARGET_RGBA, physicsClientId=c)
+        else:
+            raise ValueError(f"a body's shape is one of {', '.join(SHAPES)}, not {body.shape!r}")
+        uid = pb.createMultiBody(body.mass, col, vis, basePosition=list(body.position),
+                                 baseOrientation=list(body.orientation), physicsClientId=c)
+        self._target_dynamics(uid, body.restitution, body.friction, body.inertia)
+        pb.resetBaseVelocity(uid, list(body.velocity), [0, 0, 0], physicsClientId=c)
+        return uid
 
     def _target_dynamics(self, body: int, e: float, mu: float, inertia) -> None:
         pb, c = self.pb, self.client
@@ -313,7 +309,7 @@ class BulletWorld(World):
                 if cp[8] <= 0.0]
 
     def render(self, cam) -> np.ndarray:
-        from .vision import render
+        from ..vision import render
 
         return render(self.client, cam)
 
@@ -367,7 +363,6 @@ class FineBulletWorld(BulletWorld):
     velocity constraint alone, so a penetration once made is not undone.
     """
 
-    engine = "pybullet-fine"
     #: Bullet's contact error-reduction parameter here.
     CONTACT_ERP = 0.0
 
@@ -400,5 +395,4 @@ class TiledBulletWorld(BulletWorld):
     touches. Everything else is ``pybullet``'s.
     """
 
-    engine = "pybullet-tiled"
     PALM_TILES = TILES

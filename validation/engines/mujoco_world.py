@@ -45,9 +45,9 @@ import numpy as np
 from catchplan.errors import CatchplanError
 from catchplan.params import GRAVITY, Params
 
-from . import hand as hand_mod
-from .vision import TARGET_RGBA
-from .world import TICK, ServoPlan, Touch, World
+from .. import hand as hand_mod
+from ..vision import TARGET_RGBA
+from .world import SHAPES, TICK, Body, ServoPlan, Touch, World
 
 #: Physics steps in a contact's duration (``mujoco.contact_ms``): the steps per tick follow.
 STEPS_PER_CONTACT = 16
@@ -126,7 +126,7 @@ def _camera_xml(cam) -> str:
 
 
 def _cameras() -> str:
-    from .vision import default_cameras
+    from ..vision import default_cameras
 
     return "".join(_camera_xml(c) for c in default_cameras())
 
@@ -336,6 +336,16 @@ def pair_contact(e: float, mu: float, solver: Solver,
     return PairContact(e, mu, k, b, f, mean, slide_test(f, k, b, solver), lo, hi)
 
 
+def calibration(p: Params) -> tuple[str, list[dict]]:
+    """``catchplan referee --calibration``'s table for MuJoCo: what its rows hold, and
+    :func:`calibration_report`'s rows."""
+    return (f"MuJoCo's contact pairs, {p.mujoco.contact_ms:g} ms contacts: asked "
+            f"(e, mu), written (solref = -stiffness -damping, friction), "
+            f"measured (drop e over onset phases, slide mu, and a sliding "
+            f"impact's mu and e at 1.5 and 3 x the least slip; Coulomb: mu, e)",
+            calibration_report(p))
+
+
 def calibration_report(p: Params) -> list[dict]:
     """Each target's material pair as MuJoCo runs it for ``p``: what was asked (e, mu),
     the solref and friction written, what the drop test (mean and range over onset
@@ -387,7 +397,6 @@ class MujocoWorld(World):
         Physics steps per 1 ms tick (default :meth:`default_substeps`).
     """
 
-    engine = "mujoco"
 
     @classmethod
     def require(cls) -> None:
@@ -490,22 +499,22 @@ class MujocoWorld(World):
         self._build()
         return i
 
-    def add_ball(self, position, velocity=(0.0, 0.0, 0.0)) -> int:
-        b = self.p.ball
-        geom = f'<geom name="{{name}}" type="sphere" size="{_fmt(b.radius)}" material="target"/>'
-        inertial = (f'<inertial pos="0 0 0" mass="{_fmt(b.mass)}" '
-                    f'diaginertia="{_fmt(b.inertia)} {_fmt(b.inertia)} {_fmt(b.inertia)}"/>')
-        return self._add(geom, inertial, position, (0, 0, 0, 1), velocity,
-                         self._pair(self.p.contact.e, self.p.contact.mu))
-
-    def add_cylinder(self, position, orientation, velocity=(0.0, 0.0, 0.0)) -> int:
-        c = self.p.cylinder
-        geom = (f'<geom name="{{name}}" type="cylinder" size="{_fmt(c.radius)} '
-                f'{_fmt(c.length / 2)}" material="target"/>')
-        inertial = (f'<inertial pos="0 0 0" mass="{_fmt(c.mass)}" diaginertia="{_fmt(c.inertia)} '
-                    f'{_fmt(c.inertia)} {_fmt(c.axial_inertia)}"/>')
-        return self._add(geom, inertial, position, orientation, velocity,
-                         self._pair(c.e, c.mu))
+    def add_body(self, body: Body) -> int:
+        """A target of the :class:`.world.Body` it describes, its pair with the hand's geoms
+        calibrated to the body's restitution and friction (:func:`pair_contact`)."""
+        if body.shape == "sphere":
+            size = _fmt(body.size[0])
+        elif body.shape == "cylinder":
+            r, length = body.size
+            size = f"{_fmt(r)} {_fmt(length / 2)}"
+        else:
+            raise ValueError(f"a body's shape is one of {', '.join(SHAPES)}, not {body.shape!r}")
+        geom = f'<geom name="{{name}}" type="{body.shape}" size="{size}" material="target"/>'
+        ix, iy, iz = body.inertia
+        inertial = (f'<inertial pos="0 0 0" mass="{_fmt(body.mass)}" '
+                    f'diaginertia="{_fmt(ix)} {_fmt(iy)} {_fmt(iz)}"/>')
+        return self._add(geom, inertial, body.position, body.orientation, body.velocity,
+                         self._pair(body.restitution, body.friction))
 
     def add_plate(self, position, half_extents=(0.1, 0.1, 0.01)) -> int:
         self._save_targets()
@@ -648,7 +657,7 @@ class MujocoWorld(World):
     def render(self, cam) -> np.ndarray:
         """The image of one of the two vision heads (:func:`.vision.default_cameras`, fixed
         cameras of the model) at the current state."""
-        from .vision import default_cameras
+        from ..vision import default_cameras
 
         if cam not in default_cameras():
             raise CatchplanError(f"--engine mujoco renders the two vision heads only, not "

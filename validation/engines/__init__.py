@@ -1,0 +1,169 @@
+"""The physics engines a :class:`.world.World` runs on: one registration each.
+
+An engine is a subclass of :class:`.world.World` in a module of its own and one
+:class:`Engine` registered in :data:`ENGINES` with a loader, a function that imports that
+module (not yet the engine's own package, which the world imports when it is built). The
+engine's name appears in its registration alone: ``catchplan validate --engine``, ``sweep
+--engine``, ``referee --engine``, the help texts and the figures' line styles read the
+registry, so an engine registered from anywhere (a test file, a user's module) is offered
+by every command.
+
+Examples
+--------
+>>> from catchplan.validation.engines import ENGINES, DEFAULT_ENGINE
+>>> DEFAULT_ENGINE in ENGINES.names()
+True
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+from dataclasses import dataclass
+from typing import TYPE_CHECKING, Any
+
+from catchplan.errors import CatchplanError
+from catchplan.registry import Registry
+
+if TYPE_CHECKING:
+    from catchplan.params import Params
+
+    from .world import World
+
+#: A figure's line style and marker for an engine that names none.
+DEFAULT_STYLE = (":", "^")
+
+
+@dataclass(frozen=True)
+class Engine:
+    """A registered engine.
+
+    Parameters
+    ----------
+    name : str
+        The name ``--engine`` takes; a world it opens carries it as ``world.engine``.
+    load : callable
+        ``load() -> type[World]``: imports the engine's module and returns its world class.
+    extra : str
+        The optional dependency that installs it (``pip install 'catchplan[extra]'``).
+    summary : str
+        What it is, in one line, for the help texts.
+    style : tuple of str
+        Its line style and marker in figures that compare engines.
+    referee : bool
+        Whether ``catchplan referee`` runs it unless ``--engine`` says otherwise.
+    calibration : callable, optional
+        ``calibration(p) -> (header, rows)``: the engine's contact calibration against the
+        parameters' restitution and friction (``catchplan referee --calibration``), a line
+        that says what the rows hold and a row per contact pair, where it has one.
+    """
+
+    name: str
+    load: Callable[[], type[World]]
+    extra: str
+    summary: str
+    style: tuple[str, str] = DEFAULT_STYLE
+    referee: bool = False
+    calibration: Callable[[Params], tuple[str, list[dict]]] | None = None
+
+    def world_class(self) -> type[World]:
+        """The engine's world class (importing the engine's module, not yet the engine)."""
+        return self.load()
+
+    def open(self, p: Params, substeps: int | None = None, gui: bool = False) -> World:
+        """A new world of this engine (CatchplanError in one line if it is not installed);
+        ``substeps`` defaults to the engine's for ``p``."""
+        cls: Any = self.world_class()  # an engine's world takes gui=
+        world = cls(p, substeps=substeps or cls.default_substeps(p), gui=gui)
+        world.engine = self.name
+        return world
+
+    def refuse(self, p: Params | None = None, vision: str = "ideal", gui: bool = False,
+               film: bool = False) -> None:
+        """CatchplanError, in one line, for what this engine cannot do here: its package
+        missing, parameters ``p`` it cannot simulate, rendered ``vision`` without a
+        renderer, a ``gui`` or a ``film`` camera it does not have."""
+        cls = self.world_class()
+        if gui and not cls.can_show:
+            raise CatchplanError(f"--gui needs an engine with a window ({_those('can_show')}); "
+                                 f"--engine {self.name} has none")
+        if film and not cls.can_film:
+            raise CatchplanError(f"--frames needs an engine that films any camera "
+                                 f"({_those('can_film')}); --engine {self.name} renders only "
+                                 f"the vision heads")
+        cls.require()
+        if p is not None:
+            cls.check_params(p)
+        why = cls.render_unavailable() if vision == "render" else None
+        if why:
+            raise CatchplanError(why)
+
+
+def _those(capability: str) -> str:
+    """The registered engines whose world has ``capability`` (a class flag), for messages."""
+    return ", ".join(e.name for e in ENGINES if getattr(e.world_class(), capability)) or "none"
+
+
+def _bullet() -> type[World]:
+    from .bullet_world import BulletWorld
+
+    return BulletWorld
+
+
+def _bullet_fine() -> type[World]:
+    from .bullet_world import FineBulletWorld
+
+    return FineBulletWorld
+
+
+def _bullet_tiled() -> type[World]:
+    from .bullet_world import TiledBulletWorld
+
+    return TiledBulletWorld
+
+
+def _mujoco() -> type[World]:
+    from .mujoco_world import MujocoWorld
+
+    return MujocoWorld
+
+
+def _mujoco_calibration(p: Params) -> tuple[str, list[dict]]:
+    from .mujoco_world import calibration
+
+    return calibration(p)
+
+
+ENGINES: Registry[Engine] = Registry("engine")
+ENGINES.register(Engine("pybullet", _bullet, "sim",
+                        "Bullet's impulse solver, Newton restitution (the reference)",
+                        style=("-", "o"), referee=True))
+ENGINES.register(Engine("mujoco", _mujoco, "mujoco",
+                        "MuJoCo's soft contacts, elliptic cones, calibrated to e and mu",
+                        style=("--", "s"), referee=True, calibration=_mujoco_calibration))
+ENGINES.register(Engine("pybullet-fine", _bullet_fine, "sim",
+                        "pybullet at 256 steps a tick without contact position correction: "
+                        "the knock converged (5-10x slower)"))
+ENGINES.register(Engine("pybullet-tiled", _bullet_tiled, "sim",
+                        "pybullet with the palm's collision in 16 strips: a level landing "
+                        "finds a contact point on each (not one for the palm)"))
+
+#: The engine every command uses unless told otherwise.
+DEFAULT_ENGINE = "pybullet"
+#: The engine of the logs and documents that name none (written before a second engine).
+LEGACY_ENGINE = "pybullet"
+
+
+def referees() -> list[str]:
+    """The engines ``catchplan referee`` runs unless told, in their registered order."""
+    return [e.name for e in ENGINES if e.referee]
+
+
+def styles() -> dict[str, tuple[str, str]]:
+    """Every registered engine's line style and marker, by name (for the figures)."""
+    return {e.name: e.style for e in ENGINES}
+
+
+def open_world(p: Params, engine: str = DEFAULT_ENGINE, substeps: int | None = None,
+               gui: bool = False) -> World:
+    """A new world on the named engine (its default substeps unless given)."""
+    return ENGINES.get(engine).open(p, substeps=substeps, gui=gui)
