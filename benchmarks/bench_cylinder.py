@@ -23,11 +23,11 @@ from bench_episode import per_call, search_windows  # run from the repository ro
 
 from catchplan.params import load
 from catchplan.validation import vision
-from catchplan.validation.cylinder import CylinderTrial, level_quaternion, run_cylinder
-from catchplan.validation.ball import BallTrial, run_ball
+from catchplan.validation.targets.cylinder import CylinderTrial, level_quaternion, run_cylinder
+from catchplan.validation.targets.ball import BallTrial, run_ball
 from catchplan.validation.engines.bullet_world import BulletWorld as World
 from catchplan.validation.engines.world import TICK
-from catchplan.validation.cylinder import body as cylinder_body
+from catchplan.validation.targets.cylinder import body as cylinder_body
 
 
 def episode(run):

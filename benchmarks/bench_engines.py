@@ -20,8 +20,8 @@ import time
 from catchplan.params import load
 from catchplan.validation import referee
 from catchplan.validation.engines import world as world_mod
-from catchplan.validation.ball import BallTrial, run_ball
-from catchplan.validation.cylinder import CylinderTrial, run_cylinder
+from catchplan.validation.targets.ball import BallTrial, run_ball
+from catchplan.validation.targets.cylinder import CylinderTrial, run_cylinder
 
 
 def case_time(p, target, values, controls, engine):

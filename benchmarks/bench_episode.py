@@ -18,10 +18,10 @@ import time
 
 from catchplan.params import load
 from catchplan.validation import vision
-from catchplan.validation.ball import BallTrial, run_ball
+from catchplan.validation.targets.ball import BallTrial, run_ball
 from catchplan.validation.engines.bullet_world import BulletWorld as World
 from catchplan.validation.engines.world import TICK
-from catchplan.validation.ball import body as ball_body
+from catchplan.validation.targets.ball import body as ball_body
 
 
 def rtf(run, n=3):

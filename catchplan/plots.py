@@ -604,7 +604,7 @@ def fig_referee(docs: Sequence[tuple[str, dict]], layout: dict, model: str = "co
     :data:`ENGINE_STYLE` for an engine it does not name). One y
     scale for all panels, so that the engines' spread in one experiment can be read
     against another's. ``layout`` is the target's (:meth:`RefereeSpec.layout
-    <catchplan.validation.simtarget.RefereeSpec.layout>`): x, x_label, y_label, group,
+    <catchplan.validation.targets.base.RefereeSpec.layout>`): x, x_label, y_label, group,
     group_label, band (the shaded +-tolerance), what and quantity (for the title)."""
     from matplotlib import colormaps
 

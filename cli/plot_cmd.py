@@ -212,7 +212,7 @@ def trajectory(d_cm, alpha_text, model, simulator, output, preset, config, sets)
       catchplan plot trajectory --D 6 --simulator -o figures/trajectory-D6.png
     """
     from catchplan import ball, plots
-    from catchplan.validation import ball_control as controller
+    from catchplan.validation.targets import ball_control as controller
 
     if not math.isfinite(d_cm) or d_cm <= 0:
         raise click.BadParameter(f"--D={d_cm:g} is out of range; valid range (0, inf) cm")

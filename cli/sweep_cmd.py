@@ -307,7 +307,8 @@ def _print_cells(rows, fmt, lines=()) -> None:
 
 def _choose_alpha(lines, fmt) -> None:
     from catchplan import params as params_mod
-    from catchplan.validation import ball, sweep
+    from catchplan.validation import sweep
+    from catchplan.validation.targets import ball
 
     if not lines or "alpha_d" not in lines[0]["cell"] or "D_cm" not in lines[0]["cell"]:
         raise InputError("--choose-alpha needs a ball log that varies alpha_d "

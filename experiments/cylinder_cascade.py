@@ -71,8 +71,8 @@ from catchplan.cylinder.contact import finger_inverse_mass
 from catchplan.params import load
 from catchplan.validation import sweep
 from catchplan.validation.engines import bullet_world, world
-from catchplan.validation import cylinder as cyl
-from catchplan.validation.cylinder_control import strike_velocities
+from catchplan.validation.targets import cylinder as cyl
+from catchplan.validation.targets.cylinder_control import strike_velocities
 from catchplan.validation.engines import ENGINES
 from catchplan.validation.engines.world import TICK
 
@@ -205,7 +205,7 @@ def from_log(log: Path) -> str:
     """Post hoc, on every in-step strike of a committed log at 10-50 deg: ``staggered`` and
     ``cascade`` as recorded, and the cascade with the elevations held (each record's tip
     velocities, elevations, fall speed and stagger), within 10 % of the measured omega."""
-    from catchplan.validation.cylinder import sim_params
+    from catchplan.validation.targets.cylinder import sim_params
 
     base = load()
     count: dict[str, dict[float, list[bool]]] = {}

@@ -53,7 +53,7 @@ from catchplan.params import load
 from catchplan.validation import episode, sweep
 from catchplan.validation import hand as hand_mod
 from catchplan.validation.engines import open_world
-from catchplan.validation.cylinder import body as cylinder_body
+from catchplan.validation.targets.cylinder import body as cylinder_body
 
 import numpy as np  # noqa: E402  (after catchplan)
 

@@ -42,8 +42,8 @@ from catchplan.cylinder import contact as cyl_contact
 from catchplan.cylinder import models as cyl_models
 from catchplan.params import load
 from catchplan.validation.engines import bullet_world
-from catchplan.validation import cylinder as cyl
-from catchplan.validation.cylinder_control import strike_velocities
+from catchplan.validation.targets import cylinder as cyl
+from catchplan.validation.targets.cylinder_control import strike_velocities
 from catchplan.validation.engines.world import TICK, Touch, quaternion_matrix
 
 import numpy as np  # noqa: E402  (after catchplan)

@@ -50,8 +50,8 @@ from catchplan.cylinder.models import CYLINDER_MODELS, OVERLAP
 from catchplan.cylinder.strike import root_index, striker_chains, striker_mobility
 from catchplan.params import load
 from catchplan.validation import sweep
-from catchplan.validation.cylinder import in_step, sim_params
-from catchplan.validation.cylinder_control import strike_velocities
+from catchplan.validation.targets.cylinder import in_step, sim_params
+from catchplan.validation.targets.cylinder_control import strike_velocities
 
 import numpy as np  # noqa: E402  (after catchplan)
 

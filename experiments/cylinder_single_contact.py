@@ -46,9 +46,9 @@ from catchplan.cylinder import contact as cyl_contact
 from catchplan.cylinder.contact import _single_contact, cylinder_block
 from catchplan.params import load
 from catchplan.validation.engines.bullet_world import BulletWorld
-from catchplan.validation.cylinder import sim_params
+from catchplan.validation.targets.cylinder import sim_params
 from catchplan.validation.engines.world import quaternion_matrix
-from catchplan.validation.cylinder import body as cylinder_body
+from catchplan.validation.targets.cylinder import body as cylinder_body
 
 import numpy as np  # noqa: E402  (after catchplan)
 

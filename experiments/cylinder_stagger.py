@@ -43,8 +43,8 @@ from pathlib import Path
 from catchplan.cylinder import contact as cyl_contact
 from catchplan.cylinder import models as cyl_models
 from catchplan.params import load
-from catchplan.validation import cylinder as cyl
-from catchplan.validation.cylinder_control import strike_velocities
+from catchplan.validation.targets import cylinder as cyl
+from catchplan.validation.targets.cylinder_control import strike_velocities
 
 import numpy as np  # noqa: E402  (after catchplan)
 

@@ -20,7 +20,7 @@ from pathlib import Path
 
 from catchplan import stats
 from catchplan.validation import referee, sweep
-from catchplan.validation.cylinder import in_step
+from catchplan.validation.targets.cylinder import in_step
 
 ROOT = Path(__file__).resolve().parents[1]
 FIG = ROOT / "figures"
@@ -104,7 +104,7 @@ def ball_strategy() -> str:
 def ball_alpha_bands() -> str:
     """Per D of the alpha_d sweep: the catching alpha_d, and choose_alpha's pick (README)."""
     from catchplan import params
-    from catchplan.validation import ball
+    from catchplan.validation.targets import ball
 
     lines = _log("ball-alpha.jsonl")
     setup = lines[0]["setup"]

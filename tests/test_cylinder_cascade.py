@@ -29,7 +29,7 @@ def _within_10(rec: dict, model: str) -> bool:
 
 
 def _sim(p):
-    from catchplan.validation.cylinder import sim_params
+    from catchplan.validation.targets.cylinder import sim_params
 
     return sim_params(p, math.radians(10))
 
@@ -144,7 +144,7 @@ def test_the_default_meets_the_most_catch_strikes_and_the_gain_is_real():
     from catchplan.cylinder import DEFAULT_CYLINDER_MODEL
     from catchplan.stats import sign_test
     from catchplan.validation import sweep
-    from catchplan.validation.cylinder import in_step
+    from catchplan.validation.targets.cylinder import in_step
 
     recs = [ln["record"] for ln in sweep.unique(sweep.read_log(FIGURES / "cylinder-scatter.jsonl")[0])
             if in_step(ln["record"])]
@@ -216,7 +216,7 @@ def test_in_converged_bullet_cascade_meets_the_catch_strikes_drawn_alike():
     over ``coulomb``, the simultaneous impact that fails as the control, is real (sign
     test on the strikes only one of them meets)."""
     from catchplan.stats import sign_test
-    from catchplan.validation.cylinder import in_step
+    from catchplan.validation.targets.cylinder import in_step
 
     rows = json.loads((FIGURES / "cylinder-fine-sample.json").read_text())["rows"]
     both = [r for r in rows if in_step(r["pybullet"]) and in_step(r["pybullet-fine"])]

@@ -11,7 +11,7 @@ from catchplan.cylinder import CYLINDER_MODELS, compliant
 from catchplan.cylinder.contact import contact_solve
 from catchplan.cylinder.strike import striker_mobility
 from catchplan.params import load
-from catchplan.validation.cylinder_control import sim_params
+from catchplan.validation.targets.cylinder_control import sim_params
 
 V1, V2 = np.array([0.0, 1.5, 0.0]), np.array([0.0, -1.5, 0.0])
 FALL = (0.0, 0.0, -2.0)

@@ -122,7 +122,7 @@ def test_q1d_D_tells_every_model_apart_a_registered_one_included():
 
 def test_a_cylinder_model_registered_here_is_in_the_table_and_every_prediction():
     from catchplan import params
-    from catchplan.validation.cylinder_control import predict
+    from catchplan.validation.targets.cylinder_control import predict
 
     with CYLINDER_MODELS.registered(Doubled()):
         doc = json.loads(run("table", "--target", "cylinder", "--theta", "30", "--format",

@@ -4,7 +4,7 @@ seeds that did not choose it.
 Ball, per D: the candidates are alpha_d on a grid; those the finger cannot reach are
 screened out analytically (they are never simulated, and never scored). Each of the
 others runs ``screen_trials`` seeded trials; the choice is
-:func:`catchplan.validation.ball.choose_alpha`'s -- the highest lowest Wilson lower bound
+:func:`catchplan.validation.targets.ball.choose_alpha`'s -- the highest lowest Wilson lower bound
 over the candidate and its grid neighbours (so it still catches if alpha_d comes out a
 step off), ties by the widest analytic q1 window for U_alpha +-1 deg. Analytic screening
 alone does not do (measured: the widest-window alpha_d at D = 3 cm caught 0 of 3).
@@ -102,7 +102,7 @@ def _stage(p, req, path: Path, cells: Sequence[dict], trials: int, seed: int, wo
 def _choose(p: Params, req: DesignRequest, cells: list[dict]) -> list[tuple[dict, dict]]:
     """Per axis value: (the screening summary of the chosen candidate, its cell)."""
     if req.target == "ball":
-        from .ball import choose_alpha
+        from .targets.ball import choose_alpha
 
         rows = choose_alpha(cells, p, req.model)
         return [(r, {"D_cm": r["D_cm"], "alpha_d": r["alpha_d"]}) for r in rows]
@@ -158,7 +158,7 @@ def _cylinder_action(p: Params, req: DesignRequest, theta_deg: float, plain: boo
     F2's delay (0: both strike together)."""
     if plain:
         return {"action": "plain", "root_speed_rad_s": math.nan, "strike_offset_ms": 0.0}
-    from .cylinder_control import plan_strike, sim_params
+    from .targets.cylinder_control import plan_strike, sim_params
 
     th = math.radians(theta_deg)
     plan = plan_strike(th, sim_params(p, th), p.drop.speed, req.model)

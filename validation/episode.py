@@ -18,8 +18,8 @@ Every 1 ms tick:
    before each tick) until the hold test is decided.
 
 The target supplies every piece through the :class:`Episode` protocol
-(:class:`catchplan.validation.ball.BallEpisode`,
-:class:`catchplan.validation.cylinder.CylinderEpisode`); :func:`run` drives them.
+(:class:`catchplan.validation.targets.ball.BallEpisode`,
+:class:`catchplan.validation.targets.cylinder.CylinderEpisode`); :func:`run` drives them.
 """
 
 from __future__ import annotations

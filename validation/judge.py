@@ -10,7 +10,7 @@ A :class:`Judgement` is an ordered tuple of :class:`Rule` objects; the trial *re
 every rule passes, and the reason of a miss is the first failing rule's. The rules here
 are the shared ones (the action happened, above the hand, the window finished, inside a
 region, touched as asked, at rest, aligned); a target picks and parametrises them
-(``catchplan.validation.ball`` and ``.cylinder``).
+(``catchplan.validation.targets.ball`` and ``.cylinder``).
 
 Caught means held (:class:`HoldTest`): a target that rests is then turned with the hand
 onto its side and must stay in the grasp region, touched by at least two fingers; the

@@ -29,7 +29,7 @@ from catchplan.errors import CatchplanError, OutOfReach
 from catchplan.params import GRAVITY, Params
 
 from .engines import ENGINES
-from .simtarget import RefereeSpec
+from .targets.base import RefereeSpec
 from .targets import SIM_TARGETS
 from .engines.world import TICK
 

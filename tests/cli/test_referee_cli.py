@@ -53,7 +53,7 @@ def test_the_pybullet_case_is_the_catchs_knock(runner):
     """The referee's pybullet row is the knock a catch with ideal vision and no scatter
     makes (the same controller): its U_alpha equals the full episode's to 1e-6 deg."""
     from catchplan import params
-    from catchplan.validation.ball import BallTrial, run_ball
+    from catchplan.validation.targets.ball import BallTrial, run_ball
 
     p = referee.referee_params(params.load())
     rec = run_ball(p, BallTrial(D=0.05, alpha_d=math.radians(-5), vision="ideal")).to_json()

@@ -11,13 +11,13 @@ import pytest
 
 from catchplan.params import load  # noqa: E402
 from catchplan.cylinder import strike as st  # noqa: E402
-from catchplan.validation import cylinder_control as cc  # noqa: E402
+from catchplan.validation.targets import cylinder_control as cc  # noqa: E402
 from catchplan.validation import vision  # noqa: E402
-from catchplan.validation.cylinder import (CylinderTrial, level_quaternion,  # noqa: E402
+from catchplan.validation.targets.cylinder import (CylinderTrial, level_quaternion,  # noqa: E402
                                                    reachable, run_cylinder)
 from catchplan.validation.engines.bullet_world import BulletWorld as World  # noqa: E402
 from catchplan.cylinder import CYLINDER_MODELS  # noqa: E402
-from catchplan.validation.cylinder import body as cylinder_body  # noqa: E402
+from catchplan.validation.targets.cylinder import body as cylinder_body  # noqa: E402
 
 
 @pytest.fixture(scope="module")
@@ -172,7 +172,7 @@ def test_a_contact_elevation_is_the_normals_tilt_round_the_axis():
     """The elevation of a contact from its inward normal: 0 for a horizontal normal across
     the axis, phi where the normal is tilted down by phi about it, whatever the normal's
     part along the axis and the axis's heading."""
-    from catchplan.validation.cylinder import contact_elevation
+    from catchplan.validation.targets.cylinder import contact_elevation
 
     for heading in (0.0, 0.7, -1.9):
         a = np.array([math.cos(heading), math.sin(heading), 0.0])

@@ -8,9 +8,9 @@ from pathlib import Path
 
 import pytest
 
-from catchplan.validation.ball import BallTrial, run_ball, sim_params
+from catchplan.validation.targets.ball import BallTrial, run_ball, sim_params
 from catchplan.validation.estimator import FreeFallEstimator
-from catchplan.validation.ball_control import RunUp
+from catchplan.validation.targets.ball_control import RunUp
 
 
 @pytest.fixture(scope="module")
@@ -106,7 +106,7 @@ def test_validate_json_is_clean_on_stdout(tmp_path):
 
 
 def test_plan_offset_keeps_the_timing_of_the_predicted_knock(p_module):
-    from catchplan.validation.ball_control import Plan
+    from catchplan.validation.targets.ball_control import Plan
 
     q = p_module.replace({"finger.tip_radius": 0.005})
     base = Plan(q, 0.0, "coulomb", 0.06)

@@ -64,7 +64,7 @@ def test_the_knock_normal_mass_validation_uses_is_the_simulators(model):
     passes: the normal depends on q1d, which may depend on the mass); the simulator's mass
     matrix, in the same two passes, gives the same to 1e-6 at D = 2, 4, 6, 8 cm."""
     from catchplan import ball
-    from catchplan.validation.ball import sim_params
+    from catchplan.validation.targets.ball import sim_params
 
     p = load()
     with World(p) as w:

@@ -8,10 +8,11 @@ import numpy as np
 import pytest
 
 from catchplan.params import load
-from catchplan.validation import ball, judge
-from catchplan.validation.ball_control import Command
+from catchplan.validation import judge
+from catchplan.validation.targets import ball
+from catchplan.validation.targets.ball_control import Command
 from catchplan.validation.episode import run
-from catchplan.validation.ball import body as ball_body
+from catchplan.validation.targets.ball import body as ball_body
 
 OPEN = {"R_base": 0.0, "L_base": 0.0, "R_root": -0.6, "L_root": -0.6, "R_tip": 0.0,
         "L_tip": 0.0, "M_root": math.radians(-60.0), "M_tip": 0.0}

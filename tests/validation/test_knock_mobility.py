@@ -231,7 +231,7 @@ def test_without_friction_a_striker_acts_through_its_normal_mass_only():
     from catchplan.cylinder import contact
     from catchplan.cylinder.models import CYLINDER_MODELS
     from catchplan.cylinder.strike import striker_mobility
-    from catchplan.validation.cylinder_control import sim_params
+    from catchplan.validation.targets.cylinder_control import sim_params
 
     p = sim_params(load()).replace({"cylinder.mu": 0.0})
     for th in np.radians([10.0, 30.0, 50.0]):

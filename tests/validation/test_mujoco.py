@@ -20,8 +20,8 @@ from catchplan.validation.engines import mujoco_world as MW
 from catchplan.validation.engines.bullet_world import BulletWorld
 from catchplan.validation.engines.mujoco_world import MujocoWorld
 from catchplan.validation.engines.world import ContactTally
-from catchplan.validation.ball import body as ball_body
-from catchplan.validation.cylinder import body as cylinder_body
+from catchplan.validation.targets.ball import body as ball_body
+from catchplan.validation.targets.cylinder import body as cylinder_body
 
 
 @pytest.fixture(scope="module", params=[{}, {"hand.rotor_inertia": 3e-4, "finger.l1": 0.08,
@@ -104,7 +104,7 @@ def test_the_vectorized_servo_is_the_worlds_servo_law(both, engine):
 def test_a_mujoco_trial_is_the_same_record_twice_and_knocks():
     """Same seed, same record (a rebuilt model, the calibration cached or not), and the
     knock happens: the ball leaves the fingertip in a measured direction."""
-    from catchplan.validation.ball import BallTrial, run_ball
+    from catchplan.validation.targets.ball import BallTrial, run_ball
 
     p = params.load()
     trial = BallTrial(D=0.04, alpha_d=math.radians(-10), vision="ideal", seed=3, engine="mujoco")
@@ -198,7 +198,7 @@ def test_mujocos_cameras_follow_the_vision_pipelines_camera_model():
 def test_a_rendered_mujoco_knock_sees_the_ball_where_it_is():
     """The whole loop with rendered vision in MuJoCo: the controller measures D from the
     images within 1 mm and knocks."""
-    from catchplan.validation.ball import BallTrial, run_ball
+    from catchplan.validation.targets.ball import BallTrial, run_ball
 
     p = params.load()
     rec = run_ball(p, BallTrial(D=0.05, alpha_d=math.radians(-5), seed=2, engine="mujoco"),

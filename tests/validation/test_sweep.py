@@ -205,7 +205,7 @@ def test_choose_alpha_takes_the_surest_neighbourhood_then_the_widest_window():
 
     from catchplan.ball import sensitivity as sens
     from catchplan.params import load
-    from catchplan.validation.ball import choose_alpha, sim_params
+    from catchplan.validation.targets.ball import choose_alpha, sim_params
 
     p = load()
     cells = [_cell(6.0, 0.0, 9, 10), _cell(6.0, -20.0, 10, 10), _cell(6.0, 10.0, 3, 10),

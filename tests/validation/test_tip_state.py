@@ -22,7 +22,7 @@ from catchplan._generated import ball as gball
 from catchplan._generated import ball_tip as gtip
 from catchplan.errors import CatchplanError
 from catchplan.params import load
-from catchplan.validation import ball as vball
+from catchplan.validation.targets import ball as vball
 from catchplan.validation import hand as H
 from catchplan.validation.engines.bullet_world import BulletWorld
 

@@ -9,7 +9,7 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from catchplan.validation import vision as V
-from catchplan.validation.cylinder import body as cylinder_body
+from catchplan.validation.targets.cylinder import body as cylinder_body
 
 
 def disc(cx, cy, r, n=128):

@@ -11,7 +11,7 @@ from catchplan.params import GRAVITY
 from catchplan.validation import hand as H
 from catchplan.validation.engines.bullet_world import BulletWorld as World
 from catchplan.validation.engines.world import TICK, ContactTally
-from catchplan.validation.ball import body as ball_body
+from catchplan.validation.targets.ball import body as ball_body
 
 
 @pytest.fixture

@@ -42,7 +42,7 @@ from catchplan.cylinder.strike import (Roles, StrikeGeometry, base_point, push_d
 from catchplan.params import Params
 
 from .ball_control import Command
-from .engines.world import TICK
+from ..engines.world import TICK
 
 #: Base-joint angles that turn the side fingers to face the middle finger.
 FACE_MIDDLE = {f"{k}_base": v for k, v in strike_mod.FACE_MIDDLE.items()}

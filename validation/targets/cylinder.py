@@ -35,16 +35,16 @@ from catchplan.cylinder.strike import catch_centre, roles, strike_geometry
 from catchplan.errors import CatchplanError
 from catchplan.params import GRAVITY, Params
 
-from . import hand as hand_mod
-from . import judge, vision
+from .. import hand as hand_mod
+from .. import judge, vision
 from .cylinder_control import (GRASP_TOLERANCE, READY_GUESS, CylinderController, predict,
                                sim_params)
-from .episode import START_HEIGHT, Feed, rounded, run
-from .estimator import FreeFallEstimator
-from .run import summarize_cylinder
-from .simtarget import Control, RefereeSpec, SimTarget
-from .engines import DEFAULT_ENGINE
-from .engines.world import TICK, Body, ContactTally, World
+from ..episode import START_HEIGHT, Feed, rounded, run
+from ..estimator import FreeFallEstimator
+from ..run import summarize_cylinder
+from .base import Control, RefereeSpec, SimTarget
+from ..engines import DEFAULT_ENGINE
+from ..engines.world import TICK, Body, ContactTally, World
 
 SETTLE, WINDOW, REST_SPEED = judge.SETTLE, judge.WINDOW, judge.REST_SPEED
 

@@ -16,7 +16,7 @@ from typing import Any
 from catchplan.errors import CatchplanError
 from catchplan.targets import TARGETS, Target
 
-from . import run as run_mod
+from .. import run as run_mod
 
 
 @dataclass(frozen=True)

@@ -14,7 +14,7 @@ import importlib
 from catchplan.registry import Registry
 from catchplan.targets import TARGETS
 
-from .simtarget import SimTarget
+from .base import SimTarget
 
 SIM_TARGETS: Registry[SimTarget] = Registry("target")
 for _t in TARGETS:

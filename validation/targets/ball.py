@@ -35,14 +35,14 @@ from catchplan.ball import BALL_MODELS, DEFAULT_BALL_MODEL
 from catchplan.errors import CatchplanError
 from catchplan.params import GRAVITY, Params
 
-from . import judge, vision
+from .. import judge, vision
 from .ball_control import BallController, Plan
-from .episode import START_HEIGHT, Feed, rounded, run
-from .estimator import FreeFallEstimator
-from .run import summarize_ball
-from .simtarget import Control, RefereeSpec, SimTarget
-from .engines import DEFAULT_ENGINE
-from .engines.world import TICK, Body, ContactTally, World
+from ..episode import START_HEIGHT, Feed, rounded, run
+from ..estimator import FreeFallEstimator
+from ..run import summarize_ball
+from .base import Control, RefereeSpec, SimTarget
+from ..engines import DEFAULT_ENGINE
+from ..engines.world import TICK, Body, ContactTally, World
 
 SETTLE, WINDOW, REST_SPEED = judge.SETTLE, judge.WINDOW, judge.REST_SPEED
 
