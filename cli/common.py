@@ -104,6 +104,110 @@ def target_option(f: Callable) -> Callable:
                         help="What is caught (`catchplan models` lists the targets).")(f)
 
 
+# --- the targets' own options ------------------------------------------------------------
+
+
+def _declared(kind: str) -> list[tuple[str, Any]]:
+    """(target name, :class:`catchplan.validation.targets.base.Control`) of every registered
+    target: its ``controls`` (``validate``'s options) or its strategy's design ``option``."""
+    from catchplan.validation.targets import SIM_TARGETS
+
+    out: list[tuple[str, Any]] = []
+    for t in SIM_TARGETS:
+        if kind == "controls":
+            out += [(t.name, c) for c in t.controls]
+        elif t.strategy.option is not None:
+            out.append((t.name, t.strategy.option))
+    return out
+
+
+def _option(owners: list[str], c) -> click.Option:
+    """The click option of control ``c``, which the targets ``owners`` declare."""
+    who = ", ".join(o.capitalize() for o in owners)
+    text = f"{who}: {c.help}" if c.help else who
+    if c.is_flag:
+        return click.Option([c.flag, c.name], is_flag=True, default=False, help=text)
+    kind = str if isinstance(c.default, str) else float
+    shown = c.unset is not None
+    return click.Option([c.flag, c.name], type=kind, default=c.unset, show_default=shown,
+                        metavar=c.metavar or None, help=text)
+
+
+def _axis_options(command: str) -> list[click.Option]:
+    """One option per target axis (``--D`` for the ball, ``--theta`` for the cylinder) from
+    the registry of targets, its default that of ``command``; each stores its text as
+    ``axis_<key>`` (one option serves targets that share a flag)."""
+    from catchplan.targets import TARGETS
+
+    seen: dict[str, list] = {}
+    for t in TARGETS:
+        seen.setdefault(t.axis.flag, []).append(t)
+    out = []
+    for flag, ts in seen.items():
+        ax = ts[0].axis
+        default = getattr(ax, f"{command}_default")
+        names = "/".join(x.name.capitalize() for x in ts)
+        out.append(click.Option([flag, f"axis_{ax.key}"], default=None, metavar=ax.unit.upper(),
+                                help=f"{names}: {ax.description} [{ax.unit}]: a list or "
+                                     f"start:stop:step.  [default: {default}]"))
+    return out
+
+
+class TargetCommand(click.Command):
+    """A command whose options include the ones the registered targets declare: their axes
+    (where the callback is decorated with :func:`axis_options`, placed after
+    ``--target``), and their controls or their strategies' design options (``targets=
+    ("controls",)`` or ``("design",)``). They are made from the registries when the command
+    is built and made again, where a registry has changed, whenever it runs: a target
+    registered anywhere, a test file's included, gets its options and its help."""
+
+    def __init__(self, *args, targets: tuple[str, ...] = (), **kwargs):
+        super().__init__(*args, **kwargs)
+        self._kinds = targets
+        self._axes = getattr(self.callback, "__catchplan_axes__", None)
+        self._own = list(self.params)
+        self._key: tuple = ()
+        self.refresh()
+
+    def _registries(self) -> tuple:
+        from catchplan.targets import TARGETS
+
+        key: tuple = tuple(id(t) for t in TARGETS)
+        if self._kinds:
+            key += tuple((name, id(c)) for kind in self._kinds for name, c in _declared(kind))
+        return key
+
+    def refresh(self) -> None:
+        """Make the targets' options again if the registries hold others than they were
+        made from (the same option objects otherwise: click orders them by identity)."""
+        key = self._registries()
+        if key == self._key:
+            return
+        axes = _axis_options(self._axes) if self._axes is not None else []
+        by: dict[str, tuple[list[str], Any]] = {}
+        for kind in self._kinds:
+            for name, c in _declared(kind):
+                by.setdefault(c.name, ([], c))[0].append(name)
+        own = list(self._own)
+        at = next((i + 1 for i, o in enumerate(own) if o.name == "target"), 0)
+        self.params[:] = [*own[:at], *axes, *own[at:],
+                          *(_option(owners, c) for owners, c in by.values())]
+        self._help_option = None
+        self._key = key
+
+    def make_context(self, info_name, args, parent=None, **extra):
+        self.refresh()
+        return super().make_context(info_name, args, parent=parent, **extra)
+
+
+def declared_controls() -> list[Any]:
+    """Every registered target's controls, each name once (the first declaration)."""
+    seen: dict[str, Any] = {}
+    for _, c in _declared("controls"):
+        seen.setdefault(c.name, c)
+    return list(seen.values())
+
+
 def every_model() -> list[str]:
     """Every impact model of every target."""
     from catchplan.targets import TARGETS
@@ -207,23 +311,12 @@ def axis_values(target, text: str | None, default: str, simulated: bool = True) 
 
 
 def axis_options(command: str) -> Callable[[Callable], Callable]:
-    """One option per target axis (``--D`` for the ball, ``--theta`` for the cylinder),
-    read from the registry of targets; the command gets them as one ``axes`` mapping
-    {flag: text or None}. ``command`` ("table", "validate" or "sweep") picks the default
-    shown in the help."""
-    from catchplan.targets import TARGETS
+    """Give a :class:`TargetCommand` one option per target axis (``--D``, ``--theta``), read
+    from the registry of targets; the command gets them as ``axis_<key>`` keywords (text or
+    None). ``command`` ("table", "validate", ...) picks the default shown in the help."""
 
     def decorate(f: Callable) -> Callable:
-        seen: dict[str, list] = {}
-        for t in TARGETS:
-            seen.setdefault(t.axis.flag, []).append(t)
-        for flag, ts in reversed(list(seen.items())):
-            ax = ts[0].axis
-            default = getattr(ax, f"{command}_default")
-            names = "/".join(x.name.capitalize() for x in ts)
-            f = click.option(flag, f"axis_{ax.key}", default=None, metavar=ax.unit.upper(),
-                             help=f"{names}: {ax.description} [{ax.unit}]: a list or "
-                                  f"start:stop:step.  [default: {default}]")(f)
+        f.__catchplan_axes__ = command  # type: ignore[attr-defined]
         return f
     return decorate
 

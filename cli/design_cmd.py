@@ -9,19 +9,14 @@ from pathlib import Path
 
 import click
 
-from .common import (InputError, Progress, axis_options, axis_text, axis_values, dumps_json,
+from .common import (InputError, Progress, TargetCommand, axis_options, axis_text, axis_values, dumps_json,
                      format_option, format_rows, get_target, model_option, note, out,
                      param_options, parse_numbers, simulation_params, target_option)
 
-#: The ball's alpha_d candidates [deg] when --alphas is not given.
-DEFAULT_ALPHAS = "-30:20:5"
-
-
-@click.command("design", short_help="Choose a strategy in the simulator, confirm it, write it.")
+@click.command("design", cls=TargetCommand, targets=("design",),
+               short_help="Choose a strategy in the simulator, confirm it, write it.")
 @target_option
 @axis_options("design")
-@click.option("--alphas", default=DEFAULT_ALPHAS, show_default=True, metavar="DEG",
-              help="Ball: the alpha_d candidates [deg], a list or start:stop:step.")
 @click.option("--screen-trials", type=click.IntRange(1, 1000), default=3, show_default=True,
               help="Screening trials per candidate and axis value.")
 @click.option("--trials", type=click.IntRange(1, 100000), default=10, show_default=True,
@@ -43,8 +38,8 @@ DEFAULT_ALPHAS = "-30:20:5"
                    "FILE.confirm.jsonl; default: beside --out). Rerunning resumes them.")
 @format_option
 @param_options
-def command(target, alphas, screen_trials, trials, seed, model, vision, workers, scheduler,
-            out_path, log_dir, fmt, preset, config, sets, **axes):
+def command(target, screen_trials, trials, seed, model, vision, workers, scheduler,
+            out_path, log_dir, fmt, preset, config, sets, **given):
     """Choose, per D (ball) or theta (cylinder), what to do -- the alpha_d to knock toward;
     strike or a plain close -- by screening candidates in the simulator, then confirm each
     choice on seeds that did not choose it, and write the strategy file (TOML: the
@@ -70,15 +65,13 @@ def command(target, alphas, screen_trials, trials, seed, model, vision, workers,
 
     tg = get_target(target)
     model = tg.model(model)
+    axes = {k: v for k, v in given.items() if k.startswith("axis_")}
     values = axis_values(tg, axis_text(tg, axes), tg.axis.design_default)
-    candidates = (parse_numbers(alphas, "--alphas", -90.0, 90.0) if tg.name == "ball"
-                  else [0.0, 1.0])
-    if tg.name != "ball" and alphas != DEFAULT_ALPHAS:
-        raise InputError("--alphas is for --target ball")
+    own, candidates = _candidates(tg.name, given)
     path = Path(out_path)
     _check_paths(path, log_dir)
     p = simulation_params(preset, config, sets, None, None)
-    cmd = _command_line(tg, axis_text(tg, axes), alphas, screen_trials, trials, seed, model,
+    cmd = _command_line(tg, axis_text(tg, axes), own, screen_trials, trials, seed, model,
                         vision, path, log_dir, preset, config, sets)
     req = design_mod.DesignRequest(tg.name, tuple(values), tuple(candidates), screen_trials,
                                    trials, seed, model, vision, cmd)
@@ -87,6 +80,25 @@ def command(target, alphas, screen_trials, trials, seed, model, vision, workers,
     strategy_mod.write(path, s)
     note(f"wrote {path}")
     _print(s, fmt)
+
+
+def _candidates(target: str, given: dict) -> tuple[tuple[str, str] | None, list[float]]:
+    """The target's candidates: from its design option (the ball's ``--alphas``: (flag,
+    text) comes back for the command line) or its own fixed ones; another target's option
+    given is refused."""
+    from catchplan.validation.targets import SIM_TARGETS
+
+    schema = SIM_TARGETS.get(target).strategy
+    for other in SIM_TARGETS:
+        o = other.strategy.option
+        if o is not None and other.name != target and given.get(o.name) != o.default \
+                and (schema.option is None or schema.option.name != o.name):
+            raise InputError(f"{o.flag} is for --target {other.name}")
+    if schema.option is None:
+        return None, list(schema.candidates)
+    o = schema.option
+    text = given[o.name]
+    return (o.flag, text), parse_numbers(text, o.flag, o.low, o.high)
 
 
 def _check_paths(path: Path, log_dir: str | None) -> None:
@@ -98,13 +110,14 @@ def _check_paths(path: Path, log_dir: str | None) -> None:
         raise InputError(f"--log-dir {log_dir!r} is not a folder")
 
 
-def _command_line(tg, axis: str | None, alphas, screen_trials, trials, seed, model, vision,
-                  path: Path, log_dir, preset, config, sets) -> str:
-    """The design command that makes this file (for the file's first line)."""
+def _command_line(tg, axis: str | None, own: tuple[str, str] | None, screen_trials, trials,
+                  seed, model, vision, path: Path, log_dir, preset, config, sets) -> str:
+    """The design command that makes this file (for the file's first line); ``own`` the
+    target's design option and its text, if it has one."""
     args = ["catchplan", "design", "--target", tg.name, tg.axis.flag,
             axis or tg.axis.design_default]
-    if tg.name == "ball":
-        args += ["--alphas", alphas]
+    if own is not None:
+        args += list(own)
     args += ["--screen-trials", str(screen_trials), "--trials", str(trials), "--seed",
              str(seed), "--model", model, "--vision", vision]
     if preset != "namiki2004":
@@ -120,9 +133,7 @@ def _command_line(tg, axis: str | None, alphas, screen_trials, trials, seed, mod
 
 
 def _print(s, fmt: str) -> None:
-    rows = [{s.axis_key: c.value, **({"alpha_d_deg": c.alpha_d_deg} if s.target == "ball"
-                                       else {"action": c.action,
-                                             "root_speed_rad_s": c.root_speed_rad_s}),
+    rows = [{s.axis_key: c.value, **{k: c.fields[k] for k in s.sim.strategy.shown_fields},
              "caught": c.caught, "trials": c.trials, "rate": c.rate,
              "wilson95_low": c.wilson95_low, "wilson95_high": c.wilson95_high,
              "screened": " ".join(f"{k}:{v}" for k, v in c.screened.items())}

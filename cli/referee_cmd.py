@@ -6,7 +6,7 @@ import math
 
 import click
 
-from .common import (InputError, Progress, at_option, axis_options, axis_text, axis_values,
+from .common import (InputError, TargetCommand, Progress, at_option, axis_options, axis_text, axis_values,
                      dumps_json, engine_names, envelope, format_option, format_rows,
                      get_target, load_params, load_referee_doc, model_option, out,
                      param_options, parse_numbers, referee_label, referees, require_engine,
@@ -31,7 +31,8 @@ def _engines(text: str) -> list[str]:
     return names
 
 
-@click.command("referee", short_help="The knock or the strikes alone, in each engine, against "
+@click.command("referee", cls=TargetCommand,
+               short_help="The knock or the strikes alone, in each engine, against "
                                      "every model.")
 @target_option
 @axis_options("referee")

@@ -8,13 +8,14 @@ from pathlib import Path
 
 import click
 
-from .common import (InputError, Progress, at_option, axis_options, axis_text, axis_values,
+from .common import (InputError, TargetCommand, Progress, at_option, axis_options, axis_text, axis_values,
                      dumps_json, engine_option, format_option, format_rows, get_target,
                      load_params, measured_option, model_option, note, out, param_options,
                      parse_numbers, require_engine, target_option)
 
 
-@click.command("sweep", short_help="Monte Carlo sweeps of the ball or cylinder catch, resumable, "
+@click.command("sweep", cls=TargetCommand,
+               short_help="Monte Carlo sweeps of the ball or cylinder catch, resumable, "
                                    "in parallel.")
 @target_option
 @axis_options("sweep")
@@ -232,12 +233,12 @@ def _strategy_cells(path, tg, values, vary, p, model: str, alpha_deg: float):
 
     s = st.read(path)
     s.check_setup(tg.name, p, model)
-    choices = {v: s.require(v).cell() for v in values}
+    choices = {v: s.cell(s.require(v)) for v in values}
     own = next(iter(choices.values()))
     clash = [k for k in vary if k in own]
     if clash:
         raise InputError(f"--strategy chooses {', '.join(own)}; do not --vary {clash[0]} with it")
-    if alpha_deg != 0.0 and tg.name == "ball":
+    if alpha_deg != 0.0 and "alpha_d" in own:
         raise InputError("--strategy chooses alpha_d at each D; do not give --alpha with it")
     return choices.__getitem__  # the cells' axis values are these values
 
@@ -306,23 +307,27 @@ def _print_cells(rows, fmt, lines=()) -> None:
 
 
 def _choose_alpha(lines, fmt) -> None:
+    """The design's choice per axis value (:func:`catchplan.validation.design.choose`) from a
+    log that varies the target's candidate (the ball's alpha_d)."""
     from catchplan import params as params_mod
-    from catchplan.validation import sweep
-    from catchplan.validation.targets import ball
+    from catchplan.validation import design, sweep
 
-    if not lines or "alpha_d" not in lines[0]["cell"] or "D_cm" not in lines[0]["cell"]:
-        raise InputError("--choose-alpha needs a ball log that varies alpha_d "
-                         "(catchplan sweep --vary alpha_d=...)")
+    sim = sweep.sim_target(sweep.line_target(lines[0])) if lines else None
+    key = sim.strategy.key if sim is not None else ""
+    axis = sim.core.axis if sim is not None else None
+    if sim is None or axis is None or key not in lines[0]["cell"] or axis.key not in lines[0]["cell"]:
+        raise InputError("--choose-alpha needs a log that varies its target's candidate "
+                         "(a ball log that varies alpha_d: catchplan sweep --vary alpha_d=...)")
     setup = lines[0]["setup"]
     p = params_mod.load(setup["preset"], overrides={k: float(v) for k, v in setup["params"].items()})
-    rows = ball.choose_alpha(sweep.summarize(lines), p, setup["model"])
+    rows = design.choose(sweep.summarize(lines), sim, p, setup["model"])
     if fmt == "json":
         out(dumps_json({**_log_envelope(lines), "choice": rows}) + "\n")
         return
-    out(format_rows(rows, fmt, list(rows[0]), header="alpha_d for robustness per D: the highest "
-                                                     "score (lowest Wilson lower bound over "
-                                                     "it and its grid neighbours), ties by "
-                                                     "the widest q1 window (U_alpha +-1 deg)"))
+    out(format_rows(rows, fmt, list(rows[0]),
+                    header=f"{key} for robustness per {axis.name}: the highest score (lowest "
+                           f"Wilson lower bound over it and its grid neighbours), ties by "
+                           f"{sim.strategy.tiebreak_text}"))
 
 
 def _parse_compare(text: str) -> tuple[str, float]:

@@ -6,12 +6,13 @@ import math
 
 import click
 
-from .common import (InputError, axis_options, axis_text, axis_values, envelope, format_option,
+from .common import (InputError, TargetCommand, axis_options, axis_text, axis_values, envelope, format_option,
                      format_rows, get_target, load_params, note, out, param_options,
                      parse_numbers, pick_columns, target_option)
 
 
-@click.command("table", short_help="Design tables: q1d for the ball, the strikes for the cylinder.")
+@click.command("table", cls=TargetCommand,
+               short_help="Design tables: q1d for the ball, the strikes for the cylinder.")
 @target_option
 @axis_options("table")
 @click.option("--alpha", "alpha_text", default=None, metavar="DEG",

@@ -9,42 +9,23 @@ from pathlib import Path
 
 import click
 
-from .common import (InputError, axis_options, axis_text, axis_values, dumps_json,
-                     engine_option, envelope, format_option, format_rows, frames_folder,
-                     get_target, model_option, note, out, param_options, require_engine,
-                     simulation_params, target_option, trial_progress)
-
-#: The validate options that select a control of some target (their names in the
-#: targets' ``controls``).
-CONTROLS = ("alpha", "q1d", "q1d_offset", "passive", "plain", "open_hand", "strike_offset_ms")
+from .common import (InputError, TargetCommand, axis_options, axis_text, axis_values,
+                     declared_controls, dumps_json, engine_option, envelope, format_option,
+                     format_rows, frames_folder, get_target, model_option, note, out,
+                     param_options, require_engine, simulation_params, target_option,
+                     trial_progress)
 
 
-@click.command("validate", short_help="Run seeded catches in the simulator and judge them.")
+@click.command("validate", cls=TargetCommand, targets=("controls",),
+               short_help="Run seeded catches in the simulator and judge them.")
 @target_option
 @axis_options("validate")
-@click.option("--alpha", type=float, default=None, metavar="DEG",
-              help="Ball: wanted direction alpha_d after the knock, degrees.  [default: the "
-                   "strategy's alpha_d at each D, else 0, the paper's]")
 @click.option("--strategy", "strategy_path", type=click.Path(dir_okay=False), default=None,
               metavar="FILE.toml",
               help="A strategy file of `catchplan design`: its choice at each D (alpha_d) or "
                    "theta (strike or a plain close).  [default: the preset's, unless "
                    "--alpha, --model, a control flag or other parameters are given]")
 @model_option
-@click.option("--q1d", type=float, default=None, metavar="DEG",
-              help="Ball: knock at this root angle instead of the prediction (for controls).")
-@click.option("--q1d-offset", type=float, default=0.0, show_default=True, metavar="DEG",
-              help="Ball: knock at the predicted q1d plus this many degrees (controls).")
-@click.option("--passive", is_flag=True,
-              help="Ball: no knock; the fingers just close when the ball arrives (a control).")
-@click.option("--plain", is_flag=True,
-              help="Cylinder: no strikes; the open fingers close to the grasp when the "
-                   "cylinder arrives (a control).")
-@click.option("--open-hand", is_flag=True,
-              help="Cylinder: no strikes and no close; the hand stays open (a control for "
-                   "the judgement).")
-@click.option("--strike-offset-ms", type=float, default=0.0, show_default=True, metavar="MS",
-              help="Cylinder: F2 strikes this long after F1 (a control).")
 @click.option("--trials", type=click.IntRange(1, 100000), default=1, show_default=True,
               help="Trials per D (theta).")
 @click.option("--seed", type=click.IntRange(0, 2**31 - 1), default=0, show_default=True,
@@ -153,15 +134,17 @@ class _Request:
         text = axis_text(self.target, opts)
         self.model = self.target.model(opts["model"])
         self.values = axis_values(self.target, text, self.target.axis.validate_default)
-        self.controls = {k: opts[k] for k in CONTROLS}
+        self.declared = declared_controls()
+        self.controls = {c.name: opts[c.name] for c in self.declared}
         self.sim.refuse_foreign(self.controls, SIM_TARGETS)
         self.p = simulation_params(opts["preset"], opts["config"], opts["sets"],
                                    opts["noise_px"], opts["latency_ms"])
         require_engine(opts["engine"], opts["vision"], self.p,
                        film=opts["frames_dir"] is not None)
         self.strategy = self._strategy()
-        if self.controls["alpha"] is None:
-            self.controls["alpha"] = 0.0
+        for c in self.declared:  # an option whose unset value lets the strategy choose
+            if self.controls[c.name] is None and c.option_default is None:
+                self.controls[c.name] = c.default
         frames_folder(opts["frames_dir"])
         self.sim.check(self.controls, [self.target.axis.to_si(v) for v in self.values], self.p,
                        self.model)
@@ -196,8 +179,9 @@ class _Request:
             for v in self.values:
                 s.require(v)
             return s
-        asked = o["alpha"] is not None or o["model"] is not None or any(
-            self.sim_control_given(k) for k in CONTROLS if k != "alpha")
+        asked = o["model"] is not None or any(
+            o[c.name] is not None if c.option_default is None else self.sim_control_given(c.name)
+            for c in self.declared)
         s = None if asked else st.preset_strategy(o["preset"], name)
         if s is None:
             return None
@@ -219,7 +203,7 @@ class _Request:
         if self.strategy is None:
             return self.controls
         c = self.strategy.choice_at(self.target.axis.from_si(value_si))
-        return self.controls if c is None else {**self.controls, **c.controls()}
+        return self.controls if c is None else {**self.controls, **self.strategy.controls(c)}
 
 
 def _write_frames(run: _Request, cells, folder: Path) -> None:

@@ -102,9 +102,11 @@ def ball_strategy() -> str:
 
 
 def ball_alpha_bands() -> str:
-    """Per D of the alpha_d sweep: the catching alpha_d, and choose_alpha's pick (README)."""
+    """Per D of the alpha_d sweep: the catching alpha_d, and the design's pick
+    (:func:`catchplan.validation.design.choose`)."""
     from catchplan import params
-    from catchplan.validation.targets import ball
+    from catchplan.validation import design
+    from catchplan.validation.targets import sim_target
 
     lines = _log("ball-alpha.jsonl")
     setup = lines[0]["setup"]
@@ -113,7 +115,8 @@ def ball_alpha_bands() -> str:
     rows_by_D: dict[float, list[dict]] = {}
     for r in summary:
         rows_by_D.setdefault(float(r["D_cm"]), []).append(r)
-    picks = {float(r["D_cm"]): r for r in ball.choose_alpha(summary, p, setup["model"])}
+    picks = {float(r["D_cm"]): r for r in design.choose(summary, sim_target("ball"), p,
+                                                         setup["model"])}
     rows = []
     for D, cells in rows_by_D.items():
         good = sorted(float(c["alpha_d"]) for c in cells

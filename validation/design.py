@@ -1,24 +1,21 @@
 """``catchplan design``: a strategy chosen for a set-up in the simulator, then confirmed on
 seeds that did not choose it.
 
-Ball, per D: the candidates are alpha_d on a grid; those the finger cannot reach are
-screened out analytically (they are never simulated, and never scored). Each of the
-others runs ``screen_trials`` seeded trials; the choice is
-:func:`catchplan.validation.targets.ball.choose_alpha`'s -- the highest lowest Wilson lower bound
-over the candidate and its grid neighbours (so it still catches if alpha_d comes out a
-step off), ties by the widest analytic q1 window for U_alpha +-1 deg. Analytic screening
-alone does not do (measured: the widest-window alpha_d at D = 3 cm caught 0 of 3).
-
-Cylinder, per theta: the candidates are the strike (the controller's, which closes plainly
-itself within the grasp tolerance and beyond the strikers' reach) and a plain close; the
-one with the higher Wilson lower bound on the screening trials is chosen, the strike on a
-tie (no evidence against the active strategy).
+Per axis value the candidates are the target's (:attr:`.targets.base.SimTarget.strategy`:
+the ball's alpha_d on a grid, those the finger cannot reach screened out analytically and
+never simulated; the cylinder's strike and plain close). Each runs ``screen_trials`` seeded
+trials, and :func:`choose` picks, by one rule for every target, the candidate whose
+lowest Wilson lower bound over itself and its grid neighbours is highest (so that it
+still catches if the candidate comes out a step off), ties by its own Wilson lower bound
+and then by the target's tie-break (the ball's widest analytic q1 window for U_alpha
++-1 deg; the strike before a plain close). Analytic screening alone does not do
+(measured: the widest-window alpha_d at D = 3 cm caught 0 of 3).
 
 Then every choice runs ``trials`` confirming trials with seeds of their own (the design
 seed + 1; a seed shared with the screening is refused), and the strategy file holds the
 set-up, the seeds, the screening counts, the confirmed rates and intervals and the
-versions (:mod:`catchplan.validation.strategy`). Both stages are sweep logs (resumable, any number of
-workers, the same records in serial and in a pool).
+versions (:mod:`catchplan.validation.strategy`). Both stages are sweep logs (resumable, any
+number of workers, the same records in serial and in a pool).
 """
 
 from __future__ import annotations
@@ -33,6 +30,7 @@ from catchplan.versions import versions
 
 from . import sweep
 from .strategy import Choice, Strategy, StrategyError
+from .targets import SimTarget, sim_target
 
 
 @dataclass(frozen=True)
@@ -40,8 +38,8 @@ class DesignRequest:
     """What to design: the target, its axis values, the candidates, the trials and seed."""
 
     target: str
-    values: tuple[float, ...]  # D [cm] or theta [deg]
-    candidates: tuple[float, ...]  # ball: alpha_d [deg]; cylinder: plain 0 / 1
+    values: tuple[float, ...]  # in the axis key's unit (D [cm], theta [deg])
+    candidates: tuple[float, ...]  # the target's (strategy.key): alpha_d [deg]; plain 0 / 1
     screen_trials: int
     trials: int
     seed: int
@@ -50,13 +48,17 @@ class DesignRequest:
     command: str
 
     @property
+    def sim(self) -> SimTarget:
+        return sim_target(self.target)
+
+    @property
     def key(self) -> str:
         """The candidate's cell key."""
-        return "alpha_d" if self.target == "ball" else "plain"
+        return self.sim.strategy.key
 
     @property
     def axis_key(self) -> str:
-        return "D_cm" if self.target == "ball" else "theta_deg"
+        return self.sim.core.axis.key
 
 
 def logs(out: Path, log_dir: Path | None) -> tuple[Path, Path]:
@@ -99,22 +101,45 @@ def _stage(p, req, path: Path, cells: Sequence[dict], trials: int, seed: int, wo
     return [ln for ln in lines if sweep.cell_key(ln["cell"]) in want]
 
 
-def _choose(p: Params, req: DesignRequest, cells: list[dict]) -> list[tuple[dict, dict]]:
-    """Per axis value: (the screening summary of the chosen candidate, its cell)."""
-    if req.target == "ball":
-        from .targets.ball import choose_alpha
+def choose(cells: list[dict], target: SimTarget, p: Params, model: str) -> list[dict]:
+    """Per axis value, the candidate to use for robustness, from a sweep's cells over the
+    target's axis and its candidate key (:attr:`.targets.base.StrategySchema.key`).
 
-        rows = choose_alpha(cells, p, req.model)
-        return [(r, {"D_cm": r["D_cm"], "alpha_d": r["alpha_d"]}) for r in rows]
+    Score of a candidate: the lowest lower bound of the 95 % Wilson interval of the catch
+    rate over its own cell and its two neighbours on the candidates' grid (what the
+    simulator says catches, with its uncertainty, and still catches if the candidate comes
+    out one grid step off -- the edge of a catching band scores low; a cell that could not
+    be simulated, out of reach, is neither scored nor a neighbour); the highest score wins,
+    ties broken by the cell's own Wilson lower bound, then by the target's tie-break
+    (:meth:`.targets.base.SimTarget.tiebreak`; NaN lowest). A row per axis value: the
+    candidate, its rate, trials and Wilson lower bound, the score, the tie-break's value
+    (its column the schema's ``tiebreak``) and how many candidates were scored."""
+    axis, key, col = target.core.axis.key, target.strategy.key, target.strategy.tiebreak
+    by: dict[float, list[dict]] = {}
+    for c in cells:
+        if c["trials"] > c.get("unreachable", 0):  # an unreachable cell is never scored
+            by.setdefault(float(c[axis]), []).append(c)
     out = []
-    for v in req.values:
-        here = {c["plain"]: c for c in cells if abs(c["theta_deg"] - v) < 1e-9}
-        strike, plain = here.get(0.0), here.get(1.0)
-        best = plain if (plain is not None and (strike is None or plain["wilson95_low"]
-                                               > strike["wilson95_low"])) else strike
-        if best is not None:
-            out.append((best, {"theta_deg": float(v), "plain": best["plain"]}))
+    for value, cs in sorted(by.items()):
+        rows = []
+        grid = sorted(cs, key=lambda c: c[key])
+        for i, c in enumerate(grid):
+            near = grid[max(i - 1, 0):i + 2]
+            tb = target.tiebreak(p, model, value, c[key])
+            score = min(n["wilson95_low"] for n in near)
+            rows.append((score, c["wilson95_low"], tb if math.isfinite(tb) else -1.0, c, tb))
+        best = max(rows, key=lambda r: (r[0], r[1], r[2]))
+        c, tb = best[3], best[4]
+        out.append({axis: value, key: c[key], "rate": c["rate"], "trials": c["trials"],
+                    "wilson95_low": c["wilson95_low"], "score": best[0], col: tb,
+                    "candidates": len(rows)})
     return out
+
+
+def _choose(p: Params, req: DesignRequest, cells: list[dict]) -> list[tuple[dict, dict]]:
+    """Per axis value: (the choice's row of :func:`choose`, its cell)."""
+    rows = choose(cells, req.sim, p, req.model)
+    return [(r, {req.axis_key: r[req.axis_key], req.key: r[req.key]}) for r in rows]
 
 
 def _refuse_shared_seeds(screen: list[dict], confirm: list[dict]) -> None:
@@ -135,13 +160,13 @@ def _strategy(p: Params, req: DesignRequest, chosen, screen, confirm) -> Strateg
             continue
         seeds = tuple(sorted((ln["trial"], ln["seed"]) for ln in confirm
                              if sweep.cell_key(ln["cell"]) == sweep.cell_key(cell)))
-        screened = {_label(req, s[req.key]): f"{s['caught']}/{s['trials'] - s.get('unreachable', 0)}"
+        screened = {req.sim.candidate_label(s[req.key]):
+                    f"{s['caught']}/{s['trials'] - s.get('unreachable', 0)}"
                     for s in screen_cells if abs(s[req.axis_key] - cell[req.axis_key]) < 1e-9
                     and s["trials"] > s.get("unreachable", 0)}
         value = cell[req.axis_key]
-        own = ({"alpha_d_deg": cell["alpha_d"]} if req.target == "ball"
-               else _cylinder_action(p, req, value, bool(cell["plain"])))
-        choices.append(Choice(value, **own, caught=c["caught"], trials=c["trials"],
+        own = req.sim.choice_fields(p, req.model, value, cell[req.key])
+        choices.append(Choice(value, own, caught=c["caught"], trials=c["trials"],
                               unreachable=c.get("unreachable", 0), rate=c["rate"],
                               wilson95_low=c["wilson95_low"], wilson95_high=c["wilson95_high"],
                               screened=screened, seeds=tuple(s for _, s in seeds)))
@@ -150,23 +175,3 @@ def _strategy(p: Params, req: DesignRequest, chosen, screen, confirm) -> Strateg
                             "choose")
     return Strategy(req.target, p.preset, req.model, req.vision, req.seed, req.screen_trials,
                     req.trials, req.command, p.as_dict(), versions(), tuple(choices))
-
-
-def _cylinder_action(p: Params, req: DesignRequest, theta_deg: float, plain: bool) -> dict:
-    """A cylinder choice's action, and for a strike its planned root speed (at the nominal
-    fall speed ``drop.speed``, as the controller plans it from the simulator's hand) and
-    F2's delay (0: both strike together)."""
-    if plain:
-        return {"action": "plain", "root_speed_rad_s": math.nan, "strike_offset_ms": 0.0}
-    from .targets.cylinder_control import plan_strike, sim_params
-
-    th = math.radians(theta_deg)
-    plan = plan_strike(th, sim_params(p, th), p.drop.speed, req.model)
-    return {"action": "strike", "root_speed_rad_s": float(plan.root_speed),
-            "strike_offset_ms": 0.0}
-
-
-def _label(req: DesignRequest, candidate: float) -> str:
-    if req.target == "ball":
-        return f"{candidate:g}"
-    return "plain" if candidate else "strike"

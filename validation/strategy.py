@@ -31,28 +31,20 @@ from catchplan.params import ParamError, Params, read_config_text
 FORMAT = 1
 #: Where a preset's strategies live: ``catchplan/presets/strategies/<preset>-<target>.toml``.
 PRESET_FOLDER = "strategies"
-#: Each target's choice: the keys of a choice beyond the common ones.
-ACTIONS = {"ball": ("alpha_d_deg",),
-           "cylinder": ("action", "root_speed_rad_s", "strike_offset_ms")}
-#: The cylinder's actions.
-CYLINDER_ACTIONS = ("strike", "plain")
-
-
 class StrategyError(CatchplanError):
     """A strategy file that cannot be used; the message is one line."""
 
 
 @dataclass(frozen=True)
 class Choice:
-    """The choice at one axis value (``D_cm`` or ``theta_deg``) and its confirmation."""
+    """The choice at one axis value (``D_cm`` or ``theta_deg``) and its confirmation.
+
+    ``fields`` are the target's own keys (:attr:`.targets.base.StrategySchema.fields`: the
+    ball's ``alpha_d_deg``; the cylinder's ``action``, its planned ``root_speed_rad_s`` at
+    the nominal fall speed, NaN for a plain close, and F2's ``strike_offset_ms``)."""
 
     value: float
-    alpha_d_deg: float | None = None  # ball
-    action: str | None = None  # cylinder: "strike" or "plain"
-    #: cylinder: the planned root speed of both strikers at the nominal fall speed (NaN for
-    #: a plain close; the controller plans it again from the measured fall) and F2's delay
-    root_speed_rad_s: float = math.nan
-    strike_offset_ms: float = 0.0
+    fields: Mapping[str, Any] = field(default_factory=dict)
     caught: int = 0
     trials: int = 0
     unreachable: int = 0
@@ -61,30 +53,6 @@ class Choice:
     wilson95_high: float = math.nan
     screened: Mapping[str, str] = field(default_factory=dict)  # candidate -> "k/n"
     seeds: tuple[int, ...] = ()  # the confirming trials' seeds
-
-    def cell(self) -> dict[str, float]:
-        """This choice as a sweep cell's own quantities."""
-        if self.alpha_d_deg is not None:
-            return {"alpha_d": float(self.alpha_d_deg)}
-        return {"plain": 1.0 if self.action == "plain" else 0.0}
-
-    def controls(self) -> dict[str, Any]:
-        """This choice as ``validate``'s controls."""
-        if self.alpha_d_deg is not None:
-            return {"alpha": float(self.alpha_d_deg)}
-        if self.action == "plain":
-            return {"plain": True}
-        return {"plain": False, "strike_offset_ms": float(self.strike_offset_ms)}
-
-    def describe(self) -> str:
-        if self.alpha_d_deg is not None:
-            return f"alpha_d {self.alpha_d_deg:g} deg"
-        if self.action == "plain":
-            return "plain close"
-        speed = (f", root {self.root_speed_rad_s:.1f} rad/s planned"
-                 if math.isfinite(self.root_speed_rad_s) else "")
-        late = f", F2 {self.strike_offset_ms:+g} ms" if self.strike_offset_ms else ""
-        return f"strike{speed}{late}"
 
 
 @dataclass(frozen=True)
@@ -105,11 +73,30 @@ class Strategy:
     source: str = ""  # where it was read from (for messages)
 
     @property
+    def sim(self):
+        """The target (:data:`.targets.SIM_TARGETS`), which says what a choice means."""
+        from .targets import sim_target
+
+        return sim_target(self.target)
+
+    @property
     def axis(self):
         """The target's axis (:mod:`catchplan.targets`): its key, name and unit."""
         from catchplan.targets import TARGETS
 
         return TARGETS.get(self.target).axis
+
+    def cell(self, c: Choice) -> dict[str, float]:
+        """Choice ``c`` as a sweep cell's own quantities."""
+        return self.sim.choice_cell(c.fields)
+
+    def controls(self, c: Choice) -> dict[str, Any]:
+        """Choice ``c`` as ``validate``'s controls."""
+        return self.sim.choice_controls(c.fields)
+
+    def describe(self, c: Choice) -> str:
+        """Choice ``c`` in a few words."""
+        return self.sim.describe_choice(c.fields)
 
     @property
     def axis_key(self) -> str:
@@ -220,8 +207,8 @@ def to_toml(s: Strategy) -> str:
     lines += [f"{_toml_key(k)} = {_toml_value(float(v))}" for k, v in s.params.items()]
     for c in s.choices:
         lines += ["", "[[choice]]", f"{s.axis_key} = {_toml_value(float(c.value))}"]
-        for k in ACTIONS[s.target]:
-            lines.append(f"{k} = {_toml_value(getattr(c, k))}")
+        for k in s.sim.strategy.fields:
+            lines.append(f"{k} = {_toml_value(c.fields[k])}")
         for k in ("caught", "trials", "unreachable", "rate", "wilson95_low", "wilson95_high"):
             lines.append(f"{k} = {_toml_value(getattr(c, k))}")
         lines.append(f"screened = {_toml_value(dict(c.screened))}")
@@ -264,16 +251,19 @@ def from_data(data: Mapping[str, Any], name: str) -> Strategy:
         raise StrategyError(f"strategy file {name} has format {data['format']}; this catchplan "
                             f"reads format {FORMAT}")
     target = data["target"]
-    if target not in ACTIONS:
+    from .targets import SIM_TARGETS
+
+    if target not in SIM_TARGETS:
         raise StrategyError(f"strategy file {name}: unknown target {target!r}; one of "
-                            f"{', '.join(ACTIONS)}")
+                            f"{', '.join(SIM_TARGETS.names())}")
     params = {}
     for k, v in data["params"].items():
         if isinstance(v, bool) or not isinstance(v, (int, float)):
             raise StrategyError(f"strategy file {name}: params.{k} is not a number")
         params[k] = float(v)
-    axis = "D_cm" if target == "ball" else "theta_deg"
-    choices = tuple(_choice(c, target, axis, f"strategy file {name}, choice {i + 1}")
+    sim = SIM_TARGETS.get(target)
+    axis = sim.core.axis.key
+    choices = tuple(_choice(c, sim, axis, f"strategy file {name}, choice {i + 1}")
                     for i, c in enumerate(data["choice"]))
     if not choices:
         raise StrategyError(f"strategy file {name} has no choice")
@@ -302,23 +292,21 @@ def _check_keys(data: Mapping[str, Any], want: Mapping[str, type], where: str) -
             raise StrategyError(f"{where}: {k} is not a {t.__name__}")
 
 
-def _choice(c: Any, target: str, axis: str, where: str) -> Choice:
-    own = ACTIONS[target]
-    _check_keys(c, {axis: float, **{k: (str if k == "action" else float) for k in own},
-                    **_CHOICE}, where)
-    if target == "cylinder" and c["action"] not in CYLINDER_ACTIONS:
-        raise StrategyError(f"{where}: action {c['action']!r} is not one of "
-                            f"{', '.join(CYLINDER_ACTIONS)}")
+def _choice(c: Any, sim, axis: str, where: str) -> Choice:
+    own = sim.strategy.fields
+    _check_keys(c, {axis: float, **own, **_CHOICE}, where)
     if not all(isinstance(s, int) and not isinstance(s, bool) for s in c["seeds"]):
         raise StrategyError(f"{where}: seeds are not integers")
-    for k in (axis, "alpha_d_deg"):
-        if k in c and not math.isfinite(float(c[k])):
-            raise StrategyError(f"{where}: {k} is not finite")
-    cyl = target == "cylinder"
-    return Choice(float(c[axis]), float(c["alpha_d_deg"]) if target == "ball" else None,
-                  c.get("action"), float(c["root_speed_rad_s"]) if cyl else math.nan,
-                  float(c["strike_offset_ms"]) if cyl else 0.0,
-                  c["caught"], c["trials"], c["unreachable"],
+    if not math.isfinite(float(c[axis])):
+        raise StrategyError(f"{where}: {axis} is not finite")
+    fields = {k: (float(c[k]) if t is float else c[k]) for k, t in own.items()}
+    try:
+        sim.check_choice(fields, where)
+    except StrategyError:
+        raise
+    except CatchplanError as exc:
+        raise StrategyError(str(exc)) from None
+    return Choice(float(c[axis]), fields, c["caught"], c["trials"], c["unreachable"],
                   float(c["rate"]), float(c["wilson95_low"]), float(c["wilson95_high"]),
                   {str(k): str(v) for k, v in c["screened"].items()}, tuple(c["seeds"]))
 
@@ -345,5 +333,5 @@ def describe(s: Strategy, values: Sequence[float]) -> str:
     parts = []
     for v in values:
         c = s.choice_at(v)
-        parts.append(f"{v:g}: {c.describe() if c else 'none'}")
+        parts.append(f"{v:g}: {s.describe(c) if c else 'none'}")
     return "; ".join(parts)

@@ -4,6 +4,7 @@ they were. Each case is a defect class found by trying the tool as a hostile use
 
 from __future__ import annotations
 
+import math
 import os
 import subprocess
 import sys
@@ -51,10 +52,11 @@ def _strategy_text(target: str = "ball") -> str:
     from catchplan.params import load
     from catchplan.validation import strategy as st
 
-    choice = (st.Choice(3.0, alpha_d_deg=-20.0, caught=9, trials=10, rate=0.9,
+    choice = (st.Choice(3.0, {"alpha_d_deg": -20.0}, caught=9, trials=10, rate=0.9,
                         wilson95_low=0.6, wilson95_high=0.98, seeds=tuple(range(10)))
               if target == "ball" else
-              st.Choice(50.0, action="strike", caught=9, trials=10, rate=0.9,
+              st.Choice(50.0, {"action": "strike", "root_speed_rad_s": math.nan,
+                               "strike_offset_ms": 0.0}, caught=9, trials=10, rate=0.9,
                         wilson95_low=0.6, wilson95_high=0.98, seeds=tuple(range(10))))
     from catchplan.targets import TARGETS
 

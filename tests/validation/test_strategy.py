@@ -21,17 +21,17 @@ EXE = Path(sys.executable).with_name("catchplan")
 def test_a_strategy_file_reads_back_what_was_written(tmp_path):
     s = st.Strategy("ball", "namiki2004", "coulomb", "render", 5, 3, 10, "catchplan design",
                     load().as_dict(), {"catchplan": "0.1.0"},
-                    (st.Choice(2.0, alpha_d_deg=-20.0, caught=9, trials=10, rate=0.9,
+                    (st.Choice(2.0, {"alpha_d_deg": -20.0}, caught=9, trials=10, rate=0.9,
                                wilson95_low=0.6, wilson95_high=0.98,
                                screened={"-20": "3/3", "2.5": "0/3"}, seeds=(4, 8)),
-                     st.Choice(6.0, alpha_d_deg=0.0, caught=10, trials=10, rate=1.0,
+                     st.Choice(6.0, {"alpha_d_deg": 0.0}, caught=10, trials=10, rate=1.0,
                                wilson95_low=0.72, wilson95_high=1.0, seeds=(1,))))
     path = tmp_path / "s.toml"
     st.write(path, s)
     back = st.read(path)
     assert back == st.Strategy(**{**s.__dict__, "source": repr(str(path))})
-    assert back.require(2.0).controls() == {"alpha": -20.0}
-    assert back.require(6.0).cell() == {"alpha_d": 0.0}
+    assert back.controls(back.require(2.0)) == {"alpha": -20.0}
+    assert back.cell(back.require(6.0)) == {"alpha_d": 0.0}
     with pytest.raises(st.StrategyError, match="no choice at D=4 cm; it has 2, 6"):
         back.require(4.0)
     back.check_setup("ball", load())
@@ -59,17 +59,17 @@ def test_design_confirms_on_seeds_the_screening_did_not_use(designed):
     assert len(screen) == 2 and len(confirm) == 2  # 2 candidates x 1; the choice x 2
     assert not {ln["seed"] for ln in screen} & {ln["seed"] for ln in confirm}
     (c,) = s.choices
-    assert c.value == 6.0 and c.alpha_d_deg in (-20.0, 0.0)
+    assert c.value == 6.0 and c.fields["alpha_d_deg"] in (-20.0, 0.0)
     assert list(c.seeds) == [ln["seed"] for ln in sorted(confirm, key=lambda ln: ln["trial"])]
     assert c.caught == sum(ln["record"]["caught"] for ln in confirm)
     assert set(c.screened) == {"-20", "0"}
-    assert doc["choices"][0]["alpha_d_deg"] == c.alpha_d_deg
+    assert doc["choices"][0]["alpha_d_deg"] == c.fields["alpha_d_deg"]
     assert tomllib.loads(out.read_text())["command"].startswith("catchplan design --target ball")
 
 
 def test_validate_and_sweep_apply_the_strategy(designed, tmp_path):
     out, _ = designed
-    alpha = st.read(out).require(6.0).alpha_d_deg
+    alpha = st.read(out).require(6.0).fields["alpha_d_deg"]
     r = subprocess.run([str(EXE), "validate", "--D", "6", "--strategy", str(out), "--vision",
                         "ideal", "--format", "json"], capture_output=True, text=True, timeout=600)
     assert r.returncode == 0, r.stderr
@@ -97,7 +97,7 @@ def test_validate_uses_the_presets_strategy_and_the_papers_alpha_is_a_control_th
     3 cm and catches; the paper's alpha_d = 0 (`--alpha 0`) on the same seeds does not."""
     shipped = st.preset_strategy("namiki2004", "ball")
     assert shipped is not None and shipped.choice_at(3.0) is not None
-    alpha = shipped.require(3.0).alpha_d_deg
+    alpha = shipped.require(3.0).fields["alpha_d_deg"]
     designed = _validate("--D", "3", "--trials", "3")
     assert "namiki2004" in designed["strategy"]["source"]
     assert all(r["alpha_d_deg"] == alpha for r in designed["records"])
@@ -114,8 +114,9 @@ def test_the_presets_cylinder_strategy_says_how_it_strikes():
     assert s is not None
     top = load().finger.speed
     for c in s.choices:
-        if c.action == "strike":
-            assert 0 < c.root_speed_rad_s <= top
-            assert c.controls() == {"plain": False, "strike_offset_ms": c.strike_offset_ms}
+        if c.fields["action"] == "strike":
+            assert 0 < c.fields["root_speed_rad_s"] <= top
+            assert s.controls(c) == {"plain": False,
+                                     "strike_offset_ms": c.fields["strike_offset_ms"]}
         else:
-            assert c.controls() == {"plain": True}
+            assert s.controls(c) == {"plain": True}

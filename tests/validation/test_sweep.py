@@ -205,13 +205,15 @@ def test_choose_alpha_takes_the_surest_neighbourhood_then_the_widest_window():
 
     from catchplan.ball import sensitivity as sens
     from catchplan.params import load
-    from catchplan.validation.targets.ball import choose_alpha, sim_params
+    from catchplan.validation.design import choose
+    from catchplan.validation.targets import sim_target
+    from catchplan.validation.targets.ball import sim_params
 
     p = load()
     cells = [_cell(6.0, 0.0, 9, 10), _cell(6.0, -20.0, 10, 10), _cell(6.0, 10.0, 3, 10),
              _cell(4.0, -30.0, 10, 10), _cell(4.0, -20.0, 10, 10), _cell(4.0, -10.0, 10, 10),
              _cell(4.0, 0.0, 10, 10), _cell(4.0, 10.0, 3, 10)]
-    got = {r["D_cm"]: r for r in choose_alpha(cells, p, "coulomb")}
+    got = {r["D_cm"]: r for r in choose(cells, sim_target("ball"), p, "coulomb")}
     # at 6 cm: -20 deg and its neighbour catch surest; 0 deg sits next to a failing cell
     assert got[6.0]["alpha_d"] == -20.0
     # at 4 cm -30, -20 and -10 deg have catching neighbours on both sides (0 deg does not):

@@ -1,22 +1,31 @@
-"""The simulator's side of each target, beside :data:`catchplan.targets.TARGETS`.
+"""The targets in the simulator: one class each, registered once in :data:`SIM_TARGETS`.
 
-``catchplan validate``, ``sweep``, the replay of logs and the success maps read
-:data:`SIM_TARGETS` (each entry a :class:`.simtarget.SimTarget`); none of them names a
-target. Each registered target's simulator side is the ``SIM_TARGET`` of the module
-``catchplan.validation.<name>``, found here by that name: a new target writes that
-module and registers itself in :data:`catchplan.targets.TARGETS`, nothing else.
+Each entry is a :class:`.base.SimTarget`, the simulator's side of the target of the same
+name in :data:`catchplan.targets.TARGETS` (its axis, its models, its design table).
+``catchplan validate``, ``sweep``, ``design``, ``referee``, the replay of logs and the
+success maps read the registry; none of them names a target. A new target writes its
+module (a :class:`.base.TargetBase` subclass: its trial, episode, judgement, body,
+controls and strategy) and registers itself here and in :data:`catchplan.targets.TARGETS`
+(``tests/validation/test_toy_target.py`` does so from a test file).
 """
 
 from __future__ import annotations
 
-import importlib
-
 from catchplan.registry import Registry
-from catchplan.targets import TARGETS
 
-from .base import SimTarget
+from .base import Control, RefereeSpec, SimTarget, StrategySchema, TargetBase
+from .ball import BallTarget
+from .cylinder import CylinderTarget
 
 SIM_TARGETS: Registry[SimTarget] = Registry("target")
-for _t in TARGETS:
-    SIM_TARGETS.register(importlib.import_module(f"{__package__}.{_t.name}").SIM_TARGET)
-del _t
+SIM_TARGETS.register(BallTarget())
+SIM_TARGETS.register(CylinderTarget())
+
+
+def sim_target(name: str) -> SimTarget:
+    """The simulator's side of target ``name`` (UnknownName, listing them, if there is none)."""
+    return SIM_TARGETS.get(name)
+
+
+__all__ = ["SIM_TARGETS", "Control", "RefereeSpec", "SimTarget", "StrategySchema",
+           "TargetBase", "sim_target"]

@@ -39,8 +39,8 @@ from .. import judge, vision
 from .ball_control import BallController, Plan
 from ..episode import START_HEIGHT, Feed, rounded, run
 from ..estimator import FreeFallEstimator
-from ..run import summarize_ball
-from .base import Control, RefereeSpec, SimTarget
+from ..run import rate
+from .base import Control, RefereeSpec, StrategySchema, TargetBase
 from ..engines import DEFAULT_ENGINE
 from ..engines.world import TICK, Body, ContactTally, World
 
@@ -432,142 +432,181 @@ def run_ball(p: Params, trial: BallTrial, substeps: int | None = None, gui: bool
                engine=trial.engine, until_acted=until_acted)
 
 
-# --- choosing alpha_d from a sweep ---------------------------------------------------------
+# --- the ball as a target ---------------------------------------------------------------------
 
 
-def choose_alpha(cells: list[dict], p: Params, model: str) -> list[dict]:
-    """Per D, the alpha_d to use for robustness, from a sweep's cells over D and alpha_d.
+def summarize(records: list[dict]) -> dict:
+    """The rate, and the mean (and SD) of the U_alpha and q1 errors, over JSON trial
+    records (as ``BallRecord.to_json`` writes them)."""
+    err = [r["alpha_error_deg"] for r in records if r.get("alpha_error_deg") is not None]
+    dq = [r["q1_contact_deg"] - r["q1d_deg"] for r in records
+          if r.get("q1_contact_deg") is not None and r.get("q1d_deg") is not None]
+    return {
+        **rate(records),
+        "alpha_error_mean_deg": float(np.mean(err)) if err else math.nan,
+        "alpha_error_sd_deg": float(np.std(err)) if len(err) > 1 else math.nan,
+        "q1_error_mean_deg": float(np.mean(dq)) if dq else math.nan,
+    }
 
-    Score of an alpha_d: the lowest lower bound of the 95 % Wilson interval of the catch
-    rate over its own cell and its two neighbours on the alpha_d grid (what the simulator
-    says catches, with its uncertainty, and still catches if alpha_d comes out one grid
-    step off -- the edge of a catching band scores low; a cell that could not be simulated,
-    out of reach, is neither scored nor a neighbour); the highest score wins, ties
-    broken by the cell's own Wilson lower bound, then by the widest q1 window that keeps
-    U_alpha within +-1 deg (:func:`catchplan.ball.sensitivity.sensitivity`, the analytic
-    tolerance)."""
+
+def q1_window_deg(p: Params, model: str, D_cm: float, alpha_d_deg: float) -> float:
+    """The width [deg] of the q1 window that keeps U_alpha within +-1 deg of alpha_d at D
+    (:func:`catchplan.ball.sensitivity.sensitivity`, the analytic tolerance), for the
+    simulated hand's tip and its effective mass along this knock's normal; NaN where the
+    finger cannot reach it."""
     from catchplan.ball import sensitivity as sens
 
-    out = []
-    by: dict[float, list[dict]] = {}
-    for c in cells:
-        if c["trials"] > c.get("unreachable", 0):  # an unreachable cell is never scored
-            by.setdefault(float(c["D_cm"]), []).append(c)
-    for D_cm, cs in sorted(by.items()):
-        rows = []
-        grid = sorted(cs, key=lambda c: c["alpha_d"])
-        for i, c in enumerate(grid):
-            a = math.radians(c["alpha_d"])
-            near = grid[max(i - 1, 0):i + 2]
-            try:
-                # the simulated hand's tip and its effective mass along this knock's normal
-                ps = sim_params(p, D_cm / 100, a, model)
-                w = sens.sensitivity(a, D_cm / 100, ps, model).window_width
-            except ball_model.Unreachable:
-                w = math.nan
-            score = min(n["wilson95_low"] for n in near)
-            rows.append((score, c["wilson95_low"], w if math.isfinite(w) else -1.0, c, w))
-        best = max(rows, key=lambda r: (r[0], r[1], r[2]))
-        c, w = best[3], best[4]
-        out.append({"D_cm": D_cm, "alpha_d": c["alpha_d"], "rate": c["rate"],
-                    "trials": c["trials"], "wilson95_low": c["wilson95_low"],
-                    "score": best[0],
-                    "window_deg": math.degrees(w) if math.isfinite(w) else math.nan,
-                    "candidates": len(rows)})
-    return out
+    a = math.radians(alpha_d_deg)
+    try:
+        ps = sim_params(p, D_cm / 100, a, model)
+        w = sens.sensitivity(a, D_cm / 100, ps, model).window_width
+    except ball_model.Unreachable:
+        return math.nan
+    return math.degrees(w) if math.isfinite(w) else math.nan
 
 
-# --- the ball in the simulator's registry ------------------------------------------------------
-
-
-def _trial(D: float, seed: int, model: str, vision: str, controls: Mapping[str, Any]) -> BallTrial:
-    q1d = controls.get("q1d")
-    return BallTrial(D=D, alpha_d=math.radians(controls.get("alpha", 0.0)), model=model,
-                     q1d_override=None if q1d is None else math.radians(q1d),
-                     q1d_offset=math.radians(controls.get("q1d_offset", 0.0)),
-                     knock=not controls.get("passive", False), vision=vision, seed=seed)
-
-
-def _from_cell(cell: Mapping[str, float], job) -> BallTrial:
-    alpha_d = math.radians(cell["alpha_d"]) if "alpha_d" in cell else job.alpha_d
-    return BallTrial(D=cell["D_cm"] / 100, alpha_d=alpha_d, model=job.model,
-                     q1d_offset=math.radians(cell.get("q1d_offset", 0.0)),
-                     knock=not cell.get("passive", 0.0), vision=job.vision, seed=job.seed)
-
-
-def _check_cell(cell: Mapping[str, float]) -> None:
-    if cell.get("passive", 0.0) and cell.get("q1d_offset", 0.0):
-        raise CatchplanError("--vary passive and q1d_offset: a passive catch has no knock to "
-                             "offset; vary them in separate sweeps")
-
-
-def _check(controls: Mapping[str, Any], values, p: Params, model: str) -> None:
-    if controls.get("passive") and (controls.get("q1d") is not None
-                                    or controls.get("q1d_offset", 0.0) != 0.0):
-        raise CatchplanError("--q1d/--q1d-offset and --passive exclude each other (a passive "
-                             "catch has no knock)")
-    if controls.get("q1d") is None and not controls.get("passive"):
-        for D in values:
-            ball_model.require_D(D, p, model)
-
-
-def _variant(controls: Mapping[str, Any], model: str) -> str:
-    q1d = controls.get("q1d")
-    what = ("passive" if controls.get("passive") else
-            (f"q1d={q1d:g} deg" if q1d is not None else model))
-    if controls.get("q1d_offset"):
-        what += f" {controls['q1d_offset']:+g} deg"
-    return what
-
-
-_ALPHA = Control("alpha", "--alpha", 0.0, -180.0, 180.0, "deg", low_open=True)
-_Q1D_OFFSET = Control("q1d_offset", "--q1d-offset", 0.0, -90.0, 90.0, "deg")
-
-
-def _map_title(setup: dict, n: int, varied) -> str:
-    alpha = "" if "alpha_d" in varied else f", alpha_d {setup.get('alpha_d_deg', 0):g} deg"
-    return (f"Ball catch rate, {n} trials, model {setup.get('model', '?')}{alpha}, "
-            f"vision {setup.get('vision', '?')}")
-
+_ALPHA = Control("alpha", "--alpha", 0.0, -180.0, 180.0, "deg", low_open=True,
+                 help="wanted direction alpha_d after the knock, degrees.  [default: the "
+                      "strategy's alpha_d at each D, else 0, the paper's]",
+                 metavar="DEG", option_default=None)
+_Q1D = Control("q1d", "--q1d", None, -150.0, 150.0, "deg",
+               help="knock at this root angle instead of the prediction (for controls).",
+               metavar="DEG")
+_Q1D_OFFSET = Control("q1d_offset", "--q1d-offset", 0.0, -90.0, 90.0, "deg",
+                      help="knock at the predicted q1d plus this many degrees (controls).",
+                      metavar="DEG")
+_PASSIVE = Control("passive", "--passive", False,
+                   help="no knock; the fingers just close when the ball arrives (a control).")
 
 #: The referee's q1d table around the true D [m]: the ideal vision measures D to ~1e-12 m.
 REFEREE_PLAN_WIDTH = 0.002
 
-_REFEREE = RefereeSpec(
-    keys=("D_cm", "alpha_d_deg", "q1d_deg", "q1_contact_deg", "speed_contact_rad_s",
-          "knock_speed_m_s", "alpha_meas_deg", "alpha_at_contact_deg", "finger_at_contact",
-          "alpha_at_finger_deg", "alpha_knock_deg"),
-    measured="alpha_meas_deg", predicted="alpha_at_contact_deg", unit="deg",
-    measured_knock="alpha_knock_deg",
-    case=("D_cm", "alpha_d_deg"), error_text="deg", what="the knock", quantity="U_alpha",
-    x="alpha_d_deg", x_label="alpha_d [deg]", y_label="[deg]",
-    control=("alpha", "alpha_d_deg"), group="D_cm", group_label="D = {:g} cm", band=1.0,
-    tolerance=1.0, spread_margin=0.5, at_finger="alpha_at_finger_deg",
-    narrow=lambda t: dataclasses.replace(t, plan_width=REFEREE_PLAN_WIDTH))
 
-SIM_TARGET = SimTarget(
-    name="ball", rule=RULE,
-    controls=(_ALPHA, Control("q1d", "--q1d", None, -150.0, 150.0, "deg"), _Q1D_OFFSET,
-              Control("passive", "--passive", False)),
-    trial=_trial, run=run_ball, from_cell=_from_cell, summarize=summarize_ball,
-    variant=_variant, check=_check,
-    header=lambda c, model: (f"ball catch, {_variant(c, model)}, alpha_d "
-                             f"{c.get('alpha', 0.0):g} deg"),
-    trial_columns=("D_cm", "seed", "caught", "q1d_deg", "q1_contact_deg", "alpha_pred_deg",
-                   "alpha_meas_deg", "contact_fingers", "reason"),
-    cell_columns=lambda model: ("D_cm", "trials", "caught", "rate", "wilson95_low",
-                                "wilson95_high", "alpha_error_mean_deg", "q1_error_mean_deg"),
-    csv_columns=("alpha_error_deg", "t_knock_s", "effective_mass_kg"),
-    specials={"q1d_offset": _Q1D_OFFSET, "alpha_d": _ALPHA,
-              "passive": Control("passive", "--vary passive", 0.0, 0.0, 1.0, switch=True)},
-    check_cell=_check_cell,
-    cell_value=lambda D: D * 100,
-    doc_extras=lambda c: {"alpha_d_deg": c.get("alpha", 0.0), "q1d_override_deg": c.get("q1d"),
-                          "q1d_offset_deg": c.get("q1d_offset", 0.0),
-                          "passive": bool(c.get("passive", False))},
-    map_title=_map_title,
-    frame_name=lambda r: f"ball-D{r.D * 100:g}-seed{r.seed}.png",
-    frame_title=lambda r, what: (f"D = {r.D * 100:g} cm, q1d = {math.degrees(r.q1d):.1f} deg, "
-                                 f"{'caught' if r.caught else 'not caught'} (seed {r.seed})"),
-    referee=_REFEREE,
-)
+class BallTarget(TargetBase):
+    """The ball: knocked by R toward the grasp, caught by R and L (the module docstring)."""
+
+    name = "ball"
+    rule = RULE
+    controls = (_ALPHA, _Q1D, _Q1D_OFFSET, _PASSIVE)
+    specials = {"q1d_offset": _Q1D_OFFSET, "alpha_d": _ALPHA,
+                "passive": Control("passive", "--vary passive", 0.0, 0.0, 1.0, switch=True)}
+    trial_columns = ("D_cm", "seed", "caught", "q1d_deg", "q1_contact_deg", "alpha_pred_deg",
+                     "alpha_meas_deg", "contact_fingers", "reason")
+    csv_columns = ("alpha_error_deg", "t_knock_s", "effective_mass_kg")
+    referee = RefereeSpec(
+        keys=("D_cm", "alpha_d_deg", "q1d_deg", "q1_contact_deg", "speed_contact_rad_s",
+              "knock_speed_m_s", "alpha_meas_deg", "alpha_at_contact_deg", "finger_at_contact",
+              "alpha_at_finger_deg", "alpha_knock_deg"),
+        measured="alpha_meas_deg", predicted="alpha_at_contact_deg", unit="deg",
+        measured_knock="alpha_knock_deg",
+        case=("D_cm", "alpha_d_deg"), error_text="deg", what="the knock", quantity="U_alpha",
+        x="alpha_d_deg", x_label="alpha_d [deg]", y_label="[deg]",
+        control=("alpha", "alpha_d_deg"), group="D_cm", group_label="D = {:g} cm", band=1.0,
+        tolerance=1.0, spread_margin=0.5, at_finger="alpha_at_finger_deg",
+        narrow=lambda t: dataclasses.replace(t, plan_width=REFEREE_PLAN_WIDTH))
+    strategy = StrategySchema(
+        "alpha_d", {"alpha_d_deg": float},
+        option=Control("alphas", "--alphas", "-30:20:5", -90.0, 90.0, "deg",
+                       help="the alpha_d candidates [deg], a list or start:stop:step.",
+                       metavar="DEG"),
+        tiebreak="window_deg", tiebreak_text="the widest q1 window (U_alpha +-1 deg)")
+
+    def body(self, p: Params, position, orientation=(0.0, 0.0, 0.0, 1.0),
+             velocity=(0.0, 0.0, 0.0)) -> Body:
+        return body(p, position, velocity)
+
+    def material(self, p: Params) -> tuple[float, float]:
+        return material(p)
+
+    def trial(self, value: float, seed: int, model: str, vision: str,
+              controls: Mapping[str, Any]) -> BallTrial:
+        q1d = controls.get("q1d")
+        return BallTrial(D=value, alpha_d=math.radians(controls.get("alpha", 0.0)),
+                         model=model, q1d_override=None if q1d is None else math.radians(q1d),
+                         q1d_offset=math.radians(controls.get("q1d_offset", 0.0)),
+                         knock=not controls.get("passive", False), vision=vision, seed=seed)
+
+    def run(self, p: Params, trial: BallTrial, substeps: int | None = None, gui: bool = False,
+            frames: bool = False, until_acted: bool = False) -> BallRecord:
+        return run_ball(p, trial, substeps=substeps, gui=gui, frames=frames, until_acted=until_acted)
+
+    def from_cell(self, cell: Mapping[str, float], job) -> BallTrial:
+        alpha_d = math.radians(cell["alpha_d"]) if "alpha_d" in cell else job.alpha_d
+        return BallTrial(D=cell["D_cm"] / 100, alpha_d=alpha_d, model=job.model,
+                         q1d_offset=math.radians(cell.get("q1d_offset", 0.0)),
+                         knock=not cell.get("passive", 0.0), vision=job.vision, seed=job.seed)
+
+    def check_cell(self, cell: Mapping[str, float]) -> None:
+        if cell.get("passive", 0.0) and cell.get("q1d_offset", 0.0):
+            raise CatchplanError("--vary passive and q1d_offset: a passive catch has no knock "
+                                 "to offset; vary them in separate sweeps")
+
+    def check(self, controls: Mapping[str, Any], values, p: Params, model: str) -> None:
+        if controls.get("passive") and (controls.get("q1d") is not None
+                                        or controls.get("q1d_offset", 0.0) != 0.0):
+            raise CatchplanError("--q1d/--q1d-offset and --passive exclude each other (a "
+                                 "passive catch has no knock)")
+        if controls.get("q1d") is None and not controls.get("passive"):
+            for D in values:
+                ball_model.require_D(D, p, model)
+
+    def summarize(self, records: list[dict]) -> dict:
+        return summarize(records)
+
+    def variant(self, controls: Mapping[str, Any], model: str) -> str:
+        q1d = controls.get("q1d")
+        what = ("passive" if controls.get("passive") else
+                (f"q1d={q1d:g} deg" if q1d is not None else model))
+        if controls.get("q1d_offset"):
+            what += f" {controls['q1d_offset']:+g} deg"
+        return what
+
+    def header(self, controls: Mapping[str, Any], model: str) -> str:
+        return (f"ball catch, {self.variant(controls, model)}, alpha_d "
+                f"{controls.get('alpha', 0.0):g} deg")
+
+    def cell_columns(self, model: str) -> tuple[str, ...]:
+        return ("D_cm", "trials", "caught", "rate", "wilson95_low", "wilson95_high",
+                "alpha_error_mean_deg", "q1_error_mean_deg")
+
+    def cell_value(self, value: float) -> float:
+        return value * 100
+
+    def doc_extras(self, controls: Mapping[str, Any]) -> dict:
+        return {"alpha_d_deg": controls.get("alpha", 0.0),
+                "q1d_override_deg": controls.get("q1d"),
+                "q1d_offset_deg": controls.get("q1d_offset", 0.0),
+                "passive": bool(controls.get("passive", False))}
+
+    def map_title(self, setup: dict, n: int, varied) -> str:
+        alpha = "" if "alpha_d" in varied else f", alpha_d {setup.get('alpha_d_deg', 0):g} deg"
+        return (f"Ball catch rate, {n} trials, model {setup.get('model', '?')}{alpha}, "
+                f"vision {setup.get('vision', '?')}")
+
+    def frame_name(self, record: BallRecord) -> str:
+        return f"ball-D{record.D * 100:g}-seed{record.seed}.png"
+
+    def frame_title(self, record: BallRecord, what: str) -> str:
+        return (f"D = {record.D * 100:g} cm, q1d = {math.degrees(record.q1d):.1f} deg, "
+                f"{'caught' if record.caught else 'not caught'} (seed {record.seed})")
+
+    def tiebreak(self, p: Params, model: str, value: float, candidate: float) -> float:
+        return q1_window_deg(p, model, value, candidate)
+
+    def choice_fields(self, p: Params, model: str, value: float, candidate: float) -> dict:
+        return {"alpha_d_deg": candidate}
+
+    def check_choice(self, fields: Mapping[str, Any], where: str) -> None:
+        if not math.isfinite(float(fields["alpha_d_deg"])):
+            raise CatchplanError(f"{where}: alpha_d_deg is not finite")
+
+    def choice_cell(self, fields: Mapping[str, Any]) -> dict[str, float]:
+        return {"alpha_d": float(fields["alpha_d_deg"])}
+
+    def choice_controls(self, fields: Mapping[str, Any]) -> dict[str, Any]:
+        return {"alpha": float(fields["alpha_d_deg"])}
+
+    def describe_choice(self, fields: Mapping[str, Any]) -> str:
+        return f"alpha_d {fields['alpha_d_deg']:g} deg"
+
+

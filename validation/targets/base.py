@@ -1,28 +1,66 @@
-"""What the simulator needs of a target: :class:`SimTarget` (registered in :mod:`.targets`).
+"""What the simulator needs of a target: the :class:`SimTarget` protocol and its pieces.
 
-A :class:`SimTarget` says how to run one seeded trial of the target (:attr:`trial`,
-:attr:`run`), which controls it takes and what they mean, how a sweep cell becomes a trial
-(its extra varied quantities, :attr:`specials`), how its records are summarised and
-tabulated, and the rule that judges it.
+A target is one class (:class:`catchplan.validation.targets.ball.BallTarget`,
+:class:`~catchplan.validation.targets.cylinder.CylinderTarget`) registered once in
+:data:`catchplan.validation.targets.SIM_TARGETS`, beside its analytic side in
+:data:`catchplan.targets.TARGETS`. It owns
+
+* its trial: how a command line or a sweep cell becomes one (:meth:`SimTarget.trial`,
+  :meth:`~SimTarget.from_cell`), the episode that runs it and the rule that judges it
+  (:meth:`~SimTarget.run`, :attr:`~SimTarget.rule`), its body as an engine builds it
+  (:meth:`~SimTarget.body`);
+* its controls: the options of ``catchplan validate`` and the quantities of ``catchplan
+  sweep --vary`` (:class:`Control`; the command line makes its options from them);
+* its records' summaries, tables and figures' titles;
+* its strategy: the candidates ``catchplan design`` screens, the tie-break of its choice
+  and the keys of a strategy file's choice (:class:`StrategySchema`).
+
+:class:`TargetBase` gives the defaults a target may keep. Nothing outside a target's own
+module and its registration names it.
 """
 
 from __future__ import annotations
 
 import math
-from collections.abc import Callable, Mapping
-from dataclasses import dataclass, field
-from typing import Any
+from collections.abc import Callable, Mapping, Sequence
+from dataclasses import dataclass
+from typing import Any, ClassVar, Protocol, runtime_checkable
 
 from catchplan.errors import CatchplanError
+from catchplan.params import Params
 from catchplan.targets import TARGETS, Target
 
 from .. import run as run_mod
+from ..engines.world import Body
 
 
 @dataclass(frozen=True)
 class Control:
-    """A control option of ``catchplan validate`` (``--passive``, ``--strike-offset-ms``):
-    its flag, default, and the range a number must lie in."""
+    """A control of a target: an option of ``catchplan validate`` (``--passive``,
+    ``--strike-offset-ms``), or a quantity a sweep may vary (a switch: 0 or 1).
+
+    Parameters
+    ----------
+    name : str
+        The key in a trial's controls and in a sweep cell.
+    flag : str
+        The option (``--q1d-offset``), or how a message names the quantity.
+    default : Any
+        Its value unless given; a bool makes the option a flag.
+    low, high : float
+        The range a number must lie in (``low_open``: ``low`` itself is out).
+    unit : str
+        Its unit on the command line (``deg``, ``ms``).
+    help : str
+        The option's help text (the command line puts the target's name before it).
+    metavar : str
+        The option's value in its help (``DEG``).
+    option_default : Any
+        The option's default where it differs from ``default`` (``--alpha``'s None: "the
+        strategy decides").
+    switch : bool
+        As a sweep quantity: 0 (off) or 1 (on) only.
+    """
 
     name: str
     flag: str
@@ -31,11 +69,24 @@ class Control:
     high: float = math.inf
     unit: str = ""
     low_open: bool = False
-    switch: bool = False  # as a sweep quantity: 0 (off) or 1 (on) only
+    switch: bool = False
+    help: str = ""
+    metavar: str = ""
+    option_default: Any = ...
 
     def given(self, controls: Mapping[str, Any]) -> bool:
+        """Whether ``controls`` sets this control away from its default."""
         v = controls.get(self.name, self.default)
         return v is not None and v != self.default
+
+    @property
+    def is_flag(self) -> bool:
+        return isinstance(self.default, bool)
+
+    @property
+    def unset(self) -> Any:
+        """The option's default (:attr:`option_default`, else :attr:`default`)."""
+        return self.default if self.option_default is ... else self.option_default
 
     def check(self, value: Any, flag: str | None = None) -> None:
         """Refuse a number outside the range (``flag`` names it in the message)."""
@@ -52,24 +103,24 @@ class Control:
 
 @dataclass(frozen=True)
 class RefereeSpec:
-    """A target in ``catchplan referee`` (:mod:`.referee`): what its row keeps of a record,
-    the measured quantity and the per-model predictions at the contact, how an error is
-    expressed, and how its tables and figure are laid out.
+    """A target in ``catchplan referee`` (:mod:`catchplan.validation.referee`): what its
+    row keeps of a record, the measured quantity and the per-model predictions at the
+    contact, how an error is expressed, and how its tables and figure are laid out.
 
     ``case`` names the keys that tell cases apart; ``control`` the control the referee
     varies beside the axis (its flag's name, the record key it becomes), if any;
     ``relative``: errors in % of the measured value, else in ``unit``; ``narrow`` the trial
     as the referee runs it. The figure plots each case's error against ``x``, a line per
     value of ``group`` (labelled ``group_label.format(value)``), shading +-``band``;
-    ``tolerance`` is the |error| a model must stay within to count as describing a case
-    (:func:`.referee.model_errors`: the 1 deg criterion for U_alpha, 10 % for omega);
-    ``spread_margin`` what a model's largest |error| over the engines may exceed their spread
-    by and still count as within it (:func:`.referee.spread`: the spread test's 0.5 deg, 5 %);
+    ``tolerance`` is the absolute error a model must stay within to count as describing a
+    case (:func:`catchplan.validation.referee.model_errors`: the 1 deg criterion for
+    U_alpha, 10 % for omega); ``spread_margin`` what a model's largest absolute error over
+    the engines may exceed their spread by and still count as within it
+    (:func:`catchplan.validation.referee.spread`: the spread test's 0.5 deg, 5 %);
     ``at_finger`` the record's per-model predictions at the finger's whole measured state
-    (the ball's tip joint as it was, :data:`.referee.AT`), if the target has them;
-    ``measured_knock`` the measured quantity right after the action where it differs from
-    the reading (the ball's direction with the flight's gravity taken out,
-    :data:`.referee.MEASURED`)."""
+    (the ball's tip joint as it was), if the target has them; ``measured_knock`` the
+    measured quantity right after the action where it differs from the reading (the
+    ball's direction with the flight's gravity taken out)."""
 
     keys: tuple[str, ...]
     measured: str
@@ -102,50 +153,262 @@ class RefereeSpec:
 
 
 @dataclass(frozen=True)
-class SimTarget:
-    """One target in the simulator (see the module docstring).
+class StrategySchema:
+    """What a target's strategy holds and how ``catchplan design`` screens for it.
 
-    ``trial(value, seed, model, vision, controls)`` builds the trial at an axis value (SI);
-    ``run(p, trial, substeps=, gui=, frames=)`` returns its record; ``from_cell(cell, job)``
-    the trial of a sweep cell; ``check(controls, values, p, model)`` refuses contradictory
-    controls and what cannot be simulated; ``variant(controls, model)`` names the variant
-    (for titles), ``header(controls, model)`` the run (for tables); ``cell_columns(model)``
-    the text table's summary columns.
+    Parameters
+    ----------
+    key : str
+        The candidate's key in a design's sweep cells (the ball's ``alpha_d``).
+    fields : mapping of str to type
+        A choice's own keys in a strategy file and their types, in the file's order (the
+        ball's ``alpha_d_deg``), beyond the keys every choice has.
+    option : Control, optional
+        The ``catchplan design`` option that lists the candidates (the ball's ``--alphas``,
+        its ``default`` the list's text, ``low`` and ``high`` each candidate's range);
+        without one the target's :attr:`candidates` are screened.
+    candidates : tuple of float
+        The candidates where the target has no option (the cylinder's strike 0 and plain
+        close 1).
+    tiebreak : str
+        The column of :func:`catchplan.validation.design.choose` that breaks a tie
+        (the ball's ``window_deg``), the target's :meth:`SimTarget.tiebreak`.
+    tiebreak_text : str
+        What breaks a tie, for the table's header ("the widest q1 window").
+    shown : tuple of str
+        The choice's own keys that ``catchplan design``'s table shows (default: all).
     """
 
-    name: str
-    rule: str
-    controls: tuple[Control, ...]
-    trial: Callable[..., Any]
-    run: Callable[..., Any]
-    from_cell: Callable[[Mapping[str, float], Any], Any]
-    summarize: Callable[[list[dict]], dict]
-    variant: Callable[[Mapping[str, Any], str], str]
-    header: Callable[[Mapping[str, Any], str], str]
-    check: Callable[..., None]
-    trial_columns: tuple[str, ...]
-    cell_columns: Callable[[str], tuple[str, ...]]
-    csv_columns: tuple[str, ...]
-    #: the sweep's own quantities of this target (not parameter keys), each with its range
-    specials: Mapping[str, Control] = field(default_factory=dict)
-    #: refuses a sweep cell whose quantities contradict each other (one line)
-    check_cell: Callable[[Mapping[str, float]], None] = lambda cell: None
-    cell_value: Callable[[float], float] = float  # axis value (SI) -> the cell's number
-    text_row: Callable[[dict], dict] = dict  # a record as the text table shows it
-    doc_extras: Callable[[Mapping[str, Any]], dict] = lambda c: {}
-    map_title: Callable[[dict, int, list], str] = lambda setup, n, varied: ""  # success map
-    frame_name: Callable[[Any], str] = str  # a record's filmstrip file name
-    frame_title: Callable[[Any, str], str] = lambda r, what: ""  # its title
-    referee: RefereeSpec | None = None  # how `catchplan referee` runs and shows it
+    key: str
+    fields: Mapping[str, type]
+    option: Control | None = None
+    candidates: tuple[float, ...] = ()
+    tiebreak: str = "tiebreak"
+    tiebreak_text: str = ""
+    shown: tuple[str, ...] | None = None
+
+    @property
+    def shown_fields(self) -> tuple[str, ...]:
+        return tuple(self.fields) if self.shown is None else self.shown
+
+
+@runtime_checkable
+class SimTarget(Protocol):
+    """One target in the simulator (see the module docstring). Values on its axis are SI
+    (``trial``'s ``value``: D [m], theta [rad]); a sweep cell's are the axis key's unit."""
+
+    # read-only members (a subclass sets them as class attributes)
+    @property
+    def name(self) -> str:
+        """Its name, the one of its analytic side in :data:`catchplan.targets.TARGETS`."""
+        ...
+
+    @property
+    def rule(self) -> str:
+        """The judgement, in one sentence, for tables and documents."""
+        ...
+
+    @property
+    def controls(self) -> tuple[Control, ...]:
+        """The options of ``catchplan validate`` that select a control of this target."""
+        ...
+
+    @property
+    def specials(self) -> Mapping[str, Control]:
+        """The sweep's own quantities of this target (not parameter keys), with ranges."""
+        ...
+
+    @property
+    def trial_columns(self) -> tuple[str, ...]:
+        """The columns of the text table of trials."""
+        ...
+
+    @property
+    def csv_columns(self) -> tuple[str, ...]:
+        """The extra columns of its CSV."""
+        ...
+
+    @property
+    def referee(self) -> RefereeSpec | None:
+        """How ``catchplan referee`` runs and shows it (None: the referee does not)."""
+        ...
+
+    @property
+    def strategy(self) -> StrategySchema:
+        """What its strategy holds and how ``catchplan design`` screens for it."""
+        ...
+
+    @property
+    def core(self) -> Target:
+        """Its analytic side (:data:`catchplan.targets.TARGETS`): the axis, the models."""
+        ...
+
+    def body(self, p: Params, position, orientation=(0.0, 0.0, 0.0, 1.0),
+             velocity=(0.0, 0.0, 0.0)) -> Body:
+        """Its body as an engine builds it, at ``position`` (world, m)."""
+        ...
+
+    def material(self, p: Params) -> tuple[float, float]:
+        """Its pair with the hand: (restitution, friction)."""
+        ...
+
+    def trial(self, value: float, seed: int, model: str, vision: str,
+              controls: Mapping[str, Any]) -> Any:
+        """The trial at axis value ``value`` (SI) that ``catchplan validate`` runs."""
+        ...
+
+    def run(self, p: Params, trial: Any, substeps: int | None = None, gui: bool = False,
+            frames: bool = False, until_acted: bool = False) -> Any:
+        """Run one trial; its record (``to_json()``, ``caught``, ``seed``, ``axis_value``,
+        ``frames``). ``until_acted``: only until the action is measured (the referee)."""
+        ...
+
+    def from_cell(self, cell: Mapping[str, float], job: Any) -> Any:
+        """The trial of a sweep cell (``job``: the sweep's job, its model, vision, seed)."""
+        ...
+
+    def check(self, controls: Mapping[str, Any], values: Sequence[float], p: Params,
+              model: str) -> None:
+        """Refuse contradictory controls and what cannot be simulated, in one line."""
+        ...
+
+    def check_cell(self, cell: Mapping[str, float]) -> None:
+        """Refuse a sweep cell whose quantities contradict each other, in one line."""
+        ...
+
+    def summarize(self, records: list[dict]) -> dict:
+        """The summary of JSON records (the rate, its interval, the target's errors)."""
+        ...
+
+    def variant(self, controls: Mapping[str, Any], model: str) -> str:
+        """The variant the controls ask for (for titles)."""
+        ...
+
+    def header(self, controls: Mapping[str, Any], model: str) -> str:
+        """The run (for tables)."""
+        ...
+
+    def cell_columns(self, model: str) -> tuple[str, ...]:
+        """The text table's summary columns."""
+        ...
+
+    def cell_value(self, value: float) -> float:
+        """An axis value (SI) as a sweep cell's number."""
+        ...
+
+    def text_row(self, record: dict) -> dict:
+        """A record as the text table shows it."""
+        ...
+
+    def doc_extras(self, controls: Mapping[str, Any]) -> dict:
+        """What a JSON document says of the controls."""
+        ...
+
+    def map_title(self, setup: dict, n: int, varied: Sequence[str]) -> str:
+        """A success map's title."""
+        ...
+
+    def frame_name(self, record: Any) -> str:
+        """A record's filmstrip file name."""
+        ...
+
+    def frame_title(self, record: Any, what: str) -> str:
+        """Its filmstrip's title."""
+        ...
+
+    def tiebreak(self, p: Params, model: str, value: float, candidate: float) -> float:
+        """What breaks a tie between candidates of equal catch rates at axis value
+        ``value`` (the axis key's unit); higher wins, NaN counts lowest."""
+        ...
+
+    def choice_fields(self, p: Params, model: str, value: float, candidate: float) -> dict:
+        """A strategy file's own keys for the ``candidate`` chosen at ``value``."""
+        ...
+
+    def check_choice(self, fields: Mapping[str, Any], where: str) -> None:
+        """Refuse a strategy file's choice whose own keys cannot be used, in one line."""
+        ...
+
+    def choice_cell(self, fields: Mapping[str, Any]) -> dict[str, float]:
+        """A choice as a sweep cell's own quantities."""
+        ...
+
+    def choice_controls(self, fields: Mapping[str, Any]) -> dict[str, Any]:
+        """A choice as ``catchplan validate``'s controls."""
+        ...
+
+    def describe_choice(self, fields: Mapping[str, Any]) -> str:
+        """A choice in a few words."""
+        ...
+
+    def candidate_label(self, candidate: float) -> str:
+        """A candidate as a strategy file's screening counts name it."""
+        ...
+
+    def cell_summary(self, cell: run_mod.Cell) -> dict:
+        """A cell's axis value and the summary of its records."""
+        ...
+
+    def refuse_foreign(self, controls: Mapping[str, Any], others) -> None:
+        """Refuse the controls of the ``others`` targets that were given; check the ranges
+        of this target's."""
+        ...
+
+
+class TargetBase:
+    """Defaults for a :class:`SimTarget`: a subclass sets the attributes and writes the
+    methods its target needs beyond these."""
+
+    name: ClassVar[str] = ""
+    rule: ClassVar[str] = ""
+    controls: ClassVar[tuple[Control, ...]] = ()
+    specials: ClassVar[Mapping[str, Control]] = {}
+    trial_columns: ClassVar[tuple[str, ...]] = ()
+    csv_columns: ClassVar[tuple[str, ...]] = ()
+    referee: ClassVar[RefereeSpec | None] = None
+    strategy: ClassVar[StrategySchema] = StrategySchema("", {})
 
     @property
     def core(self) -> Target:
         return TARGETS.get(self.name)
 
+    def check_cell(self, cell: Mapping[str, float]) -> None:
+        return None
+
+    def cell_value(self, value: float) -> float:
+        return float(value)
+
+    def text_row(self, record: dict) -> dict:
+        return dict(record)
+
+    def doc_extras(self, controls: Mapping[str, Any]) -> dict:
+        return {}
+
+    def map_title(self, setup: dict, n: int, varied: Sequence[str]) -> str:
+        return ""
+
+    def frame_name(self, record: Any) -> str:
+        return str(record)
+
+    def frame_title(self, record: Any, what: str) -> str:
+        return ""
+
+    def tiebreak(self, p: Params, model: str, value: float, candidate: float) -> float:
+        return math.nan
+
+    def check_choice(self, fields: Mapping[str, Any], where: str) -> None:
+        return None
+
+    def candidate_label(self, candidate: float) -> str:
+        return f"{candidate:g}"
+
     def cell_summary(self, cell: run_mod.Cell) -> dict:
         """A cell's axis value and the summary of its records."""
         return {self.core.axis.key: self.cell_value(cell.value),
                 **self.summarize([r.to_json() for r in cell.records])}
+
+    def summarize(self, records: list[dict]) -> dict:
+        return run_mod.rate(records)
 
     def refuse_foreign(self, controls: Mapping[str, Any], others) -> None:
         """Refuse the controls of the ``others`` targets that were given; check the ranges
@@ -157,3 +420,6 @@ class SimTarget:
                     raise CatchplanError(f"{c.flag} is for --target {other.name}")
         for c in self.controls:
             c.check(controls.get(c.name, c.default))
+
+
+__all__ = ["Control", "RefereeSpec", "SimTarget", "StrategySchema", "TargetBase"]

@@ -41,8 +41,8 @@ from .cylinder_control import (GRASP_TOLERANCE, READY_GUESS, CylinderController,
                                sim_params)
 from ..episode import START_HEIGHT, Feed, rounded, run
 from ..estimator import FreeFallEstimator
-from ..run import summarize_cylinder
-from .base import Control, RefereeSpec, SimTarget
+from ..run import mean, rate
+from .base import Control, RefereeSpec, StrategySchema, TargetBase
 from ..engines import DEFAULT_ENGINE
 from ..engines.world import TICK, Body, ContactTally, World
 
@@ -459,97 +459,198 @@ def reachable(p: Params, theta: float) -> bool:
     return strike_geometry(theta, sim_params(p)).reachable
 
 
-# --- the cylinder in the simulator's registry -----------------------------------------------
+# --- the cylinder as a target -----------------------------------------------------------------
 
 
-def _trial(theta: float, seed: int, model: str, vision: str,
-           controls: Mapping[str, Any]) -> CylinderTrial:
-    plain, open_hand = controls.get("plain", False), controls.get("open_hand", False)
-    return CylinderTrial(theta=theta, model=model, strike=not (plain or open_hand),
-                         close=not open_hand, offset=controls.get("strike_offset_ms", 0.0) * 1e-3,
-                         vision=vision, seed=seed)
+def summarize(records: list[dict]) -> dict:
+    """The rate; the mean measured omega after the strikes and, per model, the mean of
+    (measured - predicted) omega -- against the plan and against the strike that happened
+    (the measured tip velocities and theta) -- over JSON trial records (as
+    ``CylinderRecord.to_json`` writes them)."""
+    meas = [r["omega_meas_rad_s"] for r in records if r.get("omega_meas_rad_s") is not None]
+    out = {**rate(records),
+           "omega_meas_mean_rad_s": float(np.mean(meas)) if meas else math.nan,
+           "strike_dt_mean_ms": mean([r.get("strike_dt_ms") for r in records]),
+           "theta_final_mean_deg": mean([r.get("theta_final_deg") for r in records]),
+           "t_aligned_mean_s": mean([r.get("t_aligned_s") for r in records])}
+    for key, tag in (("omega_pred_rad_s", "plan"), ("omega_at_contact_rad_s", "contact")):
+        names = sorted({k for r in records for k in (r.get(key) or {})})
+        for name in names:
+            err = [r["omega_meas_rad_s"] - r[key][name] for r in records
+                   if r.get("omega_meas_rad_s") is not None and (r.get(key) or {}).get(name) is not None]
+            out[f"omega_error_{tag}_{name}_rad_s"] = float(np.mean(err)) if err else math.nan
+    return out
 
 
-def _from_cell(cell: Mapping[str, float], job) -> CylinderTrial:
-    plain, open_hand = bool(cell.get("plain", 0.0)), bool(cell.get("open_hand", 0.0))
-    return CylinderTrial(theta=math.radians(cell["theta_deg"]), model=job.model,
-                         strike=not (plain or open_hand), close=not open_hand,
-                         offset=cell.get("strike_offset_ms", 0.0) * 1e-3, vision=job.vision,
-                         seed=job.seed)
+def strike_action(p: Params, model: str, theta_deg: float, plain: bool) -> dict:
+    """A strategy's choice at ``theta_deg``: its action, and for a strike its planned root
+    speed (at the nominal fall speed ``drop.speed``, as the controller plans it from the
+    simulator's hand) and F2's delay (0: both strike together)."""
+    if plain:
+        return {"action": "plain", "root_speed_rad_s": math.nan, "strike_offset_ms": 0.0}
+    from .cylinder_control import plan_strike, sim_params
+
+    th = math.radians(theta_deg)
+    plan = plan_strike(th, sim_params(p, th), p.drop.speed, model)
+    return {"action": "strike", "root_speed_rad_s": float(plan.root_speed),
+            "strike_offset_ms": 0.0}
 
 
-def _check_cell(cell: Mapping[str, float]) -> None:
-    plain, open_hand = cell.get("plain", 0.0), cell.get("open_hand", 0.0)
-    if plain and open_hand:
-        raise CatchplanError("--vary plain and open_hand: a cell cannot close plainly and stay "
-                             "open; vary them in separate sweeps")
-    if (plain or open_hand) and cell.get("strike_offset_ms", 0.0):
-        raise CatchplanError("--vary strike_offset_ms with plain or open_hand: those have no "
-                             "strikes to offset; vary them in separate sweeps")
+#: A strategy's actions for the cylinder.
+ACTIONS = ("strike", "plain")
+
+_PLAIN = Control("plain", "--plain", False,
+                 help="no strikes; the open fingers close to the grasp when the cylinder "
+                      "arrives (a control).")
+_OPEN_HAND = Control("open_hand", "--open-hand", False,
+                     help="no strikes and no close; the hand stays open (a control for the "
+                          "judgement).")
+_OFFSET = Control("strike_offset_ms", "--strike-offset-ms", 0.0, -50.0, 50.0, "ms",
+                  help="F2 strikes this long after F1 (a control).", metavar="MS")
 
 
-def _check(controls: Mapping[str, Any], values, p: Params, model: str) -> None:
-    plain, open_hand = controls.get("plain", False), controls.get("open_hand", False)
-    if (plain or open_hand) and controls.get("strike_offset_ms", 0.0):
-        raise CatchplanError("--plain/--open-hand and --strike-offset-ms exclude each other "
-                             "(they have no strikes)")
-    if plain and open_hand:
-        raise CatchplanError("--plain and --open-hand exclude each other (close, or stay open)")
+class CylinderTarget(TargetBase):
+    """The cylinder: struck by F1 and F2 into the grasp, caught by all three fingers (the
+    module docstring)."""
+
+    name = "cylinder"
+    rule = RULE
+    controls = (_PLAIN, _OPEN_HAND, _OFFSET)
+    specials = {"strike_offset_ms": _OFFSET,
+                "plain": Control("plain", "--vary plain", 0.0, 0.0, 1.0, switch=True),
+                "open_hand": Control("open_hand", "--vary open_hand", 0.0, 0.0, 1.0, switch=True)}
+    trial_columns = ("theta_deg", "seed", "caught", "theta_meas_deg", "root_speed_rad_s",
+                     "strike_dt_ms", "omega_meas_rad_s", "omega_plan_rad_s", "theta_final_deg",
+                     "t_aligned_s", "contact_fingers", "reason")
+    csv_columns = ("t_strike_s", "effective_mass_kg")
+    referee = RefereeSpec(
+        keys=("theta_deg", "strike_dt_ms", "root_speed_rad_s", "contact_elevation_deg",
+              "omega_meas_rad_s", "omega_at_contact_rad_s"),
+        measured="omega_meas_rad_s", predicted="omega_at_contact_rad_s", unit="%",
+        case=("theta_deg",), error_text="% of the measured omega", what="the strikes",
+        quantity="omega", x="theta_deg", x_label="theta [deg]", y_label="[% of measured omega]",
+        relative=True, columns=("strike_dt_ms",), tolerance=10.0,
+        spread_margin=5.0)
+    strategy = StrategySchema(
+        "plain", {"action": str, "root_speed_rad_s": float, "strike_offset_ms": float},
+        candidates=(0.0, 1.0), tiebreak="strike", tiebreak_text="the strike",
+        shown=("action", "root_speed_rad_s"))
+
+    def body(self, p: Params, position, orientation=(0.0, 0.0, 0.0, 1.0),
+             velocity=(0.0, 0.0, 0.0)) -> Body:
+        return body(p, position, orientation, velocity)
+
+    def material(self, p: Params) -> tuple[float, float]:
+        return material(p)
+
+    def trial(self, value: float, seed: int, model: str, vision: str,
+              controls: Mapping[str, Any]) -> CylinderTrial:
+        plain, open_hand = controls.get("plain", False), controls.get("open_hand", False)
+        return CylinderTrial(theta=value, model=model, strike=not (plain or open_hand),
+                             close=not open_hand,
+                             offset=controls.get("strike_offset_ms", 0.0) * 1e-3,
+                             vision=vision, seed=seed)
+
+    def run(self, p: Params, trial: CylinderTrial, substeps: int | None = None, gui: bool = False,
+            frames: bool = False, until_acted: bool = False) -> CylinderRecord:
+        return run_cylinder(p, trial, substeps=substeps, gui=gui, frames=frames, until_acted=until_acted)
+
+    def from_cell(self, cell: Mapping[str, float], job) -> CylinderTrial:
+        plain, open_hand = bool(cell.get("plain", 0.0)), bool(cell.get("open_hand", 0.0))
+        return CylinderTrial(theta=math.radians(cell["theta_deg"]), model=job.model,
+                             strike=not (plain or open_hand), close=not open_hand,
+                             offset=cell.get("strike_offset_ms", 0.0) * 1e-3, vision=job.vision,
+                             seed=job.seed)
+
+    def check_cell(self, cell: Mapping[str, float]) -> None:
+        plain, open_hand = cell.get("plain", 0.0), cell.get("open_hand", 0.0)
+        if plain and open_hand:
+            raise CatchplanError("--vary plain and open_hand: a cell cannot close plainly and "
+                                 "stay open; vary them in separate sweeps")
+        if (plain or open_hand) and cell.get("strike_offset_ms", 0.0):
+            raise CatchplanError("--vary strike_offset_ms with plain or open_hand: those have "
+                                 "no strikes to offset; vary them in separate sweeps")
+
+    def check(self, controls: Mapping[str, Any], values, p: Params, model: str) -> None:
+        plain, open_hand = controls.get("plain", False), controls.get("open_hand", False)
+        if (plain or open_hand) and controls.get("strike_offset_ms", 0.0):
+            raise CatchplanError("--plain/--open-hand and --strike-offset-ms exclude each other "
+                                 "(they have no strikes)")
+        if plain and open_hand:
+            raise CatchplanError("--plain and --open-hand exclude each other (close, or stay "
+                                 "open)")
+
+    def summarize(self, records: list[dict]) -> dict:
+        return summarize(records)
+
+    def variant(self, controls: Mapping[str, Any], model: str) -> str:
+        what = ("plain close" if controls.get("plain") else
+                ("open hand" if controls.get("open_hand") else f"strike ({model})"))
+        if controls.get("strike_offset_ms"):
+            what += f", F2 {controls['strike_offset_ms']:+g} ms"
+        return what
+
+    def header(self, controls: Mapping[str, Any], model: str) -> str:
+        return f"cylinder catch, {self.variant(controls, model)}"
+
+    def cell_columns(self, model: str) -> tuple[str, ...]:
+        return ("theta_deg", "trials", "caught", "rate", "wilson95_low", "wilson95_high",
+                "omega_meas_mean_rad_s", f"omega_error_contact_{model}_rad_s",
+                "strike_dt_mean_ms", "t_aligned_mean_s")
+
+    def cell_value(self, value: float) -> float:
+        return round(math.degrees(value), 9)
+
+    def text_row(self, record: dict) -> dict:
+        """A record with the planning model's predicted omega as a column."""
+        return {**record, "omega_plan_rad_s": (record["omega_pred_rad_s"] or {}).get(record["model"])}
+
+    def doc_extras(self, controls: Mapping[str, Any]) -> dict:
+        return {"plain": bool(controls.get("plain", False)),
+                "open_hand": bool(controls.get("open_hand", False)),
+                "strike_offset_ms": controls.get("strike_offset_ms", 0.0)}
+
+    def map_title(self, setup: dict, n: int, varied) -> str:
+        return (f"Cylinder catch rate, {n} trials, strike planned by "
+                f"{setup.get('model', '?')}, vision {setup.get('vision', '?')}")
+
+    def frame_name(self, record: CylinderRecord) -> str:
+        return f"cylinder-theta{math.degrees(record.theta):g}-seed{record.seed}.png"
+
+    def frame_title(self, record: CylinderRecord, what: str) -> str:
+        return (f"theta = {math.degrees(record.theta):g} deg, {what}, "
+                f"{'caught' if record.caught else 'not caught'} (seed {record.seed})")
+
+    def tiebreak(self, p: Params, model: str, value: float, candidate: float) -> float:
+        """The strike wins a tie: no evidence against the active strategy."""
+        return 0.0 if candidate else 1.0
+
+    def choice_fields(self, p: Params, model: str, value: float, candidate: float) -> dict:
+        return strike_action(p, model, value, bool(candidate))
+
+    def check_choice(self, fields: Mapping[str, Any], where: str) -> None:
+        if fields["action"] not in ACTIONS:
+            raise CatchplanError(f"{where}: action {fields['action']!r} is not one of "
+                                 f"{', '.join(ACTIONS)}")
+
+    def choice_cell(self, fields: Mapping[str, Any]) -> dict[str, float]:
+        return {"plain": 1.0 if fields["action"] == "plain" else 0.0}
+
+    def choice_controls(self, fields: Mapping[str, Any]) -> dict[str, Any]:
+        if fields["action"] == "plain":
+            return {"plain": True}
+        return {"plain": False, "strike_offset_ms": float(fields["strike_offset_ms"])}
+
+    def describe_choice(self, fields: Mapping[str, Any]) -> str:
+        if fields["action"] == "plain":
+            return "plain close"
+        root = float(fields["root_speed_rad_s"])
+        speed = f", root {root:.1f} rad/s planned" if math.isfinite(root) else ""
+        offset = float(fields["strike_offset_ms"])
+        late = f", F2 {offset:+g} ms" if offset else ""
+        return f"strike{speed}{late}"
+
+    def candidate_label(self, candidate: float) -> str:
+        return "plain" if candidate else "strike"
 
 
-def _variant(controls: Mapping[str, Any], model: str) -> str:
-    what = ("plain close" if controls.get("plain") else
-            ("open hand" if controls.get("open_hand") else f"strike ({model})"))
-    if controls.get("strike_offset_ms"):
-        what += f", F2 {controls['strike_offset_ms']:+g} ms"
-    return what
-
-
-_OFFSET = Control("strike_offset_ms", "--strike-offset-ms", 0.0, -50.0, 50.0, "ms")
-
-
-def _text_row(r: dict) -> dict:
-    """A record with the planning model's predicted omega as a column."""
-    return {**r, "omega_plan_rad_s": (r["omega_pred_rad_s"] or {}).get(r["model"])}
-
-
-_REFEREE = RefereeSpec(
-    keys=("theta_deg", "strike_dt_ms", "root_speed_rad_s", "contact_elevation_deg",
-          "omega_meas_rad_s", "omega_at_contact_rad_s"),
-    measured="omega_meas_rad_s", predicted="omega_at_contact_rad_s", unit="%",
-    case=("theta_deg",), error_text="% of the measured omega", what="the strikes",
-    quantity="omega", x="theta_deg", x_label="theta [deg]", y_label="[% of measured omega]",
-    relative=True, columns=("strike_dt_ms",), tolerance=10.0,
-    spread_margin=5.0)
-
-SIM_TARGET = SimTarget(
-    name="cylinder", rule=RULE,
-    controls=(Control("plain", "--plain", False), Control("open_hand", "--open-hand", False),
-              _OFFSET),
-    trial=_trial, run=run_cylinder, from_cell=_from_cell, summarize=summarize_cylinder,
-    variant=_variant, header=lambda c, model: f"cylinder catch, {_variant(c, model)}",
-    check=_check,
-    trial_columns=("theta_deg", "seed", "caught", "theta_meas_deg", "root_speed_rad_s",
-                   "strike_dt_ms", "omega_meas_rad_s", "omega_plan_rad_s", "theta_final_deg",
-                   "t_aligned_s", "contact_fingers", "reason"),
-    cell_columns=lambda model: ("theta_deg", "trials", "caught", "rate", "wilson95_low",
-                                "wilson95_high", "omega_meas_mean_rad_s",
-                                f"omega_error_contact_{model}_rad_s", "strike_dt_mean_ms",
-                                "t_aligned_mean_s"),
-    csv_columns=("t_strike_s", "effective_mass_kg"),
-    specials={"strike_offset_ms": _OFFSET,
-              "plain": Control("plain", "--vary plain", 0.0, 0.0, 1.0, switch=True),
-              "open_hand": Control("open_hand", "--vary open_hand", 0.0, 0.0, 1.0, switch=True)},
-    check_cell=_check_cell,
-    cell_value=lambda theta: round(math.degrees(theta), 9),
-    text_row=_text_row,
-    doc_extras=lambda c: {"plain": bool(c.get("plain", False)),
-                          "open_hand": bool(c.get("open_hand", False)),
-                          "strike_offset_ms": c.get("strike_offset_ms", 0.0)},
-    map_title=lambda s, n, varied: (f"Cylinder catch rate, {n} trials, strike planned by "
-                                    f"{s.get('model', '?')}, vision {s.get('vision', '?')}"),
-    frame_name=lambda r: f"cylinder-theta{math.degrees(r.theta):g}-seed{r.seed}.png",
-    frame_title=lambda r, what: (f"theta = {math.degrees(r.theta):g} deg, {what}, "
-                                 f"{'caught' if r.caught else 'not caught'} (seed {r.seed})"),
-    referee=_REFEREE,
-)
