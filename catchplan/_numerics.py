@@ -1,6 +1,6 @@
 """Numerics that do not depend on the CPU: the same seed, the same record on any x86-64.
 
-A simulated catch amplifies last-bit differences (docs/design.md, "Determinism"), and two
+A simulated catch amplifies last-bit differences (docs/engines.md, "Simulator facts": determinism), and two
 libraries under numpy choose their code by the CPU they run on: OpenBLAS its kernels
 (``dot``, ``@``, ``lstsq`` sum in another order on an AVX-512 core than on an AVX2 one),
 numpy its SIMD loops (``exp``, ``sin`` and reductions above the x86-64-v2 baseline). Measured:

@@ -76,7 +76,7 @@ def command(target, alpha_text, model, sensitivity, delta_deg, columns_text, fmt
             alpha_text, "--alpha", low=-180.0, high=180.0, low_open=True, unit="deg")]
     p = load_params(preset, config, sets)
     if sensitivity:
-        _sensitivity(values, options["alphas"], p, model, delta_deg, fmt)
+        _sensitivity(tg.name, values, options["alphas"], p, model, delta_deg, fmt)
         return
     t = tg.table(values, p, model, **options)
     for n in t.notes:
@@ -93,7 +93,7 @@ SENS_COLUMNS = ["D_cm", "alpha_d_deg", "q1d_deg", "key", "unit", "value", "dq1d_
                 "one_sided", "window_deg", "window_ms"]
 
 
-def _sensitivity(Ds, alphas, p, model, delta_deg, fmt) -> None:
+def _sensitivity(target: str, Ds, alphas, p, model, delta_deg, fmt) -> None:
     from catchplan.ball import sensitivity as sens
 
     if not math.isfinite(delta_deg) or not 0.0 < delta_deg <= 45.0:
@@ -112,6 +112,6 @@ def _sensitivity(Ds, alphas, p, model, delta_deg, fmt) -> None:
     header = (f"model {model}, preset {p.preset}; dq1d/dp in deg per unit of p "
               f"({sens.method(model)}, implicit eq 13); window: the q1 range keeping U_alpha "
               f"within +-{delta_deg:g} deg, and as time at finger.speed")
-    out(format_rows(rows, fmt, SENS_COLUMNS, header, doc=envelope(model, p, target="ball",
+    out(format_rows(rows, fmt, SENS_COLUMNS, header, doc=envelope(model, p, target=target,
                                                                    delta_deg=delta_deg),
                     digits={"dq1d_dp_deg": 4, "value": 4, "window_deg": 3, "window_ms": 3}))

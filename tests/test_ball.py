@@ -4,7 +4,7 @@ import math
 
 import numpy as np
 import pytest
-from hypothesis import given, settings
+from hypothesis import assume, given, settings
 from hypothesis import strategies as st
 
 from catchplan import ball
@@ -123,8 +123,7 @@ def test_f_of_f_inverse_is_identity(p, D, u, model):
     alpha by ~1e-8 rad there (conditioning, not solver error).
     """
     brs = ball.branches(D, p, model)
-    if not brs:
-        return
+    assume(brs)  # a D with no reachable branch has nothing to invert
     br = brs[0]
     q = br.q1[0] + 1e-6 + u * (br.q1[-1] - br.q1[0] - 2e-6)
     a = float(ball.alpha(q, D, p, model))

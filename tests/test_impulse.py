@@ -8,7 +8,7 @@ import math
 
 import numpy as np
 import pytest
-from hypothesis import given, settings
+from hypothesis import assume, given, settings
 from hypothesis import strategies as st
 from scipy.integrate import solve_ivp
 
@@ -95,8 +95,7 @@ def _energy_change(K, c0, imp):
 def test_stronge_never_makes_energy(ktt, rho, knn, c_t, c_n, mu, e):
     Ktn = rho * math.sqrt(ktt * knn)  # K stays positive definite
     imp = impulse.solve(ktt, Ktn, knn, c_t, -c_n, mu, e, "stronge")
-    if not np.isfinite(imp.P_n):  # a jam: no impact to judge
-        return
+    assume(np.isfinite(imp.P_n))  # a jam: no impact to judge
     K = [[ktt, Ktn], [Ktn, knn]]
     assert _energy_change(K, (c_t, -c_n), imp) <= 1e-9 * (c_t**2 + c_n**2) * (1 / ktt + 1 / knn)
 

@@ -8,7 +8,7 @@ import math
 
 import numpy as np
 import pytest
-from hypothesis import given, settings
+from hypothesis import assume, given, settings
 from hypothesis import strategies as st
 
 from catchplan.cylinder import _small
@@ -77,8 +77,8 @@ def test_poly_roots_recover_the_roots_a_polynomial_was_built_from(roots, lead):
     near-double root has sqrt(eps)-size error), or refused (None) for the eigenvalues."""
     spread = min((abs(a - b) for i, a in enumerate(roots) for b in roots[i + 1:]), default=1.0)
     got = _small.poly_roots(_from_roots(roots, lead))
-    if got is None:
-        return  # the caller asks the companion matrix; the next test checks it rarely happens
+    # refused: the caller asks the companion matrix; the next test checks it rarely happens
+    assume(got is not None)
     _match(got, roots, 1e-6 if spread > 1e-3 else 1e-3)
 
 

@@ -234,7 +234,7 @@ def urdf(spec: HandSpec, palm_tiles_x: int = 1) -> str:
     collision as that many strips across x (:func:`palm_tiles`, the palm's whole depth in
     y; the same surface, its visual and inertia unchanged): Bullet then finds a contact
     point per strip a level body lands on in the first step, instead of one for the whole
-    box (docs/design.md, "Simulator facts")."""
+    box (docs/engines.md, "Simulator facts")."""
     refuse_armature(spec)
     px, py, pz = palm_size(spec)
     box = f'<box size="{_fmt(px)} {_fmt(py)} {_fmt(pz)}"/>'

@@ -1,6 +1,6 @@
 r"""The ball knock of the paper's section III-B, derived with sympy from its premises.
 
-Premises, in the paper's frames (docs/design.md, "Frames"):
+Premises, in the paper's frames (docs/design.md, "Conventions"):
 
 * eq 6 -- momentum along the contact normal and along the tangent (the friction impulse
   :math:`\mu\int N dt`), and Newton's restitution on the normal velocity, with a finite

@@ -1,5 +1,5 @@
 """A level cylinder landing on the palm: pybullet spins it, MuJoCo does not
-(docs/design.md, "Simulator facts"; ``experiments/cylinder_landing.py``).
+(docs/engines.md, "Simulator facts"; ``experiments/cylinder_landing.py``).
 
 Bullet reports one contact point in the first step that touches, and the whole landing's
 impulse acts there, off the cylinder's centre: it leaves tipping about the horizontal

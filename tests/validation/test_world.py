@@ -1,5 +1,5 @@
 """The simulator's hand and contact pairs do what the model assumes
-(docs/design.md, "Simulator facts")."""
+(docs/engines.md, "Simulator facts")."""
 
 import math
 

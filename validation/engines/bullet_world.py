@@ -1,8 +1,8 @@
 """The pybullet engine of :class:`.world.World`: settings that keep restitution, the hand, the targets.
 
 One :class:`BulletWorld` per trial: it is built from nothing (``resetSimulation`` and a fresh
-load), so that a seed gives the same record every time (docs/design.md: determinism holds
-after a rebuild, not after ``restoreState``).
+load), so that a seed gives the same record every time (docs/engines.md, "Simulator
+facts": determinism holds after a rebuild, not after ``restoreState``).
 
 Time: physics advances in ``substeps`` explicit steps of TICK / substeps each
 (``stepSimulation`` called that many times, ``numSubSteps`` left at 0). That keeps a
