@@ -34,7 +34,7 @@ def episode(run):
     """Wall seconds per simulated second of ``run()``, and of that inside Bullet's
     ``stepSimulation`` (the simulated time is the ticks stepped, as bench_episode.rtf counts them)."""
     inside, ticks = [0.0], [0]
-    physics_step, step = World._physics_step, World.step
+    physics_step, step = World.physics_step, World.step
 
     def timed(self):
         t0 = time.perf_counter()
@@ -45,13 +45,13 @@ def episode(run):
         ticks[0] += 1
         return step(self, *a, **k)
 
-    World._physics_step, World.step = timed, counted
+    World.physics_step, World.step = timed, counted
     try:
         t0 = time.perf_counter()
         run()
         wall = time.perf_counter() - t0
     finally:
-        World._physics_step, World.step = physics_step, step
+        World.physics_step, World.step = physics_step, step
     sim = ticks[0] * TICK
     return wall / sim, inside[0] / sim
 

@@ -35,11 +35,22 @@ class Range:
 class Axis:
     """The quantity a target's tables, validations and sweeps run over.
 
-    ``key`` names it in JSON and sweep cells (with its unit, ``D_cm``), ``flag`` on the
-    command line (``--D``); values on the command line are in ``unit`` (cm or deg) and
-    :meth:`to_si` makes them SI. ``table`` is the range a design table takes, ``simulated``
-    the range a simulator command takes; ``paper`` is the paper's range (marked in maps);
-    the defaults are those of ``table``, ``validate`` and ``sweep``.
+    Parameters
+    ----------
+    key : str
+        Its name in JSON and sweep cells, with its unit (``D_cm``, ``theta_deg``).
+    flag : str
+        Its command-line option (``--D``).
+    unit : {"cm", "deg"}
+        The unit of command-line values; :meth:`to_si` makes them SI (m, rad).
+    description : str
+        What it is, for help texts.
+    table, simulated : Range
+        The ranges a design table and a simulator command take.
+    paper : tuple of float
+        The paper's range, marked in maps.
+    table_default, validate_default, sweep_default, design_default, referee_default : str
+        Each command's default list (``2,4,6,8``, ``start:stop:step``).
     """
 
     key: str
@@ -73,12 +84,28 @@ class Axis:
 
 @dataclass(frozen=True)
 class Target:
-    """One kind of catch, as the analytic core knows it.
+    """One kind of catch, as the analytic core knows it; its simulator side is the
+    :class:`catchplan.validation.targets.base.SimTarget` of the same name.
 
-    ``table(values, p, model, **options)`` gives the design table for axis values in SI
-    (None: the target's default), with the options named in ``table_options`` (the ball's
-    ``alphas``); ``table_columns(models)`` its text columns and ``table_digits`` their
-    precision.
+    Parameters
+    ----------
+    name, description : str
+        Its registered name and what it is.
+    axis : Axis
+        The quantity its tables, validations and sweeps run over.
+    models : Registry
+        Its impact models; ``default_model`` the one every command uses unless told.
+    table : callable
+        ``table(values, p, model, **options) -> Table``: the design table at axis values in
+        SI (None: the default), with the options named in ``table_options`` (the ball's
+        ``alphas``).
+    table_columns : callable
+        ``table_columns(models) -> tuple of str``: the text table's columns;
+        ``table_digits`` and ``table_default_digits`` their precision.
+    table_header : str
+        The text table's first line.
+    sensitivity : bool
+        Whether dq1d/dp is derived (``table --sensitivity``).
     """
 
     name: str

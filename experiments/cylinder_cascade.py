@@ -80,7 +80,7 @@ import numpy as np  # noqa: E402  (after catchplan)
 
 #: The code's own functions, kept before the probe wraps them.
 INIT, STEP, PHYSICS = (cyl.CylinderEpisode.__init__, world.World.step,
-                       bullet_world.BulletWorld._physics_step)
+                       bullet_world.BulletWorld.physics_step)
 PREDICT = cyl.predict
 
 
@@ -124,7 +124,7 @@ def _install() -> None:
 
     cyl.CylinderEpisode.__init__ = init
     world.World.step = step
-    bullet_world.BulletWorld._physics_step = physics
+    bullet_world.BulletWorld.physics_step = physics
 
 
 def bullet_impacts(ep, h: float) -> list[dict]:
@@ -187,18 +187,7 @@ def run(theta_deg: float, seed: int, frozen: bool, engine: str = "pybullet") -> 
 
 def _frozen(args, inv) -> float:
     """The cascade with each contact's elevation held at its first touch's."""
-    advance = cascade._Sequence.advance
-
-    def held(self, dt):
-        keep = list(self.phi)
-        advance(self, dt)
-        self.phi = keep
-
-    cascade._Sequence.advance = held
-    try:
-        return cascade.cascade_solve(*args, inv_m_finger=inv).omega
-    finally:
-        cascade._Sequence.advance = advance
+    return cascade.cascade_solve(*args, inv_m_finger=inv, frozen=True).omega
 
 
 def from_log(log: Path) -> str:

@@ -91,7 +91,7 @@ def drop(job: tuple[str, float, float]) -> dict:
                               (0.0, 0.0, -SPEED)))
         first, points = None, None
         for k in range(400 * w.substeps):
-            w._physics_step()  # one sub-step
+            w.physics_step()  # one sub-step
             v = w.body_state(body)[2]
             if first is None and v[2] > -SPEED + 0.05:  # the first sub-step that touched
                 first = k
@@ -109,7 +109,7 @@ def replay(job: tuple[str, int, dict]) -> dict:
     """One logged trial replayed, the tipping spin read the tick after the first palm touch
     (part ``trials``)."""
     engine, index, line = job
-    judge = episode._judge_tick
+    judge = episode.judge_tick
     seen: dict = {}
 
     def judge_tick(ep, world, body, touches, state, hold):
@@ -118,11 +118,11 @@ def replay(job: tuple[str, int, dict]) -> dict:
             seen["t_ms"] = round(world.t * 1e3, 3)
         return judge(ep, world, body, touches, state, hold)
 
-    episode._judge_tick = judge_tick
+    episode.judge_tick = judge_tick
     try:
         rec = sweep.replay(line)
     finally:
-        episode._judge_tick = judge
+        episode.judge_tick = judge
     old = line["record"]
     return {"engine": engine, "line": index + 1, "cell": line["cell"], "trial": line["trial"],
             "caught": rec["caught"], "reason": rec["reason"],

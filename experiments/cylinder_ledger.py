@@ -50,8 +50,8 @@ import numpy as np  # noqa: E402  (after catchplan)
 
 #: The code's own functions, kept before the probe wraps them.
 INIT, AFTER, FIRST = (cyl.CylinderEpisode.__init__, cyl.CylinderEpisode.after_step,
-                      cyl.CylinderEpisode._first_touches)
-TOUCHING, STRIKE = bullet_world.BulletWorld._touching, cyl_contact._strike
+                      cyl.CylinderEpisode.first_touches)
+TOUCHING, STRIKE = bullet_world.BulletWorld.touching, cyl_contact.make_strike
 
 
 class Probe:
@@ -103,10 +103,10 @@ def _install() -> None:
         return STRIKE(b, basis, flat, mass, mu)
 
     cyl.CylinderEpisode.__init__ = init
-    cyl.CylinderEpisode._first_touches = first
+    cyl.CylinderEpisode.first_touches = first
     cyl.CylinderEpisode.after_step = after
-    bullet_world.BulletWorld._touching = touching
-    cyl_contact._strike = strike
+    bullet_world.BulletWorld.touching = touching
+    cyl_contact.make_strike = strike
 
 
 def _coulomb(theta, p_sim, v1, v2, fall, elevation) -> dict:

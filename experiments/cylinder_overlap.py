@@ -45,9 +45,9 @@ from pathlib import Path
 
 # catchplan before numpy: it pins numpy's kernels (catchplan/_numerics.py)
 from catchplan.cylinder import compliant as C
-from catchplan.cylinder.contact import _bodies, contact_solve, sequential_solve
+from catchplan.cylinder.contact import bodies, contact_solve, sequential_solve
 from catchplan.cylinder.models import CYLINDER_MODELS, OVERLAP
-from catchplan.cylinder.strike import root_index, striker_chains, striker_mobility
+from catchplan.cylinder.strike import striker_mobility
 from catchplan.params import load
 from catchplan.validation import sweep
 from catchplan.validation.targets.cylinder import in_step, sim_params
@@ -71,24 +71,16 @@ def strikes() -> list[tuple[float, dict]]:
 
 def compliant_staggered(th, p, tips, fall, elevation, stagger, duration, servo) -> float:
     """``compliant``'s strike, the later contact starting ``stagger`` [s] after the other."""
-    c = p.cylinder
-    b = _bodies(th, p, tips, (0.0, 0.0, -fall), None, (0.0, 0.0), elevation)
-    chains = striker_chains(th, p)
-    w_s = 2.0 * math.pi * p.hand.servo_hz
-    st = [C._striker(chains[i][0], chains[i][1], root_index(i), np.asarray(tips[i], float),
-                     b.normals[i], b.rho[i], b.basis(i)[1:], c.mass, b.W, w_s) for i in b.active]
-    C._springs(st, c.e, duration)
-    start = {0: max(0.0, -stagger), 1: max(0.0, stagger)}
-    cyl = C._Cylinder(np.array([0.0, 0.0, -fall]), np.zeros(3), c.mass)
-    C._run(st, cyl, c.mu, p.hand.torque_limit if servo else 0.0, duration / C.STEPS,
-           [start[i] for i in b.active])
-    return float(-cyl.w[2])
+    starts = (max(0.0, -stagger), max(0.0, stagger))
+    return C.integrate(th, p, tips, (0.0, 0.0, -fall), None, elevation=elevation,
+                       duration=duration, torque_limit=None if servo else 0.0,
+                       starts=starts).omega
 
 
 def recontact(th, p, tips, fall, elevation, first, most: int = 20) -> float:
     """Two impacts in order, then each contact again while it approaches, until neither
     does (at most ``most`` impacts)."""
-    rho = _bodies(th, p, (None, None), (0.0, 0.0, 0.0), None, (0.0, 0.0), elevation).rho
+    rho = bodies(th, p, (None, None), (0.0, 0.0, 0.0), None, (0.0, 0.0), elevation).rho
     V, W = np.array([0.0, 0.0, -fall]), np.zeros(3)
     inv_m = 1.0 / p.finger.effective_mass
     i = first
@@ -97,7 +89,7 @@ def recontact(th, p, tips, fall, elevation, first, most: int = 20) -> float:
         s = contact_solve(th, p, alone, tuple(V + np.cross(W, rho[i])), elevation=elevation,
                           inv_m_finger=inv_m)
         V, W = V + s.v_G, W + s.w_G
-        nxt = [j for j in (1 - i, i) if _bodies(
+        nxt = [j for j in (1 - i, i) if bodies(
             th, p, [tips[0] if j == 0 else None, tips[1] if j == 1 else None],
             tuple(V + np.cross(W, rho[j])), None, (0.0, 0.0), elevation).active]
         if not nxt:

@@ -11,7 +11,7 @@ No gravity, no hand. For each case the cylinder's momentum change (Bullet's impu
 the contact's basis: normal, along the axis, round it) is set beside
 
 * the exact Coulomb impulse at the first touch's geometry (``catchplan.cylinder.contact.
-  _single_contact``: friction opposing the slip that remains after it, `coulomb`'s law),
+  single_contact``: friction opposing the slip that remains after it, `coulomb`'s law),
 * and the impulse with friction opposing the slip *before* it, on the cone (what Bullet's
   friction directions, taken from the relative velocity at the step's start, would give).
 
@@ -43,7 +43,7 @@ import sys
 
 # catchplan before numpy: it pins numpy's kernels (catchplan/_numerics.py)
 from catchplan.cylinder import contact as cyl_contact
-from catchplan.cylinder.contact import _single_contact, cylinder_block
+from catchplan.cylinder.contact import single_contact, cylinder_block
 from catchplan.params import load
 from catchplan.validation.engines.bullet_world import BulletWorld
 from catchplan.validation.targets.cylinder import sim_params
@@ -72,13 +72,13 @@ def bullet_impulse(p, phi: float, theta: float, fall: float, push: float, s: flo
         centre = G + s * ax + d * np.array([0.0, -math.cos(phi), math.sin(phi)])
         col = pb.createCollisionShape(pb.GEOM_SPHERE, radius=r_tip, physicsClientId=c)
         tip = pb.createMultiBody(TIP_MASS, col, -1, basePosition=centre.tolist(), physicsClientId=c)
-        w._hand_material(tip, -1)
+        w.hand_material(tip, -1)
         vt = push * np.array([math.sin(theta), math.cos(theta), 0.0])
         pb.resetBaseVelocity(tip, vt.tolist(), [0.0, 0.0, 0.0], physicsClientId=c)
         v0 = np.array(pb.getBaseVelocity(body, physicsClientId=c)[0])
         first, reported, h = None, np.zeros(3), 1e-3 / w.substeps
         for _ in range(400):
-            w._physics_step()
+            w.physics_step()
             cps = [cp for cp in pb.getContactPoints(bodyA=body, bodyB=tip, physicsClientId=c)
                    if cp[8] <= 0.0]
             for cp in cps:  # normal along contactNormalOnB; the friction as reported
@@ -106,7 +106,7 @@ def models(p, n, point, G, vt, ax, fall):
     W = np.outer(ax, ax) / cy.axial_inertia + (np.eye(3) - np.outer(ax, ax)) / cy.inertia
     K = B @ (cylinder_block(point - G, point - G, W, cy.mass) + np.eye(3) / TIP_MASS) @ B.T
     u = B @ (np.array([0.0, 0.0, -fall]) - vt)
-    exact = _single_contact(K, u, -cy.e * u[0], cy.mu)
+    exact = single_contact(K, u, -cy.e * u[0], cy.mu)
     # friction against the slip before: direction fixed, on the cone, normal from e
     d = -u[1:] / np.linalg.norm(u[1:])
     col = K @ np.array([1.0, cy.mu * d[0], cy.mu * d[1]])
@@ -123,7 +123,7 @@ def two_tips(theta: float, elevation, fall: float, push: float, rise: float = 0.
     p = sim_params(load(), theta)
     r_tip = p.hand.link_radius
     vs = (np.array([0.0, push, rise]), np.array([0.0, -push, rise]))
-    b = cyl_contact._bodies(theta, p, vs, (0.0, 0.0, -fall), None, (0.0, 0.0), elevation)
+    b = cyl_contact.bodies(theta, p, vs, (0.0, 0.0, -fall), None, (0.0, 0.0), elevation)
     model = cyl_contact.contact_solve(theta, p, vs, (0.0, 0.0, -fall), elevation=elevation,
                                       inv_m_finger=1.0 / TIP_MASS)
     with BulletWorld(p) as w:
@@ -138,12 +138,12 @@ def two_tips(theta: float, elevation, fall: float, push: float, rise: float = 0.
             col = pb.createCollisionShape(pb.GEOM_SPHERE, radius=r_tip, physicsClientId=c)
             tip = pb.createMultiBody(TIP_MASS, col, -1, basePosition=centre.tolist(),
                                      physicsClientId=c)
-            w._hand_material(tip, -1)
+            w.hand_material(tip, -1)
             pb.resetBaseVelocity(tip, v.tolist(), [0.0, 0.0, 0.0], physicsClientId=c)
             tips.append(tip)
         touched = [False, False]
         for _ in range(400):
-            w._physics_step()
+            w.physics_step()
             on = [any(cp[8] <= 0.0 for cp in pb.getContactPoints(bodyA=body, bodyB=tip,
                                                                   physicsClientId=c))
                   for tip in tips]

@@ -56,19 +56,19 @@ BASES = ("R_base", "L_base")
 #: How far a kick turns R_base [rad].
 KICK = math.radians(1.0)
 #: The code's own methods, kept before any variant replaces them.
-JUDGE_TICK, RESET_JOINTS = episode._judge_tick, World.reset_joints
+JUDGE_TICK, RESET_JOINTS = episode.judge_tick, World.reset_joints
 
 
 def _at_rest(variant: str, world, body) -> None:
     """What ``variant`` does at the tick the rest is judged."""
     if variant.endswith("-kick"):
         q, _ = world.joint_state(["R_base"])
-        world._set_joint("R_base", float(q[0]) + KICK)
+        world.set_joint("R_base", float(q[0]) + KICK)
     elif variant == "free-plane":
         pos, _, vel, ang = ([float(v) for v in a] for a in world.body_state(body))
         pos[1], vel[1], ang[0], ang[2] = 0.0, 0.0, 0.0, 0.0
         for name in BASES:
-            world._set_joint(name, 0.0)
+            world.set_joint(name, 0.0)
         world.set_body_state(body, pos, vel, ang)
 
 
@@ -76,11 +76,9 @@ def reset_before_the_fix(self, q: dict[str, float]) -> None:
     """``World.reset_joints`` before the fix: the joints put at ``q``, and the servo
     references of only those joints that had one already (no servo until a command names
     a joint, and none ever named R_base)."""
-    for name, v in q.items():
-        self._set_joint(name, v)
-        if name in self._ref:
-            self._ref[name] = ("goto", float(v), float(v), self.t)
-    self._plan = None
+    had = set(self.servoed())
+    RESET_JOINTS(self, q)
+    self.release([name for name in q if name not in had])
 
 
 def _install(variant: str) -> list[float]:
@@ -99,7 +97,7 @@ def _install(variant: str) -> list[float]:
         return go, new
 
     World.reset_joints = reset_joints
-    episode._judge_tick = judge_tick
+    episode.judge_tick = judge_tick
     return turn
 
 
@@ -109,7 +107,7 @@ def run(job: tuple[str, dict]) -> dict:
     try:
         rec = sweep.replay(line)
     finally:
-        World.reset_joints, episode._judge_tick = RESET_JOINTS, JUDGE_TICK
+        World.reset_joints, episode.judge_tick = RESET_JOINTS, JUDGE_TICK
     return {"record": rec, "R_base_deg_every_25ms": turn}
 
 

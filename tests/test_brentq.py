@@ -1,4 +1,4 @@
-"""catchplan._brentq: scipy's brentq written out in Python floats, checked against scipy
+"""catchplan.numerics.brentq: scipy's brentq written out in Python floats, checked against scipy
 itself (the same root to the bit and the same evaluations) and against known roots."""
 
 import catchplan  # noqa: F401  (before numpy: it pins numpy's kernels)
@@ -10,8 +10,8 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 from scipy.optimize import brentq as scipy_brentq
 
-from catchplan._brentq import brentq
-from catchplan.ball import compliant
+from catchplan.numerics.brentq import brentq
+from catchplan.numerics import kelvin_voigt
 
 
 def _outcome(solver, f, a, b, **kw):
@@ -61,11 +61,11 @@ def test_random_cubics_as_scipy(root, width, scale, skew):
 def test_the_compliant_models_damping_ratios_as_scipy():
     # e above about 0.21, where the bracket is (1e-12, 0.7) (every committed record's)
     for e in [0.22, 0.5, 0.693, 0.75, 0.9, 0.999]:
-        compliant.damping_ratio.cache_clear()
-        z, tau = compliant.damping_ratio(e)
-        want = scipy_brentq(lambda z: compliant._no_pull_end(z)[1] - e, 1e-12, 0.7, xtol=1e-15)
+        kelvin_voigt.damping_ratio.cache_clear()
+        z, tau = kelvin_voigt.damping_ratio(e)
+        want = scipy_brentq(lambda z: kelvin_voigt.no_pull_end(z)[1] - e, 1e-12, 0.7, xtol=1e-15)
         assert z == want
-        assert compliant._no_pull_end(z)[1] == pytest.approx(e, abs=1e-13)
+        assert kelvin_voigt.no_pull_end(z)[1] == pytest.approx(e, abs=1e-13)
 
 
 def test_known_root():

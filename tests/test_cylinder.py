@@ -127,7 +127,8 @@ def test_theta_at_90_is_rejected(p):
 
 
 def test_remembered_contact_impulse_is_the_computed_one_and_cannot_be_changed():
-    from catchplan.cylinder import _small, contact
+    from catchplan.cylinder import contact
+    from catchplan.numerics import small as _small
 
     rng = np.random.default_rng(3)
     contact.clear_caches()
@@ -136,7 +137,7 @@ def test_remembered_contact_impulse_is_the_computed_one_and_cannot_be_changed():
         K = A @ A.T + 3 * np.eye(3)  # an inverse inertia: symmetric positive definite
         w = rng.normal(size=3) - np.array([2.0, 0, 0])  # approaching
         b_n, mu = float(rng.uniform(0, 1)), float(rng.uniform(0.05, 1))
-        want = contact._single_contact(K, w, b_n, mu)
+        want = contact.single_contact(K, w, b_n, mu)
         args = (_small.rows(K), tuple(float(x) for x in w), b_n, mu)
         got = contact._contact_impulse_cached(*args)
         assert np.array(got).tobytes() == want.tobytes()
@@ -201,7 +202,7 @@ def test_slipping_impulse_from_the_quartic_equals_the_scan_to_1e9():
 
     slipping = 0
     for K, w, b_n, mu in _random_contacts(11, 400):
-        got = contact._single_contact(K, w, b_n, mu)
+        got = contact.single_contact(K, w, b_n, mu)
         with np.errstate(divide="ignore", invalid="ignore"):  # the scan crosses poles of jn
             want = _scan_reference(K, w, b_n, mu)
         assert np.max(np.abs(got - want)) <= 1e-9 * max(1.0, np.max(np.abs(want)))
@@ -215,7 +216,7 @@ def test_slipping_impulse_obeys_coulomb():
     from catchplan.cylinder import contact
 
     for K, w, b_n, mu in _random_contacts(12, 200):
-        J = contact._single_contact(K, w, b_n, mu)
+        J = contact.single_contact(K, w, b_n, mu)
         after = w + K @ J
         if J[0] > 0 and np.hypot(J[1], J[2]) > mu * J[0] * (1 - 1e-9):
             assert after[0] == pytest.approx(b_n, abs=1e-12)
@@ -229,10 +230,10 @@ def test_impulse_slope_equals_finite_differences():
 
     h = 1e-7
     for K, w, b_n, mu in _random_contacts(13, 150):
-        J = contact._single_contact(K, w, b_n, mu)
+        J = contact.single_contact(K, w, b_n, mu)
         slope = contact._impulse_slope(K, w, b_n, mu, J)
-        fd = np.column_stack([(contact._single_contact(K, w + h * e, b_n, mu)
-                               - contact._single_contact(K, w - h * e, b_n, mu)) / (2 * h)
+        fd = np.column_stack([(contact.single_contact(K, w + h * e, b_n, mu)
+                               - contact.single_contact(K, w - h * e, b_n, mu)) / (2 * h)
                               for e in np.eye(3)])
         assert np.max(np.abs(fd - slope)) <= 1e-5 * max(1.0, np.max(np.abs(slope)))
 
@@ -249,7 +250,7 @@ def test_newton_fixed_point_equals_the_quasi_newton_one():
         th = math.radians(rng.uniform(5, 55))
         v1 = np.array([0.0, rng.uniform(0.2, 4), rng.uniform(-1, 1)])
         v2 = np.array([0.0, -rng.uniform(0.2, 4), rng.uniform(-1, 1)])
-        b = contact._bodies(th, p, (v1, v2), (0.0, 0.0, -rng.uniform(0.5, 2.5)), None, (0.0, 0.0))
+        b = contact.bodies(th, p, (v1, v2), (0.0, 0.0, -rng.uniform(0.5, 2.5)), None, (0.0, 0.0))
         if len(b.active) < 2:
             continue
         K = contact._delassus(b, p.cylinder.mass, contact.finger_inverse_mass(p))
@@ -261,7 +262,7 @@ def test_newton_fixed_point_equals_the_quasi_newton_one():
 
         def sweep(flat):
             Jl = flat.reshape(2, 3)
-            return np.concatenate([contact._single_contact(
+            return np.concatenate([contact.single_contact(
                 Kl[(a, a)], ul[a] + Kl[(a, 1 - a)] @ Jl[1 - a], -p.cylinder.e * ul[a][0],
                 p.cylinder.mu) for a in range(2)])
 
@@ -378,6 +379,6 @@ def test_remembered_geometry_gives_the_cold_strike_to_the_bit_and_is_read_only()
         cold.append(solve(*case))
     warm = [solve(*case) for case in cases]
     assert warm == cold
-    b = contact._bodies(cases[0][0], p, (cases[0][1], None), (0.0, 0.0, -1.0), None, (0.0, 0.0))
+    b = contact.bodies(cases[0][0], p, (cases[0][1], None), (0.0, 0.0, -1.0), None, (0.0, 0.0))
     with pytest.raises(ValueError, match="read-only"):
         b.rho[0][0] = 1.0

@@ -1,4 +1,4 @@
-"""catchplan.cylinder._small: the strike's plain-float linear algebra and polynomial roots,
+"""catchplan.numerics.small: the strike's plain-float linear algebra and polynomial roots,
 checked against numpy's LAPACK solvers and against roots built in (known values)."""
 
 import catchplan  # noqa: F401  (before numpy: it pins numpy's kernels)
@@ -11,7 +11,7 @@ import pytest
 from hypothesis import assume, given, settings
 from hypothesis import strategies as st
 
-from catchplan.cylinder import _small
+from catchplan.numerics import small as _small
 
 
 @pytest.mark.parametrize("n", [1, 2, 3, 4, 6])

@@ -211,14 +211,14 @@ def run(p: Params, ep: Episode, rng: np.random.Generator, vision_mode: str = "re
             tally = ep.before_step(world)
             touches = world.step(watch=body, tally=tally)
             ep.after_step(world, t, touches, state)
-            go, hold = _judge_tick(ep, world, body, touches, state, hold)
+            go, hold = judge_tick(ep, world, body, touches, state, hold)
             if not go or (until_acted and ep.acted()):
                 break
             tick += 1
         return ep.record(world, body, feed, shots, hold)
 
 
-def _judge_tick(ep: Episode, world: World, body: int, touches, state,
+def judge_tick(ep: Episode, world: World, body: int, touches, state,
                 hold: HoldTest | None) -> tuple[bool, HoldTest | None]:
     """Start the judgement's clock, sample the window, judge the rest and start the hold
     test, or sample the hold test; (whether the trial goes on, the hold test)."""

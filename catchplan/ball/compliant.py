@@ -33,7 +33,6 @@ with the servo's torque, the model becomes ``routh`` (a test).
 
 from __future__ import annotations
 
-import functools
 import math
 from collections.abc import Sequence
 from dataclasses import dataclass
@@ -43,59 +42,13 @@ import numpy as np
 
 from .. import finger as _finger
 from .. import kinematics
-from .._brentq import brentq
 from .._generated import ball as _gball
 from .._generated import ball_tip as _gtip
+from ..numerics.kelvin_voigt import E_MIN, damping_ratio
 from .models import ARGS, BALL_MODELS, CONTACT_OUTPUTS, GENERATED_ARGS, OUTPUTS, NumericBallModel
 
 #: Integration steps per contact duration.
 STEPS = 200
-
-
-def _no_pull_end(zeta: float) -> tuple[float, float]:
-    r"""For :math:`\ddot x + 2\zeta\dot x + x = 0` from x = 0, :math:`\dot x = 1`: the
-    time at which :math:`x + 2\zeta\dot x` (the force) returns to 0, and :math:`-\dot x`
-    then (the restitution of a contact that cannot pull). Under-damped, critical
-    (:math:`\tau = 2`, :math:`e = e^{-2}`) and over-damped, where with
-    :math:`r_\pm = -\zeta \pm s`, :math:`s = \sqrt{\zeta^2 - 1}`, the force is 0 at
-    :math:`e^{2s\tau} = (1 + 2\zeta r_-)/(1 + 2\zeta r_+)`."""
-    if zeta < 1.0:
-        w = math.sqrt(1.0 - zeta * zeta)
-        tau = (math.pi - math.atan2(2.0 * zeta * w, 1.0 - 2.0 * zeta * zeta)) / w
-        xd = math.exp(-zeta * tau) * (math.cos(w * tau) - zeta / w * math.sin(w * tau))
-        return tau, -xd
-    if zeta == 1.0:
-        return 2.0, math.exp(-2.0)
-    s = math.sqrt(zeta * zeta - 1.0)
-    rp, rm = -zeta + s, -zeta - s
-    tau = math.log((1.0 + 2.0 * zeta * rm) / (1.0 + 2.0 * zeta * rp)) / (2.0 * s)
-    xd = (rp * math.exp(rp * tau) - rm * math.exp(rm * tau)) / (2.0 * s)
-    return tau, -xd
-
-
-#: The bracket of the damping ratio for e down to about 0.21 (every committed record's
-#: root is Brent's in it), and its continuation through critical damping for less.
-_ZETA_BRACKET, _ZETA_MAX = (1e-12, 0.7), 1e3
-#: The least restitution the no-pull contact is given: it reaches 0 only with infinite
-#: damping, so a smaller ``contact.e`` or ``cylinder.e`` (0 is allowed) is taken as this.
-E_MIN = 0.01
-
-
-@functools.lru_cache(maxsize=64)
-def damping_ratio(e: float) -> tuple[float, float]:
-    """The damping ratio whose no-pull contact rebounds with ``e`` (at least :data:`E_MIN`),
-    and that contact's duration in units of 1/omega_n (Brent on zeta,
-    :func:`.._brentq.brentq`: scipy's root without importing ``scipy.optimize``)."""
-    if e >= 1.0:
-        return 0.0, math.pi
-    e = max(e, E_MIN)
-    lo, hi = _ZETA_BRACKET
-    if e < _no_pull_end(hi)[1]:  # more damping than the usual bracket holds
-        lo, hi = hi, 2.0 * hi
-        while _no_pull_end(hi)[1] > e and hi < _ZETA_MAX:
-            lo, hi = hi, 2.0 * hi
-    z = brentq(lambda z: _no_pull_end(z)[1] - e, lo, hi, xtol=1e-15)
-    return z, _no_pull_end(z)[0]
 
 
 def _tip(q, base, l1, l2):

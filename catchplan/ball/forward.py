@@ -203,5 +203,23 @@ def valid(q1, D, p: Params, model: str = DEFAULT_BALL_MODEL) -> np.ndarray:
 
 
 def alpha(q1, D, p: Params, model: str = DEFAULT_BALL_MODEL, **arrays) -> np.ndarray:
-    """eq 12: U_alpha = f(q1, D) in (-pi, pi]; NaN where there is no valid contact."""
+    r"""eq 12: :math:`U_\alpha = f(q_1, D)` in :math:`(-\pi, \pi]`.
+
+    Parameters
+    ----------
+    q1, D : array_like
+        Root-joint angle at contact [rad] and drop offset [m]; they broadcast.
+    p : Params
+        The parameter set.
+    model : str
+        A registered ball impact model.
+    **arrays
+        Parameters given per element instead of from ``p`` (``mu=``, ``e=``, ...).
+
+    Returns
+    -------
+    numpy.ndarray
+        U_alpha [rad], the broadcast shape of ``q1`` and ``D``; NaN where there is no
+        valid contact.
+    """
     return knock(q1, D, p, model, **arrays).alpha

@@ -64,8 +64,25 @@ def _edges(q_in, q_out, D, p: Params, model: str) -> np.ndarray:
 
 def branches(D: float, p: Params, model: str = DEFAULT_BALL_MODEL,
              step: float = GRID_STEP) -> list[Branch]:
-    """The runs of valid contact over the joint range at one D [m] (computed once per
-    (D, parameters, model, step): a table and a plot ask for the same D many times)."""
+    """The runs of valid contact over the joint range at one D.
+
+    Parameters
+    ----------
+    D : float
+        The drop offset [m].
+    p : Params
+        The parameter set.
+    model : str
+        A registered ball impact model.
+    step : float
+        The grid step in q1 [rad] the validity is sampled at before its edges are bisected.
+
+    Returns
+    -------
+    list of Branch
+        Each run's q1 grid (shape (k,)) and U_alpha on it, ascending in q1. Computed once
+        per (D, parameters, model, step): a table and a plot ask for the same D many times.
+    """
     return list(branches_many([D], p, model, step)[0])
 
 
@@ -376,13 +393,54 @@ class Inverse:
 
 
 def q1d(alpha_d: float, D: float, p: Params, model: str = DEFAULT_BALL_MODEL) -> Inverse:
-    """eq 13: the root angle(s) q1 with f(q1, D) = alpha_d, within the joint range."""
+    r"""eq 13: the root angle(s) q1 with :math:`f(q_1, D) = \alpha_d`, within the joint range.
+
+    Parameters
+    ----------
+    alpha_d : float
+        The wanted direction U_alpha of the ball after the knock [rad] (0 horizontal toward
+        the hand centre, positive up).
+    D : float
+        The drop offset from the hand centre toward the knocking finger [m].
+    p : Params
+        The parameter set (the finger's ``finger.*``, the ball's, the pair's ``contact.*``).
+    model : str
+        A registered ball impact model (:data:`catchplan.ball.BALL_MODELS`).
+
+    Returns
+    -------
+    Inverse
+        ``q1d`` the lowest root [rad] (NaN where unreachable), ``roots`` every root
+        ascending, ``alpha_ranges`` the reachable U_alpha intervals at this D.
+
+    Examples
+    --------
+    >>> import math
+    >>> from catchplan import ball, params
+    >>> round(math.degrees(ball.q1d(0.0, 0.04, params.load(), "paper").q1d), 1)
+    -37.4
+    """
     return q1d_cells([(alpha_d, D)], p, model)[0]
 
 
 def q1d_cells(cells, p: Params, model: str = DEFAULT_BALL_MODEL) -> list[Inverse]:
-    """:func:`q1d` for each (alpha_d [rad], D [m]) of ``cells``: every bracket of every
-    cell solved in one call (elementwise: each root is the one found alone)."""
+    """:func:`q1d` for every cell at once.
+
+    Parameters
+    ----------
+    cells : sequence of (float, float)
+        (alpha_d [rad], D [m]) pairs, shape (n, 2).
+    p : Params
+        The parameter set.
+    model : str
+        A registered ball impact model.
+
+    Returns
+    -------
+    list of Inverse
+        One per cell, in order. Every bracket of every cell is solved in one vectorized
+        call; each root is the one the cell gives alone (the solve is elementwise).
+    """
     cells = [(float(a), float(d)) for a, d in cells]
     distinct = sorted({d for _, d in cells})
     brs = dict(zip(distinct, branches_many(distinct, p, model)))

@@ -81,8 +81,8 @@ class _Sequence:
     contact in play its tip centre's place across the axis (``q``) and elevation."""
 
     def __init__(self, th: float, p: Params, tips: Sequence[np.ndarray], fall: float,
-                 elevation: Sequence[float], fingers: dict):
-        self.th, self.p, self.fingers = th, p, fingers
+                 elevation: Sequence[float], fingers: dict, frozen: bool = False):
+        self.th, self.p, self.fingers, self.frozen = th, p, fingers, frozen
         self.tips = [np.asarray(v, float) for v in tips]
         self.Rr = p.cylinder.radius + p.finger.tip_radius
         _, _, inward, ax, _ = _frames(th, p, None, (0.0, 0.0), (0.0, 0.0))
@@ -135,7 +135,8 @@ class _Sequence:
             if q is not None:
                 q = q + self.relative(i) * dt
                 self.q[i] = q
-                self.phi[i] = math.atan2(float(q[1]), float(q[0]))
+                if not self.frozen:
+                    self.phi[i] = math.atan2(float(q[1]), float(q[0]))
 
     def next_closing(self) -> tuple[float, int | None]:
         """The time to the next contact's closing and which (inf, None: none closes)."""
@@ -150,9 +151,9 @@ class _Sequence:
 
 
 def _run(th: float, p: Params, tip_velocities: Sequence[np.ndarray], stagger: float,
-         fall: float, elevation, window: float, fingers: dict) -> _Sequence:
+         fall: float, elevation, window: float, fingers: dict, frozen: bool = False) -> _Sequence:
     """The strike's sequence of impacts, played out (see :func:`cascade_solve`)."""
-    st = _Sequence(th, p, tip_velocities, fall, elevation, fingers)
+    st = _Sequence(th, p, tip_velocities, fall, elevation, fingers, frozen)
     if stagger == 0.0:
         st.impact((0, 1))
         second, t_second = None, 0.0
@@ -177,7 +178,7 @@ def _run(th: float, p: Params, tip_velocities: Sequence[np.ndarray], stagger: fl
 
 def cascade_solve(theta: float, p: Params, tip_velocities: Sequence[np.ndarray], stagger: float,
                   fall: float, elevation=(0.0, 0.0), window: float = WINDOW,
-                  **fingers) -> Strike:
+                  frozen: bool = False, **fingers) -> Strike:
     r"""The strike as a sequence of impacts: F1 and F2's first touches ``stagger`` [s]
     apart (F2's minus F1's; 0: at once), then every contact that closes again within
     ``window`` of the later first touch (see the module docstring).
@@ -185,11 +186,12 @@ def cascade_solve(theta: float, p: Params, tip_velocities: Sequence[np.ndarray],
     ``tip_velocities``: F1's and F2's (x, y, z) [m/s], kept throughout; ``fall`` [m/s] the
     cylinder's fall speed before; ``elevation`` [rad] each contact's at its first touch;
     ``fingers``: ``inv_m_finger`` or ``finger_W`` as :func:`.contact.contact_solve` takes
-    them. Returns omega toward the grasp and each finger's impulses summed over its
-    impacts; ``mode`` is each finger's first impact's.
+    them; ``frozen`` holds each contact at its first touch's elevation (an experiment: what
+    the fall's turning of the contacts adds). Returns omega toward the grasp and each
+    finger's impulses summed over its impacts; ``mode`` is each finger's first impact's.
     """
     st = _run(abs(check_theta(theta)), p, tip_velocities, stagger, fall, elevation, window,
-              fingers)
+              fingers, frozen)
     return Strike("cascade", float(-st.W[2]), (st.impulse[0], st.impulse[1]),
                   (st.impulse_n[0], st.impulse_n[1]), st.V - np.array([0.0, 0.0, -fall]),
                   tuple(st.mode), st.W.copy())

@@ -40,10 +40,10 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from ..ball.compliant import damping_ratio
+from ..numerics.kelvin_voigt import damping_ratio
 from ..params import Params
-from ._small import rows
-from .contact import Strike, _bodies, _skew, cylinder_block, level_tips
+from ..numerics.small import rows
+from .contact import Strike, bodies, _skew, cylinder_block, level_tips
 from .geometry import check_theta
 from .models import CYLINDER_MODELS, CoulombModel, _no_strike
 from .strike import root_index, striker_chains
@@ -209,22 +209,30 @@ class _Contact:
 
 def integrate(theta: float, p: Params, tip_velocities: Sequence[np.ndarray | None],
               v_cyl=(0.0, 0.0, 0.0), D: float | None = None, chains=None,
-              elevation=(0.0, 0.0)) -> Strike:
+              elevation=(0.0, 0.0), duration: float | None = None,
+              torque_limit: float | None = None,
+              starts: tuple[float, float] | None = None) -> Strike:
     """The ``compliant`` strike: F1's and F2's tip velocities (x, y, z) [m/s] as they touch
     (None: that finger absent), the cylinder's velocity before (not spinning); the cylinder
     frame of docs/design.md. ``chains``: :func:`.strike.striker_chains` (found if not given);
-    ``elevation``: each contact's, as :func:`.contact.contact_solve` takes it."""
+    ``elevation``: each contact's, as :func:`.contact.contact_solve` takes it.
+    ``duration`` [s] and ``torque_limit`` [N m] default to ``cylinder.duration`` and
+    ``hand.torque_limit`` (0: no servo); ``starts`` [s], per finger, when its contact
+    begins (None: both at once, as every plan strikes)."""
     th = abs(check_theta(theta))
     c = p.cylinder
-    b = _bodies(th, p, tip_velocities, v_cyl, D, (0.0, 0.0), elevation)
+    duration = c.duration if duration is None else duration
+    lim = p.hand.torque_limit if torque_limit is None else torque_limit
+    b = bodies(th, p, tip_velocities, v_cyl, D, (0.0, 0.0), elevation)
     chains = striker_chains(th, p) if chains is None else chains
     w_s = 2.0 * math.pi * p.hand.servo_hz
     strikers = {i: _striker(chains[i][0], chains[i][1], root_index(i),
                             np.asarray(tip_velocities[i], float), b.normals[i], b.rho[i],
                             b.basis(i)[1:], c.mass, b.W, w_s) for i in b.active}
     cyl = _Cylinder(np.asarray(v_cyl, float), np.zeros(3), c.mass)
-    _springs(list(strikers.values()), c.e, c.duration)
-    _run(list(strikers.values()), cyl, c.mu, p.hand.torque_limit, c.duration / STEPS)
+    _springs(list(strikers.values()), c.e, duration)
+    _run(list(strikers.values()), cyl, c.mu, lim, duration / STEPS,
+         None if starts is None else [starts[i] for i in strikers])
     P = [strikers[i].P if i in strikers else np.zeros(3) for i in (0, 1)]
     return Strike("compliant", float(-cyl.w[2]),
                   (float(np.linalg.norm(P[0])), float(np.linalg.norm(P[1]))),

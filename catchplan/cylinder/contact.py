@@ -5,7 +5,7 @@ and vertical) opposing the contact point's full 3-D slip, sticking where the con
 the cylinder's six degrees of freedom (and so its rotation during the strike) coupling the
 two contacts through its inverse inertia. The two contacts are solved together as a small
 complementarity problem: each contact's exact Coulomb impulse given the other's
-(:func:`_single_contact`: none, sticking inside the cone, or slipping on the cone against
+(:func:`single_contact`: none, sticking inside the cone, or slipping on the cone against
 the slip that remains -- the slip direction a root of a quartic, :func:`_slip_directions`),
 and the common fixed point J = sweep(J) found by Newton's method with each contact's exact
 slope (:func:`_impulse_slope`). Both contacts are updated from the same previous
@@ -28,7 +28,7 @@ import numpy as np
 
 from ..errors import CatchplanError
 from ..params import Params
-from . import _small
+from ..numerics import small as _small
 from .geometry import check_theta, geometry, squeeze_angle
 
 
@@ -85,7 +85,7 @@ class _Bodies:
         return np.array([self.normals[i], self.ax, self.tz[i]])
 
 
-def _bodies(th, p, tip_velocities, v_cyl, D, g, elevation=(0.0, 0.0)) -> _Bodies:
+def bodies(th, p, tip_velocities, v_cyl, D, g, elevation=(0.0, 0.0)) -> _Bodies:
     W, rho, normals, ax, tz = _frames(th, p, D, tuple(float(x) for x in g),
                                       tuple(float(x) for x in elevation))
     active = [i for i, v in enumerate(tip_velocities) if v is not None]
@@ -251,7 +251,7 @@ def _fixed_point_fallback(sweep, flat: np.ndarray, scale: float) -> np.ndarray:
     raise RuntimeError("the cylinder strike's contact impulses did not converge")
 
 
-def _strike(b: _Bodies, basis: dict, flat, mass: float, mu: float) -> Strike:
+def make_strike(b: _Bodies, basis: dict, flat, mass: float, mu: float) -> Strike:
     """The strike's outcome from the contacts' impulses (their bases: ``basis[i]`` rows)."""
     flat = [float(x) for x in flat]
     dv = [0.0, 0.0, 0.0]
@@ -297,7 +297,7 @@ def contact_solve(theta: float, p: Params, tip_velocities: Sequence[np.ndarray |
     c = p.cylinder
     mu = c.mu if mu is None else mu
     e = c.e if e is None else e
-    b = _bodies(th, p, tip_velocities, v_cyl, D, g, elevation)
+    b = bodies(th, p, tip_velocities, v_cyl, D, g, elevation)
     if len(b.active) == 2 and inv_m_finger == 0 and finger_W is None and mu > 0:
         _refuse_jam(th, p, D, g, mu)
     if not b.active:
@@ -307,7 +307,7 @@ def contact_solve(theta: float, p: Params, tip_velocities: Sequence[np.ndarray |
                         tuple(float(x) for x in elevation), tuple(b.active),
                         float(inv_m_finger), fkey)
     ul = [_small.matvec3(basis[i], b.u0[i]) for i in b.active]
-    return _strike(b, basis, _fixed_point(Kl, ul, e, mu), c.mass, mu)
+    return make_strike(b, basis, _fixed_point(Kl, ul, e, mu), c.mass, mu)
 
 
 @functools.lru_cache(maxsize=512)
@@ -349,7 +349,7 @@ def sequential_solve(theta: float, p: Params, tip_velocities: Sequence[np.ndarra
     alone: list = [None, None]
     alone[first] = tip_velocities[first]
     s1 = contact_solve(th, p, alone, v_cyl, D=D, g=g, elevation=elevation, **fingers)
-    rho = _bodies(th, p, (None, None), v_cyl, D, g, elevation).rho[other]
+    rho = bodies(th, p, (None, None), v_cyl, D, g, elevation).rho[other]
     assert s1.w_G is not None
     v_point = np.asarray(v_cyl, float) + s1.v_G + np.cross(s1.w_G, rho)
     second: list = [None, None]
@@ -371,7 +371,7 @@ def clear_caches() -> None:
         f.cache_clear()
 
 
-def _single_contact(K: np.ndarray, w: np.ndarray, b_n: float, mu: float) -> np.ndarray:
+def single_contact(K: np.ndarray, w: np.ndarray, b_n: float, mu: float) -> np.ndarray:
     """Exact Coulomb impulse at one contact, in its basis (n, t1, t2).
 
     ``K`` is the contact's 3x3 inverse inertia, ``w`` its relative velocity before this
@@ -385,7 +385,7 @@ def _single_contact(K: np.ndarray, w: np.ndarray, b_n: float, mu: float) -> np.n
 
 
 def _contact_impulse(k: tuple, v: tuple, b_n: float, mu: float) -> tuple[float, float, float]:
-    """:func:`_single_contact` in plain floats: ``k`` rows, ``v`` and the impulse tuples."""
+    """:func:`single_contact` in plain floats: ``k`` rows, ``v`` and the impulse tuples."""
     if v[0] >= b_n:
         return (0.0, 0.0, 0.0)
     approach = b_n - v[0]
@@ -417,7 +417,7 @@ _contact_impulse_cached = functools.lru_cache(maxsize=4096)(_contact_impulse)
 
 def _impulse_slope(K: np.ndarray, w: np.ndarray, b_n: float, mu: float,
                    J: np.ndarray) -> np.ndarray:
-    r"""dJ/dw (3x3) of :func:`_single_contact`'s impulse ``J`` at ``w``, in its mode.
+    r"""dJ/dw (3x3) of :func:`single_contact`'s impulse ``J`` at ``w``, in its mode.
 
     None: 0. Sticking: :math:`-K^{-1}`. Frictionless: the normal row only. Slipping
     (:math:`J = j_n (1, -\mu c, -\mu s)`): implicit differentiation of the two conditions

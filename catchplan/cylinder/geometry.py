@@ -45,7 +45,24 @@ class Geometry:
 
 
 def geometry(theta: float, p: Params, D: float | None = None, g=(0.0, 0.0)) -> Geometry:
-    """The contacts at axis angle ``theta`` [rad] with the centre G at ``g`` (x, y) [m]."""
+    r"""The contacts of F1 and F2 with the cylinder (eq 14's moment arms).
+
+    Parameters
+    ----------
+    theta : float
+        The axis angle [rad], :math:`|\theta| < \pi/2`.
+    p : Params
+        The parameter set.
+    D : float, optional
+        The distance between F1's and F2's lines [m] (``hand.finger_interval``).
+    g : tuple of float, shape (2,)
+        The centre G's offset (x, y) from the hand centre [m].
+
+    Returns
+    -------
+    Geometry
+        The arms a and b [m] along the axis from G to each contact, and the contact points.
+    """
     th = abs(check_theta(theta))
     c = p.cylinder
     D = p.hand.finger_interval if D is None else D

@@ -91,8 +91,30 @@ class Plan:
 
 
 def plan(theta: float, p: Params, model: str = DEFAULT_CYLINDER_MODEL) -> Plan:
-    """The strike that turns the cylinder from theta [rad] to 0 while it is in the hand's
-    reach, under ``model``; every model's omega for that same strike when asked."""
+    r"""The strike that turns the cylinder from theta to the grasp while it is in reach.
+
+    The needed spin is :math:`\omega = \theta / t_{reach}`, :math:`t_{reach}` the time the
+    falling cylinder spends within the fingers' reach (:func:`.reach.time_in_reach`); the
+    model's :meth:`~.models.CylinderImpactModel.turn` gives the impulse and the tip speed
+    that produce it (eq 14, 15).
+
+    Parameters
+    ----------
+    theta : float
+        The axis angle in the horizontal plane [rad], :math:`|\theta| < \pi/2`; negative
+        angles are the mirror image.
+    p : Params
+        The parameter set (``cylinder.*``, ``finger.*``, ``hand.finger_interval``).
+    model : str
+        A registered cylinder impact model (:data:`catchplan.cylinder.CYLINDER_MODELS`).
+
+    Returns
+    -------
+    Plan
+        The geometry, the needed omega [rad/s], the impulse per finger [N s], the tip speed
+        [m/s] and whether it is within the finger's (``feasible``); every model's omega for
+        that same strike when asked (:meth:`Plan.omega_at`).
+    """
     th = abs(check_theta(theta))
     m = CYLINDER_MODELS.get(model)
     geo = geometry(th, p)

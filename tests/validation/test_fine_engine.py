@@ -94,7 +94,7 @@ def test_the_knocks_direction_is_read_with_the_flights_gravity_taken_out(monkeyp
     import numpy as np
 
     seen: dict = {}
-    touching, step = BulletWorld._touching, BulletWorld._physics_step
+    touching, step = BulletWorld.touching, BulletWorld.physics_step
 
     def watch(self, body):
         seen.setdefault("body", body)
@@ -110,8 +110,8 @@ def test_the_knocks_direction_is_read_with_the_flights_gravity_taken_out(monkeyp
         if np.linalg.norm(v1 - v0) > 0.5:  # the knock's impulse, not a sub-step's gravity
             seen["alpha"] = math.degrees(math.atan2(v1[2], v1[0]))
 
-    monkeypatch.setattr(BulletWorld, "_touching", watch)
-    monkeypatch.setattr(BulletWorld, "_physics_step", probe)
+    monkeypatch.setattr(BulletWorld, "touching", watch)
+    monkeypatch.setattr(BulletWorld, "physics_step", probe)
     row = _knock("pybullet-fine")
     probed = seen["alpha"]
     assert abs(row["alpha_knock_deg"] - probed) < 0.005

@@ -127,7 +127,7 @@ def test_the_no_pull_contact_rebounds_with_e_in_its_time():
     e = 0.21 the damping passes 0.7 and, below exp(-2), critical damping: over-damped."""
     from scipy.integrate import solve_ivp
 
-    from catchplan.ball.compliant import damping_ratio
+    from catchplan.numerics.kelvin_voigt import damping_ratio
 
     for e in (0.01, 0.05, 0.13, 0.15, 0.2, 0.3, 0.6925, 0.9):
         zeta, tau = damping_ratio(e)
@@ -143,7 +143,7 @@ def test_the_no_pull_contact_rebounds_with_e_in_its_time():
         textbook = -math.log(e) / math.sqrt(math.pi**2 + math.log(e) ** 2)
         assert zeta > textbook
     # e = 0 would need infinite damping: the least restitution given is E_MIN's
-    from catchplan.ball.compliant import E_MIN
+    from catchplan.numerics.kelvin_voigt import E_MIN
 
     assert damping_ratio(0.0) == damping_ratio(0.005) == damping_ratio(E_MIN)
 

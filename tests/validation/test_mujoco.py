@@ -270,7 +270,7 @@ def test_a_step_reports_its_contact_in_the_posture_it_began_in(engine):
         ball = w.add_body(ball_body(w.p, (0.5, 0.0, top + p.ball.radius + 0.0031), (0.0, 0.0, -3.0)))
         for _ in range(400):
             before = float(w.body_state(ball)[0][2]) - top - p.ball.radius
-            w._physics_step()
+            w.physics_step()
             after = float(w.body_state(ball)[0][2]) - top - p.ball.radius
             depths = _depths(w, ball, plate)
             if depths and min(depths) < 0:

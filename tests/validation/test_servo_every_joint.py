@@ -38,7 +38,7 @@ def _free_base(monkeypatch) -> None:
 
 def _turned_base_after(world, ticks: int) -> float:
     """R_base [deg] ``ticks`` ms after it is turned 1 deg off the posture."""
-    world._set_joint("R_base", math.radians(1.0))
+    world.set_joint("R_base", math.radians(1.0))
     for _ in range(ticks):
         world.step()
     return math.degrees(float(world.joint_state(["R_base"])[0][0]))

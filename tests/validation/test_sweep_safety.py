@@ -199,14 +199,14 @@ def test_only_out_of_reach_is_a_result_any_other_error_stops_the_sweep(tmp_path,
             return real("ball").run(p, trial)
 
     log = tmp_path / "a.jsonl"
-    monkeypatch.setattr(sweep, "sim_target", lambda name: Failing(Unreachable("alpha_d out")))
+    monkeypatch.setattr(sweep.jobs, "sim_target", lambda name: Failing(Unreachable("alpha_d out")))
     assert sweep.run(jobs, log) == 3
     lines, _ = sweep.read_log(log)
     assert [ln["record"].get("reachable", True) for ln in lines] == [True, False, True]
     assert lines[1]["record"]["reason"] == "alpha_d out"
 
     log2 = tmp_path / "b.jsonl"
-    monkeypatch.setattr(sweep, "sim_target", lambda name: Failing(ParamError("x=3 is out")))
+    monkeypatch.setattr(sweep.jobs, "sim_target", lambda name: Failing(ParamError("x=3 is out")))
     with pytest.raises(ParamError, match="x=3 is out"):
         sweep.run(jobs, log2)
     lines, good = sweep.read_log(log2)

@@ -70,7 +70,7 @@ def test_motor_torque_limit_is_the_stated_torque(world, p):
     numSubSteps the motor acted ~10x too strong; we step sub-steps ourselves)."""
     pb, c = world.pb, world.client
     for name, q in {"R_root": -1.0, "R_tip": math.pi / 2}.items():
-        world._set_joint(name, q)  # put there without our servo: pybullet's motor drives it
+        world.set_joint(name, q)  # put there without our servo: pybullet's motor drives it
     M = np.array(pb.calculateMassMatrix(world.hand, list(world.joint_state()[0]), physicsClientId=c))
     i = H.JOINTS.index("R_root")
     I_root = M[i, i]  # with the tip joint held still, the root joint feels M_ii

@@ -171,13 +171,13 @@ class BulletWorld(World):
         self._link_names = {v: k for k, v in self.link.items()}
         self.joint_indices = [self.joint[n] for n in hand_mod.JOINTS]
         for j in [-1, *self.joint_indices]:
-            self._hand_material(self.hand, j)
+            self.hand_material(self.hand, j)
         # release the default velocity motors, so that every joint is driven only by us
         pb.setJointMotorControlArray(self.hand, self.joint_indices, pb.VELOCITY_CONTROL,
                                      forces=[0.0] * len(self.joint_indices), physicsClientId=c)
         self._init_servo()
 
-    def _hand_material(self, body: int, link: int) -> None:
+    def hand_material(self, body: int, link: int) -> None:
         m = Materials()
         self.pb.changeDynamics(body, link, restitution=m.restitution, lateralFriction=m.friction,
                                rollingFriction=0.0, spinningFriction=0.0,
@@ -189,7 +189,7 @@ class BulletWorld(World):
         pb, c = self.pb, self.client
         col = pb.createCollisionShape(pb.GEOM_BOX, halfExtents=list(half_extents), physicsClientId=c)
         body = pb.createMultiBody(0.0, col, -1, basePosition=list(position), physicsClientId=c)
-        self._hand_material(body, -1)
+        self.hand_material(body, -1)
         return body
 
     def close(self) -> None:
@@ -247,7 +247,7 @@ class BulletWorld(World):
         st = self.pb.getJointStates(self.hand, idx, physicsClientId=self.client)
         return np.array([s[0] for s in st]), np.array([s[1] for s in st])
 
-    def _set_joint(self, name: str, q: float) -> None:
+    def set_joint(self, name: str, q: float) -> None:
         self.pb.resetJointState(self.hand, self.joint[name], q, 0.0, physicsClientId=self.client)
 
     def body_state(self, body: int):
@@ -280,7 +280,7 @@ class BulletWorld(World):
         self.pb.setJointMotorControlArray(self.hand, idx, self.pb.TORQUE_CONTROL,
                                           forces=tau.tolist(), physicsClientId=self.client)
 
-    def _physics_step(self) -> None:
+    def physics_step(self) -> None:
         self.pb.stepSimulation(physicsClientId=self.client)
 
     def step(self, watch: int | None = None,
@@ -299,7 +299,7 @@ class BulletWorld(World):
     def link_name(self, index: int) -> str:
         return "palm" if index == -1 else self._link_names[index]
 
-    def _touching(self, body: int) -> list[Touch]:
+    def touching(self, body: int) -> list[Touch]:
         """pybullet's contact points of ``body`` with the hand that touch: it also reports
         pairs that are only near (contactDistance > 0), which would detect a knock early.
         Its normal (``contactNormalOnB``) points from the hand (B) toward the target (A)."""

@@ -565,7 +565,7 @@ class MujocoWorld(World):
         return (np.array([d.qpos[self._qadr[n]] for n in names]),
                 np.array([d.qvel[self._vadr[n]] for n in names]))
 
-    def _set_joint(self, name: str, q: float) -> None:
+    def set_joint(self, name: str, q: float) -> None:
         self.data.qpos[self._qadr[name]] = q
         self.data.qvel[self._vadr[name]] = 0.0
         self.mj.mj_forward(self.model, self.data)
@@ -586,10 +586,10 @@ class MujocoWorld(World):
     def _apply_torques(self, plan: ServoPlan, tau: np.ndarray) -> None:
         self.data.qfrc_applied[self._addresses(plan)[1]] = tau
 
-    def _physics_step(self) -> None:
+    def physics_step(self) -> None:
         self.mj.mj_step(self.model, self.data)
 
-    def _touching(self, body: int) -> list[Touch]:
+    def touching(self, body: int) -> list[Touch]:
         """MuJoCo's contacts of the last step between ``body`` and the hand (the forces
         that acted in it): position on the target's surface, normal force, the normal
         turned to point from the hand into the target."""

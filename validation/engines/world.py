@@ -245,7 +245,7 @@ class World(abc.ABC):
         """Positions [rad] and velocities [rad/s] of the named joints."""
 
     @abc.abstractmethod
-    def _set_joint(self, name: str, q: float) -> None:
+    def set_joint(self, name: str, q: float) -> None:
         """Put one joint at ``q`` at rest."""
 
     @abc.abstractmethod
@@ -271,11 +271,11 @@ class World(abc.ABC):
         return self.joint_state(plan.names)
 
     @abc.abstractmethod
-    def _physics_step(self) -> None:
+    def physics_step(self) -> None:
         """One physics step of ``dt``."""
 
     @abc.abstractmethod
-    def _touching(self, body: int) -> list[Touch]:
+    def touching(self, body: int) -> list[Touch]:
         """The contacts of ``body`` with the hand that touch after the last physics step
         (:class:`Touch`, penetration <= 0)."""
 
@@ -313,8 +313,20 @@ class World(abc.ABC):
         otherwise swing free -- the knock's striker's base joint did, until the hold test
         turned the ball out of the plane)."""
         for name, v in q.items():
-            self._set_joint(name, v)
+            self.set_joint(name, v)
             self._ref[name] = ("goto", float(v), float(v), self.t)
+        self._plan = None
+
+    def servoed(self) -> list[str]:
+        """The joints that have a servo reference now, in the order they got one."""
+        return list(self._ref)
+
+    def release(self, names) -> None:
+        """Leave the joints ``names`` without a servo: they swing free until a command
+        names them (an experiment's; :meth:`reset_joints` servoes every joint it puts
+        anywhere)."""
+        for name in names:
+            self._ref.pop(name, None)
         self._plan = None
 
     def tip_velocity(self, finger: str) -> np.ndarray:
@@ -339,7 +351,7 @@ class World(abc.ABC):
 
     def contacts(self, body: int) -> list[Touch]:
         """Touching contacts of ``body`` with the hand (:class:`Touch`)."""
-        return self._touching(body)
+        return self.touching(body)
 
     def drive(self, targets: dict[str, float], velocities: dict[str, float] | None = None,
               at: float | None = None) -> None:
@@ -437,10 +449,10 @@ class World(abc.ABC):
                 if tally is not None and joints is None:
                     q, qd = self.joint_state()
                     joints = JointState(tuple(hand_mod.JOINTS), q, qd)
-                self._physics_step()
+                self.physics_step()
                 if watch is not None:
                     t = self.ticks * TICK + k * self.dt
-                    for touch in self._touching(watch):
+                    for touch in self.touching(watch):
                         touches.append((t, touch.link))
                         if tally is not None:
                             tally.add(touch, self.dt, joints)

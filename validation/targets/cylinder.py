@@ -308,7 +308,7 @@ class CylinderEpisode:
         return lg.tally if striking or not lg.both else None
 
     def after_step(self, world: World, t: float, touches, state) -> None:
-        self._first_touches(world, touches, state)
+        self.first_touches(world, touches, state)
         lg = self.log
         if lg.both and lg.omega_meas is None:
             if not any(name in self.strikers for _, name in touches):
@@ -324,7 +324,7 @@ class CylinderEpisode:
             if abs(math.degrees(th_now)) <= GRASP_TOLERANCE:
                 self.t_aligned = world.t - (end - SETTLE)
 
-    def _first_touches(self, world: World, touches, state) -> None:
+    def first_touches(self, world: World, touches, state) -> None:
         lg, rl = self.log, self.roles
         for tt, name in touches:
             i = self.strikers.get(name)

@@ -1,0 +1,191 @@
+"""A sweep's cells, their derived seeds and the jobs that run them.
+
+A *cell* is one value of the target's axis (the ball's ``D_cm``, the cylinder's
+``theta_deg``: :attr:`catchplan.targets.Target.axis`) and one value of every varied
+quantity (a parameter key such as ``vision.noise_px``, or one of the target's own
+quantities, :attr:`..targets.base.SimTarget.specials`). Trial ``i`` of a cell gets the seed
+``derive_seed(seed, cell, i)`` -- a function of the sweep's seed, the cell's own values and
+``i`` only -- so a cell's trials are the same whatever else the sweep holds, and the same
+whether they run in one process, in a pool or on a cluster. A :class:`Job` is one trial
+with its set-up; a log resumes only under the same set-up (:func:`same_setup`).
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import hashlib
+import itertools
+import json
+import math
+from collections.abc import Callable, Sequence
+from dataclasses import dataclass
+
+
+from catchplan import params as params_mod
+from catchplan.errors import CatchplanError
+from catchplan.params import Params
+from catchplan.targets import TARGETS
+
+from ..engines import DEFAULT_ENGINE, LEGACY_ENGINE
+
+
+#: The most trials one sweep plans (checked before any is allocated).
+MAX_TRIALS = 1_000_000
+
+
+#: The target of the logs written before a line's set-up named its target.
+LEGACY_TARGET = "ball"
+
+
+class SweepError(CatchplanError):
+    """A sweep that cannot run or resume as asked."""
+
+
+def cell_key(cell: dict) -> str:
+    """Canonical text of a cell (sorted keys, values rounded to 12 digits)."""
+    return json.dumps({k: round(float(v), 12) for k, v in sorted(cell.items())},
+                      sort_keys=True, separators=(",", ":"))
+
+
+def derive_seed(seed: int, cell: dict, trial: int) -> int:
+    """The seed of trial ``trial`` of ``cell`` in a sweep seeded ``seed`` (31 bits)."""
+    digest = hashlib.sha256(f"{int(seed)}|{cell_key(cell)}|{int(trial)}".encode()).digest()
+    return int.from_bytes(digest[:4], "little") & 0x7FFFFFFF
+
+
+def cells(Ds_cm: Sequence[float], vary: dict[str, Sequence[float]],
+          first: str = "D_cm") -> list[dict]:
+    """Every combination of the axis values (named ``first``: the target's axis key, in its
+    unit) and the varied values, that first."""
+    names = list(vary)
+    out = []
+    for D in Ds_cm:
+        for combo in itertools.product(*(vary[n] for n in names)):
+            out.append({first: float(D), **{n: float(v) for n, v in zip(names, combo)}})
+    return out
+
+
+@dataclass(frozen=True)
+class Job:
+    """One trial to run: everything a worker needs (picklable)."""
+
+    cell: dict
+    trial: int
+    seed: int
+    params: dict  # flat SI parameter values
+    preset: str
+    alpha_d: float
+    model: str
+    vision: str
+    target: str = LEGACY_TARGET
+    engine: str = LEGACY_ENGINE
+
+    def setup(self) -> dict:
+        """What must match for a log to be resumed: everything but the cell and trial."""
+        out = {"preset": self.preset, "alpha_d_deg": math.degrees(self.alpha_d),
+               "model": self.model, "vision": self.vision,
+               "params": {k: (str(v) if math.isinf(v) else v) for k, v in self.params.items()}}
+        if self.target != LEGACY_TARGET:  # such logs keep the set-up they were written with
+            out["target"] = self.target
+        if self.engine != LEGACY_ENGINE:  # likewise: logs from before the second engine
+            out["engine"] = self.engine
+        return out
+
+
+def sim_target(name: str):
+    """The simulator's side of target ``name`` (:data:`.targets.SIM_TARGETS`)."""
+    from ..targets import SIM_TARGETS
+
+    return SIM_TARGETS.get(name)
+
+
+def job_trial(job: Job):
+    """The parameters and the trial of a job: the set-up's parameters, the cell's varied
+    parameter keys over them, the target's own varied quantities in the trial."""
+    target = sim_target(job.target)
+    p = params_mod.load(job.preset, overrides=job.params)
+    own = (TARGETS.get(job.target).axis.key, *target.specials)
+    over = {k: v for k, v in job.cell.items() if k not in own}
+    if over:
+        p = p.replace(over, source="set", note="sweep cell")
+    return p, dataclasses.replace(target.from_cell(job.cell, job), engine=job.engine)
+
+
+def job_from_line(line: dict) -> Job:
+    """The job that wrote a log line (to replay it)."""
+    s = line["setup"]
+    params = {k: float(v) for k, v in s["params"].items()}
+    return Job(line["cell"], int(line["trial"]), int(line["seed"]), params, s["preset"],
+               math.radians(s["alpha_d_deg"]), s["model"], s["vision"], s.get("target", LEGACY_TARGET),
+               s.get("engine", LEGACY_ENGINE))
+
+
+def plan_jobs(p: Params, Ds_cm, vary, trials: int, seed: int, alpha_d: float, model: str,
+              vision: str, log: Sequence[dict] = (), target: str = LEGACY_TARGET,
+              per_value: Callable[[float], dict] | None = None,
+              engine: str = DEFAULT_ENGINE) -> list[Job]:
+    """The jobs of a sweep that the ``log`` lines do not already hold (``Ds_cm``: the
+    cylinder's axis angles [deg] for ``target="cylinder"``). ``per_value(value)`` adds a
+    strategy's own quantities to each cell at that axis value. Raises SweepError if the
+    log was made by a different set-up (target, parameters, model, alpha_d, vision, seed)."""
+    n = len(Ds_cm) * math.prod(len(v) for v in vary.values()) * trials
+    if n > MAX_TRIALS:
+        raise SweepError(f"the grid has {n} trials; at most {MAX_TRIALS} in one sweep (split it "
+                         f"into several logs)")
+    axis = TARGETS.get(target).axis.key
+    grid = cells(Ds_cm, vary, axis)
+    if per_value is not None:
+        grid = [{**c, **per_value(c[axis])} for c in grid]
+    return jobs_for_cells(p, grid, trials, seed, alpha_d, model, vision, log, target, engine)
+
+
+def jobs_for_cells(p: Params, grid: Sequence[dict], trials: int, seed: int, alpha_d: float,
+                   model: str, vision: str, log: Sequence[dict] = (),
+                   target: str = LEGACY_TARGET, engine: str = DEFAULT_ENGINE) -> list[Job]:
+    """The jobs of the cells ``grid`` (any cells, not only a product) that the ``log`` lines
+    do not already hold; SweepError if the log was made by a different set-up."""
+    flat = p.as_dict()
+    done = set()
+    for ln in log:
+        done.add((cell_key(ln["cell"]), int(ln["trial"])))
+    jobs = []
+    for cell in grid:
+        key = cell_key(cell)
+        for i in range(trials):
+            if (key, i) not in done:
+                jobs.append(Job(cell, i, derive_seed(seed, cell, i), flat, p.preset,
+                                alpha_d, model, vision, target, engine))
+    if log:
+        want = json.loads(json.dumps(Job({}, 0, 0, flat, p.preset, alpha_d, model, vision,
+                                         target, engine).setup()))
+        defaults = _preset_params(p.preset)
+        for n, ln in enumerate(log, 1):
+            if not same_setup(ln.get("setup"), want, defaults) \
+                    or ln["seed"] != derive_seed(seed, ln["cell"], ln["trial"]):
+                raise SweepError(f"line {n} of the log was written by a sweep with other "
+                                 f"parameters, target, model, alpha, vision, engine or seed; give a "
+                                 f"new --out file to start afresh")
+    return jobs
+
+
+def _preset_params(preset: str) -> dict:
+    """A preset's parameters as a log's set-up holds them."""
+    if preset not in params_mod.preset_names():
+        return {}
+    flat = params_mod.load(preset).as_dict()
+    return json.loads(json.dumps(Job({}, 0, 0, flat, preset, 0.0, "", "").setup()))["params"]
+
+
+def same_setup(got: dict | None, want: dict, defaults: dict | None = None) -> bool:
+    """Whether a log's set-up ``got`` is the set-up ``want``. A parameter key that did not
+    exist when the log was written counts as equal where ``want`` has it at its preset's
+    value (``defaults``; the log's trials were made with that value)."""
+    if not isinstance(got, dict) or not isinstance(got.get("params"), dict):
+        return False
+    if defaults is None:
+        defaults = _preset_params(want.get("preset", ""))
+    params = dict(got["params"])
+    for k, v in want["params"].items():
+        if k not in params and defaults.get(k) == v:
+            params[k] = v
+    return {**got, "params": params} == want

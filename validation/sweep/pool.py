@@ -1,0 +1,136 @@
+"""Running a sweep's jobs: serially, in a local process pool or on a Dask cluster, each
+finished trial appended to the log by this process alone.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import json
+import os
+from collections.abc import Callable
+from pathlib import Path
+
+
+from catchplan.errors import OutOfReach
+
+
+from . import jobs
+from .jobs import Job, SweepError, job_from_line, job_trial
+from .log import _json_default, read_log
+
+
+def _run_job(job: Job) -> dict:
+    """Run one trial (in whatever process) and return its log line as a dict."""
+    p, trial = job_trial(job)
+    try:
+        rec = jobs.sim_target(job.target).run(p, trial).to_json()
+    except OutOfReach as exc:  # an unreachable cell is a result; other errors are bad input
+        rec = {"seed": job.seed, "caught": False, "reachable": False, "reason": str(exc)}
+    from catchplan.versions import versions
+
+    return {"cell": job.cell, "trial": job.trial, "seed": job.seed, "record": rec,
+            "setup": job.setup(), "versions": versions()}
+
+
+def replay(line: dict, engine: str | None = None) -> dict:
+    """The record the job of a log line gives when it is run again now (compare it with
+    ``line["record"]`` by :func:`as_logged`: same seed, same set-up, same record), or in
+    another ``engine`` (an experiment: the same trial there)."""
+    job = job_from_line(line)
+    if engine is not None:
+        job = dataclasses.replace(job, engine=engine)
+    return _run_job(job)["record"]
+
+
+def run(jobs: list[Job], path: Path, workers: int = 1,
+        progress: Callable[[int, int, int], None] | None = None,
+        scheduler: str | None = None) -> int:
+    """Run ``jobs``, appending each finished trial to the log at ``path``; returns how many
+    were run. ``progress(done, total, caught)`` after each.
+
+    ``workers`` > 1 runs them in a local process pool; ``scheduler`` (an address such as
+    ``tcp://10.0.0.5:8786``) on a Dask distributed cluster (the optional extra
+    ``catchplan[dask]``). Either way only this process writes the log."""
+    client = None
+    if scheduler is not None:
+        try:
+            from distributed import Client
+            from distributed import as_completed as dask_completed
+        except ImportError:
+            raise SweepError("--scheduler needs Dask: pip install 'catchplan[dask]'") from None
+        try:
+            client = Client(scheduler, timeout="10s")
+        except (OSError, TimeoutError, ValueError) as exc:
+            raise SweepError(f"--scheduler {scheduler}: cannot connect ({exc})") from None
+    _, good = read_log(path)
+    with open(path, "ab") as fh:
+        if fh.tell() != good:  # drop a torn last line before appending
+            fh.truncate(good)
+            fh.seek(good)
+        done = caught = 0
+
+        def write(line: dict) -> None:
+            nonlocal done, caught
+            fh.write((json.dumps(line, allow_nan=False, default=_json_default) + "\n").encode())
+            fh.flush()
+            os.fsync(fh.fileno())
+            done += 1
+            caught += bool(line["record"].get("caught"))
+            if progress is not None:
+                progress(done, len(jobs), caught)
+
+        if client is not None:
+            with client:
+                futures = client.map(_run_job, jobs, pure=False)
+                for f in dask_completed(futures):
+                    write(f.result())
+        elif workers <= 1:
+            for job in jobs:
+                write(_run_job(job))
+        else:
+            _run_pool(jobs, workers, write)
+    return done
+
+
+def _run_pool(jobs: list[Job], workers: int, write: Callable[[dict], None]) -> None:
+    """The jobs in a local pool of ``workers`` spawned processes. If this process is
+    interrupted (Ctrl-C, or SIGTERM, which the command line turns into the same), the
+    queued jobs are cancelled and the workers ended at once; if it is killed outright,
+    each worker ends with it (``_die_with_parent``)."""
+    import multiprocessing as mp
+    from concurrent.futures import ProcessPoolExecutor, as_completed
+
+    pool = ProcessPoolExecutor(max_workers=workers, mp_context=mp.get_context("spawn"),
+                               initializer=_die_with_parent)
+    try:
+        futures = [pool.submit(_run_job, j) for j in jobs]
+        for f in as_completed(futures):
+            write(f.result())
+    except BaseException:
+        procs = list((getattr(pool, "_processes", None) or {}).values())
+        pool.shutdown(wait=False, cancel_futures=True)
+        for proc in procs:
+            proc.terminate()
+        for proc in procs:
+            proc.join(5)
+        raise
+    pool.shutdown(wait=True)
+
+
+def _die_with_parent() -> None:
+    """In a pool worker: ask the kernel to end this process when its parent dies (Linux's
+    PR_SET_PDEATHSIG), so a SIGKILLed sweep leaves no worker running; elsewhere nothing."""
+    import ctypes
+    import multiprocessing as mp
+    import signal
+    import sys
+
+    if not sys.platform.startswith("linux"):
+        return
+    try:
+        ctypes.CDLL("libc.so.6", use_errno=True).prctl(1, int(signal.SIGTERM))  # PR_SET_PDEATHSIG
+    except OSError:
+        return
+    parent = mp.parent_process()
+    if parent is not None and os.getppid() != parent.pid:  # it died before the prctl
+        os._exit(1)
