@@ -78,7 +78,7 @@ def main(n=5):
     cams = vision.default_cameras()
     with World(p) as w:
         w.add_body(cylinder_body(w.p, (0.0245, -0.0325, 0.2), level_quaternion(w, math.radians(50.0))))
-        imgs = [vision.render(w.client, cam) for cam in cams]
+        imgs = [w.render(cam) for cam in cams]
     cyl = (c.radius, c.length)
     windows = search_windows(cams, imgs, cylinder=cyl)
     t_plain = per_call(lambda: vision.measure(cams, imgs, 0.0, windows=windows), 2000)

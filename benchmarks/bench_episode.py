@@ -78,8 +78,8 @@ def main():
     cams = vision.default_cameras()
     with World(p) as w:
         w.add_body(ball_body(w.p, (-0.06, 0.0, 0.2)))
-        imgs = [vision.render(w.client, c) for c in cams]
-        t_render = per_call(lambda: vision.render(w.client, cams[0]), 200)
+        imgs = [w.render(c) for c in cams]
+        t_render = per_call(lambda: w.render(cams[0]), 200)
     windows = search_windows(cams, imgs)
     t_pipe = per_call(lambda: vision.measure(cams, imgs, 0.0, windows=windows), 2000)
     t_full = per_call(lambda: vision.measure(cams, imgs, 0.0), 2000)

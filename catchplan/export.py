@@ -54,8 +54,6 @@ from .ball.models import GENERATED_ARGS
 from .errors import CatchplanError
 from .params import Params
 
-#: The outputs of the knock the C code needs, in this order.
-C_OUTPUTS = ("alpha", "radicand", "v_n", "u_n", "tip_x", "tip_y", "ball_y")
 #: Spacing [m] of the export-time table of runs over D.
 TABLE_STEP = 0.0005
 #: Root angles per run in the export-time table.
@@ -84,6 +82,19 @@ class RunTable:
 #: is solved numerically (W of the finger's chain, Routh's impulse space) and has no sympy
 #: expression to print.
 DEFAULT_EXPORT_MODEL = "coulomb"
+
+
+def exportable() -> list[str]:
+    """The ball models ``catchplan export`` can print: those whose C was printed from their
+    sympy derivation at code generation (``_generated/export_c.json``; no sympy import)."""
+    from ._generated import rendered
+
+    got = rendered("export_c.json")
+    if got is None:  # not rendered: the derivation says
+        from .derive import ball as B
+
+        return list(B.IMPACTS)
+    return sorted(got)
 
 
 #: The least widening [rad] of a cell's alpha bounds in :func:`reject_bounds` (3 deg).
@@ -156,36 +167,17 @@ def reject_bounds(rows, mids, margin: float = REJECT_MARGIN) -> tuple[np.ndarray
 
 
 def _knock_c(model: str) -> tuple[str, str]:
-    """:func:`knock_c`, as printed when the derivation was compiled
+    """:func:`catchplan.derive.c_code.knock_c`, as printed when the derivation was compiled
     (``catchplan/_generated/export_c.json``, proved fresh by a test), or printed now where
     that file lacks the model."""
     from ._generated import rendered
 
     got = (rendered("export_c.json") or {}).get(model)
-    return (got["knock"], got["alpha_d1"]) if got else knock_c(model)
+    if got:
+        return got["knock"], got["alpha_d1"]
+    from .derive.c_code import knock_c
 
-
-def knock_c(model: str) -> tuple[str, str]:
-    """The bodies of ``catchplan__knock`` (the knock's outputs :data:`C_OUTPUTS`) and
-    ``catchplan__alpha_d1`` (the raw U_alpha and its derivative in q1, for Newton's steps),
-    from q1, D and the constants, printed from the sympy derivation (a few seconds)."""
-    import sympy as sp
-    from sympy.printing.c import C99CodePrinter
-
-    from .derive import ball as B
-
-    exprs = B.knock(model)
-    plain = {s: sp.Symbol(n) for s, n in zip(B.ARGS, B.ARG_NAMES)}
-    pr = C99CodePrinter()
-
-    def body(items: list) -> str:
-        reps, reduced = sp.cse([sp.sympify(e).xreplace(plain) for e in items],
-                               symbols=sp.numbered_symbols("x"))
-        lines = [f"    const double {s} = {pr.doprint(e)};" for s, e in reps]
-        return "\n".join(lines + [f"    out[{i}] = {pr.doprint(e)};" for i, e in enumerate(reduced)])
-
-    derivative = B.sensitivity(model)["dalpha_dq1"]
-    return body([exprs[k] for k in C_OUTPUTS]), body([exprs["alpha"], derivative])
+    return knock_c(model)
 
 
 def _constants(p: Params) -> tuple[str, str]:
@@ -215,6 +207,10 @@ def c_header(p: Params, model: str, provenance: str = "") -> str:
     if model not in B.IMPACTS:
         raise CatchplanError(f"--model {model} cannot be exported: the C is printed from a "
                              f"sympy derivation, which only {', '.join(B.IMPACTS)} have")
+    if inverse.reachable_D(p, model) is None:
+        raise CatchplanError(f"under these parameters the finger reaches the ball at no D "
+                             f"(model {model}): the header would answer unreachable "
+                             f"everywhere; see `catchplan table`")
     t = run_table(p, model)
     f = p.finger
     n = max(int(math.ceil((f.q1_max - f.q1_min) / inverse.GRID_STEP)), 2) + 1

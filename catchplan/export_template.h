@@ -6,12 +6,14 @@
  *
  *   double catchplan_alpha(double q1_rad, double D_m);
  *       U_alpha in (-pi, pi] after a knock at root angle q1 with the ball falling D from
- *       the hand centre; NaN where the fingertip does not meet the ball.
+ *       the hand centre; NaN where the fingertip does not meet the ball (or D < 0).
  *   int catchplan_q1d(double alpha_d_rad, double D_m, double *q1d_rad);
  *       the lowest root angle in the joint range giving alpha_d (what `catchplan table`
  *       reports): CATCHPLAN_OK and *q1d_rad set; CATCHPLAN_UNREACHABLE where no q1 gives
- *       it; CATCHPLAN_BAD_INPUT for a non-finite argument. No heap allocation; bounded
- *       loops. Where the table's fast ways do not settle it (several roots, an alpha_d
+ *       it; CATCHPLAN_BAD_INPUT for a non-finite argument, a negative D or a null
+ *       pointer. No heap allocation; bounded loops for every input, DBL_MAX included.
+ *   Every function is static inline: the header may be included in any number of
+ *   translation units of one program (each holds its own copy of the tables). Where the table's fast ways do not settle it (several roots, an alpha_d
  *       near the edge of reach) it scans the joint range, keeping 8 bytes per grid point
  *       on the stack: @STACK@ bytes here.
  */
@@ -181,7 +183,7 @@ static inline double catchplan__edge(double q_in, double q_out, double D) {
  * catchplan.ball.inverse.branches and .brackets: alpha unwrapped along the run, the targets
  * within its range, a zero at a point or a change of sign between two. 1 and [*lo, *hi]
  * if there is one. Two passes: the range, then the brackets. */
-static int catchplan__run_bracket(int s, int e, const double *av, double D, double alpha_d,
+static inline int catchplan__run_bracket(int s, int e, const double *av, double D, double alpha_d,
                                   double *lo, double *hi) {
     const int n = e - s + 1 + (s > 0) + (e < CATCHPLAN__NGRID - 1);
     double amin = 0.0, amax = 0.0, targets[8], prev_g[8];
@@ -240,7 +242,7 @@ static int catchplan__run_bracket(int s, int e, const double *av, double D, doub
 
 /* The full way: every run of valid contact on the grid, lowest bracket first (U_alpha at
  * each grid point evaluated once, kept on the stack for the runs' two passes). */
-static int catchplan__q1d_full(double alpha_d, double D, double *q1d) {
+static inline int catchplan__q1d_full(double alpha_d, double D, double *q1d) {
     double av[CATCHPLAN__NGRID];
     int s = -1;
     for (int i = 0; i <= CATCHPLAN__NGRID; ++i) {
@@ -261,7 +263,7 @@ static int catchplan__q1d_full(double alpha_d, double D, double *q1d) {
 
 /* At table row j: how many times U_alpha passes alpha_d + 2 pi k along the tabulated runs
  * (-1: unknown), and the lowest passage's run and root angle (linear between samples). */
-static int catchplan__passages(int j, double alpha_d, int *run, double *q) {
+static inline int catchplan__passages(int j, double alpha_d, int *run, double *q) {
     int c = catchplan__t_count[j], n = 0;
     if (c > CATCHPLAN__TW) return -1;
     *q = INFINITY;
@@ -296,10 +298,12 @@ static int catchplan__passages(int j, double alpha_d, int *run, double *q) {
 /* The fast way: where the two tabulated D around D each have exactly one passage, in the
  * same run, the root lies near the one interpolated between them; it is bracketed there
  * and checked (valid ends, a true change of sign). Anything else: the full way. */
-static int catchplan__q1d_fast(double alpha_d, double D, double *q1d) {
+static inline int catchplan__q1d_fast(double alpha_d, double D, double *q1d) {
     double x = (D - CATCHPLAN__TD0) / CATCHPLAN__TSTEP;
+    /* the cell index is taken only where it fits the table (an int cast of a huge x is
+     * undefined behaviour) */
+    if (!(x >= 0.0) || !(x < (double)(CATCHPLAN__TN - 1))) return -1;
     int j = (int)floor(x);
-    if (j < 0 || j + 1 >= CATCHPLAN__TN) return -1;
     int ra = 0, rb = 0;
     double qa, qb;
     if (catchplan__passages(j, alpha_d, &ra, &qa) != 1) return -1;
@@ -326,21 +330,21 @@ static int catchplan__q1d_fast(double alpha_d, double D, double *q1d) {
  * alpha_d + 2 pi k within [lo, hi] (a cell with hi < lo claims nothing). */
 static inline int catchplan__outside(double alpha_d, double D) {
     double x = (D - CATCHPLAN__TD0) / CATCHPLAN__TSTEP;
-    if (!(x >= 0.0)) return 0;
+    if (!(x >= 0.0) || !(x < (double)(CATCHPLAN__TN - 1))) return 0;
     int j = (int)floor(x);
-    if (j + 1 >= CATCHPLAN__TN) return 0;
     double lo = catchplan__t_rlo[j], hi = catchplan__t_rhi[j];
     if (!(hi >= lo)) return 0;
     return ceil((lo - alpha_d) / CATCHPLAN__TWO_PI) > floor((hi - alpha_d) / CATCHPLAN__TWO_PI);
 }
 
-double catchplan_alpha(double q1_rad, double D_m) {
-    if (!isfinite(q1_rad) || !isfinite(D_m)) return NAN;
+static inline double catchplan_alpha(double q1_rad, double D_m) {
+    if (!isfinite(q1_rad) || !isfinite(D_m) || D_m < 0.0) return NAN;
     return catchplan__alpha_at(q1_rad, D_m);
 }
 
-int catchplan_q1d(double alpha_d_rad, double D_m, double *q1d_rad) {
-    if (!isfinite(alpha_d_rad) || !isfinite(D_m) || q1d_rad == 0) return CATCHPLAN_BAD_INPUT;
+static inline int catchplan_q1d(double alpha_d_rad, double D_m, double *q1d_rad) {
+    if (!isfinite(alpha_d_rad) || !isfinite(D_m) || D_m < 0.0 || q1d_rad == 0)
+        return CATCHPLAN_BAD_INPUT;
     double q;
     int rc = catchplan__q1d_fast(alpha_d_rad, D_m, &q);
     if (rc < 0 && catchplan__outside(alpha_d_rad, D_m)) rc = CATCHPLAN_UNREACHABLE;

@@ -37,6 +37,16 @@ HAND_ARGS = ("link_radius", "housing_mass", "housing_inertia", "root_link_mass",
              "tip_link_mass", "rotor_inertia", "rotor_armature")
 
 
+def simulated(p: Params) -> Params:
+    """``p`` with the simulated hand's fingertip: the design's ``finger.tip_radius`` (the
+    paper's point tip by default) set to the generated hand's link radius
+    (``hand.link_radius``), the one place the simulator's finger is derived from the
+    parameters. Each target adds what its own plan needs (the ball the effective mass along
+    the knock's normal, the cylinder the strikers' spacing)."""
+    return p.replace({"finger.tip_radius": p.hand.link_radius}, source="simulator",
+                     note="fingertip sphere of the generated hand")
+
+
 def hand_args(p: Params) -> dict[str, float]:
     """:data:`HAND_ARGS` from ``p.hand``."""
     return {name: float(getattr(p.hand, name)) for name in HAND_ARGS}

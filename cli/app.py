@@ -14,6 +14,8 @@ import click
 from catchplan import __version__
 from catchplan.errors import CatchplanError
 
+from .groups import OnceGroup
+
 
 def _one_line(msg: str) -> str:
     return "; ".join(line.strip() for line in str(msg).splitlines() if line.strip())
@@ -32,11 +34,18 @@ def _sigterm_as_interrupt() -> None:
         signal.signal(signal.SIGTERM, interrupt)
 
 
-class CatchplanGroup(click.Group):
-    """A group whose ``main`` turns bad input into one line and exit status 2."""
+class CatchplanGroup(OnceGroup):
+    """A group whose ``main`` turns bad input into one line and exit status 2, and that
+    refuses an option given twice where only one value is taken."""
 
     def main(self, args=None, prog_name=None, complete_var=None, standalone_mode=True, **extra):
         _sigterm_as_interrupt()
+        if sys.stdout is None:  # closed by the shell (``>&-``): refuse before any work
+            click.echo("catchplan: error: cannot write the output: standard output is closed",
+                       err=True)
+            if standalone_mode:
+                sys.exit(2)
+            return 2
         try:
             with warnings.catch_warnings():
                 # numpy's overflow and invalid-value warnings are not for the user's screen:

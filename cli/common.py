@@ -29,7 +29,9 @@ def parse_numbers(text: str, name: str, low: float = -math.inf, high: float = ma
                   low_open: bool = False, high_open: bool = False, unit: str = "") -> list[float]:
     """Parse ``a,b,c`` and ``start:stop:step`` (stop included) into checked numbers."""
     out: list[float] = []
-    rng = f"{'(' if low_open else '['}{_g(low)}, {_g(high)}{')' if high_open else ']'}"
+    # an infinite end is never in the range: its bracket is open
+    rng = (f"{'(' if low_open or math.isinf(low) else '['}{_g(low)}, "
+           f"{_g(high)}{')' if high_open or math.isinf(high) else ']'}")
     for part in str(text).split(","):
         part = part.strip()
         if not part:
@@ -397,6 +399,33 @@ def param_options(f: Callable) -> Callable:
     return f
 
 
+def refuse_clashes(outputs: dict[str, str | None], inputs: dict[str, Any]) -> None:
+    """Refuse, before any work, an output path that is one of the command's inputs (a
+    config, a strategy, a log, a document) or another output's: writing it would destroy
+    the input, or one output would overwrite the other. ``outputs`` and ``inputs`` map each
+    option's flag to its path (None: not given; an input may be a list of paths)."""
+    import os
+
+    def where(path: str) -> str:
+        return os.path.realpath(os.path.expanduser(path))
+
+    given_in = [(flag, v) for flag, vs in inputs.items() if vs is not None
+                for v in ([vs] if isinstance(vs, (str, os.PathLike)) else vs)]
+    seen: dict[str, str] = {}
+    for flag, path in outputs.items():
+        if path is None:
+            continue
+        w = where(str(path))
+        for in_flag, src in given_in:
+            if where(str(src)) == w:
+                raise InputError(f"{flag} {str(path)!r} is also the {in_flag} file: writing "
+                                 f"it would destroy that input; give another {flag}")
+        if w in seen:
+            raise InputError(f"{seen[w]} and {flag} name one file ({str(path)!r}): one would "
+                             f"overwrite the other")
+        seen[w] = flag
+
+
 def load_params(preset: str, config: str | None, sets: Sequence[str]):
     from catchplan import params
 
@@ -544,6 +573,8 @@ def note(msg: str) -> None:
 def out(text: str) -> None:
     """Data, on stdout; a stdout that cannot take it (a full disk, a closed file) is one
     line on stderr and exit status 2."""
+    if sys.stdout is None:  # the shell closed it (``>&-``)
+        raise InputError("cannot write the output: standard output is closed")
     try:
         sys.stdout.write(text)
         sys.stdout.flush()
@@ -556,21 +587,80 @@ def out(text: str) -> None:
         raise InputError(f"cannot write the output: {exc.strerror or exc}") from None
 
 
+#: The largest referee document read [bytes] (the committed ones are under 0.5 MB).
+REFEREE_DOC_MAX_BYTES = 64 << 20
+
+
 def load_referee_doc(name: str) -> dict:
-    """A ``catchplan referee --format json`` document, or a one-line refusal (exit 2)."""
+    """A ``catchplan referee --format json`` document, or a one-line refusal (exit 2): a
+    regular file of at most :data:`REFEREE_DOC_MAX_BYTES` (a FIFO or a device is never
+    opened), JSON, with its target, engines and records in their shapes."""
     import json
 
     path = Path(name)
     if not path.exists():
         raise click.BadParameter(f"{name!r} does not exist", param_hint="DOC")
+    if not path.is_file():
+        raise click.BadParameter(f"{name!r} is not a regular file", param_hint="DOC")
     try:
-        doc = json.loads(path.read_text())
-    except (json.JSONDecodeError, UnicodeDecodeError, OSError):
+        with open(path, "rb") as fh:
+            raw = fh.read(REFEREE_DOC_MAX_BYTES + 1)
+    except OSError as exc:
+        raise click.BadParameter(f"{name!r} cannot be read: {exc.strerror or exc}",
+                                 param_hint="DOC") from None
+    if len(raw) > REFEREE_DOC_MAX_BYTES:
+        raise click.BadParameter(f"{name!r} is over {REFEREE_DOC_MAX_BYTES >> 20} MiB; not a "
+                                 f"referee document", param_hint="DOC")
+    try:
+        doc = json.loads(raw.decode("utf-8"))
+    except (json.JSONDecodeError, UnicodeDecodeError, RecursionError):
         doc = None
-    if not isinstance(doc, dict) or "engines" not in doc or "records" not in doc:
+    why = _referee_doc_problem(doc)
+    if why:
         raise click.BadParameter(f"{name!r} is not a `catchplan referee --format json` "
-                                 f"document", param_hint="DOC")
+                                 f"document ({why})", param_hint="DOC")
     return doc
+
+
+def _number(v: Any) -> bool:
+    return v is None or (isinstance(v, (int, float)) and not isinstance(v, bool))
+
+
+def _referee_doc_problem(doc: Any) -> str:
+    """What keeps ``doc`` from being a referee document ("" where nothing does)."""
+    if not isinstance(doc, dict) or "engines" not in doc or "records" not in doc:
+        return "no engines and records"
+    from catchplan.validation.targets import SIM_TARGETS
+
+    target = doc.get("target", "ball")
+    if not isinstance(target, str) or target not in SIM_TARGETS \
+            or SIM_TARGETS.get(target).referee is None:
+        return f"target {target!r} is not one the referee runs"
+    engines, records = doc["engines"], doc["records"]
+    if not isinstance(engines, list) or not all(isinstance(e, str) for e in engines):
+        return "engines is not a list of names"
+    if not isinstance(records, list) or not records:
+        return "no records"
+    rs = SIM_TARGETS.get(target).referee
+    assert rs is not None
+    for i, r in enumerate(records, 1):
+        if not isinstance(r, dict):
+            return f"record {i} is not an object"
+        if r.get("engine") not in engines:
+            return f"record {i}'s engine is missing or not one of its engines"
+        for key in rs.case:
+            if not _number(r.get(key)):
+                return f"record {i}'s {key} is not a number"
+        for key in ("error", "error_finger"):
+            err = r.get(key, {})
+            if not isinstance(err, dict) or not all(isinstance(k, str) and _number(v)
+                                                    for k, v in err.items()):
+                return f"record {i}'s {key} is not a number per model"
+        if "error" not in r and r.get("reachable", True):
+            return f"record {i} has no error"
+        if not _number(r.get(rs.measured)):
+            return f"record {i}'s {rs.measured} is not a number"
+    return ""
 
 
 def referee_label(doc: dict) -> str:

@@ -9,9 +9,10 @@ from pathlib import Path
 
 import click
 
-from .common import (InputError, Progress, TargetCommand, axis_options, axis_text, axis_values, dumps_json,
-                     format_option, format_rows, get_target, model_option, note, out,
-                     param_options, parse_numbers, simulation_params, target_option)
+from .common import (InputError, Progress, TargetCommand, axis_options, axis_text, axis_values,
+                     dumps_json, format_option, format_rows, get_target, model_option, note,
+                     out, param_options, parse_numbers, refuse_clashes, simulation_params,
+                     target_option)
 
 @click.command("design", cls=TargetCommand, targets=("design",),
                short_help="Choose a strategy in the simulator, confirm it, write it.")
@@ -70,6 +71,9 @@ def command(target, screen_trials, trials, seed, model, vision, workers, schedul
     own, candidates = _candidates(tg.name, given)
     path = Path(out_path)
     _check_paths(path, log_dir)
+    screen_log, confirm_log = design_mod.logs(path, Path(log_dir) if log_dir else None)
+    refuse_clashes({"--out": out_path, "the screening log": str(screen_log),
+                    "the confirming log": str(confirm_log)}, {"--config": config})
     p = simulation_params(preset, config, sets, None, None)
     cmd = _command_line(tg, axis_text(tg, axes), own, screen_trials, trials, seed, model,
                         vision, path, log_dir, preset, config, sets)

@@ -4,17 +4,24 @@ from __future__ import annotations
 
 import click
 
-from .common import InputError, LiveChoice, load_params, note, out, param_options
+from .common import (InputError, LiveChoice, load_params, note, out, param_options,
+                     refuse_clashes)
+
+
+def _exportable() -> list[str]:
+    from catchplan import export
+
+    return export.exportable()
 
 
 @click.command("export", short_help="Write eq 12 and eq 13 as a header-only C99 file.")
 @click.option("--lang", type=click.Choice(["c"]), default="c", show_default=True,
               help="Target language.")
 @click.option("--model", default=None,
-              help="Ball impact model, one derived in sympy  [default: coulomb (the "
-                   "default model routh is solved numerically; their q1d differ by up to "
-                   "1.7 deg on the table's grid)].",
-              type=LiveChoice(lambda: __import__("catchplan.ball", fromlist=["x"]).BALL_MODELS.names()))
+              help="Ball impact model, one whose C is printed from its sympy derivation  "
+                   "[default: coulomb (the default model routh is solved numerically; "
+                   "their q1d differ by up to 1.7 deg on the table's grid)].",
+              type=LiveChoice(_exportable))
 @click.option("-o", "--output", default=None, type=click.Path(dir_okay=False),
               help="The header file to write [default: stdout].")
 @param_options
@@ -33,6 +40,7 @@ def command(lang, model, output, preset, config, sets):
     from catchplan import export
     from catchplan.versions import versions
 
+    refuse_clashes({"-o": output}, {"--config": config})
     model = model or export.DEFAULT_EXPORT_MODEL
     p = load_params(preset, config, sets)
     changed = [k for k, s in p.sources.items() if s.kind in ("set", "config")]

@@ -8,8 +8,8 @@ import click
 
 from catchplan.ball import BALL_MODELS, DEFAULT_BALL_MODEL
 
-from .common import (InputError, LiveChoice, Progress, dumps_json, envelope, format_rows, load_params,
-                     note, out, param_options, parse_numbers)
+from .common import (InputError, LiveChoice, Progress, dumps_json, envelope, format_rows,
+                     load_params, note, out, param_options, parse_numbers, refuse_clashes)
 
 
 @click.command("fit", short_help="Fit unpublished parameters to reference q1d values.")
@@ -52,6 +52,7 @@ def command(free, reference, model, grid, compare, write_path, fmt, preset, conf
     if not keys:
         raise InputError(f"--free {free!r} names no parameter; give keys like "
                          f"finger.base,contact.e")
+    refuse_clashes({"--write": write_path}, {"--config": config, "--reference": reference})
     p = load_params(preset, config, sets)
     ref = F.read_reference(reference) if reference else list(F.PAPER_REFERENCE)
     ref_rows = [{"D_cm": D * 100, "alpha_d_deg": math.degrees(a), "q1d_ref_deg": math.degrees(q)}

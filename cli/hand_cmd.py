@@ -6,7 +6,8 @@ import math
 
 import click
 
-from .common import format_option, format_rows, load_params, note, out, param_options, dumps_json, envelope
+from .common import (dumps_json, envelope, format_option, format_rows, load_params, note, out,
+                     param_options, refuse_clashes)
 
 
 @click.command("hand", short_help="Describe the simulated 8-joint hand; write it as URDF or MJCF.")
@@ -33,6 +34,7 @@ def command(urdf_path, mjcf_path, fmt, preset, config, sets):
     from catchplan.io import write_text
     from catchplan.validation import hand as H
 
+    refuse_clashes({"--urdf": urdf_path, "--mjcf": mjcf_path}, {"--config": config})
     p = load_params(preset, config, sets)
     spec = H.spec_from(p)
     for flag, target, text in (("--urdf", urdf_path, H.urdf), ("--mjcf", mjcf_path, H.mjcf)):

@@ -11,6 +11,7 @@ from catchplan.ball import BALL_MODELS, DEFAULT_BALL_MODEL
 
 from .common import (LiveChoice, Progress, load_params, load_referee_doc, note, param_options,
                      parse_numbers)
+from .groups import OnceGroup
 
 
 def _models(text: str) -> list[str]:
@@ -54,7 +55,7 @@ def _output_option(default: str):
                         help="Figure file; png, svg or pdf by its extension.")
 
 
-@click.group("plot", short_help="Draw a figure: alpha-q1 (Fig. 6), q1d-D, geometry (Fig. 5), "
+@click.group("plot", cls=OnceGroup, short_help="Draw a figure: alpha-q1 (Fig. 6), q1d-D, geometry (Fig. 5), "
                                 "trajectory, success-map, sensitivity, omega-theta, omega-sim, referee.")
 def command():
     """Draw a figure: alpha-q1 (Fig. 6), q1d-D, geometry (Fig. 5), trajectory (flight after
@@ -219,7 +220,9 @@ def trajectory(d_cm, alpha_text, model, simulator, output, preset, config, sets)
     alphas = _alphas_rad(alpha_text)
     p = load_params(preset, config, sets)
     if simulator:
-        p = p.replace({"finger.tip_radius": p.hand.link_radius}, source="simulator")
+        from catchplan import finger
+
+        p = finger.simulated(p)
     D = d_cm / 100
     ball.require_D(D, p, model)
     w, c = controller.WAIT_POSTURE, controller.CLOSED_POSTURE

@@ -183,8 +183,11 @@ def _run(path, p, values, vary, trials, seed, alpha_d, model, vision, target, wo
     _check_cells(values, vary, target, per_value)
     with sweep.locked(path):
         log, _ = sweep.read_log(path)
-        jobs = sweep.plan_jobs(p, values, vary, trials, seed, alpha_d, model, vision, log,
-                               target=target, per_value=per_value, engine=engine)
+        try:
+            jobs = sweep.plan_jobs(p, values, vary, trials, seed, alpha_d, model, vision, log,
+                                   target=target, per_value=per_value, engine=engine)
+        except sweep.SweepError as exc:
+            raise InputError(f"{path}: {exc}") from None
         total = len(sweep.cells(values, vary)) * trials
         if log:
             note(f"resuming {path}: {total - len(jobs)} of {total} trials done")
@@ -351,7 +354,16 @@ def _read_existing(path_text: str, flag: str) -> list[dict]:
     path = Path(path_text)
     if not path.exists():
         raise InputError(f"{flag} {path_text!r} does not exist")
-    return sweep.read_log(path)[0]
+    lines = sweep.read_log(path)[0]
+    first = lines[0].get("setup") if lines else None
+    for n, ln in enumerate(lines[1:], 2):
+        if ln.get("setup") != first:  # a log is one sweep's: these were put together
+            from catchplan.validation.sweep.jobs import setup_difference
+
+            what = setup_difference(ln.get("setup"), first or {}, {}, here="on line 1")
+            raise InputError(f"{flag} {path_text!r}: line {n} has another {what}; a log holds "
+                             f"one sweep's trials, so summarize each sweep's log alone")
+    return lines
 
 
 def _compare(lines, key: str, value: float, fmt: str) -> None:

@@ -67,6 +67,10 @@ def command(target, alpha_text, model, sensitivity, delta_deg, columns_text, fmt
 
         raise InputError(f"--sensitivity is for --target "
                          f"{' or '.join(t.name for t in TARGETS if t.sensitivity)}")
+    if not sensitivity and click.get_current_context().get_parameter_source("delta_deg") \
+            is not click.core.ParameterSource.DEFAULT:
+        raise InputError("--delta is the U_alpha tolerance of --sensitivity; give both or "
+                         "neither")
     model = tg.model(model)
     values = [tg.axis.to_si(v)
               for v in axis_values(tg, text, tg.axis.table_default, simulated=False)]
@@ -76,7 +80,7 @@ def command(target, alpha_text, model, sensitivity, delta_deg, columns_text, fmt
             alpha_text, "--alpha", low=-180.0, high=180.0, low_open=True, unit="deg")]
     p = load_params(preset, config, sets)
     if sensitivity:
-        _sensitivity(tg.name, values, options["alphas"], p, model, delta_deg, fmt)
+        _sensitivity(tg.name, values, options["alphas"], p, model, delta_deg, fmt, columns_text)
         return
     t = tg.table(values, p, model, **options)
     for n in t.notes:
@@ -93,7 +97,7 @@ SENS_COLUMNS = ["D_cm", "alpha_d_deg", "q1d_deg", "key", "unit", "value", "dq1d_
                 "one_sided", "window_deg", "window_ms"]
 
 
-def _sensitivity(target: str, Ds, alphas, p, model, delta_deg, fmt) -> None:
+def _sensitivity(target: str, Ds, alphas, p, model, delta_deg, fmt, columns_text=None) -> None:
     from catchplan.ball import sensitivity as sens
 
     if not math.isfinite(delta_deg) or not 0.0 < delta_deg <= 45.0:
@@ -112,6 +116,7 @@ def _sensitivity(target: str, Ds, alphas, p, model, delta_deg, fmt) -> None:
     header = (f"model {model}, preset {p.preset}; dq1d/dp in deg per unit of p "
               f"({sens.method(model)}, implicit eq 13); window: the q1 range keeping U_alpha "
               f"within +-{delta_deg:g} deg, and as time at finger.speed")
-    out(format_rows(rows, fmt, SENS_COLUMNS, header, doc=envelope(model, p, target=target,
+    columns = pick_columns(columns_text, SENS_COLUMNS, rows)
+    out(format_rows(rows, fmt, columns, header, doc=envelope(model, p, target=target,
                                                                    delta_deg=delta_deg),
                     digits={"dq1d_dp_deg": 4, "value": 4, "window_deg": 3, "window_ms": 3}))

@@ -102,7 +102,9 @@ def command(**opts):
         require_engine(opts["engine"], gui=True)
     _refuse_gui_without_display(opts["gui"])
     if opts["replay_path"] is not None or opts["line_no"] is not None:
-        given = click.get_current_context().get_parameter_source("engine")
+        ctx = click.get_current_context()
+        _refuse_with_replay(ctx)
+        given = ctx.get_parameter_source("engine")
         engine = opts["engine"] if given is not click.core.ParameterSource.DEFAULT else None
         _replay(opts["replay_path"], opts["line_no"], opts["substeps"], opts["gui"],
                 opts["frames_dir"], opts["fmt"], engine)
@@ -112,6 +114,24 @@ def command(**opts):
     if opts["frames_dir"] is not None:
         _write_frames(run, cells, Path(opts["frames_dir"]))
     _print(run, cells, opts["fmt"])
+
+
+#: The options --replay takes beside --line: how to run the logged trial, not what it is.
+REPLAY_OPTIONS = ("replay_path", "line_no", "engine", "substeps", "gui", "frames_dir", "fmt")
+
+
+def _refuse_with_replay(ctx: click.Context) -> None:
+    """A replay runs the logged trial as it was: an option that would say otherwise (its
+    D, alpha_d, strategy, model, controls, parameters, seeds) is refused, not ignored."""
+    for prm in ctx.command.params:
+        if prm.name in REPLAY_OPTIONS or prm.name is None:
+            continue
+        if ctx.get_parameter_source(prm.name) not in (click.core.ParameterSource.DEFAULT,
+                                                      None):
+            flag = prm.opts[0] if prm.opts else prm.name
+            raise InputError(f"{flag} does not go with --replay: the logged trial runs as it "
+                             f"was (only --engine, --substeps, --gui, --frames and --format "
+                             f"change how)")
 
 
 def _refuse_gui_without_display(gui: bool) -> None:
@@ -226,7 +246,8 @@ def _print(run: _Request, cells, fmt: str) -> None:
     total = overall(cells)
     if fmt == "json":
         doc = envelope(run.model, run.p, rule=sim.rule, target=run.target.name,
-                       vision=o["vision"], engine=o["engine"], **sim.doc_extras(run.controls),
+                       vision=o["vision"], engine=o["engine"], substeps=o["substeps"],
+                       **sim.doc_extras(run.controls),
                        seed=o["seed"],
                        strategy=_strategy_doc(run), summary=total, cells=summaries,
                        records=records)
@@ -239,8 +260,10 @@ def _print(run: _Request, cells, fmt: str) -> None:
     used = _strategy_doc(run)
     what = (f"{run.target.name} catch, {run.what}, strategy {used['source']} ({used['choices']})"
             if used else sim.header(run.controls, run.model))
+    steps = f" at {o['substeps']} steps a tick" if o["substeps"] is not None else ""
     out(format_rows(rows, "text", sim.trial_columns,
-                    header=f"{what}, vision {o['vision']}, engine {o['engine']}; rule: {sim.rule}"))
+                    header=f"{what}, vision {o['vision']}, engine {o['engine']}{steps}; "
+                           f"rule: {sim.rule}"))
     out("\n" + format_rows(summaries, "text", sim.cell_columns(run.model),
                            header=f"per {run.target.axis.name}"))
     out(f"# all: {total['caught']}/{total['trials']} caught, rate {total['rate']:.2f} "

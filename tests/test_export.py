@@ -161,3 +161,103 @@ def test_bad_input_and_the_command(tmp_path):
     subprocess.run([shutil.which("cc") or "cc", "-std=c99", "-o", str(exe), str(tmp_path / "bad.c"),
                     "-lm"], check=True, timeout=300)
     assert subprocess.run([str(exe)], capture_output=True, text=True).stdout.split() == ["2", "2", "7"]
+
+
+EDGES = r"""
+#include <float.h>
+#include <stdio.h>
+#include "catchplan.h"
+int main(void) {
+    const double Ds[] = {-0.01, -DBL_MIN, -1e300, 1.07e6, 1e7, 1e300, DBL_MAX, -DBL_MAX};
+    for (unsigned i = 0; i < sizeof Ds / sizeof Ds[0]; i++) {
+        double q = 7.0;
+        int rc = catchplan_q1d(0.0, Ds[i], &q);
+        printf("%d %g %d\n", rc, q, isnan(catchplan_alpha(-0.5, Ds[i])));
+    }
+    return 0;
+}
+"""
+
+
+def _cc() -> str:
+    cc = shutil.which("cc")
+    if cc is None:
+        pytest.fail("no C compiler (cc) on this machine")
+    return cc
+
+
+def _sanitizers(cc: str, tmp_path: Path) -> list[str]:
+    """``-fsanitize=address,undefined`` (undefined behaviour fatal) where this compiler
+    builds and runs with it, else no flags."""
+    flags = ["-fsanitize=address,undefined", "-fno-sanitize-recover=undefined"]
+    probe = tmp_path / "probe.c"
+    probe.write_text("int main(void) { return 0; }\n")
+    exe = tmp_path / "probe"
+    ok = subprocess.run([cc, *flags, "-o", str(exe), str(probe)], capture_output=True,
+                        timeout=120).returncode == 0
+    return flags if ok and subprocess.run([str(exe)], timeout=60).returncode == 0 else []
+
+
+def test_every_input_python_refuses_is_refused_in_bounded_time(tmp_path):
+    """A negative D is bad input (Python refuses it), a D past the table's (1.07e6 m once
+    overflowed an int cast) or DBL_MAX is out of reach, and all of it returns, under the
+    address and undefined-behaviour sanitizers where the compiler has them."""
+    cc = _cc()
+    (tmp_path / "catchplan.h").write_text(export.c_header(params.load(), "coulomb", "test"))
+    (tmp_path / "edges.c").write_text(EDGES)
+    exe = tmp_path / "edges"
+    flags = _sanitizers(cc, tmp_path)
+    r = subprocess.run([cc, "-std=c99", "-O1", "-g", *flags, "-o", str(exe),
+                        str(tmp_path / "edges.c"), "-lm"], capture_output=True, text=True,
+                       timeout=300)
+    assert r.returncode == 0, r.stderr
+    run = subprocess.run([str(exe)], capture_output=True, text=True, timeout=300)
+    assert run.returncode == 0, run.stderr
+    rows = [line.split() for line in run.stdout.splitlines()]
+    with pytest.raises(ball.Unreachable):
+        ball.require_D(1.07e6, params.load(), "coulomb")  # Python: nothing reachable there
+    # negative D: bad input, q untouched; the far D: unreachable; alpha NaN everywhere
+    assert [r[0] for r in rows] == ["2", "2", "2", "1", "1", "1", "1", "2"], rows
+    assert all(r[1] == "7" for r in rows) and all(r[2] == "1" for r in rows)
+
+
+def test_the_header_links_into_two_translation_units(tmp_path):
+    """Two .c files of one program include the header: it links (its functions are
+    static inline) and each gives the same answer."""
+    cc = _cc()
+    (tmp_path / "catchplan.h").write_text(export.c_header(params.load(), "coulomb", "test"))
+    (tmp_path / "a.c").write_text('#include "catchplan.h"\n'
+                                  'double a_q1d(void) { double q = 0; catchplan_q1d(0.0, 0.04, &q);'
+                                  ' return q; }\n')
+    (tmp_path / "main.c").write_text('#include <stdio.h>\n#include "catchplan.h"\n'
+                                     'double a_q1d(void);\n'
+                                     'int main(void) { double q = 0; catchplan_q1d(0.0, 0.04, &q);'
+                                     ' printf("%.17g %.17g\\n", q, a_q1d()); return 0; }\n')
+    exe = tmp_path / "two"
+    r = subprocess.run([cc, "-std=c99", "-O2", "-Wall", "-Wextra", "-Werror", "-pedantic",
+                        "-o", str(exe), str(tmp_path / "main.c"), str(tmp_path / "a.c"), "-lm"],
+                       capture_output=True, text=True, timeout=300)
+    assert r.returncode == 0, r.stderr
+    mine, theirs = map(float, subprocess.run([str(exe)], capture_output=True, text=True,
+                                             timeout=60).stdout.split())
+    assert mine == theirs == pytest.approx(ball.q1d(0.0, 0.04, params.load(), "coulomb").q1d,
+                                           abs=1e-9)
+
+
+def test_export_refuses_what_it_cannot_print_and_lists_what_it_can(tmp_path):
+    """Parameters under which nothing is reachable are refused as `table` refuses them
+    (exit 2, nothing written), and --model offers exactly the models it prints."""
+    from click.testing import CliRunner
+
+    from catchplan.cli import cli
+
+    out = tmp_path / "h.h"
+    bad = ["--set", "finger.q1_min=1.4", "--set", "finger.q1_max=1.5"]
+    r = CliRunner().invoke(cli, ["export", *bad, "-o", str(out)])
+    assert r.exit_code == 2 and "reaches the ball at no D" in r.output and not out.exists()
+    assert CliRunner().invoke(cli, ["table", "--D", "4", *bad]).exit_code == 2  # the same set-up
+    assert export.exportable() == ["coulomb", "paper"]
+    help_text = CliRunner().invoke(cli, ["export", "--help"]).output
+    assert "[coulomb|paper]" in help_text and "routh" not in help_text.split("--model")[1][:40]
+    r = CliRunner().invoke(cli, ["export", "--model", "routh", "-o", str(out)])
+    assert r.exit_code == 2 and not out.exists()

@@ -92,8 +92,13 @@ def _stage(p, req, path: Path, cells: Sequence[dict], trials: int, seed: int, wo
     """Run the ``cells`` into the log at ``path`` (resuming it); its lines."""
     with sweep.locked(path):
         done, _ = sweep.read_log(path)
-        jobs = sweep.jobs_for_cells(p, cells, trials, seed, 0.0, req.model, req.vision, done,
-                                    target=req.target)
+        try:
+            jobs = sweep.jobs_for_cells(p, cells, trials, seed, 0.0, req.model, req.vision, done,
+                                        target=req.target)
+        except StrategyError:
+            raise
+        except sweep.SweepError as exc:
+            raise StrategyError(f"the {what} log {path}: {exc}") from None
         bar = progress(what, len(jobs)) if progress is not None else None
         sweep.run(jobs, path, workers=workers, progress=bar, scheduler=scheduler)
         lines, _ = sweep.read_log(path)

@@ -236,7 +236,23 @@ def _merge(intervals: list[tuple[float, float]]) -> list[tuple[float, float]]:
 
 
 def alpha_ranges(D: float, p: Params, model: str = DEFAULT_BALL_MODEL) -> list[tuple[float, float]]:
-    """Reachable U_alpha at D as merged intervals [rad] (unwrapped, may pass pi)."""
+    """The reachable U_alpha at one D.
+
+    Parameters
+    ----------
+    D : float
+        The drop offset [m].
+    p : Params
+        The parameter set.
+    model : str
+        A registered ball impact model.
+
+    Returns
+    -------
+    list of (float, float)
+        Merged intervals [rad], unwrapped (an interval may pass pi); empty where the finger
+        cannot reach the ball at D.
+    """
     return _merge([br.alpha_range for br in branches(D, p, model)])
 
 
@@ -468,9 +484,22 @@ def q1d_cells(cells, p: Params, model: str = DEFAULT_BALL_MODEL) -> list[Inverse
 
 
 def q1d_many(alpha_d, D, p: Params, model: str = DEFAULT_BALL_MODEL) -> np.ndarray:
-    """Reported q1d over broadcast arrays of alpha_d and D (NaN where unreachable).
+    """The reported q1d (:attr:`Inverse.q1d`) over arrays of alpha_d and D.
 
-    Brackets are searched once per distinct D; the roots are then solved together.
+    Parameters
+    ----------
+    alpha_d, D : array_like
+        Wanted directions [rad] and drop offsets [m]; they broadcast.
+    p : Params
+        The parameter set.
+    model : str
+        A registered ball impact model.
+
+    Returns
+    -------
+    numpy.ndarray
+        q1d [rad], the broadcast shape; NaN where unreachable. Brackets are searched once
+        per distinct D; the roots are then solved together.
     """
     alpha_d, D = np.broadcast_arrays(np.asarray(alpha_d, float), np.asarray(D, float))
     flat_a, flat_d = alpha_d.ravel(), D.ravel()
@@ -491,8 +520,23 @@ def q1d_many(alpha_d, D, p: Params, model: str = DEFAULT_BALL_MODEL) -> np.ndarr
 
 def reachable_D(p: Params, model: str = DEFAULT_BALL_MODEL,
                 step: float = 0.0005) -> tuple[float, float] | None:
-    """The range of D >= 0 [m] at which some root angle in the joint range gives a valid
-    knock, to ``step``; None if there is none."""
+    """The range of D at which the finger can knock the ball at all.
+
+    Parameters
+    ----------
+    p : Params
+        The parameter set.
+    model : str
+        A registered ball impact model.
+    step : float
+        The resolution in D [m].
+
+    Returns
+    -------
+    (float, float) or None
+        The lowest and highest D >= 0 [m] at which some root angle in the joint range gives
+        a valid knock, to ``step``; None if there is none.
+    """
     reach = p.finger.base + p.finger.l1 + p.finger.l2 + p.ball.radius + p.finger.tip_radius
     Ds = np.arange(0.0, reach + step, step)
     q = np.linspace(p.finger.q1_min, p.finger.q1_max, 721)
@@ -503,7 +547,14 @@ def reachable_D(p: Params, model: str = DEFAULT_BALL_MODEL,
 
 
 def require_D(D: float, p: Params, model: str = DEFAULT_BALL_MODEL) -> list[Branch]:
-    """The branches at D, or :class:`Unreachable` naming the reachable range of D."""
+    """The branches at D (:func:`branches`).
+
+    Raises
+    ------
+    Unreachable
+        Where there is none, naming the reachable range of D (one line, for the command
+        line).
+    """
     brs = branches(D, p, model)
     if not brs:
         rng = reachable_D(p, model)

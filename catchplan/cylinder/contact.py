@@ -283,15 +283,37 @@ def contact_solve(theta: float, p: Params, tip_velocities: Sequence[np.ndarray |
                   D: float | None = None, g=(0.0, 0.0), inv_m_finger: float = 0.0,
                   finger_W: Sequence[np.ndarray] | None = None,
                   elevation=(0.0, 0.0)) -> Strike:
-    """The ``coulomb`` strike for arbitrary 3-D tip velocities (None: that finger absent).
+    """The ``coulomb`` strike for arbitrary 3-D tip velocities: both contacts' exact
+    Coulomb impulses solved together, in the cylinder frame of docs/design.md with z up.
 
-    ``tip_velocities[i]`` is finger i's velocity (x, y, z) at its contact [m/s];
-    ``v_cyl`` the cylinder's velocity before (it is not spinning). The cylinder frame of
-    docs/design.md with z up. ``finger_W`` (each finger's 3 x 3 mobility at its contact)
-    replaces the scalar ``inv_m_finger``. ``elevation[i]`` [rad]: how far round the axis
-    finger i's contact lies above the horizontal through it (its inward normal tilted
-    down by as much; 0: at the axis height, where the fingers' lines meet it). Returns
-    omega toward the grasp, the impulses and the mode.
+    Parameters
+    ----------
+    theta : float
+        The axis angle [rad].
+    p : Params
+        The parameter set.
+    tip_velocities : sequence of array_like or None, shape (2, 3)
+        F1's and F2's velocities (x, y, z) at their contacts [m/s]; None: that finger absent.
+    v_cyl : array_like, shape (3,)
+        The cylinder's velocity before [m/s] (it is not spinning).
+    mu, e : float, optional
+        The pair's friction and restitution (``cylinder.mu``, ``cylinder.e``).
+    D : float, optional
+        The distance between the fingers' lines [m].
+    g : tuple of float, shape (2,)
+        The centre G's offset (x, y) [m].
+    inv_m_finger : float
+        A finger's inverse mass at its tip [1/kg] (0: rigid), unless ``finger_W`` gives
+        each finger's 3 x 3 mobility at its contact.
+    elevation : tuple of float, shape (2,)
+        How far round the axis each contact lies above the horizontal through it [rad]
+        (its inward normal tilted down by as much; 0: at the axis height).
+
+    Returns
+    -------
+    Strike
+        Omega toward the grasp [rad/s], each finger's impulse and its normal part [N s],
+        the centre's velocity change and each contact's mode.
     """
     th = abs(check_theta(theta))
     c = p.cylinder

@@ -184,19 +184,19 @@ def report_text() -> str:
 
 
 #: The C bodies ``catchplan export --lang c`` prints from the knock's derivation, per model
-#: (:func:`catchplan.export.knock_c`; the command reads them instead of printing anew).
+#: (:func:`.c_code.knock_c`; the command reads them instead of printing anew).
 EXPORT_C = "export_c.json"
 
 
 def export_c_text() -> str:
     """Every exportable ball model's C bodies (the knock, and U_alpha with its derivative)
-    as :func:`catchplan.export.knock_c` prints them, in one JSON document."""
+    as :func:`.c_code.knock_c` prints them, in one JSON document."""
     import json
 
-    from .. import export
     from . import ball
+    from .c_code import knock_c
 
-    doc = {m: dict(zip(("knock", "alpha_d1"), export.knock_c(m))) for m in ball.IMPACTS}
+    doc = {m: dict(zip(("knock", "alpha_d1"), knock_c(m))) for m in ball.IMPACTS}
     return json.dumps(doc, indent=1, sort_keys=True) + "\n"
 
 

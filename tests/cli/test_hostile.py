@@ -162,8 +162,9 @@ CASES = [
     (["hand", "--urdf", "h.urdf", "--set", "hand.rotor_armature=1"], "use --engine mujoco"),
     (["referee", "--set", "hand.rotor_armature=1"], "use --engine mujoco"),
     # the finger's own dynamics, the contact's duration, the models compared
-    (["export", "--lang", "c", "--model", "routh", "-o", "x.h"], "cannot be exported"),
-    (["export", "--lang", "c", "--model", "compliant", "-o", "x.h"], "cannot be exported"),
+    (["export", "--lang", "c", "--model", "routh", "-o", "x.h"], "'routh' is not one of 'coulomb', 'paper'"),
+    (["export", "--lang", "c", "--model", "compliant", "-o", "x.h"],
+     "'compliant' is not one of 'coulomb', 'paper'"),
     (["table", "--D", "4", "--model", "compliant", "--set", "contact.duration=0"],
      "contact.duration=0 is out of range"),
     (["plot", "alpha-q1", "--model", "paper,nope", "-o", "a.png"], "'nope' is not a ball model"),
@@ -261,3 +262,229 @@ def test_a_small_restitution_is_in_the_compliant_models_range(runner, args):
     row = json.loads(r.stdout)["rows"][0]
     key = "q1d_deg" if "--D" in args else "omega_compliant_rad_s"
     assert isinstance(row[key], float) and row[key] == row[key]
+
+
+@pytest.mark.parametrize("args", [["models"], ["table", "--D", "4"], ["params"],
+                                  ["referee", "--summary", "figures/referee-ball.json"],
+                                  ["design", "--D", "6", "--out", "never.toml"]])
+def test_a_closed_stdout_is_one_line_and_status_2_before_any_work(args, tmp_path):
+    """Every command, with its standard output closed by the shell (``>&-``): one line on
+    stderr, exit status 2, and nothing done (design writes no strategy)."""
+    import shlex
+
+    exe = Path(sys.executable).with_name("catchplan")
+    root = Path(__file__).resolve().parents[2]
+    cmd = " ".join(shlex.quote(a) for a in [str(exe), *args]) + " >&-"
+    r = subprocess.run(["bash", "-c", cmd], cwd=root if args[0] == "referee" else tmp_path,
+                       capture_output=True, text=True, timeout=300)
+    assert r.returncode == 2, r.stderr
+    assert r.stderr.strip().splitlines() == [
+        "catchplan: error: cannot write the output: standard output is closed"], r.stderr
+    assert not (tmp_path / "never.toml").exists()
+
+
+CLASHES = [
+    # an output that is one of the command's inputs
+    (["design", "--D", "6", "--config", "cfg.toml", "--out", "cfg.toml"],
+     "--out 'cfg.toml' is also the --config file"),
+    (["export", "--lang", "c", "--config", "cfg.toml", "-o", "cfg.toml"],
+     "-o 'cfg.toml' is also the --config file"),
+    (["hand", "--config", "cfg.toml", "--urdf", "cfg.toml"], "--urdf 'cfg.toml' is also the --config file"),
+    (["hand", "--config", "cfg.toml", "--mjcf", "./sub/../cfg.toml"], "is also the --config file"),
+    (["hand", "--config", "cfg.toml", "--urdf", "link.toml"], "is also the --config file"),  # a symlink
+    (["fit", "--config", "cfg.toml", "--write", "cfg.toml"], "--write 'cfg.toml' is also the --config"),
+    # two outputs on one path
+    (["hand", "--urdf", "h.urdf", "--mjcf", "h.urdf"], "--urdf and --mjcf name one file"),
+]
+
+
+@pytest.mark.parametrize("args,fragment", CLASHES,
+                         ids=[" ".join(c[0]) for c in CLASHES])
+def test_an_output_on_an_input_or_another_output_is_refused_before_any_work(
+        runner, tmp_path, args, fragment):
+    """The class of a path that one command both reads and writes, or writes twice: refused
+    in one line, exit 2, every input left as it was and nothing written."""
+    from catchplan.params import load, to_toml
+
+    cfg = tmp_path / "cfg.toml"
+    cfg.write_text(to_toml(load()))
+    (tmp_path / "sub").mkdir()
+    (tmp_path / "link.toml").symlink_to(cfg)
+    before = cfg.read_bytes()
+    assert_bad_input(run(runner, *args), fragment)
+    assert cfg.read_bytes() == before
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["cfg.toml", "link.toml", "sub"]
+
+
+def _referee_docs(tmp_path: Path) -> dict[str, Path]:
+    """Bad referee documents, each of one kind, made from a committed one."""
+    import json
+
+    good = json.loads((FIGURES / "referee-ball.json").read_text())
+    out = {}
+
+    def doc(name: str, change) -> None:
+        d = json.loads(json.dumps(good))
+        change(d)
+        out[name] = tmp_path / f"{name}.json"
+        out[name].write_text(json.dumps(d))
+
+    doc("no-engine", lambda d: d["records"][0].pop("engine"))
+    doc("no-error", lambda d: d["records"][1].pop("error"))
+    doc("string-number", lambda d: d["records"][2].update(alpha_meas_deg="7"))
+    doc("string-error", lambda d: d["records"][2]["error"].update(routh="big"))
+    doc("other-target", lambda d: d.update(target="planet"))
+    doc("no-records", lambda d: d.update(records=[]))
+    os.mkfifo(tmp_path / "fifo.json")
+    out["fifo"] = tmp_path / "fifo.json"
+    out["device"] = Path("/dev/zero")
+    out["folder"] = tmp_path
+    big = tmp_path / "big.json"
+    with open(big, "wb") as fh:
+        fh.truncate((64 << 20) + 1)  # sparse: costs no disk
+    out["oversize"] = big
+    return out
+
+
+REFEREE_BAD = {"no-engine": "engine is missing", "no-error": "has no error",
+               "string-number": "alpha_meas_deg is not a number",
+               "string-error": "error is not a number per model",
+               "other-target": "not one the referee runs", "no-records": "no records",
+               "fifo": "not a regular file", "device": "not a regular file",
+               "folder": "is a directory", "oversize": "is over 64 MiB"}
+
+
+@pytest.mark.parametrize("kind", sorted(REFEREE_BAD))
+@pytest.mark.parametrize("command", [["referee", "--summary"], ["referee", "--cases", "--summary"],
+                                     ["plot", "referee", "-o", "r.png"]],
+                         ids=["summary", "cases", "plot"])
+def test_every_referee_document_reader_takes_regular_files_of_its_shape(runner, tmp_path, kind,
+                                                                        command):
+    """A FIFO or a device is never opened (no hang, no 24 GB read), a file over the cap is
+    not read, and a document of another shape is one line naming what is wrong."""
+    docs = _referee_docs(tmp_path)
+    assert_bad_input(run(runner, *command, str(docs[kind])), REFEREE_BAD[kind])
+    assert not (tmp_path / "r.png").exists()
+
+
+REPEATED = [["validate", "--D", "6", "--engine", "mujoco", "--engine", "pybullet"],
+            ["sweep", "--summary", str(FIGURES / "ball-alpha.jsonl"), "--compare", "alpha_d=0",
+             "--compare", "alpha_d=-20"],
+            ["table", "--D", "4", "--D", "6"],
+            ["table", "--D=4", "--model", "paper", "--model=routh"],
+            ["referee", "--engine", "pybullet", "--engine", "mujoco"],
+            ["export", "-o", "a.h", "--output", "b.h"],
+            ["design", "--D", "6", "--out", "a.toml", "--out", "b.toml"],
+            ["plot", "alpha-q1", "-o", "a.png", "-o", "b.png"]]
+
+
+@pytest.mark.parametrize("args", REPEATED, ids=[" ".join(a)[:50] for a in REPEATED])
+def test_an_option_of_one_value_given_twice_is_refused_not_half_kept(runner, tmp_path, args):
+    """Click keeps the last of a repeated single-valued option without a word; every
+    command refuses it instead, before any work (nothing is written)."""
+    flag = next(a.split("=")[0] for i, a in enumerate(args)
+                if a.startswith("-") and any(b.split("=")[0] == a.split("=")[0]
+                                             or _same_option(a, b) for b in args[i + 1:]))
+    res = run(runner, *args)
+    assert_bad_input(res, "is given twice; it takes one value")
+    assert flag.lstrip("-") in res.stderr or "--output" in res.stderr
+    assert not list(tmp_path.iterdir())
+
+
+def _same_option(a: str, b: str) -> bool:
+    return {a.split("=")[0], b.split("=")[0]} == {"-o", "--output"}
+
+
+def test_the_same_flag_twice_or_a_list_is_not_a_repeat(runner):
+    """A switch given twice asks for the same thing; --set takes many."""
+    assert run(runner, "table", "--D", "4", "--set", "contact.e=0.7", "--set",
+               "contact.mu=0.3").exit_code == 0
+    assert run(runner, "table", "--D", "4", "--sensitivity", "--sensitivity").exit_code == 0
+
+
+@pytest.mark.parametrize("extra", [["--D", "4"], ["--alpha", "0"], ["--strategy", "s.toml"],
+                                   ["--model", "coulomb"], ["--trials", "3"], ["--seed", "5"],
+                                   ["--vision", "ideal"], ["--set", "contact.e=0.7"],
+                                   ["--passive"], ["--target", "ball"]])
+def test_options_a_replay_would_ignore_are_refused(runner, extra):
+    """--replay runs the logged trial as it was: an option that says what the trial is
+    would be ignored, so it is refused, naming itself."""
+    res = run(runner, "validate", "--replay", str(FIGURES / "ball-knock.jsonl"), "--line", "1",
+              *extra)
+    assert_bad_input(res, f"{extra[0]} does not go with --replay")
+
+
+def test_the_sensitivity_table_takes_columns_and_delta_needs_it(runner):
+    res = run(runner, "table", "--D", "4", "--sensitivity", "--columns", "key,dq1d_dp_deg")
+    assert res.exit_code == 0
+    head = res.stdout.splitlines()[1].split()
+    assert head == ["key", "dq1d_dp_deg"]
+    assert_bad_input(run(runner, "table", "--D", "4", "--delta", "2"),
+                     "--delta is the U_alpha tolerance of --sensitivity")
+
+
+def test_an_infinite_bound_reads_as_open():
+    """'not finite' with a range that shows inf closed contradicted itself."""
+    res = run(CliRunner(), "table", "--D", "inf")
+    assert_bad_input(res, "--D 'inf' is not finite; valid range [0, inf) cm")
+
+
+def test_validate_records_the_step_it_ran_at(runner):
+    """--substeps changes the result, so the text's header and the JSON say it."""
+    import json
+
+    res = run(runner, "validate", "--D", "6", "--vision", "ideal", "--substeps", "8")
+    assert res.exit_code == 0 and "engine pybullet at 8 steps a tick" in res.stdout
+    doc = json.loads(run(runner, "validate", "--D", "6", "--vision", "ideal", "--substeps", "8",
+                         "--format", "json").stdout)
+    assert doc["substeps"] == 8
+    default = json.loads(run(runner, "validate", "--D", "6", "--vision", "ideal",
+                             "--format", "json").stdout)
+    assert default["substeps"] is None  # the engine's own, which records name by the engine
+
+
+RESUMES = [
+    (["--D", "6"], "is a cell of another grid (it varies D_cm, passive; this sweep varies D_cm)"),
+    (["--D", "6", "--vary", "passive=0:1:1", "--set", "contact.mu=0.3"],
+     "another parameter contact.mu (0.2 there, 0.3 here)"),
+    (["--D", "6", "--vary", "passive=0:1:1", "--model", "coulomb"], "another model (routh there"),
+    (["--D", "6", "--vary", "passive=0:1:1", "--seed", "3"], "another --seed"),
+    (["--D", "6", "--vary", "passive=0:1:1", "--vision", "render"], "another vision (ideal there"),
+]
+
+
+@pytest.fixture(scope="module")
+def passive_log(tmp_path_factory):
+    """A finished sweep log over D = 6 cm and the passive control (ideal vision, 1 trial)."""
+    path = tmp_path_factory.mktemp("resume") / "p.jsonl"
+    res = run(CliRunner(), "sweep", "--D", "6", "--vary", "passive=0:1:1", "--trials", "1",
+              "--vision", "ideal", "--out", str(path))
+    assert res.exit_code == 0, res.output
+    return path.read_bytes()
+
+
+@pytest.mark.parametrize("args,fragment", RESUMES, ids=[" ".join(a) for a, _ in RESUMES])
+def test_a_resume_into_a_log_of_another_sweep_is_refused_naming_what_differs(
+        runner, tmp_path, passive_log, args, fragment):
+    """The class of resuming a log written by another grid, set-up or seed: refused in one
+    line naming the log and what differs, the log left as it was (nothing appended)."""
+    log = tmp_path / "p.jsonl"
+    log.write_bytes(passive_log)
+    extra = [] if "--vision" in args else ["--vision", "ideal"]
+    res = run(runner, "sweep", *args, *extra, "--trials", "1", "--out", str(log))
+    assert_bad_input(res, fragment)
+    assert str(log) in res.stderr
+    assert log.read_bytes() == passive_log
+
+
+def test_a_summary_of_logs_put_together_is_refused(runner, tmp_path, passive_log):
+    """Two sweeps' lines in one file are not one sweep's cells: --summary says where."""
+    import json
+
+    lines = passive_log.decode().splitlines()
+    other = json.loads(lines[1])
+    other["setup"]["model"] = "coulomb"
+    mixed = tmp_path / "mixed.jsonl"
+    mixed.write_text(lines[0] + "\n" + json.dumps(other) + "\n")
+    assert_bad_input(run(runner, "sweep", "--summary", str(mixed)),
+                     "line 2 has another model (coulomb there, routh on line 1)")

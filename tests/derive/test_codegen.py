@@ -36,10 +36,11 @@ def test_the_printed_export_c_is_fresh():
     the derivation prints today, and what the export uses (regenerate with python -m
     catchplan.derive.codegen)."""
     from catchplan import export
+    from catchplan.derive.c_code import knock_c
 
     assert codegen.export_c_text() == (codegen.GENERATED / codegen.EXPORT_C).read_text(), (
         "catchplan/_generated/export_c.json is stale: run python -m catchplan.derive.codegen")
-    assert export._knock_c("coulomb") == export.knock_c("coulomb")
+    assert export._knock_c("coulomb") == knock_c("coulomb")
 
 
 def test_the_rendered_derive_report_is_fresh():

@@ -13,6 +13,7 @@ from catchplan.params import load  # noqa: E402
 from catchplan.cylinder import strike as st  # noqa: E402
 from catchplan.validation.targets import cylinder_control as cc  # noqa: E402
 from catchplan.validation import vision  # noqa: E402
+from catchplan.validation.targets import cylinder_vision  # noqa: E402
 from catchplan.validation.targets.cylinder import (CylinderTrial, level_quaternion,  # noqa: E402
                                                    reachable, run_cylinder)
 from catchplan.validation.engines.bullet_world import BulletWorld as World  # noqa: E402
@@ -47,8 +48,8 @@ def test_model_silhouette_is_what_the_renderer_fills(p, theta_deg):
     centre = np.array([0.0245, -0.0325, 0.3])
     with _scene(p, theta_deg, centre, hand=False) as w:
         for cam in vision.default_cameras():
-            got = vision.moments(vision.ColourRule().mask(vision.render(w.client, cam)))
-            model = vision.moments(vision.cylinder_silhouette(cam, centre, _axis(theta_deg),
+            got = vision.moments(vision.ColourRule().mask(w.render(cam)))
+            model = vision.moments(cylinder_vision.cylinder_silhouette(cam, centre, _axis(theta_deg),
                                                               c.radius, c.length))
             assert np.linalg.norm(got.centroid - model.centroid) < 0.3
             assert abs(got.m00 - model.m00) / got.m00 < 0.06
@@ -63,9 +64,9 @@ def test_cylinder_centre_from_rendered_images(p, theta_deg, z):
     centre = np.array([0.0245, -0.0325, z])
     cams = vision.default_cameras()
     with _scene(p, theta_deg, centre) as w:
-        imgs = [vision.render(w.client, cam) for cam in cams]
+        imgs = [w.render(cam) for cam in cams]
     plain = vision.measure(cams, imgs, 0.0)
-    located = vision.measure(cams, imgs, 0.0, cylinder=(c.radius, c.length))
+    located = vision.measure(cams, imgs, 0.0, locate=cylinder_vision.locator(c.radius, c.length))
     assert np.linalg.norm(located.position - centre) < 2e-3
     if theta_deg == 0.0:
         assert np.linalg.norm(plain.position - centre) > 5e-3
@@ -78,9 +79,9 @@ def test_a_cylinder_cut_by_the_image_edge_gives_no_observation(p):
     c = p.cylinder
     cams = vision.default_cameras()
     with _scene(p, 50.0, (0.0245, -0.0325, 0.40)) as w:
-        imgs = [vision.render(w.client, cam) for cam in cams]
+        imgs = [w.render(cam) for cam in cams]
     assert vision.measure(cams, imgs, 0.0) is not None  # the plain measurement takes it
-    assert vision.measure(cams, imgs, 0.0, cylinder=(c.radius, c.length)) is None
+    assert vision.measure(cams, imgs, 0.0, locate=cylinder_vision.locator(c.radius, c.length)) is None
 
 
 @pytest.mark.parametrize("theta_deg", [0.0, 20.0, 50.0, -35.0])

@@ -110,7 +110,7 @@ def test_a_log_from_another_setup_is_refused(tmp_path, serial):
         fh.write(json.dumps(serial[1][0]) + "\n")
     r = subprocess.run([str(EXE), *ARGS[:-1], "8", "--out", str(path)], capture_output=True,
                        text=True, timeout=120)
-    assert r.returncode == 2 and "other parameters" in r.stderr
+    assert r.returncode == 2 and "another --seed" in r.stderr and str(path) in r.stderr
 
 
 def test_replay_reruns_one_line_exactly(tmp_path, serial):

@@ -9,6 +9,7 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from catchplan.validation import vision as V
+from catchplan.validation.targets import cylinder_vision as CV
 from catchplan.validation.targets.cylinder import body as cylinder_body
 
 
@@ -100,7 +101,7 @@ def test_colour_rule_picks_the_target_not_the_scene():
 
 def test_rendered_sphere_centroid_matches_the_camera_model():
     """The renderer and the pinhole model agree to a tenth of a pixel (a small sphere)."""
-    from catchplan.validation.engines.bullet_world import import_pybullet
+    from catchplan.validation.engines.bullet_world import import_pybullet, render_image
 
     pb = import_pybullet()
     c = pb.connect(pb.DIRECT)
@@ -111,7 +112,7 @@ def test_rendered_sphere_centroid_matches_the_camera_model():
         for X in ([0.0, 0.0, 0.15], [0.05, 0.02, 0.25], [-0.06, -0.03, 0.05]):
             pb.resetBasePositionAndOrientation(body, X, [0, 0, 0, 1], physicsClientId=c)
             for cam in V.default_cameras():
-                m = V.moments(V.ColourRule().mask(V.render(c, cam)))
+                m = V.moments(V.ColourRule().mask(render_image(pb, c, cam)))
                 assert m.m00 > 3
                 assert np.allclose(m.centroid, cam.project(X), atol=0.25)
     finally:
@@ -130,7 +131,7 @@ def test_rendered_cylinder_axis_from_both_views(p, theta_deg):
         w.pb.setGravity(0, 0, 0, physicsClientId=w.client)
         w.add_body(cylinder_body(w.p, (0.0, 0.0, 0.2), q))
         cams = V.default_cameras()
-        obs = V.measure(cams, [V.render(w.client, c) for c in cams], 0.0)
+        obs = V.measure(cams, [w.render(c) for c in cams], 0.0)
     assert obs is not None and obs.axis is not None
     got = math.degrees(math.atan2(obs.axis[1], obs.axis[0]))
     err = (got - theta_deg + 90.0) % 180.0 - 90.0
@@ -207,7 +208,7 @@ def test_silhouette_centroid_is_the_convex_hulls():
         axis = rng.normal(size=3)
         centre = np.array([rng.uniform(-0.04, 0.06), rng.uniform(-0.07, 0.02), rng.uniform(0.05, 0.35)])
         for cam in cams:
-            got = V.silhouette_centroid(cam, centre, axis, 0.025, 0.2)
+            got = CV.silhouette_centroid(cam, centre, axis, 0.025, 0.2)
             assert np.linalg.norm(got - _hull_centroid(cam, centre, axis, 0.025, 0.2)) < 0.01
 
 
@@ -217,5 +218,5 @@ def test_silhouette_centroid_end_on(sign):
     for cam in V.default_cameras():
         centre = np.array([0.0, 0.0, 0.15])
         axis = sign * (centre - np.array(cam.eye))
-        got = V.silhouette_centroid(cam, centre, axis, 0.025, 0.2)
+        got = CV.silhouette_centroid(cam, centre, axis, 0.025, 0.2)
         assert np.linalg.norm(got - _hull_centroid(cam, centre, axis, 0.025, 0.2)) < 0.01

@@ -165,5 +165,22 @@ def styles() -> dict[str, tuple[str, str]]:
 
 def open_world(p: Params, engine: str = DEFAULT_ENGINE, substeps: int | None = None,
                gui: bool = False) -> World:
-    """A new world on the named engine (its default substeps unless given)."""
+    """A new world on the named engine.
+
+    Parameters
+    ----------
+    p : Params
+        The parameter set the hand and the targets are built from.
+    engine : str
+        A registered engine (:data:`ENGINES`).
+    substeps : int, optional
+        Physics steps per 1 ms tick; the engine's own default unless given.
+    gui : bool
+        Open the engine's window (where it has one).
+
+    Returns
+    -------
+    World
+        The world, the hand at rest; a context manager that closes it.
+    """
     return ENGINES.get(engine).open(p, substeps=substeps, gui=gui)

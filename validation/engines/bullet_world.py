@@ -102,6 +102,15 @@ class Materials:
     friction: float = 1.0
 
 
+def render_image(pb, client: int, cam) -> np.ndarray:
+    """Camera ``cam``'s RGB image (height, width, 3) uint8 of pybullet client ``client``,
+    from its TinyRenderer (the pixel convention :class:`..vision.Camera` assumes)."""
+    _, _, rgba, _, _ = pb.getCameraImage(
+        cam.width, cam.height, cam.view_matrix(), cam.projection_matrix(), shadow=0,
+        renderer=pb.ER_TINY_RENDERER, flags=pb.ER_NO_SEGMENTATION_MASK, physicsClientId=client)
+    return np.asarray(rgba, dtype=np.uint8).reshape(cam.height, cam.width, 4)[..., :3]
+
+
 class BulletWorld(World):
     """A pybullet client with the hand loaded, at rest in its initial posture.
 
@@ -309,9 +318,8 @@ class BulletWorld(World):
                 if cp[8] <= 0.0]
 
     def render(self, cam) -> np.ndarray:
-        from ..vision import render
-
-        return render(self.client, cam)
+        """The camera's RGB image (height, width, 3) uint8 (:func:`render_image`)."""
+        return render_image(self.pb, self.client, cam)
 
     # --- finger kinematics ---------------------------------------------------------------
 

@@ -159,13 +159,43 @@ def jobs_for_cells(p: Params, grid: Sequence[dict], trials: int, seed: int, alph
         want = json.loads(json.dumps(Job({}, 0, 0, flat, p.preset, alpha_d, model, vision,
                                          target, engine).setup()))
         defaults = _preset_params(p.preset)
+        keys = sorted(grid[0]) if grid else None
         for n, ln in enumerate(log, 1):
-            if not same_setup(ln.get("setup"), want, defaults) \
-                    or ln["seed"] != derive_seed(seed, ln["cell"], ln["trial"]):
-                raise SweepError(f"line {n} of the log was written by a sweep with other "
-                                 f"parameters, target, model, alpha, vision, engine or seed; give a "
-                                 f"new --out file to start afresh")
+            if keys is not None and sorted(ln["cell"]) != keys:
+                raise SweepError(f"line {n} of the log is a cell of another grid (it varies "
+                                 f"{', '.join(sorted(ln['cell']))}; this sweep varies "
+                                 f"{', '.join(keys)}); give a new --out file to start afresh")
+            if not same_setup(ln.get("setup"), want, defaults):
+                raise SweepError(f"line {n} of the log was written by a sweep with another "
+                                 f"{setup_difference(ln.get('setup'), want, defaults)}; give "
+                                 f"a new --out file to start afresh")
+            if ln["seed"] != derive_seed(seed, ln["cell"], ln["trial"]):
+                raise SweepError(f"line {n} of the log was written by a sweep with another "
+                                 f"--seed; give a new --out file to start afresh")
     return jobs
+
+
+def setup_difference(got: dict | None, want: dict, defaults: dict | None = None,
+                     here: str = "here") -> str:
+    """What differs between a log's set-up ``got`` and ``want`` (:func:`same_setup`), as a
+    few words ("parameter contact.mu (0.3 there, 0.2 here)", "model", ...)."""
+    if not isinstance(got, dict) or not isinstance(got.get("params"), dict):
+        return "set-up (the line has none)"
+    if defaults is None:
+        defaults = _preset_params(want.get("preset", ""))
+    for k in ("target", "model", "vision", "engine", "preset", "alpha_d_deg"):
+        if got.get(k) != want.get(k):
+            name = "alpha_d" if k == "alpha_d_deg" else k
+            return f"{name} ({got.get(k)} there, {want.get(k)} {here})"
+    params = dict(got["params"])
+    for k, v in want["params"].items():
+        if k not in params and defaults.get(k) == v:
+            params[k] = v
+    for k in sorted(set(params) | set(want["params"])):
+        if params.get(k) != want["params"].get(k):
+            return (f"parameter {k} ({params.get(k, 'missing')} there, "
+                    f"{want['params'].get(k, 'missing')} {here})")
+    return "set-up"
 
 
 def _preset_params(preset: str) -> dict:

@@ -156,8 +156,7 @@ def sim_params(p: Params, D: float | None = None, alpha_d: float = 0.0,
     from the derived finger of the same ``hand.*`` parameters (:func:`catchplan.finger.
     effective_mass`, equal to the simulator's mass matrix's to 1e-6, a test); two passes:
     the normal depends on q1d, which may depend on the mass."""
-    q = p.replace({"finger.tip_radius": p.hand.link_radius}, source="simulator",
-                  note="fingertip sphere of the generated hand")
+    q = finger.simulated(p)
     if D is None:
         return q
     m = math.inf

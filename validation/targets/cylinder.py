@@ -37,6 +37,7 @@ from catchplan.params import GRAVITY, Params
 
 from .. import hand as hand_mod
 from .. import judge, vision
+from . import cylinder_vision
 from .cylinder_control import (GRASP_TOLERANCE, READY_GUESS, CylinderController, predict,
                                sim_params)
 from ..episode import START_HEIGHT, Feed, rounded, run
@@ -284,7 +285,7 @@ class CylinderEpisode:
         ideal = vision.Observation(t, pos.copy(), (),
                                    np.array([math.cos(th_true), math.sin(th_true), 0.0]))
         c = self.p.cylinder
-        obs = feed.capture(world, tick, ideal, cylinder=(c.radius, c.length),
+        obs = feed.capture(world, tick, ideal, locate=cylinder_vision.locator(c.radius, c.length),
                            axis_hint=self.ctrl.axis)
         if obs is not None:
             self.pos_err.append(float(np.linalg.norm(obs.position - pos)))

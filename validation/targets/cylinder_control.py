@@ -81,8 +81,8 @@ def sim_params(p: Params, theta: float | None = None) -> Params:
     spacing in x, ``finger.base``) and (given ``theta``) the effective mass at F1's tip
     along its contact normal, from the derived finger of the same ``hand.*`` parameters
     (:func:`catchplan.finger.effective_mass`, the simulator's mass matrix's to 1e-6)."""
-    q = p.replace({"finger.tip_radius": p.hand.link_radius, "hand.finger_interval": p.finger.base},
-                  source="simulator", note="the generated hand's fingertip and M-L spacing")
+    q = finger_dyn.simulated(p).replace({"hand.finger_interval": p.finger.base},
+                                        source="simulator", note="the generated hand's M-L spacing")
     if theta is None:
         return q
     g = strike_geometry(theta, q)
