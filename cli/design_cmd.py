@@ -80,7 +80,7 @@ def command(target, screen_trials, trials, seed, model, vision, workers, schedul
     req = design_mod.DesignRequest(tg.name, tuple(values), tuple(candidates), screen_trials,
                                    trials, seed, model, vision, cmd)
     s = design_mod.design(p, req, path, Path(log_dir) if log_dir else None, workers,
-                          scheduler, lambda what, n: Progress(n, f"{what} trials"))
+                          scheduler, lambda what, n: Progress(n, f"{what} trials"), warn=note)
     strategy_mod.write(path, s)
     note(f"wrote {path}")
     _print(s, fmt)

@@ -198,6 +198,10 @@ class _Request:
             s.check_setup(name, self.p, o["model"] and self.model)
             for v in self.values:
                 s.require(v)
+            self.model = s.model  # the model it was designed with plans its choices
+            if s.vision != o["vision"]:
+                note(f"{o['strategy_path']} was designed with vision {s.vision}; it runs with "
+                     f"vision {o['vision']} here")
             return s
         asked = o["model"] is not None or any(
             o[c.name] is not None if c.option_default is None else self.sim_control_given(c.name)

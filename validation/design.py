@@ -69,10 +69,14 @@ def logs(out: Path, log_dir: Path | None) -> tuple[Path, Path]:
 
 def design(p: Params, req: DesignRequest, out: Path, log_dir: Path | None = None,
            workers: int = 1, scheduler: str | None = None,
-           progress: Callable[[str, int], Callable | None] | None = None) -> Strategy:
+           progress: Callable[[str, int], Callable | None] | None = None,
+           warn: Callable[[str], None] | None = None) -> Strategy:
     """Screen, choose, confirm, and return the strategy (the caller writes it).
     ``progress(stage, n)`` makes the progress callback of a stage of ``n`` trials (it is
-    told when each is done, and ends itself with the last)."""
+    told when each is done, and ends itself with the last); ``warn(text)`` hears of a
+    choice left out (it caught nothing on its confirming seeds) or that confirmed worse
+    than it screened. StrategyError where no choice is confirmed: nothing is to be
+    written."""
     screen_log, confirm_log = logs(out, log_dir)
     screen = _stage(p, req, screen_log, _screen_cells(req), req.screen_trials, req.seed,
                     workers, scheduler, progress, "screening")
@@ -80,7 +84,7 @@ def design(p: Params, req: DesignRequest, out: Path, log_dir: Path | None = None
     confirm = _stage(p, req, confirm_log, [c for _, c in chosen], req.trials, req.seed + 1,
                      workers, scheduler, progress, "confirming")
     _refuse_shared_seeds(screen, confirm)
-    return _strategy(p, req, chosen, screen, confirm)
+    return _strategy(p, req, chosen, screen, confirm, warn or (lambda text: None))
 
 
 def _screen_cells(req: DesignRequest) -> list[dict]:
@@ -103,7 +107,8 @@ def _stage(p, req, path: Path, cells: Sequence[dict], trials: int, seed: int, wo
         sweep.run(jobs, path, workers=workers, progress=bar, scheduler=scheduler)
         lines, _ = sweep.read_log(path)
     want = {sweep.cell_key(c) for c in cells}
-    return [ln for ln in lines if sweep.cell_key(ln["cell"]) in want]
+    # a log resumed from a run with more trials holds more: this design counts its own
+    return [ln for ln in lines if sweep.cell_key(ln["cell"]) in want and ln["trial"] < trials]
 
 
 def choose(cells: list[dict], target: SimTarget, p: Params, model: str) -> list[dict]:
@@ -154,11 +159,19 @@ def _refuse_shared_seeds(screen: list[dict], confirm: list[dict]) -> None:
                             f"screening; choose another --seed")
 
 
-def _strategy(p: Params, req: DesignRequest, chosen, screen, confirm) -> Strategy:
+def _worse(screened: str, c: dict) -> bool:
+    """Whether the screened rate ``k/n`` lies above the confirmation's 95 % Wilson upper
+    bound: the choice confirmed worse than it screened, beyond chance."""
+    k, n = (int(x) for x in screened.split("/"))
+    return n > 0 and math.isfinite(c["wilson95_high"]) and k / n > c["wilson95_high"]
+
+
+def _strategy(p: Params, req: DesignRequest, chosen, screen, confirm, warn) -> Strategy:
     screen_cells = sweep.summarize(screen)
     confirm_cells = {sweep.cell_key({k: c[k] for k in (req.axis_key, req.key)}): c
                      for c in sweep.summarize(confirm)}
-    choices = []
+    choices: list[Choice] = []
+    unconfirmed: list[str] = []
     for _, cell in chosen:
         c = confirm_cells.get(sweep.cell_key(cell))
         if c is None:
@@ -170,11 +183,27 @@ def _strategy(p: Params, req: DesignRequest, chosen, screen, confirm) -> Strateg
                     for s in screen_cells if abs(s[req.axis_key] - cell[req.axis_key]) < 1e-9
                     and s["trials"] > s.get("unreachable", 0)}
         value = cell[req.axis_key]
+        label = req.sim.candidate_label(cell[req.key])
+        where = f"{req.axis_key.rsplit('_', 1)[0]} = {value:g}"
+        reachable = c["trials"] - c.get("unreachable", 0)
+        if reachable > 0 and c["caught"] == 0:
+            unconfirmed.append(f"{where} ({label}: 0/{reachable})")
+            continue
+        note = ""
+        if label in screened and _worse(screened[label], c):
+            note = (f"confirmed {c['caught']}/{reachable} against {screened[label]} screened: "
+                    f"worse beyond chance")
+            warn(f"{where}: the choice {label} {note}")
         own = req.sim.choice_fields(p, req.model, value, cell[req.key])
         choices.append(Choice(value, own, caught=c["caught"], trials=c["trials"],
                               unreachable=c.get("unreachable", 0), rate=c["rate"],
                               wilson95_low=c["wilson95_low"], wilson95_high=c["wilson95_high"],
-                              screened=screened, seeds=tuple(s for _, s in seeds)))
+                              screened=screened, seeds=tuple(s for _, s in seeds), note=note))
+    if unconfirmed and choices:
+        warn(f"left out, caught nothing on their confirming seeds: {', '.join(unconfirmed)}")
+    if unconfirmed and not choices:
+        raise StrategyError(f"no choice is confirmed (each caught nothing on its confirming "
+                            f"seeds: {', '.join(unconfirmed)}); no strategy written")
     if not choices:
         raise StrategyError("no axis value has a candidate the hand can reach; nothing to "
                             "choose")

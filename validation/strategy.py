@@ -29,6 +29,8 @@ from catchplan.params import ParamError, Params, read_config_text
 
 #: The file format's version (a file of another refuses to load).
 FORMAT = 1
+#: The vision modes a strategy may have been designed with.
+VISIONS = ("render", "ideal")
 #: Where a preset's strategies live: ``catchplan/presets/strategies/<preset>-<target>.toml``.
 PRESET_FOLDER = "strategies"
 class StrategyError(CatchplanError):
@@ -53,6 +55,9 @@ class Choice:
     wilson95_high: float = math.nan
     screened: Mapping[str, str] = field(default_factory=dict)  # candidate -> "k/n"
     seeds: tuple[int, ...] = ()  # the confirming trials' seeds
+    #: what the design found to say of it ("confirmed 5/10 against 3/3 screened: worse
+    #: beyond chance"); a file without one has nothing said
+    note: str = ""
 
 
 @dataclass(frozen=True)
@@ -213,6 +218,8 @@ def to_toml(s: Strategy) -> str:
             lines.append(f"{k} = {_toml_value(getattr(c, k))}")
         lines.append(f"screened = {_toml_value(dict(c.screened))}")
         lines.append(f"seeds = {_toml_value(list(c.seeds))}")
+        if c.note:
+            lines.append(f"note = {_toml_value(c.note)}")
     return "\n".join(lines) + "\n"
 
 
@@ -262,6 +269,7 @@ def from_data(data: Mapping[str, Any], name: str) -> Strategy:
             raise StrategyError(f"strategy file {name}: params.{k} is not a number")
         params[k] = float(v)
     sim = SIM_TARGETS.get(target)
+    _check_top(data, sim, f"strategy file {name}")
     axis = sim.core.axis.key
     choices = tuple(_choice(c, sim, axis, f"strategy file {name}, choice {i + 1}")
                     for i, c in enumerate(data["choice"]))
@@ -273,6 +281,41 @@ def from_data(data: Mapping[str, Any], name: str) -> Strategy:
     return Strategy(target, data["preset"], data["model"], data["vision"], data["seed"],
                     data["screen_trials"], data["confirm_trials"], data["command"], params,
                     {str(k): str(v) for k, v in data["versions"].items()}, choices, str(name))
+
+
+def _check_top(data: Mapping[str, Any], sim, where: str) -> None:
+    """Every top-level value where the command line would take it: a known preset, one of
+    the target's models, a vision mode, counts and a seed in their ranges."""
+    from catchplan import params as params_mod
+
+    if data["preset"] not in params_mod.preset_names():
+        raise StrategyError(f"{where}: preset {data['preset']!r} is not one of "
+                            f"{', '.join(params_mod.preset_names())}")
+    if data["model"] not in sim.core.models:
+        raise StrategyError(f"{where}: model {data['model']!r} is not a {sim.name} model; one "
+                            f"of {', '.join(sim.core.models.names())}")
+    if data["vision"] not in VISIONS:
+        raise StrategyError(f"{where}: vision {data['vision']!r} is not one of "
+                            f"{', '.join(VISIONS)}")
+    for key, low in (("seed", 0), ("screen_trials", 1), ("confirm_trials", 1)):
+        if not low <= data[key] <= 2**31 - 1:
+            raise StrategyError(f"{where}: {key} = {data[key]} is out of range; valid range "
+                                f"[{low}, {2**31 - 1}]")
+
+
+def _check_counts(c: Mapping[str, Any], where: str) -> None:
+    """A choice's confirmation as numbers that can be: counts within the trials, a rate and
+    its interval within [0, 1] (NaN where no trial was reachable), seeds non-negative."""
+    n = c["trials"]
+    if n < 0 or not 0 <= c["unreachable"] <= n or not 0 <= c["caught"] <= n - c["unreachable"]:
+        raise StrategyError(f"{where}: caught {c['caught']}, unreachable {c['unreachable']} of "
+                            f"{n} trials cannot be")
+    for key in ("rate", "wilson95_low", "wilson95_high"):
+        v = float(c[key])
+        if not (math.isnan(v) or 0.0 <= v <= 1.0):
+            raise StrategyError(f"{where}: {key} = {v:g} is out of range; valid range [0, 1]")
+    if any(s < 0 for s in c["seeds"]):
+        raise StrategyError(f"{where}: a seed is negative")
 
 
 def _check_keys(data: Mapping[str, Any], want: Mapping[str, type], where: str) -> None:
@@ -294,11 +337,24 @@ def _check_keys(data: Mapping[str, Any], want: Mapping[str, type], where: str) -
 
 def _choice(c: Any, sim, axis: str, where: str) -> Choice:
     own = sim.strategy.fields
+    note = ""
+    if isinstance(c, Mapping) and "note" in c:  # an optional key
+        if not isinstance(c["note"], str):
+            raise StrategyError(f"{where}: note is not a str")
+        c = dict(c)
+        note = c.pop("note")
     _check_keys(c, {axis: float, **own, **_CHOICE}, where)
     if not all(isinstance(s, int) and not isinstance(s, bool) for s in c["seeds"]):
         raise StrategyError(f"{where}: seeds are not integers")
-    if not math.isfinite(float(c[axis])):
-        raise StrategyError(f"{where}: {axis} is not finite")
+    value = float(c[axis])
+    ax = sim.core.axis
+    lo, hi = ax.simulated.low, ax.simulated.high
+    if not math.isfinite(value) or value < lo or value > hi \
+            or (ax.simulated.low_open and value == lo) or (ax.simulated.high_open and value == hi):
+        raise StrategyError(f"{where}: {axis} = {value:g} is out of range; valid range "
+                            f"{'(' if ax.simulated.low_open else '['}{lo:g}, {hi:g}"
+                            f"{')' if ax.simulated.high_open else ']'} {ax.unit}")
+    _check_counts(c, where)
     fields = {k: (float(c[k]) if t is float else c[k]) for k, t in own.items()}
     try:
         sim.check_choice(fields, where)
@@ -308,7 +364,7 @@ def _choice(c: Any, sim, axis: str, where: str) -> Choice:
         raise StrategyError(str(exc)) from None
     return Choice(float(c[axis]), fields, c["caught"], c["trials"], c["unreachable"],
                   float(c["rate"]), float(c["wilson95_low"]), float(c["wilson95_high"]),
-                  {str(k): str(v) for k, v in c["screened"].items()}, tuple(c["seeds"]))
+                  {str(k): str(v) for k, v in c["screened"].items()}, tuple(c["seeds"]), note)
 
 
 # --- a preset's strategies ---------------------------------------------------------------------

@@ -4,7 +4,6 @@ they were. Each case is a defect class found by trying the tool as a hostile use
 
 from __future__ import annotations
 
-import math
 import os
 import subprocess
 import sys
@@ -55,7 +54,7 @@ def _strategy_text(target: str = "ball") -> str:
     choice = (st.Choice(3.0, {"alpha_d_deg": -20.0}, caught=9, trials=10, rate=0.9,
                         wilson95_low=0.6, wilson95_high=0.98, seeds=tuple(range(10)))
               if target == "ball" else
-              st.Choice(50.0, {"action": "strike", "root_speed_rad_s": math.nan,
+              st.Choice(50.0, {"action": "strike", "root_speed_rad_s": 25.0,
                                "strike_offset_ms": 0.0}, caught=9, trials=10, rate=0.9,
                         wilson95_low=0.6, wilson95_high=0.98, seeds=tuple(range(10))))
     from catchplan.targets import TARGETS
@@ -488,3 +487,99 @@ def test_a_summary_of_logs_put_together_is_refused(runner, tmp_path, passive_log
     mixed.write_text(lines[0] + "\n" + json.dumps(other) + "\n")
     assert_bad_input(run(runner, "sweep", "--summary", str(mixed)),
                      "line 2 has another model (coulomb there, routh on line 1)")
+
+
+STRATEGY_VALUES = [
+    ("ball", "alpha_d_deg = -20.0", "alpha_d_deg = 1e308", "alpha_d_deg=1e+308 is out of range"),
+    ("ball", "alpha_d_deg = -20.0", "alpha_d_deg = nan", "alpha_d_deg=nan is out of range"),
+    ("ball", "D_cm = 3.0", "D_cm = -2.0", "D_cm = -2 is out of range"),
+    ("ball", "rate = 0.9", "rate = -3.0", "rate = -3 is out of range"),
+    ("ball", "caught = 9", "caught = 99", "caught 99, unreachable 0 of 10 trials cannot be"),
+    ("ball", "seeds = [0,", "seeds = [-1,", "a seed is negative"),
+    ("ball", 'preset = "namiki2004"', 'preset = "other2020"', "preset 'other2020' is not one of"),
+    ("ball", 'model = "routh"', 'model = "bogus"', "model 'bogus' is not a ball model"),
+    ("ball", 'model = "routh"', 'model = "cascade"', "model 'cascade' is not a ball model"),
+    ("ball", 'vision = "render"', 'vision = "xray"', "vision 'xray' is not one of render, ideal"),
+    ("ball", "confirm_trials = 10", "confirm_trials = 0", "confirm_trials = 0 is out of range"),
+    ("cylinder", "strike_offset_ms = 0.0", "strike_offset_ms = nan",
+     "strike_offset_ms=nan is out of range"),
+    ("cylinder", "root_speed_rad_s = 25.0", "root_speed_rad_s = nan",
+     "root_speed_rad_s=nan is out of range"),
+    ("cylinder", "root_speed_rad_s = 25.0", "root_speed_rad_s = 1e308",
+     "root_speed_rad_s=1e+308 is out of range"),
+    ("cylinder", "root_speed_rad_s = 25.0", "root_speed_rad_s = -1e308",
+     "root_speed_rad_s=-1e+308 is out of range"),
+    ("cylinder", "theta_deg = 50.0", "theta_deg = 95.0", "theta_deg = 95 is out of range"),
+]
+
+
+@pytest.mark.parametrize("target,good,bad,fragment", STRATEGY_VALUES,
+                         ids=[b for _, _, b, _ in STRATEGY_VALUES])
+@pytest.mark.parametrize("command", ["validate", "sweep"])
+def test_every_number_of_a_strategy_file_passes_its_options_range(runner, tmp_path, target, good,
+                                                                   bad, fragment, command):
+    """A strategy file's values are held to the ranges of the options they stand for (and
+    its counts to what counts can be), by every command that reads one."""
+    text = _strategy_text(target)
+    assert good in text, good
+    path = tmp_path / "s.toml"
+    path.write_text(text.replace(good, bad, 1))
+    axis = ["--D", "3"] if target == "ball" else ["--target", "cylinder", "--theta", "50"]
+    extra = ["--out", str(tmp_path / "s.jsonl")] if command == "sweep" else []
+    assert_bad_input(run(runner, command, *axis, "--strategy", str(path), *extra), fragment)
+    assert not (tmp_path / "s.jsonl").exists()
+
+
+def test_validate_plans_with_the_strategys_own_model(runner, tmp_path):
+    """A strategy designed with coulomb runs coulomb when --model is not given (it ran the
+    default routh); --model another is refused as before."""
+    import json
+
+    path = tmp_path / "s.toml"
+    path.write_text(_strategy_text("ball").replace('model = "routh"', 'model = "coulomb"'))
+    doc = json.loads(run(runner, "validate", "--D", "3", "--vision", "ideal", "--strategy",
+                         str(path), "--format", "json").stdout)
+    assert doc["model"] == "coulomb"  # the trials were planned by it
+    assert_bad_input(run(runner, "validate", "--D", "3", "--strategy", str(path), "--model",
+                         "routh"), "was designed with model coulomb, not routh")
+
+
+def test_a_design_that_confirms_nothing_writes_no_strategy(runner, tmp_path):
+    """Candidates that never catch (alpha_d 80 and 85 deg): the design says so in one line,
+    exits 2 and writes no strategy file; its logs stay, to resume or inspect."""
+    out = tmp_path / "none.toml"
+    res = run(runner, "design", "--D", "6", "--alphas", "80,85", "--screen-trials", "1",
+              "--trials", "2", "--vision", "ideal", "--out", str(out))
+    assert res.exit_code == 2
+    err = [ln for ln in res.stderr.splitlines() if ln.startswith("catchplan: error:")]
+    assert err == ["catchplan: error: no choice is confirmed (each caught nothing on its "
+                   "confirming seeds: D = 6 (80: 0/2)); no strategy written"]
+    assert not out.exists() and (tmp_path / "none.confirm.jsonl").exists()
+    assert all(p.name.startswith(".") for p in tmp_path.glob("*.lock"))  # hidden: .LOG.lock
+
+
+def test_a_design_rerun_with_fewer_trials_counts_only_its_own(runner, tmp_path):
+    """Rerun over its logs with smaller counts, the file holds what it claims: its own
+    screening and confirming trials, not the earlier run's extra ones."""
+    import tomllib
+
+    args = ["design", "--D", "6", "--alphas", "-5,0", "--vision", "ideal", "--seed", "4",
+            "--out", str(tmp_path / "s.toml")]
+    assert run(runner, *args, "--screen-trials", "2", "--trials", "3").exit_code == 0
+    res = run(runner, *args, "--screen-trials", "1", "--trials", "2")
+    assert res.exit_code == 0, res.output
+    doc = tomllib.loads((tmp_path / "s.toml").read_text())
+    (choice,) = doc["choice"]
+    assert doc["screen_trials"] == 1 and doc["confirm_trials"] == 2
+    assert choice["trials"] == 2 and len(choice["seeds"]) == 2
+    assert all(v.endswith("/1") for v in choice["screened"].values()), choice["screened"]
+
+
+def test_a_choice_that_confirms_worse_than_it_screened_is_named():
+    """The file and stderr name a choice whose screened rate lies above its confirmation's
+    Wilson upper bound; one inside it is not named."""
+    from catchplan.validation import design
+
+    assert design._worse("3/3", {"wilson95_high": 0.5})
+    assert not design._worse("3/3", {"wilson95_high": 1.0})
+    assert not design._worse("0/0", {"wilson95_high": 0.2})

@@ -129,15 +129,21 @@ def unique(lines: Sequence[dict]) -> list[dict]:
     return out
 
 
+def lock_path(path: Path) -> Path:
+    """The writer lock's file of the log at ``path``: hidden beside it (``.LOG.lock``)."""
+    path = Path(path)
+    return path.with_name(f".{path.name}.lock")
+
+
 @contextlib.contextmanager
 def locked(path: Path) -> Iterator[None]:
-    """Hold the log's writer lock (``filelock``, beside the log as ``LOG.lock``) for the
-    duration: a second sweep on the same log is refused in one line instead of writing
-    every trial twice. The empty lock file stays (deleting it while another process may
-    be opening it would let two writers in)."""
+    """Hold the log's writer lock (``filelock``, beside the log as the hidden ``.LOG.lock``)
+    for the duration: a second sweep on the same log is refused in one line instead of
+    writing every trial twice. The empty lock file stays, hidden (deleting it while another
+    process may be opening it would let two writers in)."""
     from filelock import FileLock, Timeout
 
-    lock = FileLock(f"{path}.lock")
+    lock = FileLock(lock_path(path))
     try:
         lock.acquire(timeout=0)
     except Timeout:

@@ -596,8 +596,11 @@ class BallTarget(TargetBase):
         return {"alpha_d_deg": candidate}
 
     def check_choice(self, fields: Mapping[str, Any], where: str) -> None:
-        if not math.isfinite(float(fields["alpha_d_deg"])):
-            raise CatchplanError(f"{where}: alpha_d_deg is not finite")
+        """alpha_d_deg within ``--alpha``'s range."""
+        try:
+            _ALPHA.check(float(fields["alpha_d_deg"]), "alpha_d_deg")
+        except CatchplanError as exc:
+            raise CatchplanError(f"{where}: {exc}") from None
 
     def choice_cell(self, fields: Mapping[str, Any]) -> dict[str, float]:
         return {"alpha_d": float(fields["alpha_d_deg"])}

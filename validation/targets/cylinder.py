@@ -508,6 +508,10 @@ _OPEN_HAND = Control("open_hand", "--open-hand", False,
                           "judgement).")
 _OFFSET = Control("strike_offset_ms", "--strike-offset-ms", 0.0, -50.0, 50.0, "ms",
                   help="F2 strikes this long after F1 (a control).", metavar="MS")
+#: A strategy's planned root speed of a strike [rad/s]: above 0, and no finger turns a
+#: thousand radians a second (the preset's tops at 31.4).
+_ROOT_SPEED = Control("root_speed_rad_s", "root_speed_rad_s", 0.0, 0.0, 1000.0, "rad/s",
+                      low_open=True)
 
 
 class CylinderTarget(TargetBase):
@@ -630,9 +634,21 @@ class CylinderTarget(TargetBase):
         return strike_action(p, model, value, bool(candidate))
 
     def check_choice(self, fields: Mapping[str, Any], where: str) -> None:
+        """The action one of :data:`ACTIONS`; F2's delay within ``--strike-offset-ms``'s
+        range; a strike's planned root speed a speed (a plain close's NaN)."""
         if fields["action"] not in ACTIONS:
             raise CatchplanError(f"{where}: action {fields['action']!r} is not one of "
                                  f"{', '.join(ACTIONS)}")
+        try:
+            _OFFSET.check(float(fields["strike_offset_ms"]), "strike_offset_ms")
+            speed = float(fields["root_speed_rad_s"])
+            if fields["action"] == "strike":
+                _ROOT_SPEED.check(speed, "root_speed_rad_s")
+            elif not math.isnan(speed):
+                raise CatchplanError(f"root_speed_rad_s={speed:g}: a plain close plans no "
+                                     f"strike (nan)")
+        except CatchplanError as exc:
+            raise CatchplanError(f"{where}: {exc}") from None
 
     def choice_cell(self, fields: Mapping[str, Any]) -> dict[str, float]:
         return {"plain": 1.0 if fields["action"] == "plain" else 0.0}
