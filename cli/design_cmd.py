@@ -106,10 +106,18 @@ def _candidates(target: str, given: dict) -> tuple[tuple[str, str] | None, list[
 
 
 def _check_paths(path: Path, log_dir: str | None) -> None:
+    """Refuse, before the design runs, an --out that could not be written at its end."""
+    import os
+
     if path.suffix != ".toml":
         raise InputError(f"--out {str(path)!r}: a strategy file ends in .toml")
     if not path.parent.exists():
         raise InputError(f"--out {str(path)!r}: folder {str(path.parent)!r} does not exist")
+    if path.exists() and not path.resolve().is_file():  # a FIFO, a device, a link to one
+        raise InputError(f"--out {str(path)!r} is not a regular file; a strategy file is "
+                         f"written as one")
+    if not os.access(path.parent, os.W_OK):
+        raise InputError(f"--out {str(path)!r}: folder {str(path.parent)!r} is not writable")
     if log_dir is not None and not Path(log_dir).is_dir():
         raise InputError(f"--log-dir {log_dir!r} is not a folder")
 
@@ -143,9 +151,9 @@ def _print(s, fmt: str) -> None:
              "screened": " ".join(f"{k}:{v}" for k, v in c.screened.items())}
             for c in s.choices]
     if fmt == "json":
-        out(dumps_json({"target": s.target, "preset": s.preset, "model": s.model,
-                        "vision": s.vision, "seed": s.seed, "versions": dict(s.versions),
-                        "choices": rows}) + "\n")
+        out(dumps_json({"model": s.model, "preset": s.preset, "params": dict(s.params),
+                        "versions": dict(s.versions), "target": s.target, "vision": s.vision,
+                        "seed": s.seed, "command": s.command, "choices": rows}) + "\n")
         return
     out(format_rows(rows, fmt, list(rows[0]),
                     header=f"{s.target} strategy ({s.model}, vision {s.vision}): the choice per "

@@ -158,6 +158,19 @@ def _rows(doc: dict, target: str, at_: str) -> list[dict]:
     return referee.at(doc["records"], target, at_)
 
 
+def _of_document(doc: dict) -> dict:
+    """What a summary keeps of its document's envelope: the model, preset and parameters
+    the cases ran with, and the versions that ran them."""
+    return {k: doc.get(k) for k in ("model", "preset", "params", "versions")}
+
+
+def _summary_envelope(results: list[dict]) -> dict:
+    """The JSON of ``--summary``: the versions that summarized, then each document's."""
+    from catchplan.versions import versions
+
+    return {"versions": versions(), "summaries": results}
+
+
 def _summaries(paths, fmt: str, at_: str = "contact") -> None:
     """Every model's error per engine in each referee document (``--summary``)."""
     from catchplan.validation import referee
@@ -170,8 +183,9 @@ def _summaries(paths, fmt: str, at_: str = "contact") -> None:
         rs = referee.spec(target)
         models = referee.model_errors(_rows(doc, target, at_), target)
         label = referee_label(doc)
-        results.append({"document": str(path), "target": target, "substeps": doc.get("substeps"),
-                        "params_changed": label, "at": at_, "models": models})
+        results.append({"document": str(path), **_of_document(doc), "target": target,
+                        "substeps": doc.get("substeps"), "params_changed": label, "at": at_,
+                        "models": models})
         if fmt != "json":
             out(("\n" if i else "") + format_rows(
                 [_readable(m) for m in models], fmt, MODEL_ERROR_COLUMNS,
@@ -180,7 +194,7 @@ def _summaries(paths, fmt: str, at_: str = "contact") -> None:
                        f"{rs.tolerance:g}; closer: cases closer than the default model, of "
                        f"the untied; sign_p: the sign test's two-sided p"))
     if fmt == "json":
-        out(dumps_json({"summaries": results}) + "\n")
+        out(dumps_json(_summary_envelope(results)) + "\n")
 
 
 def _case_summaries(paths, fmt: str, at_: str = "contact") -> None:
@@ -193,15 +207,16 @@ def _case_summaries(paths, fmt: str, at_: str = "contact") -> None:
         target = str(doc.get("target"))
         cases = referee.spread(_rows(doc, target, at_), target)
         counts = referee.spread_counts(cases)
-        results.append({"document": str(path), "target": target, "substeps": doc.get("substeps"),
-                        "params_changed": referee_label(doc), "at": at_, "cases": cases,
+        results.append({"document": str(path), **_of_document(doc), "target": target,
+                        "substeps": doc.get("substeps"), "params_changed": referee_label(doc),
+                        "at": at_, "cases": cases,
                         "within_spread": {m: {"cases": n, "within": k}
                                           for m, (k, n) in counts.items()}})
         if fmt != "json":
             out(("\n" if i else "") + _case_table(cases, target, list(doc["engines"]), fmt,
                                                    f"{path} ({referee_label(doc)})"))
     if fmt == "json":
-        out(dumps_json({"summaries": results}) + "\n")
+        out(dumps_json(_summary_envelope(results)) + "\n")
 
 
 def _case_table(cases, target: str, engines, fmt: str, title: str) -> str:

@@ -9,6 +9,8 @@ from pathlib import Path
 
 import click
 
+from catchplan.errors import CatchplanError
+
 from .common import (InputError, TargetCommand, axis_options, axis_text, axis_values,
                      declared_controls, dumps_json, engine_option, envelope, format_option,
                      format_rows, frames_folder, get_target, model_option, note, out,
@@ -303,27 +305,38 @@ def _replay(path, line_no, substeps, gui, frames_dir, fmt, engine=None) -> None:
     if "setup" not in line:
         raise InputError(f"--line {line_no} of {path!r} is not a sweep trial")
     frames_folder(frames_dir)
-    job = sweep.job_from_line(line)
-    logged = job.engine
-    if engine is not None:
-        job = dataclasses.replace(job, engine=engine)
-    require_engine(job.engine, job.vision)
-    p, trial = sweep.job_trial(job)
+    try:
+        job = sweep.job_from_line(line)
+        logged = job.engine
+        if engine is not None:
+            job = dataclasses.replace(job, engine=engine)
+        require_engine(job.engine, job.vision)
+        p, trial = sweep.job_trial(job)
+    except CatchplanError as exc:
+        raise InputError(f"--replay {path!r} line {line_no}: {exc}") from None
+    except (KeyError, TypeError, ValueError) as exc:
+        raise InputError(f"--replay {path!r} line {line_no}: its set-up cannot be read "
+                         f"({type(exc).__name__}: {exc})") from None
     sim = sweep.sim_target(job.target)
     rec = sim.run(p, trial, substeps=substeps, gui=gui, frames=frames_dir is not None)
     got = rec.to_json()
-    same = sweep.as_logged(got, line["record"]) == line["record"]
+    now = sweep.as_logged(got, line["record"])
+    same = now == line["record"]
     added = sweep.added_since(got, line["record"]) if same else []
     grown = f" (this version adds {', '.join(added)})" if added else ""
+    differ = [k for k in line["record"] if now.get(k) != line["record"][k]]
+    which = (f" ({', '.join(differ[:6])}{', ...' if len(differ) > 6 else ''} differ)"
+             if differ else "")
     if frames_dir is not None and rec.frames:
         _replay_frames(sim, rec, Path(frames_dir), line_no)
     if job.engine != logged or substeps is not None:
         steps = f" at {substeps} steps a tick" if substeps is not None else ""
         note(f"line {line_no} run again in {job.engine}{steps} (the log's: {logged}, "
-             f"its default step): {'the same record' + grown if same else 'a different record'}")
+             f"its default step): "
+             f"{'the same record' + grown if same else 'a different record' + which}")
     else:
         note(f"line {line_no} replayed: "
-             f"{'the same record' + grown if same else 'a DIFFERENT record'}")
+             f"{'the same record' + grown if same else 'a DIFFERENT record' + which}")
     if fmt == "json":
         from catchplan.versions import versions
 

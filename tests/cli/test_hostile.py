@@ -561,13 +561,16 @@ def test_a_design_that_confirms_nothing_writes_no_strategy(runner, tmp_path):
 def test_a_design_rerun_with_fewer_trials_counts_only_its_own(runner, tmp_path):
     """Rerun over its logs with smaller counts, the file holds what it claims: its own
     screening and confirming trials, not the earlier run's extra ones."""
+    import json
     import tomllib
 
     args = ["design", "--D", "6", "--alphas", "-5,0", "--vision", "ideal", "--seed", "4",
             "--out", str(tmp_path / "s.toml")]
     assert run(runner, *args, "--screen-trials", "2", "--trials", "3").exit_code == 0
-    res = run(runner, *args, "--screen-trials", "1", "--trials", "2")
+    res = run(runner, *args, "--screen-trials", "1", "--trials", "2", "--format", "json")
     assert res.exit_code == 0, res.output
+    printed = json.loads(res.stdout)  # the JSON envelope: what made it
+    assert printed["params"]["contact.e"] and printed["model"] and printed["command"]
     doc = tomllib.loads((tmp_path / "s.toml").read_text())
     (choice,) = doc["choice"]
     assert doc["screen_trials"] == 1 and doc["confirm_trials"] == 2
@@ -583,3 +586,48 @@ def test_a_choice_that_confirms_worse_than_it_screened_is_named():
     assert design._worse("3/3", {"wilson95_high": 0.5})
     assert not design._worse("3/3", {"wilson95_high": 1.0})
     assert not design._worse("0/0", {"wilson95_high": 0.2})
+
+
+@pytest.mark.parametrize("kind", ["fifo", "device-link"])
+def test_design_refuses_an_out_it_could_not_write_before_it_runs(runner, tmp_path, kind):
+    """A FIFO or a link to /dev/full at --out is refused at once, not after the design has
+    run (nothing is screened: no log appears)."""
+    out = tmp_path / "s.toml"
+    if kind == "fifo":
+        os.mkfifo(out)
+    else:
+        out.symlink_to("/dev/full")
+    assert_bad_input(run(runner, "design", "--D", "6", "--out", str(out)), "is not a regular file")
+    assert not list(tmp_path.glob("*.jsonl"))
+
+
+def test_a_replay_names_the_log_and_the_fields_that_differ(runner, tmp_path):
+    """A record that replays differently says which fields differ; a line whose set-up the
+    code cannot run says which log and line."""
+    import json
+
+    line = json.loads((FIGURES / "ball-knock.jsonl").read_text().splitlines()[0])
+    line["record"]["q1d_deg"] += 1.0
+    edited = tmp_path / "edited.jsonl"
+    edited.write_text(json.dumps(line) + "\n")
+    res = run(runner, "validate", "--replay", str(edited), "--line", "1")
+    assert res.exit_code == 0 and "a DIFFERENT record (q1d_deg differ)" in res.stderr
+    line["setup"]["params"]["nope.key"] = 1.0
+    bad = tmp_path / "bad.jsonl"
+    bad.write_text(json.dumps(line) + "\n")
+    assert_bad_input(run(runner, "validate", "--replay", str(bad), "--line", "1"),
+                     f"--replay {str(bad)!r} line 1: unknown parameter key 'nope.key'")
+
+
+def test_json_documents_carry_the_envelope(runner):
+    """referee --summary and design's JSON say what made them, as every other document."""
+    import json
+
+    doc = json.loads(run(runner, "referee", "--summary", str(FIGURES / "referee-ball.json"),
+                         "--format", "json").stdout)
+    assert "catchplan" in doc["versions"]
+    (s,) = doc["summaries"]
+    assert s["model"] and s["preset"] == "namiki2004" and "contact.e" in s["params"]
+    doc = json.loads(run(runner, "referee", "--summary", str(FIGURES / "referee-ball.json"),
+                         "--cases", "--format", "json").stdout)
+    assert "catchplan" in doc["versions"] and doc["summaries"][0]["params"]
