@@ -28,6 +28,9 @@ OPENBLAS_CORE = "Prescott"
 #: numpy's dispatched SIMD targets above its x86-64 baseline (numpy 2.x names).
 NUMPY_ABOVE_BASELINE = "X86_V3 X86_V4 AVX512_ICL AVX512_SPR"
 
+#: What :func:`pin` puts in the environment before numpy loads.
+PIN = {"OPENBLAS_CORETYPE": OPENBLAS_CORE, "NPY_DISABLE_CPU_FEATURES": NUMPY_ABOVE_BASELINE}
+
 #: The environment variable that opts out of the pin (its value ``native``).
 OPT_OUT = "CATCHPLAN_NUMERICS"
 
@@ -44,17 +47,25 @@ def pin() -> str:
     global state
     if platform.machine().lower() not in ("x86_64", "amd64"):
         state = "not x86-64"
-    elif "numpy" in sys.modules:
-        state = "numpy was loaded first"
     elif os.environ.get(OPT_OUT, "").strip().lower() == "native":
         state = f"native ({OPT_OUT})"
+    elif "numpy" in sys.modules:
+        # numpy read its kernels' environment when it loaded: where that environment is
+        # the pin (a process started with it, as a cluster's workers are), it is pinned
+        state = "pinned" if all(os.environ.get(k) == v for k, v in PIN.items()) \
+            else "numpy was loaded first"
     else:
-        own = {"OPENBLAS_CORETYPE": OPENBLAS_CORE, "NPY_DISABLE_CPU_FEATURES": NUMPY_ABOVE_BASELINE}
-        overridden.update({k: os.environ[k] for k in own
-                           if k in os.environ and os.environ[k] != own[k]})
-        os.environ.update(own)
+        overridden.update({k: os.environ[k] for k in PIN
+                           if k in os.environ and os.environ[k] != PIN[k]})
+        os.environ.update(PIN)
         state = "pinned"
     return state
+
+
+def environment() -> str:
+    """The pin as shell assignments, for starting processes that load numpy before
+    catchplan (a Dask worker): ``OPENBLAS_CORETYPE=... NPY_DISABLE_CPU_FEATURES='...'``."""
+    return " ".join(f"{k}='{v}'" if " " in v else f"{k}={v}" for k, v in PIN.items())
 
 
 def warn_if_unpinned() -> None:

@@ -38,7 +38,9 @@ from .common import (InputError, TargetCommand, Progress, at_option, axis_option
               help="Local worker processes, each with its own simulator.")
 @click.option("--scheduler", default=None, metavar="ADDRESS",
               help="Run on a Dask distributed cluster (e.g. tcp://host:8786) instead of "
-                   "locally; needs the extra catchplan[dask].")
+                   "locally; needs the extra catchplan[dask]. Its workers must compute "
+                   "with this process's numerics (docs/guide.md: start them with the pin "
+                   "in their environment); a cluster whose workers do not is refused.")
 @click.option("--strategy", "strategy_path", type=click.Path(dir_okay=False), default=None,
               metavar="FILE.toml",
               help="A strategy file of `catchplan design`: each cell takes its choice at the "

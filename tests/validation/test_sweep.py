@@ -325,3 +325,76 @@ def test_compare_logs_pairs_the_same_trials_of_two_engines():
     shifted = [{**ln, "seed": ln["seed"] + 1000} for ln in b]
     (row,) = sweep.compare_logs(a, shifted)
     assert (row["paired"], row["same_verdict"]) == (0, 0)
+
+
+def _free_port() -> int:
+    import socket
+
+    with socket.socket() as s:
+        s.bind(("127.0.0.1", 0))
+        return s.getsockname()[1]
+
+
+def _start(args, env):
+    return subprocess.Popen([str(EXE.with_name("dask")), *args], env=env,
+                            stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+
+
+def _wait_for_workers(address: str, n: int) -> None:
+    import time
+
+    import distributed
+
+    with distributed.Client(address, timeout="30s") as c:
+        end = time.monotonic() + 90
+        while len(c.scheduler_info()["workers"]) < n:
+            if time.monotonic() > end:
+                pytest.fail(f"the cluster at {address} has not {n} workers")
+            time.sleep(0.5)
+
+
+def test_a_cluster_started_from_its_command_line_gives_the_serial_records(tmp_path, serial):
+    """A scheduler and workers started as users start them (``dask scheduler``, ``dask
+    worker ADDRESS --nworkers 2``): workers without the pin in their environment load numpy
+    first and compute otherwise, so the sweep is refused in one line before any job and no
+    log is written (the control); workers started with it give the serial records bit for
+    bit."""
+    import os
+    import time
+
+    pytest.importorskip("distributed")
+    from catchplan import _numerics
+
+    port = _free_port()
+    address = f"tcp://127.0.0.1:{port}"
+    bare = {k: v for k, v in os.environ.items() if k not in _numerics.PIN}
+    scheduler = _start(["scheduler", "--host", "127.0.0.1", "--port", str(port),
+                        "--no-dashboard"], bare)
+    workers = []
+    try:
+        time.sleep(2)
+        workers.append(_start(["worker", address, "--nworkers", "2", "--nthreads", "1",
+                               "--no-dashboard"], bare))
+        _wait_for_workers(address, 2)
+        refused = tmp_path / "refused.jsonl"
+        r = subprocess.run([str(EXE), *ARGS, "--scheduler", address, "--out", str(refused)],
+                           capture_output=True, text=True, timeout=600)
+        assert r.returncode == 2 and len(r.stderr.strip().splitlines()) == 1, r.stderr
+        assert "compute with other numerics ('numpy was loaded first'" in r.stderr
+        assert _numerics.environment() in r.stderr and not refused.exists()
+        workers.pop().terminate()
+        time.sleep(2)
+        workers.append(_start(["worker", address, "--nworkers", "2", "--nthreads", "1",
+                               "--no-dashboard"], {**bare, **_numerics.PIN}))
+        _wait_for_workers(address, 2)
+        path = tmp_path / "s.jsonl"
+        r = subprocess.run([str(EXE), *ARGS, "--scheduler", address, "--out", str(path)],
+                           capture_output=True, text=True, timeout=600)
+        assert r.returncode == 0, r.stderr
+        assert _records(path)[0] == serial[0]
+    finally:
+        for w in workers:
+            w.terminate()
+        scheduler.terminate()
+        for proc in (*workers, scheduler):
+            proc.wait(30)

@@ -62,6 +62,11 @@ def run(jobs: list[Job], path: Path, workers: int = 1,
             client = Client(scheduler, timeout="10s")
         except (OSError, TimeoutError, ValueError) as exc:
             raise SweepError(f"--scheduler {scheduler}: cannot connect ({exc})") from None
+        try:
+            _refuse_other_numerics(client, scheduler)
+        except BaseException:
+            client.close()
+            raise
     _, good = read_log(path)
     with open(path, "ab") as fh:
         if fh.tell() != good:  # drop a torn last line before appending
@@ -90,6 +95,32 @@ def run(jobs: list[Job], path: Path, workers: int = 1,
         else:
             _run_pool(jobs, workers, write)
     return done
+
+
+def worker_numerics() -> str:
+    """This process's numerics (:data:`catchplan._numerics.state`), run on each worker."""
+    from catchplan import _numerics
+
+    return _numerics.state
+
+
+def _refuse_other_numerics(client, scheduler: str) -> None:
+    """SweepError, in one line, where a cluster's worker computes with other numerics than
+    this process (its numpy loaded before catchplan could pin its kernels): its records
+    would not replay here. Checked on every worker before any job runs."""
+    from catchplan import _numerics
+
+    states = client.run(worker_numerics)
+    other = sorted(a for a, s in states.items() if s != _numerics.state)
+    if not states:
+        raise SweepError(f"--scheduler {scheduler}: the cluster has no worker")
+    if other:
+        got = states[other[0]]
+        raise SweepError(f"--scheduler {scheduler}: {len(other)} of {len(states)} workers "
+                         f"compute with other numerics ({got!r}, here {_numerics.state!r}), "
+                         f"so their records would not replay; start the workers with "
+                         f"{_numerics.environment()} in their environment (numpy loads "
+                         f"before catchplan can pin it there)")
 
 
 def _run_pool(jobs: list[Job], workers: int, write: Callable[[dict], None]) -> None:
