@@ -25,6 +25,10 @@ class InputError(CatchplanError):
 # --- number lists ---------------------------------------------------------------------------
 
 
+#: The least difference between two values of one list (the tables print six decimals).
+DISTINCT = 1e-6
+
+
 def parse_numbers(text: str, name: str, low: float = -math.inf, high: float = math.inf,
                   low_open: bool = False, high_open: bool = False, unit: str = "") -> list[float]:
     """Parse ``a,b,c`` and ``start:stop:step`` (stop included) into checked numbers."""
@@ -69,6 +73,11 @@ def parse_numbers(text: str, name: str, low: float = -math.inf, high: float = ma
             raise InputError(f"{name} {text!r}: {v:g} is given twice (each value once, so no "
                              f"trial or row is counted twice)")
         seen.add(v)
+    ordered = sorted(out)
+    for a, b in zip(ordered, ordered[1:]):
+        if b - a < DISTINCT:  # tables print six decimals at most: these would read alike
+            raise InputError(f"{name} {text!r}: {a!r} and {b!r} are closer than {DISTINCT:g} "
+                             f"and would print alike; give values at least that far apart")
     return out
 
 

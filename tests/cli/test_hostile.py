@@ -631,3 +631,16 @@ def test_json_documents_carry_the_envelope(runner):
     doc = json.loads(run(runner, "referee", "--summary", str(FIGURES / "referee-ball.json"),
                          "--cases", "--format", "json").stdout)
     assert "catchplan" in doc["versions"] and doc["summaries"][0]["params"]
+
+
+@pytest.mark.parametrize("args", [["sweep", "--D", "5,5.0000000001", "--out", "a.jsonl"],
+                                  ["sweep", "--D", "6", "--vary", "drop.scatter=0.001,0.0010000001",
+                                   "--out", "a.jsonl"],
+                                  ["validate", "--target", "cylinder", "--theta", "30,30.0000001"],
+                                  ["table", "--D", "4,4.0000000001"],
+                                  ["referee", "--alpha", "0,1e-9"]])
+def test_values_that_would_print_alike_are_refused(runner, tmp_path, args):
+    """Two values of one list closer than the tables' six decimals would print as one row
+    twice: refused in one line, before any work."""
+    assert_bad_input(run(runner, *args), "would print alike")
+    assert not (tmp_path / "a.jsonl").exists()
