@@ -644,3 +644,27 @@ def test_values_that_would_print_alike_are_refused(runner, tmp_path, args):
     twice: refused in one line, before any work."""
     assert_bad_input(run(runner, *args), "would print alike")
     assert not (tmp_path / "a.jsonl").exists()
+
+
+def test_a_design_resume_refusal_names_the_log_and_what_differs(runner, tmp_path):
+    """Rerun over its logs under another set-up, a design says which log and what differs,
+    and leaves the log and the strategy file as they were."""
+    args = ["design", "--D", "6", "--alphas", "-5,0", "--screen-trials", "1", "--trials", "1",
+            "--vision", "ideal", "--out", str(tmp_path / "s.toml")]
+    assert run(runner, *args).exit_code == 0
+    before = {p.name: p.read_bytes() for p in tmp_path.iterdir() if p.is_file()}
+    res = run(runner, *args, "--set", "contact.mu=0.3")
+    assert_bad_input(res, f"the screening log {tmp_path / 's.screen.jsonl'}: line 1 of the log "
+                          f"was written by a sweep with another parameter contact.mu (0.2 "
+                          f"there, 0.3 here)")
+    assert {p.name: p.read_bytes() for p in tmp_path.iterdir() if p.is_file()} == before
+
+
+def test_a_strategy_run_under_other_vision_says_so(runner, tmp_path):
+    """An ideal-designed strategy run with rendered vision is a condition, not a set-up: it
+    runs, and says so on stderr."""
+    path = tmp_path / "s.toml"
+    path.write_text(_strategy_text("ball").replace('vision = "render"', 'vision = "ideal"'))
+    res = run(runner, "validate", "--D", "3", "--strategy", str(path), "--vision", "render")
+    assert res.exit_code == 0
+    assert "was designed with vision ideal; it runs with vision render here" in res.stderr
