@@ -286,11 +286,8 @@ def _strategy_doc(run: _Request) -> dict | None:
             "choices": st.describe(run.strategy, run.values)}
 
 
-def _replay(path, line_no, substeps, gui, frames_dir, fmt, engine=None) -> None:
-    """Run line ``line_no`` of the sweep log ``path`` again; in ``engine`` (or at
-    ``substeps``) where given, which makes it the same trial in other physics."""
-    import dataclasses
-
+def _replay_line(path, line_no) -> dict:
+    """Line ``line_no`` of the sweep log ``path``, or a one-line refusal."""
     from catchplan.validation import sweep
 
     if path is None or line_no is None:
@@ -304,7 +301,16 @@ def _replay(path, line_no, substeps, gui, frames_dir, fmt, engine=None) -> None:
     line = lines[line_no - 1]
     if "setup" not in line:
         raise InputError(f"--line {line_no} of {path!r} is not a sweep trial")
-    frames_folder(frames_dir)
+    return line
+
+
+def _replay_job(path, line_no, line: dict, engine):
+    """The job of a log line (in ``engine`` where given), its engine as logged, and its
+    parameters and trial; a set-up this code cannot run is refused naming the log."""
+    import dataclasses
+
+    from catchplan.validation import sweep
+
     try:
         job = sweep.job_from_line(line)
         logged = job.engine
@@ -317,26 +323,42 @@ def _replay(path, line_no, substeps, gui, frames_dir, fmt, engine=None) -> None:
     except (KeyError, TypeError, ValueError) as exc:
         raise InputError(f"--replay {path!r} line {line_no}: its set-up cannot be read "
                          f"({type(exc).__name__}: {exc})") from None
+    return job, logged, p, trial
+
+
+def _verdict(got: dict, logged: dict) -> tuple[bool, str]:
+    """Whether a replayed record is the logged one, and the words that say so."""
+    from catchplan.validation import sweep
+
+    now = sweep.as_logged(got, logged)
+    if now == logged:
+        added = sweep.added_since(got, logged)
+        return True, "the same record" + (f" (this version adds {', '.join(added)})"
+                                          if added else "")
+    differ = [k for k in logged if now.get(k) != logged[k]]
+    return False, f"({', '.join(differ[:6])}{', ...' if len(differ) > 6 else ''} differ)"
+
+
+def _replay(path, line_no, substeps, gui, frames_dir, fmt, engine=None) -> None:
+    """Run line ``line_no`` of the sweep log ``path`` again; in ``engine`` (or at
+    ``substeps``) where given, which makes it the same trial in other physics."""
+    from catchplan.validation import sweep
+
+    line = _replay_line(path, line_no)
+    frames_folder(frames_dir)
+    job, logged, p, trial = _replay_job(path, line_no, line, engine)
     sim = sweep.sim_target(job.target)
     rec = sim.run(p, trial, substeps=substeps, gui=gui, frames=frames_dir is not None)
     got = rec.to_json()
-    now = sweep.as_logged(got, line["record"])
-    same = now == line["record"]
-    added = sweep.added_since(got, line["record"]) if same else []
-    grown = f" (this version adds {', '.join(added)})" if added else ""
-    differ = [k for k in line["record"] if now.get(k) != line["record"][k]]
-    which = (f" ({', '.join(differ[:6])}{', ...' if len(differ) > 6 else ''} differ)"
-             if differ else "")
+    same, words = _verdict(got, line["record"])
     if frames_dir is not None and rec.frames:
         _replay_frames(sim, rec, Path(frames_dir), line_no)
     if job.engine != logged or substeps is not None:
         steps = f" at {substeps} steps a tick" if substeps is not None else ""
         note(f"line {line_no} run again in {job.engine}{steps} (the log's: {logged}, "
-             f"its default step): "
-             f"{'the same record' + grown if same else 'a different record' + which}")
+             f"its default step): {words if same else 'a different record ' + words}")
     else:
-        note(f"line {line_no} replayed: "
-             f"{'the same record' + grown if same else 'a DIFFERENT record' + which}")
+        note(f"line {line_no} replayed: {words if same else 'a DIFFERENT record ' + words}")
     if fmt == "json":
         from catchplan.versions import versions
 

@@ -668,3 +668,20 @@ def test_a_strategy_run_under_other_vision_says_so(runner, tmp_path):
     res = run(runner, "validate", "--D", "3", "--strategy", str(path), "--vision", "render")
     assert res.exit_code == 0
     assert "was designed with vision ideal; it runs with vision render here" in res.stderr
+
+
+def test_a_resume_under_another_strategy_or_a_narrower_grid_is_refused(runner, tmp_path,
+                                                                       passive_log):
+    """A log holding cells the new sweep does not (another strategy's alpha_d, a D dropped
+    from the list) is not this sweep's: refused, naming the cell; a wider grid over the
+    same cells resumes (the log's cells are kept, the new ones added)."""
+    log = tmp_path / "p.jsonl"
+    log.write_bytes(passive_log)
+    res = run(runner, "sweep", "--D", "4", "--vary", "passive=0:1:1", "--trials", "1",
+              "--vision", "ideal", "--out", str(log))
+    assert_bad_input(res, "line 1 of the log is a cell this sweep does not hold (D_cm = 6")
+    assert log.read_bytes() == passive_log
+    wider = run(runner, "sweep", "--D", "4,6", "--vary", "passive=0:1:1", "--trials", "1",
+                "--vision", "ideal", "--out", str(log))
+    assert wider.exit_code == 0 and "resuming" in wider.stderr
+    assert log.read_bytes().startswith(passive_log) and len(log.read_text().splitlines()) == 4

@@ -160,11 +160,18 @@ def jobs_for_cells(p: Params, grid: Sequence[dict], trials: int, seed: int, alph
                                          target, engine).setup()))
         defaults = _preset_params(p.preset)
         keys = sorted(grid[0]) if grid else None
+        mine = {cell_key(c) for c in grid}
         for n, ln in enumerate(log, 1):
             if keys is not None and sorted(ln["cell"]) != keys:
                 raise SweepError(f"line {n} of the log is a cell of another grid (it varies "
                                  f"{', '.join(sorted(ln['cell']))}; this sweep varies "
                                  f"{', '.join(keys)}); give a new --out file to start afresh")
+            if keys is not None and cell_key(ln["cell"]) not in mine:
+                where = ", ".join(f"{k} = {v:g}" for k, v in ln["cell"].items())
+                raise SweepError(f"line {n} of the log is a cell this sweep does not hold "
+                                 f"({where}): the log was made with another grid or "
+                                 f"strategy; run its own command to resume it, or give a new "
+                                 f"--out file")
             if not same_setup(ln.get("setup"), want, defaults):
                 raise SweepError(f"line {n} of the log was written by a sweep with another "
                                  f"{setup_difference(ln.get('setup'), want, defaults)}; give "
