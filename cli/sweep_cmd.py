@@ -358,7 +358,13 @@ def _read_existing(path_text: str, flag: str) -> list[dict]:
         raise InputError(f"{flag} {path_text!r} does not exist")
     lines = sweep.read_log(path)[0]
     first = lines[0].get("setup") if lines else None
+    keys = sorted(lines[0]["cell"]) if lines else []
     for n, ln in enumerate(lines[1:], 2):
+        if sorted(ln["cell"]) != keys:
+            raise InputError(f"{flag} {path_text!r}: line {n} is a cell of another grid (it "
+                             f"varies {', '.join(sorted(ln['cell']))}; line 1 varies "
+                             f"{', '.join(keys)}); a log holds one sweep's trials, so "
+                             f"summarize each sweep's log alone")
         if ln.get("setup") != first:  # a log is one sweep's: these were put together
             from catchplan.validation.sweep.jobs import setup_difference
 

@@ -685,3 +685,20 @@ def test_a_resume_under_another_strategy_or_a_narrower_grid_is_refused(runner, t
                 "--vision", "ideal", "--out", str(log))
     assert wider.exit_code == 0 and "resuming" in wider.stderr
     assert log.read_bytes().startswith(passive_log) and len(log.read_text().splitlines()) == 4
+
+
+def test_a_summary_of_two_grids_put_together_is_refused_not_a_traceback(runner, tmp_path,
+                                                                         passive_log):
+    """A file that holds cells of two shapes (a log resumed by another grid before that was
+    refused): --summary and --compare refuse it in one line (--compare gave a KeyError)."""
+    import json
+
+    lines = passive_log.decode().splitlines()
+    other = json.loads(lines[0])
+    del other["cell"]["passive"]
+    mixed = tmp_path / "mixed.jsonl"
+    mixed.write_text("\n".join(lines) + "\n" + json.dumps(other) + "\n")
+    for extra in ([], ["--compare", "passive=0"]):
+        assert_bad_input(run(runner, "sweep", "--summary", str(mixed), *extra),
+                         "line 3 is a cell of another grid (it varies D_cm; line 1 varies "
+                         "D_cm, passive)")
