@@ -39,7 +39,7 @@ OVERRIDES = {"drop.scatter": 0.0, "vision.noise_px": 0.0, "vision.drop_rate": 0.
 
 
 def spec(target: str) -> RefereeSpec:
-    """The referee side of ``target`` (:attr:`.simtarget.SimTarget.referee`)."""
+    """The referee side of ``target`` (:attr:`.targets.base.SimTarget.referee`)."""
     got = SIM_TARGETS.get(target).referee
     if got is None:
         raise CatchplanError(f"catchplan referee has no case of --target {target}")

@@ -15,7 +15,7 @@ from .log import line_target, unique
 
 def summarize(lines: list[dict]) -> list[dict]:
     """Per cell, in the log's order: its values and its target's summary of its records
-    (:attr:`.simtarget.SimTarget.summarize`)."""
+    (:meth:`.targets.base.SimTarget.summarize`)."""
     by: dict[str, list[dict]] = {}
     for ln in unique(lines):
         by.setdefault(cell_key(ln["cell"]), []).append(ln)
