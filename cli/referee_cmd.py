@@ -266,11 +266,14 @@ def _calibration(p, fmt: str, engine_text: str) -> None:
         raise InputError(f"--calibration: no engine of {engine_text!r} has a contact "
                          f"calibration (those that do: "
                          f"{', '.join(e.name for e in ENGINES if e.calibration) or 'none'})")
+    from catchplan.validation.targets import SIM_TARGETS
+
+    pairs = [(f"{t.name}-fingertip", *t.material(p)) for t in SIM_TARGETS]
     tables = []
     for e in have:
         require_engine(e.name, "ideal")
         assert e.calibration is not None
-        tables.append(e.calibration(p))
+        tables.append(e.calibration(p, pairs))
     if fmt == "json":
         rows = [r for _, rs in tables for r in rs]
         out(dumps_json(envelope("", p, calibration=rows)) + "\n")

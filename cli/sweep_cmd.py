@@ -318,11 +318,10 @@ def _choose_alpha(lines, fmt) -> None:
     from catchplan.validation import design, sweep
 
     sim = sweep.sim_target(sweep.line_target(lines[0])) if lines else None
-    key = sim.strategy.key if sim is not None else ""
-    axis = sim.core.axis if sim is not None else None
-    if sim is None or axis is None or key not in lines[0]["cell"] or axis.key not in lines[0]["cell"]:
+    if sim is None or not {sim.strategy.key, sim.core.axis.key} <= set(lines[0]["cell"]):
         raise InputError("--choose-alpha needs a log that varies its target's candidate "
                          "(a ball log that varies alpha_d: catchplan sweep --vary alpha_d=...)")
+    key, axis = sim.strategy.key, sim.core.axis
     setup = lines[0]["setup"]
     p = params_mod.load(setup["preset"], overrides={k: float(v) for k, v in setup["params"].items()})
     rows = design.choose(sweep.summarize(lines), sim, p, setup["model"])

@@ -99,8 +99,6 @@ def _stage(p, req, path: Path, cells: Sequence[dict], trials: int, seed: int, wo
         try:
             jobs = sweep.jobs_for_cells(p, cells, trials, seed, 0.0, req.model, req.vision, done,
                                         target=req.target)
-        except StrategyError:
-            raise
         except sweep.SweepError as exc:
             raise StrategyError(f"the {what} log {path}: {exc}") from None
         bar = progress(what, len(jobs)) if progress is not None else None

@@ -52,9 +52,10 @@ class Engine:
     referee : bool
         Whether ``catchplan referee`` runs it unless ``--engine`` says otherwise.
     calibration : callable, optional
-        ``calibration(p) -> (header, rows)``: the engine's contact calibration against the
-        parameters' restitution and friction (``catchplan referee --calibration``), a line
-        that says what the rows hold and a row per contact pair, where it has one.
+        ``calibration(p, pairs) -> (header, rows)``: the engine's contact calibration of the
+        material ``pairs`` ((name, restitution, friction), each target's with the hand) for
+        parameters ``p`` (``catchplan referee --calibration``), a line that says what the
+        rows hold and a row per pair, where it has one.
     """
 
     name: str
@@ -63,7 +64,8 @@ class Engine:
     summary: str
     style: tuple[str, str] = DEFAULT_STYLE
     referee: bool = False
-    calibration: Callable[[Params], tuple[str, list[dict]]] | None = None
+    calibration: Callable[[Params, list[tuple[str, float, float]]],
+                          tuple[str, list[dict]]] | None = None
 
     def world_class(self) -> type[World]:
         """The engine's world class (importing the engine's module, not yet the engine)."""
@@ -127,10 +129,10 @@ def _mujoco() -> type[World]:
     return MujocoWorld
 
 
-def _mujoco_calibration(p: Params) -> tuple[str, list[dict]]:
+def _mujoco_calibration(p: Params, pairs) -> tuple[str, list[dict]]:
     from .mujoco_world import calibration
 
-    return calibration(p)
+    return calibration(p, pairs)
 
 
 ENGINES: Registry[Engine] = Registry("engine")

@@ -336,18 +336,19 @@ def pair_contact(e: float, mu: float, solver: Solver,
     return PairContact(e, mu, k, b, f, mean, slide_test(f, k, b, solver), lo, hi)
 
 
-def calibration(p: Params) -> tuple[str, list[dict]]:
+def calibration(p: Params, pairs) -> tuple[str, list[dict]]:
     """``catchplan referee --calibration``'s table for MuJoCo: what its rows hold, and
-    :func:`calibration_report`'s rows."""
+    :func:`calibration_report`'s rows for ``pairs``."""
     return (f"MuJoCo's contact pairs, {p.mujoco.contact_ms:g} ms contacts: asked "
             f"(e, mu), written (solref = -stiffness -damping, friction), "
             f"measured (drop e over onset phases, slide mu, and a sliding "
             f"impact's mu and e at 1.5 and 3 x the least slip; Coulomb: mu, e)",
-            calibration_report(p))
+            calibration_report(p, pairs))
 
 
-def calibration_report(p: Params) -> list[dict]:
-    """Each target's material pair as MuJoCo runs it for ``p``: what was asked (e, mu),
+def calibration_report(p: Params, pairs) -> list[dict]:
+    """Each material pair of ``pairs`` ((name, e, mu): every target's with the hand) as
+    MuJoCo runs it for ``p``: what was asked (e, mu),
     the solref and friction written, what the drop test (mean and range over onset
     phases) and the slide test give, and what sliding impacts give (:func:`oblique_test`
     at 1.5 and 3 times the least slip that keeps a Coulomb impact sliding; Coulomb's
@@ -355,8 +356,7 @@ def calibration_report(p: Params) -> list[dict]:
     dt = TICK / MujocoWorld.default_substeps(p)
     solver = Solver.of(p, dt)
     rows = []
-    for pair, e, mu in (("ball-fingertip", p.contact.e, p.contact.mu),
-                        ("cylinder-fingertip", p.cylinder.e, p.cylinder.mu)):
+    for pair, e, mu in pairs:
         pc = pair_contact(float(e), float(mu), solver, p.mujoco.contact_ms * 1e-3)
         row = {"pair": pair, "e": e, "mu": mu, "stiffness": pc.stiffness,
                "damping": pc.damping, "friction_written": pc.friction,

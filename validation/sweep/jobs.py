@@ -188,16 +188,11 @@ def setup_difference(got: dict | None, want: dict, defaults: dict | None = None,
     few words ("parameter contact.mu (0.3 there, 0.2 here)", "model", ...)."""
     if not isinstance(got, dict) or not isinstance(got.get("params"), dict):
         return "set-up (the line has none)"
-    if defaults is None:
-        defaults = _preset_params(want.get("preset", ""))
     for k in ("target", "model", "vision", "engine", "preset", "alpha_d_deg"):
         if got.get(k) != want.get(k):
             name = "alpha_d" if k == "alpha_d_deg" else k
             return f"{name} ({got.get(k)} there, {want.get(k)} {here})"
-    params = dict(got["params"])
-    for k, v in want["params"].items():
-        if k not in params and defaults.get(k) == v:
-            params[k] = v
+    params = _with_defaults(got["params"], want, defaults)
     for k in sorted(set(params) | set(want["params"])):
         if params.get(k) != want["params"].get(k):
             return (f"parameter {k} ({params.get(k, 'missing')} there, "
@@ -219,10 +214,16 @@ def same_setup(got: dict | None, want: dict, defaults: dict | None = None) -> bo
     value (``defaults``; the log's trials were made with that value)."""
     if not isinstance(got, dict) or not isinstance(got.get("params"), dict):
         return False
+    return {**got, "params": _with_defaults(got["params"], want, defaults)} == want
+
+
+def _with_defaults(params: dict, want: dict, defaults: dict | None) -> dict:
+    """A log's parameters with each key it predates at ``want``'s value where that is its
+    preset's (``defaults``): the log's trials were made with that value."""
     if defaults is None:
         defaults = _preset_params(want.get("preset", ""))
-    params = dict(got["params"])
+    out = dict(params)
     for k, v in want["params"].items():
-        if k not in params and defaults.get(k) == v:
-            params[k] = v
-    return {**got, "params": params} == want
+        if k not in out and defaults.get(k) == v:
+            out[k] = v
+    return out

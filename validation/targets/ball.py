@@ -401,11 +401,6 @@ def body(p: Params, position, velocity=(0.0, 0.0, 0.0)) -> Body:
                 tuple(position), velocity=tuple(velocity))
 
 
-def material(p: Params) -> tuple[float, float]:
-    """The ball's pair with the hand: (``contact.e``, ``contact.mu``)."""
-    return p.contact.e, p.contact.mu
-
-
 def _finger_json(f: FingerAtContact | None) -> dict | None:
     """A record's :class:`FingerAtContact`: degrees and rad/s (None: no knock)."""
     if f is None:
@@ -515,7 +510,8 @@ class BallTarget(TargetBase):
         return body(p, position, velocity)
 
     def material(self, p: Params) -> tuple[float, float]:
-        return material(p)
+        """The ball's pair with the hand: (``contact.e``, ``contact.mu``)."""
+        return p.contact.e, p.contact.mu
 
     def trial(self, value: float, seed: int, model: str, vision: str,
               controls: Mapping[str, Any]) -> BallTrial:

@@ -449,11 +449,6 @@ def body(p: Params, position, orientation=(0.0, 0.0, 0.0, 1.0),
                 c.e, c.mu, tuple(position), tuple(orientation), tuple(velocity))
 
 
-def material(p: Params) -> tuple[float, float]:
-    """The cylinder's pair with the hand: (``cylinder.e``, ``cylinder.mu``)."""
-    return p.cylinder.e, p.cylinder.mu
-
-
 def reachable(p: Params, theta: float) -> bool:
     """Whether F1 and F2 can strike a cylinder at axis angle ``theta`` [rad] in the
     simulated hand (within their root range, with its centre above the palm)."""
@@ -546,7 +541,8 @@ class CylinderTarget(TargetBase):
         return body(p, position, orientation, velocity)
 
     def material(self, p: Params) -> tuple[float, float]:
-        return material(p)
+        """The cylinder's pair with the hand: (``cylinder.e``, ``cylinder.mu``)."""
+        return p.cylinder.e, p.cylinder.mu
 
     def trial(self, value: float, seed: int, model: str, vision: str,
               controls: Mapping[str, Any]) -> CylinderTrial:
