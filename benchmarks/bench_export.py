@@ -1,8 +1,9 @@
 """Time per call of the exported C `catchplan_q1d` (target: <= 2 us) against the Python
-`catchplan.ball.q1d` for the same (alpha_d, D), measured in one run; both on cases a
-controller meets (reachable, near the table's D and alpha_d) and on unreachable ones.
+`catchplan.ball.q1d` for the same (alpha_d, D) and model, measured in one run; both on
+cases a controller meets (reachable, near the table's D and alpha_d) and on unreachable
+ones. The model is the default (`routh`) unless named.
 
-    python benchmarks/bench_export.py
+    python benchmarks/bench_export.py [MODEL]
 """
 
 from __future__ import annotations
@@ -53,19 +54,20 @@ def main() -> int:
     if cc is None:
         print("no C compiler (cc)")
         return 1
-    p = params.load(overrides={"finger.tip_radius": 0.005})
+    model = sys.argv[1] if len(sys.argv) > 1 else export.DEFAULT_EXPORT_MODEL
+    p = params.load()
     rng = np.random.default_rng(1)
     Ds = rng.uniform(0.02, 0.08, 500)
     alphas = np.radians(rng.uniform(-20.0, 20.0, 500))
     reach = [(float(a), float(d)) for a, d in zip(alphas, Ds)
-             if ball.q1d(float(a), float(d), p).reachable][:300]
+             if ball.q1d(float(a), float(d), p, model).reachable][:300]
     far = [(float(np.radians(-85.0)), float(d)) for d in np.linspace(0.02, 0.08, 50)]
     # 1 deg past the reachable range's lower end: inside the table's bounds, the full scan
-    edge = [(float(inverse.alpha_ranges(float(d), p, "coulomb")[0][0] - np.radians(1.0)),
+    edge = [(float(inverse.alpha_ranges(float(d), p, model)[0][0] - np.radians(1.0)),
              float(d)) for d in np.linspace(0.02, 0.08, 20)]
     with tempfile.TemporaryDirectory() as tmp:
         tmp = Path(tmp)
-        (tmp / "catchplan.h").write_text(export.c_header(p, "coulomb", "bench"))
+        (tmp / "catchplan.h").write_text(export.c_header(p, model, "bench"))
         (tmp / "bench.c").write_text("#include <stdlib.h>\n" + BENCH)
         exe = tmp / "bench"
         subprocess.run([cc, "-std=gnu99", "-O2", "-o", str(exe), str(tmp / "bench.c"), "-lm"],
@@ -75,8 +77,9 @@ def main() -> int:
         t_c_edge = c_time(exe, edge, 5)
     t0 = time.perf_counter()
     for a, d in reach[:100]:
-        ball.q1d(a, d, p)
+        ball.q1d(a, d, p, model)
     t_py = (time.perf_counter() - t0) / 100
+    print(f"model {model}, preset {p.preset}")
     print(f"reachable cases ({len(reach)}): C {t_c * 1e6:.2f} us per call (target <= 2 us), "
           f"Python {t_py * 1e3:.2f} ms per call; Python / C = {t_py / t_c:.0f}x")
     print(f"unreachable cases ({len(far)}, alpha_d -85 deg): C {t_c_far * 1e6:.2f} us per call "

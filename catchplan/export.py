@@ -13,9 +13,12 @@ needs only ``<math.h>``, allocates nothing and loops a bounded number of times:
   ``CATCHPLAN_UNREACHABLE`` (1) where the table says unreachable, or
   ``CATCHPLAN_BAD_INPUT`` (2) for a non-finite argument.
 
-The knock's expressions, and U_alpha's derivative in q1, are the sympy derivation's
-(:func:`catchplan.derive.ball.knock`, :func:`catchplan.derive.ball.sensitivity`), common
-subexpressions eliminated, printed by ``sympy.printing.c``. The inverse has two ways:
+The knock is printed by :mod:`catchplan.derive.c_code` (``sympy.printing.c``, common
+subexpressions eliminated): for ``paper`` and ``coulomb`` the whole derived knock and its
+derivative in q1; for the default ``routh`` (and ``stronge``) the derived contact and
+finger, the finger's mobility :math:`W = J_c M^{-1} J_c^T` by a 3 x 3 Cholesky solve, the
+impulse-space impact in its closed form, and the derivative by a forward difference. The
+inverse has two ways:
 
 * the full way follows :mod:`catchplan.ball.inverse` step by step -- the same 0.1 deg grid
   over the joint range, the runs of valid contact with their edges bisected, alpha
@@ -50,7 +53,7 @@ import numpy as np
 from pathlib import Path
 
 from .ball import inverse
-from .ball.models import GENERATED_ARGS
+from .ball.models import DEFAULT_BALL_MODEL, GENERATED_ARGS
 from .errors import CatchplanError
 from .params import Params
 
@@ -78,22 +81,21 @@ class RunTable:
     reject_hi: np.ndarray
 
 
-#: The model exported unless told: the nearest derived one to the default ``routh``, which
-#: is solved numerically (W of the finger's chain, Routh's impulse space) and has no sympy
-#: expression to print.
-DEFAULT_EXPORT_MODEL = "coulomb"
+#: The model exported unless told: the one every command uses unless told.
+DEFAULT_EXPORT_MODEL = DEFAULT_BALL_MODEL
 
 
 def exportable() -> list[str]:
-    """The ball models ``catchplan export`` can print: those whose C was printed from their
-    sympy derivation at code generation (``_generated/export_c.json``; no sympy import)."""
+    """The ball models ``catchplan export`` can print: those whose C was printed at code
+    generation (``_generated/export_c.json``, :mod:`catchplan.derive.c_code`: the derived
+    models and the finger-mobility ones; no sympy import)."""
     from ._generated import rendered
 
     got = rendered("export_c.json")
-    if got is None:  # not rendered: the derivation says
-        from .derive import ball as B
+    if got is None:  # not rendered: the printer says
+        from .derive import c_code
 
-        return list(B.IMPACTS)
+        return sorted(c_code.models())
     return sorted(got)
 
 
@@ -166,7 +168,7 @@ def reject_bounds(rows, mids, margin: float = REJECT_MARGIN) -> tuple[np.ndarray
     return lo, hi
 
 
-def _knock_c(model: str) -> tuple[str, str]:
+def _knock_c(model: str) -> dict[str, str]:
     """:func:`catchplan.derive.c_code.knock_c`, as printed when the derivation was compiled
     (``catchplan/_generated/export_c.json``, proved fresh by a test), or printed now where
     that file lacks the model."""
@@ -174,7 +176,7 @@ def _knock_c(model: str) -> tuple[str, str]:
 
     got = (rendered("export_c.json") or {}).get(model)
     if got:
-        return got["knock"], got["alpha_d1"]
+        return got
     from .derive.c_code import knock_c
 
     return knock_c(model)
@@ -182,14 +184,21 @@ def _knock_c(model: str) -> tuple[str, str]:
 
 def _constants(p: Params) -> tuple[str, str]:
     """File-scope constants (``catchplan__<name>``) and their local aliases for the
-    generated expressions."""
+    generated expressions: the ball's knock's, and the knocking finger's
+    (:data:`catchplan.derive.c_code.HAND_C`, which the mobility models read)."""
     from .ball import model_args
+    from .finger import _rotors, hand_args
 
     args = model_args(p)
-    names = [a for a in GENERATED_ARGS if a not in ("q1", "D")]
-    file_scope = "\n".join(f"static const double catchplan__{n} = {float(args[n])!r};"
-                            for n in names)
-    local = "\n".join(f"    const double {n} = catchplan__{n}; (void){n};" for n in names)
+    values = {a: float(args[a]) for a in GENERATED_ARGS if a not in ("q1", "D")}
+    hand = hand_args(p)
+    links, joints = _rotors(hand["rotor_inertia"], hand["rotor_armature"])
+    values.update({n: hand[n] for n in ("link_radius", "housing_mass", "housing_inertia",
+                                        "root_link_mass", "tip_link_mass")},
+                  rotor_links=float(links), rotor_joints=float(joints))
+    file_scope = "\n".join(f"static const double catchplan__{n} = {v!r};"
+                            for n, v in values.items())
+    local = "\n".join(f"    const double {n} = catchplan__{n}; (void){n};" for n in values)
     return file_scope, local
 
 
@@ -202,11 +211,11 @@ def _array(name: str, values, fmt=repr, ctype: str = "double") -> str:
 def c_header(p: Params, model: str, provenance: str = "") -> str:
     """The C99 header for parameter set ``p`` and ball impact model ``model`` (one derived
     in sympy: the C is printed from its expressions)."""
-    from .derive import ball as B
-
-    if model not in B.IMPACTS:
-        raise CatchplanError(f"--model {model} cannot be exported: the C is printed from a "
-                             f"sympy derivation, which only {', '.join(B.IMPACTS)} have")
+    can = exportable()
+    if model not in can:
+        raise CatchplanError(f"--model {model} cannot be exported: the C is printed for "
+                             f"models with a closed or bounded-iteration form, which only "
+                             f"{', '.join(can)} have")
     if inverse.reachable_D(p, model) is None:
         raise CatchplanError(f"under these parameters the finger reaches the ball at no D "
                              f"(model {model}): the header would answer unreachable "
@@ -215,13 +224,14 @@ def c_header(p: Params, model: str, provenance: str = "") -> str:
     f = p.finger
     n = max(int(math.ceil((f.q1_max - f.q1_min) / inverse.GRID_STEP)), 2) + 1
     consts, local = _constants(p)
-    knock_c, alpha_d1 = _knock_c(model)
+    printed = _knock_c(model)
     subs = {
         "@PROVENANCE@": provenance,
         "@MODEL@": model,
         "@CONSTANTS@": consts,
         "@LOCALS@": local,
-        "@KNOCK@": knock_c, "@ALPHA_D1@": alpha_d1,
+        "@HELPERS@": printed["helpers"].replace("@LOCALS@", local),
+        "@KNOCK@": printed["knock"], "@ALPHA_D1@": printed["alpha_d1"],
         "@Q1MIN@": repr(f.q1_min), "@Q1MAX@": repr(f.q1_max), "@NGRID@": str(n),
         "@STACK@": str(8 * n),
         "@TD0@": repr(t.D0), "@TSTEP@": repr(t.step), "@TN@": str(t.count.size),

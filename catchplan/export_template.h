@@ -49,6 +49,14 @@
 @TRLO@
 @TRHI@
 
+/* Angles into (-pi, pi], as numpy's pi - mod(pi - a, 2 pi). */
+static inline double catchplan__wrap(double a) {
+    double m = fmod(CATCHPLAN__PI - a, CATCHPLAN__TWO_PI);
+    if (m < 0.0) m += CATCHPLAN__TWO_PI;
+    return CATCHPLAN__PI - m;
+}
+
+@HELPERS@
 /* The knock, generated from the sympy derivation: out = alpha (unwrapped), radicand,
  * v_n, u_n, tip_x, tip_y, ball_y. */
 static inline void catchplan__knock(double q1, double D, double out[7]) {
@@ -56,17 +64,10 @@ static inline void catchplan__knock(double q1, double D, double out[7]) {
 @KNOCK@
 }
 
-/* The raw U_alpha and its derivative in q1 (derived): out = alpha, dalpha/dq1. */
+/* The raw U_alpha and its derivative in q1: out = alpha, dalpha/dq1. */
 static inline void catchplan__alpha_d1(double q1, double D, double out[2]) {
 @LOCALS@
 @ALPHA_D1@
-}
-
-/* Angles into (-pi, pi], as numpy's pi - mod(pi - a, 2 pi). */
-static inline double catchplan__wrap(double a) {
-    double m = fmod(CATCHPLAN__PI - a, CATCHPLAN__TWO_PI);
-    if (m < 0.0) m += CATCHPLAN__TWO_PI;
-    return CATCHPLAN__PI - m;
 }
 
 static inline double catchplan__segdist(double px, double py, double ax, double ay,

@@ -18,6 +18,7 @@ from __future__ import annotations
 
 import math
 from collections.abc import Mapping
+from typing import TypeVar
 
 import numpy as np
 
@@ -37,6 +38,24 @@ HAND_ARGS = ("link_radius", "housing_mass", "housing_inertia", "root_link_mass",
              "tip_link_mass", "rotor_inertia", "rotor_armature")
 
 
+V = TypeVar("V")
+
+#: The keys the simulator sets from others (:func:`simulated`): a set-up differing only
+#: there runs the same trials.
+SIMULATOR_SETS = {"finger.tip_radius": "hand.link_radius"}
+
+
+def as_simulated(flat: Mapping[str, V]) -> dict[str, V]:
+    """Flat parameters (``{key: value}``, a record's or :meth:`Params.as_dict`'s) as the
+    simulator reads them: each key of :data:`SIMULATOR_SETS` at the value it is set from,
+    so two set-ups compare equal where their trials are the same."""
+    out = dict(flat)
+    for key, source in SIMULATOR_SETS.items():
+        if source in out:
+            out[key] = out[source]
+    return out
+
+
 def simulated(p: Params) -> Params:
     """``p`` with the simulated hand's fingertip: the design's ``finger.tip_radius`` (the
     paper's point tip by default) set to the generated hand's link radius
@@ -45,6 +64,29 @@ def simulated(p: Params) -> Params:
     the knock's normal, the cylinder the strikers' spacing)."""
     return p.replace({"finger.tip_radius": p.hand.link_radius}, source="simulator",
                      note="fingertip sphere of the generated hand")
+
+
+#: How a model takes the finger's yielding at the contact (its ``finger_dynamics``):
+#: ``chain`` the hand's own chain (W = J M^-1 J^T from ``hand.*``), ``effective_mass`` one
+#: scalar mass at the tip (``finger.effective_mass``; inf: rigid).
+DYNAMICS = ("chain", "effective_mass")
+
+
+def describe(p: Params, dynamics: str = "effective_mass") -> str:
+    """The finger a plan is for, in one phrase for the header of an output: its tip and
+    how it yields (:data:`DYNAMICS`), and where the tip is not the simulated hand's."""
+    f = p.finger
+    tip = "point tip" if f.tip_radius == 0 else f"{f.tip_radius * 1000:g} mm tip"
+    if dynamics == "chain":
+        mass = "the hand's chain mobility J M^-1 J^T (hand.*)"
+    elif math.isinf(f.effective_mass):
+        mass = "rigid (finger.effective_mass inf)"
+    else:
+        mass = f"{f.effective_mass * 1000:g} g at the tip (finger.effective_mass)"
+    text = f"finger: {tip}, {mass}"
+    if f.tip_radius != p.hand.link_radius:
+        text += f"; not the simulated hand's {p.hand.link_radius * 1000:g} mm tip"
+    return text
 
 
 def hand_args(p: Params) -> dict[str, float]:

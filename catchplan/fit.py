@@ -10,7 +10,7 @@ from __future__ import annotations
 
 import csv
 import math
-from collections.abc import Callable
+from collections.abc import Callable, Mapping
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -24,6 +24,11 @@ PAPER_REFERENCE: tuple[tuple[float, float, float], ...] = (
     (0.04, 0.0, math.radians(-37.4)),
     (0.06, 0.0, math.radians(-54.7)),
 )
+
+#: The finger the paper's points were computed with: its model's point contact. A fit to
+#: them evaluates the reference model there (``under``) and keeps the fitted values on the
+#: user's own finger (the preset's is the simulated hand's 5 mm tip).
+PAPER_FINGER: dict[str, float] = {"finger.tip_radius": 0.0}
 
 DEFAULT_FREE = ("finger.base", "contact.e")
 
@@ -106,8 +111,14 @@ def residuals_deg(p: Params, reference, model: str) -> np.ndarray:
     return np.array(out)
 
 
-def fit(p: Params, free=DEFAULT_FREE, reference=PAPER_REFERENCE, model: str = "paper") -> FitResult:
-    """Least-squares fit of the ``free`` keys so that q1d matches ``reference`` [deg]."""
+def fit(p: Params, free=DEFAULT_FREE, reference=PAPER_REFERENCE, model: str = "paper",
+        under: Mapping[str, float] | None = None) -> FitResult:
+    """Least-squares fit of the ``free`` keys so that q1d matches ``reference`` [deg].
+
+    ``under``: values the reference points were computed under (:data:`PAPER_FINGER` for
+    the paper's), applied while fitting and to the residuals, not to the result, whose
+    other values stay ``p``'s."""
+    under = dict(under or {})
     from scipy.optimize import least_squares
 
     free = tuple(free)
@@ -129,7 +140,7 @@ def fit(p: Params, free=DEFAULT_FREE, reference=PAPER_REFERENCE, model: str = "p
 
     def fun(x):
         try:
-            cand = p.replace(dict(zip(free, x)), source="fitted")
+            cand = p.replace({**dict(zip(free, x)), **under}, source="fitted")
         except ParamError:
             return np.full(len(reference), UNREACHABLE_PENALTY_DEG)
         return residuals_deg(cand, reference, model)
@@ -139,7 +150,7 @@ def fit(p: Params, free=DEFAULT_FREE, reference=PAPER_REFERENCE, model: str = "p
                         xtol=1e-12, ftol=1e-12, gtol=1e-12)
     note = f"catchplan fit --free {','.join(free)} --model {model}"
     fitted = p.replace(dict(zip(free, res.x)), source="fitted", note=note)
-    r = residuals_deg(fitted, reference, model)
+    r = residuals_deg(fitted.replace(under) if under else fitted, reference, model)
     return FitResult(fitted, free, dict(zip(free, map(float, res.x))), tuple(map(float, r)),
                      bool(res.success), str(res.message))
 
@@ -155,8 +166,10 @@ class GridRow:
 
 def fit_grid(p: Params, key: str, values, free=DEFAULT_FREE, reference=PAPER_REFERENCE,
              model: str = "paper", compare: str = "coulomb",
-             progress: Callable[[int, int], None] | None = None) -> list[GridRow]:
-    """Refit ``free`` for each value of the assumed ``key``; report ``compare``'s q1d.
+             progress: Callable[[int, int], None] | None = None,
+             under: Mapping[str, float] | None = None) -> list[GridRow]:
+    """Refit ``free`` for each value of the assumed ``key`` (under ``under``, as
+    :func:`fit`); report ``compare``'s q1d on the fitted set.
     ``progress(done, total)`` is called after each value."""
     if key in free:
         raise ParamError(f"--grid {key}: a swept parameter cannot also be free")
@@ -164,7 +177,7 @@ def fit_grid(p: Params, key: str, values, free=DEFAULT_FREE, reference=PAPER_REF
     values = list(values)
     for i, v in enumerate(values, 1):
         base = p.replace({key: v}, source="assumed", note="fit grid")
-        r = fit(base, free, reference, model)
+        r = fit(base, free, reference, model, under)
         cq = []
         for D, a, _ in reference:
             inv = ball.q1d(a, D, r.params, compare)

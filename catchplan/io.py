@@ -64,3 +64,27 @@ def write_text(path: str | os.PathLike, text: str) -> None:
     """Write ``text`` to ``path`` atomically."""
     with atomic_path(path) as tmp:
         tmp.write_text(text, encoding="utf-8")
+
+
+def checkout_root() -> Path | None:
+    """The source checkout catchplan runs from (an editable install: the folder holding
+    ``pyproject.toml`` and ``figures/`` beside the package), or None for an installed
+    wheel."""
+    root = Path(__file__).resolve().parent.parent
+    if (root / "pyproject.toml").is_file() and (root / "figures").is_dir():
+        return root
+    return None
+
+
+def find_input(path: str | os.PathLike) -> Path:
+    """An input file by the path given, or -- where that is relative and names nothing
+    here -- the checkout's file of that path (:func:`checkout_root`), so that the
+    committed records (``figures/...``) read from any directory. ``path`` itself where
+    neither exists (the caller says so)."""
+    p = Path(path)
+    if p.exists() or p.is_absolute():
+        return p
+    root = checkout_root()
+    if root is not None and (root / p).exists():
+        return root / p
+    return p

@@ -30,6 +30,7 @@ from .ball import BALL_MODELS
 from .errors import CatchplanError
 from .io import atomic_path
 from .kinematics import finger_points, joint_point
+from .figstyle import GREY, SYMBOL, colour, footer, styled
 from .params import Params
 
 FORMATS = ("png", "svg", "pdf")
@@ -73,49 +74,86 @@ def _caption(p: Params) -> str:
     f, c = p.finger, p.contact
     tip = "point" if f.tip_radius == 0 else f"{f.tip_radius * 1000:g} mm"
     mass = "rigid" if math.isinf(f.effective_mass) else f"{f.effective_mass * 1000:g} g"
-    return (f"preset {p.preset}: L1 {f.l1 * 1000:g} mm, L2 {f.l2 * 1000:g} mm, base "
-            f"{f.base * 1000:.2f} mm, e {c.e:.3g}, mu {c.mu:.3g}, k {p.ball.inertia_ratio:.3g}, "
-            f"tip {tip}, finger {mass}, drop {p.drop.height:g} m")
+    sim = "" if f.tip_radius == p.hand.link_radius else " (not the simulated hand's)"
+    chain = [n for n, m in BALL_MODELS.items() if getattr(m, "finger_dynamics", "") == "chain"]
+    scalar = [n for n in BALL_MODELS.names() if n not in chain]
+    return (f"preset {p.preset}: $L_1$ {f.l1 * 1000:g} mm, $L_2$ {f.l2 * 1000:g} mm, base "
+            f"{f.base * 1000:.2f} mm, $e$ {c.e:.3g}, $\\mu$ {c.mu:.3g}, $k$ "
+            f"{p.ball.inertia_ratio:.3g}, fingertip {tip}{sim}; finger mass: {', '.join(chain)} "
+            f"the hand's chain (hand.*), {', '.join(scalar)} {mass} "
+            f"(finger.effective_mass); drop {p.drop.height:g} m")
 
 
+#: The paper's printed q1d at alpha_d = 0 (sec. III-D): (D [m], q1d [deg]), computed with
+#: its model and a point fingertip.
+PAPER_Q1D = ((0.04, -37.4), (0.06, -54.7))
+
+
+@styled
 def fig_alpha_q1(p: Params, Ds: Sequence[float], alpha_d: float = 0.0,
-                 models: Sequence[str] | None = None):
-    """Fig. 6: U_alpha [deg] against q1 [deg] for each D, one panel per model (default:
-    every registered ball model), with the q1d that gives ``alpha_d`` marked and labelled."""
+                 models: Sequence[str] | None = None,
+                 measured: Sequence[tuple[float, float, float]] = (), measured_label: str = ""):
+    r"""Fig. 6: :math:`U_\alpha` [deg] against :math:`q_1` [deg] for each D, one panel per
+    model (default: every registered ball model), with the q1d that gives ``alpha_d``
+    marked and labelled; ``measured`` knocks -- (D [m], q1 at the contact [deg], measured
+    :math:`U_\alpha` [deg]), a referee's -- as points in their D's colour on every panel
+    (``measured_label`` names them), and on the ``paper`` panel the paper's printed q1d
+    (:data:`PAPER_Q1D`)."""
     models = list(models or BALL_MODELS.names())
-    fig = _figure(5.2 * len(models), 4.4)
+    fig = _figure(4.4 * len(models), 4.2)
     axes = fig.subplots(1, len(models), sharey=True, squeeze=False)[0]
-    colours = ["C0", "C1", "C2", "C3", "C4", "C5", "C6", "C7"]
+    colours = {D: colour(i) for i, D in enumerate(Ds)}
     for ax, model in zip(axes, models):
-        for i, D in enumerate(Ds):
-            col = colours[i % len(colours)]
-            for j, br in enumerate(ball.branches(D, p, model)):
-                a = np.degrees(ball.wrap(br.alpha))
-                a[np.abs(np.diff(a, prepend=a[0])) > 180] = np.nan
-                ax.plot(np.degrees(br.q1), a, color=col,
-                        label=f"D = {D * 100:g} cm" if j == 0 else None)
-            inv = ball.q1d(alpha_d, D, p, model)
-            if inv.reachable:
-                qd = math.degrees(inv.q1d)
-                ax.plot([qd], [math.degrees(alpha_d)], "o", color=col, ms=5)
-                ax.annotate(f"{qd:.1f}°", (qd, math.degrees(alpha_d)), xytext=(4, -12),
-                            textcoords="offset points", color=col, fontsize=8)
-        ax.axhline(math.degrees(alpha_d), color="0.5", lw=0.8, ls="--")
-        ax.set_title(f"model: {model}")
-        ax.set_xlabel("q1 at contact [deg]")
-        ax.grid(True, lw=0.3)
+        for D in Ds:
+            _alpha_curve(ax, p, D, alpha_d, model, colours[D])
+        _measured_knocks(ax, measured, colours, measured_label)
+        if model == "paper" and alpha_d == 0.0:
+            ax.plot([q for _, q in PAPER_Q1D], [0.0] * len(PAPER_Q1D), "*", ms=10, mfc="none",
+                    color="k", label="paper's printed $q_{1d}$ (its point fingertip)")
+        ax.axhline(math.degrees(alpha_d), color=GREY, lw=0.8, ls="--")
+        ax.set_title(f"model {model}" + (" (default)" if model == ball.DEFAULT_BALL_MODEL else ""))
+        ax.set_xlabel(f"{SYMBOL['q1']} at the contact [deg]")
         ax.set_ylim(-90, 90)
-    axes[0].set_ylabel("U_alpha, direction of the ball after the knock [deg]")
-    axes[0].legend(loc="upper left", fontsize=8)
-    fig.suptitle(f"Relation between U_alpha and q1 (paper Fig. 6); q1d at alpha_d = "
-                 f"{math.degrees(alpha_d):g}° marked\n{_caption(p)}", fontsize=9)
+    axes[0].set_ylabel(f"{SYMBOL['U_alpha']}, direction of the ball after the knock [deg]")
+    _shared_legend(fig, axes)
+    fig.suptitle(rf"$U_\alpha$ against $q_1$ (paper Fig. 6); $q_{{1d}}$ for "
+                 rf"$\alpha_d$ = {math.degrees(alpha_d):g}° marked")
+    footer(fig, _caption(p))
     return fig
+
+
+def _alpha_curve(ax, p: Params, D: float, alpha_d: float, model: str, col: str) -> None:
+    """One D's U_alpha along each run of valid contact, and its q1d at ``alpha_d``."""
+    for j, br in enumerate(ball.branches(D, p, model)):
+        a = np.degrees(ball.wrap(br.alpha))
+        a[np.abs(np.diff(a, prepend=a[0])) > 180] = np.nan
+        ax.plot(np.degrees(br.q1), a, color=col, lw=1.3,
+                label=f"$D$ = {D * 100:g} cm" if j == 0 else None)
+    inv = ball.q1d(alpha_d, D, p, model)
+    if inv.reachable:
+        qd = math.degrees(inv.q1d)
+        ax.plot([qd], [math.degrees(alpha_d)], "o", color=col, ms=4)
+        ax.annotate(f"{qd:.1f}°", (qd, math.degrees(alpha_d)), xytext=(4, -11),
+                    textcoords="offset points", color=col, fontsize=7)
+
+
+def _measured_knocks(ax, measured, colours: Mapping[float, str], label: str) -> None:
+    """The measured knocks whose D the figure draws, as points in that D's colour."""
+    first = True
+    for D, q1, a in measured:
+        col = next((c for d, c in colours.items() if abs(d - D) < 1e-9), None)
+        if col is None:
+            continue
+        ax.plot([q1], [a], "D", ms=3.5, mfc=col, mec="k", mew=0.5, zorder=4,
+                label=(label or "measured knock") if first else None)
+        first = False
 
 
 #: Line styles that tell models apart in one axes, distinct to the eye in the order used.
 LINE_STYLES = ("-", "--", ":", "-.", (0, (6, 2, 1, 2, 1, 2)), (0, (1, 1)), (0, (10, 3)))
 
 
+@styled
 def fig_q1d_D(p: Params, alphas: Sequence[float], Ds: np.ndarray,
               models: Sequence[str] | None = None):
     """q1d [deg] against D [cm]: a colour per alpha_d, a line style per model (default:
@@ -129,19 +167,21 @@ def fig_q1d_D(p: Params, alphas: Sequence[float], Ds: np.ndarray,
         # every line of the model solved together (elementwise: each as found alone)
         qs = ball.q1d_many(np.asarray(alphas, dtype=float)[:, None], Ds[None, :], p, model)
         for ai, q in enumerate(qs):
-            ax.plot(Ds * 100, np.degrees(q), ls=_style(mi), color=f"C{ai}", lw=1.3)
-    ax.set_xlabel("D, drop offset from the hand centre [cm]")
-    ax.set_ylabel("q1d [deg]")
+            ax.plot(Ds * 100, np.degrees(q), ls=_style(mi), color=colour(ai), lw=1.3)
+    ax.set_xlabel(f"{SYMBOL['D']}, drop offset from the hand centre [cm]")
+    ax.set_ylabel(f"{SYMBOL['q1d']} [deg]")
     ax.grid(True, lw=0.3)
     by_model = [Line2D([], [], ls=_style(mi), color="0.2", lw=1.3, label=m)
                 for mi, m in enumerate(models)]
-    by_alpha = [Line2D([], [], color=f"C{ai}", lw=3, label=f"{math.degrees(a):g}°")
+    by_alpha = [Line2D([], [], color=colour(ai), lw=3, label=f"{math.degrees(a):g}°")
                 for ai, a in enumerate(alphas)]
     fig.legend(handles=by_model, title="model", fontsize=8, title_fontsize=8,
                loc="outside right upper")
-    fig.legend(handles=by_alpha, title="alpha_d", fontsize=8, title_fontsize=8,
+    fig.legend(handles=by_alpha, title=SYMBOL["alpha_d"], fontsize=8, title_fontsize=8,
                loc="outside right lower")
-    ax.set_title(_wrap(f"q1d against D\n{_caption(p)}", 90), fontsize=8)
+    ax.set_title(f"{SYMBOL['q1d']} against {SYMBOL['D']}: a colour per {SYMBOL['alpha_d']}, "
+                 f"a line style per model")
+    footer(fig, _caption(p))
     return fig
 
 
@@ -150,6 +190,7 @@ def _style(i: int):
     return LINE_STYLES[i % len(LINE_STYLES)]
 
 
+@styled
 def fig_geometry(p: Params, D: float, q1: float, models: Sequence[str] | None = None,
                  scale: float = 0.01):
     """Fig. 5 for one case, to scale: finger, ball, contact normal, Sigma_C, u, v and u'.
@@ -173,12 +214,12 @@ def fig_geometry(p: Params, D: float, q1: float, models: Sequence[str] | None = 
     ax.set_ylim(allp[:, 1].min() - pad, allp[:, 1].max() + pad)
     ax.set_aspect("equal")
     ax.grid(True, lw=0.3)
-    ax.set_xlabel("X [mm] (toward the hand centre)")
-    ax.set_ylabel("Y [mm] (up)")
-    fig.legend(fontsize=7, loc="outside lower center", ncols=2)
-    ax.set_title(f"Knock geometry (paper Fig. 5): D = {D * 100:g} cm, q1 = {math.degrees(q1):g}°, "
-                 f"theta = {math.degrees(float(k0.theta)):.1f}°; arrows {scale * 1000:g} mm per m/s\n"
-                 f"{_caption(p)}", fontsize=7)
+    ax.set_xlabel("$X$ [mm], toward the hand centre")
+    ax.set_ylabel("$Y$ [mm], up")
+    fig.legend(fontsize=7, loc="outside right upper")
+    ax.set_title(f"Knock geometry (paper Fig. 5): $D$ = {D * 100:g} cm, $q_1$ = "
+                 f"{math.degrees(q1):g}°, $\\theta$ = {math.degrees(float(k0.theta)):.1f}°")
+    footer(fig, f"arrows {scale * 1000:g} mm per m/s. {_caption(p)}")
     return fig
 
 
@@ -190,24 +231,27 @@ def _draw_knock_scene(ax, p: Params, D: float, q1: float, k0) -> list:
     joint = root + np.array(joint_point(q1, f.l1))
     tip = np.array([float(k0.tip_x), float(k0.tip_y)])
     ax.plot(*(np.array([root, joint, tip]).T * mm), "-", color="0.25", lw=4, solid_capstyle="round",
-            label="knocking finger (q2 = 90°)")
+            label="knocking finger ($q_2$ = 90°)")
     ax.plot(*(root * mm), "s", color="0.25", ms=8)
     ax.plot(0, 0, "+", color="k", ms=12)
     ax.annotate("hand centre", (0, 0), xytext=(4, -12), textcoords="offset points", fontsize=8)
     if f.tip_radius > 0:
         ax.add_patch(_circle(tip * mm, f.tip_radius * mm, fc="0.5", ec="0.25"))
     centre = np.array([-D, float(k0.ball_y)])
-    ax.add_patch(_circle(centre * mm, p.ball.radius * mm, fc="#f4a58a", ec="#b2452b", alpha=0.7))
-    ax.axvline(-D * mm, color="#b2452b", lw=0.6, ls=":")
+    ax.add_patch(_circle(centre * mm, p.ball.radius * mm, fc=colour(4), ec=colour(1), alpha=0.45))
+    ax.axvline(-D * mm, color=colour(1), lw=0.6, ls=":")
     th = float(k0.theta)
     n = np.array([math.sin(th), math.cos(th)])
     xc = np.array([math.cos(th), -math.sin(th)])
     cpt = tip + f.tip_radius * n
     L = 0.02
-    for vec, lab in ((xc, "x_C"), (n, "y_C = n")):
+    for vec, lab in ((xc, r"$x_C$"), (n, r"$y_C = n$")):
         ax.annotate("", cpt * mm + vec * L * mm, cpt * mm,
                     arrowprops=dict(arrowstyle="->", color="0.4", lw=1))
-        ax.annotate(lab, cpt * mm + vec * L * 1.15 * mm, fontsize=8, color="0.3")
+        # the label beyond the arrow's head, on a white ground (arrows cross the scene)
+        ax.annotate(lab, cpt * mm + vec * L * 1.3 * mm, fontsize=8, color="0.2",
+                    ha="center", va="center",
+                    bbox=dict(boxstyle="round,pad=0.15", fc="w", ec="none", alpha=0.85))
     return [root, joint, tip, centre - p.ball.radius, centre + p.ball.radius, np.zeros(2)]
 
 
@@ -223,13 +267,13 @@ def _draw_knock_velocities(ax, p: Params, k0, ks: dict, scale: float, pts: list)
         ax.annotate("", end * mm, start * mm, arrowprops=dict(arrowstyle="-|>", color=colour, lw=1.6))
         ax.plot([], [], color=colour, lw=1.6, label=label)
 
-    arrow(centre, np.array([0.0, -p.drop.speed]), "#1f5fa8", f"u, ball before ({p.drop.speed:.2f} m/s)")
+    arrow(centre, np.array([0.0, -p.drop.speed]), colour(0), f"$u$, ball before ({p.drop.speed:.2f} m/s)")
     v = np.array([float(k0.v_x), float(k0.v_y)])
-    arrow(tip, v, "0.1", f"v, fingertip ({np.hypot(*v):.2f} m/s)")
+    arrow(tip, v, "0.1", f"$v$, fingertip ({np.hypot(*v):.2f} m/s)")
     for i, (m, k) in enumerate(ks.items()):
         u = np.array([float(k.u_out_x), float(k.u_out_y)])
-        arrow(centre, u, f"C{i + 2}",
-              f"u' ({m}): U_alpha = {math.degrees(float(k.alpha)):.1f}°, {np.hypot(*u):.2f} m/s")
+        arrow(centre, u, colour(i + 2),
+              f"$u'$ ({m}): $U_\\alpha$ = {math.degrees(float(k.alpha)):.1f}°, {np.hypot(*u):.2f} m/s")
 
 
 def _circle(c, r, **kw):
@@ -238,82 +282,67 @@ def _circle(c, r, **kw):
     return Circle(tuple(c), r, **kw)
 
 
-def fig_omega_sim(records: Sequence[dict], title: str = "", in_step_ms: float = 1.0):
-    """The cylinder's omega right after the strikes, measured in the simulator, against
-    abs(theta) [deg]: one marker per trial -- a dot where F1 and F2 struck within
-    ``in_step_ms`` of each other, a cross where they did not -- and per model the mean of
-    its prediction for the in-step strikes that happened (the measured tip velocities,
-    theta and fall speed), from JSON trial records (``omega_meas_rad_s``,
-    ``omega_at_contact_rad_s``, ``strike_dt_ms``). Trials without a strike are left out.
-    The axis spans the in-step trials, the predictions and every trial within that span of
-    them; a farther one is drawn at the edge as a triangle, its value written beside it.
-    Models whose means coincide are named together in the legend."""
-    fig = _figure(6.8, 4.6)
-    ax = fig.subplots()
+@styled
+def fig_omega_sim(records: Sequence[dict], title: str = "", in_step_ms: float = 1.0,
+                  highlight: str | None = None, band: float = 0.10):
+    r"""Per strike, each cylinder model's predicted :math:`\omega` against the one measured
+    in the simulator right after the strikes (the same strike: the measured tip velocities,
+    :math:`\theta` and fall), from JSON trial records (``omega_meas_rad_s``,
+    ``omega_at_contact_rad_s``, ``strike_dt_ms``). The diagonal is a perfect model; the
+    band is ``band`` (10 %) of the measured :math:`\omega` either side of it. ``highlight``
+    (default: the default model) is drawn in colour, filled where F1 and F2 struck within
+    ``in_step_ms`` of each other and open where they did not; the other models small and
+    light. The legend counts the in-step strikes each model puts within the band. Trials
+    without a strike are left out."""
+    from .cylinder import DEFAULT_CYLINDER_MODEL
+
+    highlight = highlight or DEFAULT_CYLINDER_MODEL
     rows = [r for r in records
             if r.get("omega_meas_rad_s") is not None and r.get("omega_at_contact_rad_s")]
     if not rows:
         raise CatchplanError("no trial with a strike in the records")
-    th = np.array([abs(r["theta_deg"]) for r in rows])
     meas = np.array([r["omega_meas_rad_s"] for r in rows])
     step = np.array([r.get("strike_dt_ms") is not None and abs(r["strike_dt_ms"]) <= in_step_ms
                      for r in rows])
-    means = _model_means(rows, th, step)
-    core = np.concatenate([meas[step], *[np.asarray(m) for m in means.values()], [0.0]])
-    lo, hi = float(core.min()), float(core.max())
-    span = hi - lo
-    near = meas[(meas >= lo - span) & (meas <= hi + span)]  # far outliers alone are clipped
-    lo, hi = min(lo, float(near.min())), max(hi, float(near.max()))
-    pad = 0.08 * (hi - lo)
-    lim = (lo - pad, hi + pad)
-    inside = (meas >= lim[0]) & (meas <= lim[1])
-    ax.scatter(th[step & inside], meas[step & inside], s=14, color="k", zorder=3,
-               label=f"measured, strikes within {in_step_ms:g} ms")
-    ax.scatter(th[~step & inside], meas[~step & inside], s=22, marker="x", color="0.55", zorder=3,
-               label="measured, strikes out of step")
-    _draw_clipped(ax, th[~inside], meas[~inside], lim)
-    _draw_model_means(ax, sorted(set(th[step].tolist())), means)
-    ax.set_ylim(*lim)
-    ax.set_xlabel("abs(theta) [deg]")
-    ax.set_ylabel("omega after the strikes [rad/s], toward the grasp")
-    ax.axhline(0.0, color="0.6", lw=0.8)
-    ax.legend(fontsize=7)
-    ax.set_title(title or "Cylinder: measured omega against each model's, for the same strike",
-                 fontsize=9)
+    names = sorted({k for r in rows for k in r["omega_at_contact_rad_s"]},
+                   key=lambda n: (n == highlight, n))
+    fig = _figure(8.8, 5.2)
+    ax = fig.subplots()
+    hi = float(np.nanmax(np.abs(meas[step]))) * 1.15 if step.any() else float(np.nanmax(meas))
+    line = np.array([0.0, hi])
+    ax.fill_between(line, line * (1 - band), line * (1 + band), color="0.9", zorder=0,
+                    label=f"within {band * 100:g} % of the measured $\\omega$")
+    ax.plot(line, line, color=GREY, lw=0.8)
+    for i, name in enumerate(names):
+        pred = np.array([_num(r["omega_at_contact_rad_s"].get(name)) for r in rows])
+        ok = step & np.isfinite(pred)
+        within = int(np.sum(np.abs(pred[ok] - meas[ok]) <= band * np.abs(meas[ok])))
+        text = f"{name}: {within} of {int(ok.sum())} in-step strikes within {band * 100:g} %"
+        if name == highlight:
+            ax.scatter(meas[ok], pred[ok], s=22, color=colour(0), zorder=4,
+                       label=f"{text} (default)")
+            out = ~step & np.isfinite(pred)
+            ax.scatter(meas[out], pred[out], s=22, facecolors="none", edgecolors=colour(0),
+                       zorder=4, label=f"{name}, strikes more than {in_step_ms:g} ms apart")
+        else:
+            ax.scatter(meas[ok], pred[ok], s=7, color=colour(i + 1), alpha=0.55, zorder=3,
+                       label=text)
+    ax.set_xlim(0.0, hi)
+    ax.set_ylim(0.0, hi)
+    ax.set_aspect("equal")
+    ax.set_xlabel(r"$\omega$ measured after the strikes [rad/s], toward the grasp")
+    ax.set_ylabel(r"$\omega$ predicted for the same strike [rad/s]")
+    fig.legend(fontsize=6.5, loc="outside right upper")
+    ax.set_title(title or r"Cylinder: each model's $\omega$ against the measured, per strike")
+    footer(fig, f"{len(rows)} strikes at |$\\theta$| = "
+                f"{min(abs(r['theta_deg']) for r in rows):g}-"
+                f"{max(abs(r['theta_deg']) for r in rows):g}°; in step: F1's and F2's first "
+                f"touches within {in_step_ms:g} ms")
     return fig
 
 
-def _model_means(rows, th, step) -> dict[str, list[float]]:
-    """Per model, the mean prediction for the in-step strikes at each abs(theta) (NaN where
-    the model has none there: a strike out of the simulated finger's reach)."""
-    levels = sorted(set(th[step].tolist()))
-    names = sorted({k for r in rows for k in r["omega_at_contact_rad_s"]})
-
-    def mean(name, lv):
-        got = [r["omega_at_contact_rad_s"].get(name) for r, t, ok in zip(rows, th, step)
-               if ok and t == lv]
-        got = [x for x in got if x is not None]
-        return float(np.mean(got)) if got else math.nan
-
-    return {name: [mean(name, lv) for lv in levels] for name in names}
-
-
-def _draw_model_means(ax, levels, means: dict[str, list[float]]) -> None:
-    """One line per model; models whose means coincide (within 1 %) share one line."""
-    from .cylinder import CYLINDER_MODELS
-
-    drawn: list[tuple[list[float], list[str]]] = []
-    for name, m in means.items():
-        for ref, names in drawn:
-            if np.allclose(m, ref, rtol=0.01, atol=0.05):
-                names.append(name)
-                break
-        else:
-            drawn.append((m, [name]))
-    for i, (m, names) in enumerate(drawn):
-        friction = any(n in CYLINDER_MODELS and CYLINDER_MODELS.get(n).uses_friction for n in names)
-        ax.plot(levels, m, "--" if friction else "-", marker="o", ms=3, color=f"C{i}",
-                label=f"{' = '.join(names)} (predicted)")
+def _num(x) -> float:
+    return math.nan if x is None else float(x)
 
 
 def _draw_clipped(ax, x, y, lim) -> None:
@@ -326,6 +355,7 @@ def _draw_clipped(ax, x, y, lim) -> None:
                     textcoords="offset points", fontsize=6, color="0.3")
 
 
+@styled
 def fig_omega_theta(p: Params, thetas: np.ndarray, mus: Sequence[float] = (0.2, 0.5, 1.0)):
     """omega per unit impulse [rad/s per N s] against theta [deg] under every cylinder model;
     a model whose omega/P depends on mu (``coulomb``) once per friction coefficient in ``mus``."""
@@ -337,7 +367,7 @@ def fig_omega_theta(p: Params, thetas: np.ndarray, mus: Sequence[float] = (0.2, 
     models = cylinder.CYLINDER_MODELS.items()
     plain = [(n, m) for n, m in models if not m.uses_friction]
     for i, (name, m) in enumerate(plain):
-        ax.plot(deg, [m.omega_per_impulse(t, p) for t in thetas], color=f"C{i}", label=name)
+        ax.plot(deg, [m.omega_per_impulse(t, p) for t in thetas], color=colour(i), label=name)
     # the friction models: a colour per mu, a line style per model; a model whose curves
     # are another's to the bit (``staggered``'s and ``cascade``'s planned strikes are ``coulomb``'s) shares
     # its lines and its label
@@ -353,23 +383,23 @@ def fig_omega_theta(p: Params, thetas: np.ndarray, mus: Sequence[float] = (0.2, 
             drawn.append(([name], curves))
     for j, (names, curves) in enumerate(drawn):
         for k, (mu, curve) in enumerate(zip(mus, curves)):
-            ax.plot(deg, curve, ls=styles[j % len(styles)], color=f"C{len(plain) + k}",
-                    label=f"{' = '.join(names)}, mu = {mu:g}")
+            ax.plot(deg, curve, ls=styles[j % len(styles)], color=colour(len(plain) + k),
+                    label=f"{' = '.join(names)}, $\\mu$ = {mu:g}")
     off = [t for t in thetas if not cylinder.geometry(t, p).on_cylinder]
     if off:
         ax.axvspan(math.degrees(min(off)), deg.max(), color="0.85", zorder=0,
                    label="fingers' lines miss the cylinder's side")
-    ax.set_xlabel("theta, axis angle from the F1-F2 line [deg]")
-    ax.set_ylabel("omega per unit impulse of each finger [rad/s per N s]")
-    ax.grid(True, lw=0.3)
-    ax.legend(fontsize=8)
+    ax.set_xlabel(r"$\theta$, axis angle from the F1-F2 line [deg]")
+    ax.set_ylabel(r"$\omega$ per unit impulse of each finger [rad s$^{-1}$ / N s]")
+    ax.legend(fontsize=7)
     c = p.cylinder
-    ax.set_title(f"Cylinder strike by F1 and F2 (eq 14-15 and the true contacts)\n"
-                 f"R {c.radius * 1000:g} mm, L {c.length * 1000:g} mm, M {c.mass * 1000:.1f} g, "
-                 f"e {c.e:g}, D {p.hand.finger_interval * 1000:g} mm, tip r "
-                 f"{p.finger.tip_radius * 1000:g} mm\ncoulomb: tips at "
-                 f"{cylinder.tip_speed_max(p):.2f} m/s, cylinder falling at {p.drop.speed:.2f} m/s",
-                 fontsize=8)
+    ax.set_title(r"Cylinder strike by F1 and F2: $\omega$ per unit impulse (eq 14-15 and the "
+                 "true contacts)")
+    footer(fig, f"cylinder radius {c.radius * 1000:g} mm, length {c.length * 1000:g} mm, mass "
+                f"{c.mass * 1000:.1f} g, $e$ {c.e:g}; F1-F2 interval "
+                f"{p.hand.finger_interval * 1000:g} mm, fingertip {p.finger.tip_radius * 1000:g} "
+                f"mm; friction models: tips at {cylinder.tip_speed_max(p):.2f} m/s, the cylinder "
+                f"falling at {p.drop.speed:.2f} m/s")
     return fig
 
 
@@ -389,6 +419,7 @@ def _finger_points(root_x: float, q1: float, q2: float, l1: float, l2: float, si
     return np.array([root_x, 0.0]) + pts * np.array([side, 1.0])
 
 
+@styled
 def fig_trajectory(p: Params, D: float, alphas: Sequence[float], model: str,
                    wait: tuple[float, float] = (0.0, 0.0), closed: tuple[float, float] = (0.0, math.pi / 2),
                    duration: float = 0.06, dt: float = 0.005):
@@ -405,7 +436,7 @@ def fig_trajectory(p: Params, D: float, alphas: Sequence[float], model: str,
     t = np.arange(0.0, duration + dt / 2, dt)
     drew = False
     for i, a in enumerate(alphas):
-        drew |= _draw_flight(ax, p, D, a, model, t, f"C{i}")
+        drew |= _draw_flight(ax, p, D, a, model, t, colour(i))
     if not drew:
         raise ball.Unreachable(f"no alpha_d of {[round(math.degrees(a), 1) for a in alphas]} deg "
                                f"is reachable at D={D * 100:g} cm")
@@ -413,12 +444,12 @@ def fig_trajectory(p: Params, D: float, alphas: Sequence[float], model: str,
     ax.set_ylim(-10, (reach + 0.09) * mm)
     ax.set_aspect("equal")
     ax.grid(True, lw=0.3)
-    ax.set_xlabel("X [mm] (toward the hand centre)")
-    ax.set_ylabel("Y [mm] (up; palm at 0)")
+    ax.set_xlabel("$X$ [mm], toward the hand centre")
+    ax.set_ylabel("$Y$ [mm], up (palm at 0)")
     ax.legend(fontsize=7, loc="upper left")
-    ax.set_title(f"Flight after the knock, D = {D * 100:g} cm, model {model} "
-                 f"(ball centre, dots every {dt * 1000:g} ms for {duration * 1000:g} ms)\n"
-                 f"{_caption(p)}", fontsize=7)
+    ax.set_title(f"Flight after the knock, $D$ = {D * 100:g} cm, model {model}")
+    footer(fig, f"the ball's centre, dots every {dt * 1000:g} ms for {duration * 1000:g} ms. "
+                f"{_caption(p)}")
     return fig
 
 
@@ -431,7 +462,8 @@ def _draw_far_finger(ax, p: Params, reach: float, wait, closed) -> None:
             lw=1, label="far finger's reach")
     wait_pts = _finger_points(f.base, wait[0], wait[1], f.l1, f.l2, -1.0)
     ax.plot(*(wait_pts.T * mm), "-", color="0.35", lw=4, solid_capstyle="round",
-            label=f"far finger waiting (q1 {math.degrees(wait[0]):.0f}°, q2 {math.degrees(wait[1]):.0f}°)")
+            label=f"far finger waiting ($q_1$ {math.degrees(wait[0]):.0f}°, "
+                  f"$q_2$ {math.degrees(wait[1]):.0f}°)")
     for side, x in ((1.0, -f.base), (-1.0, f.base)):
         pts = _finger_points(x, closed[0], closed[1], f.l1, f.l2, side)
         ax.plot(*(pts.T * mm), "-", color="0.75", lw=3, solid_capstyle="round",
@@ -454,7 +486,7 @@ def _draw_flight(ax, p: Params, D: float, a: float, model: str, t: np.ndarray, c
     x = x0 + ux * t
     y = y0 + uy * t - 0.5 * GRAVITY * t * t
     ax.plot(x * mm, y * mm, "-", color=c, lw=1.2,
-            label=f"alpha_d {math.degrees(a):.0f}°: q1d {math.degrees(inv.q1d):.1f}°, "
+            label=f"$\\alpha_d$ {math.degrees(a):.0f}°: $q_{{1d}}$ {math.degrees(inv.q1d):.1f}°, "
                   f"{math.hypot(ux, uy):.2f} m/s")
     ax.plot(x * mm, y * mm, ".", color=c, ms=3)
     ax.add_patch(_circle((x0 * mm, y0 * mm), R * mm, fc="none", ec=c, lw=0.8, ls="--"))
@@ -463,6 +495,7 @@ def _draw_flight(ax, p: Params, D: float, a: float, model: str, t: np.ndarray, c
     return True
 
 
+@styled
 def fig_success_map(cells: Sequence[dict], axis, y_key: str, y_default: float | None = None,
                     title: str = "", y_label: str = "", y_scale: float = 1.0):
     """Catch rate as a heat map over the target's ``axis`` (a
@@ -486,6 +519,7 @@ def fig_success_map(cells: Sequence[dict], axis, y_key: str, y_default: float | 
     ax = fig.subplots()
     im = ax.imshow(grid, origin="lower", cmap="cividis", vmin=0.0, vmax=1.0, aspect="auto",
                    extent=(-0.5, len(Ds) - 0.5, -0.5, len(ys) - 0.5))
+    ax.grid(False)
     for (i, j), c in by.items():
         _map_cell(ax, i, j, c)
     ax.set_xticks(range(len(Ds)), [f"{d:g}" for d in Ds])
@@ -531,6 +565,7 @@ def _rect(xy, w, h):
     return Rectangle(xy, w, h, fill=False, ec="k", lw=1.2)
 
 
+@styled
 def fig_sensitivity(p: Params, Ds: Sequence[float], alpha_d: float, model: str,
                     rel: float = 0.1, length_step: float = 1e-3, progress=None):
     """How far q1d moves, per D, when each parameter is off (linearised: dq1d/dp times the
@@ -556,15 +591,16 @@ def fig_sensitivity(p: Params, Ds: Sequence[float], alpha_d: float, model: str,
     axes = fig.subplots(1, 2, gridspec_kw={"width_ratios": [len(lengths), len(others)]})
     hw = min(math.degrees(s.window_width) / 2 for s in rows.values())
     _sensitivity_panel(axes[0], rows, lengths, lambda r: math.degrees(r.dq1d_dp) * length_step,
-                       f"change of q1d per {length_step * 1000:g} mm of error [deg]", hw)
+                       f"change of $q_{{1d}}$ per {length_step * 1000:g} mm of error [deg]", hw)
     _sensitivity_panel(axes[1], rows, others, lambda r: math.degrees(r.dq1d_dp) * rel * r.value,
-                       f"change of q1d per {rel * 100:g} % of the value [deg]", hw)
+                       f"change of $q_{{1d}}$ per {rel * 100:g} % of the value [deg]", hw)
     axes[1].legend(fontsize=7)
     note = f"; no first-order effect: {', '.join(skipped)} (at its limit)" if skipped else ""
-    fig.suptitle(_wrap(f"Sensitivity of q1d ({sens.method(model)}, implicit eq 13), alpha_d = "
-                       f"{math.degrees(alpha_d):g}°, model {model}; grey: the q1 window for "
-                       f"U_alpha ± 1° (narrowest ±{hw:.2f}°){note}. {_caption(p)}", 150),
-                 fontsize=7)
+    fig.suptitle("How far $q_{1d}$ moves per error in each parameter, against the $q_1$ "
+                 "window for $U_\\alpha$ ± 1° (grey)")
+    footer(fig, f"{sens.method(model)} of the implicit eq 13, $\\alpha_d$ = "
+                f"{math.degrees(alpha_d):g}°, model {model}; narrowest window "
+                f"±{hw:.2f}°{note}. {_caption(p)}")
     return fig
 
 
@@ -574,8 +610,8 @@ def _sensitivity_panel(ax, rows: dict, keys: list[str], value, ylabel: str, hw: 
     for i, (D, s) in enumerate(rows.items()):
         by = {r.key: r for r in s.rows}
         x = np.arange(len(keys)) + (i - (len(rows) - 1) / 2) * width
-        ax.bar(x, [value(by[k]) for k in keys], width, color=f"C{i}",
-               label=f"D = {D * 100:g} cm (q1d {math.degrees(s.q1d):.1f}°)")
+        ax.bar(x, [value(by[k]) for k in keys], width, color=colour(i),
+               label=f"$D$ = {D * 100:g} cm ($q_{{1d}}$ {math.degrees(s.q1d):.1f}°)")
     ax.axhspan(-hw, hw, color="0.85", zorder=0)
     ax.set_xticks(range(len(keys)), keys, rotation=35, ha="right", fontsize=7)
     ax.set_ylabel(ylabel, fontsize=8)
@@ -594,6 +630,7 @@ def _wrap(text: str, width: int) -> str:
 ENGINE_STYLE = (":", "^")
 
 
+@styled
 def fig_referee(docs: Sequence[tuple[str, dict]], layout: dict, model: str = "coulomb",
                 styles: Mapping[str, tuple[str, str]] | None = None):
     """``catchplan referee --format json`` documents of one target side by side, one panel
@@ -631,12 +668,13 @@ def fig_referee(docs: Sequence[tuple[str, dict]], layout: dict, model: str = "co
                 name = f"{engine}, {layout['group_label'].format(g)}" if group else engine
                 _referee_errors(ax, rows, x, model, (line, mark), color, name)
         ax.axhline(0.0, color="0.6", lw=0.8)
-        if layout["band"]:
-            ax.axhspan(-layout["band"], layout["band"], color="0.92", zorder=0)
+        if layout["band"]:  # lines, not a fill: where the errors are small it fills the axis
+            for y in (-layout["band"], layout["band"]):
+                ax.axhline(y, color=GREY, lw=0.8, ls="--", zorder=0)
         ax.set_title(textwrap.fill(label, 48), fontsize=8)
         ax.set_xlabel(layout["x_label"])
     axes[0].set_ylabel(f"measured - {model} {layout['y_label']}")
-    _shared_legend(fig, axes, ncol=4 if group else 2)
+    _shared_legend(fig, axes)
     target = str(docs[0][1].get("target", "")).capitalize()
     engines = list(dict.fromkeys(e for _, d in docs for e in d["engines"]))
     title = (f"{target}: {layout['what']} alone in {' and '.join(engines)}, "
@@ -645,14 +683,14 @@ def fig_referee(docs: Sequence[tuple[str, dict]], layout: dict, model: str = "co
     return fig
 
 
-def _shared_legend(fig, axes, ncol: int) -> None:
-    """One legend below the panels: every panel's lines, each label once."""
+def _shared_legend(fig, axes) -> None:
+    """One legend beside the panels: every panel's lines, each label once."""
     legend: dict[str, Any] = {}
     for ax in axes:
         for h, lab in zip(*ax.get_legend_handles_labels()):
             legend.setdefault(lab, h)
-    fig.legend(list(legend.values()), list(legend), fontsize=6, ncol=ncol,
-               loc="outside lower center", frameon=False)
+    fig.legend(list(legend.values()), list(legend), fontsize=6.5,
+               loc="outside right upper", frameon=False)
 
 
 def _referee_errors(ax, rows: Sequence[dict], x: str, model: str, style: tuple[str, str],
@@ -675,16 +713,19 @@ def _referee_errors(ax, rows: Sequence[dict], x: str, model: str, style: tuple[s
 
 
 def referee_label(doc: dict) -> str:
-    """What a referee document changed: its parameters that differ from its preset's, its
+    """What a referee document changed: its parameters that differ from its preset's (as
+    the simulator reads them, :func:`catchplan.finger.as_simulated`), its
     physics steps per tick where it set them (``preset`` where it changed nothing), and
     its touch phases where it ran several (``referee --phases``)."""
     from . import params as params_mod
 
+    from .finger import as_simulated
+
     try:
-        base = params_mod.load(doc.get("preset") or "namiki2004").to_json()
+        base = as_simulated(params_mod.load(doc.get("preset") or "namiki2004").to_json())
     except CatchplanError:
         return "?"
-    got = doc.get("params", {})
+    got = as_simulated(doc.get("params", {}))  # the simulator's values: what the run had
     diff = [f"{k} = {v:g}" if isinstance(v, (int, float)) else f"{k} = {v}"
             for k, v in got.items() if k in base and v != base[k]]
     if doc.get("substeps"):
@@ -693,6 +734,7 @@ def referee_label(doc: dict) -> str:
     return f"{label}, {doc['phases']} touch phases" if doc.get("phases") else label
 
 
+@styled
 def fig_tip_state(records: Sequence[dict], model: str = ball.DEFAULT_BALL_MODEL, title: str = ""):
     """A ball model's error at the knocks that happened (measured U_alpha - model [deg])
     against the tip joint's state at the touching sub-step (``finger_at_contact``): its
@@ -713,18 +755,18 @@ def fig_tip_state(records: Sequence[dict], model: str = ball.DEFAULT_BALL_MODEL,
     fig = _figure(9.0, 4.0)
     axes = fig.subplots(1, 2, sharey=True)
     within = [int(np.sum(np.abs(x) <= 1.0)) for x in (design, finger)]
-    for ax, x, label in ((axes[0], off, "tip joint q2 - 90 [deg]"),
-                         (axes[1], rate, "tip joint speed [rad/s]")):
+    for ax, x, label in ((axes[0], off, "tip joint's $q_2$ − 90° [deg]"),
+                         (axes[1], rate, r"tip joint's speed $\dot q_2$ [rad/s]")):
         ax.axhspan(-1.0, 1.0, color="0.9", zorder=0)
         ax.axhline(0.0, color="0.5", lw=0.8)
-        ax.scatter(x, design, s=18, facecolors="none", edgecolors="tab:orange",
-                   label=f"at the design's finger (90 deg, at rest): {within[0]}/{len(rows)} within 1 deg")
-        ax.scatter(x, finger, s=10, color="tab:blue",
-                   label=f"at the finger as it was: {within[1]}/{len(rows)} within 1 deg")
+        ax.scatter(x, design, s=18, facecolors="none", edgecolors=colour(1),
+                   label=f"at the design's finger (90°, at rest): {within[0]}/{len(rows)} within 1°")
+        ax.scatter(x, finger, s=10, color=colour(0),
+                   label=f"at the finger as it was: {within[1]}/{len(rows)} within 1°")
         ax.set_xlabel(label)
         ax.grid(alpha=0.3)
-    axes[0].set_ylabel(f"U_alpha measured - {model} [deg]")
+    axes[0].set_ylabel(f"$U_\\alpha$ measured − {model} [deg]")
     handles, labels = axes[0].get_legend_handles_labels()
-    fig.legend(handles, labels, loc="outside lower center", ncols=2, fontsize=8)
+    fig.legend(handles, labels, loc="outside lower center", ncols=2, fontsize=7)
     fig.suptitle(title or f"{model} at the knocks that happened, {len(rows)} knocks")
     return fig

@@ -49,8 +49,10 @@ class Axis:
         The ranges a design table and a simulator command take.
     paper : tuple of float
         The paper's range, marked in maps.
-    table_default, validate_default, sweep_default, design_default, referee_default : str
-        Each command's default list (``2,4,6,8``, ``start:stop:step``).
+    default : str
+        The list every command takes when given none (``2:8:2``, ``start:stop:step``): one
+        default, so that `table`, `validate`, `sweep`, `design` and `referee` speak of the
+        same cells unless told.
     """
 
     key: str
@@ -60,11 +62,7 @@ class Axis:
     table: Range
     simulated: Range
     paper: tuple[float, float] = (-math.inf, math.inf)
-    table_default: str = ""
-    validate_default: str = ""
-    sweep_default: str = ""
-    design_default: str = ""
-    referee_default: str = ""
+    default: str = ""
 
     @property
     def name(self) -> str:
@@ -143,9 +141,7 @@ def _ball() -> Target:
     return Target(
         "ball", "a falling ball, knocked by one finger toward the grasp (paper sec. III)",
         Axis("D_cm", "--D", "cm", "drop offset D from the hand centre", Range(0.0),
-             Range(0.0, 20.0, low_open=True), paper=(2.0, 8.0), table_default="2,4,6,8",
-             validate_default="6", sweep_default="2:8:2",
-             design_default="2:8:1", referee_default="2,4,6,8"),
+             Range(0.0, 20.0, low_open=True), paper=(2.0, 8.0), default="2:8:2"),
         ball.BALL_MODELS, ball.DEFAULT_BALL_MODEL,
         lambda values, p, model, alphas=None: table.ball_table(values, alphas, p, model),
         lambda models: table.BALL_COLUMNS,
@@ -163,15 +159,14 @@ def _cylinder() -> Target:
         "cylinder", "a falling cylinder, struck by two fingers into the grasp (paper sec. IV)",
         Axis("theta_deg", "--theta", "deg", "axis angle theta in the horizontal plane",
              Range(-90.0, 90.0, True, True), Range(-90.0, 90.0, True, True), paper=(0.0, 50.0),
-             table_default="0:50:10", validate_default="50", sweep_default="0:70:10",
-             design_default="0:50:10", referee_default="10:50:10"),
+             default="0:50:10"),
         cylinder.CYLINDER_MODELS, cylinder.DEFAULT_CYLINDER_MODEL,
         table.cylinder_table,
         table.cylinder_columns, {"impulse_N_s": 5, "tip_speed_m_s": 3, "tip_speed_max_m_s": 3},
         table_default_digits=1,
-        table_header="cylinder strikes by F1 and F2 (omega toward theta = 0; apart: the "
-                     "model's omega with F2's strike 1 us after F1's; arm = I omega / P "
-                     "per finger)")
+        table_header="cylinder strikes by F1 and F2 (omega toward theta = 0; top: the "
+                     "model's omega at the finger's top tip speed; apart: its omega with "
+                     "F2's strike 1 us after F1's; arm = I omega / P per finger)")
 
 
 TARGETS.register(_ball())

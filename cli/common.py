@@ -102,6 +102,21 @@ class LiveChoice(click.Choice):
         pass
 
 
+class InputPath(click.Path):
+    """A file the command reads: as given, or -- a relative path that names nothing in the
+    working directory -- the source checkout's file of that path
+    (:func:`catchplan.io.find_input`: the committed records read from anywhere)."""
+
+    def __init__(self) -> None:
+        super().__init__(dir_okay=False)
+
+    def convert(self, value, param, ctx):
+        from catchplan.io import find_input
+
+        got = super().convert(value, param, ctx)
+        return got if got is None else str(find_input(got))
+
+
 def target_names() -> list[str]:
     from catchplan.targets import TARGETS
 
@@ -146,7 +161,7 @@ def _option(owners: list[str], c) -> click.Option:
 
 def _axis_options(command: str) -> list[click.Option]:
     """One option per target axis (``--D`` for the ball, ``--theta`` for the cylinder) from
-    the registry of targets, its default that of ``command``; each stores its text as
+    the registry of targets, with the axis's one default; each stores its text as
     ``axis_<key>`` (one option serves targets that share a flag)."""
     from catchplan.targets import TARGETS
 
@@ -156,7 +171,7 @@ def _axis_options(command: str) -> list[click.Option]:
     out = []
     for flag, ts in seen.items():
         ax = ts[0].axis
-        default = getattr(ax, f"{command}_default")
+        default = ax.default
         names = "/".join(x.name.capitalize() for x in ts)
         out.append(click.Option([flag, f"axis_{ax.key}"], default=None, metavar=ax.unit.upper(),
                                 help=f"{names}: {ax.description} [{ax.unit}]: a list or "
@@ -401,7 +416,7 @@ def param_options(f: Callable) -> Callable:
     """``--preset``, ``--config`` and repeated ``--set KEY=VALUE``."""
     f = click.option("--set", "sets", multiple=True, metavar="KEY=VALUE",
                      help="Override one parameter (SI units; see `catchplan params`). Repeatable.")(f)
-    f = click.option("--config", type=click.Path(dir_okay=False), default=None,
+    f = click.option("--config", type=InputPath(), default=None,
                      help="TOML config file (as written by `catchplan params --format toml`).")(f)
     f = click.option("--preset", default="namiki2004", show_default=True,
                      help="Named parameter set.")(f)
@@ -512,6 +527,19 @@ def _json_safe(v: Any) -> Any:
 
 def dumps_json(obj: Any) -> str:
     return json.dumps(_json_safe(obj), indent=2, allow_nan=False)
+
+
+def finger_text(p, model: str) -> str:
+    """The finger ``model`` plans for under ``p`` (:func:`catchplan.finger.describe`), for
+    the header of an output."""
+    from catchplan import finger
+    from catchplan.targets import TARGETS
+
+    for t in TARGETS:
+        if model in t.models:
+            dynamics = getattr(t.models.get(model), "finger_dynamics", "effective_mass")
+            return finger.describe(p, dynamics)
+    return finger.describe(p)
 
 
 def envelope(model: str, p, **rest) -> dict:

@@ -67,7 +67,7 @@ def command(target, screen_trials, trials, seed, model, vision, workers, schedul
     tg = get_target(target)
     model = tg.model(model)
     axes = {k: v for k, v in given.items() if k.startswith("axis_")}
-    values = axis_values(tg, axis_text(tg, axes), tg.axis.design_default)
+    values = axis_values(tg, axis_text(tg, axes), tg.axis.default)
     own, candidates = _candidates(tg.name, given)
     path = Path(out_path)
     _check_paths(path, log_dir)
@@ -127,7 +127,7 @@ def _command_line(tg, axis: str | None, own: tuple[str, str] | None, screen_tria
     """The design command that makes this file (for the file's first line); ``own`` the
     target's design option and its text, if it has one."""
     args = ["catchplan", "design", "--target", tg.name, tg.axis.flag,
-            axis or tg.axis.design_default]
+            axis or tg.axis.default]
     if own is not None:
         args += list(own)
     args += ["--screen-trials", str(screen_trials), "--trials", str(trials), "--seed",

@@ -10,6 +10,21 @@ from .common import (dumps_json, envelope, format_option, format_rows, load_para
                      param_options, refuse_clashes)
 
 
+#: What each finger does in the ball's catch.
+BALL_ROLE = {"R": "knocks", "L": "catches", "M": "catches"}
+
+
+def _cylinder_role(finger: str) -> str:
+    """The finger's name in the cylinder's catch (paper Fig. 8) for theta >= 0 and < 0."""
+    from catchplan.cylinder.strike import roles
+
+    def name(r) -> str:
+        return next(f"F{i}" for i, f in enumerate((r.f1, r.f2, r.f3), 1) if f == finger)
+
+    a, b = name(roles(1.0)), name(roles(-1.0))
+    return a if a == b else f"{a}/{b}"
+
+
 @click.command("hand", short_help="Describe the simulated 8-joint hand; write it as URDF or MJCF.")
 @click.option("--urdf", "urdf_path", type=click.Path(dir_okay=False), default=None,
               metavar="FILE", help="Write the generated hand to FILE (URDF, for pybullet).")
@@ -50,7 +65,8 @@ def command(urdf_path, mjcf_path, fmt, preset, config, sets):
     for name in H.JOINTS:
         finger, kind = name.split("_")
         lo, hi = ranges[kind]
-        rows.append({"joint": name, "finger": finger, "kind": kind,
+        rows.append({"joint": name, "finger": finger, "ball": BALL_ROLE[finger],
+                     "cylinder": _cylinder_role(finger), "kind": kind,
                      "min_deg": math.degrees(lo), "max_deg": math.degrees(hi),
                      "torque_N_m": spec.hand.torque_limit, "rotor_inertia_kg_m2": spec.hand.rotor_inertia})
     facts = {"mass_kg": spec.mass, "link_radius_m": spec.hand.link_radius,
@@ -60,8 +76,9 @@ def command(urdf_path, mjcf_path, fmt, preset, config, sets):
         out(dumps_json(envelope("hand", p, hand=facts, rows=rows)) + "\n")
         return
     text = format_rows(rows, fmt, list(rows[0]), digits={"rotor_inertia_kg_m2": 4},
-                       header="catchplan hand: fingers R (knocks), "
-                       "L (mirrored), M (middle)")
+                       header="catchplan hand: fingers R, L (its mirror image) and M "
+                       "(middle); their roles in the ball's catch and the cylinder's (F1, "
+                       "F2, F3 of the paper's Fig. 8, for theta >= 0 / theta < 0)")
     out(text)
     if fmt == "text":
         out(f"# mass {spec.mass:.3f} kg, fingertip radius {spec.hand.link_radius * 1000:g} mm, "

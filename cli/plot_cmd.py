@@ -3,13 +3,14 @@
 from __future__ import annotations
 
 import math
+import re
 from pathlib import Path
 
 import click
 
 from catchplan.ball import BALL_MODELS, DEFAULT_BALL_MODEL
 
-from .common import (LiveChoice, Progress, load_params, load_referee_doc, note, param_options,
+from .common import (InputPath, LiveChoice, Progress, load_params, load_referee_doc, note, param_options,
                      parse_numbers)
 from .groups import OnceGroup
 
@@ -98,21 +99,55 @@ def _alphas_rad(text: str) -> list[float]:
 @click.option("--alpha", "alpha_deg", default=0.0, show_default=True, type=float,
               help="alpha_d [deg] whose q1d is marked.")
 @_model_option
+@click.option("--measured", "measured_doc", type=InputPath(), default=None, metavar="DOC",
+              help="A ball `catchplan referee --format json` document: its knocks (q1 at the "
+                   "contact, measured U_alpha) drawn as points on every panel.")
+@click.option("--engine", "measured_engine", default=None, metavar="NAME",
+              help="With --measured: the engine whose knocks are drawn  [default: the "
+                   "document's first].")
 @_output_option("fig6-alpha-q1.png")
 @param_options
-def alpha_q1(d_text, alpha_deg, model, output, preset, config, sets):
-    """The paper's Fig. 6: U_alpha against q1 for each D, q1d at alpha_d marked.
+def alpha_q1(d_text, alpha_deg, model, measured_doc, measured_engine, output, preset, config,
+             sets):
+    """The paper's Fig. 6: U_alpha against q1 for each D, q1d at alpha_d marked; the
+    simulator's knocks beside it with --measured.
 
     \b
     Example:
-      catchplan plot alpha-q1 --D 2,4,6,8 -o figures/fig6-alpha-q1.png
+      catchplan plot alpha-q1 --D 2,4,6,8 --model paper,coulomb,routh \\
+          --measured figures/referee-ball.json -o figures/fig6-alpha-q1.png
     """
     from catchplan import plots
 
     Ds = _drops_m(d_text)
     (alpha,) = _alphas_rad(str(alpha_deg))
     p = load_params(preset, config, sets)
-    _save(plots.fig_alpha_q1(p, Ds, alpha, _models(model)), output)
+    knocks, label = _measured_knocks(measured_doc, measured_engine)
+    if measured_doc:
+        _refuse_overwriting([Path(measured_doc)], output)
+    _save(plots.fig_alpha_q1(p, Ds, alpha, _models(model), knocks, label), output)
+
+
+def _measured_knocks(name: str | None, engine: str | None) -> tuple[list, str]:
+    """(D [m], q1 at the contact [deg], measured U_alpha [deg]) of a ball referee
+    document's knocks in one engine, and their legend label."""
+    if name is None:
+        if engine is not None:
+            raise click.BadParameter("--engine names whose knocks --measured draws; give "
+                                     "--measured DOC", param_hint="--engine")
+        return [], ""
+    doc = load_referee_doc(name)
+    if doc["target"] != "ball":
+        raise click.BadParameter(f"{name!r} is a {doc['target']} referee document; Fig. 6 "
+                                 f"draws the ball's knocks", param_hint="--measured")
+    engine = engine or doc["engines"][0]
+    if engine not in doc["engines"]:
+        raise click.BadParameter(f"{name!r} has no engine {engine!r}; it has "
+                                 f"{', '.join(doc['engines'])}", param_hint="--engine")
+    knocks = [(r["D_cm"] / 100, r["q1_contact_deg"], r["alpha_meas_deg"])
+              for r in doc["records"] if r["engine"] == engine
+              and r.get("q1_contact_deg") is not None and r.get("alpha_meas_deg") is not None]
+    return knocks, f"{engine}'s knock (referee: true state)"
 
 
 @command.command("q1d-D")
@@ -231,7 +266,7 @@ def trajectory(d_cm, alpha_text, model, simulator, output, preset, config, sets)
 
 
 @command.command("success-map", short_help="The catch rate of a sweep log as a heat map.")
-@click.argument("log", type=click.Path(dir_okay=False))
+@click.argument("log", type=InputPath())
 @click.option("--y", "y_key", default=None, help="The varied key on the y axis [default: the "
                                                  "log's only varied key].")
 @_output_option("success-map.png")
@@ -285,16 +320,19 @@ def _axis_label(key: str, sim) -> tuple[str, float]:
     if not key:
         return "", 1.0
     if key in SPECS:
-        unit = SPECS[key].unit
-        if unit == "m":
-            return f"{key} [mm]", 1000.0
-        return f"{key} [{unit}]", 1.0
+        spec = SPECS[key]
+        name = re.split(r"[;(]", spec.description)[0].strip().removeprefix("ball: ")
+        unit, scale = ("mm", 1000.0) if spec.unit == "m" else (spec.unit, 1.0)
+        return f"{name[:1].upper()}{name[1:]} [{unit}]", scale
     control = sim.specials.get(key)
-    return (f"{key} [{control.unit}]" if control is not None and control.unit else key), 1.0
+    if control is None:
+        return key, 1.0
+    name = control.help.split(":")[0].split(".")[0].strip() if control.help else key
+    return (f"{name} [{control.unit}]" if control.unit else name), 1.0
 
 
 @command.command("omega-sim", short_help="Cylinder: simulated omega after the strikes against every model's.")
-@click.argument("records", nargs=-1, required=True, type=click.Path(dir_okay=False))
+@click.argument("records", nargs=-1, required=True, type=InputPath())
 @_output_option("omega-sim.png")
 def omega_sim(records, output):
     """The cylinder's omega right after the strikes in the simulator against abs(theta), and
@@ -317,11 +355,14 @@ def omega_sim(records, output):
 
 @command.command("referee", short_help="Referee documents side by side: each model's error in "
                                        "both engines.")
-@click.argument("docs", nargs=-1, required=True, type=click.Path(dir_okay=False))
+@click.argument("docs", nargs=-1, required=True, type=InputPath())
 @click.option("--model", default="coulomb", show_default=True,
               help="The model whose error is drawn.")
+@click.option("--engine", "engine_names", default=None, metavar="NAMES",
+              help="Comma-separated engines to draw  [default: every engine of each "
+                   "document].")
 @_output_option("referee.png")
-def referee(docs, model, output):
+def referee(docs, model, engine_names, output):
     """`catchplan referee --format json` outputs side by side, one panel each, titled by
     the parameters it changed: the error of --model at the contact that happened, in each
     engine (the ball's U_alpha against alpha_d per D, the cylinder's omega against theta).
@@ -338,6 +379,8 @@ def referee(docs, model, output):
 
     _refuse_overwriting([Path(d) for d in docs], output)
     loaded = [(plots.referee_label(doc), doc) for doc in map(load_referee_doc, docs)]
+    if engine_names is not None:
+        loaded = _only_engines(loaded, [e.strip() for e in engine_names.split(",")])
     targets = {d.get("target") for _, d in loaded}
     if len(targets) > 1:
         raise click.BadParameter("the documents are of different targets", param_hint="DOCS")
@@ -348,9 +391,23 @@ def referee(docs, model, output):
     _save(plots.fig_referee(loaded, layout, model, engines.styles()), output)
 
 
+def _only_engines(loaded, names: list[str]) -> list:
+    """The documents with only the named engines' records (each must have one)."""
+    out = []
+    for label, doc in loaded:
+        keep = [e for e in doc["engines"] if e in names]
+        if not keep:
+            raise click.BadParameter(f"a document ({label}) has none of {', '.join(names)}; "
+                                     f"it has {', '.join(doc['engines'])}",
+                                     param_hint="--engine")
+        out.append((label, {**doc, "engines": keep,
+                            "records": [r for r in doc["records"] if r["engine"] in keep]}))
+    return out
+
+
 @command.command("tip-state", short_help="Ball: a model's error at the knocks against the "
                                         "tip joint's state.")
-@click.argument("records", nargs=-1, required=True, type=click.Path(dir_okay=False))
+@click.argument("records", nargs=-1, required=True, type=InputPath())
 @_one_model_option
 @_output_option("tip-state.png")
 def tip_state(records, model, output):

@@ -6,7 +6,8 @@ import math
 
 import click
 
-from .common import (InputError, TargetCommand, Progress, at_option, axis_options, axis_text, axis_values,
+from .common import (InputError, InputPath, TargetCommand, Progress, at_option, axis_options,
+                     axis_text, axis_values,
                      dumps_json, engine_names, envelope, format_option, format_rows,
                      get_target, load_params, load_referee_doc, model_option, out,
                      param_options, parse_numbers, referee_label, referees, require_engine,
@@ -50,7 +51,7 @@ def _engines(text: str) -> list[str]:
                    "target falls in one physics step (k = 0 .. N-1), so that its touch "
                    "falls at N phases between two steps; the spread then holds each "
                    "engine's own variation over them (a row per case, engine and phase).")
-@click.option("--summary", "summary_docs", multiple=True, type=click.Path(dir_okay=False),
+@click.option("--summary", "summary_docs", multiple=True, type=InputPath(),
               metavar="DOC", help="Print every model's error per engine over the cases of "
                                   "this `referee --format json` document instead (repeat for "
                                   "several); run no case.")
@@ -106,7 +107,7 @@ def command(target, alpha_text, model, engine_text, substeps, phases, summary_do
         return
     tg = get_target(target)
     rs = referee.spec(target)
-    values = axis_values(tg, axis_text(tg, axes), tg.axis.referee_default)
+    values = axis_values(tg, axis_text(tg, axes), tg.axis.default)
     model = tg.model(model)
     engines = _engines(engine_text)
     controls = _controls(target, rs, alpha_text)

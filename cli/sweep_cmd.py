@@ -8,7 +8,8 @@ from pathlib import Path
 
 import click
 
-from .common import (InputError, TargetCommand, Progress, at_option, axis_options, axis_text, axis_values,
+from .common import (InputError, InputPath, TargetCommand, Progress, at_option, axis_options,
+                     axis_text, axis_values,
                      dumps_json, engine_option, format_option, format_rows, get_target,
                      load_params, measured_option, model_option, note, out, param_options,
                      parse_numbers, require_engine, target_option)
@@ -41,7 +42,7 @@ from .common import (InputError, TargetCommand, Progress, at_option, axis_option
                    "locally; needs the extra catchplan[dask]. Its workers must compute "
                    "with this process's numerics (docs/guide.md: start them with the pin "
                    "in their environment); a cluster whose workers do not is refused.")
-@click.option("--strategy", "strategy_path", type=click.Path(dir_okay=False), default=None,
+@click.option("--strategy", "strategy_path", type=InputPath(), default=None,
               metavar="FILE.toml",
               help="A strategy file of `catchplan design`: each cell takes its choice at the "
                    "cell's D (alpha_d) or theta (strike or a plain close), as a cell quantity "
@@ -49,7 +50,7 @@ from .common import (InputError, TargetCommand, Progress, at_option, axis_option
 @click.option("--out", "out_path", type=click.Path(dir_okay=False), default=None,
               metavar="FILE.jsonl", help="The log: one finished trial per line; rerunning "
                                          "the same command resumes it.")
-@click.option("--summary", "summary_path", type=click.Path(dir_okay=False), default=None,
+@click.option("--summary", "summary_path", type=InputPath(), default=None,
               metavar="FILE.jsonl", help="Print the cells of an existing log; run nothing.")
 @click.option("--choose-alpha", is_flag=True,
               help="With --summary of a ball log that varies alpha_d: per D, the alpha_d "
@@ -61,7 +62,7 @@ from .common import (InputError, TargetCommand, Progress, at_option, axis_option
                    "the strategy, every other value of KEY a control; per control cell both "
                    "rates (over reachable trials), the difference and the two-sided p-value "
                    "of Fisher's exact test.")
-@click.option("--against", "against_path", type=click.Path(dir_okay=False), default=None,
+@click.option("--against", "against_path", type=InputPath(), default=None,
               metavar="CONTROL.jsonl",
               help="With --summary: that log is the strategy, this one the control (another "
                    "--model, --alpha or set-up of the same target and grid); per shared cell "
@@ -130,7 +131,7 @@ def command(target, vary_text, trials, seed, alpha_deg, model, vision, engine, w
     tg = get_target(target)
     text = axis_text(tg, axes)
     model = tg.model(model)
-    values = axis_values(tg, text, tg.axis.sweep_default)
+    values = axis_values(tg, text, tg.axis.default)
     SIM_TARGETS.get(target).refuse_foreign({"alpha": alpha_deg}, SIM_TARGETS)
     if out_path is None:
         raise InputError("give --out FILE.jsonl for the log (or --summary FILE.jsonl to read one)")
@@ -197,6 +198,8 @@ def _run(path, p, values, vary, trials, seed, alpha_d, model, vision, target, wo
         sweep.run(jobs, path, workers=workers, progress=progress, scheduler=scheduler)
         progress.finish()
         lines, _ = sweep.read_log(path)
+    if per_value is None:
+        _say_no_strategy(target, p.preset, vary, math.degrees(alpha_d))
     _print_cells(sweep.summarize(lines), fmt, lines)
 
 
@@ -225,6 +228,28 @@ def _parse_vary(texts, p, target: str) -> dict:
                 SIM_TARGETS.get(target).specials[key].check(v, f"--vary {key}")
         vary[key] = values
     return vary
+
+
+def _say_no_strategy(target: str, preset: str, vary, alpha_deg: float) -> None:
+    """Without --strategy the cells ran the default controls, where `validate` applies the
+    preset's strategy: say so once the run is over (bad input stays one line), and how to
+    apply it, unless the grid varies the quantity a strategy chooses."""
+    from catchplan.io import checkout_root
+    from catchplan.validation import strategy as st
+    from catchplan.validation.targets import SIM_TARGETS
+
+    key = SIM_TARGETS.get(target).strategy.key
+    path = st.preset_strategy_path(preset, target)
+    if key in vary or not path.is_file():
+        return
+    root = checkout_root()
+    shown = Path(str(path))
+    if root is not None and shown.is_relative_to(root):
+        shown = shown.relative_to(root)
+    what = f"knocked toward alpha_d = {alpha_deg:g} deg" if key == "alpha_d" else \
+        f"ran the default {key} = 0"
+    note(f"no --strategy: every cell {what}; validate applies the preset's strategy "
+         f"(--strategy {shown})")
 
 
 def _strategy_cells(path, tg, values, vary, p, model: str, alpha_deg: float):
@@ -308,7 +333,16 @@ def _print_cells(rows, fmt, lines=()) -> None:
     cols = list(rows[0])
     out(format_rows(rows, fmt, cols, digits=_coordinate_digits(rows, lines),
                     header="sweep cells: success rate with its 95 % Wilson interval, U_alpha "
-                           "(omega) error against the prediction"))
+                           "(omega) error against the prediction" + _fixed_alpha(lines)))
+
+
+def _fixed_alpha(lines) -> str:
+    """The alpha_d a ball log's cells knock toward where no cell chooses it (its set-up's)."""
+    cell = lines[0].get("cell", {}) if lines else {}
+    if "D_cm" not in cell or "alpha_d" in cell:
+        return ""
+    a = (lines[0].get("setup") or {}).get("alpha_d_deg")
+    return "" if a is None else f"; every cell knocks toward alpha_d = {a:g} deg"
 
 
 def _choose_alpha(lines, fmt) -> None:

@@ -7,7 +7,7 @@ import math
 import click
 
 from .common import (InputError, TargetCommand, axis_options, axis_text, axis_values, envelope, format_option,
-                     format_rows, get_target, load_params, note, out, param_options,
+                     finger_text, format_rows, get_target, load_params, note, out, param_options,
                      parse_numbers, pick_columns, target_option)
 
 
@@ -73,7 +73,7 @@ def command(target, alpha_text, model, sensitivity, delta_deg, columns_text, fmt
                          "neither")
     model = tg.model(model)
     values = [tg.axis.to_si(v)
-              for v in axis_values(tg, text, tg.axis.table_default, simulated=False)]
+              for v in axis_values(tg, text, tg.axis.default, simulated=False)]
     options = {}
     if "alphas" in tg.table_options:
         options["alphas"] = None if alpha_text is None else [math.radians(a) for a in parse_numbers(
@@ -89,8 +89,10 @@ def command(target, alpha_text, model, sensitivity, delta_deg, columns_text, fmt
     digits = {c: tg.table_digits.get(c, tg.table_default_digits) for c in columns}
     source = f", config {config}" if config else ""
     out(format_rows(t.rows, fmt, columns,
-                    f"model {model}, preset {p.preset}{source}; {tg.table_header}",
-                    doc=envelope(model, p, target=tg.name, config=config), digits=digits))
+                    f"model {model}, preset {p.preset}{source}; {finger_text(p, model)}; "
+                    f"{tg.table_header}",
+                    doc=envelope(model, p, target=tg.name, config=config,
+                                 finger=finger_text(p, model)), digits=digits))
 
 
 SENS_COLUMNS = ["D_cm", "alpha_d_deg", "q1d_deg", "key", "unit", "value", "dq1d_dp_deg",
@@ -113,7 +115,7 @@ def _sensitivity(target: str, Ds, alphas, p, model, delta_deg, fmt, columns_text
                              "value": r.value, "dq1d_dp_deg": math.degrees(r.dq1d_dp),
                              "one_sided": r.one_sided, "window_deg": w,
                              "window_ms": s.window_width / p.finger.speed * 1000})
-    header = (f"model {model}, preset {p.preset}; dq1d/dp in deg per unit of p "
+    header = (f"model {model}, preset {p.preset}; {finger_text(p, model)}; dq1d/dp in deg per unit of p "
               f"({sens.method(model)}, implicit eq 13); window: the q1 range keeping U_alpha "
               f"within +-{delta_deg:g} deg, and as time at finger.speed")
     columns = pick_columns(columns_text, SENS_COLUMNS, rows)

@@ -11,8 +11,9 @@ import click
 
 from catchplan.errors import CatchplanError
 
-from .common import (InputError, TargetCommand, axis_options, axis_text, axis_values,
-                     declared_controls, dumps_json, engine_option, envelope, format_option,
+from .common import (InputError, InputPath, TargetCommand, axis_options, axis_text, axis_values,
+                     declared_controls, dumps_json, engine_option, envelope, finger_text,
+                     format_option,
                      format_rows, frames_folder, get_target, model_option, note, out,
                      param_options, require_engine, simulation_params, target_option,
                      trial_progress)
@@ -22,7 +23,7 @@ from .common import (InputError, TargetCommand, axis_options, axis_text, axis_va
                short_help="Run seeded catches in the simulator and judge them.")
 @target_option
 @axis_options("validate")
-@click.option("--strategy", "strategy_path", type=click.Path(dir_okay=False), default=None,
+@click.option("--strategy", "strategy_path", type=InputPath(), default=None,
               metavar="FILE.toml",
               help="A strategy file of `catchplan design`: its choice at each D (alpha_d) or "
                    "theta (strike or a plain close).  [default: the preset's, unless "
@@ -49,7 +50,7 @@ from .common import (InputError, TargetCommand, axis_options, axis_text, axis_va
 @click.option("--frames", "frames_dir", type=click.Path(file_okay=False), default=None,
               metavar="DIR", help="Write a filmstrip PNG per trial (frames every 10 ms "
                                   "around the knock or strikes, from a third camera) into DIR.")
-@click.option("--replay", "replay_path", type=click.Path(dir_okay=False), default=None,
+@click.option("--replay", "replay_path", type=InputPath(), default=None,
               metavar="FILE.jsonl", help="Re-run one trial of a `catchplan sweep` log exactly "
                                          "(with --line; combine with --gui or --frames). "
                                          "An --engine or --substeps given runs the same "
@@ -155,7 +156,7 @@ class _Request:
         self.sim = SIM_TARGETS.get(self.target.name)
         text = axis_text(self.target, opts)
         self.model = self.target.model(opts["model"])
-        self.values = axis_values(self.target, text, self.target.axis.validate_default)
+        self.values = axis_values(self.target, text, self.target.axis.default)
         self.declared = declared_controls()
         self.controls = {c.name: opts[c.name] for c in self.declared}
         self.sim.refuse_foreign(self.controls, SIM_TARGETS)
@@ -235,12 +236,25 @@ class _Request:
 def _write_frames(run: _Request, cells, folder: Path) -> None:
     from catchplan.validation.filmstrip import save_filmstrip
 
+    o = run.opts
+    caption = (f"engine {o['engine']}, vision {o['vision']}, model {run.model}; frames every "
+               f"10 ms from the planned contact; fingers named at their root joints")
     for c in cells:
         for r in c.records:
             if r.frames:
                 path = folder / run.sim.frame_name(r)
-                save_filmstrip(r.frames, path, run.sim.frame_title(r, run.what))
+                save_filmstrip(r.frames, path, run.sim.frame_title(r, run.what), r.frame_event,
+                               _film_marks(run.sim, run.p, r), caption)
                 note(f"wrote {path}")
+
+
+def _film_marks(sim, p, record) -> list:
+    """Per film camera, where the target's finger labels go."""
+    from catchplan.validation import vision
+    from catchplan.validation.filmstrip import finger_marks
+
+    cams = (vision.film_camera(), vision.film_top_camera())
+    return finger_marks(cams, sim.film_fingers(p, record))
 
 
 def _print(run: _Request, cells, fmt: str) -> None:
@@ -267,9 +281,11 @@ def _print(run: _Request, cells, fmt: str) -> None:
     what = (f"{run.target.name} catch, {run.what}, strategy {used['source']} ({used['choices']})"
             if used else sim.header(run.controls, run.model))
     steps = f" at {o['substeps']} steps a tick" if o["substeps"] is not None else ""
+    from catchplan.finger import simulated
+
     out(format_rows(rows, "text", sim.trial_columns,
                     header=f"{what}, vision {o['vision']}, engine {o['engine']}{steps}; "
-                           f"rule: {sim.rule}"))
+                           f"{finger_text(simulated(run.p), run.model)}; rule: {sim.rule}"))
     out("\n" + format_rows(summaries, "text", sim.cell_columns(run.model),
                            header=f"per {run.target.axis.name}"))
     out(f"# all: {total['caught']}/{total['trials']} caught, rate {total['rate']:.2f} "
@@ -352,7 +368,7 @@ def _replay(path, line_no, substeps, gui, frames_dir, fmt, engine=None) -> None:
     got = rec.to_json()
     same, words = _verdict(got, line["record"])
     if frames_dir is not None and rec.frames:
-        _replay_frames(sim, rec, Path(frames_dir), line_no)
+        _replay_frames(sim, rec, Path(frames_dir), line_no, p)
     if job.engine != logged or substeps is not None:
         steps = f" at {substeps} steps a tick" if substeps is not None else ""
         note(f"line {line_no} run again in {job.engine}{steps} (the log's: {logged}, "
@@ -372,12 +388,13 @@ def _replay(path, line_no, substeps, gui, frames_dir, fmt, engine=None) -> None:
         out(format_rows([sim.text_row(got)], fmt, sim.trial_columns))
 
 
-def _replay_frames(sim, rec, folder: Path, line_no: int) -> None:
+def _replay_frames(sim, rec, folder: Path, line_no: int, p) -> None:
     from catchplan.validation.filmstrip import save_filmstrip
 
     ax = sim.core.axis
     target = folder / f"replay-line{line_no}-seed{rec.seed}.png"
     where = f"{ax.name} = {ax.from_si(rec.axis_value):g} {ax.unit}"
     save_filmstrip(rec.frames, target, f"replay of line {line_no}: {where}, "
-                   f"{'caught' if rec.caught else 'not caught'} (seed {rec.seed})")
+                   f"{'caught' if rec.caught else 'not caught'} (seed {rec.seed})",
+                   rec.frame_event, _film_marks(sim, p, rec))
     note(f"wrote {target}")

@@ -15,6 +15,7 @@ import sys
 from pathlib import Path
 
 # catchplan before numpy (which matplotlib loads): it pins numpy's kernels
+from catchplan.figstyle import colour, rc
 from catchplan.validation import judge
 
 import matplotlib  # noqa: E402  (after catchplan)
@@ -23,8 +24,8 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 
 #: The variants drawn, with their colour and label.
-STYLE = {"free": ("tab:red", "R_base free (before the fix)"),
-         "servoed": ("tab:blue", "R_base servoed (the code): under 0.001 deg, drawn at it")}
+STYLE = {"free": (colour(1), "R_base free (the bug put back)"),
+         "servoed": (colour(0), "R_base servoed (the code): under 0.001°, drawn at it")}
 #: How each engine is named in a title.
 NAMES = {"mujoco": "MuJoCo", "pybullet": "pybullet"}
 #: |R_base| below this [deg] is drawn at it (a log axis has no zero).
@@ -36,16 +37,17 @@ def main(argv=None) -> int:
     ap.add_argument("docs", nargs="+", type=Path)
     ap.add_argument("-o", "--out", type=Path, required=True)
     a = ap.parse_args(argv)
-    fig, axes = plt.subplots(1, len(a.docs), figsize=(5.2 * len(a.docs), 3.8), sharey=True,
-                             squeeze=False)
+    plt.rcParams.update(rc())
+    fig, axes = plt.subplots(1, len(a.docs), figsize=(5.2 * len(a.docs), 4.0), sharey=True,
+                             squeeze=False, layout="constrained")
     turn, hold = judge.HOLD_TURN * 1e3, judge.HOLD_TIME * 1e3
     for ax, path in zip(axes[0], a.docs):
         doc = json.loads(path.read_text())
         engine = NAMES.get(path.stem.removeprefix("free-base-"), path.stem)
-        for v, (colour, label) in STYLE.items():
+        for v, (col, label) in STYLE.items():
             for k, t in enumerate(doc["trials"]):
                 ys = [max(abs(y), FLOOR) for y in t[v]["R_base_deg_every_25ms"]]
-                ax.plot([25 * i for i in range(len(ys))], ys, color=colour, alpha=0.45, lw=1,
+                ax.plot([25 * i for i in range(len(ys))], ys, color=col, alpha=0.45, lw=1,
                         label=f"{label}, {len(doc['trials'])} balls" if k == 0 else None)
         for start, name in ((turn, "on its side"), (2 * turn + hold, "upside down")):
             ax.axvspan(start, start + hold, color="0.9", zorder=0)
@@ -56,11 +58,11 @@ def main(argv=None) -> int:
         ax.set_title(f"{engine}: the first {len(doc['trials'])} rested balls")
         ax.grid(alpha=0.3)
     axes[0][0].set_ylabel("|R_base| [deg]")
-    axes[0][0].legend(loc="lower right", fontsize=8)
+    # below the panels: inside, it covers the servoed lines drawn at the floor
+    fig.legend(*axes[0][0].get_legend_handles_labels(), loc="outside lower center", ncols=2)
     fig.suptitle("The striker's base joint while the hand turns (grey: the judged windows; "
                  "a line ends where its ball fell out)")
-    fig.tight_layout()
-    fig.savefig(a.out, dpi=110)
+    fig.savefig(a.out, dpi=110, metadata={"Software": None})
     print(f"wrote {a.out}")
     return 0
 

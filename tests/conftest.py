@@ -7,3 +7,12 @@ from catchplan import params
 def p():
     """The default preset."""
     return params.load()
+
+
+@pytest.fixture(scope="session")
+def paper_p():
+    """The default preset with the paper's point finger (:data:`catchplan.fit.PAPER_FINGER`),
+    the one its printed values were computed with."""
+    from catchplan.fit import PAPER_FINGER
+
+    return params.load(overrides=PAPER_FINGER)

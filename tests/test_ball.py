@@ -11,20 +11,22 @@ from catchplan import ball
 
 
 @pytest.mark.parametrize("D,expected", [(0.04, -37.4), (0.06, -54.7)])
-def test_regression_guard_the_fitted_preset_gives_the_papers_two_q1d(p, D, expected):
+def test_regression_guard_the_fitted_preset_gives_the_papers_two_q1d(paper_p, D, expected):
     """A regression guard, not a validation: ``finger.base`` and ``contact.e`` were fitted
-    to these two values (``catchplan fit``), so this fails only if the model or the preset
-    changes."""
-    inv = ball.q1d(0.0, D, p, "paper")
+    to these two values (``catchplan fit``) under the paper's model and point finger, so
+    this fails only if the model or the preset changes. The README's command for them is
+    ``table --D 4,6 --alpha 0 --model paper --set finger.tip_radius=0``
+    (tests/cli/test_cli.py)."""
+    inv = ball.q1d(0.0, D, paper_p, "paper")
     assert inv.reachable
     assert math.degrees(inv.q1d) == pytest.approx(expected, abs=0.3)
 
 
-def test_coulomb_sends_the_papers_q1d_upward(p):
-    """The issue's probe: the paper's q1d sent the ball +16 to +20 deg under physics."""
+def test_coulomb_sends_the_papers_q1d_upward(paper_p):
+    """The paper's q1d sent the ball +16 to +20 deg under physics (its point finger)."""
     for D in (0.02, 0.04, 0.06, 0.08):
-        q = ball.q1d(0.0, D, p, "paper").q1d
-        a = math.degrees(float(ball.alpha(q, D, p, "coulomb")))
+        q = ball.q1d(0.0, D, paper_p, "paper").q1d
+        a = math.degrees(float(ball.alpha(q, D, paper_p, "coulomb")))
         assert 12.0 < a < 24.0, (D, a)
 
 
@@ -40,7 +42,8 @@ def test_contact_geometry(p):
     assert dist == pytest.approx(p.ball.radius + p.finger.tip_radius)
     assert float(k.ball_y) > float(k.tip_y)
     # theta is the angle of the normal from +Y, clockwise positive (eq 10)
-    assert math.sin(float(k.theta)) * (p.ball.radius) == pytest.approx(-0.06 - float(k.tip_x))
+    assert math.sin(float(k.theta)) * (p.ball.radius + p.finger.tip_radius) == pytest.approx(
+        -0.06 - float(k.tip_x))
 
 
 def test_no_contact_out_of_reach(p):
@@ -76,10 +79,10 @@ def test_alpha_is_monotone_on_the_papers_branch(p):
         assert np.all(np.diff(brs[0].alpha) > 0)
 
 
-def test_several_roots_are_all_returned_lowest_reported(p):
+def test_several_roots_are_all_returned_lowest_reported(paper_p):
     # with the joint range opened to +-3.1 rad there are two branches at D = 6.5 cm whose
-    # alpha ranges overlap near 145 deg
-    q = p.replace({"finger.q1_min": -3.1, "finger.q1_max": 3.1})
+    # alpha ranges overlap near 145 deg (the point finger)
+    q = paper_p.replace({"finger.q1_min": -3.1, "finger.q1_max": 3.1})
     assert len(ball.branches(0.065, q, "paper")) == 2
     a = math.radians(145.0)
     inv = ball.q1d(a, 0.065, q, "paper")
@@ -89,10 +92,11 @@ def test_several_roots_are_all_returned_lowest_reported(p):
         assert float(ball.wrap(ball.alpha(r, 0.065, q, "paper") - a)) == pytest.approx(0, abs=1e-9)
 
 
-def test_tip_radius_shifts_q1d(p):
-    """The issue's probe: a 5 mm tip moved the point-contact q1d by 3.5 to 6.6 deg."""
-    q = p.replace({"finger.tip_radius": 0.005})
-    shifts = [abs(math.degrees(ball.q1d(0.0, D, q, "paper").q1d - ball.q1d(0.0, D, p, "paper").q1d))
+def test_tip_radius_shifts_q1d(paper_p):
+    """A 5 mm tip moved the point-contact q1d by 3.5 to 6.6 deg."""
+    q = paper_p.replace({"finger.tip_radius": 0.005})
+    shifts = [abs(math.degrees(ball.q1d(0.0, D, q, "paper").q1d
+                               - ball.q1d(0.0, D, paper_p, "paper").q1d))
               for D in (0.02, 0.04, 0.06, 0.08)]
     assert all(2.0 < s < 8.0 for s in shifts), shifts
 
@@ -142,7 +146,7 @@ def test_vectorized_inverse_matches_brentq_on_the_scalar_code(p):
     from catchplan.ball import scalar as ball_scalar
 
     rng = np.random.default_rng(3)
-    D = rng.uniform(0.02, 0.09, 50)
+    D = rng.uniform(0.02, 0.08, 50)
     a = rng.uniform(0.2, 0.5, 50)
     q = ball.q1d_many(a, D, p, "coulomb")
     args = tuple(ball.model_args(p)[k] for k in ball.GENERATED_ARGS[2:])

@@ -22,15 +22,15 @@ def _level_contact(th, q, i):
 
 
 @pytest.mark.parametrize("first", [0, 1])
-def test_two_frictionless_impacts_take_newtons_impulse_each_in_turn(p, first):
+def test_two_frictionless_impacts_take_newtons_impulse_each_in_turn(paper_p, first):
     """No friction: the first striker's normal impulse is (1 + e) v_n / K; the second
     meets the contact point moving with the centre's velocity and the spin the first left
     (v + w x rho), and takes its own Newton impulse. omega is the two spins' sum. Written
     here from the rigid-body formulas; to 1e-5: the solver's compliance (1e-6 of K,
     :func:`catchplan.cylinder.contact._delassus`) enters each impact, and the second
-    inherits the first's."""
+    inherits the first's. The point finger: its contact is the level contact here."""
     th = math.radians(30)
-    q = p.replace({"cylinder.mu": 0.0})
+    q = paper_p.replace({"cylinder.mu": 0.0})
     c = q.cylinder
     tips = (np.array([0.0, 1.7, 1.1]), np.array([0.0, -1.3, 0.9]))
     fall = np.array([0.0, 0.0, -4.2])

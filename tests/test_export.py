@@ -56,6 +56,8 @@ def _ask(exe: Path, lines: list[str]) -> list[str]:
 
 
 CASES = [
+    ("routh", {}),
+    ("stronge", {}),
     ("coulomb", {}),
     ("paper", {}),
     # a joint range wide enough that several q1 give one alpha_d: the lowest is reported
@@ -63,7 +65,7 @@ CASES = [
 ]
 
 
-@pytest.mark.parametrize("model,over", CASES, ids=["coulomb", "paper", "wide-range"])
+@pytest.mark.parametrize("model,over", CASES, ids=["routh", "stronge", "coulomb", "paper", "wide-range"])
 def test_the_header_gives_pythons_q1d_and_alpha(tmp_path, model, over):
     p = params.load(overrides=over)
     exe = _compile(tmp_path, p, model)
@@ -198,12 +200,13 @@ def _sanitizers(cc: str, tmp_path: Path) -> list[str]:
     return flags if ok and subprocess.run([str(exe)], timeout=60).returncode == 0 else []
 
 
-def test_every_input_python_refuses_is_refused_in_bounded_time(tmp_path):
+@pytest.mark.parametrize("model", ["routh", "coulomb"])
+def test_every_input_python_refuses_is_refused_in_bounded_time(tmp_path, model):
     """A negative D is bad input (Python refuses it), a D past the table's (1.07e6 m once
     overflowed an int cast) or DBL_MAX is out of reach, and all of it returns, under the
     address and undefined-behaviour sanitizers where the compiler has them."""
     cc = _cc()
-    (tmp_path / "catchplan.h").write_text(export.c_header(params.load(), "coulomb", "test"))
+    (tmp_path / "catchplan.h").write_text(export.c_header(params.load(), model, "test"))
     (tmp_path / "edges.c").write_text(EDGES)
     exe = tmp_path / "edges"
     flags = _sanitizers(cc, tmp_path)
@@ -215,7 +218,7 @@ def test_every_input_python_refuses_is_refused_in_bounded_time(tmp_path):
     assert run.returncode == 0, run.stderr
     rows = [line.split() for line in run.stdout.splitlines()]
     with pytest.raises(ball.Unreachable):
-        ball.require_D(1.07e6, params.load(), "coulomb")  # Python: nothing reachable there
+        ball.require_D(1.07e6, params.load(), model)  # Python: nothing reachable there
     # negative D: bad input, q untouched; the far D: unreachable; alpha NaN everywhere
     assert [r[0] for r in rows] == ["2", "2", "2", "1", "1", "1", "1", "2"], rows
     assert all(r[1] == "7" for r in rows) and all(r[2] == "1" for r in rows)
@@ -225,7 +228,7 @@ def test_the_header_links_into_two_translation_units(tmp_path):
     """Two .c files of one program include the header: it links (its functions are
     static inline) and each gives the same answer."""
     cc = _cc()
-    (tmp_path / "catchplan.h").write_text(export.c_header(params.load(), "coulomb", "test"))
+    (tmp_path / "catchplan.h").write_text(export.c_header(params.load(), "routh", "test"))
     (tmp_path / "a.c").write_text('#include "catchplan.h"\n'
                                   'double a_q1d(void) { double q = 0; catchplan_q1d(0.0, 0.04, &q);'
                                   ' return q; }\n')
@@ -240,7 +243,7 @@ def test_the_header_links_into_two_translation_units(tmp_path):
     assert r.returncode == 0, r.stderr
     mine, theirs = map(float, subprocess.run([str(exe)], capture_output=True, text=True,
                                              timeout=60).stdout.split())
-    assert mine == theirs == pytest.approx(ball.q1d(0.0, 0.04, params.load(), "coulomb").q1d,
+    assert mine == theirs == pytest.approx(ball.q1d(0.0, 0.04, params.load(), "routh").q1d,
                                            abs=1e-9)
 
 
@@ -256,8 +259,15 @@ def test_export_refuses_what_it_cannot_print_and_lists_what_it_can(tmp_path):
     r = CliRunner().invoke(cli, ["export", *bad, "-o", str(out)])
     assert r.exit_code == 2 and "reaches the ball at no D" in r.output and not out.exists()
     assert CliRunner().invoke(cli, ["table", "--D", "4", *bad]).exit_code == 2  # the same set-up
-    assert export.exportable() == ["coulomb", "paper"]
-    help_text = CliRunner().invoke(cli, ["export", "--help"]).output
-    assert "[coulomb|paper]" in help_text and "routh" not in help_text.split("--model")[1][:40]
-    r = CliRunner().invoke(cli, ["export", "--model", "routh", "-o", str(out)])
-    assert r.exit_code == 2 and not out.exists()
+    from catchplan.ball.models import BALL_MODELS
+
+    assert export.exportable() == ["coulomb", "paper", "routh", "stronge"]
+    assert export.DEFAULT_EXPORT_MODEL == "routh"
+    help_text = " ".join(CliRunner().invoke(cli, ["export", "--help"]).output.split())
+    assert "[coulomb|paper|routh|stronge]" in help_text
+    # every registered model the header cannot hold (no closed or bounded form) is refused
+    others = [m for m in BALL_MODELS.names() if m not in export.exportable()]
+    assert others
+    for m in others:
+        r = CliRunner().invoke(cli, ["export", "--model", m, "-o", str(out)])
+        assert r.exit_code == 2 and not out.exists()

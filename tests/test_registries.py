@@ -87,7 +87,7 @@ def test_a_ball_model_registered_here_is_in_table_fit_plots_and_gone_after(tmp_p
                    str(tmp_path / "f.png")).exit_code == 0
 
         fig = plots.fig_alpha_q1(params.load(), [0.04])
-        assert "model: frictionless" in [ax.get_title() for ax in fig.axes]
+        assert "model frictionless" in [ax.get_title() for ax in fig.axes]
     after = run("table", "--D", "4", "--model", "frictionless")
     assert after.exit_code == 2 and "frictionless" in after.stderr
 

@@ -167,10 +167,12 @@ class Episode(Protocol):
         ...
 
     def record(self, world: World, body: int, feed: Feed,
-               shots: list[tuple[float, tuple[np.ndarray, ...]]], hold: HoldTest | None) -> Any:
+               shots: list[tuple[float, tuple[np.ndarray, ...], str]],
+               hold: HoldTest | None) -> Any:
         """The trial's record: the resting verdict, the hold test's (None where the target
         did not rest), and the filmstrip's ``shots`` ((tick time, one image per filming
-        camera) pairs, placed around the action)."""
+        camera, the episode's ``film_note`` of the moment where it has one), placed around
+        the action)."""
         ...
 
 
@@ -187,7 +189,7 @@ def run(p: Params, ep: Episode, rng: np.random.Generator, vision_mode: str = "re
         body = ep.setup(world)
         feed = Feed(p, rng, vision_mode)
         film = (vision.film_camera(), vision.film_top_camera()) if frames else None
-        shots: list[tuple[float, tuple[np.ndarray, ...]]] = []
+        shots: list[tuple[float, tuple[np.ndarray, ...], str]] = []
         filmed: set[int] = set()
         hold: HoldTest | None = None
         tick = 0
@@ -205,7 +207,9 @@ def run(p: Params, ep: Episode, rng: np.random.Generator, vision_mode: str = "re
                 k = frame_due(t, ep.film_reference())
                 if k is not None and k not in filmed:
                     filmed.add(k)
-                    shots.append((t, tuple(world.render(c) for c in film)))
+                    note = getattr(ep, "film_note", None)
+                    shots.append((t, tuple(world.render(c) for c in film),
+                                  note(world, state) if note is not None else ""))
             if hold is not None:
                 world.set_gravity(hold.gravity(t, GRAVITY))
             tally = ep.before_step(world)

@@ -140,11 +140,15 @@ class Strategy:
 
 
 def differing_params(a: Mapping[str, float], b: Mapping[str, float], preset: str = "") -> str:
-    """The first keys whose values differ (text), or "" where none does. A key that ``a``
+    """The first keys whose values differ (text), or "" where none does, both as the
+    simulator reads them (:func:`catchplan.finger.as_simulated`). A key that ``a``
     (a file) lacks -- it did not exist when the file was written -- counts as equal where
     ``b`` has it at the value of ``a``'s ``preset``."""
+    from catchplan.finger import as_simulated
+
+    a, b = as_simulated(a), as_simulated(b)
     keys = sorted(set(a) | set(b))
-    defaults = _preset_values(preset)
+    defaults = as_simulated(_preset_values(preset))
     out = [k for k in keys if not _same(a.get(k), b.get(k))
            and not (k not in a and k in defaults and _same(defaults[k], b.get(k)))]
     if not out:

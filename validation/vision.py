@@ -158,7 +158,7 @@ def default_cameras() -> tuple[Camera, Camera]:
 
 def film_camera() -> Camera:
     """A third camera for filmstrips: facing the catch plane from the front (-y)."""
-    return Camera("film", (0.0, -0.55, 0.10), (0.0, 0.0, 0.10), fov_deg=32.0,
+    return Camera("film", (0.0, -0.55, 0.09), (0.0, 0.0, 0.09), fov_deg=27.0,
                   width=240, height=240)
 
 
@@ -166,7 +166,7 @@ def film_top_camera() -> Camera:
     """The filmstrip's second view: from above, looking down on the palm (a cylinder's
     turn is about the vertical axis, invisible from the front)."""
     return Camera("film-top", (0.0, -0.03, 0.60), (0.0, -0.03, 0.0), up=(0.0, 1.0, 0.0),
-                  fov_deg=32.0, width=240, height=240)
+                  fov_deg=27.0, width=240, height=240)
 
 
 # --- segmentation and moments --------------------------------------------------------------

@@ -30,7 +30,7 @@ from __future__ import annotations
 
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass
-from typing import Any, Protocol, runtime_checkable
+from typing import Any, ClassVar, Protocol, runtime_checkable
 
 import numpy as np
 
@@ -101,6 +101,8 @@ class GeneratedBallModel:
     name: str
     description: str
     knock_fn: Callable[..., Sequence[Any]]
+    #: How the finger yields (:data:`catchplan.finger.DYNAMICS`): one effective mass.
+    finger_dynamics: ClassVar[str] = "effective_mass"
     sensitivity_fn: Callable[..., Sequence[Any]] | None = None
     has_stick: bool = False  # whether the model distinguishes sticking from slipping
     #: The contact alone (see :attr:`NumericBallModel.contact_fn`), where ``knock_fn``'s
@@ -145,6 +147,8 @@ class NumericBallModel:
     differences (:func:`central_sensitivity`), and it has no C export."""
 
     has_stick: bool = True
+    #: How the finger yields (:data:`catchplan.finger.DYNAMICS`): the hand's chain.
+    finger_dynamics: ClassVar[str] = "chain"
     #: How :meth:`sensitivity` is found (the table and the figure say it).
     sensitivity_method: str = "central differences"
 

@@ -26,7 +26,7 @@ from __future__ import annotations
 import math
 from collections.abc import Callable
 from dataclasses import dataclass
-from typing import Any, Protocol, runtime_checkable
+from typing import Any, ClassVar, Protocol, runtime_checkable
 
 import numpy as np
 
@@ -227,6 +227,9 @@ class ChainModel(CoulombModel):
     its chain (:func:`.strike.striker_mobility`, from ``hand.*``), normal and tangents
     coupled, instead of one scalar ``finger.effective_mass`` in every direction. Where the
     simulated finger cannot reach the strike there is no chain to take it: NaN."""
+
+    #: How the finger yields (:data:`catchplan.finger.DYNAMICS`): each striker's chain.
+    finger_dynamics: ClassVar[str] = "chain"
 
     def fingers(self, theta: float, p: Params) -> dict | None:
         W = striker_mobility(theta, p)

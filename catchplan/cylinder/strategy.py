@@ -57,6 +57,14 @@ class Plan:
         return CYLINDER_MODELS.get(model).strike(self.theta, self.params, self._speed).omega
 
     @functools.cached_property
+    def omega_top(self) -> float:
+        """The plan's model's omega [rad/s] for the strike at the finger's top tip speed:
+        what a strike can give where the needed speed is beyond it (``feasible`` False),
+        and what a strategy that strikes there at full speed plans with."""
+        return CYLINDER_MODELS.get(self.model).strike(self.theta, self.params,
+                                                      self.tip_speed_max).omega
+
+    @functools.cached_property
     def omega_at_plan(self) -> dict[str, float]:
         """Every registered model's omega [rad/s] for the planned strike."""
         return {name: self.omega_at(name) for name in CYLINDER_MODELS.names()}

@@ -18,7 +18,8 @@ DEFAULT_THETAS_DEG = tuple(range(0, 51, 10))
 def cylinder_columns(models) -> tuple[str, ...]:
     return ("theta_deg", "a_mm", "b_mm", "omega_needed_rad_s", "time_in_reach_ms",
             "impulse_N_s", "tip_speed_m_s", "tip_speed_max_m_s", "time_to_align_ms",
-            "feasible", "omega_apart_rad_s", *(f"omega_{m}_rad_s" for m in models),
+            "feasible", "omega_top_rad_s", "omega_apart_rad_s",
+            *(f"omega_{m}_rad_s" for m in models),
             *(f"arm_{m}_mm" for m in models))
 
 
@@ -39,6 +40,7 @@ def cylinder_row(theta: float, p: Params, model: str) -> dict:
         "effective_mass_g": pl.effective_mass * 1000,
         "time_to_align_ms": pl.time_to_align * 1000,
         "feasible": pl.feasible,
+        "omega_top_rad_s": pl.omega_top,
         "omega_apart_rad_s": pl.omega_apart,
     }
     for name in CYLINDER_MODELS.names():
@@ -66,6 +68,14 @@ def cylinder_table(thetas: Sequence[float] | None, p: Params,
                            "jammed": True})
             continue
         row["reachable"] = row["on_cylinder"]
+        if row["on_cylinder"] and not row["feasible"]:
+            t.notes.append(
+                f"theta={math.degrees(th):g} deg: the strike needs {row['tip_speed_m_s']:.2f} "
+                f"m/s of tip speed, above the finger's {row['tip_speed_max_m_s']:.2f} m/s; at "
+                f"full speed it turns the cylinder at {row['omega_top_rad_s']:.1f} rad/s "
+                f"(omega_top) of the {row['omega_needed_rad_s']:.1f} needed, and the grasp "
+                f"must finish the turn (a strategy may still strike there: `catchplan "
+                f"design`)")
         if not row["on_cylinder"]:
             t.notes.append(f"theta={math.degrees(th):g} deg: the fingers' lines miss the "
                            f"cylinder's side (a = {row['a_mm']:.0f} mm > L/2 = "

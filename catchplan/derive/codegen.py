@@ -189,14 +189,13 @@ EXPORT_C = "export_c.json"
 
 
 def export_c_text() -> str:
-    """Every exportable ball model's C bodies (the knock, and U_alpha with its derivative)
-    as :func:`.c_code.knock_c` prints them, in one JSON document."""
+    """Every exportable ball model's C (its helpers, the knock, and U_alpha with its
+    derivative) as :func:`.c_code.knock_c` prints it, in one JSON document."""
     import json
 
-    from . import ball
-    from .c_code import knock_c
+    from . import c_code
 
-    doc = {m: dict(zip(("knock", "alpha_d1"), knock_c(m))) for m in ball.IMPACTS}
+    doc = {m: c_code.knock_c(m) for m in c_code.models()}
     return json.dumps(doc, indent=1, sort_keys=True) + "\n"
 
 

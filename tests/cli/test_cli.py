@@ -26,7 +26,9 @@ def test_version_and_help(runner):
 
 
 def test_table_text_has_the_requested_rows(runner):
-    r = run(runner, "table", "--D", "4,6", "--alpha", "0", "--model", "paper")
+    """The README's command for the paper's two values: its model and its point finger."""
+    r = run(runner, "table", "--D", "4,6", "--alpha", "0", "--model", "paper", "--set",
+            "finger.tip_radius=0")
     assert r.exit_code == 0, r.output
     lines = [ln for ln in r.stdout.splitlines() if not ln.startswith("#")]
     assert lines[0].split()[:3] == ["D_cm", "alpha_d_deg", "q1d_deg"]
@@ -55,9 +57,9 @@ def test_table_csv(runner):
 def test_table_default_alpha_range_is_clipped_silently(runner, p):
     from catchplan import ball
 
-    lo = math.degrees(ball.alpha_ranges(0.09, p, ball.DEFAULT_BALL_MODEL)[0][0])
-    assert -30 < lo < 30  # part of the default -30:30:5 is out of reach at D = 9 cm
-    r = run(runner, "table", "--D", "9")
+    lo = math.degrees(ball.alpha_ranges(0.085, p, ball.DEFAULT_BALL_MODEL)[0][0])
+    assert -30 < lo < 30  # part of the default -30:30:5 is out of reach at D = 8.5 cm
+    r = run(runner, "table", "--D", "8.5")
     assert r.exit_code == 0 and r.stderr == ""
     alphas = [float(ln.split()[1]) for ln in r.stdout.splitlines()[2:]]
     assert alphas == [a for a in range(-30, 31, 5) if a >= lo]
@@ -178,8 +180,19 @@ def test_fit_reproduces_the_preset_and_writes_a_config(runner, tmp_path):
     assert doc["rms_residual_deg"] < 0.01
     assert 0.5 <= doc["values"]["contact.e"] <= 0.9
     assert out.exists()
+    # the preset's base and e are this fit's (to the digits the preset states)
+    assert doc["values"]["finger.base"] == pytest.approx(0.049057, abs=5e-7)
+    assert doc["values"]["contact.e"] == pytest.approx(0.6925, abs=5e-5)
+    assert doc["fitted_under"] == {"finger.tip_radius": 0.0}
     t = json.loads(run(runner, "table", "--D", "4,6", "--alpha", "0", "--model", "paper",
                        "--config", str(out), "--format", "json").stdout)
+    # the written set keeps the simulated hand's 5 mm tip: the paper's values are its
+    # point finger's, one --set away
+    assert t["params"]["finger.tip_radius"] == 0.005
+    assert [row["q1d_deg"] for row in t["rows"]] != pytest.approx([-37.4, -54.7], abs=0.3)
+    t = json.loads(run(runner, "table", "--D", "4,6", "--alpha", "0", "--model", "paper",
+                       "--config", str(out), "--set", "finger.tip_radius=0",
+                       "--format", "json").stdout)
     assert [row["q1d_deg"] for row in t["rows"]] == pytest.approx([-37.4, -54.7], abs=0.01)
 
 
@@ -207,7 +220,7 @@ def test_fit_grid_reports_the_compared_models_q1d(runner):
     doc = json.loads(r.stdout)
     assert doc["compare"] == "routh" and doc["routh_spread_deg"]["routh_q1d_D4_deg"] > 0.5
     for row in doc["rows"]:
-        p = params.load().replace({"contact.mu": row["contact.mu"],
+        p = params.load().replace({"contact.mu": row["contact.mu"],  # the preset's 5 mm tip
                                    "finger.base": row["finger.base"], "contact.e": row["contact.e"]})
         want = math.degrees(ball.q1d(0.0, 0.06, p, "routh").q1d)
         assert row["routh_q1d_D6_deg"] == pytest.approx(want, abs=1e-4)
@@ -273,7 +286,7 @@ def test_cylinder_table_json_has_one_field_per_model(runner):
     assert row["omega_staggered_rad_s"] == row["omega_coulomb_rad_s"]
     assert row["omega_cascade_rad_s"] == row["omega_coulomb_rad_s"]
     assert row["a_mm"] + row["b_mm"] == pytest.approx(
-        (50 / math.cos(math.radians(50)) + 2 * 25 * math.tan(math.radians(50))), rel=1e-9)
+        (50 / math.cos(math.radians(50)) + 2 * (25 + 5) * math.tan(math.radians(50))), rel=1e-9)
 
 
 def test_cylinder_table_gives_the_strike_a_microsecond_apart(runner):
@@ -337,3 +350,24 @@ def test_derive_shows_virtual_contact_and_cylinder(runner):
         assert key in doc
     assert doc["15"]["matches_printed"] is True
     assert doc["14g"]["matches_printed"] is True
+
+
+def test_the_first_command_plans_the_finger_validate_knocks_with(runner):
+    """`table --D 4 --alpha -10` prints the q1d the simulated hand is sent to (ideal vision:
+    the plan from the true D), names the finger it is for, and `export`'s header says the
+    same finger."""
+    r = run(runner, "table", "--D", "4", "--alpha", "-10")
+    assert r.exit_code == 0, r.output
+    assert "finger: 5 mm tip, the hand's chain mobility" in r.stdout.splitlines()[0]
+    q_table = float(r.stdout.splitlines()[2].split()[2])
+    v = run(runner, "validate", "--D", "4", "--alpha", "-10", "--vision", "ideal", "--trials",
+            "1", "--format", "json")
+    assert v.exit_code == 0, v.output
+    (rec,) = json.loads(v.stdout)["records"]
+    assert rec["q1d_deg"] == pytest.approx(q_table, abs=0.1)
+    # the paper's point finger, one --set away, plans elsewhere and says so
+    r0 = run(runner, "table", "--D", "4", "--alpha", "-10", "--set", "finger.tip_radius=0")
+    assert "point tip" in r0.stdout.splitlines()[0] and "not the simulated hand's" in r0.stdout
+    assert abs(float(r0.stdout.splitlines()[2].split()[2]) - q_table) > 2.0
+    h = run(runner, "export", "--lang", "c")
+    assert "Impact model: routh" in h.stdout and "finger: 5 mm tip" in h.stdout

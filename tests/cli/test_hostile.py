@@ -161,7 +161,8 @@ CASES = [
     (["hand", "--urdf", "h.urdf", "--set", "hand.rotor_armature=1"], "use --engine mujoco"),
     (["referee", "--set", "hand.rotor_armature=1"], "use --engine mujoco"),
     # the finger's own dynamics, the contact's duration, the models compared
-    (["export", "--lang", "c", "--model", "routh", "-o", "x.h"], "'routh' is not one of 'coulomb', 'paper'"),
+    (["export", "--lang", "c", "--model", "compliant", "-o", "x.h"],
+     "'compliant' is not one of 'coulomb', 'paper', 'routh', 'stronge'"),
     (["export", "--lang", "c", "--model", "compliant", "-o", "x.h"],
      "'compliant' is not one of 'coulomb', 'paper'"),
     (["table", "--D", "4", "--model", "compliant", "--set", "contact.duration=0"],

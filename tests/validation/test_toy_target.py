@@ -237,8 +237,7 @@ MODELS: Registry = Registry("pebble model")
 MODELS.register(PebbleModel())
 CORE = Target("pebble", "a pebble dropped into the hand (a test's target)",
               Axis("x_cm", "--x", "cm", "the pebble's drop offset along x", Range(-2.0, 2.0),
-                   Range(-2.0, 2.0), table_default="0", validate_default="0",
-                   sweep_default="0", design_default="0", referee_default="0"),
+                   Range(-2.0, 2.0), default="0"),
               MODELS, "none", _no_table, lambda models: ())
 SIM_PEBBLE = PebbleTarget()
 

@@ -23,6 +23,7 @@ from dataclasses import dataclass
 
 from catchplan import params as params_mod
 from catchplan.errors import CatchplanError
+from catchplan.finger import as_simulated
 from catchplan.params import Params
 from catchplan.targets import TARGETS
 
@@ -192,11 +193,12 @@ def setup_difference(got: dict | None, want: dict, defaults: dict | None = None,
         if got.get(k) != want.get(k):
             name = "alpha_d" if k == "alpha_d_deg" else k
             return f"{name} ({got.get(k)} there, {want.get(k)} {here})"
-    params = _with_defaults(got["params"], want, defaults)
-    for k in sorted(set(params) | set(want["params"])):
-        if params.get(k) != want["params"].get(k):
+    params = as_simulated(_with_defaults(got["params"], want, defaults))
+    mine = as_simulated(want["params"])
+    for k in sorted(set(params) | set(mine)):
+        if params.get(k) != mine.get(k):
             return (f"parameter {k} ({params.get(k, 'missing')} there, "
-                    f"{want['params'].get(k, 'missing')} {here})")
+                    f"{mine.get(k, 'missing')} {here})")
     return "set-up"
 
 
@@ -209,12 +211,15 @@ def _preset_params(preset: str) -> dict:
 
 
 def same_setup(got: dict | None, want: dict, defaults: dict | None = None) -> bool:
-    """Whether a log's set-up ``got`` is the set-up ``want``. A parameter key that did not
+    """Whether a log's set-up ``got`` is the set-up ``want``, both as the simulator reads
+    them (:func:`catchplan.finger.as_simulated`: the keys it sets from others compare as
+    it sets them). A parameter key that did not
     exist when the log was written counts as equal where ``want`` has it at its preset's
     value (``defaults``; the log's trials were made with that value)."""
     if not isinstance(got, dict) or not isinstance(got.get("params"), dict):
         return False
-    return {**got, "params": _with_defaults(got["params"], want, defaults)} == want
+    mine = {**want, "params": as_simulated(want["params"])}
+    return {**got, "params": as_simulated(_with_defaults(got["params"], want, defaults))} == mine
 
 
 def _with_defaults(params: dict, want: dict, defaults: dict | None) -> dict:

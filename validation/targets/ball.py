@@ -119,6 +119,8 @@ class BallRecord:
     rests: bool = False
     held_inverted: bool = False
     frames: list = field(default_factory=list, repr=False)
+    #: The filmstrip's event: ("knock", its time [s] from the planned contact), or None.
+    frame_event: tuple[str, float] | None = field(default=None, repr=False)
 
     @property
     def axis_value(self) -> float:
@@ -287,6 +289,14 @@ class BallEpisode:
         ru = self.ctrl.runup
         return ru.t_hit if ru is not None else self.ctrl.close_time
 
+    def film_note(self, world: World, state) -> str:
+        """A filmstrip frame's note: the ball's direction of flight (U_alpha's angle: 0
+        toward the hand centre, up positive), or that it is at rest."""
+        v = state[2]
+        if math.hypot(v[0], v[2]) < 0.3:
+            return "in the hand" if self.knock.t is not None else "at rest"
+        return f"flight {math.degrees(math.atan2(v[2], v[0])):.0f}°"
+
     def before_step(self, world: World) -> ContactTally | None:
         self._before = world.joint_state(["R_root", "R_tip"])
         # until the knock: the joints at the first touching sub-step (ContactTally.joints)
@@ -347,9 +357,10 @@ class BallEpisode:
         rec = self._record(verdict, fingers, pos, speed, feed.frames)
         judge.apply_hold(rec, verdict.caught, hold)
         if shots:
-            k, w = self.knock, self.window
-            ref = k.t if k.t is not None else (w.end - SETTLE if w.end else 0.0)
-            rec.frames = [(t - ref, img) for t, img in shots]
+            k = self.knock
+            plan = self.film_reference() or 0.0
+            rec.frames = [(t - plan, img, note) for t, img, note in shots]
+            rec.frame_event = ("knock", k.t - plan) if k.t is not None else None
         return rec
 
     def _record(self, verdict, fingers, pos, speed, frames) -> BallRecord:
@@ -493,9 +504,9 @@ class BallTarget(TargetBase):
               "alpha_at_finger_deg", "alpha_knock_deg"),
         measured="alpha_meas_deg", predicted="alpha_at_contact_deg", unit="deg",
         measured_knock="alpha_knock_deg",
-        case=("D_cm", "alpha_d_deg"), error_text="deg", what="the knock", quantity="U_alpha",
-        x="alpha_d_deg", x_label="alpha_d [deg]", y_label="[deg]",
-        control=("alpha", "alpha_d_deg"), group="D_cm", group_label="D = {:g} cm", band=1.0,
+        case=("D_cm", "alpha_d_deg"), error_text="deg", what="the knock", quantity=r"$U_\alpha$",
+        x="alpha_d_deg", x_label=r"$\alpha_d$ [deg]", y_label="[deg]",
+        control=("alpha", "alpha_d_deg"), group="D_cm", group_label="$D$ = {:g} cm", band=1.0,
         tolerance=1.0, spread_margin=0.5, at_finger="alpha_at_finger_deg",
         narrow=lambda t: dataclasses.replace(t, plan_width=REFEREE_PLAN_WIDTH))
     strategy = StrategySchema(
@@ -582,8 +593,16 @@ class BallTarget(TargetBase):
         return f"ball-D{record.D * 100:g}-seed{record.seed}.png"
 
     def frame_title(self, record: BallRecord, what: str) -> str:
-        return (f"D = {record.D * 100:g} cm, q1d = {math.degrees(record.q1d):.1f} deg, "
-                f"{'caught' if record.caught else 'not caught'} (seed {record.seed})")
+        return (f"Ball: $D$ = {record.D * 100:g} cm, $\\alpha_d$ = "
+                f"{math.degrees(record.alpha_d):g}°, $q_{{1d}}$ = "
+                f"{math.degrees(record.q1d):.1f}°, {'caught' if record.caught else 'not caught'} "
+                f"(seed {record.seed})")
+
+    def film_fingers(self, p: Params, record: BallRecord) -> dict[str, Any]:
+        from catchplan.cylinder.strike import base_point
+
+        return {"R (knocks)": base_point(p, "R"), "L": base_point(p, "L"),
+                "M": base_point(p, "M")}
 
     def tiebreak(self, p: Params, model: str, value: float, candidate: float) -> float:
         return q1_window_deg(p, model, value, candidate)

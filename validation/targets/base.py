@@ -316,6 +316,11 @@ class SimTarget(Protocol):
         """Its filmstrip's title."""
         ...
 
+    def film_fingers(self, p: Params, record: Any) -> dict[str, Any]:
+        """The filmstrip's finger labels (its role in this target's catch) and the points
+        [m] they name (each finger's root joint)."""
+        ...
+
     def tiebreak(self, p: Params, model: str, value: float, candidate: float) -> float:
         """What breaks a tie between candidates of equal catch rates at axis value
         ``value`` (the axis key's unit); higher wins, NaN counts lowest."""
@@ -392,6 +397,11 @@ class TargetBase:
 
     def frame_title(self, record: Any, what: str) -> str:
         return ""
+
+    def film_fingers(self, p: Params, record: Any) -> dict[str, Any]:
+        from catchplan.cylinder.strike import base_point
+
+        return {f: base_point(p, f) for f in ("R", "L", "M")}
 
     def tiebreak(self, p: Params, model: str, value: float, candidate: float) -> float:
         return math.nan

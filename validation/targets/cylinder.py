@@ -124,6 +124,8 @@ class CylinderRecord:
     rests: bool = False
     held_inverted: bool = False
     frames: list = field(default_factory=list, repr=False)
+    #: The filmstrip's event: ("strike", its time [s] from the planned strike), or None.
+    frame_event: tuple[str, float] | None = field(default=None, repr=False)
 
     @property
     def axis_value(self) -> float:
@@ -302,6 +304,10 @@ class CylinderEpisode:
     def film_reference(self) -> float | None:
         return self.ctrl.t_hit
 
+    def film_note(self, world: World, state) -> str:
+        """A filmstrip frame's note: the cylinder's axis angle theta in the horizontal plane."""
+        return f"θ = {math.degrees(axis_angle(world, state[1])):.0f}°"
+
     def before_step(self, world: World) -> ContactTally | None:
         lg, rl = self.log, self.roles
         self._tips = {f: world.tip_velocity(f) for f in (rl.f1, rl.f2)} if not lg.both else None
@@ -373,8 +379,10 @@ class CylinderEpisode:
         if self.ctrl.fallback and not rec.caught:
             rec.reason = f"plain close ({self.ctrl.fallback}): {rec.reason}"
         if shots:
-            ref = rec.t_strike if math.isfinite(rec.t_strike) else self.ctrl.t_hit
-            rec.frames = [(t - ref, img) for t, img in shots]
+            plan = self.ctrl.t_hit
+            rec.frames = [(t - plan, img, note) for t, img, note in shots]
+            rec.frame_event = (("strike", rec.t_strike - plan) if math.isfinite(rec.t_strike)
+                               else None)
         return rec
 
     def _strikes(self) -> StrikeLog:
@@ -528,7 +536,8 @@ class CylinderTarget(TargetBase):
               "omega_meas_rad_s", "omega_at_contact_rad_s"),
         measured="omega_meas_rad_s", predicted="omega_at_contact_rad_s", unit="%",
         case=("theta_deg",), error_text="% of the measured omega", what="the strikes",
-        quantity="omega", x="theta_deg", x_label="theta [deg]", y_label="[% of measured omega]",
+        quantity=r"$\omega$", x="theta_deg", x_label=r"$\theta$ [deg]",
+        y_label=r"[% of the measured $\omega$]",
         relative=True, columns=("strike_dt_ms",), tolerance=10.0,
         spread_margin=5.0)
     strategy = StrategySchema(
@@ -619,8 +628,14 @@ class CylinderTarget(TargetBase):
         return f"cylinder-theta{math.degrees(record.theta):g}-seed{record.seed}.png"
 
     def frame_title(self, record: CylinderRecord, what: str) -> str:
-        return (f"theta = {math.degrees(record.theta):g} deg, {what}, "
+        return (f"Cylinder: $\\theta$ = {math.degrees(record.theta):g}°, {what}, "
                 f"{'caught' if record.caught else 'not caught'} (seed {record.seed})")
+
+    def film_fingers(self, p: Params, record: CylinderRecord) -> dict[str, Any]:
+        from catchplan.cylinder.strike import base_point, roles
+
+        r = roles(record.theta)
+        return {f"{f} = F{i}": base_point(p, f) for i, f in enumerate((r.f1, r.f2, r.f3), 1)}
 
     def tiebreak(self, p: Params, model: str, value: float, candidate: float) -> float:
         """The strike wins a tie: no evidence against the active strategy."""
