@@ -8,7 +8,8 @@ import click
 
 from .common import (InputError, InputPath, TargetCommand, Progress, at_option, axis_options,
                      axis_text, axis_values,
-                     dumps_json, engine_names, envelope, format_option, format_rows,
+                     dumps_json, engine_names, envelope, finger_text, format_option,
+                     format_rows,
                      get_target, load_params, load_referee_doc, model_option, out,
                      param_options, parse_numbers, referee_label, referees, require_engine,
                      target_option)
@@ -125,7 +126,9 @@ def command(target, alpha_text, model, engine_text, substeps, phases, summary_do
                                 overrides=referee.OVERRIDES, **extra, records=rows,
                                 cases=cases)) + "\n")
         return
-    _print(rows, cases, target, model, engines, fmt)
+    from catchplan.finger import simulated
+
+    _print(rows, cases, target, model, engines, fmt, finger_text(simulated(p), model))
 
 
 def _controls(target: str, rs, alpha_text: str) -> list[dict]:
@@ -284,7 +287,7 @@ def _calibration(p, fmt: str, engine_text: str) -> None:
         out(format_rows(rows, fmt, cols, digits={c: 4 for c in cols}, header=header))
 
 
-def _print(rows, cases, target: str, model: str, engines, fmt: str) -> None:
+def _print(rows, cases, target: str, model: str, engines, fmt: str, finger: str = "") -> None:
     from catchplan.validation import referee
 
     rs = referee.spec(target)
@@ -308,7 +311,7 @@ def _print(rows, cases, target: str, model: str, engines, fmt: str) -> None:
             *rs.columns, "note"]
     out(format_rows(flat, fmt, cols,
                     header=f"referee, {target}: the action alone (true state), planned by "
-                           f"{model}; error = measured - model [{rs.error_text}]"))
+                           f"{model}; {finger}; error = measured - model [{rs.error_text}]"))
     if fmt != "text":
         return
     out("\n" + format_rows([_readable(m) for m in referee.model_errors(rows, target)], "text",
