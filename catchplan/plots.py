@@ -1,5 +1,8 @@
 """Figures, each a ``fig_*`` function that returns a :class:`matplotlib.figure.Figure`
 (no pyplot state); :func:`save` writes one atomically in the format its extension names.
+The figures draw data computed elsewhere: the analytic curves by
+:mod:`catchplan.ball.curves` and :mod:`catchplan.cylinder.curves`, the simulator's by its
+records; a figure evaluates no model. One house style (:mod:`catchplan.figstyle`).
 
 * :func:`fig_alpha_q1` -- the paper's Fig. 6, U_alpha against q1 for each D, per model;
 * :func:`fig_q1d_D` -- q1d against D for chosen alpha_d;
@@ -26,7 +29,7 @@ from typing import Any
 import numpy as np
 
 from . import ball
-from .ball import BALL_MODELS
+from .ball import BALL_MODELS, curves
 from .errors import CatchplanError
 from .io import atomic_path
 from .kinematics import finger_points, joint_point
@@ -90,22 +93,21 @@ PAPER_Q1D = ((0.04, -37.4), (0.06, -54.7))
 
 
 @styled
-def fig_alpha_q1(p: Params, Ds: Sequence[float], alpha_d: float = 0.0,
-                 models: Sequence[str] | None = None,
+def fig_alpha_q1(data: curves.AlphaCurves,
                  measured: Sequence[tuple[float, float, float]] = (), measured_label: str = ""):
-    r"""Fig. 6: :math:`U_\alpha` [deg] against :math:`q_1` [deg] for each D, one panel per
-    model (default: every registered ball model), with the q1d that gives ``alpha_d``
-    marked and labelled; ``measured`` knocks -- (D [m], q1 at the contact [deg], measured
-    :math:`U_\alpha` [deg]), a referee's -- as points in their D's colour on every panel
-    (``measured_label`` names them), and on the ``paper`` panel the paper's printed q1d
-    (:data:`PAPER_Q1D`)."""
-    models = list(models or BALL_MODELS.names())
+    r"""Fig. 6 (:func:`catchplan.ball.curves.alpha_curves`): :math:`U_\alpha` [deg] against
+    :math:`q_1` [deg] for each D, one panel per model, with the q1d for the data's
+    ``alpha_d`` marked and labelled; ``measured`` knocks -- (D [m], q1 at the contact
+    [deg], measured :math:`U_\alpha` [deg]), a referee's -- as points in their D's colour
+    on every panel (``measured_label`` names them), and on the ``paper`` panel the paper's
+    printed q1d (:data:`PAPER_Q1D`)."""
+    p, alpha_d, models = data.p, data.alpha_d, data.models
     fig = _figure(4.4 * len(models), 4.2)
     axes = fig.subplots(1, len(models), sharey=True, squeeze=False)[0]
-    colours = {D: colour(i) for i, D in enumerate(Ds)}
+    colours = {D: colour(i) for i, D in enumerate(data.Ds)}
     for ax, model in zip(axes, models):
-        for D in Ds:
-            _alpha_curve(ax, p, D, alpha_d, model, colours[D])
+        for c in data.curves[model]:
+            _alpha_curve(ax, c, alpha_d, colours[c.D])
         _measured_knocks(ax, measured, colours, measured_label)
         if model == "paper" and alpha_d == 0.0:
             ax.plot([q for _, q in PAPER_Q1D], [0.0] * len(PAPER_Q1D), "*", ms=10, mfc="none",
@@ -122,16 +124,12 @@ def fig_alpha_q1(p: Params, Ds: Sequence[float], alpha_d: float = 0.0,
     return fig
 
 
-def _alpha_curve(ax, p: Params, D: float, alpha_d: float, model: str, col: str) -> None:
+def _alpha_curve(ax, c: curves.AlphaCurve, alpha_d: float, col: str) -> None:
     """One D's U_alpha along each run of valid contact, and its q1d at ``alpha_d``."""
-    for j, br in enumerate(ball.branches(D, p, model)):
-        a = np.degrees(ball.wrap(br.alpha))
-        a[np.abs(np.diff(a, prepend=a[0])) > 180] = np.nan
-        ax.plot(np.degrees(br.q1), a, color=col, lw=1.3,
-                label=f"$D$ = {D * 100:g} cm" if j == 0 else None)
-    inv = ball.q1d(alpha_d, D, p, model)
-    if inv.reachable:
-        qd = math.degrees(inv.q1d)
+    for j, (q1, a) in enumerate(c.runs):
+        ax.plot(q1, a, color=col, lw=1.3, label=f"$D$ = {c.D * 100:g} cm" if j == 0 else None)
+    if math.isfinite(c.q1d_deg):
+        qd = c.q1d_deg
         ax.plot([qd], [math.degrees(alpha_d)], "o", color=col, ms=4)
         ax.annotate(f"{qd:.1f}°", (qd, math.degrees(alpha_d)), xytext=(4, -11),
                     textcoords="offset points", color=col, fontsize=7)
@@ -154,19 +152,16 @@ LINE_STYLES = ("-", "--", ":", "-.", (0, (6, 2, 1, 2, 1, 2)), (0, (1, 1)), (0, (
 
 
 @styled
-def fig_q1d_D(p: Params, alphas: Sequence[float], Ds: np.ndarray,
-              models: Sequence[str] | None = None):
-    """q1d [deg] against D [cm]: a colour per alpha_d, a line style per model (default:
-    every registered ball model), each told apart in its own legend."""
+def fig_q1d_D(data: curves.Q1dCurves):
+    """q1d [deg] against D [cm] (:func:`catchplan.ball.curves.q1d_curves`): a colour per
+    alpha_d, a line style per model, each told apart in its own legend."""
     from matplotlib.lines import Line2D
 
-    models = list(models or BALL_MODELS.names())
+    p, alphas, Ds, models = data.p, data.alphas, data.Ds, list(data.q1d)
     fig = _figure(7.6, 4.4)
     ax = fig.subplots()
     for mi, model in enumerate(models):
-        # every line of the model solved together (elementwise: each as found alone)
-        qs = ball.q1d_many(np.asarray(alphas, dtype=float)[:, None], Ds[None, :], p, model)
-        for ai, q in enumerate(qs):
+        for ai, q in enumerate(data.q1d[model]):
             ax.plot(Ds * 100, np.degrees(q), ls=_style(mi), color=colour(ai), lw=1.3)
     ax.set_xlabel(f"{SYMBOL['D']}, drop offset from the hand centre [cm]")
     ax.set_ylabel(f"{SYMBOL['q1d']} [deg]")
@@ -191,18 +186,14 @@ def _style(i: int):
 
 
 @styled
-def fig_geometry(p: Params, D: float, q1: float, models: Sequence[str] | None = None,
-                 scale: float = 0.01):
-    """Fig. 5 for one case, to scale: finger, ball, contact normal, Sigma_C, u, v and u'.
+def fig_geometry(data: curves.Knocks, scale: float = 0.01):
+    """Fig. 5 for one case (:func:`catchplan.ball.curves.knocks`), to scale: finger, ball,
+    contact normal, Sigma_C, u, v and every model's u'.
 
     Velocities are drawn as arrows of ``scale`` metres per m/s.
     """
-    models = list(models or BALL_MODELS.names())
-    ks = {m: ball.knock(q1, D, p, m) for m in models}
-    k0 = ks[models[0]]
-    if not bool(k0.valid):
-        raise ball.Unreachable(f"q1={math.degrees(q1):g} deg at D={D * 100:g} cm gives no valid "
-                               f"knock (the finger does not meet the ball with its tip there)")
+    p, D, q1, ks = data.p, data.D, data.q1, dict(data.by_model)
+    k0 = next(iter(ks.values()))
     fig = _figure(7.0, 7.0)
     ax = fig.subplots()
     pts = _draw_knock_scene(ax, p, D, q1, k0)
@@ -356,38 +347,27 @@ def _draw_clipped(ax, x, y, lim) -> None:
 
 
 @styled
-def fig_omega_theta(p: Params, thetas: np.ndarray, mus: Sequence[float] = (0.2, 0.5, 1.0)):
-    """omega per unit impulse [rad/s per N s] against theta [deg] under every cylinder model;
-    a model whose omega/P depends on mu (``coulomb``) once per friction coefficient in ``mus``."""
+def fig_omega_theta(data):
+    """omega per unit impulse [rad/s per N s] against theta [deg] under every cylinder model
+    (:func:`catchplan.cylinder.curves.omega_per_impulse`); a model whose omega/P depends on
+    mu (``coulomb``) once per friction coefficient."""
     from . import cylinder
 
+    p, thetas, mus = data.p, data.thetas, data.mus
     fig = _figure(6.8, 4.6)
     ax = fig.subplots()
     deg = np.degrees(thetas)
-    models = cylinder.CYLINDER_MODELS.items()
-    plain = [(n, m) for n, m in models if not m.uses_friction]
-    for i, (name, m) in enumerate(plain):
-        ax.plot(deg, [m.omega_per_impulse(t, p) for t in thetas], color=colour(i), label=name)
-    # the friction models: a colour per mu, a line style per model; a model whose curves
-    # are another's to the bit (``staggered``'s and ``cascade``'s planned strikes are ``coulomb``'s) shares
-    # its lines and its label
+    for i, (name, values) in enumerate(data.plain):
+        ax.plot(deg, values, color=colour(i), label=name)
+    # the friction models: a colour per mu, a line style per model (models with the same
+    # curves share their lines and their label)
     styles = ("--", ":", "-.", (0, (5, 1, 1, 1, 1, 1)))
-    drawn: list[tuple[list[str], list[list[float]]]] = []
-    per_mu = [p.replace({"cylinder.mu": mu}) for mu in mus]
-    for name, m in ((n, m) for n, m in models if m.uses_friction):
-        curves = [[_or_nan(m.omega_per_impulse, t, q) for t in thetas] for q in per_mu]
-        same = next((d for d in drawn if np.array_equal(d[1], curves, equal_nan=True)), None)
-        if same is not None:
-            same[0].append(name)
-        else:
-            drawn.append(([name], curves))
-    for j, (names, curves) in enumerate(drawn):
-        for k, (mu, curve) in enumerate(zip(mus, curves)):
-            ax.plot(deg, curve, ls=styles[j % len(styles)], color=colour(len(plain) + k),
+    for j, (names, curves_) in enumerate(data.friction):
+        for k, (mu, curve) in enumerate(zip(mus, curves_)):
+            ax.plot(deg, curve, ls=styles[j % len(styles)], color=colour(len(data.plain) + k),
                     label=f"{' = '.join(names)}, $\\mu$ = {mu:g}")
-    off = [t for t in thetas if not cylinder.geometry(t, p).on_cylinder]
-    if off:
-        ax.axvspan(math.degrees(min(off)), deg.max(), color="0.85", zorder=0,
+    if data.off:
+        ax.axvspan(math.degrees(min(data.off)), deg.max(), color="0.85", zorder=0,
                    label="fingers' lines miss the cylinder's side")
     ax.set_xlabel(r"$\theta$, axis angle from the F1-F2 line [deg]")
     ax.set_ylabel(r"$\omega$ per unit impulse of each finger [rad s$^{-1}$ / N s]")
@@ -403,16 +383,6 @@ def fig_omega_theta(p: Params, thetas: np.ndarray, mus: Sequence[float] = (0.2, 
     return fig
 
 
-def _or_nan(fn, *args):
-    """fn(*args), or NaN where rigid fingers jam the cylinder (the curve shows a gap)."""
-    from .cylinder import Jammed
-
-    try:
-        return fn(*args)
-    except Jammed:
-        return math.nan
-
-
 def _finger_points(root_x: float, q1: float, q2: float, l1: float, l2: float, side: float):
     """Root, middle joint and tip of a planar finger (eq 11); ``side`` -1 mirrors it."""
     pts = finger_points(q1, q2, l1, l2)
@@ -420,26 +390,22 @@ def _finger_points(root_x: float, q1: float, q2: float, l1: float, l2: float, si
 
 
 @styled
-def fig_trajectory(p: Params, D: float, alphas: Sequence[float], model: str,
-                   wait: tuple[float, float] = (0.0, 0.0), closed: tuple[float, float] = (0.0, math.pi / 2),
-                   duration: float = 0.06, dt: float = 0.005):
-    """The predicted flight of the ball after the knock at each alpha_d (free fall from the
-    contact, ``duration`` seconds, dots every ``dt``), against the far finger: where it
-    waits (``wait`` = (q1, q2) [rad]), the disc it can reach, and the closed posture of
-    both fingers (``closed``), so a designer sees which alpha_d can be caught at all."""
+def fig_trajectory(data: curves.Flights, wait: tuple[float, float] = (0.0, 0.0),
+                   closed: tuple[float, float] = (0.0, math.pi / 2)):
+    """The predicted flight of the ball after the knock at each reachable alpha_d
+    (:func:`catchplan.ball.curves.flights`: free fall from the contact, dots at its
+    times), against the far finger: where it waits (``wait`` = (q1, q2) [rad]), the disc
+    it can reach, and the closed posture of both fingers (``closed``), so a designer sees
+    which alpha_d can be caught at all."""
+    p, D, model, duration, dt = data.p, data.D, data.model, data.duration, data.dt
     f = p.finger
     fig = _figure(7.0, 6.0)
     ax = fig.subplots()
     mm = 1000.0
     reach = f.l1 + f.l2 + f.tip_radius
     _draw_far_finger(ax, p, reach, wait, closed)
-    t = np.arange(0.0, duration + dt / 2, dt)
-    drew = False
-    for i, a in enumerate(alphas):
-        drew |= _draw_flight(ax, p, D, a, model, t, colour(i))
-    if not drew:
-        raise ball.Unreachable(f"no alpha_d of {[round(math.degrees(a), 1) for a in alphas]} deg "
-                               f"is reachable at D={D * 100:g} cm")
+    for fl in data.flights:
+        _draw_flight(ax, p, fl, colour(fl.index))
     ax.set_xlim((-f.base - reach) * mm, (f.base + reach) * mm)
     ax.set_ylim(-10, (reach + 0.09) * mm)
     ax.set_aspect("equal")
@@ -471,28 +437,16 @@ def _draw_far_finger(ax, p: Params, reach: float, wait, closed) -> None:
     ax.axhline(0, color="0.3", lw=2)
 
 
-def _draw_flight(ax, p: Params, D: float, a: float, model: str, t: np.ndarray, c: str) -> bool:
-    """The knock for alpha_d ``a`` and the ball's free flight after it at times ``t``;
-    False where alpha_d is unreachable (nothing drawn)."""
-    from .params import GRAVITY
-
+def _draw_flight(ax, p: Params, fl: curves.Flight, c: str) -> None:
+    """The knock toward ``fl.alpha_d`` and the ball's free flight after it."""
     f, R, mm = p.finger, p.ball.radius, 1000.0
-    inv = ball.q1d(a, D, p, model)
-    if not inv.reachable:
-        return False
-    k = ball.knock(inv.q1d, D, p, model)
-    x0, y0 = -D, float(k.ball_y)
-    ux, uy = float(k.u_out_x), float(k.u_out_y)
-    x = x0 + ux * t
-    y = y0 + uy * t - 0.5 * GRAVITY * t * t
-    ax.plot(x * mm, y * mm, "-", color=c, lw=1.2,
-            label=f"$\\alpha_d$ {math.degrees(a):.0f}°: $q_{{1d}}$ {math.degrees(inv.q1d):.1f}°, "
-                  f"{math.hypot(ux, uy):.2f} m/s")
-    ax.plot(x * mm, y * mm, ".", color=c, ms=3)
-    ax.add_patch(_circle((x0 * mm, y0 * mm), R * mm, fc="none", ec=c, lw=0.8, ls="--"))
-    knock_pts = _finger_points(-f.base, inv.q1d, math.pi / 2, f.l1, f.l2, 1.0)
+    ax.plot(fl.x * mm, fl.y * mm, "-", color=c, lw=1.2,
+            label=f"$\\alpha_d$ {math.degrees(fl.alpha_d):.0f}°: $q_{{1d}}$ "
+                  f"{math.degrees(fl.q1d):.1f}°, {math.hypot(fl.ux, fl.uy):.2f} m/s")
+    ax.plot(fl.x * mm, fl.y * mm, ".", color=c, ms=3)
+    ax.add_patch(_circle((fl.x0 * mm, fl.y0 * mm), R * mm, fc="none", ec=c, lw=0.8, ls="--"))
+    knock_pts = _finger_points(-f.base, fl.q1d, math.pi / 2, f.l1, f.l2, 1.0)
     ax.plot(*(knock_pts.T * mm), "-", color=c, lw=2, alpha=0.5)
-    return True
 
 
 @styled
@@ -566,22 +520,16 @@ def _rect(xy, w, h):
 
 
 @styled
-def fig_sensitivity(p: Params, Ds: Sequence[float], alpha_d: float, model: str,
-                    rel: float = 0.1, length_step: float = 1e-3, progress=None):
+def fig_sensitivity(data: curves.Sensitivities, rel: float = 0.1, length_step: float = 1e-3):
     """How far q1d moves, per D, when each parameter is off (linearised: dq1d/dp times the
-    error), against the q1 window that keeps U_alpha within +-1 deg (a band: a bar outside
-    it is an error the catch cannot afford). Two panels with one meaning each: the
-    lengths per ``length_step`` (1 mm) of error, every other parameter per ``rel`` (10 %)
-    of its value; a parameter at infinity (a rigid finger) has no first-order effect and
-    is named in the caption instead. ``progress(done, total)`` is called after each D (a
-    numerically solved model takes seconds a D)."""
+    error, :func:`catchplan.ball.curves.sensitivities`), against the q1 window that keeps
+    U_alpha within +-1 deg (a band: a bar outside it is an error the catch cannot afford).
+    Two panels with one meaning each: the lengths per ``length_step`` (1 mm) of error,
+    every other parameter per ``rel`` (10 %) of its value; a parameter at infinity (a
+    rigid finger) has no first-order effect and is named in the caption instead."""
     from .ball import sensitivity as sens
 
-    rows = {}
-    for i, D in enumerate(Ds, 1):
-        rows[D] = sens.sensitivity(alpha_d, D, p, model)
-        if progress is not None:
-            progress(i, len(Ds))
+    p, alpha_d, model, rows = data.p, data.alpha_d, data.model, dict(data.rows)
     first = next(iter(rows.values()))
     lengths = [r.key for r in first.rows if r.unit == "m" and r.key.startswith("finger.")]
     others = [r.key for r in first.rows if r.key not in lengths and math.isfinite(r.value)

@@ -118,6 +118,7 @@ def alpha_q1(d_text, alpha_deg, model, measured_doc, measured_engine, output, pr
           --measured figures/referee-ball.json -o figures/fig6-alpha-q1.png
     """
     from catchplan import plots
+    from catchplan.ball import curves
 
     Ds = _drops_m(d_text)
     (alpha,) = _alphas_rad(str(alpha_deg))
@@ -125,7 +126,8 @@ def alpha_q1(d_text, alpha_deg, model, measured_doc, measured_engine, output, pr
     knocks, label = _measured_knocks(measured_doc, measured_engine)
     if measured_doc:
         _refuse_overwriting([Path(measured_doc)], output)
-    _save(plots.fig_alpha_q1(p, Ds, alpha, _models(model), knocks, label), output)
+    data = curves.alpha_curves(p, Ds, alpha, _models(model))
+    _save(plots.fig_alpha_q1(data, knocks, label), output)
 
 
 def _measured_knocks(name: str | None, engine: str | None) -> tuple[list, str]:
@@ -168,11 +170,12 @@ def q1d_d(d_text, alpha_text, model, output, preset, config, sets):
     import numpy as np
 
     from catchplan import plots
+    from catchplan.ball import curves
 
     Ds = np.array(_drops_m(d_text))
     alphas = _alphas_rad(alpha_text)
     p = load_params(preset, config, sets)
-    _save(plots.fig_q1d_D(p, alphas, Ds, _models(model)), output)
+    _save(plots.fig_q1d_D(curves.q1d_curves(p, alphas, Ds, _models(model))), output)
 
 
 @command.command("omega-theta", short_help="Cylinder: omega per unit impulse against theta, every model.")
@@ -192,12 +195,13 @@ def omega_theta(theta_text, mu_text, output, preset, config, sets):
     import numpy as np
 
     from catchplan import plots
+    from catchplan.cylinder import curves
 
     th = np.radians(parse_numbers(theta_text, "--theta", low=-90, high=90, low_open=True,
                                   high_open=True, unit="deg"))
     mus = parse_numbers(mu_text, "--mu", low=0.0)
     p = load_params(preset, config, sets)
-    _save(plots.fig_omega_theta(p, th, mus), output)
+    _save(plots.fig_omega_theta(curves.omega_per_impulse(p, th, mus)), output)
 
 
 @command.command("geometry", short_help="The paper's Fig. 5 for one knock, to scale.")
@@ -215,6 +219,7 @@ def geometry(d_cm, q1_deg, model, output, preset, config, sets):
       catchplan plot geometry --D 6 --q1 -55 -o figures/geometry-D6.png
     """
     from catchplan import ball, plots
+    from catchplan.ball import curves
 
     D = parse_numbers(str(d_cm), "--D", low=0.0, unit="cm")[0] / 100
     p = load_params(preset, config, sets)
@@ -226,7 +231,7 @@ def geometry(d_cm, q1_deg, model, output, preset, config, sets):
         q1 = inv.q1d
     else:
         q1 = math.radians(parse_numbers(str(q1_deg), "--q1", low=-180, high=180, unit="deg")[0])
-    _save(plots.fig_geometry(p, D, q1, _models(model)), output)
+    _save(plots.fig_geometry(curves.knocks(p, D, q1, _models(model))), output)
 
 
 @command.command("trajectory", short_help="Predicted flight after the knock against the far finger.")
@@ -248,6 +253,7 @@ def trajectory(d_cm, alpha_text, model, simulator, output, preset, config, sets)
       catchplan plot trajectory --D 6 --simulator -o figures/trajectory-D6.png
     """
     from catchplan import ball, plots
+    from catchplan.ball import curves
     from catchplan.validation.targets import ball_control as controller
 
     if not math.isfinite(d_cm) or d_cm <= 0:
@@ -261,8 +267,9 @@ def trajectory(d_cm, alpha_text, model, simulator, output, preset, config, sets)
     D = d_cm / 100
     ball.require_D(D, p, model)
     w, c = controller.WAIT_POSTURE, controller.CLOSED_POSTURE
-    _save(plots.fig_trajectory(p, D, alphas, model, wait=(w["L_root"], w["L_tip"]),
-                               closed=(c["R_root"], c["R_tip"])), output)
+    _save(plots.fig_trajectory(curves.flights(p, D, alphas, model),
+                               wait=(w["L_root"], w["L_tip"]), closed=(c["R_root"], c["R_tip"])),
+          output)
 
 
 @command.command("success-map", short_help="The catch rate of a sweep log as a heat map.")
@@ -471,9 +478,10 @@ def sensitivity_plot(d_text, alpha_deg, model, output, preset, config, sets):
       catchplan plot sensitivity --D 2,4,6,8 -o figures/sensitivity.png
     """
     from catchplan import plots
+    from catchplan.ball import curves
 
     Ds = _drops_m(d_text, low_open=True)
     (alpha,) = _alphas_rad(str(alpha_deg))
     p = load_params(preset, config, sets)
-    _save(plots.fig_sensitivity(p, Ds, alpha, model, progress=Progress(len(Ds), "D solved")),
-          output)
+    data = curves.sensitivities(p, Ds, alpha, model, progress=Progress(len(Ds), "D solved"))
+    _save(plots.fig_sensitivity(data), output)

@@ -86,7 +86,9 @@ def test_a_ball_model_registered_here_is_in_table_fit_plots_and_gone_after(tmp_p
         assert run("plot", "alpha-q1", "--D", "4", "--model", "paper,frictionless", "-o",
                    str(tmp_path / "f.png")).exit_code == 0
 
-        fig = plots.fig_alpha_q1(params.load(), [0.04])
+        from catchplan.ball import curves
+
+        fig = plots.fig_alpha_q1(curves.alpha_curves(params.load(), [0.04]))
         assert "model frictionless" in [ax.get_title() for ax in fig.axes]
     after = run("table", "--D", "4", "--model", "frictionless")
     assert after.exit_code == 2 and "frictionless" in after.stderr
@@ -101,7 +103,9 @@ def test_q1d_D_tells_every_model_apart_a_registered_one_included():
     Ds = np.array([0.03, 0.05])
     with BALL_MODELS.registered(FRICTIONLESS):
         models = BALL_MODELS.names()
-        fig = plots.fig_q1d_D(p, [0.0, math.radians(20)], Ds)
+        from catchplan.ball import curves
+
+        fig = plots.fig_q1d_D(curves.q1d_curves(p, [0.0, math.radians(20)], Ds))
         by_model, by_alpha = fig.legends
         assert [t.get_text() for t in by_model.get_texts()] == models
         assert [t.get_text() for t in by_alpha.get_texts()] == ["0°", "20°"]
@@ -133,7 +137,10 @@ def test_a_cylinder_model_registered_here_is_in_the_table_and_every_prediction()
         omega, _ = predict(math.radians(30), p, np.array([0.0, 2.0, -0.5]),
                            np.array([0.0, -2.1, -0.4]), 4.4)
         assert omega["doubled"] == pytest.approx(2 * omega["normal"])
-        fig = plots.fig_omega_theta(p, np.radians([10.0, 30.0]), mus=(0.5,))
+        from catchplan.cylinder import curves
+
+        fig = plots.fig_omega_theta(curves.omega_per_impulse(p, np.radians([10.0, 30.0]),
+                                                             mus=(0.5,)))
         labels = [ln.get_label() for ln in fig.axes[0].get_lines()]
         assert "doubled" in labels
     assert "doubled" not in CYLINDER_MODELS
