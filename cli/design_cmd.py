@@ -3,6 +3,7 @@ new seeds, and write it as a strategy file."""
 
 from __future__ import annotations
 
+import dataclasses
 import math
 import shlex
 from pathlib import Path
@@ -14,12 +15,25 @@ from .common import (InputError, Progress, TargetCommand, axis_options, axis_tex
                      out, param_options, parse_numbers, refuse_clashes, simulation_params,
                      target_option)
 
+#: Trials a screening round unless told.
+ROUND_TRIALS = 5
+
+
 @click.command("design", cls=TargetCommand, targets=("design",),
                short_help="Choose a strategy in the simulator, confirm it, write it.")
 @target_option
 @axis_options("design")
 @click.option("--screen-trials", type=click.IntRange(1, 1000), default=3, show_default=True,
-              help="Screening trials per candidate and axis value.")
+              help="Screening trials per candidate and axis value (at most, with "
+                   "--screening sequential).")
+@click.option("--screening", type=click.Choice(["sequential", "fixed"]), default="sequential",
+              show_default=True,
+              help="sequential: in rounds of --round-trials, a candidate dropped once the "
+                   "upper bound of its 95 % Wilson interval is below the best candidate's "
+                   "lower bound; fixed: every candidate --screen-trials.")
+@click.option("--round-trials", type=click.IntRange(1, 1000), default=ROUND_TRIALS,
+              show_default=True,
+              help="Trials a screening round (--screening sequential).")
 @click.option("--trials", type=click.IntRange(1, 100000), default=10, show_default=True,
               help="Confirming trials per axis value, on seeds the screening did not use.")
 @click.option("--seed", type=click.IntRange(0, 2**31 - 2), default=0, show_default=True,
@@ -39,8 +53,8 @@ from .common import (InputError, Progress, TargetCommand, axis_options, axis_tex
                    "FILE.confirm.jsonl; default: beside --out). Rerunning resumes them.")
 @format_option
 @param_options
-def command(target, screen_trials, trials, seed, model, vision, workers, scheduler,
-            out_path, log_dir, fmt, preset, config, sets, **given):
+def command(target, screen_trials, screening, round_trials, trials, seed, model, vision,
+            workers, scheduler, out_path, log_dir, fmt, preset, config, sets, **given):
     """Choose, per D (ball) or theta (cylinder), what to do -- the alpha_d to knock toward;
     strike or a plain close -- by screening candidates in the simulator, then confirm each
     choice on seeds that did not choose it, and write the strategy file (TOML: the
@@ -75,10 +89,11 @@ def command(target, screen_trials, trials, seed, model, vision, workers, schedul
     refuse_clashes({"--out": out_path, "the screening log": str(screen_log),
                     "the confirming log": str(confirm_log)}, {"--config": config})
     p = simulation_params(preset, config, sets, None, None)
-    cmd = _command_line(tg, axis_text(tg, axes), own, screen_trials, trials, seed, model,
-                        vision, path, log_dir, preset, config, sets)
+    rounds = round_trials if screening == "sequential" else 0
     req = design_mod.DesignRequest(tg.name, tuple(values), tuple(candidates), screen_trials,
-                                   trials, seed, model, vision, cmd)
+                                   trials, seed, model, vision, "", rounds)
+    cmd = _command_line(tg, axis_text(tg, axes), own, req, path, log_dir, preset, config, sets)
+    req = dataclasses.replace(req, command=cmd)
     s = design_mod.design(p, req, path, Path(log_dir) if log_dir else None, workers,
                           scheduler, lambda what, n: Progress(n, f"{what} trials"), warn=note)
     strategy_mod.write(path, s)
@@ -122,16 +137,21 @@ def _check_paths(path: Path, log_dir: str | None) -> None:
         raise InputError(f"--log-dir {log_dir!r} is not a folder")
 
 
-def _command_line(tg, axis: str | None, own: tuple[str, str] | None, screen_trials, trials,
-                  seed, model, vision, path: Path, log_dir, preset, config, sets) -> str:
+def _command_line(tg, axis: str | None, own: tuple[str, str] | None, req, path: Path, log_dir,
+                  preset, config, sets) -> str:
     """The design command that makes this file (for the file's first line); ``own`` the
     target's design option and its text, if it has one."""
     args = ["catchplan", "design", "--target", tg.name, tg.axis.flag,
             axis or tg.axis.default]
     if own is not None:
         args += list(own)
-    args += ["--screen-trials", str(screen_trials), "--trials", str(trials), "--seed",
-             str(seed), "--model", model, "--vision", vision]
+    args += ["--screen-trials", str(req.screen_trials)]
+    if req.screening != "fixed":
+        args += ["--round-trials", str(req.round_trials)]
+    elif req.screen_trials > ROUND_TRIALS:  # the default rounds would not be one round
+        args += ["--screening", "fixed"]
+    args += ["--trials", str(req.trials), "--seed", str(req.seed), "--model", req.model,
+             "--vision", req.vision]
     if preset != "namiki2004":
         args += ["--preset", preset]
     if config:
@@ -153,11 +173,12 @@ def _print(s, fmt: str) -> None:
     if fmt == "json":
         out(dumps_json({"model": s.model, "preset": s.preset, "params": dict(s.params),
                         "versions": dict(s.versions), "target": s.target, "vision": s.vision,
-                        "seed": s.seed, "command": s.command, "choices": rows}) + "\n")
+                        "seed": s.seed, "command": s.command, "screening": s.screening,
+                        "choices": rows}) + "\n")
         return
     out(format_rows(rows, fmt, list(rows[0]),
-                    header=f"{s.target} strategy ({s.model}, vision {s.vision}): the choice per "
-                           f"{s.axis.name}, confirmed on "
+                    header=f"{s.target} strategy ({s.model}, vision {s.vision}, screening "
+                           f"{s.screening}): the choice per {s.axis.name}, confirmed on "
                            f"{s.confirm_trials} new seeds each (95 % Wilson); screened "
                            f"candidate:caught/trials"))
     if any(math.isnan(c.rate) for c in s.choices):

@@ -3,8 +3,9 @@ seeds that did not choose it.
 
 Per axis value the candidates are the target's (:attr:`.targets.base.SimTarget.strategy`:
 the ball's alpha_d on a grid, those the finger cannot reach screened out analytically and
-never simulated; the cylinder's strike and plain close). Each runs ``screen_trials`` seeded
-trials, and :func:`choose` picks, by one rule for every target, the candidate whose
+never simulated; the cylinder's strike and plain close). Each runs up to ``screen_trials``
+seeded trials -- in rounds, a candidate beaten beyond chance leaving play (:func:`_screen`),
+or all at once (the fixed rule) -- and :func:`choose` picks, by one rule for every target, the candidate whose
 lowest Wilson lower bound over itself and its grid neighbours is highest (so that it
 still catches if the candidate comes out a step off), ties by its own Wilson lower bound
 and then by the target's tie-break (the ball's widest analytic q1 window for U_alpha
@@ -46,6 +47,16 @@ class DesignRequest:
     model: str
     vision: str
     command: str
+    #: Trials a screening round (:func:`screen`); 0: every candidate ``screen_trials`` at
+    #: once (the fixed rule).
+    round_trials: int = 0
+
+    @property
+    def screening(self) -> str:
+        """The rule as the strategy file holds it (one round of every trial is the fixed
+        rule)."""
+        sequential = 0 < self.round_trials < self.screen_trials
+        return f"sequential {self.round_trials}" if sequential else "fixed"
 
     @property
     def sim(self) -> SimTarget:
@@ -78,11 +89,12 @@ def design(p: Params, req: DesignRequest, out: Path, log_dir: Path | None = None
     than it screened. StrategyError where no choice is confirmed: nothing is to be
     written."""
     screen_log, confirm_log = logs(out, log_dir)
-    screen = _stage(p, req, screen_log, _screen_cells(req), req.screen_trials, req.seed,
-                    workers, scheduler, progress, "screening")
-    chosen = _choose(p, req, sweep.summarize(screen))
-    confirm = _stage(p, req, confirm_log, [c for _, c in chosen], req.trials, req.seed + 1,
-                     workers, scheduler, progress, "confirming")
+    # one pool for every stage and round: its workers start once
+    with sweep.worker_pool(workers if scheduler is None else 1) as pool:
+        screen = _screen(p, req, screen_log, (workers, pool), scheduler, progress)
+        chosen = _choose(p, req, sweep.summarize(screen))
+        confirm = _stage(p, req, confirm_log, [c for _, c in chosen], req.trials,
+                         req.seed + 1, (workers, pool), scheduler, progress, "confirming")
     _refuse_shared_seeds(screen, confirm)
     return _strategy(p, req, chosen, screen, confirm, warn or (lambda text: None))
 
@@ -91,18 +103,67 @@ def _screen_cells(req: DesignRequest) -> list[dict]:
     return [{req.axis_key: float(v), req.key: float(c)} for v in req.values for c in req.candidates]
 
 
+def _screen(p, req: DesignRequest, path: Path, workers, scheduler, progress) -> list[dict]:
+    """The screening's lines. Fixed: every candidate ``screen_trials`` trials. Sequential
+    (``round_trials``): in rounds of that many trials up to ``screen_trials``, each round
+    for the candidates still in play, and a candidate leaves play once the upper bound of
+    its 95 % Wilson interval falls below the best candidate's lower bound at its axis value
+    (it cannot be the surest there, beyond chance), or once it is the last in play there;
+    a candidate out of reach leaves after its first trial. Which trials run depends only
+    on the records, so a seed gives the same rounds, lines and choice in serial, in a
+    pool and on a cluster. Each candidate's lines are the trials its rounds asked for."""
+    cells = _screen_cells(req)
+    if req.screening == "fixed":  # one round of every trial is the fixed rule
+        return _stage(p, req, path, cells, req.screen_trials, req.seed, workers, scheduler,
+                      progress, "screening")
+    asked = {sweep.cell_key(c): 0 for c in cells}
+    play, n, k = list(cells), 0, 0
+    while play and n < req.screen_trials:
+        n, k = min(n + req.round_trials, req.screen_trials), k + 1
+        _stage(p, req, path, play, n, req.seed, workers, scheduler, progress,
+               f"screening round {k}", held=cells)
+        for c in play:
+            asked[sweep.cell_key(c)] = n
+        play = _in_play(req, play, _own_lines(path, asked))
+    return _own_lines(path, asked)
+
+
+def _own_lines(path: Path, asked: dict) -> list[dict]:
+    """The log's lines of the cells in ``asked``, each up to the trials asked of it."""
+    lines, _ = sweep.read_log(path)
+    return [ln for ln in lines if ln["trial"] < asked.get(sweep.cell_key(ln["cell"]), 0)]
+
+
+def _in_play(req: DesignRequest, play: list[dict], lines: list[dict]) -> list[dict]:
+    """The candidates of ``play`` still in play after a round (:func:`_screen`)."""
+    cells = {sweep.cell_key({k: c[k] for k in (req.axis_key, req.key)}): c
+             for c in sweep.summarize(lines)}
+    out = []
+    for value in sorted({c[req.axis_key] for c in play}):
+        here = [(c, cells[sweep.cell_key(c)]) for c in play if c[req.axis_key] == value]
+        scored = [(c, s) for c, s in here if s["trials"] > s.get("unreachable", 0)]
+        best = max((s["wilson95_low"] for _, s in scored), default=math.nan)
+        keep = [c for c, s in scored if not s["wilson95_high"] < best]
+        if len(keep) > 1:  # the last in play needs no more screening
+            out += keep
+    return out
+
+
 def _stage(p, req, path: Path, cells: Sequence[dict], trials: int, seed: int, workers,
-           scheduler, progress, what: str) -> list[dict]:
-    """Run the ``cells`` into the log at ``path`` (resuming it); its lines."""
+           scheduler, progress, what: str, held: Sequence[dict] | None = None) -> list[dict]:
+    """Run the ``cells`` into the log at ``path`` (resuming it; it may hold the cells of
+    ``held``, default ``cells``); their lines. ``workers``: (how many, the shared pool or
+    None)."""
     with sweep.locked(path):
         done, _ = sweep.read_log(path)
         try:
             jobs = sweep.jobs_for_cells(p, cells, trials, seed, 0.0, req.model, req.vision, done,
-                                        target=req.target)
+                                        target=req.target, held=held)
         except sweep.SweepError as exc:
             raise StrategyError(f"the {what} log {path}: {exc}") from None
         bar = progress(what, len(jobs)) if progress is not None else None
-        sweep.run(jobs, path, workers=workers, progress=bar, scheduler=scheduler)
+        n, pool = workers
+        sweep.run(jobs, path, workers=n, progress=bar, scheduler=scheduler, pool=pool)
         lines, _ = sweep.read_log(path)
     want = {sweep.cell_key(c) for c in cells}
     # a log resumed from a run with more trials holds more: this design counts its own
@@ -206,4 +267,5 @@ def _strategy(p: Params, req: DesignRequest, chosen, screen, confirm, warn) -> S
         raise StrategyError("no axis value has a candidate the hand can reach; nothing to "
                             "choose")
     return Strategy(req.target, p.preset, req.model, req.vision, req.seed, req.screen_trials,
-                    req.trials, req.command, p.as_dict(), versions(), tuple(choices))
+                    req.trials, req.command, p.as_dict(), versions(), tuple(choices),
+                    screening=req.screening)

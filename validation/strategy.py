@@ -76,6 +76,10 @@ class Strategy:
     versions: Mapping[str, str]
     choices: tuple[Choice, ...]
     source: str = ""  # where it was read from (for messages)
+    #: How the candidates were screened (:data:`.design.SCREENINGS`, with its round size):
+    #: "fixed" (every candidate ``screen_trials``), or "sequential N" (rounds of N trials,
+    #: a candidate dropped once beaten beyond chance). A file without it is "fixed".
+    screening: str = "fixed"
 
     @property
     def sim(self):
@@ -211,6 +215,8 @@ def to_toml(s: Strategy) -> str:
     for k in ("target", "preset", "model", "vision", "seed", "screen_trials",
               "confirm_trials", "command"):
         lines.append(f"{k} = {_toml_value(getattr(s, k))}")
+    if s.screening != "fixed":  # files of the fixed rule read as they were written
+        lines.append(f"screening = {_toml_value(s.screening)}")
     lines += ["", "[versions]"] + [f"{_toml_key(k)} = {_toml_value(v)}" for k, v in s.versions.items()]
     lines += ["", "[params]  # the set-up it was designed for"]
     lines += [f"{_toml_key(k)} = {_toml_value(float(v))}" for k, v in s.params.items()]
@@ -257,6 +263,10 @@ def read(path: str | Path) -> Strategy:
 
 def from_data(data: Mapping[str, Any], name: str) -> Strategy:
     """A strategy from a parsed file's tables (see :func:`read`)."""
+    screening = data.get("screening", "fixed") if isinstance(data, Mapping) else "fixed"
+    if isinstance(data, Mapping) and "screening" in data:
+        data = {k: v for k, v in data.items() if k != "screening"}
+        _check_screening(screening, f"strategy file {name}")
     _check_keys(data, _TOP, f"strategy file {name}")
     if data["format"] != FORMAT:
         raise StrategyError(f"strategy file {name} has format {data['format']}; this catchplan "
@@ -284,7 +294,18 @@ def from_data(data: Mapping[str, Any], name: str) -> Strategy:
         raise StrategyError(f"strategy file {name}: two choices at one {axis}")
     return Strategy(target, data["preset"], data["model"], data["vision"], data["seed"],
                     data["screen_trials"], data["confirm_trials"], data["command"], params,
-                    {str(k): str(v) for k, v in data["versions"].items()}, choices, str(name))
+                    {str(k): str(v) for k, v in data["versions"].items()}, choices, str(name),
+                    screening)
+
+
+def _check_screening(value: Any, where: str) -> None:
+    """"fixed", or "sequential N" with N a positive round size."""
+    words = value.split() if isinstance(value, str) else []
+    ok = words == ["fixed"] or (len(words) == 2 and words[0] == "sequential"
+                                and words[1].isdigit() and int(words[1]) >= 1)
+    if not ok:
+        raise StrategyError(f"{where}: screening = {value!r} is not \"fixed\" or "
+                            f"\"sequential N\" (N trials a round)")
 
 
 def _check_top(data: Mapping[str, Any], sim, where: str) -> None:

@@ -16,10 +16,10 @@ from .jobs import (LEGACY_TARGET, MAX_TRIALS, Job, SweepError, cell_key, cells, 
                    job_from_line, job_trial, jobs_for_cells, plan_jobs, same_setup, sim_target)
 from .log import (LINE_START, PER_MODEL, added_since, as_logged, line_target, locked, read_log,
                   unique)
-from .pool import replay, run
+from .pool import replay, run, worker_pool
 
 __all__ = ["LEGACY_TARGET", "LINE_START", "MAX_TRIALS", "PER_MODEL", "Job", "SweepError",
            "added_since", "as_logged", "cell_key", "cells", "compare", "compare_logs",
            "derive_seed", "job_from_line", "job_trial", "jobs_for_cells", "line_target", "locked",
            "model_errors", "plan_jobs", "read_log", "replay", "run", "same_setup", "sim_target",
-           "summarize", "unique"]
+           "summarize", "unique", "worker_pool"]

@@ -142,9 +142,12 @@ def plan_jobs(p: Params, Ds_cm, vary, trials: int, seed: int, alpha_d: float, mo
 
 def jobs_for_cells(p: Params, grid: Sequence[dict], trials: int, seed: int, alpha_d: float,
                    model: str, vision: str, log: Sequence[dict] = (),
-                   target: str = LEGACY_TARGET, engine: str = DEFAULT_ENGINE) -> list[Job]:
+                   target: str = LEGACY_TARGET, engine: str = DEFAULT_ENGINE,
+                   held: Sequence[dict] | None = None) -> list[Job]:
     """The jobs of the cells ``grid`` (any cells, not only a product) that the ``log`` lines
-    do not already hold; SweepError if the log was made by a different set-up."""
+    do not already hold; SweepError if the log was made by a different set-up, or holds a
+    cell outside ``held`` (default: ``grid``; a design's later screening rounds run some
+    of the cells a log holds)."""
     flat = p.as_dict()
     done = set()
     for ln in log:
@@ -161,7 +164,7 @@ def jobs_for_cells(p: Params, grid: Sequence[dict], trials: int, seed: int, alph
                                          target, engine).setup()))
         defaults = _preset_params(p.preset)
         keys = sorted(grid[0]) if grid else None
-        mine = {cell_key(c) for c in grid}
+        mine = {cell_key(c) for c in (grid if held is None else held)}
         for n, ln in enumerate(log, 1):
             if keys is not None and sorted(ln["cell"]) != keys:
                 raise SweepError(f"line {n} of the log is a cell of another grid (it varies "

@@ -7,8 +7,10 @@ from __future__ import annotations
 import dataclasses
 import json
 import os
-from collections.abc import Callable
+from collections.abc import Callable, Iterator
+from contextlib import contextmanager
 from pathlib import Path
+from typing import Any
 
 
 from catchplan.errors import OutOfReach
@@ -44,11 +46,12 @@ def replay(line: dict, engine: str | None = None) -> dict:
 
 def run(jobs: list[Job], path: Path, workers: int = 1,
         progress: Callable[[int, int, int], None] | None = None,
-        scheduler: str | None = None) -> int:
+        scheduler: str | None = None, pool=None) -> int:
     """Run ``jobs``, appending each finished trial to the log at ``path``; returns how many
     were run. ``progress(done, total, caught)`` after each.
 
-    ``workers`` > 1 runs them in a local process pool; ``scheduler`` (an address such as
+    ``workers`` > 1 runs them in a local process pool (``pool``, one of
+    :func:`worker_pool`, where several runs share it); ``scheduler`` (an address such as
     ``tcp://10.0.0.5:8786``) on a Dask distributed cluster (the optional extra
     ``catchplan[dask]``). Either way only this process writes the log."""
     client = None
@@ -89,11 +92,14 @@ def run(jobs: list[Job], path: Path, workers: int = 1,
                 futures = client.map(_run_job, jobs, pure=False)
                 for f in dask_completed(futures):
                     write(f.result())
+        elif pool is not None:
+            _run_on(pool, jobs, write)
         elif workers <= 1:
             for job in jobs:
                 write(_run_job(job))
         else:
-            _run_pool(jobs, workers, write)
+            with worker_pool(workers) as own:
+                _run_on(own, jobs, write)
     return done
 
 
@@ -123,20 +129,23 @@ def _refuse_other_numerics(client, scheduler: str) -> None:
                          f"before catchplan can pin it there)")
 
 
-def _run_pool(jobs: list[Job], workers: int, write: Callable[[dict], None]) -> None:
-    """The jobs in a local pool of ``workers`` spawned processes. If this process is
-    interrupted (Ctrl-C, or SIGTERM, which the command line turns into the same), the
-    queued jobs are cancelled and the workers ended at once; if it is killed outright,
-    each worker ends with it (``_die_with_parent``)."""
+@contextmanager
+def worker_pool(workers: int) -> Iterator[Any]:
+    """A local pool of ``workers`` spawned processes, for one run or several (a design's
+    rounds share one, so its workers start once); None for one worker (the jobs run in
+    this process). If this process is interrupted (Ctrl-C, or SIGTERM, which the command
+    line turns into the same), the queued jobs are cancelled and the workers ended at once;
+    if it is killed outright, each worker ends with it (``_die_with_parent``)."""
     import multiprocessing as mp
-    from concurrent.futures import ProcessPoolExecutor, as_completed
+    from concurrent.futures import ProcessPoolExecutor
 
+    if workers <= 1:
+        yield None
+        return
     pool = ProcessPoolExecutor(max_workers=workers, mp_context=mp.get_context("spawn"),
                                initializer=_die_with_parent)
     try:
-        futures = [pool.submit(_run_job, j) for j in jobs]
-        for f in as_completed(futures):
-            write(f.result())
+        yield pool
     except BaseException:
         procs = list((getattr(pool, "_processes", None) or {}).values())
         pool.shutdown(wait=False, cancel_futures=True)
@@ -146,6 +155,15 @@ def _run_pool(jobs: list[Job], workers: int, write: Callable[[dict], None]) -> N
             proc.join(5)
         raise
     pool.shutdown(wait=True)
+
+
+def _run_on(pool, jobs: list[Job], write: Callable[[dict], None]) -> None:
+    """The jobs in ``pool``, each line written as its trial finishes."""
+    from concurrent.futures import as_completed
+
+    futures = [pool.submit(_run_job, j) for j in jobs]
+    for f in as_completed(futures):
+        write(f.result())
 
 
 def _die_with_parent() -> None:
