@@ -17,6 +17,10 @@ import math
 import statistics
 import time
 
+import catchplan
+
+catchplan.pin_numerics()  # before numpy loads: the committed records' kernels (catchplan/_numerics.py)
+
 from catchplan.params import load
 from catchplan.validation import referee
 from catchplan.validation.engines import world as world_mod

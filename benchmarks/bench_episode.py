@@ -16,6 +16,10 @@ import statistics
 import time
 
 
+import catchplan
+
+catchplan.pin_numerics()  # before numpy loads: the committed records' kernels (catchplan/_numerics.py)
+
 from catchplan.params import load
 from catchplan.validation import vision
 from catchplan.validation.targets.ball import BallTrial, run_ball

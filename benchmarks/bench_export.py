@@ -15,7 +15,10 @@ import tempfile
 import time
 from pathlib import Path
 
-# catchplan before numpy: it pins numpy's kernels (catchplan/_numerics.py)
+import catchplan
+
+catchplan.pin_numerics()  # before numpy loads: the committed records' kernels (catchplan/_numerics.py)
+
 from catchplan import ball, export, params
 from catchplan.ball import inverse
 

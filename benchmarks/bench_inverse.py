@@ -12,7 +12,10 @@ import math
 import sys
 import time
 
-# catchplan before numpy: it pins numpy's kernels (catchplan/_numerics.py)
+import catchplan
+
+catchplan.pin_numerics()  # before numpy loads: the committed records' kernels (catchplan/_numerics.py)
+
 from catchplan import ball, params
 from catchplan.ball import scalar as ball_scalar
 

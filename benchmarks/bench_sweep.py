@@ -13,6 +13,10 @@ import tempfile
 import time
 from pathlib import Path
 
+import catchplan
+
+catchplan.pin_numerics()  # before numpy loads: the committed records' kernels (catchplan/_numerics.py)
+
 from catchplan.params import load
 from catchplan.validation import sweep
 

@@ -6,9 +6,17 @@ place pybullet is imported) and the command line :mod:`catchplan.cli` (click onl
 ``docs/design.md`` in the repository describes the layout and its conventions.
 """
 
-from . import _numerics
-
-_numerics.pin()  # before numpy loads: the same records on any x86-64 CPU
-_numerics.warn_if_unpinned()
-
 __version__ = "0.1.0"
+
+
+def pin_numerics() -> str:
+    """Pin numpy's and OpenBLAS's kernels to the ones every x86-64 CPU runs, so that a seed
+    gives the committed records bit for bit on any machine (:mod:`catchplan._numerics`).
+    Call it before numpy is imported (first thing in a script or notebook); importing
+    catchplan does not do it. Returns what the process runs ("pinned", or why not); warns
+    once (a RuntimeWarning) where numpy came first."""
+    from . import _numerics
+
+    got = _numerics.pin()
+    _numerics.warn_if_unpinned()
+    return got

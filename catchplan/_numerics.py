@@ -12,8 +12,14 @@ runs, numpy to its baseline loops -- over whatever the environment says: a machi
 exports its own ``OPENBLAS_CORETYPE`` (measured: ``Haswell`` in a CI image, which failed 7
 of the 18 replay tests) gets the records' kernels all the same. ``CATCHPLAN_NUMERICS=native``
 keeps the environment's and the CPU's choice (faster BLAS for someone who does not need
-the committed records to replay); the records then say so. The package calls it first
-thing. It costs about 5 % of an episode's time.
+the committed records to replay); the records then say so. It costs about 5 % of an
+episode's time.
+
+Importing catchplan changes nothing: :func:`catchplan.pin_numerics` is the explicit call,
+made first thing by the command line, the tests, the experiments and the benchmarks, and
+by a script or notebook that wants the committed records' numerics (before it imports
+numpy). :func:`current` says what a process runs, pinned or not (a pool's or a cluster's
+worker started with the pin in its environment is pinned).
 """
 
 from __future__ import annotations
@@ -35,7 +41,8 @@ PIN = {"OPENBLAS_CORETYPE": OPENBLAS_CORE, "NPY_DISABLE_CPU_FEATURES": NUMPY_ABO
 OPT_OUT = "CATCHPLAN_NUMERICS"
 
 #: What :func:`pin` found: "pinned", "native (CATCHPLAN_NUMERICS)", "numpy was loaded
-#: first" or "not x86-64" (the records' ``versions`` carry it as ``numerics``).
+#: first" or "not x86-64"; "not pinned" until it is called (:func:`current` is what the
+#: records' ``versions`` carry as ``numerics``).
 state = "not pinned"
 #: The environment's own values that :func:`pin` replaced (name -> value), for the curious.
 overridden: dict[str, str] = {}
@@ -62,6 +69,22 @@ def pin() -> str:
     return state
 
 
+def current() -> str:
+    """This process's numerics: :data:`state` once :func:`pin` ran; before (or never), what
+    the process runs all the same -- "pinned" where numpy loaded under the pin's
+    environment (a worker started with it), the opt-out or a CPU without the choice as
+    :func:`pin` names them, else "not pinned"."""
+    if state != "not pinned":
+        return state
+    if platform.machine().lower() not in ("x86_64", "amd64"):
+        return "not x86-64"
+    if os.environ.get(OPT_OUT, "").strip().lower() == "native":
+        return f"native ({OPT_OUT})"
+    if "numpy" in sys.modules and all(os.environ.get(k) == v for k, v in PIN.items()):
+        return "pinned"
+    return "not pinned"
+
+
 def environment() -> str:
     """The pin as shell assignments, for starting processes that load numpy before
     catchplan (a Dask worker): ``OPENBLAS_CORETYPE=... NPY_DISABLE_CPU_FEATURES='...'``."""
@@ -69,13 +92,13 @@ def environment() -> str:
 
 
 def warn_if_unpinned() -> None:
-    """A :class:`RuntimeWarning` where numpy was imported before catchplan (so :func:`pin`
-    came too late) and the environment did not opt out: that process's records say
+    """A :class:`RuntimeWarning` where numpy was imported before :func:`pin` ran (it came
+    too late) and the environment did not opt out: that process's records say
     ``numerics = "numpy was loaded first"`` and may not replay the committed ones."""
     if state == "numpy was loaded first" and \
             os.environ.get(OPT_OUT, "").strip().lower() != "native":
-        warnings.warn("numpy was imported before catchplan, so catchplan could not pin its "
-                      "kernels: records made in this process may not replay the committed "
-                      "ones bit for bit (import catchplan first, or set "
-                      f"{OPT_OUT}=native to choose the machine's own)", RuntimeWarning,
+        warnings.warn("numpy was imported before catchplan.pin_numerics() ran, so it could "
+                      "not pin its kernels: records made in this process may not replay "
+                      "the committed ones bit for bit (call it before importing numpy, or "
+                      f"set {OPT_OUT}=native to choose the machine's own)", RuntimeWarning,
                       stacklevel=3)

@@ -22,5 +22,5 @@ def versions() -> dict[str, str]:
             out[name] = metadata.version(name)
         except metadata.PackageNotFoundError:
             out[name] = "not installed"
-    out["numerics"] = _numerics.state
+    out["numerics"] = _numerics.current()
     return out

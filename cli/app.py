@@ -11,10 +11,15 @@ import warnings
 
 import click
 
+import catchplan
 from catchplan import __version__
 from catchplan.errors import CatchplanError
 
 from .groups import OnceGroup
+
+# the application's first act, before any command module loads numpy: the committed
+# records' numerics on any x86-64 CPU (catchplan._numerics)
+catchplan.pin_numerics()
 
 
 def _one_line(msg: str) -> str:

@@ -65,7 +65,10 @@ import statistics
 import sys
 from pathlib import Path
 
-# catchplan before numpy: it pins numpy's kernels (catchplan/_numerics.py)
+import catchplan
+
+catchplan.pin_numerics()  # before numpy loads: the committed records' kernels (catchplan/_numerics.py)
+
 from catchplan.cylinder import cascade
 from catchplan.cylinder.contact import finger_inverse_mass
 from catchplan.params import load

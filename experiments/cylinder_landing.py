@@ -47,8 +47,10 @@ import sys
 from concurrent.futures import ProcessPoolExecutor
 from pathlib import Path
 
-# catchplan before numpy: it pins numpy's kernels (catchplan/_numerics.py), without which a
-# replay is not bit for bit
+import catchplan
+
+catchplan.pin_numerics()  # before numpy loads: the committed records' kernels (catchplan/_numerics.py)
+
 from catchplan.params import load
 from catchplan.validation import episode, sweep
 from catchplan.validation import hand as hand_mod

@@ -37,7 +37,10 @@ import math
 import sys
 from pathlib import Path
 
-# catchplan before numpy: it pins numpy's kernels (catchplan/_numerics.py)
+import catchplan
+
+catchplan.pin_numerics()  # before numpy loads: the committed records' kernels (catchplan/_numerics.py)
+
 from catchplan.cylinder import contact as cyl_contact
 from catchplan.cylinder import models as cyl_models
 from catchplan.params import load

@@ -43,7 +43,10 @@ import statistics
 import sys
 from pathlib import Path
 
-# catchplan before numpy: it pins numpy's kernels (catchplan/_numerics.py)
+import catchplan
+
+catchplan.pin_numerics()  # before numpy loads: the committed records' kernels (catchplan/_numerics.py)
+
 from catchplan.cylinder import compliant as C
 from catchplan.cylinder.contact import bodies, contact_solve, sequential_solve
 from catchplan.cylinder.models import CYLINDER_MODELS, OVERLAP

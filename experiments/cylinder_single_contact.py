@@ -41,7 +41,10 @@ import argparse
 import math
 import sys
 
-# catchplan before numpy: it pins numpy's kernels (catchplan/_numerics.py)
+import catchplan
+
+catchplan.pin_numerics()  # before numpy loads: the committed records' kernels (catchplan/_numerics.py)
+
 from catchplan.cylinder import contact as cyl_contact
 from catchplan.cylinder.contact import single_contact, cylinder_block
 from catchplan.params import load

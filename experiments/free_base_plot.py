@@ -14,7 +14,10 @@ import json
 import sys
 from pathlib import Path
 
-# catchplan before numpy (which matplotlib loads): it pins numpy's kernels
+import catchplan
+
+catchplan.pin_numerics()  # before numpy loads: the committed records' kernels (catchplan/_numerics.py)
+
 from catchplan.figstyle import colour, rc
 from catchplan.validation import judge
 

@@ -18,6 +18,10 @@ import math
 import sys
 from pathlib import Path
 
+import catchplan
+
+catchplan.pin_numerics()  # before numpy loads: the committed records' kernels (catchplan/_numerics.py)
+
 from catchplan import stats
 from catchplan.validation import referee, sweep
 from catchplan.validation.targets.cylinder import in_step

@@ -1,6 +1,11 @@
-import pytest
+import catchplan
 
-from catchplan import params
+# before anything loads numpy: the committed records' numerics (catchplan._numerics)
+catchplan.pin_numerics()
+
+import pytest  # noqa: E402
+
+from catchplan import params  # noqa: E402
 
 
 @pytest.fixture(scope="session")

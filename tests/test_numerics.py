@@ -7,6 +7,7 @@ import os
 import platform
 import subprocess
 import sys
+from pathlib import Path
 
 import pytest
 
@@ -28,8 +29,9 @@ def test_this_process_runs_the_pinned_kernels():
 
 
 def _first(imports: str, opt_out: str | None = None) -> subprocess.CompletedProcess:
-    """A fresh process that imports ``imports`` in that order and prints its numerics."""
-    code = f"import {imports}; from catchplan.versions import versions; print(versions()['numerics'])"
+    """A fresh process that runs ``imports`` (statements, ``;``-separated) in that order and
+    prints its numerics."""
+    code = f"{imports}; from catchplan.versions import versions; print(versions()['numerics'])"
     env = {k: v for k, v in os.environ.items()
            if k not in ("OPENBLAS_CORETYPE", "NPY_DISABLE_CPU_FEATURES", _numerics.OPT_OUT)}
     if opt_out is not None:
@@ -38,23 +40,43 @@ def _first(imports: str, opt_out: str | None = None) -> subprocess.CompletedProc
                           env=env, check=True)
 
 
+PIN = "import catchplan; catchplan.pin_numerics()"
+
+
 @x86
 def test_numpy_loaded_first_is_said_not_hidden():
-    """In the records and, once, as a warning on import; not where catchplan comes first
+    """In the records and, once, as a warning from the pin; not where the pin comes first
     (the control) or where the environment opted out."""
-    late = _first("numpy, catchplan")
+    late = _first(f"import numpy; {PIN}")
     assert late.stdout.strip() == "numpy was loaded first"
-    assert "RuntimeWarning: numpy was imported before catchplan" in late.stderr
+    assert "RuntimeWarning: numpy was imported before catchplan.pin_numerics()" in late.stderr
     assert late.stderr.count("RuntimeWarning") == 1
-    early = _first("catchplan, numpy")
+    early = _first(f"{PIN}; import numpy")
     assert (early.stdout.strip(), early.stderr) == ("pinned", "")
-    assert "RuntimeWarning" not in _first("numpy, catchplan", opt_out="native").stderr
+    assert "RuntimeWarning" not in _first(f"import numpy; {PIN}", opt_out="native").stderr
+
+
+@x86
+def test_importing_catchplan_changes_nothing_the_pin_is_a_call():
+    """The package's import leaves the environment and numpy's kernels alone; its records
+    then say so. The command line pins first thing."""
+    code = ("import os, catchplan, numpy; from catchplan.versions import versions; "
+            "print(os.environ.get('OPENBLAS_CORETYPE')); print(versions()['numerics'])")
+    env = {k: v for k, v in os.environ.items()
+           if k not in ("OPENBLAS_CORETYPE", "NPY_DISABLE_CPU_FEATURES", _numerics.OPT_OUT)}
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, env=env,
+                         check=True).stdout.splitlines()
+    assert out == ["None", "not pinned"]
+    cli = subprocess.run([str(Path(sys.executable).with_name("catchplan")), "table", "--D", "4",
+                          "--alpha", "0", "--format", "json"], capture_output=True, text=True,
+                         env=env, check=True)
+    assert '"numerics": "pinned"' in cli.stdout
 
 
 def _numerics_of(env_changes: dict[str, str]) -> list[str]:
     """state, OPENBLAS_CORETYPE and the overridden values of a fresh process that imports
     catchplan first, in this environment changed by ``env_changes``."""
-    code = ("import os, catchplan; from catchplan import _numerics; "
+    code = ("import os, catchplan; catchplan.pin_numerics(); from catchplan import _numerics; "
             "print(_numerics.state); print(os.environ.get('OPENBLAS_CORETYPE')); "
             "print(sorted(_numerics.overridden.items()))")
     env = {k: v for k, v in os.environ.items()

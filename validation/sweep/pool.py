@@ -104,10 +104,10 @@ def run(jobs: list[Job], path: Path, workers: int = 1,
 
 
 def worker_numerics() -> str:
-    """This process's numerics (:data:`catchplan._numerics.state`), run on each worker."""
+    """This process's numerics (:func:`catchplan._numerics.current`), run on each worker."""
     from catchplan import _numerics
 
-    return _numerics.state
+    return _numerics.current()
 
 
 def _refuse_other_numerics(client, scheduler: str) -> None:
@@ -117,13 +117,14 @@ def _refuse_other_numerics(client, scheduler: str) -> None:
     from catchplan import _numerics
 
     states = client.run(worker_numerics)
-    other = sorted(a for a, s in states.items() if s != _numerics.state)
+    here = _numerics.current()
+    other = sorted(a for a, s in states.items() if s != here)
     if not states:
         raise SweepError(f"--scheduler {scheduler}: the cluster has no worker")
     if other:
         got = states[other[0]]
         raise SweepError(f"--scheduler {scheduler}: {len(other)} of {len(states)} workers "
-                         f"compute with other numerics ({got!r}, here {_numerics.state!r}), "
+                         f"compute with other numerics ({got!r}, here {here!r}), "
                          f"so their records would not replay; start the workers with "
                          f"{_numerics.environment()} in their environment (numpy loads "
                          f"before catchplan can pin it there)")
