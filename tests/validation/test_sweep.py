@@ -380,7 +380,7 @@ def test_a_cluster_started_from_its_command_line_gives_the_serial_records(tmp_pa
         r = subprocess.run([str(EXE), *ARGS, "--scheduler", address, "--out", str(refused)],
                            capture_output=True, text=True, timeout=600)
         assert r.returncode == 2 and len(r.stderr.strip().splitlines()) == 1, r.stderr
-        assert "compute with other numerics ('numpy was loaded first'" in r.stderr
+        assert "compute with other numerics ('not pinned', here 'pinned')" in r.stderr
         assert _numerics.environment() in r.stderr and not refused.exists()
         workers.pop().terminate()
         time.sleep(2)
