@@ -180,7 +180,17 @@ SPECS: dict[str, Spec] = {
     ]
 }
 
-SOURCES = ("paper", "assumed", "fitted", "derived", "config", "set", "default", "simulator")
+SOURCES = ("paper", "assumed", "fitted", "derived", "config", "set", "default", "simulator",
+           "conditions")
+
+#: The groups that are the conditions a strategy is tested under (how the target is
+#: dropped and seen), not the set-up it is designed for (the hand, the target, the contact).
+CONDITION_GROUPS = ("drop", "vision")
+
+
+def is_condition(key: str) -> bool:
+    """Whether ``key`` is a test condition (:data:`CONDITION_GROUPS`)."""
+    return key.partition(".")[0] in CONDITION_GROUPS
 
 
 @dataclass(frozen=True)
@@ -457,6 +467,28 @@ def _inf(v: Any) -> Any:
     return math.inf if isinstance(v, str) and v.strip().lower() in ("inf", "+inf", "infinity") else v
 
 
+def condition_names() -> list[str]:
+    """The named condition sets (``presets/conditions/NAME.toml``; ``--conditions NAME``)."""
+    folder = resources.files("catchplan.presets").joinpath("conditions")
+    return sorted(p.name[:-5] for p in folder.iterdir() if p.name.endswith(".toml"))
+
+
+def read_conditions(name: str) -> tuple[dict[str, float], dict[str, Source]]:
+    """A named condition set's values and sources: only condition keys
+    (:data:`CONDITION_GROUPS`); :class:`ParamError` for an unknown name."""
+    names = condition_names()
+    if name not in names:
+        raise ParamError(f"unknown conditions {name!r}; available: {', '.join(names)}")
+    text = resources.files("catchplan.presets").joinpath("conditions", f"{name}.toml") \
+        .read_text("utf-8")
+    flat, sources = _read_table(tomllib.loads(text), f"conditions {name}", "conditions")
+    other = [k for k in flat if not is_condition(k)]
+    if other:
+        raise ParamError(f"conditions {name}: {other[0]} is not a condition (only "
+                         f"{', '.join(g + '.*' for g in CONDITION_GROUPS)})")
+    return flat, sources
+
+
 def preset_names() -> list[str]:
     return sorted(p.name[:-5] for p in resources.files("catchplan.presets").iterdir()
                   if p.name.endswith(".toml"))
@@ -493,8 +525,9 @@ def read_config_text(path: Path) -> str:
 
 
 def load(preset: str = "namiki2004", config: str | Path | None = None,
-         overrides: Mapping[str, Any] | None = None) -> Params:
-    """Load a preset, then a config file over it, then ``overrides`` (``{key: value}``).
+         overrides: Mapping[str, Any] | None = None, conditions: str | None = None) -> Params:
+    """Load a preset, then a named condition set over it (:func:`read_conditions`), then a
+    config file, then ``overrides`` (``{key: value}``).
 
     Raises :class:`ParamError` with a one-line message for an unknown preset, a missing or
     malformed file, an unknown key or a value out of range.
@@ -504,6 +537,10 @@ def load(preset: str = "namiki2004", config: str | Path | None = None,
         raise ParamError(f"unknown preset {preset!r}; available: {', '.join(names)}")
     text = resources.files("catchplan.presets").joinpath(f"{preset}.toml").read_text("utf-8")
     flat, sources = _read_table(tomllib.loads(text), f"preset {preset}", "assumed")
+    if conditions is not None:
+        cflat, csrc = read_conditions(conditions)
+        flat.update(cflat)
+        sources.update(csrc)
     if config is not None:
         path = Path(config)
         data = tomllib.loads(read_config_text(path))

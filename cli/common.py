@@ -423,6 +423,18 @@ def param_options(f: Callable) -> Callable:
     return f
 
 
+def conditions_option(f: Callable) -> Callable:
+    """``--conditions NAME``: a named set of test conditions (the drop, the vision) over the
+    preset, under the config and ``--set``."""
+    from catchplan import params
+
+    return click.option("--conditions", "conditions", default=None, metavar="NAME",
+                        type=LiveChoice(params.condition_names),
+                        help="Named test conditions over the preset (how the target is "
+                             "dropped and seen; `realistic`: 5 mm of scatter in and across "
+                             "the catch plane). A strategy runs under any conditions.")(f)
+
+
 def refuse_clashes(outputs: dict[str, str | None], inputs: dict[str, Any]) -> None:
     """Refuse, before any work, an output path that is one of the command's inputs (a
     config, a strategy, a log, a document) or another output's: writing it would destroy
@@ -450,7 +462,8 @@ def refuse_clashes(outputs: dict[str, str | None], inputs: dict[str, Any]) -> No
         seen[w] = flag
 
 
-def load_params(preset: str, config: str | None, sets: Sequence[str]):
+def load_params(preset: str, config: str | None, sets: Sequence[str],
+                conditions: str | None = None):
     from catchplan import params
 
     overrides: dict[str, float] = {}
@@ -459,18 +472,19 @@ def load_params(preset: str, config: str | None, sets: Sequence[str]):
         if key in overrides:
             raise InputError(f"--set {key} is given twice; give each key once")
         overrides[key] = value
-    return params.load(preset, config, overrides)
+    return params.load(preset, config, overrides, conditions=conditions)
 
 
 def simulation_params(preset: str, config: str | None, sets: Sequence[str],
-                      noise_px: float | None = None, latency_ms: float | None = None):
+                      noise_px: float | None = None, latency_ms: float | None = None,
+                      conditions: str | None = None):
     """:func:`load_params` with ``--noise-px`` and ``--latency-ms`` as their parameters."""
     extra = list(sets)
     if noise_px is not None:
         extra.append(f"vision.noise_px={noise_px}")
     if latency_ms is not None:
         extra.append(f"vision.latency_ms={latency_ms}")
-    return load_params(preset, config, extra)
+    return load_params(preset, config, extra, conditions)
 
 
 def frames_folder(frames_dir: str | None):

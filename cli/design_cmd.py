@@ -13,7 +13,7 @@ import click
 from .common import (InputError, Progress, TargetCommand, axis_options, axis_text, axis_values,
                      dumps_json, format_option, format_rows, get_target, model_option, note,
                      out, param_options, parse_numbers, refuse_clashes, simulation_params,
-                     target_option)
+                     target_option, conditions_option)
 
 #: Trials a screening round unless told.
 ROUND_TRIALS = 5
@@ -52,9 +52,11 @@ ROUND_TRIALS = 5
               help="Where the screening and confirming sweep logs go (FILE.screen.jsonl, "
                    "FILE.confirm.jsonl; default: beside --out). Rerunning resumes them.")
 @format_option
+@conditions_option
 @param_options
 def command(target, screen_trials, screening, round_trials, trials, seed, model, vision,
-            workers, scheduler, out_path, log_dir, fmt, preset, config, sets, **given):
+            workers, scheduler, out_path, log_dir, fmt, preset, config, sets, conditions,
+            **given):
     """Choose, per D (ball) or theta (cylinder), what to do -- the alpha_d to knock toward;
     strike or a plain close -- by screening candidates in the simulator, then confirm each
     choice on seeds that did not choose it, and write the strategy file (TOML: the
@@ -88,7 +90,7 @@ def command(target, screen_trials, screening, round_trials, trials, seed, model,
     screen_log, confirm_log = design_mod.logs(path, Path(log_dir) if log_dir else None)
     refuse_clashes({"--out": out_path, "the screening log": str(screen_log),
                     "the confirming log": str(confirm_log)}, {"--config": config})
-    p = simulation_params(preset, config, sets, None, None)
+    p = simulation_params(preset, config, sets, None, None, conditions)
     rounds = round_trials if screening == "sequential" else 0
     req = design_mod.DesignRequest(tg.name, tuple(values), tuple(candidates), screen_trials,
                                    trials, seed, model, vision, "", rounds)

@@ -9,7 +9,7 @@ from pathlib import Path
 import click
 
 from .common import (InputError, InputPath, TargetCommand, Progress, at_option, axis_options,
-                     axis_text, axis_values,
+                     axis_text, axis_values, conditions_option,
                      dumps_json, engine_option, format_option, format_rows, get_target,
                      load_params, measured_option, model_option, note, out, param_options,
                      parse_numbers, require_engine, target_option)
@@ -75,10 +75,11 @@ from .common import (InputError, InputPath, TargetCommand, Progress, at_option, 
 @at_option("--model-errors")
 @measured_option("--model-errors")
 @format_option
+@conditions_option
 @param_options
 def command(target, vary_text, trials, seed, alpha_deg, model, vision, engine, workers, scheduler,
             strategy_path, out_path, summary_path, choose_alpha, compare_text, against_path,
-            model_errors, at_, measured, fmt, preset, config, sets, **axes):
+            model_errors, at_, measured, fmt, preset, config, sets, conditions, **axes):
     """Run a grid of seeded trials -- every D and every value of each --vary -- and stream
     each finished trial to the --out log (JSON Lines), flushed as it is written. Run the
     same command again to resume: what the log holds is skipped, a line torn by a kill is
@@ -135,7 +136,7 @@ def command(target, vary_text, trials, seed, alpha_deg, model, vision, engine, w
     SIM_TARGETS.get(target).refuse_foreign({"alpha": alpha_deg}, SIM_TARGETS)
     if out_path is None:
         raise InputError("give --out FILE.jsonl for the log (or --summary FILE.jsonl to read one)")
-    p = load_params(preset, config, sets)
+    p = load_params(preset, config, sets, conditions)
     vary = _parse_vary(vary_text, p, target)
     per_value = _strategy_cells(strategy_path, tg, values, vary, p, model, alpha_deg)
     path = Path(out_path)
@@ -200,6 +201,8 @@ def _run(path, p, values, vary, trials, seed, alpha_d, model, vision, target, wo
         lines, _ = sweep.read_log(path)
     if per_value is None:
         _say_no_strategy(target, p.preset, vary, math.degrees(alpha_d))
+    elif getattr(per_value, "conditions", ""):
+        note(f"the strategy was {per_value.conditions}")
     _print_cells(sweep.summarize(lines), fmt, lines)
 
 
@@ -270,7 +273,18 @@ def _strategy_cells(path, tg, values, vary, p, model: str, alpha_deg: float):
         raise InputError(f"--strategy chooses {', '.join(own)}; do not --vary {clash[0]} with it")
     if alpha_deg != 0.0 and "alpha_d" in own:
         raise InputError("--strategy chooses alpha_d at each D; do not give --alpha with it")
-    return choices.__getitem__  # the cells' axis values are these values
+    return _Choices(choices, st.conditions_note(s, p.as_dict()))
+
+
+class _Choices:
+    """A strategy's cell quantities per axis value (called with the value), and the
+    conditions it runs under where they are not its design's (``conditions``)."""
+
+    def __init__(self, choices: dict, conditions: str) -> None:
+        self._choices, self.conditions = choices, conditions
+
+    def __call__(self, value):
+        return self._choices[value]  # the cells' axis values are these values
 
 
 def _check_cells(values, vary, target: str, per_value=None) -> None:

@@ -12,7 +12,8 @@ import click
 from catchplan.errors import CatchplanError
 
 from .common import (InputError, InputPath, TargetCommand, axis_options, axis_text, axis_values,
-                     declared_controls, dumps_json, engine_option, envelope, finger_text,
+                     conditions_option, declared_controls, dumps_json, engine_option,
+                     envelope, finger_text,
                      format_option,
                      format_rows, frames_folder, get_target, model_option, note, out,
                      param_options, require_engine, simulation_params, target_option,
@@ -58,6 +59,7 @@ from .common import (InputError, InputPath, TargetCommand, axis_options, axis_te
 @click.option("--line", "line_no", type=click.IntRange(1, None), default=None,
               help="With --replay: the log line (1 = first) to re-run.")
 @format_option
+@conditions_option
 @param_options
 def command(**opts):
     """Validate predicted catches in the simulator (pybullet, or MuJoCo with --engine).
@@ -161,7 +163,7 @@ class _Request:
         self.controls = {c.name: opts[c.name] for c in self.declared}
         self.sim.refuse_foreign(self.controls, SIM_TARGETS)
         self.p = simulation_params(opts["preset"], opts["config"], opts["sets"],
-                                   opts["noise_px"], opts["latency_ms"])
+                                   opts["noise_px"], opts["latency_ms"], opts["conditions"])
         require_engine(opts["engine"], opts["vision"], self.p,
                        film=opts["frames_dir"] is not None)
         self.strategy = self._strategy()
@@ -278,7 +280,8 @@ def _print(run: _Request, cells, fmt: str) -> None:
         out(format_rows(rows, "csv", sim.trial_columns + sim.csv_columns))
         return
     used = _strategy_doc(run)
-    what = (f"{run.target.name} catch, {run.what}, strategy {used['source']} ({used['choices']})"
+    what = (f"{run.target.name} catch, {run.what}, strategy {used['source']} ({used['choices']}"
+            + (f"; {used['conditions']}" if "conditions" in used else "") + ")"
             if used else sim.header(run.controls, run.model))
     steps = f" at {o['substeps']} steps a tick" if o["substeps"] is not None else ""
     from catchplan.finger import simulated
@@ -298,8 +301,12 @@ def _strategy_doc(run: _Request) -> dict | None:
 
     if run.strategy is None:
         return None
-    return {"source": run.strategy.source, "command": run.strategy.command,
-            "choices": st.describe(run.strategy, run.values)}
+    doc = {"source": run.strategy.source, "command": run.strategy.command,
+           "choices": st.describe(run.strategy, run.values)}
+    note = st.conditions_note(run.strategy, run.p.as_dict())
+    if note:  # a strategy tested under other conditions than its design's
+        doc["conditions"] = note
+    return doc
 
 
 def _replay_line(path, line_no) -> dict:

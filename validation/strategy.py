@@ -144,14 +144,17 @@ class Strategy:
 
 
 def differing_params(a: Mapping[str, float], b: Mapping[str, float], preset: str = "") -> str:
-    """The first keys whose values differ (text), or "" where none does, both as the
-    simulator reads them (:func:`catchplan.finger.as_simulated`). A key that ``a``
+    """The first set-up keys whose values differ (text), or "" where none does, both as the
+    simulator reads them (:func:`catchplan.finger.as_simulated`); the test conditions
+    (:func:`catchplan.params.is_condition`: the drop, the vision) are not the set-up, and a
+    strategy runs under any (:func:`conditions_note` says which). A key that ``a``
     (a file) lacks -- it did not exist when the file was written -- counts as equal where
     ``b`` has it at the value of ``a``'s ``preset``."""
     from catchplan.finger import as_simulated
+    from catchplan.params import is_condition
 
     a, b = as_simulated(a), as_simulated(b)
-    keys = sorted(set(a) | set(b))
+    keys = sorted(k for k in set(a) | set(b) if not is_condition(k))
     defaults = as_simulated(_preset_values(preset))
     out = [k for k in keys if not _same(a.get(k), b.get(k))
            and not (k not in a and k in defaults and _same(defaults[k], b.get(k)))]
@@ -160,6 +163,25 @@ def differing_params(a: Mapping[str, float], b: Mapping[str, float], preset: str
     k = out[0]
     more = f" and {len(out) - 1} more" if len(out) > 1 else ""
     return f"{k} = {_num(a.get(k))} there, {_num(b.get(k))} here{more}"
+
+
+def condition_changes(designed: Mapping[str, float], run: Mapping[str, float]) -> dict:
+    """The test conditions that differ between a strategy's design and a run:
+    ``{key: (designed, run)}`` (empty: run under its own)."""
+    from catchplan.params import is_condition
+
+    keys = sorted(k for k in set(designed) | set(run) if is_condition(k))
+    return {k: (designed.get(k), run.get(k)) for k in keys
+            if not _same(designed.get(k), run.get(k))}
+
+
+def conditions_note(s: Strategy, run: Mapping[str, float]) -> str:
+    """"designed under X, run under Y" for the conditions that differ ("" where none)."""
+    ch = condition_changes(s.params, run)
+    if not ch:
+        return ""
+    return ("designed under " + ", ".join(f"{k} = {_num(a)}" for k, (a, _) in ch.items())
+            + "; run under " + ", ".join(f"{k} = {_num(b)}" for k, (_, b) in ch.items()))
 
 
 def _preset_values(preset: str) -> dict[str, float]:

@@ -120,3 +120,38 @@ def test_the_presets_cylinder_strategy_says_how_it_strikes():
                                      "strike_offset_ms": c.fields["strike_offset_ms"]}
         else:
             assert s.controls(c) == {"plain": True}
+
+
+def test_a_strategy_runs_under_other_conditions_but_not_another_set_up():
+    """The drop and the vision are the conditions a strategy is tested under; the hand, the
+    target and the contact are the set-up it was designed for."""
+    from catchplan import params
+
+    s = st.preset_strategy("namiki2004", "ball")
+    realistic = params.load(conditions="realistic")
+    assert (realistic.drop.scatter, realistic.drop.lateral) == (0.005, 0.005)
+    assert realistic.sources["drop.lateral"].kind == "assumed"
+    s.check_setup("ball", realistic)  # conditions: applied, and said
+    assert st.conditions_note(s, realistic.as_dict()) == (
+        "designed under drop.lateral = 0, drop.scatter = 0; run under drop.lateral = 0.005, "
+        "drop.scatter = 0.005")
+    assert st.conditions_note(s, load().as_dict()) == ""
+    for setup in ({"contact.e": 0.5}, {"hand.torque_limit": 2.0}, {"ball.mass": 0.05}):
+        with pytest.raises(st.StrategyError, match="designed for other parameters"):
+            s.check_setup("ball", load().replace(setup))
+    # a config's or --set's value wins over the named conditions
+    assert params.load(conditions="realistic",
+                       overrides={"drop.lateral": 0.001}).drop.lateral == 0.001
+
+
+def test_validate_applies_the_presets_strategy_under_other_conditions_and_says_so():
+    got = _validate("--D", "4", "--trials", "1", "--vision", "ideal", "--set",
+                    "drop.scatter=0.003")
+    assert "namiki2004" in got["strategy"]["source"]
+    assert got["strategy"]["conditions"] == ("designed under drop.scatter = 0; run under "
+                                             "drop.scatter = 0.003")
+    assert got["records"][0]["alpha_d_deg"] == st.preset_strategy("namiki2004", "ball") \
+        .choice_at(4.0).fields["alpha_d_deg"]
+    r = subprocess.run([str(EXE), "validate", "--D", "4", "--conditions", "nosuch"],
+                       capture_output=True, text=True)
+    assert r.returncode == 2 and r.stderr.count("\n") == 1 and "realistic" in r.stderr
