@@ -399,10 +399,13 @@ class Progress:
 
 
 def trial_progress(done: int, total: int) -> None:
-    """A :class:`Progress` for the trials of one command, made on the first call."""
+    """A :class:`Progress` for the trials of one command, made on the first call (``done``
+    0, before the first trial: its time counts every trial)."""
     global _TRIALS
-    if done == 1 or _TRIALS is None:
+    if done == 0 or _TRIALS is None:
         _TRIALS = Progress(total)
+        if done == 0:
+            return
     _TRIALS(done, total)
 
 

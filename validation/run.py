@@ -59,10 +59,12 @@ def run_cells(values: Sequence[float], trials: int, seed: int,
               progress: Callable[[int, int], None] | None = None) -> list[Cell]:
     """``trials`` seeded trials (seeds ``seed``, ``seed + 1``, ...) at each axis value;
     ``run_one(value, seed)`` runs one and returns its record; ``progress(done, total)``
-    is called after each."""
+    is called before the first (``done`` 0: the clock starts) and after each."""
     cells = []
     total = len(values) * trials
     done = 0
+    if progress is not None:
+        progress(0, total)
     for v in values:
         cell = Cell(v)
         for i in range(trials):
