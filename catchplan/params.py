@@ -102,6 +102,8 @@ SPECS: dict[str, Spec] = {
              high=1.0, **_NONNEG),
         Spec("drop.lateral", "m", "ball: standard deviation of the drop position across the "
              "catch plane (y; drop.scatter is along it)", high=1.0, **_NONNEG),
+        Spec("drop.axial", "m", "cylinder: standard deviation of its centre of mass's offset "
+             "along its axis from the catch centre", high=1.0, **_NONNEG),
         Spec("finger.l1", "m", "root link length L1 (eq 11)", high=1.0, **_POS),
         Spec("finger.l2", "m", "tip link length L2 (eq 11)", high=1.0, **_POS),
         Spec("finger.base", "m", "distance of the knocking finger's root joint from the hand centre",
@@ -210,6 +212,7 @@ class Drop:
     height: float
     scatter: float
     lateral: float
+    axial: float
 
     @property
     def speed(self) -> float:

@@ -165,11 +165,15 @@ def differing_params(a: Mapping[str, float], b: Mapping[str, float], preset: str
     return f"{k} = {_num(a.get(k))} there, {_num(b.get(k))} here{more}"
 
 
-def condition_changes(designed: Mapping[str, float], run: Mapping[str, float]) -> dict:
+def condition_changes(designed: Mapping[str, float], run: Mapping[str, float],
+                      preset: str = "") -> dict:
     """The test conditions that differ between a strategy's design and a run:
-    ``{key: (designed, run)}`` (empty: run under its own)."""
+    ``{key: (designed, run)}`` (empty: run under its own). A key the file predates was its
+    ``preset``'s value when it was designed."""
     from catchplan.params import is_condition
 
+    defaults = _preset_values(preset)
+    designed = {**{k: v for k, v in defaults.items() if k not in designed}, **designed}
     keys = sorted(k for k in set(designed) | set(run) if is_condition(k))
     return {k: (designed.get(k), run.get(k)) for k in keys
             if not _same(designed.get(k), run.get(k))}
@@ -177,7 +181,7 @@ def condition_changes(designed: Mapping[str, float], run: Mapping[str, float]) -
 
 def conditions_note(s: Strategy, run: Mapping[str, float]) -> str:
     """"designed under X, run under Y" for the conditions that differ ("" where none)."""
-    ch = condition_changes(s.params, run)
+    ch = condition_changes(s.params, run, s.preset)
     if not ch:
         return ""
     return ("designed under " + ", ".join(f"{k} = {_num(a)}" for k, (a, _) in ch.items())

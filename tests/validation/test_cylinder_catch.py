@@ -242,3 +242,30 @@ def test_strike_angles_off_centre_touch_the_cylinder_together(p):
             d = np.linalg.norm(rel - (rel @ ax) * ax)
             assert d == pytest.approx(p.cylinder.radius + p.hand.link_radius, abs=1e-6)
     assert abs(z - g.z_hit) < 0.01
+
+
+def test_drop_axial_puts_the_centre_of_mass_off_the_catch_centre_along_the_axis():
+    """`drop.axial` (sigma [m]) moves the released cylinder along its own axis and nowhere
+    else; at 0 the drop is the one it always was (the committed records replay)."""
+    import numpy as np
+
+    from catchplan.params import load
+    from catchplan.validation.engines import open_world
+    from catchplan.validation.targets.cylinder import CylinderEpisode
+
+    th = math.radians(30.0)
+
+    def released(axial: float):
+        p = load().replace({"drop.axial": axial, "drop.scatter": 0.002})
+        ep = CylinderEpisode(p, CylinderTrial(th, vision="ideal", seed=4),
+                             np.random.default_rng(4))
+        with open_world(p) as world:
+            body = ep.setup(world)
+            pos = np.asarray(world.body_state(body)[0])
+        return pos, ep.axial
+
+    base, zero = released(0.0)
+    moved, drawn = released(0.02)
+    assert zero == 0.0 and 0.0 < abs(drawn) < 0.1
+    shift = moved - base
+    assert shift == pytest.approx([drawn * math.cos(th), drawn * math.sin(th), 0.0], abs=1e-9)

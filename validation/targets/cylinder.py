@@ -250,6 +250,9 @@ class CylinderEpisode:
     def __init__(self, p: Params, trial: CylinderTrial, rng: np.random.Generator):
         self.p, self.trial = p, trial
         self.scatter = rng.normal(0.0, p.drop.scatter, 2) if p.drop.scatter > 0 else np.zeros(2)
+        # the centre of mass off the catch centre along the axis (drawn after the scatter,
+        # and only where asked: a drop without it draws what it always drew)
+        self.axial = float(rng.normal(0.0, p.drop.axial)) if p.drop.axial > 0 else 0.0
         self.window = judge.Window(from_tick_end=True)
         self._rest: tuple | None = None
         self.log = StrikeLog()
@@ -271,7 +274,8 @@ class CylinderEpisode:
         start = self.ctrl.ready_posture(READY_GUESS) if trial.strike else self.ctrl.open_posture()
         world.reset_joints(start)
         world.drive(start)
-        centre = catch_centre(self.p_sim, trial.theta) + self.scatter
+        centre = (catch_centre(self.p_sim, trial.theta) + self.scatter
+                  + self.axial * np.array([math.cos(trial.theta), math.sin(trial.theta)]))
         release = g.z_hit + p.drop.height
         v0 = -math.sqrt(2 * GRAVITY * max(release - START_HEIGHT, 0.0))
         self.body = world.add_body(body(p, (centre[0], centre[1], START_HEIGHT),
