@@ -256,7 +256,7 @@ def _film_marks(sim, p, record) -> list:
     from catchplan.validation.filmstrip import finger_marks
 
     cams = (vision.film_camera(), vision.film_top_camera())
-    return finger_marks(cams, sim.film_fingers(p, record))
+    return finger_marks(cams, p, sim.film_labels(record))
 
 
 def _print(run: _Request, cells, fmt: str) -> None:

@@ -17,14 +17,16 @@ from catchplan.figstyle import colour, footer, styled
 VIEWS = ("front", "from above")
 
 
-def finger_marks(cameras, points: Mapping[str, np.ndarray]) -> list[dict[str, tuple]]:
-    """Per camera, each finger label's pixel position: its root joint's point projected,
-    set just below it (the label sits under the finger)."""
+def finger_marks(cameras, p, labels: Mapping[str, str]) -> list[dict[str, tuple]]:
+    """Per camera, each finger's label (``labels``: finger -> label) at its pixel position:
+    the finger's root joint (``p``'s hand) projected, set just below it."""
+    from catchplan.cylinder.strike import base_point
+
     out = []
     for cam in cameras:
         marks = {}
-        for label, xyz in points.items():
-            u, v = cam.project(np.asarray(xyz, float))
+        for finger, label in labels.items():
+            u, v = cam.project(base_point(p, finger))
             marks[label] = (float(u), float(v) + 0.05 * cam.height)
         out.append(marks)
     return out

@@ -598,11 +598,8 @@ class BallTarget(TargetBase):
                 f"{math.degrees(record.q1d):.1f}°, {'caught' if record.caught else 'not caught'} "
                 f"(seed {record.seed})")
 
-    def film_fingers(self, p: Params, record: BallRecord) -> dict[str, Any]:
-        from catchplan.cylinder.strike import base_point
-
-        return {"R (knocks)": base_point(p, "R"), "L": base_point(p, "L"),
-                "M": base_point(p, "M")}
+    def film_labels(self, record: BallRecord) -> dict[str, str]:
+        return {"R": "R (knocks)", "L": "L", "M": "M"}
 
     def tiebreak(self, p: Params, model: str, value: float, candidate: float) -> float:
         return q1_window_deg(p, model, value, candidate)

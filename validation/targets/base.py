@@ -316,9 +316,9 @@ class SimTarget(Protocol):
         """Its filmstrip's title."""
         ...
 
-    def film_fingers(self, p: Params, record: Any) -> dict[str, Any]:
-        """The filmstrip's finger labels (its role in this target's catch) and the points
-        [m] they name (each finger's root joint)."""
+    def film_labels(self, record: Any) -> dict[str, str]:
+        """The filmstrip's label of each finger (``R``, ``L``, ``M``): its role in this
+        target's catch."""
         ...
 
     def tiebreak(self, p: Params, model: str, value: float, candidate: float) -> float:
@@ -398,10 +398,8 @@ class TargetBase:
     def frame_title(self, record: Any, what: str) -> str:
         return ""
 
-    def film_fingers(self, p: Params, record: Any) -> dict[str, Any]:
-        from catchplan.cylinder.strike import base_point
-
-        return {f: base_point(p, f) for f in ("R", "L", "M")}
+    def film_labels(self, record: Any) -> dict[str, str]:
+        return {f: f for f in ("R", "L", "M")}
 
     def tiebreak(self, p: Params, model: str, value: float, candidate: float) -> float:
         return math.nan

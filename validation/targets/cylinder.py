@@ -635,11 +635,9 @@ class CylinderTarget(TargetBase):
         return (f"Cylinder: $\\theta$ = {math.degrees(record.theta):g}°, {what}, "
                 f"{'caught' if record.caught else 'not caught'} (seed {record.seed})")
 
-    def film_fingers(self, p: Params, record: CylinderRecord) -> dict[str, Any]:
-        from catchplan.cylinder.strike import base_point, roles
-
+    def film_labels(self, record: CylinderRecord) -> dict[str, str]:
         r = roles(record.theta)
-        return {f"{f} = F{i}": base_point(p, f) for i, f in enumerate((r.f1, r.f2, r.f3), 1)}
+        return {f: f"{f} = F{i}" for i, f in enumerate((r.f1, r.f2, r.f3), 1)}
 
     def tiebreak(self, p: Params, model: str, value: float, candidate: float) -> float:
         """The strike wins a tie: no evidence against the active strategy."""
