@@ -272,7 +272,7 @@ def _calibration(p, fmt: str, engine_text: str) -> None:
                          f"{', '.join(e.name for e in ENGINES if e.calibration) or 'none'})")
     from catchplan.validation.targets import SIM_TARGETS
 
-    pairs = [(f"{t.name}-fingertip", *t.material(p)) for t in SIM_TARGETS]
+    pairs = [(f"{t.name}-fingertip", t.body(p, (0.0, 0.0, 0.0))) for t in SIM_TARGETS]
     tables = []
     for e in have:
         require_engine(e.name, "ideal")

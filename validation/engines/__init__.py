@@ -27,7 +27,7 @@ from catchplan.registry import Registry
 if TYPE_CHECKING:
     from catchplan.params import Params
 
-    from .world import World
+    from .world import Body, World
 
 #: A figure's line style and marker for an engine that names none.
 DEFAULT_STYLE = (":", "^")
@@ -53,9 +53,9 @@ class Engine:
         Whether ``catchplan referee`` runs it unless ``--engine`` says otherwise.
     calibration : callable, optional
         ``calibration(p, pairs) -> (header, rows)``: the engine's contact calibration of the
-        material ``pairs`` ((name, restitution, friction), each target's with the hand) for
-        parameters ``p`` (``catchplan referee --calibration``), a line that says what the
-        rows hold and a row per pair, where it has one.
+        material ``pairs`` ((name, :class:`.world.Body`), each target's body, whose pair
+        with the hand it is) for parameters ``p`` (``catchplan referee --calibration``), a
+        line that says what the rows hold and a row per pair, where it has one.
     """
 
     name: str
@@ -64,7 +64,7 @@ class Engine:
     summary: str
     style: tuple[str, str] = DEFAULT_STYLE
     referee: bool = False
-    calibration: Callable[[Params, list[tuple[str, float, float]]],
+    calibration: Callable[[Params, list[tuple[str, Body]]],
                           tuple[str, list[dict]]] | None = None
 
     def world_class(self) -> type[World]:
@@ -135,6 +135,18 @@ def _mujoco_calibration(p: Params, pairs) -> tuple[str, list[dict]]:
     return calibration(p, pairs)
 
 
+def _drake() -> type[World]:
+    from .drake_world import DrakeWorld
+
+    return DrakeWorld
+
+
+def _drake_calibration(p: Params, pairs) -> tuple[str, list[dict]]:
+    from .drake_world import calibration
+
+    return calibration(p, pairs)
+
+
 ENGINES: Registry[Engine] = Registry("engine")
 ENGINES.register(Engine("pybullet", _bullet, "sim",
                         "Bullet's impulse solver, Newton restitution (the reference)",
@@ -142,6 +154,10 @@ ENGINES.register(Engine("pybullet", _bullet, "sim",
 ENGINES.register(Engine("mujoco", _mujoco, "mujoco",
                         "MuJoCo's soft contacts, elliptic cones, calibrated to e and mu",
                         style=("--", "s"), referee=True, calibration=_mujoco_calibration))
+ENGINES.register(Engine("drake", _drake, "drake",
+                        "Drake's MultibodyPlant: SAP solver, Hunt-Crossley point contacts, "
+                        "Coulomb friction, calibrated to e and mu (ideal vision)",
+                        style=("-.", "D"), calibration=_drake_calibration))
 ENGINES.register(Engine("pybullet-fine", _bullet_fine, "sim",
                         "pybullet at 256 steps a tick without contact position correction: "
                         "the knock converged (5-10x slower)"))

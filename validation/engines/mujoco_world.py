@@ -347,8 +347,8 @@ def calibration(p: Params, pairs) -> tuple[str, list[dict]]:
 
 
 def calibration_report(p: Params, pairs) -> list[dict]:
-    """Each material pair of ``pairs`` ((name, e, mu): every target's with the hand) as
-    MuJoCo runs it for ``p``: what was asked (e, mu),
+    """Each material pair of ``pairs`` ((name, :class:`.world.Body`): every target's with
+    the hand) as MuJoCo runs it for ``p``: what was asked (e, mu),
     the solref and friction written, what the drop test (mean and range over onset
     phases) and the slide test give, and what sliding impacts give (:func:`oblique_test`
     at 1.5 and 3 times the least slip that keeps a Coulomb impact sliding; Coulomb's
@@ -356,7 +356,8 @@ def calibration_report(p: Params, pairs) -> list[dict]:
     dt = TICK / MujocoWorld.default_substeps(p)
     solver = Solver.of(p, dt)
     rows = []
-    for pair, e, mu in pairs:
+    for pair, body in pairs:
+        e, mu = body.restitution, body.friction
         pc = pair_contact(float(e), float(mu), solver, p.mujoco.contact_ms * 1e-3)
         row = {"pair": pair, "e": e, "mu": mu, "stiffness": pc.stiffness,
                "damping": pc.damping, "friction_written": pc.friction,

@@ -126,6 +126,9 @@ class Body:
         A quaternion (x, y, z, w).
     velocity : tuple of float, shape (3,)
         The centre's, world [m/s]; it starts without spin.
+    duration : float
+        The pair's contact time [s] (``contact.duration``, ``cylinder.duration``): what a
+        compliant engine's contact stiffness follows from (Bullet's contact is an impulse).
     """
 
     shape: str
@@ -137,6 +140,7 @@ class Body:
     position: tuple[float, ...]
     orientation: tuple[float, ...] = (0.0, 0.0, 0.0, 1.0)
     velocity: tuple[float, ...] = (0.0, 0.0, 0.0)
+    duration: float = 1e-3
 
 
 #: The shapes a :class:`Body` may have, which every engine builds.

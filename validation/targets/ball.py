@@ -406,10 +406,10 @@ class BallEpisode:
 
 def body(p: Params, position, velocity=(0.0, 0.0, 0.0)) -> Body:
     """The ball of ``p.ball`` as an engine builds it (:class:`.engines.world.Body`), with
-    the pair's ``contact.e`` and ``contact.mu``."""
+    the pair's ``contact.e``, ``contact.mu`` and ``contact.duration``."""
     b = p.ball
     return Body("sphere", (b.radius,), b.mass, (b.inertia,) * 3, p.contact.e, p.contact.mu,
-                tuple(position), velocity=tuple(velocity))
+                tuple(position), velocity=tuple(velocity), duration=p.contact.duration)
 
 
 def _finger_json(f: FingerAtContact | None) -> dict | None:

@@ -455,10 +455,10 @@ def body(p: Params, position, orientation=(0.0, 0.0, 0.0, 1.0),
          velocity=(0.0, 0.0, 0.0)) -> Body:
     """The cylinder of ``p.cylinder`` as an engine builds it (:class:`.engines.world.Body`):
     its axis the local z, ``orientation`` a quaternion (x, y, z, w), the pair's
-    ``cylinder.e`` and ``cylinder.mu``."""
+    ``cylinder.e``, ``cylinder.mu`` and ``cylinder.duration``."""
     c = p.cylinder
     return Body("cylinder", (c.radius, c.length), c.mass, (c.inertia, c.inertia, c.axial_inertia),
-                c.e, c.mu, tuple(position), tuple(orientation), tuple(velocity))
+                c.e, c.mu, tuple(position), tuple(orientation), tuple(velocity), c.duration)
 
 
 def reachable(p: Params, theta: float) -> bool:
