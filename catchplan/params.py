@@ -177,6 +177,9 @@ SPECS: dict[str, Spec] = {
         Spec("mujoco.fast_friction", "1", "MuJoCo engine: 1 gives friction its own fast "
              "reference (solreffriction, 2 steps), so that it reaches the Coulomb limit within "
              "an impact; 0 leaves it on the contact's slow one", choices=(0.0, 1.0)),
+        Spec("mujoco.friction_ms", "ms", "MuJoCo engine: friction's own time constant (the "
+             "pairs' solreffriction, critically damped); 0 leaves friction on the contact's "
+             "reference", low=0.0, high=10.0),
         Spec("mujoco.impratio", "1", "MuJoCo engine: frictional to normal constraint "
              "impedance (impratio; > 1 makes friction harder)", low=0.01, high=1000.0),
     ]
@@ -303,6 +306,7 @@ class Mujoco:
     contact_ms: float
     elliptic: float
     fast_friction: float
+    friction_ms: float
     impratio: float
 
 

@@ -625,7 +625,9 @@ def fig_referee(docs: Sequence[tuple[str, dict]], layout: dict, model: str = "co
     _shared_legend(fig, axes)
     target = str(docs[0][1].get("target", "")).capitalize()
     engines = list(dict.fromkeys(e for _, d in docs for e in d["engines"]))
-    title = (f"{target}: {layout['what']} alone in {' and '.join(engines)}, "
+    listed = " and ".join(engines) if len(engines) < 3 else \
+        f"{', '.join(engines[:-1])} and {engines[-1]}"
+    title = (f"{target}: {layout['what']} alone in {listed}, "
              f"{layout['quantity']} against {model}")
     fig.suptitle(textwrap.fill(title, int(fig.get_figwidth() * 13)), fontsize=9)
     return fig

@@ -167,29 +167,36 @@ PHASES = 8
 @dataclass(frozen=True)
 class Solver:
     """The model options a contact's behaviour depends on: the step [s], the friction cone
-    (elliptic or pyramidal) and impratio."""
+    (elliptic or pyramidal), impratio, and the levers on friction in an impact: a
+    friction time constant of two steps (``fast_friction``) or ``friction_time`` [s] (the
+    pair's ``solreffriction``; 0: the contact's solref), and ``noslip_iterations``."""
 
     dt: float
     elliptic: bool = True
     impratio: float = 10.0
     fast_friction: bool = False
+    friction_time: float = 0.0
+    noslip_iterations: int = 0
 
     @classmethod
     def of(cls, p: Params, dt: float) -> Solver:
         return cls(float(dt), bool(p.mujoco.elliptic), float(p.mujoco.impratio),
-                   bool(p.mujoco.fast_friction))
+                   bool(p.mujoco.fast_friction), float(p.mujoco.friction_ms) * 1e-3)
 
     def friction_ref(self) -> str:
         """The pair's ``solreffriction`` attribute: a time constant of two steps where
-        friction is fast, else none (MuJoCo then uses the contact's solref)."""
-        return f' solreffriction="{_fmt(2 * self.dt)} 1"' if self.fast_friction else ""
+        friction is fast, ``friction_time`` where one is given, else none (MuJoCo then uses
+        the contact's solref)."""
+        tau = 2 * self.dt if self.fast_friction else self.friction_time
+        return f' solreffriction="{_fmt(tau)} 1"' if tau > 0 else ""
 
     def option(self, gravity) -> str:
         """The ``<option>`` element."""
         g = " ".join(_fmt(v) for v in gravity)
         cone = "elliptic" if self.elliptic else "pyramidal"
+        noslip = f' noslip_iterations="{self.noslip_iterations}"' if self.noslip_iterations else ""
         return (f'<option timestep="{_fmt(self.dt)}" gravity="{g}" cone="{cone}" '
-                f'impratio="{_fmt(self.impratio)}" integrator="Euler"/>')
+                f'impratio="{_fmt(self.impratio)}" integrator="Euler"{noslip}/>')
 
 
 @lru_cache(maxsize=8)
