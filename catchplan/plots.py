@@ -459,7 +459,46 @@ def fig_success_map(cells: Sequence[dict], axis, y_key: str, y_default: float | 
     colour-blind-safe map (cividis); a cell whose trials could not be simulated (out of
     reach) is hatched grey, not counted as failed. The paper's range (``axis.paper``) and
     ``y_default`` (the preset's value) are marked."""
-    x_key, x_label, paper, unit = axis.key, axis.label, axis.paper, axis.unit
+    fig = _figure(7.4, 5.0)
+    ax = fig.subplots()
+    im = _map_axes(ax, cells, axis, y_key, y_default, y_label, y_scale)
+    fig.colorbar(im, ax=ax, label="catch rate (reachable trials)")
+    ax.set_title(_map_title(axis, y_key, y_default, title, 110), fontsize=7)
+    return fig
+
+
+def fig_success_maps(panels: Sequence[tuple[str, Sequence[dict]]], axis, y_key: str,
+                     y_default: float | None = None, title: str = "", y_label: str = "",
+                     y_scale: float = 1.0):
+    """:func:`fig_success_map` side by side, one panel per ``(label, cells)`` of
+    ``panels`` (a log's cells at each value of a further varied key), one colour scale."""
+    fig = _figure(3.0 + 4.4 * len(panels), 5.4)
+    axes = np.atleast_1d(fig.subplots(1, len(panels)))
+    im = None
+    for k, (ax, (label, cells)) in enumerate(zip(axes, panels)):
+        im = _map_axes(ax, cells, axis, y_key, y_default, y_label, y_scale)
+        ax.set_title(label, fontsize=8)
+        ax.set_ylabel(_wrap(y_label or y_key or "", 40) if k == 0 else "")
+    fig.colorbar(im, ax=list(axes), label="catch rate (reachable trials)")
+    fig.suptitle(_map_title(axis, y_key, y_default, title, int(40 * len(panels) + 30)),
+                 fontsize=8)
+    return fig
+
+
+def _map_title(axis, y_key: str, y_default, title: str, width: int) -> str:
+    paper, unit = axis.paper, axis.unit
+    what = axis.label.split(" ")[0]
+    return _wrap((title or f"Catch rate over {what} and {y_key}")
+                 + f"\nbold: the paper's {what} ({paper[0]:g}-{paper[1]:g} {unit})"
+                 + (" and the preset's value (framed row)" if y_default is not None else "")
+                 + "; each cell: caught/trials, 95 % Wilson interval; hatched: out of "
+                   "reach", width)
+
+
+def _map_axes(ax, cells: Sequence[dict], axis, y_key: str, y_default, y_label: str,
+              y_scale: float):
+    """One success map drawn on ``ax`` (:func:`fig_success_map`); its image."""
+    x_key, x_label, paper = axis.key, axis.label, axis.paper
     Ds = sorted({float(c[x_key]) for c in cells})
     ys = sorted({float(c[y_key]) for c in cells}) if y_key else [0.0]
     grid = np.full((len(ys), len(Ds)), np.nan)
@@ -469,8 +508,6 @@ def fig_success_map(cells: Sequence[dict], axis, y_key: str, y_default: float | 
         j = Ds.index(float(c[x_key]))
         grid[i, j] = c["rate"]
         by[(i, j)] = c
-    fig = _figure(7.4, 5.0)
-    ax = fig.subplots()
     im = ax.imshow(grid, origin="lower", cmap="cividis", vmin=0.0, vmax=1.0, aspect="auto",
                    extent=(-0.5, len(Ds) - 0.5, -0.5, len(ys) - 0.5))
     ax.grid(False)
@@ -488,14 +525,7 @@ def fig_success_map(cells: Sequence[dict], axis, y_key: str, y_default: float | 
         k = int(np.argmin([abs(y - y_default) for y in ys]))
         ax.get_yticklabels()[k].set_fontweight("bold")
         ax.add_patch(_rect((-0.5, k - 0.5), len(Ds), 1.0))
-    fig.colorbar(im, ax=ax, label="catch rate (reachable trials)")
-    what = x_label.split(" ")[0]
-    ax.set_title(_wrap((title or f"Catch rate over {what} and {y_key}")
-                       + f"\nbold: the paper's {what} ({paper[0]:g}-{paper[1]:g} {unit})"
-                       + (" and the preset's value (framed row)" if y_default is not None else "")
-                       + "; each cell: caught/trials, 95 % Wilson interval; hatched: out of "
-                         "reach", 110), fontsize=7)
-    return fig
+    return im
 
 
 def _map_cell(ax, i: int, j: int, c: dict) -> None:

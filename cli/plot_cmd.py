@@ -276,15 +276,19 @@ def trajectory(d_cm, alpha_text, model, simulator, output, preset, config, sets)
 @click.argument("log", type=InputPath())
 @click.option("--y", "y_key", default=None, help="The varied key on the y axis [default: the "
                                                  "log's only varied key].")
+@click.option("--panel", "panel_key", default=None,
+              help="A further varied key: one map per value of it, side by side (e.g. "
+                   "plain: the strategy beside its plain close).")
 @_output_option("success-map.png")
-def success_map(log, y_key, output):
+def success_map(log, y_key, panel_key, output):
     """The catch rate of every cell of a `catchplan sweep` log: the target's axis (D for
     the ball, theta for the cylinder) across, the varied quantity up, each square with its
-    rate and trial count.
+    rate and trial count (--panel: a map per value of a second varied key).
 
     \b
-    Example:
+    Examples:
       catchplan plot success-map ball-noise.jsonl -o figures/success-map-noise.png
+      catchplan plot success-map cyl.jsonl --y drop.axial --panel plain -o envelope.png
     """
     from pathlib import Path
 
@@ -302,21 +306,35 @@ def success_map(log, y_key, output):
     sim = sweep.sim_target(sweep.line_target(lines[0]))
     axis = sim.core.axis
     keys = [k for k in lines[0]["cell"] if k != axis.key]
-    if y_key is None:
-        if len(keys) > 1:
-            raise click.BadParameter(f"the log varies {', '.join(keys)}; choose one with --y",
-                                     param_hint="--y")
-        y_key = keys[0] if keys else ""
-    elif y_key not in keys:
-        raise click.BadParameter(f"{y_key!r} is not varied in the log (it varies "
-                                 f"{', '.join(keys) or 'only ' + axis.name})", param_hint="--y")
+    if panel_key is not None:
+        _map_key(panel_key, [k for k in keys if k != y_key], axis, "--panel")
+    y_key = _map_key(y_key, [k for k in keys if k != panel_key], axis, "--y")
     setup = lines[0].get("setup", {})
     default = setup.get("params", {}).get(y_key) if y_key else None
+    default = default if isinstance(default, float) else None
     title = sim.map_title(setup, sum(c["trials"] for c in cells), keys)
     label, scale = _axis_label(y_key, sim)
-    _save(plots.fig_success_map(cells, axis, y_key,
-                                default if isinstance(default, float) else None, title,
-                                label, scale), output)
+    if panel_key is None:
+        _save(plots.fig_success_map(cells, axis, y_key, default, title, label, scale), output)
+        return
+    values = sorted({float(c[panel_key]) for c in cells})
+    panels = [(f"{panel_key} = {v:g}", [c for c in cells if float(c[panel_key]) == v])
+              for v in values]
+    _save(plots.fig_success_maps(panels, axis, y_key, default, title, label, scale), output)
+
+
+def _map_key(key: str | None, keys: list[str], axis, option: str) -> str:
+    """The varied key a success map's ``option`` names, of the log's ``keys`` (its only one
+    where not named); BadParameter for one the log does not vary or a choice to make."""
+    if key is None:
+        if len(keys) > 1:
+            raise click.BadParameter(f"the log varies {', '.join(keys)}; choose one with "
+                                     f"{option}", param_hint=option)
+        return keys[0] if keys else ""
+    if key not in keys:
+        raise click.BadParameter(f"{key!r} is not varied in the log (it varies "
+                                 f"{', '.join(keys) or 'only ' + axis.name})", param_hint=option)
+    return key
 
 
 def _axis_label(key: str, sim) -> tuple[str, float]:

@@ -398,3 +398,24 @@ def test_a_cluster_started_from_its_command_line_gives_the_serial_records(tmp_pa
         scheduler.terminate()
         for proc in (*workers, scheduler):
             proc.wait(30)
+
+
+def test_a_success_map_per_value_of_a_further_key(tmp_path):
+    """``--panel plain``: the strike's map beside the plain close's, each cell the log's
+    own count (the two panels' cells together are the log's cells)."""
+    from catchplan import plots
+    from catchplan.targets import TARGETS
+    from catchplan.validation import sweep
+
+    log = Path(__file__).resolve().parents[2] / "figures" / "cylinder-axial.jsonl"
+    out = tmp_path / "envelope.png"
+    r = subprocess.run([str(EXE), "plot", "success-map", str(log), "--y", "drop.axial",
+                        "--panel", "plain", "-o", str(out)], capture_output=True, text=True)
+    assert r.returncode == 0, r.stderr
+    assert out.stat().st_size > 10_000
+    cells = sweep.summarize(sweep.read_log(log)[0])
+    panels = [(f"plain = {v:g}", [c for c in cells if c["plain"] == v]) for v in (0.0, 1.0)]
+    fig = plots.fig_success_maps(panels, TARGETS.get("cylinder").axis, "drop.axial")
+    texts = [{t.get_text() for t in ax.texts} for ax in fig.axes[:2]]
+    for (_, got), shown in zip(panels, texts):
+        assert {f"{c['caught']}/{c['trials']}" for c in got} == {t.split("\n")[0] for t in shown}
