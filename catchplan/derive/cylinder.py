@@ -101,6 +101,31 @@ def eq15() -> dict[str, sp.Expr]:
                 sp.Symbol("I", positive=True), I)}
 
 
+@cache
+@seeded
+def turn_and_carry() -> dict[str, sp.Expr]:
+    r"""eq 14 solved the other way: the impulses that give a wanted :math:`\omega^*` and a
+    wanted speed :math:`v^*` of G along y together,
+
+    .. math:: P_1 = \frac{I\omega^*/\cos\theta + b M v^*}{a + b},\quad
+              P_2 = \frac{I\omega^*/\cos\theta - a M v^*}{a + b},
+
+    the arms a and b from eq 14g with G at (g_x, g_y) and the paper's point contact (r = 0).
+    With :math:`v^* = 0` both are eq 15's P. Both must be >= 0 (a finger only pushes): the
+    speeds a strike can give lie between :math:`-I\omega^*/(b M \cos\theta)` and
+    :math:`I\omega^*/(a M \cos\theta)` (``v_lowest``, ``v_highest``)."""
+    I = sp.Symbol("I", positive=True)
+    w, vs = sp.symbols("omega_star v_star", real=True)
+    eqs = [q.subs({omega: w, v: vs}) for q in eq14()]
+    sol = sp.solve(eqs, [P1, P2], dict=True)[0]
+    c = contacts()
+    arms = {a_s: c["a"].subs(r, 0), b_s: c["b"].subs(r, 0)}
+    out = {"P_1": sp.simplify(sol[P1].subs(arms)), "P_2": sp.simplify(sol[P2].subs(arms))}
+    out["v_lowest"] = sp.simplify(-I * w / (arms[b_s] * M * sp.cos(theta)))
+    out["v_highest"] = sp.simplify(I * w / (arms[a_s] * M * sp.cos(theta)))
+    return out
+
+
 def eq15_printed() -> dict[str, sp.Expr]:
     I = sp.Symbol("I", positive=True)
     return {"v": sp.Integer(0), "omega": (D + 2 * R * sp.sin(theta)) * P / I}

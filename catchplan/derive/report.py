@@ -170,6 +170,17 @@ def cylinder_equations() -> list[Equation]:
     same15 = all(sp.simplify(e15[k] - p15[k]) == 0 for k in p15)
     out.append(Equation("15", "P1 = P2 = P: v = 0 and omega", "eq 14 solved, eq 14g substituted (r = 0)",
                         e15, printed=p15, matches_printed=bool(same15)))
+    tc = C.turn_and_carry()
+    I, w = sp.Symbol("I", positive=True), sp.Symbol("omega_star", real=True)
+    at_rest = {sp.Symbol("v_star", real=True): 0, C.gx: 0, C.gy: 0}
+    p15 = {k: sp.simplify(tc[k].subs(at_rest)) for k in ("P_1", "P_2")}
+    paired = sp.simplify(I * w / (C.D + 2 * C.R * sp.sin(C.theta)))
+    out.append(Equation("15c", "P1 != P2: the strike that turns (omega*) and carries G (v*)",
+                        "eq 14 solved for P1, P2; eq 14g's arms with G at (g_x, g_y), r = 0",
+                        tc, printed={"P_1": paired, "P_2": paired},
+                        matches_printed=all(sp.simplify(p15[k] - paired) == 0 for k in p15),
+                        notes=("printed: eq 15's P, the case v* = 0 with G at the centre; a "
+                               "finger only pushes, so v* lies in [v_lowest, v_highest]",)))
     notes = {
         "paper": ("eq 14's arm a cos(theta) is the moment of the push impulse taken at the "
                   "contact's projection on the axis; the true contact is R off the axis, and "
