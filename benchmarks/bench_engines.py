@@ -1,5 +1,5 @@
-"""The second engine's speed: a referee case per engine, and a MuJoCo catch
-episode against pybullet's, both measured in the same run.
+"""The engines' speed: a referee case per engine, and a MuJoCo and a Drake catch episode
+against pybullet's, all measured in the same run.
 
 * One referee case (`catchplan referee`: the knock, or the two strikes, alone) per engine,
   the median over cases of the default table, after one warm-up case per engine (imports,
@@ -7,6 +7,8 @@ episode against pybullet's, both measured in the same run.
 * A whole catch with ideal vision (`validate --vision ideal`, hold test included), as wall
   time per simulated second, MuJoCo over pybullet on the same seeds; the simulated time is
   the ticks each stepped (counted at World.step). Aim: <= 1 (no slower).
+* Drake (where the extra is installed) against pybullet: a referee case per target and a
+  ball catch with ideal vision, as ratios (no aim: a third formulation, for refereeing).
 * The converged Bullet (`pybullet-fine`, 16x pybullet's steps) against pybullet: a ball
   referee case and a ball catch, as ratios (no aim: what an experiment in it costs).
 * The palm in strips (`pybullet-tiled`) against pybullet: a cylinder catch at 0 deg (a
@@ -80,6 +82,7 @@ def main():
         wb = wall_per_sim_second(lambda s: make(s, "pybullet"), seeds)
         wm = wall_per_sim_second(lambda s: make(s, "mujoco"), seeds)
         print(f"  {name:16s} pybullet {wb:.3f}  mujoco {wm:.3f}  ratio {wm / wb:.2f}")
+    drake(p, seeds)
     print("pybullet-fine against pybullet (what the converged knock costs)")
     values, controls = [0.02, 0.04, 0.06, 0.08], [{"alpha": a} for a in (-20.0, 0.0, 20.0)]
     cb = case_time(p, "ball", values, controls, "pybullet")
@@ -98,6 +101,27 @@ def main():
     wt = wall_per_sim_second(lambda s: level(s, "pybullet-tiled"), seeds)
     print(f"  cylinder 0 deg, ideal  pybullet {wb:.3f}  pybullet-tiled {wt:.3f}  "
           f"ratio {wt / wb:.1f}")
+
+
+def drake(p, seeds) -> None:
+    """Drake against pybullet: a referee case per target, a ball catch (ideal vision)."""
+    try:
+        import pydrake  # noqa: F401
+    except ImportError:
+        print("drake against pybullet: skipped (pip install 'catchplan[drake]')")
+        return
+    print("drake against pybullet (its 32 steps a tick at 1 ms contacts)")
+    for target, values, controls in (
+            ("ball", [0.04, 0.06], [{"alpha": a} for a in (-10.0, 0.0)]),
+            ("cylinder", [math.radians(t) for t in (30, 40)], [{}])):
+        cb = case_time(p, target, values, controls, "pybullet")
+        cd = case_time(p, target, values, controls, "drake")
+        print(f"  {target:8s} referee case  pybullet {cb:.3f} s  drake {cd:.3f} s  "
+              f"ratio {cd / cb:.1f}")
+    wb = wall_per_sim_second(lambda s: run_ball(p, BallTrial(D=0.06, seed=s, vision="ideal")), seeds)
+    wd = wall_per_sim_second(lambda s: run_ball(p, BallTrial(D=0.06, seed=s, vision="ideal",
+                                                             engine="drake")), seeds)
+    print(f"  ball D = 6 cm, ideal  pybullet {wb:.3f}  drake {wd:.3f}  ratio {wd / wb:.1f}")
 
 
 if __name__ == "__main__":

@@ -9,6 +9,10 @@
   window around the last frame's blob, `vision.find_blob`) and on the whole images,
   against the real chip's 1 ms budget (aim <= 0.1 ms), and against a same-run baseline:
   one `numpy.sum` over the two images (touching the pixels once).
+* The episode against the bare engine: the same hand URDF and a ball, stepped the same
+  number of physics sub-steps a simulated second with nothing else (no servo, no contact
+  check, no vision, no controller), in the same run: the ratio is what the trial costs
+  beyond its physics. Aim: <= 1.5x with rendered vision.
 * One TinyRenderer frame, for scale.
 """
 
@@ -57,6 +61,18 @@ def episode_rtf(p, vision_mode, n=3):
     return rtf(lambda s: run_ball(p, BallTrial(D=0.06, seed=s, vision=vision_mode)), n)
 
 
+def bare_engine_rtf(p, seconds=0.5):
+    """Simulated seconds per wall second of the bare engine: the hand at rest and a ball
+    falling past it, ``seconds`` of simulated time in the world's own physics steps."""
+    with World(p) as w:
+        w.add_body(ball_body(w.p, (-0.06, 0.0, 0.6)))
+        n = int(round(seconds / TICK)) * w.substeps
+        t0 = time.perf_counter()
+        for _ in range(n):
+            w.physics_step()
+        return seconds / (time.perf_counter() - t0)
+
+
 def per_call(fn, n):
     fn()
     t0 = time.perf_counter()
@@ -78,6 +94,10 @@ def main():
     print(f"episode, rendered vision: real-time factor {rtf_render:.2f} (aim >= 1.0)")
     print(f"episode, ideal vision:    real-time factor {rtf_ideal:.2f}")
     print(f"cost of the two cameras:  {rtf_ideal / rtf_render:.2f}x the wall time of physics + control")
+    bare = statistics.median(bare_engine_rtf(p) for _ in range(3))
+    print(f"bare engine, same sub-steps: real-time factor {bare:.2f}; the trial costs "
+          f"{bare / rtf_render:.2f}x it rendered (aim <= 1.5), {bare / rtf_ideal:.2f}x with "
+          f"ideal vision")
 
     cams = vision.default_cameras()
     with World(p) as w:

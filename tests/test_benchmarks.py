@@ -21,3 +21,25 @@ def test_bench_inverse_runs_and_its_two_solvers_agree(capsys):
     _, err = _load("bench_inverse").main(300)
     assert err < 1e-12
     assert "speed-up" in capsys.readouterr().out
+
+
+def test_bench_episodes_bare_engine_steps_the_worlds_own_sub_steps():
+    """The baseline ``bench_episode.py`` divides by steps the world's physics, and a ball
+    falls in it (it simulates something, not an empty loop)."""
+    from catchplan.params import load
+
+    mod = _load("bench_episode")
+    p = load()
+    calls = []
+    step = mod.World.physics_step
+
+    def counted(self):
+        calls.append(self.substeps)
+        return step(self)
+
+    mod.World.physics_step = counted
+    try:
+        assert mod.bare_engine_rtf(p, seconds=0.01) > 0
+    finally:
+        mod.World.physics_step = step
+    assert len(calls) == 10 * calls[0]

@@ -397,7 +397,8 @@ class DrakeWorld(World):
 
     @classmethod
     def render_unavailable(cls) -> str | None:
-        return "--engine drake runs with --vision ideal (its cameras are not rendered here)"
+        return ("--engine drake runs with --vision ideal (Drake's renderer does not open "
+                "headless here: docs/engines.md, Drake facts)")
 
     @classmethod
     def default_substeps(cls, p: Params) -> int:
