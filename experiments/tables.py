@@ -202,7 +202,7 @@ STEPS = (("referee-ball-substeps8.json", "8 substeps", "8 substeps"),
          ("referee-ball-substeps32.json", "32 substeps", "32"),
          ("referee-ball-substeps64.json", "64 substeps", "64"))
 #: How the tables name an engine.
-ENGINE_NAME = {"pybullet": "pybullet", "mujoco": "MuJoCo"}
+ENGINE_NAME = {"pybullet": "pybullet", "mujoco": "MuJoCo", "drake": "Drake"}
 
 
 def _mean_max(x: dict, unit: str = "°") -> str:
@@ -788,6 +788,55 @@ def free_base() -> str:
                   "pybullet"], rows)
 
 
+#: The three-engine knock documents: (document, the contact's label).
+ENGINES_KNOCK = (("referee-ball-engines.json", "1 ms (the preset)"),
+                 ("referee-ball-engines-short.json", "0.25 ms"))
+
+
+def engines_knock() -> str:
+    """Each engine's U_alpha against ``routh`` and ``compliant`` over the 39 knocks, at the
+    preset's 1 ms contacts and at 0.25 ms (docs/engines.md, "Drake, the third engine")."""
+    rows = []
+    for name, label in ENGINES_KNOCK:
+        e = _errors(_doc(name))
+        for eng in ("pybullet", "mujoco", "drake"):
+            cells = [label, ENGINE_NAME[eng] + (" (an impulse)" if eng == "pybullet" else "")]
+            for m in ("routh", "compliant"):
+                x = e[(eng, m)]
+                mean = f"{x['mean_err']:+.2f}".replace("-", "−")
+                cells += [f"{mean}° ({x['max_abs_err']:.2f}°)", str(x["within"])]
+            rows.append(cells)
+    return table(["contact", "engine", "− `routh`: mean (largest \\|·\\|)", "within 1°",
+                  "− `compliant`: mean (largest \\|·\\|)", "within 1°"], rows)
+
+
+def engines_models() -> str:
+    """Every ball model's mean (largest) |error| per engine at both contact times."""
+    models = ["routh", "stronge", "coulomb", "compliant", "paper"]
+    rows = []
+    for name, label in ENGINES_KNOCK:
+        e = _errors(_doc(name))
+        for eng in ("pybullet", "mujoco", "drake"):
+            rows.append([label, ENGINE_NAME[eng]] + [_mean_max(e[(eng, m)]) for m in models])
+    return table(["contact", "engine"] + [f"`{m}`" for m in models], rows)
+
+
+def engines_cases() -> str:
+    """Per knock: U_alpha as each engine measured it at 1 ms and 0.25 ms contacts."""
+    docs = [_doc(name) for name, _ in ENGINES_KNOCK]
+    by = [{(r["engine"], _key(r, "D_cm", "alpha_d_deg")): r["alpha_meas_deg"]
+           for r in d["records"]} for d in docs]
+    rows = []
+    for D, a in sorted({k for _, k in by[0]}):
+        cells = [f"{D:g} cm", f"{a:+g}°".replace("+0°", "0°").replace("-", "−")]
+        got = [b[(eng, (D, a))] for b in by for eng in ("pybullet", "mujoco", "drake")]
+        if all(x is None for x in got):
+            continue  # out of the finger's reach: no knock in any engine
+        rows.append(cells + [f"{x:.2f}°".replace("-", "−") for x in got])
+    return table(["D", "α_d", "pybullet, 1 ms", "MuJoCo, 1 ms", "Drake, 1 ms",
+                  "pybullet, 0.25 ms", "MuJoCo, 0.25 ms", "Drake, 0.25 ms"], rows)
+
+
 TABLES = {"ball-controls": ball_controls, "free-base": free_base, "ball-strategy": ball_strategy,
           "ball-alpha-bands": ball_alpha_bands, "cylinder-theta": cylinder_theta,
           "cylinder-controls": cylinder_controls, "referee-steps": referee_steps,
@@ -805,7 +854,9 @@ TABLES = {"ball-controls": ball_controls, "free-base": free_base, "ball-strategy
           "cylinder-theta-models": cylinder_theta_models, "referee-phases": referee_phases,
           "cylinder-fine-strikes": cylinder_fine_strikes,
           "cylinder-fine-sample": cylinder_fine_sample,
-          "cylinder-landing": cylinder_landing, "engines-agreement": engines_agreement}
+          "cylinder-landing": cylinder_landing, "engines-agreement": engines_agreement,
+          "engines-knock": engines_knock, "engines-models": engines_models,
+          "engines-cases": engines_cases}
 
 
 def main(names) -> None:
