@@ -48,8 +48,11 @@ SIMULATOR_SETS = {"finger.tip_radius": "hand.link_radius"}
 def as_simulated(flat: Mapping[str, V]) -> dict[str, V]:
     """Flat parameters (``{key: value}``, a record's or :meth:`Params.as_dict`'s) as the
     simulator reads them: each key of :data:`SIMULATOR_SETS` at the value it is set from,
-    so two set-ups compare equal where their trials are the same."""
-    out = dict(flat)
+    a key the parameters folded into others (:data:`.params.FOLDED`) left out, so two
+    set-ups compare equal where their trials are the same."""
+    from .params import FOLDED
+
+    out = {k: v for k, v in flat.items() if k not in FOLDED}  # read as their keys say
     for key, source in SIMULATOR_SETS.items():
         if source in out:
             out[key] = out[source]

@@ -117,14 +117,14 @@ SPECS: dict[str, Spec] = {
         Spec("contact.e", "1", "coefficient of restitution, ball on fingertip", **_UNIT),
         Spec("contact.mu", "1", "friction coefficient, ball on fingertip", high=10.0, **_NONNEG),
         Spec("contact.duration", "s", "the knock's contact time, ball on fingertip (the "
-             "compliant model's)", high=0.1, **_POS),
+             "compliant model's, and MuJoCo's and Drake's)", high=0.1, **_POS),
         Spec("cylinder.radius", "m", "cylinder radius", high=0.5, **_POS),
         Spec("cylinder.length", "m", "cylinder length", high=5.0, **_POS),
         Spec("cylinder.mass", "kg", "cylinder mass", high=100.0, **_POS),
         Spec("cylinder.e", "1", "coefficient of restitution, cylinder on fingertip", **_UNIT),
         Spec("cylinder.mu", "1", "friction coefficient, cylinder on fingertip", high=10.0, **_NONNEG),
         Spec("cylinder.duration", "s", "a strike's contact time, cylinder on fingertip (the "
-             "compliant model's)", high=0.1, **_POS),
+             "compliant model's, and MuJoCo's and Drake's)", high=0.1, **_POS),
         Spec("hand.finger_interval", "m", "distance between the lines of F1 and F2", high=1.0, **_POS),
         Spec("hand.link_radius", "m", "simulated hand: capsule radius of every link = its "
              "fingertip sphere's radius", high=0.1, **_POS),
@@ -170,8 +170,6 @@ SPECS: dict[str, Spec] = {
         Spec("vision.latency_ms", "ms", "vision latency", high=1000.0, **_NONNEG),
         Spec("vision.drop_rate", "1", "fraction of frames dropped", low=0.0, high=1.0,
              high_open=True),
-        Spec("mujoco.contact_ms", "ms", "MuJoCo engine: a contact's duration (its spring's "
-             "half period); the steps per tick follow, 16 per contact", low=0.05, high=10.0),
         Spec("mujoco.elliptic", "1", "MuJoCo engine: friction cone, 1 elliptic, 0 pyramidal",
              choices=(0.0, 1.0)),
         Spec("mujoco.fast_friction", "1", "MuJoCo engine: 1 gives friction its own fast "
@@ -303,7 +301,6 @@ class Vision:
 class Mujoco:
     """The MuJoCo engine's contact (``catchplan.validation.engines.mujoco_world``)."""
 
-    contact_ms: float
     elliptic: float
     fast_friction: float
     friction_ms: float
@@ -357,6 +354,7 @@ class Params:
         """A copy with ``values`` (``{key: value}``) changed and checked."""
         flat = self.as_dict()
         sources = dict(self.sources)
+        values = fold(values, flat)
         for key, value in values.items():
             spec = _spec(key)
             flat[key] = spec.check(value)
@@ -371,6 +369,32 @@ class Params:
 def _split(key: str) -> tuple[str, str]:
     group, _, name = key.partition(".")
     return group, name
+
+
+#: Keys the parameters no longer have, each with the keys that now say what it said and the
+#: value it must have had: ``mujoco.contact_ms`` [ms] was every MuJoCo pair's contact time,
+#: now each pair's is its target's (``contact.duration``, ``cylinder.duration``), and the
+#: steps follow the shortest. A record or a file that holds such a key is read at the value
+#: those keys give (:func:`fold`), and refused in one line where it holds another.
+FOLDED = {"mujoco.contact_ms": (("contact.duration", "cylinder.duration"),
+                                lambda d: 1e3 * min(d))}
+
+
+def fold(values: Mapping[str, Any], flat: Mapping[str, Any]) -> dict[str, Any]:
+    """``values`` (``{key: value}``) without the :data:`FOLDED` keys, each checked against
+    the set-up ``flat`` it is read with (``values`` over ``flat``); ParamError in one line
+    for one that says otherwise than its keys."""
+    out = {k: v for k, v in values.items() if k not in FOLDED}
+    both = {**flat, **out}
+    for key, (keys, rule) in FOLDED.items():
+        if key not in values:
+            continue
+        want = rule([float(both[k]) for k in keys])
+        if not math.isclose(float(values[key]), want, rel_tol=1e-9):
+            raise ParamError(f"{key} is now {' and '.join(keys)} (each pair's own contact "
+                             f"time); set those ({key}={float(values[key]):g} where they give "
+                             f"{want:g})")
+    return out
 
 
 def _spec(key: str) -> Spec:
@@ -566,6 +590,11 @@ def parse_assignment(text: str) -> tuple[str, float]:
     key = key.strip()
     if not sep:
         raise ParamError(f"--set {text!r} is not KEY=VALUE")
+    if key in FOLDED:  # checked against the keys it folded into when it is applied (fold)
+        try:
+            return key, float(_inf(value.strip()))
+        except ValueError:
+            raise ParamError(f"--set {text!r}: {value.strip()!r} is not a number") from None
     spec = _spec(key)
     return key, spec.check(_inf(value.strip()))
 

@@ -85,7 +85,7 @@ def command(target, alpha_text, model, engine_text, substeps, phases, summary_do
     Examples:
       catchplan referee --D 2,4,6,8 --alpha -20,0,20
       catchplan referee --target cylinder --theta 10:50:10
-      catchplan referee --D 6 --alpha 0 --set contact.mu=0 --set mujoco.contact_ms=0.25
+      catchplan referee --D 6 --alpha 0 --set contact.mu=0 --set contact.duration=0.00025
       catchplan referee --D 2:8:1 --alpha -30:20:10 --format json
       catchplan referee --target cylinder --theta 10:50:10 --phases 4
       catchplan referee --calibration

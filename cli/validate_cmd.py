@@ -45,7 +45,8 @@ from .common import (InputError, InputPath, TargetCommand, axis_options, axis_te
 @engine_option
 @click.option("--substeps", type=click.IntRange(1, 4096), default=None,
               help="Physics steps per 1 ms tick.  [default: the engine's: pybullet 16, "
-                   "pybullet-fine 256, mujoco 16 per ms of contact (mujoco.contact_ms)]")
+                   "pybullet-fine 256, mujoco 16 and drake 32 in the shortest contact time "
+                   "(contact.duration, cylinder.duration)]")
 @click.option("--gui", is_flag=True, help="Watch in pybullet's GUI, 10x slower than real "
                                          "time (needs a display).")
 @click.option("--frames", "frames_dir", type=click.Path(file_okay=False), default=None,

@@ -594,8 +594,8 @@ def referee_experiments() -> str:
     for name, label, engines in (
             ("referee-ball.json", "preset", ("pybullet", "mujoco")),
             ("referee-ball-mu0.json", "`contact.mu=0`", ("pybullet", "mujoco")),
-            ("referee-ball-short.json", "`mujoco.contact_ms=0.25` ¹", ("mujoco",)),
-            ("referee-ball-mu0-short.json", "`contact.mu=0 mujoco.contact_ms=0.25` ¹", ("mujoco",)),
+            ("referee-ball-short.json", "`contact.duration=0.00025` ¹", ("mujoco",)),
+            ("referee-ball-mu0-short.json", "`contact.mu=0 contact.duration=0.00025` ¹", ("mujoco",)),
             ("referee-ball-fast-friction.json", "`mujoco.fast_friction=1`", ("mujoco",)),
             ("referee-ball-armature.json", "`hand.rotor_armature=1` (geared rotors)", ("mujoco",))):
         doc = _doc(name)

@@ -96,3 +96,19 @@ def test_config_errors(tmp_path):
 def test_joint_range_must_be_ordered(p):
     with pytest.raises(P.ParamError, match="q1_min"):
         p.replace({"finger.q1_min": 1.0, "finger.q1_max": 0.5})
+
+
+def test_a_folded_key_is_read_as_the_keys_it_folded_into():
+    """``mujoco.contact_ms`` is now each pair's own contact time: a record that holds it at
+    the value the contact times give loads as they say, one that holds another is refused
+    in one line, and set-ups compare without it."""
+    from catchplan.finger import as_simulated
+
+    p = P.load(overrides={"mujoco.contact_ms": 1.0})
+    assert p.as_dict() == P.load().as_dict()
+    short = P.load(overrides={"mujoco.contact_ms": 0.25, "contact.duration": 0.00025})
+    assert short.contact.duration == 0.00025 and "mujoco.contact_ms" not in short.as_dict()
+    with pytest.raises(P.ParamError, match="mujoco.contact_ms is now contact.duration"):
+        P.load(overrides={"mujoco.contact_ms": 0.25})
+    flat = {**P.load().as_dict(), "mujoco.contact_ms": 1.0}
+    assert as_simulated(flat) == as_simulated(P.load().as_dict())

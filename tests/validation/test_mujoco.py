@@ -63,7 +63,7 @@ def test_the_calibrated_contact_gives_the_pairs_e_and_mu_within_2_percent(pair):
     e, mu = (p.contact.e, p.contact.mu) if pair == "ball" else (p.cylinder.e, p.cylinder.mu)
     dt = 1e-3 / MujocoWorld.default_substeps(p)
     solver = MW.Solver.of(p, dt)
-    pc = MW.pair_contact(e, mu, solver, p.mujoco.contact_ms * 1e-3)
+    pc = MW.pair_contact(e, mu, solver, p.contact.duration)
     for speed in (0.5, 2.0, 4.0, 6.0):
         got, lo, hi = MW.drop_restitution(pc.stiffness, pc.damping, solver, speed)
         assert got == pytest.approx(e, rel=0.02), speed
@@ -313,3 +313,15 @@ def test_a_target_put_somewhere_moving_reads_back_so_and_flies_on(engine):
         moved = w.body_state(body)[0] - pos
         np.testing.assert_allclose(moved[:2], vel[:2] * dt, rtol=1e-3)
         assert moved[2] == pytest.approx(vel[2] * dt - 0.5 * 9.81 * dt * dt, rel=1e-3)
+
+
+def test_each_pair_lasts_its_own_targets_contact_time():
+    """MuJoCo's pairs follow the targets' contact times (``contact.duration``,
+    ``cylinder.duration``), and the steps the shortest: 16 in it."""
+    p = load(overrides={"cylinder.duration": 0.00025})
+    assert MujocoWorld.default_substeps(p) == 64
+    with MujocoWorld(p) as w:
+        ball = w._pair(ball_body(p, (0.0, 0.0, 0.3)))
+        cyl = w._pair(cylinder_body(p, (0.0, 0.0, 0.5)))
+    assert ball.stiffness == pytest.approx((math.pi / p.contact.duration) ** 2)
+    assert cyl.stiffness == pytest.approx((math.pi / 0.00025) ** 2)

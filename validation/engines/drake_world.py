@@ -48,7 +48,7 @@ from catchplan.errors import CatchplanError
 from catchplan.params import GRAVITY, Params
 
 from .. import hand as hand_mod
-from .world import SHAPES, TICK, Body, ServoPlan, Touch, World
+from .world import SHAPES, TICK, Body, ServoPlan, Touch, World, check_durations
 
 #: Physics steps in the shortest target's contact time: the steps per tick follow (module
 #: docstring: 32 keeps a sliding impact's friction within 2 % of Coulomb's).
@@ -68,6 +68,8 @@ HAND_FRICTION = 1.0
 MEETS_CAPSULES = ("sphere",)
 #: The name a link's union geometries carry after the link's (then 0, 1, 2).
 UNION = "_union"
+#: The contact times [s] Drake simulates here (below, past 600 steps a tick).
+DURATION_RANGE = (5e-5, 1e-2)
 #: Onset phases of the drop test (where the first penetrating step falls between two steps).
 PHASES = 4
 #: Slide test: initial speed [m/s], interval [s], and the probe sphere's radius [m].
@@ -392,8 +394,10 @@ class DrakeWorld(World):
 
     @classmethod
     def check_params(cls, p: Params) -> None:
-        """A rotor on the joint is refused (the hand is the URDF's)."""
+        """A rotor on the joint is refused (the hand is the URDF's), and a contact time
+        outside :data:`DURATION_RANGE`."""
         hand_mod.refuse_armature(hand_mod.spec_from(p))
+        check_durations(p, "drake", DURATION_RANGE)
 
     @classmethod
     def render_unavailable(cls) -> str | None:

@@ -12,9 +12,11 @@ space, ``solref = (-k, -b)`` with a constant impedance ``solimp = (d, d, ...)``,
 :data:`IMPEDANCE`: the contact's own dynamics :math:`\ddot r = -k r - b \dot r` do not
 depend on the masses, so one calibration holds for every body pair of that material.
 
-* ``k`` sets the contact's duration, ``k = (pi / T)^2`` for a half period T: a knock
-  spans ``mujoco.contact_ms`` (1 ms: a rubber fingertip) in :data:`STEPS_PER_CONTACT`
-  steps (16 per tick at 1 ms, dt = 62.5 us; a 4 m/s knock penetrates about 1.3 mm).
+* ``k`` sets the contact's duration, ``k = (pi / T)^2`` for a half period T: each pair
+  lasts its target's contact time (:attr:`.world.Body.duration`: ``contact.duration``,
+  ``cylinder.duration``; 1 ms, a rubber fingertip), the shortest in
+  :data:`STEPS_PER_CONTACT` steps (16 per tick at 1 ms, dt = 62.5 us; a 4 m/s knock
+  penetrates about 1.3 mm).
 * ``b`` is *measured*, not derived: MuJoCo releases a contact when its force would pull,
   before the spring is back at rest, so the damped-oscillator formula overestimates e
   (0.82 for 0.75). :func:`calibrate_restitution` bisects on b until a drop
@@ -47,9 +49,9 @@ from catchplan.params import GRAVITY, Params
 
 from .. import hand as hand_mod
 from ..vision import TARGET_RGBA
-from .world import SHAPES, TICK, Body, ServoPlan, Touch, World
+from .world import SHAPES, TICK, Body, ServoPlan, Touch, World, check_durations
 
-#: Physics steps in a contact's duration (``mujoco.contact_ms``): the steps per tick follow.
+#: Physics steps in the shortest target's contact time: the steps per tick follow.
 STEPS_PER_CONTACT = 16
 #: The contact duration [s] the calibration functions assume unless told.
 CONTACT_TIME = 1e-3
@@ -71,6 +73,15 @@ def import_mujoco():
         raise CatchplanError("--engine mujoco needs the mujoco package, which is not installed: "
                              "pip install 'catchplan[mujoco]'") from None
     return mujoco
+
+
+def _durations(p: Params) -> tuple[float, float]:
+    """Every target's contact time [s] (the steps follow the shortest)."""
+    return p.contact.duration, p.cylinder.duration
+
+
+#: The contact times [s] MuJoCo simulates: below, the steps per tick grow past 300.
+DURATION_RANGE = (5e-5, 1e-2)
 
 
 @lru_cache(maxsize=1)
@@ -346,10 +357,10 @@ def pair_contact(e: float, mu: float, solver: Solver,
 def calibration(p: Params, pairs) -> tuple[str, list[dict]]:
     """``catchplan referee --calibration``'s table for MuJoCo: what its rows hold, and
     :func:`calibration_report`'s rows for ``pairs``."""
-    return (f"MuJoCo's contact pairs, {p.mujoco.contact_ms:g} ms contacts: asked "
-            f"(e, mu), written (solref = -stiffness -damping, friction), "
-            f"measured (drop e over onset phases, slide mu, and a sliding "
-            f"impact's mu and e at 1.5 and 3 x the least slip; Coulomb: mu, e)",
+    return ("MuJoCo's contact pairs, each its target's contact time: asked "
+            "(e, mu), written (solref = -stiffness -damping, friction), "
+            "measured (drop e over onset phases, slide mu, and a sliding "
+            "impact's mu and e at 1.5 and 3 x the least slip; Coulomb: mu, e)",
             calibration_report(p, pairs))
 
 
@@ -365,7 +376,7 @@ def calibration_report(p: Params, pairs) -> list[dict]:
     rows = []
     for pair, body in pairs:
         e, mu = body.restitution, body.friction
-        pc = pair_contact(float(e), float(mu), solver, p.mujoco.contact_ms * 1e-3)
+        pc = pair_contact(float(e), float(mu), solver, float(body.duration))
         row = {"pair": pair, "e": e, "mu": mu, "stiffness": pc.stiffness,
                "damping": pc.damping, "friction_written": pc.friction,
                "drop_e": pc.e_measured, "drop_e_lowest": pc.e_lowest,
@@ -400,7 +411,7 @@ class MujocoWorld(World):
     ----------
     p : Params
         Parameter set; the hand is generated from its ``finger.*`` and ``hand.*`` groups,
-        the contacts last ``mujoco.contact_ms``.
+        each target's contact lasts its own contact time.
     substeps : int
         Physics steps per 1 ms tick (default :meth:`default_substeps`).
     """
@@ -411,20 +422,24 @@ class MujocoWorld(World):
         import_mujoco()
 
     @classmethod
+    def check_params(cls, p: Params) -> None:
+        """A contact time outside :data:`DURATION_RANGE` is refused in one line."""
+        check_durations(p, "mujoco", DURATION_RANGE)
+
+    @classmethod
     def render_unavailable(cls) -> str | None:
         return render_unavailable()
 
     @classmethod
     def default_substeps(cls, p: Params) -> int:
         """:data:`STEPS_PER_CONTACT` steps in a contact: 16 per tick at 1 ms contacts."""
-        return max(1, math.ceil(STEPS_PER_CONTACT / p.mujoco.contact_ms - 1e-9))
+        return max(1, math.ceil(STEPS_PER_CONTACT * TICK / min(_durations(p)) - 1e-9))
 
     def __init__(self, p: Params, substeps: int | None = None, gui: bool = False):
         if gui:
             raise CatchplanError("--gui is pybullet's; run --engine mujoco without it")
         super().__init__(p, substeps or self.default_substeps(p))
         self.mj = import_mujoco()
-        self.contact_time = p.mujoco.contact_ms * 1e-3
         self.solver = Solver.of(p, self.dt)
         self._g = np.array([0.0, 0.0, -GRAVITY])
         self._bodies: list[_Body] = []
@@ -436,8 +451,9 @@ class MujocoWorld(World):
 
     # --- construction --------------------------------------------------------------------
 
-    def _pair(self, e: float, mu: float) -> PairContact:
-        return pair_contact(float(e), float(mu), self.solver, self.contact_time)
+    def _pair(self, body: Body) -> PairContact:
+        return pair_contact(float(body.restitution), float(body.friction), self.solver,
+                            float(body.duration))
 
     def _xml(self) -> str:
         palm, fingers = hand_mod.mjcf_hand(self.spec, limit_timeconst=2 * self.dt)
@@ -522,7 +538,7 @@ class MujocoWorld(World):
         inertial = (f'<inertial pos="0 0 0" mass="{_fmt(body.mass)}" '
                     f'diaginertia="{_fmt(ix)} {_fmt(iy)} {_fmt(iz)}"/>')
         return self._add(geom, inertial, body.position, body.orientation, body.velocity,
-                         self._pair(body.restitution, body.friction))
+                         self._pair(body))
 
     def add_plate(self, position, half_extents=(0.1, 0.1, 0.01)) -> int:
         self._save_targets()

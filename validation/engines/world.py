@@ -147,6 +147,20 @@ class Body:
 SHAPES = ("sphere", "cylinder")
 
 
+def check_durations(p: Params, engine: str, bounds: tuple[float, float]) -> None:
+    """CatchplanError, in one line, where a target's contact time (``contact.duration``,
+    ``cylinder.duration``) lies outside ``bounds`` [s] for ``engine`` (a compliant
+    engine's steps follow the shortest)."""
+    from catchplan.errors import CatchplanError
+
+    lo, hi = bounds
+    for key, t in (("contact.duration", p.contact.duration),
+                   ("cylinder.duration", p.cylinder.duration)):
+        if not lo <= t <= hi:
+            raise CatchplanError(f"--engine {engine} simulates contact times of "
+                                 f"{lo * 1e3:g}-{hi * 1e3:g} ms; {key}={t:g} s is outside")
+
+
 def quaternion_matrix(q) -> np.ndarray:
     """The rotation matrix (3, 3) of the unit quaternion ``q`` = (x, y, z, w)."""
     x, y, z, w = (float(v) for v in q)
