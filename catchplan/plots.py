@@ -472,13 +472,19 @@ def fig_success_maps(panels: Sequence[tuple[str, Sequence[dict]]], axis, y_key: 
                      y_scale: float = 1.0):
     """:func:`fig_success_map` side by side, one panel per ``(label, cells)`` of
     ``panels`` (a log's cells at each value of a further varied key), one colour scale."""
-    fig = _figure(3.0 + 4.4 * len(panels), 5.4)
-    axes = np.atleast_1d(fig.subplots(1, len(panels)))
+    columns = max(len({float(c[axis.key]) for c in cells}) for _, cells in panels)
+    wide = columns > 8  # a wide map's panels stack, each the figure's width
+    width = max(4.4, 0.62 * columns)
+    fig = (_figure(3.0 + width, 1.2 + 3.4 * len(panels)) if wide else
+           _figure(3.0 + width * len(panels), 5.4))
+    axes = np.atleast_1d(fig.subplots(len(panels), 1) if wide else fig.subplots(1, len(panels)))
     im = None
     for k, (ax, (label, cells)) in enumerate(zip(axes, panels)):
         im = _map_axes(ax, cells, axis, y_key, y_default, y_label, y_scale)
         ax.set_title(label, fontsize=8)
-        ax.set_ylabel(_wrap(y_label or y_key or "", 40) if k == 0 else "")
+        ax.set_ylabel(_wrap(y_label or y_key or "", 40) if k == 0 or wide else "")
+        if wide and k < len(panels) - 1:
+            ax.set_xlabel("")
     fig.colorbar(im, ax=list(axes), label="catch rate (reachable trials)")
     fig.suptitle(_map_title(axis, y_key, y_default, title, int(40 * len(panels) + 30)),
                  fontsize=8)

@@ -399,6 +399,7 @@ def _parse_compare(text: str) -> tuple[str, float]:
 
 def _read_existing(path_text: str, flag: str) -> list[dict]:
     from catchplan.validation import sweep
+    from catchplan.validation.sweep.jobs import same_setup, setup_difference
 
     path = Path(path_text)
     if not path.exists():
@@ -412,9 +413,9 @@ def _read_existing(path_text: str, flag: str) -> list[dict]:
                              f"varies {', '.join(sorted(ln['cell']))}; line 1 varies "
                              f"{', '.join(keys)}); a log holds one sweep's trials, so "
                              f"summarize each sweep's log alone")
-        if ln.get("setup") != first:  # a log is one sweep's: these were put together
-            from catchplan.validation.sweep.jobs import setup_difference
-
+        # a log is one sweep's: these were put together (compared as the simulator reads
+        # them, as a resume compares them)
+        if first is None or not same_setup(ln.get("setup"), first):
             what = setup_difference(ln.get("setup"), first or {}, {}, here="on line 1")
             raise InputError(f"{flag} {path_text!r}: line {n} has another {what}; a log holds "
                              f"one sweep's trials, so summarize each sweep's log alone")

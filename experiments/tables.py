@@ -559,6 +559,24 @@ def engines_agreement() -> str:
                   "cylinder", "judged alike"], rows)
 
 
+def engines_agreement_drake() -> str:
+    """The verdict test with Drake: the ball's logs run again in Drake (ideal vision, the
+    same seeds), judged alike with pybullet's and with MuJoCo's (docs/engines.md)."""
+    logs = ("engines-ball-strategy", "engines-ball-alpha0")
+    rows = []
+    for other in ("pybullet", "mujoco"):
+        cells, same, paired = [f"{ENGINE_NAME[other]} and Drake"], 0, 0
+        for name in logs:
+            got = sweep.compare_logs(_log(f"{name}-{other}.jsonl"), _log(f"{name}-drake.jsonl"))
+            k, n = sum(r["same_verdict"] for r in got), sum(r["paired"] for r in got)
+            cells.append(f"{k} of {n}")
+            same, paired = same + k, paired + n
+        cells.append(f"**{same} of {paired} ({100 * same / paired:.0f} %)**")
+        rows.append(cells)
+    return table(["engines (ideal vision, the same seeds)", "ball, strategy", "ball, α_d = 0",
+                  "judged alike"], rows)
+
+
 def model_default() -> str:
     """Every model's mean (largest) error per target and engine (docs/engines.md)."""
     models = ["coulomb", "cascade", "staggered", "paper", "routh", "stronge", "compliant", "chain",
@@ -837,6 +855,25 @@ def engines_cases() -> str:
                   "pybullet, 0.25 ms", "MuJoCo, 0.25 ms", "Drake, 0.25 ms"], rows)
 
 
+def cylinder_envelope() -> str:
+    """The envelope log per theta, pooled over its four axial offsets: the paired strike
+    against a plain close, Fisher's exact p (docs/results.md)."""
+    from catchplan.stats import fisher_p
+
+    cells = sweep.summarize(_log("cylinder-envelope.jsonl"))
+    by: dict[tuple[float, float], list[int]] = {}
+    for c in cells:
+        k = by.setdefault((c["theta_deg"], c["plain"]), [0, 0])
+        k[0] += c["caught"]
+        k[1] += c["trials"]
+    rows = []
+    for th in sorted({t for t, _ in by}):
+        (ks, ns), (kp, np_) = by[(th, 0.0)], by[(th, 1.0)]
+        rows.append([f"{th:+g}°".replace("+0°", "0°").replace("-", "−"), f"{ks} / {ns}",
+                     f"{kp} / {np_}", p_text(fisher_p(ks, ns, kp, np_))])
+    return table(["θ", "paired strike", "plain close", "Fisher's p"], rows)
+
+
 TABLES = {"ball-controls": ball_controls, "free-base": free_base, "ball-strategy": ball_strategy,
           "ball-alpha-bands": ball_alpha_bands, "cylinder-theta": cylinder_theta,
           "cylinder-controls": cylinder_controls, "referee-steps": referee_steps,
@@ -856,7 +893,8 @@ TABLES = {"ball-controls": ball_controls, "free-base": free_base, "ball-strategy
           "cylinder-fine-sample": cylinder_fine_sample,
           "cylinder-landing": cylinder_landing, "engines-agreement": engines_agreement,
           "engines-knock": engines_knock, "engines-models": engines_models,
-          "engines-cases": engines_cases}
+          "engines-cases": engines_cases, "engines-agreement-drake": engines_agreement_drake,
+          "cylinder-envelope": cylinder_envelope}
 
 
 def main(names) -> None:

@@ -419,3 +419,21 @@ def test_a_success_map_per_value_of_a_further_key(tmp_path):
     texts = [{t.get_text() for t in ax.texts} for ax in fig.axes[:2]]
     for (_, got), shown in zip(panels, texts):
         assert {f"{c['caught']}/{c['trials']}" for c in got} == {t.split("\n")[0] for t in shown}
+
+
+def test_a_summary_reads_a_log_as_a_resume_does(tmp_path):
+    """A log resumed across a change of parameter names (lines that hold ``mujoco.contact_ms``
+    and lines that do not, at the value the contact times give) is one sweep's, as the
+    resume judged it; a line of another set-up is refused in one line."""
+    src = Path(__file__).resolve().parents[2] / "figures" / "ball-noise.jsonl"
+    first, second = (json.loads(x) for x in src.read_text().splitlines()[:2])
+    assert "mujoco.contact_ms" in first["setup"]["params"]
+    del second["setup"]["params"]["mujoco.contact_ms"]
+    log = tmp_path / "resumed.jsonl"
+    log.write_text(json.dumps(first) + "\n" + json.dumps(second) + "\n")
+    r = subprocess.run([str(EXE), "sweep", "--summary", str(log)], capture_output=True, text=True)
+    assert r.returncode == 0, r.stderr
+    second["setup"]["params"]["contact.e"] = 0.5
+    log.write_text(json.dumps(first) + "\n" + json.dumps(second) + "\n")
+    r = subprocess.run([str(EXE), "sweep", "--summary", str(log)], capture_output=True, text=True)
+    assert r.returncode == 2 and "line 2 has another" in r.stderr and "contact.e" in r.stderr
