@@ -540,21 +540,25 @@ def cylinder_landing() -> str:
                   "MuJoCo", "judged otherwise than in MuJoCo: pybullet", "`pybullet-tiled`"],
                  rows)
 
+def _agreement_row(label: str, logs, a: str, b: str) -> list[str]:
+    """One row of the verdict test: per log, the trials engines ``a`` and ``b`` ran on one
+    seed and of them those judged alike, and the total."""
+    cells, same, paired = [label], 0, 0
+    for name in logs:
+        got = sweep.compare_logs(_log(f"{name}-{a}.jsonl"), _log(f"{name}-{b}.jsonl"))
+        k, n = sum(r["same_verdict"] for r in got), sum(r["paired"] for r in got)
+        cells.append(f"{k} of {n}")
+        same, paired = same + k, paired + n
+    return cells + [f"**{same} of {paired} ({100 * same / paired:.0f} %)**"]
+
+
 def engines_agreement() -> str:
     """The verdict test: the trials both engines ran on one seed (ideal vision) and
     of them those judged alike, per log pair: pybullet, and pybullet with the palm in
     strips, each against MuJoCo (README)."""
     logs = ("engines-ball-strategy", "engines-ball-alpha0", "engines-cylinder")
-    rows = []
-    for bullet in ("pybullet", "pybullet-tiled"):
-        cells, same, paired = [f"`{bullet}` and MuJoCo"], 0, 0
-        for name in logs:
-            got = sweep.compare_logs(_log(f"{name}-{bullet}.jsonl"), _log(f"{name}-mujoco.jsonl"))
-            k, n = sum(r["same_verdict"] for r in got), sum(r["paired"] for r in got)
-            cells.append(f"{k} of {n}")
-            same, paired = same + k, paired + n
-        cells.append(f"**{same} of {paired} ({100 * same / paired:.0f} %)**")
-        rows.append(cells)
+    rows = [_agreement_row(f"`{b}` and MuJoCo", logs, b, "mujoco")
+            for b in ("pybullet", "pybullet-tiled")]
     return table(["engines (ideal vision, the same seeds)", "ball, strategy", "ball, α_d = 0",
                   "cylinder", "judged alike"], rows)
 
@@ -563,16 +567,8 @@ def engines_agreement_drake() -> str:
     """The verdict test with Drake: the ball's logs run again in Drake (ideal vision, the
     same seeds), judged alike with pybullet's and with MuJoCo's (docs/engines.md)."""
     logs = ("engines-ball-strategy", "engines-ball-alpha0")
-    rows = []
-    for other in ("pybullet", "mujoco"):
-        cells, same, paired = [f"{ENGINE_NAME[other]} and Drake"], 0, 0
-        for name in logs:
-            got = sweep.compare_logs(_log(f"{name}-{other}.jsonl"), _log(f"{name}-drake.jsonl"))
-            k, n = sum(r["same_verdict"] for r in got), sum(r["paired"] for r in got)
-            cells.append(f"{k} of {n}")
-            same, paired = same + k, paired + n
-        cells.append(f"**{same} of {paired} ({100 * same / paired:.0f} %)**")
-        rows.append(cells)
+    rows = [_agreement_row(f"{ENGINE_NAME[o]} and Drake", logs, o, "drake")
+            for o in ("pybullet", "mujoco")]
     return table(["engines (ideal vision, the same seeds)", "ball, strategy", "ball, α_d = 0",
                   "judged alike"], rows)
 
