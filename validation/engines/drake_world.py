@@ -48,7 +48,7 @@ from catchplan.errors import CatchplanError
 from catchplan.params import GRAVITY, Params
 
 from .. import hand as hand_mod
-from .world import SHAPES, TICK, Body, ServoPlan, Touch, World, check_durations
+from .world import SHAPES, TICK, Body, ServoPlan, Touch, World, check_durations, contact_times
 
 #: Physics steps in the shortest target's contact time: the steps per tick follow (module
 #: docstring: 32 keeps a sliding impact's friction within 2 % of Coulomb's).
@@ -324,10 +324,6 @@ def steps_per_tick(durations) -> int:
     return max(1, math.ceil(STEPS_PER_CONTACT * TICK / min(durations) - 1e-9))
 
 
-def _durations(p: Params) -> tuple[float, float]:
-    return p.contact.duration, p.cylinder.duration
-
-
 def calibration(p: Params, pairs) -> tuple[str, list[dict]]:
     """``catchplan referee --calibration``'s table for Drake: what its rows hold, and
     :func:`calibration_report`'s rows for ``pairs``."""
@@ -407,7 +403,7 @@ class DrakeWorld(World):
     @classmethod
     def default_substeps(cls, p: Params) -> int:
         """:data:`STEPS_PER_CONTACT` steps in the shortest contact: 32 a tick at 1 ms."""
-        return steps_per_tick(_durations(p))
+        return steps_per_tick(contact_times(p))
 
     def __init__(self, p: Params, substeps: int | None = None, gui: bool = False):
         if gui:

@@ -49,7 +49,7 @@ from catchplan.params import GRAVITY, Params
 
 from .. import hand as hand_mod
 from ..vision import TARGET_RGBA
-from .world import SHAPES, TICK, Body, ServoPlan, Touch, World, check_durations
+from .world import SHAPES, TICK, Body, ServoPlan, Touch, World, check_durations, contact_times
 
 #: Physics steps in the shortest target's contact time: the steps per tick follow.
 STEPS_PER_CONTACT = 16
@@ -74,10 +74,6 @@ def import_mujoco():
                              "pip install 'catchplan[mujoco]'") from None
     return mujoco
 
-
-def _durations(p: Params) -> tuple[float, float]:
-    """Every target's contact time [s] (the steps follow the shortest)."""
-    return p.contact.duration, p.cylinder.duration
 
 
 #: The contact times [s] MuJoCo simulates: below, the steps per tick grow past 300.
@@ -433,7 +429,7 @@ class MujocoWorld(World):
     @classmethod
     def default_substeps(cls, p: Params) -> int:
         """:data:`STEPS_PER_CONTACT` steps in a contact: 16 per tick at 1 ms contacts."""
-        return max(1, math.ceil(STEPS_PER_CONTACT * TICK / min(_durations(p)) - 1e-9))
+        return max(1, math.ceil(STEPS_PER_CONTACT * TICK / min(contact_times(p)) - 1e-9))
 
     def __init__(self, p: Params, substeps: int | None = None, gui: bool = False):
         if gui:

@@ -147,6 +147,12 @@ class Body:
 SHAPES = ("sphere", "cylinder")
 
 
+def contact_times(p: Params) -> tuple[float, float]:
+    """Every target's contact time with the fingertip [s]: ``contact.duration`` (the ball),
+    ``cylinder.duration`` (a compliant engine's steps follow the shortest)."""
+    return p.contact.duration, p.cylinder.duration
+
+
 def check_durations(p: Params, engine: str, bounds: tuple[float, float]) -> None:
     """CatchplanError, in one line, where a target's contact time (``contact.duration``,
     ``cylinder.duration``) lies outside ``bounds`` [s] for ``engine`` (a compliant
@@ -154,8 +160,7 @@ def check_durations(p: Params, engine: str, bounds: tuple[float, float]) -> None
     from catchplan.errors import CatchplanError
 
     lo, hi = bounds
-    for key, t in (("contact.duration", p.contact.duration),
-                   ("cylinder.duration", p.cylinder.duration)):
+    for key, t in zip(("contact.duration", "cylinder.duration"), contact_times(p)):
         if not lo <= t <= hi:
             raise CatchplanError(f"--engine {engine} simulates contact times of "
                                  f"{lo * 1e3:g}-{hi * 1e3:g} ms; {key}={t:g} s is outside")
