@@ -362,11 +362,11 @@ def calibration_report(p: Params, pairs) -> list[dict]:
 
 @dataclass
 class _Target:
-    """A body added to the world (a :class:`.world.Body`, or a plate: ``half_extents``),
-    with the state to restore after a rebuild."""
+    """A body added to the world (a :class:`.world.Body`, or a fixed plate at ``position``
+    of ``half_extents``), with the state to restore after a rebuild."""
 
     body: Body | None
-    position: tuple[float, ...]
+    position: tuple[float, ...] = ()
     half_extents: tuple[float, ...] = ()
     pose: Any = None
     velocity: Any = None
@@ -542,7 +542,7 @@ class DrakeWorld(World):
         calibrated to the body's restitution, friction and contact time (:func:`pair_contact`)."""
         if body.shape not in SHAPES:
             raise ValueError(f"a body's shape is one of {', '.join(SHAPES)}, not {body.shape!r}")
-        self._targets.append(_Target(body, tuple(body.position)))
+        self._targets.append(_Target(body))
         self._build()
         return len(self._targets) - 1
 
