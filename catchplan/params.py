@@ -128,6 +128,10 @@ SPECS: dict[str, Spec] = {
         Spec("hand.finger_interval", "m", "distance between the lines of F1 and F2", high=1.0, **_POS),
         Spec("hand.link_radius", "m", "simulated hand: capsule radius of every link = its "
              "fingertip sphere's radius", high=0.1, **_POS),
+        Spec("hand.pad_width", "m", "simulated hand: every link's width across its finger's "
+             "bending plane (a pad: the link capsule's section drawn out across the plane, so "
+             "the section in the plane stays the capsule's); 0: the capsule itself", high=0.1,
+             **_NONNEG),
         Spec("hand.middle_offset", "m", "simulated hand: the middle finger's base from the "
              "side fingers' line", high=1.0, **_POS),
         Spec("hand.torque_limit", "N m", "simulated hand: every joint's torque limit", high=1000.0,
@@ -267,6 +271,7 @@ class Hand:
 
     finger_interval: float
     link_radius: float
+    pad_width: float
     middle_offset: float
     torque_limit: float
     rotor_inertia: float

@@ -37,6 +37,7 @@ from __future__ import annotations
 import math
 from collections.abc import Sequence
 from dataclasses import dataclass
+from typing import NamedTuple
 
 from catchplan.params import Finger, Hand, Params
 
@@ -139,9 +140,11 @@ def _fmt(x: float) -> str:
 def _link(name: str, mass: float, com_z: float, inertia: tuple[float, float, float],
           geometry: str = "", origin_z: float = 0.0, rgba: str = "0.6 0.6 0.65 1",
           origin_y: float = 0.0, collide: bool = True,
-          collision: Sequence[tuple[str, str]] | None = None) -> str:
+          collision: Sequence[tuple[str, str]] | None = None,
+          pads: Sequence[tuple[str, str, str]] = ()) -> str:
     """A URDF link; its collision is the visual's ``geometry`` unless ``collision`` gives
-    (origin xyz, geometry) pairs instead."""
+    (origin xyz, geometry) pairs instead. ``pads`` are further shapes (origin xyz, rpy,
+    geometry), seen and colliding as the link (:func:`link_shapes`)."""
     ixx, iyy, izz = (_fmt(v) for v in inertia)
     vis = col = ""
     if geometry:
@@ -152,11 +155,58 @@ def _link(name: str, mass: float, com_z: float, inertia: tuple[float, float, flo
             col = "".join(f'    <collision><origin xyz="{xyz}"/><geometry>{g}</geometry>'
                           f'</collision>\n' for xyz, g in collision) if collision else \
                 f'    <collision>{at}<geometry>{geometry}</geometry></collision>\n'
+    for xyz, rpy, g in pads:
+        at = f'<origin xyz="{xyz}" rpy="{rpy}"/>'
+        vis += (f'    <visual>{at}<geometry>{g}</geometry>'
+                f'<material name="{name}_mat"><color rgba="{rgba}"/></material></visual>\n')
+        col += f'    <collision>{at}<geometry>{g}</geometry></collision>\n'
 
     return (f'  <link name="{name}">\n'
             f'    <inertial><origin xyz="0 0 {_fmt(com_z)}"/><mass value="{_fmt(mass)}"/>'
             f'<inertia ixx="{ixx}" iyy="{iyy}" izz="{izz}" ixy="0" ixz="0" iyz="0"/></inertial>\n'
             f'{vis}{col}  </link>\n')
+
+
+class Shape(NamedTuple):
+    """One of a link's collision shapes, in the link's frame (the link runs along +z from
+    0 to its length): ``kind`` "box" (``size`` its full extents x, y, z [m]) or "cylinder"
+    (``size`` = (radius, length) [m], its axis along ``axis``), centred at z = ``z`` [m]."""
+
+    kind: str
+    z: float
+    size: tuple[float, ...]
+    axis: tuple[float, float, float] = (0.0, 0.0, 1.0)
+
+
+def link_shapes(spec: HandSpec, length: float, bend_axis) -> list[Shape]:
+    """The pad of a link of ``length`` [m] bending about ``bend_axis`` (its frame's x or
+    y), beside its capsule: the capsule's section in the bending plane drawn out
+    ``hand.pad_width`` across it, as a box between the capsule's two end circles and a
+    cylinder of the link radius along the bending axis at each end. Empty for a zero
+    width (the capsule alone).
+
+    Within the pad's width a body meets the link as it meets the capsule in the bending
+    plane, but with the normal in that plane: an offset across it does not tilt it."""
+    w, r = spec.hand.pad_width, spec.hand.link_radius
+    if w <= 0.0:
+        return []
+    across = tuple(float(abs(a)) for a in bend_axis)
+    box = (w, 2 * r, length) if across[0] else (2 * r, w, length)
+    return [Shape("box", length / 2, box),
+            *(Shape("cylinder", z, (r, w), across) for z in (0.0, length))]  # type: ignore[arg-type]
+
+
+def _urdf_pads(shapes: Sequence[Shape]) -> list[tuple[str, str, str]]:
+    """:func:`link_shapes` as (origin xyz, rpy, geometry) for :func:`_link`."""
+    out = []
+    for sh in shapes:
+        if sh.kind == "box":
+            rpy, g = "0 0 0", f'<box size="{" ".join(_fmt(v) for v in sh.size)}"/>'
+        else:  # a URDF cylinder lies along z: turned onto y (about x) or x (about y)
+            rpy = "1.57079633 0 0" if sh.axis[1] else "0 1.57079633 0"
+            g = f'<cylinder radius="{_fmt(sh.size[0])}" length="{_fmt(sh.size[1])}"/>'
+        out.append((f"0 0 {_fmt(sh.z)}", rpy, g))
+    return out
 
 
 def _joint(name: str, parent: str, child: str, xyz, rpy, axis, lo: float, hi: float,
@@ -200,12 +250,14 @@ def _finger_links(prefix: str, parent: str, xyz, rpy, bend_axis, spec: HandSpec,
     cap2 = f'<capsule radius="{_fmt(r)}" length="{_fmt(spec.l2)}"/>'
     m1, m2 = spec.hand.root_link_mass, spec.hand.tip_link_mass
     out.append(_link(f"{prefix}_link1", m1, spec.l1 / 2,
-                     _with_rotor(_capsule_inertia(m1, r, spec.l1), spec), cap1, spec.l1 / 2))
+                     _with_rotor(_capsule_inertia(m1, r, spec.l1), spec), cap1, spec.l1 / 2,
+                     pads=_urdf_pads(link_shapes(spec, spec.l1, bend_axis))))
     out.append(_joint(f"{prefix}_root", root_parent, f"{prefix}_link1", root_xyz, root_rpy,
                       bend_axis, *spec.root_range, spec))
     out.append(_link(f"{prefix}_link2", m2, spec.l2 / 2,
                      _with_rotor(_capsule_inertia(m2, r, spec.l2), spec),
-                     cap2, spec.l2 / 2, rgba="0.45 0.45 0.5 1"))
+                     cap2, spec.l2 / 2, rgba="0.45 0.45 0.5 1",
+                     pads=_urdf_pads(link_shapes(spec, spec.l2, bend_axis))))
     out.append(_joint(f"{prefix}_tip", f"{prefix}_link1", f"{prefix}_link2", (0, 0, spec.l1),
                       (0, 0, 0), bend_axis, *spec.tip_range, spec))
     return "".join(out)
@@ -276,6 +328,22 @@ def _mj_joint(name: str, axis, lo: float, hi: float, limit_timeconst: float,
             f'solreflimit="{_fmt(limit_timeconst)} 1"/>')
 
 
+def _mj_pads(link: str, shapes: Sequence[Shape], rgba: str) -> str:
+    """:func:`link_shapes` as MJCF geoms named ``{link}_pad{k}`` (:func:`hand_geoms`)."""
+    out = []
+    for k, sh in enumerate(shapes):
+        name = f'name="{link}_pad{k}"'
+        if sh.kind == "box":
+            out.append(f'<geom {name} type="box" size="{" ".join(_fmt(v / 2) for v in sh.size)}" '
+                       f'pos="0 0 {_fmt(sh.z)}" rgba="{rgba}"/>')
+        else:
+            r, length = sh.size
+            a, b = ([_fmt(s * v * length / 2) for v in sh.axis] for s in (-1, 1))
+            out.append(f'<geom {name} type="cylinder" size="{_fmt(r)}" fromto="{a[0]} {a[1]} '
+                       f'{_fmt(sh.z)} {b[0]} {b[1]} {_fmt(sh.z)}" rgba="{rgba}"/>')
+    return "".join(out)
+
+
 def _mj_finger(prefix: str, xyz, yaw: float, bend_axis, spec: HandSpec, base_joint: bool,
                limit_timeconst: float) -> str:
     """One finger as nested MJCF bodies, the links and inertias of :func:`_finger_links`."""
@@ -290,11 +358,13 @@ def _mj_finger(prefix: str, xyz, yaw: float, bend_axis, spec: HandSpec, base_joi
              f'{_mj_inertial(m1, spec.l1 / 2, _with_rotor(_capsule_inertia(m1, r, spec.l1), spec))}'
              f'<geom name="{prefix}_link1" type="capsule" size="{_fmt(r)}" '
              f'fromto="0 0 0 0 0 {_fmt(spec.l1)}" rgba="0.6 0.6 0.65 1"/>'
+             f'{_mj_pads(f"{prefix}_link1", link_shapes(spec, spec.l1, bend_axis), "0.6 0.6 0.65 1")}'
              f'<body name="{prefix}_link2" pos="0 0 {_fmt(spec.l1)}">'
              f'{_mj_joint(f"{prefix}_tip", bend_axis, *spec.tip_range, limit_timeconst, arm)}'
              f'{_mj_inertial(m2, spec.l2 / 2, _with_rotor(_capsule_inertia(m2, r, spec.l2), spec))}'
              f'<geom name="{prefix}_link2" type="capsule" size="{_fmt(r)}" '
              f'fromto="0 0 0 0 0 {_fmt(spec.l2)}" rgba="0.45 0.45 0.5 1"/>'
+             f'{_mj_pads(f"{prefix}_link2", link_shapes(spec, spec.l2, bend_axis), "0.45 0.45 0.5 1")}'
              f'<site name="{prefix}_tip_point" pos="0 0 {_fmt(spec.l2)}"/>'
              f'</body></body>')
     if not base_joint:
@@ -338,3 +408,14 @@ def mjcf(spec: HandSpec) -> str:
 
 #: The hand's collision geoms (MJCF names): the palm and every link capsule.
 HAND_GEOMS = ("palm", *(f"{f}_link{k}" for f in FINGERS for k in (1, 2)))
+
+
+def hand_geoms(spec: HandSpec) -> dict[str, str]:
+    """Every collision geom of the MJCF hand, named, to the link it belongs to: the palm
+    (where ``hand.palm`` is on), each link's capsule and its pad's shapes."""
+    out = {"palm": "palm"} if spec.hand.palm else {}
+    for g in HAND_GEOMS[1:]:
+        out[g] = g
+        n = len(link_shapes(spec, 1.0, (0, 1, 0)))
+        out.update({f"{g}_pad{k}": g for k in range(n)})
+    return out

@@ -453,7 +453,7 @@ class MujocoWorld(World):
 
     def _xml(self) -> str:
         palm, fingers = hand_mod.mjcf_hand(self.spec, limit_timeconst=2 * self.dt)
-        hand_geoms = [g for g in hand_mod.HAND_GEOMS if g != "palm" or self.spec.hand.palm]
+        hand_geoms = list(hand_mod.hand_geoms(self.spec))
         bodies = "".join(b.xml for b in self._bodies)
         pairs = "".join(f'<pair geom1="{b.geom}" geom2="{g}" {b.pair.attributes(self.solver)}/>'
                         for b in self._bodies if b.pair is not None for g in hand_geoms)
@@ -481,7 +481,8 @@ class MujocoWorld(World):
         self._vadr = {n: int(j.dofadr[0]) for n, j in self._jnt.items()}
         self._hand_dofs = [self._vadr[n] for n in hand_mod.JOINTS]
         self._site = {f: m.site(f"{f}_tip_point").id for f in hand_mod.FINGERS}
-        self._link_of_geom = {m.geom(g).id: g for g in hand_mod.HAND_GEOMS}
+        self._link_of_geom = {m.geom(g).id: link for g, link in
+                              {"palm": "palm", **hand_mod.hand_geoms(self.spec)}.items()}
         self._target_geom = {i: m.geom(b.geom).id for i, b in enumerate(self._bodies)}
         if old is not None:
             n = len(hand_mod.JOINTS)
