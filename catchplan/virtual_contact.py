@@ -146,3 +146,47 @@ def root_update(q1, r_o, d_cmd, dr_o, l1: float, l2: float, R: float,
                                                             np.asarray(dr_o, dtype=float))
     q1 = np.asarray(q1, dtype=float)
     return _limit(q1, q1 + rc.J / (rc.J**2 + damping_squared(rc.J)) * rhs, max_step)
+
+
+# --- a side finger's base joint ------------------------------------------------------------
+
+
+@dataclass(frozen=True)
+class BaseContact:
+    """A base joint's virtual contact distance (:mod:`catchplan.derive.virtual_contact`):
+    ``d`` [m] the target's offset across the catch plane from the nearest point of the
+    finger's pad, ``J`` = dd/dphi [m/rad] and ``G`` = dd/dr_o (..., 2), in the finger's own
+    frame. Over the pad (``|offset| <= half_width``) d, J and G are 0."""
+
+    d: np.ndarray
+    J: np.ndarray
+    G: np.ndarray
+
+
+def base(phi, reach, r_o, half_width: float = 0.0) -> BaseContact:
+    r"""The base joint's distance at angle ``phi`` [rad] for the finger's point of horizontal
+    reach ``reach`` [m] (toward the centre positive) and the target at ``r_o`` (..., 2) [m]
+    (x toward the centre, y across the catch plane), both from the base axis in the
+    finger's frame: :math:`d_b = r_{oy} - \rho \sin\varphi` (derived), less its clip to
+    the pad, :math:`\pm` ``half_width`` [m] about the finger's plane (0: a round tip)."""
+    r_o = np.asarray(r_o, dtype=float)
+    o = _outputs("vc_base", _g.vc_base(np.asarray(phi, dtype=float), np.asarray(reach, dtype=float),
+                                       r_o[..., 0], r_o[..., 1]))
+    beyond = np.abs(o["d"]) > half_width
+    d = np.where(beyond, o["d"] - np.sign(o["d"]) * half_width, 0.0)
+    G = np.stack([o["G_x"], o["G_y"]], -1) * beyond[..., None]
+    return BaseContact(d=d, J=np.where(beyond, o["J"], 0.0), G=G)
+
+
+def base_update(phi, reach, r_o, dr_o, half_width: float = 0.0, d_cmd=0.0,
+                max_step: float | None = None) -> np.ndarray:
+    r"""eq 5 for a base joint: :math:`\varphi_d = \varphi + J_b^{\#}(d_{cmd} - d_b - G_b
+    \Delta r_o)`, with :math:`J^{\#} = J/(J^2 + \lambda^2)` damped as the root joint's (a
+    finger whose point stands on the base axis cannot turn it across the plane; over the
+    pad, where J is 0, the angle stays). ``dr_o`` [m] (..., 2) is the target's move over
+    the step; ``half_width`` and ``max_step`` as in :func:`base` and :func:`update`."""
+    bc = base(phi, reach, r_o, half_width)
+    rhs = np.asarray(d_cmd, dtype=float) - bc.d - np.einsum("...i,...i->...", bc.G,
+                                                            np.asarray(dr_o, dtype=float))
+    phi = np.asarray(phi, dtype=float)
+    return _limit(phi, phi + bc.J / (bc.J**2 + damping_squared(bc.J)) * rhs, max_step)

@@ -6,9 +6,9 @@ Regenerate with ``python -m catchplan.derive.codegen``; a test proves it fresh.
 # ruff: noqa
 from numpy import cos, sin, sqrt
 
-HASHES = {'vc_full': 'd26e5d525de272bf', 'vc_root': '5dd55290a08e7644'}
-OUTPUTS = {'vc_full': ('s1', 's2', 'd1', 'd2', 'J11', 'J12', 'J21', 'J22', 'G11', 'G12', 'G21', 'G22'), 'vc_root': ('s1', 's2', 'd_link1', 'dd_dq1_link1', 'dd_drox_link1', 'dd_droy_link1', 'd_link2', 'dd_dq1_link2', 'dd_drox_link2', 'dd_droy_link2', 'd_root', 'dd_dq1_root', 'dd_drox_root', 'dd_droy_root', 'd_joint', 'dd_dq1_joint', 'dd_drox_joint', 'dd_droy_joint', 'd_tip', 'dd_dq1_tip', 'dd_drox_tip', 'dd_droy_tip')}
-ARGS = {'vc_full': ('q1', 'q2', 'rox', 'roy', 'l1', 'l2', 'R'), 'vc_root': ('q1', 'rox', 'roy', 'l1', 'l2', 'R')}
+HASHES = {'vc_full': 'd26e5d525de272bf', 'vc_root': '5dd55290a08e7644', 'vc_base': '8ce40bc2668e6b04'}
+OUTPUTS = {'vc_full': ('s1', 's2', 'd1', 'd2', 'J11', 'J12', 'J21', 'J22', 'G11', 'G12', 'G21', 'G22'), 'vc_root': ('s1', 's2', 'd_link1', 'dd_dq1_link1', 'dd_drox_link1', 'dd_droy_link1', 'd_link2', 'dd_dq1_link2', 'dd_drox_link2', 'dd_droy_link2', 'd_root', 'dd_dq1_root', 'dd_drox_root', 'dd_droy_root', 'd_joint', 'dd_dq1_joint', 'dd_drox_joint', 'dd_droy_joint', 'd_tip', 'dd_dq1_tip', 'dd_drox_tip', 'dd_droy_tip'), 'vc_base': ('d', 'J', 'G_x', 'G_y')}
+ARGS = {'vc_full': ('q1', 'q2', 'rox', 'roy', 'l1', 'l2', 'R'), 'vc_root': ('q1', 'rox', 'roy', 'l1', 'l2', 'R'), 'vc_base': ('phi', 'rho', 'rox', 'roy')}
 
 
 def vc_full(q1, q2, rox, roy, l1, l2, R):
@@ -91,3 +91,8 @@ def vc_root(q1, rox, roy, l1, l2, R):
     x40 = sqrt(x36**2 + x39**2)
     x41 = x40**(-1.0)
     return [x2, x3, -R + x6, x7*(x10*(2*x1*x2 + x9) + x13*(-2*x0*x2 + x12)), x7*(x10*x15 + x14*x5), x7*(x13*x16 + x14*x4), -R + x23, x24*(x27*(x1*x26 + x25 - x9) + x29*(-x0*x26 - x12 - x28)), x24*(-x14*x22 + x16*x27), x24*(-x14*x19 + x15*x29), -R + x30, 0, rox*x31, roy*x31, -R + x33, x34*(-x17*x32 + x18*x20), -x18*x34, -x32*x34, -R + x40, x41*((1/2)*x36*(x25 - 2*x37) + (1/2)*x39*(-x28 - 2*x35)), -x36*x41, x38*x41]
+
+
+def vc_base(phi, rho, rox, roy):
+    """Generated from the derivation; returns ('d', 'J', 'G_x', 'G_y'), in that order."""
+    return [-rho*sin(phi) + roy, -rho*cos(phi), 0, 1]

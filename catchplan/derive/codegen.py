@@ -76,6 +76,7 @@ def _units() -> dict[str, list[Unit]]:
         "virtual_contact": [
             Unit("vc_full", vc.ARGS_FULL, vc.ARG_NAMES_FULL, vc.full_outputs),
             Unit("vc_root", vc.ARGS_ROOT, vc.ARG_NAMES_ROOT, vc.root_outputs),
+            Unit("vc_base", vc.ARGS_BASE, vc.ARG_NAMES_BASE, vc.base_outputs),
         ],
     }
     return units

@@ -13,6 +13,16 @@ is taken to the nearest point of the finger -- the foot clipped to each link -- 
 five candidate forms: the perpendicular to link 1 or link 2, and the distance to the root
 joint, the middle joint or the fingertip. Each is derived with its gradient in
 (q1, r_oX, r_oY); :mod:`catchplan.virtual_contact` picks the one that applies.
+
+A side finger's base joint turns its plane about the vertical axis through the base by
+:math:`\varphi`. Its virtual contact distance is the target's offset across the catch
+plane from the finger's point that meets it, :math:`d_b = r_{oy} - \rho \sin\varphi`,
+where :math:`\rho` is that point's horizontal reach from the base axis in the finger's
+plane (eq 11's x, toward the centre positive) and :math:`r_{oy}` the target's offset
+across the plane, both in the finger's own frame. At :math:`d_b = 0` the point and the
+target's centre share y, so a contact normal between them lies parallel to the catch
+plane; eq 4's :math:`J_b = \partial d_b / \partial\varphi` and
+:math:`G_b = \partial d_b / \partial r_o` are its derivatives (:func:`base_outputs`).
 """
 
 from __future__ import annotations
@@ -30,6 +40,10 @@ ARGS_FULL = (q1, q2, rox, roy, L1, L2, R)
 ARG_NAMES_FULL = ("q1", "q2", "rox", "roy", "l1", "l2", "R")
 ARGS_ROOT = (q1, rox, roy, L1, L2, R)
 ARG_NAMES_ROOT = ("q1", "rox", "roy", "l1", "l2", "R")
+phi, rho = sp.symbols("varphi rho", real=True)
+rbx, rby = sp.symbols("r_ox r_oy", real=True)
+ARGS_BASE = (phi, rho, rbx, rby)
+ARG_NAMES_BASE = ("phi", "rho", "rox", "roy")
 
 
 def links(q2_value=None):
@@ -120,3 +134,16 @@ def root_outputs() -> dict[str, sp.Expr]:
         for var, tag in ((q1, "q1"), (rox, "rox"), (roy, "roy")):
             out[f"dd_d{tag}_{name}"] = sp.diff(d, var)
     return out
+
+
+def base_point() -> sp.Matrix:
+    """The finger's point of horizontal reach rho, its plane turned by phi about the base
+    axis: (x toward the centre, y across the catch plane) in the finger's frame."""
+    return sp.Matrix([rho * sp.cos(phi), rho * sp.sin(phi)])
+
+
+@cache
+def base_outputs() -> dict[str, sp.Expr]:
+    """The base joint's distance d_b (the module docstring) and eq 4's J_b and G_b."""
+    d = rby - base_point()[1]
+    return {"d": d, "J": sp.diff(d, phi), "G_x": sp.diff(d, rbx), "G_y": sp.diff(d, rby)}

@@ -84,6 +84,9 @@ class BallTrial:
     engine: str = DEFAULT_ENGINE
     #: the controller's q1d table covers D +- this [m] (the referee, with the true D, needs less)
     plan_width: float = 0.015
+    #: True: the base joints held at 0 (the planar catch); False: the whole hand
+    #: (:mod:`.ball_control`)
+    planar: bool = True
 
 
 @dataclass
@@ -254,7 +257,7 @@ class BallEpisode:
                         trial.q1d_offset, trial.plan_width)
         if trial.knock and plan.lookup(trial.D) is None:
             raise self._unreachable()
-        self.ctrl = BallController(self.p_sim, plan, knock=trial.knock)
+        self.ctrl = BallController(self.p_sim, plan, knock=trial.knock, planar=trial.planar)
         world.reset_joints(self.ctrl.ready_posture)
         # the release height: drop.height above the nominal contact height
         nominal = plan.lookup(trial.D)
@@ -482,6 +485,10 @@ _Q1D_OFFSET = Control("q1d_offset", "--q1d-offset", 0.0, -90.0, 90.0, "deg",
                       metavar="DEG")
 _PASSIVE = Control("passive", "--passive", False,
                    help="no knock; the fingers just close when the ball arrives (a control).")
+_WHOLE_HAND = Control("whole_hand", "--whole-hand", False,
+                      help="turn R's and L's base joints toward the ball's measured offset "
+                           "across the catch plane (eq 5 for the base joints); without it "
+                           "they stay at 0, the planar catch.")
 
 #: The referee's q1d table around the true D [m]: the ideal vision measures D to ~1e-12 m.
 REFEREE_PLAN_WIDTH = 0.002
@@ -492,9 +499,11 @@ class BallTarget(TargetBase):
 
     name = "ball"
     rule = RULE
-    controls = (_ALPHA, _Q1D, _Q1D_OFFSET, _PASSIVE)
+    controls = (_ALPHA, _Q1D, _Q1D_OFFSET, _PASSIVE, _WHOLE_HAND)
     specials = {"q1d_offset": _Q1D_OFFSET, "alpha_d": _ALPHA,
-                "passive": Control("passive", "--vary passive", 0.0, 0.0, 1.0, switch=True)}
+                "passive": Control("passive", "--vary passive", 0.0, 0.0, 1.0, switch=True),
+                "whole_hand": Control("whole_hand", "--vary whole_hand", 0.0, 0.0, 1.0,
+                                      switch=True)}
     trial_columns = ("D_cm", "seed", "caught", "q1d_deg", "q1_contact_deg", "alpha_pred_deg",
                      "alpha_meas_deg", "contact_fingers", "reason")
     csv_columns = ("alpha_error_deg", "t_knock_s", "effective_mass_kg")
@@ -530,7 +539,8 @@ class BallTarget(TargetBase):
         return BallTrial(D=value, alpha_d=math.radians(controls.get("alpha", 0.0)),
                          model=model, q1d_override=None if q1d is None else math.radians(q1d),
                          q1d_offset=math.radians(controls.get("q1d_offset", 0.0)),
-                         knock=not controls.get("passive", False), vision=vision, seed=seed)
+                         knock=not controls.get("passive", False), vision=vision, seed=seed,
+                         planar=not controls.get("whole_hand", False))
 
     def run(self, p: Params, trial: BallTrial, substeps: int | None = None, gui: bool = False,
             frames: bool = False, until_acted: bool = False) -> BallRecord:
@@ -540,7 +550,8 @@ class BallTarget(TargetBase):
         alpha_d = math.radians(cell["alpha_d"]) if "alpha_d" in cell else job.alpha_d
         return BallTrial(D=cell["D_cm"] / 100, alpha_d=alpha_d, model=job.model,
                          q1d_offset=math.radians(cell.get("q1d_offset", 0.0)),
-                         knock=not cell.get("passive", 0.0), vision=job.vision, seed=job.seed)
+                         knock=not cell.get("passive", 0.0), vision=job.vision, seed=job.seed,
+                         planar=not cell.get("whole_hand", 0.0))
 
     def check_cell(self, cell: Mapping[str, float]) -> None:
         if cell.get("passive", 0.0) and cell.get("q1d_offset", 0.0):
@@ -565,6 +576,8 @@ class BallTarget(TargetBase):
                 (f"q1d={q1d:g} deg" if q1d is not None else model))
         if controls.get("q1d_offset"):
             what += f" {controls['q1d_offset']:+g} deg"
+        if controls.get("whole_hand"):
+            what += ", whole hand"
         return what
 
     def header(self, controls: Mapping[str, Any], model: str) -> str:
@@ -582,7 +595,8 @@ class BallTarget(TargetBase):
         return {"alpha_d_deg": controls.get("alpha", 0.0),
                 "q1d_override_deg": controls.get("q1d"),
                 "q1d_offset_deg": controls.get("q1d_offset", 0.0),
-                "passive": bool(controls.get("passive", False))}
+                "passive": bool(controls.get("passive", False)),
+                "whole_hand": bool(controls.get("whole_hand", False))}
 
     def map_title(self, setup: dict, n: int, varied) -> str:
         alpha = "" if "alpha_d" in varied else f", alpha_d {setup.get('alpha_d_deg', 0):g} deg"

@@ -20,6 +20,16 @@ After the knock (``close_delay`` after the planned contact) both catching finger
 ``R`` and ``L`` to the closed posture (root joints vertical, tip joints at 90 deg, the tips
 facing each other). ``L`` waits during the knock in :data:`WAIT_POSTURE`; the middle
 finger ``M`` stays parked out of the catch plane (:data:`PARK_POSTURE`).
+
+The whole hand (``planar=False``): vision measures the ball's offset across the catch
+plane, and each tick eq 5 for the two base joints (:func:`catchplan.virtual_contact.
+base_update`, taken from the home angle 0) turns R and L by the least angle that puts the
+ball over the part of each finger that meets it -- R's fingertip at the planned knock, L's
+link at the ball's height while it waits, both fingertips in the closed posture -- where
+a contact normal lies parallel to the catch plane. On a round tip that is the ball's own
+y; on a pad (``hand.pad_width``) the pad's width less :data:`PAD_MARGIN`, so over the pad
+the base joints stay at 0. The offset is the last one measured before the planned contact
+(after it the free-fall estimate no longer holds). ``planar=True`` holds them at 0.
 """
 
 from __future__ import annotations
@@ -41,6 +51,11 @@ PASSIVE_POSTURE = {"R_base": 0.0, "R_root": math.radians(10.0), "R_tip": 0.0}
 PARK_POSTURE = {"M_root": math.radians(-60.0), "M_tip": 0.0}
 #: Closed posture of the two catching fingers.
 CLOSED_POSTURE = {"R_root": 0.0, "R_tip": math.pi / 2, "L_root": 0.0, "L_tip": math.pi / 2}
+#: The largest base-joint turn the whole hand commands [rad].
+BASE_TURN = math.radians(30.0)
+#: The part of a pad's half-width the whole hand does not count on [m] (a sphere meets a
+#: pad's face at its own y, and the offset is measured).
+PAD_MARGIN = 0.002
 
 
 @dataclass(frozen=True)
@@ -154,7 +169,10 @@ class BallController:
     """
 
     def __init__(self, p: Params, plan: Plan, accel: float = 1000.0, coast: float = 0.010,
-                 close_delay: float = 0.003, knock: bool = True):
+                 close_delay: float = 0.003, knock: bool = True, planar: bool = True):
+        self.planar = planar
+        #: the ball's last measured position in the palm's plane [m] (the whole hand)
+        self.x_meas, self.y_meas = 0.0, 0.0
         self.p = p
         self.plan = plan
         self.accel = accel
@@ -196,6 +214,12 @@ class BallController:
     def command(self, t: float, q1: float, est, dt: float) -> Command:
         """The command for the tick starting at ``t`` [s], given the measured root angle
         ``q1`` [rad] and the latest vision estimate (None before the ball is seen)."""
+        cmd = self._planar_command(t, q1, est, dt)
+        if self.planar:
+            return cmd
+        return Command({**cmd.targets, **self._bases(t, est)}, cmd.velocities)
+
+    def _planar_command(self, t: float, q1: float, est, dt: float) -> Command:
         hold = {"R_tip": math.pi / 2, **WAIT_POSTURE, **PARK_POSTURE}
         if self.phase == "close":
             return Command({**CLOSED_POSTURE, **PARK_POSTURE}, {})
@@ -236,3 +260,31 @@ class BallController:
             return q_next
         d_ref = float(vc.root(q_next, r_next, f.l1, f.l2, R).d)
         return float(vc.root_update(q1, r_now, d_ref, r_next - r_now, f.l1, f.l2, R))
+
+    def _reaches(self, t: float, est) -> tuple[float, float]:
+        """The horizontal reach [m] of the point of R and of L that meets the ball now:
+        R's fingertip at the planned knock (then closed), L's link at the ball's height
+        while it waits (then its closed fingertip)."""
+        f = self.p.finger
+        if self.phase == "close":
+            return f.l2, f.l2
+        q1d = self.runup.q1d if self.runup is not None else self.initial_q1()
+        lean = WAIT_POSTURE["L_root"]
+        height = float(est.at(t)[0][2]) if est is not None else f.l1 + f.l2
+        height = min(max(height, 0.0), (f.l1 + f.l2) * math.cos(lean))
+        return f.l1 * math.sin(q1d) + f.l2 * math.cos(q1d), height * math.tan(lean)
+
+    def _bases(self, t: float, est) -> dict:
+        """eq 5 for R_base and L_base toward the ball's offset across the plane."""
+        hit = self.runup.t_hit if self.runup is not None else math.inf
+        if est is not None and self.phase != "close" and t < hit:
+            self.x_meas, self.y_meas = (float(v) for v in est.at(t)[0][:2])
+        b = self.p.finger.base
+        half = max(self.p.hand.pad_width / 2 - PAD_MARGIN, 0.0)
+        out = {}
+        for name, reach, mirror in zip(("R_base", "L_base"), self._reaches(t, est), (1.0, -1.0)):
+            # the ball in the finger's own frame: x toward the centre, y across (L's turned)
+            r_o = (b + mirror * self.x_meas, mirror * self.y_meas)
+            target = float(vc.base_update(0.0, reach, r_o, (0.0, 0.0), half))
+            out[name] = min(max(target, -BASE_TURN), BASE_TURN)
+        return out
