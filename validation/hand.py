@@ -141,17 +141,18 @@ def _link(name: str, mass: float, com_z: float, inertia: tuple[float, float, flo
           geometry: str = "", origin_z: float = 0.0, rgba: str = "0.6 0.6 0.65 1",
           origin_y: float = 0.0, collide: bool = True,
           collision: Sequence[tuple[str, str]] | None = None,
-          pads: Sequence[tuple[str, str, str]] = ()) -> str:
+          pads: Sequence[tuple[str, str, str]] = (), pads_cover: bool = True) -> str:
     """A URDF link; its collision is the visual's ``geometry`` unless ``collision`` gives
     (origin xyz, geometry) pairs instead. ``pads`` are further shapes (origin xyz, rpy,
-    geometry), seen and colliding as the link (:func:`link_shapes`)."""
+    geometry), seen and colliding as the link (:func:`link_shapes`); where they
+    ``pads_cover`` the geometry, it does not collide."""
     ixx, iyy, izz = (_fmt(v) for v in inertia)
     vis = col = ""
     if geometry:
         at = f'<origin xyz="0 {_fmt(origin_y)} {_fmt(origin_z)}"/>'
         vis = (f'    <visual>{at}<geometry>{geometry}</geometry>'
                f'<material name="{name}_mat"><color rgba="{rgba}"/></material></visual>\n')
-        if collide:
+        if collide and not (pads and pads_cover):
             col = "".join(f'    <collision><origin xyz="{xyz}"/><geometry>{g}</geometry>'
                           f'</collision>\n' for xyz, g in collision) if collision else \
                 f'    <collision>{at}<geometry>{geometry}</geometry></collision>\n'
@@ -186,7 +187,9 @@ def link_shapes(spec: HandSpec, length: float, bend_axis) -> list[Shape]:
     width (the capsule alone).
 
     Within the pad's width a body meets the link as it meets the capsule in the bending
-    plane, but with the normal in that plane: an offset across it does not tilt it."""
+    plane, but with the normal in that plane: an offset across it does not tilt it. A pad
+    at least the capsule's diameter wide holds the capsule (:func:`pad_covers`), which then
+    takes no part in contact."""
     w, r = spec.hand.pad_width, spec.hand.link_radius
     if w <= 0.0:
         return []
@@ -194,6 +197,12 @@ def link_shapes(spec: HandSpec, length: float, bend_axis) -> list[Shape]:
     box = (w, 2 * r, length) if across[0] else (2 * r, w, length)
     return [Shape("box", length / 2, box),
             *(Shape("cylinder", z, (r, w), across) for z in (0.0, length))]  # type: ignore[arg-type]
+
+
+def pad_covers(spec: HandSpec) -> bool:
+    """Whether the links' pads hold their capsules (``hand.pad_width`` >= 2
+    ``hand.link_radius``): then the pads alone are the links' surfaces."""
+    return spec.hand.pad_width >= 2 * spec.hand.link_radius
 
 
 def _urdf_pads(shapes: Sequence[Shape]) -> list[tuple[str, str, str]]:
@@ -251,13 +260,15 @@ def _finger_links(prefix: str, parent: str, xyz, rpy, bend_axis, spec: HandSpec,
     m1, m2 = spec.hand.root_link_mass, spec.hand.tip_link_mass
     out.append(_link(f"{prefix}_link1", m1, spec.l1 / 2,
                      _with_rotor(_capsule_inertia(m1, r, spec.l1), spec), cap1, spec.l1 / 2,
-                     pads=_urdf_pads(link_shapes(spec, spec.l1, bend_axis))))
+                     pads=_urdf_pads(link_shapes(spec, spec.l1, bend_axis)),
+                     pads_cover=pad_covers(spec)))
     out.append(_joint(f"{prefix}_root", root_parent, f"{prefix}_link1", root_xyz, root_rpy,
                       bend_axis, *spec.root_range, spec))
     out.append(_link(f"{prefix}_link2", m2, spec.l2 / 2,
                      _with_rotor(_capsule_inertia(m2, r, spec.l2), spec),
                      cap2, spec.l2 / 2, rgba="0.45 0.45 0.5 1",
-                     pads=_urdf_pads(link_shapes(spec, spec.l2, bend_axis))))
+                     pads=_urdf_pads(link_shapes(spec, spec.l2, bend_axis)),
+                     pads_cover=pad_covers(spec)))
     out.append(_joint(f"{prefix}_tip", f"{prefix}_link1", f"{prefix}_link2", (0, 0, spec.l1),
                       (0, 0, 0), bend_axis, *spec.tip_range, spec))
     return "".join(out)
@@ -412,10 +423,12 @@ HAND_GEOMS = ("palm", *(f"{f}_link{k}" for f in FINGERS for k in (1, 2)))
 
 def hand_geoms(spec: HandSpec) -> dict[str, str]:
     """Every collision geom of the MJCF hand, named, to the link it belongs to: the palm
-    (where ``hand.palm`` is on), each link's capsule and its pad's shapes."""
+    (where ``hand.palm`` is on), each link's capsule (unless its pad holds it,
+    :func:`pad_covers`) and its pad's shapes."""
     out = {"palm": "palm"} if spec.hand.palm else {}
+    n = len(link_shapes(spec, 1.0, (0, 1, 0)))
     for g in HAND_GEOMS[1:]:
-        out[g] = g
-        n = len(link_shapes(spec, 1.0, (0, 1, 0)))
+        if not (n and pad_covers(spec)):
+            out[g] = g
         out.update({f"{g}_pad{k}": g for k in range(n)})
     return out
