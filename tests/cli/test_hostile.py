@@ -128,6 +128,9 @@ CASES = [
     (["sweep", "--D", "3", "--strategy", "cyl_strategy.toml", "--out", "x.jsonl"],
      "not for --target ball"),
     (["sweep", "--D", "6", "--vary", "passive=0.5", "--out", "x.jsonl"], "a switch, 0 (off) or 1"),
+    (["sweep", "--D", "6", "--vary", "whole_hand=2", "--out", "x.jsonl"], "a switch, 0 (off) or 1"),
+    (["table", "--D", "4", "--set", "hand.pad_width=-0.01"], "valid range [0, 0.1] m"),
+    (["validate", "--D", "4", "--set", "hand.pad_width=0.5"], "valid range [0, 0.1] m"),
     (["sweep", "--D", "6", "--vary", "passive=0:1:1", "--vary", "q1d_offset=10",
       "--out", "x.jsonl"], "a passive catch has no knock"),
     (["sweep", "--target", "cylinder", "--vary", "plain=1", "--vary", "open_hand=1",
@@ -409,7 +412,7 @@ def test_the_same_flag_twice_or_a_list_is_not_a_repeat(runner):
 @pytest.mark.parametrize("extra", [["--D", "4"], ["--alpha", "0"], ["--strategy", "s.toml"],
                                    ["--model", "coulomb"], ["--trials", "3"], ["--seed", "5"],
                                    ["--vision", "ideal"], ["--set", "contact.e=0.7"],
-                                   ["--passive"], ["--target", "ball"]])
+                                   ["--passive"], ["--whole-hand"], ["--target", "ball"]])
 def test_options_a_replay_would_ignore_are_refused(runner, extra):
     """--replay runs the logged trial as it was: an option that says what the trial is
     would be ignored, so it is refused, naming itself."""
