@@ -94,7 +94,8 @@ def command(target, screen_trials, screening, round_trials, trials, seed, model,
     rounds = round_trials if screening == "sequential" else 0
     req = design_mod.DesignRequest(tg.name, tuple(values), tuple(candidates), screen_trials,
                                    trials, seed, model, vision, "", rounds)
-    cmd = _command_line(tg, axis_text(tg, axes), own, req, path, log_dir, preset, config, sets)
+    cmd = _command_line(tg, axis_text(tg, axes), own, req, path, log_dir, preset, config, sets,
+                        conditions)
     req = dataclasses.replace(req, command=cmd)
     s = design_mod.design(p, req, path, Path(log_dir) if log_dir else None, workers,
                           scheduler, lambda what, n: Progress(n, f"{what} trials"), warn=note)
@@ -140,7 +141,7 @@ def _check_paths(path: Path, log_dir: str | None) -> None:
 
 
 def _command_line(tg, axis: str | None, own: tuple[str, str] | None, req, path: Path, log_dir,
-                  preset, config, sets) -> str:
+                  preset, config, sets, conditions: str | None = None) -> str:
     """The design command that makes this file (for the file's first line); ``own`` the
     target's design option and its text, if it has one."""
     args = ["catchplan", "design", "--target", tg.name, tg.axis.flag,
@@ -158,6 +159,8 @@ def _command_line(tg, axis: str | None, own: tuple[str, str] | None, req, path: 
         args += ["--preset", preset]
     if config:
         args += ["--config", str(config)]
+    if conditions:
+        args += ["--conditions", conditions]
     for s in sets:
         args += ["--set", s]
     args += ["--out", str(path)]

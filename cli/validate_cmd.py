@@ -212,12 +212,15 @@ class _Request:
         asked = o["model"] is not None or any(
             o[c.name] is not None if c.option_default is None else self.sim_control_given(c.name)
             for c in self.declared)
-        s = None if asked else st.preset_strategy(o["preset"], name)
-        if s is None:
+        if asked or not st.preset_strategies(o["preset"], name):
             return None
-        if st.differing_params(s.params, self.p.as_dict(), s.preset):
-            note(f"the preset's {name} strategy is for the preset's own parameters; not used")
+        found = st.preset_strategy_for(o["preset"], name, self.p.as_dict())
+        if found is None:
+            note(f"no {name} strategy the preset ships is for these parameters; none used")
             return None
+        shipped, s = found
+        if shipped != f"{o['preset']}-{name}.toml":
+            note(f"the preset's {name} strategy for these parameters: {shipped}")
         missing = [v for v in self.values if s.choice_at(v) is None]
         if missing:
             note(f"the preset's {name} strategy has no choice at {', '.join(f'{v:g}' for v in missing)} "

@@ -435,6 +435,31 @@ def preset_strategy(preset: str, target: str) -> Strategy | None:
     return from_data(data, f"preset {preset}'s {target} strategy")
 
 
+def preset_strategies(preset: str, target: str) -> list[tuple[str, Strategy]]:
+    """Every strategy the preset ships for ``target``, (file name, strategy): its own
+    (``<preset>-<target>.toml``, :func:`preset_strategy`) first, then those for other
+    set-ups of it (``<preset>-<target>-<what>.toml``, e.g. ``-pad``: the padded hand)."""
+    folder = preset_strategy_path(preset, target).parent
+    own = f"{preset}-{target}.toml"
+    names = sorted(r.name for r in folder.iterdir()
+                   if r.name.startswith(f"{preset}-{target}-") and r.name.endswith(".toml"))
+    out = []
+    for name in ([own] if folder.joinpath(own).is_file() else []) + names:
+        data = tomllib.loads(folder.joinpath(name).read_text("utf-8"))
+        out.append((name, from_data(data, f"preset {preset}'s {target} strategy {name}")))
+    return out
+
+
+def preset_strategy_for(preset: str, target: str,
+                        flat: Mapping[str, float]) -> tuple[str, Strategy] | None:
+    """The preset's strategy for ``target`` designed for the set-up ``flat`` (the
+    conditions aside: :func:`differing_params`), or None."""
+    for name, s in preset_strategies(preset, target):
+        if not differing_params(s.params, flat, s.preset):
+            return name, s
+    return None
+
+
 def describe(s: Strategy, values: Sequence[float]) -> str:
     """One line: which choice each asked value gets."""
     parts = []

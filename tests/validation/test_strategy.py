@@ -155,3 +155,42 @@ def test_validate_applies_the_presets_strategy_under_other_conditions_and_says_s
     r = subprocess.run([str(EXE), "validate", "--D", "4", "--conditions", "nosuch"],
                        capture_output=True, text=True)
     assert r.returncode == 2 and r.stderr.count("\n") == 1 and "realistic" in r.stderr
+
+
+@pytest.mark.parametrize("path", sorted(st.preset_strategy_path("namiki2004", "ball").parent
+                                        .glob("*.toml")), ids=lambda p: p.name)
+def test_a_shipped_strategys_command_makes_its_set_up_and_conditions(path):
+    """The first line's command, as it stands, asks for every parameter the file records:
+    the preset, its --config, its --conditions and its --set."""
+    import shlex
+
+    from catchplan.cli.common import simulation_params
+
+    data = tomllib.loads(path.read_text())
+    args = shlex.split(data["command"])
+    opts: dict[str, list[str]] = {}
+    for flag, value in zip(args, args[1:]):
+        if flag in ("--preset", "--config", "--conditions", "--set"):
+            opts.setdefault(flag, []).append(value)
+    p = simulation_params(opts.get("--preset", ["namiki2004"])[0],
+                          (opts.get("--config") or [None])[0], opts.get("--set", []),
+                          conditions=(opts.get("--conditions") or [None])[0])
+    flat, preset = p.as_dict(), data["preset"]
+    assert st.differing_params(data["params"], flat, preset) == ""
+    assert st.condition_changes(data["params"], flat, preset) == {}
+
+
+def test_the_preset_ships_a_strategy_per_set_up_and_validate_finds_the_one_that_fits(p):
+    """The padded hand has its own strategy (`-pad`), the preset's hand its own; a set-up
+    neither was designed for gets none."""
+    own = st.preset_strategy_for("namiki2004", "ball", p.as_dict())
+    padded = st.preset_strategy_for("namiki2004", "ball",
+                                    p.replace({"hand.pad_width": 0.02}).as_dict())
+    assert own is not None and own[0] == "namiki2004-ball.toml"
+    assert padded is not None and padded[0] == "namiki2004-ball-pad.toml"
+    # the conditions are not the set-up: the padded strategy under an exact drop is still it
+    assert padded[1].params["drop.lateral"] == 0.005
+    assert st.preset_strategy_for("namiki2004", "ball",
+                                  p.replace({"contact.mu": 0.3}).as_dict()) is None
+    assert [n for n, _ in st.preset_strategies("namiki2004", "cylinder")] == [
+        "namiki2004-cylinder.toml"]

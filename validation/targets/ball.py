@@ -600,7 +600,9 @@ class BallTarget(TargetBase):
 
     def map_title(self, setup: dict, n: int, varied) -> str:
         alpha = "" if "alpha_d" in varied else f", alpha_d {setup.get('alpha_d_deg', 0):g} deg"
-        return (f"Ball catch rate, {n} trials, model {setup.get('model', '?')}{alpha}, "
+        pad = float((setup.get("params") or {}).get("hand.pad_width", 0.0))
+        hand = f", {pad * 100:g} cm pads" if pad > 0 else ""
+        return (f"Ball catch rate, {n} trials, model {setup.get('model', '?')}{alpha}{hand}, "
                 f"vision {setup.get('vision', '?')}")
 
     def frame_name(self, record: BallRecord) -> str:
