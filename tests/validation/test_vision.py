@@ -24,7 +24,9 @@ def disc(cx, cy, r, n=128):
 def test_disc_moments(cx, cy, r):
     m = V.moments(disc(cx, cy, r))
     assert m.m00 == pytest.approx(math.pi * r * r, rel=0.05)
-    assert np.allclose(m.centroid, [cx, cy], atol=0.2)  # pixelation; a half-pixel slip fails
+    # pixelation moves an 8 px disc's centroid by up to 0.21 px where its edge runs through
+    # pixel centres (cx = 30, cy = 30.78, r = 8.66); a half-pixel slip fails
+    assert np.allclose(m.centroid, [cx, cy], atol=0.3)
     a, b, c = m.central
     # a disc's central second moments are r^2 / 4 on both axes and 0 across; with the
     # radius of the drawn (pixelated) disc, plus the 1/12 px^2 of each pixel's own extent
