@@ -164,11 +164,31 @@ class BaseContact:
 
 
 def base(phi, reach, r_o, half_width: float = 0.0) -> BaseContact:
-    r"""The base joint's distance at angle ``phi`` [rad] for the finger's point of horizontal
-    reach ``reach`` [m] (toward the centre positive) and the target at ``r_o`` (..., 2) [m]
-    (x toward the centre, y across the catch plane), both from the base axis in the
-    finger's frame: :math:`d_b = r_{oy} - \rho \sin\varphi` (derived), less its clip to
-    the pad, :math:`\pm` ``half_width`` [m] about the finger's plane (0: a round tip)."""
+    r"""A side finger's base-joint virtual contact distance (derived, eq 1-4 across the plane).
+
+    .. math:: d_b = r_{oy} - \rho \sin\varphi, \qquad J_b = -\rho\cos\varphi,
+              \qquad G_b = (0, 1),
+
+    less its clip to the pad: 0 where :math:`|d_b|` is within ``half_width``.
+
+    Parameters
+    ----------
+    phi : array_like, shape (...)
+        The base joint's angle [rad].
+    reach : array_like, shape (...)
+        The horizontal reach [m] of the finger's point that meets the target, from the base
+        axis in the finger's plane (eq 11's x; toward the hand centre positive).
+    r_o : array_like, shape (..., 2)
+        The target's centre [m] from the base axis in the finger's own frame: x toward the
+        centre, y across the catch plane.
+    half_width : float
+        Half the pad's width across the plane [m] the finger is counted on (0: a round tip).
+
+    Returns
+    -------
+    BaseContact
+        ``d`` [m], ``J`` [m/rad], each of shape (...), and ``G`` of shape (..., 2).
+    """
     r_o = np.asarray(r_o, dtype=float)
     o = _outputs("vc_base", _g.vc_base(np.asarray(phi, dtype=float), np.asarray(reach, dtype=float),
                                        r_o[..., 0], r_o[..., 1]))
@@ -180,11 +200,30 @@ def base(phi, reach, r_o, half_width: float = 0.0) -> BaseContact:
 
 def base_update(phi, reach, r_o, dr_o, half_width: float = 0.0, d_cmd=0.0,
                 max_step: float | None = None) -> np.ndarray:
-    r"""eq 5 for a base joint: :math:`\varphi_d = \varphi + J_b^{\#}(d_{cmd} - d_b - G_b
-    \Delta r_o)`, with :math:`J^{\#} = J/(J^2 + \lambda^2)` damped as the root joint's (a
-    finger whose point stands on the base axis cannot turn it across the plane; over the
-    pad, where J is 0, the angle stays). ``dr_o`` [m] (..., 2) is the target's move over
-    the step; ``half_width`` and ``max_step`` as in :func:`base` and :func:`update`."""
+    r"""eq 5 for a base joint.
+
+    .. math:: \varphi_d = \varphi + J_b^{\#}\,(d_{cmd} - d_b - G_b \Delta r_o),
+              \qquad J^{\#} = J / (J^2 + \lambda^2),
+
+    damped as the root joint's (:func:`damping_squared`): a finger whose point stands on
+    the base axis cannot move it across the plane. Over the pad J is 0 and the angle stays.
+
+    Parameters
+    ----------
+    phi, reach, r_o, half_width
+        As in :func:`base`.
+    dr_o : array_like, shape (..., 2)
+        The target's move over the step [m], in the finger's frame.
+    d_cmd : array_like, shape (...)
+        The wanted distance [m]; 0 puts the target over the finger.
+    max_step : float, optional
+        Clips the change [rad], as in :func:`update`.
+
+    Returns
+    -------
+    ndarray, shape (...)
+        The commanded base angle [rad].
+    """
     bc = base(phi, reach, r_o, half_width)
     rhs = np.asarray(d_cmd, dtype=float) - bc.d - np.einsum("...i,...i->...", bc.G,
                                                             np.asarray(dr_o, dtype=float))

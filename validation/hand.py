@@ -180,16 +180,29 @@ class Shape(NamedTuple):
 
 
 def link_shapes(spec: HandSpec, length: float, bend_axis) -> list[Shape]:
-    """The pad of a link of ``length`` [m] bending about ``bend_axis`` (its frame's x or
-    y), beside its capsule: the capsule's section in the bending plane drawn out
-    ``hand.pad_width`` across it, as a box between the capsule's two end circles and a
-    cylinder of the link radius along the bending axis at each end. Empty for a zero
-    width (the capsule alone).
+    """The pad of a link beside its capsule (``hand.pad_width``; empty for a zero width).
 
-    Within the pad's width a body meets the link as it meets the capsule in the bending
-    plane, but with the normal in that plane: an offset across it does not tilt it. A pad
-    at least the capsule's diameter wide holds the capsule (:func:`pad_covers`), which then
-    takes no part in contact."""
+    The capsule's section in the bending plane drawn out ``hand.pad_width`` across it: a
+    box between the capsule's two end circles and a cylinder of the link radius along the
+    bending axis at each end. Within the pad's width a body meets the link as it meets the
+    capsule in the bending plane, but with the normal in that plane: an offset across it
+    does not tilt it. A pad at least the capsule's diameter wide holds the capsule
+    (:func:`pad_covers`), which then takes no part in contact.
+
+    Parameters
+    ----------
+    spec : HandSpec
+        The hand (its ``hand.pad_width`` and ``hand.link_radius`` [m]).
+    length : float
+        The link's length [m]; it runs along its frame's +z from 0.
+    bend_axis : sequence of float, shape (3,)
+        The joint axis the link bends about, its frame's x or y (either sign).
+
+    Returns
+    -------
+    list of Shape
+        The box, then the cylinders at z = 0 and z = ``length``, in the link's frame.
+    """
     w, r = spec.hand.pad_width, spec.hand.link_radius
     if w <= 0.0:
         return []
