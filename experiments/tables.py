@@ -870,6 +870,57 @@ def cylinder_envelope() -> str:
     return table(["θ", "paired strike", "plain close", "Fisher's p"], rows)
 
 
+def _rates(log: str, *keys: str) -> dict[tuple, list[int]]:
+    """caught, trials per cell of a log, keyed by D and the cell's ``keys`` (0 where absent)."""
+    out: dict[tuple, list[int]] = {}
+    for c in sweep.summarize(_log(log)):
+        k = out.setdefault((c["D_cm"], *(c.get(key, 0.0) for key in keys)), [0, 0])
+        k[0] += c["caught"]
+        k[1] += c["trials"]
+    return out
+
+
+def ball_plane() -> str:
+    """The padded hand against the rods with 3 mm of scatter in and across the catch plane,
+    and under the realistic drop (the padded strategy's confirmation), per D and in all,
+    Fisher's exact p of the 3 mm columns (docs/results.md)."""
+    from catchplan.stats import fisher_p, wilson
+
+    pad, rod = _rates("ball-pad-3mm.jsonl"), _rates("ball-rod-3mm.jsonl", "whole_hand")
+    real_pad = _rates("namiki2004-ball-pad.confirm.jsonl")
+    real_rod = _rates("ball-rod-realistic.jsonl", "whole_hand")
+    rows, total = [], [[0, 0] for _ in range(4)]
+    for D in sorted(d for (d,) in pad):
+        got = (pad[(D,)], rod[(D, 0.0)], real_pad[(D,)], real_rod[(D, 0.0)])
+        for t, g in zip(total, got):
+            t[0], t[1] = t[0] + g[0], t[1] + g[1]
+        rows.append([f"{D:g} cm", *(f"{k} / {n}" for k, n in got[:2]),
+                     p_text(fisher_p(*got[0], *got[1])), *(f"{k} / {n}" for k, n in got[2:])])
+    band = ["{:.2f}–{:.2f}".format(*wilson(*t)) for t in total]
+    rows.append(["all", f"{total[0][0]} / {total[0][1]} ({band[0]})",
+                 f"{total[1][0]} / {total[1][1]}", p_text(fisher_p(*total[0], *total[1])),
+                 f"{total[2][0]} / {total[2][1]} ({band[2]})", f"{total[3][0]} / {total[3][1]}"])
+    return table(["D", "pads, 3 mm", "rods, 3 mm", "Fisher's p", "pads, realistic (5 mm)",
+                  "rods, realistic"], rows)
+
+
+def ball_plane_envelope() -> str:
+    """The lateral sweeps of both hands, planar and whole hand, summed over D per offset
+    (docs/results.md)."""
+    logs = {"pads": _rates("ball-pad-lateral.jsonl", "whole_hand", "drop.lateral"),
+            "rods": _rates("ball-rod-lateral.jsonl", "whole_hand", "drop.lateral")}
+    rows = []
+    for sigma in sorted({k[2] for k in logs["pads"]}):
+        cells = [f"{sigma * 1000:g} mm" if sigma else "0"]
+        for hand in ("pads", "rods"):
+            for whole in (0.0, 1.0):
+                k = [v for key, v in logs[hand].items() if key[1:] == (whole, sigma)]
+                cells.append(f"{sum(c for c, _ in k)} / {sum(n for _, n in k)}")
+        rows.append(cells)
+    return table(["σ across the plane", "pads, planar", "pads, whole hand", "rods, planar",
+                  "rods, whole hand"], rows)
+
+
 TABLES = {"ball-controls": ball_controls, "free-base": free_base, "ball-strategy": ball_strategy,
           "ball-alpha-bands": ball_alpha_bands, "cylinder-theta": cylinder_theta,
           "cylinder-controls": cylinder_controls, "referee-steps": referee_steps,
@@ -890,7 +941,8 @@ TABLES = {"ball-controls": ball_controls, "free-base": free_base, "ball-strategy
           "cylinder-landing": cylinder_landing, "engines-agreement": engines_agreement,
           "engines-knock": engines_knock, "engines-models": engines_models,
           "engines-cases": engines_cases, "engines-agreement-drake": engines_agreement_drake,
-          "cylinder-envelope": cylinder_envelope}
+          "cylinder-envelope": cylinder_envelope, "ball-plane": ball_plane,
+          "ball-plane-envelope": ball_plane_envelope}
 
 
 def main(names) -> None:
