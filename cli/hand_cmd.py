@@ -81,6 +81,8 @@ def command(urdf_path, mjcf_path, fmt, preset, config, sets):
                        "F2, F3 of the paper's Fig. 8, for theta >= 0 / theta < 0)")
     out(text)
     if fmt == "text":
-        out(f"# mass {spec.mass:.3f} kg, fingertip radius {spec.hand.link_radius * 1000:g} mm, "
-            f"180 deg at full torque in {facts['full_torque_close_180_s'] * 1000:.0f} ms "
+        pad = spec.hand.pad_width
+        pads = f", links {pad * 1000:g} mm wide pads across their plane" if pad > 0 else ""
+        out(f"# mass {spec.mass:.3f} kg, fingertip radius {spec.hand.link_radius * 1000:g} mm"
+            f"{pads}, 180 deg at full torque in {facts['full_torque_close_180_s'] * 1000:.0f} ms "
             f"(rotor inertia only)\n")
