@@ -564,13 +564,45 @@ def engines_agreement() -> str:
 
 
 def engines_agreement_drake() -> str:
-    """The verdict test with Drake: the ball's logs run again in Drake (ideal vision, the
-    same seeds), judged alike with pybullet's and with MuJoCo's (docs/engines.md)."""
-    logs = ("engines-ball-strategy", "engines-ball-alpha0")
+    """The verdict test with Drake: the engines logs run again in Drake (ideal vision, the
+    same seeds; the cylinder's its first 10 trials a cell), judged alike with pybullet's
+    and with MuJoCo's (docs/engines.md)."""
+    logs = ("engines-ball-strategy", "engines-ball-alpha0", "engines-cylinder")
     rows = [_agreement_row(f"{ENGINE_NAME[o]} and Drake", logs, o, "drake")
             for o in ("pybullet", "mujoco")]
     return table(["engines (ideal vision, the same seeds)", "ball, strategy", "ball, α_d = 0",
-                  "judged alike"], rows)
+                  "cylinder", "judged alike"], rows)
+
+
+def engines_cylinder_omega() -> str:
+    """The measured omega of the same seeded strikes in two engines (the engines logs'
+    strike trials, ideal vision): per theta, the median of |omega_a - omega_b| / |omega_a|
+    and how many lie within 10 % (docs/engines.md)."""
+    import statistics
+
+    logs = {e: {(json.dumps(ln["cell"], sort_keys=True), ln["trial"]): ln["record"]
+                for ln in sweep.unique(_log(f"engines-cylinder-{e}.jsonl"))}
+            for e in ("pybullet", "mujoco", "drake")}
+    pairs = (("pybullet", "drake"), ("mujoco", "drake"), ("pybullet", "mujoco"))
+    by: dict[float, dict[tuple, list[float]]] = {}
+    for a, b in pairs:
+        for key, rb in logs[b].items():
+            ra, cell = logs[a].get(key), json.loads(key[0])
+            if ra is None or cell["plain"]:
+                continue
+            wa, wb = ra.get("omega_meas_rad_s"), rb.get("omega_meas_rad_s")
+            if wa is not None and wb is not None:
+                by.setdefault(cell["theta_deg"], {}).setdefault((a, b), []).append(
+                    abs(wa - wb) / abs(wa))
+    rows = []
+    for th in sorted(by):
+        cells = [f"{th:g}°"]
+        for pair in pairs:
+            v = by[th].get(pair, [])
+            cells.append(f"{100 * statistics.median(v):.0f} %, {sum(x <= 0.1 for x in v)} of "
+                         f"{len(v)}" if v else "—")
+        rows.append(cells)
+    return table(["θ", "pybullet and Drake", "MuJoCo and Drake", "pybullet and MuJoCo"], rows)
 
 
 def model_default() -> str:
@@ -942,7 +974,8 @@ TABLES = {"ball-controls": ball_controls, "free-base": free_base, "ball-strategy
           "engines-knock": engines_knock, "engines-models": engines_models,
           "engines-cases": engines_cases, "engines-agreement-drake": engines_agreement_drake,
           "cylinder-envelope": cylinder_envelope, "ball-plane": ball_plane,
-          "ball-plane-envelope": ball_plane_envelope}
+          "ball-plane-envelope": ball_plane_envelope,
+          "engines-cylinder-omega": engines_cylinder_omega}
 
 
 def main(names) -> None:
