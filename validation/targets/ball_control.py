@@ -166,6 +166,9 @@ class BallController:
         False for a passive catch: no knock; both side fingers wait upright
         (:data:`PASSIVE_POSTURE`, :data:`WAIT_POSTURE`) and close when the ball centre is
         below the fingertips.
+    planar : bool
+        True holds R's and L's base joints at 0; False turns them toward the ball's
+        measured offset across the catch plane (the whole hand, the module docstring).
     """
 
     def __init__(self, p: Params, plan: Plan, accel: float = 1000.0, coast: float = 0.010,
