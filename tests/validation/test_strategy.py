@@ -157,8 +157,10 @@ def test_validate_applies_the_presets_strategy_under_other_conditions_and_says_s
     assert r.returncode == 2 and r.stderr.count("\n") == 1 and "realistic" in r.stderr
 
 
-@pytest.mark.parametrize("path", sorted(st.preset_strategy_path("namiki2004", "ball").parent
-                                        .glob("*.toml")), ids=lambda p: p.name)
+@pytest.mark.parametrize("path", sorted([*st.preset_strategy_path("namiki2004", "ball").parent
+                                         .glob("*.toml"),
+                                         *(Path(__file__).resolve().parents[2] / "figures")
+                                         .glob("*.toml")]), ids=lambda p: p.name)
 def test_a_shipped_strategys_command_makes_its_set_up_and_conditions(path):
     """The first line's command, as it stands, asks for every parameter the file records:
     the preset, its --config, its --conditions and its --set."""
