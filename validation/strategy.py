@@ -428,11 +428,18 @@ def preset_strategy_path(preset: str, target: str):
 
 def preset_strategy(preset: str, target: str) -> Strategy | None:
     """The strategy the preset ships for ``target``, or None."""
-    res = preset_strategy_path(preset, target)
+    return _shipped(preset, target, f"{preset}-{target}.toml")
+
+
+def _shipped(preset: str, target: str, name: str) -> Strategy | None:
+    """The shipped strategy file ``name`` of the preset's folder, or None; the preset's
+    own file is "preset P's T strategy", another "... strategy NAME"."""
+    res = preset_strategy_path(preset, target).parent.joinpath(name)
     if not res.is_file():
         return None
-    data = tomllib.loads(res.read_text("utf-8"))
-    return from_data(data, f"preset {preset}'s {target} strategy")
+    own = name == f"{preset}-{target}.toml"
+    label = f"preset {preset}'s {target} strategy" + ("" if own else f" {name}")
+    return from_data(tomllib.loads(res.read_text("utf-8")), label)
 
 
 def preset_strategies(preset: str, target: str) -> list[tuple[str, Strategy]]:
@@ -440,14 +447,11 @@ def preset_strategies(preset: str, target: str) -> list[tuple[str, Strategy]]:
     (``<preset>-<target>.toml``, :func:`preset_strategy`) first, then those for other
     set-ups of it (``<preset>-<target>-<what>.toml``, e.g. ``-pad``: the padded hand)."""
     folder = preset_strategy_path(preset, target).parent
-    own = f"{preset}-{target}.toml"
-    names = sorted(r.name for r in folder.iterdir()
-                   if r.name.startswith(f"{preset}-{target}-") and r.name.endswith(".toml"))
-    out = []
-    for name in ([own] if folder.joinpath(own).is_file() else []) + names:
-        data = tomllib.loads(folder.joinpath(name).read_text("utf-8"))
-        out.append((name, from_data(data, f"preset {preset}'s {target} strategy {name}")))
-    return out
+    names = [f"{preset}-{target}.toml"] + sorted(
+        r.name for r in folder.iterdir()
+        if r.name.startswith(f"{preset}-{target}-") and r.name.endswith(".toml"))
+    found = ((name, _shipped(preset, target, name)) for name in names)
+    return [(name, s) for name, s in found if s is not None]
 
 
 def preset_strategy_for(preset: str, target: str,

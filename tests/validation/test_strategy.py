@@ -189,6 +189,8 @@ def test_the_preset_ships_a_strategy_per_set_up_and_validate_finds_the_one_that_
     padded = st.preset_strategy_for("namiki2004", "ball",
                                     p.replace({"hand.pad_width": 0.02}).as_dict())
     assert own is not None and own[0] == "namiki2004-ball.toml"
+    assert own[1] == st.preset_strategy("namiki2004", "ball")
+    assert own[1].source == "preset namiki2004's ball strategy"  # a header names it as before
     assert padded is not None and padded[0] == "namiki2004-ball-pad.toml"
     # the conditions are not the set-up: the padded strategy under an exact drop is still it
     assert padded[1].params["drop.lateral"] == 0.005
