@@ -888,12 +888,7 @@ def cylinder_envelope() -> str:
     against a plain close, Fisher's exact p (docs/results.md)."""
     from catchplan.stats import fisher_p
 
-    cells = sweep.summarize(_log("cylinder-envelope.jsonl"))
-    by: dict[tuple[float, float], list[int]] = {}
-    for c in cells:
-        k = by.setdefault((c["theta_deg"], c["plain"]), [0, 0])
-        k[0] += c["caught"]
-        k[1] += c["trials"]
+    by = _rates("cylinder-envelope.jsonl", "theta_deg", "plain")
     rows = []
     for th in sorted({t for t, _ in by}):
         (ks, ns), (kp, np_) = by[(th, 0.0)], by[(th, 1.0)]
@@ -903,10 +898,10 @@ def cylinder_envelope() -> str:
 
 
 def _rates(log: str, *keys: str) -> dict[tuple, list[int]]:
-    """caught, trials per cell of a log, keyed by D and the cell's ``keys`` (0 where absent)."""
+    """[caught, trials] of a log's cells pooled by the cells' ``keys`` (0 where absent)."""
     out: dict[tuple, list[int]] = {}
     for c in sweep.summarize(_log(log)):
-        k = out.setdefault((c["D_cm"], *(c.get(key, 0.0) for key in keys)), [0, 0])
+        k = out.setdefault(tuple(c.get(key, 0.0) for key in keys), [0, 0])
         k[0] += c["caught"]
         k[1] += c["trials"]
     return out
@@ -918,9 +913,9 @@ def ball_plane() -> str:
     Fisher's exact p of the 3 mm columns (docs/results.md)."""
     from catchplan.stats import fisher_p, wilson
 
-    pad, rod = _rates("ball-pad-3mm.jsonl"), _rates("ball-rod-3mm.jsonl", "whole_hand")
-    real_pad = _rates("namiki2004-ball-pad.confirm.jsonl")
-    real_rod = _rates("ball-rod-realistic.jsonl", "whole_hand")
+    pad, rod = _rates("ball-pad-3mm.jsonl", "D_cm"), _rates("ball-rod-3mm.jsonl", "D_cm", "whole_hand")
+    real_pad = _rates("namiki2004-ball-pad.confirm.jsonl", "D_cm")
+    real_rod = _rates("ball-rod-realistic.jsonl", "D_cm", "whole_hand")
     rows, total = [], [[0, 0] for _ in range(4)]
     for D in sorted(d for (d,) in pad):
         got = (pad[(D,)], rod[(D, 0.0)], real_pad[(D,)], real_rod[(D, 0.0)])
@@ -939,8 +934,8 @@ def ball_plane() -> str:
 def ball_plane_envelope() -> str:
     """The lateral sweeps of both hands, planar and whole hand, summed over D per offset
     (docs/results.md)."""
-    logs = {"pads": _rates("ball-pad-lateral.jsonl", "whole_hand", "drop.lateral"),
-            "rods": _rates("ball-rod-lateral.jsonl", "whole_hand", "drop.lateral")}
+    logs = {hand: _rates(f"ball-{hand[:3]}-lateral.jsonl", "D_cm", "whole_hand", "drop.lateral")
+            for hand in ("pads", "rods")}
     rows = []
     for sigma in sorted({k[2] for k in logs["pads"]}):
         cells = [f"{sigma * 1000:g} mm" if sigma else "0"]
