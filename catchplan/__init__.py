@@ -10,11 +10,22 @@ __version__ = "0.1.0"
 
 
 def pin_numerics() -> str:
-    """Pin numpy's and OpenBLAS's kernels to the ones every x86-64 CPU runs, so that a seed
-    gives the committed records bit for bit on any machine (:mod:`catchplan._numerics`).
-    Call it before numpy is imported (first thing in a script or notebook); importing
-    catchplan does not do it. Returns what the process runs ("pinned", or why not); warns
-    once (a RuntimeWarning) where numpy came first."""
+    """Pin numpy's and OpenBLAS's kernels to the ones every x86-64 CPU runs.
+
+    A seed then gives the committed records bit for bit on any machine
+    (:mod:`catchplan._numerics`). Call it before numpy is imported (first thing in a
+    script or notebook); importing catchplan does not do it.
+
+    Returns
+    -------
+    str
+        What the process runs: ``"pinned"``, or why not.
+
+    Warns
+    -----
+    RuntimeWarning
+        Once, where numpy was imported first (its kernels are chosen at import).
+    """
     from . import _numerics
 
     got = _numerics.pin()

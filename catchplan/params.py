@@ -14,6 +14,7 @@ number instead of a ``{value, source, note}`` table.
 from __future__ import annotations
 
 import dataclasses
+import inspect
 import math
 import tomllib
 from dataclasses import dataclass, field
@@ -34,7 +35,25 @@ class ParamError(CatchplanError):
 
 @dataclass(frozen=True)
 class Spec:
-    """What one parameter key means: unit, valid range, and a one-line description."""
+    """What one parameter key means: unit, valid range, and a one-line description.
+
+    Parameters
+    ----------
+    key : str
+        ``group.name``, e.g. ``"contact.mu"``.
+    unit : str
+        SI unit (``"1"``: dimensionless).
+    description : str
+        One line.
+    low, high : float
+        The valid range's ends.
+    low_open, high_open : bool
+        Whether each end is excluded.
+    allow_inf : bool
+        Whether +inf is a value (``finger.effective_mass``: a rigid joint).
+    choices : tuple of float
+        The only values allowed (a switch), if any.
+    """
 
     key: str
     unit: str
@@ -47,6 +66,13 @@ class Spec:
     choices: tuple[float, ...] = ()  # the only values allowed (a switch), if any
 
     def range_text(self) -> str:
+        """The valid range as text.
+
+        Returns
+        -------
+        str
+            For example ``"(0, 0.5]"``, or ``"{0, 1}"`` for a switch.
+        """
         if self.choices:
             return "{" + ", ".join(_fmt(c) for c in self.choices) + "}"
         lo = "(" if self.low_open or math.isinf(self.low) else "["
@@ -54,7 +80,24 @@ class Spec:
         return f"{lo}{_fmt(self.low)}, {_fmt(self.high)}{hi}"
 
     def check(self, value: Any) -> float:
-        """Coerce ``value`` to float and check it against the range, or raise ParamError."""
+        """A value coerced to float and checked against the range.
+
+        Parameters
+        ----------
+        value : object
+            A number, or text that is one.
+
+        Returns
+        -------
+        float
+            The value.
+
+        Raises
+        ------
+        ParamError
+            Where it is not a number, NaN, infinite (unless allowed) or out of range; the
+            message names the key, the range and the unit.
+        """
         if isinstance(value, bool):
             raise ParamError(f"{self.key}={str(value).lower()} is not a number; valid range "
                              f"{self.range_text()} {self.unit}")
@@ -196,12 +239,24 @@ CONDITION_GROUPS = ("drop", "vision")
 
 
 def is_condition(key: str) -> bool:
-    """Whether ``key`` is a test condition (:data:`CONDITION_GROUPS`)."""
+    """Whether a key is a test condition (:data:`CONDITION_GROUPS`), not a set-up's.
+
+    Parameters
+    ----------
+    key : str
+        A parameter key.
+
+    Returns
+    -------
+    bool
+        True for ``drop.*`` and ``vision.*`` keys.
+    """
     return key.partition(".")[0] in CONDITION_GROUPS
 
 
 @dataclass(frozen=True)
 class Ball:
+    """The ball (paper sec. III)."""
     radius: float
     mass: float
     inertia_ratio: float
@@ -214,6 +269,7 @@ class Ball:
 
 @dataclass(frozen=True)
 class Drop:
+    """How the target is dropped: the height and the scatter of where it falls."""
     height: float
     scatter: float
     lateral: float
@@ -227,6 +283,7 @@ class Drop:
 
 @dataclass(frozen=True)
 class Finger:
+    """The paper's finger (eq 11): a point tip of infinite mass unless told."""
     l1: float
     l2: float
     base: float
@@ -239,6 +296,7 @@ class Finger:
 
 @dataclass(frozen=True)
 class Contact:
+    """The ball on the fingertip."""
     e: float
     mu: float
     duration: float
@@ -246,6 +304,7 @@ class Contact:
 
 @dataclass(frozen=True)
 class Cylinder:
+    """The cylinder (paper sec. IV) and its contact with a fingertip."""
     radius: float
     length: float
     mass: float
@@ -266,8 +325,9 @@ class Cylinder:
 
 @dataclass(frozen=True)
 class Hand:
-    """The hand: the analytic strike's F1-F2 interval, and what the simulated hand is
-    built from (``catchplan.validation.hand`` writes it as URDF)."""
+    """The hand: the analytic strike's F1-F2 interval, and what the simulated hand is built
+    from (``catchplan.validation.hand`` writes it as URDF and MJCF).
+    """
 
     finger_interval: float
     link_radius: float
@@ -297,6 +357,7 @@ class Hand:
 
 @dataclass(frozen=True)
 class Vision:
+    """The cameras' measurement: noise, latency and dropped frames."""
     noise_px: float
     latency_ms: float
     drop_rate: float
@@ -324,9 +385,31 @@ _GROUPS = {
 }
 
 
+def _document(group: str, cls: type) -> None:
+    """Give a group's class a numpydoc section of its fields, read from :data:`SPECS`
+    (their one source: unit, range and meaning)."""
+    lines = [inspect.cleandoc(cls.__doc__ or ""), "", "Parameters", "----------"]
+    for f in dataclasses.fields(cls):
+        s = SPECS[f"{group}.{f.name}"]
+        lines += [f"{f.name} : float", f"    {s.description} [{s.unit}]; valid {s.range_text()}."]
+    cls.__doc__ = "\n".join(lines)
+
+
+for _group, _cls in _GROUPS.items():
+    _document(_group, _cls)
+
+
 @dataclass(frozen=True)
 class Source:
-    """Where a value came from: one of :data:`SOURCES`, with a reason."""
+    """Where a value came from.
+
+    Parameters
+    ----------
+    kind : str
+        One of :data:`SOURCES` (``paper``, ``assumed``, ``set``, ...).
+    note : str
+        Why, in a line.
+    """
 
     kind: str
     note: str = ""
@@ -334,7 +417,18 @@ class Source:
 
 @dataclass(frozen=True)
 class Params:
-    """A complete, checked parameter set. Build with :func:`load`; change with :meth:`replace`."""
+    """A complete, checked parameter set. Build with :func:`load`; change with :meth:`replace`.
+
+    Parameters
+    ----------
+    ball, drop, finger, contact, cylinder, hand, vision, mujoco
+        The groups of :data:`SPECS`, each a frozen dataclass of floats in SI units
+        (:class:`Ball`, ...).
+    sources : mapping of str to Source
+        Where each key's value came from.
+    preset : str
+        The preset it was loaded from.
+    """
 
     ball: Ball
     drop: Drop
@@ -348,15 +442,53 @@ class Params:
     preset: str = ""
 
     def get(self, key: str) -> float:
+        """One value by its key.
+
+        Parameters
+        ----------
+        key : str
+            ``group.name``, e.g. ``"drop.height"``.
+
+        Returns
+        -------
+        float
+            In the key's SI unit.
+        """
         group, name = _split(key)
         return getattr(getattr(self, group), name)
 
     def as_dict(self) -> dict[str, float]:
-        """Flat ``{key: value}`` for every key in :data:`SPECS`."""
+        """Every value by its key.
+
+        Returns
+        -------
+        dict of str to float
+            ``{key: value}`` for every key in :data:`SPECS`, in their order.
+        """
         return {k: self.get(k) for k in SPECS}
 
     def replace(self, values: Mapping[str, Any], source: str = "set", note: str = "") -> Params:
-        """A copy with ``values`` (``{key: value}``) changed and checked."""
+        """A copy with some values changed and checked.
+
+        Parameters
+        ----------
+        values : mapping of str to object
+            ``{key: value}``.
+        source : str
+            The :class:`Source` kind the new values get.
+        note : str
+            Its note.
+
+        Returns
+        -------
+        Params
+            The new set (this one is unchanged).
+
+        Raises
+        ------
+        ParamError
+            An unknown key, a value out of range or a set that contradicts itself (one line).
+        """
         flat = self.as_dict()
         sources = dict(self.sources)
         values = fold(values, flat)
@@ -367,7 +499,13 @@ class Params:
         return _build(flat, sources, self.preset)
 
     def to_json(self) -> dict[str, float | str | None]:
-        """JSON-safe flat mapping (inf becomes the string "inf")."""
+        """The values as a JSON-safe flat mapping.
+
+        Returns
+        -------
+        dict of str to float or str
+            As :meth:`as_dict`, with infinity as the string ``"inf"``.
+        """
         return {k: (_fmt(v) if math.isinf(v) else v) for k, v in self.as_dict().items()}
 
 
@@ -386,9 +524,25 @@ FOLDED = {"mujoco.contact_ms": (("contact.duration", "cylinder.duration"),
 
 
 def fold(values: Mapping[str, Any], flat: Mapping[str, Any]) -> dict[str, Any]:
-    """``values`` (``{key: value}``) without the :data:`FOLDED` keys, each checked against
-    the set-up ``flat`` it is read with (``values`` over ``flat``); ParamError in one line
-    for one that says otherwise than its keys."""
+    """The given values without the :data:`FOLDED` keys, each checked against its set-up.
+
+    Parameters
+    ----------
+    values : mapping of str to object
+        ``{key: value}``, perhaps with keys the parameters no longer have.
+    flat : mapping of str to object
+        The set-up they are read with (``values`` over ``flat``).
+
+    Returns
+    -------
+    dict of str to object
+        ``values`` without the folded keys.
+
+    Raises
+    ------
+    ParamError
+        For a folded key whose value says otherwise than the keys it folded into (one line).
+    """
     out = {k: v for k, v in values.items() if k not in FOLDED}
     both = {**flat, **out}
     for key, (keys, rule) in FOLDED.items():
@@ -432,10 +586,30 @@ def _build(flat: Mapping[str, float], sources: Mapping[str, Source], preset: str
 
 
 def shell_inertia_ratio(mass: float, radius: float, density: float) -> float:
-    """I / (M R^2) of a hollow sphere of outer ``radius`` whose wall has ``density``.
+    r"""I / (M R^2) of a hollow sphere of outer ``radius`` whose wall has ``density``.
 
-    The wall thickness follows from the mass: M = rho 4/3 pi (R^3 - r_i^3). A shell
-    with I = 2/5 M (R^5 - r_i^5) / (R^3 - r_i^3) lies between 0.4 (solid) and 2/3 (thin).
+    The wall thickness follows from the mass: :math:`M = \rho \frac43 \pi (R^3 - r_i^3)`.
+    A shell with :math:`I = \frac25 M (R^5 - r_i^5) / (R^3 - r_i^3)` lies between 0.4
+    (solid) and 2/3 (thin).
+
+    Parameters
+    ----------
+    mass : float
+        The ball's mass M [kg].
+    radius : float
+        Its outer radius R [m].
+    density : float
+        The wall's density [kg/m^3].
+
+    Returns
+    -------
+    float
+        The inertia ratio k.
+
+    Raises
+    ------
+    ParamError
+        Where the mass is more than a solid sphere's.
     """
     solid = density * 4.0 / 3.0 * math.pi * radius**3
     if mass > solid:
@@ -504,14 +678,37 @@ def _inf(v: Any) -> Any:
 
 
 def condition_names() -> list[str]:
-    """The named condition sets (``presets/conditions/NAME.toml``; ``--conditions NAME``)."""
+    """The named condition sets (``presets/conditions/NAME.toml``; ``--conditions NAME``).
+
+    Returns
+    -------
+    list of str
+        Sorted names, e.g. ``["realistic"]``.
+    """
     folder = resources.files("catchplan.presets").joinpath("conditions")
     return sorted(p.name[:-5] for p in folder.iterdir() if p.name.endswith(".toml"))
 
 
 def read_conditions(name: str) -> tuple[dict[str, float], dict[str, Source]]:
-    """A named condition set's values and sources: only condition keys
-    (:data:`CONDITION_GROUPS`); :class:`ParamError` for an unknown name."""
+    """A named condition set's values and sources.
+
+    Parameters
+    ----------
+    name : str
+        One of :func:`condition_names`.
+
+    Returns
+    -------
+    values : dict of str to float
+        Condition keys only (:data:`CONDITION_GROUPS`).
+    sources : dict of str to Source
+        Where each came from.
+
+    Raises
+    ------
+    ParamError
+        An unknown name, or a set that holds a key that is no condition.
+    """
     names = condition_names()
     if name not in names:
         raise ParamError(f"unknown conditions {name!r}; available: {', '.join(names)}")
@@ -526,6 +723,13 @@ def read_conditions(name: str) -> tuple[dict[str, float], dict[str, Source]]:
 
 
 def preset_names() -> list[str]:
+    """The presets shipped (``catchplan/presets/NAME.toml``).
+
+    Returns
+    -------
+    list of str
+        Sorted names, e.g. ``["namiki2004"]``.
+    """
     return sorted(p.name[:-5] for p in resources.files("catchplan.presets").iterdir()
                   if p.name.endswith(".toml"))
 
@@ -535,8 +739,24 @@ CONFIG_MAX_BYTES = 1 << 20
 
 
 def read_config_text(path: Path) -> str:
-    """A config file's text: a regular file of at most :data:`CONFIG_MAX_BYTES`, UTF-8,
-    valid TOML (checked by the caller's parse), or :class:`ParamError` in one line."""
+    """A config file's text, checked before it is parsed.
+
+    Parameters
+    ----------
+    path : pathlib.Path
+        The file.
+
+    Returns
+    -------
+    str
+        Its text: a regular file of at most :data:`CONFIG_MAX_BYTES`, UTF-8, valid TOML.
+
+    Raises
+    ------
+    ParamError
+        Where it is missing, not a regular file, unreadable, too large, not UTF-8 or not TOML
+        (one line).
+    """
     name = repr(str(path))
     try:
         if not path.exists():
@@ -562,11 +782,36 @@ def read_config_text(path: Path) -> str:
 
 def load(preset: str = "namiki2004", config: str | Path | None = None,
          overrides: Mapping[str, Any] | None = None, conditions: str | None = None) -> Params:
-    """Load a preset, then a named condition set over it (:func:`read_conditions`), then a
-    config file, then ``overrides`` (``{key: value}``).
+    """A parameter set: a preset, then a condition set, a config file and overrides over it.
 
-    Raises :class:`ParamError` with a one-line message for an unknown preset, a missing or
-    malformed file, an unknown key or a value out of range.
+    Parameters
+    ----------
+    preset : str
+        One of :func:`preset_names`.
+    config : str or pathlib.Path, optional
+        A TOML file of ``[group] name = value`` (or ``{ value = ..., source = ..., note =
+        ... }``) entries.
+    overrides : mapping of str to object, optional
+        ``{key: value}`` applied last (``--set``).
+    conditions : str, optional
+        A named condition set (:func:`read_conditions`), applied after the preset.
+
+    Returns
+    -------
+    Params
+        The checked set.
+
+    Raises
+    ------
+    ParamError
+        An unknown preset, a missing or malformed file, an unknown key or a value out of
+        range (one line).
+
+    Examples
+    --------
+    >>> from catchplan.params import load
+    >>> load(overrides={"contact.mu": 0.1}).contact.mu
+    0.1
     """
     names = preset_names()
     if preset not in names:
@@ -590,7 +835,25 @@ def load(preset: str = "namiki2004", config: str | Path | None = None,
 
 
 def parse_assignment(text: str) -> tuple[str, float]:
-    """Parse ``KEY=VALUE`` (as given to ``--set``) into a checked ``(key, value)``."""
+    """``KEY=VALUE``, as given to ``--set``, parsed and checked.
+
+    Parameters
+    ----------
+    text : str
+        For example ``"contact.mu=0.1"``.
+
+    Returns
+    -------
+    key : str
+        The key.
+    value : float
+        The checked value (``inf`` spelt out is infinity).
+
+    Raises
+    ------
+    ParamError
+        No ``=``, an unknown key or a value out of range (one line).
+    """
     key, sep, value = text.partition("=")
     key = key.strip()
     if not sep:
@@ -605,7 +868,18 @@ def parse_assignment(text: str) -> tuple[str, float]:
 
 
 def to_toml(p: Params) -> str:
-    """A config file for ``p`` that :func:`load` reads back to the same values."""
+    """A config file for a parameter set that :func:`load` reads back to the same values.
+
+    Parameters
+    ----------
+    p : Params
+        The set.
+
+    Returns
+    -------
+    str
+        TOML text: every key with its value, source and note, and its unit as a comment.
+    """
     lines = [f"# catchplan parameters (preset {p.preset}); SI units", ""]
     group = None
     for key, spec in SPECS.items():

@@ -40,7 +40,25 @@ class Registry(Generic[T]):
         self._items: dict[str, T] = {}
 
     def register(self, item: T, name: str | None = None) -> T:
-        """Add ``item`` under ``name`` (default: ``item.name``); returns it."""
+        """Add an entry.
+
+        Parameters
+        ----------
+        item : T
+            The entry.
+        name : str, optional
+            Its name (default ``item.name``).
+
+        Returns
+        -------
+        T
+            ``item``, so that ``X = REGISTRY.register(X(...))`` reads as one line.
+
+        Raises
+        ------
+        ValueError
+            Where the name is already registered.
+        """
         key = name or getattr(item, "name")  # noqa: B009 (T is any named thing)
         if key in self._items:
             raise ValueError(f"{self.kind} {key!r} is already registered")
@@ -48,12 +66,41 @@ class Registry(Generic[T]):
         return item
 
     def unregister(self, name: str) -> T:
-        """Remove and return the entry ``name``."""
+        """Remove an entry.
+
+        Parameters
+        ----------
+        name : str
+            The entry's name.
+
+        Returns
+        -------
+        T
+            The entry removed.
+
+        Raises
+        ------
+        KeyError
+            Where there is none by that name.
+        """
         return self._items.pop(name)
 
     @contextmanager
     def registered(self, item: T, name: str | None = None) -> Iterator[T]:
-        """``item`` registered for the duration of a ``with`` block (tests, plug-ins)."""
+        """An entry registered for the duration of a ``with`` block (tests, plug-ins).
+
+        Parameters
+        ----------
+        item : T
+            The entry.
+        name : str, optional
+            Its name (default ``item.name``).
+
+        Yields
+        ------
+        T
+            ``item``; it is unregistered when the block ends, however it ends.
+        """
         key = name or getattr(item, "name")  # noqa: B009 (T is any named thing)
         self.register(item, key)
         try:
@@ -62,7 +109,23 @@ class Registry(Generic[T]):
             self.unregister(key)
 
     def get(self, name: str) -> T:
-        """The entry ``name``, or :class:`UnknownName` listing the registered ones."""
+        """The entry of a name.
+
+        Parameters
+        ----------
+        name : str
+            A registered name.
+
+        Returns
+        -------
+        T
+            The entry.
+
+        Raises
+        ------
+        UnknownName
+            Where there is none, listing the registered names (one line, for the command line).
+        """
         try:
             return self._items[name]
         except KeyError:
@@ -70,10 +133,23 @@ class Registry(Generic[T]):
                 f"unknown {self.kind} {name!r}; available: {', '.join(self._items)}") from None
 
     def names(self) -> list[str]:
+        """The registered names.
+
+        Returns
+        -------
+        list of str
+            In registration order.
+        """
         return list(self._items)
 
     def items(self) -> list[tuple[str, T]]:
-        """(name, entry) pairs in registration order."""
+        """The registered entries with their names.
+
+        Returns
+        -------
+        list of (str, T)
+            (name, entry) pairs in registration order.
+        """
         return list(self._items.items())
 
     def __iter__(self) -> Iterator[T]:

@@ -23,7 +23,15 @@ from .tables import Table
 
 @dataclass(frozen=True)
 class Range:
-    """An interval of valid values, open or closed at each end."""
+    """An interval of valid values, open or closed at each end.
+
+    Parameters
+    ----------
+    low, high : float
+        The ends (default the whole real line).
+    low_open, high_open : bool
+        Whether each end is excluded.
+    """
 
     low: float = -math.inf
     high: float = math.inf
@@ -66,24 +74,51 @@ class Axis:
 
     @property
     def name(self) -> str:
+        """The key without its unit (str): ``D``, ``theta``."""
         return self.key.rsplit("_", 1)[0]
 
     @property
     def label(self) -> str:
+        """The name with its unit in brackets (str): ``D [cm]``."""
         return f"{self.name} [{self.unit}]"
 
     def to_si(self, value: float) -> float:
-        """A command-line value in SI (cm / 100, degrees as math.radians does)."""
+        """A command-line value in SI.
+
+        Parameters
+        ----------
+        value : float
+            In the axis's unit (cm or deg).
+
+        Returns
+        -------
+        float
+            In m (cm / 100) or rad.
+        """
         return math.radians(value) if self.unit == "deg" else value / 100.0
 
     def from_si(self, value: float) -> float:
+        """An SI value in the axis's unit, the inverse of :meth:`to_si`.
+
+        Parameters
+        ----------
+        value : float
+            In m or rad.
+
+        Returns
+        -------
+        float
+            In cm or deg.
+        """
         return math.degrees(value) if self.unit == "deg" else value * 100.0
 
 
 @dataclass(frozen=True)
 class Target:
-    """One kind of catch, as the analytic core knows it; its simulator side is the
-    :class:`catchplan.validation.targets.base.SimTarget` of the same name.
+    """One kind of catch, as the analytic core knows it.
+
+    Its simulator side is the :class:`catchplan.validation.targets.base.SimTarget` of the
+    same name.
 
     Parameters
     ----------
@@ -92,14 +127,21 @@ class Target:
     axis : Axis
         The quantity its tables, validations and sweeps run over.
     models : Registry
-        Its impact models; ``default_model`` the one every command uses unless told.
+        Its impact models.
+    default_model : str
+        The one every command uses unless told.
     table : callable
         ``table(values, p, model, **options) -> Table``: the design table at axis values in
         SI (None: the default), with the options named in ``table_options`` (the ball's
         ``alphas``).
     table_columns : callable
-        ``table_columns(models) -> tuple of str``: the text table's columns;
-        ``table_digits`` and ``table_default_digits`` their precision.
+        ``table_columns(models) -> tuple of str``: the text table's columns.
+    table_digits : dict of str to int
+        Digits of named columns in the text table.
+    table_default_digits : int
+        Digits of its other columns.
+    table_options : tuple of str
+        The options ``table`` takes beyond the axis values.
     table_header : str
         The text table's first line.
     sensitivity : bool
@@ -120,7 +162,23 @@ class Target:
     sensitivity: bool = False  # whether dq1d/dp is derived (``table --sensitivity``)
 
     def model(self, name: str | None) -> str:
-        """``name`` if it is one of this target's models (its default for None)."""
+        """A model name checked against this target's models.
+
+        Parameters
+        ----------
+        name : str or None
+            A model name; None: the target's default.
+
+        Returns
+        -------
+        str
+            The name.
+
+        Raises
+        ------
+        CatchplanError
+            Where it is not this target's model, saying whose it is (one line).
+        """
         name = self.default_model if name is None else name
         if name not in self.models:
             others = [t.name for t in TARGETS if t is not self and name in t.models]

@@ -153,6 +153,7 @@ def phase_height(p: Params, engine: str, phase: float, substeps: int | None = No
     :math:`h + \phi \sqrt{2 g h}\, \Delta t` (the drop starts at rest).
 
     >>> from catchplan.params import load
+    >>> from catchplan.validation.engines import DEFAULT_ENGINE
     >>> round((phase_height(load(), DEFAULT_ENGINE, 0.5) - 1.0) * 1e6, 1)  # um, at 62.5 us a step
     138.4
     """

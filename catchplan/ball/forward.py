@@ -31,17 +31,43 @@ TWO_PI = 2.0 * math.pi
 
 
 def wrap(a):
-    """Angles wrapped into (-pi, pi]."""
+    r"""Wrap angles into :math:`(-\pi, \pi]`.
+
+    Parameters
+    ----------
+    a : array_like
+        Angles [rad], any shape.
+
+    Returns
+    -------
+    numpy.ndarray
+        The same angles modulo :math:`2\pi`, in :math:`(-\pi, \pi]`, shape of ``a``.
+    """
     return math.pi - np.mod(math.pi - np.asarray(a, dtype=float), TWO_PI)
 
 
 def model_args(p: Params, **arrays) -> dict[str, Any]:
-    """Numeric arguments of the generated functions (after q1 and D) from ``p``.
+    """The numeric arguments of the generated model functions (after q1 and D), from ``p``.
 
-    Keyword ``arrays`` replace single entries by arrays (keys as in the generated
-    ``ARGS``: ``l1``, ``l2``, ``base``, ``tip_radius``, ``R``, ``V``, ``speed``, ``e``, ``mu``,
-    ``M``, ``k``, ``inv_m``, then the hand's :data:`catchplan.finger.HAND_ARGS`), for sweeps
-    over a parameter.
+    Parameters
+    ----------
+    p : Params
+        The parameter set.
+    **arrays
+        Replacements of single entries by arrays, for sweeps over a parameter. Keys as in
+        the generated ``ARGS``: ``l1``, ``l2``, ``base``, ``tip_radius``, ``R``, ``V``,
+        ``speed``, ``e``, ``mu``, ``M``, ``k``, ``inv_m``, then the hand's
+        :data:`catchplan.finger.HAND_ARGS` and ``duration``, ``torque_limit``, ``servo_hz``.
+
+    Returns
+    -------
+    dict of str to float or numpy.ndarray
+        The arguments in the order of :data:`catchplan.ball.ARGS` (SI units).
+
+    Raises
+    ------
+    KeyError
+        A key of ``arrays`` that is no model argument.
     """
     f, b = p.finger, p.ball
     args = {
@@ -62,10 +88,44 @@ def model_args(p: Params, **arrays) -> dict[str, Any]:
 
 @dataclass(frozen=True)
 class KnockState:
-    """Everything about a knock, as arrays broadcast over (q1, D). SI units, radians.
+    r"""Everything about a knock, as arrays broadcast over (q1, D). SI units, radians.
 
-    Positions are in the ball frame of docs/design.md (X toward the hand centre, Y up, root
-    joint of the knocking finger at X = -base). ``alpha`` is NaN where ``valid`` is False.
+    Positions are in the ball frame of docs/design.md (X toward the hand centre, Y up, the
+    knocking finger's root joint at X = -base). Every array has the broadcast shape of
+    ``q1`` and ``D``.
+
+    Parameters
+    ----------
+    model : str
+        The impact model that gave the knock.
+    q1, D : numpy.ndarray
+        Root-joint angle at contact [rad] and drop offset [m].
+    tip_x, tip_y : numpy.ndarray
+        The fingertip's centre at contact (eq 11) [m].
+    ball_y : numpy.ndarray
+        Height of the ball's centre at contact [m].
+    theta : numpy.ndarray
+        Contact angle of eq 10 [rad]: the normal from the tip to the ball, from +Y.
+    v_x, v_y : numpy.ndarray
+        The tip's velocity at contact [m/s].
+    u_out_x, u_out_y : numpy.ndarray
+        The ball's velocity after the knock [m/s].
+    impulse_n, impulse_t : numpy.ndarray
+        Normal and tangential impulse on the ball [N s].
+    spin : numpy.ndarray
+        The ball's angular velocity after the knock [rad/s].
+    stick : numpy.ndarray of bool
+        Whether the contact ends sticking (no slip at separation).
+    alpha : numpy.ndarray
+        U_alpha of eq 12 in :math:`(-\pi, \pi]` [rad]; NaN where ``valid`` is False.
+    valid : numpy.ndarray of bool
+        Where the knock is a valid tip contact (the ball meets the tip sphere, approaching,
+        clear of the links).
+    approach_speed : numpy.ndarray
+        Normal approach speed of tip and ball at contact [m/s].
+    model_alpha : numpy.ndarray
+        U_alpha as the model gives it, before wrapping and at invalid points too: the value
+        eq 13's root finder solves on (:func:`catchplan.ball.solve`).
     """
 
     model: str
@@ -92,14 +152,27 @@ class KnockState:
 
     @property
     def tip_speed(self) -> np.ndarray:
+        """The tip's speed at contact, :math:`|v|` [m/s] (array)."""
         return np.hypot(self.v_x, self.v_y)
 
     @property
     def u_out_speed(self) -> np.ndarray:
+        """The ball's speed after the knock, :math:`|u_{out}|` [m/s] (array)."""
         return np.hypot(self.u_out_x, self.u_out_y)
 
     def contact_point(self, tip_radius: float) -> tuple[np.ndarray, np.ndarray]:
-        """Where the ball touches the tip sphere: the tip point plus r n."""
+        """Where the ball touches the tip sphere: the tip point plus r n.
+
+        Parameters
+        ----------
+        tip_radius : float
+            The tip sphere's radius r [m].
+
+        Returns
+        -------
+        x, y : numpy.ndarray
+            The contact point's coordinates [m], broadcast shape.
+        """
         return (self.tip_x + tip_radius * np.sin(self.theta),
                 self.tip_y + tip_radius * np.cos(self.theta))
 
@@ -144,7 +217,14 @@ def _validity(q1, D, d: dict, args: dict) -> np.ndarray:
 
 
 def tip_state_models() -> list[str]:
-    """The registered ball models that take the tip joint's state (:class:`TipStateModel`)."""
+    """The registered ball models that take the tip joint's state.
+
+    Returns
+    -------
+    list of str
+        Names in :data:`catchplan.ball.BALL_MODELS` whose model is a
+        :class:`~catchplan.ball.models.TipStateModel`.
+    """
     return [n for n in BALL_MODELS.names() if isinstance(BALL_MODELS.get(n), TipStateModel)]
 
 
@@ -159,13 +239,18 @@ def knock(q1, D, p: Params, model: str = DEFAULT_BALL_MODEL, tip=None, **arrays)
     p : Params
         Parameter set.
     model : str
-        Name of a registered impact model (``coulomb``, ``paper``).
+        Name of a registered impact model (:data:`catchplan.ball.BALL_MODELS`).
     tip : (array_like, array_like), optional
         The tip joint's angle q2 [rad] and speed [rad/s] at the contact, for a model that
         takes them (:func:`tip_state_models`; the finger as the simulator had it). None:
         eq 11's q2 = 90 deg at rest, as every model is designed with.
     **arrays
         Per-element replacements of model arguments; see :func:`model_args`.
+
+    Returns
+    -------
+    KnockState
+        The knock's geometry, velocities, impulses and U_alpha, broadcast over q1 and D.
     """
     q1 = np.asarray(q1, dtype=float)
     D = np.asarray(D, dtype=float)
@@ -185,8 +270,25 @@ def knock(q1, D, p: Params, model: str = DEFAULT_BALL_MODEL, tip=None, **arrays)
 
 
 def valid(q1, D, p: Params, model: str = DEFAULT_BALL_MODEL) -> np.ndarray:
-    """Where the knock at (``q1``, ``D``) is a valid tip contact: ``knock(...).valid``
-    without the rest of the knock (the bisection of eq 13's branch edges asks only this)."""
+    """Where the knock at (``q1``, ``D``) is a valid tip contact.
+
+    It is ``knock(...).valid`` without the rest of the knock (the bisection of eq 13's
+    branch edges asks only this).
+
+    Parameters
+    ----------
+    q1, D : array_like
+        Root-joint angle at contact [rad] and drop offset [m]; they broadcast.
+    p : Params
+        The parameter set.
+    model : str
+        A registered ball impact model.
+
+    Returns
+    -------
+    numpy.ndarray of bool
+        The broadcast shape of ``q1`` and ``D``.
+    """
     q1 = np.asarray(q1, dtype=float)
     D = np.asarray(D, dtype=float)
     args = model_args(p)

@@ -32,10 +32,20 @@ GRID_STEP = math.radians(0.1)
 
 @dataclass(frozen=True)
 class Branch:
-    """One run of root angles with valid contact at a fixed D, and alpha along it.
+    r"""One run of root angles with valid contact at a fixed D, and U_alpha along it.
 
-    ``alpha`` is unwrapped along the run (continuous), so it may leave (-pi, pi].
-    The run's ends are refined to the edge of validity (to ~1e-12 rad).
+    The run's ends are refined to the edge of validity (to about 1e-12 rad).
+
+    Parameters
+    ----------
+    q1 : numpy.ndarray
+        Root angles along the run [rad], shape (k,), ascending.
+    alpha : numpy.ndarray
+        U_alpha at ``q1`` [rad], shape (k,), unwrapped along the run (continuous), so it
+        may leave :math:`(-\pi, \pi]`.
+    model_alpha : numpy.ndarray or None
+        U_alpha at ``q1`` as the model gives it (:attr:`KnockState.model_alpha`): a
+        bracket's ends need not be evaluated again when it is solved.
     """
 
     q1: np.ndarray
@@ -46,6 +56,7 @@ class Branch:
 
     @property
     def alpha_range(self) -> tuple[float, float]:
+        """The lowest and highest U_alpha on the run [rad], as (float, float)."""
         return float(np.min(self.alpha)), float(np.max(self.alpha))
 
 
@@ -94,9 +105,27 @@ BRANCH_CACHE_SIZE = 4096
 
 def branches_many(Ds, p: Params, model: str = DEFAULT_BALL_MODEL,
                   step: float = GRID_STEP) -> list[tuple[Branch, ...]]:
-    """:func:`branches` at each of ``Ds`` [m], those not yet known found together: one
-    grid of validity over (q1, D) and every edge of every D bisected at once (elementwise,
-    so each D's branches are the same as found alone)."""
+    """:func:`branches` at each of several D, those not yet known found together.
+
+    One grid of validity over (q1, D), and every edge of every D bisected at once
+    (elementwise, so each D's branches are the same as found alone).
+
+    Parameters
+    ----------
+    Ds : sequence of float
+        Drop offsets [m], shape (n,).
+    p : Params
+        The parameter set.
+    model : str
+        A registered ball impact model.
+    step : float
+        The grid step in q1 [rad].
+
+    Returns
+    -------
+    list of tuple of Branch
+        One tuple per D, in the order of ``Ds``.
+    """
     # the model object is in the key: a name registered anew is another model (held, so
     # that its id is not reused by a later one while the entry lives)
     impl = _Same(BALL_MODELS.get(model))
@@ -265,7 +294,27 @@ def _targets(alpha_d: float, lo: float, hi: float) -> list[float]:
 
 def brackets(alpha_d: float, D: float, p: Params, model: str = DEFAULT_BALL_MODEL,
              brs: list[Branch] | None = None) -> list[tuple[float, float]]:
-    """Every grid interval [q_lo, q_hi] in which f(q1) - alpha_d changes sign, in q1 order."""
+    r"""Every grid interval of q1 in which :math:`f(q_1, D) - \alpha_d` changes sign.
+
+    Parameters
+    ----------
+    alpha_d : float
+        The wanted direction [rad].
+    D : float
+        The drop offset [m].
+    p : Params
+        The parameter set.
+    model : str
+        A registered ball impact model.
+    brs : list of Branch, optional
+        The branches at D, if already known (default: :func:`branches`).
+
+    Returns
+    -------
+    list of (float, float)
+        The brackets (q_lo, q_hi) [rad], in q1 order; a grid point that is a root itself
+        is a bracket of zero width.
+    """
     return list(_brackets(alpha_d, brs if brs is not None else branches(D, p, model)))
 
 
@@ -293,11 +342,27 @@ def chandrupatla(g, a, b, xtol: float = 1e-14, ftol: float = 1e-13, maxiter: int
                  fa=None, fb=None):
     """Vectorized bracketed root of ``g(x, idx)`` (Chandrupatla 1997), one per element.
 
-    ``g(x, idx)`` evaluates the function at ``x`` for the elements ``idx``; only elements
-    not yet converged are evaluated. ``a``, ``b`` bracket each root (signs differ or one
-    is zero); ``fa``, ``fb``, if given, are g there already known (NaN where not: those are
-    evaluated). Inverse quadratic steps where safe, bisection otherwise; stops where the
+    Inverse quadratic steps where safe, bisection otherwise; an element stops where its
     bracket is below ``xtol + 2 eps |x|`` or ``|g| < ftol``.
+
+    Parameters
+    ----------
+    g : callable
+        ``g(x, idx)`` evaluates the function at ``x`` for the elements ``idx``; only
+        elements not yet converged are evaluated.
+    a, b : numpy.ndarray
+        The brackets, shape (n,): the signs of g differ at the two ends, or one is zero.
+    xtol, ftol : float
+        Tolerances on x and on g.
+    maxiter : int
+        The most iterations.
+    fa, fb : numpy.ndarray, optional
+        g at ``a`` and ``b`` where already known (NaN where not: those are evaluated).
+
+    Returns
+    -------
+    numpy.ndarray
+        The roots, shape (n,).
     """
     a = np.array(a, dtype=float, copy=True).ravel()
     b = np.array(b, dtype=float, copy=True).ravel()
@@ -352,12 +417,31 @@ def _ends(g, x: np.ndarray, known) -> np.ndarray:
 
 def solve(alpha_d, D, q_lo, q_hi, p: Params, model: str = DEFAULT_BALL_MODEL,
           alpha_lo=None, alpha_hi=None, **arrays):
-    """Vectorized root of f(q1, D) = alpha_d inside brackets [q_lo, q_hi] (Chandrupatla).
+    r"""Vectorized root of :math:`f(q_1, D) = \alpha_d` inside brackets (Chandrupatla).
 
-    All inputs broadcast. ``alpha_lo``, ``alpha_hi``: the model's U_alpha at the brackets'
-    ends where known (:attr:`Branch.model_alpha` at these parameters and ``arrays``; NaN
-    where not), which are then not evaluated again. Tolerances: 1e-14 rad on q1 and 1e-13
-    rad on alpha, so that f(solve(...)) equals alpha_d to well within 1e-9 rad.
+    Tolerances: 1e-14 rad on q1 and 1e-13 rad on alpha, so that f(solve(...)) equals
+    alpha_d to well within 1e-9 rad.
+
+    Parameters
+    ----------
+    alpha_d, D, q_lo, q_hi : array_like
+        The wanted direction [rad], the drop offset [m] and each root's bracket [rad]; they
+        broadcast.
+    p : Params
+        The parameter set.
+    model : str
+        A registered ball impact model.
+    alpha_lo, alpha_hi : array_like, optional
+        The model's U_alpha at the brackets' ends where known (:attr:`Branch.model_alpha`
+        at these parameters and ``arrays``; NaN where not), which are then not evaluated
+        again.
+    **arrays
+        Per-element model arguments, as :func:`model_args` takes them.
+
+    Returns
+    -------
+    numpy.ndarray
+        q1 [rad], the broadcast shape.
     """
     alpha_d, D, q_lo, q_hi = np.broadcast_arrays(*(np.asarray(x, dtype=float)
                                                    for x in (alpha_d, D, q_lo, q_hi)))
@@ -392,9 +476,19 @@ def solve(alpha_d, D, q_lo, q_hi, p: Params, model: str = DEFAULT_BALL_MODEL,
 class Inverse:
     """q1d for one (D, alpha_d): the reported root, every root, and what is reachable.
 
-    ``q1d`` is the lowest root (the finger leaning farthest out, the first the closing
-    finger passes); ``roots`` lists all, ascending. ``alpha_ranges`` are the reachable
-    U_alpha intervals at this D [rad].
+    Parameters
+    ----------
+    D : float
+        The drop offset [m].
+    alpha_d : float
+        The wanted direction [rad].
+    q1d : float
+        The lowest root [rad] (the finger leaning farthest out, the first the closing finger
+        passes); NaN where unreachable.
+    roots : tuple of float
+        Every root in the joint range [rad], ascending.
+    alpha_ranges : tuple of (float, float)
+        The reachable U_alpha intervals at this D [rad].
     """
 
     D: float
@@ -405,6 +499,7 @@ class Inverse:
 
     @property
     def reachable(self) -> bool:
+        """Whether some root angle gives alpha_d (bool)."""
         return bool(self.roots)
 
 
@@ -434,7 +529,7 @@ def q1d(alpha_d: float, D: float, p: Params, model: str = DEFAULT_BALL_MODEL) ->
     >>> import math
     >>> from catchplan import ball, params
     >>> round(math.degrees(ball.q1d(0.0, 0.04, params.load(), "paper").q1d), 1)
-    -37.4
+    -40.5
     """
     return q1d_cells([(alpha_d, D)], p, model)[0]
 
@@ -547,13 +642,27 @@ def reachable_D(p: Params, model: str = DEFAULT_BALL_MODEL,
 
 
 def require_D(D: float, p: Params, model: str = DEFAULT_BALL_MODEL) -> list[Branch]:
-    """The branches at D (:func:`branches`).
+    """The branches at D (:func:`branches`), refusing a D the finger cannot reach.
+
+    Parameters
+    ----------
+    D : float
+        The drop offset [m].
+    p : Params
+        The parameter set.
+    model : str
+        A registered ball impact model.
+
+    Returns
+    -------
+    list of Branch
+        As :func:`branches`, never empty.
 
     Raises
     ------
     Unreachable
-        Where there is none, naming the reachable range of D (one line, for the command
-        line).
+        Where there is no branch, naming the reachable range of D (one line, for the
+        command line).
     """
     brs = branches(D, p, model)
     if not brs:
@@ -566,5 +675,16 @@ def require_D(D: float, p: Params, model: str = DEFAULT_BALL_MODEL) -> list[Bran
 
 
 def describe_ranges(ranges) -> str:
-    """Reachable alpha intervals as text in degrees."""
+    """Reachable alpha intervals as text in degrees.
+
+    Parameters
+    ----------
+    ranges : sequence of (float, float)
+        Intervals [rad], as :func:`alpha_ranges` gives them.
+
+    Returns
+    -------
+    str
+        For example ``"[-40.2, 31.5] deg"``, intervals joined by commas.
+    """
     return ", ".join(f"[{math.degrees(a):.1f}, {math.degrees(b):.1f}] deg" for a, b in ranges)

@@ -59,13 +59,18 @@ SENSITIVITY_OUTPUTS: tuple[str, ...] = _gsens.OUTPUTS["sens_paper"]
 
 @runtime_checkable
 class BallImpactModel(Protocol):
-    """What a ball impact model provides (see the module docstring)."""
+    """What a ball impact model provides (see the module docstring).
+
+    A model is any object with these members; register it in :data:`BALL_MODELS`.
+    """
 
     @property
-    def name(self) -> str: ...
+    def name(self) -> str:
+        """The model's registered name (str), e.g. ``"routh"``."""
 
     @property
-    def description(self) -> str: ...
+    def description(self) -> str:
+        """One line on what the model assumes (str), as ``catchplan models`` lists it."""
 
     @property
     def has_stick(self) -> bool:
@@ -73,30 +78,91 @@ class BallImpactModel(Protocol):
         ...
 
     def knock(self, *args: Any) -> Sequence[Any]:
-        """The knock's outputs :data:`OUTPUTS` for arguments :data:`ARGS`."""
+        """The knock's outputs.
+
+        Parameters
+        ----------
+        *args : array_like
+            The model's arguments in the order of :data:`ARGS` (q1 [rad], D [m], then
+            :func:`catchplan.ball.model_args`'s values); they broadcast.
+
+        Returns
+        -------
+        sequence of numpy.ndarray
+            The outputs :data:`OUTPUTS` in order (tip, contact angle of eq 10, velocities,
+            impulses, spin, stick flag, U_alpha of eq 12), broadcast over the arguments.
+        """
         ...
 
     def sensitivity(self, *args: Any) -> Sequence[Any] | None:
-        """dU_alpha/dp (:data:`SENSITIVITY_OUTPUTS`) for arguments :data:`ARGS`, or None."""
+        """The sensitivity of U_alpha to the parameters.
+
+        Parameters
+        ----------
+        *args : array_like
+            The model's arguments in the order of :data:`ARGS` (q1 [rad], D [m], then
+            :func:`catchplan.ball.model_args`'s values); they broadcast.
+
+        Returns
+        -------
+        sequence of numpy.ndarray or None
+            dU_alpha/dp for :data:`SENSITIVITY_OUTPUTS`, in order; None where the model has
+            none.
+        """
         ...
 
 
 @runtime_checkable
 class TipStateModel(Protocol):
-    """A ball model that can meet the finger as it was, not as the design assumes it:
-    the tip joint at any angle and turning (the design's q2 = 90 deg at rest is eq 11's;
+    """A ball model that can meet the finger as it was, not as the design assumes it.
+
+    The tip joint at any angle and turning: the design's q2 = 90 deg at rest is eq 11's;
     the simulated servo holds it there only to a fraction of a degree, and the knock's
-    direction feels it, docs/results.md)."""
+    direction feels it (docs/results.md).
+    """
 
     def knock_tip(self, q2: Any, q2_rate: Any, *args: Any) -> Sequence[Any]:
-        """:data:`OUTPUTS` with the tip joint at ``q2`` [rad] turning at ``q2_rate``
-        [rad/s], for arguments :data:`ARGS`."""
+        """The knock with the tip joint at ``q2`` turning at ``q2_rate``.
+
+        Parameters
+        ----------
+        q2 : array_like
+            The tip joint's angle at contact [rad].
+        q2_rate : array_like
+            Its speed [rad/s].
+        *args : array_like
+            The model's arguments in the order of :data:`ARGS` (q1 [rad], D [m], then
+            :func:`catchplan.ball.model_args`'s values); they broadcast.
+
+        Returns
+        -------
+        sequence of numpy.ndarray
+            The outputs :data:`OUTPUTS`, in order.
+        """
         ...
 
 
 @dataclass(frozen=True)
 class GeneratedBallModel:
-    """A ball model made of plain functions (the generated ones, or a user's)."""
+    """A ball model made of plain functions (the generated ones, or a user's).
+
+    Parameters
+    ----------
+    name : str
+        The registered name.
+    description : str
+        One line on what it assumes.
+    knock_fn : callable
+        ``knock_fn(*GENERATED_ARGS)`` returning :data:`OUTPUTS`.
+    sensitivity_fn : callable, optional
+        ``sensitivity_fn(*GENERATED_ARGS)`` returning :data:`SENSITIVITY_OUTPUTS`; None: no
+        sensitivity.
+    has_stick : bool
+        Whether the model tells sticking from slipping.
+    contact_fn : callable, optional
+        The contact alone (see :attr:`NumericBallModel.contact_fn`), where ``knock_fn``'s
+        contact is that function's to the bit; None: ``knock_fn`` tells the contact.
+    """
 
     name: str
     description: str
@@ -110,9 +176,11 @@ class GeneratedBallModel:
     contact_fn: Callable[..., Sequence[Any]] | None = None
 
     def knock(self, *args: Any) -> Sequence[Any]:
+        """:meth:`BallImpactModel.knock`: ``knock_fn`` on the first :data:`GENERATED_ARGS`."""
         return self.knock_fn(*args[:len(GENERATED_ARGS)])
 
     def sensitivity(self, *args: Any) -> Sequence[Any] | None:
+        """:meth:`BallImpactModel.sensitivity`: ``sensitivity_fn``, or None without one."""
         if self.sensitivity_fn is None:
             return None
         return self.sensitivity_fn(*args[:len(GENERATED_ARGS)])
@@ -178,6 +246,15 @@ class MobilityBallModel(NumericBallModel):
     contact point (:func:`catchplan.finger.knock_mobility`, from ``hand.*``), so normal
     and tangent couple, and the slip may stop, stick or reverse. ``finger.effective_mass``
     (``inv_m``) is not read: the finger's mass is its chain's.
+
+    Parameters
+    ----------
+    name : str
+        The registered name (``routh``, ``stronge``).
+    description : str
+        One line on what it assumes.
+    law : str
+        The restitution law, one of :data:`catchplan.impulse.LAWS`.
     """
 
     name: str
@@ -185,6 +262,7 @@ class MobilityBallModel(NumericBallModel):
     law: str  # one of catchplan.impulse.LAWS
 
     def knock(self, *args: Any) -> Sequence[Any]:
+        """:meth:`BallImpactModel.knock` with the tip joint at eq 11's q2 = 90 deg, at rest."""
         a = dict(zip(ARGS, args))
         g = dict(zip(CONTACT_OUTPUTS, _gball.knock_contact(*args[:len(GENERATED_ARGS)])))
         th = np.asarray(g["theta"], dtype=float)
@@ -195,9 +273,26 @@ class MobilityBallModel(NumericBallModel):
         return self._impact(a, g, u_t, v_ct)
 
     def knock_tip(self, q2, q2_rate, *args: Any) -> Sequence[Any]:
-        """The knock's outputs with the tip joint at ``q2`` [rad] turning at ``q2_rate``
-        [rad/s] (:class:`TipStateModel`): the geometry and velocities of
-        :func:`catchplan.derive.ball.tip_geometry`, W of the chain at that posture."""
+        """The knock with the tip joint at ``q2`` turning at ``q2_rate`` (:class:`TipStateModel`).
+
+        The geometry and velocities are :func:`catchplan.derive.ball.tip_geometry`'s, W the
+        chain's at that posture.
+
+        Parameters
+        ----------
+        q2 : array_like
+            The tip joint's angle at contact [rad].
+        q2_rate : array_like
+            Its speed [rad/s].
+        *args : array_like
+            The model's arguments in the order of :data:`ARGS` (q1 [rad], D [m], then
+            :func:`catchplan.ball.model_args`'s values); they broadcast.
+
+        Returns
+        -------
+        sequence of numpy.ndarray
+            The outputs :data:`OUTPUTS`, in order.
+        """
         a = dict(zip(ARGS, args), q2=q2, q2_rate=q2_rate)
         geo = dict(zip(_gtip.OUTPUTS["tip_geometry"],
                        _gtip.tip_geometry(*(a[n] for n in _gtip.ARGS["tip_geometry"]))))

@@ -39,7 +39,25 @@ class Jammed(CatchplanError):
 
 @dataclass(frozen=True)
 class Strike:
-    """Outcome of one strike by F1 and F2."""
+    """Outcome of one strike by F1 and F2.
+
+    Parameters
+    ----------
+    model : str
+        The model that gave it.
+    omega : float
+        The cylinder's spin toward the grasp [rad/s].
+    impulse : tuple of float
+        :math:`|J|` of F1 and F2 [N s].
+    impulse_n : tuple of float
+        Their normal components [N s].
+    v_G : numpy.ndarray
+        The change of the centre's velocity (x, y, z) [m/s], shape (3,).
+    mode : tuple of str
+        ``coulomb``: stick or slip per contact.
+    w_G : numpy.ndarray, optional
+        ``coulomb``: the change of the angular velocity (world) [rad/s], shape (3,).
+    """
 
     model: str
     omega: float  # rad/s toward the grasp
@@ -51,13 +69,24 @@ class Strike:
 
     @property
     def omega_per_impulse(self) -> float:
-        """omega / mean ``|J|`` [rad/s per N s]."""
+        """Omega per mean :math:`|J|` [rad/s per N s] (float; NaN without an impulse)."""
         m = 0.5 * (self.impulse[0] + self.impulse[1])
         return self.omega / m if m > 0 else math.nan
 
 
 def finger_inverse_mass(p: Params) -> float:
-    """1 / ``finger.effective_mass`` [1/kg] (0 for the rigid finger)."""
+    """The paper's finger's inverse mass at its tip.
+
+    Parameters
+    ----------
+    p : Params
+        The parameter set (``finger.effective_mass``).
+
+    Returns
+    -------
+    float
+        :math:`1 / m_{eff}` [1/kg]; 0 for the rigid finger.
+    """
     m = p.finger.effective_mass
     return 0.0 if math.isinf(m) else 1.0 / m
 
@@ -304,7 +333,9 @@ def contact_solve(theta: float, p: Params, tip_velocities: Sequence[np.ndarray |
         The centre G's offset (x, y) [m].
     inv_m_finger : float
         A finger's inverse mass at its tip [1/kg] (0: rigid), unless ``finger_W`` gives
-        each finger's 3 x 3 mobility at its contact.
+        each finger's mobility.
+    finger_W : sequence of numpy.ndarray, optional
+        Each finger's 3 x 3 mobility at its contact (world) [1/kg].
     elevation : tuple of float, shape (2,)
         How far round the axis each contact lies above the horizontal through it [rad]
         (its inward normal tilted down by as much; 0: at the axis height).
@@ -571,8 +602,32 @@ def level_tips(speed: float) -> tuple[np.ndarray, np.ndarray]:
 def push_strike(theta: float, p: Params, speeds, fall: float, mu: float, e: float,
                 D: float | None = None, inv_m_finger: float = 0.0,
                 finger_W: Sequence[np.ndarray] | None = None) -> Strike:
-    """Both tips pushing horizontally at ``speeds`` (F1 +y, F2 -y; None: that finger
-    absent) [m/s], the cylinder falling at ``fall`` [m/s]."""
+    """The ``coulomb`` strike of both tips pushing horizontally, F1 +y and F2 -y.
+
+    Parameters
+    ----------
+    theta : float
+        The axis angle [rad].
+    p : Params
+        The parameter set.
+    speeds : (float or None, float or None)
+        F1's and F2's tip speeds [m/s]; None: that finger absent.
+    fall : float
+        The cylinder's falling speed [m/s].
+    mu, e : float
+        The pair's friction and restitution.
+    D : float, optional
+        The distance between the fingers' lines [m].
+    inv_m_finger : float
+        A finger's inverse mass at its tip [1/kg] (0: rigid), unless ``finger_W`` gives it.
+    finger_W : sequence of numpy.ndarray, optional
+        Each finger's 3 x 3 mobility at its contact [1/kg].
+
+    Returns
+    -------
+    Strike
+        As :func:`contact_solve`.
+    """
     v1 = None if speeds[0] is None else level_tips(speeds[0])[0]
     v2 = None if speeds[1] is None else level_tips(speeds[1])[1]
     return contact_solve(theta, p, (v1, v2), (0.0, 0.0, -fall), mu, e, D,
@@ -580,10 +635,24 @@ def push_strike(theta: float, p: Params, speeds, fall: float, mu: float, e: floa
 
 
 def effective_mass(theta: float, p: Params, D: float | None = None) -> float:
-    """The mass [kg] that turns the normal approach speed at each contact into the normal
-    impulse of a symmetric, frictionless two-finger strike: J_n = (1 + e) m_eff v_n.
+    r"""The mass that turns each contact's normal approach speed into its normal impulse.
 
-    It includes the cylinder's rotation (both impulses turn it the same way).
+    For a symmetric, frictionless two-finger strike :math:`J_n = (1 + e)\, m_{eff} v_n`; it
+    includes the cylinder's rotation (both impulses turn it the same way).
+
+    Parameters
+    ----------
+    theta : float
+        The axis angle [rad].
+    p : Params
+        The parameter set.
+    D : float, optional
+        The distance between the fingers' lines [m].
+
+    Returns
+    -------
+    float
+        :math:`m_{eff}` [kg].
     """
     s = push_strike(theta, p, speeds=(1.0, 1.0), fall=0.0, mu=0.0, e=0.0, D=D,
                     inv_m_finger=finger_inverse_mass(p))

@@ -26,7 +26,23 @@ class BadAngle(CatchplanError):
 
 
 def check_theta(theta: float) -> float:
-    """``theta`` [rad] if it lies in (-90, 90) deg, else :class:`BadAngle`."""
+    r"""An axis angle, refused beyond the open range (-90, 90) deg.
+
+    Parameters
+    ----------
+    theta : float
+        The axis angle [rad].
+
+    Returns
+    -------
+    float
+        ``theta`` unchanged.
+
+    Raises
+    ------
+    BadAngle
+        Where ``theta`` is not finite or :math:`|\theta| \ge \pi/2`.
+    """
     if not math.isfinite(theta) or abs(theta) >= math.pi / 2:
         raise BadAngle(f"theta={math.degrees(theta):g} deg is out of range; valid range (-90, 90) deg")
     return theta
@@ -34,7 +50,19 @@ def check_theta(theta: float) -> float:
 
 @dataclass(frozen=True)
 class Geometry:
-    """Contact geometry at axis angle theta (>= 0 after mirroring) [m]."""
+    r"""Contact geometry at axis angle theta (>= 0 after mirroring), in the cylinder frame.
+
+    Parameters
+    ----------
+    theta : float
+        :math:`|\theta|` [rad].
+    a, b : float
+        F1's and F2's contacts from G along the axis [m] (eq 14's moment arms).
+    p1, p2 : numpy.ndarray
+        The contact points (x, y) [m], shape (2,).
+    on_cylinder : bool
+        Whether both contacts lie on the side surface (:math:`|s| \le L/2`).
+    """
 
     theta: float
     a: float  # F1's contact from G along the axis
@@ -76,7 +104,25 @@ def geometry(theta: float, p: Params, D: float | None = None, g=(0.0, 0.0)) -> G
 
 
 def squeeze_angle(theta: float, p: Params, D: float | None = None, g=(0.0, 0.0)) -> float:
-    """Angle [rad] between the line joining the two contact points and their normals."""
+    """The angle between the line joining the two contact points and their normals.
+
+    Parameters
+    ----------
+    theta : float
+        The axis angle [rad].
+    p : Params
+        The parameter set.
+    D : float, optional
+        The distance between F1's and F2's lines [m] (default ``hand.finger_interval``).
+    g : tuple of float, shape (2,)
+        The centre G's offset (x, y) from the hand centre [m].
+
+    Returns
+    -------
+    float
+        The angle [rad]: 0 where the two pushes meet head on; past the friction angle the
+        rigid strike jams (:class:`~catchplan.cylinder.Jammed`).
+    """
     geo = geometry(theta, p, D, g)
     d = geo.p2 - geo.p1
     nn = np.array([-math.sin(geo.theta), math.cos(geo.theta)])

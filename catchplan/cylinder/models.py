@@ -43,7 +43,17 @@ from .reach import time_in_reach, tip_speed_max
 
 @dataclass(frozen=True)
 class Turn:
-    """The strike that turns the cylinder from theta to 0 while it is in reach."""
+    """The strike that turns the cylinder from theta to 0 while it is in reach.
+
+    Parameters
+    ----------
+    speed : float
+        The horizontal tip speed [m/s]; inf where no speed does it.
+    impulse : float
+        The mean :math:`|J|` per finger [N s].
+    time_in_reach : float
+        The time the cylinder stays in reach [s].
+    """
 
     speed: float  # horizontal tip speed [m/s]; inf where no speed does it
     impulse: float  # mean |J| per finger [N s]
@@ -52,55 +62,150 @@ class Turn:
 
 @runtime_checkable
 class CylinderImpactModel(Protocol):
-    """What a cylinder impact model provides. Angles [rad] (either sign: the strategy is
-    mirrored for theta < 0), speeds [m/s], the cylinder frame of docs/design.md."""
+    """What a cylinder impact model provides.
+
+    Angles [rad] (either sign: the strategy is mirrored for theta < 0), speeds [m/s], the
+    cylinder frame of docs/design.md. A model is any object with these members; register it
+    in :data:`CYLINDER_MODELS`.
+    """
 
     @property
-    def name(self) -> str: ...
+    def name(self) -> str:
+        """The model's registered name (str), e.g. ``"cascade"``."""
 
     @property
-    def description(self) -> str: ...
+    def description(self) -> str:
+        """One line on what the model assumes (str), as ``catchplan models`` lists it."""
 
     @property
     def uses_friction(self) -> bool:
-        """Whether omega per impulse depends on ``cylinder.mu`` (plots draw a curve per mu)."""
+        """Whether omega per impulse depends on ``cylinder.mu`` (bool; plots draw a curve per mu)."""
         ...
 
     def strike(self, theta: float, p: Params, speed: float, fall: float | None = None,
                D: float | None = None) -> Strike:
-        """Both tips pushing horizontally at ``speed``, the cylinder falling at ``fall``
-        (default: ``drop.speed``)."""
+        """Both tips pushing horizontally at ``speed``, F1 +y and F2 -y.
+
+        Parameters
+        ----------
+        theta : float
+            The axis angle [rad] (either sign: the strategy is mirrored for theta < 0).
+        p : Params
+            The parameter set.
+        speed : float
+            The tips' speed [m/s].
+        fall : float, optional
+            The cylinder's falling speed [m/s] (default ``drop.speed``).
+        D : float, optional
+            The distance between the fingers' lines [m] (default ``hand.finger_interval``).
+
+        Returns
+        -------
+        Strike
+            Omega toward the grasp, the impulses and the centre's velocity change.
+        """
         ...
 
     def strike_with(self, theta: float, p: Params, v1: np.ndarray, v2: np.ndarray,
                     fall: float, elevation: tuple[float, float] = (0.0, 0.0),
                     stagger: float = 0.0) -> Strike:
-        """The strike that happened: F1's and F2's tip velocities (x, y, z), F1 pushing
-        +y and F2 -y, on a cylinder falling at ``fall``; each contact ``elevation`` [rad]
-        round the axis above the horizontal through it (:func:`.contact.contact_solve`;
-        a model in the horizontal plane takes both at 0); ``stagger`` [s] F2's first
-        touch minus F1's (NaN: not both touched; a model whose contacts start together
-        ignores it)."""
+        """The strike that happened, from the tips' measured velocities.
+
+        Parameters
+        ----------
+        theta : float
+            The axis angle [rad] (either sign: the strategy is mirrored for theta < 0).
+        p : Params
+            The parameter set.
+        v1, v2 : numpy.ndarray
+            F1's and F2's tip velocities (x, y, z) [m/s], shape (3,); F1 pushes +y, F2 -y.
+        fall : float
+            The cylinder's falling speed [m/s].
+        elevation : tuple of float
+            How far round the axis each contact lies above the horizontal through it [rad]
+            (:func:`.contact.contact_solve`; a model in the horizontal plane takes both at 0).
+        stagger : float
+            F2's first touch minus F1's [s] (NaN: not both touched; a model whose contacts start
+            together ignores it).
+
+        Returns
+        -------
+        Strike
+            As :meth:`strike`.
+        """
         ...
 
     def omega_per_impulse(self, theta: float, p: Params, D: float | None = None) -> float:
-        """omega [rad/s] per N s of impulse from each finger."""
+        """Omega per unit impulse from each finger.
+
+        Parameters
+        ----------
+        theta : float
+            The axis angle [rad] (either sign: the strategy is mirrored for theta < 0).
+        p : Params
+            The parameter set.
+        D : float, optional
+            The distance between the fingers' lines [m].
+
+        Returns
+        -------
+        float
+            Omega [rad/s] per N s from each finger.
+        """
         ...
 
     def omega_from_impulse(self, theta: float, p: Params, impulse: float) -> float | None:
-        """omega for a measured impulse ``impulse`` [N s] per finger; None where the
-        model's omega does not follow from the impulse alone."""
+        """Omega for a measured impulse per finger.
+
+        Parameters
+        ----------
+        theta : float
+            The axis angle [rad] (either sign: the strategy is mirrored for theta < 0).
+        p : Params
+            The parameter set.
+        impulse : float
+            The impulse per finger [N s].
+
+        Returns
+        -------
+        float or None
+            Omega [rad/s]; None where the model's omega does not follow from the impulse alone.
+        """
         ...
 
     def turn(self, theta: float, p: Params) -> Turn:
-        """The tip speed, impulse and time in reach of the strike that turns the
-        cylinder to the grasp orientation while it is in reach."""
+        """The strike that turns the cylinder to the grasp orientation while it is in reach.
+
+        Parameters
+        ----------
+        theta : float
+            The axis angle [rad] (either sign: the strategy is mirrored for theta < 0).
+        p : Params
+            The parameter set.
+
+        Returns
+        -------
+        Turn
+            The tip speed, the impulse and the time in reach.
+        """
         ...
 
 
 @dataclass(frozen=True)
 class ImpulseModel:
-    """omega from the impulses alone (generated from the derivation)."""
+    """Omega from the impulses alone (generated from the derivation, eq 14-15).
+
+    Parameters
+    ----------
+    name : str
+        The registered name (``paper``, ``normal``, ...).
+    description : str
+        One line on what it assumes.
+    function : callable
+        The generated ``strike_<name>`` function.
+    uses_friction : bool
+        Whether omega per impulse depends on ``cylinder.mu``.
+    """
 
     name: str
     description: str
@@ -146,15 +251,38 @@ class ImpulseModel:
 
 @dataclass(frozen=True)
 class CoulombModel:
-    """Both contacts with friction, solved together (:func:`.contact.contact_solve`)."""
+    """Both contacts with friction, solved together (:func:`.contact.contact_solve`).
+
+    Parameters
+    ----------
+    name : str
+        The registered name.
+    description : str
+        One line on what it assumes.
+    uses_friction : bool
+        True: omega per impulse depends on ``cylinder.mu``.
+    """
 
     name: str
     description: str
     uses_friction: bool = True
 
     def fingers(self, theta: float, p: Params) -> dict | None:
-        """How the fingers yield at their contacts, as :func:`.contact.contact_solve`
-        takes it: one scalar ``finger.effective_mass`` (None: no strike to solve)."""
+        """How the fingers yield at their contacts, as :func:`.contact.contact_solve` takes it.
+
+        Parameters
+        ----------
+        theta : float
+            The axis angle [rad] (either sign: the strategy is mirrored for theta < 0).
+        p : Params
+            The parameter set.
+
+        Returns
+        -------
+        dict or None
+            Keyword arguments of :func:`.contact.contact_solve` (here one scalar
+            ``inv_m_finger`` from ``finger.effective_mass``); None: no strike to solve.
+        """
         return {"inv_m_finger": finger_inverse_mass(p)}
 
     def strike(self, theta: float, p: Params, speed: float, fall: float | None = None,
@@ -177,7 +305,26 @@ class CoulombModel:
 
     def omega_per_impulse(self, theta: float, p: Params, D: float | None = None,
                           speed: float | None = None, fall: float | None = None) -> float:
-        """omega / ``|J|`` for a strike at ``speed`` (default: the finger's top tip speed)."""
+        """Omega per mean impulse for a strike at ``speed``.
+
+        Parameters
+        ----------
+        theta : float
+            The axis angle [rad] (either sign: the strategy is mirrored for theta < 0).
+        p : Params
+            The parameter set.
+        D : float, optional
+            The distance between the fingers' lines [m].
+        speed : float, optional
+            The tips' speed [m/s] (default the finger's top tip speed).
+        fall : float, optional
+            The cylinder's falling speed [m/s] (default ``drop.speed``).
+
+        Returns
+        -------
+        float
+            Omega / :math:`|J|` [rad/s per N s].
+        """
         speed = tip_speed_max(p) if speed is None else speed
         return self.strike(theta, p, speed, fall, D).omega_per_impulse
 

@@ -26,8 +26,33 @@ APART = 1.0e-6
 
 @dataclass(frozen=True)
 class Plan:
-    """The planned strike at one ``|theta|`` and what every model says of it (computed when
-    first asked: a controller needs only the strike)."""
+    r"""The planned strike at one :math:`|\theta|`, and what every model says of it.
+
+    The models' numbers are computed when first asked: a controller needs only the strike.
+
+    Parameters
+    ----------
+    theta : float
+        :math:`|\theta|` [rad].
+    geometry : Geometry
+        The contacts at theta.
+    model : str
+        The cylinder model that planned it.
+    omega_needed : float
+        :math:`\theta / t_{reach}` [rad/s].
+    impulse_needed : float
+        The impulse per finger that gives it [N s].
+    tip_speed_needed : float
+        The tip speed that gives it [m/s]; inf where no speed does.
+    tip_speed_max : float
+        The finger's top tip speed [m/s].
+    effective_mass : float
+        :func:`~catchplan.cylinder.effective_mass` at theta [kg].
+    time_in_reach : float
+        :func:`~catchplan.cylinder.time_in_reach` [s].
+    params : Params
+        The parameter set it was planned with.
+    """
 
     theta: float
     geometry: Geometry
@@ -42,6 +67,9 @@ class Plan:
 
     @property
     def feasible(self) -> bool:
+        """Whether the strike is possible (bool): both contacts on the cylinder and the needed tip
+        speed within the finger's.
+        """
         return (self.geometry.on_cylinder and math.isfinite(self.tip_speed_needed)
                 and self.tip_speed_needed <= self.tip_speed_max)
 
@@ -53,7 +81,19 @@ class Plan:
         return v if math.isfinite(v) else self.tip_speed_max
 
     def omega_at(self, model: str) -> float:
-        """``model``'s omega [rad/s] for the planned strike."""
+        """A model's omega for the planned strike.
+
+        Parameters
+        ----------
+        model : str
+            A registered cylinder model.
+
+        Returns
+        -------
+        float
+            Omega [rad/s] at the planned tip speed (the top one where none turns the cylinder
+            in time).
+        """
         return CYLINDER_MODELS.get(model).strike(self.theta, self.params, self._speed).omega
 
     @functools.cached_property
@@ -94,6 +134,9 @@ class Plan:
 
     @property
     def time_to_align(self) -> float:
+        r"""The time the plan's own omega takes to turn the cylinder to the grasp, :math:`\theta /
+        \omega` [s] (float; inf where it does not turn it).
+        """
         w = self.omega_at(self.model)
         return self.theta / w if w > 0 else (0.0 if self.theta == 0 else math.inf)
 

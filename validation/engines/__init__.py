@@ -68,12 +68,37 @@ class Engine:
                           tuple[str, list[dict]]] | None = None
 
     def world_class(self) -> type[World]:
-        """The engine's world class (importing the engine's module, not yet the engine)."""
+        """The engine's world class, importing the engine's module (not yet the engine).
+
+        Returns
+        -------
+        type
+            A subclass of :class:`.world.World`.
+        """
         return self.load()
 
     def open(self, p: Params, substeps: int | None = None, gui: bool = False) -> World:
-        """A new world of this engine (CatchplanError in one line if it is not installed);
-        ``substeps`` defaults to the engine's for ``p``."""
+        """A new world of this engine.
+
+        Parameters
+        ----------
+        p : Params
+            The parameter set the hand and the targets are built from.
+        substeps : int, optional
+            Physics steps per 1 ms tick (default the engine's for ``p``).
+        gui : bool
+            Open the engine's window.
+
+        Returns
+        -------
+        World
+            The world, ``world.engine`` this engine's name.
+
+        Raises
+        ------
+        CatchplanError
+            Where the engine is not installed (one line).
+        """
         cls: Any = self.world_class()  # an engine's world takes gui=
         world = cls(p, substeps=substeps or cls.default_substeps(p), gui=gui)
         world.engine = self.name
@@ -81,9 +106,25 @@ class Engine:
 
     def refuse(self, p: Params | None = None, vision: str = "ideal", gui: bool = False,
                film: bool = False) -> None:
-        """CatchplanError, in one line, for what this engine cannot do here: its package
-        missing, parameters ``p`` it cannot simulate, rendered ``vision`` without a
-        renderer, a ``gui`` or a ``film`` camera it does not have."""
+        """Refuse, in one line, what this engine cannot do here.
+
+        Parameters
+        ----------
+        p : Params, optional
+            Parameters it must be able to simulate.
+        vision : str
+            ``"render"`` needs a renderer.
+        gui : bool
+            Whether a window is asked for.
+        film : bool
+            Whether a filmstrip camera is asked for.
+
+        Raises
+        ------
+        CatchplanError
+            Its package missing, parameters it cannot simulate, rendered vision without a
+            renderer, a window or a film camera it does not have.
+        """
         cls = self.world_class()
         if gui and not cls.can_show:
             raise CatchplanError(f"--gui needs an engine with a window ({_those('can_show')}); "
@@ -172,12 +213,24 @@ LEGACY_ENGINE = "pybullet"
 
 
 def referees() -> list[str]:
-    """The engines ``catchplan referee`` runs unless told, in their registered order."""
+    """The engines ``catchplan referee`` runs unless told.
+
+    Returns
+    -------
+    list of str
+        Their names, in registration order.
+    """
     return [e.name for e in ENGINES if e.referee]
 
 
 def styles() -> dict[str, tuple[str, str]]:
-    """Every registered engine's line style and marker, by name (for the figures)."""
+    """Every registered engine's line style and marker, for the figures.
+
+    Returns
+    -------
+    dict of str to (str, str)
+        (line style, marker) by engine name.
+    """
     return {e.name: e.style for e in ENGINES}
 
 

@@ -187,6 +187,16 @@ class BulletWorld(World):
         self._init_servo()
 
     def hand_material(self, body: int, link: int) -> None:
+        """Give one link the hand's material (:class:`.hand.Materials`): its restitution and
+        friction, no rolling or spinning friction, no damping.
+
+        Parameters
+        ----------
+        body : int
+            The body's pybullet id.
+        link : int
+            Its link index (-1: the base).
+        """
         m = Materials()
         self.pb.changeDynamics(body, link, restitution=m.restitution, lateralFriction=m.friction,
                                rollingFriction=0.0, spinningFriction=0.0,
@@ -306,6 +316,18 @@ class BulletWorld(World):
         return touches
 
     def link_name(self, index: int) -> str:
+        """The hand's link of a pybullet link index.
+
+        Parameters
+        ----------
+        index : int
+            The link index (-1: the palm, the base).
+
+        Returns
+        -------
+        str
+            Its name (``"palm"``, ``"M_link2"``, ...).
+        """
         return "palm" if index == -1 else self._link_names[index]
 
     def touching(self, body: int) -> list[Touch]:
@@ -369,6 +391,15 @@ class FineBulletWorld(BulletWorld):
     knock alone, 10x for a catch with ideal vision, 3.5x with rendered vision): for
     experiments on the knock, not for everyday sweeps. A resting target is held by the
     velocity constraint alone, so a penetration once made is not undone.
+
+    Parameters
+    ----------
+    p : Params
+        Parameter set; the hand is generated from its finger geometry.
+    substeps : int
+        Physics steps per 1 ms tick.
+    gui : bool
+        Open pybullet's GUI instead of DIRECT mode.
     """
 
     #: Bullet's contact error-reduction parameter here.
@@ -401,6 +432,15 @@ class TiledBulletWorld(BulletWorld):
     from the box's centre, where the catches land; ``experiments/cylinder_landing.py``). A
     palm of strips has the same surface, and the landing finds a point on every strip it
     touches. Everything else is ``pybullet``'s.
+
+    Parameters
+    ----------
+    p : Params
+        Parameter set; the hand is generated from its finger geometry.
+    substeps : int
+        Physics steps per 1 ms tick.
+    gui : bool
+        Open pybullet's GUI instead of DIRECT mode.
     """
 
     PALM_TILES = TILES

@@ -382,6 +382,8 @@ class DrakeWorld(World):
         Parameter set; the hand is generated from its ``finger.*`` and ``hand.*`` groups.
     substeps : int
         Physics steps per 1 ms tick (default :meth:`default_substeps`).
+    gui : bool
+        Refused where True: the engine has no window here (``--gui`` is pybullet's).
     """
 
     @classmethod

@@ -410,6 +410,8 @@ class MujocoWorld(World):
         each target's contact lasts its own contact time.
     substeps : int
         Physics steps per 1 ms tick (default :meth:`default_substeps`).
+    gui : bool
+        Refused where True: the engine has no window here (``--gui`` is pybullet's).
     """
 
 

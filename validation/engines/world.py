@@ -47,9 +47,21 @@ SUBSTEPS = 16
 
 @dataclass(frozen=True)
 class ServoPlan:
-    """One tick's servo references (:meth:`World._servo_plan`): for the joints ``names``,
-    the reference positions ``qr`` [rad] and speeds ``vr`` [rad/s] at each sub-step's start
-    (arrays (substeps, joints)), the gains ``kp``, ``kd`` (joints); ``t`` the tick's start."""
+    """One tick's servo references (:meth:`World._servo_plan`).
+
+    Parameters
+    ----------
+    t : float
+        The tick's start [s].
+    names : list of str
+        The servoed joints.
+    qr : numpy.ndarray
+        Reference positions [rad] at each sub-step's start, shape (substeps, joints).
+    vr : numpy.ndarray
+        Reference speeds [rad/s], shape (substeps, joints).
+    kp, kd : numpy.ndarray
+        The gains [N m/rad], [N m s/rad], shape (joints,).
+    """
 
     t: float
     names: list[str]
@@ -60,7 +72,21 @@ class ServoPlan:
 
 
 class Touch(NamedTuple):
-    """One contact of a target with the hand, as the step that resolved it found it."""
+    """One contact of a target with the hand, as the step that resolved it found it.
+
+    Parameters
+    ----------
+    link : str
+        The hand's link (``"palm"``, ``"M_link2"``, ...).
+    point : numpy.ndarray
+        The contact point on the target's surface, world [m], shape (3,).
+    force : float
+        The normal force [N].
+    depth : float
+        The signed distance [m], <= 0 touching.
+    normal : numpy.ndarray
+        Unit, world, from the hand into the target, shape (3,).
+    """
 
     link: str  # the hand's link ("palm", "M_link2", ...)
     point: np.ndarray  # on the target's surface, world [m]
@@ -70,31 +96,71 @@ class Touch(NamedTuple):
 
 
 class JointState(NamedTuple):
-    """The hand's joints at one instant: names, positions [rad], speeds [rad/s]."""
+    """The hand's joints at one instant.
+
+    Parameters
+    ----------
+    names : tuple of str
+        The joints, in the order of ``q`` and ``qd``.
+    q : numpy.ndarray
+        Positions [rad], shape (n,).
+    qd : numpy.ndarray
+        Speeds [rad/s], shape (n,).
+    """
 
     names: tuple[str, ...]
     q: np.ndarray
     qd: np.ndarray
 
     def of(self, name: str) -> tuple[float, float]:
-        """The position and speed of joint ``name``."""
+        """The position and speed of one joint.
+
+        Parameters
+        ----------
+        name : str
+            One of :attr:`names`.
+
+        Returns
+        -------
+        q, qd : float
+            [rad], [rad/s].
+        """
         i = self.names.index(name)
         return float(self.q[i]), float(self.qd[i])
 
 
 @dataclass
 class ContactTally:
-    """What :meth:`World.step` keeps of a watched target's contacts while asked: each
-    touching link's normal impulse on the target (normal force x sub-step) [N s], summed,
-    its contact normal (:attr:`Touch.normal`) at the first sub-step it touched, and the
-    hand's joints at that sub-step's start (:class:`JointState`, the posture and speeds
-    the engine resolved the contact in)."""
+    """What :meth:`World.step` keeps of a watched target's contacts while asked.
+
+    Parameters
+    ----------
+    impulses : dict of str to float
+        Each touching link's normal impulse on the target (normal force x sub-step),
+        summed [N s].
+    normals : dict of str to numpy.ndarray
+        Each link's contact normal (:attr:`Touch.normal`) at the first sub-step it touched.
+    joints : dict of str to JointState
+        The hand's joints at that sub-step's start (the posture and speeds the engine
+        resolved the contact in).
+    """
 
     impulses: dict[str, float] = field(default_factory=dict)
     normals: dict[str, np.ndarray] = field(default_factory=dict)
     joints: dict[str, JointState] = field(default_factory=dict)
 
     def add(self, touch: Touch, dt: float, joints: JointState | None = None) -> None:
+        """Add one touch.
+
+        Parameters
+        ----------
+        touch : Touch
+            The contact.
+        dt : float
+            The sub-step it lasted [s].
+        joints : JointState, optional
+            The hand's joints at the sub-step's start.
+        """
         self.impulses[touch.link] = self.impulses.get(touch.link, 0.0) + touch.force * dt
         self.normals.setdefault(touch.link, touch.normal)
         if joints is not None:
@@ -148,15 +214,39 @@ SHAPES = ("sphere", "cylinder")
 
 
 def contact_times(p: Params) -> tuple[float, float]:
-    """Every target's contact time with the fingertip [s]: ``contact.duration`` (the ball),
-    ``cylinder.duration`` (a compliant engine's steps follow the shortest)."""
+    """Every target's contact time with the fingertip; a compliant engine's steps follow the
+    shortest.
+
+    Parameters
+    ----------
+    p : Params
+        The parameter set.
+
+    Returns
+    -------
+    (float, float)
+        ``contact.duration`` (the ball) and ``cylinder.duration`` [s].
+    """
     return p.contact.duration, p.cylinder.duration
 
 
 def check_durations(p: Params, engine: str, bounds: tuple[float, float]) -> None:
-    """CatchplanError, in one line, where a target's contact time (``contact.duration``,
-    ``cylinder.duration``) lies outside ``bounds`` [s] for ``engine`` (a compliant
-    engine's steps follow the shortest)."""
+    """Refuse, in one line, a target's contact time outside what an engine simulates.
+
+    Parameters
+    ----------
+    p : Params
+        The parameter set (``contact.duration``, ``cylinder.duration``).
+    engine : str
+        The engine's name, for the message.
+    bounds : (float, float)
+        The contact times it simulates [s].
+
+    Raises
+    ------
+    CatchplanError
+        Where one lies outside ``bounds``.
+    """
     from catchplan.errors import CatchplanError
 
     lo, hi = bounds
@@ -167,7 +257,18 @@ def check_durations(p: Params, engine: str, bounds: tuple[float, float]) -> None
 
 
 def quaternion_matrix(q) -> np.ndarray:
-    """The rotation matrix (3, 3) of the unit quaternion ``q`` = (x, y, z, w)."""
+    """The rotation matrix of a unit quaternion.
+
+    Parameters
+    ----------
+    q : array_like
+        (x, y, z, w), shape (4,).
+
+    Returns
+    -------
+    numpy.ndarray
+        Shape (3, 3).
+    """
     x, y, z, w = (float(v) for v in q)
     return np.array([
         [1 - 2 * (y * y + z * z), 2 * (x * y - z * w), 2 * (x * z + y * w)],
@@ -176,8 +277,19 @@ def quaternion_matrix(q) -> np.ndarray:
 
 
 def quaternion_from_euler(rpy) -> np.ndarray:
-    """The quaternion (x, y, z, w) of the fixed-axis rotations roll about x, then pitch
-    about y, then yaw about z (pybullet's ``getQuaternionFromEuler``)."""
+    """The quaternion of fixed-axis rotations: roll about x, then pitch about y, then yaw
+    about z (pybullet's ``getQuaternionFromEuler``).
+
+    Parameters
+    ----------
+    rpy : array_like
+        Roll, pitch, yaw [rad], shape (3,).
+
+    Returns
+    -------
+    numpy.ndarray
+        (x, y, z, w), shape (4,).
+    """
     r, p, y = (0.5 * float(v) for v in rpy)
     cr, sr, cp, sp, cy, sy = math.cos(r), math.sin(r), math.cos(p), math.sin(p), math.cos(y), math.sin(y)
     return np.array([sr * cp * cy - cr * sp * sy, cr * sp * cy + sr * cp * sy,
@@ -185,8 +297,10 @@ def quaternion_from_euler(rpy) -> np.ndarray:
 
 
 class World(abc.ABC):
-    """One trial's physics (see the module docstring): the hand at rest in its initial
-    posture, and the servo. Subclasses are the engines.
+    """One trial's physics: the hand at rest in its initial posture, and the servo.
+
+    Subclasses are the engines (see the module docstring); the episode, the controllers
+    and the judgement see only the methods here.
 
     Parameters
     ----------
@@ -218,71 +332,216 @@ class World(abc.ABC):
 
     @classmethod
     def default_substeps(cls, p: Params) -> int:
-        """Physics steps per tick unless told: :data:`SUBSTEPS`."""
+        """Physics steps per tick unless told.
+
+        Parameters
+        ----------
+        p : Params
+            The parameter set (an engine may need more steps for a short contact).
+
+        Returns
+        -------
+        int
+            Here :data:`SUBSTEPS`.
+        """
         return SUBSTEPS
 
     @classmethod
     @abc.abstractmethod
     def require(cls) -> None:
-        """CatchplanError, in one line saying what to install, where the engine's package
-        is missing (the engines import theirs only when asked)."""
+        """Refuse, in one line saying what to install, where the engine's package is missing.
+
+        The engines import theirs only when asked.
+
+        Raises
+        ------
+        CatchplanError
+            Where the package cannot be imported.
+        """
 
     @classmethod
     def check_params(cls, p: Params) -> None:
-        """CatchplanError, in one line, for parameters this engine cannot simulate (an
-        engine that simulates every parameter set keeps this)."""
+        """Refuse, in one line, parameters this engine cannot simulate.
+
+        Parameters
+        ----------
+        p : Params
+            The parameter set.
+
+        Raises
+        ------
+        CatchplanError
+            What cannot be simulated (an engine that simulates every set keeps this default).
+        """
         return None
 
     @classmethod
     def render_unavailable(cls) -> str | None:
-        """Why the cameras cannot render in this engine here (one line), or None."""
+        """Why the cameras cannot render in this engine here.
+
+        Returns
+        -------
+        str or None
+            One line, or None where they can.
+        """
         return None
 
     # --- what an engine implements -------------------------------------------------------
 
     @abc.abstractmethod
     def set_gravity(self, g) -> None:
-        """Set gravity (world, m/s^2): the hold test turns it (:class:`.judge.HoldTest`)."""
+        """Set gravity: the hold test turns it (:class:`.judge.HoldTest`).
+
+        Parameters
+        ----------
+        g : array_like
+            Gravity, world [m/s^2], shape (3,).
+        """
 
     @abc.abstractmethod
     def add_body(self, body: Body) -> int:
-        """Add a target described by ``body`` (:class:`Body`); its id."""
+        """Add a target.
+
+        Parameters
+        ----------
+        body : Body
+            Its shape, mass properties, material and initial state.
+
+        Returns
+        -------
+        int
+            Its id.
+        """
 
     @abc.abstractmethod
     def add_plate(self, position, half_extents=(0.1, 0.1, 0.01)) -> int:
-        """A fixed box of the hand's material (for calibrating contact pairs)."""
+        """Add a fixed box of the hand's material (for calibrating contact pairs).
+
+        Parameters
+        ----------
+        position : array_like
+            Its centre, world [m], shape (3,).
+        half_extents : array_like
+            Its half sizes [m], shape (3,).
+
+        Returns
+        -------
+        int
+            Its id.
+        """
 
     @abc.abstractmethod
     def body_state(self, body: int):
-        """Position, quaternion (x, y, z, w), linear and angular velocity of a target
-        (world frame, numpy arrays)."""
+        """A target's state, world frame.
+
+        Parameters
+        ----------
+        body : int
+            A target's id (:meth:`add_body`).
+
+        Returns
+        -------
+        position : numpy.ndarray
+            [m], shape (3,).
+        orientation : numpy.ndarray
+            Quaternion (x, y, z, w), shape (4,).
+        velocity : numpy.ndarray
+            [m/s], shape (3,).
+        angular_velocity : numpy.ndarray
+            [rad/s], shape (3,).
+        """
 
     @abc.abstractmethod
     def set_body_state(self, body: int, position, velocity, angular_velocity) -> None:
-        """Put a target at ``position`` [m] moving at ``velocity`` [m/s] and turning at
-        ``angular_velocity`` [rad/s] (world frame, as :meth:`body_state` reads them), its
-        orientation kept: what a probe changes mid-trial."""
+        """Put a target somewhere, moving, its orientation kept: what a probe changes mid-trial.
+
+        Parameters
+        ----------
+        body : int
+            A target's id (:meth:`add_body`).
+        position : array_like
+            [m], world, shape (3,).
+        velocity : array_like
+            [m/s], world, shape (3,).
+        angular_velocity : array_like
+            [rad/s], world, shape (3,).
+        """
 
     @abc.abstractmethod
     def joint_state(self, names=hand_mod.JOINTS) -> tuple[np.ndarray, np.ndarray]:
-        """Positions [rad] and velocities [rad/s] of the named joints."""
+        """Positions and velocities of the named joints.
+
+        Parameters
+        ----------
+        names : sequence of str
+            Joints (default all eight, :data:`.hand.JOINTS`).
+
+        Returns
+        -------
+        q : numpy.ndarray
+            [rad], shape (n,).
+        qd : numpy.ndarray
+            [rad/s], shape (n,).
+        """
 
     @abc.abstractmethod
     def set_joint(self, name: str, q: float) -> None:
-        """Put one joint at ``q`` at rest."""
+        """Put one joint at an angle, at rest.
+
+        Parameters
+        ----------
+        name : str
+            The joint (:data:`.hand.JOINTS`).
+        q : float
+            Its angle [rad].
+        """
 
     @abc.abstractmethod
     def mass_matrix(self, q) -> np.ndarray:
-        """The hand's joint-space mass matrix (8, 8) [kg m^2] at the joint angles ``q``
-        (:data:`.hand.JOINTS` order), leaving the world's state as it is."""
+        """The hand's joint-space mass matrix, leaving the world's state as it is.
+
+        Parameters
+        ----------
+        q : sequence of float
+            The joint angles [rad], shape (8,), :data:`.hand.JOINTS` order.
+
+        Returns
+        -------
+        numpy.ndarray
+            M(q) [kg m^2], shape (8, 8).
+        """
 
     @abc.abstractmethod
     def tip_jacobian(self, finger: str, q) -> np.ndarray:
-        """The fingertip point's linear Jacobian (3, 8) [m/rad] at the joint angles ``q``."""
+        """The fingertip point's linear Jacobian.
+
+        Parameters
+        ----------
+        finger : str
+            ``"R"``, ``"L"`` or ``"M"``.
+        q : sequence of float
+            The joint angles [rad], shape (8,), :data:`.hand.JOINTS` order.
+
+        Returns
+        -------
+        numpy.ndarray
+            J(q) [m/rad], shape (3, 8).
+        """
 
     @abc.abstractmethod
     def tip_point(self, finger: str) -> np.ndarray:
-        """World position of the fingertip point (the tip sphere's centre)."""
+        """The fingertip point (the tip sphere's centre) now.
+
+        Parameters
+        ----------
+        finger : str
+            ``"R"``, ``"L"`` or ``"M"``.
+
+        Returns
+        -------
+        numpy.ndarray
+            World position [m], shape (3,).
+        """
 
     @abc.abstractmethod
     def _apply_torques(self, plan: ServoPlan, tau: np.ndarray) -> None:
@@ -295,16 +554,37 @@ class World(abc.ABC):
 
     @abc.abstractmethod
     def physics_step(self) -> None:
-        """One physics step of ``dt``."""
+        """Advance one physics step of ``dt`` = TICK / substeps."""
 
     @abc.abstractmethod
     def touching(self, body: int) -> list[Touch]:
-        """The contacts of ``body`` with the hand that touch after the last physics step
-        (:class:`Touch`, penetration <= 0)."""
+        """The contacts of a target with the hand that touch after the last physics step.
+
+        Parameters
+        ----------
+        body : int
+            A target's id (:meth:`add_body`).
+
+        Returns
+        -------
+        list of Touch
+            Penetration <= 0 only.
+        """
 
     @abc.abstractmethod
     def render(self, cam) -> np.ndarray:
-        """The camera's RGB image (height, width, 3) uint8 (:class:`.vision.Camera`)."""
+        """A camera's image.
+
+        Parameters
+        ----------
+        cam : catchplan.validation.vision.Camera
+            The camera.
+
+        Returns
+        -------
+        numpy.ndarray
+            RGB, uint8, shape (height, width, 3).
+        """
 
     @abc.abstractmethod
     def close(self) -> None:
@@ -315,11 +595,33 @@ class World(abc.ABC):
         return contextlib.nullcontext()
 
     def rotation(self, orn) -> np.ndarray:
-        """The rotation matrix (3, 3) of a quaternion (x, y, z, w)."""
+        """The rotation matrix of a quaternion.
+
+        Parameters
+        ----------
+        orn : array_like
+            (x, y, z, w), shape (4,).
+
+        Returns
+        -------
+        numpy.ndarray
+            Shape (3, 3).
+        """
         return quaternion_matrix(orn)
 
     def quaternion_from_euler(self, rpy) -> np.ndarray:
-        """:func:`quaternion_from_euler` (an engine may use its own, to the bit)."""
+        """:func:`quaternion_from_euler` (an engine may use its own, to the bit).
+
+        Parameters
+        ----------
+        rpy : array_like
+            Roll, pitch, yaw [rad], shape (3,).
+
+        Returns
+        -------
+        numpy.ndarray
+            (x, y, z, w), shape (4,).
+        """
         return quaternion_from_euler(rpy)
 
     # --- shared --------------------------------------------------------------------------
@@ -331,38 +633,79 @@ class World(abc.ABC):
         self.close()
 
     def reset_joints(self, q: dict[str, float]) -> None:
-        """Put joints at ``q`` at rest, each servoed to stay there until it is driven: no
-        joint put anywhere is left without its servo (a joint no command names would
-        otherwise swing free -- the knock's striker's base joint did, until the hold test
-        turned the ball out of the plane)."""
+        """Put joints at angles, at rest, each servoed to stay there until it is driven.
+
+        No joint put anywhere is left without its servo (a joint no command names would
+        otherwise swing free).
+
+        Parameters
+        ----------
+        q : dict of str to float
+            Angle [rad] by joint.
+        """
         for name, v in q.items():
             self.set_joint(name, v)
             self._ref[name] = ("goto", float(v), float(v), self.t)
         self._plan = None
 
     def servoed(self) -> list[str]:
-        """The joints that have a servo reference now, in the order they got one."""
+        """The joints that have a servo reference now.
+
+        Returns
+        -------
+        list of str
+            In the order they got one.
+        """
         return list(self._ref)
 
     def release(self, names) -> None:
-        """Leave the joints ``names`` without a servo: they swing free until a command
-        names them (an experiment's; :meth:`reset_joints` servoes every joint it puts
-        anywhere)."""
+        """Leave joints without a servo: they swing free until a command names them.
+
+        Parameters
+        ----------
+        names : iterable of str
+            The joints.
+        """
         for name in names:
             self._ref.pop(name, None)
         self._plan = None
 
     def tip_velocity(self, finger: str) -> np.ndarray:
-        """World velocity [m/s] of the fingertip point: the tip Jacobian times the joint
-        speeds."""
+        """The fingertip point's velocity: the tip Jacobian times the joint speeds.
+
+        Parameters
+        ----------
+        finger : str
+            ``"R"``, ``"L"`` or ``"M"``.
+
+        Returns
+        -------
+        numpy.ndarray
+            World velocity [m/s], shape (3,).
+        """
         q, qd = self.joint_state()
         return self.tip_jacobian(finger, q) @ qd
 
     def effective_mass(self, finger: str, q: dict[str, float], direction) -> float:
-        r"""Mass [kg] felt at the fingertip point along ``direction`` (world), from the
-        engine's joint-space mass matrix M and the tip Jacobian J:
-        :math:`1 / (n^T J M^{-1} J^T n)`, at the joint angles ``q`` (others at their
-        current values)."""
+        """The mass felt at the fingertip point along a direction.
+
+        From the engine's joint-space mass matrix M and the tip Jacobian J:
+        :math:`m = 1 / (n^T J M^{-1} J^T n)`.
+
+        Parameters
+        ----------
+        finger : str
+            ``"R"``, ``"L"`` or ``"M"``.
+        q : dict of str to float
+            Joint angles [rad] by name; the others at their current values.
+        direction : array_like
+            The direction n, world, shape (3,) (normalized here).
+
+        Returns
+        -------
+        float
+            m [kg].
+        """
         cur, _ = self.joint_state()
         qs = [q.get(n, v) for n, v in zip(hand_mod.JOINTS, cur)]
         M = self.mass_matrix(qs)
@@ -373,18 +716,37 @@ class World(abc.ABC):
         return float(1.0 / (w @ np.linalg.solve(M, w)))
 
     def contacts(self, body: int) -> list[Touch]:
-        """Touching contacts of ``body`` with the hand (:class:`Touch`)."""
+        """The touching contacts of a target with the hand.
+
+        Parameters
+        ----------
+        body : int
+            A target's id (:meth:`add_body`).
+
+        Returns
+        -------
+        list of Touch
+            As :meth:`touching`.
+        """
         return self.touching(body)
 
     def drive(self, targets: dict[str, float], velocities: dict[str, float] | None = None,
               at: float | None = None) -> None:
-        """Servo the named joints: each follows its reference with the joint servo of
-        :meth:`_servo` (PD on the reference, torque clipped to the actuator's limit).
+        """Servo the named joints: each follows its reference with the joint servo.
 
-        With a feed-forward speed in ``velocities`` the reference is the moving point
-        ``targets[name] + v (t - at)`` (a trajectory sampled each tick; ``at``, default now,
-        is the time the sample belongs to); without one it moves toward ``targets[name]``
-        at no more than ``spec.max_speed`` (a posture).
+        The servo is :meth:`_servo`'s: PD on the reference, the torque clipped to the
+        actuator's limit. With a feed-forward speed in ``velocities`` the reference is the
+        moving point ``targets[name] + v (t - at)`` (a trajectory sampled each tick); without
+        one it moves toward ``targets[name]`` at no more than ``spec.max_speed`` (a posture).
+
+        Parameters
+        ----------
+        targets : dict of str to float
+            Reference angle [rad] by joint.
+        velocities : dict of str to float, optional
+            Feed-forward speed [rad/s] by joint.
+        at : float, optional
+            The time [s] the sample belongs to (default now).
         """
         velocities = velocities or {}
         at = self.t if at is None else float(at)
@@ -457,13 +819,24 @@ class World(abc.ABC):
              tally: ContactTally | None = None) -> list[tuple[float, str]]:
         """Advance one tick (``substeps`` physics steps).
 
-        With ``watch`` a target body, returns the (time, link name) of every sub-step
-        that found that body touching the hand, its time the sub-step's start: both engines
-        find a contact in the posture the step began in and resolve it there (Bullet's
-        collision pass and MuJoCo's ``mj_forward`` run before the step integrates; a test
-        holds the reported penetration equal to the gap before the step). A 1 ms knock can
-        begin and end inside one tick. With ``tally`` too, adds each touch to it
-        (:class:`ContactTally`: impulses, first normals, the joints at the first touch).
+        Both engines find a contact in the posture the step began in and resolve it there
+        (Bullet's collision pass and MuJoCo's ``mj_forward`` run before the step integrates; a
+        test holds the reported penetration equal to the gap before the step). A 1 ms knock can
+        begin and end inside one tick.
+
+        Parameters
+        ----------
+        watch : int, optional
+            A target whose contacts with the hand are reported.
+        tally : ContactTally, optional
+            Where each touch of ``watch`` is added (impulses, first normals, the joints at the
+            first touch).
+
+        Returns
+        -------
+        list of (float, str)
+            The (time [s], link name) of every sub-step that found ``watch`` touching the hand,
+            the time the sub-step's start; empty without ``watch``.
         """
         touches = []
         with self._quiet():

@@ -23,7 +23,23 @@ SIM_TARGETS.register(CylinderTarget())
 
 
 def sim_target(name: str) -> SimTarget:
-    """The simulator's side of target ``name`` (UnknownName, listing them, if there is none)."""
+    """The simulator's side of a target.
+
+    Parameters
+    ----------
+    name : str
+        A registered target (:data:`SIM_TARGETS`).
+
+    Returns
+    -------
+    SimTarget
+        Its registered object.
+
+    Raises
+    ------
+    catchplan.registry.UnknownName
+        Where there is none, listing them.
+    """
     return SIM_TARGETS.get(name)
 
 

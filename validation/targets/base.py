@@ -48,7 +48,9 @@ class Control:
     default : Any
         Its value unless given; a bool makes the option a flag.
     low, high : float
-        The range a number must lie in (``low_open``: ``low`` itself is out).
+        The range a number must lie in.
+    low_open : bool
+        Whether ``low`` itself is out of the range.
     unit : str
         Its unit on the command line (``deg``, ``ms``).
     help : str
@@ -75,12 +77,24 @@ class Control:
     option_default: Any = ...
 
     def given(self, controls: Mapping[str, Any]) -> bool:
-        """Whether ``controls`` sets this control away from its default."""
+        """Whether the controls set this control away from its default.
+
+        Parameters
+        ----------
+        controls : mapping of str to object
+            The trial's controls by :attr:`Control.name`.
+
+        Returns
+        -------
+        bool
+            True where its value is neither None nor its default.
+        """
         v = controls.get(self.name, self.default)
         return v is not None and v != self.default
 
     @property
     def is_flag(self) -> bool:
+        """Whether the option is a flag (bool: its default is a bool)."""
         return isinstance(self.default, bool)
 
     @property
@@ -89,7 +103,20 @@ class Control:
         return self.default if self.option_default is ... else self.option_default
 
     def check(self, value: Any, flag: str | None = None) -> None:
-        """Refuse a number outside the range (``flag`` names it in the message)."""
+        """Refuse a number outside the control's range.
+
+        Parameters
+        ----------
+        value : object
+            The value; a bool or None is not checked.
+        flag : str, optional
+            How the message names it (default :attr:`flag`).
+
+        Raises
+        ------
+        CatchplanError
+            Outside the range, or a switch that is neither 0 nor 1 (one line).
+        """
         if isinstance(value, bool) or value is None:
             return
         if self.switch and value not in (0, 1):
@@ -103,24 +130,55 @@ class Control:
 
 @dataclass(frozen=True)
 class RefereeSpec:
-    """A target in ``catchplan referee`` (:mod:`catchplan.validation.referee`): what its
-    row keeps of a record, the measured quantity and the per-model predictions at the
-    contact, how an error is expressed, and how its tables and figure are laid out.
+    """A target in ``catchplan referee`` (:mod:`catchplan.validation.referee`).
 
-    ``case`` names the keys that tell cases apart; ``control`` the control the referee
-    varies beside the axis (its flag's name, the record key it becomes), if any;
-    ``relative``: errors in % of the measured value, else in ``unit``; ``narrow`` the trial
-    as the referee runs it. The figure plots each case's error against ``x``, a line per
-    value of ``group`` (labelled ``group_label.format(value)``), shading +-``band``;
-    ``tolerance`` is the absolute error a model must stay within to count as describing a
-    case (:func:`catchplan.validation.referee.model_errors`: the 1 deg criterion for
-    U_alpha, 10 % for omega); ``spread_margin`` what a model's largest absolute error over
-    the engines may exceed their spread by and still count as within it
-    (:func:`catchplan.validation.referee.spread`: the spread test's 0.5 deg, 5 %);
-    ``at_finger`` the record's per-model predictions at the finger's whole measured state
-    (the ball's tip joint as it was), if the target has them; ``measured_knock`` the
-    measured quantity right after the action where it differs from the reading (the
-    ball's direction with the flight's gravity taken out)."""
+    What its row keeps of a record, the measured quantity and the per-model predictions at
+    the contact, how an error is expressed, and how its tables and figure are laid out.
+
+    Parameters
+    ----------
+    keys : tuple of str
+        The record's keys a row keeps.
+    measured, predicted : str
+        The record's measured quantity and its per-model predictions.
+    unit : str
+        The quantity's unit.
+    case : tuple of str
+        The keys that tell cases apart.
+    error_text : str
+        The error's unit, as the text tables say it.
+    what : str
+        The action, for titles ("the knock").
+    quantity : str
+        The measured quantity, for titles ("U_alpha").
+    x, x_label, y_label : str
+        The figure's abscissa key and the axes' labels.
+    relative : bool
+        Errors in % of the measured value, else in ``unit``.
+    control : (str, str), optional
+        The control the referee varies beside the axis: its flag's name and the record key
+        it becomes.
+    columns : tuple of str
+        Extra columns of the text table.
+    group : str, optional
+        The figure draws a line per value of this key.
+    group_label : str
+        Each line's label, ``group_label.format(value)``.
+    band : float
+        The figure shades +-``band``.
+    tolerance : float
+        The absolute error a model must stay within to count as describing a case
+        (:func:`catchplan.validation.referee.model_errors`: 1 deg for U_alpha, 10 % for omega).
+    spread_margin : float
+        What a model's largest absolute error over the engines may exceed their spread by
+        and still count as within it (:func:`catchplan.validation.referee.spread`).
+    at_finger : str, optional
+        The record's per-model predictions at the finger's whole measured state.
+    measured_knock : str, optional
+        The measured quantity right after the action, where it differs from the reading.
+    narrow : callable
+        ``narrow(trial)``: the trial as the referee runs it.
+    """
 
     keys: tuple[str, ...]
     measured: str
@@ -146,7 +204,14 @@ class RefereeSpec:
     narrow: Callable[[Any], Any] = lambda trial: trial
 
     def layout(self) -> dict:
-        """The figure's layout, as :func:`catchplan.plots.fig_referee` takes it."""
+        """The figure's layout, as :func:`catchplan.plots.fig_referee` takes it.
+
+        Returns
+        -------
+        dict
+            ``x``, ``x_label``, ``y_label``, ``group``, ``group_label``, ``band``, ``what``,
+            ``quantity``.
+        """
         return {"x": self.x, "x_label": self.x_label, "y_label": self.y_label,
                 "group": self.group, "group_label": self.group_label, "band": self.band,
                 "what": self.what, "quantity": self.quantity}
@@ -189,13 +254,17 @@ class StrategySchema:
 
     @property
     def shown_fields(self) -> tuple[str, ...]:
+        """The choice's own keys ``catchplan design``'s table shows (tuple of str)."""
         return tuple(self.fields) if self.shown is None else self.shown
 
 
 @runtime_checkable
 class SimTarget(Protocol):
-    """One target in the simulator (see the module docstring). Values on its axis are SI
-    (``trial``'s ``value``: D [m], theta [rad]); a sweep cell's are the axis key's unit."""
+    """One target in the simulator (see the module docstring).
+
+    Values on its axis are SI (``trial``'s ``value``: D [m], theta [rad]); a sweep cell's are
+    in the axis key's unit.
+    """
 
     # read-only members (a subclass sets them as class attributes)
     @property
@@ -245,124 +314,478 @@ class SimTarget(Protocol):
 
     def body(self, p: Params, position, orientation=(0.0, 0.0, 0.0, 1.0),
              velocity=(0.0, 0.0, 0.0)) -> Body:
-        """Its body as an engine builds it, at ``position`` (world, m)."""
+        """The target's body as an engine builds it (:meth:`.world.World.add_body`).
+
+        Parameters
+        ----------
+        p : Params
+            The parameter set.
+        position : array_like
+            Its centre (x, y, z) in the world [m].
+        orientation : array_like
+            Its quaternion (x, y, z, w).
+        velocity : array_like
+            Its initial velocity [m/s].
+
+        Returns
+        -------
+        Body
+            Shape, size, mass, inertia and material.
+        """
         ...
 
     def material(self, p: Params) -> tuple[float, float]:
-        """Its pair with the hand: (restitution, friction)."""
+        """The target's pair with the hand.
+
+        Parameters
+        ----------
+        p : Params
+            The parameter set.
+
+        Returns
+        -------
+        (float, float)
+            Restitution and friction.
+        """
         ...
 
     def trial(self, value: float, seed: int, model: str, vision: str,
               controls: Mapping[str, Any]) -> Any:
-        """The trial at axis value ``value`` (SI) that ``catchplan validate`` runs."""
+        """The trial ``catchplan validate`` runs at one axis value.
+
+        Parameters
+        ----------
+        value : float
+            The axis value in SI (D [m], theta [rad]).
+        seed : int
+            The trial's seed.
+        model : str
+            The target's impact model the trial plans with.
+        vision : str
+            ``"render"`` or ``"ideal"``.
+        controls : mapping of str to object
+            The trial's controls by :attr:`Control.name`.
+
+        Returns
+        -------
+        object
+            The target's trial (a frozen dataclass).
+        """
         ...
 
     def run(self, p: Params, trial: Any, substeps: int | None = None, gui: bool = False,
             frames: bool = False, until_acted: bool = False) -> Any:
-        """Run one trial; its record (``to_json()``, ``caught``, ``seed``, ``axis_value``,
-        ``frames``). ``until_acted``: only until the action is measured (the referee)."""
+        """Run one trial.
+
+        Parameters
+        ----------
+        p : Params
+            The parameter set.
+        trial : object
+            The target's trial (:meth:`trial`, :meth:`from_cell`).
+        substeps : int, optional
+            Physics steps per 1 ms tick (default the engine's).
+        gui : bool
+            Watch it in the engine's window.
+        frames : bool
+            Keep the camera frames for a filmstrip.
+        until_acted : bool
+            Stop once the action is measured (the referee).
+
+        Returns
+        -------
+        object
+            Its record: ``to_json()``, ``caught``, ``seed``, ``axis_value``, ``frames``.
+        """
         ...
 
     def from_cell(self, cell: Mapping[str, float], job: Any) -> Any:
-        """The trial of a sweep cell (``job``: the sweep's job, its model, vision, seed)."""
+        """The trial of a sweep cell.
+
+        Parameters
+        ----------
+        cell : mapping of str to float
+            The cell's quantities (the axis key's unit).
+        job : object
+            The sweep's job: its model, vision and seed.
+
+        Returns
+        -------
+        object
+            The target's trial.
+        """
         ...
 
     def check(self, controls: Mapping[str, Any], values: Sequence[float], p: Params,
               model: str) -> None:
-        """Refuse contradictory controls and what cannot be simulated, in one line."""
+        """Refuse contradictory controls and what cannot be simulated.
+
+        Parameters
+        ----------
+        controls : mapping of str to object
+            The trial's controls by :attr:`Control.name`.
+        values : sequence of float
+            The axis values (SI).
+        p : Params
+            The parameter set.
+        model : str
+            The target's impact model the trial plans with.
+
+        Raises
+        ------
+        CatchplanError
+            What cannot be run, in one line.
+        """
         ...
 
     def check_cell(self, cell: Mapping[str, float]) -> None:
-        """Refuse a sweep cell whose quantities contradict each other, in one line."""
+        """Refuse a sweep cell whose quantities contradict each other.
+
+        Parameters
+        ----------
+        cell : mapping of str to float
+            The cell.
+
+        Raises
+        ------
+        CatchplanError
+            A contradiction, in one line.
+        """
         ...
 
     def summarize(self, records: list[dict]) -> dict:
-        """The summary of JSON records (the rate, its interval, the target's errors)."""
+        """The summary of JSON records.
+
+        Parameters
+        ----------
+        records : list of dict
+            Trial records (``to_json()``).
+
+        Returns
+        -------
+        dict
+            The rate and its 95 % Wilson interval, and the target's own errors.
+        """
         ...
 
     def variant(self, controls: Mapping[str, Any], model: str) -> str:
-        """The variant the controls ask for (for titles)."""
+        """The variant the controls ask for, for titles.
+
+        Parameters
+        ----------
+        controls : mapping of str to object
+            The trial's controls by :attr:`Control.name`.
+        model : str
+            The target's impact model the trial plans with.
+
+        Returns
+        -------
+        str
+            For example ``"strategy"`` or ``"plain close"``.
+        """
         ...
 
     def header(self, controls: Mapping[str, Any], model: str) -> str:
-        """The run (for tables)."""
+        """The run, for tables.
+
+        Parameters
+        ----------
+        controls : mapping of str to object
+            The trial's controls by :attr:`Control.name`.
+        model : str
+            The target's impact model the trial plans with.
+
+        Returns
+        -------
+        str
+            One line.
+        """
         ...
 
     def cell_columns(self, model: str) -> tuple[str, ...]:
-        """The text table's summary columns."""
+        """The text table's summary columns.
+
+        Parameters
+        ----------
+        model : str
+            The target's impact model the trial plans with.
+
+        Returns
+        -------
+        tuple of str
+            Column keys.
+        """
         ...
 
     def cell_value(self, value: float) -> float:
-        """An axis value (SI) as a sweep cell's number."""
+        """An axis value as a sweep cell's number.
+
+        Parameters
+        ----------
+        value : float
+            In SI.
+
+        Returns
+        -------
+        float
+            In the axis key's unit.
+        """
         ...
 
     def text_row(self, record: dict) -> dict:
-        """A record as the text table shows it."""
+        """A record as the text table shows it.
+
+        Parameters
+        ----------
+        record : dict
+            A JSON record.
+
+        Returns
+        -------
+        dict
+            The row.
+        """
         ...
 
     def doc_extras(self, controls: Mapping[str, Any]) -> dict:
-        """What a JSON document says of the controls."""
+        """What a JSON document says of the controls.
+
+        Parameters
+        ----------
+        controls : mapping of str to object
+            The trial's controls by :attr:`Control.name`.
+
+        Returns
+        -------
+        dict
+            Extra top-level keys.
+        """
         ...
 
     def map_title(self, setup: dict, n: int, varied: Sequence[str]) -> str:
-        """A success map's title."""
+        """A success map's title.
+
+        Parameters
+        ----------
+        setup : dict
+            The log's set-up.
+        n : int
+            Trials per cell.
+        varied : sequence of str
+            The quantities the map varies.
+
+        Returns
+        -------
+        str
+            The title (empty: the map's own).
+        """
         ...
 
     def frame_name(self, record: Any) -> str:
-        """A record's filmstrip file name."""
+        """A record's filmstrip file name.
+
+        Parameters
+        ----------
+        record : object
+            A trial's record.
+
+        Returns
+        -------
+        str
+            For example ``ball-D6-seed0``.
+        """
         ...
 
     def frame_title(self, record: Any, what: str) -> str:
-        """Its filmstrip's title."""
+        """A filmstrip's title.
+
+        Parameters
+        ----------
+        record : object
+            A trial's record.
+        what : str
+            What the strip shows.
+
+        Returns
+        -------
+        str
+            The title.
+        """
         ...
 
     def film_labels(self, record: Any) -> dict[str, str]:
-        """The filmstrip's label of each finger (``R``, ``L``, ``M``): its role in this
-        target's catch."""
+        """The filmstrip's label of each finger: its role in this target's catch.
+
+        Parameters
+        ----------
+        record : object
+            A trial's record.
+
+        Returns
+        -------
+        dict of str to str
+            Label by finger (``R``, ``L``, ``M``).
+        """
         ...
 
     def tiebreak(self, p: Params, model: str, value: float, candidate: float) -> float:
-        """What breaks a tie between candidates of equal catch rates at axis value
-        ``value`` (the axis key's unit); higher wins, NaN counts lowest."""
+        """What breaks a tie between candidates of equal catch rates; higher wins.
+
+        Parameters
+        ----------
+        p : Params
+            The parameter set.
+        model : str
+            The target's impact model the trial plans with.
+        value : float
+            The axis value (the axis key's unit).
+        candidate : float
+            The candidate (:attr:`StrategySchema.key`).
+
+        Returns
+        -------
+        float
+            The score; NaN counts lowest.
+        """
         ...
 
     def choice_fields(self, p: Params, model: str, value: float, candidate: float) -> dict:
-        """A strategy file's own keys for the ``candidate`` chosen at ``value``."""
+        """A strategy file's own keys for a chosen candidate.
+
+        Parameters
+        ----------
+        p : Params
+            The parameter set.
+        model : str
+            The target's impact model the trial plans with.
+        value : float
+            The axis value (the axis key's unit).
+        candidate : float
+            The candidate chosen there.
+
+        Returns
+        -------
+        dict
+            The keys of :attr:`StrategySchema.fields`.
+        """
         ...
 
     def check_choice(self, fields: Mapping[str, Any], where: str) -> None:
-        """Refuse a strategy file's choice whose own keys cannot be used, in one line."""
+        """Refuse a strategy file's choice whose own keys cannot be used.
+
+        Parameters
+        ----------
+        fields : mapping of str to object
+            A choice's own keys (:attr:`StrategySchema.fields`).
+        where : str
+            How the message names the choice.
+
+        Raises
+        ------
+        CatchplanError
+            What is wrong, in one line.
+        """
         ...
 
     def choice_cell(self, fields: Mapping[str, Any]) -> dict[str, float]:
-        """A choice as a sweep cell's own quantities."""
+        """A choice as a sweep cell's own quantities.
+
+        Parameters
+        ----------
+        fields : mapping of str to object
+            A choice's own keys (:attr:`StrategySchema.fields`).
+
+        Returns
+        -------
+        dict of str to float
+            The cell's quantities.
+        """
         ...
 
     def choice_controls(self, fields: Mapping[str, Any]) -> dict[str, Any]:
-        """A choice as ``catchplan validate``'s controls."""
+        """A choice as ``catchplan validate``'s controls.
+
+        Parameters
+        ----------
+        fields : mapping of str to object
+            A choice's own keys (:attr:`StrategySchema.fields`).
+
+        Returns
+        -------
+        dict
+            Controls by name.
+        """
         ...
 
     def describe_choice(self, fields: Mapping[str, Any]) -> str:
-        """A choice in a few words."""
+        """A choice in a few words.
+
+        Parameters
+        ----------
+        fields : mapping of str to object
+            A choice's own keys (:attr:`StrategySchema.fields`).
+
+        Returns
+        -------
+        str
+            For example ``alpha_d = -10 deg``.
+        """
         ...
 
     def candidate_label(self, candidate: float) -> str:
-        """A candidate as a strategy file's screening counts name it."""
+        """A candidate as a strategy file's screening counts name it.
+
+        Parameters
+        ----------
+        candidate : float
+            The candidate.
+
+        Returns
+        -------
+        str
+            Its label.
+        """
         ...
 
     def cell_summary(self, cell: run_mod.Cell) -> dict:
-        """A cell's axis value and the summary of its records."""
+        """A cell's axis value and the summary of its records.
+
+        Parameters
+        ----------
+        cell : catchplan.validation.run.Cell
+            The cell's axis value and records.
+
+        Returns
+        -------
+        dict
+            The axis key, then :meth:`summarize`'s keys.
+        """
         ...
 
     def refuse_foreign(self, controls: Mapping[str, Any], others) -> None:
-        """Refuse the controls of the ``others`` targets that were given; check the ranges
-        of this target's."""
+        """Refuse the controls of other targets that were given; check this target's ranges.
+
+        Parameters
+        ----------
+        controls : mapping of str to object
+            The trial's controls by :attr:`Control.name`.
+        others : iterable of SimTarget
+            The other registered targets.
+
+        Raises
+        ------
+        CatchplanError
+            A control of another target, or one out of range (one line).
+        """
         ...
 
 
 class TargetBase:
-    """Defaults for a :class:`SimTarget`: a subclass sets the attributes and writes the
-    methods its target needs beyond these."""
+    """Defaults for a :class:`SimTarget`.
+
+    A subclass sets the attributes and writes the methods its target needs beyond these;
+    each default is the protocol's method of the same name.
+    """
 
     name: ClassVar[str] = ""
     rule: ClassVar[str] = ""
