@@ -19,7 +19,8 @@ import catchplan
 
 catchplan.pin_numerics()  # before numpy loads: the committed records' kernels (catchplan/_numerics.py)
 
-from catchplan import ball, export, params
+from catchplan import ball, params
+from catchplan.outputs import export
 from catchplan.ball import inverse
 
 import numpy as np  # noqa: E402  (after catchplan)

@@ -718,7 +718,7 @@ def _referee_doc_problem(doc: Any) -> str:
 
 
 def referee_label(doc: dict) -> str:
-    """What a referee document changed (:func:`catchplan.plots.referee_label`)."""
-    from catchplan import plots
+    """What a referee document changed (:func:`catchplan.outputs.plots.referee_label`)."""
+    from catchplan.outputs import plots
 
     return plots.referee_label(doc)

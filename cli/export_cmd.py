@@ -9,7 +9,7 @@ from .common import (InputError, LiveChoice, finger_text, load_params, note, out
 
 
 def _exportable() -> list[str]:
-    from catchplan import export
+    from catchplan.outputs import export
 
     return export.exportable()
 
@@ -38,7 +38,7 @@ def command(lang, model, output, preset, config, sets):
       catchplan export --lang c --model paper --set contact.e=0.7 -o paper.h
       cc -O2 -c controller.c   # with #include "catchplan.h"; link with -lm
     """
-    from catchplan import export
+    from catchplan.outputs import export
     from catchplan.versions import versions
 
     refuse_clashes({"-o": output}, {"--config": config})

@@ -46,7 +46,7 @@ def command(free, reference, model, grid, compare, write_path, fmt, preset, conf
       catchplan fit --grid contact.mu=0.1:1.0:0.1 --compare routh
       catchplan fit --free finger.l1,contact.e --write my.toml
     """
-    from catchplan import fit as F
+    from catchplan.outputs import fit as F
     from catchplan import io, params as P
 
     keys = tuple(k.strip() for k in free.split(",") if k.strip())
@@ -91,9 +91,9 @@ def command(free, reference, model, grid, compare, write_path, fmt, preset, conf
 
 def _paper_finger(p) -> dict:
     """The paper's printed q1d are its point finger's: the values a fit to them evaluates
-    the reference model under (:data:`catchplan.fit.PAPER_FINGER`), unless a config or
+    the reference model under (:data:`catchplan.outputs.fit.PAPER_FINGER`), unless a config or
     ``--set`` chose the finger."""
-    from catchplan import fit as F
+    from catchplan.outputs import fit as F
 
     if any(p.sources[k].kind in ("set", "config") for k in F.PAPER_FINGER):
         return {}
@@ -108,7 +108,7 @@ def _under_text(under: dict) -> str:
 
 def _grid(grid, p, keys, ref, ref_rows, model, compare, fmt, under) -> None:
     """Refit ``keys`` at each value of the grid's key; the spread of ``compare``'s q1d."""
-    from catchplan import fit as F
+    from catchplan.outputs import fit as F
     from catchplan import params as P
 
     gkey, sep, spec = grid.partition("=")

@@ -76,7 +76,7 @@ def _refuse_overwriting(inputs, output: str) -> None:
 
 
 def _save(fig, path: str) -> None:
-    from catchplan import plots
+    from catchplan.outputs import plots
 
     plots.save(fig, path)
     note(f"wrote {path}")
@@ -117,7 +117,7 @@ def alpha_q1(d_text, alpha_deg, model, measured_doc, measured_engine, output, pr
       catchplan plot alpha-q1 --D 2,4,6,8 --model paper,coulomb,routh \\
           --measured figures/referee-ball.json -o figures/fig6-alpha-q1.png
     """
-    from catchplan import plots
+    from catchplan.outputs import plots
     from catchplan.ball import curves
 
     Ds = _drops_m(d_text)
@@ -169,7 +169,7 @@ def q1d_d(d_text, alpha_text, model, output, preset, config, sets):
     """
     import numpy as np
 
-    from catchplan import plots
+    from catchplan.outputs import plots
     from catchplan.ball import curves
 
     Ds = np.array(_drops_m(d_text))
@@ -194,7 +194,7 @@ def omega_theta(theta_text, mu_text, output, preset, config, sets):
     """
     import numpy as np
 
-    from catchplan import plots
+    from catchplan.outputs import plots
     from catchplan.cylinder import curves
 
     th = np.radians(parse_numbers(theta_text, "--theta", low=-90, high=90, low_open=True,
@@ -218,7 +218,8 @@ def geometry(d_cm, q1_deg, model, output, preset, config, sets):
     Example:
       catchplan plot geometry --D 6 --q1 -55 -o figures/geometry-D6.png
     """
-    from catchplan import ball, plots
+    from catchplan import ball
+    from catchplan.outputs import plots
     from catchplan.ball import curves
 
     D = parse_numbers(str(d_cm), "--D", low=0.0, unit="cm")[0] / 100
@@ -252,7 +253,8 @@ def trajectory(d_cm, alpha_text, model, simulator, output, preset, config, sets)
     Example:
       catchplan plot trajectory --D 6 --simulator -o figures/trajectory-D6.png
     """
-    from catchplan import ball, plots
+    from catchplan import ball
+    from catchplan.outputs import plots
     from catchplan.ball import curves
     from catchplan.validation.targets import ball_control as controller
 
@@ -292,7 +294,7 @@ def success_map(log, y_key, panel_key, output):
     """
     from pathlib import Path
 
-    from catchplan import plots
+    from catchplan.outputs import plots
     from catchplan.validation import sweep
 
     path = Path(log)
@@ -369,7 +371,7 @@ def omega_sim(records, output):
       catchplan validate --target cylinder --theta 10:50:10 --trials 10 --format json > cyl.json
       catchplan plot omega-sim cyl.json -o figures/omega-sim.png
     """
-    from catchplan import plots
+    from catchplan.outputs import plots
 
     _refuse_overwriting([Path(r) for r in records], output)
     recs = []
@@ -400,7 +402,7 @@ def referee(docs, model, engine_names, output):
       catchplan referee --D 2:8:1 --alpha -30:20:10 --set contact.mu=0 --format json > r0.json
       catchplan plot referee r.json r0.json -o figures/referee-ball.png
     """
-    from catchplan import plots
+    from catchplan.outputs import plots
 
     _refuse_overwriting([Path(d) for d in docs], output)
     loaded = [(plots.referee_label(doc), doc) for doc in map(load_referee_doc, docs)]
@@ -445,7 +447,7 @@ def tip_state(records, model, output):
     Example:
       catchplan plot tip-state figures/ball-knock.jsonl -o figures/tip-state.png
     """
-    from catchplan import plots
+    from catchplan.outputs import plots
 
     _refuse_overwriting([Path(r) for r in records], output)
     recs = []
@@ -495,7 +497,7 @@ def sensitivity_plot(d_text, alpha_deg, model, output, preset, config, sets):
     Example:
       catchplan plot sensitivity --D 2,4,6,8 -o figures/sensitivity.png
     """
-    from catchplan import plots
+    from catchplan.outputs import plots
     from catchplan.ball import curves
 
     Ds = _drops_m(d_text, low_open=True)

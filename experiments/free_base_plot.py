@@ -18,7 +18,7 @@ import catchplan
 
 catchplan.pin_numerics()  # before numpy loads: the committed records' kernels (catchplan/_numerics.py)
 
-from catchplan.figstyle import colour, rc
+from catchplan.outputs.figstyle import colour, rc
 from catchplan.validation import judge
 
 import matplotlib  # noqa: E402  (after catchplan)

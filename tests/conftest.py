@@ -16,8 +16,8 @@ def p():
 
 @pytest.fixture(scope="session")
 def paper_p():
-    """The default preset with the paper's point finger (:data:`catchplan.fit.PAPER_FINGER`),
+    """The default preset with the paper's point finger (:data:`catchplan.outputs.fit.PAPER_FINGER`),
     the one its printed values were computed with."""
-    from catchplan.fit import PAPER_FINGER
+    from catchplan.outputs.fit import PAPER_FINGER
 
     return params.load(overrides=PAPER_FINGER)

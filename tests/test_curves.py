@@ -11,7 +11,8 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from catchplan import ball, plots
+from catchplan import ball
+from catchplan.outputs import plots
 from catchplan.ball import curves
 from catchplan.params import GRAVITY
 

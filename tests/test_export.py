@@ -12,7 +12,8 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from catchplan import ball, export, params
+from catchplan import ball, params
+from catchplan.outputs import export
 from catchplan.ball import inverse
 
 HARNESS = r"""

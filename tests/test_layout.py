@@ -111,8 +111,111 @@ def test_the_wheel_holds_every_package_and_the_data(tmp_path):
             | _packages(ROOT / "validation", "catchplan.validation"))
     got = {n.rsplit("/", 1)[0].replace("/", ".") for n in names if n.endswith("/__init__.py")}
     assert got == want, sorted(want ^ got)
-    for data in ("catchplan/py.typed", "catchplan/export_template.h",
+    for data in ("catchplan/py.typed", "catchplan/outputs/export_template.h",
                  "catchplan/presets/namiki2004.toml", "catchplan/_generated/derive_report.json",
                  "catchplan/presets/strategies/namiki2004-ball.toml"):
         assert data in names, data
     assert "catchplan/cli/app.py" in names and "catchplan/validation/episode.py" in names
+
+
+# --- the layers' directions (docs/design.md, "Layout") ------------------------------------
+
+
+def _module_name(path: Path) -> str:
+    rel = path.relative_to(ROOT).with_suffix("")
+    parts = list(rel.parts)
+    if parts[0] in ("cli", "validation"):
+        parts.insert(0, "catchplan")
+    if parts[-1] == "__init__":
+        parts.pop()
+    return ".".join(parts)
+
+
+def imports_of(path: Path) -> set[str]:
+    """Every module ``path`` imports, anywhere in it (a function's lazy imports too),
+    relative imports resolved: ``from . import x`` counts as ``package.x``."""
+    import ast
+
+    name = _module_name(path)
+    package = name if path.name == "__init__.py" else name.rpartition(".")[0]
+    out = set()
+    for node in ast.walk(ast.parse(path.read_text())):
+        if isinstance(node, ast.Import):
+            out |= {a.name for a in node.names}
+        elif isinstance(node, ast.ImportFrom):
+            base = node.module or ""
+            if node.level:
+                up = package.split(".")[:len(package.split(".")) - (node.level - 1)]
+                base = ".".join(up + ([node.module] if node.module else []))
+            out |= {base} | {f"{base}.{a.name}" for a in node.names}
+    return out
+
+
+def layer(module: str) -> str:
+    """The layer of a module of the package: ``lower`` (the core's top-level modules,
+    ``numerics``, ``_generated``), ``targets`` (the targets' registry), ``ball``,
+    ``cylinder``, ``derive``, ``outputs``, ``validation``, ``cli``; "" outside catchplan."""
+    parts = module.split(".")
+    if parts[0] != "catchplan":
+        return ""
+    if len(parts) == 1 or parts[1] in ("numerics", "_generated", "presets"):
+        return "lower"
+    if parts[1] in ("ball", "cylinder", "derive", "outputs", "validation", "cli", "targets"):
+        return parts[1]
+    return "lower"
+
+
+#: What each layer of the core must not import (the simulator's rooms are checked apart).
+FORBIDDEN = {
+    "lower": {"targets", "ball", "cylinder", "derive", "outputs", "validation", "cli"},
+    "ball": {"targets", "cylinder", "outputs", "validation", "cli"},
+    "cylinder": {"targets", "ball", "outputs", "validation", "cli"},
+    "derive": {"targets", "outputs", "validation", "cli"},
+    "targets": {"outputs", "validation", "cli"},
+    "outputs": {"validation", "cli"},
+    "validation": {"cli"},
+}
+#: The engines' own packages and the command line's: only their rooms import them.
+OWNED = {"pybullet": {"validation"}, "mujoco": {"validation"}, "pydrake": {"validation"},
+         "click": {"cli"}}
+
+
+def _sources():
+    for folder in ("catchplan", "cli", "validation"):
+        for path in sorted((ROOT / folder).rglob("*.py")):
+            if "_generated" not in path.parts:
+                yield path
+
+
+def violations(module: str, imported: set[str]) -> list[str]:
+    """What of ``imported`` module ``module`` must not import (:data:`FORBIDDEN`, :data:`OWNED`)."""
+    mine, wrong = layer(module), []
+    for name in sorted(imported):
+        if layer(name) in FORBIDDEN.get(mine, ()):
+            wrong.append(f"{module} ({mine}) imports {name} ({layer(name)})")
+        top = name.partition(".")[0]
+        if top in OWNED and mine not in OWNED[top]:
+            wrong.append(f"{module} ({mine}) imports {top}")
+    return wrong
+
+
+def test_the_layers_import_one_way():
+    wrong = []
+    for path in _sources():
+        wrong += violations(_module_name(path), imports_of(path))
+    assert not wrong, "\n".join(wrong)
+
+
+def test_the_layer_check_sees_a_wrong_import():
+    """The control: imports against the direction are found, and the scan reads lazy and
+    relative imports."""
+    assert violations("catchplan.params", {"catchplan.ball.forward"})
+    assert violations("catchplan.ball.inverse", {"catchplan.cylinder", "pybullet"}) and \
+        len(violations("catchplan.ball.inverse", {"catchplan.cylinder", "pybullet"})) == 2
+    assert violations("catchplan.outputs.plots", {"catchplan.validation.sweep"})
+    assert violations("catchplan.validation.run", {"click"})
+    assert not violations("catchplan.outputs.plots", {"catchplan.ball", "matplotlib"})
+    plot_cmd = imports_of(ROOT / "cli" / "plot_cmd.py")  # lazy imports inside functions
+    assert "catchplan.outputs.plots" in plot_cmd
+    here = imports_of(ROOT / "catchplan" / "ball" / "inverse.py")  # relative imports
+    assert "catchplan.params" in here and "catchplan.ball.forward" in here

@@ -16,7 +16,7 @@ import numpy as np
 import pytest
 from click.testing import CliRunner
 
-from catchplan import plots
+from catchplan.outputs import plots
 from catchplan._generated import ball as gball
 from catchplan.ball import ARGS, BALL_MODELS, GeneratedBallModel
 from catchplan.cli import cli

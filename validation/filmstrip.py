@@ -12,7 +12,7 @@ from pathlib import Path
 
 import numpy as np
 
-from catchplan.figstyle import colour, footer, styled
+from catchplan.outputs.figstyle import colour, footer, styled
 
 VIEWS = ("front", "from above")
 
@@ -90,7 +90,7 @@ def save_filmstrip(frames, path: str | Path, title: str = "", event=None, marks=
     per view, the target's note) -- to ``path`` (format from the extension), atomically: a
     row per view. ``event``: (what, its time [s] on the same clock), framed; ``marks``:
     per view the finger labels' pixel positions (:func:`finger_marks`)."""
-    from catchplan.plots import save
+    from catchplan.outputs.plots import save
 
     if len(frames) == 0:
         raise ValueError("no frames to draw")

@@ -1,4 +1,4 @@
-r"""What the ball's figures draw, computed here so that :mod:`catchplan.plots` only draws.
+r"""What the ball's figures draw, computed here so that :mod:`catchplan.outputs.plots` only draws.
 
 * :func:`alpha_curves` -- Fig. 6: :math:`U_\alpha(q_1)` along each run of valid contact,
   per model and D, and the q1d for one :math:`\alpha_d`;

@@ -1,4 +1,4 @@
-r"""What the cylinder's figures draw, computed here so that :mod:`catchplan.plots` only
+r"""What the cylinder's figures draw, computed here so that :mod:`catchplan.outputs.plots` only
 draws: :func:`omega_per_impulse` -- :math:`\omega` per unit impulse against
 :math:`\theta` under every registered cylinder model, the friction models once per
 :math:`\mu`."""

@@ -15,7 +15,7 @@ Two kinds of model are printed:
   difference (:data:`FD_STEP`): Newton's steps only need its sign and size.
 
 :mod:`.codegen` prints them into ``catchplan/_generated/export_c.json`` with the rest of
-the generated code; :func:`catchplan.export.c_header` puts them into the header, so the C
+the generated code; :func:`catchplan.outputs.export.c_header` puts them into the header, so the C
 is generated here alone and the export only lays it out.
 """
 

@@ -171,7 +171,7 @@ def test_a_document_at_another_step_says_so(runner):
     assert r.exit_code == 0, r.output
     doc = json.loads(r.stdout)
     assert doc["substeps"] == 16
-    from catchplan import plots
+    from catchplan.outputs import plots
 
     assert "16 substeps" in plots.referee_label(doc)
 
@@ -297,7 +297,7 @@ def test_plot_referee_draws_a_phased_document_as_its_mean_and_every_phase():
 
     import matplotlib.pyplot as plt
 
-    from catchplan import plots
+    from catchplan.outputs import plots
 
     doc = json.loads((Path(__file__).parents[2] / "figures" /
                       "referee-cylinder-phases.json").read_text())

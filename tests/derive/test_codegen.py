@@ -35,7 +35,7 @@ def test_the_printed_export_c_is_fresh():
     """``catchplan export --lang c`` reads the C printed at code generation; it must be what
     the derivation prints today, and what the export uses (regenerate with python -m
     catchplan.derive.codegen)."""
-    from catchplan import export
+    from catchplan.outputs import export
     from catchplan.derive.c_code import knock_c
 
     assert codegen.export_c_text() == (codegen.GENERATED / codegen.EXPORT_C).read_text(), (

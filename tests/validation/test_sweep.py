@@ -403,7 +403,7 @@ def test_a_cluster_started_from_its_command_line_gives_the_serial_records(tmp_pa
 def test_a_success_map_per_value_of_a_further_key(tmp_path):
     """``--panel plain``: the strike's map beside the plain close's, each cell the log's
     own count (the two panels' cells together are the log's cells)."""
-    from catchplan import plots
+    from catchplan.outputs import plots
     from catchplan.targets import TARGETS
     from catchplan.validation import sweep
 

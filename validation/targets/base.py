@@ -204,7 +204,7 @@ class RefereeSpec:
     narrow: Callable[[Any], Any] = lambda trial: trial
 
     def layout(self) -> dict:
-        """The figure's layout, as :func:`catchplan.plots.fig_referee` takes it.
+        """The figure's layout, as :func:`catchplan.outputs.plots.fig_referee` takes it.
 
         Returns
         -------

@@ -52,10 +52,10 @@ import numpy as np
 
 from pathlib import Path
 
-from .ball import inverse
-from .ball.models import DEFAULT_BALL_MODEL, GENERATED_ARGS
-from .errors import CatchplanError
-from .params import Params
+from ..ball import inverse
+from ..ball.models import DEFAULT_BALL_MODEL, GENERATED_ARGS
+from ..errors import CatchplanError
+from ..params import Params
 
 #: Spacing [m] of the export-time table of runs over D.
 TABLE_STEP = 0.0005
@@ -89,11 +89,11 @@ def exportable() -> list[str]:
     """The ball models ``catchplan export`` can print: those whose C was printed at code
     generation (``_generated/export_c.json``, :mod:`catchplan.derive.c_code`: the derived
     models and the finger-mobility ones; no sympy import)."""
-    from ._generated import rendered
+    from .._generated import rendered
 
     got = rendered("export_c.json")
     if got is None:  # not rendered: the printer says
-        from .derive import c_code
+        from ..derive import c_code
 
         return sorted(c_code.models())
     return sorted(got)
@@ -108,7 +108,7 @@ def run_table(p: Params, model: str, step: float = TABLE_STEP, width: int = 3,
     """The runs of valid contact over D from 0 to the finger's reach, ``step`` apart, and
     each cell's alpha bounds (:func:`reject_bounds`). Every D's runs are found together
     (:func:`catchplan.ball.inverse.branches_many`: the same runs as one D at a time)."""
-    from .ball.forward import knock
+    from ..ball.forward import knock
 
     f = p.finger
     reach = f.base + f.l1 + f.l2 + p.ball.radius + f.tip_radius
@@ -172,12 +172,12 @@ def _knock_c(model: str) -> dict[str, str]:
     """:func:`catchplan.derive.c_code.knock_c`, as printed when the derivation was compiled
     (``catchplan/_generated/export_c.json``, proved fresh by a test), or printed now where
     that file lacks the model."""
-    from ._generated import rendered
+    from .._generated import rendered
 
     got = (rendered("export_c.json") or {}).get(model)
     if got:
         return got
-    from .derive.c_code import knock_c
+    from ..derive.c_code import knock_c
 
     return knock_c(model)
 
@@ -186,8 +186,8 @@ def _constants(p: Params) -> tuple[str, str]:
     """File-scope constants (``catchplan__<name>``) and their local aliases for the
     generated expressions: the ball's knock's, and the knocking finger's
     (:data:`catchplan.derive.c_code.HAND_C`, which the mobility models read)."""
-    from .ball import model_args
-    from .finger import _rotors, hand_args
+    from ..ball import model_args
+    from ..finger import _rotors, hand_args
 
     args = model_args(p)
     values = {a: float(args[a]) for a in GENERATED_ARGS if a not in ("q1", "D")}

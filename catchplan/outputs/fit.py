@@ -16,8 +16,8 @@ from pathlib import Path
 
 import numpy as np
 
-from . import ball
-from .params import SPECS, ParamError, Params
+from .. import ball
+from ..params import SPECS, ParamError, Params
 
 #: The paper's computed points: (D [m], alpha_d [rad], q1d [rad]).
 PAPER_REFERENCE: tuple[tuple[float, float, float], ...] = (

@@ -2,7 +2,7 @@
 (no pyplot state); :func:`save` writes one atomically in the format its extension names.
 The figures draw data computed elsewhere: the analytic curves by
 :mod:`catchplan.ball.curves` and :mod:`catchplan.cylinder.curves`, the simulator's by its
-records; a figure evaluates no model. One house style (:mod:`catchplan.figstyle`).
+records; a figure evaluates no model. One house style (:mod:`catchplan.outputs.figstyle`).
 
 * :func:`fig_alpha_q1` -- the paper's Fig. 6, U_alpha against q1 for each D, per model;
 * :func:`fig_q1d_D` -- q1d against D for chosen alpha_d;
@@ -28,13 +28,13 @@ from typing import Any
 
 import numpy as np
 
-from . import ball
-from .ball import BALL_MODELS, curves
-from .errors import CatchplanError
-from .io import atomic_path
-from .kinematics import finger_points, joint_point
+from .. import ball
+from ..ball import BALL_MODELS, curves
+from ..errors import CatchplanError
+from ..io import atomic_path
+from ..kinematics import finger_points, joint_point
 from .figstyle import GREY, SYMBOL, colour, footer, styled
-from .params import Params
+from ..params import Params
 
 FORMATS = ("png", "svg", "pdf")
 
@@ -285,7 +285,7 @@ def fig_omega_sim(records: Sequence[dict], title: str = "", in_step_ms: float = 
     ``in_step_ms`` of each other and open where they did not; the other models small and
     light. The legend counts the in-step strikes each model puts within the band. Trials
     without a strike are left out."""
-    from .cylinder import DEFAULT_CYLINDER_MODEL
+    from ..cylinder import DEFAULT_CYLINDER_MODEL
 
     highlight = highlight or DEFAULT_CYLINDER_MODEL
     rows = [r for r in records
@@ -351,7 +351,7 @@ def fig_omega_theta(data):
     """omega per unit impulse [rad/s per N s] against theta [deg] under every cylinder model
     (:func:`catchplan.cylinder.curves.omega_per_impulse`); a model whose omega/P depends on
     mu (``coulomb``) once per friction coefficient."""
-    from . import cylinder
+    from .. import cylinder
 
     p, thetas, mus = data.p, data.thetas, data.mus
     fig = _figure(6.8, 4.6)
@@ -563,7 +563,7 @@ def fig_sensitivity(data: curves.Sensitivities, rel: float = 0.1, length_step: f
     Two panels with one meaning each: the lengths per ``length_step`` (1 mm) of error,
     every other parameter per ``rel`` (10 %) of its value; a parameter at infinity (a
     rigid finger) has no first-order effect and is named in the caption instead."""
-    from .ball import sensitivity as sens
+    from ..ball import sensitivity as sens
 
     p, alpha_d, model, rows = data.p, data.alpha_d, data.model, dict(data.rows)
     first = next(iter(rows.values()))
@@ -703,9 +703,9 @@ def referee_label(doc: dict) -> str:
     the simulator reads them, :func:`catchplan.finger.as_simulated`), its
     physics steps per tick where it set them (``preset`` where it changed nothing), and
     its touch phases where it ran several (``referee --phases``)."""
-    from . import params as params_mod
+    from .. import params as params_mod
 
-    from .finger import as_simulated
+    from ..finger import as_simulated
 
     try:
         base = as_simulated(params_mod.load(doc.get("preset") or "namiki2004").to_json())
