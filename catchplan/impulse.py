@@ -63,7 +63,10 @@ def _pieces(K_tt, K_tn, K_nn, c_t0, mu):
     a_a = K_tt * r_a + K_tn  # dc_t/dp while sliding as at the start
     b_a = K_nn + K_tn * r_a
     with np.errstate(divide="ignore", invalid="ignore", over="ignore"):
-        p1 = np.where(c_t0 == 0.0, 0.0, np.where(a_a * c_t0 < 0.0, -c_t0 / a_a, np.inf))
+        # the slide stops where dc_t/dp opposes c_t: the signs, not their product, which
+        # underflows to 0 for a subnormal c_t0 and would let the slide run on for ever
+        p1 = np.where(c_t0 == 0.0, 0.0,
+                      np.where(np.sign(a_a) * s0 < 0.0, -c_t0 / a_a, np.inf))
         sticks = np.abs(K_tn) <= mu * K_tt
         r_b = np.where(sticks, -K_tn / K_tt, -np.sign(K_tn) * mu)
     b_b = K_nn + K_tn * r_b

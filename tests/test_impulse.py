@@ -8,7 +8,7 @@ import math
 
 import numpy as np
 import pytest
-from hypothesis import assume, given, settings
+from hypothesis import assume, example, given, settings
 from hypothesis import strategies as st
 from scipy.integrate import solve_ivp
 
@@ -92,12 +92,27 @@ def _energy_change(K, c0, imp):
 @settings(max_examples=300, deadline=None)
 @given(st.floats(0.3, 3), st.floats(-0.95, 0.95), st.floats(0.3, 3), st.floats(-3, 3),
        st.floats(0.05, 3), st.floats(0, 1.5), st.floats(0, 1))
+@example(0.5, 0.0, 1.0, 5e-324, 1.0, 1.0, 1.0)  # a subnormal slip: it stops at once
 def test_stronge_never_makes_energy(ktt, rho, knn, c_t, c_n, mu, e):
     Ktn = rho * math.sqrt(ktt * knn)  # K stays positive definite
     imp = impulse.solve(ktt, Ktn, knn, c_t, -c_n, mu, e, "stronge")
     assume(np.isfinite(imp.P_n))  # a jam: no impact to judge
     K = [[ktt, Ktn], [Ktn, knn]]
     assert _energy_change(K, (c_t, -c_n), imp) <= 1e-9 * (c_t**2 + c_n**2) * (1 / ktt + 1 / knn)
+
+
+@pytest.mark.parametrize("c_t", [5e-324, -5e-324, 1e-310, 1e-300])
+@pytest.mark.parametrize("law", impulse.LAWS)
+def test_a_vanishing_slip_stops_instead_of_sliding_on(c_t, law):
+    """A tangential speed too small to matter (down to the smallest subnormal) ends the
+    way no slip at all ends: sticking, with no tangential impulse to speak of. Found by the
+    energy test above: the product of dc_t/dp and c_t underflowed to 0, the slide never
+    stopped, and the contact left sliding at 1 m/s with energy made."""
+    got = impulse.solve(0.5, 0.0, 1.0, c_t, -1.0, 1.0, 1.0, law)
+    none = impulse.solve(0.5, 0.0, 1.0, 0.0, -1.0, 1.0, 1.0, law)
+    assert bool(got.stick) and bool(none.stick)
+    assert abs(float(got.c_t)) <= 1e-299 and abs(float(got.P_t)) <= 1e-299
+    assert float(got.P_n) == float(none.P_n) and float(got.c_n) == float(none.c_n)
 
 
 def test_newtons_law_can_make_energy_where_stronges_cannot():
