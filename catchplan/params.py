@@ -21,7 +21,7 @@ from dataclasses import dataclass, field
 from importlib import resources
 from pathlib import Path
 from typing import Any
-from collections.abc import Mapping
+from collections.abc import Callable, Mapping
 
 from .errors import CatchplanError
 
@@ -217,16 +217,6 @@ SPECS: dict[str, Spec] = {
         Spec("vision.latency_ms", "ms", "vision latency", high=1000.0, **_NONNEG),
         Spec("vision.drop_rate", "1", "fraction of frames dropped", low=0.0, high=1.0,
              high_open=True),
-        Spec("mujoco.elliptic", "1", "MuJoCo engine: friction cone, 1 elliptic, 0 pyramidal",
-             choices=(0.0, 1.0)),
-        Spec("mujoco.fast_friction", "1", "MuJoCo engine: 1 gives friction its own fast "
-             "reference (solreffriction, 2 steps), so that it reaches the Coulomb limit within "
-             "an impact; 0 leaves it on the contact's slow one", choices=(0.0, 1.0)),
-        Spec("mujoco.friction_ms", "ms", "MuJoCo engine: friction's own time constant (the "
-             "pairs' solreffriction, critically damped); 0 leaves friction on the contact's "
-             "reference", low=0.0, high=10.0),
-        Spec("mujoco.impratio", "1", "MuJoCo engine: frictional to normal constraint "
-             "impedance (impratio; > 1 makes friction harder)", low=0.01, high=1000.0),
     ]
 }
 
@@ -363,16 +353,6 @@ class Vision:
     drop_rate: float
 
 
-@dataclass(frozen=True)
-class Mujoco:
-    """The MuJoCo engine's contact (``catchplan.validation.engines.mujoco_world``)."""
-
-    elliptic: float
-    fast_friction: float
-    friction_ms: float
-    impratio: float
-
-
 _GROUPS = {
     "ball": Ball,
     "drop": Drop,
@@ -381,22 +361,21 @@ _GROUPS = {
     "cylinder": Cylinder,
     "hand": Hand,
     "vision": Vision,
-    "mujoco": Mujoco,
 }
 
 
-def _document(group: str, cls: type) -> None:
-    """Give a group's class a numpydoc section of its fields, read from :data:`SPECS`
+def _document(group: str, cls: type, specs: Mapping[str, Spec]) -> None:
+    """Give a group's class a numpydoc section of its fields, read from their specs
     (their one source: unit, range and meaning)."""
     lines = [inspect.cleandoc(cls.__doc__ or ""), "", "Parameters", "----------"]
     for f in dataclasses.fields(cls):
-        s = SPECS[f"{group}.{f.name}"]
+        s = specs[f"{group}.{f.name}"]
         lines += [f"{f.name} : float", f"    {s.description} [{s.unit}]; valid {s.range_text()}."]
     cls.__doc__ = "\n".join(lines)
 
 
 for _group, _cls in _GROUPS.items():
-    _document(_group, _cls)
+    _document(_group, _cls, SPECS)
 
 
 @dataclass(frozen=True)
@@ -421,13 +400,16 @@ class Params:
 
     Parameters
     ----------
-    ball, drop, finger, contact, cylinder, hand, vision, mujoco
-        The groups of :data:`SPECS`, each a frozen dataclass of floats in SI units
+    ball, drop, finger, contact, cylinder, hand, vision
+        The core's groups of :data:`SPECS`, each a frozen dataclass of floats in SI units
         (:class:`Ball`, ...).
     sources : mapping of str to Source
         Where each key's value came from.
     preset : str
         The preset it was loaded from.
+    owned : tuple of (str, object)
+        The registered :class:`Settings` groups' values (an engine's), by group name, in
+        registration order; :meth:`group` reads one.
     """
 
     ball: Ball
@@ -437,9 +419,35 @@ class Params:
     cylinder: Cylinder
     hand: Hand
     vision: Vision
-    mujoco: Mujoco
     sources: Mapping[str, Source] = field(default_factory=dict, compare=False)
     preset: str = ""
+    owned: tuple[tuple[str, Any], ...] = ()
+
+    def group(self, name: str) -> Any:
+        """One group of values: a core group, or a registered :class:`Settings` group.
+
+        Parameters
+        ----------
+        name : str
+            ``"drop"``, ``"hand"``, ... or a registered group's name (``"mujoco"``).
+
+        Returns
+        -------
+        object
+            The group's frozen dataclass.
+
+        Raises
+        ------
+        ParamError
+            Where there is no such group (one line).
+        """
+        if name in _GROUPS:
+            return getattr(self, name)
+        for key, values in self.owned:
+            if key == name:
+                return values
+        raise ParamError(f"no parameter group {name!r}; groups: "
+                         f"{', '.join([*_GROUPS, *(k for k, _ in self.owned)])}")
 
     def get(self, key: str) -> float:
         """One value by its key.
@@ -455,7 +463,7 @@ class Params:
             In the key's SI unit.
         """
         group, name = _split(key)
-        return getattr(getattr(self, group), name)
+        return getattr(self.group(group), name)
 
     def as_dict(self) -> dict[str, float]:
         """Every value by its key.
@@ -465,7 +473,8 @@ class Params:
         dict of str to float
             ``{key: value}`` for every key in :data:`SPECS`, in their order.
         """
-        return {k: self.get(k) for k in SPECS}
+        mine = {*_GROUPS, *(k for k, _ in self.owned)}
+        return {k: self.get(k) for k in SPECS if _split(k)[0] in mine}
 
     def replace(self, values: Mapping[str, Any], source: str = "set", note: str = "") -> Params:
         """A copy with some values changed and checked.
@@ -514,13 +523,138 @@ def _split(key: str) -> tuple[str, str]:
     return group, name
 
 
-#: Keys the parameters no longer have, each with the keys that now say what it said and the
-#: value it must have had: ``mujoco.contact_ms`` [ms] was every MuJoCo pair's contact time,
-#: now each pair's is its target's (``contact.duration``, ``cylinder.duration``), and the
-#: steps follow the shortest. A record or a file that holds such a key is read at the value
-#: those keys give (:func:`fold`), and refused in one line where it holds another.
-FOLDED = {"mujoco.contact_ms": (("contact.duration", "cylinder.duration"),
-                                lambda d: 1e3 * min(d))}
+@dataclass(frozen=True)
+class Folded:
+    """A key the parameters no longer have, and what now says what it said.
+
+    Parameters
+    ----------
+    keys : tuple of str
+        The keys it folded into.
+    rule : callable
+        ``rule(values) -> float``: the value it must have had, from those keys' values.
+    why : str
+        What it became, for the message (``"each pair's own contact time"``).
+    """
+
+    keys: tuple[str, ...]
+    rule: Callable[[list[float]], float]
+    why: str
+
+
+#: Keys the parameters no longer have, by key (:class:`Folded`). A record or a file that
+#: holds such a key is read at the value its keys give (:func:`fold`), and refused in one
+#: line where it holds another. The owner of a :class:`Settings` group registers its own.
+FOLDED: dict[str, Folded] = {}
+
+
+@dataclass(frozen=True)
+class Settings:
+    """A group of parameters that something outside the core declares and owns: an
+    engine's settings (``catchplan.validation.engines`` registers each engine's).
+
+    Once registered (:func:`register_settings`) its keys are parameters like any other:
+    :data:`SPECS` lists them, ``--set``, config files, sweeps and records hold them, and
+    :meth:`Params.group` reads them. Without its owner the core knows none of them.
+
+    Parameters
+    ----------
+    name : str
+        The group, the keys' prefix (``"mujoco"``).
+    cls : type
+        A frozen dataclass with one float field per key.
+    specs : tuple of Spec
+        Each key's unit, range and meaning, in display order.
+    defaults : mapping of str to (float, Source)
+        Each key's value and source unless a preset, a config or ``--set`` says otherwise.
+    folded : mapping of str to Folded
+        The group's keys that became others.
+    """
+
+    name: str
+    cls: type
+    specs: tuple[Spec, ...]
+    defaults: Mapping[str, tuple[float, Source]]
+    folded: Mapping[str, Folded] = field(default_factory=dict)
+
+
+#: The registered :class:`Settings` groups, by name, in registration order.
+SETTINGS: dict[str, Settings] = {}
+
+
+def is_setting(key: str) -> bool:
+    """Whether a key is a registered :class:`Settings` group's (an engine's own), not the
+    set-up a strategy is designed for.
+
+    Parameters
+    ----------
+    key : str
+        A parameter key.
+
+    Returns
+    -------
+    bool
+        True for ``mujoco.*`` where the MuJoCo engine is registered.
+    """
+    return key.partition(".")[0] in SETTINGS
+
+
+def register_settings(settings: Settings) -> Settings:
+    """Make a group's keys parameters (:class:`Settings`).
+
+    Parameters
+    ----------
+    settings : Settings
+        The group.
+
+    Returns
+    -------
+    Settings
+        ``settings``.
+
+    Raises
+    ------
+    ValueError
+        Where the group or one of its keys is already known, or a key's prefix is not the
+        group's name, or a field has no spec or no default.
+    """
+    name = settings.name
+    keys = [sp.key for sp in settings.specs]
+    fields = [f"{name}.{f.name}" for f in dataclasses.fields(settings.cls)]
+    if name in SETTINGS or name in _GROUPS:
+        raise ValueError(f"parameter group {name!r} is already registered")
+    if sorted(keys) != sorted(fields) or sorted(settings.defaults) != sorted(fields):
+        raise ValueError(f"parameter group {name!r}: its specs, defaults and fields differ")
+    clash = [k for k in [*keys, *settings.folded] if k in SPECS or k in FOLDED]
+    if clash:
+        raise ValueError(f"parameter key {clash[0]!r} is already registered")
+    SETTINGS[name] = settings
+    SPECS.update({sp.key: sp for sp in settings.specs})
+    FOLDED.update(settings.folded)
+    _document(name, settings.cls, {sp.key: sp for sp in settings.specs})
+    return settings
+
+
+def unregister_settings(name: str) -> Settings:
+    """Forget a registered group (a test's or a plug-in's), the inverse of
+    :func:`register_settings`.
+
+    Parameters
+    ----------
+    name : str
+        The group.
+
+    Returns
+    -------
+    Settings
+        The group forgotten.
+    """
+    settings = SETTINGS.pop(name)
+    for sp in settings.specs:
+        SPECS.pop(sp.key, None)
+    for key in settings.folded:
+        FOLDED.pop(key, None)
+    return settings
 
 
 def fold(values: Mapping[str, Any], flat: Mapping[str, Any]) -> dict[str, Any]:
@@ -545,14 +679,13 @@ def fold(values: Mapping[str, Any], flat: Mapping[str, Any]) -> dict[str, Any]:
     """
     out = {k: v for k, v in values.items() if k not in FOLDED}
     both = {**flat, **out}
-    for key, (keys, rule) in FOLDED.items():
+    for key, f in FOLDED.items():
         if key not in values:
             continue
-        want = rule([float(both[k]) for k in keys])
+        want = f.rule([float(both[k]) for k in f.keys])
         if not math.isclose(float(values[key]), want, rel_tol=1e-9):
-            raise ParamError(f"{key} is now {' and '.join(keys)} (each pair's own contact "
-                             f"time); set those ({key}={float(values[key]):g} where they give "
-                             f"{want:g})")
+            raise ParamError(f"{key} is now {' and '.join(f.keys)} ({f.why}); set those "
+                             f"({key}={float(values[key]):g} where they give {want:g})")
     return out
 
 
@@ -566,6 +699,7 @@ def _spec(key: str) -> Spec:
 
 
 def _build(flat: Mapping[str, float], sources: Mapping[str, Source], preset: str) -> Params:
+    flat, sources = _with_defaults(flat, sources)
     missing = [k for k in SPECS if k not in flat]
     if missing:
         raise ParamError(f"missing parameter(s): {', '.join(missing)}")
@@ -573,13 +707,28 @@ def _build(flat: Mapping[str, float], sources: Mapping[str, Source], preset: str
     for gname, cls in _GROUPS.items():
         kw = {f.name: flat[f"{gname}.{f.name}"] for f in dataclasses.fields(cls)}
         groups[gname] = cls(**kw)
-    p = Params(**groups, sources=dict(sources), preset=preset)
+    owned = tuple((s.name, s.cls(**{f.name: flat[f"{s.name}.{f.name}"]
+                                    for f in dataclasses.fields(s.cls)}))
+                  for s in SETTINGS.values())
+    p = Params(**groups, sources=dict(sources), preset=preset, owned=owned)
     for group, lo, hi in (("finger", "q1_min", "q1_max"), ("hand", "base_min", "base_max"),
                           ("hand", "root_min", "root_max"), ("hand", "tip_min", "tip_max")):
         a, b = getattr(getattr(p, group), lo), getattr(getattr(p, group), hi)
         if a >= b:
             raise ParamError(f"{group}.{lo}={a:g} must be below {group}.{hi}={b:g} rad")
     return p
+
+
+def _with_defaults(flat: Mapping[str, float], sources: Mapping[str, Source]
+                   ) -> tuple[dict[str, float], dict[str, Source]]:
+    """``flat`` and ``sources`` with every registered group's key that they lack at its
+    default (a set built before its group was registered gains them on a change)."""
+    flat, sources = dict(flat), dict(sources)
+    for settings in SETTINGS.values():
+        for key, (value, source) in settings.defaults.items():
+            if key not in flat:
+                flat[key], sources[key] = value, source
+    return flat, sources
 
 
 # --- files -------------------------------------------------------------------------------
@@ -651,8 +800,9 @@ def _read_table(data: Mapping[str, Any], origin: str, default_source: str,
     for group, body in data.items():
         if group == "meta":
             continue
-        if group not in _GROUPS or not isinstance(body, Mapping):
-            raise ParamError(f"{origin}: unknown section [{group}]; valid: {', '.join(_GROUPS)}")
+        if group not in {*_GROUPS, *SETTINGS} or not isinstance(body, Mapping):
+            raise ParamError(f"{origin}: unknown section [{group}]; valid: "
+                             f"{', '.join([*_GROUPS, *SETTINGS])}")
         for name, entry in body.items():
             key = f"{group}.{name}"
             spec = _spec(key)

@@ -96,6 +96,10 @@ def cli() -> None:
 
 
 def _register() -> None:
+    # the engines' own settings (``mujoco.*``) are parameters of every command; the registry
+    # imports no engine's package
+    import catchplan.validation.engines  # noqa: F401
+
     from . import (derive_cmd, design_cmd, export_cmd, fit_cmd, hand_cmd, models_cmd, params_cmd,
                    plot_cmd, referee_cmd, sweep_cmd, table_cmd, validate_cmd)
 

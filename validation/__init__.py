@@ -25,3 +25,7 @@ command line has checked its arguments. MuJoCo's offscreen renderer is EGL unles
 import os as _os
 
 _os.environ.setdefault("MUJOCO_GL", "egl")
+
+# every engine's own settings (``mujoco.*``) are parameters wherever the simulator is: a
+# record read here holds them (the registry imports no engine's package)
+from . import engines as _engines  # noqa: E402,F401

@@ -147,14 +147,15 @@ def differing_params(a: Mapping[str, float], b: Mapping[str, float], preset: str
     """The first set-up keys whose values differ (text), or "" where none does, both as the
     simulator reads them (:func:`catchplan.finger.as_simulated`); the test conditions
     (:func:`catchplan.params.is_condition`: the drop, the vision) are not the set-up, and a
-    strategy runs under any (:func:`conditions_note` says which). A key that ``a``
+    strategy runs under any (:func:`conditions_note` says which), nor are an engine's own
+    settings (:func:`catchplan.params.is_setting`): a strategy runs in any engine. A key that ``a``
     (a file) lacks -- it did not exist when the file was written -- counts as equal where
     ``b`` has it at the value of ``a``'s ``preset``."""
     from catchplan.finger import as_simulated
-    from catchplan.params import is_condition
+    from catchplan.params import is_condition, is_setting
 
     a, b = as_simulated(a), as_simulated(b)
-    keys = sorted(k for k in set(a) | set(b) if not is_condition(k))
+    keys = sorted(k for k in set(a) | set(b) if not (is_condition(k) or is_setting(k)))
     defaults = as_simulated(_preset_values(preset))
     out = [k for k in keys if not _same(a.get(k), b.get(k))
            and not (k not in a and k in defaults and _same(defaults[k], b.get(k)))]

@@ -56,3 +56,68 @@ def test_an_unregistered_engine_is_refused_in_one_line():
     r = CliRunner().invoke(cli, ["validate", "--D", "6", "--engine", "pybullet-8"])
     assert r.exit_code == 2
     assert "pybullet-8" in r.output and "Traceback" not in r.output
+
+
+# --- an engine's own settings ------------------------------------------------------------
+
+from dataclasses import dataclass  # noqa: E402
+
+from catchplan.params import Settings, Source, Spec  # noqa: E402
+
+
+@dataclass(frozen=True)
+class Tuned:
+    substeps: float
+
+
+class TunedBullet(BulletWorld):
+    """pybullet whose steps a tick are its own setting, ``tuned.substeps``."""
+
+    @classmethod
+    def default_substeps(cls, p) -> int:
+        return int(p.group("tuned").substeps)
+
+
+TUNED = Engine("pybullet-tuned", lambda: TunedBullet, "sim", "pybullet, its steps a setting",
+               settings=Settings("tuned", Tuned,
+                                 (Spec("tuned.substeps", "1", "steps a tick",
+                                       choices=(8.0, 16.0)),),
+                                 {"tuned.substeps": (16.0, Source("assumed", "the default"))}))
+
+
+def test_an_engine_owns_its_settings_and_every_command_reads_them():
+    """Registered with the engine, its keys are parameters: ``params`` lists them with
+    their source, ``--set`` moves the physics (8 steps a tick give ``--substeps 8``'s records
+    to the bit), a value out of range is refused in one line. Unregistered, they are gone."""
+    engines.register(TUNED)
+    try:
+        listed = CliRunner().invoke(cli, ["params"]).output
+        tuned8 = _records(["--engine", "pybullet-tuned", "--set", "tuned.substeps=8"])
+        tuned16 = _records(["--engine", "pybullet-tuned"])
+        bad = CliRunner().invoke(cli, ["validate", "--D", "6", "--engine", "pybullet-tuned",
+                                       "--set", "tuned.substeps=12"])
+    finally:
+        engines.unregister("pybullet-tuned")
+    assert "tuned.substeps" in listed and "the default" in listed
+    assert tuned8 == _records(["--engine", "pybullet", "--substeps", "8"])
+    assert tuned16 == _records([])
+    assert tuned8 != tuned16  # the control: the setting moves the physics
+    assert bad.exit_code == 2 and "tuned.substeps=12 is out of range" in bad.output
+    gone = CliRunner().invoke(cli, ["validate", "--D", "6", "--set", "tuned.substeps=8"])
+    assert gone.exit_code == 2 and "unknown parameter key 'tuned.substeps'" in gone.output
+    assert "Traceback" not in bad.output + gone.output
+
+
+def test_settings_that_clash_are_refused_and_leave_nothing_registered():
+    from catchplan import params
+
+    clash = Engine("pybullet-clash", lambda: BulletWorld, "sim", "a clash",
+                   settings=Settings("clash", Tuned,
+                                     (Spec("clash.substeps", "1", "steps", low=1.0),),
+                                     {"clash.substeps": (16.0, Source("assumed"))},
+                                     folded={"mujoco.contact_ms":
+                                             params.FOLDED["mujoco.contact_ms"]}))
+    with pytest.raises(ValueError, match="mujoco.contact_ms"):
+        engines.register(clash)
+    assert "pybullet-clash" not in ENGINES and "clash.substeps" not in params.SPECS
+    assert "clash" not in params.SETTINGS

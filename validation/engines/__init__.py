@@ -24,6 +24,8 @@ from typing import TYPE_CHECKING, Any
 from catchplan.errors import CatchplanError
 from catchplan.registry import Registry
 
+from catchplan.params import Settings, register_settings, unregister_settings
+
 if TYPE_CHECKING:
     from catchplan.params import Params
 
@@ -56,6 +58,9 @@ class Engine:
         material ``pairs`` ((name, :class:`.world.Body`), each target's body, whose pair
         with the hand it is) for parameters ``p`` (``catchplan referee --calibration``), a
         line that says what the rows hold and a row per pair, where it has one.
+    settings : catchplan.params.Settings, optional
+        The engine's own parameters (``mujoco.*``), declared in a module that imports
+        nothing of the engine; :func:`register` makes them parameters.
     """
 
     name: str
@@ -66,6 +71,7 @@ class Engine:
     referee: bool = False
     calibration: Callable[[Params, list[tuple[str, Body]]],
                           tuple[str, list[dict]]] | None = None
+    settings: Settings | None = None
 
     def world_class(self) -> type[World]:
         """The engine's world class, importing the engine's module (not yet the engine).
@@ -164,6 +170,9 @@ def _bullet_tiled() -> type[World]:
     return TiledBulletWorld
 
 
+from .mujoco_settings import SETTINGS as MUJOCO_SETTINGS  # noqa: E402  (nothing of MuJoCo)
+
+
 def _mujoco() -> type[World]:
     from .mujoco_world import MujocoWorld
 
@@ -189,22 +198,72 @@ def _drake_calibration(p: Params, pairs) -> tuple[str, list[dict]]:
 
 
 ENGINES: Registry[Engine] = Registry("engine")
-ENGINES.register(Engine("pybullet", _bullet, "sim",
-                        "Bullet's impulse solver, Newton restitution (the reference)",
-                        style=("-", "o"), referee=True))
-ENGINES.register(Engine("mujoco", _mujoco, "mujoco",
-                        "MuJoCo's soft contacts, elliptic cones, calibrated to e and mu",
-                        style=("--", "s"), referee=True, calibration=_mujoco_calibration))
-ENGINES.register(Engine("drake", _drake, "drake",
-                        "Drake's MultibodyPlant: SAP solver, Hunt-Crossley point contacts, "
-                        "Coulomb friction, calibrated to e and mu (ideal vision)",
-                        style=("-.", "D"), calibration=_drake_calibration))
-ENGINES.register(Engine("pybullet-fine", _bullet_fine, "sim",
-                        "pybullet at 256 steps a tick without contact position correction: "
-                        "the knock converged (5-10x slower)"))
-ENGINES.register(Engine("pybullet-tiled", _bullet_tiled, "sim",
-                        "pybullet with the palm's collision in 16 strips: a level landing "
-                        "finds a contact point on each (not one for the palm)"))
+
+
+def register(engine: Engine) -> Engine:
+    """Register an engine, and its settings as parameters.
+
+    Parameters
+    ----------
+    engine : Engine
+        The engine.
+
+    Returns
+    -------
+    Engine
+        ``engine``.
+
+    Raises
+    ------
+    ValueError
+        Where its name or one of its settings' keys is already registered.
+    """
+    ENGINES.register(engine)
+    if engine.settings is not None:
+        try:
+            register_settings(engine.settings)
+        except ValueError:
+            ENGINES.unregister(engine.name)
+            raise
+    return engine
+
+
+def unregister(name: str) -> Engine:
+    """Forget a registered engine and its settings (a test's, a plug-in's).
+
+    Parameters
+    ----------
+    name : str
+        The engine.
+
+    Returns
+    -------
+    Engine
+        The engine forgotten.
+    """
+    engine = ENGINES.unregister(name)
+    if engine.settings is not None:
+        unregister_settings(engine.settings.name)
+    return engine
+
+
+register(Engine("pybullet", _bullet, "sim",
+                "Bullet's impulse solver, Newton restitution (the reference)",
+                style=("-", "o"), referee=True))
+register(Engine("mujoco", _mujoco, "mujoco",
+                "MuJoCo's soft contacts, elliptic cones, calibrated to e and mu",
+                style=("--", "s"), referee=True, calibration=_mujoco_calibration,
+                settings=MUJOCO_SETTINGS))
+register(Engine("drake", _drake, "drake",
+                "Drake's MultibodyPlant: SAP solver, Hunt-Crossley point contacts, "
+                "Coulomb friction, calibrated to e and mu (ideal vision)",
+                style=("-.", "D"), calibration=_drake_calibration))
+register(Engine("pybullet-fine", _bullet_fine, "sim",
+                "pybullet at 256 steps a tick without contact position correction: "
+                "the knock converged (5-10x slower)"))
+register(Engine("pybullet-tiled", _bullet_tiled, "sim",
+                "pybullet with the palm's collision in 16 strips: a level landing "
+                "finds a contact point on each (not one for the palm)"))
 
 #: The engine every command uses unless told otherwise.
 DEFAULT_ENGINE = "pybullet"

@@ -49,6 +49,7 @@ from catchplan.params import GRAVITY, Params
 
 from .. import hand as hand_mod
 from ..vision import TARGET_RGBA
+from .mujoco_settings import SETTINGS
 from .world import SHAPES, TICK, Body, ServoPlan, Touch, World, check_durations, contact_times
 
 #: Physics steps in the shortest target's contact time: the steps per tick follow.
@@ -187,8 +188,9 @@ class Solver:
 
     @classmethod
     def of(cls, p: Params, dt: float) -> Solver:
-        return cls(float(dt), bool(p.mujoco.elliptic), float(p.mujoco.impratio),
-                   bool(p.mujoco.fast_friction), float(p.mujoco.friction_ms) * 1e-3)
+        m = p.group(SETTINGS.name)
+        return cls(float(dt), bool(m.elliptic), float(m.impratio), bool(m.fast_friction),
+                   float(m.friction_ms) * 1e-3)
 
     def friction_ref(self) -> str:
         """The pair's ``solreffriction`` attribute: a time constant of two steps where
