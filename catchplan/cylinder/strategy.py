@@ -172,3 +172,75 @@ def plan(theta: float, p: Params, model: str = DEFAULT_CYLINDER_MODEL) -> Plan:
     turn = m.turn(th, p)
     return Plan(th, geo, model, th / turn.time_in_reach, turn.impulse, turn.speed,
                 tip_speed_max(p), effective_mass(th, p), turn.time_in_reach, p)
+
+
+def turn_and_carry(theta: float, p: Params, omega: float, v: float, D: float | None = None,
+                   g=(0.0, 0.0)) -> tuple[float, float]:
+    r"""eq 15c: F1's and F2's impulses that give a wanted spin and a wanted speed of G.
+
+    Eq 14 solved the other way (:func:`catchplan.derive.cylinder.turn_and_carry`):
+
+    .. math:: P_1 = \frac{I\omega^*/\cos\theta + b M v^*}{a + b},\quad
+              P_2 = \frac{I\omega^*/\cos\theta - a M v^*}{a + b},
+
+    with I the transverse inertia and a, b the arms of eq 14 for G at ``g``
+    (:func:`~catchplan.cylinder.geometry`). At :math:`v^* = 0` both are eq 15's P: the
+    paired strike turns the cylinder about G wherever G lies, and leaves G where it was.
+
+    Parameters
+    ----------
+    theta : float
+        The axis angle [rad] (the cylinder frame's; mirrored for theta < 0).
+    p : Params
+        The parameter set (``cylinder.*``, ``finger.tip_radius``, ``hand.finger_interval``).
+    omega : float
+        The wanted spin toward the grasp [rad/s].
+    v : float
+        The wanted speed of G along y (F1's push) [m/s].
+    D : float, optional
+        The distance between F1's and F2's lines [m] (default ``hand.finger_interval``).
+    g : tuple of float, shape (2,)
+        G's offset (x, y) from the catch centre, cylinder frame [m].
+
+    Returns
+    -------
+    P1, P2 : float
+        The impulses [N s]; one is negative where no pair of pushes gives ``v`` with
+        ``omega`` (a finger only pushes: :func:`carry_limits`).
+    """
+    th = abs(check_theta(theta))
+    c = p.cylinder
+    geo = geometry(th, p, D, g)
+    k = c.inertia * omega / math.cos(th)
+    return ((k + geo.b * c.mass * v) / (geo.a + geo.b),
+            (k - geo.a * c.mass * v) / (geo.a + geo.b))
+
+
+def carry_limits(theta: float, p: Params, omega: float, D: float | None = None,
+                 g=(0.0, 0.0)) -> tuple[float, float]:
+    r"""The speeds of G a strike that gives ``omega`` can give with both fingers pushing.
+
+    Parameters
+    ----------
+    theta : float
+        The axis angle [rad].
+    p : Params
+        The parameter set.
+    omega : float
+        The spin [rad/s], >= 0.
+    D : float, optional
+        The distance between F1's and F2's lines [m].
+    g : tuple of float, shape (2,)
+        G's offset (x, y) from the catch centre, cylinder frame [m].
+
+    Returns
+    -------
+    lowest, highest : float
+        :math:`-I\omega/(b M\cos\theta)` and :math:`I\omega/(a M\cos\theta)` [m/s]: P1 = 0
+        and P2 = 0 of :func:`turn_and_carry`.
+    """
+    th = abs(check_theta(theta))
+    c = p.cylinder
+    geo = geometry(th, p, D, g)
+    k = c.inertia * omega / math.cos(th)
+    return -k / (geo.b * c.mass), k / (geo.a * c.mass)

@@ -75,3 +75,26 @@ def test_derive_prints_it_and_says_it_holds_the_papers_case():
     (eq,) = [q for q in report.cylinder_equations() if q.number == "15c"]
     assert eq.matches_printed is True
     assert set(eq.exprs) == {"P_1", "P_2", "v_lowest", "v_highest"}
+
+
+@pytest.mark.parametrize("theta_deg,g,v_star", [(30.0, (0.0, 0.0), 0.0), (30.0, (0.012, 0.004), 0.2),
+                                                (-20.0, (-0.02, 0.0), -0.15), (50.0, (0.005, -0.01), 0.05)])
+def test_the_numbers_are_the_derivations(tc, theta_deg, g, v_star):
+    """``catchplan.cylinder.turn_and_carry`` and ``carry_limits`` (eq 15c in numbers, the arms
+    from the generated contact geometry) against the derived expressions evaluated at the
+    same point, with the paper's point contact (r = 0) on both sides."""
+    from catchplan import cylinder, params
+
+    p = params.load(overrides={"finger.tip_radius": 0.0})
+    c = p.cylinder
+    th, w_star = math.radians(theta_deg), 25.0
+    got = cylinder.turn_and_carry(th, p, w_star, v_star, g=g)
+    vals = {C.theta: abs(th), C.D: p.hand.finger_interval, C.R: c.radius, C.M: c.mass,
+            C.gx: g[0], C.gy: g[1], I_s: c.inertia, W: w_star, V: v_star}
+    want = [float(tc[k].subs(vals)) for k in ("P_1", "P_2")]
+    assert list(got) == pytest.approx(want, rel=1e-12)
+    lims = cylinder.carry_limits(th, p, w_star, g=g)
+    assert list(lims) == pytest.approx([float(tc[k].subs(vals)) for k in ("v_lowest", "v_highest")],
+                                       rel=1e-12)
+    if v_star == 0.0:  # the paired strike: eq 15's P for both
+        assert got[0] == pytest.approx(got[1], rel=1e-14)

@@ -269,3 +269,45 @@ def test_drop_axial_puts_the_centre_of_mass_off_the_catch_centre_along_the_axis(
     assert zero == 0.0 and 0.0 < abs(drawn) < 0.1
     shift = moved - base
     assert shift == pytest.approx([drawn * math.cos(th), drawn * math.sin(th), 0.0], abs=1e-9)
+
+
+def test_a_carrying_strike_pushes_the_centre_of_mass_toward_the_catch_centre(p):
+    """``carry`` (eq 15c in the simulator): the strikers' speeds differ, the faster one
+    pushing G toward the catch centre across the push (F1 = M pushes +y), and the planned
+    speed of G opposes G's measured offset. The paired strike (the control) keeps the two
+    speeds equal and plans no speed of G."""
+    from catchplan.validation.targets.cylinder import CylinderEpisode
+
+    q = p.replace({"drop.axial": 0.02, "drop.scatter": 0.002})
+    th = math.radians(30.0)
+
+    def offset(seed: int) -> float:  # G's offset across the push, as the drop draws it
+        ep = CylinderEpisode(q, CylinderTrial(th, seed=seed, vision="ideal"),
+                             np.random.default_rng(seed))
+        return float(ep.scatter[1] + ep.axial * math.sin(th))
+
+    seeds = [s for s in range(1, 40) if abs(offset(s)) > 3e-3][:3]  # offsets vision resolves
+    assert len(seeds) == 3
+    for seed in seeds:
+        dy = offset(seed)
+        carried = run_cylinder(q, CylinderTrial(th, seed=seed, vision="ideal", carry=True))
+        paired = run_cylinder(q, CylinderTrial(th, seed=seed, vision="ideal"))
+        assert paired.root_speeds[0] == paired.root_speeds[1]
+        assert math.isnan(paired.carry_speed)
+        w1, w2 = carried.root_speeds
+        assert carried.carry_speed * dy < 0, (seed, dy, carried.carry_speed)
+        assert (w1 - w2) * carried.carry_speed > 0, (seed, w1, w2)
+
+
+def test_carry_needs_a_strike():
+    from click.testing import CliRunner
+
+    from catchplan.cli import cli
+
+    for args in (["validate", "--target", "cylinder", "--plain", "--carry"],
+                 ["sweep", "--target", "cylinder", "--vary", "plain=0:1:1", "--vary",
+                  "carry=0:1:1", "--out", "never-written.jsonl"]):
+        r = CliRunner().invoke(cli, args)
+        assert r.exit_code == 2, r.output
+        assert "carry" in r.output and "Traceback" not in r.output
+        assert len(r.output.strip().splitlines()) == 1

@@ -85,6 +85,7 @@ class CylinderTrial:
     strike: bool = True
     offset: float = 0.0  # F2's strike after F1's [s]
     close: bool = True  # with strike=False: close to the grasp (plain close) or stay open
+    carry: bool = False  # the strike of eq 15c: P1 != P2, G carried over the catch centre
     vision: str = "render"
     seed: int = 0
     engine: str = DEFAULT_ENGINE
@@ -123,6 +124,13 @@ class CylinderRecord:
     fallback: str = ""  # why the controller closed plainly instead of striking
     rests: bool = False
     held_inverted: bool = False
+    root_speeds: list = field(default_factory=list)  # F1's, F2's as planned last [rad/s]
+    carry_speed: float = math.nan  # the speed of G along y the strike aimed for [m/s]
+    v_y_meas: float = math.nan  # G's velocity along y right after the strikes [m/s]
+    #: The catch centre's distance [m] from the cylinder's axis line (horizontal, signed
+    #: along y) when the axis first came within the grasp tolerance: what the grasp
+    #: closes on.
+    axis_offset: float = math.nan
     frames: list = field(default_factory=list, repr=False)
     #: The filmstrip's event: ("strike", its time [s] from the planned strike), or None.
     frame_event: tuple[str, float] | None = field(default=None, repr=False)
@@ -156,6 +164,10 @@ class CylinderRecord:
             "contact_elevation_deg": [rounded(deg(x)) for x in self.contact_elevation],
             "fall_speed_m_s": rounded(self.fall_speed),
             "t_aligned_s": rounded(self.t_aligned), "fallback": self.fallback,
+            "root_speeds_rad_s": [rounded(v) for v in self.root_speeds],
+            "carry_speed_m_s": rounded(self.carry_speed),
+            "v_y_meas_m_s": rounded(self.v_y_meas),
+            "axis_offset_mm": rounded(self.axis_offset * 1e3),
         }
 
 
@@ -216,6 +228,7 @@ class StrikeLog:
     tally: ContactTally = field(default_factory=ContactTally)
     omega_meas: float | None = None
     impulse_meas: list | None = None
+    v_y_meas: float | None = None  # G's velocity along y (F1's push) then [m/s]
 
     @property
     def started(self) -> bool:
@@ -261,6 +274,7 @@ class CylinderEpisode:
         self.strikers = {f"{self.roles.f1}_link2": 0, f"{self.roles.f2}_link2": 1}
         self.pos_err: list[float] = []
         self.t_aligned: float | None = None
+        self.axis_offset: float | None = None
 
     def setup(self, world: World) -> int:
         p, trial = self.p, self.trial
@@ -270,7 +284,8 @@ class CylinderEpisode:
             # released as for a strike at the fingertips' top height
             g = strike_geometry(0.0, self.p_sim)
         self.ctrl = CylinderController(self.p_sim, trial.model, strike=trial.strike,
-                                       offset=trial.offset, close=trial.close)
+                                       offset=trial.offset, close=trial.close,
+                                       carry=trial.carry)
         start = self.ctrl.ready_posture(READY_GUESS) if trial.strike else self.ctrl.open_posture()
         world.reset_joints(start)
         world.drive(start)
@@ -324,16 +339,29 @@ class CylinderEpisode:
         if lg.both and lg.omega_meas is None:
             if not any(name in self.strikers for _, name in touches):
                 # the first tick that ends with both strikers off: omega after the strikes
-                _, _, _, w = world.body_state(self.body)
+                _, _, v, w = world.body_state(self.body)
                 lg.omega_meas = -float(w[2]) * self.roles.sign
+                lg.v_y_meas = float(v[1])
                 lg.impulse_meas = [lg.tally.impulses.get(f"{self.roles.f1}_link2", 0.0),
                                    lg.tally.impulses.get(f"{self.roles.f2}_link2", 0.0)]
         end = self.window.end
         if end is not None and self.t_aligned is None:
             # when the axis first comes within the grasp tolerance, from the strikes
-            th_now = axis_angle(world, world.body_state(self.body)[1])
+            st = world.body_state(self.body)
+            th_now = axis_angle(world, st[1])
             if abs(math.degrees(th_now)) <= GRASP_TOLERANCE:
                 self.t_aligned = world.t - (end - SETTLE)
+                self.axis_offset = self._axis_offset(world, st)
+
+    def _axis_offset(self, world: World, state) -> float:
+        """The catch centre's signed distance [m] from the axis line, horizontal: along the
+        normal to the axis that points to +y (0 where the grasp closes on the axis)."""
+        ax = world.rotation(state[1])[:, 2]
+        n = np.array([-ax[1], ax[0]])
+        n = n / (np.linalg.norm(n) or 1.0)
+        n = n if n[1] >= 0 else -n
+        off = catch_centre(self.p_sim, self.trial.theta) - np.asarray(state[0][:2], float)
+        return float(off @ n)
 
     def first_touches(self, world: World, touches, state) -> None:
         lg, rl = self.log, self.roles
@@ -415,7 +443,10 @@ class CylinderEpisode:
             tip_velocity=[list(map(float, v)) for v in lg.tip_v if v is not None],
             contact_elevation=[x for x in lg.elevation if x is not None],
             fall_speed=self._fall_speed(),
-            t_aligned=_nan(self.t_aligned), fallback=ctrl.fallback)
+            t_aligned=_nan(self.t_aligned), fallback=ctrl.fallback,
+            root_speeds=list(ctrl.root_speeds) if ctrl.root_speeds and trial.strike else [],
+            carry_speed=ctrl.carry_speed, v_y_meas=_nan(lg.v_y_meas),
+            axis_offset=_nan(self.axis_offset))
 
     def _fall_speed(self) -> float:
         """The fall speed at the fingers' first touches (the strikers', or where no strike
@@ -513,6 +544,9 @@ _PLAIN = Control("plain", "--plain", False,
 _OPEN_HAND = Control("open_hand", "--open-hand", False,
                      help="no strikes and no close; the hand stays open (a control for the "
                           "judgement).")
+_CARRY = Control("carry", "--carry", False,
+                 help="strike with P1 != P2 (eq 15c): the same turn, and G carried over the "
+                      "catch centre by the grasp.")
 _OFFSET = Control("strike_offset_ms", "--strike-offset-ms", 0.0, -50.0, 50.0, "ms",
                   help="F2 strikes this long after F1 (a control).", metavar="MS")
 #: A strategy's planned root speed of a strike [rad/s]: above 0, and no finger turns a
@@ -527,8 +561,9 @@ class CylinderTarget(TargetBase):
 
     name = "cylinder"
     rule = RULE
-    controls = (_PLAIN, _OPEN_HAND, _OFFSET)
+    controls = (_PLAIN, _OPEN_HAND, _CARRY, _OFFSET)
     specials = {"strike_offset_ms": _OFFSET,
+                "carry": Control("carry", "--vary carry", 0.0, 0.0, 1.0, switch=True),
                 "plain": Control("plain", "--vary plain", 0.0, 0.0, 1.0, switch=True),
                 "open_hand": Control("open_hand", "--vary open_hand", 0.0, 0.0, 1.0, switch=True)}
     trial_columns = ("theta_deg", "seed", "caught", "theta_meas_deg", "root_speed_rad_s",
@@ -561,7 +596,7 @@ class CylinderTarget(TargetBase):
               controls: Mapping[str, Any]) -> CylinderTrial:
         plain, open_hand = controls.get("plain", False), controls.get("open_hand", False)
         return CylinderTrial(theta=value, model=model, strike=not (plain or open_hand),
-                             close=not open_hand,
+                             close=not open_hand, carry=bool(controls.get("carry", False)),
                              offset=controls.get("strike_offset_ms", 0.0) * 1e-3,
                              vision=vision, seed=seed)
 
@@ -573,6 +608,7 @@ class CylinderTarget(TargetBase):
         plain, open_hand = bool(cell.get("plain", 0.0)), bool(cell.get("open_hand", 0.0))
         return CylinderTrial(theta=math.radians(cell["theta_deg"]), model=job.model,
                              strike=not (plain or open_hand), close=not open_hand,
+                             carry=bool(cell.get("carry", 0.0)),
                              offset=cell.get("strike_offset_ms", 0.0) * 1e-3, vision=job.vision,
                              seed=job.seed)
 
@@ -584,6 +620,9 @@ class CylinderTarget(TargetBase):
         if (plain or open_hand) and cell.get("strike_offset_ms", 0.0):
             raise CatchplanError("--vary strike_offset_ms with plain or open_hand: those have "
                                  "no strikes to offset; vary them in separate sweeps")
+        if (plain or open_hand) and cell.get("carry", 0.0):
+            raise CatchplanError("--vary carry with plain or open_hand: those have no strikes "
+                                 "to carry with; vary them in separate sweeps")
 
     def check(self, controls: Mapping[str, Any], values, p: Params, model: str) -> None:
         plain, open_hand = controls.get("plain", False), controls.get("open_hand", False)
@@ -593,6 +632,9 @@ class CylinderTarget(TargetBase):
         if plain and open_hand:
             raise CatchplanError("--plain and --open-hand exclude each other (close, or stay "
                                  "open)")
+        if (plain or open_hand) and controls.get("carry", False):
+            raise CatchplanError("--plain/--open-hand and --carry exclude each other (they "
+                                 "have no strikes)")
 
     def summarize(self, records: list[dict]) -> dict:
         return summarize(records)
@@ -600,6 +642,8 @@ class CylinderTarget(TargetBase):
     def variant(self, controls: Mapping[str, Any], model: str) -> str:
         what = ("plain close" if controls.get("plain") else
                 ("open hand" if controls.get("open_hand") else f"strike ({model})"))
+        if controls.get("carry"):
+            what += ", carrying G (eq 15c)"
         if controls.get("strike_offset_ms"):
             what += f", F2 {controls['strike_offset_ms']:+g} ms"
         return what
@@ -620,9 +664,10 @@ class CylinderTarget(TargetBase):
         return {**record, "omega_plan_rad_s": (record["omega_pred_rad_s"] or {}).get(record["model"])}
 
     def doc_extras(self, controls: Mapping[str, Any]) -> dict:
-        return {"plain": bool(controls.get("plain", False)),
-                "open_hand": bool(controls.get("open_hand", False)),
-                "strike_offset_ms": controls.get("strike_offset_ms", 0.0)}
+        out = {"plain": bool(controls.get("plain", False)),
+               "open_hand": bool(controls.get("open_hand", False)),
+               "strike_offset_ms": controls.get("strike_offset_ms", 0.0)}
+        return {**out, "carry": True} if controls.get("carry") else out
 
     def map_title(self, setup: dict, n: int, varied) -> str:
         return (f"Cylinder catch rate, {n} trials, strike planned by "

@@ -37,8 +37,9 @@ from catchplan import cylinder as cyl_model
 from catchplan import virtual_contact as vc
 from catchplan.cylinder import strike as strike_mod
 from catchplan.kinematics import bent_tip_jacobian
-from catchplan.cylinder.strike import (Roles, StrikeGeometry, base_point, push_direction, roles,
-                                       strike_angles, strike_geometry, tip_in_plane)
+from catchplan.cylinder.strike import (Roles, StrikeGeometry, base_point, catch_centre,
+                                       push_direction, roles, strike_angles, strike_geometry,
+                                       tip_in_plane)
 from catchplan.params import Params
 
 from .ball_control import Command
@@ -208,8 +209,12 @@ class CylinderController:
     """
 
     def __init__(self, p_sim: Params, model: str, close_delay: float = 0.003,
-                 strike: bool = True, offset: float = 0.0, close: bool = True):
+                 strike: bool = True, offset: float = 0.0, close: bool = True,
+                 carry: bool = False):
         self.p = p_sim
+        self.carry = carry
+        self.root_speeds: tuple[float, float] | None = None  # F1's, F2's, as last planned
+        self.carry_speed = math.nan  # the speed of G along y the strike aims for [m/s]
         self.close = close
         self.model = model
         self.close_delay = close_delay
@@ -321,13 +326,39 @@ class CylinderController:
             # the timing follow vision every tick
             _, v_hit = est.at(t_hit)
             self.plan = plan_strike(th, self.p, float(-v_hit[2]), self.model)
-        w = self.plan.root_speed
         self.t_hit = t_hit
-        for finger, when in ((rl.f1, t_hit), (rl.f2, t_hit + self.offset)):
+        self.root_speeds = w1, w2 = self._root_speeds(th, est, t_hit)
+        for finger, when, w in ((rl.f1, t_hit, w1), (rl.f2, t_hit + self.offset, w2)):
             old = self.profiles.get(finger)
             q0, v0 = old.at(t) if old is not None else (q[f"{finger}_root"], qd[f"{finger}_root"])
             pr = Profile(t, q0, v0, when, q1s[finger], w)
             self.profiles[finger] = pr
+
+    def _root_speeds(self, theta: float, est, t_hit: float) -> tuple[float, float]:
+        """F1's and F2's root speeds: the plan's for both (the paired strike), or, with
+        ``carry``, the pair of eq 15c (:func:`catchplan.cylinder.turn_and_carry`) that
+        gives the same spin and moves G across the push by its measured offset from the
+        catch centre in the time the turn takes, so that the turned axis lies over the
+        grasp. Each finger's speed scales the plan's by its impulse over the paired one's
+        (an impulse grows with the approach speed), within what the fingers give."""
+        plan = self.plan
+        assert plan is not None  # the strike is planned before its speeds
+        w = plan.root_speed
+        omega = plan.omega_pred.get(self.model, math.nan)
+        if not self.carry or not omega > 0:
+            return w, w
+        th = abs(theta)
+        off = self.centre_estimate(est) - catch_centre(self.p, theta)
+        g = (roles(theta).sign * float(off[0]), float(off[1]))
+        _, v_hit = est.at(t_hit)
+        t_turn = (self.p.finger.l1 + self.p.finger.l2) / max(-float(v_hit[2]), 1e-6)
+        lo, hi = cyl_model.carry_limits(th, self.p, omega, g=g)
+        self.carry_speed = v = min(max(-g[1] / t_turn, lo), hi)
+        p1, p2 = cyl_model.turn_and_carry(th, self.p, omega, v, g=g)
+        paired = cyl_model.turn_and_carry(th, self.p, omega, 0.0, g=g)[0]
+        top = self.p.finger.speed
+        return (min(max(w * p1 / paired, MIN_ROOT_SPEED), top),
+                min(max(w * p2 / paired, MIN_ROOT_SPEED), top))
 
     def centre_estimate(self, est) -> np.ndarray:
         """Where the strike is aimed (x, y) [m]: the centre vision sees, the mean of every
