@@ -10,6 +10,7 @@ from pathlib import Path
 import pytest
 
 from catchplan.validation import sweep
+from catchplan.validation.sweep.jobs import setup_difference
 
 EXE = Path(sys.executable).with_name("catchplan")
 ARGS = ["sweep", "--D", "4,6", "--vary", "q1d_offset=0:10:10", "--trials", "3",
@@ -437,3 +438,29 @@ def test_a_summary_reads_a_log_as_a_resume_does(tmp_path):
     log.write_text(json.dumps(first) + "\n" + json.dumps(second) + "\n")
     r = subprocess.run([str(EXE), "sweep", "--summary", str(log)], capture_output=True, text=True)
     assert r.returncode == 2 and "line 2 has another" in r.stderr and "contact.e" in r.stderr
+
+
+def test_a_log_resumes_whatever_another_engines_settings_are():
+    """Another engine's settings do not touch a trial, so a pybullet log's set-up is the same
+    whatever ``mujoco.*`` says; a MuJoCo log's is not, and a parameter of the trial (the
+    control: ``contact.mu``) is another set-up in both."""
+    src = Path(__file__).resolve().parents[2] / "figures" / "ball-noise.jsonl"
+    got = json.loads(src.read_text().splitlines()[0])["setup"]
+    assert "engine" not in got  # a pybullet log (the legacy engine, named by no key)
+
+    def changed(key, value, engine=None):
+        want = json.loads(json.dumps(got))
+        want["params"][key] = value
+        if engine is not None:
+            want["engine"] = engine
+        return want
+
+    assert sweep.same_setup(got, json.loads(json.dumps(got)))
+    assert sweep.same_setup(got, changed("mujoco.impratio", 5.0))
+    assert not sweep.same_setup(got, changed("contact.mu", 0.3))
+    assert "contact.mu" in setup_difference(got, changed("contact.mu", 0.3))
+    on_mujoco = {**json.loads(json.dumps(got)), "engine": "mujoco"}
+    assert sweep.same_setup(on_mujoco, changed("mujoco.impratio", 10.0, "mujoco"))
+    assert not sweep.same_setup(on_mujoco, changed("mujoco.impratio", 5.0, "mujoco"))
+    assert "mujoco.impratio" in setup_difference(on_mujoco,
+                                                       changed("mujoco.impratio", 5.0, "mujoco"))

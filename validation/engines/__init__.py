@@ -271,6 +271,23 @@ DEFAULT_ENGINE = "pybullet"
 LEGACY_ENGINE = "pybullet"
 
 
+def foreign_settings(engine: str) -> set[str]:
+    """The settings groups of every registered engine but ``engine``: parameters that do not
+    touch a trial on it.
+
+    Parameters
+    ----------
+    engine : str
+        An engine's name (one not registered has no settings of its own).
+
+    Returns
+    -------
+    set of str
+        Group names (``{"mujoco"}`` for pybullet).
+    """
+    return {e.settings.name for e in ENGINES if e.settings is not None and e.name != engine}
+
+
 def referees() -> list[str]:
     """The engines ``catchplan referee`` runs unless told.
 

@@ -27,7 +27,7 @@ from catchplan.finger import as_simulated
 from catchplan.params import Params
 from catchplan.targets import TARGETS
 
-from ..engines import DEFAULT_ENGINE, LEGACY_ENGINE
+from ..engines import DEFAULT_ENGINE, LEGACY_ENGINE, foreign_settings
 
 
 #: The most trials one sweep plans (checked before any is allocated).
@@ -196,8 +196,8 @@ def setup_difference(got: dict | None, want: dict, defaults: dict | None = None,
         if got.get(k) != want.get(k):
             name = "alpha_d" if k == "alpha_d_deg" else k
             return f"{name} ({got.get(k)} there, {want.get(k)} {here})"
-    params = as_simulated(_with_defaults(got["params"], want, defaults))
-    mine = as_simulated(want["params"])
+    params = _own(as_simulated(_with_defaults(got["params"], want, defaults)), want)
+    mine = _own(as_simulated(want["params"]), want)
     for k in sorted(set(params) | set(mine)):
         if params.get(k) != mine.get(k):
             return (f"parameter {k} ({params.get(k, 'missing')} there, "
@@ -216,13 +216,22 @@ def _preset_params(preset: str) -> dict:
 def same_setup(got: dict | None, want: dict, defaults: dict | None = None) -> bool:
     """Whether a log's set-up ``got`` is the set-up ``want``, both as the simulator reads
     them (:func:`catchplan.finger.as_simulated`: the keys it sets from others compare as
-    it sets them). A parameter key that did not
+    it sets them), other engines' settings left out (:func:`_own`). A parameter key that did not
     exist when the log was written counts as equal where ``want`` has it at its preset's
     value (``defaults``; the log's trials were made with that value)."""
     if not isinstance(got, dict) or not isinstance(got.get("params"), dict):
         return False
-    mine = {**want, "params": as_simulated(want["params"])}
-    return {**got, "params": as_simulated(_with_defaults(got["params"], want, defaults))} == mine
+    mine = {**want, "params": _own(as_simulated(want["params"]), want)}
+    theirs = _own(as_simulated(_with_defaults(got["params"], want, defaults)), want)
+    return {**got, "params": theirs} == mine
+
+
+def _own(params: dict, setup: dict) -> dict:
+    """``params`` without the settings of engines other than ``setup``'s
+    (:func:`..engines.foreign_settings`): they do not touch its trials, so a log resumes
+    whatever they are."""
+    foreign = foreign_settings(setup.get("engine", LEGACY_ENGINE))
+    return {k: v for k, v in params.items() if k.partition(".")[0] not in foreign}
 
 
 def _with_defaults(params: dict, want: dict, defaults: dict | None) -> dict:
