@@ -367,7 +367,8 @@ _GROUPS = {
 def _document(group: str, cls: type, specs: Mapping[str, Spec]) -> None:
     """Give a group's class a numpydoc section of its fields, read from their specs
     (their one source: unit, range and meaning)."""
-    lines = [inspect.cleandoc(cls.__doc__ or ""), "", "Parameters", "----------"]
+    head = inspect.cleandoc(cls.__doc__ or "").split("\n\nParameters\n")[0]  # once
+    lines = [head, "", "Parameters", "----------"]
     for f in dataclasses.fields(cls):
         s = specs[f"{group}.{f.name}"]
         lines += [f"{f.name} : float", f"    {s.description} [{s.unit}]; valid {s.range_text()}."]
@@ -471,7 +472,8 @@ class Params:
         Returns
         -------
         dict of str to float
-            ``{key: value}`` for every key in :data:`SPECS`, in their order.
+            ``{key: value}`` for every key of :data:`SPECS` whose group the set holds, in
+            their order.
         """
         mine = {*_GROUPS, *(k for k, _ in self.owned)}
         return {k: self.get(k) for k in SPECS if _split(k)[0] in mine}
