@@ -311,3 +311,25 @@ def test_carry_needs_a_strike():
         assert r.exit_code == 2, r.output
         assert "carry" in r.output and "Traceback" not in r.output
         assert len(r.output.strip().splitlines()) == 1
+
+
+def test_records_hold_the_drop_as_drawn():
+    """Each record says where its target was dropped (the draws of ``drop.scatter``,
+    ``drop.lateral``, ``drop.axial``), so a loss can be read against its offset: the ball's
+    offset across the plane and the cylinder's G offsets are the episode's own draws."""
+    from catchplan.validation.targets.ball import BallEpisode, BallTrial, run_ball
+    from catchplan.validation.targets.cylinder import CylinderEpisode
+
+    p = load(conditions="realistic").replace({"drop.axial": 0.01})
+    ball = BallTrial(D=0.04, seed=5, vision="ideal")
+    drawn = BallEpisode(p, ball, np.random.default_rng(5))
+    rec = run_ball(p, ball).to_json()
+    assert drawn.y_true != 0.0
+    assert rec["y_true_mm"] == pytest.approx(drawn.y_true * 1e3, abs=1e-6)
+    assert rec["D_true_cm"] == pytest.approx(drawn.D_true * 100, abs=1e-6)
+    cyl = CylinderTrial(math.radians(30.0), seed=5, vision="ideal")
+    ep = CylinderEpisode(p, cyl, np.random.default_rng(5))
+    got = run_cylinder(p, cyl).to_json()["drop_offset_mm"]
+    assert got == pytest.approx([ep.scatter[0] * 1e3, ep.scatter[1] * 1e3, ep.axial * 1e3],
+                                abs=1e-6)
+    assert all(v != 0.0 for v in got)

@@ -113,6 +113,7 @@ class BallRecord:
     vc_fallback_ticks: int
     reason: str = ""
     D_true: float = math.nan
+    y_true: float = math.nan  # the drawn offset across the catch plane [m] (drop.lateral)
     alpha_at_contact: dict = field(default_factory=dict)
     q2_contact: float = math.nan
     speed_contact: float = math.nan
@@ -145,6 +146,7 @@ class BallRecord:
             "speed_final_m_s": rounded(self.speed_final), "vision_frames": self.vision_frames,
             "vc_fallback_ticks": self.vc_fallback_ticks, "reason": self.reason,
             "D_true_cm": rounded(self.D_true * 100),
+            "y_true_mm": rounded(self.y_true * 1e3),
             "alpha_at_contact_deg": {k: rounded(deg(v)) for k, v in self.alpha_at_contact.items()},
             "q2_contact_deg": rounded(deg(self.q2_contact)),
             "speed_contact_rad_s": rounded(self.speed_contact),
@@ -380,6 +382,7 @@ class BallEpisode:
             speed_final=speed, knock_speed=_nan(k.ball_speed),
             effective_mass=p_sim.finger.effective_mass, vision_frames=frames,
             vc_fallback_ticks=ctrl.fallback_ticks, reason=verdict.reason, D_true=self.D_true,
+            y_true=self.y_true,
             alpha_at_contact=self._every_model(), q2_contact=_nan(k.q2),
             speed_contact=_nan(k.speed), finger_contact=k.finger,
             alpha_at_finger=self._every_model_at_finger(), alpha_knock=_nan(k.alpha_knock))

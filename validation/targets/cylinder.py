@@ -131,6 +131,9 @@ class CylinderRecord:
     #: along y) when the axis first came within the grasp tolerance: what the grasp
     #: closes on.
     axis_offset: float = math.nan
+    #: The drop as drawn: G's offset from the catch centre in x and y (``drop.scatter``) and
+    #: along the axis (``drop.axial``) [m].
+    drop_offset: list = field(default_factory=list)
     frames: list = field(default_factory=list, repr=False)
     #: The filmstrip's event: ("strike", its time [s] from the planned strike), or None.
     frame_event: tuple[str, float] | None = field(default=None, repr=False)
@@ -168,6 +171,7 @@ class CylinderRecord:
             "carry_speed_m_s": rounded(self.carry_speed),
             "v_y_meas_m_s": rounded(self.v_y_meas),
             "axis_offset_mm": rounded(self.axis_offset * 1e3),
+            "drop_offset_mm": [rounded(v * 1e3) for v in self.drop_offset],
         }
 
 
@@ -446,7 +450,8 @@ class CylinderEpisode:
             t_aligned=_nan(self.t_aligned), fallback=ctrl.fallback,
             root_speeds=list(ctrl.root_speeds) if ctrl.root_speeds and trial.strike else [],
             carry_speed=ctrl.carry_speed, v_y_meas=_nan(lg.v_y_meas),
-            axis_offset=_nan(self.axis_offset))
+            axis_offset=_nan(self.axis_offset),
+            drop_offset=[float(self.scatter[0]), float(self.scatter[1]), self.axial])
 
     def _fall_speed(self) -> float:
         """The fall speed at the fingers' first touches (the strikers', or where no strike
