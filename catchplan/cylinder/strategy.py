@@ -208,12 +208,8 @@ def turn_and_carry(theta: float, p: Params, omega: float, v: float, D: float | N
         The impulses [N s]; one is negative where no pair of pushes gives ``v`` with
         ``omega`` (a finger only pushes: :func:`carry_limits`).
     """
-    th = abs(check_theta(theta))
-    c = p.cylinder
-    geo = geometry(th, p, D, g)
-    k = c.inertia * omega / math.cos(th)
-    return ((k + geo.b * c.mass * v) / (geo.a + geo.b),
-            (k - geo.a * c.mass * v) / (geo.a + geo.b))
+    k, a, b, M = _eq14_terms(theta, p, omega, D, g)
+    return (k + b * M * v) / (a + b), (k - a * M * v) / (a + b)
 
 
 def carry_limits(theta: float, p: Params, omega: float, D: float | None = None,
@@ -239,8 +235,15 @@ def carry_limits(theta: float, p: Params, omega: float, D: float | None = None,
         :math:`-I\omega/(b M\cos\theta)` and :math:`I\omega/(a M\cos\theta)` [m/s]: P1 = 0
         and P2 = 0 of :func:`turn_and_carry`.
     """
+    k, a, b, M = _eq14_terms(theta, p, omega, D, g)
+    return -k / (b * M), k / (a * M)
+
+
+def _eq14_terms(theta: float, p: Params, omega: float, D: float | None,
+                g) -> tuple[float, float, float, float]:
+    r"""Eq 14's terms for a spin ``omega``: :math:`I\omega/\cos\theta`, the arms a and b
+    for G at ``g``, and the mass M."""
     th = abs(check_theta(theta))
     c = p.cylinder
     geo = geometry(th, p, D, g)
-    k = c.inertia * omega / math.cos(th)
-    return -k / (geo.b * c.mass), k / (geo.a * c.mass)
+    return c.inertia * omega / math.cos(th), geo.a, geo.b, c.mass
