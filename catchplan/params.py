@@ -537,11 +537,16 @@ class Folded:
         ``rule(values) -> float``: the value it must have had, from those keys' values.
     why : str
         What it became, for the message (``"each pair's own contact time"``).
+    implies : callable, optional
+        ``implies(value) -> {key: value}``: what the old key's value says of keys it folded
+        into where the file does not give them (a record written before they existed);
+        applied before the check.
     """
 
     keys: tuple[str, ...]
     rule: Callable[[list[float]], float]
     why: str
+    implies: Callable[[float], Mapping[str, float]] | None = None
 
 
 #: Keys the parameters no longer have, by key (:class:`Folded`). A record or a file that
@@ -680,14 +685,18 @@ def fold(values: Mapping[str, Any], flat: Mapping[str, Any]) -> dict[str, Any]:
         For a folded key whose value says otherwise than the keys it folded into (one line).
     """
     out = {k: v for k, v in values.items() if k not in FOLDED}
+    for key, f in FOLDED.items():
+        if key in values and f.implies is not None:
+            out.update({k: v for k, v in f.implies(float(values[key])).items() if k not in values})
     both = {**flat, **out}
     for key, f in FOLDED.items():
         if key not in values:
             continue
         want = f.rule([float(both[k]) for k in f.keys])
         if not math.isclose(float(values[key]), want, rel_tol=1e-9):
+            said = f"they give {want:g}" if math.isfinite(want) else "no one value of it says them"
             raise ParamError(f"{key} is now {' and '.join(f.keys)} ({f.why}); set those "
-                             f"({key}={float(values[key]):g} where they give {want:g})")
+                             f"({key}={float(values[key]):g} where {said})")
     return out
 
 

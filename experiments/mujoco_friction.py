@@ -1,12 +1,12 @@
 """MuJoCo's friction in a sliding impact, lever by lever.
 
 For each setting of the model options a contact depends on (the friction cone, impratio,
-the pair's ``solreffriction``, ``noslip_iterations``, the contact time), each target's pair
-with the hand is calibrated as the engine calibrates it (drop-test e, slide-test mu:
-:func:`pair_contact`) and then hit in a sliding impact (:func:`oblique_test`) at 1.5 and 3
-times the least slip that keeps a Coulomb impact sliding. Coulomb's answer is the pair's
-mu for the tangential / normal impulse and its e for the rebound; the table says how far
-each lever's is from it.
+the pair's ``solreffriction``, ``noslip_iterations``, ``solimp``'s impedance, the contact
+time), each target's pair with the hand is calibrated as the engine calibrates it
+(drop-test e, slide-test mu: :func:`pair_contact`) and then hit in a sliding impact
+(:func:`oblique_test`) at 1.5 and 3 times the least slip that keeps a Coulomb impact
+sliding. Coulomb's answer is the pair's mu for the tangential / normal impulse and its e
+for the rebound; the table says how far each lever's is from it.
 
     .venv/bin/python experiments/mujoco_friction.py > figures/mujoco-friction.json
 """
@@ -23,7 +23,8 @@ pin_numerics()
 
 from catchplan.validation.engines import mujoco_world as MW  # noqa: E402
 
-#: (name, Solver changes, contact time [ms]) for each lever tried.
+#: (name, Solver changes, contact time [ms]) for each lever tried, from friction on the
+#: contact's own reference (``mujoco.friction_ratio`` 0).
 LEVERS = [
     ("baseline: elliptic, impratio 10", {}, 1.0),
     ("impratio 1", {"impratio": 1.0}, 1.0),
@@ -33,9 +34,14 @@ LEVERS = [
     ("noslip_iterations 50", {"noslip_iterations": 50}, 1.0),
     ("solreffriction 2 steps (fast_friction)", {"fast_friction": True}, 1.0),
     ("solreffriction 0.2 ms", {"friction_time": 2e-4}, 1.0),
-    ("solreffriction 1 ms", {"friction_time": 1e-3}, 1.0),
+    ("friction_ratio 0.5", {"friction_ratio": 0.5}, 1.0),
+    ("friction_ratio 1 (the default)", {"friction_ratio": 1.0}, 1.0),
+    ("friction_ratio 1.5", {"friction_ratio": 1.5}, 1.0),
+    ("friction_ratio 1, solimp 0.9", {"friction_ratio": 1.0, "impedance": 0.9}, 1.0),
+    ("friction_ratio 1, solimp 0.999", {"friction_ratio": 1.0, "impedance": 0.999}, 1.0),
     ("contact 0.25 ms", {}, 0.25),
     ("contact 0.25 ms, solreffriction 0.2 ms", {"friction_time": 2e-4}, 0.25),
+    ("contact 0.25 ms, friction_ratio 1 (the default)", {"friction_ratio": 1.0}, 0.25),
 ]
 
 
@@ -44,7 +50,7 @@ def measure(p, changes: dict, contact_ms: float) -> list[dict]:
     from dataclasses import replace
 
     steps = max(1, round(MW.STEPS_PER_CONTACT / contact_ms))
-    solver = replace(MW.Solver.of(p, 1e-3 / steps), **changes)
+    solver = replace(MW.Solver.of(p, 1e-3 / steps), **{"friction_ratio": 0.0, **changes})
     rows = []
     for name, e, mu in (("ball", p.contact.e, p.contact.mu),
                         ("cylinder", p.cylinder.e, p.cylinder.mu)):

@@ -112,3 +112,21 @@ def test_a_folded_key_is_read_as_the_keys_it_folded_into():
         P.load(overrides={"mujoco.contact_ms": 0.25})
     flat = {**P.load().as_dict(), "mujoco.contact_ms": 1.0}
     assert as_simulated(flat) == as_simulated(P.load().as_dict())
+
+
+def test_an_older_friction_time_is_read_as_the_ratio_it_was():
+    """``mujoco.friction_ms`` (one friction time constant for every pair) is now
+    ``mujoco.friction_ratio`` x each pair's contact time: a record that holds 0 was written
+    with friction on the contact's reference and reads as ratio 0; one that holds the
+    contact time reads as ratio 1; one that no ratio gives (another time, or pairs of
+    different contact times) is refused in one line."""
+    assert P.load().group("mujoco").friction_ratio == 1.0
+    assert P.load(overrides={"mujoco.friction_ms": 0.0}).group("mujoco").friction_ratio == 0.0
+    assert P.load(overrides={"mujoco.friction_ms": 1.0}).as_dict() == P.load().as_dict()
+    short = {"contact.duration": 0.00025, "cylinder.duration": 0.00025}
+    assert P.load(overrides={"mujoco.friction_ms": 0.25, **short}).as_dict() == \
+        P.load(overrides=short).as_dict()
+    with pytest.raises(P.ParamError, match="mujoco.friction_ms is now mujoco.friction_ratio"):
+        P.load(overrides={"mujoco.friction_ms": 0.5})
+    with pytest.raises(P.ParamError, match="no one value"):
+        P.load(overrides={"mujoco.friction_ms": 1.0, "cylinder.duration": 0.0005})

@@ -277,6 +277,20 @@ def _log_before_the_finger(figures, tmp_path):
     return out
 
 
+def _referee_before_the_finger(figures, tmp_path):
+    """A committed ball referee document as one written before the finger at the knock was
+    recorded."""
+    import json
+
+    doc = json.loads((figures / "referee-ball-mu0.json").read_text())
+    for rec in doc["records"]:
+        for key in ("finger_at_contact", "alpha_at_finger_deg", "error_finger"):
+            rec.pop(key, None)
+    out = tmp_path / "old-referee.json"
+    out.write_text(json.dumps(doc))
+    return out
+
+
 def test_the_finger_as_it_was_is_refused_where_no_record_has_it(runner, tmp_path):
     """``--at finger`` on a log written before the finger was recorded, on the cylinder
     (it has no tip-state prediction) and without ``--model-errors``: one line, exit 2."""
@@ -292,7 +306,10 @@ def test_the_finger_as_it_was_is_refused_where_no_record_has_it(runner, tmp_path
                          "--model-errors", "--at", "finger"), "no predictions there")
     assert_bad_input(run(runner, "sweep", "--summary", str(figures / "ball-knock.jsonl"),
                          "--at", "finger"), "--at is for --model-errors")
-    assert_bad_input(run(runner, "referee", "--summary", str(figures / "referee-ball-mu0.json"),
+    assert run(runner, "referee", "--summary", str(figures / "referee-ball-mu0.json"),
+               "--at", "finger").exit_code == 0  # the control: today's documents have it
+    assert_bad_input(run(runner, "referee", "--summary",
+                         str(_referee_before_the_finger(figures, tmp_path)),
                          "--at", "finger"), "written before they were recorded")
     assert_bad_input(run(runner, "sweep", "--summary", str(old),
                          "--model-errors", "--measured", "knock"), "written before it was recorded")

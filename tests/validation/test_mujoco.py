@@ -8,7 +8,9 @@ servo law of :class:`World` (for MuJoCo's vectorized one).
 
 from __future__ import annotations
 
+import dataclasses
 import math
+import re
 
 import numpy as np
 import pytest
@@ -62,7 +64,7 @@ def test_the_calibrated_contact_gives_the_pairs_e_and_mu_within_2_percent(pair):
     p = params.load()
     e, mu = (p.contact.e, p.contact.mu) if pair == "ball" else (p.cylinder.e, p.cylinder.mu)
     dt = 1e-3 / MujocoWorld.default_substeps(p)
-    solver = MW.Solver.of(p, dt)
+    solver = MW.Solver.of(p, dt).for_contact(p.contact.duration)
     pc = MW.pair_contact(e, mu, solver, p.contact.duration)
     for speed in (0.5, 2.0, 4.0, 6.0):
         got, lo, hi = MW.drop_restitution(pc.stiffness, pc.damping, solver, speed)
@@ -72,6 +74,46 @@ def test_the_calibrated_contact_gives_the_pairs_e_and_mu_within_2_percent(pair):
     # the oscillator's formula for this e would give another damping
     zeta = -math.log(e) / math.sqrt(math.pi**2 + math.log(e) ** 2)
     assert abs(2 * zeta * math.sqrt(pc.stiffness) - pc.damping) > 0.05 * pc.damping
+
+
+@pytest.mark.parametrize("pair", ["ball", "cylinder"])
+@pytest.mark.parametrize("duration", [1e-3, 2.5e-4])
+def test_friction_at_the_contacts_time_gives_coulombs_impulse_in_a_sliding_impact(pair, duration):
+    """With the default ``mujoco.friction_ratio`` (friction's time constant the pair's
+    contact time) a sliding impact's tangential impulse is Coulomb's, mu times the normal
+    one, within 5 % at 1.5 and 3 times the least slip, for both pairs at 1 and 0.25 ms.
+    The control, friction on the contact's own reference (ratio 0), falls short for the
+    ball at the lesser slip by more than 20 %."""
+    p = params.load(overrides={"contact.duration": duration, "cylinder.duration": duration})
+    e, mu = (p.contact.e, p.contact.mu) if pair == "ball" else (p.cylinder.e, p.cylinder.mu)
+    solver = MW.Solver.of(p, 1e-3 / MujocoWorld.default_substeps(p))
+    assert solver.friction_ratio == 1.0
+    pc = MW.pair_contact(e, mu, solver, duration)
+    for slip in (1.5, 3.0):
+        assert MW.oblique_test(pc, solver, slip=slip)[0] == pytest.approx(mu, rel=0.05), slip
+    if pair == "ball":
+        plain = dataclasses.replace(solver, friction_ratio=0.0)
+        slow = MW.pair_contact(e, mu, plain, duration)
+        assert MW.oblique_test(slow, plain, slip=1.5)[0] < 0.8 * mu
+
+
+def test_a_pairs_friction_time_is_the_ratio_times_its_contact_time():
+    """Each ``<pair>`` carries ``solreffriction`` = ratio x its own target's contact time
+    (the ball's and the cylinder's differ here), none at ratio 0; a probe that does not
+    say its contact time is refused rather than left without one."""
+    p = load(overrides={"cylinder.duration": 0.0005, "mujoco.friction_ratio": 0.5})
+    with MujocoWorld(p) as w:
+        ball = w._pair(ball_body(p, (0.0, 0.0, 0.3))).attributes(w.solver)
+        cyl = w._pair(cylinder_body(p, (0.0, 0.0, 0.5))).attributes(w.solver)
+    def tau(attrs):
+        return float(re.search(r'solreffriction="(\S+) 1"', attrs).group(1))
+
+    assert tau(ball) == 0.5 * p.contact.duration and tau(cyl) == 0.5 * 0.0005
+    off = MW.Solver(1e-3 / 16)
+    assert "solreffriction" not in MW.pair_contact(p.contact.e, p.contact.mu, off,
+                                                   1e-3).attributes(off)
+    with pytest.raises(ValueError, match="contact time"):
+        MW.Solver(1e-3 / 16, friction_ratio=1.0).for_contact(math.nan)
 
 
 def test_the_calibration_is_measured_not_assumed():

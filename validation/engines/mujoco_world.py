@@ -26,8 +26,12 @@ depend on the masses, so one calibration holds for every body pair of that mater
   (:class:`PairContact` keeps the range).
 * The friction coefficient is calibrated the same way (:func:`calibrate_friction`): a
   sphere of the pair's material slides on a plate (one contact point: a box rocked); the
-  slope of its speed over g is mu. In a short sliding impact MuJoCo's friction falls
-  short of that mu (:func:`oblique_test`, docs/engines.md).
+  slope of its speed over g is mu.
+* Friction has a time constant of its own, ``mujoco.friction_ratio`` times the pair's
+  contact time (the pair's ``solreffriction``, :meth:`Solver.for_contact`), calibrated
+  with it. On the contact's own reference (ratio 0) a short sliding impact delivers as
+  little as 74 % of Coulomb's tangential impulse; at the contact's time, within 1.3 %
+  (:func:`oblique_test`, docs/engines.md).
 
 Both calibrations are cached per material pair (:func:`pair_contact`); a test holds them
 within 2 %. The friction cone (``mujoco.elliptic``) and ``impratio`` (``mujoco.impratio``)
@@ -38,7 +42,7 @@ from __future__ import annotations
 
 import math
 import os
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from functools import lru_cache
 from typing import Any
 
@@ -153,13 +157,16 @@ class PairContact:
     mu_measured: float
     e_lowest: float = math.nan
     e_highest: float = math.nan
+    contact_time: float = math.nan
 
     def attributes(self, solver: Solver) -> str:
-        """The ``<pair>`` attributes."""
-        d = _fmt(IMPEDANCE)
+        """The ``<pair>`` attributes (friction's time constant :meth:`Solver.for_contact`'s
+        for this pair's contact time)."""
+        d = _fmt(solver.impedance)
+        ref = solver.for_contact(self.contact_time).friction_ref()
         return (f'condim="3" friction="{_fmt(self.friction)} {_fmt(self.friction)} 0 0 0" '
                 f'solref="{_fmt(-self.stiffness)} {_fmt(-self.damping)}" '
-                f'solimp="{d} {d} 0.001 0.5 2" margin="0" gap="0"{solver.friction_ref()}')
+                f'solimp="{d} {d} 0.001 0.5 2" margin="0" gap="0"{ref}')
 
 
 def _stiffness(contact_time: float) -> float:
@@ -176,8 +183,10 @@ PHASES = 8
 class Solver:
     """The model options a contact's behaviour depends on: the step [s], the friction cone
     (elliptic or pyramidal), impratio, and the levers on friction in an impact: a
-    friction time constant of two steps (``fast_friction``) or ``friction_time`` [s] (the
-    pair's ``solreffriction``; 0: the contact's solref), and ``noslip_iterations``."""
+    friction time constant (the pair's ``solreffriction``) of two steps (``fast_friction``),
+    of ``friction_time`` [s], or of ``friction_ratio`` times the pair's contact time (0 and
+    0: the contact's solref), ``noslip_iterations``, and the pairs' constant ``solimp``
+    ``impedance`` (an experiment's lever)."""
 
     dt: float
     elliptic: bool = True
@@ -185,12 +194,24 @@ class Solver:
     fast_friction: bool = False
     friction_time: float = 0.0
     noslip_iterations: int = 0
+    friction_ratio: float = 0.0
+    impedance: float = IMPEDANCE
 
     @classmethod
     def of(cls, p: Params, dt: float) -> Solver:
         m = p.group(SETTINGS.name)
         return cls(float(dt), bool(m.elliptic), float(m.impratio), bool(m.fast_friction),
-                   float(m.friction_ms) * 1e-3)
+                   friction_ratio=float(m.friction_ratio))
+
+    def for_contact(self, contact_time: float) -> Solver:
+        """The options of a pair whose contact lasts ``contact_time`` [s]: ``friction_ratio``
+        made that pair's ``friction_time`` (itself where a time is given or the ratio is 0)."""
+        if self.friction_ratio == 0 or self.friction_time > 0 or self.fast_friction:
+            return self
+        if not contact_time > 0:
+            raise ValueError("a friction_ratio needs the pair's contact time")
+        return replace(self, friction_time=self.friction_ratio * contact_time,
+                       friction_ratio=0.0)
 
     def friction_ref(self) -> str:
         """The pair's ``solreffriction`` attribute: a time constant of two steps where
@@ -295,6 +316,7 @@ def oblique_test(pc: PairContact, solver: Solver, normal_speed: float = DROP_SPE
     the normal restitution). Not a calibration target: it shows what MuJoCo's soft friction
     does where a knock needs it."""
     mj = import_mujoco()
+    solver = solver.for_contact(pc.contact_time)
     m, d = _probe("drop", solver)
     _set_pair(m, pc.stiffness, pc.damping, pc.friction)
     vt = slip * (1 + 1 / 0.4) * pc.mu * (1 + pc.e) * normal_speed
@@ -344,12 +366,15 @@ def calibrate_friction(mu: float, stiffness: float, damping: float, solver: Solv
 def pair_contact(e: float, mu: float, solver: Solver,
                  contact_time: float = CONTACT_TIME) -> PairContact:
     """The calibrated contact of a material pair (restitution ``e``, friction ``mu``)
-    with the model options ``solver`` (cached)."""
+    with the model options ``solver`` (cached), friction's time constant the pair's own
+    (:meth:`Solver.for_contact`)."""
+    solver = solver.for_contact(contact_time)
     k = _stiffness(contact_time)
     b = calibrate_restitution(e, solver, contact_time)
     f = calibrate_friction(mu, k, b, solver)
     mean, lo, hi = drop_restitution(k, b, solver)
-    return PairContact(e, mu, k, b, f, mean, slide_test(f, k, b, solver), lo, hi)
+    return PairContact(e, mu, k, b, f, mean, slide_test(f, k, b, solver), lo, hi,
+                       contact_time)
 
 
 def calibration(p: Params, pairs) -> tuple[str, list[dict]]:
