@@ -218,11 +218,21 @@ def _refuse_shared_seeds(screen: list[dict], confirm: list[dict]) -> None:
                             f"screening; choose another --seed")
 
 
+#: Fisher's two-sided p below which a choice's confirmation and its screening differ.
+WORSE_P = 0.05
+
+
 def _worse(screened: str, c: dict) -> bool:
-    """Whether the screened rate ``k/n`` lies above the confirmation's 95 % Wilson upper
-    bound: the choice confirmed worse than it screened, beyond chance."""
+    """Whether the choice confirmed worse than it screened, beyond chance: the confirmed
+    rate below the screened ``k/n``, and Fisher's exact two-sided p of the two counts below
+    :data:`WORSE_P`."""
+    from catchplan.stats import fisher_p
+
     k, n = (int(x) for x in screened.split("/"))
-    return n > 0 and math.isfinite(c["wilson95_high"]) and k / n > c["wilson95_high"]
+    caught, reachable = int(c["caught"]), int(c["trials"]) - int(c.get("unreachable", 0))
+    if n == 0 or reachable == 0 or caught / reachable >= k / n:
+        return False
+    return fisher_p(k, n, caught, reachable) < WORSE_P
 
 
 def _strategy(p: Params, req: DesignRequest, chosen, screen, confirm, warn) -> Strategy:

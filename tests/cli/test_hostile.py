@@ -587,13 +587,19 @@ def test_a_design_rerun_with_fewer_trials_counts_only_its_own(runner, tmp_path):
 
 
 def test_a_choice_that_confirms_worse_than_it_screened_is_named():
-    """The file and stderr name a choice whose screened rate lies above its confirmation's
-    Wilson upper bound; one inside it is not named."""
+    """The file and stderr name a choice that confirmed worse than it screened beyond
+    chance (Fisher's exact p < 0.05); one whose counts chance explains is not named: a
+    perfect screening and a confirmation with a miss (10/10 against 36/40, p = 0.57) are
+    one rate, whatever the confirmation's Wilson interval says of the point 1."""
     from catchplan.validation import design
 
-    assert design._worse("3/3", {"wilson95_high": 0.5})
-    assert not design._worse("3/3", {"wilson95_high": 1.0})
-    assert not design._worse("0/0", {"wilson95_high": 0.2})
+    assert design._worse("3/3", {"caught": 0, "trials": 10})
+    assert design._worse("10/10", {"caught": 5, "trials": 20})
+    assert not design._worse("10/10", {"caught": 36, "trials": 40})
+    assert not design._worse("10/10", {"caught": 19, "trials": 20})
+    assert not design._worse("3/10", {"caught": 10, "trials": 10})  # better, not worse
+    assert not design._worse("0/0", {"caught": 1, "trials": 10})
+    assert not design._worse("3/3", {"caught": 0, "trials": 2, "unreachable": 2})
 
 
 @pytest.mark.parametrize("kind", ["fifo", "device-link"])
