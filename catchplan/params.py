@@ -53,6 +53,9 @@ class Spec:
         Whether +inf is a value (``finger.effective_mass``: a rigid joint).
     choices : tuple of float
         The only values allowed (a switch), if any.
+    legacy : float, optional
+        The value a record written before the key existed was made with, where that is not
+        the preset's (a default that changed what was simulated); :func:`as_recorded`.
     """
 
     key: str
@@ -64,6 +67,7 @@ class Spec:
     high_open: bool = False
     allow_inf: bool = False
     choices: tuple[float, ...] = ()  # the only values allowed (a switch), if any
+    legacy: float | None = None  # what records that predate the key were made with
 
     def range_text(self) -> str:
         """The valid range as text.
@@ -685,9 +689,7 @@ def fold(values: Mapping[str, Any], flat: Mapping[str, Any]) -> dict[str, Any]:
         For a folded key whose value says otherwise than the keys it folded into (one line).
     """
     out = {k: v for k, v in values.items() if k not in FOLDED}
-    for key, f in FOLDED.items():
-        if key in values and f.implies is not None:
-            out.update({k: v for k, v in f.implies(float(values[key])).items() if k not in values})
+    out.update(_implied(values))
     both = {**flat, **out}
     for key, f in FOLDED.items():
         if key not in values:
@@ -697,6 +699,43 @@ def fold(values: Mapping[str, Any], flat: Mapping[str, Any]) -> dict[str, Any]:
             said = f"they give {want:g}" if math.isfinite(want) else "no one value of it says them"
             raise ParamError(f"{key} is now {' and '.join(f.keys)} ({f.why}); set those "
                              f"({key}={float(values[key]):g} where {said})")
+    return out
+
+
+def _implied(values: Mapping[str, Any]) -> dict[str, float]:
+    """What the folded keys ``values`` holds say of keys it does not give (:class:`Folded`'s
+    ``implies``)."""
+    out: dict[str, float] = {}
+    for key, f in FOLDED.items():
+        if key in values and f.implies is not None:
+            out.update({k: v for k, v in f.implies(float(values[key])).items() if k not in values})
+    return out
+
+
+def as_recorded(values: Mapping[str, Any]) -> dict[str, Any]:
+    """A record's parameter values as its trials were run, in today's keys.
+
+    A key the record predates is the preset's value, unless its spec says otherwise
+    (:attr:`Spec.legacy`, a default that changed what was simulated: ``mujoco.friction_ratio``
+    was 0 before the key existed); a folded key the record holds says what it implies of the
+    keys it folded into (``mujoco.friction_ms = 0``). The folded keys stay, for :func:`fold`
+    to check.
+
+    Parameters
+    ----------
+    values : mapping of str to object
+        A record's or a log line's ``{key: value}``, complete when it was written.
+
+    Returns
+    -------
+    dict of str to object
+        ``values`` with those keys added.
+    """
+    out = {**values, **_implied(values)}
+    covered = {k for key, f in FOLDED.items() if key in values for k in f.keys}
+    for key, spec in SPECS.items():
+        if key not in out and key not in covered and spec.legacy is not None:
+            out[key] = spec.legacy
     return out
 
 

@@ -130,3 +130,16 @@ def test_an_older_friction_time_is_read_as_the_ratio_it_was():
         P.load(overrides={"mujoco.friction_ms": 0.5})
     with pytest.raises(P.ParamError, match="no one value"):
         P.load(overrides={"mujoco.friction_ms": 1.0, "cylinder.duration": 0.0005})
+
+
+def test_a_record_is_read_as_it_was_run():
+    """``as_recorded``: a key a record predates is the preset's value unless its spec says
+    what such records were made with (``mujoco.friction_ratio``: 0); a folded key the record
+    holds says it instead; a key the record gives stays."""
+    import catchplan.validation  # noqa: F401  (registers the mujoco.* settings)
+
+    assert P.as_recorded({})["mujoco.friction_ratio"] == 0.0
+    assert P.as_recorded({"mujoco.friction_ms": 0.0})["mujoco.friction_ratio"] == 0.0
+    assert "mujoco.friction_ratio" not in P.as_recorded({"mujoco.friction_ms": 1.0})
+    assert P.as_recorded({"mujoco.friction_ratio": 1.0})["mujoco.friction_ratio"] == 1.0
+    assert "contact.mu" not in P.as_recorded({})  # no legacy: the preset's value

@@ -121,3 +121,33 @@ def test_settings_that_clash_are_refused_and_leave_nothing_registered():
         engines.register(clash)
     assert "pybullet-clash" not in ENGINES and "clash.substeps" not in params.SPECS
     assert "clash" not in params.SETTINGS
+
+
+def test_a_mujoco_log_made_before_friction_had_its_own_time_constant_is_another_set_up():
+    """A MuJoCo log line that predates ``mujoco.friction_ratio`` (or holds
+    ``mujoco.friction_ms = 0``) was run with friction on the contact's own reference: it is
+    read at ratio 0 (``Spec.legacy``), so a sweep does not resume it at today's default, and
+    its replayed job runs at 0. The control: the committed line resumes, and a pybullet line
+    without the key resumes too (another engine's setting)."""
+    import json as _json
+    from pathlib import Path as _Path
+
+    from catchplan.validation import sweep as _sweep
+    from catchplan.validation.sweep import jobs as _jobs
+
+    figures = _Path(__file__).resolve().parents[2] / "figures"
+    line = _sweep.read_log(figures / "engines-ball-strategy-mujoco.jsonl")[0][0]
+    assert _jobs.same_setup(line["setup"], line["setup"])
+    for old in ({}, {"mujoco.friction_ms": 0.0}):
+        setup = _json.loads(_json.dumps(line["setup"]))
+        setup["params"].pop("mujoco.friction_ratio")
+        setup["params"].update(old)
+        assert not _jobs.same_setup(setup, line["setup"])
+        assert "mujoco.friction_ratio (0.0 there, 1.0 here)" in _jobs.setup_difference(
+            setup, line["setup"])
+        job = _jobs.job_from_line({**line, "setup": setup})
+        assert job.params["mujoco.friction_ratio"] == 0.0
+    pb = _sweep.read_log(figures / "engines-ball-strategy-pybullet.jsonl")[0][0]
+    setup = _json.loads(_json.dumps(pb["setup"]))
+    setup["params"].pop("mujoco.friction_ratio", None)
+    assert _jobs.same_setup(setup, pb["setup"])

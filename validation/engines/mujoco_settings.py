@@ -58,7 +58,8 @@ SETTINGS = Settings(
           choices=(0.0, 1.0)),
      Spec("mujoco.friction_ratio", "1", "MuJoCo engine: friction's own time constant (the "
           "pairs' solreffriction, critically damped) as a multiple of each pair's contact "
-          "time; 0 leaves friction on the contact's reference", low=0.0, high=10.0),
+          "time; 0 leaves friction on the contact's reference", low=0.0, high=10.0,
+          legacy=0.0),
      Spec("mujoco.impratio", "1", "MuJoCo engine: frictional to normal constraint "
           "impedance (impratio; > 1 makes friction harder)", low=0.01, high=1000.0)),
     {"mujoco.elliptic": _assumed(1.0, "MuJoCo's elliptic cone: Coulomb's circular cone "

@@ -113,9 +113,10 @@ def job_trial(job: Job):
 
 
 def job_from_line(line: dict) -> Job:
-    """The job that wrote a log line (to replay it)."""
+    """The job that wrote a log line (to replay it), its parameters as the line's trial was
+    run (:func:`catchplan.params.as_recorded`)."""
     s = line["setup"]
-    params = {k: float(v) for k, v in s["params"].items()}
+    params = params_mod.as_recorded({k: float(v) for k, v in s["params"].items()})
     return Job(line["cell"], int(line["trial"]), int(line["seed"]), params, s["preset"],
                math.radians(s["alpha_d_deg"]), s["model"], s["vision"], s.get("target", LEGACY_TARGET),
                s.get("engine", LEGACY_ENGINE))
@@ -197,7 +198,7 @@ def setup_difference(got: dict | None, want: dict, defaults: dict | None = None,
             name = "alpha_d" if k == "alpha_d_deg" else k
             return f"{name} ({got.get(k)} there, {want.get(k)} {here})"
     params = _own(as_simulated(_with_defaults(got["params"], want, defaults)), want)
-    mine = _own(as_simulated(want["params"]), want)
+    mine = _own(as_simulated(params_mod.as_recorded(want["params"])), want)
     for k in sorted(set(params) | set(mine)):
         if params.get(k) != mine.get(k):
             return (f"parameter {k} ({params.get(k, 'missing')} there, "
@@ -221,7 +222,7 @@ def same_setup(got: dict | None, want: dict, defaults: dict | None = None) -> bo
     value (``defaults``; the log's trials were made with that value)."""
     if not isinstance(got, dict) or not isinstance(got.get("params"), dict):
         return False
-    mine = {**want, "params": _own(as_simulated(want["params"]), want)}
+    mine = {**want, "params": _own(as_simulated(params_mod.as_recorded(want["params"])), want)}
     theirs = _own(as_simulated(_with_defaults(got["params"], want, defaults)), want)
     return {**got, "params": theirs} == mine
 
@@ -235,11 +236,12 @@ def _own(params: dict, setup: dict) -> dict:
 
 
 def _with_defaults(params: dict, want: dict, defaults: dict | None) -> dict:
-    """A log's parameters with each key it predates at ``want``'s value where that is its
-    preset's (``defaults``): the log's trials were made with that value."""
+    """A log's parameters as its trials were run (:func:`catchplan.params.as_recorded`), and
+    each other key it predates at ``want``'s value where that is its preset's
+    (``defaults``): the log's trials were made with that value."""
     if defaults is None:
         defaults = _preset_params(want.get("preset", ""))
-    out = dict(params)
+    out = params_mod.as_recorded(params)
     for k, v in want["params"].items():
         if k not in out and defaults.get(k) == v:
             out[k] = v
