@@ -13,6 +13,10 @@
   number of physics sub-steps a simulated second with nothing else (no servo, no contact
   check, no vision, no controller), in the same run: the ratio is what the trial costs
   beyond its physics. Aim: <= 1.5x with rendered vision.
+* The floor under that ratio: the engine's own ``stepSimulation`` inside the same ideal-vision
+  episodes, per physics step, against the bare engine's. The trial's steps resolve the
+  ball's contacts and drive eight servoed joints, so they cost more than the bare engine's
+  at rest; what lies above this floor is the servo, the contact checks and the controller.
 * One TinyRenderer frame, for scale.
 """
 
@@ -28,7 +32,7 @@ from catchplan.params import load
 from catchplan.validation import vision
 from catchplan.validation.targets.ball import BallTrial, run_ball
 from catchplan.validation.engines.bullet_world import BulletWorld as World
-from catchplan.validation.engines.world import TICK
+from catchplan.validation.engines.world import SUBSTEPS, TICK
 from catchplan.validation.targets.ball import body as ball_body
 
 
@@ -73,6 +77,29 @@ def bare_engine_rtf(p, seconds=0.5):
         return seconds / (time.perf_counter() - t0)
 
 
+def stepping_per_step(p, n=3):
+    """Mean wall seconds of one ``physics_step`` inside ``n`` ideal-vision D = 6 cm
+    episodes (the engine's own work in a trial), and the trials' wall seconds per step."""
+    step = World.physics_step
+    spent = [0.0, 0]
+
+    def timed(self):
+        t0 = time.perf_counter()
+        step(self)
+        spent[0] += time.perf_counter() - t0
+        spent[1] += 1
+
+    World.physics_step = timed
+    try:
+        t0 = time.perf_counter()
+        for s in range(n):
+            run_ball(p, BallTrial(D=0.06, seed=s, vision="ideal"))
+        wall = time.perf_counter() - t0
+    finally:
+        World.physics_step = step
+    return spent[0] / spent[1], wall / spent[1]
+
+
 def per_call(fn, n):
     fn()
     t0 = time.perf_counter()
@@ -87,17 +114,38 @@ def search_windows(cams, imgs, **measure):
     return obs.windows([im.shape[:2] for im in imgs])
 
 
-def main():
+def one_round(p):
+    """One round, each measurement beside its baseline: the rendered and the ideal-vision
+    episode, the bare engine, and the stepping inside the trial. The machine's speed drifts
+    between rounds, so each ratio is taken within its round."""
+    r = {"render": episode_rtf(p, "render"), "ideal": episode_rtf(p, "ideal"),
+         "bare": bare_engine_rtf(p)}
+    r["inside"], r["total"] = stepping_per_step(p)
+    r["bare_step"] = 1.0 / (r["bare"] * round(1.0 / TICK) * SUBSTEPS)
+    return r
+
+
+def spread(values, fmt="{:.2f}"):
+    """``lo-hi`` over the rounds."""
+    return "-".join(fmt.format(v) for v in (min(values), max(values)))
+
+
+def main(rounds=3):
     p = load()
-    rtf_render = episode_rtf(p, "render")
-    rtf_ideal = episode_rtf(p, "ideal")
-    print(f"episode, rendered vision: real-time factor {rtf_render:.2f} (aim >= 1.0)")
-    print(f"episode, ideal vision:    real-time factor {rtf_ideal:.2f}")
-    print(f"cost of the two cameras:  {rtf_ideal / rtf_render:.2f}x the wall time of physics + control")
-    bare = statistics.median(bare_engine_rtf(p) for _ in range(3))
-    print(f"bare engine, same sub-steps: real-time factor {bare:.2f}; the trial costs "
-          f"{bare / rtf_render:.2f}x it rendered (aim <= 1.5), {bare / rtf_ideal:.2f}x with "
-          f"ideal vision")
+    rs = [one_round(p) for _ in range(rounds)]
+    print(f"over {rounds} rounds (each ratio within its round):")
+    print(f"episode, rendered vision: real-time factor {spread([r['render'] for r in rs])} (aim >= 1.0)")
+    print(f"episode, ideal vision:    real-time factor {spread([r['ideal'] for r in rs])}")
+    print(f"cost of the two cameras:  {spread([r['ideal'] / r['render'] for r in rs])}x the wall "
+          f"time of physics + control")
+    print(f"the trial against the bare engine, same sub-steps: "
+          f"{spread([r['bare'] / r['render'] for r in rs])}x rendered (aim <= 1.5), "
+          f"{spread([r['bare'] / r['ideal'] for r in rs])}x with ideal vision")
+    print(f"  the floor: a physics step inside the trial against the bare engine's "
+          f"{spread([r['inside'] / r['bare_step'] for r in rs])}x "
+          f"({spread([r['inside'] * 1e6 for r in rs], '{:.1f}')} us against "
+          f"{spread([r['bare_step'] * 1e6 for r in rs], '{:.1f}')} us); the whole trial "
+          f"(ideal vision) {spread([r['total'] / r['inside'] for r in rs])}x its own stepping")
 
     cams = vision.default_cameras()
     with World(p) as w:

@@ -59,16 +59,25 @@ class FreeFallEstimator:
         self.min_samples = min_samples
         self._xy_sum = np.zeros(2)
         self._count = 0
+        self._last: Estimate | None = None
 
     def add(self, t: float, position) -> None:
         pos = np.asarray(position, dtype=float)
         self.samples.append((float(t), pos))
         self._xy_sum += pos[:2]
         self._count += 1
+        self._last = None
 
     def estimate(self) -> Estimate | None:
+        """The fit over the window (None with fewer than ``min_samples``); the same
+        :class:`Estimate` again until a sample is added."""
         if len(self.samples) < self.min_samples:
             return None
+        if self._last is None:
+            self._last = self._fit()
+        return self._last
+
+    def _fit(self) -> Estimate:
         t = np.array([s[0] for s in self.samples])
         P = np.stack([s[1] for s in self.samples])
         t0 = t[-1]

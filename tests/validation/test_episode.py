@@ -80,6 +80,22 @@ def test_free_fall_estimator_recovers_a_thrown_point():
     assert e.at(t)[0][2] == pytest.approx(0.3, abs=1e-9)
 
 
+
+def test_the_estimate_is_fitted_again_only_when_a_sample_arrives():
+    """Between samples (the hand closing, the hold test) the estimate is the last fit,
+    the same numbers a fresh fit of the same window gives; a new sample refits."""
+    est = FreeFallEstimator(window=10)
+    for k in range(12):
+        est.add(k * 1e-3, [0.0, 0.0, 0.4 - 4.0 * k * 1e-3])
+    first = est.estimate()
+    assert est.estimate() is first
+    fresh = est._fit()
+    assert (fresh.position == first.position).all() and (fresh.velocity == first.velocity).all()
+    est.add(12e-3, [0.001, 0.0, 0.35])  # off the line: the fit must move
+    second = est.estimate()
+    assert second is not first and second.t0 == 12e-3
+    assert not (second.position == first.position).all()
+
 def test_runup_reaches_q1d_at_speed_at_the_hit():
     ru = RunUp(q1d=-1.0, t_hit=0.2, speed=31.4, accel=1000.0, coast=0.01)
     q, v = ru.at(0.2)

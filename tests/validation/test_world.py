@@ -172,3 +172,48 @@ def test_effective_mass_matches_the_mass_matrix_by_impulse(p):
                                       physicsClientId=c)
         v = np.array(lin) @ w.joint_state()[1]
         assert (v @ -n) == pytest.approx(1e-3 / m, rel=0.03)
+
+
+
+class _Sent:
+    """pybullet with ``setJointMotorControlArray`` recorded instead of sent."""
+
+    def __init__(self, pb):
+        self._pb, self.forces = pb, []
+
+    def __getattr__(self, name):
+        return getattr(self._pb, name)
+
+    def setJointMotorControlArray(self, *args, **kwargs):
+        self.forces.append(list(kwargs["forces"]))
+
+
+def _torques(world, servo, k: int) -> list[float]:
+    """The torques ``servo`` (a ``_servo`` function) hands pybullet at sub-step ``k``."""
+    real, world.pb = world.pb, _Sent(world.pb)
+    try:
+        servo(world, k)
+        return world.pb.forces[-1]
+    finally:
+        world.pb = real
+
+
+def test_bullets_servo_on_floats_is_the_shared_law_to_the_bit(p):
+    """BulletWorld._servo computes World._servo's clipped PD on Python floats: the same
+    torques to the bit at every sub-step, joints tracking, moving to a posture and
+    saturated. The control, gains 1 % off, gives other torques."""
+    from catchplan.validation.engines.world import World as Shared
+
+    with World(p) as w:
+        w.reset_joints({"R_root": -0.6, "L_root": -0.3, "M_root": -1.0})
+        for _ in range(3):
+            w.step()
+        w.drive({"R_root": -0.6}, {"R_root": 0.01})  # tracking: its reference moves
+        w.drive({"L_root": 1.2, "M_root": -1.0})  # L far off its posture: saturated
+        fast = [_torques(w, World._servo, k) for k in range(w.substeps)]
+        assert fast == [_torques(w, Shared._servo, k) for k in range(w.substeps)]
+        assert w.spec.hand.torque_limit in [abs(t) for t in fast[0]]
+        assert len(set(map(tuple, fast))) > 1  # the references move within the tick
+        w._gains = {n: (kp * 1.01, kd) for n, (kp, kd) in w._gains.items()}
+        w._plan = None
+        assert _torques(w, Shared._servo, 0) != fast[0]

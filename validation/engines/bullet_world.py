@@ -30,7 +30,7 @@ from catchplan.params import GRAVITY, Params
 
 from .. import hand as hand_mod
 from ..vision import TARGET_RGBA
-from .world import SHAPES, SUBSTEPS, Body, ContactTally, ServoPlan, Touch, World
+from .world import SHAPES, SUBSTEPS, Body, ContactTally, JointState, ServoPlan, Touch, World
 
 
 def _log_to_stderr() -> bool:
@@ -54,13 +54,8 @@ def _silenced(fd: int):
     except OSError:  # no such descriptor at all
         yield
         return
-    sink = None
     try:
-        if _log_to_stderr():
-            os.dup2(2, fd)
-        else:
-            sink = os.open(os.devnull, os.O_WRONLY)
-            os.dup2(sink, fd)
+        os.dup2(2 if _log_to_stderr() else _devnull(), fd)
         yield
     finally:
         try:
@@ -69,8 +64,17 @@ def _silenced(fd: int):
             pass
         os.dup2(saved, fd)
         os.close(saved)
-        if sink is not None:
-            os.close(sink)
+
+
+_DEVNULL: list[int] = []
+
+
+def _devnull() -> int:
+    """A descriptor of ``os.devnull``, opened once a process (a tick silences the engine's
+    stdout, and opening the file each time cost as much as the servo of a sub-step)."""
+    if not _DEVNULL:
+        _DEVNULL.append(os.open(os.devnull, os.O_WRONLY))
+    return _DEVNULL[0]
 
 
 def quiet_stdout():
@@ -150,6 +154,7 @@ class BulletWorld(World):
                                  "run without --gui" if gui else "pybullet could not connect")
         self.gui = gui
         self._wall0: float | None = None
+        self._plan_lists: tuple | None = None
         self._build()
 
     # --- construction --------------------------------------------------------------------
@@ -298,6 +303,30 @@ class BulletWorld(World):
         idx = [self.joint[n] for n in plan.names]
         self.pb.setJointMotorControlArray(self.hand, idx, self.pb.TORQUE_CONTROL,
                                           forces=tau.tolist(), physicsClientId=self.client)
+
+    def _servo(self, k: int, keep: bool = True) -> JointState | None:
+        """:meth:`World._servo`'s law on Python floats: the same operations in the same
+        order, so the same torques to the bit, without numpy's cost on eight numbers at
+        every sub-step (a test holds the two equal)."""
+        if not self._ref:
+            return None
+        plan = self._tick_plan()
+        lists = self._plan_lists
+        if lists is None or lists[0] is not plan:
+            lists = self._plan_lists = (plan, [self.joint[n] for n in plan.names],
+                                        plan.qr.tolist(), plan.vr.tolist(),
+                                        plan.kp.tolist(), plan.kd.tolist())
+        _, idx, qr, vr, kp, kd = lists
+        st = self.pb.getJointStates(self.hand, idx, physicsClientId=self.client)
+        lim = self.spec.hand.torque_limit
+        tau = [min(max(a * (r - s[0]) + b * (w - s[1]), -lim), lim)
+               for a, b, r, w, s in zip(kp, kd, qr[k], vr[k], st)]
+        self.pb.setJointMotorControlArray(self.hand, idx, self.pb.TORQUE_CONTROL, forces=tau,
+                                          physicsClientId=self.client)
+        if not keep:
+            return None
+        return JointState(tuple(plan.names), np.array([s[0] for s in st]),
+                          np.array([s[1] for s in st]))
 
     def physics_step(self) -> None:
         self.pb.stepSimulation(physicsClientId=self.client)

@@ -793,14 +793,22 @@ class World(abc.ABC):
         kd = np.array([self._gains[n][1] for n in names])
         return ServoPlan(self.t, names, qr, vr, kp, kd)
 
-    def _servo(self, k: int) -> JointState | None:
-        """Joint torques of the servo (module docstring) for this tick's sub-step ``k``;
-        the state of the servoed joints it read (None: no joint is servoed)."""
-        if not self._ref:
-            return None
+    def _tick_plan(self) -> ServoPlan:
+        """This tick's :class:`ServoPlan`, made at the tick's first sub-step."""
         plan = self._plan
         if plan is None or plan.t != self.t:
             plan = self._plan = self._servo_plan()
+        return plan
+
+    def _servo(self, k: int, keep: bool = True) -> JointState | None:
+        """Joint torques of the servo (module docstring) for this tick's sub-step ``k``;
+        the state of the servoed joints it read (None: no joint is servoed).
+
+        ``keep`` False: the caller does not need the state (an engine may then skip
+        building it)."""
+        if not self._ref:
+            return None
+        plan = self._tick_plan()
         q, v = self._servo_state(plan)
         lim = self.spec.hand.torque_limit
         u = plan.kp * (plan.qr[k] - q) + plan.kd * (plan.vr[k] - v)
@@ -841,7 +849,7 @@ class World(abc.ABC):
         touches = []
         with self._quiet():
             for k in range(self.substeps):
-                joints = self._servo(k)
+                joints = self._servo(k, keep=tally is not None)
                 if tally is not None and joints is None:
                     q, qd = self.joint_state()
                     joints = JointState(tuple(hand_mod.JOINTS), q, qd)
