@@ -650,6 +650,8 @@ class MujocoWorld(World):
         con = d.contact
         out = []
         f6 = self._f6
+        arrays = None  # the contacts' distances, points and frames, read once (each read
+        # of a field builds its array from MuJoCo's buffer)
         for i, (g1, g2) in enumerate(con.geom.tolist()):
             # the frame's normal points from geom1 to geom2; the contact point lies midway
             # between the surfaces, the target's deepest point half the depth toward the other
@@ -660,12 +662,17 @@ class MujocoWorld(World):
             else:
                 continue
             link = self._link_of_geom.get(other)
-            dist = float(con.dist[i])
-            if link is None or dist > 0.0:
+            if link is None:
+                continue
+            if arrays is None:
+                arrays = con.dist, con.pos, con.frame
+            dist = float(arrays[0][i])
+            if dist > 0.0:
                 continue
             self.mj.mj_contactForce(self.model, d, i, f6)
-            point = con.pos[i] - con.frame[i, :3] * (0.5 * dist * sign)
-            out.append(Touch(link, point, float(f6[0]), dist, -sign * con.frame[i, :3].copy()))
+            normal = arrays[2][i, :3]
+            point = arrays[1][i] - normal * (0.5 * dist * sign)
+            out.append(Touch(link, point, float(f6[0]), dist, -sign * normal.copy()))
         return out
 
     # --- finger kinematics ---------------------------------------------------------------
