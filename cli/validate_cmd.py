@@ -27,8 +27,9 @@ from .common import (InputError, InputPath, TargetCommand, axis_options, axis_te
 @click.option("--strategy", "strategy_path", type=InputPath(), default=None,
               metavar="FILE.toml",
               help="A strategy file of `catchplan design`: its choice at each D (alpha_d) or "
-                   "theta (strike or a plain close).  [default: the preset's, unless "
-                   "--alpha, --model, a control flag or other parameters are given]")
+                   "theta (strike or a plain close); an option it chooses (--alpha, --plain) "
+                   "is refused with it.  [default: the preset's, unless --alpha, --model, a "
+                   "control flag or other parameters are given]")
 @model_option
 @click.option("--trials", type=click.IntRange(1, 100000), default=1, show_default=True,
               help="Trials per D (theta).")
@@ -167,6 +168,7 @@ class _Request:
                                    opts["noise_px"], opts["latency_ms"], opts["conditions"])
         require_engine(opts["engine"], opts["vision"], self.p,
                        film=opts["frames_dir"] is not None)
+        self.notes: list[str] = []  # said once every check has passed (bad input: one line)
         self.strategy = self._strategy()
         for c in self.declared:  # an option whose unset value lets the strategy choose
             if self.controls[c.name] is None and c.option_default is None:
@@ -174,6 +176,9 @@ class _Request:
         frames_folder(opts["frames_dir"])
         self.sim.check(self.controls, [self.target.axis.to_si(v) for v in self.values], self.p,
                        self.model)
+        self._check_with_strategy()
+        for line in self.notes:
+            note(line)
 
     def cells(self):
         from catchplan.validation.run import run_cells
@@ -202,12 +207,11 @@ class _Request:
         if o["strategy_path"] is not None:
             s = st.read(o["strategy_path"])
             s.check_setup(name, self.p, o["model"] and self.model)
-            for v in self.values:
-                s.require(v)
+            self._refuse_chosen(s)
             self.model = s.model  # the model it was designed with plans its choices
             if s.vision != o["vision"]:
-                note(f"{o['strategy_path']} was designed with vision {s.vision}; it runs with "
-                     f"vision {o['vision']} here")
+                self.notes.append(f"{o['strategy_path']} was designed with vision {s.vision}; "
+                                  f"it runs with vision {o['vision']} here")
             return s
         asked = o["model"] is not None or any(
             o[c.name] is not None if c.option_default is None else self.sim_control_given(c.name)
@@ -216,16 +220,46 @@ class _Request:
             return None
         found = st.preset_strategy_for(o["preset"], name, self.p.as_dict())
         if found is None:
-            note(f"no {name} strategy the preset ships is for these parameters; none used")
+            self.notes.append(f"no {name} strategy the preset ships is for these parameters; "
+                              "none used")
             return None
         shipped, s = found
         if shipped != f"{o['preset']}-{name}.toml":
-            note(f"the preset's {name} strategy for these parameters: {shipped}")
+            self.notes.append(f"the preset's {name} strategy for these parameters: {shipped}")
         missing = [v for v in self.values if s.choice_at(v) is None]
         if missing:
-            note(f"the preset's {name} strategy has no choice at {', '.join(f'{v:g}' for v in missing)} "
-                 f"{self.target.axis.unit} (it has {s.values_text()}): the default there")
+            self.notes.append(f"the preset's {name} strategy has no choice at "
+                              f"{', '.join(f'{v:g}' for v in missing)} {self.target.axis.unit} "
+                              f"(it has {s.values_text()}): the default there")
         return s
+
+    def _refuse_chosen(self, s) -> None:
+        """Refuse, in one line, a control the strategy chooses at these values (it would
+        override the option given): as ``sweep --strategy`` refuses a --vary of it."""
+        chosen = {k for v in self.values for k in s.controls(s.require(v))}
+        what = " and ".join(sorted({k for v in self.values for k in s.cell(s.require(v))}))
+        for c in self.declared:
+            given = (self.opts[c.name] is not None if c.option_default is None
+                     else self.sim_control_given(c.name))
+            if c.name in chosen and given:
+                raise InputError(f"--strategy chooses {what} at each "
+                                 f"{self.target.axis.flag.lstrip('-')}; do not give {c.flag} "
+                                 f"with it")
+
+    def _check_with_strategy(self) -> None:
+        """The target's check of the controls each value runs with, the strategy's choice
+        applied: an option that contradicts a choice (--carry where it closes plainly) is
+        refused in one line naming the choice."""
+        if self.strategy is None:
+            return
+        for v in self.values:
+            v_si = self.target.axis.to_si(v)
+            try:
+                self.sim.check(self.controls_at(v_si), [v_si], self.p, self.model)
+            except CatchplanError as exc:
+                c = self.strategy.choice_at(v)
+                raise InputError(f"the strategy chooses {self.strategy.describe(c)} at "
+                                 f"{v:g} {self.target.axis.unit}: {exc}") from None
 
     def sim_control_given(self, key: str) -> bool:
         v = self.opts.get(key)

@@ -198,3 +198,48 @@ def test_the_preset_ships_a_strategy_per_set_up_and_validate_finds_the_one_that_
                                   p.replace({"contact.mu": 0.3}).as_dict()) is None
     assert [n for n, _ in st.preset_strategies("namiki2004", "cylinder")] == [
         "namiki2004-cylinder.toml"]
+
+
+WIDE = Path(__file__).resolve().parents[2] / "figures" / "cylinder-wide.toml"
+
+
+@pytest.mark.parametrize("args,fragment", [
+    (["--D", "4", "--alpha", "-10"], "--strategy chooses alpha_d at each D; do not give --alpha"),
+    (["--target", "cylinder", "--theta", "30", "--plain"],
+     "--strategy chooses plain at each theta; do not give --plain"),
+    (["--target", "cylinder", "--theta", "30", "--strike-offset-ms", "1"],
+     "do not give --strike-offset-ms"),
+    (["--target", "cylinder", "--theta", "60", "--carry"],
+     "the strategy chooses plain close at 60 deg: --plain/--open-hand and --carry exclude"),
+    (["--target", "cylinder", "--theta", "30,60", "--open-hand"],
+     "the strategy chooses plain close at 60 deg: --plain and --open-hand exclude"),
+])
+def test_validate_refuses_an_option_the_strategy_overrides_or_contradicts(args, fragment):
+    """A strategy file's choice would silently win over an option that says otherwise
+    (the plain close that struck): such an option is refused in one line, as `sweep
+    --strategy` refuses a --vary of what the strategy chooses."""
+    from click.testing import CliRunner
+
+    from catchplan.cli import cli
+
+    path = WIDE if "cylinder" in args else st.preset_strategy_path("namiki2004", "ball")
+    r = CliRunner().invoke(cli, ["validate", *args, "--strategy", str(path), "--trials", "1",
+                            "--vision", "ideal"], catch_exceptions=False)
+    assert r.exit_code == 2 and r.stdout == "", r.output
+    assert r.stderr.strip().count("\n") == 0 and fragment in r.stderr, r.stderr
+
+
+def test_a_control_on_top_of_a_strategy_still_applies():
+    """--q1d-offset is a control the strategy does not choose: it knocks at the strategy's
+    q1d plus the offset (the strategy's alpha_d kept), where without it at q1d."""
+    path = str(st.preset_strategy_path("namiki2004", "ball"))
+    base = _validate("--D", "4", "--trials", "1", "--vision", "ideal", "--strategy", path)
+    off = _validate("--D", "4", "--trials", "1", "--vision", "ideal", "--strategy", path,
+                    "--q1d-offset", "20")
+    b, o = base["records"][0], off["records"][0]
+    assert o["alpha_d_deg"] == b["alpha_d_deg"] == st.preset_strategy(
+        "namiki2004", "ball").require(4.0).fields["alpha_d_deg"]
+    # the knock's q1d is looked up at the D vision measures as the run-up goes: within a
+    # degree of the strategy's plus the offset, and the ball leaves far from alpha_d
+    assert o["q1d_deg"] == pytest.approx(b["q1d_deg"] + 20.0, abs=1.5)
+    assert abs(o["alpha_meas_deg"] - b["alpha_meas_deg"]) > 10.0
