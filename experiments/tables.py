@@ -897,6 +897,25 @@ def cylinder_envelope() -> str:
     return table(["θ", "paired strike", "plain close", "Fisher's p"], rows)
 
 
+def cylinder_wide_recheck() -> str:
+    """The designed wide strategy against a plain close on fresh seeds at the angles where
+    it strikes and the exploration favoured it, per theta and pooled, Fisher's exact p
+    (docs/results.md)."""
+    from catchplan.stats import fisher_p
+
+    strike = _rates("cylinder-wide-recheck.jsonl", "theta_deg")
+    plain = _rates("cylinder-wide-recheck-plain.jsonl", "theta_deg")
+    rows, total = [], [[0, 0], [0, 0]]
+    for (th,) in sorted(strike):
+        got = strike[(th,)], plain[(th,)]
+        for t, g in zip(total, got):
+            t[0], t[1] = t[0] + g[0], t[1] + g[1]
+        rows.append([f"{th:+g}°".replace("-", "−"), *(f"{k} / {n}" for k, n in got),
+                     p_text(fisher_p(*got[0], *got[1]))])
+    rows.append(["all", *(f"{k} / {n}" for k, n in total), p_text(fisher_p(*total[0], *total[1]))])
+    return table(["θ", "strategy (the paired strike)", "plain close", "Fisher's p"], rows)
+
+
 def _rates(log: str, *keys: str) -> dict[tuple, list[int]]:
     """[caught, trials] of a log's cells pooled by the cells' ``keys`` (0 where absent)."""
     out: dict[tuple, list[int]] = {}
@@ -970,6 +989,7 @@ TABLES = {"ball-controls": ball_controls, "free-base": free_base, "ball-strategy
           "engines-cases": engines_cases, "engines-agreement-drake": engines_agreement_drake,
           "cylinder-envelope": cylinder_envelope, "ball-plane": ball_plane,
           "ball-plane-envelope": ball_plane_envelope,
+          "cylinder-wide-recheck": cylinder_wide_recheck,
           "engines-cylinder-omega": engines_cylinder_omega}
 
 
