@@ -916,6 +916,22 @@ def cylinder_wide_recheck() -> str:
     return table(["θ", "strategy (the paired strike)", "plain close", "Fisher's p"], rows)
 
 
+def cylinder_wide_engines() -> str:
+    """The wide cylinder strategy's trials in pybullet, with the palm in strips, and in
+    MuJoCo (ideal vision, the same seeds): each engine's catches and, per pair, the trials
+    judged alike (docs/results.md)."""
+    names = {"pybullet": "ideal", "pybullet-tiled": "tiled", "mujoco": "mujoco"}
+    logs = {e: _log(f"cylinder-wide-{n}.jsonl") for e, n in names.items()}
+    rows = []
+    for a, b in (("pybullet", "mujoco"), ("pybullet-tiled", "mujoco"), ("pybullet", "pybullet-tiled")):
+        got = sweep.compare_logs(logs[a], logs[b])
+        k, n = sum(r["same_verdict"] for r in got), sum(r["paired"] for r in got)
+        caught = [sum(ln["record"]["caught"] for ln in logs[e]) for e in (a, b)]
+        rows.append([f"`{a}` and `{b}`", f"{caught[0]} and {caught[1]} of {n}",
+                     f"{k} of {n} ({100 * k / n:.0f} %)"])
+    return table(["engines (ideal vision, the same seeds)", "caught", "judged alike"], rows)
+
+
 def _rates(log: str, *keys: str) -> dict[tuple, list[int]]:
     """[caught, trials] of a log's cells pooled by the cells' ``keys`` (0 where absent)."""
     out: dict[tuple, list[int]] = {}
@@ -990,6 +1006,7 @@ TABLES = {"ball-controls": ball_controls, "free-base": free_base, "ball-strategy
           "cylinder-envelope": cylinder_envelope, "ball-plane": ball_plane,
           "ball-plane-envelope": ball_plane_envelope,
           "cylinder-wide-recheck": cylinder_wide_recheck,
+          "cylinder-wide-engines": cylinder_wide_engines,
           "engines-cylinder-omega": engines_cylinder_omega}
 
 
