@@ -100,3 +100,22 @@ def test_catchplan_numerics_native_keeps_the_environments_choice():
     state, core, over = _numerics_of({"OPENBLAS_CORETYPE": "Haswell",
                                       _numerics.OPT_OUT: "native"})
     assert (state, core, over) == (f"native ({_numerics.OPT_OUT})", "Haswell", "[]")
+
+
+def test_a_replay_under_other_numerics_than_the_lines_warns():
+    """A script that imported numpy before catchplan.pin_numerics() replays a line under
+    other numerics than it was made with: the replay warns before it runs (the record may
+    differ in the last bits, which a trial amplifies). Under the line's own numerics
+    nothing is said."""
+    import warnings
+
+    from catchplan.validation.sweep import pool
+
+    here = _numerics.current()
+    with warnings.catch_warnings():
+        warnings.simplefilter("error", RuntimeWarning)
+        pool.warn_other_numerics({"versions": {"numerics": here}})  # silent
+        pool.warn_other_numerics({"versions": {}})  # a line that predates the field
+    other = "not pinned" if here != "not pinned" else "pinned"
+    with pytest.warns(RuntimeWarning, match=f"numerics are {here!r}, the line's {other!r}"):
+        pool.warn_other_numerics({"versions": {"numerics": other}})

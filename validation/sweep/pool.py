@@ -41,7 +41,26 @@ def replay(line: dict, engine: str | None = None) -> dict:
     job = job_from_line(line)
     if engine is not None:
         job = dataclasses.replace(job, engine=engine)
+    warn_other_numerics(line)
     return _run_job(job)["record"]
+
+
+def warn_other_numerics(line: dict) -> None:
+    """A :class:`RuntimeWarning` where this process computes with other numerics than the
+    line was made with (a script that imported numpy before
+    :func:`catchplan.pin_numerics`): its replay may then differ in the last bits, and a
+    trial amplifies them."""
+    import warnings
+
+    from catchplan import _numerics
+
+    logged = (line.get("versions") or {}).get("numerics")
+    here = _numerics.current()
+    if logged is not None and logged != here:
+        warnings.warn(f"this process's numerics are {here!r}, the line's {logged!r}: its "
+                      "replay may not give the logged record bit for bit (call "
+                      "catchplan.pin_numerics() before numpy is imported)", RuntimeWarning,
+                      stacklevel=3)
 
 
 def run(jobs: list[Job], path: Path, workers: int = 1,
