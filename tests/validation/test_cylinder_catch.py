@@ -333,3 +333,18 @@ def test_records_hold_the_drop_as_drawn():
     assert got == pytest.approx([ep.scatter[0] * 1e3, ep.scatter[1] * 1e3, ep.axial * 1e3],
                                 abs=1e-6)
     assert all(v != 0.0 for v in got)
+
+
+def test_the_axis_in_the_fall_is_recorded_apart_from_every_frames_median(catch50):
+    """A plain close at 70 deg watches the cylinder turn on the opening fingers, so the
+    median of every frame (``theta_meas``) lands far from the axis it fell with; the first
+    frames' (``theta_fall``, what the table prints) stay within a few degrees of it. The
+    struck catch at 50 deg, which stops watching at the strike, has both near 50."""
+    plain = run_cylinder(load(overrides={"drop.scatter": 0.005}),
+                         CylinderTrial(math.radians(70.0), strike=False, seed=0))
+    assert abs(math.degrees(plain.theta_fall) - 70.0) < 3.0
+    assert abs(math.degrees(plain.theta_meas) - 70.0) > 10.0  # the control: it moved
+    assert plain.to_json()["theta_fall_deg"] == pytest.approx(math.degrees(plain.theta_fall),
+                                                              abs=1e-6)
+    for th in (catch50.theta_fall, catch50.theta_meas):
+        assert abs(math.degrees(th) - 50.0) < 1.5

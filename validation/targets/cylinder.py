@@ -134,6 +134,10 @@ class CylinderRecord:
     #: The drop as drawn: G's offset from the catch centre in x and y (``drop.scatter``) and
     #: along the axis (``drop.axial``) [m].
     drop_offset: list = field(default_factory=list)
+    #: The axis angle vision measured in the fall, from the first frames (before any
+    #: contact) [rad]; ``theta_meas`` is the median of every frame the controller saw, a
+    #: plain close's turn on the fingers included.
+    theta_fall: float = math.nan
     frames: list = field(default_factory=list, repr=False)
     #: The filmstrip's event: ("strike", its time [s] from the planned strike), or None.
     frame_event: tuple[str, float] | None = field(default=None, repr=False)
@@ -172,6 +176,7 @@ class CylinderRecord:
             "v_y_meas_m_s": rounded(self.v_y_meas),
             "axis_offset_mm": rounded(self.axis_offset * 1e3),
             "drop_offset_mm": [rounded(v * 1e3) for v in self.drop_offset],
+            "theta_fall_deg": rounded(deg(self.theta_fall)),
         }
 
 
@@ -431,7 +436,8 @@ class CylinderEpisode:
         plan = ctrl.plan
         at_contact, from_impulse = self._every_model(lg)
         return CylinderRecord(
-            seed=trial.seed, theta=trial.theta, theta_meas=ctrl.theta, model=trial.model,
+            seed=trial.seed, theta=trial.theta, theta_meas=ctrl.theta,
+            theta_fall=ctrl.theta_fall, model=trial.model,
             caught=caught, reason=reason, t_strike=_nan(lg.t_strike), strike_dt=lg.dt,
             root_speed=plan.root_speed if plan else math.nan,
             feasible=bool(plan.feasible) if plan else False,
@@ -571,7 +577,7 @@ class CylinderTarget(TargetBase):
                 "carry": Control("carry", "--vary carry", 0.0, 0.0, 1.0, switch=True),
                 "plain": Control("plain", "--vary plain", 0.0, 0.0, 1.0, switch=True),
                 "open_hand": Control("open_hand", "--vary open_hand", 0.0, 0.0, 1.0, switch=True)}
-    trial_columns = ("theta_deg", "seed", "caught", "theta_meas_deg", "root_speed_rad_s",
+    trial_columns = ("theta_deg", "seed", "caught", "theta_fall_deg", "root_speed_rad_s",
                      "strike_dt_ms", "omega_meas_rad_s", "omega_plan_rad_s", "theta_final_deg",
                      "t_aligned_s", "contact_fingers", "reason")
     csv_columns = ("t_strike_s", "effective_mass_kg")

@@ -222,6 +222,9 @@ class CylinderController:
         self.offset = offset
         self.phase = "wait"
         self.theta_samples: list[float] = []
+        #: The axis angle [rad] of the first :data:`PLAN_FRAMES` frames (their median): the
+        #: axis in the fall, before anything touched it (NaN until then).
+        self.theta_fall = math.nan
         self.plan: StrikePlan | None = None
         self.profiles: dict[str, Profile] = {}
         self.t_hit = math.nan
@@ -245,10 +248,14 @@ class CylinderController:
         elif th <= -math.pi / 2:
             th += math.pi
         self.theta_samples.append(th)
+        if len(self.theta_samples) == PLAN_FRAMES:
+            self.theta_fall = float(np.median(self.theta_samples))
 
     @property
     def theta(self) -> float:
-        """The measured axis angle [rad]: median of the frames so far (NaN before any)."""
+        """The measured axis angle [rad]: median of the frames so far (NaN before any); a
+        plain close's frames go on while the fingers turn it (:attr:`theta_fall` is the
+        axis before)."""
         return float(np.median(self.theta_samples)) if self.theta_samples else math.nan
 
     @property
