@@ -215,20 +215,37 @@ def run(p: Params, ep: Episode, rng: np.random.Generator, vision_mode: str = "re
             tally = ep.before_step(world)
             touches = world.step(watch=body, tally=tally)
             ep.after_step(world, t, touches, state)
-            go, hold = judge_tick(ep, world, body, touches, state, hold)
-            if not go or (until_acted and ep.acted()):
+            ended, hold = judge_tick(ep, world, body, touches, state, hold)
+            if ended is None and until_acted and ep.acted():
+                ended = ACTED
+            if ended is not None:
                 break
             tick += 1
-        return ep.record(world, body, feed, shots, hold)
+        rec = ep.record(world, body, feed, shots, hold)
+        if hasattr(rec, "ended"):  # a record that keeps when and why its trial ended
+            rec.ended, rec.ended_s = ended or TIME_LIMIT, world.t
+        return rec
+
+
+#: Why a trial ended (a record's ``ended``): the hold test decided, the resting window
+#: judged the target not at rest, the target fell below the hand, the action was measured
+#: (a referee run), or the time ran out without a hold test.
+HOLD_DECIDED, NOT_AT_REST, BELOW_HAND, ACTED, TIME_LIMIT = (
+    "hold test decided", "not at rest", "below the hand", "acted", "time limit")
+#: Height [m] below the palm plane at which a target is past the hand.
+BELOW = -0.3
 
 
 def judge_tick(ep: Episode, world: World, body: int, touches, state,
-                hold: HoldTest | None) -> tuple[bool, HoldTest | None]:
+                hold: HoldTest | None) -> tuple[str | None, HoldTest | None]:
     """Start the judgement's clock, sample the window, judge the rest and start the hold
-    test, or sample the hold test; (whether the trial goes on, the hold test)."""
+    test, or sample the hold test; (why the trial ends, None while it goes on; the hold
+    test)."""
     after = world.body_state(body)[0]
     if hold is not None:
-        return hold.tick(world.t, state[0], after, touches) and after[2] >= -0.3, hold
+        if not hold.tick(world.t, state[0], after, touches):
+            return HOLD_DECIDED, hold
+        return (None if after[2] >= BELOW else BELOW_HAND), hold
     w = ep.window
     if w.end is None:
         w.end = ep.window_end(world)
@@ -236,6 +253,6 @@ def judge_tick(ep: Episode, world: World, body: int, touches, state,
         w.add(state[0], after, touches)
     if w.is_over(world.t):
         if not ep.judge_rest(world, body):
-            return False, None
-        return True, HoldTest(world.t, ep.grasp_region(world))
-    return state[0][2] >= -0.3, None
+            return NOT_AT_REST, None
+        return None, HoldTest(world.t, ep.grasp_region(world))
+    return (None if state[0][2] >= BELOW else BELOW_HAND), None

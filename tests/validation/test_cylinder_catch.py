@@ -348,3 +348,7 @@ def test_the_axis_in_the_fall_is_recorded_apart_from_every_frames_median(catch50
                                                               abs=1e-6)
     for th in (catch50.theta_fall, catch50.theta_meas):
         assert abs(math.degrees(th) - 50.0) < 1.5
+    # and each says when and why it ended: the plain close lost below the hand, the
+    # struck catch held to the end of its hold test
+    assert (plain.ended, catch50.ended) == ("below the hand", "hold test decided")
+    assert plain.ended_s < 1.0 < catch50.ended_s

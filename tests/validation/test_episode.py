@@ -144,3 +144,26 @@ def test_the_two_finger_catch_is_planar(p_module):
                    BallTrial(D=0.06, alpha_d=math.radians(-5), seed=3, vision="ideal"))
     assert not off.caught
     assert abs(off.ball_final[1]) > p_module.ball.radius  # it left across the plane
+
+
+@pytest.mark.parametrize("alpha_deg,until_acted,ended", [
+    (-10.0, False, "hold test decided"),  # the strategy's alpha_d at 4 cm: caught, held
+    (10.0, False, "not at rest"),  # knocked too high: the resting window judges it
+    (-10.0, True, "acted"),  # a referee run: over once the knock is measured
+])
+def test_a_record_says_when_and_why_its_trial_ended(p_module, alpha_deg, until_acted, ended):
+    """Each record keeps why its trial ended and when; a caught ball runs the hold test to
+    its end, a lost one ends with the resting window, a referee run right after the knock."""
+    from catchplan.validation import episode
+
+    r = run_ball(p_module, BallTrial(D=0.04, alpha_d=math.radians(alpha_deg), seed=0,
+                                     vision="ideal"), until_acted=until_acted)
+    assert r.ended == ended and r.to_json()["ended"] == ended
+    knock = r.to_json()["alpha_meas_deg"]
+    assert knock is not None
+    if ended == episode.HOLD_DECIDED:
+        assert r.caught and r.ended_s > 1.0
+    elif ended == episode.NOT_AT_REST:
+        assert not r.caught and 0.3 < r.ended_s < 1.0
+    else:
+        assert r.ended_s < 0.3  # the knock is at about 0.1 s

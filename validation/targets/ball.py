@@ -122,6 +122,9 @@ class BallRecord:
     alpha_knock: float = math.nan
     rests: bool = False
     held_inverted: bool = False
+    #: When [s] and why the trial ended (:data:`.episode.HOLD_DECIDED`, ...).
+    ended_s: float = math.nan
+    ended: str = ""
     frames: list = field(default_factory=list, repr=False)
     #: The filmstrip's event: ("knock", its time [s] from the planned contact), or None.
     frame_event: tuple[str, float] | None = field(default=None, repr=False)
@@ -153,6 +156,7 @@ class BallRecord:
             "finger_at_contact": _finger_json(self.finger_contact),
             "alpha_at_finger_deg": {k: rounded(deg(v)) for k, v in self.alpha_at_finger.items()},
             "alpha_knock_deg": rounded(deg(self.alpha_knock)),
+            "ended_s": rounded(self.ended_s), "ended": self.ended,
         }
 
 

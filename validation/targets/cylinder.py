@@ -138,6 +138,9 @@ class CylinderRecord:
     #: contact) [rad]; ``theta_meas`` is the median of every frame the controller saw, a
     #: plain close's turn on the fingers included.
     theta_fall: float = math.nan
+    #: When [s] and why the trial ended (:data:`.episode.HOLD_DECIDED`, ...).
+    ended_s: float = math.nan
+    ended: str = ""
     frames: list = field(default_factory=list, repr=False)
     #: The filmstrip's event: ("strike", its time [s] from the planned strike), or None.
     frame_event: tuple[str, float] | None = field(default=None, repr=False)
@@ -177,6 +180,7 @@ class CylinderRecord:
             "axis_offset_mm": rounded(self.axis_offset * 1e3),
             "drop_offset_mm": [rounded(v * 1e3) for v in self.drop_offset],
             "theta_fall_deg": rounded(deg(self.theta_fall)),
+            "ended_s": rounded(self.ended_s), "ended": self.ended,
         }
 
 
