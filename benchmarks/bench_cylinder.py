@@ -28,6 +28,7 @@ from catchplan.validation.targets.ball import BallTrial, run_ball
 from catchplan.validation.engines.bullet_world import BulletWorld as World
 from catchplan.validation.engines.world import TICK
 from catchplan.validation.targets.cylinder import body as cylinder_body
+from catchplan.validation.targets import cylinder_vision
 
 
 def episode(run):
@@ -74,17 +75,24 @@ def main(n=5):
           f"were all else no dearer than the ball's, the ratio would be "
           f"{(b[0] + c[1] - b[1]) / b[0]:.2f}x")
 
+    t_cyl, t_plain = vision_per_frame(p)
+    print(f"cylinder vision per stereo frame: {t_cyl * 1e3:.2f} ms (aim <= 0.5), "
+          f"{t_cyl / t_plain:.1f}x the plain measurement ({t_plain * 1e3:.3f} ms)")
+
+
+def vision_per_frame(p, n_plain=2000, n_cyl=1000):
+    """Seconds per stereo frame of the cylinder's measurement (its silhouette's locator)
+    and of the plain one, in the search windows, on one rendered pair at 50 deg."""
     c = p.cylinder
     cams = vision.default_cameras()
     with World(p) as w:
         w.add_body(cylinder_body(w.p, (0.0245, -0.0325, 0.2), level_quaternion(w, math.radians(50.0))))
         imgs = [w.render(cam) for cam in cams]
-    cyl = (c.radius, c.length)
-    windows = search_windows(cams, imgs, cylinder=cyl)
-    t_plain = per_call(lambda: vision.measure(cams, imgs, 0.0, windows=windows), 2000)
-    t_cyl = per_call(lambda: vision.measure(cams, imgs, 0.0, cylinder=cyl, windows=windows), 1000)
-    print(f"cylinder vision per stereo frame: {t_cyl * 1e3:.2f} ms (aim <= 0.5), "
-          f"{t_cyl / t_plain:.1f}x the plain measurement ({t_plain * 1e3:.3f} ms)")
+    locate = cylinder_vision.locator(c.radius, c.length)
+    windows = search_windows(cams, imgs, locate=locate)
+    t_plain = per_call(lambda: vision.measure(cams, imgs, 0.0, windows=windows), n_plain)
+    t_cyl = per_call(lambda: vision.measure(cams, imgs, 0.0, locate=locate, windows=windows), n_cyl)
+    return t_cyl, t_plain
 
 
 if __name__ == "__main__":

@@ -43,3 +43,18 @@ def test_bench_episodes_bare_engine_steps_the_worlds_own_sub_steps():
     finally:
         mod.World.physics_step = step
     assert len(calls) == 10 * calls[0]
+
+
+def test_bench_cylinders_vision_measures_with_the_targets_locator():
+    """``bench_cylinder.py``'s vision section broke when ``vision.measure`` came to take the
+    target's ``locate``; it times the measurement as an episode makes it."""
+    import sys
+
+    from catchplan.params import load
+
+    sys.path.insert(0, str(BENCH))  # it imports bench_episode, as run from the root
+    try:
+        t_cyl, t_plain = _load("bench_cylinder").vision_per_frame(load(), 2, 2)
+    finally:
+        sys.path.remove(str(BENCH))
+    assert t_cyl > 0 and t_plain > 0
