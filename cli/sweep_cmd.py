@@ -267,7 +267,7 @@ def _strategy_cells(path, tg, values, vary, p, model: str, alpha_deg: float):
     s = st.read(path)
     s.check_setup(tg.name, p, model)
     choices = {v: s.cell(s.require(v)) for v in values}
-    own = next(iter(choices.values()))
+    own, _ = s.chooses(values)
     clash = [k for k in vary if k in own]
     if clash:
         raise InputError(f"--strategy chooses {', '.join(own)}; do not --vary {clash[0]} with it")

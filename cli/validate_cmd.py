@@ -236,8 +236,8 @@ class _Request:
     def _refuse_chosen(self, s) -> None:
         """Refuse, in one line, a control the strategy chooses at these values (it would
         override the option given): as ``sweep --strategy`` refuses a --vary of it."""
-        chosen = {k for v in self.values for k in s.controls(s.require(v))}
-        what = " and ".join(sorted({k for v in self.values for k in s.cell(s.require(v))}))
+        cells, chosen = s.chooses(self.values)
+        what = " and ".join(cells)
         for c in self.declared:
             given = (self.opts[c.name] is not None if c.option_default is None
                      else self.sim_control_given(c.name))

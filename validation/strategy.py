@@ -99,6 +99,25 @@ class Strategy:
         """Choice ``c`` as a sweep cell's own quantities."""
         return self.sim.choice_cell(c.fields)
 
+    def chooses(self, values) -> tuple[list[str], set[str]]:
+        """What the strategy decides at axis ``values`` (each must have a choice): the sweep
+        cell quantities, sorted (what a sweep may not --vary with it), and the ``validate``
+        controls they set (what a command line may not give with it).
+
+        Parameters
+        ----------
+        values : iterable of float
+            D [cm] or theta [deg].
+
+        Returns
+        -------
+        (list of str, set of str)
+            The cell keys and the control names.
+        """
+        choices = [self.require(v) for v in values]
+        return (sorted({k for c in choices for k in self.cell(c)}),
+                {k for c in choices for k in self.controls(c)})
+
     def controls(self, c: Choice) -> dict[str, Any]:
         """Choice ``c`` as ``validate``'s controls."""
         return self.sim.choice_controls(c.fields)

@@ -222,9 +222,6 @@ class CylinderController:
         self.offset = offset
         self.phase = "wait"
         self.theta_samples: list[float] = []
-        #: The axis angle [rad] of the first :data:`PLAN_FRAMES` frames (their median): the
-        #: axis in the fall, before anything touched it (NaN until then).
-        self.theta_fall = math.nan
         self.plan: StrikePlan | None = None
         self.profiles: dict[str, Profile] = {}
         self.t_hit = math.nan
@@ -248,8 +245,6 @@ class CylinderController:
         elif th <= -math.pi / 2:
             th += math.pi
         self.theta_samples.append(th)
-        if len(self.theta_samples) == PLAN_FRAMES:
-            self.theta_fall = float(np.median(self.theta_samples))
 
     @property
     def theta(self) -> float:
@@ -257,6 +252,13 @@ class CylinderController:
         plain close's frames go on while the fingers turn it (:attr:`theta_fall` is the
         axis before)."""
         return float(np.median(self.theta_samples)) if self.theta_samples else math.nan
+
+    @property
+    def theta_fall(self) -> float:
+        """The axis angle [rad] of the first :data:`PLAN_FRAMES` frames (their median): the
+        axis in the fall, before anything touched it (NaN before that many)."""
+        first = self.theta_samples[:PLAN_FRAMES]
+        return float(np.median(first)) if len(first) == PLAN_FRAMES else math.nan
 
     @property
     def axis(self) -> np.ndarray | None:
