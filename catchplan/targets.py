@@ -216,7 +216,7 @@ def _cylinder() -> Target:
     return Target(
         "cylinder", "a falling cylinder, struck by two fingers into the grasp (paper sec. IV)",
         Axis("theta_deg", "--theta", "deg", "axis angle theta in the horizontal plane",
-             Range(-90.0, 90.0, True, True), Range(-90.0, 90.0, True, True), paper=(0.0, 50.0),
+             Range(-90.0, 90.0, True, True), Range(-90.0, 90.0, True, False), paper=(0.0, 50.0),
              default="0:50:10"),
         cylinder.CYLINDER_MODELS, cylinder.DEFAULT_CYLINDER_MODEL,
         table.cylinder_table,

@@ -916,6 +916,41 @@ def cylinder_wide_recheck() -> str:
     return table(["θ", "strategy (the paired strike)", "plain close", "Fisher's p"], rows)
 
 
+def cylinder_lean() -> str:
+    """Plain closes whose open fingers wait at four leans, per theta: catches, and Fisher's
+    exact p of the best lean against the 30 deg of today's plain close (docs/results.md)."""
+    from catchplan.stats import fisher_p
+
+    got = _rates("cylinder-lean.jsonl", "theta_deg", "open_lean_deg")
+    leans = sorted({lean for _, lean in got})
+    rows = []
+    for th in sorted({t for t, _ in got}):
+        here = {lean: got[(th, lean)] for lean in leans}
+        best = max(leans, key=lambda lean: (here[lean][0], -abs(lean - 30.0)))
+        p_best = fisher_p(*here[best], *here[30.0]) if best != 30.0 else 1.0
+        rows.append([f"{th:+g}°".replace("-", "−"), *(f"{k} / {n}" for k, n in here.values()),
+                     f"{best:g}°", p_text(p_best)])
+    return table(["θ", *(f"{lean:g}°" for lean in leans), "best", "Fisher's p, best / 30°"],
+                 rows)
+
+
+def cylinder_lean_recheck() -> str:
+    """The leans the exploration favoured, on fresh seeds: catches per theta and lean, and
+    Fisher's exact p of each lean against 30 deg (docs/results.md)."""
+    from catchplan.stats import fisher_p
+
+    got = _rates("cylinder-lean-recheck.jsonl", "theta_deg", "open_lean_deg")
+    leans = sorted({lean for _, lean in got})
+    wide = [lean for lean in leans if lean != 30.0]
+    rows = []
+    for th in sorted({t for t, _ in got}):
+        here = {lean: got[(th, lean)] for lean in leans}
+        rows.append([f"{th:+g}°".replace("-", "−"), *(f"{k} / {n}" for k, n in here.values()),
+                     *(p_text(fisher_p(*here[lean], *here[30.0])) for lean in wide)])
+    return table(["θ", *(f"{lean:g}°" for lean in leans),
+                  *(f"p, {lean:g}° / 30°" for lean in wide)], rows)
+
+
 def cylinder_wide_engines() -> str:
     """The wide cylinder strategy's trials in pybullet, with the palm in strips, and in
     MuJoCo (ideal vision, the same seeds): each engine's catches and, per pair, the trials
@@ -1007,6 +1042,8 @@ TABLES = {"ball-controls": ball_controls, "free-base": free_base, "ball-strategy
           "ball-plane-envelope": ball_plane_envelope,
           "cylinder-wide-recheck": cylinder_wide_recheck,
           "cylinder-wide-engines": cylinder_wide_engines,
+          "cylinder-lean": cylinder_lean,
+          "cylinder-lean-recheck": cylinder_lean_recheck,
           "engines-cylinder-omega": engines_cylinder_omega}
 
 

@@ -7,6 +7,8 @@ import math
 
 import numpy as np
 import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st_h
 
 
 from catchplan.params import load  # noqa: E402
@@ -352,3 +354,52 @@ def test_the_axis_in_the_fall_is_recorded_apart_from_every_frames_median(catch50
     # struck catch held to the end of its hold test
     assert (plain.ended, catch50.ended) == ("below the hand", "hold test decided")
     assert plain.ended_s < 1.0 < catch50.ended_s
+
+
+def test_the_axis_median_joins_the_seam_at_ninety_degrees():
+    """An axis near +-90 deg is seen on both sides of the seam (the same axis): the median
+    joins them, where the plain median of the same frames lands near 0 (the control)."""
+    seen = [math.radians(d) for d in (89.5, -89.6, 89.8, -89.9)]
+    assert abs(math.degrees(float(np.median(seen)))) < 1.0  # the plain median: wrong by 90
+    m = math.degrees(cc.axis_median(seen))
+    assert -90.0 < m <= 90.0
+    assert min(abs(m - 90.0), abs(m + 90.0)) < 0.5
+
+
+@settings(max_examples=200, deadline=None)
+@given(st_h.lists(st_h.floats(-79.0, 79.0), min_size=1, max_size=15), st_h.floats(-8.0, 8.0))
+def test_the_axis_median_off_the_seam_is_the_plain_median_to_the_bit(spread, centre):
+    """Frames that do not straddle +-90 deg: the plain median, bit for bit (so the records
+    made with the plain median replay)."""
+    samples = [math.radians(centre * 10.0 + s / 8.0) for s in spread]  # within (-90, 90)
+    assert cc.axis_median(samples) == float(np.median(samples))
+
+
+def test_the_open_fingers_lean_as_asked(p):
+    """A plain close's fingers wait leaning out by ``open_lean``; without it, by OPEN's
+    30 deg, the posture the committed records were made with."""
+    base = cc.CylinderController(p, "cascade", strike=False)
+    assert base.open_posture() == {**cc.FACE_MIDDLE, **{f"{k}_{j}": v for k in "RLM"
+                                                        for j, v in cc.OPEN.items()}}
+    wide = cc.CylinderController(p, "cascade", strike=False, open_lean=math.radians(60.0))
+    assert all(wide.open_posture()[f"{k}_root"] == -math.radians(60.0) for k in "RLM")
+    assert all(wide.open_posture()[f"{k}_tip"] == 0.0 for k in "RLM")
+    from catchplan.validation.targets import sim_target
+
+    cyl = sim_target("cylinder")
+    assert cyl.trial(1.0, 0, "cascade", "ideal", {"plain": True}).open_lean == cc.OPEN_LEAN
+    asked = cyl.trial(1.0, 0, "cascade", "ideal", {"plain": True, "open_lean_deg": 60.0})
+    assert asked.open_lean == math.radians(60.0)
+
+
+def test_theta_ninety_is_an_axis_and_minus_ninety_the_same_one_refused():
+    from click.testing import CliRunner
+
+    from catchplan.cli import cli
+
+    ok = CliRunner().invoke(cli, ["validate", "--target", "cylinder", "--theta", "90",
+                                  "--plain", "--vision", "ideal", "--format", "json"])
+    assert ok.exit_code == 0, ok.output
+    bad = CliRunner().invoke(cli, ["validate", "--target", "cylinder", "--theta", "-90"])
+    assert bad.exit_code == 2 and "(-90, 90]" in bad.output
+    assert len(bad.output.strip().splitlines()) == 1

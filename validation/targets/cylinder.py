@@ -37,7 +37,7 @@ from catchplan.params import GRAVITY, Params
 
 from .. import hand as hand_mod
 from .. import judge, vision
-from . import cylinder_vision
+from . import cylinder_control, cylinder_vision
 from .cylinder_control import (GRASP_TOLERANCE, READY_GUESS, CylinderController, predict,
                                sim_params)
 from ..episode import START_HEIGHT, Feed, rounded, run
@@ -86,6 +86,9 @@ class CylinderTrial:
     offset: float = 0.0  # F2's strike after F1's [s]
     close: bool = True  # with strike=False: close to the grasp (plain close) or stay open
     carry: bool = False  # the strike of eq 15c: P1 != P2, G carried over the catch centre
+    #: How far [rad] the open fingers of a plain close lean out while they wait
+    #: (:data:`.cylinder_control.OPEN`'s 30 deg unless asked).
+    open_lean: float = cylinder_control.OPEN_LEAN
     vision: str = "render"
     seed: int = 0
     engine: str = DEFAULT_ENGINE
@@ -298,7 +301,7 @@ class CylinderEpisode:
             g = strike_geometry(0.0, self.p_sim)
         self.ctrl = CylinderController(self.p_sim, trial.model, strike=trial.strike,
                                        offset=trial.offset, close=trial.close,
-                                       carry=trial.carry)
+                                       carry=trial.carry, open_lean=trial.open_lean)
         start = self.ctrl.ready_posture(READY_GUESS) if trial.strike else self.ctrl.open_posture()
         world.reset_joints(start)
         world.drive(start)
@@ -564,10 +567,21 @@ _CARRY = Control("carry", "--carry", False,
                       "catch centre by the grasp.")
 _OFFSET = Control("strike_offset_ms", "--strike-offset-ms", 0.0, -50.0, 50.0, "ms",
                   help="F2 strikes this long after F1 (a control).", metavar="MS")
+_LEAN = Control("open_lean_deg", "--open-lean", 30.0, 0.0, 90.0, "deg",
+                help="open fingers' lean: how far the fingers of a plain close (and of a "
+                     "strike called off) lean out while they wait; 60 and 75 catch more at "
+                     "60-70 deg and lose at 50 deg (docs/results.md).", metavar="DEG")
 #: A strategy's planned root speed of a strike [rad/s]: above 0, and no finger turns a
 #: thousand radians a second (the preset's tops at 31.4).
 _ROOT_SPEED = Control("root_speed_rad_s", "root_speed_rad_s", 0.0, 0.0, 1000.0, "rad/s",
                       low_open=True)
+
+
+def _lean(controls: Mapping[str, Any]) -> float:
+    """The open fingers' lean [rad] a trial's controls or cell ask for (``open_lean_deg``;
+    the controller's own unless given, so that a trial without it is the one it was)."""
+    deg = controls.get("open_lean_deg")
+    return cylinder_control.OPEN_LEAN if deg is None else math.radians(deg)
 
 
 class CylinderTarget(TargetBase):
@@ -576,8 +590,8 @@ class CylinderTarget(TargetBase):
 
     name = "cylinder"
     rule = RULE
-    controls = (_PLAIN, _OPEN_HAND, _CARRY, _OFFSET)
-    specials = {"strike_offset_ms": _OFFSET,
+    controls = (_PLAIN, _OPEN_HAND, _CARRY, _OFFSET, _LEAN)
+    specials = {"strike_offset_ms": _OFFSET, "open_lean_deg": _LEAN,
                 "carry": Control("carry", "--vary carry", 0.0, 0.0, 1.0, switch=True),
                 "plain": Control("plain", "--vary plain", 0.0, 0.0, 1.0, switch=True),
                 "open_hand": Control("open_hand", "--vary open_hand", 0.0, 0.0, 1.0, switch=True)}
@@ -613,7 +627,7 @@ class CylinderTarget(TargetBase):
         return CylinderTrial(theta=value, model=model, strike=not (plain or open_hand),
                              close=not open_hand, carry=bool(controls.get("carry", False)),
                              offset=controls.get("strike_offset_ms", 0.0) * 1e-3,
-                             vision=vision, seed=seed)
+                             open_lean=_lean(controls), vision=vision, seed=seed)
 
     def run(self, p: Params, trial: CylinderTrial, substeps: int | None = None, gui: bool = False,
             frames: bool = False, until_acted: bool = False) -> CylinderRecord:
@@ -624,8 +638,8 @@ class CylinderTarget(TargetBase):
         return CylinderTrial(theta=math.radians(cell["theta_deg"]), model=job.model,
                              strike=not (plain or open_hand), close=not open_hand,
                              carry=bool(cell.get("carry", 0.0)),
-                             offset=cell.get("strike_offset_ms", 0.0) * 1e-3, vision=job.vision,
-                             seed=job.seed)
+                             offset=cell.get("strike_offset_ms", 0.0) * 1e-3,
+                             open_lean=_lean(cell), vision=job.vision, seed=job.seed)
 
     def check_cell(self, cell: Mapping[str, float]) -> None:
         plain, open_hand = cell.get("plain", 0.0), cell.get("open_hand", 0.0)
@@ -661,6 +675,9 @@ class CylinderTarget(TargetBase):
             what += ", carrying G (eq 15c)"
         if controls.get("strike_offset_ms"):
             what += f", F2 {controls['strike_offset_ms']:+g} ms"
+        lean = controls.get("open_lean_deg")
+        if lean is not None and lean != _LEAN.default:
+            what += f", fingers open {lean:g} deg"
         return what
 
     def header(self, controls: Mapping[str, Any], model: str) -> str:
@@ -682,6 +699,9 @@ class CylinderTarget(TargetBase):
         out = {"plain": bool(controls.get("plain", False)),
                "open_hand": bool(controls.get("open_hand", False)),
                "strike_offset_ms": controls.get("strike_offset_ms", 0.0)}
+        lean = controls.get("open_lean_deg")
+        if lean is not None and lean != _LEAN.default:
+            out["open_lean_deg"] = lean
         return {**out, "carry": True} if controls.get("carry") else out
 
     def map_title(self, setup: dict, n: int, varied) -> str:

@@ -55,6 +55,10 @@ GRASP = {**FACE_MIDDLE, "R_root": GRASP_LEAN, "L_root": GRASP_LEAN, "M_root": GR
 #: Fingers open for a plain close (the control without strikes, and the fallback where no
 #: strike is made): leaning out, straight.
 OPEN = {"root": math.radians(-30.0), "tip": 0.0}
+#: How far [rad] the open fingers lean out unless a trial asks otherwise (``open_lean``):
+#: :data:`OPEN`'s. Leaning out further catches at 60-70 deg and loses at 50 deg
+#: (docs/results.md, "The fingers' lean").
+OPEN_LEAN = -OPEN["root"]
 #: Time [s] of the move to OPEN when a strike is called off in flight.
 OPEN_MOVE = 0.045
 #: Largest |theta| [deg] of a cylinder in the grasp orientation: it needs no turn (the
@@ -157,6 +161,23 @@ def predict(theta_abs: float, p_sim: Params, v1, v2, fall_speed: float,
     return omega, impulse
 
 
+def axis_median(samples) -> float:
+    """The median [rad] of axis angles in (-90, 90] deg, where +90 and -90 deg are one axis.
+
+    Each sample is taken about the first: one more than 90 deg from it is moved by 180 deg
+    (an axis near +-90 deg seen on both sides of the seam), the median taken, and the
+    result put back in (-90, 90] deg. Samples that do not straddle the seam are taken as
+    they are, so their median is the plain one to the bit.
+    """
+    ref = samples[0]
+    near = [s - math.pi if s - ref > math.pi / 2 else s + math.pi if s - ref < -math.pi / 2
+            else s for s in samples]
+    m = float(np.median(near))
+    if m > math.pi / 2:
+        return m - math.pi
+    return m + math.pi if m <= -math.pi / 2 else m
+
+
 @dataclass(frozen=True)
 class Profile:
     """A root-joint reference from (q0, v0) at t0 to (q1, v1) at t1, cubic in time (C1),
@@ -210,8 +231,9 @@ class CylinderController:
 
     def __init__(self, p_sim: Params, model: str, close_delay: float = 0.003,
                  strike: bool = True, offset: float = 0.0, close: bool = True,
-                 carry: bool = False):
+                 carry: bool = False, open_lean: float = OPEN_LEAN):
         self.p = p_sim
+        self.open_lean = open_lean
         self.carry = carry
         self.root_speeds: tuple[float, float] | None = None  # F1's, F2's, as last planned
         self.carry_speed = math.nan  # the speed of G along y the strike aims for [m/s]
@@ -251,14 +273,14 @@ class CylinderController:
         """The measured axis angle [rad]: median of the frames so far (NaN before any); a
         plain close's frames go on while the fingers turn it (:attr:`theta_fall` is the
         axis before)."""
-        return float(np.median(self.theta_samples)) if self.theta_samples else math.nan
+        return axis_median(self.theta_samples) if self.theta_samples else math.nan
 
     @property
     def theta_fall(self) -> float:
         """The axis angle [rad] of the first :data:`PLAN_FRAMES` frames (their median): the
         axis in the fall, before anything touched it (NaN before that many)."""
         first = self.theta_samples[:PLAN_FRAMES]
-        return float(np.median(first)) if len(first) == PLAN_FRAMES else math.nan
+        return axis_median(first) if len(first) == PLAN_FRAMES else math.nan
 
     @property
     def axis(self) -> np.ndarray | None:
@@ -268,8 +290,10 @@ class CylinderController:
     # --- postures --------------------------------------------------------------------------
 
     def open_posture(self) -> dict:
-        """Where a plain close waits (:data:`OPEN`)."""
-        return {**FACE_MIDDLE, **{f"{k}_{j}": v for k in "RLM" for j, v in OPEN.items()}}
+        """Where a plain close waits: :data:`OPEN`, the root links leaning out by
+        :attr:`open_lean`."""
+        posture = {**OPEN, "root": -self.open_lean}
+        return {**FACE_MIDDLE, **{f"{k}_{j}": v for k in "RLM" for j, v in posture.items()}}
 
     def _call_off(self, theta: float) -> bool:
         """Call the strike off, as soon as theta is first measured, where the axis is
