@@ -68,13 +68,15 @@ def command(target, screen_trials, screening, round_trials, trials, seed, model,
     Ball candidates the finger cannot reach are screened out analytically (never
     simulated, never scored); of the rest the choice catches surest with its grid
     neighbours (the lowest Wilson lower bound of the three), ties by the widest analytic
-    q1 window. Cylinder: the strike or a plain close, by the Wilson lower bound, the
-    strike on a tie.
+    q1 window. Cylinder: the strike or a plain close (and, with --open-leans, plain
+    closes whose open fingers wait at those leans), by the Wilson lower bound, the strike
+    on a tie, then the plain close from the least lean.
 
     \b
     Examples:
       catchplan design --target ball --D 2:8:1 --trials 10 --seed 1 --out ball.toml --workers 2
       catchplan design --target cylinder --theta 0:50:10 --out cyl.toml --workers 2
+      catchplan design --target cylinder --theta 50:70:10 --open-leans 60,75 --out wide.toml
       catchplan validate --D 3 --strategy ball.toml --trials 10
     """
     from catchplan.validation import design as design_mod
@@ -104,23 +106,25 @@ def command(target, screen_trials, screening, round_trials, trials, seed, model,
     _print(s, fmt)
 
 
-def _candidates(target: str, given: dict) -> tuple[tuple[str, str] | None, list[float]]:
-    """The target's candidates: from its design option (the ball's ``--alphas``: (flag,
-    text) comes back for the command line) or its own fixed ones; another target's option
-    given is refused."""
+def _candidates(target: str, given: dict) -> tuple[tuple[str, str] | None, list[dict]]:
+    """The target's candidates as cell quantities (:meth:`design_candidates`): from its
+    design option where given (the ball's ``--alphas``, the cylinder's ``--open-leans``:
+    (flag, text) comes back for the command line) or its own fixed ones; another target's
+    option given is refused."""
     from catchplan.validation.targets import SIM_TARGETS
 
-    schema = SIM_TARGETS.get(target).strategy
+    sim = SIM_TARGETS.get(target)
+    schema = sim.strategy
     for other in SIM_TARGETS:
         o = other.strategy.option
-        if o is not None and other.name != target and given.get(o.name) != o.default \
+        if o is not None and other.name != target and given.get(o.name) != o.unset \
                 and (schema.option is None or schema.option.name != o.name):
             raise InputError(f"{o.flag} is for --target {other.name}")
-    if schema.option is None:
-        return None, list(schema.candidates)
     o = schema.option
-    text = given[o.name]
-    return (o.flag, text), parse_numbers(text, o.flag, o.low, o.high)
+    text = given.get(o.name) if o is not None else None
+    if o is None or text is None:
+        return None, sim.design_candidates(None)
+    return (o.flag, text), sim.design_candidates(parse_numbers(text, o.flag, o.low, o.high))
 
 
 def _check_paths(path: Path, log_dir: str | None) -> None:

@@ -22,9 +22,10 @@ number of workers, the same records in serial and in a pool).
 from __future__ import annotations
 
 import math
-from collections.abc import Callable, Sequence
+from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass
 from pathlib import Path
+from typing import Any
 
 from catchplan.params import Params
 from catchplan.versions import versions
@@ -40,7 +41,9 @@ class DesignRequest:
 
     target: str
     values: tuple[float, ...]  # in the axis key's unit (D [cm], theta [deg])
-    candidates: tuple[float, ...]  # the target's (strategy.key): alpha_d [deg]; plain 0 / 1
+    #: The target's candidates as cell quantities (:meth:`.targets.base.SimTarget.design_candidates`):
+    #: ``{"alpha_d": -10.0}``; ``{"plain": 1.0}``, ``{"plain": 1.0, "open_lean_deg": 60.0}``.
+    candidates: tuple[Mapping[str, float], ...]
     screen_trials: int
     trials: int
     seed: int
@@ -71,6 +74,10 @@ class DesignRequest:
     def axis_key(self) -> str:
         return self.sim.core.axis.key
 
+    def own(self, cell: Mapping[str, Any]) -> dict[str, float]:
+        """A cell's (or a summary's) axis value and candidate, the quantities that name it."""
+        return {self.axis_key: float(cell[self.axis_key]), **self.sim.strategy.fragment(cell)}
+
 
 def logs(out: Path, log_dir: Path | None) -> tuple[Path, Path]:
     """The screening and confirming logs of a strategy file ``out``."""
@@ -100,7 +107,7 @@ def design(p: Params, req: DesignRequest, out: Path, log_dir: Path | None = None
 
 
 def _screen_cells(req: DesignRequest) -> list[dict]:
-    return [{req.axis_key: float(v), req.key: float(c)} for v in req.values for c in req.candidates]
+    return [{req.axis_key: float(v), **c} for v in req.values for c in req.candidates]
 
 
 def _screen(p, req: DesignRequest, path: Path, workers, scheduler, progress) -> list[dict]:
@@ -136,8 +143,7 @@ def _own_lines(path: Path, asked: dict) -> list[dict]:
 
 def _in_play(req: DesignRequest, play: list[dict], lines: list[dict]) -> list[dict]:
     """The candidates of ``play`` still in play after a round (:func:`_screen`)."""
-    cells = {sweep.cell_key({k: c[k] for k in (req.axis_key, req.key)}): c
-             for c in sweep.summarize(lines)}
+    cells = {sweep.cell_key(req.own(c)): c for c in sweep.summarize(lines)}
     out = []
     for value in sorted({c[req.axis_key] for c in play}):
         here = [(c, cells[sweep.cell_key(c)]) for c in play if c[req.axis_key] == value]
@@ -184,6 +190,7 @@ def choose(cells: list[dict], target: SimTarget, p: Params, model: str) -> list[
     candidate, its rate, trials and Wilson lower bound, the score, the tie-break's value
     (its column the schema's ``tiebreak``) and how many candidates were scored."""
     axis, key, col = target.core.axis.key, target.strategy.key, target.strategy.tiebreak
+    schema = target.strategy
     by: dict[float, list[dict]] = {}
     for c in cells:
         if c["trials"] > c.get("unreachable", 0):  # an unreachable cell is never scored
@@ -191,24 +198,40 @@ def choose(cells: list[dict], target: SimTarget, p: Params, model: str) -> list[
     out = []
     for value, cs in sorted(by.items()):
         rows = []
-        grid = sorted(cs, key=lambda c: c[key])
+        grid = sorted(cs, key=lambda c: _order(schema, c))
         for i, c in enumerate(grid):
-            near = grid[max(i - 1, 0):i + 2]
+            near = grid[max(i - 1, 0):i + 2] if schema.grid else [c]
             tb = target.tiebreak(p, model, value, c[key])
             score = min(n["wilson95_low"] for n in near)
             rows.append((score, c["wilson95_low"], tb if math.isfinite(tb) else -1.0, c, tb))
         best = max(rows, key=lambda r: (r[0], r[1], r[2]))
         c, tb = best[3], best[4]
-        out.append({axis: value, key: c[key], "rate": c["rate"], "trials": c["trials"],
+        out.append({axis: value, **schema.fragment(c), "rate": c["rate"], "trials": c["trials"],
                     "wilson95_low": c["wilson95_low"], "score": best[0], col: tb,
                     "candidates": len(rows)})
     return out
 
 
+def _order(schema, cell: Mapping[str, Any]) -> tuple[float, ...]:
+    """A candidate's place on the candidates' grid: its key, then each extra (a candidate
+    without one at the extra's default): a tie goes to the first, the default before
+    the others."""
+    return (float(cell[schema.key]),
+            *(float(cell.get(k, c.default)) for k, c in schema.extras.items()))
+
+
+def _label(req: DesignRequest, cell: Mapping[str, Any]) -> str:
+    """A candidate as the strategy file's screening counts name it: the target's label,
+    then each extra it sets (``plain open_lean_deg=60``)."""
+    extra = req.sim.strategy.extra_fields(cell)
+    return " ".join([req.sim.candidate_label(cell[req.key]),
+                     *(f"{k}={v:g}" for k, v in extra.items())])
+
+
 def _choose(p: Params, req: DesignRequest, cells: list[dict]) -> list[tuple[dict, dict]]:
     """Per axis value: (the choice's row of :func:`choose`, its cell)."""
     rows = choose(cells, req.sim, p, req.model)
-    return [(r, {req.axis_key: r[req.axis_key], req.key: r[req.key]}) for r in rows]
+    return [(r, req.own(r)) for r in rows]
 
 
 def _refuse_shared_seeds(screen: list[dict], confirm: list[dict]) -> None:
@@ -237,8 +260,7 @@ def _worse(screened: str, c: dict) -> bool:
 
 def _strategy(p: Params, req: DesignRequest, chosen, screen, confirm, warn) -> Strategy:
     screen_cells = sweep.summarize(screen)
-    confirm_cells = {sweep.cell_key({k: c[k] for k in (req.axis_key, req.key)}): c
-                     for c in sweep.summarize(confirm)}
+    confirm_cells = {sweep.cell_key(req.own(c)): c for c in sweep.summarize(confirm)}
     choices: list[Choice] = []
     unconfirmed: list[str] = []
     for _, cell in chosen:
@@ -247,12 +269,12 @@ def _strategy(p: Params, req: DesignRequest, chosen, screen, confirm, warn) -> S
             continue
         seeds = tuple(sorted((ln["trial"], ln["seed"]) for ln in confirm
                              if sweep.cell_key(ln["cell"]) == sweep.cell_key(cell)))
-        screened = {req.sim.candidate_label(s[req.key]):
+        screened = {_label(req, s):
                     f"{s['caught']}/{s['trials'] - s.get('unreachable', 0)}"
                     for s in screen_cells if abs(s[req.axis_key] - cell[req.axis_key]) < 1e-9
                     and s["trials"] > s.get("unreachable", 0)}
         value = cell[req.axis_key]
-        label = req.sim.candidate_label(cell[req.key])
+        label = _label(req, cell)
         where = f"{req.axis_key.rsplit('_', 1)[0]} = {value:g}"
         reachable = c["trials"] - c.get("unreachable", 0)
         if reachable > 0 and c["caught"] == 0:
@@ -263,7 +285,8 @@ def _strategy(p: Params, req: DesignRequest, chosen, screen, confirm, warn) -> S
             note = (f"confirmed {c['caught']}/{reachable} against {screened[label]} screened: "
                     f"worse beyond chance")
             warn(f"{where}: the choice {label} {note}")
-        own = req.sim.choice_fields(p, req.model, value, cell[req.key])
+        own = {**req.sim.choice_fields(p, req.model, value, cell[req.key]),
+               **req.sim.strategy.extra_fields(cell)}
         choices.append(Choice(value, own, caught=c["caught"], trials=c["trials"],
                               unreachable=c.get("unreachable", 0), rate=c["rate"],
                               wilson95_low=c["wilson95_low"], wilson95_high=c["wilson95_high"],

@@ -96,8 +96,9 @@ class Strategy:
         return TARGETS.get(self.target).axis
 
     def cell(self, c: Choice) -> dict[str, float]:
-        """Choice ``c`` as a sweep cell's own quantities."""
-        return self.sim.choice_cell(c.fields)
+        """Choice ``c`` as a sweep cell's own quantities (the schema's extras it sets
+        included)."""
+        return {**self.sim.choice_cell(c.fields), **self.sim.strategy.extra_fields(c.fields)}
 
     def chooses(self, values) -> tuple[list[str], set[str]]:
         """What the strategy decides at axis ``values`` (each must have a choice): the sweep
@@ -119,12 +120,16 @@ class Strategy:
                 {k for c in choices for k in self.controls(c)})
 
     def controls(self, c: Choice) -> dict[str, Any]:
-        """Choice ``c`` as ``validate``'s controls."""
-        return self.sim.choice_controls(c.fields)
+        """Choice ``c`` as ``validate``'s controls (the schema's extras it sets included)."""
+        return {**self.sim.choice_controls(c.fields), **self.sim.strategy.extra_fields(c.fields)}
 
     def describe(self, c: Choice) -> str:
         """Choice ``c`` in a few words."""
-        return self.sim.describe_choice(c.fields)
+        schema = self.sim.strategy
+        extra = "".join(f", {schema.extras[k].flag.lstrip('-')} {v:g}"
+                        f"{' ' + schema.extras[k].unit if schema.extras[k].unit else ''}"
+                        for k, v in schema.extra_fields(c.fields).items())
+        return self.sim.describe_choice(c.fields) + extra
 
     @property
     def axis_key(self) -> str:
@@ -270,6 +275,8 @@ def to_toml(s: Strategy) -> str:
         lines += ["", "[[choice]]", f"{s.axis_key} = {_toml_value(float(c.value))}"]
         for k in s.sim.strategy.fields:
             lines.append(f"{k} = {_toml_value(c.fields[k])}")
+        for k, v in s.sim.strategy.extra_fields(c.fields).items():  # only where set
+            lines.append(f"{k} = {_toml_value(v)}")
         for k in ("caught", "trials", "unreachable", "rate", "wilson95_low", "wilson95_high"):
             lines.append(f"{k} = {_toml_value(getattr(c, k))}")
         lines.append(f"screened = {_toml_value(dict(c.screened))}")
@@ -414,6 +421,8 @@ def _choice(c: Any, sim, axis: str, where: str) -> Choice:
             raise StrategyError(f"{where}: note is not a str")
         c = dict(c)
         note = c.pop("note")
+    extra = _extras(c, sim, where)
+    c = {k: v for k, v in c.items() if k not in extra} if extra else c
     _check_keys(c, {axis: float, **own, **_CHOICE}, where)
     if not all(isinstance(s, int) and not isinstance(s, bool) for s in c["seeds"]):
         raise StrategyError(f"{where}: seeds are not integers")
@@ -426,7 +435,7 @@ def _choice(c: Any, sim, axis: str, where: str) -> Choice:
                             f"{'(' if ax.simulated.low_open else '['}{lo:g}, {hi:g}"
                             f"{')' if ax.simulated.high_open else ']'} {ax.unit}")
     _check_counts(c, where)
-    fields = {k: (float(c[k]) if t is float else c[k]) for k, t in own.items()}
+    fields = {**{k: (float(c[k]) if t is float else c[k]) for k, t in own.items()}, **extra}
     try:
         sim.check_choice(fields, where)
     except StrategyError:
@@ -436,6 +445,26 @@ def _choice(c: Any, sim, axis: str, where: str) -> Choice:
     return Choice(float(c[axis]), fields, c["caught"], c["trials"], c["unreachable"],
                   float(c["rate"]), float(c["wilson95_low"]), float(c["wilson95_high"]),
                   {str(k): str(v) for k, v in c["screened"].items()}, tuple(c["seeds"]), note)
+
+
+def _extras(c: Any, sim, where: str) -> dict[str, float]:
+    """The schema's extras a choice sets (optional keys), each a number in its control's
+    range."""
+    out: dict[str, float] = {}
+    if not isinstance(c, Mapping):
+        return out
+    for k, control in sim.strategy.extras.items():
+        if k not in c:
+            continue
+        v = c[k]
+        if isinstance(v, bool) or not isinstance(v, (int, float)):
+            raise StrategyError(f"{where}: {k} is not a float")
+        try:
+            control.check(float(v), k)
+        except CatchplanError as exc:
+            raise StrategyError(f"{where}: {exc}") from None
+        out[k] = float(v)
+    return out
 
 
 # --- a preset's strategies ---------------------------------------------------------------------

@@ -16,7 +16,7 @@ def runner():
 
 
 @pytest.mark.parametrize("args,fragment", [
-    (["validate", "--target", "cylinder", "--theta", "90"], "--theta=90 is out of range"),
+    (["validate", "--target", "cylinder", "--theta=-90"], "valid range (-90, 90]"),
     (["validate", "--target", "cylinder", "--theta", "x"], "is not a number"),
     (["validate", "--target", "cylinder", "--D", "4"], "--D is for --target ball"),
     (["validate", "--target", "cylinder", "--alpha", "10"], "--alpha is for --target ball"),

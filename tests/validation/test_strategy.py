@@ -243,3 +243,64 @@ def test_a_control_on_top_of_a_strategy_still_applies():
     # degree of the strategy's plus the offset, and the ball leaves far from alpha_d
     assert o["q1d_deg"] == pytest.approx(b["q1d_deg"] + 20.0, abs=1.5)
     assert abs(o["alpha_meas_deg"] - b["alpha_meas_deg"]) > 10.0
+
+
+def test_a_choice_that_sets_the_open_lean_round_trips_and_becomes_its_controls(tmp_path):
+    """A cylinder choice may set the schema's extra ``open_lean_deg``: the file writes it
+    only where set, reads it back, and validate's controls and sweep's cell carry it; a
+    lean out of its range, or not a number, is refused in one line."""
+    plain = {"action": "plain", "root_speed_rad_s": float("nan"), "strike_offset_ms": 0.0}
+    s = st.Strategy("cylinder", "namiki2004", "cascade", "render", 1, 2, 2, "catchplan design",
+                    load().as_dict(), {"catchplan": "0.1.0"},
+                    (st.Choice(50.0, plain, caught=2, trials=2, rate=1.0, wilson95_low=0.34,
+                               wilson95_high=1.0, seeds=(1, 2)),
+                     st.Choice(60.0, {**plain, "open_lean_deg": 75.0}, caught=2, trials=2,
+                               rate=1.0, wilson95_low=0.34, wilson95_high=1.0, seeds=(3, 4))))
+    path = tmp_path / "c.toml"
+    st.write(path, s)
+    text = path.read_text()
+    assert text.count("open_lean_deg") == 1
+    back = st.read(path)
+    assert back.require(60.0).fields["open_lean_deg"] == 75.0
+    assert back.controls(back.require(60.0)) == {"plain": True, "open_lean_deg": 75.0}
+    assert back.cell(back.require(60.0)) == {"plain": 1.0, "open_lean_deg": 75.0}
+    assert back.controls(back.require(50.0)) == {"plain": True}  # the control: none set
+    assert "open-lean 75 deg" in back.describe(back.require(60.0))
+    for bad, why in (("95.0", "out of range"), ("true", "not a float")):
+        path.write_text(text.replace("open_lean_deg = 75.0", f"open_lean_deg = {bad}"))
+        with pytest.raises(st.StrategyError, match=why):
+            st.read(path)
+
+
+def test_a_cylinder_design_screens_plain_closes_from_the_leans_it_is_given(tmp_path):
+    """`design --target cylinder --open-leans 75` screens three candidates at a theta (the
+    strike, the plain close from 30 deg, the plain close from 75), names each in the file's
+    screening counts, and the file's choice runs as chosen in `validate --strategy`."""
+    out = tmp_path / "wide.toml"
+    r = subprocess.run([str(EXE), "design", "--target", "cylinder", "--theta", "60",
+                        "--open-leans", "75", "--screen-trials", "2", "--screening", "fixed",
+                        "--trials", "2", "--seed", "3", "--vision", "ideal", "--out", str(out)],
+                       capture_output=True, text=True, timeout=900)
+    assert r.returncode == 0, r.stderr
+    screen, _ = sweep.read_log(out.with_name("wide.screen.jsonl"))
+    cells = {tuple(sorted(ln["cell"].items())) for ln in screen}
+    assert len(screen) == 6 and len(cells) == 3
+    assert {"theta_deg": 60.0, "plain": 1.0, "open_lean_deg": 75.0} in [ln["cell"] for ln in screen]
+    s = st.read(out)
+    (c,) = s.choices
+    assert set(c.screened) == {"strike", "plain", "plain open_lean_deg=75"}
+    assert "--open-leans 75" in s.command
+    doc = _validate("--target", "cylinder", "--theta", "60", "--strategy", str(out), "--vision",
+                    "ideal")
+    lean = c.fields.get("open_lean_deg")
+    # the run says the lean where the choice sets one, and only there
+    assert ("open-lean 75 deg" in doc["strategy"]["choices"]) == (lean == 75.0)
+
+
+def test_validate_uses_the_presets_cylinder_strategy_unless_a_control_is_given():
+    """The lean's option is unset unless given, so it does not count as asking for
+    something else: the preset's strategy plans the strike; --open-lean given, it does not."""
+    assert _validate("--target", "cylinder", "--theta", "50", "--vision", "ideal")["strategy"]
+    asked = _validate("--target", "cylinder", "--theta", "50", "--vision", "ideal", "--plain",
+                      "--open-lean", "45")
+    assert asked["strategy"] is None and asked["open_lean_deg"] == 45.0

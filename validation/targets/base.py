@@ -23,7 +23,7 @@ from __future__ import annotations
 
 import math
 from collections.abc import Callable, Mapping, Sequence
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from typing import Any, ClassVar, Protocol, runtime_checkable
 
 from catchplan.errors import CatchplanError
@@ -242,6 +242,14 @@ class StrategySchema:
         What breaks a tie, for the table's header ("the widest q1 window").
     shown : tuple of str
         The choice's own keys that ``catchplan design``'s table shows (default: all).
+    extras : mapping of str to Control
+        Sweep-cell quantities a candidate may set beside its ``key`` (the cylinder's
+        ``open_lean_deg``): each is a cell key, a ``validate`` control and, where a choice
+        sets it, a choice's key of the same name; a candidate without it runs the
+        control's default. The target's :meth:`SimTarget.design_candidates` makes them.
+    grid : bool
+        Whether the candidates lie on a grid of ``key`` whose neighbours score a candidate
+        too (the ball's alpha_d); otherwise each scores alone (the cylinder's actions).
     """
 
     key: str
@@ -251,6 +259,16 @@ class StrategySchema:
     tiebreak: str = "tiebreak"
     tiebreak_text: str = ""
     shown: tuple[str, ...] | None = None
+    extras: Mapping[str, Control] = field(default_factory=dict)
+    grid: bool = True
+
+    def fragment(self, cell: Mapping[str, Any]) -> dict[str, float]:
+        """A cell's candidate: its ``key`` and the :attr:`extras` it sets (dict)."""
+        return {k: float(cell[k]) for k in (self.key, *self.extras) if k in cell}
+
+    def extra_fields(self, fields: Mapping[str, Any]) -> dict[str, float]:
+        """The :attr:`extras` a choice's keys set (dict)."""
+        return {k: float(fields[k]) for k in self.extras if k in fields}
 
     @property
     def shown_fields(self) -> tuple[str, ...]:
@@ -747,6 +765,23 @@ class SimTarget(Protocol):
         """
         ...
 
+    def design_candidates(self, option: Sequence[float] | None) -> list[dict[str, float]]:
+        """``catchplan design``'s candidates at each axis value, as sweep-cell quantities.
+
+        Parameters
+        ----------
+        option : sequence of float, optional
+            The values of the schema's design option (the ball's ``--alphas``), None
+            where it has none or it was not given.
+
+        Returns
+        -------
+        list of dict of str to float
+            Each candidate's cell quantities: its :attr:`StrategySchema.key` and any
+            :attr:`StrategySchema.extras` it sets.
+        """
+        ...
+
     def cell_summary(self, cell: run_mod.Cell) -> dict:
         """A cell's axis value and the summary of its records.
 
@@ -826,6 +861,13 @@ class TargetBase:
 
     def tiebreak(self, p: Params, model: str, value: float, candidate: float) -> float:
         return math.nan
+
+    def design_candidates(self, option: Sequence[float] | None) -> list[dict[str, float]]:
+        """``catchplan design``'s candidates as cell quantities: one per value of the
+        schema's option (``option``, parsed), or the schema's fixed ``candidates``."""
+        s = self.strategy
+        values = s.candidates if s.option is None or option is None else option
+        return [{s.key: float(v)} for v in values]
 
     def check_choice(self, fields: Mapping[str, Any], where: str) -> None:
         return None

@@ -569,8 +569,9 @@ _OFFSET = Control("strike_offset_ms", "--strike-offset-ms", 0.0, -50.0, 50.0, "m
                   help="F2 strikes this long after F1 (a control).", metavar="MS")
 _LEAN = Control("open_lean_deg", "--open-lean", 30.0, 0.0, 90.0, "deg",
                 help="open fingers' lean: how far the fingers of a plain close (and of a "
-                     "strike called off) lean out while they wait; 60 and 75 catch more at "
-                     "60-70 deg and lose at 50 deg (docs/results.md).", metavar="DEG")
+                     "strike called off) lean out while they wait, 30 unless given; 60 and "
+                     "75 catch more at 60-70 deg and lose at 50 deg (docs/results.md).",
+                metavar="DEG", option_default=None)
 #: A strategy's planned root speed of a strike [rad/s]: above 0, and no finger turns a
 #: thousand radians a second (the preset's tops at 31.4).
 _ROOT_SPEED = Control("root_speed_rad_s", "root_speed_rad_s", 0.0, 0.0, 1000.0, "rad/s",
@@ -610,8 +611,14 @@ class CylinderTarget(TargetBase):
         spread_margin=5.0)
     strategy = StrategySchema(
         "plain", {"action": str, "root_speed_rad_s": float, "strike_offset_ms": float},
-        candidates=(0.0, 1.0), tiebreak="strike", tiebreak_text="the strike",
-        shown=("action", "root_speed_rad_s"))
+        option=Control("open_leans", "--open-leans", "", 0.0, 90.0, "deg",
+                       help="plain closes from these leans of the open fingers [deg], a "
+                            "list or start:stop:step, as candidates beside the strike and "
+                            "the plain close from 30 deg (--open-lean).",
+                       metavar="DEG", option_default=None),
+        candidates=(0.0, 1.0), tiebreak="strike",
+        tiebreak_text="the strike, then the plain close from the least lean",
+        shown=("action", "root_speed_rad_s"), extras={"open_lean_deg": _LEAN}, grid=False)
 
     def body(self, p: Params, position, orientation=(0.0, 0.0, 0.0, 1.0),
              velocity=(0.0, 0.0, 0.0)) -> Body:
@@ -725,6 +732,13 @@ class CylinderTarget(TargetBase):
 
     def choice_fields(self, p: Params, model: str, value: float, candidate: float) -> dict:
         return strike_action(p, model, value, bool(candidate))
+
+    def design_candidates(self, option) -> list[dict[str, float]]:
+        """The strike, the plain close (from 30 deg), and a plain close from each lean of
+        ``option`` [deg] other than 30."""
+        leans = [float(v) for v in option or () if float(v) != _LEAN.default]
+        return [{"plain": 0.0}, {"plain": 1.0},
+                *({"plain": 1.0, "open_lean_deg": v} for v in dict.fromkeys(leans))]
 
     def check_choice(self, fields: Mapping[str, Any], where: str) -> None:
         """The action one of :data:`ACTIONS`; F2's delay within ``--strike-offset-ms``'s
