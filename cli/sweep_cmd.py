@@ -345,7 +345,8 @@ def _print_cells(rows, fmt, lines=()) -> None:
     if not rows:
         out("# no finished trials\n")
         return
-    cols = list(rows[0])
+    # every row's columns: a design's candidates may set an extra the others do not
+    cols = list(dict.fromkeys(k for r in rows for k in r))
     out(format_rows(rows, fmt, cols, digits=_coordinate_digits(rows, lines),
                     header="sweep cells: success rate with its 95 % Wilson interval, U_alpha "
                            "(omega) error against the prediction" + _fixed_alpha(lines)))
@@ -400,16 +401,17 @@ def _parse_compare(text: str) -> tuple[str, float]:
 
 def _read_existing(path_text: str, flag: str) -> list[dict]:
     from catchplan.validation import sweep
-    from catchplan.validation.sweep.jobs import same_setup, setup_difference
+    from catchplan.validation.sweep.jobs import grid_keys, same_setup, setup_difference
 
     path = Path(path_text)
     if not path.exists():
         raise InputError(f"{flag} {path_text!r} does not exist")
     lines = sweep.read_log(path)[0]
     first = lines[0].get("setup") if lines else None
-    keys = sorted(lines[0]["cell"]) if lines else []
+    target = sweep.line_target(lines[0]) if lines else ""
+    keys = grid_keys(lines[0]["cell"], target) if lines else []
     for n, ln in enumerate(lines[1:], 2):
-        if sorted(ln["cell"]) != keys:
+        if grid_keys(ln["cell"], target) != keys:
             raise InputError(f"{flag} {path_text!r}: line {n} is a cell of another grid (it "
                              f"varies {', '.join(sorted(ln['cell']))}; line 1 varies "
                              f"{', '.join(keys)}); a log holds one sweep's trials, so "

@@ -951,6 +951,36 @@ def cylinder_lean_recheck() -> str:
                   *(f"p, {lean:g}° / 30°" for lean in wide)], rows)
 
 
+def cylinder_wide_lean() -> str:
+    """The design over theta = -80...90 deg that may choose a plain close's lean, per
+    theta: its choice and confirmation, the strike-or-plain design's confirmation, and a
+    plain close from 30 deg on other seeds with Fisher's exact p against the choice
+    (docs/results.md)."""
+    from catchplan.stats import fisher_p
+    from catchplan.validation import strategy as st
+
+    new = st.read(FIG / "cylinder-wide-lean.toml")
+    old = st.read(FIG / "cylinder-wide.toml")
+    plain = {**_rates("cylinder-wide-plain.jsonl", "theta_deg"),
+             **_rates("cylinder-wide-plain-90.jsonl", "theta_deg")}
+    rows, total = [], [[0, 0], [0, 0]]
+    for c in new.choices:
+        lean = c.fields.get("open_lean_deg", 30.0)
+        what = "strike" if c.fields["action"] == "strike" else f"plain, {lean:g}°"
+        before = old.choice_at(c.value)
+        k, n = c.caught, c.trials - c.unreachable
+        ctrl = plain[(c.value,)]
+        for t, g in zip(total, ((k, n), ctrl)):
+            t[0], t[1] = t[0] + g[0], t[1] + g[1]
+        rows.append([f"{c.value:+g}°".replace("-", "−").replace("+0°", "0°"), what,
+                     f"{k} / {n}", "—" if before is None else f"{before.caught} / {before.trials}",
+                     f"{ctrl[0]} / {ctrl[1]}", p_text(fisher_p(k, n, *ctrl))])
+    rows.append(["all", "", f"{total[0][0]} / {total[0][1]}", "",
+                 f"{total[1][0]} / {total[1][1]}", p_text(fisher_p(*total[0], *total[1]))])
+    return table(["θ", "choice", "confirmed", "strike-or-plain design", "plain close (30°)",
+                  "Fisher's p"], rows)
+
+
 def cylinder_wide_engines() -> str:
     """The wide cylinder strategy's trials in pybullet, with the palm in strips, and in
     MuJoCo (ideal vision, the same seeds): each engine's catches and, per pair, the trials
@@ -1044,6 +1074,7 @@ TABLES = {"ball-controls": ball_controls, "free-base": free_base, "ball-strategy
           "cylinder-wide-engines": cylinder_wide_engines,
           "cylinder-lean": cylinder_lean,
           "cylinder-lean-recheck": cylinder_lean_recheck,
+          "cylinder-wide-lean": cylinder_wide_lean,
           "engines-cylinder-omega": engines_cylinder_omega}
 
 

@@ -278,18 +278,24 @@ def test_a_cylinder_design_screens_plain_closes_from_the_leans_it_is_given(tmp_p
     screening counts, and the file's choice runs as chosen in `validate --strategy`."""
     out = tmp_path / "wide.toml"
     r = subprocess.run([str(EXE), "design", "--target", "cylinder", "--theta", "60",
-                        "--open-leans", "75", "--screen-trials", "2", "--screening", "fixed",
+                        "--open-leans", "75", "--screen-trials", "2", "--round-trials", "1",
                         "--trials", "2", "--seed", "3", "--vision", "ideal", "--out", str(out)],
                        capture_output=True, text=True, timeout=900)
     assert r.returncode == 0, r.stderr
     screen, _ = sweep.read_log(out.with_name("wide.screen.jsonl"))
     cells = {tuple(sorted(ln["cell"].items())) for ln in screen}
-    assert len(screen) == 6 and len(cells) == 3
+    # two rounds of one trial (after one nothing is beaten beyond chance): the second
+    # resumed a log whose cells differ in the extra they set
+    assert len(cells) == 3 and len(screen) == 6
     assert {"theta_deg": 60.0, "plain": 1.0, "open_lean_deg": 75.0} in [ln["cell"] for ln in screen]
     s = st.read(out)
     (c,) = s.choices
     assert set(c.screened) == {"strike", "plain", "plain open_lean_deg=75"}
     assert "--open-leans 75" in s.command
+    summary = subprocess.run([str(EXE), "sweep", "--summary",
+                              str(out.with_name("wide.screen.jsonl"))],
+                             capture_output=True, text=True, timeout=300)
+    assert summary.returncode == 0 and "open_lean_deg" in summary.stdout, summary.stderr
     doc = _validate("--target", "cylinder", "--theta", "60", "--strategy", str(out), "--vision",
                     "ideal")
     lean = c.fields.get("open_lean_deg")

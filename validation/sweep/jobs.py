@@ -141,6 +141,16 @@ def plan_jobs(p: Params, Ds_cm, vary, trials: int, seed: int, alpha_d: float, mo
     return jobs_for_cells(p, grid, trials, seed, alpha_d, model, vision, log, target, engine)
 
 
+def grid_keys(cell, target: str) -> list[str]:
+    """The quantities of a cell (its keys) that name its sweep's grid, sorted: all but the
+    target's strategy extras, which a design's candidate sets or not (a plain close from
+    another lean beside the strike)."""
+    from ..targets import SIM_TARGETS
+
+    extras = SIM_TARGETS.get(target).strategy.extras if target in SIM_TARGETS else {}
+    return sorted(set(cell) - set(extras))
+
+
 def jobs_for_cells(p: Params, grid: Sequence[dict], trials: int, seed: int, alpha_d: float,
                    model: str, vision: str, log: Sequence[dict] = (),
                    target: str = LEGACY_TARGET, engine: str = DEFAULT_ENGINE,
@@ -167,7 +177,7 @@ def jobs_for_cells(p: Params, grid: Sequence[dict], trials: int, seed: int, alph
         keys = sorted(grid[0]) if grid else None
         mine = {cell_key(c) for c in (grid if held is None else held)}
         for n, ln in enumerate(log, 1):
-            if keys is not None and sorted(ln["cell"]) != keys:
+            if keys is not None and grid_keys(ln["cell"], target) != grid_keys(keys, target):
                 raise SweepError(f"line {n} of the log is a cell of another grid (it varies "
                                  f"{', '.join(sorted(ln['cell']))}; this sweep varies "
                                  f"{', '.join(keys)}); give a new --out file to start afresh")
