@@ -174,7 +174,10 @@ def _command_line(tg, axis: str | None, own: tuple[str, str] | None, req, path: 
 
 
 def _print(s, fmt: str) -> None:
+    extras = s.sim.strategy.extras  # shown where a choice sets one, the default elsewhere
+    shown = [k for k in extras if any(k in c.fields for c in s.choices)]
     rows = [{s.axis_key: c.value, **{k: c.fields[k] for k in s.sim.strategy.shown_fields},
+             **{k: c.fields.get(k, extras[k].default) for k in shown},
              "caught": c.caught, "trials": c.trials, "rate": c.rate,
              "wilson95_low": c.wilson95_low, "wilson95_high": c.wilson95_high,
              "screened": " ".join(f"{k}:{v}" for k, v in c.screened.items())}
