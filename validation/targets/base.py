@@ -263,11 +263,33 @@ class StrategySchema:
     grid: bool = True
 
     def fragment(self, cell: Mapping[str, Any]) -> dict[str, float]:
-        """A cell's candidate: its ``key`` and the :attr:`extras` it sets (dict)."""
+        """A cell's candidate.
+
+        Parameters
+        ----------
+        cell : mapping of str to float
+            A sweep cell, or a summary of one.
+
+        Returns
+        -------
+        dict of str to float
+            Its ``key`` and the :attr:`extras` it sets.
+        """
         return {k: float(cell[k]) for k in (self.key, *self.extras) if k in cell}
 
     def extra_fields(self, fields: Mapping[str, Any]) -> dict[str, float]:
-        """The :attr:`extras` a choice's keys set (dict)."""
+        """The :attr:`extras` a choice (or a cell) sets.
+
+        Parameters
+        ----------
+        fields : mapping of str to object
+            A choice's keys, or a cell's quantities.
+
+        Returns
+        -------
+        dict of str to float
+            Each extra it sets, by name.
+        """
         return {k: float(fields[k]) for k in self.extras if k in fields}
 
     @property
