@@ -981,6 +981,22 @@ def cylinder_wide_lean() -> str:
                   "Fisher's p"], rows)
 
 
+def cylinder_lean_engines() -> str:
+    """Plain closes from 30 and 75 deg at +-60 and +-70 deg in pybullet and MuJoCo, ideal
+    vision, the same seeds: each engine's catches and the trials judged alike, per cell and
+    in all (docs/results.md)."""
+    got = sweep.compare_logs(_log("cylinder-lean-mujoco.jsonl"), _log("cylinder-lean-ideal.jsonl"))
+    rows, total = [], [0, 0, 0, 0]
+    for r in sorted(got, key=lambda r: (r["open_lean_deg"], r["theta_deg"])):
+        k = [r["caught"], r["control_caught"], r["same_verdict"], r["paired"]]
+        total = [a + b for a, b in zip(total, k)]
+        rows.append([f"{r['theta_deg']:+g}°".replace("-", "−"), f"{r['open_lean_deg']:g}°",
+                     f"{k[0]} / {k[3]}", f"{k[1]} / {k[3]}", f"{k[2]} of {k[3]}"])
+    rows.append(["all", "", f"{total[0]} / {total[3]}", f"{total[1]} / {total[3]}",
+                 f"{total[2]} of {total[3]} ({100 * total[2] / total[3]:.0f} %)"])
+    return table(["θ", "lean", "MuJoCo", "pybullet", "judged alike"], rows)
+
+
 def cylinder_wide_engines() -> str:
     """The wide cylinder strategy's trials in pybullet, with the palm in strips, and in
     MuJoCo (ideal vision, the same seeds): each engine's catches and, per pair, the trials
@@ -1075,6 +1091,7 @@ TABLES = {"ball-controls": ball_controls, "free-base": free_base, "ball-strategy
           "cylinder-lean": cylinder_lean,
           "cylinder-lean-recheck": cylinder_lean_recheck,
           "cylinder-wide-lean": cylinder_wide_lean,
+          "cylinder-lean-engines": cylinder_lean_engines,
           "engines-cylinder-omega": engines_cylinder_omega}
 
 
