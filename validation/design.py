@@ -3,7 +3,8 @@ seeds that did not choose it.
 
 Per axis value the candidates are the target's (:attr:`.targets.base.SimTarget.strategy`:
 the ball's alpha_d on a grid, those the finger cannot reach screened out analytically and
-never simulated; the cylinder's strike and plain close). Each runs up to ``screen_trials``
+never simulated; the cylinder's strike and plain close, and plain closes from other leans
+of the open fingers where asked). Each runs up to ``screen_trials``
 seeded trials -- in rounds, a candidate beaten beyond chance leaving play (:func:`_screen`),
 or all at once (the fixed rule) -- and :func:`choose` picks, by one rule for every target, the candidate whose
 lowest Wilson lower bound over itself and its grid neighbours is highest (so that it
@@ -184,9 +185,12 @@ def choose(cells: list[dict], target: SimTarget, p: Params, model: str) -> list[
     rate over its own cell and its two neighbours on the candidates' grid (what the
     simulator says catches, with its uncertainty, and still catches if the candidate comes
     out one grid step off -- the edge of a catching band scores low; a cell that could not
-    be simulated, out of reach, is neither scored nor a neighbour); the highest score wins,
+    be simulated, out of reach, is neither scored nor a neighbour); where the candidates
+    are not a grid (:attr:`.targets.base.StrategySchema.grid`, the cylinder's actions),
+    its own cell's bound alone. The highest score wins,
     ties broken by the cell's own Wilson lower bound, then by the target's tie-break
-    (:meth:`.targets.base.SimTarget.tiebreak`; NaN lowest). A row per axis value: the
+    (:meth:`.targets.base.SimTarget.tiebreak`; NaN lowest), then by the first on the grid
+    (:func:`_order`: an extra at its default first). A row per axis value: the
     candidate, its rate, trials and Wilson lower bound, the score, the tie-break's value
     (its column the schema's ``tiebreak``) and how many candidates were scored."""
     axis, key, col = target.core.axis.key, target.strategy.key, target.strategy.tiebreak
