@@ -314,7 +314,7 @@ def success_map(log, y_key, panel_key, output):
     setup = lines[0].get("setup", {})
     default = setup.get("params", {}).get(y_key) if y_key else None
     default = default if isinstance(default, float) else None
-    title = sim.map_title(setup, sum(c["trials"] for c in cells), keys)
+    title = sim.map_title(setup, sum(c["trials"] for c in cells), keys, _fixed(lines, axis.key))
     label, scale = _axis_label(y_key, sim)
     if panel_key is None:
         _save(plots.fig_success_map(cells, axis, y_key, default, title, label, scale), output)
@@ -323,6 +323,15 @@ def success_map(log, y_key, panel_key, output):
     panels = [(f"{panel_key} = {v:g}", [c for c in cells if float(c[panel_key]) == v])
               for v in values]
     _save(plots.fig_success_maps(panels, axis, y_key, default, title, label, scale), output)
+
+
+def _fixed(lines: list[dict], axis_key: str) -> dict[str, float]:
+    """The cell keys of a log's ``lines`` (the target's axis aside) that hold one value in
+    every line, with it; a key some lines lack is not fixed."""
+    seen = [line["cell"] for line in lines]
+    keys = {k for cell in seen for k in cell if k != axis_key}
+    return {k: seen[0][k] for k in sorted(keys)
+            if all(k in cell and cell[k] == seen[0][k] for cell in seen)}
 
 
 def _map_key(key: str | None, keys: list[str], axis, option: str) -> str:

@@ -464,3 +464,25 @@ def test_a_log_resumes_whatever_another_engines_settings_are():
     assert not sweep.same_setup(on_mujoco, changed("mujoco.impratio", 5.0, "mujoco"))
     assert "mujoco.impratio" in setup_difference(on_mujoco,
                                                        changed("mujoco.impratio", 5.0, "mujoco"))
+
+
+def test_a_success_maps_title_names_the_action_every_cell_shares():
+    """A log of plain closes only is titled a plain close; a log whose cells strike (all or
+    some) names the strikes' planning model, as before."""
+    from catchplan.targets import TARGETS
+    from cli.plot_cmd import _fixed
+
+    sim = sweep.sim_target("cylinder")
+    setup = {"model": "cascade", "vision": "render"}
+    axis = TARGETS.get("cylinder").axis.key
+    root = Path(__file__).resolve().parents[2] / "figures"
+    plain = sweep.read_log(root / "cylinder-lean.jsonl")[0]
+    mixed = sweep.read_log(root / "cylinder-axial.jsonl")[0]
+    fixed = _fixed(plain, axis)
+    assert fixed == {"plain": 1.0}
+    title = sim.map_title(setup, 640, ["plain", "open_lean_deg"], fixed)
+    assert "plain close" in title and "strike" not in title
+    assert "fingers open 75" in sim.map_title(setup, 1, [], {"plain": 1.0, "open_lean_deg": 75.0})
+    assert "plain" not in _fixed(mixed, axis)
+    assert "strike planned by cascade" in sim.map_title(setup, 1, ["plain"], _fixed(mixed, axis))
+    assert "strike planned by cascade" in sim.map_title(setup, 1, [], {"plain": 0.0})

@@ -605,7 +605,7 @@ class BallTarget(TargetBase):
                 "passive": bool(controls.get("passive", False)),
                 "whole_hand": bool(controls.get("whole_hand", False))}
 
-    def map_title(self, setup: dict, n: int, varied) -> str:
+    def map_title(self, setup: dict, n: int, varied, fixed) -> str:
         alpha = "" if "alpha_d" in varied else f", alpha_d {setup.get('alpha_d_deg', 0):g} deg"
         pad = float((setup.get("params") or {}).get("hand.pad_width", 0.0))
         hand = f", {pad * 100:g} cm pads" if pad > 0 else ""

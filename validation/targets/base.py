@@ -602,7 +602,8 @@ class SimTarget(Protocol):
         """
         ...
 
-    def map_title(self, setup: dict, n: int, varied: Sequence[str]) -> str:
+    def map_title(self, setup: dict, n: int, varied: Sequence[str],
+                  fixed: Mapping[str, float]) -> str:
         """A success map's title.
 
         Parameters
@@ -610,9 +611,12 @@ class SimTarget(Protocol):
         setup : dict
             The log's set-up.
         n : int
-            Trials per cell.
+            Trials in the log.
         varied : sequence of str
-            The quantities the map varies.
+            The cell keys the map varies.
+        fixed : mapping of str to float
+            The cell keys that hold one value in every cell, with it (a control such as
+            ``plain`` that the whole log shares).
 
         Returns
         -------
@@ -869,7 +873,8 @@ class TargetBase:
     def doc_extras(self, controls: Mapping[str, Any]) -> dict:
         return {}
 
-    def map_title(self, setup: dict, n: int, varied: Sequence[str]) -> str:
+    def map_title(self, setup: dict, n: int, varied: Sequence[str],
+                  fixed: Mapping[str, float]) -> str:
         return ""
 
     def frame_name(self, record: Any) -> str:

@@ -711,9 +711,14 @@ class CylinderTarget(TargetBase):
             out["open_lean_deg"] = lean
         return {**out, "carry": True} if controls.get("carry") else out
 
-    def map_title(self, setup: dict, n: int, varied) -> str:
-        return (f"Cylinder catch rate, {n} trials, strike planned by "
-                f"{setup.get('model', '?')}, vision {setup.get('vision', '?')}")
+    def map_title(self, setup: dict, n: int, varied, fixed) -> str:
+        """Names the action where every cell shares it (a plain close, the open hand);
+        otherwise the strikes' planning model."""
+        model = setup.get("model", "?")
+        shared = {k: fixed[k] for k in ("plain", "open_hand", "open_lean_deg") if k in fixed}
+        what = (self.variant(shared, model) if shared.get("plain") or shared.get("open_hand")
+                else f"strike planned by {model}")
+        return f"Cylinder catch rate, {n} trials, {what}, vision {setup.get('vision', '?')}"
 
     def frame_name(self, record: CylinderRecord) -> str:
         return f"cylinder-theta{math.degrees(record.theta):g}-seed{record.seed}.png"
