@@ -981,6 +981,22 @@ def cylinder_wide_lean() -> str:
                   "Fisher's p"], rows)
 
 
+def cylinder_wide_lean_recheck() -> str:
+    """The lean design's strategy on fresh seeds where it chose a wide lean, against the
+    plain close from 30 deg of the leans' recheck (other seeds), per theta, Fisher's exact p
+    (docs/results.md)."""
+    from catchplan.stats import fisher_p
+
+    got = _rates("cylinder-wide-lean-recheck.jsonl", "theta_deg", "open_lean_deg")
+    plain = _rates("cylinder-lean-recheck.jsonl", "theta_deg", "open_lean_deg")
+    rows = []
+    for th, lean in sorted(got):
+        k, c = got[(th, lean)], plain[(th, 30.0)]
+        rows.append([f"{th:+g}°".replace("-", "−"), f"plain, {lean:g}°", f"{k[0]} / {k[1]}",
+                     f"{c[0]} / {c[1]}", p_text(fisher_p(*k, *c))])
+    return table(["θ", "choice", "strategy", "plain close (30°)", "Fisher's p"], rows)
+
+
 def cylinder_lean_engines() -> str:
     """Plain closes from 30 and 75 deg at +-60 and +-70 deg in pybullet and MuJoCo, ideal
     vision, the same seeds: each engine's catches and the trials judged alike, per cell and
@@ -1011,6 +1027,23 @@ def cylinder_wide_engines() -> str:
         rows.append([f"`{a}` and `{b}`", f"{caught[0]} and {caught[1]} of {n}",
                      f"{k} of {n} ({100 * k / n:.0f} %)"])
     return table(["engines (ideal vision, the same seeds)", "caught", "judged alike"], rows)
+
+
+def cylinder_wide_lean_engines() -> str:
+    """The lean design's strategy in MuJoCo and pybullet, ideal vision, the same seeds: each
+    engine's catches per theta and the trials judged alike, per theta and in all
+    (docs/results.md)."""
+    got = sweep.compare_logs(_log("cylinder-wide-lean-mujoco.jsonl"),
+                             _log("cylinder-wide-lean-ideal.jsonl"))
+    rows, total = [], [0, 0, 0, 0]
+    for r in sorted(got, key=lambda r: r["theta_deg"]):
+        k = [r["caught"], r["control_caught"], r["same_verdict"], r["paired"]]
+        total = [a + b for a, b in zip(total, k)]
+        rows.append([f"{r['theta_deg']:+g}°".replace("-", "−").replace("+0°", "0°"),
+                     f"{k[0]} / {k[3]}", f"{k[1]} / {k[3]}", f"{k[2]} of {k[3]}"])
+    rows.append(["all", f"{total[0]} / {total[3]}", f"{total[1]} / {total[3]}",
+                 f"{total[2]} of {total[3]} ({100 * total[2] / total[3]:.0f} %)"])
+    return table(["θ", "MuJoCo", "pybullet", "judged alike"], rows)
 
 
 def _rates(log: str, *keys: str) -> dict[tuple, list[int]]:
@@ -1091,6 +1124,8 @@ TABLES = {"ball-controls": ball_controls, "free-base": free_base, "ball-strategy
           "cylinder-lean": cylinder_lean,
           "cylinder-lean-recheck": cylinder_lean_recheck,
           "cylinder-wide-lean": cylinder_wide_lean,
+          "cylinder-wide-lean-recheck": cylinder_wide_lean_recheck,
+          "cylinder-wide-lean-engines": cylinder_wide_lean_engines,
           "cylinder-lean-engines": cylinder_lean_engines,
           "engines-cylinder-omega": engines_cylinder_omega}
 
