@@ -934,6 +934,17 @@ def cylinder_lean() -> str:
                  rows)
 
 
+def cylinder_lean_wide() -> str:
+    """Plain closes from the widest leans at |theta| >= 70 deg: catches per theta and lean
+    (docs/results.md)."""
+    got = _rates("cylinder-lean-wide.jsonl", "theta_deg", "open_lean_deg")
+    leans = sorted({lean for _, lean in got})
+    rows = [[f"{th:+g}°".replace("-", "−"), *(f"{got[(th, lean)][0]} / {got[(th, lean)][1]}"
+                                              for lean in leans)]
+            for th in sorted({t for t, _ in got})]
+    return table(["θ", *(f"{lean:g}°" for lean in leans)], rows)
+
+
 def cylinder_lean_recheck() -> str:
     """The leans the exploration favoured, on fresh seeds: catches per theta and lean, and
     Fisher's exact p of each lean against 30 deg (docs/results.md)."""
@@ -1123,6 +1134,7 @@ TABLES = {"ball-controls": ball_controls, "free-base": free_base, "ball-strategy
           "cylinder-wide-engines": cylinder_wide_engines,
           "cylinder-lean": cylinder_lean,
           "cylinder-lean-recheck": cylinder_lean_recheck,
+          "cylinder-lean-wide": cylinder_lean_wide,
           "cylinder-wide-lean": cylinder_wide_lean,
           "cylinder-wide-lean-recheck": cylinder_wide_lean_recheck,
           "cylinder-wide-lean-engines": cylinder_wide_lean_engines,
