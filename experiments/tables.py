@@ -1057,6 +1057,23 @@ def cylinder_wide_lean_engines() -> str:
     return table(["θ", "MuJoCo", "pybullet", "judged alike"], rows)
 
 
+def drake_restitution() -> str:
+    """Drake's knock against ``compliant`` and ``routh`` with the one restitution and with
+    Drake's own at each knock's approach speed, per referee document: the mean and largest
+    difference and the cases within 1 deg (docs/engines.md)."""
+    doc = json.loads((FIG / "drake-restitution.json").read_text())
+    names = {"compliant": "`compliant`, one e", "compliant_drake_e": "`compliant`, Drake's e(v)",
+             "routh": "`routh`, one e", "routh_drake_e": "`routh`, Drake's e(v)"}
+    rows = []
+    for d in doc["documents"]:
+        for column, label in names.items():
+            s = d["summary"][column]
+            rows.append([f"{d['contact_ms']:g} ms, {d['substeps']} steps", label,
+                         f"{s['mean_deg']:+.2f}°".replace("-", "−"), f"{s['largest_deg']:.2f}°",
+                         f"{s['within_1_deg']} of {s['cases']}"])
+    return table(["Drake", "model", "mean, Drake − model", "largest", "within 1°"], rows)
+
+
 def _rates(log: str, *keys: str) -> dict[tuple, list[int]]:
     """[caught, trials] of a log's cells pooled by the cells' ``keys`` (0 where absent)."""
     out: dict[tuple, list[int]] = {}
@@ -1138,6 +1155,7 @@ TABLES = {"ball-controls": ball_controls, "free-base": free_base, "ball-strategy
           "cylinder-wide-lean": cylinder_wide_lean,
           "cylinder-wide-lean-recheck": cylinder_wide_lean_recheck,
           "cylinder-wide-lean-engines": cylinder_wide_lean_engines,
+          "drake-restitution": drake_restitution,
           "cylinder-lean-engines": cylinder_lean_engines,
           "engines-cylinder-omega": engines_cylinder_omega}
 
