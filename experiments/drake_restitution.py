@@ -14,6 +14,8 @@ ball (root angle and speed), takes ``compliant``'s normal approach speed there, 
 the restitution Drake's own calibrated pair gives at that speed (its drop test, at the
 document's step and contact time), and evaluates ``compliant`` -- and ``routh`` -- again
 with that e. Nothing else changes: the geometry, the finger's dynamics, the contact time.
+The control is MuJoCo's calibrated pair at the same speeds: a linear spring-damper, it
+keeps one e.
 
 Found (``figures/drake-restitution.json``): with Drake's e at each knock's speed,
 ``compliant`` meets Drake within 1 deg at every one of the 39 cases in each document
@@ -74,6 +76,17 @@ def restitution_at(p: params_mod.Params, substeps: int, speed: float) -> float:
     return drake_world.drop_restitution(pc, dt, speed=speed)[0]
 
 
+def mujoco_restitution_at(p: params_mod.Params, speed: float) -> float:
+    """The restitution of MuJoCo's calibrated ball pair (its default steps for ``p``) in a
+    drop at ``speed`` [m/s]: the control, a linear spring-damper, which keeps one e."""
+    from catchplan.validation.engines import mujoco_world as mw
+
+    solver = mw.Solver.of(p, TICK / mw.MujocoWorld.default_substeps(p))
+    pc = mw.pair_contact(p.contact.e, p.contact.mu, solver, p.contact.duration)
+    return mw.drop_restitution(pc.stiffness, pc.damping, solver.for_contact(p.contact.duration),
+                               speed=speed)[0]
+
+
 def case(p: params_mod.Params, substeps: int, rec: dict) -> dict:
     """One Drake knock of a referee document: the approach speed, Drake's e there, and
     each model's U_alpha with the one e and with that e [deg]."""
@@ -83,7 +96,8 @@ def case(p: params_mod.Params, substeps: int, rec: dict) -> dict:
     e = restitution_at(p, substeps, round(v, 3))
     row = {"D_cm": rec["D_cm"], "alpha_d_deg": rec["alpha_d_deg"],
            "alpha_meas_deg": rec["alpha_meas_deg"], "approach_speed_m_s": round(v, 6),
-           "drake_e": round(e, 6)}
+           "drake_e": round(e, 6),
+           "mujoco_e": round(mujoco_restitution_at(p, round(v, 3)), 6)}
     for name in MODELS:
         one = float(ball.knock(q1, D, p, name, speed=w).alpha)
         at_v = float(ball.knock(q1, D, p, name, speed=w, e=e).alpha)
@@ -144,9 +158,12 @@ def plot(docs: list[dict], path: Path) -> None:
     e_ax = axes[-1]
     for i, d in enumerate(docs):
         e_ax.scatter([r["approach_speed_m_s"] for r in d["cases"]], [r["drake_e"] for r in d["cases"]],
-                     s=10, color=colour(i + 2), label=f"{d['contact_ms']:g} ms, {d['substeps']} steps")
+                     s=10, color=colour(i + 2), label=f"Drake, {d['contact_ms']:g} ms, {d['substeps']} steps")
+    d = docs[0]
+    e_ax.scatter([r["approach_speed_m_s"] for r in d["cases"]], [r["mujoco_e"] for r in d["cases"]],
+                 s=10, marker="x", color=colour(6), label=f"MuJoCo, {d['contact_ms']:g} ms (control)")
     e_ax.set_xlabel("approach speed at the knock [m/s]")
-    e_ax.set_ylabel("Drake's restitution $e$")
+    e_ax.set_ylabel("restitution $e$ of a drop at that speed")
     e_ax.set_title("Hunt and Crossley's $e$ falls with the speed")
     e_ax.grid(alpha=0.3)
     e_ax.legend(fontsize=7)

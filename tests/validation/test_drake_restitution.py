@@ -40,6 +40,15 @@ def test_hunt_crossley_restitution_falls_with_the_speed(probe, converged):
     assert slow > p.contact.e + 0.03 and fast < p.contact.e - 0.02
 
 
+def test_mujocos_linear_contact_keeps_one_e(probe, converged):
+    """The control: MuJoCo's calibrated pair, a linear spring-damper, gives contact.e at
+    both speeds."""
+    pytest.importorskip("mujoco")
+    _, p, _ = converged
+    for v in (3.0, 5.3):
+        assert probe.mujoco_restitution_at(p, v) == pytest.approx(p.contact.e, abs=1e-3)
+
+
 def test_with_drakes_e_compliant_follows_the_converged_knock(probe, converged):
     """D = 6 cm, alpha_d = -30 deg, where the one e leaves compliant furthest from
     converged Drake (1.8 deg): with Drake's e at that knock's speed it is within 0.5 deg.
@@ -54,6 +63,7 @@ def test_with_drakes_e_compliant_follows_the_converged_knock(probe, converged):
 
 def test_the_committed_document_replays(probe, converged):
     """The committed document's converged cases come back to the bit (two of them)."""
+    pytest.importorskip("mujoco")
     doc, p, substeps = converged
     committed = json.loads((ROOT / "figures" / "drake-restitution.json").read_text())
     mine = next(d for d in committed["documents"] if d["document"].endswith(CONVERGED.name))
