@@ -1074,6 +1074,38 @@ def drake_restitution() -> str:
     return table(["Drake", "model", "mean, Drake − model", "largest", "within 1°"], rows)
 
 
+def compliant_friction_time() -> str:
+    """Each engine's knocks of the three-engine referee documents against ``compliant``
+    with friction that sticks at once and with MuJoCo's friction time constant (the
+    contact's time): the mean and largest difference, the cases within 1 and 2 deg
+    (docs/engines.md)."""
+    from catchplan import ball
+    from catchplan.params import load
+
+    import numpy as np
+
+    rows = []
+    for name in ("referee-ball-engines.json", "referee-ball-engines-short.json"):
+        doc = json.loads((FIG / name).read_text())
+        p = load().replace({"contact.duration": doc["params"]["contact.duration"]})
+        for engine in ("mujoco", "pybullet", "drake"):
+            rs = [r for r in doc["records"]
+                  if r["engine"] == engine and r.get("q1_contact_deg") is not None]
+            for tf in (0.0, p.contact.duration):
+                k = ball.knock(np.radians([r["q1_contact_deg"] for r in rs]),
+                               np.array([r["D_cm"] for r in rs]) / 100, p, "compliant",
+                               speed=np.array([r["speed_contact_rad_s"] for r in rs]),
+                               friction_time=tf)
+                err = np.array([r["alpha_meas_deg"] for r in rs]) - np.degrees(k.alpha)
+                rows.append([f"{p.contact.duration * 1e3:g} ms", engine,
+                             "0 (sticks at once)" if tf == 0 else f"{tf * 1e3:g} ms",
+                             f"{err.mean():+.2f}°".replace("-", "−"),
+                             f"{np.abs(err).max():.2f}°", f"{(np.abs(err) <= 1).sum()} of {len(rs)}",
+                             f"{(np.abs(err) <= 2).sum()} of {len(rs)}"])
+    return table(["contact", "engine", "`compliant`'s friction_time", "mean, engine − model",
+                  "largest", "within 1°", "within 2°"], rows)
+
+
 def _rates(log: str, *keys: str) -> dict[tuple, list[int]]:
     """[caught, trials] of a log's cells pooled by the cells' ``keys`` (0 where absent)."""
     out: dict[tuple, list[int]] = {}
@@ -1156,6 +1188,7 @@ TABLES = {"ball-controls": ball_controls, "free-base": free_base, "ball-strategy
           "cylinder-wide-lean-recheck": cylinder_wide_lean_recheck,
           "cylinder-wide-lean-engines": cylinder_wide_lean_engines,
           "drake-restitution": drake_restitution,
+          "compliant-friction-time": compliant_friction_time,
           "cylinder-lean-engines": cylinder_lean_engines,
           "engines-cylinder-omega": engines_cylinder_omega}
 

@@ -21,7 +21,14 @@ integrates that millisecond:
   usual :math:`\zeta = -\ln e / \sqrt{\pi^2 + \ln^2 e}` gives too little damping; over-damped
   below :math:`e = e^{-2}`, and a restitution below :data:`E_MIN` taken as that);
   Coulomb friction applied per step as the impulse that stops the slip, clipped to the cone
-  :math:`\mu P_n` (stick is exact, for any step).
+  :math:`\mu P_n` (stick is exact, for any step). With a friction time constant
+  :math:`\tau_f` (the model argument ``friction_time``; 0 unless given, and no parameter)
+  a sticking contact's slip instead decays at the rate :math:`2/\tau_f`: each step applies
+  the fraction :math:`1 - e^{-2\,dt/\tau_f}` of that impulse, within the cone. That is
+  MuJoCo's soft friction constraint with ``solreffriction`` :math:`(\tau_f, 1)`, whose
+  reference acceleration :math:`-b v`, :math:`b = 2/(d_{max} \tau_f)`, is reached at the
+  impedance :math:`d = d_{max}` (docs/engines.md: with it ``compliant`` follows MuJoCo's
+  knock).
 
 Semi-implicit Euler with :data:`STEPS` steps per contact duration, every element of the
 broadcast arrays at once (a large array in two halves on two threads, :data:`SPLIT_FROM`;
@@ -189,9 +196,11 @@ def _spring(s: _State, a: dict, hand: dict, q2=None):
     return m_star * (w_n * w_n), 2.0 * zeta * m_star * w_n
 
 
-def _step(s: _State, f: _Frame, a: dict, servo, spring, dt, first: bool) -> None:
+def _step(s: _State, f: _Frame, a: dict, servo, spring, dt, first: bool, relax=None) -> None:
     """One step of the contact: the servo's torque, the normal force, the friction impulse
-    that stops the slip inside the cone, applied to the ball and (opposite) the finger."""
+    that stops the slip inside the cone (``relax``: the fraction of it a soft friction
+    reaches in the step, :func:`_relaxation`; None: all of it), applied to the ball and
+    (opposite) the finger."""
     (kp, kd, q_ref0, qd_ref), (k_c, c_c) = servo, spring
     M, R, kk, mu = a["M"], a["R"], a["k"], a["mu"]
     (nx, ny), (tx, ty), Jt, Jn = f.n, f.t, f.Jt, f.Jn
@@ -213,7 +222,7 @@ def _step(s: _State, f: _Frame, a: dict, servo, spring, dt, first: bool) -> None
     K_tt = f.W_tt + (1.0 + 1.0 / kk) / M
     p_stick = -(c_t + c_t_servo + f.W_tn * p_n) / K_tt
     cone = mu * np.abs(p_n)
-    p_t = on(np.clip(p_stick, -cone, cone))
+    p_t = on(np.clip(p_stick if relax is None else relax * p_stick, -cone, cone))
     s.stuck = on(np.abs(p_stick) <= cone, s.stuck)
     # the impulse on the ball (p_t along t, p_n along n); the finger gets its opposite
     s.u = s.u + on(np.stack([p_n * nx + p_t * tx, p_n * ny + p_t * ty]) / M)
@@ -226,6 +235,17 @@ def _step(s: _State, f: _Frame, a: dict, servo, spring, dt, first: bool) -> None
     s.P_n, s.P_t = s.P_n + p_n, s.P_t + p_t
     s.touching = active
     s.t += dt
+
+
+def _relaxation(friction_time, dt):
+    """The fraction of the slip-stopping friction impulse a step of ``dt`` applies where
+    friction relaxes with time constant ``friction_time`` [s] (module docstring), 1 where it
+    is 0; None where it is 0 everywhere (the exact stick, to the bit)."""
+    tau = np.asarray(friction_time, dtype=float)
+    if not np.any(tau > 0.0):
+        return None
+    with np.errstate(divide="ignore"):
+        return np.where(tau > 0.0, -np.expm1(-2.0 * dt / tau), 1.0)
 
 
 def _mask(mask: np.ndarray):
@@ -294,10 +314,11 @@ def _integrate(a: dict, ball_y: np.ndarray) -> dict:
     servo = (*_servo_gains(s.q, a, hand), ref_q, ref_qd)
     spring = _spring(s, a, hand, s.q[1] if tip else None)
     dt = a["duration"] / STEPS
+    relax = _relaxation(a.get("friction_time", 0.0), dt)
     for step in range(20 * STEPS):
         if not s.touching.any():
             break
-        _step(s, _frame(s, a, hand), a, servo, spring, dt, step == 0)
+        _step(s, _frame(s, a, hand), a, servo, spring, dt, step == 0, relax)
     nan = np.where(ok, 1.0, np.nan)
     return {"u_out_x": s.u[0] * nan, "u_out_y": s.u[1] * nan, "impulse_n": s.P_n * nan,
             "impulse_t": s.P_t * nan, "spin": s.spin * nan, "stick": s.stuck.astype(float),

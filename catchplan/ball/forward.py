@@ -57,7 +57,9 @@ def model_args(p: Params, **arrays) -> dict[str, Any]:
         Replacements of single entries by arrays, for sweeps over a parameter. Keys as in
         the generated ``ARGS``: ``l1``, ``l2``, ``base``, ``tip_radius``, ``R``, ``V``,
         ``speed``, ``e``, ``mu``, ``M``, ``k``, ``inv_m``, then the hand's
-        :data:`catchplan.finger.HAND_ARGS` and ``duration``, ``torque_limit``, ``servo_hz``.
+        :data:`catchplan.finger.HAND_ARGS` and ``duration``, ``torque_limit``, ``servo_hz``,
+        ``friction_time`` (no parameter: 0, friction that sticks at once, unless given;
+        :mod:`catchplan.ball.compliant`).
 
     Returns
     -------
@@ -77,7 +79,7 @@ def model_args(p: Params, **arrays) -> dict[str, Any]:
         "inv_m": 0.0 if math.isinf(f.effective_mass) else 1.0 / f.effective_mass,
         **hand_args(p),
         "duration": p.contact.duration, "torque_limit": p.hand.torque_limit,
-        "servo_hz": p.hand.servo_hz,
+        "servo_hz": p.hand.servo_hz, "friction_time": 0.0,
     }
     unknown = set(arrays) - set(args)
     if unknown:

@@ -45,9 +45,10 @@ from ..registry import Registry
 GENERATED_ARGS: tuple[str, ...] = _gball.ARGS["knock_paper"]
 #: Names of the numeric arguments of every ball model function, in order: the derived
 #: functions', then the simulated hand's (:data:`catchplan.finger.HAND_ARGS`), which the
-#: models with the finger's own dynamics read, then the contact's duration and the servo's
-#: limit and frequency (:data:`CONTACT_ARGS`, the ``compliant`` model's).
-CONTACT_ARGS: tuple[str, ...] = ("duration", "torque_limit", "servo_hz")
+#: models with the finger's own dynamics read, then the contact's duration, the servo's
+#: limit and frequency, and the time constant of a sticking contact's friction (0: it
+#: sticks at once; :data:`CONTACT_ARGS`, the ``compliant`` model's).
+CONTACT_ARGS: tuple[str, ...] = ("duration", "torque_limit", "servo_hz", "friction_time")
 ARGS: tuple[str, ...] = GENERATED_ARGS + _finger.HAND_ARGS + CONTACT_ARGS
 #: Names of the outputs of ``knock``, in order.
 OUTPUTS: tuple[str, ...] = _gball.OUTPUTS["knock_paper"]
