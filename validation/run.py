@@ -77,5 +77,6 @@ def run_cells(values: Sequence[float], trials: int, seed: int,
 
 
 def overall(cells: Sequence[Cell]) -> dict:
-    """The rate over every trial of every cell."""
-    return rate([{"caught": r.caught} for c in cells for r in c.records])
+    """:func:`rate` over every trial of every cell (the records' JSON, as each cell's
+    summary reads them: the rested and inverted counts too)."""
+    return rate([r.to_json() for c in cells for r in c.records])

@@ -115,6 +115,9 @@ def test_validate_cylinder_json_and_frames(runner, tmp_path):
     assert set(rec["omega_pred_rad_s"]) == set(CYLINDER_MODELS.names())
     assert rec["omega_meas_rad_s"] is not None and isinstance(rec["caught"], bool)
     assert doc["cells"][0]["trials"] == 1 and "grasp orientation" in doc["rule"]
+    # the summary counts what the records say, as each cell does (it once read 0 rested)
+    for key in ("caught", "rests", "held_inverted"):
+        assert doc["summary"][key] == doc["cells"][0][key] == int(rec[key])
     pngs = list(tmp_path.glob("cylinder-theta50-seed0.png"))
     assert len(pngs) == 1 and pngs[0].read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
 
