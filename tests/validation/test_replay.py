@@ -69,6 +69,9 @@ CASES = [
     ("ball-knock-fine.jsonl", [lambda r: r.get("finger_at_contact") is not None]),
     ("ball-offset.jsonl", [lambda r: not r["caught"] and "q1d_deg" in r]),
     ("cylinder-late.jsonl", [lambda r: r["strike_dt_ms"] is not None]),
+    # the axis near +-90 deg, where the estimate joins frames across the seam
+    ("cylinder-envelope.jsonl", [lambda r: r["theta_deg"] == -80.0 and not r["caught"]]),
+    ("cylinder-lean.jsonl", [lambda r: r["theta_deg"] == 90.0]),
     ("namiki2004-ball.screen.jsonl", [lambda r: not r["caught"] and "q1d_deg" in r]),
     ("namiki2004-ball.confirm.jsonl", [lambda r: r["caught"]]),
     # the second engine's logs
@@ -106,11 +109,14 @@ def test_a_committed_sweep_line_replays_bit_for_bit(name, line_no):
     assert _as_committed(sweep.replay(line), want) == want
 
 
-def test_a_committed_validate_record_replays_bit_for_bit():
+@pytest.mark.parametrize("theta", [40.0, 60.0])
+def test_a_committed_validate_record_replays_bit_for_bit(theta):
+    """At 40 deg, and at 60 deg, where the axis estimate sees frames on both sides of
+    +-90 deg."""
     doc = json.loads((FIGURES / "cylinder-theta.json").read_text())
-    rec = next(r for r in doc["records"] if r["theta_deg"] == 40.0)
+    rec = next(r for r in doc["records"] if r["theta_deg"] == theta and r["seed"] == 0)
     sim = SIM_TARGETS.get("cylinder")
-    trial = sim.trial(math.radians(40.0), rec["seed"], doc["model"], doc["vision"],
+    trial = sim.trial(math.radians(theta), rec["seed"], doc["model"], doc["vision"],
                       {"plain": doc["plain"], "open_hand": doc["open_hand"],
                        "strike_offset_ms": doc["strike_offset_ms"]})
     got = json.loads(json.dumps(sim.run(params.load(doc["preset"]), trial).to_json()))
