@@ -10,23 +10,18 @@ differently (pybullet's losses after a plain close at theta = 0-10 deg).
 
 from __future__ import annotations
 
-import importlib.util
-from pathlib import Path
 
 import pytest
 
 from catchplan.validation import sweep
 
-ROOT = Path(__file__).resolve().parents[2]
-PROBE = ROOT / "experiments" / "cylinder_landing.py"
+from ._experiments import ROOT, experiment
+
 
 
 @pytest.fixture(scope="module")
 def probe():
-    spec = importlib.util.spec_from_file_location("cylinder_landing", PROBE)
-    module = importlib.util.module_from_spec(spec)
-    spec.loader.exec_module(module)
-    return module
+    return experiment("cylinder_landing")
 
 
 def test_pybullet_tips_a_level_landing_and_mujoco_does_not(probe):

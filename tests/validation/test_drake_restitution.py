@@ -3,25 +3,20 @@
 
 from __future__ import annotations
 
-import importlib.util
 import json
-from pathlib import Path
 
 import pytest
 
 pytest.importorskip("pydrake", reason="the drake extra is not installed (pip install 'catchplan[drake]')")
 
-ROOT = Path(__file__).resolve().parents[2]
-PROBE = ROOT / "experiments" / "drake_restitution.py"
+from ._experiments import ROOT, experiment
+
 CONVERGED = ROOT / "figures" / "referee-ball-drake-128.json"
 
 
 @pytest.fixture(scope="module")
 def probe():
-    spec = importlib.util.spec_from_file_location("drake_restitution", PROBE)
-    module = importlib.util.module_from_spec(spec)
-    spec.loader.exec_module(module)
-    return module
+    return experiment("drake_restitution")
 
 
 @pytest.fixture(scope="module")

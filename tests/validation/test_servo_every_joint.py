@@ -10,7 +10,6 @@ controls here put the bug back (:func:`_free_base`) and must show it.
 
 from __future__ import annotations
 
-import importlib.util
 import math
 from pathlib import Path
 
@@ -21,8 +20,9 @@ from catchplan.validation import sweep
 from catchplan.validation.engines.bullet_world import BulletWorld
 from catchplan.validation.engines.world import World
 
+from ._experiments import experiment
+
 FIGURES = Path(__file__).resolve().parents[2] / "figures"
-PROBE = Path(__file__).resolve().parents[2] / "experiments" / "free_base.py"
 POSTURE = {"R_base": 0.0, "R_root": -0.6, "R_tip": math.pi / 2, "L_base": 0.0,
            "L_root": -0.6, "L_tip": math.pi / 2, "M_root": math.radians(-60.0), "M_tip": 0.0}
 
@@ -30,9 +30,7 @@ POSTURE = {"R_base": 0.0, "R_root": -0.6, "R_tip": math.pi / 2, "L_base": 0.0,
 def _free_base(monkeypatch) -> None:
     """The bug put back: ``World.reset_joints`` as it was before the fix
     (``experiments/free_base.py``'s ``free``, which replays the logs made before it)."""
-    spec = importlib.util.spec_from_file_location("free_base", PROBE)
-    probe = importlib.util.module_from_spec(spec)
-    spec.loader.exec_module(probe)
+    probe = experiment("free_base")
     monkeypatch.setattr(World, "reset_joints", probe.reset_before_the_fix)
 
 
