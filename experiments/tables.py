@@ -1008,20 +1008,31 @@ def cylinder_wide_lean_recheck() -> str:
     return table(["θ", "choice", "strategy", "plain close (30°)", "Fisher's p"], rows)
 
 
+def _engines_alike(mujoco: str, pybullet: str, keys: tuple[str, ...]) -> str:
+    """Two logs of the same trials in MuJoCo and pybullet: per cell (sorted by ``keys``,
+    theta first in the row, then the others) each engine's catches and the trials judged
+    alike, and in all."""
+    got = sweep.compare_logs(_log(mujoco), _log(pybullet))
+    rows, total = [], [0, 0, 0, 0]
+    for r in sorted(got, key=lambda r: tuple(r[k] for k in keys)):
+        k = [r["caught"], r["control_caught"], r["same_verdict"], r["paired"]]
+        total = [a + b for a, b in zip(total, k)]
+        rows.append([f"{r['theta_deg']:+g}°".replace("-", "−").replace("+0°", "0°"),
+                     *(f"{r[key]:g}°" for key in keys if key != "theta_deg"),
+                     f"{k[0]} / {k[3]}", f"{k[1]} / {k[3]}", f"{k[2]} of {k[3]}"])
+    rows.append(["all", *("" for key in keys if key != "theta_deg"),
+                 f"{total[0]} / {total[3]}", f"{total[1]} / {total[3]}",
+                 f"{total[2]} of {total[3]} ({100 * total[2] / total[3]:.0f} %)"])
+    extra = ["lean" for key in keys if key != "theta_deg"]
+    return table(["θ", *extra, "MuJoCo", "pybullet", "judged alike"], rows)
+
+
 def cylinder_lean_engines() -> str:
     """Plain closes from 30 and 75 deg at +-60 and +-70 deg in pybullet and MuJoCo, ideal
     vision, the same seeds: each engine's catches and the trials judged alike, per cell and
     in all (docs/results.md)."""
-    got = sweep.compare_logs(_log("cylinder-lean-mujoco.jsonl"), _log("cylinder-lean-ideal.jsonl"))
-    rows, total = [], [0, 0, 0, 0]
-    for r in sorted(got, key=lambda r: (r["open_lean_deg"], r["theta_deg"])):
-        k = [r["caught"], r["control_caught"], r["same_verdict"], r["paired"]]
-        total = [a + b for a, b in zip(total, k)]
-        rows.append([f"{r['theta_deg']:+g}°".replace("-", "−"), f"{r['open_lean_deg']:g}°",
-                     f"{k[0]} / {k[3]}", f"{k[1]} / {k[3]}", f"{k[2]} of {k[3]}"])
-    rows.append(["all", "", f"{total[0]} / {total[3]}", f"{total[1]} / {total[3]}",
-                 f"{total[2]} of {total[3]} ({100 * total[2] / total[3]:.0f} %)"])
-    return table(["θ", "lean", "MuJoCo", "pybullet", "judged alike"], rows)
+    return _engines_alike("cylinder-lean-mujoco.jsonl", "cylinder-lean-ideal.jsonl",
+                          ("open_lean_deg", "theta_deg"))
 
 
 def cylinder_wide_engines() -> str:
@@ -1044,17 +1055,8 @@ def cylinder_wide_lean_engines() -> str:
     """The lean design's strategy in MuJoCo and pybullet, ideal vision, the same seeds: each
     engine's catches per theta and the trials judged alike, per theta and in all
     (docs/results.md)."""
-    got = sweep.compare_logs(_log("cylinder-wide-lean-mujoco.jsonl"),
-                             _log("cylinder-wide-lean-ideal.jsonl"))
-    rows, total = [], [0, 0, 0, 0]
-    for r in sorted(got, key=lambda r: r["theta_deg"]):
-        k = [r["caught"], r["control_caught"], r["same_verdict"], r["paired"]]
-        total = [a + b for a, b in zip(total, k)]
-        rows.append([f"{r['theta_deg']:+g}°".replace("-", "−").replace("+0°", "0°"),
-                     f"{k[0]} / {k[3]}", f"{k[1]} / {k[3]}", f"{k[2]} of {k[3]}"])
-    rows.append(["all", f"{total[0]} / {total[3]}", f"{total[1]} / {total[3]}",
-                 f"{total[2]} of {total[3]} ({100 * total[2] / total[3]:.0f} %)"])
-    return table(["θ", "MuJoCo", "pybullet", "judged alike"], rows)
+    return _engines_alike("cylinder-wide-lean-mujoco.jsonl", "cylinder-wide-lean-ideal.jsonl",
+                          ("theta_deg",))
 
 
 def drake_restitution() -> str:
