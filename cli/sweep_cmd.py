@@ -23,8 +23,8 @@ from .common import (InputError, InputPath, TargetCommand, Progress, at_option, 
 @click.option("--vary", "vary_text", multiple=True, metavar="KEY=a:b:s",
               help="Also vary a parameter key (SI units, e.g. vision.noise_px=0:2:0.5), "
                    "q1d_offset or alpha_d (ball, degrees), strike_offset_ms or open_lean_deg "
-                   "(cylinder, ms and degrees), or a control switch, 0 or 1: passive (ball), "
-                   "plain, open_hand or carry (cylinder); "
+                   "(cylinder, ms and degrees), or a control switch, 0 or 1: passive, whole_hand "
+                   "or no_reach_edge (ball), plain, open_hand or carry (cylinder); "
                    "repeatable: every combination is a cell.")
 @click.option("--trials", type=click.IntRange(1, 100000), default=10, show_default=True,
               help="Trials per cell.")

@@ -1159,6 +1159,25 @@ def ball_plane_envelope() -> str:
                   "rods, whole hand"], rows)
 
 
+def ball_reach_edge() -> str:
+    """The knock at the reach edge against ``--no-reach-edge`` at D = 8 cm on the 2 cm pads,
+    with 3 mm of scatter in and across the plane and under the realistic drop: caught with
+    the 95 % Wilson interval, and Fisher's exact p (docs/results.md)."""
+    from catchplan.stats import fisher_p, wilson
+
+    logs = {"3 mm both ways": "ball-pad-reach-edge.jsonl",
+            "realistic (5 mm)": "ball-pad-reach-edge-realistic.jsonl"}
+    got = {name: _rates(log, "no_reach_edge") for name, log in logs.items()}
+
+    def cell(k: int, n: int) -> str:
+        return "{} / {} ({:.2f}–{:.2f})".format(k, n, *wilson(k, n))
+
+    rows = [["reach edge", *(cell(*g[(0.0,)]) for g in got.values())],
+            ["`--no-reach-edge`", *(cell(*g[(1.0,)]) for g in got.values())],
+            ["Fisher's p", *(p_text(fisher_p(*g[(0.0,)], *g[(1.0,)])) for g in got.values())]]
+    return table(["D = 8 cm, 2 cm pads", *logs], rows)
+
+
 TABLES = {"ball-controls": ball_controls, "free-base": free_base, "ball-strategy": ball_strategy,
           "ball-alpha-bands": ball_alpha_bands, "cylinder-theta": cylinder_theta,
           "cylinder-controls": cylinder_controls, "referee-steps": referee_steps,
@@ -1180,6 +1199,7 @@ TABLES = {"ball-controls": ball_controls, "free-base": free_base, "ball-strategy
           "engines-knock": engines_knock, "engines-models": engines_models,
           "engines-cases": engines_cases, "engines-agreement-drake": engines_agreement_drake,
           "cylinder-envelope": cylinder_envelope, "ball-plane": ball_plane,
+          "ball-reach-edge": ball_reach_edge,
           "ball-plane-envelope": ball_plane_envelope,
           "cylinder-wide-recheck": cylinder_wide_recheck,
           "cylinder-wide-engines": cylinder_wide_engines,

@@ -74,6 +74,9 @@ CASES = [
     ("cylinder-lean.jsonl", [lambda r: r["theta_deg"] == 90.0]),
     ("namiki2004-ball.screen.jsonl", [lambda r: not r["caught"] and "q1d_deg" in r]),
     ("namiki2004-ball.confirm.jsonl", [lambda r: r["caught"]]),
+    # the knock at the reach edge, and its control that does not knock there
+    ("ball-pad-reach-edge.jsonl", [lambda r: r.get("at_reach_edge") and r["caught"],
+                                   lambda r: r["reason"] == "no knock"]),
     # the second engine's logs
     ("engines-ball-strategy-mujoco.jsonl", [lambda r: r["caught"], lambda r: not r["caught"]]),
     ("engines-cylinder-mujoco.jsonl", [lambda r: r["strike_dt_ms"] is not None]),

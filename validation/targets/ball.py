@@ -87,6 +87,9 @@ class BallTrial:
     #: True: the base joints held at 0 (the planar catch); False: the whole hand
     #: (:mod:`.ball_control`)
     planar: bool = True
+    #: True: where alpha_d is out of reach at the measured D, knock at the reach edge
+    #: (:func:`.ball_control.reach_edge`); False: no knock there (the control)
+    reach_edge: bool = True
 
 
 @dataclass
@@ -125,6 +128,8 @@ class BallRecord:
     #: When [s] and why the trial ended (:data:`.episode.HOLD_DECIDED`, ...).
     ended_s: float = math.nan
     ended: str = ""
+    #: The knock's plan was the reach edge's (alpha_d out of reach at the measured D).
+    at_reach_edge: bool = False
     frames: list = field(default_factory=list, repr=False)
     #: The filmstrip's event: ("knock", its time [s] from the planned contact), or None.
     frame_event: tuple[str, float] | None = field(default=None, repr=False)
@@ -157,6 +162,7 @@ class BallRecord:
             "alpha_at_finger_deg": {k: rounded(deg(v)) for k, v in self.alpha_at_finger.items()},
             "alpha_knock_deg": rounded(deg(self.alpha_knock)),
             "ended_s": rounded(self.ended_s), "ended": self.ended,
+            "at_reach_edge": self.at_reach_edge,
         }
 
 
@@ -187,12 +193,12 @@ def sim_params(p: Params, D: float | None = None, alpha_d: float = 0.0,
 
 @lru_cache(maxsize=64)
 def plan_for(p_sim: Params, D: float, alpha_d: float, model: str, q1d_override: float | None,
-             q1d_offset: float, width: float = 0.015) -> Plan:
+             q1d_offset: float, width: float = 0.015, edge: bool = True) -> Plan:
     """The q1d table of a trial, shared by the trials that ask for the same one (it depends
     only on the prediction's parameters and the trial's D, alpha_d, model and overrides,
     not on the seed), so a run of N trials at one D solves eq 13 once."""
     return Plan(p_sim, alpha_d, model, D, half_width=width, q1d_override=q1d_override,
-                q1d_offset=q1d_offset)
+                q1d_offset=q1d_offset, edge=edge)
 
 
 class FingerAtContact(NamedTuple):
@@ -260,8 +266,8 @@ class BallEpisode:
         self.p_sim: Params = (self._p_sim_given if self._p_sim_given is not None else
                               sim_params(p, trial.D, trial.alpha_d, trial.model))
         plan = plan_for(self.p_sim, trial.D, trial.alpha_d, trial.model, trial.q1d_override,
-                        trial.q1d_offset, trial.plan_width)
-        if trial.knock and plan.lookup(trial.D) is None:
+                        trial.q1d_offset, trial.plan_width, trial.reach_edge)
+        if trial.knock and not plan.reaches(trial.D):
             raise self._unreachable()
         self.ctrl = BallController(self.p_sim, plan, knock=trial.knock, planar=trial.planar)
         world.reset_joints(self.ctrl.ready_posture)
@@ -389,7 +395,8 @@ class BallEpisode:
             y_true=self.y_true,
             alpha_at_contact=self._every_model(), q2_contact=_nan(k.q2),
             speed_contact=_nan(k.speed), finger_contact=k.finger,
-            alpha_at_finger=self._every_model_at_finger(), alpha_knock=_nan(k.alpha_knock))
+            alpha_at_finger=self._every_model_at_finger(), alpha_knock=_nan(k.alpha_knock),
+            at_reach_edge=ctrl.at_edge)
 
     def _every_model(self) -> dict[str, float]:
         """Every model's U_alpha at the knock that happened (measured q1 and root speed,
@@ -496,6 +503,10 @@ _WHOLE_HAND = Control("whole_hand", "--whole-hand", False,
                       help="turn R's and L's base joints toward the ball's measured offset "
                            "across the catch plane (eq 5 for the base joints); without it "
                            "they stay at 0, the planar catch.")
+_NO_REACH_EDGE = Control("no_reach_edge", "--no-reach-edge", False,
+                         help="where alpha_d is out of the finger's reach at the measured D, "
+                              "do not knock (a control); without it R knocks at the reach "
+                              "edge, toward the reachable direction nearest alpha_d.")
 
 #: The referee's q1d table around the true D [m]: the ideal vision measures D to ~1e-12 m.
 REFEREE_PLAN_WIDTH = 0.002
@@ -506,11 +517,13 @@ class BallTarget(TargetBase):
 
     name = "ball"
     rule = RULE
-    controls = (_ALPHA, _Q1D, _Q1D_OFFSET, _PASSIVE, _WHOLE_HAND)
+    controls = (_ALPHA, _Q1D, _Q1D_OFFSET, _PASSIVE, _WHOLE_HAND, _NO_REACH_EDGE)
     specials = {"q1d_offset": _Q1D_OFFSET, "alpha_d": _ALPHA,
                 "passive": Control("passive", "--vary passive", 0.0, 0.0, 1.0, switch=True),
                 "whole_hand": Control("whole_hand", "--vary whole_hand", 0.0, 0.0, 1.0,
-                                      switch=True)}
+                                      switch=True),
+                "no_reach_edge": Control("no_reach_edge", "--vary no_reach_edge", 0.0, 0.0,
+                                         1.0, switch=True)}
     trial_columns = ("D_cm", "seed", "caught", "q1d_deg", "q1_contact_deg", "alpha_pred_deg",
                      "alpha_meas_deg", "contact_fingers", "reason")
     csv_columns = ("alpha_error_deg", "t_knock_s", "effective_mass_kg")
@@ -547,7 +560,8 @@ class BallTarget(TargetBase):
                          model=model, q1d_override=None if q1d is None else math.radians(q1d),
                          q1d_offset=math.radians(controls.get("q1d_offset", 0.0)),
                          knock=not controls.get("passive", False), vision=vision, seed=seed,
-                         planar=not controls.get("whole_hand", False))
+                         planar=not controls.get("whole_hand", False),
+                         reach_edge=not controls.get("no_reach_edge", False))
 
     def run(self, p: Params, trial: BallTrial, substeps: int | None = None, gui: bool = False,
             frames: bool = False, until_acted: bool = False) -> BallRecord:
@@ -558,18 +572,26 @@ class BallTarget(TargetBase):
         return BallTrial(D=cell["D_cm"] / 100, alpha_d=alpha_d, model=job.model,
                          q1d_offset=math.radians(cell.get("q1d_offset", 0.0)),
                          knock=not cell.get("passive", 0.0), vision=job.vision, seed=job.seed,
-                         planar=not cell.get("whole_hand", 0.0))
+                         planar=not cell.get("whole_hand", 0.0),
+                         reach_edge=not cell.get("no_reach_edge", 0.0))
 
     def check_cell(self, cell: Mapping[str, float]) -> None:
         if cell.get("passive", 0.0) and cell.get("q1d_offset", 0.0):
             raise CatchplanError("--vary passive and q1d_offset: a passive catch has no knock "
                                  "to offset; vary them in separate sweeps")
+        if cell.get("passive", 0.0) and cell.get("no_reach_edge", 0.0):
+            raise CatchplanError("--vary passive and no_reach_edge: a passive catch has no "
+                                 "knock at the reach edge; vary them in separate sweeps")
 
     def check(self, controls: Mapping[str, Any], values, p: Params, model: str) -> None:
         if controls.get("passive") and (controls.get("q1d") is not None
                                         or controls.get("q1d_offset", 0.0) != 0.0):
             raise CatchplanError("--q1d/--q1d-offset and --passive exclude each other (a "
                                  "passive catch has no knock)")
+        if controls.get("no_reach_edge") and (controls.get("passive")
+                                              or controls.get("q1d") is not None):
+            raise CatchplanError("--no-reach-edge is a control of the planned knock; --passive "
+                                 "has no knock and --q1d knocks at one angle everywhere")
         if controls.get("q1d") is None and not controls.get("passive"):
             for D in values:
                 ball_model.require_D(D, p, model)
@@ -585,6 +607,8 @@ class BallTarget(TargetBase):
             what += f" {controls['q1d_offset']:+g} deg"
         if controls.get("whole_hand"):
             what += ", whole hand"
+        if controls.get("no_reach_edge"):
+            what += ", no knock out of reach"
         return what
 
     def header(self, controls: Mapping[str, Any], model: str) -> str:
@@ -603,7 +627,8 @@ class BallTarget(TargetBase):
                 "q1d_override_deg": controls.get("q1d"),
                 "q1d_offset_deg": controls.get("q1d_offset", 0.0),
                 "passive": bool(controls.get("passive", False)),
-                "whole_hand": bool(controls.get("whole_hand", False))}
+                "whole_hand": bool(controls.get("whole_hand", False)),
+                "no_reach_edge": bool(controls.get("no_reach_edge", False))}
 
     def map_title(self, setup: dict, n: int, varied, fixed) -> str:
         alpha = "" if "alpha_d" in varied else f", alpha_d {setup.get('alpha_d_deg', 0):g} deg"

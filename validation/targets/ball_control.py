@@ -16,6 +16,12 @@ decide the step. Where :math:`|J|` is below :data:`catchplan.virtual_contact.EPS
 tip moving across the line to the ball, so d says little about q1) the command is the
 run-up's own :math:`q^*(t + \Delta t)`; the record counts those ticks.
 
+Where the wanted :math:`\alpha_d` is out of the finger's reach at the measured D (the
+root joint would have to pass beyond ``finger.q1_min`` or ``finger.q1_max``), R knocks at
+the reach edge: the limit of its range whose :math:`U_\alpha` lies nearest
+:math:`\alpha_d` (:func:`reach_edge`). Beyond D = 8 cm that is the only knock the finger
+has, and without it the ball falls past the hand; ``Plan(edge=False)`` is the control.
+
 After the knock (``close_delay`` after the planned contact) both catching fingers close:
 ``R`` and ``L`` to the closed posture (root joints vertical, tip joints at 90 deg, the tips
 facing each other). ``L`` waits during the knock in :data:`WAIT_POSTURE`; the middle
@@ -104,11 +110,15 @@ class Plan:
     controller looks them up each tick instead of solving eq 13 at 1 kHz.
 
     ``q1d_override`` [rad] replaces the prediction by one angle, ``q1d_offset`` [rad] shifts
-    it (both for controls)."""
+    it (both for controls). With ``edge`` (the default), a D of the table at which alpha_d
+    is out of the finger's reach gets the knock nearest to it that the finger can make
+    (:func:`reach_edge`) instead of none; :meth:`reaches` still says whether alpha_d itself
+    is reachable there."""
 
     def __init__(self, p: Params, alpha_d: float, model: str, D_center: float,
                  half_width: float = 0.015, step: float = 1e-3,
-                 q1d_override: float | None = None, q1d_offset: float = 0.0):
+                 q1d_override: float | None = None, q1d_offset: float = 0.0,
+                 edge: bool = True):
         self.alpha_d = alpha_d
         self.model = model
         D = np.arange(max(D_center - half_width, 1e-4), D_center + half_width + step / 2, step)
@@ -128,17 +138,85 @@ class Plan:
         # an offset keeps the timing of the knock it shifts: the finger passes q1d + offset
         # when the ball is where the unshifted knock would have met it
         q = q + q1d_offset
-        self.D = D[ok]
-        self.q1d = q[ok]
-        self.z_hit = z[ok]
-        for a in (self.D, self.q1d, self.z_hit):
+        #: alpha_d itself reachable: the table's D that the prediction (or override) covers
+        self.D_reached = D[ok]
+        self.q1d_reached = q[ok]
+        at_edge = np.zeros(D.shape, dtype=bool)
+        if edge and q1d_override is None:
+            q_edge, z_edge = reach_edge(p, alpha_d, model, D[~ok])
+            fill = np.isfinite(q_edge)
+            idx = np.flatnonzero(~ok)[fill]
+            q, z = q.copy(), z.copy()
+            q[idx], z[idx] = q_edge[fill] + q1d_offset, z_edge[fill]
+            at_edge[idx] = True
+        keep = ok | at_edge
+        self.D = D[keep]
+        self.q1d = q[keep]
+        self.z_hit = z[keep]
+        #: True where the entry is the reach edge's knock, not alpha_d's
+        self.at_edge = at_edge[keep]
+        for a in (self.D, self.q1d, self.z_hit, self.at_edge, self.D_reached, self.q1d_reached):
             a.flags.writeable = False  # plans are shared between trials
 
     def lookup(self, D: float) -> tuple[float, float] | None:
-        """(q1d, contact height of the ball centre) at offset D, or None outside the table."""
+        """(q1d, contact height of the ball centre) at offset D, or None outside the table
+        (and outside the finger's reach)."""
         if self.D.size == 0 or D < self.D[0] or D > self.D[-1]:
             return None
         return float(np.interp(D, self.D, self.q1d)), float(np.interp(D, self.D, self.z_hit))
+
+    def reaches(self, D: float) -> bool:
+        """Whether alpha_d itself is reachable at offset D (not only the reach edge)."""
+        r = self.D_reached
+        return bool(r.size) and r[0] <= D <= r[-1]
+
+    def edge_at(self, D: float) -> bool:
+        """Whether :meth:`lookup` at offset D knocks at the reach edge (interpolated
+        between an edge entry and its neighbour counts as the edge)."""
+        if self.D.size == 0 or D < self.D[0] or D > self.D[-1]:
+            return False
+        i = int(np.searchsorted(self.D, D))
+        lo, hi = max(i - 1, 0), min(i, self.D.size - 1)
+        return bool(self.at_edge[lo] or self.at_edge[hi])
+
+
+def reach_edge(p: Params, alpha_d: float, model: str, D) -> tuple[np.ndarray, np.ndarray]:
+    r"""The knock nearest to ``alpha_d`` that the finger can make at each offset ``D`` [m]
+    where ``alpha_d`` is out of its reach: the root joint at the limit of its range
+    (``finger.q1_min`` or ``finger.q1_max``) whose :math:`U_\alpha` (eq 12) lies nearest
+    ``alpha_d``.
+
+    Parameters
+    ----------
+    p : Params
+        The prediction's parameters.
+    alpha_d : float
+        The wanted direction [rad].
+    model : str
+        A registered ball impact model.
+    D : array_like, shape (n,)
+        Drop offsets [m].
+
+    Returns
+    -------
+    q1d, z_hit : numpy.ndarray, shape (n,)
+        The edge's root angle [rad] and the ball centre's height at that contact [m]; NaN
+        where neither limit gives a valid contact.
+    """
+    D = np.asarray(D, dtype=float)
+    q1d = np.full(D.shape, np.nan)
+    z_hit = np.full(D.shape, np.nan)
+    best = np.full(D.shape, np.inf)
+    for limit in (p.finger.q1_min, p.finger.q1_max):
+        k = ball_model.knock(np.full(D.shape, limit), D, p, model)
+        a = np.asarray(k.alpha, dtype=float)
+        good = np.asarray(k.valid) & np.isfinite(a)
+        miss = np.abs(np.where(good, np.angle(np.exp(1j * (a - alpha_d))), np.inf))
+        take = miss < best
+        q1d = np.where(take, limit, q1d)
+        z_hit = np.where(take, np.asarray(k.ball_y, dtype=float), z_hit)
+        best = np.minimum(best, miss)
+    return q1d, z_hit
 
 
 @dataclass
@@ -185,6 +263,10 @@ class BallController:
         self.runup: RunUp | None = None
         self.phase = "wait"
         self.fallback_ticks = 0
+        #: the current run-up is the reach edge's (:meth:`Plan.edge_at`)
+        self.at_edge = False
+        #: ticks whose plan came from the reach edge
+        self.edge_ticks = 0
         self.last_D = math.nan
         self.close_time: float | None = None
 
@@ -197,9 +279,10 @@ class BallController:
 
     def initial_q1(self) -> float:
         """Where R waits: the run-up start for the plan at the table's centre."""
-        if not self.knock or self.plan.D.size == 0:
+        reached = self.plan.q1d_reached
+        if not self.knock or reached.size == 0:
             return math.radians(-60.0)
-        q1d = float(self.plan.q1d[self.plan.q1d.size // 2])
+        q1d = float(reached[reached.size // 2])
         return q1d - RunUp(q1d, 0.0, self.p.finger.speed, self.accel, self.coast).angle
 
     def _replan(self, t: float, est) -> None:
@@ -213,6 +296,8 @@ class BallController:
         if math.isnan(t_hit):
             return
         self.runup = RunUp(q1d, t_hit, self.p.finger.speed, self.accel, self.coast)
+        self.at_edge = self.plan.edge_at(self.last_D)
+        self.edge_ticks += self.at_edge
 
     def command(self, t: float, q1: float, est, dt: float) -> Command:
         """The command for the tick starting at ``t`` [s], given the measured root angle
