@@ -138,9 +138,6 @@ class Plan:
         # an offset keeps the timing of the knock it shifts: the finger passes q1d + offset
         # when the ball is where the unshifted knock would have met it
         q = q + q1d_offset
-        #: alpha_d itself reachable: the table's D that the prediction (or override) covers
-        self.D_reached = D[ok]
-        self.q1d_reached = q[ok]
         at_edge = np.zeros(D.shape, dtype=bool)
         if edge and q1d_override is None:
             q_edge, z_edge = reach_edge(p, alpha_d, model, D[~ok])
@@ -155,8 +152,19 @@ class Plan:
         self.z_hit = z[keep]
         #: True where the entry is the reach edge's knock, not alpha_d's
         self.at_edge = at_edge[keep]
-        for a in (self.D, self.q1d, self.z_hit, self.at_edge, self.D_reached, self.q1d_reached):
+        for a in (self.D, self.q1d, self.z_hit, self.at_edge):
             a.flags.writeable = False  # plans are shared between trials
+
+    @property
+    def D_reached(self) -> np.ndarray:
+        """The table's D at which alpha_d itself is reachable (the prediction's, or the
+        override's) [m]."""
+        return self.D[~self.at_edge]
+
+    @property
+    def q1d_reached(self) -> np.ndarray:
+        """q1d at :attr:`D_reached` [rad]."""
+        return self.q1d[~self.at_edge]
 
     def lookup(self, D: float) -> tuple[float, float] | None:
         """(q1d, contact height of the ball centre) at offset D, or None outside the table
@@ -265,8 +273,6 @@ class BallController:
         self.fallback_ticks = 0
         #: the current run-up is the reach edge's (:meth:`Plan.edge_at`)
         self.at_edge = False
-        #: ticks whose plan came from the reach edge
-        self.edge_ticks = 0
         self.last_D = math.nan
         self.close_time: float | None = None
 
@@ -297,7 +303,6 @@ class BallController:
             return
         self.runup = RunUp(q1d, t_hit, self.p.finger.speed, self.accel, self.coast)
         self.at_edge = self.plan.edge_at(self.last_D)
-        self.edge_ticks += self.at_edge
 
     def command(self, t: float, q1: float, est, dt: float) -> Command:
         """The command for the tick starting at ``t`` [s], given the measured root angle
