@@ -519,11 +519,7 @@ class BallTarget(TargetBase):
     rule = RULE
     controls = (_ALPHA, _Q1D, _Q1D_OFFSET, _PASSIVE, _WHOLE_HAND, _NO_REACH_EDGE)
     specials = {"q1d_offset": _Q1D_OFFSET, "alpha_d": _ALPHA,
-                "passive": Control("passive", "--vary passive", 0.0, 0.0, 1.0, switch=True),
-                "whole_hand": Control("whole_hand", "--vary whole_hand", 0.0, 0.0, 1.0,
-                                      switch=True),
-                "no_reach_edge": Control("no_reach_edge", "--vary no_reach_edge", 0.0, 0.0,
-                                         1.0, switch=True)}
+                **{k: Control.vary_switch(k) for k in ("passive", "whole_hand", "no_reach_edge")}}
     trial_columns = ("D_cm", "seed", "caught", "q1d_deg", "q1_contact_deg", "alpha_pred_deg",
                      "alpha_meas_deg", "contact_fingers", "reason")
     csv_columns = ("alpha_error_deg", "t_knock_s", "effective_mass_kg")

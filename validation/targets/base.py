@@ -76,6 +76,22 @@ class Control:
     metavar: str = ""
     option_default: Any = ...
 
+    @classmethod
+    def vary_switch(cls, name: str) -> Control:
+        """The sweep quantity ``name`` as a switch: 0 (off, the default) or 1 (on).
+
+        Parameters
+        ----------
+        name : str
+            The key in a sweep cell (``passive``, ``plain``).
+
+        Returns
+        -------
+        Control
+            Named in messages as ``--vary NAME``.
+        """
+        return cls(name, f"--vary {name}", 0.0, 0.0, 1.0, switch=True)
+
     def given(self, controls: Mapping[str, Any]) -> bool:
         """Whether the controls set this control away from its default.
 

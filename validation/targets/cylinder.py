@@ -593,9 +593,7 @@ class CylinderTarget(TargetBase):
     rule = RULE
     controls = (_PLAIN, _OPEN_HAND, _CARRY, _OFFSET, _LEAN)
     specials = {"strike_offset_ms": _OFFSET, "open_lean_deg": _LEAN,
-                "carry": Control("carry", "--vary carry", 0.0, 0.0, 1.0, switch=True),
-                "plain": Control("plain", "--vary plain", 0.0, 0.0, 1.0, switch=True),
-                "open_hand": Control("open_hand", "--vary open_hand", 0.0, 0.0, 1.0, switch=True)}
+                **{k: Control.vary_switch(k) for k in ("carry", "plain", "open_hand")}}
     trial_columns = ("theta_deg", "seed", "caught", "theta_fall_deg", "root_speed_rad_s",
                      "strike_dt_ms", "omega_meas_rad_s", "omega_plan_rad_s", "theta_final_deg",
                      "t_aligned_s", "contact_fingers", "reason")
